@@ -1,0 +1,125 @@
+# drl - closed-loop feed control for rotary blasthole drills
+# Plain make: `make demo` and `make check` do everything, deps included.
+
+PREFIX ?= /usr/local
+BINDIR ?= $(PREFIX)/bin
+MANDIR ?= $(PREFIX)/share/man/man1
+DESTDIR ?=
+
+CC ?= cc
+CFLAGS ?= -O2 -g
+WARN = -Wall -Wextra -Wshadow -Wstrict-prototypes
+ifeq ($(WERROR),1)
+WARN += -Werror
+endif
+ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
+LDLIBS = -lm
+
+BUILD ?= build
+CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
+           src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
+           src/thesis.c src/score.c
+CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
+LIB = $(BUILD)/libdrl.a
+DRL = $(BUILD)/drl
+
+UNIT_SRC = $(wildcard tests/unit/test_*.c)
+UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
+SCORE_BIN = $(BUILD)/tests/test_scorecard
+
+# Debian packages the build and the tests need (bookworm names)
+DEPS = gcc make pkg-config libcmocka-dev python3-pandas
+
+.PHONY: all check test demo bench asan deps install uninstall clean \
+        unit scorecard clitests recon-search
+
+all: $(DRL)
+
+$(BUILD)/%.o: src/%.c src/drl.h src/drl_thesis.h | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(LIB): $(CORE_OBJ)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(DRL): src/main.c $(LIB)
+	$(CC) $(ALL_CFLAGS) -Isrc src/main.c $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
+
+$(BUILD)/tests:
+	mkdir -p $(BUILD)/tests
+
+CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
+CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
+
+$(BUILD)/tests/%: tests/unit/%.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -Isrc $< $(LIB) $(CMOCKA_LIBS) $(LDLIBS) $(LDFLAGS) -o $@
+
+# every allocation through a counter (the step loop must make none)
+$(BUILD)/tests/test_noalloc: tests/unit/test_noalloc.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -Isrc $< $(LIB) $(CMOCKA_LIBS) $(LDLIBS) \
+	  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc $(LDFLAGS) -o $@
+
+$(SCORE_BIN): tests/scorecard/test_scorecard.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -Isrc $< $(LIB) $(CMOCKA_LIBS) $(LDLIBS) $(LDFLAGS) -o $@
+
+# ---- set-up: install what is missing (apt-get as root, else say how)
+deps:
+	@missing=""; for p in $(DEPS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" \
+	    || missing="$$missing $$p"; done; \
+	if [ -z "$$missing" ]; then exit 0; fi; \
+	if [ "$$(id -u)" = 0 ]; then \
+	  echo "deps: installing$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	else \
+	  echo "deps: missing Debian packages:$$missing"; \
+	  echo "deps: run: sudo apt-get install -y$$missing"; exit 1; \
+	fi
+
+# ---- tests
+unit: $(UNIT_BIN)
+	@fail=0; for t in $(UNIT_BIN); do $$t || fail=1; done; exit $$fail
+
+scorecard: $(SCORE_BIN)
+	$(SCORE_BIN)
+
+clitests: $(DRL)
+	DRL=$(DRL) sh tests/cli/run.sh
+
+check: deps
+	$(MAKE) all unit scorecard clitests
+
+test: check
+
+# ASan+UBSan build of the library and every test, in its own folder
+asan: deps
+	$(MAKE) BUILD=build/asan CC=$(CC) \
+	  CFLAGS="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all" \
+	  LDFLAGS="-fsanitize=address,undefined" all unit scorecard clitests
+
+demo: deps $(DRL)
+	$(DRL) demo
+
+# the benchmark measures an LTO build of the same sources (cross-file
+# inlining of the block steps is worth about 25 %), in its own folder
+bench:
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench
+	build/lto/bench
+
+$(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+recon-search: $(LIB)
+	$(CC) $(ALL_CFLAGS) -Isrc tests/tools/recon_search.c $(LIB) $(LDLIBS) -o $(BUILD)/recon_search
+	$(BUILD)/recon_search
+
+install: $(DRL)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)
+	install -m 755 $(DRL) $(DESTDIR)$(BINDIR)/drl
+	install -m 644 man/drl.1 $(DESTDIR)$(MANDIR)/drl.1
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/drl $(DESTDIR)$(MANDIR)/drl.1
+
+clean:
+	rm -rf build

@@ -1,0 +1,455 @@
+/*
+ * drl.h - the drl core: drilling-plant blocks, the PIV feed controller and
+ * the fixed-step simulator.
+ *
+ * Rules of the API:
+ *  - No globals, no printing, no exit().  Every fallible call returns a
+ *    drl_status (DRL_OK = 0, negative on failure) and, when the caller passes
+ *    a drl_err, a message naming the offending parameter.
+ *  - Blocks are plain structs owned by the caller: *_init validates and sets
+ *    parameters, *_reset returns the state to rest, *_step advances one
+ *    sample.  Steps never allocate and never fail; the simulator checks its
+ *    states for NaN/Inf and reports which block diverged and when.
+ *  - Units at the interfaces are the thesis' own: psi, rpm, ft, ft/hr,
+ *    in/rev, s.
+ */
+#ifndef DRL_H
+#define DRL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+/* ---------------------------------------------------------------- errors */
+
+typedef enum {
+    DRL_OK = 0,
+    DRL_EINVAL = -1,   /* a parameter is out of its domain */
+    DRL_EDIVERGE = -2, /* a state became NaN or infinite */
+    DRL_ENOMEM = -3,
+    DRL_EIO = -4,
+    DRL_EPARSE = -5 /* a text table could not be read */
+} drl_status;
+
+typedef struct {
+    drl_status code;
+    char msg[256];
+} drl_err;
+
+/* Fills err (when not NULL) and returns code. */
+drl_status drl_err_set(drl_err *err, drl_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+const char *drl_status_name(drl_status s);
+
+/* ------------------------------------------------ discrete transfer function */
+
+#define DRL_TF_MAXORD 8     /* highest order of numerator or denominator */
+#define DRL_DELAY_MAX 4000  /* longest transport delay, in samples */
+#define DRL_HIST_N 4096     /* input ring: a power of two > delay + order */
+
+/* H(z) = z^-delay * (b0 + b1 z^-1 + ...) / (1 + a1 z^-1 + ...), sample time ts.
+ * The description is immutable once built; state lives in drl_lti. */
+typedef struct {
+    int nb, na;                      /* coefficient counts; a[0] == 1 */
+    double b[DRL_TF_MAXORD + 1];
+    double a[DRL_TF_MAXORD + 1];
+    int delay;                       /* whole samples of input delay */
+    double ts;                       /* sample time, s */
+} drl_tf;
+
+/* num/den in descending powers of z^-1; den[0] must be non-zero and is
+ * normalised to 1. */
+drl_status drl_tf_init(drl_tf *tf, const double *num, int nnum,
+                       const double *den, int nden, int delay, double ts,
+                       drl_err *err);
+/* K e^{-theta s}/(tau s + 1), zero-order hold; a fractional part of theta is
+ * kept exactly (modified z-transform), the whole part becomes tf->delay. */
+drl_status drl_tf_lag1(drl_tf *tf, double k, double tau, double theta,
+                       double ts, drl_err *err);
+/* K e^{-theta s} wn^2/(s^2 + 2 zeta wn s + wn^2), zero-order hold;
+ * theta is rounded to whole samples. */
+drl_status drl_tf_lag2(drl_tf *tf, double k, double wn, double zeta,
+                       double theta, double ts, drl_err *err);
+/* out = f + g (both with one sample time and delay) */
+drl_status drl_tf_parallel(drl_tf *out, const drl_tf *f, const drl_tf *g,
+                           drl_err *err);
+double drl_tf_dcgain(const drl_tf *tf);
+double drl_tf_mag(const drl_tf *tf, double hz); /* |H(e^{j 2 pi f ts})| */
+int drl_tf_stable(const drl_tf *tf);            /* all poles inside |z|<1 */
+
+/* Direct-form-I history with its own input ring: exact delay, and the
+ * output history can be shared by several coefficient sets (bumpless). */
+typedef struct {
+    double u[DRL_HIST_N];
+    double y[DRL_TF_MAXORD + 1];
+    unsigned head;
+} drl_hist;
+
+/* fill the history as if u0 and y0 had always been applied/observed */
+void drl_hist_fill(drl_hist *h, double u0, double y0);
+/* push u, compute y with tf's coefficients, keep ny past outputs */
+double drl_hist_step(drl_hist *h, const drl_tf *tf, double u, int ny);
+
+typedef struct {
+    drl_tf tf;
+    drl_hist h;
+    double out;
+} drl_lti;
+
+drl_status drl_lti_init(drl_lti *s, const drl_tf *tf, drl_err *err);
+/* at rest (all zero) or at the steady state of a constant input u0 */
+void drl_lti_reset(drl_lti *s, double u0);
+double drl_lti_step(drl_lti *s, double u);
+
+/* Step-response measures, MATLAB stepinfo style. */
+typedef struct {
+    double rise;      /* 10-90 % rise time, s */
+    double settle;    /* 2 % settling time from the step, s */
+    double overshoot; /* % of the final value */
+    double peak;      /* peak output */
+    double dcgain;
+    double bw3db;     /* frequency where |H| falls to |dcgain|/sqrt 2, Hz */
+} drl_stepinfo;
+
+drl_status drl_tf_stepinfo(const drl_tf *tf, drl_stepinfo *si, drl_err *err);
+/* The same measures on a sampled response y[0..n-1] (y[0] at the step) of a
+ * unit step from y0 to the final value yf; bw3db is not set. */
+drl_status drl_stepinfo_signal(const double *y, size_t n, double dt, double y0,
+                               double yf, drl_stepinfo *si, drl_err *err);
+
+/* ------------------------------------------------------ simple blocks */
+
+typedef struct { double lo, hi; } drl_sat;
+drl_status drl_sat_init(drl_sat *s, double lo, double hi, drl_err *err);
+static inline double drl_sat_step(const drl_sat *s, double x)
+{
+    return x < s->lo ? s->lo : (x > s->hi ? s->hi : x);
+}
+
+typedef struct { double up, down, dt, y; int primed; } drl_slew;
+/* up, down: largest rise and fall rates, units per second (> 0) */
+drl_status drl_slew_init(drl_slew *s, double up, double down, double dt,
+                         drl_err *err);
+void drl_slew_reset(drl_slew *s, double y0);
+double drl_slew_step(drl_slew *s, double x);
+
+typedef enum { DRL_DB_ZERO, DRL_DB_SHIFT } drl_db_kind;
+typedef struct { double width; drl_db_kind kind; } drl_deadband;
+/* ZERO: |x| < width gives 0, else x (the thesis' alpha block);
+ * SHIFT: the output is continuous, x - sign(x) width outside the band. */
+drl_status drl_deadband_init(drl_deadband *d, double width, drl_db_kind kind,
+                             drl_err *err);
+double drl_deadband_step(const drl_deadband *d, double x);
+
+typedef struct { double buf[DRL_DELAY_MAX + 1]; int n; int pos; } drl_delay;
+drl_status drl_delay_init(drl_delay *d, int samples, drl_err *err);
+void drl_delay_reset(drl_delay *d, double x0);
+double drl_delay_step(drl_delay *d, double x);
+
+/* ------------------------------------------------ switched actuator */
+
+typedef enum {
+    DRL_ACT_SINGLE,   /* one model */
+    DRL_ACT_THESIS,   /* two models run in parallel; sign(alpha) picks the
+                         output, so the output jumps when the pick flips */
+    DRL_ACT_BUMPLESS  /* one shared output history; only the coefficients
+                         change, so the output is continuous */
+} drl_act_kind;
+
+typedef struct {
+    drl_act_kind kind;
+    drl_tf up, down;       /* "increase" and "decrease" models */
+    double deadband;       /* |alpha| < deadband counts as alpha = 0 */
+    int zero_picks_up;     /* model chosen when alpha == 0 (thesis: 1) */
+    /* state */
+    drl_lti m_up, m_down;  /* THESIS uses both; SINGLE and BUMPLESS m_up */
+    double y;
+    int using_up;
+    int div, phase;        /* the model runs every div plant steps (ZOH) */
+} drl_act;
+
+drl_status drl_act_init_single(drl_act *a, const drl_tf *m, drl_err *err);
+drl_status drl_act_init_switched(drl_act *a, drl_act_kind kind,
+                                 const drl_tf *up, const drl_tf *down,
+                                 double deadband, drl_err *err);
+/* Set the plant step; the models' sample time must be a whole multiple. */
+drl_status drl_act_set_rate(drl_act *a, double plant_dt, drl_err *err);
+void drl_act_reset(drl_act *a, double u0);
+double drl_act_step(drl_act *a, double u);
+
+/* ------------------------------------------------------------- rock */
+
+/* Power laws of Aboujaoude (1991), Tables 6-8:
+ *   R     = A1 W^A2 N^A3     (ft/hr)
+ *   Pdist = A6 W^A7          (psi)
+ *   R/N   = A8 W^A9 N^A10    (in/rev)
+ * A4 and A5 are carried as data (stratdata2.txt) and not used. */
+typedef struct {
+    char name[40];
+    double a[11]; /* a[1]..a[10] = A1..A10; a[0] unused */
+} drl_rock;
+
+typedef struct { double rop, pdist, rn; } drl_rockout;
+
+drl_status drl_rock_check(const drl_rock *r, drl_err *err);
+/* W <= 0 or N <= 0 gives R = R/N = 0 (and Pdist = 0 for W <= 0). */
+void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o);
+
+#define DRL_STRATA_MAX 64
+/* Layer i spans [top[i], top[i+1]); the last extends downward.  Above the
+ * first top the first layer applies.  A stratdata-style sentinel row
+ * (depth 999) is simply a last layer. */
+typedef struct {
+    int n;
+    double top[DRL_STRATA_MAX];
+    drl_rock rock[DRL_STRATA_MAX];
+} drl_strata;
+
+void drl_strata_clear(drl_strata *s);
+drl_status drl_strata_add(drl_strata *s, double top, const drl_rock *r,
+                          drl_err *err);
+drl_status drl_strata_check(const drl_strata *s, drl_err *err);
+/* index of the layer at depth d, starting the search from hint */
+int drl_strata_find(const drl_strata *s, double d, int hint);
+/* stratdata2.txt: rows of 11 numbers (depth, A1..A10); '#' comments.
+ * Errors carry name:line:col. */
+drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
+                            drl_err *err);
+
+/* ----------------------------------------------------------- plant */
+
+typedef struct {
+    double c0, c1;        /* Prot = Pdist + c0 + c1 N   (325, 1.8443) */
+    double droop;         /* bit loading, rpm per psi of Prot; 0 = none */
+    double bit_area;      /* in^2, for Teale's MSE */
+    double lbf_per_psi;   /* feed pressure to bit load */
+    double ftlbf_per_psi; /* rotation pressure to torque */
+} drl_plantcfg;
+
+/* The drill: actuators, bit loading and the rock interaction. */
+typedef struct {
+    drl_act feed, rot;
+    drl_plantcfg cfg;
+} drl_drill;
+
+typedef struct {
+    double feed_cmd, rpm_cmd; /* inputs */
+    double feed, rpm;         /* actuator outputs (rpm after droop) */
+    double rop, prot, rn, pdist, mse;
+    double depth;
+    int layer;
+} drl_plantsig;
+
+/* what the last evaluation computed, to skip logs when W or N repeat */
+typedef struct {
+    const drl_rock *rock;
+    double w, lw, pdist, n, rop, rn;
+    int rn_from_rop;
+    double rn_k;
+} drl_plantcache;
+
+void drl_plantcfg_default(drl_plantcfg *c);
+void drl_plantcache_reset(drl_plantcache *pc);
+/* Prot, R/N, R and MSE from feed W and rotary-actuator output n_act. */
+void drl_plant_eval(const drl_plantcfg *c, const drl_rock *r, double w,
+                    double n_act, drl_plantsig *s);
+/* the simulator's form: leaves s->mse NaN (computed only for logged rows) */
+void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
+                      double n_act, drl_plantsig *s, drl_plantcache *pc);
+/* Teale (1965) specific energy, psi; 0 when R <= 0 (undefined there). */
+double drl_mse(const drl_plantcfg *c, double w, double n, double prot,
+               double rop);
+
+/* --------------------------------------------------------------- PIV */
+
+typedef enum {
+    DRL_AW_NONE,        /* integrate always (limits still apply) */
+    DRL_AW_CLAMP,       /* stop integrating while saturated and the error
+                           drives further into saturation */
+    DRL_AW_BACKCALC,    /* feed (u_sat - u) / Tt back into the integrator */
+    DRL_AW_CONDITIONAL  /* integrate only while |e| <= cond_band */
+} drl_aw;
+
+typedef struct {
+    double k;             /* overall gain K */
+    double kp, ki, kv;    /* Eq. 21 */
+    int ki_per_sample;    /* 1: ki acts per controller sample, not per s */
+    double tau;           /* output filter 1/(tau s + 1), s; 0 = none */
+    double umin, umax;    /* output saturation */
+    double imin, imax;    /* integrator limits, output units */
+    double preload;       /* integrator value at reset, output units */
+    double vmax;          /* |Kv dy/dt| limit (derivative limiting); 0=none */
+    drl_aw aw;
+    double tt;            /* back-calculation tracking time, s */
+    double cond_band;     /* conditional integration band, error units */
+    double ts;            /* controller period, s */
+} drl_pivcfg;
+
+typedef struct {
+    drl_pivcfg c;
+    double i;      /* integrator, output units */
+    double yf;     /* filtered output */
+    double a;      /* filter pole */
+    double u, u_unsat;
+    int primed;
+    int tracking;  /* drl_piv_track was called */
+    double track_u;
+} drl_piv;
+
+void drl_pivcfg_default(drl_pivcfg *c);
+drl_status drl_piv_init(drl_piv *p, const drl_pivcfg *c, drl_err *err);
+void drl_piv_reset(drl_piv *p);
+/* one controller sample: set-point r, measured output y; returns u */
+double drl_piv_step(drl_piv *p, double r, double y);
+/* bumpless transfer: the next drl_piv_step sets the integrator so that its
+ * output equals u_now (within the integrator limits) and integrates from
+ * there on */
+void drl_piv_track(drl_piv *p, double u_now);
+
+/* ------------------------------------------------------- supervisor */
+
+typedef enum {
+    DRL_LOGIC_PLAIN,   /* Sections 7.2 / 7.3 */
+    DRL_LOGIC_SEC74    /* Section 7.4: R/N set-point 0 while in Prot mode */
+} drl_logic;
+
+typedef struct {
+    double rn_max, rn_set, pr_max, pr_set; /* in/rev, in/rev, psi, psi */
+} drl_presets;
+
+typedef struct {
+    drl_presets p;
+    drl_logic logic;
+    int bumpless;      /* track the incoming loop's integrator at a switch */
+    int mode;          /* 0 = R/N control, 1 = Prot control */
+    int switches;
+} drl_sup;
+
+drl_status drl_presets_check(const drl_presets *p, drl_err *err);
+drl_status drl_sup_init(drl_sup *s, const drl_presets *p, drl_logic logic,
+                        drl_err *err);
+void drl_sup_reset(drl_sup *s);
+/* update the mode from the measured rn and prot; returns the mode */
+int drl_sup_step(drl_sup *s, double rn, double prot);
+double drl_sup_rn_setpoint(const drl_sup *s);
+
+/* The closed-loop feed controller: two PIV loops and the supervisor. */
+typedef struct {
+    drl_piv rn, prot;
+    drl_sup sup;
+    double ts;     /* controller period (both loops share it) */
+    double u;      /* held feed command */
+} drl_ctl;
+
+drl_status drl_ctl_init(drl_ctl *c, const drl_pivcfg *rn,
+                        const drl_pivcfg *prot, const drl_presets *p,
+                        drl_logic logic, int bumpless, drl_err *err);
+void drl_ctl_reset(drl_ctl *c);
+double drl_ctl_step(drl_ctl *c, double rn, double prot);
+
+/* -------------------------------------------------------- schedules */
+
+#define DRL_SCHED_MAX 256
+/* piecewise-constant: value v[i] from x[i] (time s or depth ft) on */
+typedef struct {
+    int n;
+    int by_depth;
+    double x[DRL_SCHED_MAX], v[DRL_SCHED_MAX];
+} drl_sched;
+
+drl_status drl_sched_init(drl_sched *s, int by_depth, const double *x,
+                          const double *v, int n, drl_err *err);
+double drl_sched_at(const drl_sched *s, double x, int *hint);
+
+/* -------------------------------------------------------- simulator */
+
+/* One recorded row; also the CSV columns, in this order and these units. */
+typedef struct {
+    double t, depth, feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, mse;
+} drl_row;
+#define DRL_NCOLS 11
+extern const char *const drl_col_names[DRL_NCOLS];
+extern const char *const drl_col_units[DRL_NCOLS];
+double drl_row_get(const drl_row *r, int col);
+int drl_col_index(const char *name); /* -1 when unknown */
+
+typedef struct {
+    size_t n, cap;
+    drl_row *rows;
+} drl_rec;
+
+drl_status drl_rec_init(drl_rec *r, size_t cap, drl_err *err);
+void drl_rec_free(drl_rec *r);
+
+/* A row sink, called for each recorded row (CSV streaming, progress...).
+ * Returning non-zero stops the run with DRL_EIO. */
+typedef int (*drl_sink_fn)(void *ctx, const drl_row *row);
+
+typedef struct {
+    double dt;          /* plant step, s (default 1/400) */
+    double t_max;       /* time limit, s */
+    double depth_stop;  /* stop when depth >= this (ft); <= 0: none */
+    double d0;          /* start depth, ft */
+    int decim;          /* record every decim-th plant step */
+    double rpm_set;     /* closed loop: the operator's rpm set-point */
+} drl_simcfg;
+
+typedef enum { DRL_STOP_DEPTH, DRL_STOP_TIME } drl_stop;
+
+typedef struct {
+    drl_simcfg cfg;
+    drl_drill drill;
+    const drl_strata *strata;
+    drl_ctl *ctl;                 /* closed loop when not NULL */
+    const drl_sched *feed_sched;  /* open loop feed_cmd (when ctl NULL) */
+    const drl_sched *rpm_sched;   /* rpm_cmd schedule (else cfg.rpm_set) */
+    int ctl_div;                  /* plant steps per controller sample */
+    /* run state */
+    double t;
+    long k;
+    drl_plantsig s;
+    drl_plantcache pc;
+    int mode;
+    drl_stop stopped_by;
+} drl_sim;
+
+void drl_simcfg_default(drl_simcfg *c);
+/* The drill is copied; strata, ctl and schedules are borrowed. */
+drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
+                        const drl_drill *drill, const drl_strata *strata,
+                        drl_ctl *ctl, const drl_sched *feed_sched,
+                        const drl_sched *rpm_sched, drl_err *err);
+void drl_sim_reset(drl_sim *sim);
+/* rows the recorder needs for the whole run */
+size_t drl_sim_rows_needed(const drl_sim *sim);
+/* Runs to a stop condition.  rec and sink may be NULL.  A full recorder
+ * stops the run with DRL_ENOMEM (size it with drl_sim_rows_needed). */
+drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
+                       void *ctx, drl_err *err);
+
+/* CSV: header "t,depth,..." then one line per row. */
+int drl_csv_header(FILE *f);
+int drl_csv_row(FILE *f, const drl_row *r);
+int drl_csv_sink(void *file, const drl_row *row); /* a drl_sink_fn */
+
+/* ------------------------------------------------- signal queries */
+
+/* over rows whose x (time or depth column) lies in [x0, x1] */
+typedef struct {
+    int xcol;
+    double x0, x1;
+} drl_window;
+
+double drl_q_mean(const drl_rec *r, int col, drl_window w);
+double drl_q_max(const drl_rec *r, int col, drl_window w);
+double drl_q_min(const drl_rec *r, int col, drl_window w);
+/* seconds spent with col > level in the window */
+double drl_q_time_above(const drl_rec *r, int col, double level, drl_window w);
+/* first value of xcol where col crosses from below to >= level after x0;
+ * NAN when it never does */
+double drl_q_first_cross(const drl_rec *r, int col, double level, int xcol,
+                         double x0);
+
+#endif

@@ -1,0 +1,358 @@
+/* main.c - the drl command line: the only place that prints or exits */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drl.h"
+#include "drl_thesis.h"
+
+#define DRL_VERSION "0.1.0"
+
+/* sysexits-style codes, so scripts can tell failures apart */
+enum { EX_OKAY = 0, EX_CLAIM = 1, EX_USAGE = 64, EX_DATAERR = 65,
+       EX_NOINPUT = 66, EX_SOFTWARE = 70, EX_IOERR = 74 };
+
+static const char *prog = "drl";
+
+static int usage(FILE *f, int code)
+{
+    fprintf(f,
+            "usage: %s COMMAND [ARGS]\n"
+            "\n"
+            "commands:\n"
+            "  demo                     run the Section 7.4 scenario; print each\n"
+            "                           layer's tail beside the thesis\n"
+            "  scenario SEC [--csv FILE] [--every N]\n"
+            "                           run a thesis scenario (7.1, 7.2, 7.3, 7.4);\n"
+            "                           log every N-th 400 Hz step to FILE (- = stdout)\n"
+            "  scorecard                check every published outcome (S1-S22)\n"
+            "  actuators                the P&H 120A actuator models against\n"
+            "                           Tables 4 and 5\n"
+            "  strata FILE              read a stratdata-style table and list it\n"
+            "  help | --help            this text\n"
+            "  version | --version\n"
+            "\n"
+            "exit status: 0 ok, 1 a scorecard claim failed, 64 usage, 65 bad\n"
+            "input data, 66 input not found, 70 simulation error, 74 i/o error\n",
+            prog);
+    return code;
+}
+
+static int fail(int code, const char *what, const drl_err *e)
+{
+    fprintf(stderr, "%s: %s%s%s\n", prog, what ? what : "", what ? ": " : "",
+            e->msg);
+    return code;
+}
+
+static int exit_for(drl_status st)
+{
+    switch (st) {
+    case DRL_OK: return EX_OKAY;
+    case DRL_EINVAL:
+    case DRL_EPARSE: return EX_DATAERR;
+    case DRL_EIO: return EX_IOERR;
+    default: return EX_SOFTWARE;
+    }
+}
+
+static int parse_section(const char *s, drl_section *sec)
+{
+    static const char *const names[4] = {"7.1", "7.2", "7.3", "7.4"};
+    for (int i = 0; i < 4; i++)
+        if (strcmp(s, names[i]) == 0) { *sec = (drl_section)i; return 0; }
+    return -1;
+}
+
+static const char *const sec_names[4] = {"7.1", "7.2", "7.3", "7.4"};
+
+static int run_scenario(drl_section sec, drl_scenario **out, drl_rec *rec,
+                        drl_err *e)
+{
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_scenario *sc = malloc(sizeof *sc);
+    if (!sc) {
+        drl_err_set(e, DRL_ENOMEM, "out of memory");
+        return DRL_ENOMEM;
+    }
+    drl_status st = drl_scenario_init(sc, sec, &rc, e);
+    if (!st) st = drl_scenario_run(sc, rec, e);
+    if (st) {
+        free(sc);
+        drl_rec_free(rec);
+        return st;
+    }
+    *out = sc;
+    return DRL_OK;
+}
+
+static void tail_table(const drl_rec *r, const drl_strata *s)
+{
+    /* what the thesis reports for each tail in Section 7.4 (Figs 72-76);
+     * "-" where it gives no figure */
+    static const char *const pub_prot[5] = {"2800", "-", "-", "-", "2800"};
+    static const char *const pub_rn[5] = {"-", "0.50", "0.50", "0.50", "-"};
+    static const char *const pub_mode[5] = {"1", "0", "0", "0", "1"};
+    printf("%-24s %-8s %-10s %6s %6s %6s %7s %6s %6s %6s\n", "layer", "tail",
+           "mode", "feed", "prot", "thesis", "rn", "thesis", "rpm", "rop");
+    printf("%-24s %-8s %-10s %6s %6s %6s %7s %6s %6s %6s\n", "", "ft",
+           "(thesis)", "psi", "psi", "psi", "in/rev", "in/rev", "rpm",
+           "ft/hr");
+    for (int i = 0; i < 5; i++) {
+        drl_window w = {1, drl_thesis_tails[i][0], drl_thesis_tails[i][1]};
+        int layer = drl_strata_find(s, 0.5 * (w.x0 + w.x1), 0);
+        char mode[16];
+        snprintf(mode, sizeof mode, "%.2f (%s)", drl_q_mean(r, 9, w),
+                 pub_mode[i]);
+        printf("%-24s %3.1f-%3.1f  %-10s %6.0f %6.0f %6s %7.3f %6s %6.1f "
+               "%6.1f\n",
+               s->rock[layer].name, w.x0, w.x1, mode, drl_q_mean(r, 3, w),
+               drl_q_mean(r, 7, w), pub_prot[i], drl_q_mean(r, 8, w),
+               pub_rn[i], drl_q_mean(r, 5, w), drl_q_mean(r, 6, w));
+    }
+}
+
+static int cmd_demo(void)
+{
+    drl_scenario *sc;
+    drl_rec rec;
+    drl_err e;
+    drl_status st = run_scenario(DRL_SEC74, &sc, &rec, &e);
+    if (st) return fail(exit_for(st), "demo", &e);
+    printf("Section 7.4: P&H 120A dynamics, tuned gains (Table 11), "
+           "Section 7.4 logic\n"
+           "N = 130 rpm, from 0.1 ft to 5 ft; presets RNmax 0.6, RNset 0.5 "
+           "in/rev, PRmax 3200, PRset 2800 psi\n"
+           "tail = last 40 %% of each 1 ft layer (Table 10), means; mode 0 = "
+           "R/N control, 1 = Prot control\n\n");
+    tail_table(&rec, &sc->strata);
+    double first = drl_q_first_cross(&rec, 9, 1, 1, 0);
+    double later = drl_q_first_cross(&rec, 9, 1, 1, 3.0);
+    drl_window all = {0, 0, 1e9}, nr1 = {1, 0.9, 1.4};
+    printf("\nswitches to Prot control at %.2f ft and %.2f ft "
+           "(thesis: near 0.25 and 4 ft)\n", first, later);
+    printf("peak prot %.0f psi (thesis: reaches but does not exceed 3200)\n",
+           drl_q_max(&rec, 7, all));
+    printf("peak feed %.0f psi (thesis: below 3000)\n",
+           drl_q_max(&rec, 3, all));
+    printf("peak rn near 1 ft %.3f in/rev (thesis: about 0.7, briefly)\n",
+           drl_q_max(&rec, 8, nr1));
+    printf("rpm settles at %.1f for the 130 rpm set-point (thesis: about "
+           "105; d.c. gain 0.85)\n", drl_q_mean(&rec, 5, (drl_window){1, 2.6, 3.0}));
+    printf("drilled 4.9 ft in %.1f s\n", rec.rows[rec.n - 1].t);
+    drl_rec_free(&rec);
+    free(sc);
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_claim c[DRL_NCLAIMS];
+    if ((st = drl_scorecard(&rc, c, &e))) return fail(exit_for(st), "scorecard", &e);
+    int np = 0;
+    for (int i = 0; i < DRL_NCLAIMS; i++) np += c[i].pass;
+    printf("\nthesis scorecard: %d of %d claims hold (S1-S22, E72-E74; "
+           "'drl scorecard' lists them,\ndocs/reconstruction.md says why the "
+           "others cannot with one set of constants)\n", np, DRL_NCLAIMS);
+    return EX_OKAY;
+}
+
+static int cmd_scorecard(void)
+{
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_claim c[DRL_NCLAIMS];
+    drl_err e;
+    drl_status st = drl_scorecard(&rc, c, &e);
+    if (st) return fail(exit_for(st), "scorecard", &e);
+    int np = 0;
+    for (int i = 0; i < DRL_NCLAIMS; i++) {
+        printf("%-4s %s  %s\n     %s\n", c[i].id, c[i].pass ? "pass" : "FAIL",
+               c[i].claim, c[i].got);
+        np += c[i].pass;
+    }
+    printf("%d passed, %d failed\n", np, DRL_NCLAIMS - np);
+    return np == DRL_NCLAIMS ? EX_OKAY : EX_CLAIM;
+}
+
+static int cmd_actuators(void)
+{
+    printf("%-30s %13s %13s %15s %13s\n", "P&H 120A model", "tr s (pub)",
+           "ts s (pub)", "gain (pub)", "-3dB Hz (pub)");
+    for (int i = 0; i < DRL_NACTROWS; i++) {
+        const drl_thesis_actrow *r = &drl_thesis_actrows[i];
+        drl_tf tf;
+        drl_stepinfo si;
+        drl_err e;
+        drl_status st = drl_thesis_act_tf(i, &tf, &e);
+        if (!st) st = drl_tf_stepinfo(&tf, &si, &e);
+        if (st) return fail(exit_for(st), r->name, &e);
+        printf("%-30s %5.2f (%4.2f) %5.2f (%4.2f) %6.3f (%5.3f) %5.3f (%4.2f)\n",
+               r->name, si.rise, r->tr, si.settle, r->ts, si.dcgain, r->gain,
+               si.bw3db, r->bw3db);
+    }
+    return EX_OKAY;
+}
+
+static char *slurp(const char *path, drl_err *e)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        drl_err_set(e, DRL_EIO, "%s: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+        if (got == 0) break;
+        if (n + 1 >= cap) {
+            char *nb = realloc(buf, cap *= 2);
+            if (!nb) { free(buf); buf = NULL; }
+            else buf = nb;
+        }
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (!buf || bad) {
+        free(buf);
+        drl_err_set(e, DRL_EIO, "%s: read error", path);
+        return NULL;
+    }
+    buf[n] = 0;
+    if (memchr(buf, 0, n)) {
+        free(buf);
+        drl_err_set(e, DRL_EPARSE, "%s: binary data (NUL byte), not a table",
+                    path);
+        return NULL;
+    }
+    return buf;
+}
+
+static int cmd_strata(const char *path)
+{
+    drl_err e;
+    char *text = slurp(path, &e);
+    if (!text) return fail(e.code == DRL_EIO ? EX_NOINPUT : EX_DATAERR, NULL, &e);
+    drl_strata *s = malloc(sizeof *s);
+    drl_status st = s ? drl_strata_parse(s, text, path, &e)
+                      : drl_err_set(&e, DRL_ENOMEM, "out of memory");
+    free(text);
+    if (st) {
+        free(s);
+        return fail(exit_for(st), NULL, &e);
+    }
+    printf("%-8s %-10s %-8s %-8s %-8s %-8s %-10s %-8s\n", "top ft", "A1", "A2",
+           "A3", "A6", "A7", "A8", "A9 A10");
+    for (int i = 0; i < s->n; i++) {
+        const double *a = s->rock[i].a;
+        printf("%-8g %-10g %-8g %-8g %-8g %-8g %-10g %g %g\n", s->top[i], a[1],
+               a[2], a[3], a[6], a[7], a[8], a[9], a[10]);
+    }
+    free(s);
+    return EX_OKAY;
+}
+
+typedef struct { FILE *f; } csv_ctx;
+
+static int cmd_scenario(int argc, char **argv)
+{
+    if (argc < 1) {
+        fprintf(stderr, "%s: scenario: expected a section (7.1 to 7.4)\n", prog);
+        return EX_USAGE;
+    }
+    drl_section sec;
+    if (parse_section(argv[0], &sec)) {
+        fprintf(stderr, "%s: scenario: unknown section '%s' (expected 7.1, "
+                "7.2, 7.3 or 7.4)\n", prog, argv[0]);
+        return EX_USAGE;
+    }
+    const char *csv = NULL;
+    long every = 4;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) csv = argv[++i];
+        else if (strcmp(argv[i], "--every") == 0 && i + 1 < argc) {
+            char *end;
+            every = strtol(argv[++i], &end, 10);
+            if (*end || every < 1 || every > 1000000) {
+                fprintf(stderr, "%s: scenario: --every expects a whole number "
+                        "1 to 1000000, got '%s'\n", prog, argv[i]);
+                return EX_USAGE;
+            }
+        } else {
+            fprintf(stderr, "%s: scenario: unexpected argument '%s'\n", prog,
+                    argv[i]);
+            return EX_USAGE;
+        }
+    }
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_err e;
+    drl_scenario *sc = malloc(sizeof *sc);
+    if (!sc) return EX_SOFTWARE;
+    drl_status st = drl_scenario_init(sc, sec, &rc, &e);
+    if (st) { free(sc); return fail(exit_for(st), "scenario", &e); }
+    sc->sim.cfg.decim = (int)every;
+    FILE *f = NULL;
+    if (csv) {
+        f = strcmp(csv, "-") == 0 ? stdout : fopen(csv, "w");
+        if (!f) {
+            fprintf(stderr, "%s: %s: %s\n", prog, csv, strerror(errno));
+            free(sc);
+            return EX_IOERR;
+        }
+        if (drl_csv_header(f)) st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
+    }
+    drl_rec rec;
+    if (!st) st = drl_rec_init(&rec, drl_sim_rows_needed(&sc->sim), &e);
+    if (!st) {
+        drl_sim_reset(&sc->sim);
+        st = drl_sim_run(&sc->sim, &rec, f ? drl_csv_sink : NULL, f, &e);
+    }
+    if (f && f != stdout && fclose(f) && !st)
+        st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
+    if (st) {
+        free(sc);
+        return fail(exit_for(st), "scenario", &e);
+    }
+    FILE *o = (f == stdout) ? stderr : stdout;
+    const drl_row *last = &rec.rows[rec.n - 1];
+    fprintf(o, "section %s: %zu rows, stopped by %s at t = %.2f s, depth %.3f ft\n",
+            sec_names[sec], rec.n,
+            sc->sim.stopped_by == DRL_STOP_DEPTH ? "depth" : "time limit",
+            last->t, last->depth);
+    drl_window all = {0, 0, 1e9};
+    fprintf(o, "peak feed %.0f psi, peak prot %.0f psi, peak rn %.3f in/rev, "
+            "mode switches %d\n", drl_q_max(&rec, 3, all),
+            drl_q_max(&rec, 7, all), drl_q_max(&rec, 8, all),
+            sc->ctl.sup.switches);
+    drl_rec_free(&rec);
+    free(sc);
+    return EX_OKAY;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) return usage(stderr, EX_USAGE);
+    const char *c = argv[1];
+    if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h"))
+        return usage(stdout, EX_OKAY);
+    if (!strcmp(c, "version") || !strcmp(c, "--version")) {
+        printf("drl %s\n", DRL_VERSION);
+        return EX_OKAY;
+    }
+    if (!strcmp(c, "demo")) return cmd_demo();
+    if (!strcmp(c, "scorecard")) return cmd_scorecard();
+    if (!strcmp(c, "actuators")) return cmd_actuators();
+    if (!strcmp(c, "scenario")) return cmd_scenario(argc - 2, argv + 2);
+    if (!strcmp(c, "strata")) {
+        if (argc != 3) {
+            fprintf(stderr, "%s: strata: expected one FILE\n", prog);
+            return EX_USAGE;
+        }
+        return cmd_strata(argv[2]);
+    }
+    fprintf(stderr, "%s: unknown command '%s' (try '%s help')\n", prog, c, prog);
+    return EX_USAGE;
+}

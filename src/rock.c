@@ -1,0 +1,162 @@
+/* rock.c - the rock power laws and stratigraphy by depth */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drl.h"
+
+static const char *const coef_name[11] = {"", "A1", "A2", "A3", "A4", "A5",
+                                          "A6", "A7", "A8", "A9", "A10"};
+
+drl_status drl_rock_check(const drl_rock *r, drl_err *err)
+{
+    const char *nm = r->name[0] ? r->name : "rock";
+    for (int i = 1; i <= 10; i++) {
+        if (isnan(r->a[i]))
+            return drl_err_set(err, DRL_EINVAL,
+                               "%s: coefficient %s is missing", nm,
+                               coef_name[i]);
+        if (!isfinite(r->a[i]))
+            return drl_err_set(err, DRL_EINVAL,
+                               "%s: coefficient %s must be finite", nm,
+                               coef_name[i]);
+    }
+    static const int scale[3] = {1, 6, 8};
+    for (int j = 0; j < 3; j++)
+        if (r->a[scale[j]] < 0)
+            return drl_err_set(err, DRL_EINVAL,
+                               "%s: coefficient %s must not be negative, got %g",
+                               nm, coef_name[scale[j]], r->a[scale[j]]);
+    return DRL_OK;
+}
+
+void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o)
+{
+    if (!(w > 0)) { /* also catches NaN: no thrust, no cutting */
+        o->rop = o->pdist = o->rn = 0.0;
+        return;
+    }
+    const double *a = r->a;
+    double lw = log(w);
+    o->pdist = a[6] * exp(a[7] * lw);
+    if (!(n > 0)) {
+        o->rop = o->rn = 0.0;
+        return;
+    }
+    double ln = log(n);
+    o->rop = a[1] * exp(a[2] * lw + a[3] * ln);
+    o->rn = a[8] * exp(a[9] * lw + a[10] * ln);
+}
+
+void drl_strata_clear(drl_strata *s) { s->n = 0; }
+
+drl_status drl_strata_add(drl_strata *s, double top, const drl_rock *r,
+                          drl_err *err)
+{
+    if (s->n >= DRL_STRATA_MAX)
+        return drl_err_set(err, DRL_EINVAL,
+                           "stratigraphy: more than %d layers", DRL_STRATA_MAX);
+    if (!isfinite(top))
+        return drl_err_set(err, DRL_EINVAL,
+                           "stratigraphy: layer %d: depth must be finite",
+                           s->n + 1);
+    if (s->n > 0 && !(top > s->top[s->n - 1]))
+        return drl_err_set(err, DRL_EINVAL,
+                           "stratigraphy: layer %d: top %g ft is not below "
+                           "the previous layer's top %g ft (layers go in "
+                           "increasing depth)", s->n + 1, top,
+                           s->top[s->n - 1]);
+    drl_status st = drl_rock_check(r, err);
+    if (st) return st;
+    s->top[s->n] = top;
+    s->rock[s->n] = *r;
+    s->n++;
+    return DRL_OK;
+}
+
+drl_status drl_strata_check(const drl_strata *s, drl_err *err)
+{
+    if (s->n < 1)
+        return drl_err_set(err, DRL_EINVAL, "stratigraphy: no layers");
+    for (int i = 0; i < s->n; i++) {
+        if (i > 0 && !(s->top[i] > s->top[i - 1]))
+            return drl_err_set(err, DRL_EINVAL,
+                               "stratigraphy: layer %d is out of depth order",
+                               i + 1);
+        drl_status st = drl_rock_check(&s->rock[i], err);
+        if (st) return st;
+    }
+    return DRL_OK;
+}
+
+int drl_strata_find(const drl_strata *s, double d, int i)
+{
+    if (i < 0 || i >= s->n) i = 0;
+    while (i + 1 < s->n && d >= s->top[i + 1]) i++;
+    while (i > 0 && d < s->top[i]) i--;
+    return i;
+}
+
+drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
+                            drl_err *err)
+{
+    drl_strata_clear(s);
+    int line = 1;
+    const char *p = text;
+    while (*p) {
+        const char *eol = strchr(p, '\n');
+        size_t len = eol ? (size_t)(eol - p) : strlen(p);
+        double v[11];
+        int nv = 0;
+        const char *q = p, *end = p + len;
+        while (q < end) {
+            while (q < end && isspace((unsigned char)*q)) q++;
+            if (q >= end || *q == '#') break;
+            int col = (int)(q - p) + 1;
+            size_t tl = 0;
+            while (q + tl < end && !isspace((unsigned char)q[tl]) &&
+                   q[tl] != '#')
+                tl++;
+            /* strtod reads in place, so a long number is still one number;
+             * it must end exactly where the token ends */
+            char *ep;
+            errno = 0;
+            double x = strtod(q, &ep);
+            if (ep != q + tl || (errno == ERANGE && fabs(x) > 1.0) ||
+                !isfinite(x))
+                return drl_err_set(err, DRL_EPARSE,
+                                   "%s:%d:%d: expected a number, found '%.*s'",
+                                   name, line, col, tl > 40 ? 40 : (int)tl, q);
+            if (nv == 11)
+                return drl_err_set(err, DRL_EPARSE,
+                                   "%s:%d:%d: too many numbers: a row is "
+                                   "depth and A1..A10 (11 numbers)",
+                                   name, line, col);
+            v[nv++] = x;
+            q += tl;
+        }
+        if (nv > 0 && nv < 11)
+            return drl_err_set(err, DRL_EPARSE,
+                               "%s:%d: expected 11 numbers (depth, A1..A10), "
+                               "found %d", name, line, nv);
+        if (nv == 11) {
+            drl_rock r;
+            memset(&r, 0, sizeof r);
+            snprintf(r.name, sizeof r.name, "%s row %d", name, line);
+            for (int i = 1; i <= 10; i++) r.a[i] = v[i];
+            drl_err e2;
+            if (drl_strata_add(s, v[0], &r, &e2))
+                return drl_err_set(err, DRL_EPARSE, "%s:%d:1: %s", name, line,
+                                   e2.msg);
+        }
+        line++;
+        if (!eol) break;
+        p = eol + 1;
+    }
+    if (s->n == 0)
+        return drl_err_set(err, DRL_EPARSE, "%s: no layers in the table", name);
+    return DRL_OK;
+}

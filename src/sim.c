@@ -1,0 +1,223 @@
+/* sim.c - the fixed-step, multi-rate simulator */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drl.h"
+
+void drl_simcfg_default(drl_simcfg *c)
+{
+    c->dt = 1.0 / 400.0;
+    c->t_max = 600.0;
+    c->depth_stop = 0.0;
+    c->d0 = 0.0;
+    c->decim = 1;
+    c->rpm_set = 0.0;
+}
+
+drl_status drl_rec_init(drl_rec *r, size_t cap, drl_err *err)
+{
+    r->n = 0;
+    r->cap = 0;
+    r->rows = NULL;
+    if (cap == 0) return DRL_OK;
+    r->rows = malloc(cap * sizeof *r->rows);
+    if (!r->rows)
+        return drl_err_set(err, DRL_ENOMEM,
+                           "recorder: cannot allocate %zu rows", cap);
+    r->cap = cap;
+    return DRL_OK;
+}
+
+void drl_rec_free(drl_rec *r)
+{
+    free(r->rows);
+    r->rows = NULL;
+    r->n = r->cap = 0;
+}
+
+drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
+                        const drl_drill *drill, const drl_strata *strata,
+                        drl_ctl *ctl, const drl_sched *feed_sched,
+                        const drl_sched *rpm_sched, drl_err *err)
+{
+    if (!(cfg->dt > 0) || !isfinite(cfg->dt))
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: plant step dt must be positive, got %g",
+                           cfg->dt);
+    if (!(cfg->t_max > 0) || !isfinite(cfg->t_max))
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: time limit must be positive and finite, got %g",
+                           cfg->t_max);
+    if (!isfinite(cfg->d0) || !isfinite(cfg->depth_stop))
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: start and stop depths must be finite");
+    if (cfg->depth_stop > 0 && cfg->depth_stop <= cfg->d0)
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: stop depth %g ft is not below the start "
+                           "depth %g ft", cfg->depth_stop, cfg->d0);
+    if (cfg->decim < 1)
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: recording decimation must be 1 or more");
+    if (!strata)
+        return drl_err_set(err, DRL_EINVAL, "run: no stratigraphy");
+    drl_status st = drl_strata_check(strata, err);
+    if (st) return st;
+    if (!ctl && !feed_sched)
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: needs a controller or a feed schedule");
+    if (!rpm_sched && !(cfg->rpm_set >= 0 && isfinite(cfg->rpm_set)))
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: rpm set-point must be zero or positive");
+    memset(sim, 0, sizeof *sim);
+    sim->cfg = *cfg;
+    sim->drill = *drill;
+    drl_err e2;
+    if ((st = drl_act_set_rate(&sim->drill.feed, cfg->dt, &e2)))
+        return drl_err_set(err, st, "feed %s", e2.msg);
+    if ((st = drl_act_set_rate(&sim->drill.rot, cfg->dt, &e2)))
+        return drl_err_set(err, st, "rotary %s", e2.msg);
+    sim->ctl_div = 1;
+    if (ctl) {
+        double r = ctl->ts / cfg->dt;
+        long d = lround(r);
+        if (d < 1 || fabs(r - (double)d) > 1e-6 * r)
+            return drl_err_set(err, DRL_EINVAL,
+                               "run: controller period %g s is not a whole "
+                               "multiple of the plant step %g s", ctl->ts,
+                               cfg->dt);
+        sim->ctl_div = (int)d;
+    }
+    sim->strata = strata;
+    sim->ctl = ctl;
+    sim->feed_sched = feed_sched;
+    sim->rpm_sched = rpm_sched;
+    drl_sim_reset(sim);
+    return DRL_OK;
+}
+
+void drl_sim_reset(drl_sim *sim)
+{
+    /* initial conditions are zero, as in the thesis' Section 7.1 */
+    drl_act_reset(&sim->drill.feed, 0.0);
+    drl_act_reset(&sim->drill.rot, 0.0);
+    if (sim->ctl) drl_ctl_reset(sim->ctl);
+    memset(&sim->s, 0, sizeof sim->s);
+    sim->s.depth = sim->cfg.d0;
+    sim->s.layer = drl_strata_find(sim->strata, sim->cfg.d0, 0);
+    drl_plant_eval(&sim->drill.cfg, &sim->strata->rock[sim->s.layer], 0.0,
+                   0.0, &sim->s);
+    drl_plantcache_reset(&sim->pc);
+    sim->t = 0;
+    sim->k = 0;
+    sim->mode = 0;
+    sim->stopped_by = DRL_STOP_TIME;
+}
+
+size_t drl_sim_rows_needed(const drl_sim *sim)
+{
+    double steps = ceil(sim->cfg.t_max / sim->cfg.dt);
+    return (size_t)(steps / sim->cfg.decim) + 3;
+}
+
+static void fill_row(const drl_sim *sim, drl_row *r)
+{
+    const drl_plantsig *s = &sim->s;
+    r->t = sim->t;
+    r->depth = s->depth;
+    r->feed_cmd = s->feed_cmd;
+    r->feed = s->feed;
+    r->rpm_cmd = s->rpm_cmd;
+    r->rpm = s->rpm;
+    r->rop = s->rop;
+    r->prot = s->prot;
+    r->rn = s->rn;
+    r->mode = sim->mode;
+    r->mse = drl_mse(&sim->drill.cfg, s->feed, s->rpm, s->prot, s->rop);
+}
+
+static drl_status emit(drl_sim *sim, drl_rec *rec, drl_sink_fn sink, void *ctx,
+                       drl_err *err)
+{
+    drl_row row;
+    fill_row(sim, &row);
+    if (rec) {
+        if (rec->n >= rec->cap)
+            return drl_err_set(err, DRL_ENOMEM,
+                               "run: recorder full at t = %.4f s (%zu rows)",
+                               sim->t, rec->cap);
+        rec->rows[rec->n++] = row;
+    }
+    if (sink && sink(ctx, &row))
+        return drl_err_set(err, DRL_EIO,
+                           "run: the log sink failed at t = %.4f s", sim->t);
+    return DRL_OK;
+}
+
+/* name the first non-finite state, so a diverging run says where */
+static drl_status diverged(const drl_sim *sim, drl_err *err)
+{
+    const drl_plantsig *s = &sim->s;
+    const char *what = "plant";
+    if (sim->ctl && !isfinite(sim->ctl->rn.i)) what = "R/N PIV integrator";
+    else if (sim->ctl && !isfinite(sim->ctl->prot.i)) what = "Prot PIV integrator";
+    else if (!isfinite(s->feed_cmd)) what = "feed command";
+    else if (!isfinite(s->feed)) what = "feed actuator";
+    else if (!isfinite(s->rpm)) what = "rotary actuator";
+    else if (!isfinite(s->prot)) what = "rotation pressure";
+    else if (!isfinite(s->rop)) what = "penetration rate";
+    else if (!isfinite(s->depth)) what = "depth integrator";
+    return drl_err_set(err, DRL_EDIVERGE,
+                       "run: %s diverged (NaN or infinite) at t = %.4f s",
+                       what, sim->t);
+}
+
+drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
+                       void *ctx, drl_err *err)
+{
+    const drl_simcfg *c = &sim->cfg;
+    drl_plantsig *s = &sim->s;
+    const long kmax = (long)ceil(c->t_max / c->dt - 1e-9);
+    int fh = 0, rh = 0, cphase = 0, decim = 0;
+    drl_status st;
+    for (;;) {
+        sim->t = (double)sim->k * c->dt;
+        /* inputs */
+        if (sim->rpm_sched) {
+            double x = sim->rpm_sched->by_depth ? s->depth : sim->t;
+            s->rpm_cmd = drl_sched_at(sim->rpm_sched, x, &rh);
+        } else {
+            s->rpm_cmd = c->rpm_set;
+        }
+        if (sim->ctl) {
+            if (cphase == 0) { /* controller samples, then holds (ZOH) */
+                s->feed_cmd = drl_ctl_step(sim->ctl, s->rn, s->prot);
+                sim->mode = sim->ctl->sup.mode;
+            }
+            if (++cphase == sim->ctl_div) cphase = 0;
+        } else {
+            double x = sim->feed_sched->by_depth ? s->depth : sim->t;
+            s->feed_cmd = drl_sched_at(sim->feed_sched, x, &fh);
+        }
+        /* plant */
+        double w = drl_act_step(&sim->drill.feed, s->feed_cmd);
+        double n = drl_act_step(&sim->drill.rot, s->rpm_cmd);
+        s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
+        drl_plant_eval_c(&sim->drill.cfg, &sim->strata->rock[s->layer], w, n,
+                         s, &sim->pc);
+        if (!isfinite(s->feed_cmd + s->feed + s->rpm + s->prot + s->rop +
+                      s->depth))
+            return diverged(sim, err);
+        int stop_depth = c->depth_stop > 0 && s->depth >= c->depth_stop;
+        int stop_time = sim->k >= kmax;
+        if (decim == 0 || stop_depth || stop_time) {
+            st = emit(sim, rec, sink, ctx, err);
+            if (st) return st;
+        }
+        if (++decim == c->decim) decim = 0;
+        if (stop_depth) { sim->stopped_by = DRL_STOP_DEPTH; return DRL_OK; }
+        if (stop_time) { sim->stopped_by = DRL_STOP_TIME; return DRL_OK; }
+        s->depth += s->rop * c->dt / 3600.0;
+        sim->k++;
+    }
+}

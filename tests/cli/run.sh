@@ -1,0 +1,89 @@
+#!/bin/sh
+# CLI tests: exit codes, located error messages, and the CSV log read back
+# by pandas.  Prints "N passed, M failed" and exits non-zero on a failure.
+DRL=${DRL:-build/drl}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect_exit NAME CODE CMD...: the command exits with CODE
+expect_exit() {
+    name=$1 code=$2
+    shift 2
+    "$@" >"$T/out" 2>"$T/err"
+    got=$?
+    if [ "$got" -eq "$code" ]; then ok; else bad "$name: exit $got, expected $code"; cat "$T/err"; fi
+}
+# expect_err NAME TEXT: the last command's stderr holds TEXT exactly
+expect_err() {
+    if grep -qF -- "$2" "$T/err"; then ok; else bad "$1: stderr lacks '$2'"; cat "$T/err"; fi
+}
+
+expect_exit usage_without_command_is_64 64 "$DRL"
+expect_exit unknown_command_is_64 64 "$DRL" frobnicate
+expect_err unknown_command_names_it "unknown command 'frobnicate'"
+expect_exit help_is_0 0 "$DRL" --help
+expect_exit scenario_unknown_section_is_64 64 "$DRL" scenario 7.9
+expect_err scenario_unknown_section_says_expected "expected 7.1, 7.2, 7.3 or 7.4"
+expect_exit scenario_bad_every_is_64 64 "$DRL" scenario 7.4 --every 0
+
+# stratdata tables: a good one, then located errors
+cat >"$T/good.txt" <<'TXT'
+# depth A1 A2 A3 A4 A5 A6 A7 A8 A9 A10
+0  0.001178  0.9 1.085  1.443  0.6364 5.046  0.791  0.000235  0.9 0.085
+1  0.49012 0.4889 0.6191 2.8638 1.6986 14.525 0.664  0.098  0.4889 -0.3809
+999 0.029  0.614  1.028  2.3376 1.1594 11.756 0.707  0.0058 0.614  0.028
+TXT
+expect_exit strata_good_table_is_0 0 "$DRL" strata "$T/good.txt"
+if [ "$(grep -c '^[0-9]' "$T/out")" -eq 3 ]; then ok; else bad "strata lists 3 layers"; fi
+sed 's/0.4889 0.6191/0.4889 O.6191/' "$T/good.txt" >"$T/typo.txt"
+expect_exit strata_typo_is_65 65 "$DRL" strata "$T/typo.txt"
+expect_err strata_typo_is_located "$T/typo.txt:3:19: expected a number, found 'O.6191'"
+printf '0 1 2 3\n' >"$T/short.txt"
+expect_exit strata_short_row_is_65 65 "$DRL" strata "$T/short.txt"
+expect_err strata_short_row_is_located "$T/short.txt:1: expected 11 numbers (depth, A1..A10), found 4"
+printf '1 1 1 1 1 1 1 1 1 1 1\n0 1 1 1 1 1 1 1 1 1 1\n' >"$T/order.txt"
+expect_exit strata_out_of_order_is_65 65 "$DRL" strata "$T/order.txt"
+expect_err strata_out_of_order_is_located "$T/order.txt:2:1: stratigraphy: layer 2: top 0 ft is not below"
+: >"$T/empty.txt"
+expect_exit strata_empty_is_65 65 "$DRL" strata "$T/empty.txt"
+expect_err strata_empty_says_so "no layers in the table"
+expect_exit strata_missing_file_is_66 66 "$DRL" strata "$T/nope.txt"
+printf '0 1\0002\n' >"$T/bin.txt"
+expect_exit strata_binary_is_65 65 "$DRL" strata "$T/bin.txt"
+
+# the CSV log: exact header, and pandas reads it back
+expect_exit scenario_csv_is_0 0 "$DRL" scenario 7.4 --csv "$T/run.csv" --every 40
+if [ "$(head -n 1 "$T/run.csv")" = "t,depth,feed_cmd,feed,rpm_cmd,rpm,rop,prot,rn,mode,mse" ]; then ok; else bad "csv header"; fi
+expect_exit scenario_csv_to_unwritable_is_74 74 "$DRL" scenario 7.4 --csv "$T/no/such/dir/x.csv"
+PY=/usr/bin/python3
+if "$PY" -c 'import pandas' 2>/dev/null; then
+    if "$PY" - "$T/run.csv" <<'PYEOF'
+import sys, pandas as pd
+d = pd.read_csv(sys.argv[1])
+cols = ["t","depth","feed_cmd","feed","rpm_cmd","rpm","rop","prot","rn","mode","mse"]
+assert list(d.columns) == cols, d.columns
+assert len(d) > 100, len(d)
+assert all(str(d[c].dtype).startswith(("float", "int")) for c in cols)
+assert d["t"].is_monotonic_increasing
+assert abs(d["t"].diff().dropna().median() - 0.1) < 1e-9     # every 40th 400 Hz step
+assert d["depth"].iloc[0] == 0.1 and d["depth"].iloc[-1] >= 5.0
+assert set(d["mode"].unique()) == {0, 1}
+assert not d.isna().any().any()
+PYEOF
+    then ok; else bad "pandas reads the run log"; fi
+else
+    bad "pandas missing (make deps installs python3-pandas)"
+fi
+
+# the demo prints the layer table beside the thesis
+expect_exit demo_is_0 0 "$DRL" demo
+for layer in "Bankston Fork Limestone" "Sandy Shale" "Anvil Rock Sandstone" "Lawson Shale" "Brereton Limestone"; do
+    if grep -q "^$layer" "$T/out"; then ok; else bad "demo shows $layer"; fi
+done
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
