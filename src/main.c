@@ -254,7 +254,17 @@ static int cmd_strata(const char *path)
     return EX_OKAY;
 }
 
-typedef struct { FILE *f; } csv_ctx;
+/* the log takes every n-th row; the summary sees them all */
+typedef struct { FILE *f; long every, k; } csv_ctx;
+
+static int csv_every(void *p, const drl_row *row)
+{
+    csv_ctx *c = p;
+    int rc = 0;
+    if (c->k % c->every == 0) rc = drl_csv_row(c->f, row);
+    c->k++;
+    return rc;
+}
 
 static int cmd_scenario(int argc, char **argv)
 {
@@ -293,7 +303,7 @@ static int cmd_scenario(int argc, char **argv)
     if (!sc) return EX_SOFTWARE;
     drl_status st = drl_scenario_init(sc, sec, &rc, &e);
     if (st) { free(sc); return fail(exit_for(st), "scenario", &e); }
-    sc->sim.cfg.decim = (int)every;
+    sc->sim.cfg.decim = 1;
     FILE *f = NULL;
     if (csv) {
         f = strcmp(csv, "-") == 0 ? stdout : fopen(csv, "w");
@@ -308,7 +318,12 @@ static int cmd_scenario(int argc, char **argv)
     if (!st) st = drl_rec_init(&rec, drl_sim_rows_needed(&sc->sim), &e);
     if (!st) {
         drl_sim_reset(&sc->sim);
-        st = drl_sim_run(&sc->sim, &rec, f ? drl_csv_sink : NULL, f, &e);
+        csv_ctx cc = {f, every, 0};
+        st = drl_sim_run(&sc->sim, &rec, f ? csv_every : NULL, &cc, &e);
+        /* the log always ends with the row the run stopped on */
+        if (!st && f && (cc.k - 1) % every != 0 &&
+            drl_csv_row(f, &rec.rows[rec.n - 1]))
+            st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
     }
     if (f && f != stdout && fclose(f) && !st)
         st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
@@ -318,8 +333,8 @@ static int cmd_scenario(int argc, char **argv)
     }
     FILE *o = (f == stdout) ? stderr : stdout;
     const drl_row *last = &rec.rows[rec.n - 1];
-    fprintf(o, "section %s: %zu rows, stopped by %s at t = %.2f s, depth %.3f ft\n",
-            sec_names[sec], rec.n,
+    fprintf(o, "section %s: %zu steps, stopped by %s at t = %.2f s, depth %.3f ft\n",
+            sec_names[sec], (size_t)sc->sim.k,
             sc->sim.stopped_by == DRL_STOP_DEPTH ? "depth" : "time limit",
             last->t, last->depth);
     drl_window all = {0, 0, 1e9};

@@ -69,23 +69,24 @@ drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
     if (!rpm_sched && !(cfg->rpm_set >= 0 && isfinite(cfg->rpm_set)))
         return drl_err_set(err, DRL_EINVAL,
                            "run: rpm set-point must be zero or positive");
-    memset(sim, 0, sizeof *sim);
-    sim->cfg = *cfg;
-    sim->drill = *drill;
+    /* cfg and drill may point into sim itself (re-initialising a run) */
+    drl_simcfg c = *cfg;
+    if (drill != &sim->drill) sim->drill = *drill;
+    sim->cfg = c;
     drl_err e2;
-    if ((st = drl_act_set_rate(&sim->drill.feed, cfg->dt, &e2)))
+    if ((st = drl_act_set_rate(&sim->drill.feed, c.dt, &e2)))
         return drl_err_set(err, st, "feed %s", e2.msg);
-    if ((st = drl_act_set_rate(&sim->drill.rot, cfg->dt, &e2)))
+    if ((st = drl_act_set_rate(&sim->drill.rot, c.dt, &e2)))
         return drl_err_set(err, st, "rotary %s", e2.msg);
     sim->ctl_div = 1;
     if (ctl) {
-        double r = ctl->ts / cfg->dt;
+        double r = ctl->ts / c.dt;
         long d = lround(r);
         if (d < 1 || fabs(r - (double)d) > 1e-6 * r)
             return drl_err_set(err, DRL_EINVAL,
                                "run: controller period %g s is not a whole "
                                "multiple of the plant step %g s", ctl->ts,
-                               cfg->dt);
+                               c.dt);
         sim->ctl_div = (int)d;
     }
     sim->strata = strata;

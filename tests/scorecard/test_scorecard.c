@@ -34,9 +34,10 @@ static const struct { const char *id, *why; } xfail[] = {
      "overall K below ~2, and then the Sandy Shale and limestone tails "
      "(S13, S14) no longer settle; see docs/reconstruction.md"},
     {"S22",
-     "follows S11: with K = 8 the untuned 7.3 loop recovers as fast as the "
-     "tuned one, so the 1 ft peaks are equal (0.748) and 7.4 spends 1.19 s "
-     "above 0.55 against 0.90 s in 7.3"},
+     "the same switch jump sets the 7.4 peak at 0.748, so 7.3 would need "
+     "0.85, and no K (0.5-8) or feed limit (4600-10000 psi) tried takes it "
+     "above 0.82; with K = 8 the untuned loop also recovers as fast as the "
+     "tuned one (1.19 s above 0.55 in 7.4, 0.90 s in 7.3)"},
     {"E72",
      "the untuned Prot loop on the hydraulic drill is still settling from "
      "the 4 ft switch in the 4.6-5.0 ft tail (feed swing 9.6 %, limit 5 %); "

@@ -423,6 +423,24 @@ static void sim_no_thrust_before_schedule_drills_nothing(void **state)
     }
 }
 
+/* re-initialising a run from its own cfg and drill must not lose them */
+static void sim_reinit_from_its_own_cfg_and_drill(void **state)
+{
+    fixture *f = *state;
+    run_ok(f);
+    size_t n = f->rec.n;
+    double dlast = f->rec.rows[n - 1].depth;
+    drl_err err;
+    assert_int_equal(drl_sim_init(&f->sim, &f->sim.cfg, &f->sim.drill,
+                                  &f->strata, NULL, &f->feed, NULL, &err),
+                     DRL_OK);
+    assert_true(f->sim.cfg.dt == DT);
+    f->rec.n = 0;
+    assert_int_equal(drl_sim_run(&f->sim, &f->rec, NULL, NULL, &err), DRL_OK);
+    assert_int_equal(f->rec.n, n);
+    assert_true(f->rec.rows[n - 1].depth == dlast);
+}
+
 #define T(fn) cmocka_unit_test_setup_teardown(fn, setup, teardown)
 
 int main(void)
@@ -446,6 +464,7 @@ int main(void)
         T(sim_sink_failure_stops_with_eio),
         T(sim_recorder_too_small_gives_enomem),
         T(sim_no_thrust_before_schedule_drills_nothing),
+        T(sim_reinit_from_its_own_cfg_and_drill),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
