@@ -111,7 +111,7 @@ $(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
 
 recon-search: $(LIB)
 	$(CC) $(ALL_CFLAGS) -Isrc tests/tools/recon_search.c $(LIB) $(LDLIBS) -o $(BUILD)/recon_search
-	$(BUILD)/recon_search
+	$(BUILD)/recon_search $(RECON_ARGS)
 
 install: $(DRL)
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)

@@ -91,6 +91,28 @@ static void score_eq(const drl_rec *r, drl_claim *c)
         100 * worst, drl_thesis_tails[at][0], drl_thesis_tails[at][1]);
 }
 
+/* tail-mean prot of both limestone tails within 2800 +/- 60 psi */
+static void prot_tails(const drl_rec *r, drl_claim *c)
+{
+    double p0 = tail_mean(r, C_PROT, 0), p4 = tail_mean(r, C_PROT, 4);
+    set(c, fabs(p0 - 2800) <= 60 && fabs(p4 - 2800) <= 60,
+        mn2(band(p0, 2800, 60), band(p4, 2800, 60)),
+        "tail prot %.0f, %.0f psi", p0, p4);
+}
+
+/* margin of the three middle tails' mean rn within 0.5 +/- tol, and their
+ * values into got */
+static double rn_tails(const drl_rec *r, double tol, char *got, size_t n)
+{
+    double v[3], m = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        v[i] = tail_mean(r, C_RN, 1 + i);
+        m = mn2(m, band(v[i], 0.5, tol));
+    }
+    snprintf(got, n, "tails %.3f %.3f %.3f in/rev", v[0], v[1], v[2]);
+    return m;
+}
+
 static const int limestone[2] = {0, 4}, middle[3] = {1, 2, 3};
 
 static void score71(const drl_rec *r, drl_claim *c)
@@ -152,17 +174,10 @@ static void score72(const drl_rec *r, drl_claim *c)
     }
     set(&c[4], mmin == 1, mode_lim - 1.0, "lowest mode in the limestone tails %g", mmin);
     set(&c[5], mmax == 0, -mode_mid, "highest mode in the middle tails %g", mmax);
-    double p0 = tail_mean(r, C_PROT, 0), p4 = tail_mean(r, C_PROT, 4);
-    set(&c[6], fabs(p0 - 2800) <= 60 && fabs(p4 - 2800) <= 60,
-        mn2(band(p0, 2800, 60), band(p4, 2800, 60)),
-        "tail prot %.0f, %.0f psi", p0, p4);
-    double rn1 = tail_mean(r, C_RN, 1), rn2 = tail_mean(r, C_RN, 2),
-           rn3 = tail_mean(r, C_RN, 3);
-    set(&c[7], fabs(rn1 - 0.5) <= 0.03 && fabs(rn2 - 0.5) <= 0.03 &&
-                   fabs(rn3 - 0.5) <= 0.03,
-        mn2(mn2(band(rn1, 0.5, 0.03), band(rn2, 0.5, 0.03)),
-            band(rn3, 0.5, 0.03)),
-        "tail rn %.3f %.3f %.3f in/rev", rn1, rn2, rn3);
+    prot_tails(r, &c[6]);
+    char got[80];
+    double m = rn_tails(r, 0.03, got, sizeof got);
+    set(&c[7], m >= 0, m, "%s", got);
     double a = drl_q_max(r, C_RN, dw(0.5, 0.9 - 1e-9));
     double b = drl_q_max(r, C_RN, dw(1.4 + 1e-9, 5.0));
     set(&c[8], a <= 0.6 && b <= 0.6, (0.6 - fmax(a, b)) / 0.1,
@@ -183,17 +198,10 @@ static void score73(const drl_rec *r, drl_claim *c)
     double ss = tail_mean(r, C_FEED, 1);
     set(&c[11], pf >= 1.3 * ss, (pf / ss - 1.3) / 0.3, "peak feed %.0f psi = %.2f x tail %.0f", pf,
         pf / ss, ss);
-    double p0 = tail_mean(r, C_PROT, 0), p4 = tail_mean(r, C_PROT, 4);
-    set(&c[12], fabs(p0 - 2800) <= 60 && fabs(p4 - 2800) <= 60,
-        mn2(band(p0, 2800, 60), band(p4, 2800, 60)),
-        "tail prot %.0f, %.0f psi", p0, p4);
-    double rn1 = tail_mean(r, C_RN, 1), rn2 = tail_mean(r, C_RN, 2),
-           rn3 = tail_mean(r, C_RN, 3);
-    set(&c[13], fabs(rn1 - 0.5) <= 0.03 && fabs(rn2 - 0.5) <= 0.03 &&
-                    fabs(rn3 - 0.5) <= 0.03,
-        mn2(mn2(band(rn1, 0.5, 0.03), band(rn2, 0.5, 0.03)),
-            band(rn3, 0.5, 0.03)),
-        "tail rn %.3f %.3f %.3f in/rev", rn1, rn2, rn3);
+    prot_tails(r, &c[12]);
+    char got[80];
+    double m = rn_tails(r, 0.03, got, sizeof got);
+    set(&c[13], m >= 0, m, "%s", got);
     double mn = 1e9, mx = -1e9;
     for (int i = 0; i < 5; i++) {
         double v = tail_mean(r, C_RPM, i);
@@ -221,22 +229,14 @@ static void score74(const drl_rec *r, const drl_rec *r73, drl_claim *c)
     set(&c[17], pmax <= 3300, (3300 - pmax) / 100, "max prot %.0f psi", pmax);
     double fmx = drl_q_max(r, C_FEED, tw(0, 1e9));
     set(&c[18], fmx < 3000, (3000 - fmx) / 100, "max feed %.0f psi", fmx);
-    double p0 = tail_mean(r, C_PROT, 0), p4 = tail_mean(r, C_PROT, 4);
-    set(&c[19], fabs(p0 - 2800) <= 60 && fabs(p4 - 2800) <= 60,
-        mn2(band(p0, 2800, 60), band(p4, 2800, 60)),
-        "tail prot %.0f, %.0f psi", p0, p4);
+    prot_tails(r, &c[19]);
     double pk = drl_q_max(r, C_RN, dw(0.9, 1.4));
     double mid = drl_q_max(r, C_RN, dw(1.5, 4.0));
-    double rn1 = tail_mean(r, C_RN, 1), rn2 = tail_mean(r, C_RN, 2),
-           rn3 = tail_mean(r, C_RN, 3);
-    set(&c[20], pk >= 0.6 && pk <= 0.8 && mid <= 0.55 &&
-                    fabs(rn1 - 0.5) <= 0.02 && fabs(rn2 - 0.5) <= 0.02 &&
-                    fabs(rn3 - 0.5) <= 0.02,
-        mn2(mn2(mn2(pk - 0.6, 0.8 - pk) / 0.1, (0.55 - mid) / 0.05),
-            mn2(mn2(band(rn1, 0.5, 0.02), band(rn2, 0.5, 0.02)),
-                band(rn3, 0.5, 0.02))),
-        "peak %.3f, max 1.5-4 ft %.3f, tails %.3f %.3f %.3f", pk, mid, rn1,
-        rn2, rn3);
+    char got[80];
+    double mt = rn_tails(r, 0.02, got, sizeof got);
+    set(&c[20], pk >= 0.6 && pk <= 0.8 && mid <= 0.55 && mt >= 0,
+        mn2(mn2(mn2(pk - 0.6, 0.8 - pk) / 0.1, (0.55 - mid) / 0.05), mt),
+        "peak %.3f, max 1.5-4 ft %.3f, %s", pk, mid, got);
     double pk73 = drl_q_max(r73, C_RN, dw(0.9, 1.4));
     double ta = drl_q_time_above(r, C_RN, 0.55, dw(1.0, 5.0));
     double ta73 = drl_q_time_above(r73, C_RN, 0.55, dw(1.0, 5.0));

@@ -52,20 +52,28 @@ drl_status drl_tf_init(drl_tf *tf, const double *num, int nnum,
     return DRL_OK;
 }
 
-drl_status drl_tf_lag1(drl_tf *tf, double k, double tau, double theta,
-                       double ts, drl_err *err)
+/* what every continuous lag needs: a finite gain, a delay >= 0, ts > 0 */
+static drl_status lag_check(double k, double theta, double ts, drl_err *err)
 {
     if (!isfinite(k))
         return drl_err_set(err, DRL_EINVAL, "gain: must be finite");
-    if (!(tau > 0.0) || !isfinite(tau))
-        return drl_err_set(err, DRL_EINVAL,
-                           "time constant: must be positive, got %g", tau);
     if (!(theta >= 0.0) || !isfinite(theta))
         return drl_err_set(err, DRL_EINVAL,
                            "delay: must be zero or positive, got %g s", theta);
     if (!(ts > 0.0) || !isfinite(ts))
         return drl_err_set(err, DRL_EINVAL,
                            "sample time: must be positive, got %g", ts);
+    return DRL_OK;
+}
+
+drl_status drl_tf_lag1(drl_tf *tf, double k, double tau, double theta,
+                       double ts, drl_err *err)
+{
+    if (!(tau > 0.0) || !isfinite(tau))
+        return drl_err_set(err, DRL_EINVAL,
+                           "time constant: must be positive, got %g", tau);
+    drl_status st = lag_check(k, theta, ts, err);
+    if (st) return st;
     /* theta = n ts + f: the fraction f splits the ZOH step between two
      * input samples (modified z-transform), so no delay is rounded away */
     double whole = floor(theta / ts + 1e-9);
@@ -123,20 +131,14 @@ static void expm3(double m[3][3], double out[3][3])
 drl_status drl_tf_lag2(drl_tf *tf, double k, double wn, double zeta,
                        double theta, double ts, drl_err *err)
 {
-    if (!isfinite(k))
-        return drl_err_set(err, DRL_EINVAL, "gain: must be finite");
     if (!(wn > 0.0) || !isfinite(wn))
         return drl_err_set(err, DRL_EINVAL,
                            "natural frequency: must be positive, got %g", wn);
     if (!(zeta > 0.0) || !isfinite(zeta))
         return drl_err_set(err, DRL_EINVAL,
                            "damping ratio: must be positive, got %g", zeta);
-    if (!(theta >= 0.0) || !isfinite(theta))
-        return drl_err_set(err, DRL_EINVAL,
-                           "delay: must be zero or positive, got %g s", theta);
-    if (!(ts > 0.0) || !isfinite(ts))
-        return drl_err_set(err, DRL_EINVAL,
-                           "sample time: must be positive, got %g", ts);
+    drl_status st = lag_check(k, theta, ts, err);
+    if (st) return st;
     /* controllable canonical form, augmented with the held input */
     double m[3][3] = {{0, ts, 0},
                       {-wn * wn * ts, -2 * zeta * wn * ts, ts},
