@@ -47,7 +47,7 @@ int drl_csv_header(FILE *f)
 
 int drl_csv_row(FILE *f, const drl_row *r)
 {
-    int n = fprintf(f, "%.6f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.5f,%d,%.1f\n",
+    int n = fprintf(f, "%.6f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.5f,%d,%.7g\n",
                     r->t, r->depth, r->feed_cmd, r->feed, r->rpm_cmd, r->rpm,
                     r->rop, r->prot, r->rn, (int)r->mode, r->mse);
     return n < 0 ? -1 : 0;

@@ -27,7 +27,8 @@ typedef enum {
     DRL_EDIVERGE = -2, /* a state became NaN or infinite */
     DRL_ENOMEM = -3,
     DRL_EIO = -4,
-    DRL_EPARSE = -5 /* a text table could not be read */
+    DRL_EPARSE = -5, /* a text table could not be read */
+    DRL_ESTOP = -6   /* a run ended before reaching its goal */
 } drl_status;
 
 typedef struct {
@@ -242,7 +243,9 @@ typedef struct {
     int layer;
 } drl_plantsig;
 
-/* what the last evaluation computed, to skip logs when W or N repeat */
+/* What the last evaluation computed, to skip logs when W or N repeat.
+ * Reset it before first use and whenever a rock's coefficients change in
+ * place (the cache keys on the rock's address, W and N). */
 typedef struct {
     const drl_rock *rock;
     double w, lw, pdist, n, rop, rn;
@@ -258,7 +261,9 @@ void drl_plant_eval(const drl_plantcfg *c, const drl_rock *r, double w,
 /* the simulator's form: leaves s->mse NaN (computed only for logged rows) */
 void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
                       double n_act, drl_plantsig *s, drl_plantcache *pc);
-/* Teale (1965) specific energy, psi; 0 when R <= 0 (undefined there). */
+/* Teale (1965) specific energy, psi; 0 while R < DRL_MSE_ROP_MIN, where
+ * the bit is not cutting and the formula has no meaning. */
+#define DRL_MSE_ROP_MIN 0.01 /* ft/hr */
 double drl_mse(const drl_plantcfg *c, double w, double n, double prot,
                double rop);
 
@@ -273,10 +278,11 @@ typedef enum {
 } drl_aw;
 
 typedef struct {
-    double k;             /* overall gain K */
-    double kp, ki, kv;    /* Eq. 21 */
+    double k;             /* overall gain K: scales kp and ki, not kv */
+    double kp, ki, kv;    /* u = K (kp e + ki int e) - kv d/dt yf  (Eq. 21) */
     int ki_per_sample;    /* 1: ki acts per controller sample, not per s */
-    double tau;           /* output filter 1/(tau s + 1), s; 0 = none */
+    double tau;           /* 1/(tau s + 1) on y before the velocity term
+                             (Figure 49), s; 0 = none.  No effect if kv = 0 */
     double umin, umax;    /* output saturation */
     double imin, imax;    /* integrator limits, output units */
     double preload;       /* integrator value at reset, output units */
@@ -397,6 +403,9 @@ typedef struct {
 } drl_simcfg;
 
 typedef enum { DRL_STOP_DEPTH, DRL_STOP_TIME } drl_stop;
+
+/* longest run, in plant steps (80 years at 400 Hz) */
+#define DRL_STEPS_MAX 1e12
 
 typedef struct {
     drl_simcfg cfg;

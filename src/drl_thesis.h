@@ -90,8 +90,11 @@ typedef struct {
 
 drl_status drl_scenario_init(drl_scenario *sc, drl_section sec,
                              const drl_recon *rc, drl_err *err);
-/* runs and records the whole scenario into rec (allocated here) */
-drl_status drl_scenario_run(drl_scenario *sc, drl_rec *rec, drl_err *err);
+/* Runs and records the whole scenario into rec (allocated here; the
+ * caller frees it, also on error); sink may be NULL.  A closed-loop
+ * scenario that does not reach 5 ft returns DRL_ESTOP. */
+drl_status drl_scenario_run(drl_scenario *sc, drl_rec *rec, drl_sink_fn sink,
+                            void *ctx, drl_err *err);
 
 /* ------------------------------------------------------ the scorecard */
 

@@ -25,6 +25,7 @@ const char *drl_status_name(drl_status s)
     case DRL_ENOMEM: return "out of memory";
     case DRL_EIO: return "i/o error";
     case DRL_EPARSE: return "parse error";
+    case DRL_ESTOP: return "run ended early";
     }
     return "unknown";
 }

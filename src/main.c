@@ -54,6 +54,7 @@ static int exit_for(drl_status st)
     case DRL_EINVAL:
     case DRL_EPARSE: return EX_DATAERR;
     case DRL_EIO: return EX_IOERR;
+    case DRL_ESTOP:
     default: return EX_SOFTWARE;
     }
 }
@@ -79,7 +80,8 @@ static int run_scenario(drl_section sec, drl_scenario **out, drl_rec *rec,
         return DRL_ENOMEM;
     }
     drl_status st = drl_scenario_init(sc, sec, &rc, e);
-    if (!st) st = drl_scenario_run(sc, rec, e);
+    rec->rows = NULL;
+    if (!st) st = drl_scenario_run(sc, rec, NULL, NULL, e);
     if (st) {
         free(sc);
         drl_rec_free(rec);
@@ -314,20 +316,21 @@ static int cmd_scenario(int argc, char **argv)
         }
         if (drl_csv_header(f)) st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
     }
-    drl_rec rec;
-    if (!st) st = drl_rec_init(&rec, drl_sim_rows_needed(&sc->sim), &e);
-    if (!st) {
-        drl_sim_reset(&sc->sim);
-        csv_ctx cc = {f, every, 0};
-        st = drl_sim_run(&sc->sim, &rec, f ? csv_every : NULL, &cc, &e);
-        /* the log always ends with the row the run stopped on */
-        if (!st && f && (cc.k - 1) % every != 0 &&
-            drl_csv_row(f, &rec.rows[rec.n - 1]))
-            st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
-    }
+    drl_rec rec = {0, 0, NULL};
+    csv_ctx cc = {f, every, 0};
+    if (!st) st = drl_scenario_run(sc, &rec, f ? csv_every : NULL, &cc, &e);
+    /* the log always ends with the row the run stopped on, also when the
+     * run failed: what was computed is kept, valid CSV up to that row */
+    if (f && rec.n > 0 && (cc.k - 1) % every != 0 &&
+        drl_csv_row(f, &rec.rows[rec.n - 1]) && !st)
+        st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
     if (f && f != stdout && fclose(f) && !st)
         st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
     if (st) {
+        if (f && f != stdout && rec.n > 0)
+            fprintf(stderr, "%s: %s holds the log up to t = %.4f s\n", prog,
+                    csv, rec.rows[rec.n - 1].t);
+        drl_rec_free(&rec);
         free(sc);
         return fail(exit_for(st), "scenario", &e);
     }
@@ -347,7 +350,21 @@ static int cmd_scenario(int argc, char **argv)
     return EX_OKAY;
 }
 
+static int dispatch(int argc, char **argv);
+
+/* output that sat in stdout's buffer can still fail (a full disk, a closed
+ * pipe): that is an i/o error, not success */
 int main(int argc, char **argv)
+{
+    int rc = dispatch(argc, argv);
+    if (fflush(stdout) || ferror(stdout)) {
+        fprintf(stderr, "%s: standard output: write error\n", prog);
+        if (rc == EX_OKAY || rc == EX_CLAIM) rc = EX_IOERR;
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2) return usage(stderr, EX_USAGE);
     const char *c = argv[1];

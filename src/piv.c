@@ -109,7 +109,9 @@ double drl_piv_step(drl_piv *p, double r, double y)
         break;
     case DRL_AW_CLAMP: {
         double ut = pt + inew - dv;
-        if (!((ut > c->umax && e > 0) || (ut < c->umin && e < 0))) p->i = inew;
+        /* the increment's sign, not e's: K or Ki may be negative */
+        if (!((ut > c->umax && di > 0) || (ut < c->umin && di < 0)))
+            p->i = inew;
         break;
     }
     case DRL_AW_BACKCALC: {

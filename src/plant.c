@@ -19,7 +19,8 @@ void drl_plantcfg_default(drl_plantcfg *c)
 double drl_mse(const drl_plantcfg *c, double w, double n, double prot,
                double rop)
 {
-    if (!(rop > 0) || !(c->bit_area > 0)) return 0.0;
+    /* below 0.01 ft/hr the bit is not cutting and e grows without bound */
+    if (!(rop >= DRL_MSE_ROP_MIN) || !(c->bit_area > 0)) return 0.0;
     double f = c->lbf_per_psi * (w > 0 ? w : 0);          /* lbf */
     double torque = c->ftlbf_per_psi * prot * 12.0;         /* in-lbf */
     double r = rop * 12.0 / 60.0;                            /* in/min */

@@ -106,10 +106,12 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
     drl_strata_clear(s);
     int line = 1;
     const char *p = text;
+    if (strncmp(p, "\xEF\xBB\xBF", 3) == 0) p += 3; /* a UTF-8 BOM */
     while (*p) {
         const char *eol = strchr(p, '\n');
         size_t len = eol ? (size_t)(eol - p) : strlen(p);
         double v[11];
+        int cols[11];
         int nv = 0;
         const char *q = p, *end = p + len;
         while (q < end) {
@@ -122,10 +124,14 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
                 tl++;
             /* strtod reads in place, so a long number is still one number;
              * it must end exactly where the token ends */
+            /* plain decimals only: strtod alone would take 0x10 and inf */
+            int plain = 1;
+            for (size_t i = 0; i < tl; i++)
+                if (!strchr("0123456789+-.eE", q[i])) plain = 0;
             char *ep;
             errno = 0;
             double x = strtod(q, &ep);
-            if (ep != q + tl || (errno == ERANGE && fabs(x) > 1.0) ||
+            if (!plain || ep != q + tl || (errno == ERANGE && fabs(x) > 1.0) ||
                 !isfinite(x))
                 return drl_err_set(err, DRL_EPARSE,
                                    "%s:%d:%d: expected a number, found '%.*s'",
@@ -135,6 +141,7 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
                                    "%s:%d:%d: too many numbers: a row is "
                                    "depth and A1..A10 (11 numbers)",
                                    name, line, col);
+            cols[nv] = col;
             v[nv++] = x;
             q += tl;
         }
@@ -145,12 +152,20 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
         if (nv == 11) {
             drl_rock r;
             memset(&r, 0, sizeof r);
-            snprintf(r.name, sizeof r.name, "%s row %d", name, line);
+            snprintf(r.name, sizeof r.name, "layer %d", s->n + 1);
             for (int i = 1; i <= 10; i++) r.a[i] = v[i];
+            /* point at the coefficient at fault, or at the depth */
+            int at = cols[0];
+            for (int i = 1; i <= 10; i++) {
+                drl_rock one;
+                memset(&one, 0, sizeof one);
+                one.a[i] = r.a[i];
+                if (drl_rock_check(&one, NULL)) { at = cols[i]; break; }
+            }
             drl_err e2;
             if (drl_strata_add(s, v[0], &r, &e2))
-                return drl_err_set(err, DRL_EPARSE, "%s:%d:1: %s", name, line,
-                                   e2.msg);
+                return drl_err_set(err, DRL_EPARSE, "%s:%d:%d: %s", name, line,
+                                   at, e2.msg);
         }
         line++;
         if (!eol) break;

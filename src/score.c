@@ -266,7 +266,7 @@ drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
     drl_status st = DRL_OK;
     for (int s = 0; s < 4 && !st; s++) {
         st = drl_scenario_init(sc, (drl_section)s, rc, err);
-        if (!st) st = drl_scenario_run(sc, &rec[s], err);
+        if (!st) st = drl_scenario_run(sc, &rec[s], NULL, NULL, err);
     }
     if (!st) {
         score71(&rec[0], out);

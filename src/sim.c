@@ -1,5 +1,6 @@
 /* sim.c - the fixed-step, multi-rate simulator */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,6 +22,9 @@ drl_status drl_rec_init(drl_rec *r, size_t cap, drl_err *err)
     r->cap = 0;
     r->rows = NULL;
     if (cap == 0) return DRL_OK;
+    if (cap > SIZE_MAX / sizeof *r->rows)
+        return drl_err_set(err, DRL_ENOMEM,
+                           "recorder: %zu rows do not fit in memory", cap);
     r->rows = malloc(cap * sizeof *r->rows);
     if (!r->rows)
         return drl_err_set(err, DRL_ENOMEM,
@@ -49,6 +53,10 @@ drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
         return drl_err_set(err, DRL_EINVAL,
                            "run: time limit must be positive and finite, got %g",
                            cfg->t_max);
+    if (cfg->t_max / cfg->dt > DRL_STEPS_MAX)
+        return drl_err_set(err, DRL_EINVAL,
+                           "run: time limit %g s is more than %.0e steps of "
+                           "%g s", cfg->t_max, DRL_STEPS_MAX, cfg->dt);
     if (!isfinite(cfg->d0) || !isfinite(cfg->depth_stop))
         return drl_err_set(err, DRL_EINVAL,
                            "run: start and stop depths must be finite");
@@ -167,6 +175,7 @@ static drl_status diverged(const drl_sim *sim, drl_err *err)
     else if (!isfinite(s->rpm)) what = "rotary actuator";
     else if (!isfinite(s->prot)) what = "rotation pressure";
     else if (!isfinite(s->rop)) what = "penetration rate";
+    else if (!isfinite(s->rn)) what = "penetration per revolution";
     else if (!isfinite(s->depth)) what = "depth integrator";
     return drl_err_set(err, DRL_EDIVERGE,
                        "run: %s diverged (NaN or infinite) at t = %.4f s",
@@ -206,8 +215,10 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
         drl_plant_eval_c(&sim->drill.cfg, &sim->strata->rock[s->layer], w, n,
                          s, &sim->pc);
-        if (!isfinite(s->feed_cmd + s->feed + s->rpm + s->prot + s->rop +
-                      s->depth))
+        /* one by one: a sum could overflow from finite values */
+        if (!(isfinite(s->feed_cmd) && isfinite(s->feed) && isfinite(s->rpm) &&
+              isfinite(s->prot) && isfinite(s->rop) && isfinite(s->rn) &&
+              isfinite(s->depth)))
             return diverged(sim, err);
         int stop_depth = c->depth_stop > 0 && s->depth >= c->depth_stop;
         int stop_time = sim->k >= kmax;

@@ -77,6 +77,10 @@ drl_status drl_tf_lag1(drl_tf *tf, double k, double tau, double theta,
     /* theta = n ts + f: the fraction f splits the ZOH step between two
      * input samples (modified z-transform), so no delay is rounded away */
     double whole = floor(theta / ts + 1e-9);
+    if (whole > DRL_DELAY_MAX)
+        return drl_err_set(err, DRL_EINVAL,
+                           "delay: %g s is more than %d samples of %g s",
+                           theta, DRL_DELAY_MAX, ts);
     double f = theta - whole * ts;
     if (f < 0) f = 0;
     double a = exp(-ts / tau);
@@ -139,6 +143,11 @@ drl_status drl_tf_lag2(drl_tf *tf, double k, double wn, double zeta,
                            "damping ratio: must be positive, got %g", zeta);
     drl_status st = lag_check(k, theta, ts, err);
     if (st) return st;
+    double nd = round(theta / ts);
+    if (nd > DRL_DELAY_MAX)
+        return drl_err_set(err, DRL_EINVAL,
+                           "delay: %g s is more than %d samples of %g s",
+                           theta, DRL_DELAY_MAX, ts);
     /* controllable canonical form, augmented with the held input */
     double m[3][3] = {{0, ts, 0},
                       {-wn * wn * ts, -2 * zeta * wn * ts, ts},
@@ -150,7 +159,7 @@ drl_status drl_tf_lag2(drl_tf *tf, double k, double wn, double zeta,
     double c1 = k * wn * wn; /* C = [K wn^2, 0] */
     double num[3] = {0.0, c1 * b1, c1 * (-a22 * b1 + a12 * b2)};
     double den[3] = {1.0, -(a11 + a22), a11 * a22 - a12 * a21};
-    return drl_tf_init(tf, num, 3, den, 3, (int)lround(theta / ts), ts, err);
+    return drl_tf_init(tf, num, 3, den, 3, (int)nd, ts, err);
 }
 
 drl_status drl_tf_parallel(drl_tf *out, const drl_tf *f, const drl_tf *g,
@@ -260,6 +269,7 @@ double drl_hist_step(drl_hist *h, const drl_tf *tf, double u, int ny)
 {
     hist_push_u(h, u);
     double y = hist_out(h, tf);
+    if (fabs(y) < 1e-200) y = 0; /* a decayed lag must not crawl in subnormals */
     hist_push_y(h, y, ny);
     return y;
 }

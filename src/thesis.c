@@ -109,7 +109,7 @@ void drl_recon_default(drl_recon *r)
     r->k_rn = 8.0;          /* one overall K for both loops: Table 11's */
     r->k_prot = 8.0;        /* untuned Prot gains need it to settle */
     r->ki_per_sample = 0;   /* Ki per second, as Simulink's K Ts/(z-1) */
-    r->tau_rn = 0.05;       /* output filters: 2.5 controller periods */
+    r->tau_rn = 0.05;       /* velocity-path filters: 2.5 periods */
     r->tau_prot = 0.05;
     r->umax = 4600;         /* feed command limit: first switch near */
                             /* 0.21 ft, W capped at 0.648 x 4600 psi */
@@ -262,15 +262,16 @@ drl_status drl_scenario_init(drl_scenario *sc, drl_section sec,
                         NULL, NULL, err);
 }
 
-drl_status drl_scenario_run(drl_scenario *sc, drl_rec *rec, drl_err *err)
+drl_status drl_scenario_run(drl_scenario *sc, drl_rec *rec, drl_sink_fn sink,
+                            void *ctx, drl_err *err)
 {
     drl_status st = drl_rec_init(rec, drl_sim_rows_needed(&sc->sim), err);
     if (st) return st;
     drl_sim_reset(&sc->sim);
-    st = drl_sim_run(&sc->sim, rec, NULL, NULL, err);
+    st = drl_sim_run(&sc->sim, rec, sink, ctx, err);
     if (st) return st;
     if (sc->sec != DRL_SEC71 && sc->sim.stopped_by != DRL_STOP_DEPTH)
-        return drl_err_set(err, DRL_EINVAL,
+        return drl_err_set(err, DRL_ESTOP,
                            "scenario did not reach 5 ft in %g s (depth %.3f ft)",
                            sc->sim.cfg.t_max, sc->sim.s.depth);
     return DRL_OK;

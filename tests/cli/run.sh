@@ -51,6 +51,14 @@ expect_err strata_out_of_order_is_located "$T/order.txt:2:1: stratigraphy: layer
 : >"$T/empty.txt"
 expect_exit strata_empty_is_65 65 "$DRL" strata "$T/empty.txt"
 expect_err strata_empty_says_so "no layers in the table"
+printf '0 -1 1 1 1 1 1 1 1 1 1\n' >"$T/neg.txt"
+expect_exit strata_negative_coefficient_is_65 65 "$DRL" strata "$T/neg.txt"
+expect_err strata_negative_coefficient_points_at_it "$T/neg.txt:1:3: layer 1: coefficient A1 must not be negative, got -1"
+printf '0 0x10 1 1 1 1 1 1 1 1 1\n' >"$T/hex.txt"
+expect_exit strata_hex_is_65 65 "$DRL" strata "$T/hex.txt"
+expect_err strata_hex_is_not_a_number "$T/hex.txt:1:3: expected a number, found '0x10'"
+printf '\357\273\2770 1 1 1 1 1 1 1 1 1 1\r\n' >"$T/bom.txt"
+expect_exit strata_bom_and_crlf_are_read 0 "$DRL" strata "$T/bom.txt"
 expect_exit strata_missing_file_is_66 66 "$DRL" strata "$T/nope.txt"
 printf '0 1\0002\n' >"$T/bin.txt"
 expect_exit strata_binary_is_65 65 "$DRL" strata "$T/bin.txt"
@@ -77,6 +85,13 @@ PYEOF
     then ok; else bad "pandas reads the run log"; fi
 else
     bad "pandas missing (make deps installs python3-pandas)"
+fi
+
+# output that cannot be written is an i/o error, not success
+if [ -w /dev/full ]; then
+    "$DRL" demo >/dev/full 2>"$T/err"
+    if [ $? -eq 74 ]; then ok; else bad "demo_to_full_disk_is_74"; fi
+    expect_err full_disk_is_reported "standard output: write error"
 fi
 
 # the demo prints the layer table beside the thesis

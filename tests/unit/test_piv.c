@@ -453,6 +453,29 @@ static void piv_track_next_output_equals_value_with_integral(void **state)
                  "%g)", u, u - 7.0, c.k * c.ki * 2.0 * c.ts);
 }
 
+/* a reverse-acting loop (K < 0) winds the other way; the clamp must look
+ * at the integrator's increment, not at the error's sign */
+static void piv_clamp_recovers_in_reverse_acting_loop(void **state)
+{
+    (void)state;
+    drl_piv p;
+    drl_pivcfg c = base_cfg();
+    c.k = -1.0;
+    c.ki = 1.0;
+    c.umin = -1.0;
+    c.umax = 1.0;
+    c.aw = DRL_AW_CLAMP;
+    init_ok(&p, &c);
+    for (int i = 0; i < 100; i++) drl_piv_step(&p, 0.0, 1.0); /* e = -1 */
+    assert_close(drl_piv_step(&p, 0.0, 1.0), 1.0, 1e-9);
+    double held = p.i;
+    assert_true(held <= 1.0 + 0.1 + 1e-12); /* stopped near saturation */
+    /* the error reverses: the output must leave saturation within a few
+     * samples, not after unwinding a large integral */
+    int n = 0;
+    while (drl_piv_step(&p, 1.0, 0.0) > 0.0 && n < 1000) n++;
+    assert_true(n < 20);
+}
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -478,6 +501,7 @@ int main(void)
         cmocka_unit_test(piv_track_next_output_equals_value_p_only),
         cmocka_unit_test(piv_track_respects_integrator_limits),
         cmocka_unit_test(piv_track_next_output_equals_value_with_integral),
+        cmocka_unit_test(piv_clamp_recovers_in_reverse_acting_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

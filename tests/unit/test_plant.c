@@ -124,7 +124,7 @@ static void mse_zero_when_rop_not_positive(void **state)
     assert_true(drl_mse(&c, 2000.0, 60.0, 1200.0, 0.0) == 0.0);
     assert_true(drl_mse(&c, 2000.0, 60.0, 1200.0, -3.0) == 0.0);
     assert_true(drl_mse(&c, 2000.0, 60.0, 1200.0, NAN) == 0.0);
-    double m = drl_mse(&c, 2000.0, 60.0, 1200.0, 1e-3);
+    double m = drl_mse(&c, 2000.0, 60.0, 1200.0, 2 * DRL_MSE_ROP_MIN);
     assert_true(isfinite(m) && m > 0);
 }
 
@@ -142,6 +142,16 @@ static void plant_eval_mse_is_teale_of_its_own_signals(void **state)
     assert_true(isfinite(s.mse) && s.mse > 0);
 }
 
+/* a bit that barely moves is not cutting: MSE 0, not a huge number */
+static void mse_is_zero_below_the_cutting_floor(void **state)
+{
+    (void)state;
+    drl_plantcfg c;
+    drl_plantcfg_default(&c);
+    assert_true(drl_mse(&c, 1000, 60, 2000, DRL_MSE_ROP_MIN * 0.5) == 0.0);
+    double e = drl_mse(&c, 1000, 60, 2000, DRL_MSE_ROP_MIN);
+    assert_true(e > 0 && isfinite(e));
+}
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -152,6 +162,7 @@ int main(void)
         cmocka_unit_test(mse_matches_teale_by_hand),
         cmocka_unit_test(mse_zero_when_rop_not_positive),
         cmocka_unit_test(plant_eval_mse_is_teale_of_its_own_signals),
+        cmocka_unit_test(mse_is_zero_below_the_cutting_floor),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

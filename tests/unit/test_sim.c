@@ -443,6 +443,36 @@ static void sim_reinit_from_its_own_cfg_and_drill(void **state)
 
 #define T(fn) cmocka_unit_test_setup_teardown(fn, setup, teardown)
 
+/* R/N overflowing alone must stop the run: no inf row is written */
+static void sim_nonfinite_rn_alone_is_divergence(void **state)
+{
+    fixture *f = *state;
+    drl_rock r = const_rock(R0, 0.0);
+    r.a[10] = 400.0; /* N^400 overflows at 60 rpm; R stays finite */
+    drl_strata_clear(&f->strata);
+    drl_err err;
+    assert_int_equal(drl_strata_add(&f->strata, 0.0, &r, &err), DRL_OK);
+    assert_int_equal(init_open(f, &err), DRL_OK);
+    assert_int_equal(drl_rec_init(&f->rec, drl_sim_rows_needed(&f->sim), &err),
+                     DRL_OK);
+    assert_int_equal(drl_sim_run(&f->sim, &f->rec, NULL, NULL, &err),
+                     DRL_EDIVERGE);
+    assert_msg_has(&err, "penetration per revolution");
+    for (size_t i = 0; i < f->rec.n; i++)
+        assert_true(isfinite(f->rec.rows[i].rn));
+}
+
+static void sim_rejects_runs_too_long_to_count_and_huge_recorders(void **state)
+{
+    fixture *f = *state;
+    drl_err err;
+    f->cfg.t_max = 5e14;
+    assert_int_equal(init_open(f, &err), DRL_EINVAL);
+    assert_msg_has(&err, "time limit");
+    drl_rec r;
+    assert_int_equal(drl_rec_init(&r, SIZE_MAX / 8, &err), DRL_ENOMEM);
+    assert_null(r.rows);
+}
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -465,6 +495,8 @@ int main(void)
         T(sim_recorder_too_small_gives_enomem),
         T(sim_no_thrust_before_schedule_drills_nothing),
         T(sim_reinit_from_its_own_cfg_and_drill),
+        T(sim_nonfinite_rn_alone_is_divergence),
+        T(sim_rejects_runs_too_long_to_count_and_huge_recorders),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

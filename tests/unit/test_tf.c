@@ -535,6 +535,25 @@ static void lti_reset_u0_starts_at_steady_state(void **state)
     }
 }
 
+/* a delay too long for the ring is an error, never a silent wrap */
+static void lags_reject_delays_beyond_the_ring(void **state)
+{
+    (void)state;
+    drl_tf tf;
+    drl_err err;
+    const double bad[] = {1e12, 1e30, (DRL_DELAY_MAX + 1.5) * 0.01};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(drl_tf_lag1(&tf, 1, 1, bad[i], 0.01, &err), DRL_EINVAL);
+        assert_msg_has(&err, "more than");
+        assert_int_equal(drl_tf_lag2(&tf, 1, 1, 0.7, bad[i], 0.01, &err),
+                         DRL_EINVAL);
+        assert_msg_has(&err, "more than");
+    }
+    /* the longest allowed still works */
+    assert_int_equal(drl_tf_lag1(&tf, 1, 1, DRL_DELAY_MAX * 0.01, 0.01, &err),
+                     DRL_OK);
+    assert_int_equal(tf.delay, DRL_DELAY_MAX);
+}
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -566,6 +585,7 @@ int main(void)
         cmocka_unit_test(stepinfo_signal_hand_made_falling),
         cmocka_unit_test(stepinfo_signal_rejects_bad_input),
         cmocka_unit_test(lti_reset_u0_starts_at_steady_state),
+        cmocka_unit_test(lags_reject_delays_beyond_the_ring),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
