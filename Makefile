@@ -101,7 +101,7 @@ demo: deps $(DRL)
 	$(DRL) demo
 
 # the benchmark measures an LTO build of the same sources (cross-file
-# inlining of the block steps is worth about 25 %), in its own folder
+# inlining of the block steps is worth about 20 %), in its own folder
 bench:
 	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench
 	build/lto/bench
