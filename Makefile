@@ -18,7 +18,9 @@ LDLIBS = -lm
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c
+           src/thesis.c src/score.c \
+           src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
+           src/builtin.c src/script.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl
@@ -35,7 +37,8 @@ DEPS = gcc make pkg-config libcmocka-dev python3-pandas
 
 all: $(DRL)
 
-$(BUILD)/%.o: src/%.c src/drl.h src/drl_thesis.h | $(BUILD)/tests
+HEADERS = src/drl.h src/drl_thesis.h src/lang.h src/lang_int.h
+$(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 $(LIB): $(CORE_OBJ)

@@ -5,8 +5,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <limits.h>
+#include <unistd.h>
+
 #include "drl.h"
 #include "drl_thesis.h"
+#include "lang.h"
 
 #define DRL_VERSION "0.1.0"
 
@@ -22,6 +26,11 @@ static int usage(FILE *f, int code)
             "usage: %s COMMAND [ARGS]\n"
             "\n"
             "commands:\n"
+            "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
+            "                           run a .drl script: its runs, prints and\n"
+            "                           asserts; CSV logs to DIR/<run>.csv\n"
+            "  check FILE               parse and check a script, no simulation\n"
+            "  help TOPIC               a builtin's signature and what it does\n"
             "  demo                     run the Section 7.4 scenario; print each\n"
             "                           layer's tail beside the thesis\n"
             "  scenario SEC [--csv FILE] [--every N]\n"
@@ -34,8 +43,9 @@ static int usage(FILE *f, int code)
             "  help | --help            this text\n"
             "  version | --version\n"
             "\n"
-            "exit status: 0 ok, 1 a scorecard claim failed, 64 usage, 65 bad\n"
-            "input data, 66 input not found, 70 simulation error, 74 i/o error\n",
+            "exit status: 0 ok, 1 an assert or scorecard claim failed, 64 usage,\n"
+            "65 bad input data or script error, 66 input not found, 70 simulation\n"
+            "or internal error, 74 i/o error\n",
             prog);
     return code;
 }
@@ -350,6 +360,114 @@ static int cmd_scenario(int argc, char **argv)
     return EX_OKAY;
 }
 
+/* where `use "thesis"` finds the stdlib: $DRL_STDLIB, else next to the
+ * program (build/drl -> stdlib/, bin/drl -> share/drl/stdlib/) */
+static const char *stdlib_dir(char *buf, size_t n)
+{
+    const char *env = getenv("DRL_STDLIB");
+    if (env && *env) return env;
+    char exe[PATH_MAX];
+    ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (l <= 0) return "stdlib";
+    exe[l] = 0;
+    char *s = strrchr(exe, '/');
+    if (s) *s = 0;
+    static const char *const tries[] = {"/../stdlib", "/../share/drl/stdlib"};
+    for (size_t i = 0; i < sizeof tries / sizeof tries[0]; i++) {
+        snprintf(buf, n, "%s%s/thesis.drl", exe, tries[i]);
+        if (access(buf, R_OK) == 0) {
+            snprintf(buf, n, "%s%s", exe, tries[i]);
+            return buf;
+        }
+    }
+    return "stdlib";
+}
+
+static void print_line(void *ctx, const char *line)
+{
+    (void)ctx;
+    printf("%s\n", line);
+}
+
+static int cmd_script(int argc, char **argv, int check_only)
+{
+    drl_script_opts o;
+    memset(&o, 0, sizeof o);
+    char lib[PATH_MAX + 64];
+    o.stdlib_dir = stdlib_dir(lib, sizeof lib);
+    o.check_only = check_only;
+    o.out = print_line;
+    const char *file = NULL;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
+            o.out_dir = argv[++i];
+        } else if (!check_only && !strcmp(a, "--only") && i + 1 < argc) {
+            o.only = argv[++i];
+        } else if (!check_only && !strcmp(a, "--set") && i + 1 < argc) {
+            const char *eq = strchr(argv[++i], '=');
+            if (!eq || eq == argv[i] || o.nset >= 32) {
+                fprintf(stderr, "%s: --set expects NAME=VALUE, got '%s'\n",
+                        prog, argv[i]);
+                return EX_USAGE;
+            }
+            size_t nl = (size_t)(eq - argv[i]);
+            char *name = malloc(nl + 1);
+            if (!name) return EX_SOFTWARE;
+            memcpy(name, argv[i], nl);
+            name[nl] = 0;
+            o.set_name[o.nset] = name;
+            o.set_value[o.nset++] = eq + 1;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "%s: %s: unknown option '%s'\n", prog,
+                    check_only ? "check" : "run", a);
+            return EX_USAGE;
+        } else if (!file) {
+            file = a;
+        } else {
+            fprintf(stderr, "%s: %s: one FILE only, got '%s' too\n", prog,
+                    check_only ? "check" : "run", a);
+            return EX_USAGE;
+        }
+    }
+    if (!file) {
+        fprintf(stderr, "%s: %s: expected a FILE\n", prog,
+                check_only ? "check" : "run");
+        return EX_USAGE;
+    }
+    if (o.out_dir && access(o.out_dir, W_OK) != 0) {
+        fprintf(stderr, "%s: --out %s: %s\n", prog, o.out_dir, strerror(errno));
+        return EX_IOERR;
+    }
+    drl_script *s = drl_script_new(&o);
+    if (!s) return EX_SOFTWARE;
+    drl_script_status st = drl_script_run_file(s, file);
+    fflush(stdout);
+    for (int i = 0; i < drl_script_ndiags(s); i++) {
+        char buf[1024];
+        drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
+        fputs(buf, stderr);
+    }
+    if (st == DRL_SCRIPT_OK && check_only) printf("%s: ok\n", file);
+    drl_script_free(s);
+    for (int i = 0; i < o.nset; i++) free((char *)o.set_name[i]);
+    return (int)st;
+}
+
+static int cmd_help(const char *topic)
+{
+    const char *sig, *doc;
+    if (drl_lang_help(topic, &sig, &doc)) {
+        printf("%s\n  %s\n", sig, doc);
+        return EX_OKAY;
+    }
+    fprintf(stderr, "%s: help: no builtin '%s'; the builtins are:", prog, topic);
+    for (int i = 0; drl_lang_builtin(i); i++)
+        fprintf(stderr, "%s %s", i ? "," : "", drl_lang_builtin(i));
+    fprintf(stderr, "\n");
+    return EX_USAGE;
+}
+
 static int dispatch(int argc, char **argv);
 
 /* output that sat in stdout's buffer can still fail (a full disk, a closed
@@ -368,8 +486,12 @@ static int dispatch(int argc, char **argv)
 {
     if (argc < 2) return usage(stderr, EX_USAGE);
     const char *c = argv[1];
+    if ((!strcmp(c, "help") || !strcmp(c, "--help")) && argc == 3)
+        return cmd_help(argv[2]);
     if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h"))
         return usage(stdout, EX_OKAY);
+    if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, 0);
+    if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, 1);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("drl %s\n", DRL_VERSION);
         return EX_OKAY;

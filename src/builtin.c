@@ -1,0 +1,893 @@
+/* builtin.c - the .drl builtins: constructors of core objects, queries */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lang_int.h"
+
+typedef struct {
+    interp *in;
+    const node *call;
+    const char *fname;
+    int argc;
+    const value *argv;
+    const char *const *names;
+    const int *nlens;
+    unsigned used;
+} args;
+
+#define A(name_) args a = {in, call, name_, argc, argv, names, nlens, 0}
+
+static const node *where(const args *a, int i)
+{
+    return (i >= 0 && a->argv[i].at) ? a->argv[i].at : a->call;
+}
+
+static int find(args *a, const char *name, int pos)
+{
+    int i = ev_arg(a->argc, a->names, a->nlens, name, pos);
+    if (i >= 0) a->used |= 1u << i;
+    return i;
+}
+
+static const value *need(args *a, const char *name, int pos)
+{
+    int i = find(a, name, pos);
+    if (i < 0)
+        ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    return &a->argv[i];
+}
+
+static double num(args *a, const char *name, int pos, dim d)
+{
+    int i = find(a, name, pos);
+    if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_num(a->in, where(a, i), &a->argv[i], d, what);
+}
+
+static double num_or(args *a, const char *name, int pos, dim d, double dflt)
+{
+    int i = find(a, name, pos);
+    if (i < 0) return dflt;
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_num(a->in, where(a, i), &a->argv[i], d, what);
+}
+
+static void *obj(args *a, const char *name, int pos, okind k)
+{
+    int i = find(a, name, pos);
+    if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_obj(a->in, where(a, i), &a->argv[i], k, what);
+}
+
+/* every argument must have been asked for: a typo gets caught */
+static void done(args *a, const char *known)
+{
+    for (int i = 0; i < a->argc; i++) {
+        if (a->used & (1u << i)) continue;
+        if (a->names[i])
+            ev_error(a->in, where(a, i), "%s: unknown parameter '%.*s' (it "
+                     "takes %s)", a->fname, a->nlens[i], a->names[i], known);
+        ev_error(a->in, where(a, i), "%s: too many arguments (it takes %s)",
+                 a->fname, known);
+    }
+}
+
+static void *mkobj(interp *in, const node *at, size_t n)
+{
+    void *p = ar_alloc(&in->a, n);
+    if (!p) ev_error(in, at, "out of memory");
+    return p;
+}
+
+static value objv(okind k, void *p)
+{
+    value v = ev_nil();
+    v.k = V_OBJ;
+    v.ok = k;
+    v.obj = p;
+    return v;
+}
+
+static void core(interp *in, const node *at, const char *fname, drl_status st,
+                 const drl_err *e)
+{
+    if (st) ev_error(in, at, "%s: %s", fname, e->msg);
+}
+
+/* ----------------------------------------------------------- rocks */
+
+static value b_rock(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    A("rock");
+    drl_rock *r = mkobj(in, call, sizeof *r);
+    int ni = find(&a, "name", -1);
+    if (ni >= 0) {
+        if (argv[ni].k != V_STR) ev_error(in, where(&a, ni), "rock: 'name' is a string");
+        snprintf(r->name, sizeof r->name, "%.*s", argv[ni].slen, argv[ni].s);
+    } else {
+        snprintf(r->name, sizeof r->name, "rock");
+    }
+    static const char *const an[11] = {"", "a1", "a2", "a3", "a4", "a5", "a6",
+                                       "a7", "a8", "a9", "a10"};
+    for (int i = 1; i <= 10; i++)
+        r->a[i] = (i == 4 || i == 5) ? num_or(&a, an[i], -1, DIM_NONE, 0)
+                                     : num(&a, an[i], -1, DIM_NONE);
+    done(&a, "name and a1 to a10, the coefficients of Tables 6-8");
+    drl_err e;
+    core(in, call, "rock", drl_rock_check(r, &e), &e);
+    return objv(O_ROCK, r);
+}
+
+static value b_layers(interp *in, const node *call, int argc,
+                      const value *argv, const char *const *names,
+                      const int *nlens)
+{
+    A("layers");
+    double th = num(&a, "thickness", 0, DIM_FT);
+    const value *l = need(&a, "rocks", 1);
+    double top = num_or(&a, "from", 2, DIM_FT, 0);
+    done(&a, "thickness, rocks and from");
+    if (!(th > 0))
+        ev_error(in, where(&a, 0), "layers: thickness must be positive");
+    if (l->k != V_LIST || l->n == 0)
+        ev_error(in, where(&a, 1), "layers: 'rocks' is a list of rocks");
+    drl_strata *s = mkobj(in, call, sizeof *s);
+    drl_strata_clear(s);
+    for (int i = 0; i < l->n; i++) {
+        drl_rock *r = ev_want_obj(in, l->items[i].at ? l->items[i].at : call,
+                                  &l->items[i], O_ROCK, "layers: each rock");
+        drl_err e;
+        core(in, call, "layers", drl_strata_add(s, top + i * th, r, &e), &e);
+    }
+    return objv(O_STRATA, s);
+}
+
+static value b_table(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    (void)names;
+    (void)nlens;
+    if (argc != 1 || argv[0].k != V_REC || !argv[0].tkeys)
+        ev_error(in, call, "table: expected rows 'top: rock', as in "
+                 "'table { 0 ft: bankston_fork, 1 ft: sandy_shale }'");
+    const value *r = &argv[0];
+    drl_strata *s = mkobj(in, call, sizeof *s);
+    drl_strata_clear(s);
+    for (int i = 0; i < r->n; i++) {
+        double top = ev_want_num(in, r->tkeys[i].at, &r->tkeys[i], DIM_FT,
+                                 "table: a layer's top");
+        drl_rock *rk = ev_want_obj(in, r->items[i].at, &r->items[i], O_ROCK,
+                                   "table: a layer's rock");
+        drl_err e;
+        if (drl_strata_add(s, top, rk, &e))
+            ev_error(in, r->tkeys[i].at, "table: %s", e.msg);
+    }
+    return objv(O_STRATA, s);
+}
+
+static value b_stratdata(interp *in, const node *call, int argc,
+                         const value *argv, const char *const *names,
+                         const int *nlens)
+{
+    A("stratdata");
+    const value *p = need(&a, "file", 0);
+    done(&a, "file");
+    if (p->k != V_STR) ev_error(in, call, "stratdata: 'file' is a string");
+    char path[1024], dir[512];
+    const char *sl = strrchr(call->f->name, '/');
+    snprintf(dir, sizeof dir, "%.*s", sl ? (int)(sl - call->f->name) : 1,
+             sl ? call->f->name : ".");
+    if (p->slen > 0 && p->s[0] == '/')
+        snprintf(path, sizeof path, "%.*s", p->slen, p->s);
+    else
+        snprintf(path, sizeof path, "%s/%.*s", dir, p->slen, p->s);
+    const srcfile *f;
+    ev_load_file(in, call, path, &f);
+    drl_strata *s = mkobj(in, call, sizeof *s);
+    drl_err e;
+    if (drl_strata_parse(s, f->text, path, &e)) {
+        in->status = DRL_SCRIPT_ERROR;
+        ev_error(in, call, "%s", e.msg);
+    }
+    return objv(O_STRATA, s);
+}
+
+/* ------------------------------------------------------- dynamics */
+
+static value b_lag1(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    A("lag1");
+    double k = num(&a, "gain", 0, DIM_NONE);
+    double tau = num(&a, "tau", 1, DIM_S);
+    double th = num_or(&a, "delay", 2, DIM_S, 0);
+    double ts = num_or(&a, "ts", 3, DIM_S, 1.0 / 400);
+    done(&a, "gain, tau, delay and ts");
+    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_err e;
+    core(in, call, "lag1", drl_tf_lag1(tf, k, tau, th, ts, &e), &e);
+    return objv(O_TF, tf);
+}
+
+static value b_lag2(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    A("lag2");
+    double k = num(&a, "gain", 0, DIM_NONE);
+    double wn = num(&a, "wn", 1, DIM_HZ);
+    double z = num(&a, "zeta", 2, DIM_NONE);
+    double th = num_or(&a, "delay", 3, DIM_S, 0);
+    double ts = num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    done(&a, "gain, wn (rad/s), zeta, delay and ts");
+    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_err e;
+    core(in, call, "lag2", drl_tf_lag2(tf, k, wn, z, th, ts, &e), &e);
+    return objv(O_TF, tf);
+}
+
+static value b_two_modes(interp *in, const node *call, int argc,
+                         const value *argv, const char *const *names,
+                         const int *nlens)
+{
+    A("two_modes");
+    double k = num(&a, "gain", 0, DIM_NONE);
+    double t1 = num(&a, "tau1", 1, DIM_S);
+    double t2 = num(&a, "tau2", 2, DIM_S);
+    double c = num(&a, "share", 3, DIM_NONE);
+    double ts = num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    done(&a, "gain, tau1, tau2, share (of tau2) and ts");
+    if (!(c >= 0 && c <= 1))
+        ev_error(in, call, "two_modes: 'share' must be 0 to 1, got %g", c);
+    drl_tf f, s;
+    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_err e;
+    core(in, call, "two_modes", drl_tf_lag1(&f, k * (1 - c), t1, 0, ts, &e), &e);
+    core(in, call, "two_modes", drl_tf_lag1(&s, k * c, t2, 0, ts, &e), &e);
+    core(in, call, "two_modes", drl_tf_parallel(tf, &f, &s, &e), &e);
+    return objv(O_TF, tf);
+}
+
+static int num_list(interp *in, const node *at, const value *v, double *out,
+                    int max, const char *what)
+{
+    if (v->k != V_LIST)
+        ev_error(in, at, "%s: expected a list of numbers", what);
+    if (v->n > max) ev_error(in, at, "%s: at most %d coefficients", what, max);
+    for (int i = 0; i < v->n; i++)
+        out[i] = ev_want_num(in, v->items[i].at ? v->items[i].at : at,
+                             &v->items[i], DIM_NONE, what);
+    return v->n;
+}
+
+static value b_ztf(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    A("ztf");
+    double nu[DRL_TF_MAXORD + 1], de[DRL_TF_MAXORD + 1];
+    int inum = find(&a, "num", 0), iden = find(&a, "den", 1);
+    if (inum < 0 || iden < 0) ev_error(in, call, "ztf: needs 'num' and 'den'");
+    int nn = num_list(in, where(&a, inum), &argv[inum], nu, DRL_TF_MAXORD + 1,
+                      "ztf: 'num'");
+    int nd = num_list(in, where(&a, iden), &argv[iden], de, DRL_TF_MAXORD + 1,
+                      "ztf: 'den'");
+    double ts = num(&a, "ts", 2, DIM_S);
+    double dl = num_or(&a, "delay", 3, DIM_NONE, 0);
+    done(&a, "num, den (in powers of 1/z), ts and delay (samples)");
+    if (dl != floor(dl) || dl < 0 || dl > DRL_DELAY_MAX)
+        ev_error(in, call, "ztf: 'delay' is a whole number of samples, 0 to %d",
+                 DRL_DELAY_MAX);
+    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_err e;
+    core(in, call, "ztf", drl_tf_init(tf, nu, nn, de, nd, (int)dl, ts, &e), &e);
+    return objv(O_TF, tf);
+}
+
+static value b_single(interp *in, const node *call, int argc,
+                      const value *argv, const char *const *names,
+                      const int *nlens)
+{
+    A("single");
+    drl_tf *tf = obj(&a, "model", 0, O_TF);
+    done(&a, "model");
+    drl_act *ac = mkobj(in, call, sizeof *ac);
+    drl_err e;
+    core(in, call, "single", drl_act_init_single(ac, tf, &e), &e);
+    return objv(O_ACT, ac);
+}
+
+static value b_switched(interp *in, const node *call, int argc,
+                        const value *argv, const char *const *names,
+                        const int *nlens)
+{
+    A("switched");
+    drl_tf *up = obj(&a, "up", 0, O_TF);
+    drl_tf *dn = obj(&a, "down", 1, O_TF);
+    int idb = find(&a, "deadband", 2);
+    double db = 0;
+    if (idb >= 0) {
+        const value *v = &argv[idb];
+        if (v->k != V_NUM) ev_error(in, where(&a, idb), "switched: 'deadband' is a quantity");
+        /* in the units of the actuated signal: psi for feed, rpm for rotary */
+        if (dim_eq(v->d, DIM_PSI) || dim_none(v->d)) db = v->x;
+        else if (dim_eq(v->d, DIM_RPM)) db = v->x * 60.0;
+        else ev_error(in, where(&a, idb), "switched: 'deadband' is in psi or rpm");
+    }
+    drl_act_kind kind = DRL_ACT_THESIS;
+    int im = find(&a, "mode", 3);
+    if (im >= 0) {
+        if (ev_sym_is(&argv[im], "thesis")) kind = DRL_ACT_THESIS;
+        else if (ev_sym_is(&argv[im], "bumpless")) kind = DRL_ACT_BUMPLESS;
+        else ev_error(in, where(&a, im), "switched: 'mode' is thesis or bumpless");
+    }
+    done(&a, "up, down, deadband and mode");
+    drl_act *ac = mkobj(in, call, sizeof *ac);
+    drl_err e;
+    core(in, call, "switched", drl_act_init_switched(ac, kind, up, dn, db, &e), &e);
+    return objv(O_ACT, ac);
+}
+
+static value b_drill(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    A("drill");
+    drl_drill *d = mkobj(in, call, sizeof *d);
+    drl_act *f = obj(&a, "feed", 0, O_ACT);
+    drl_act *r = obj(&a, "rotary", 1, O_ACT);
+    d->feed = *f;
+    d->rot = *r;
+    drl_plantcfg_default(&d->cfg);
+    d->cfg.droop = num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
+    d->cfg.c0 = num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
+    d->cfg.c1 = num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 / 60.0) * 60.0;
+    done(&a, "feed, rotary, droop, c0 and c1");
+    if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
+        ev_error(in, call, "drill: 'droop' must be zero or positive");
+    return objv(O_DRILL, d);
+}
+
+/* ------------------------------------------------------- control */
+
+static value b_piv(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    A("piv");
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_pivcfg *c = mkobj(in, call, sizeof *c);
+    drl_pivcfg_default(c);
+    c->kp = num(&a, "kp", 0, DIM_NONE);
+    c->ki = num(&a, "ki", 1, DIM_NONE);
+    c->kv = num_or(&a, "kv", 2, DIM_NONE, 0);
+    c->k = num_or(&a, "k", -1, DIM_NONE, rc.k_rn);
+    c->tau = num_or(&a, "tau", -1, DIM_S, rc.tau_rn);
+    c->ts = num_or(&a, "ts", -1, DIM_S, rc.ctl_ts);
+    c->umin = num_or(&a, "umin", -1, DIM_PSI, 0);
+    c->umax = num_or(&a, "umax", -1, DIM_PSI, rc.umax);
+    c->imin = num_or(&a, "imin", -1, DIM_PSI, 0);
+    c->imax = num_or(&a, "imax", -1, DIM_PSI, c->umax);
+    c->preload = num_or(&a, "preload", -1, DIM_PSI, c->imin);
+    c->vmax = num_or(&a, "vmax", -1, DIM_PSI, 0);
+    c->tt = num_or(&a, "tt", -1, DIM_S, 1.0);
+    c->cond_band = num_or(&a, "band", -1, DIM_NONE, INFINITY);
+    c->aw = DRL_AW_CLAMP;
+    int iaw = find(&a, "antiwindup", -1);
+    if (iaw >= 0) {
+        const value *v = &argv[iaw];
+        if (ev_sym_is(v, "none")) c->aw = DRL_AW_NONE;
+        else if (ev_sym_is(v, "clamp")) c->aw = DRL_AW_CLAMP;
+        else if (ev_sym_is(v, "backcalc")) c->aw = DRL_AW_BACKCALC;
+        else if (ev_sym_is(v, "conditional")) c->aw = DRL_AW_CONDITIONAL;
+        else ev_error(in, where(&a, iaw), "piv: 'antiwindup' is none, clamp, "
+                      "backcalc or conditional");
+    }
+    int ips = find(&a, "ki_per_sample", -1);
+    if (ips >= 0) {
+        if (argv[ips].k != V_BOOL)
+            ev_error(in, where(&a, ips), "piv: 'ki_per_sample' is true or false");
+        c->ki_per_sample = argv[ips].b;
+    }
+    done(&a, "kp, ki, kv, k, tau, ts, umin, umax, imin, imax, preload, vmax, "
+         "antiwindup, tt, band and ki_per_sample");
+    drl_piv tmp;
+    drl_err e;
+    core(in, call, "piv", drl_piv_init(&tmp, c, &e), &e);
+    return objv(O_PIV, c);
+}
+
+static value b_presets(interp *in, const node *call, int argc,
+                       const value *argv, const char *const *names,
+                       const int *nlens)
+{
+    A("presets");
+    drl_presets *p = mkobj(in, call, sizeof *p);
+    p->rn_max = num(&a, "rn_max", 0, DIM_INREV) * 12.0;
+    p->rn_set = num(&a, "rn_set", 1, DIM_INREV) * 12.0;
+    p->pr_max = num(&a, "pr_max", 2, DIM_PSI);
+    p->pr_set = num(&a, "pr_set", 3, DIM_PSI);
+    done(&a, "rn_max, rn_set, pr_max and pr_set");
+    drl_err e;
+    core(in, call, "presets", drl_presets_check(p, &e), &e);
+    return objv(O_PRESETS, p);
+}
+
+typedef struct {
+    drl_pivcfg rn, prot;
+    drl_presets p;
+    drl_logic logic;
+    int bumpless;
+} ctlspec;
+
+static value b_rn_prot(interp *in, const node *call, int argc,
+                       const value *argv, const char *const *names,
+                       const int *nlens)
+{
+    A("rn_prot");
+    ctlspec *c = mkobj(in, call, sizeof *c);
+    c->rn = *(drl_pivcfg *)obj(&a, "rn", -1, O_PIV);
+    c->prot = *(drl_pivcfg *)obj(&a, "prot", -1, O_PIV);
+    c->p = *(drl_presets *)obj(&a, "presets", -1, O_PRESETS);
+    c->logic = DRL_LOGIC_PLAIN;
+    int il = find(&a, "logic", -1);
+    if (il >= 0) {
+        if (ev_sym_is(&argv[il], "plain")) c->logic = DRL_LOGIC_PLAIN;
+        else if (ev_sym_is(&argv[il], "section_7_4")) c->logic = DRL_LOGIC_SEC74;
+        else ev_error(in, where(&a, il), "rn_prot: 'logic' is plain or section_7_4");
+    }
+    int ib = find(&a, "bumpless", -1);
+    if (ib >= 0) {
+        if (argv[ib].k != V_BOOL)
+            ev_error(in, where(&a, ib), "rn_prot: 'bumpless' is true or false");
+        c->bumpless = argv[ib].b;
+    }
+    done(&a, "rn, prot, presets, logic and bumpless");
+    drl_ctl tmp;
+    drl_err e;
+    core(in, call, "rn_prot",
+         drl_ctl_init(&tmp, &c->rn, &c->prot, &c->p, c->logic, c->bumpless, &e),
+         &e);
+    return objv(O_CTL, c);
+}
+
+static value b_steps(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    (void)names;
+    (void)nlens;
+    if (argc != 1 || argv[0].k != V_REC || !argv[0].tkeys)
+        ev_error(in, call, "steps: expected rows 'at: value', as in "
+                 "'steps { 0 s: 0 psi, 18 s: 275 psi }'");
+    const value *r = &argv[0];
+    if (r->n > DRL_SCHED_MAX)
+        ev_error(in, call, "steps: at most %d steps", DRL_SCHED_MAX);
+    double x[DRL_SCHED_MAX], v[DRL_SCHED_MAX];
+    int by_depth = r->tkeys[0].k == V_NUM && dim_eq(r->tkeys[0].d, DIM_FT);
+    dim vd = r->items[0].k == V_NUM ? r->items[0].d : DIM_NONE;
+    if (!dim_eq(vd, DIM_PSI) && !dim_eq(vd, DIM_RPM))
+        ev_error(in, r->items[0].at, "steps: values are feed (psi) or rpm");
+    for (int i = 0; i < r->n; i++) {
+        x[i] = ev_want_num(in, r->tkeys[i].at, &r->tkeys[i],
+                           by_depth ? DIM_FT : DIM_S,
+                           by_depth ? "steps: a depth" : "steps: a time");
+        v[i] = ev_want_num(in, r->items[i].at, &r->items[i], vd, "steps: a value");
+        if (dim_eq(vd, DIM_RPM)) v[i] *= 60.0;
+    }
+    drl_sched *s = mkobj(in, call, sizeof *s);
+    drl_err e;
+    core(in, call, "steps", drl_sched_init(s, by_depth, x, v, r->n, &e), &e);
+    value o = objv(O_SCHED, s);
+    o.d = vd; /* what it drives */
+    return o;
+}
+
+/* ------------------------------------------------------- queries */
+
+static dim col_dim(int col)
+{
+    switch (col) {
+    case 0: return DIM_S;
+    case 1: return DIM_FT;
+    case 2: case 3: case 7: case 10: return DIM_PSI;
+    case 4: case 5: return DIM_RPM;
+    case 6: return DIM_FTHR;
+    case 8: return DIM_INREV;
+    default: return DIM_NONE;
+    }
+}
+
+/* recorded values are in the core's units; values here are canonical */
+static double col_scale(int col)
+{
+    switch (col) {
+    case 4: case 5: return 1.0 / 60.0;
+    case 6: return 1.0 / 3600.0;
+    case 8: return 1.0 / 12.0;
+    default: return 1.0;
+    }
+}
+
+static const value *signal_arg(args *a, int pos)
+{
+    const value *s = need(a, "signal", pos);
+    if (s->k != V_SIGNAL)
+        ev_error(a->in, where(a, pos), "%s: expected a run's signal, such as "
+                 "'sec7_4.rn'", a->fname);
+    return s;
+}
+
+static drl_window window_arg(args *a, int pos)
+{
+    drl_window w = {0, -INFINITY, INFINITY};
+    int i = find(a, "window", pos);
+    if (i < 0) return w;
+    const value *v = &a->argv[i];
+    if (v->k != V_WINDOW)
+        ev_error(a->in, where(a, i), "%s: expected a window such as 'depth 1 ft "
+                 ".. 2 ft' or 'time 10 s .. 20 s'", a->fname);
+    w.xcol = v->b ? 1 : 0;
+    w.x0 = v->x;
+    w.x1 = v->hi;
+    return w;
+}
+
+static value query(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens, const char *fname,
+                   int which)
+{
+    A(fname);
+    const value *s = signal_arg(&a, 0);
+    drl_window w = window_arg(&a, 1);
+    done(&a, "signal and window");
+    if (!s->run->simulated) return ev_num(NAN, col_dim(s->col));
+    double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
+               : which == 1 ? drl_q_min(&s->run->rec, s->col, w)
+                            : drl_q_mean(&s->run->rec, s->col, w);
+    if (isnan(r))
+        ev_error(in, call, "%s: no samples of %s in the window", fname,
+                 drl_col_names[s->col]);
+    return ev_num(r * col_scale(s->col), col_dim(s->col));
+}
+
+static value b_peak(interp *in, const node *c, int n, const value *v,
+                    const char *const *nm, const int *nl)
+{
+    return query(in, c, n, v, nm, nl, "peak", 0);
+}
+static value b_trough(interp *in, const node *c, int n, const value *v,
+                      const char *const *nm, const int *nl)
+{
+    return query(in, c, n, v, nm, nl, "trough", 1);
+}
+static value b_mean(interp *in, const node *c, int n, const value *v,
+                    const char *const *nm, const int *nl)
+{
+    return query(in, c, n, v, nm, nl, "mean", 2);
+}
+
+static value b_at(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens)
+{
+    A("at");
+    const value *s = signal_arg(&a, 0);
+    const value *x = need(&a, "where", 1);
+    done(&a, "signal and where (a depth or a time)");
+    int xcol;
+    if (x->k == V_NUM && dim_eq(x->d, DIM_FT)) xcol = 1;
+    else if (x->k == V_NUM && dim_eq(x->d, DIM_S)) xcol = 0;
+    else ev_error(in, where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
+    if (!s->run->simulated) return ev_num(NAN, col_dim(s->col));
+    const drl_rec *r = &s->run->rec;
+    for (size_t i = 0; i < r->n; i++)
+        if (drl_row_get(&r->rows[i], xcol) >= x->x)
+            return ev_num(drl_row_get(&r->rows[i], s->col) * col_scale(s->col),
+                          col_dim(s->col));
+    ev_error(in, call, "at: the run never reached %g %s", x->x,
+             xcol ? "ft" : "s");
+}
+
+static value b_time_above(interp *in, const node *call, int argc,
+                          const value *argv, const char *const *names,
+                          const int *nlens)
+{
+    A("time_above");
+    const value *s = signal_arg(&a, 0);
+    double level = num(&a, "level", 1, col_dim(s->col));
+    drl_window w = window_arg(&a, 2);
+    done(&a, "signal, level and window");
+    if (!s->run->simulated) return ev_num(NAN, DIM_S);
+    return ev_num(drl_q_time_above(&s->run->rec, s->col,
+                                   level / col_scale(s->col), w),
+                  DIM_S);
+}
+
+static value b_first_depth(interp *in, const node *call, int argc,
+                           const value *argv, const char *const *names,
+                           const int *nlens)
+{
+    A("first_depth");
+    const value *s = signal_arg(&a, 0);
+    double level = num(&a, "level", 1, col_dim(s->col));
+    double from = num_or(&a, "from", 2, DIM_FT, -INFINITY);
+    done(&a, "signal, level and from");
+    if (!s->run->simulated) return ev_num(NAN, DIM_FT);
+    double d = drl_q_first_cross(&s->run->rec, s->col,
+                                 level / col_scale(s->col), 1, from);
+    if (isnan(d))
+        ev_error(in, call, "first_depth: %s never reaches the level",
+                 drl_col_names[s->col]);
+    return ev_num(d, DIM_FT);
+}
+
+static value b_abs(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    A("abs");
+    const value *x = need(&a, "x", 0);
+    done(&a, "x");
+    if (x->k != V_NUM) ev_error(in, call, "abs: expected a number");
+    return ev_num(fabs(x->x), x->d);
+}
+
+static value b_ln(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens)
+{
+    A("ln");
+    double x = num(&a, "x", 0, DIM_NONE);
+    done(&a, "x");
+    if (!(x > 0)) ev_error(in, call, "ln: needs a positive number, got %g", x);
+    return ev_num(log(x), DIM_NONE);
+}
+
+static value minmax(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens, int want_max)
+{
+    A(want_max ? "max" : "min");
+    const value *x = need(&a, "a", 0), *y = need(&a, "b", 1);
+    done(&a, "a and b");
+    if (x->k != V_NUM || y->k != V_NUM)
+        ev_error(in, call, "%s: expected two numbers", a.fname);
+    if (!dim_eq(x->d, y->d))
+        ev_error(in, call, "%s: unit mismatch between its arguments", a.fname);
+    return ev_num(want_max ? fmax(x->x, y->x) : fmin(x->x, y->x), x->d);
+}
+static value b_max(interp *in, const node *c, int n, const value *v,
+                   const char *const *nm, const int *nl)
+{
+    return minmax(in, c, n, v, nm, nl, 1);
+}
+static value b_min(interp *in, const node *c, int n, const value *v,
+                   const char *const *nm, const int *nl)
+{
+    return minmax(in, c, n, v, nm, nl, 0);
+}
+
+const builtin drl_builtins[] = {
+    {"rock", "rock { name, a1 .. a10 }",
+     "a rock type by the power laws of Tables 6-8: R = a1 W^a2 N^a3, "
+     "Pdist = a6 W^a7, R/N = a8 W^a9 N^a10", b_rock},
+    {"layers", "layers(thickness, [rocks], from = 0 ft)",
+     "a stratigraphy of equal layers from a depth down", b_layers},
+    {"table", "table { top: rock, ... }",
+     "a stratigraphy from layer tops", b_table},
+    {"stratdata", "stratdata(\"file\")",
+     "a stratigraphy from a stratdata2.txt-style table (depth, A1..A10)",
+     b_stratdata},
+    {"lag1", "lag1(gain, tau, delay = 0 s, ts = 2.5 ms)",
+     "a first-order lag with transport delay, discretised (ZOH)", b_lag1},
+    {"lag2", "lag2(gain, wn, zeta, delay = 0 s, ts = 2.5 ms)",
+     "a second-order lag (wn in rad/s), discretised (ZOH)", b_lag2},
+    {"two_modes", "two_modes(gain, tau1, tau2, share, ts = 2.5 ms)",
+     "a fast first-order mode plus a slow one carrying 'share' of the gain",
+     b_two_modes},
+    {"ztf", "ztf(num = [...], den = [...], ts, delay = 0)",
+     "a transfer function by its z-domain coefficients", b_ztf},
+    {"single", "single(model)", "an actuator of one model", b_single},
+    {"switched", "switched { up, down, deadband, mode = thesis }",
+     "an actuator with increase and decrease models picked by the sign of "
+     "(input - output); mode thesis or bumpless", b_switched},
+    {"drill", "drill { feed, rotary, droop = 0 rpm/psi }",
+     "a drill: feed and rotary actuators and the bit-loading droop", b_drill},
+    {"piv", "piv(kp, ki, kv = 0, k = 8, tau = 50 ms, ts = 20 ms, ...)",
+     "a PIV loop (Eq. 21) with limits, anti-windup, preload", b_piv},
+    {"presets", "presets { rn_max, rn_set, pr_max, pr_set }",
+     "the switching presets of Section 7.2", b_presets},
+    {"rn_prot", "rn_prot { rn, prot, presets, logic = plain }",
+     "the R/N <-> Prot controller; logic plain or section_7_4", b_rn_prot},
+    {"steps", "steps { at: value, ... }",
+     "a step schedule of feed (psi) or rpm, by time (s) or depth (ft)",
+     b_steps},
+    {"peak", "peak(signal, [window])", "the largest value of a signal",
+     b_peak},
+    {"trough", "trough(signal, [window])", "the smallest value of a signal",
+     b_trough},
+    {"mean", "mean(signal, [window])", "the mean of a signal", b_mean},
+    {"at", "at(signal, depth or time)",
+     "a signal's value where the run first reaches a depth or a time", b_at},
+    {"time_above", "time_above(signal, level, [window])",
+     "seconds the signal spends above a level", b_time_above},
+    {"first_depth", "first_depth(signal, level, from = 0 ft)",
+     "the depth where the signal first rises to a level", b_first_depth},
+    {"abs", "abs(x)", "the magnitude of a number", b_abs},
+    {"ln", "ln(x)", "the natural logarithm of a plain number", b_ln},
+    {"max", "max(a, b)", "the larger of two numbers of one unit", b_max},
+    {"min", "min(a, b)", "the smaller of two numbers of one unit", b_min},
+};
+const int drl_nbuiltins = (int)(sizeof drl_builtins / sizeof drl_builtins[0]);
+
+/* ------------------------------------------------------- runs */
+
+typedef struct {
+    FILE *f;
+} csvctx;
+
+static const value *field(const value *r, const char *name, int *idx)
+{
+    int l = (int)strlen(name);
+    for (int i = 0; i < r->n; i++)
+        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l)) {
+            if (idx) *idx = i;
+            return &r->items[i];
+        }
+    return NULL;
+}
+
+/* until: depth >= D | time >= T | both joined by 'or' */
+static void stop_of(interp *in, const node *n, double *depth, double *tmax,
+                    env_eval_fn ev, void *ctx)
+{
+    if (n->k == N_BIN && n->u.op.op == T_OR) {
+        stop_of(in, n->u.op.a, depth, tmax, ev, ctx);
+        stop_of(in, n->u.op.b, depth, tmax, ev, ctx);
+        return;
+    }
+    if (n->k == N_BIN && (n->u.op.op == T_GE || n->u.op.op == T_GT) &&
+        n->u.op.a->k == N_NAME) {
+        const node *l = n->u.op.a;
+        value v = ev(ctx, n->u.op.b);
+        if (l->u.str.len == 5 && !memcmp(l->u.str.s, "depth", 5)) {
+            *depth = ev_want_num(in, n->u.op.b, &v, DIM_FT, "until: depth");
+            return;
+        }
+        if (l->u.str.len == 4 && !memcmp(l->u.str.s, "time", 4)) {
+            *tmax = ev_want_num(in, n->u.op.b, &v, DIM_S, "until: time");
+            return;
+        }
+    }
+    ev_error(in, n, "until: expected 'depth >= D', 'time >= T', or both "
+             "joined by 'or'");
+}
+
+runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
+                    const value *rec, const node *until, env_eval_fn ev,
+                    void *ctx)
+{
+    runres *rr = ar_alloc(&in->a, sizeof *rr);
+    drl_sim *sim = ar_alloc(&in->a, sizeof *sim);
+    drl_ctl *ctl = ar_alloc(&in->a, sizeof *ctl);
+    drl_sched *feed1 = ar_alloc(&in->a, sizeof *feed1);
+    drl_sched *rpm1 = ar_alloc(&in->a, sizeof *rpm1);
+    if (!rr || !sim || !ctl || !feed1 || !rpm1)
+        ev_error(in, at, "out of memory");
+    rr->name = name;
+    rr->nlen = nlen;
+    static const char *const known[] = {"drill", "strata", "controller", "feed",
+                                        "rpm", "from", "until", "limit", "dt",
+                                        "log"};
+    for (int i = 0; i < rec->n; i++) {
+        int ok = 0;
+        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
+            if (rec->keys[i] && (int)strlen(known[k]) == rec->klens[i] &&
+                !memcmp(known[k], rec->keys[i], (size_t)rec->klens[i]))
+                ok = 1;
+        if (!ok)
+            ev_error(in, rec->items[i].at ? rec->items[i].at : at,
+                     "run: unknown field '%.*s' (a run takes drill, strata, "
+                     "controller or feed, rpm, from, until, limit, dt, log)",
+                     rec->klens[i], rec->keys[i] ? rec->keys[i] : "?");
+    }
+    const value *v;
+    if (!(v = field(rec, "drill", NULL)))
+        ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
+    drl_drill *dr = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    if (!(v = field(rec, "strata", NULL)))
+        ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
+    drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
+    drl_simcfg cfg;
+    drl_simcfg_default(&cfg);
+    cfg.t_max = 3600;
+    const value *cv = field(rec, "controller", NULL);
+    const value *fv = field(rec, "feed", NULL);
+    drl_ctl *pctl = NULL;
+    const drl_sched *fs = NULL, *rs = NULL;
+    if (cv && fv)
+        ev_error(in, fv->at, "run: give 'controller' or 'feed', not both");
+    if (cv) {
+        ctlspec *cs = ev_want_obj(in, cv->at, cv, O_CTL, "run: 'controller'");
+        drl_err e;
+        core(in, cv->at, "run", drl_ctl_init(ctl, &cs->rn, &cs->prot, &cs->p,
+                                             cs->logic, cs->bumpless, &e), &e);
+        pctl = ctl;
+    } else if (fv) {
+        if (fv->k == V_OBJ && fv->ok == O_SCHED) {
+            if (!dim_eq(fv->d, DIM_PSI))
+                ev_error(in, fv->at, "run: 'feed' schedule steps rpm, not psi");
+            fs = fv->obj;
+        } else {
+            double x = 0, w = ev_want_num(in, fv->at, fv, DIM_PSI, "run: 'feed'");
+            drl_err e;
+            core(in, fv->at, "run", drl_sched_init(feed1, 0, &x, &w, 1, &e), &e);
+            fs = feed1;
+        }
+    } else {
+        ev_error(in, at, "run %.*s: needs 'controller' (closed loop) or 'feed' "
+                 "(open loop)", nlen, name);
+    }
+    if ((v = field(rec, "rpm", NULL))) {
+        if (v->k == V_OBJ && v->ok == O_SCHED) {
+            if (!dim_eq(v->d, DIM_RPM))
+                ev_error(in, v->at, "run: 'rpm' schedule steps psi, not rpm");
+            rs = v->obj;
+        } else {
+            cfg.rpm_set = ev_want_num(in, v->at, v, DIM_RPM, "run: 'rpm'") * 60.0;
+        }
+    } else {
+        ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
+    }
+    if ((v = field(rec, "from", NULL)))
+        cfg.d0 = ev_want_num(in, v->at, v, DIM_FT, "run: 'from'");
+    if ((v = field(rec, "limit", NULL)))
+        cfg.t_max = ev_want_num(in, v->at, v, DIM_S, "run: 'limit'");
+    if ((v = field(rec, "dt", NULL)))
+        cfg.dt = ev_want_num(in, v->at, v, DIM_S, "run: 'dt'");
+    double log = 0.01;
+    if ((v = field(rec, "log", NULL)))
+        log = ev_want_num(in, v->at, v, DIM_S, "run: 'log'");
+    if (until) {
+        double ds = 0, tm = 0;
+        stop_of(in, until, &ds, &tm, ev, ctx);
+        if (ds > 0) cfg.depth_stop = ds;
+        if (tm > 0) cfg.t_max = tm;
+    }
+    double r = log / cfg.dt;
+    if (!(r >= 0.5) || !isfinite(r))
+        ev_error(in, at, "run: 'log' (%g s) is shorter than the plant step "
+                 "(%g s)", log, cfg.dt);
+    cfg.decim = (int)lround(r);
+    rr->dt_log = cfg.decim * cfg.dt;
+    drl_err e;
+    core(in, at, "run", drl_sim_init(sim, &cfg, dr, st, pctl, fs, rs, &e), &e);
+    if (in->dry) return rr;
+    core(in, at, "run", drl_rec_init(&rr->rec, drl_sim_rows_needed(sim), &e), &e);
+    drl_status stt = drl_sim_run(sim, &rr->rec, NULL, NULL, &e);
+    rr->simulated = 1;
+    rr->switches = pctl ? pctl->sup.switches : 0;
+    if (rr->rec.n) {
+        rr->t_end = rr->rec.rows[rr->rec.n - 1].t;
+        rr->depth_end = rr->rec.rows[rr->rec.n - 1].depth;
+    }
+    if (in->o->out_dir && rr->rec.n) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%.*s.csv", in->o->out_dir, nlen, name);
+        FILE *f = fopen(path, "w");
+        int bad = !f || drl_csv_header(f);
+        for (size_t i = 0; !bad && i < rr->rec.n; i++)
+            bad = drl_csv_row(f, &rr->rec.rows[i]);
+        if (f && fclose(f)) bad = 1;
+        if (bad) {
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, at, "run %.*s: cannot write '%s'", nlen, name, path);
+        }
+    }
+    if (stt) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    }
+    return rr;
+}

@@ -1,0 +1,72 @@
+/*
+ * lang.h - the .drl scenario language: parse, check and run a script.
+ *
+ * Ownership: a drl_script owns everything it parsed and evaluated (one
+ * arena); drl_script_free releases it all.  Nothing here prints: messages
+ * collect in the script's diagnostics and the caller formats them
+ * (drl_diag_format gives "file:line:col: error: msg", the source line and
+ * a caret).
+ */
+#ifndef DRL_LANG_H
+#define DRL_LANG_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "drl.h"
+
+typedef enum {
+    DRL_SCRIPT_OK = 0,
+    DRL_SCRIPT_ASSERT = 1,  /* ran, and an assert failed */
+    DRL_SCRIPT_ERROR = 65,  /* syntax, name, type or unit error */
+    DRL_SCRIPT_NOINPUT = 66,/* a file (script or use) cannot be read */
+    DRL_SCRIPT_INTERNAL = 70,
+    DRL_SCRIPT_IO = 74
+} drl_script_status;
+
+typedef struct {
+    const char *file; /* as given to the loader */
+    int line, col;    /* 1-based; 0 when not tied to a place */
+    char msg[256];
+    const char *src_line; /* start of the source line (not terminated) */
+    int src_len;
+} drl_diag;
+
+typedef struct drl_script drl_script;
+
+/* Output of a script (print, run summaries, assert results), one line a
+ * call; the program decides where it goes. */
+typedef void (*drl_out_fn)(void *ctx, const char *line);
+
+typedef struct {
+    const char *stdlib_dir;  /* where `use "name"` looks after the script's
+                                folder */
+    const char *out_dir;     /* NULL: no CSV logs */
+    const char *only;        /* run only the run of this name (NULL: all) */
+    int check_only;          /* parse and check, no simulation */
+    drl_out_fn out;
+    void *out_ctx;
+    /* --set NAME=VALUE overrides of top-level lets, as source text */
+    int nset;
+    const char *set_name[32];
+    const char *set_value[32];
+} drl_script_opts;
+
+drl_script *drl_script_new(const drl_script_opts *opts);
+void drl_script_free(drl_script *s);
+/* Loads and runs a file (path) or a text (text != NULL, path used as its
+ * name). */
+drl_script_status drl_script_run_file(drl_script *s, const char *path);
+drl_script_status drl_script_run_text(drl_script *s, const char *name,
+                                      const char *text);
+int drl_script_ndiags(const drl_script *s);
+const drl_diag *drl_script_diag(const drl_script *s, int i);
+/* the builtins' own docs, for `drl help`: the i-th name (NULL past the
+ * end), and the signature and one-line doc of a name (0 when unknown) */
+const char *drl_lang_builtin(int i);
+int drl_lang_help(const char *name, const char **sig, const char **doc);
+
+/* "file:line:col: error: msg\n  source\n  ^" into buf */
+size_t drl_diag_format(const drl_diag *d, char *buf, size_t n);
+
+#endif

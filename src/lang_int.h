@@ -1,0 +1,248 @@
+/* lang_int.h - internals of the .drl language shared by its files */
+#ifndef DRL_LANG_INT_H
+#define DRL_LANG_INT_H
+
+#include <setjmp.h>
+#include <stdint.h>
+
+#include "drl_thesis.h"
+#include "lang.h"
+
+/* ------------------------------------------------ arena: one funnel */
+typedef struct ar_block ar_block;
+typedef struct {
+    ar_block *head;
+    size_t used, limit; /* bytes handed out, and the cap (bounded memory) */
+} arena;
+void *ar_alloc(arena *a, size_t n); /* zeroed; NULL past the limit */
+char *ar_strndup(arena *a, const char *s, size_t n);
+void ar_free(arena *a);
+
+/* ------------------------------------------------ source files */
+typedef struct {
+    const char *name; /* path or label, for messages */
+    const char *text; /* NUL-terminated, owned by the arena */
+    size_t len;
+} srcfile;
+
+/* ------------------------------------------------ units */
+enum { D_L, D_T, D_P, D_R, D_F, D_I, D_V, D_N }; /* ft s psi rev lbf A V */
+typedef struct { int8_t e[D_N]; } dim;
+/* canonical units: ft, s, psi, rev, lbf, A, V (and their products) */
+int un_lookup(const char *name, size_t len, double *scale, dim *d);
+int dim_eq(dim a, dim b);
+int dim_none(dim a);
+dim dim_mul(dim a, dim b);
+dim dim_div(dim a, dim b);
+dim dim_pow(dim a, int k);
+/* a name for the dimension and the factor from canonical to it, for
+ * printing: pressure in psi, rev/time in rpm, length/time in ft/hr... */
+const char *un_show(dim d, double *factor, char *buf, size_t n);
+/* human dimension name for messages: "pressure", "length/time", ... */
+const char *un_dimname(dim d, char *buf, size_t n);
+extern const dim DIM_NONE, DIM_PSI, DIM_RPM, DIM_FT, DIM_S, DIM_FTHR,
+    DIM_INREV, DIM_RPMPSI, DIM_HZ;
+
+/* ------------------------------------------------ tokens */
+typedef enum {
+    T_EOF, T_NL, T_NUM, T_STR, T_NAME,
+    T_LP, T_RP, T_LB, T_RB, T_LC, T_RC, T_COMMA, T_COLON, T_SEMI, T_DOT,
+    T_DOTDOT, T_EQ, T_PLUS, T_MINUS, T_STAR, T_SLASH, T_CARET,
+    T_LT, T_LE, T_GT, T_GE, T_EQEQ, T_NE,
+    /* keywords */
+    T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
+    T_NOT, T_TRUE, T_FALSE,
+    T_BAD
+} toktype;
+
+typedef struct {
+    toktype t;
+    const char *p; /* start in the source */
+    int len;
+    int line, col;
+    double num;    /* T_NUM: value in canonical units */
+    dim d;         /* T_NUM: its dimension */
+    int has_unit;
+} token;
+
+#define LX_MAXNEST 200
+typedef struct {
+    const srcfile *f;
+    const char *p;
+    int line, col;
+    /* open brackets, innermost last: a newline separates statements only
+     * at top level or directly inside '{' */
+    char open[LX_MAXNEST];
+    int open_line[LX_MAXNEST], open_col[LX_MAXNEST];
+    int nopen;
+    char err[160];
+} lexer;
+
+void lx_init(lexer *lx, const srcfile *f);
+/* next token; T_BAD with lx->err set on a lexical error */
+token lx_next(lexer *lx);
+const char *tok_name(toktype t);
+
+/* ------------------------------------------------ syntax tree */
+typedef enum {
+    N_NUM, N_STR, N_BOOL, N_NAME, N_LIST, N_REC, N_CALL, N_FIELD, N_INDEX,
+    N_UNARY, N_BIN, N_WINDOW,
+    /* statements */
+    N_USE, N_LET, N_FNDEF, N_RUN, N_FOR, N_PRINT, N_ASSERT, N_BLOCK
+} nkind;
+
+typedef struct node node;
+typedef struct {
+    const char *name; /* NULL for positional args / list items */
+    int nlen;
+    node *key;        /* record field keyed by a quantity (table rows) */
+    node *v;
+} item;
+
+struct node {
+    nkind k;
+    const srcfile *f;
+    int line, col;
+    const char *src; /* the expression's own text, for assert messages */
+    int srclen;
+    union {
+        struct { double x; dim d; int has_unit; } num;
+        struct { const char *s; int len; } str;     /* N_STR, N_NAME */
+        int b;
+        struct { int n; item *it; node *fn; } list; /* LIST, REC, CALL
+                                                       (fn set for CALL) */
+        struct { node *a; const char *name; int nlen; } field;
+        struct { node *a, *b; } index;
+        struct { toktype op; node *a, *b; } op;     /* UNARY, BIN */
+        struct { int by_depth; node *lo, *hi; } win;
+        struct {
+            const char *name; int nlen;   /* LET/FNDEF/RUN/FOR */
+            const char *kind; int klen;   /* LET: the definition kind or 0 */
+            node *v;                      /* value, body, record, list */
+            int nparam;
+            const char **param; int *plen;
+            node *body;                   /* FOR */
+        } st;
+        struct { int n; node **s; } block; /* N_BLOCK, N_PRINT (exprs) */
+    } u;
+};
+
+/* parse a whole file; errors go through the callback, recovering at
+ * statement boundaries; returns the block (possibly partial) */
+typedef void (*ps_err_fn)(void *ctx, const srcfile *f, int line, int col,
+                          const char *msg);
+node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+               int *nerr);
+
+#endif
+
+/* ------------------------------------------------ values */
+typedef enum {
+    V_NIL, V_NUM, V_BOOL, V_STR, V_SYM, V_LIST, V_REC, V_FN, V_BUILTIN,
+    V_OBJ, V_RUN, V_SIGNAL, V_WINDOW
+} vkind;
+
+typedef enum {
+    O_ROCK, O_STRATA, O_TF, O_ACT, O_DRILL, O_PIV, O_PRESETS, O_CTL, O_SCHED
+} okind;
+
+typedef struct value value;
+typedef struct env env;
+typedef struct builtin builtin;
+typedef struct runres runres;
+
+struct value {
+    vkind k;
+    double x;          /* NUM (canonical units); WINDOW lo */
+    dim d;             /* NUM, WINDOW */
+    double hi;         /* WINDOW */
+    int b;             /* BOOL; WINDOW by_depth */
+    const char *s;     /* STR, SYM (not terminated: slen) */
+    int slen;
+    int n;             /* LIST, REC */
+    value *items;
+    const char **keys; /* REC: field names (NULL for table rows) */
+    int *klens;
+    value *tkeys;      /* REC: table-row keys, or NULL */
+    okind ok;          /* OBJ */
+    void *obj;
+    const node *fn;    /* FN */
+    const builtin *bi; /* BUILTIN */
+    runres *run;       /* RUN, SIGNAL */
+    int col;           /* SIGNAL: drl_row column */
+    const node *at;    /* where the value was made (for messages) */
+};
+
+struct runres {
+    const char *name;
+    int nlen;
+    drl_rec rec;
+    int simulated;     /* 0 in check mode: queries give placeholders */
+    double dt_log;
+    int switches;
+    double t_end, depth_end;
+};
+
+typedef struct interp interp;
+struct builtin {
+    const char *name;
+    const char *sig;   /* "peak(signal, [window])" */
+    const char *doc;   /* one line, for drl help */
+    value (*fn)(interp *in, const node *call, int argc, const value *argv,
+                const char *const *names, const int *nlens);
+};
+extern const builtin drl_builtins[];
+extern const int drl_nbuiltins;
+
+#define EV_MAXFILES 64
+#define EV_MAXCALL 64
+
+struct interp {
+    arena a;
+    const drl_script_opts *o;
+    env *global;
+    /* loaded files, for 'use' (each once) and for cycles */
+    const srcfile *files[EV_MAXFILES];
+    int nfiles;
+    const char *loading[EV_MAXFILES]; /* the use chain */
+    int nloading;
+    const node *callstack[EV_MAXCALL];
+    int ncall;
+    int dry;           /* check mode: no simulation, no output */
+    int asserts_failed, asserts_run, runs_done;
+    /* diagnostics */
+    drl_diag *diags;
+    int ndiag, capdiag;
+    jmp_buf *jb;       /* where an evaluation error unwinds to */
+    drl_script_status status;
+    /* --set overrides: the parsed value of each, and whether a let took it */
+    const node *set_expr[32];
+    int set_used[32];
+};
+
+void ev_error(interp *in, const node *at, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4), noreturn));
+void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg);
+value ev_num(double x, dim d);
+value ev_nil(void);
+const char *ev_kindname(const value *v, char *buf, size_t n);
+/* format a value for print and messages */
+void ev_show(const value *v, char *buf, size_t n);
+/* argument helpers for builtins */
+int ev_arg(int argc, const char *const *names, const int *nlens,
+           const char *name, int pos);
+double ev_want_num(interp *in, const node *at, const value *v, dim d,
+                   const char *what);
+void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
+                  const char *what);
+int ev_sym_is(const value *v, const char *s);
+typedef value (*env_eval_fn)(void *ctx, const node *n);
+/* builds the core objects of a run record and simulates it (not in check
+ * mode); 'until' is analysed, not evaluated: depth >= D, time >= T */
+runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
+                    const value *rec, const node *until, env_eval_fn ev,
+                    void *ctx);
+interp *ev_new(const drl_script_opts *o);
+drl_script_status ev_run_top(interp *in, const srcfile *f);
+int ev_load_file(interp *in, const node *at, const char *path,
+                 const srcfile **out);

@@ -1,0 +1,798 @@
+/* parse.c - recursive-descent parser for .drl; each function carries its
+ * grammar rule (lang/grammar.ebnf) */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "lang_int.h"
+
+#define PS_MAXDEPTH 200
+#define PS_MAXERR 20
+
+typedef struct {
+    arena *a;
+    const srcfile *f;
+    lexer lx;
+    token tok, peek;
+    int have_peek;
+    const char *prev_end; /* end of the last consumed token */
+    ps_err_fn err;
+    void *ctx;
+    int nerr;
+    int depth;
+    jmp_buf jb;
+} parser;
+
+static const char *const kinds[] = {"rock", "strata", "tf", "actuator", "drill",
+                                    "piv", "presets", "controller", "schedule"};
+
+static void perr(parser *p, int line, int col, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void perr(parser *p, int line, int col, const char *fmt, ...)
+{
+    char msg[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (p->nerr < PS_MAXERR) p->err(p->ctx, p->f, line, col, msg);
+    p->nerr++;
+}
+
+/* an error ends the statement: report it and unwind to the statement loop */
+static void fail(parser *p, const token *t, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4), noreturn));
+static void fail(parser *p, const token *t, const char *fmt, ...)
+{
+    char msg[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    perr(p, t->line, t->col, "%s", msg);
+    longjmp(p->jb, 1);
+}
+
+static token lex1(parser *p)
+{
+    token t = lx_next(&p->lx);
+    if (t.t == T_BAD) {
+        perr(p, t.line, t.col, "%s", p->lx.err);
+        return lex1(p); /* the lexer has skipped the bad text */
+    }
+    return t;
+}
+
+static void next(parser *p)
+{
+    p->prev_end = p->tok.p + p->tok.len;
+    if (p->have_peek) {
+        p->tok = p->peek;
+        p->have_peek = 0;
+    } else {
+        p->tok = lex1(p);
+    }
+}
+
+static const token *peek(parser *p)
+{
+    if (!p->have_peek) {
+        p->peek = lex1(p);
+        p->have_peek = 1;
+    }
+    return &p->peek;
+}
+
+static void *alloc(parser *p, size_t n)
+{
+    void *m = ar_alloc(p->a, n);
+    if (!m) fail(p, &p->tok, "script too large: out of memory");
+    return m;
+}
+
+static node *mknode(parser *p, nkind k, const token *at)
+{
+    node *n = alloc(p, sizeof *n);
+    n->k = k;
+    n->f = p->f;
+    n->line = at->line;
+    n->col = at->col;
+    n->src = at->p;
+    return n;
+}
+
+static void finish(parser *p, node *n) { n->srclen = (int)(p->prev_end - n->src); }
+
+static void describe(const token *t, char *buf, size_t n)
+{
+    if (t->t == T_NAME || t->t == T_NUM)
+        snprintf(buf, n, "'%.*s'", t->len > 40 ? 40 : t->len, t->p);
+    else if (t->t == T_STR)
+        snprintf(buf, n, "a string");
+    else
+        snprintf(buf, n, "%s", tok_name(t->t));
+}
+
+static void expect(parser *p, toktype t, const char *what)
+{
+    if (p->tok.t != t) {
+        char got[64];
+        describe(&p->tok, got, sizeof got);
+        fail(p, &p->tok, "expected %s%s%s, found %s", tok_name(t),
+             what ? " " : "", what ? what : "", got);
+    }
+    next(p);
+}
+
+static void skip_nl(parser *p)
+{
+    while (p->tok.t == T_NL || p->tok.t == T_SEMI) next(p);
+}
+
+/* growable arrays in the arena */
+typedef struct { void **v; int n, cap; } vec;
+static void push(parser *p, vec *v, void *x)
+{
+    if (v->n == v->cap) {
+        int cap = v->cap ? 2 * v->cap : 8;
+        void **nv = alloc(p, (size_t)cap * sizeof *nv);
+        if (v->n) memcpy(nv, v->v, (size_t)v->n * sizeof *nv);
+        v->v = nv;
+        v->cap = cap;
+    }
+    v->v[v->n++] = x;
+}
+
+static node *expr(parser *p);
+
+static void enter(parser *p)
+{
+    if (++p->depth > PS_MAXDEPTH)
+        fail(p, &p->tok, "expression nested deeper than %d", PS_MAXDEPTH);
+}
+
+/* list = "[" [ expr { "," expr } [","] ] "]" */
+static node *list(parser *p)
+{
+    node *n = mknode(p, N_LIST, &p->tok);
+    token open = p->tok;
+    next(p);
+    vec v = {0};
+    while (p->tok.t != T_RB) {
+        if (p->tok.t == T_EOF)
+            fail(p, &p->tok, "expected ']' to close '[' at %d:%d, found end "
+                 "of input", open.line, open.col);
+        item *it = alloc(p, sizeof *it);
+        it->v = expr(p);
+        push(p, &v, it);
+        if (p->tok.t != T_COMMA) break;
+        next(p);
+    }
+    if (p->tok.t != T_RB) {
+        char got[64];
+        describe(&p->tok, got, sizeof got);
+        fail(p, &p->tok, "expected ',' or ']' to close '[' at %d:%d, found %s",
+             open.line, open.col, got);
+    }
+    next(p);
+    n->u.list.n = v.n;
+    n->u.list.it = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(item));
+    for (int i = 0; i < v.n; i++) n->u.list.it[i] = *(item *)v.v[i];
+    finish(p, n);
+    return n;
+}
+
+/* record = "{" [ field { ("," | sep) field } ] "}"
+ * field  = ( name | quantity ) ":" expr */
+static node *record(parser *p)
+{
+    node *n = mknode(p, N_REC, &p->tok);
+    token open = p->tok;
+    next(p);
+    vec v = {0};
+    for (;;) {
+        while (p->tok.t == T_NL || p->tok.t == T_COMMA || p->tok.t == T_SEMI)
+            next(p);
+        if (p->tok.t == T_RC) break;
+        if (p->tok.t == T_EOF)
+            fail(p, &p->tok, "expected '}' to close '{' at %d:%d, found end "
+                 "of input", open.line, open.col);
+        item *it = alloc(p, sizeof *it);
+        if (p->tok.t == T_NAME && peek(p)->t == T_COLON) {
+            it->name = p->tok.p;
+            it->nlen = p->tok.len;
+            next(p);
+        } else if (p->tok.t == T_NUM || p->tok.t == T_MINUS) {
+            it->key = expr(p); /* a table row: "0 ft: bankston_fork" */
+            if (p->tok.t != T_COLON) {
+                char got[64];
+                describe(&p->tok, got, sizeof got);
+                fail(p, &p->tok, "expected ':' after a table key, found %s",
+                     got);
+            }
+        } else {
+            char got[64];
+            describe(&p->tok, got, sizeof got);
+            fail(p, &p->tok, "expected a field 'name: value' or '}' to close "
+                 "'{' at %d:%d, found %s", open.line, open.col, got);
+        }
+        expect(p, T_COLON, "after the field name");
+        while (p->tok.t == T_NL) next(p);
+        it->v = expr(p);
+        push(p, &v, it);
+        if (p->tok.t != T_NL && p->tok.t != T_COMMA && p->tok.t != T_SEMI &&
+            p->tok.t != T_RC) {
+            char got[64];
+            describe(&p->tok, got, sizeof got);
+            fail(p, &p->tok, "expected ',', a new line or '}' after a field, "
+                 "found %s", got);
+        }
+    }
+    next(p);
+    n->u.list.n = v.n;
+    n->u.list.it = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(item));
+    for (int i = 0; i < v.n; i++) n->u.list.it[i] = *(item *)v.v[i];
+    finish(p, n);
+    return n;
+}
+
+/* call = "(" [ arg { "," arg } [","] ] ")";  arg = [ name "=" ] expr */
+static node *call(parser *p, node *fn)
+{
+    node *n = mknode(p, N_CALL, &p->tok);
+    n->line = fn->line;
+    n->col = fn->col;
+    n->src = fn->src;
+    token open = p->tok;
+    next(p);
+    vec v = {0};
+    while (p->tok.t != T_RP) {
+        if (p->tok.t == T_EOF)
+            fail(p, &p->tok, "expected ')' to close '(' at %d:%d, found end "
+                 "of input", open.line, open.col);
+        item *it = alloc(p, sizeof *it);
+        if (p->tok.t == T_NAME && peek(p)->t == T_EQ) {
+            it->name = p->tok.p;
+            it->nlen = p->tok.len;
+            next(p);
+            next(p);
+        }
+        it->v = expr(p);
+        push(p, &v, it);
+        if (p->tok.t != T_COMMA) break;
+        next(p);
+    }
+    if (p->tok.t != T_RP) {
+        char got[64];
+        describe(&p->tok, got, sizeof got);
+        fail(p, &p->tok, "expected ',' or ')' to close '(' at %d:%d, found %s",
+             open.line, open.col, got);
+    }
+    next(p);
+    n->u.list.fn = fn;
+    n->u.list.n = v.n;
+    n->u.list.it = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(item));
+    for (int i = 0; i < v.n; i++) n->u.list.it[i] = *(item *)v.v[i];
+    finish(p, n);
+    return n;
+}
+
+static node *range(parser *p);
+
+/* primary = quantity | string | true | false | name | "(" expr ")" | list
+ *         | record | window */
+static node *primary(parser *p)
+{
+    token t = p->tok;
+    node *n;
+    switch (t.t) {
+    case T_NUM:
+        n = mknode(p, N_NUM, &t);
+        n->u.num.x = t.num;
+        n->u.num.d = t.d;
+        n->u.num.has_unit = t.has_unit;
+        next(p);
+        break;
+    case T_STR:
+        n = mknode(p, N_STR, &t);
+        n->u.str.s = t.p + 1;
+        n->u.str.len = t.len - 2;
+        next(p);
+        break;
+    case T_TRUE:
+    case T_FALSE:
+        n = mknode(p, N_BOOL, &t);
+        n->u.b = t.t == T_TRUE;
+        next(p);
+        break;
+    case T_NAME: {
+        toktype pk = peek(p)->t;
+        int win = (t.len == 5 && !memcmp(t.p, "depth", 5)) ||
+                  (t.len == 4 && !memcmp(t.p, "time", 4));
+        if (win && (pk == T_NUM || pk == T_LP || pk == T_MINUS)) {
+            /* window = ("depth" | "time") range */
+            n = mknode(p, N_WINDOW, &t);
+            n->u.win.by_depth = t.len == 5;
+            next(p);
+            node *r = range(p);
+            if (r->k != N_BIN || r->u.op.op != T_DOTDOT)
+                fail(p, &t, "expected a range after '%.*s', as in '%.*s 1 ft "
+                     ".. 2 ft'", t.len, t.p, t.len, t.p);
+            n->u.win.lo = r->u.op.a;
+            n->u.win.hi = r->u.op.b;
+            break;
+        }
+        n = mknode(p, N_NAME, &t);
+        n->u.str.s = t.p;
+        n->u.str.len = t.len;
+        next(p);
+        break;
+    }
+    case T_LP: {
+        next(p);
+        n = expr(p);
+        expect(p, T_RP, "to close '('");
+        break;
+    }
+    case T_LB:
+        n = list(p);
+        break;
+    case T_LC:
+        n = record(p);
+        break;
+    default: {
+        char got[64];
+        describe(&t, got, sizeof got);
+        if (t.t == T_EOF && p->lx.nopen > 0) {
+            int i = p->lx.nopen - 1;
+            fail(p, &t, "expected a value, found end of input ('%c' at %d:%d "
+                 "is never closed)", p->lx.open[i], p->lx.open_line[i],
+                 p->lx.open_col[i]);
+        }
+        fail(p, &t, "expected a value (a number, name, string, list or "
+             "record), found %s", got);
+    }
+    }
+    finish(p, n);
+    return n;
+}
+
+/* postfix = primary { call | record | "." name | "[" expr "]" } */
+static node *postfix(parser *p)
+{
+    node *n = primary(p);
+    for (;;) {
+        if (p->tok.t == T_LP) {
+            n = call(p, n);
+        } else if (p->tok.t == T_LC && n->k == N_NAME) {
+            /* name { ... } is name({ ... }): piv { kp: 1 }, rn_prot { ... } */
+            node *c = mknode(p, N_CALL, &p->tok);
+            c->line = n->line;
+            c->col = n->col;
+            c->src = n->src;
+            c->u.list.fn = n;
+            c->u.list.n = 1;
+            c->u.list.it = alloc(p, sizeof(item));
+            c->u.list.it[0].v = record(p);
+            finish(p, c);
+            n = c;
+        } else if (p->tok.t == T_DOT) {
+            next(p);
+            if (p->tok.t != T_NAME) {
+                char got[64];
+                describe(&p->tok, got, sizeof got);
+                fail(p, &p->tok, "expected a field name after '.', found %s",
+                     got);
+            }
+            node *f = mknode(p, N_FIELD, &p->tok);
+            f->src = n->src;
+            f->line = n->line;
+            f->col = n->col;
+            f->u.field.a = n;
+            f->u.field.name = p->tok.p;
+            f->u.field.nlen = p->tok.len;
+            next(p);
+            finish(p, f);
+            n = f;
+        } else if (p->tok.t == T_LB) {
+            node *x = mknode(p, N_INDEX, &p->tok);
+            x->src = n->src;
+            next(p);
+            x->u.index.a = n;
+            x->u.index.b = expr(p);
+            expect(p, T_RB, "to close the index");
+            finish(p, x);
+            n = x;
+        } else {
+            return n;
+        }
+    }
+}
+
+static node *binary(parser *p, toktype op, node *a, node *b, const token *at)
+{
+    node *n = mknode(p, N_BIN, at);
+    n->src = a->src;
+    n->line = a->line;
+    n->col = a->col;
+    n->u.op.op = op;
+    n->u.op.a = a;
+    n->u.op.b = b;
+    finish(p, n);
+    n->line = at->line; /* point errors at the operator */
+    n->col = at->col;
+    return n;
+}
+
+static node *unary(parser *p);
+
+/* a trailing operator continues the line */
+static void after_op(parser *p)
+{
+    while (p->tok.t == T_NL) next(p);
+}
+
+/* power = postfix [ "^" unary ] */
+static node *power(parser *p)
+{
+    node *a = postfix(p);
+    if (p->tok.t == T_CARET) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        enter(p);
+        node *b = unary(p);
+        p->depth--;
+        return binary(p, T_CARET, a, b, &op);
+    }
+    return a;
+}
+
+/* unary = "-" unary | power */
+static node *unary(parser *p)
+{
+    if (p->tok.t == T_MINUS) {
+        token op = p->tok;
+        next(p);
+        enter(p);
+        node *n = mknode(p, N_UNARY, &op);
+        n->u.op.op = T_MINUS;
+        n->u.op.a = unary(p);
+        p->depth--;
+        finish(p, n);
+        return n;
+    }
+    return power(p);
+}
+
+/* product = unary { ("*" | "/") unary } */
+static node *product(parser *p)
+{
+    node *a = unary(p);
+    while (p->tok.t == T_STAR || p->tok.t == T_SLASH) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, op.t, a, unary(p), &op);
+    }
+    return a;
+}
+
+/* sum = product { ("+" | "-") product } */
+static node *sum(parser *p)
+{
+    node *a = product(p);
+    while (p->tok.t == T_PLUS || p->tok.t == T_MINUS) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, op.t, a, product(p), &op);
+    }
+    return a;
+}
+
+/* range = sum [ ".." sum ] */
+static node *range(parser *p)
+{
+    node *a = sum(p);
+    if (p->tok.t == T_DOTDOT) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, T_DOTDOT, a, sum(p), &op);
+    }
+    return a;
+}
+
+/* cmp = range [ ("<" | "<=" | ">" | ">=" | "==" | "!=") range ] */
+static node *cmp(parser *p)
+{
+    node *a = range(p);
+    toktype t = p->tok.t;
+    if (t == T_LT || t == T_LE || t == T_GT || t == T_GE || t == T_EQEQ ||
+        t == T_NE) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, t, a, range(p), &op);
+        t = p->tok.t;
+        if (t == T_LT || t == T_LE || t == T_GT || t == T_GE || t == T_EQEQ ||
+            t == T_NE)
+            fail(p, &p->tok, "comparisons do not chain: write 'a < b and b < "
+                 "c'");
+    }
+    return a;
+}
+
+/* not = "not" not | cmp */
+static node *notx(parser *p)
+{
+    if (p->tok.t == T_NOT) {
+        token op = p->tok;
+        next(p);
+        enter(p);
+        node *n = mknode(p, N_UNARY, &op);
+        n->u.op.op = T_NOT;
+        n->u.op.a = notx(p);
+        p->depth--;
+        finish(p, n);
+        return n;
+    }
+    return cmp(p);
+}
+
+/* and = not { "and" not };  or = and { "or" and } */
+static node *andx(parser *p)
+{
+    node *a = notx(p);
+    while (p->tok.t == T_AND) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, T_AND, a, notx(p), &op);
+    }
+    return a;
+}
+
+static node *expr(parser *p)
+{
+    enter(p);
+    node *a = andx(p);
+    while (p->tok.t == T_OR) {
+        token op = p->tok;
+        next(p);
+        after_op(p);
+        a = binary(p, T_OR, a, andx(p), &op);
+    }
+    p->depth--;
+    return a;
+}
+
+static node *block(parser *p, const token *open);
+static node *stmt(parser *p);
+
+static void name_after(parser *p, node *n, const char *what)
+{
+    if (p->tok.t != T_NAME) {
+        char got[64];
+        describe(&p->tok, got, sizeof got);
+        fail(p, &p->tok, "expected a name after '%s', found %s", what, got);
+    }
+    n->u.st.name = p->tok.p;
+    n->u.st.nlen = p->tok.len;
+    next(p);
+}
+
+static int is_kind(const token *t)
+{
+    if (t->t != T_NAME) return 0;
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+        if ((int)strlen(kinds[i]) == t->len && !memcmp(kinds[i], t->p, (size_t)t->len))
+            return 1;
+    return 0;
+}
+
+/* stmt = use | let | def | fndef | run | for | print | assert */
+static node *stmt(parser *p)
+{
+    token t = p->tok;
+    node *n;
+    switch (t.t) {
+    case T_USE:
+        n = mknode(p, N_USE, &t);
+        next(p);
+        if (p->tok.t != T_STR)
+            fail(p, &p->tok, "expected a file name in quotes after 'use', as "
+                 "in 'use \"thesis\"'");
+        n->u.st.name = p->tok.p + 1;
+        n->u.st.nlen = p->tok.len - 2;
+        next(p);
+        break;
+    case T_LET:
+        n = mknode(p, N_LET, &t);
+        next(p);
+        name_after(p, n, "let");
+        expect(p, T_EQ, "after the name");
+        after_op(p);
+        n->u.st.v = expr(p);
+        break;
+    case T_FN: {
+        n = mknode(p, N_FNDEF, &t);
+        next(p);
+        name_after(p, n, "fn");
+        expect(p, T_LP, "to open the parameters");
+        vec v = {0}, l = {0};
+        while (p->tok.t == T_NAME) {
+            push(p, &v, (void *)p->tok.p);
+            int *len = alloc(p, sizeof *len);
+            *len = p->tok.len;
+            push(p, &l, len);
+            next(p);
+            if (p->tok.t != T_COMMA) break;
+            next(p);
+        }
+        expect(p, T_RP, "to close the parameters");
+        expect(p, T_EQ, "before the function's body");
+        after_op(p);
+        n->u.st.nparam = v.n;
+        n->u.st.param = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(char *));
+        n->u.st.plen = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(int));
+        for (int i = 0; i < v.n; i++) {
+            n->u.st.param[i] = v.v[i];
+            n->u.st.plen[i] = *(int *)l.v[i];
+        }
+        n->u.st.v = expr(p);
+        break;
+    }
+    case T_RUN:
+        n = mknode(p, N_RUN, &t);
+        next(p);
+        name_after(p, n, "run");
+        if (p->tok.t != T_LC)
+            fail(p, &p->tok, "expected '{' to open the run's fields, as in "
+                 "'run name { drill: ph120a, ... }'");
+        n->u.st.v = record(p);
+        break;
+    case T_FOR: {
+        n = mknode(p, N_FOR, &t);
+        next(p);
+        name_after(p, n, "for");
+        expect(p, T_IN, "after the loop variable");
+        n->u.st.v = expr(p);
+        if (p->tok.t != T_LC)
+            fail(p, &p->tok, "expected '{' to open the loop's body");
+        token open = p->tok;
+        n->u.st.body = block(p, &open);
+        break;
+    }
+    case T_PRINT: {
+        n = mknode(p, N_PRINT, &t);
+        next(p);
+        vec v = {0};
+        push(p, &v, expr(p));
+        while (p->tok.t == T_COMMA) {
+            next(p);
+            push(p, &v, expr(p));
+        }
+        n->u.block.n = v.n;
+        n->u.block.s = alloc(p, (size_t)v.n * sizeof(node *));
+        for (int i = 0; i < v.n; i++) n->u.block.s[i] = v.v[i];
+        break;
+    }
+    case T_ASSERT:
+        n = mknode(p, N_ASSERT, &t);
+        next(p);
+        n->u.st.v = expr(p);
+        break;
+    default:
+        if (is_kind(&t) && peek(p)->t == T_NAME) {
+            n = mknode(p, N_LET, &t);
+            n->u.st.kind = t.p;
+            n->u.st.klen = t.len;
+            next(p);
+            name_after(p, n, "the definition kind");
+            expect(p, T_EQ, "after the name");
+            after_op(p);
+            n->u.st.v = expr(p);
+            break;
+        }
+        if (t.t == T_NAME || t.t == T_NUM) {
+            node *e = expr(p);
+            (void)e;
+            fail(p, &t, "a value on its own does nothing: use 'print' to show "
+                 "it or 'let name = ...' to keep it");
+        }
+        {
+            char got[64];
+            describe(&t, got, sizeof got);
+            fail(p, &t, "expected a statement (use, let, fn, run, for, print, "
+                 "assert or a definition such as 'strata name = ...'), found "
+                 "%s", got);
+        }
+    }
+    finish(p, n);
+    if (p->tok.t != T_NL && p->tok.t != T_SEMI && p->tok.t != T_EOF &&
+        p->tok.t != T_RC) {
+        char got[64];
+        describe(&p->tok, got, sizeof got);
+        fail(p, &p->tok, "expected the end of the statement, found %s", got);
+    }
+    return n;
+}
+
+/* skip to the next statement boundary at this level */
+static void sync(parser *p, int level)
+{
+    for (;;) {
+        if (p->tok.t == T_EOF) return;
+        if ((p->tok.t == T_NL || p->tok.t == T_SEMI) && p->lx.nopen <= level)
+            return;
+        if (p->tok.t == T_RC && p->lx.nopen < level) return;
+        next(p);
+    }
+}
+
+static node *stmts(parser *p, toktype end, const token *open)
+{
+    node *b = mknode(p, N_BLOCK, &p->tok);
+    vec v = {0};
+    int level = p->lx.nopen;
+    for (;;) {
+        skip_nl(p);
+        if (p->tok.t == end) break;
+        if (p->tok.t == T_EOF) {
+            if (open)
+                perr(p, p->tok.line, p->tok.col,
+                     "expected '}' to close '{' at %d:%d, found end of input",
+                     open->line, open->col);
+            break;
+        }
+        if (p->nerr >= PS_MAXERR) break;
+        int depth = p->depth;
+        if (setjmp(p->jb) == 0) {
+            push(p, &v, stmt(p));
+        } else {
+            p->depth = depth;
+            sync(p, level);
+        }
+    }
+    b->u.block.n = v.n;
+    b->u.block.s = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(node *));
+    for (int i = 0; i < v.n; i++) b->u.block.s[i] = v.v[i];
+    return b;
+}
+
+/* block = "{" { sep } [ stmt { sep { sep } [ stmt ] } ] "}" */
+static node *block(parser *p, const token *open)
+{
+    next(p);
+    jmp_buf saved;
+    memcpy(saved, p->jb, sizeof saved);
+    node *b = stmts(p, T_RC, open);
+    memcpy(p->jb, saved, sizeof saved);
+    if (p->tok.t == T_RC) next(p);
+    return b;
+}
+
+node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+               int *nerr)
+{
+    parser *p = ar_alloc(a, sizeof *p);
+    if (!p) {
+        err(ctx, f, 0, 0, "out of memory");
+        *nerr = 1;
+        return NULL;
+    }
+    p->a = a;
+    p->f = f;
+    p->err = err;
+    p->ctx = ctx;
+    lx_init(&p->lx, f);
+    node *b = NULL;
+    if (setjmp(p->jb) == 0) {
+        p->tok = lex1(p);
+        b = stmts(p, T_EOF, NULL);
+    }
+    *nerr = p->nerr;
+    return b;
+}

@@ -1,0 +1,139 @@
+/* script.c - the public face of the language layer (lang.h) */
+#include <stdlib.h>
+#include <string.h>
+
+#include "lang_int.h"
+
+struct drl_script {
+    drl_script_opts o;
+    interp *check, *exec; /* the checking pass, then the running pass */
+    const interp *last;
+};
+
+drl_script *drl_script_new(const drl_script_opts *opts)
+{
+    drl_script *s = calloc(1, sizeof *s);
+    if (s) s->o = *opts;
+    return s;
+}
+
+static void drop(interp *in)
+{
+    if (in) {
+        arena a = in->a; /* the interpreter lives in its own arena */
+        ar_free(&a);
+    }
+}
+
+void drl_script_free(drl_script *s)
+{
+    if (!s) return;
+    drop(s->check);
+    drop(s->exec);
+    free(s);
+}
+
+static drl_script_status go(drl_script *s, const char *path, const char *name,
+                            const char *text)
+{
+    drop(s->check);
+    drop(s->exec);
+    s->check = s->exec = NULL;
+    /* pass 1: everything but simulation, so a unit error at the end of a
+     * script is reported before minutes of simulation */
+    drl_script_status st = DRL_SCRIPT_INTERNAL;
+    for (int pass = 0; pass < 2; pass++) {
+        interp *in = ev_new(&s->o);
+        if (!in) return DRL_SCRIPT_INTERNAL;
+        in->dry = pass == 0;
+        if (pass == 0) s->check = in;
+        else s->exec = in;
+        s->last = in;
+        const srcfile *f = NULL;
+        if (text) {
+            srcfile *sf = ar_alloc(&in->a, sizeof *sf);
+            char *t = sf ? ar_strndup(&in->a, text, strlen(text)) : NULL;
+            if (!t) return DRL_SCRIPT_INTERNAL;
+            sf->name = name;
+            sf->text = t;
+            sf->len = strlen(t);
+            f = sf;
+        } else {
+            jmp_buf jb;
+            in->jb = &jb;
+            if (setjmp(jb) == 0) ev_load_file(in, NULL, path, &f);
+            in->jb = NULL;
+            if (!f) return in->status ? in->status : DRL_SCRIPT_NOINPUT;
+        }
+        st = ev_run_top(in, f);
+        if (st != DRL_SCRIPT_OK || s->o.check_only) return st;
+    }
+    return st;
+}
+
+drl_script_status drl_script_run_file(drl_script *s, const char *path)
+{
+    return go(s, path, path, NULL);
+}
+
+drl_script_status drl_script_run_text(drl_script *s, const char *name,
+                                      const char *text)
+{
+    return go(s, NULL, name, text);
+}
+
+int drl_script_ndiags(const drl_script *s)
+{
+    return s->last ? s->last->ndiag : 0;
+}
+
+const drl_diag *drl_script_diag(const drl_script *s, int i)
+{
+    return (s->last && i >= 0 && i < s->last->ndiag) ? &s->last->diags[i] : NULL;
+}
+
+size_t drl_diag_format(const drl_diag *d, char *buf, size_t n)
+{
+    int is_assert = strncmp(d->msg, "assert failed", 13) == 0;
+    const char *kind = is_assert ? "" : "error: ";
+    int k;
+    if (d->file && d->line > 0)
+        k = snprintf(buf, n, "%s:%d:%d: %s%s\n", d->file, d->line, d->col, kind,
+                     d->msg);
+    else if (d->file)
+        k = snprintf(buf, n, "%s: %s%s\n", d->file, kind, d->msg);
+    else
+        k = snprintf(buf, n, "%s%s\n", kind, d->msg);
+    if (k < 0 || (size_t)k >= n) return n ? n - 1 : 0;
+    if (d->src_line) {
+        /* the source line, then a caret under the column (tabs kept) */
+        int len = d->src_len > 200 ? 200 : d->src_len;
+        int w = snprintf(buf + k, n - (size_t)k, "  %.*s\n  ", len, d->src_line);
+        if (w < 0 || (size_t)(k + w) >= n) return (size_t)k;
+        k += w;
+        for (int i = 1; i < d->col && i <= len && (size_t)k + 2 < n; i++)
+            buf[k++] = d->src_line[i - 1] == '\t' ? '\t' : ' ';
+        if ((size_t)k + 2 < n) {
+            buf[k++] = '^';
+            buf[k++] = '\n';
+        }
+        buf[k] = 0;
+    }
+    return (size_t)k;
+}
+
+const char *drl_lang_builtin(int i)
+{
+    return (i >= 0 && i < drl_nbuiltins) ? drl_builtins[i].name : NULL;
+}
+
+int drl_lang_help(const char *name, const char **sig, const char **doc)
+{
+    for (int i = 0; i < drl_nbuiltins; i++)
+        if (!strcmp(drl_builtins[i].name, name)) {
+            *sig = drl_builtins[i].sig;
+            *doc = drl_builtins[i].doc;
+            return 1;
+        }
+    return 0;
+}
