@@ -88,6 +88,7 @@ scorecard: $(SCORE_BIN)
 
 clitests: $(DRL)
 	DRL=$(DRL) sh tests/cli/run.sh
+	DRL=$(DRL) sh tests/examples/run.sh
 
 check: deps
 	$(MAKE) all unit scorecard clitests

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "lang_int.h"
 
@@ -610,6 +611,16 @@ done:
 int ev_load_file(interp *in, const node *at, const char *path,
                  const srcfile **out)
 {
+    /* only regular files: a FIFO or a device could block or never end */
+    struct stat sb;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+        in->status = DRL_SCRIPT_NOINPUT;
+        char msg[300];
+        snprintf(msg, sizeof msg, "cannot read '%s': not a regular file", path);
+        if (at) ev_error(in, at, "%s", msg);
+        ev_diag(in, NULL, 0, 0, msg);
+        return -1;
+    }
     FILE *f = fopen(path, "rb");
     if (!f) {
         in->status = DRL_SCRIPT_NOINPUT;
@@ -784,6 +795,26 @@ static void run_summary(interp *in, const runres *r)
     out(in, line);
 }
 
+/* an expression's source on one line, for messages: runs of white space
+ * become one space, long text ends in "..." */
+static void src_text(const node *x, char *buf, size_t n)
+{
+    size_t k = 0;
+    int sp = 0;
+    for (int i = 0; i < x->srclen && k + 4 < n; i++) {
+        char c = x->src[i];
+        if (c == '\n' || c == '\t' || c == '\r' || c == ' ') {
+            sp = 1;
+            continue;
+        }
+        if (sp && k) buf[k++] = ' ';
+        sp = 0;
+        buf[k++] = c;
+    }
+    if (k + 4 >= n) memcpy(buf + k, "...", 3), k += 3;
+    buf[k] = 0;
+}
+
 static void exec_assert(interp *in, env *e, const node *st)
 {
     const node *x = st->u.st.v;
@@ -795,6 +826,22 @@ static void exec_assert(interp *in, env *e, const node *st)
     }
     if (in->dry) return;
     in->asserts_run++;
+    if (st->u.st.kind) { /* a known failure: it must keep failing */
+        char msg[400], src[120];
+        src_text(x, src, sizeof src);
+        if (v.b) {
+            in->asserts_failed++;
+            snprintf(msg, sizeof msg, "assert now holds: %s (remove its "
+                     "'else known')", src);
+            ev_diag(in, x->f, x->line, x->col, msg);
+        } else {
+            snprintf(msg, sizeof msg, "known failure at %s:%d: %.*s", x->f->name,
+                     x->line, st->u.st.klen < 200 ? st->u.st.klen : 200,
+                     st->u.st.kind);
+            out(in, msg);
+        }
+        return;
+    }
     if (v.b) return;
     in->asserts_failed++;
     char msg[256], detail[160] = "";
@@ -803,12 +850,11 @@ static void exec_assert(interp *in, env *e, const node *st)
         char sa[64], sb[64];
         ev_show(&a, sa, sizeof sa);
         ev_show(&b, sb, sizeof sb);
-        snprintf(detail, sizeof detail, ": %s is %s, bound %s",
-                 x->u.op.a->srclen < 60 ? "" : "", sa, sb);
         snprintf(detail, sizeof detail, ": measured %s, bound %s", sa, sb);
     }
-    snprintf(msg, sizeof msg, "assert failed: %.*s%s", x->srclen < 120 ? x->srclen : 120,
-             x->src, detail);
+    char src[120];
+    src_text(x, src, sizeof src);
+    snprintf(msg, sizeof msg, "assert failed: %s%s", src, detail);
     ev_diag(in, x->f, x->line, x->col, msg);
 }
 

@@ -51,7 +51,7 @@ typedef enum {
     T_LT, T_LE, T_GT, T_GE, T_EQEQ, T_NE,
     /* keywords */
     T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
-    T_NOT, T_TRUE, T_FALSE,
+    T_NOT, T_TRUE, T_FALSE, T_ELSE,
     T_BAD
 } toktype;
 

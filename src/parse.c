@@ -309,7 +309,9 @@ static node *primary(parser *p)
         toktype pk = peek(p)->t;
         int win = (t.len == 5 && !memcmp(t.p, "depth", 5)) ||
                   (t.len == 4 && !memcmp(t.p, "time", 4));
-        if (win && (pk == T_NUM || pk == T_LP || pk == T_MINUS)) {
+        /* "depth 1 ft .. 2 ft", "time a .. b": a name then a value start */
+        if (win && (pk == T_NUM || pk == T_LP || pk == T_MINUS ||
+                    pk == T_NAME)) {
             /* window = ("depth" | "time") range */
             n = mknode(p, N_WINDOW, &t);
             n->u.win.by_depth = t.len == 5;
@@ -672,6 +674,7 @@ static node *stmt(parser *p)
         push(p, &v, expr(p));
         while (p->tok.t == T_COMMA) {
             next(p);
+            after_op(p); /* a trailing comma continues the line */
             push(p, &v, expr(p));
         }
         n->u.block.n = v.n;
@@ -680,9 +683,23 @@ static node *stmt(parser *p)
         break;
     }
     case T_ASSERT:
+        /* assert = "assert" expr [ "else" "known" string ] */
         n = mknode(p, N_ASSERT, &t);
         next(p);
         n->u.st.v = expr(p);
+        if (p->tok.t == T_NL && peek(p)->t == T_ELSE) next(p);
+        if (p->tok.t == T_ELSE) {
+            next(p);
+            if (p->tok.t != T_NAME || p->tok.len != 5 ||
+                memcmp(p->tok.p, "known", 5))
+                fail(p, &p->tok, "expected 'known \"reason\"' after 'else'");
+            next(p);
+            if (p->tok.t != T_STR)
+                fail(p, &p->tok, "expected the reason in quotes after 'known'");
+            n->u.st.kind = p->tok.p + 1; /* the reason */
+            n->u.st.klen = p->tok.len - 2;
+            next(p);
+        }
         break;
     default:
         if (is_kind(&t) && peek(p)->t == T_NAME) {

@@ -1,0 +1,29 @@
+#!/bin/sh
+# Every example script runs to completion with its own asserts holding
+# (known failures included as such), and writes its logs.
+DRL=${DRL:-build/drl}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+for f in examples/*.drl; do
+    if "$DRL" run "$f" --out "$T" >"$T/out" 2>"$T/err"; then
+        pass=$((pass + 1))
+    else
+        fail=$((fail + 1))
+        echo "FAIL: $f (exit $?)"
+        cat "$T/err"
+    fi
+done
+# the logs are the Core's CSV: header and rows
+if head -n 1 "$T/sec7_4.csv" | grep -qx 't,depth,feed_cmd,feed,rpm_cmd,rpm,rop,prot,rn,mode,mse'; then
+    pass=$((pass + 1))
+else
+    fail=$((fail + 1))
+    echo "FAIL: sec7_4.csv header"
+fi
+for n in 1 2 3 4; do
+    if [ -s "$T/sweep_$n.csv" ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: sweep_$n.csv"; fi
+done
+echo "examples: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
