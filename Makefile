@@ -89,6 +89,7 @@ scorecard: $(SCORE_BIN)
 clitests: $(DRL)
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/examples/run.sh
+	DRL=$(DRL) sh tests/docs/run.sh
 
 check: deps
 	$(MAKE) all unit scorecard clitests
@@ -117,13 +118,20 @@ recon-search: $(LIB)
 	$(CC) $(ALL_CFLAGS) -Isrc tests/tools/recon_search.c $(LIB) $(LDLIBS) -o $(BUILD)/recon_search
 	$(BUILD)/recon_search $(RECON_ARGS)
 
+MAN5DIR ?= $(PREFIX)/share/man/man5
+LIBDIR ?= $(PREFIX)/share/drl/stdlib
+
 install: $(DRL)
-	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)
 	install -m 755 $(DRL) $(DESTDIR)$(BINDIR)/drl
 	install -m 644 man/drl.1 $(DESTDIR)$(MANDIR)/drl.1
+	install -m 644 man/drl.5 $(DESTDIR)$(MAN5DIR)/drl.5
+	install -m 644 stdlib/*.drl $(DESTDIR)$(LIBDIR)/
 
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/drl $(DESTDIR)$(MANDIR)/drl.1
+	rm -f $(DESTDIR)$(BINDIR)/drl $(DESTDIR)$(MANDIR)/drl.1 $(DESTDIR)$(MAN5DIR)/drl.5
+	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,$(notdir $(wildcard stdlib/*.drl)))
+	-rmdir $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PREFIX)/share/drl 2>/dev/null
 
 clean:
 	rm -rf build

@@ -1,0 +1,60 @@
+#!/bin/sh
+# Doc tests: every ```drl block of lang/reference.md runs, and prints
+# exactly the ```output block that follows it ("FILE" stands for the
+# block's own file).  Also every .EX block of man/drl.5.
+DRL=${DRL:-build/drl}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+
+# split the reference into $T/NNN.drl and $T/NNN.out
+awk -v dir="$T" '
+/^```drl$/    { n++; f = sprintf("%s/%03d.drl", dir, n); mode = 1; next }
+/^```output$/ { o = sprintf("%s/%03d.out", dir, n); mode = 2; printf "" > o; next }
+/^```$/       { mode = 0; next }
+mode == 1     { print > f }
+mode == 2     { print > o }
+' lang/reference.md
+
+for f in "$T"/*.drl; do
+    exp="${f%.drl}.out"
+    "$DRL" run "$f" >"$T/got" 2>"$T/err"
+    rc=$?
+    if [ -f "$exp" ]; then
+        sed "s|FILE|$f|g" "$exp" >"$T/want"
+        if [ $rc -eq 0 ] && cmp -s "$T/want" "$T/got"; then
+            pass=$((pass + 1))
+        else
+            fail=$((fail + 1))
+            echo "FAIL: reference block $(basename "$f") (exit $rc)"
+            diff "$T/want" "$T/got" | head -5
+            head -5 "$T/err"
+        fi
+    elif [ $rc -eq 0 ]; then
+        pass=$((pass + 1))
+    else
+        fail=$((fail + 1))
+        echo "FAIL: reference block $(basename "$f") (exit $rc)"
+        head -5 "$T/err"
+    fi
+done
+
+# man/drl.5: each .EX/.EE example must check
+awk -v dir="$T" '
+/^\.EX$/ { n++; f = sprintf("%s/man%03d.drl", dir, n); m = 1; next }
+/^\.EE$/ { m = 0; next }
+m == 1   { gsub(/\\-/, "-"); gsub(/\\e/, "\\"); print > f }
+' man/drl.5
+for f in "$T"/man*.drl; do
+    [ -f "$f" ] || continue
+    if "$DRL" check "$f" >/dev/null 2>"$T/err"; then
+        pass=$((pass + 1))
+    else
+        fail=$((fail + 1))
+        echo "FAIL: man/drl.5 example $(basename "$f")"
+        head -5 "$T/err"
+    fi
+done
+echo "docs: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
