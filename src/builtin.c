@@ -513,6 +513,13 @@ static double col_scale(int col)
     }
 }
 
+/* a query of a run that was not simulated (check mode, --only) */
+static value unsim(interp *in, dim d)
+{
+    if (!in->dry) in->touched_unsim = 1;
+    return ev_num(NAN, d);
+}
+
 static const value *signal_arg(args *a, int pos)
 {
     const value *s = need(a, "signal", pos);
@@ -545,7 +552,7 @@ static value query(interp *in, const node *call, int argc, const value *argv,
     const value *s = signal_arg(&a, 0);
     drl_window w = window_arg(&a, 1);
     done(&a, "signal and window");
-    if (!s->run->simulated) return ev_num(NAN, col_dim(s->col));
+    if (!s->run->simulated) return unsim(in, col_dim(s->col));
     double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
                : which == 1 ? drl_q_min(&s->run->rec, s->col, w)
                             : drl_q_mean(&s->run->rec, s->col, w);
@@ -582,7 +589,7 @@ static value b_at(interp *in, const node *call, int argc, const value *argv,
     if (x->k == V_NUM && dim_eq(x->d, DIM_FT)) xcol = 1;
     else if (x->k == V_NUM && dim_eq(x->d, DIM_S)) xcol = 0;
     else ev_error(in, where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
-    if (!s->run->simulated) return ev_num(NAN, col_dim(s->col));
+    if (!s->run->simulated) return unsim(in, col_dim(s->col));
     const drl_rec *r = &s->run->rec;
     for (size_t i = 0; i < r->n; i++)
         if (drl_row_get(&r->rows[i], xcol) >= x->x)
@@ -601,7 +608,7 @@ static value b_time_above(interp *in, const node *call, int argc,
     double level = num(&a, "level", 1, col_dim(s->col));
     drl_window w = window_arg(&a, 2);
     done(&a, "signal, level and window");
-    if (!s->run->simulated) return ev_num(NAN, DIM_S);
+    if (!s->run->simulated) return unsim(in, DIM_S);
     return ev_num(drl_q_time_above(&s->run->rec, s->col,
                                    level / col_scale(s->col), w),
                   DIM_S);
@@ -616,7 +623,7 @@ static value b_first_depth(interp *in, const node *call, int argc,
     double level = num(&a, "level", 1, col_dim(s->col));
     double from = num_or(&a, "from", 2, DIM_FT, -INFINITY);
     done(&a, "signal, level and from");
-    if (!s->run->simulated) return ev_num(NAN, DIM_FT);
+    if (!s->run->simulated) return unsim(in, DIM_FT);
     double d = drl_q_first_cross(&s->run->rec, s->col,
                                  level / col_scale(s->col), 1, from);
     if (isnan(d))
@@ -863,7 +870,12 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     rr->dt_log = cfg.decim * cfg.dt;
     drl_err e;
     core(in, at, "run", drl_sim_init(sim, &cfg, dr, st, pctl, fs, rs, &e), &e);
-    if (in->dry) return rr;
+    int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
+                                  !memcmp(in->o->only, name, (size_t)nlen));
+    if (in->o->only && picked) in->only_matched = 1;
+    /* check mode builds and validates everything but does not simulate;
+     * --only NAME simulates that run alone */
+    if (in->dry || !picked) return rr;
     core(in, at, "run", drl_rec_init(&rr->rec, drl_sim_rows_needed(sim), &e), &e);
     drl_status stt = drl_sim_run(sim, &rr->rec, NULL, NULL, &e);
     rr->simulated = 1;

@@ -482,6 +482,8 @@ static value eval(interp *in, env *e, const node *n)
         value *p = env_get(e, n->u.str.s, n->u.str.len);
         if (!p) unknown_name(in, e, n, n->u.str.s, n->u.str.len);
         v = *p;
+        /* NaN only comes from a query of a run left unsimulated */
+        if (v.k == V_NUM && isnan(v.x) && !in->dry) in->touched_unsim = 1;
         break;
     }
     case N_LIST:
@@ -818,6 +820,7 @@ static void src_text(const node *x, char *buf, size_t n)
 static void exec_assert(interp *in, env *e, const node *st)
 {
     const node *x = st->u.st.v;
+    in->touched_unsim = 0;
     value v = eval(in, e, x);
     if (v.k != V_BOOL) {
         char b[64];
@@ -825,6 +828,13 @@ static void exec_assert(interp *in, env *e, const node *st)
                  ev_kindname(&v, b, sizeof b));
     }
     if (in->dry) return;
+    if (in->touched_unsim) {
+        char msg[200];
+        snprintf(msg, sizeof msg, "assert skipped at %s:%d: it reads a run "
+                 "that --only left out", x->f->name, x->line);
+        out(in, msg);
+        return;
+    }
     in->asserts_run++;
     if (st->u.st.kind) { /* a known failure: it must keep failing */
         char msg[400], src[120];
@@ -929,7 +939,7 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
         v.k = V_RUN;
         evctx c = {in, e};
         v.run = ev_simulate(in, st, name, nl, &rec, until, eval_cb, &c);
-        if (!in->dry) {
+        if (!in->dry && v.run->simulated) {
             in->runs_done++;
             run_summary(in, v.run);
         }
@@ -1061,6 +1071,14 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
         in->files[in->nfiles++] = f;
         in->loading[in->nloading++] = f->name;
         ev_run_source(in, f);
+        if (in->o->only && !in->only_matched &&
+            in->status == DRL_SCRIPT_OK) {
+            char msg[200];
+            snprintf(msg, sizeof msg, "--only %s: the script has no run of "
+                     "that name", in->o->only);
+            ev_diag(in, NULL, 0, 0, msg);
+            in->status = DRL_SCRIPT_ERROR;
+        }
         for (int i = 0; i < in->o->nset; i++)
             if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) {
                 char msg[200];

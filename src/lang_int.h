@@ -209,6 +209,8 @@ struct interp {
     const node *callstack[EV_MAXCALL];
     int ncall;
     int dry;           /* check mode: no simulation, no output */
+    int only_matched;  /* --only NAME met its run */
+    int touched_unsim; /* a query read a run that was not simulated */
     int asserts_failed, asserts_run, runs_done;
     /* diagnostics */
     drl_diag *diags;
