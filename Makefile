@@ -90,6 +90,7 @@ clitests: $(DRL)
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
+	DRL=$(DRL) sh tests/golden/run.sh
 
 check: deps
 	$(MAKE) all unit scorecard clitests

@@ -290,6 +290,37 @@ static value b_ztf(interp *in, const node *call, int argc, const value *argv,
     return objv(O_TF, tf);
 }
 
+/* Actuators and drills are kept as their description (a few hundred
+ * bytes); the runtime blocks, with their input rings, are built per run. */
+typedef struct {
+    drl_act_kind kind;
+    drl_tf up, down;
+    double deadband;
+} actspec;
+
+typedef struct {
+    actspec feed, rot;
+    drl_plantcfg cfg;
+} drillspec;
+
+static drl_status act_build(drl_act *ac, const actspec *s, drl_err *e)
+{
+    if (s->kind == DRL_ACT_SINGLE) return drl_act_init_single(ac, &s->up, e);
+    return drl_act_init_switched(ac, s->kind, &s->up, &s->down, s->deadband, e);
+}
+
+/* validate a description the way the core would, on a scratch block */
+static void act_check(interp *in, const node *at, const char *fname,
+                      const actspec *s)
+{
+    drl_act *tmp = malloc(sizeof *tmp);
+    if (!tmp) ev_error(in, at, "out of memory");
+    drl_err e;
+    drl_status st = act_build(tmp, s, &e);
+    free(tmp);
+    core(in, at, fname, st, &e);
+}
+
 static value b_single(interp *in, const node *call, int argc,
                       const value *argv, const char *const *names,
                       const int *nlens)
@@ -297,9 +328,10 @@ static value b_single(interp *in, const node *call, int argc,
     A("single");
     drl_tf *tf = obj(&a, "model", 0, O_TF);
     done(&a, "model");
-    drl_act *ac = mkobj(in, call, sizeof *ac);
-    drl_err e;
-    core(in, call, "single", drl_act_init_single(ac, tf, &e), &e);
+    actspec *ac = mkobj(in, call, sizeof *ac);
+    ac->kind = DRL_ACT_SINGLE;
+    ac->up = ac->down = *tf;
+    act_check(in, call, "single", ac);
     return objv(O_ACT, ac);
 }
 
@@ -328,9 +360,12 @@ static value b_switched(interp *in, const node *call, int argc,
         else ev_error(in, where(&a, im), "switched: 'mode' is thesis or bumpless");
     }
     done(&a, "up, down, deadband and mode");
-    drl_act *ac = mkobj(in, call, sizeof *ac);
-    drl_err e;
-    core(in, call, "switched", drl_act_init_switched(ac, kind, up, dn, db, &e), &e);
+    actspec *ac = mkobj(in, call, sizeof *ac);
+    ac->kind = kind;
+    ac->up = *up;
+    ac->down = *dn;
+    ac->deadband = db;
+    act_check(in, call, "switched", ac);
     return objv(O_ACT, ac);
 }
 
@@ -338,11 +373,9 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
                      const char *const *names, const int *nlens)
 {
     A("drill");
-    drl_drill *d = mkobj(in, call, sizeof *d);
-    drl_act *f = obj(&a, "feed", 0, O_ACT);
-    drl_act *r = obj(&a, "rotary", 1, O_ACT);
-    d->feed = *f;
-    d->rot = *r;
+    drillspec *d = mkobj(in, call, sizeof *d);
+    d->feed = *(actspec *)obj(&a, "feed", 0, O_ACT);
+    d->rot = *(actspec *)obj(&a, "rotary", 1, O_ACT);
     drl_plantcfg_default(&d->cfg);
     d->cfg.droop = num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
     d->cfg.c0 = num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
@@ -776,7 +809,10 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                     void *ctx)
 {
     runres *rr = ar_alloc(&in->a, sizeof *rr);
-    drl_sim *sim = ar_alloc(&in->a, sizeof *sim);
+    /* check mode validates every run on one scratch simulator */
+    drl_sim *sim = in->dry && in->scratch_sim ? in->scratch_sim
+                                              : ar_alloc(&in->a, sizeof *sim);
+    if (in->dry) in->scratch_sim = sim;
     drl_ctl *ctl = ar_alloc(&in->a, sizeof *ctl);
     drl_sched *feed1 = ar_alloc(&in->a, sizeof *feed1);
     drl_sched *rpm1 = ar_alloc(&in->a, sizeof *rpm1);
@@ -784,6 +820,8 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "out of memory");
     rr->name = name;
     rr->nlen = nlen;
+    rr->next = in->runs;
+    in->runs = rr;
     static const char *const known[] = {"drill", "strata", "controller", "feed",
                                         "rpm", "from", "until", "limit", "dt",
                                         "log"};
@@ -802,7 +840,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     const value *v;
     if (!(v = field(rec, "drill", NULL)))
         ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
-    drl_drill *dr = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    const drillspec *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
     if (!(v = field(rec, "strata", NULL)))
         ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
     drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
@@ -857,9 +895,9 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     if ((v = field(rec, "log", NULL)))
         log = ev_want_num(in, v->at, v, DIM_S, "run: 'log'");
     if (until) {
-        double ds = 0, tm = 0;
-        stop_of(in, until, &ds, &tm, ev, ctx);
-        if (ds > 0) cfg.depth_stop = ds;
+        double dstop = 0, tm = 0;
+        stop_of(in, until, &dstop, &tm, ev, ctx);
+        if (dstop > 0) cfg.depth_stop = dstop;
         if (tm > 0) cfg.t_max = tm;
     }
     double r = log / cfg.dt;
@@ -869,6 +907,11 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     cfg.decim = (int)lround(r);
     rr->dt_log = cfg.decim * cfg.dt;
     drl_err e;
+    /* the runtime drill, built into the simulator's own copy */
+    drl_drill *dr = &sim->drill;
+    dr->cfg = ds->cfg;
+    core(in, at, "run", act_build(&dr->feed, &ds->feed, &e), &e);
+    core(in, at, "run", act_build(&dr->rot, &ds->rot, &e), &e);
     core(in, at, "run", drl_sim_init(sim, &cfg, dr, st, pctl, fs, rs, &e), &e);
     int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
                                   !memcmp(in->o->only, name, (size_t)nlen));

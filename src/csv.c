@@ -1,5 +1,6 @@
 /* csv.c - the run log columns and their CSV form */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -10,6 +11,12 @@ const char *const drl_col_names[DRL_NCOLS] = {
     "rop", "prot", "rn", "mode", "mse"};
 const char *const drl_col_units[DRL_NCOLS] = {
     "s", "ft", "psi", "psi", "rpm", "rpm", "ft/hr", "psi", "in/rev", "", "psi"};
+
+const size_t drl_col_offset[DRL_NCOLS] = {
+    offsetof(drl_row, t), offsetof(drl_row, depth), offsetof(drl_row, feed_cmd),
+    offsetof(drl_row, feed), offsetof(drl_row, rpm_cmd), offsetof(drl_row, rpm),
+    offsetof(drl_row, rop), offsetof(drl_row, prot), offsetof(drl_row, rn),
+    offsetof(drl_row, mode), offsetof(drl_row, mse)};
 
 double drl_row_get(const drl_row *r, int col)
 {

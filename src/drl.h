@@ -379,6 +379,12 @@ typedef struct {
 extern const char *const drl_col_names[DRL_NCOLS];
 extern const char *const drl_col_units[DRL_NCOLS];
 double drl_row_get(const drl_row *r, int col);
+/* byte offset of each column in drl_row, for loops over many rows */
+extern const size_t drl_col_offset[DRL_NCOLS];
+static inline double drl_row_col(const drl_row *r, size_t off)
+{
+    return *(const double *)(const void *)((const char *)r + off);
+}
 int drl_col_index(const char *name); /* -1 when unknown */
 
 typedef struct {

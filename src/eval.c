@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <limits.h>
 #include <sys/stat.h>
 
 #include "lang_int.h"
@@ -204,15 +205,20 @@ void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
     return v->obj;
 }
 
-int ev_arg(int argc, const char *const *names, const int *nlens,
-           const char *name, int pos)
+static int arg_n(int argc, const char *const *names, const int *nlens,
+                 const char *name, int l, int pos)
 {
-    int l = (int)strlen(name);
     for (int i = 0; i < argc; i++)
         if (names[i] && nlens[i] == l && memcmp(names[i], name, (size_t)l) == 0)
             return i;
     if (pos >= 0 && pos < argc && !names[pos]) return pos;
     return -1;
+}
+
+int ev_arg(int argc, const char *const *names, const int *nlens,
+           const char *name, int pos)
+{
+    return arg_n(argc, names, nlens, name, (int)strlen(name), pos);
 }
 
 /* ------------------------------------------------------------ envs */
@@ -349,10 +355,17 @@ static value eval_call(interp *in, env *e, const node *n)
     }
     const node *def = f.fn;
     for (int i = 0; i < in->ncall; i++)
-        if (in->callstack[i] == def)
-            ev_error(in, n, "fn %.*s calls itself: recursion is not supported "
-                     "(nothing could end it)", def->u.st.nlen,
-                     def->u.st.name);
+        if (in->callstack[i] == def) {
+            char chain[200] = "";
+            size_t k = 0;
+            for (int j = i; j < in->ncall && k < sizeof chain - 40; j++)
+                k += (size_t)snprintf(chain + k, sizeof chain - k, "%.*s -> ",
+                                      in->callstack[j]->u.st.nlen,
+                                      in->callstack[j]->u.st.name);
+            ev_error(in, n, "fn %.*s calls itself (%s%.*s): recursion is not "
+                     "supported, nothing could end it", def->u.st.nlen,
+                     def->u.st.name, chain, def->u.st.nlen, def->u.st.name);
+        }
     if (in->ncall >= EV_MAXCALL)
         ev_error(in, n, "calls nested deeper than %d", EV_MAXCALL);
     int np = def->u.st.nparam;
@@ -361,7 +374,8 @@ static value eval_call(interp *in, env *e, const node *n)
                  def->u.st.name, np, np == 1 ? "" : "s", argc);
     env *fe = env_new(in, in->global);
     for (int i = 0; i < np; i++) {
-        int k = ev_arg(argc, names, nlens, def->u.st.param[i], i);
+        int k = arg_n(argc, names, nlens, def->u.st.param[i],
+                      def->u.st.plen[i], i);
         if (k < 0)
             ev_error(in, n, "fn %.*s: missing argument '%.*s'", def->u.st.nlen,
                      def->u.st.name, def->u.st.plen[i], def->u.st.param[i]);
@@ -377,7 +391,7 @@ static value arith(interp *in, const node *n, toktype op, value a, value b)
 {
     char b1[96], b2[96];
     if (a.k != V_NUM || b.k != V_NUM)
-        ev_error(in, n, "'%s' needs numbers, found %s and %s", tok_name(op),
+        ev_error(in, n, "%s needs numbers, found %s and %s", tok_name(op),
                  ev_kindname(&a, b1, sizeof b1), ev_kindname(&b, b2, sizeof b2));
     switch (op) {
     case T_PLUS:
@@ -413,12 +427,12 @@ static value eval_bin(interp *in, env *e, const node *n)
     if (op == T_AND || op == T_OR) {
         value a = eval(in, e, n->u.op.a);
         if (a.k != V_BOOL)
-            ev_error(in, n->u.op.a, "'%s' needs true/false, found %s",
+            ev_error(in, n->u.op.a, "%s needs true/false, found %s",
                      tok_name(op), ev_kindname(&a, b1, sizeof b1));
         if (!in->dry && (op == T_AND ? !a.b : a.b)) return a;
         value b = eval(in, e, n->u.op.b);
         if (b.k != V_BOOL)
-            ev_error(in, n->u.op.b, "'%s' needs true/false, found %s",
+            ev_error(in, n->u.op.b, "%s needs true/false, found %s",
                      tok_name(op), ev_kindname(&b, b1, sizeof b1));
         if (in->dry) a.b = 1;
         else a.b = b.b;
@@ -458,7 +472,10 @@ static value eval_bin(interp *in, env *e, const node *n)
         ev_error(in, n, "cannot compare %s with %s",
                  ev_kindname(&a, b1, sizeof b1), ev_kindname(&b, b2, sizeof b2));
     }
-    return arith(in, n, op, a, b);
+    value r = arith(in, n, op, a, b);
+    if (!isfinite(r.x) && !(in->dry && isnan(r.x)) && !isnan(a.x) && !isnan(b.x))
+        ev_error(in, n, "the result is out of range (%s)", tok_name(op));
+    return r;
 }
 
 static value eval(interp *in, env *e, const node *n)
@@ -710,7 +727,7 @@ static void dir_of(const char *path, char *buf, size_t n)
 
 static void exec_use(interp *in, const node *st)
 {
-    char name[256], path[1024];
+    char name[256], path[PATH_MAX + 64];
     snprintf(name, sizeof name, "%.*s", st->u.st.nlen, st->u.st.name);
     int bare = !strchr(name, '/') && !strstr(name, ".drl");
     char dir[400];
@@ -728,18 +745,33 @@ static void exec_use(interp *in, const node *st)
     } else {
         snprintf(path, sizeof path, "%s/%s", dir, name);
     }
+    /* compare canonical names, so "a/../b.drl" is "b.drl"; show the
+     * path as written */
+    char canon[PATH_MAX];
+    if (!realpath(path, canon)) {
+        snprintf(canon, sizeof canon, "%s", path);
+        if (!bare) goto compare;
+        in->status = DRL_SCRIPT_NOINPUT;
+        ev_error(in, st, "cannot find '%s': looked for %s/%s.drl and %s/%s.drl",
+                 name, dir, name, in->o->stdlib_dir ? in->o->stdlib_dir : ".",
+                 name);
+    }
+compare:
     for (int i = 0; i < in->nloading; i++)
-        if (!strcmp(in->loading[i], path))
+        if (!strcmp(in->loading[i], canon))
             ev_error(in, st, "use cycle: '%s' is already being loaded (it uses "
                      "itself through this file)", name);
     for (int i = 0; i < in->nfiles; i++)
-        if (!strcmp(in->files[i]->name, path)) return; /* once per file */
+        if (!strcmp(in->fcanon[i], canon)) return; /* once per file */
     if (in->nfiles >= EV_MAXFILES || in->nloading >= EV_MAXFILES)
         ev_error(in, st, "more than %d files in use", EV_MAXFILES);
     const srcfile *f;
     ev_load_file(in, st, path, &f);
+    const char *cn = ar_strndup(&in->a, canon, strlen(canon));
+    if (!cn) oom(in, st);
+    in->fcanon[in->nfiles] = cn;
     in->files[in->nfiles++] = f;
-    in->loading[in->nloading++] = f->name;
+    in->loading[in->nloading++] = cn;
     jmp_buf *saved = in->jb;
     int rc = ev_run_source(in, f);
     in->jb = saved;
@@ -854,7 +886,7 @@ static void exec_assert(interp *in, env *e, const node *st)
     }
     if (v.b) return;
     in->asserts_failed++;
-    char msg[256], detail[160] = "";
+    char msg[320], detail[160] = "";
     if (x->k == N_BIN && x->u.op.op >= T_LT && x->u.op.op <= T_NE) {
         value a = eval(in, e, x->u.op.a), b = eval(in, e, x->u.op.b);
         char sa[64], sb[64];
@@ -984,22 +1016,29 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
     }
 }
 
+/* one statement under its own jump target; -1 when it failed */
+static int exec_one(interp *in, env *e, const node *st)
+{
+    jmp_buf jb, *volatile saved = in->jb;
+    in->jb = &jb;
+    if (setjmp(jb)) {
+        in->jb = saved;
+        return -1;
+    }
+    exec_stmt(in, e, st, 0);
+    in->jb = saved;
+    return 0;
+}
+
 static void exec_block(interp *in, env *e, const node *b)
 {
-    for (int i = 0; i < b->u.block.n; i++) {
-        jmp_buf jb, *saved = in->jb;
-        in->jb = &jb;
-        if (setjmp(jb) == 0) {
-            exec_stmt(in, e, b->u.block.s[i], 0);
-            in->jb = saved;
-        } else {
-            in->jb = saved;
+    for (int i = 0; i < b->u.block.n; i++)
+        if (exec_one(in, e, b->u.block.s[i])) {
             /* the first evaluation error ends the file: later statements
              * would only repeat it */
             if (in->jb) longjmp(*in->jb, 1);
             return;
         }
-    }
 }
 
 /* ------------------------------------------------------------ set-up */
@@ -1053,7 +1092,7 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
                                              strlen(in->o->set_value[i]) + 16);
             srcfile *sf = ar_alloc(&in->a, sizeof *sf);
             if (!txt || !sf) oom(in, NULL);
-            sprintf(txt, "let %s = %s\n", in->o->set_name[i],
+            sprintf(txt, "let %s = %s", in->o->set_name[i],
                     in->o->set_value[i]);
             sf->name = "--set";
             sf->text = txt;
@@ -1068,8 +1107,13 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             }
             in->set_expr[i] = b->u.block.s[0]->u.st.v;
         }
+        /* the loading chain holds canonical paths (see exec_use) */
+        char canon[PATH_MAX];
+        const char *cn = realpath(f->name, canon)
+                             ? ar_strndup(&in->a, canon, strlen(canon)) : f->name;
+        in->fcanon[in->nfiles] = cn ? cn : f->name;
         in->files[in->nfiles++] = f;
-        in->loading[in->nloading++] = f->name;
+        in->loading[in->nloading++] = in->fcanon[0];
         ev_run_source(in, f);
         if (in->o->only && !in->only_matched &&
             in->status == DRL_SCRIPT_OK) {

@@ -105,6 +105,7 @@ struct node {
     int line, col;
     const char *src; /* the expression's own text, for assert messages */
     int srclen;
+    int depth;       /* height of the tree below: evaluation recurses on it */
     union {
         struct { double x; dim d; int has_unit; } num;
         struct { const char *s; int len; } str;     /* N_STR, N_NAME */
@@ -174,6 +175,7 @@ struct value {
 };
 
 struct runres {
+    runres *next;      /* every run of the interpreter, to free their logs */
     const char *name;
     int nlen;
     drl_rec rec;
@@ -211,6 +213,9 @@ struct interp {
     int dry;           /* check mode: no simulation, no output */
     int only_matched;  /* --only NAME met its run */
     int touched_unsim; /* a query read a run that was not simulated */
+    drl_sim *scratch_sim;
+    runres *runs;      /* their recorders are malloc'ed: freed with in */
+    const char *fcanon[EV_MAXFILES]; /* canonical paths of files[] */
     int asserts_failed, asserts_run, runs_done;
     /* diagnostics */
     drl_diag *diags;

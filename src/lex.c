@@ -189,9 +189,13 @@ again:
                 t.num = x * sc;
                 t.d = d;
                 t.has_unit = 1;
-                if (!isfinite(t.num))
+                if (!isfinite(t.num)) {
+                    char q2[96];
+                    snprintf(q2, sizeof q2, "%.*s", (int)(end - p) > 90 ? 90
+                             : (int)(end - p), p);
                     return bad(lx, p, (int)(end - p), line, col,
-                               "number '%s' is out of range", buf);
+                               "'%s' is out of range", q2);
+                }
                 q = end;
             }
         }

@@ -20,6 +20,8 @@ typedef struct {
     void *ctx;
     int nerr;
     int depth;
+    int no_brace_call; /* in a for header '{' opens the body, not a record */
+    int quiet;         /* after a lexical error, until the next statement */
     jmp_buf jb;
 } parser;
 
@@ -30,6 +32,7 @@ static void perr(parser *p, int line, int col, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static void perr(parser *p, int line, int col, const char *fmt, ...)
 {
+    if (p->quiet) return; /* a lexical error's knock-on effects */
     char msg[256];
     va_list ap;
     va_start(ap, fmt);
@@ -58,6 +61,7 @@ static token lex1(parser *p)
     token t = lx_next(&p->lx);
     if (t.t == T_BAD) {
         perr(p, t.line, t.col, "%s", p->lx.err);
+        p->quiet = 1; /* what follows in this statement only echoes it */
         return lex1(p); /* the lexer has skipped the bad text */
     }
     return t;
@@ -333,7 +337,13 @@ static node *primary(parser *p)
     case T_LP: {
         next(p);
         n = expr(p);
-        expect(p, T_RP, "to close '('");
+        if (p->tok.t != T_RP) {
+            char got[64];
+            describe(&p->tok, got, sizeof got);
+            fail(p, &p->tok, "expected ')' to close '(' at %d:%d, found %s",
+                 t.line, t.col, got);
+        }
+        next(p);
         break;
     }
     case T_LB:
@@ -366,7 +376,7 @@ static node *postfix(parser *p)
     for (;;) {
         if (p->tok.t == T_LP) {
             n = call(p, n);
-        } else if (p->tok.t == T_LC && n->k == N_NAME) {
+        } else if (p->tok.t == T_LC && n->k == N_NAME && !p->no_brace_call) {
             /* name { ... } is name({ ... }): piv { kp: 1 }, rn_prot { ... } */
             node *c = mknode(p, N_CALL, &p->tok);
             c->line = n->line;
@@ -413,7 +423,12 @@ static node *postfix(parser *p)
 
 static node *binary(parser *p, toktype op, node *a, node *b, const token *at)
 {
+    int d = (a->depth > b->depth ? a->depth : b->depth) + 1;
+    if (d > PS_MAXDEPTH)
+        fail(p, at, "expression too long: more than %d operators deep "
+             "(split it with 'let')", PS_MAXDEPTH);
     node *n = mknode(p, N_BIN, at);
+    n->depth = d;
     n->src = a->src;
     n->line = a->line;
     n->col = a->col;
@@ -660,7 +675,9 @@ static node *stmt(parser *p)
         next(p);
         name_after(p, n, "for");
         expect(p, T_IN, "after the loop variable");
+        p->no_brace_call = 1;
         n->u.st.v = expr(p);
+        p->no_brace_call = 0;
         if (p->tok.t != T_LC)
             fail(p, &p->tok, "expected '{' to open the loop's body");
         token open = p->tok;
@@ -765,11 +782,13 @@ static node *stmts(parser *p, toktype end, const token *open)
             break;
         }
         if (p->nerr >= PS_MAXERR) break;
+        p->quiet = 0;
         int depth = p->depth;
         if (setjmp(p->jb) == 0) {
             push(p, &v, stmt(p));
         } else {
             p->depth = depth;
+            p->no_brace_call = 0;
             sync(p, level);
         }
     }

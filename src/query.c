@@ -3,19 +3,25 @@
 
 #include "drl.h"
 
-static int inwin(const drl_row *r, drl_window w)
+/* columns are read through their offsets: these loops run over every
+ * logged row, and a switch per value costs more than the work */
+static int inwin(const drl_row *r, size_t xo, drl_window w)
 {
-    double x = drl_row_get(r, w.xcol);
+    double x = drl_row_col(r, xo);
     return x >= w.x0 && x <= w.x1;
 }
 
+static int badcol(int col) { return col < 0 || col >= DRL_NCOLS; }
+
 double drl_q_mean(const drl_rec *r, int col, drl_window w)
 {
+    if (badcol(col) || badcol(w.xcol)) return NAN;
+    size_t o = drl_col_offset[col], xo = drl_col_offset[w.xcol];
     double s = 0;
     size_t n = 0;
     for (size_t i = 0; i < r->n; i++)
-        if (inwin(&r->rows[i], w)) {
-            s += drl_row_get(&r->rows[i], col);
+        if (inwin(&r->rows[i], xo, w)) {
+            s += drl_row_col(&r->rows[i], o);
             n++;
         }
     return n ? s / (double)n : NAN;
@@ -23,10 +29,12 @@ double drl_q_mean(const drl_rec *r, int col, drl_window w)
 
 double drl_q_max(const drl_rec *r, int col, drl_window w)
 {
+    if (badcol(col) || badcol(w.xcol)) return NAN;
+    size_t o = drl_col_offset[col], xo = drl_col_offset[w.xcol];
     double m = NAN;
     for (size_t i = 0; i < r->n; i++)
-        if (inwin(&r->rows[i], w)) {
-            double v = drl_row_get(&r->rows[i], col);
+        if (inwin(&r->rows[i], xo, w)) {
+            double v = drl_row_col(&r->rows[i], o);
             if (isnan(m) || v > m) m = v;
         }
     return m;
@@ -34,10 +42,12 @@ double drl_q_max(const drl_rec *r, int col, drl_window w)
 
 double drl_q_min(const drl_rec *r, int col, drl_window w)
 {
+    if (badcol(col) || badcol(w.xcol)) return NAN;
+    size_t o = drl_col_offset[col], xo = drl_col_offset[w.xcol];
     double m = NAN;
     for (size_t i = 0; i < r->n; i++)
-        if (inwin(&r->rows[i], w)) {
-            double v = drl_row_get(&r->rows[i], col);
+        if (inwin(&r->rows[i], xo, w)) {
+            double v = drl_row_col(&r->rows[i], o);
             if (isnan(m) || v < m) m = v;
         }
     return m;
@@ -45,9 +55,11 @@ double drl_q_min(const drl_rec *r, int col, drl_window w)
 
 double drl_q_time_above(const drl_rec *r, int col, double level, drl_window w)
 {
+    if (badcol(col) || badcol(w.xcol)) return NAN;
+    size_t o = drl_col_offset[col], xo = drl_col_offset[w.xcol];
     double s = 0;
     for (size_t i = 0; i + 1 < r->n; i++)
-        if (inwin(&r->rows[i], w) && drl_row_get(&r->rows[i], col) > level)
+        if (inwin(&r->rows[i], xo, w) && drl_row_col(&r->rows[i], o) > level)
             s += r->rows[i + 1].t - r->rows[i].t;
     return s;
 }

@@ -20,6 +20,7 @@ drl_script *drl_script_new(const drl_script_opts *opts)
 static void drop(interp *in)
 {
     if (in) {
+        for (runres *r = in->runs; r; r = r->next) drl_rec_free(&r->rec);
         arena a = in->a; /* the interpreter lives in its own arena */
         ar_free(&a);
     }

@@ -6,9 +6,11 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "drl_thesis.h"
+#include "lang.h"
 
 static double now(void)
 {
@@ -120,6 +122,71 @@ static long hand_run(const drl_recon *rc, const drl_drill *dr, double *depth_out
     return k;
 }
 
+/* the Section 7.4 run as a script: parse, check, build, simulate */
+static const char *const script74 =
+    "use \"thesis\"\n"
+    "run sec7_4 { drill: ph120a, strata: bench, controller: tuned,\n"
+    "             rpm: 130 rpm, from: 0.1 ft, until: depth >= 5 ft }\n";
+
+static const char *const script74h =
+    "use \"thesis\"\n"
+    "run sec7_4 { drill: ph120a, strata: bench, controller: tuned,\n"
+    "             rpm: 130 rpm, from: 0.1 ft, until: time >= 3600 s }\n";
+
+static double time_script(const char *text, int check_only, int reps,
+                          const char *stdlib)
+{
+    drl_script_opts o;
+    memset(&o, 0, sizeof o);
+    o.stdlib_dir = stdlib;
+    o.check_only = check_only;
+    double best = 1e30;
+    /* rep 0 warms the allocator up (a 1 h log is 31 MB), so both sides
+     * are timed on reused memory */
+    for (int i = 0; i <= reps; i++) {
+        drl_script *s = drl_script_new(&o);
+        double t0 = now();
+        drl_script_status st = drl_script_run_text(s, "bench.drl", text);
+        double t1 = now();
+        if (st != DRL_SCRIPT_OK) {
+            char buf[512];
+            drl_diag_format(drl_script_diag(s, 0), buf, sizeof buf);
+            fprintf(stderr, "bench: script failed: %s", buf);
+            exit(70);
+        }
+        drl_script_free(s);
+        if (i > 0 && t1 - t0 < best) best = t1 - t0;
+    }
+    return best;
+}
+
+/* hour = 0: the scenario to 5 ft; else an hour of drilling on (the last
+ * layer continues to 999 ft) */
+static double time_c74(int reps, int hour)
+{
+    drl_recon rc;
+    drl_recon_default(&rc);
+    double best = 1e30;
+    for (int i = 0; i <= reps; i++) {
+        double t0 = now();
+        drl_scenario *sc = malloc(sizeof *sc);
+        drl_err e;
+        drl_rec rec;
+        if (drl_scenario_init(sc, DRL_SEC74, &rc, &e)) exit(70);
+        if (hour) {
+            sc->sim.cfg.depth_stop = 0;
+            sc->sim.cfg.t_max = 3600;
+        }
+        drl_status st = drl_scenario_run(sc, &rec, NULL, NULL, &e);
+        if (st && !(hour && st == DRL_ESTOP)) exit(70);
+        drl_rec_free(&rec);
+        free(sc);
+        double t1 = now();
+        if (i > 0 && t1 - t0 < best) best = t1 - t0;
+    }
+    return best;
+}
+
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 200;
@@ -176,5 +243,26 @@ int main(int argc, char **argv)
     printf("  target: >= 20 M steps/s per core (1 h in < 75 ms)\n");
     drl_rec_free(&rec);
     free(sc);
+
+    /* the same scenario from its .drl script against the C set-up, both
+     * recording every 10 ms, interleaved */
+    const char *lib = getenv("DRL_STDLIB") ? getenv("DRL_STDLIB") : "stdlib";
+    double ts = 1e30, tc = 1e30, hs = 1e30, hc = 1e30;
+    for (int round = 0; round < 3; round++) {
+        double a = time_script(script74, 0, 10, lib), b = time_c74(10, 0);
+        double c = time_script(script74h, 0, 3, lib), d = time_c74(3, 1);
+        if (a < ts) ts = a;
+        if (b < tc) tc = b;
+        if (c < hs) hs = c;
+        if (d < hc) hc = d;
+    }
+    printf("Section 7.4 (76 s of drilling) from its .drl script %7.2f ms, "
+           "from C %7.2f ms: script / C %.2f\n", 1e3 * ts, 1e3 * tc, ts / tc);
+    printf("the same set-up for 1 h of drilling:  script %7.2f ms, "
+           "C %7.2f ms: script / C %.3f (target <= 1.10)\n", 1e3 * hs,
+           1e3 * hc, hs / hc);
+    double tl = time_script("use \"thesis\"\nuse \"tails\"\n", 1, 50, lib);
+    printf("parse and check of the whole stdlib: %.2f ms (target < 5 ms)\n",
+           1e3 * tl);
     return 0;
 }
