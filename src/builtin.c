@@ -103,11 +103,200 @@ static void core(interp *in, const node *at, const char *fname, drl_status st,
 
 /* ----------------------------------------------------------- rocks */
 
+/* ------------------------------------------------ compiled rock laws */
+
+typedef struct {
+    interp *in;
+    drl_expr *e;
+    const node *fn; /* the fn definition */
+    dim st[DRL_EXPR_STACK + 2];
+    int sp;
+    int depth; /* laws inlined into laws */
+} lawc;
+
+static void emit(lawc *c, const node *at, drl_opcode op, double k)
+{
+    if (c->e->n >= DRL_EXPR_MAX)
+        ev_error(c->in, at, "rock law: more than %d operations", DRL_EXPR_MAX);
+    c->e->op[c->e->n] = (unsigned char)op;
+    c->e->k[c->e->n] = k;
+    c->e->n++;
+}
+
+static void push_dim(lawc *c, const node *at, dim d)
+{
+    if (c->sp >= DRL_EXPR_STACK)
+        ev_error(c->in, at, "rock law: expression too deep");
+    c->st[c->sp++] = d;
+}
+
+static int is_param(const lawc *c, const node *n, int i)
+{
+    const node *f = c->fn;
+    return i < f->u.st.nparam && n->u.str.len == f->u.st.plen[i] &&
+           !memcmp(n->u.str.s, f->u.st.param[i], (size_t)n->u.str.len);
+}
+
+static void law(lawc *c, const node *n)
+{
+    interp *in = c->in;
+    char b1[96], b2[96];
+    switch (n->k) {
+    case N_NUM:
+        emit(c, n, DRL_OP_CONST, n->u.num.x);
+        push_dim(c, n, n->u.num.d);
+        return;
+    case N_NAME:
+        if (is_param(c, n, 0)) { /* W, psi */
+            emit(c, n, DRL_OP_W, 0);
+            push_dim(c, n, DIM_PSI);
+            return;
+        }
+        if (is_param(c, n, 1)) { /* N: the core gives rpm, canonical rev/s */
+            emit(c, n, DRL_OP_N, 0);
+            emit(c, n, DRL_OP_CONST, 1.0 / 60.0);
+            emit(c, n, DRL_OP_MUL, 0);
+            push_dim(c, n, DIM_RPM);
+            return;
+        } else {
+            value v = ev_eval_global(in, n);
+            if (v.k != V_NUM)
+                ev_error(in, n, "rock law: '%.*s' must be a number",
+                         n->u.str.len, n->u.str.s);
+            emit(c, n, DRL_OP_CONST, v.x);
+            push_dim(c, n, v.d);
+            return;
+        }
+    case N_UNARY:
+        if (n->u.op.op == T_MINUS) {
+            law(c, n->u.op.a);
+            emit(c, n, DRL_OP_NEG, 0);
+            return;
+        }
+        break;
+    case N_BIN: {
+        toktype op = n->u.op.op;
+        if (op == T_CARET) {
+            law(c, n->u.op.a);
+            value ex = ev_eval_global(in, n->u.op.b);
+            if (ex.k != V_NUM || !dim_none(ex.d))
+                ev_error(in, n->u.op.b, "rock law: an exponent is a constant "
+                         "plain number");
+            dim d = c->st[c->sp - 1];
+            if (!dim_none(d)) {
+                if (ex.x != floor(ex.x))
+                    ev_error(in, n, "rock law: a fractional power needs a plain "
+                             "number: divide by the unit first, as in "
+                             "(W / 1 psi)^0.614");
+                c->st[c->sp - 1] = dim_pow(d, (int)ex.x);
+            }
+            emit(c, n, DRL_OP_CONST, ex.x);
+            emit(c, n, DRL_OP_POW, 0);
+            return;
+        }
+        if (op != T_PLUS && op != T_MINUS && op != T_STAR && op != T_SLASH) break;
+        law(c, n->u.op.a);
+        law(c, n->u.op.b);
+        dim db = c->st[--c->sp], da = c->st[c->sp - 1];
+        if ((op == T_PLUS || op == T_MINUS) && !dim_eq(da, db))
+            ev_error(in, n, "unit mismatch in a rock law: %s and %s",
+                     un_dimname(da, b1, sizeof b1), un_dimname(db, b2, sizeof b2));
+        c->st[c->sp - 1] = op == T_STAR ? dim_mul(da, db)
+                           : op == T_SLASH ? dim_div(da, db) : da;
+        emit(c, n, op == T_PLUS ? DRL_OP_ADD : op == T_MINUS ? DRL_OP_SUB
+                   : op == T_STAR ? DRL_OP_MUL : DRL_OP_DIV, 0);
+        return;
+    }
+    case N_CALL: {
+        const node *f = n->u.list.fn;
+        int ln = f->k == N_NAME && f->u.str.len == 2 && !memcmp(f->u.str.s, "ln", 2);
+        int ab = f->k == N_NAME && f->u.str.len == 3 && !memcmp(f->u.str.s, "abs", 3);
+        int mn = f->k == N_NAME && f->u.str.len == 3 && !memcmp(f->u.str.s, "min", 3);
+        int mx = f->k == N_NAME && f->u.str.len == 3 && !memcmp(f->u.str.s, "max", 3);
+        if ((ln || ab) && n->u.list.n == 1) {
+            law(c, n->u.list.it[0].v);
+            if (ln && !dim_none(c->st[c->sp - 1]))
+                ev_error(in, n, "rock law: ln needs a plain number");
+            emit(c, n, ln ? DRL_OP_LN : DRL_OP_ABS, 0);
+            return;
+        }
+        if (f->k == N_NAME && !ln && !ab && !mn && !mx && n->u.list.n == 2 &&
+            n->u.list.it[0].v->k == N_NAME && n->u.list.it[1].v->k == N_NAME &&
+            is_param(c, n->u.list.it[0].v, 0) && is_param(c, n->u.list.it[1].v, 1)) {
+            /* another law of the same (w, n): inlined */
+            value g = ev_eval_global(in, f);
+            if (g.k == V_FN && g.fn->u.st.nparam == 2) {
+                if (++c->depth > 8)
+                    ev_error(in, n, "rock law: laws call each other too deep");
+                const node *outer = c->fn;
+                c->fn = g.fn;
+                law(c, g.fn->u.st.v);
+                c->fn = outer;
+                c->depth--;
+                return;
+            }
+        }
+        if ((mn || mx) && n->u.list.n == 2) {
+            law(c, n->u.list.it[0].v);
+            law(c, n->u.list.it[1].v);
+            dim db = c->st[--c->sp];
+            if (!dim_eq(db, c->st[c->sp - 1]))
+                ev_error(in, n, "unit mismatch in a rock law's %s", mn ? "min" : "max");
+            emit(c, n, mn ? DRL_OP_MIN : DRL_OP_MAX, 0);
+            return;
+        }
+        break;
+    }
+    default:
+        break;
+    }
+    ev_error(in, n, "a rock law uses numbers, its two parameters (W, N), "
+             "names of numbers, + - * / ^, ln, abs, min, max, and other laws "
+             "called as f(w, n)");
+}
+
+/* compile fn(W, N) into the core's stack form, converting to what the core
+ * reads: rop ft/hr, pdist psi, rn in/rev */
+static drl_expr *compile_law(interp *in, const node *at, const value *fv,
+                             const char *what, dim want, double to_core)
+{
+    if (fv->k != V_FN || fv->fn->u.st.nparam != 2)
+        ev_error(in, at, "rock: '%s' is a function of W (psi) and N (rpm), as "
+                 "in 'fn %s_law(w, n) = ...'", what, what);
+    drl_expr *e = mkobj(in, at, sizeof *e);
+    lawc c = {in, e, fv->fn, {{{0}}}, 0, 0};
+    law(&c, fv->fn->u.st.v);
+    char b1[96], b2[96];
+    if (!dim_eq(c.st[0], want))
+        ev_error(in, fv->fn->u.st.v, "rock: the %s law gives %s, not %s", what,
+                 un_dimname(c.st[0], b1, sizeof b1), un_dimname(want, b2, sizeof b2));
+    if (to_core != 1.0) {
+        emit(&c, at, DRL_OP_CONST, to_core);
+        emit(&c, at, DRL_OP_MUL, 0);
+    }
+    drl_err err;
+    core(in, at, "rock", drl_expr_check(e, &err), &err);
+    return e;
+}
+
 static value b_rock(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     A("rock");
     drl_rock *r = mkobj(in, call, sizeof *r);
+    static const struct { const char *f; int first, last; dim d; double k; }
+        lawf[3] = {{"rop", 1, 3, {{1, -1, 0, 0, 0, 0, 0}}, 3600.0},
+                   {"pdist", 6, 7, {{0, 0, 1, 0, 0, 0, 0}}, 1.0},
+                   {"rn", 8, 10, {{1, 0, 0, -1, 0, 0, 0}}, 12.0}};
+    int has_law[11] = {0};
+    const drl_expr **slot[3] = {&r->rop_law, &r->pdist_law, &r->rn_law};
+    for (int j = 0; j < 3; j++) {
+        int i = find(&a, lawf[j].f, -1);
+        if (i < 0) continue;
+        *slot[j] = compile_law(in, where(&a, i), &argv[i], lawf[j].f, lawf[j].d,
+                               lawf[j].k);
+        for (int q = lawf[j].first; q <= lawf[j].last; q++) has_law[q] = 1;
+    }
     int ni = find(&a, "name", -1);
     if (ni >= 0) {
         if (argv[ni].k != V_STR) ev_error(in, where(&a, ni), "rock: 'name' is a string");
@@ -118,9 +307,11 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
     static const char *const an[11] = {"", "a1", "a2", "a3", "a4", "a5", "a6",
                                        "a7", "a8", "a9", "a10"};
     for (int i = 1; i <= 10; i++)
-        r->a[i] = (i == 4 || i == 5) ? num_or(&a, an[i], -1, DIM_NONE, 0)
-                                     : num(&a, an[i], -1, DIM_NONE);
-    done(&a, "name and a1 to a10, the coefficients of Tables 6-8");
+        r->a[i] = (i == 4 || i == 5 || has_law[i])
+                      ? num_or(&a, an[i], -1, DIM_NONE, 0)
+                      : num(&a, an[i], -1, DIM_NONE);
+    done(&a, "name, a1 to a10 (the coefficients of Tables 6-8), and laws "
+         "rop, pdist, rn in place of theirs");
     drl_err e;
     core(in, call, "rock", drl_rock_check(r, &e), &e);
     return objv(O_ROCK, r);

@@ -187,9 +187,30 @@ double drl_act_step(drl_act *a, double u);
  *   Pdist = A6 W^A7          (psi)
  *   R/N   = A8 W^A9 N^A10    (in/rev)
  * A4 and A5 are carried as data (stratdata2.txt) and not used. */
+/* A compiled law y(W, N): a small stack program, evaluated per step with
+ * no tree walk and no allocation.  W in psi, N in rpm. */
+typedef enum {
+    DRL_OP_CONST, DRL_OP_W, DRL_OP_N, DRL_OP_ADD, DRL_OP_SUB, DRL_OP_MUL,
+    DRL_OP_DIV, DRL_OP_POW, DRL_OP_NEG, DRL_OP_LN, DRL_OP_ABS, DRL_OP_MIN,
+    DRL_OP_MAX
+} drl_opcode;
+#define DRL_EXPR_MAX 64   /* instructions */
+#define DRL_EXPR_STACK 16
+typedef struct {
+    int n;
+    unsigned char op[DRL_EXPR_MAX];
+    double k[DRL_EXPR_MAX]; /* CONST operands */
+} drl_expr;
+
+/* checks the program's stack use; rejects what could underflow/overflow */
+drl_status drl_expr_check(const drl_expr *e, drl_err *err);
+double drl_expr_eval(const drl_expr *e, double w, double n);
+
 typedef struct {
     char name[40];
     double a[11]; /* a[1]..a[10] = A1..A10; a[0] unused */
+    /* optional laws replacing the power laws (not owned; NULL: power law) */
+    const drl_expr *rop_law, *pdist_law, *rn_law;
 } drl_rock;
 
 typedef struct { double rop, pdist, rn; } drl_rockout;
@@ -248,7 +269,7 @@ typedef struct {
  * place (the cache keys on the rock's address, W and N). */
 typedef struct {
     const drl_rock *rock;
-    double w, lw, pdist, n, rop, rn;
+    double w, lw, pdist, n, rop, rn, nact;
     int rn_from_rop;
     double rn_k;
 } drl_plantcache;

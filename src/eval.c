@@ -625,6 +625,8 @@ done:
     return v;
 }
 
+value ev_eval_global(interp *in, const node *n) { return eval(in, in->global, n); }
+
 /* ------------------------------------------------------------ files */
 
 int ev_load_file(interp *in, const node *at, const char *path,

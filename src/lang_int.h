@@ -249,6 +249,9 @@ typedef value (*env_eval_fn)(void *ctx, const node *n);
 runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                     const value *rec, const node *until, env_eval_fn ev,
                     void *ctx);
+/* evaluate an expression in the global environment (rock laws fold their
+ * free names to constants with it) */
+value ev_eval_global(interp *in, const node *n);
 interp *ev_new(const drl_script_opts *o);
 drl_script_status ev_run_top(interp *in, const srcfile *f);
 int ev_load_file(interp *in, const node *at, const char *path,

@@ -33,12 +33,16 @@ void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
                       double n_act, drl_plantsig *s, drl_plantcache *pc)
 {
     const double *a = r->a;
-    if (r != pc->rock || w != pc->w) {
+    if (r != pc->rock || w != pc->w || (r->pdist_law && n_act != pc->nact)) {
         pc->w = w;
+        pc->nact = n_act;
         pc->rock = r;
         if (w > 0) {
             pc->lw = log(w);
-            pc->pdist = a[6] * exp(a[7] * pc->lw);
+            /* a law's Pdist sees the speed before droop: droop needs
+             * Pdist first */
+            pc->pdist = r->pdist_law ? drl_expr_eval(r->pdist_law, w, n_act)
+                                     : a[6] * exp(a[7] * pc->lw);
         } else {
             pc->lw = 0;
             pc->pdist = 0; /* no thrust, no cutting: never NaN */
@@ -59,7 +63,12 @@ void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
     }
     if (n != pc->n) {
         pc->n = n;
-        if (w > 0 && n > 0) {
+        if (r->rop_law || r->rn_law) {
+            drl_rockout o;
+            drl_rock_eval(r, w, n, &o);
+            pc->rop = o.rop;
+            pc->rn = o.rn;
+        } else if (w > 0 && n > 0) {
             double ln = log(n);
             pc->rop = a[1] * exp(a[2] * pc->lw + a[3] * ln);
             pc->rn = pc->rn_from_rop ? pc->rn_k * pc->rop / n

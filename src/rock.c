@@ -24,6 +24,15 @@ drl_status drl_rock_check(const drl_rock *r, drl_err *err)
                                "%s: coefficient %s must be finite", nm,
                                coef_name[i]);
     }
+    const drl_expr *laws[3] = {r->rop_law, r->pdist_law, r->rn_law};
+    static const char *const lawname[3] = {"rop", "pdist", "rn"};
+    for (int j = 0; j < 3; j++)
+        if (laws[j]) {
+            drl_err e2;
+            if (drl_expr_check(laws[j], &e2))
+                return drl_err_set(err, DRL_EINVAL, "%s: %s %s", nm,
+                                   lawname[j], e2.msg);
+        }
     static const int scale[3] = {1, 6, 8};
     for (int j = 0; j < 3; j++)
         if (r->a[scale[j]] < 0)
@@ -33,8 +42,84 @@ drl_status drl_rock_check(const drl_rock *r, drl_err *err)
     return DRL_OK;
 }
 
+drl_status drl_expr_check(const drl_expr *e, drl_err *err)
+{
+    if (e->n < 1 || e->n > DRL_EXPR_MAX)
+        return drl_err_set(err, DRL_EINVAL, "law: 1 to %d instructions, got %d",
+                           DRL_EXPR_MAX, e->n);
+    int sp = 0;
+    for (int i = 0; i < e->n; i++) {
+        switch ((drl_opcode)e->op[i]) {
+        case DRL_OP_CONST:
+            if (!isfinite(e->k[i]))
+                return drl_err_set(err, DRL_EINVAL, "law: a constant is not finite");
+            /* fall through */
+        case DRL_OP_W:
+        case DRL_OP_N: sp++; break;
+        case DRL_OP_NEG:
+        case DRL_OP_LN:
+        case DRL_OP_ABS:
+            if (sp < 1) goto under;
+            break;
+        case DRL_OP_ADD: case DRL_OP_SUB: case DRL_OP_MUL: case DRL_OP_DIV:
+        case DRL_OP_POW: case DRL_OP_MIN: case DRL_OP_MAX:
+            if (sp < 2) goto under;
+            sp--;
+            break;
+        default:
+            return drl_err_set(err, DRL_EINVAL, "law: unknown instruction %d",
+                               e->op[i]);
+        }
+        if (sp > DRL_EXPR_STACK)
+            return drl_err_set(err, DRL_EINVAL, "law: needs more than %d stack "
+                               "slots", DRL_EXPR_STACK);
+    }
+    if (sp != 1)
+        return drl_err_set(err, DRL_EINVAL, "law: leaves %d values, not one", sp);
+    return DRL_OK;
+under:
+    return drl_err_set(err, DRL_EINVAL, "law: an operation lacks operands");
+}
+
+double drl_expr_eval(const drl_expr *e, double w, double n)
+{
+    double s[DRL_EXPR_STACK + 1];
+    int sp = 0;
+    for (int i = 0; i < e->n; i++) {
+        switch ((drl_opcode)e->op[i]) {
+        case DRL_OP_CONST: s[sp++] = e->k[i]; break;
+        case DRL_OP_W: s[sp++] = w; break;
+        case DRL_OP_N: s[sp++] = n; break;
+        case DRL_OP_NEG: s[sp - 1] = -s[sp - 1]; break;
+        case DRL_OP_LN: s[sp - 1] = log(s[sp - 1]); break;
+        case DRL_OP_ABS: s[sp - 1] = fabs(s[sp - 1]); break;
+        case DRL_OP_ADD: sp--; s[sp - 1] += s[sp]; break;
+        case DRL_OP_SUB: sp--; s[sp - 1] -= s[sp]; break;
+        case DRL_OP_MUL: sp--; s[sp - 1] *= s[sp]; break;
+        case DRL_OP_DIV: sp--; s[sp - 1] /= s[sp]; break;
+        case DRL_OP_POW: sp--; s[sp - 1] = pow(s[sp - 1], s[sp]); break;
+        case DRL_OP_MIN: sp--; s[sp - 1] = fmin(s[sp - 1], s[sp]); break;
+        case DRL_OP_MAX: sp--; s[sp - 1] = fmax(s[sp - 1], s[sp]); break;
+        }
+    }
+    return s[0];
+}
+
 void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o)
 {
+    if (r->rop_law || r->pdist_law || r->rn_law) {
+        /* same guard as the power laws: no thrust or no rotation, no cut */
+        drl_rockout p;
+        drl_rock base = *r;
+        base.rop_law = base.pdist_law = base.rn_law = NULL;
+        drl_rock_eval(&base, w, n, &p);
+        int cut = w > 0 && n > 0;
+        o->pdist = !(w > 0) ? 0.0
+                   : r->pdist_law ? drl_expr_eval(r->pdist_law, w, n) : p.pdist;
+        o->rop = !cut ? 0.0 : r->rop_law ? drl_expr_eval(r->rop_law, w, n) : p.rop;
+        o->rn = !cut ? 0.0 : r->rn_law ? drl_expr_eval(r->rn_law, w, n) : p.rn;
+        return;
+    }
     if (!(w > 0)) { /* also catches NaN: no thrust, no cutting */
         o->rop = o->pdist = o->rn = 0.0;
         return;

@@ -8,19 +8,19 @@
 static const drl_rock rocks[DRL_NROCKS] = {
     {"Bankston Fork Limestone",
      {0, 0.001178, 0.9, 1.085, 1.443, 0.6364, 5.046, 0.791, 0.000235, 0.9,
-      0.085}},
+      0.085}, NULL, NULL, NULL},
     {"Sandy Shale",
      {0, 0.49012, 0.4889, 0.6191, 2.8638, 1.6986, 14.525, 0.664, 0.098,
-      0.4889, -0.3809}},
+      0.4889, -0.3809}, NULL, NULL, NULL},
     {"Anvil Rock Sandstone",
      {0, 0.029, 0.614, 1.028, 2.3376, 1.1594, 11.756, 0.707, 0.0058, 0.614,
-      0.028}},
+      0.028}, NULL, NULL, NULL},
     {"Lawson Shale",
      {0, 0.335, 0.5053, 0.6796, 3.3326, 2.5254, 16.418, 0.645, 0.067, 0.5053,
-      -0.3204}},
+      -0.3204}, NULL, NULL, NULL},
     {"Brereton Limestone",
      {0, 0.0004696, 1.08, 0.982, 0.9837, 0.4108, 6.098, 0.779, 0.00009392,
-      1.08, -0.018}},
+      1.08, -0.018}, NULL, NULL, NULL},
 };
 static const char *const rock_ids[DRL_NROCKS] = {
     "bankston_fork", "sandy_shale", "anvil_rock", "lawson_shale", "brereton"};

@@ -420,6 +420,41 @@ static void strata_parse_long_number_token_is_one_number(void **state)
     assert_msg_has(&err, "expected 11 numbers");
 }
 
+
+/* a compiled law: 2 W + N, on the stack machine */
+static void expr_eval_known_answer_and_guard(void **state)
+{
+    (void)state;
+    drl_expr e;
+    memset(&e, 0, sizeof e);
+    const unsigned char ops[] = {DRL_OP_CONST, DRL_OP_W, DRL_OP_MUL, DRL_OP_N,
+                                 DRL_OP_ADD};
+    e.n = 5;
+    memcpy(e.op, ops, sizeof ops);
+    e.k[0] = 2.0;
+    drl_err err;
+    assert_int_equal(drl_expr_check(&e, &err), DRL_OK);
+    assert_true(drl_expr_eval(&e, 10.0, 3.0) == 23.0);
+    /* a rock using it as its rop law: W <= 0 or N <= 0 still cuts nothing */
+    drl_rock r;
+    memset(&r, 0, sizeof r);
+    for (int i = 1; i <= 10; i++) r.a[i] = 1.0;
+    r.rop_law = &e;
+    assert_int_equal(drl_rock_check(&r, &err), DRL_OK);
+    drl_rockout o;
+    drl_rock_eval(&r, 10.0, 3.0, &o);
+    assert_true(o.rop == 23.0);
+    drl_rock_eval(&r, 0.0, 3.0, &o);
+    assert_true(o.rop == 0.0 && o.rn == 0.0);
+    /* a program that pops more than it pushed is refused */
+    e.n = 2;
+    e.op[0] = DRL_OP_W;
+    e.op[1] = DRL_OP_ADD;
+    assert_int_equal(drl_expr_check(&e, &err), DRL_EINVAL);
+    assert_non_null(strstr(err.msg, "lacks operands"));
+    assert_int_equal(drl_rock_check(&r, &err), DRL_EINVAL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -442,6 +477,7 @@ int main(void)
         cmocka_unit_test(strata_parse_out_of_order_depth_reports_line),
         cmocka_unit_test(strata_parse_empty_text_gives_no_layers),
         cmocka_unit_test(strata_parse_long_number_token_is_one_number),
+        cmocka_unit_test(expr_eval_known_answer_and_guard),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
