@@ -1,5 +1,6 @@
 #!/bin/sh
-# Doc tests: every ```drl block of lang/reference.md runs, and prints
+# Doc tests: every ```drl block of lang/reference.md and README.md runs,
+# and prints
 # exactly the ```output block that follows it ("FILE" stands for the
 # block's own file).  Also every .EX block of man/drl.5.
 DRL=${DRL:-build/drl}
@@ -8,14 +9,14 @@ trap 'rm -rf "$T"' EXIT
 pass=0
 fail=0
 
-# split the reference into $T/NNN.drl and $T/NNN.out
-awk -v dir="$T" '
+# split the reference and the README into $T/NNN.drl and $T/NNN.out
+cat lang/reference.md README.md | awk -v dir="$T" '
 /^```drl$/    { n++; f = sprintf("%s/%03d.drl", dir, n); mode = 1; next }
 /^```output$/ { o = sprintf("%s/%03d.out", dir, n); mode = 2; printf "" > o; next }
 /^```$/       { mode = 0; next }
 mode == 1     { print > f }
 mode == 2     { print > o }
-' lang/reference.md
+'
 
 for f in "$T"/*.drl; do
     exp="${f%.drl}.out"
