@@ -33,7 +33,7 @@ SCORE_BIN = $(BUILD)/tests/test_scorecard
 DEPS = gcc make pkg-config libcmocka-dev python3-pandas
 
 .PHONY: all check test demo bench asan deps install uninstall clean \
-        unit scorecard clitests recon-search
+        unit scorecard clitests recon-search fuzz fuzz-replay
 
 all: $(DRL)
 
@@ -93,7 +93,7 @@ clitests: $(DRL)
 	DRL=$(DRL) sh tests/golden/run.sh
 
 check: deps
-	$(MAKE) all unit scorecard clitests
+	$(MAKE) all unit scorecard clitests fuzz-replay
 
 test: check
 
@@ -121,6 +121,37 @@ recon-search: $(LIB)
 
 MAN5DIR ?= $(PREFIX)/share/man/man5
 LIBDIR ?= $(PREFIX)/share/drl/stdlib
+
+# ---- fuzzing the .drl language layer (tests/fuzz)
+# `make fuzz` needs clang with libFuzzer (Debian: clang-14 libclang-rt-14-dev);
+# `make fuzz-replay` (part of `make check`) replays the seed corpus and the
+# fixed crashes through the same entry point under gcc ASan+UBSan.
+FUZZ_CC ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_DIR = $(BUILD)/fuzz
+FUZZ_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fno-omit-frame-pointer \
+              -Isrc -DFUZZ_STDLIB='"stdlib"'
+FUZZ_BIN = $(FUZZ_DIR)/fuzz_lang
+FUZZ_REPLAY_BIN = $(FUZZ_DIR)/replay_lang
+
+$(FUZZ_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(HEADERS)
+	mkdir -p $(FUZZ_DIR)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer,address,undefined \
+	  $(CORE_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+
+$(FUZZ_REPLAY_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(HEADERS)
+	mkdir -p $(FUZZ_DIR)
+	gcc $(FUZZ_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=all \
+	  -DFUZZ_REPLAY $(CORE_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+
+fuzz: $(FUZZ_BIN)
+	mkdir -p $(FUZZ_DIR)/corpus $(FUZZ_DIR)/artifacts
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -timeout=5 -rss_limit_mb=2048 \
+	  -dict=tests/fuzz/drl.dict -artifact_prefix=$(FUZZ_DIR)/artifacts/ \
+	  $(FUZZ_DIR)/corpus tests/fuzz/corpus
+
+fuzz-replay: $(FUZZ_REPLAY_BIN)
+	$(FUZZ_REPLAY_BIN) tests/fuzz/corpus tests/fuzz/crashes
 
 install: $(DRL)
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)

@@ -962,13 +962,14 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
             rec.klens[rec.n] = it->nlen;
             rec.n++;
         }
-        char nm[96];
-        int nl;
-        if (iter > 0) nl = snprintf(nm, sizeof nm, "%.*s_%d", st->u.st.nlen,
-                                    st->u.st.name, iter);
-        else nl = snprintf(nm, sizeof nm, "%.*s", st->u.st.nlen, st->u.st.name);
-        char *name = ar_strndup(&in->a, nm, (size_t)nl);
+        /* the name at its full length: "name" or "name_<iteration>" */
+        size_t cap = (size_t)st->u.st.nlen + 16;
+        char *name = ar_alloc(&in->a, cap);
         if (!name) oom(in, st);
+        int nl = iter > 0 ? snprintf(name, cap, "%.*s_%d", st->u.st.nlen,
+                                     st->u.st.name, iter)
+                          : snprintf(name, cap, "%.*s", st->u.st.nlen,
+                                     st->u.st.name);
         value v = ev_nil();
         v.k = V_RUN;
         evctx c = {in, e};
