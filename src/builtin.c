@@ -1110,7 +1110,13 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     /* check mode builds and validates everything but does not simulate;
      * --only NAME simulates that run alone */
     if (in->dry || !picked) return rr;
-    core(in, at, "run", drl_rec_init(&rr->rec, drl_sim_rows_needed(sim), &e), &e);
+    /* the log is held for the queries: bound it before the run */
+    size_t rows = drl_sim_rows_needed(sim);
+    if (rows > 20000000)
+        ev_error(in, at, "run %.*s: its log would hold %zu rows (limit %g s at "
+                 "one row every %g s); lower 'limit' or raise 'log'", nlen,
+                 name, rows, cfg.t_max, rr->dt_log);
+    core(in, at, "run", drl_rec_init(&rr->rec, rows, &e), &e);
     drl_status stt = drl_sim_run(sim, &rr->rec, NULL, NULL, &e);
     rr->simulated = 1;
     rr->switches = pctl ? pctl->sup.switches : 0;

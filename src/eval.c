@@ -888,18 +888,31 @@ static void exec_assert(interp *in, env *e, const node *st)
     }
     if (v.b) return;
     in->asserts_failed++;
-    char msg[320], detail[160] = "";
-    if (x->k == N_BIN && x->u.op.op >= T_LT && x->u.op.op <= T_NE) {
-        value a = eval(in, e, x->u.op.a), b = eval(in, e, x->u.op.b);
+    char msg[448], detail[256] = "";
+    /* in 'a and b and ...' name the part that failed */
+    const node *y = x;
+    while (y->k == N_BIN && y->u.op.op == T_AND) {
+        value l = eval(in, e, y->u.op.a);
+        y = (l.k == V_BOOL && !l.b) ? y->u.op.a : y->u.op.b;
+    }
+    if (y->k == N_BIN && y->u.op.op >= T_LT && y->u.op.op <= T_NE) {
+        value a = eval(in, e, y->u.op.a), b = eval(in, e, y->u.op.b);
         char sa[64], sb[64];
         ev_show(&a, sa, sizeof sa);
         ev_show(&b, sb, sizeof sb);
-        snprintf(detail, sizeof detail, ": measured %s, bound %s", sa, sb);
+        if (y == x) {
+            snprintf(detail, sizeof detail, ": measured %s, bound %s", sa, sb);
+        } else {
+            char part[64];
+            src_text(y, part, sizeof part);
+            snprintf(detail, sizeof detail, ": %s fails, measured %s, bound %s",
+                     part, sa, sb);
+        }
     }
     char src[120];
     src_text(x, src, sizeof src);
     snprintf(msg, sizeof msg, "assert failed: %s%s", src, detail);
-    ev_diag(in, x->f, x->line, x->col, msg);
+    ev_diag(in, x->f, y->line, y->col, msg); /* at the part that failed */
 }
 
 static void exec_stmt(interp *in, env *e, const node *st, int iter)
