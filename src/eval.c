@@ -749,7 +749,7 @@ static void exec_use(interp *in, const node *st)
     }
     /* compare canonical names, so "a/../b.drl" is "b.drl"; show the
      * path as written */
-    char canon[PATH_MAX];
+    char canon[PATH_MAX + 64];
     if (!realpath(path, canon)) {
         snprintf(canon, sizeof canon, "%s", path);
         if (!bare) goto compare;
