@@ -20,7 +20,7 @@ CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
            src/thesis.c src/score.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/script.c
+           src/builtin.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl

@@ -465,6 +465,11 @@ size_t drl_sim_rows_needed(const drl_sim *sim);
 drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
                        void *ctx, drl_err *err);
 
+/* A whole regular text file, NUL-terminated, at most max bytes (the
+ * caller frees).  DRL_EIO: cannot be read or not a regular file;
+ * DRL_EPARSE: it holds a NUL byte; DRL_ENOMEM. */
+char *drl_read_text(const char *path, size_t max, size_t *len, drl_err *err);
+
 /* CSV: header "t,depth,..." then one line per row. */
 int drl_csv_header(FILE *f);
 int drl_csv_row(FILE *f, const drl_row *r);

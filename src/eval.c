@@ -6,7 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <limits.h>
-#include <sys/stat.h>
 
 #include "lang_int.h"
 
@@ -632,59 +631,15 @@ value ev_eval_global(interp *in, const node *n) { return eval(in, in->global, n)
 int ev_load_file(interp *in, const node *at, const char *path,
                  const srcfile **out)
 {
-    /* only regular files: a FIFO or a device could block or never end */
-    struct stat sb;
-    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
-        in->status = DRL_SCRIPT_NOINPUT;
-        char msg[300];
-        snprintf(msg, sizeof msg, "cannot read '%s': not a regular file", path);
-        if (at) ev_error(in, at, "%s", msg);
-        ev_diag(in, NULL, 0, 0, msg);
-        return -1;
-    }
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        in->status = DRL_SCRIPT_NOINPUT;
-        if (at)
-            ev_error(in, at, "cannot read '%s': %s", path, strerror(errno));
-        char msg[256];
-        snprintf(msg, sizeof msg, "cannot read '%s': %s", path, strerror(errno));
-        ev_diag(in, NULL, 0, 0, msg);
-        return -1;
-    }
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        size_t got = fread(buf + n, 1, cap - n - 1, f);
-        n += got;
-        if (got == 0) break;
-        if (n + 1 >= cap) {
-            if (cap > (64u << 20)) { free(buf); buf = NULL; break; }
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb) { free(buf); buf = NULL; }
-            else buf = nb;
-        }
-    }
-    int bad = ferror(f);
-    fclose(f);
-    char msg[300];
-    if (!buf || bad) {
-        free(buf);
-        in->status = DRL_SCRIPT_NOINPUT;
-        snprintf(msg, sizeof msg, "cannot read '%s'%s", path,
-                 buf ? "" : " (larger than 64 MiB)");
-        if (at) ev_error(in, at, "%s", msg);
-        ev_diag(in, NULL, 0, 0, msg);
-        return -1;
-    }
-    buf[n] = 0;
-    if (memchr(buf, 0, n)) {
-        free(buf);
-        snprintf(msg, sizeof msg, "'%s' is not a text file (it holds a NUL byte)",
-                 path);
-        in->status = DRL_SCRIPT_ERROR;
-        if (at) ev_error(in, at, "%s", msg);
-        ev_diag(in, NULL, 0, 0, msg);
+    size_t n = 0;
+    drl_err e;
+    char *buf = drl_read_text(path, 64u << 20, &n, &e);
+    if (!buf) {
+        in->status = e.code == DRL_EPARSE ? DRL_SCRIPT_ERROR
+                     : e.code == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL
+                                            : DRL_SCRIPT_NOINPUT;
+        if (at) ev_error(in, at, "%s", e.msg);
+        ev_diag(in, NULL, 0, 0, e.msg);
         return -1;
     }
     srcfile *sf = ar_alloc(&in->a, sizeof *sf);

@@ -206,46 +206,11 @@ static int cmd_actuators(void)
     return EX_OKAY;
 }
 
-static char *slurp(const char *path, drl_err *e)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        drl_err_set(e, DRL_EIO, "%s: %s", path, strerror(errno));
-        return NULL;
-    }
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        size_t got = fread(buf + n, 1, cap - n - 1, f);
-        n += got;
-        if (got == 0) break;
-        if (n + 1 >= cap) {
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb) { free(buf); buf = NULL; }
-            else buf = nb;
-        }
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (!buf || bad) {
-        free(buf);
-        drl_err_set(e, DRL_EIO, "%s: read error", path);
-        return NULL;
-    }
-    buf[n] = 0;
-    if (memchr(buf, 0, n)) {
-        free(buf);
-        drl_err_set(e, DRL_EPARSE, "%s: binary data (NUL byte), not a table",
-                    path);
-        return NULL;
-    }
-    return buf;
-}
 
 static int cmd_strata(const char *path)
 {
     drl_err e;
-    char *text = slurp(path, &e);
+    char *text = drl_read_text(path, 64u << 20, NULL, &e);
     if (!text) return fail(e.code == DRL_EIO ? EX_NOINPUT : EX_DATAERR, NULL, &e);
     drl_strata *s = malloc(sizeof *s);
     drl_status st = s ? drl_strata_parse(s, text, path, &e)
