@@ -570,7 +570,8 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
     drl_plantcfg_default(&d->cfg);
     d->cfg.droop = num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
     d->cfg.c0 = num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
-    d->cfg.c1 = num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 / 60.0) * 60.0;
+    /* psi per rpm: canonical psi s/rev is 60 times the core's psi/rpm */
+    d->cfg.c1 = num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
     done(&a, "feed, rotary, droop, c0 and c1");
     if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
         ev_error(in, call, "drill: 'droop' must be zero or positive");
@@ -1011,6 +1012,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "out of memory");
     rr->name = name;
     rr->nlen = nlen;
+    rr->at = at;
     rr->next = in->runs;
     in->runs = rr;
     static const char *const known[] = {"drill", "strata", "controller", "feed",

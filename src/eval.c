@@ -318,7 +318,8 @@ static void unknown_name(interp *in, env *e, const node *at, const char *s,
 
 static value eval(interp *in, env *e, const node *n);
 
-static value eval_call(interp *in, env *e, const node *n)
+static __attribute__((noinline)) value eval_call(interp *in, env *e,
+                                                const node *n)
 {
     const node *fnn = n->u.list.fn;
     value f = eval(in, e, fnn);
@@ -343,6 +344,8 @@ static value eval_call(interp *in, env *e, const node *n)
             names = r.keys;
             nlens = r.klens;
         }
+        if (argc > 32)
+            ev_error(in, n, "too many arguments (a builtin takes at most 32)");
         value r = f.bi->fn(in, n, argc, argv, names, nlens);
         r.at = n;
         return r;
@@ -386,7 +389,8 @@ static value eval_call(interp *in, env *e, const node *n)
     return r;
 }
 
-static value arith(interp *in, const node *n, toktype op, value a, value b)
+static __attribute__((noinline)) value arith(interp *in, const node *n,
+                                            toktype op, value a, value b)
 {
     char b1[96], b2[96];
     if (a.k != V_NUM || b.k != V_NUM)
@@ -419,7 +423,8 @@ static value arith(interp *in, const node *n, toktype op, value a, value b)
     ev_error(in, n, "internal: operator %s", tok_name(op));
 }
 
-static value eval_bin(interp *in, env *e, const node *n)
+static __attribute__((noinline)) value eval_bin(interp *in, env *e,
+                                               const node *n)
 {
     toktype op = n->u.op.op;
     char b1[96], b2[96];
@@ -477,33 +482,16 @@ static value eval_bin(interp *in, env *e, const node *n)
     return r;
 }
 
-static value eval(interp *in, env *e, const node *n)
+
+/* the cases of eval, each in its own frame: eval recurses through them and
+ * must keep a small stack frame (EV_MAXDEPTH levels deep) */
+#define NOINLINE __attribute__((noinline))
+
+static NOINLINE value eval_aggr(interp *in, env *e, const node *n)
 {
     value v = ev_nil();
     v.at = n;
-    switch (n->k) {
-    case N_NUM:
-        v = ev_num(n->u.num.x, n->u.num.d);
-        break;
-    case N_STR:
-        v.k = V_STR;
-        v.s = n->u.str.s;
-        v.slen = n->u.str.len;
-        break;
-    case N_BOOL:
-        v.k = V_BOOL;
-        v.b = n->u.b;
-        break;
-    case N_NAME: {
-        value *p = env_get(e, n->u.str.s, n->u.str.len);
-        if (!p) unknown_name(in, e, n, n->u.str.s, n->u.str.len);
-        v = *p;
-        /* NaN only comes from a query of a run left unsimulated */
-        if (v.k == V_NUM && isnan(v.x) && !in->dry) in->touched_unsim = 1;
-        break;
-    }
-    case N_LIST:
-    case N_REC: {
+
         int cnt = n->u.list.n;
         v.k = n->k == N_LIST ? V_LIST : V_REC;
         v.n = cnt;
@@ -538,12 +526,11 @@ static value eval(interp *in, env *e, const node *n)
                 if (!n->u.list.it[i].key)
                     ev_error(in, n->u.list.it[i].v, "a table mixes 'key: value' "
                              "rows with named fields");
-        break;
-    }
-    case N_CALL:
-        v = eval_call(in, e, n);
-        break;
-    case N_FIELD: {
+    return v;
+}
+
+static NOINLINE value eval_field(interp *in, env *e, const node *n)
+{
         value a = eval(in, e, n->u.field.a);
         const char *s = n->u.field.name;
         int l = n->u.field.nlen;
@@ -555,24 +542,26 @@ static value eval(interp *in, env *e, const node *n)
                 ev_error(in, n, "a run has no signal '%.*s' (it has t, depth, "
                          "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, "
                          "mse)", l, s);
+            value v = ev_nil();
             v.k = V_SIGNAL;
             v.run = a.run;
             v.col = col;
-            break;
+            return v;
         }
         if (a.k == V_REC && !a.tkeys) {
             for (int i = 0; i < a.n; i++)
                 if (a.klens[i] == l && !memcmp(a.keys[i], s, (size_t)l)) {
-                    v = a.items[i];
-                    goto done;
+                    return a.items[i];
                 }
             ev_error(in, n, "the record has no field '%.*s'", l, s);
         }
         char b[64];
         ev_error(in, n, "'.%.*s': %s has no fields", l, s,
                  ev_kindname(&a, b, sizeof b));
-    }
-    case N_INDEX: {
+}
+
+static NOINLINE value eval_index(interp *in, env *e, const node *n)
+{
         value a = eval(in, e, n->u.index.a), i = eval(in, e, n->u.index.b);
         if (a.k != V_LIST) ev_error(in, n, "only a list can be indexed");
         if (i.k != V_NUM || !dim_none(i.d) || i.x != floor(i.x))
@@ -580,10 +569,12 @@ static value eval(interp *in, env *e, const node *n)
         if (i.x < 0 || i.x >= a.n)
             ev_error(in, n->u.index.b, "index %g is outside the list (0 to %d)",
                      i.x, a.n - 1);
-        v = a.items[(int)i.x];
-        break;
-    }
-    case N_UNARY: {
+        return a.items[(int)i.x];
+}
+
+static NOINLINE value eval_unary(interp *in, env *e, const node *n)
+{
+    value v;
         value a = eval(in, e, n->u.op.a);
         char b[64];
         if (n->u.op.op == T_MINUS) {
@@ -598,12 +589,12 @@ static value eval(interp *in, env *e, const node *n)
             v = a;
             v.b = !a.b;
         }
-        break;
-    }
-    case N_BIN:
-        v = eval_bin(in, e, n);
-        break;
-    case N_WINDOW: {
+    return v;
+}
+
+static NOINLINE value eval_window(interp *in, env *e, const node *n)
+{
+    value v = ev_nil();
         value lo = eval(in, e, n->u.win.lo), hi = eval(in, e, n->u.win.hi);
         dim d = n->u.win.by_depth ? DIM_FT : DIM_S;
         const char *w = n->u.win.by_depth ? "depth window" : "time window";
@@ -614,13 +605,52 @@ static value eval(interp *in, env *e, const node *n)
         v.hi = ev_want_num(in, n->u.win.hi, &hi, d, w);
         if (!(v.hi >= v.x) && !in->dry)
             ev_error(in, n, "%s: the end is before the start", w);
+    return v;
+}
+
+static value eval(interp *in, env *e, const node *n)
+{
+    /* every construct nests eval: bound the C stack it can take */
+    if (++in->edepth > EV_MAXDEPTH)
+        ev_error(in, n, "expression nested too deeply (more than %d levels, "
+                 "counting calls)", EV_MAXDEPTH);
+    value v;
+    switch (n->k) {
+    case N_NUM:
+        v = ev_num(n->u.num.x, n->u.num.d);
+        break;
+    case N_STR:
+        v = ev_nil();
+        v.k = V_STR;
+        v.s = n->u.str.s;
+        v.slen = n->u.str.len;
+        break;
+    case N_BOOL:
+        v = ev_nil();
+        v.k = V_BOOL;
+        v.b = n->u.b;
+        break;
+    case N_NAME: {
+        value *p = env_get(e, n->u.str.s, n->u.str.len);
+        if (!p) unknown_name(in, e, n, n->u.str.s, n->u.str.len);
+        v = *p;
+        /* NaN only comes from a query of a run left unsimulated */
+        if (v.k == V_NUM && isnan(v.x) && !in->dry) in->touched_unsim = 1;
         break;
     }
+    case N_LIST:
+    case N_REC: v = eval_aggr(in, e, n); break;
+    case N_CALL: v = eval_call(in, e, n); break;
+    case N_FIELD: v = eval_field(in, e, n); break;
+    case N_INDEX: v = eval_index(in, e, n); break;
+    case N_UNARY: v = eval_unary(in, e, n); break;
+    case N_BIN: v = eval_bin(in, e, n); break;
+    case N_WINDOW: v = eval_window(in, e, n); break;
     default:
         ev_error(in, n, "internal: statement used as a value");
     }
-done:
     v.at = n;
+    in->edepth--;
     return v;
 }
 
@@ -764,7 +794,7 @@ static void out(interp *in, const char *line)
     if (!in->dry && in->o->out) in->o->out(in->o->out_ctx, line);
 }
 
-static void exec_stmt(interp *in, env *e, const node *st, int iter);
+static void exec_stmt(interp *in, env *e, const node *st, const char *sfx);
 
 typedef struct { interp *in; env *e; } evctx;
 static value eval_cb(void *ctx, const node *n)
@@ -870,7 +900,7 @@ static void exec_assert(interp *in, env *e, const node *st)
     ev_diag(in, x->f, y->line, y->col, msg); /* at the part that failed */
 }
 
-static void exec_stmt(interp *in, env *e, const node *st, int iter)
+static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
 {
     char buf[512];
     switch (st->k) {
@@ -921,6 +951,7 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
                     ev_error(in, it->v, "field '%.*s' is given twice",
                              it->nlen, it->name);
             if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
+                if (until) ev_error(in, it->v, "field 'until' is given twice");
                 until = it->v;
                 continue;
             }
@@ -930,14 +961,16 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
             rec.klens[rec.n] = it->nlen;
             rec.n++;
         }
-        /* the name at its full length: "name" or "name_<iteration>" */
-        size_t cap = (size_t)st->u.st.nlen + 16;
+        /* the name at its full length: "name", or in loops "name_2_1"
+         * (the index of each enclosing loop) */
+        size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
         char *name = ar_alloc(&in->a, cap);
         if (!name) oom(in, st);
-        int nl = iter > 0 ? snprintf(name, cap, "%.*s_%d", st->u.st.nlen,
-                                     st->u.st.name, iter)
-                          : snprintf(name, cap, "%.*s", st->u.st.nlen,
-                                     st->u.st.name);
+        int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
+        for (runres *r = in->runs; r; r = r->next)
+            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl))
+                ev_error(in, st, "run '%s' is already defined at %s:%d", name,
+                         r->at->f->name, r->at->line);
         value v = ev_nil();
         v.k = V_RUN;
         evctx c = {in, e};
@@ -960,8 +993,12 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
         for (int i = 0; i < l.n; i++) {
             env *le = env_new(in, e);
             env_put(in, le, st, st->u.st.name, st->u.st.nlen, l.items[i]);
+            size_t cap = strlen(sfx) + 16;
+            char *isfx = ar_alloc(&in->a, cap);
+            if (!isfx) oom(in, st);
+            snprintf(isfx, cap, "%s_%d", sfx, i + 1);
             for (int j = 0; j < body->u.block.n; j++)
-                exec_stmt(in, le, body->u.block.s[j], i + 1);
+                exec_stmt(in, le, body->u.block.s[j], isfx);
         }
         break;
     }
@@ -991,12 +1028,14 @@ static void exec_stmt(interp *in, env *e, const node *st, int iter)
 static int exec_one(interp *in, env *e, const node *st)
 {
     jmp_buf jb, *volatile saved = in->jb;
+    volatile int depth = in->edepth;
     in->jb = &jb;
     if (setjmp(jb)) {
         in->jb = saved;
+        in->edepth = depth; /* the unwound evals did not count down */
         return -1;
     }
-    exec_stmt(in, e, st, 0);
+    exec_stmt(in, e, st, "");
     in->jb = saved;
     return 0;
 }
@@ -1024,7 +1063,8 @@ interp *ev_new(const drl_script_opts *o)
     jmp_buf jb;
     in->jb = &jb;
     if (setjmp(jb)) {
-        ar_free(&in->a);
+        arena dead = in->a; /* in lives in the arena it frees */
+        ar_free(&dead);
         return NULL;
     }
     in->global = env_new(in, NULL);

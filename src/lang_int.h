@@ -176,6 +176,7 @@ struct value {
 
 struct runres {
     runres *next;      /* every run of the interpreter, to free their logs */
+    const node *at;    /* the run statement */
     const char *name;
     int nlen;
     drl_rec rec;
@@ -198,6 +199,7 @@ extern const int drl_nbuiltins;
 
 #define EV_MAXFILES 64
 #define EV_MAXCALL 64
+#define EV_MAXDEPTH 1000 /* nested evaluations: about 2 MB of C stack */
 
 struct interp {
     arena a;
@@ -210,6 +212,7 @@ struct interp {
     int nloading;
     const node *callstack[EV_MAXCALL];
     int ncall;
+    int edepth;        /* evaluations under way (see EV_MAXDEPTH) */
     int dry;           /* check mode: no simulation, no output */
     int only_matched;  /* --only NAME met its run */
     int touched_unsim; /* a query read a run that was not simulated */

@@ -373,7 +373,10 @@ static node *primary(parser *p)
 static node *postfix(parser *p)
 {
     node *n = primary(p);
-    for (;;) {
+    for (int links = 0;; links++) {
+        if (links > PS_MAXDEPTH)
+            fail(p, &p->tok, "expression too long: more than %d calls, fields "
+                 "or indexes in a row", PS_MAXDEPTH);
         if (p->tok.t == T_LP) {
             n = call(p, n);
         } else if (p->tok.t == T_LC && n->k == N_NAME && !p->no_brace_call) {
