@@ -17,7 +17,11 @@ typedef struct {
     unsigned used;
 } args;
 
-#define A(name_) args a = {in, call, name_, argc, argv, names, nlens, 0}
+/* every builtin starts here; nan_arg tracks placeholders of unsimulated
+ * runs among its arguments */
+#define A(name_)                                                    \
+    args a = {in, call, name_, argc, argv, names, nlens, 0};        \
+    in->nan_arg = 0
 
 static const node *where(const args *a, int i)
 {
@@ -98,6 +102,12 @@ static value objv(okind k, void *p)
 static void core(interp *in, const node *at, const char *fname, drl_status st,
                  const drl_err *e)
 {
+    /* a placeholder (a query of a run not simulated: check mode, --only)
+     * cannot be validated; the real pass will */
+    if (st && in->nan_arg) {
+        if (!in->dry) in->touched_unsim = 1;
+        return;
+    }
     if (st) ev_error(in, at, "%s: %s", fname, e->msg);
 }
 
@@ -135,6 +145,21 @@ static int is_param(const lawc *c, const node *n, int i)
     const node *f = c->fn;
     return i < f->u.st.nparam && n->u.str.len == f->u.st.plen[i] &&
            !memcmp(n->u.str.s, f->u.st.param[i], (size_t)n->u.str.len);
+}
+
+/* does an expression name W or N (the law's parameters)? */
+static int mentions_param(const lawc *c, const node *n)
+{
+    switch (n->k) {
+    case N_NAME: return is_param(c, n, 0) || is_param(c, n, 1);
+    case N_UNARY: return mentions_param(c, n->u.op.a);
+    case N_BIN: return mentions_param(c, n->u.op.a) || mentions_param(c, n->u.op.b);
+    case N_CALL:
+        for (int i = 0; i < n->u.list.n; i++)
+            if (mentions_param(c, n->u.list.it[i].v)) return 1;
+        return 0;
+    default: return 0;
+    }
 }
 
 static void law(lawc *c, const node *n)
@@ -178,12 +203,18 @@ static void law(lawc *c, const node *n)
         toktype op = n->u.op.op;
         if (op == T_CARET) {
             law(c, n->u.op.a);
+            if (mentions_param(c, n->u.op.b))
+                ev_error(in, n->u.op.b, "rock law: an exponent is a constant; "
+                         "it cannot depend on W or N");
             value ex = ev_eval_global(in, n->u.op.b);
             if (ex.k != V_NUM || !dim_none(ex.d))
                 ev_error(in, n->u.op.b, "rock law: an exponent is a constant "
                          "plain number");
             dim d = c->st[c->sp - 1];
             if (!dim_none(d)) {
+                if (fabs(ex.x) > 8)
+                    ev_error(in, n, "rock law: a quantity with a unit takes "
+                             "only a whole power from -8 to 8");
                 if (ex.x != floor(ex.x))
                     ev_error(in, n, "rock law: a fractional power needs a plain "
                              "number: divide by the unit first, as in "
@@ -777,7 +808,8 @@ static value query(interp *in, const node *call, int argc, const value *argv,
     const value *s = signal_arg(&a, 0);
     drl_window w = window_arg(&a, 1);
     done(&a, "signal and window");
-    if (!s->run->simulated) return unsim(in, col_dim(s->col));
+    if (!s->run->simulated || isnan(w.x0) || isnan(w.x1))
+        return unsim(in, col_dim(s->col));
     double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
                : which == 1 ? drl_q_min(&s->run->rec, s->col, w)
                             : drl_q_mean(&s->run->rec, s->col, w);
@@ -814,7 +846,7 @@ static value b_at(interp *in, const node *call, int argc, const value *argv,
     if (x->k == V_NUM && dim_eq(x->d, DIM_FT)) xcol = 1;
     else if (x->k == V_NUM && dim_eq(x->d, DIM_S)) xcol = 0;
     else ev_error(in, where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
-    if (!s->run->simulated) return unsim(in, col_dim(s->col));
+    if (!s->run->simulated || isnan(x->x)) return unsim(in, col_dim(s->col));
     const drl_rec *r = &s->run->rec;
     for (size_t i = 0; i < r->n; i++)
         if (drl_row_get(&r->rows[i], xcol) >= x->x)
@@ -833,7 +865,8 @@ static value b_time_above(interp *in, const node *call, int argc,
     double level = num(&a, "level", 1, col_dim(s->col));
     drl_window w = window_arg(&a, 2);
     done(&a, "signal, level and window");
-    if (!s->run->simulated) return unsim(in, DIM_S);
+    if (!s->run->simulated || isnan(level) || isnan(w.x0) || isnan(w.x1))
+        return unsim(in, DIM_S);
     return ev_num(drl_q_time_above(&s->run->rec, s->col,
                                    level / col_scale(s->col), w),
                   DIM_S);
@@ -848,7 +881,8 @@ static value b_first_depth(interp *in, const node *call, int argc,
     double level = num(&a, "level", 1, col_dim(s->col));
     double from = num_or(&a, "from", 2, DIM_FT, -INFINITY);
     done(&a, "signal, level and from");
-    if (!s->run->simulated) return unsim(in, DIM_FT);
+    if (!s->run->simulated || isnan(level) || isnan(from))
+        return unsim(in, DIM_FT);
     double d = drl_q_first_cross(&s->run->rec, s->col,
                                  level / col_scale(s->col), 1, from);
     if (isnan(d))
@@ -873,6 +907,7 @@ static value b_ln(interp *in, const node *call, int argc, const value *argv,
     A("ln");
     double x = num(&a, "x", 0, DIM_NONE);
     done(&a, "x");
+    if (isnan(x)) return ev_num(NAN, DIM_NONE); /* a placeholder stays one */
     if (!(x > 0)) ev_error(in, call, "ln: needs a positive number, got %g", x);
     return ev_num(log(x), DIM_NONE);
 }
@@ -887,6 +922,7 @@ static value minmax(interp *in, const node *call, int argc, const value *argv,
         ev_error(in, call, "%s: expected two numbers", a.fname);
     if (!dim_eq(x->d, y->d))
         ev_error(in, call, "%s: unit mismatch between its arguments", a.fname);
+    if (isnan(x->x) || isnan(y->x)) return ev_num(NAN, x->d); /* placeholder */
     return ev_num(want_max ? fmax(x->x, y->x) : fmin(x->x, y->x), x->d);
 }
 static value b_max(interp *in, const node *c, int n, const value *v,
@@ -1013,6 +1049,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     rr->name = name;
     rr->nlen = nlen;
     rr->at = at;
+    in->nan_arg = 0;
     rr->next = in->runs;
     in->runs = rr;
     static const char *const known[] = {"drill", "strata", "controller", "feed",
@@ -1109,6 +1146,15 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
                                   !memcmp(in->o->only, name, (size_t)nlen));
     if (in->o->only && picked) in->only_matched = 1;
+    if (in->nan_arg && !in->dry) { /* its set-up reads a run not simulated */
+        if (in->o->out) {
+            char line[200];
+            snprintf(line, sizeof line, "run %.*s: not simulated: its set-up "
+                     "reads a run that --only left out", nlen, name);
+            in->o->out(in->o->out_ctx, line);
+        }
+        return rr;
+    }
     /* check mode builds and validates everything but does not simulate;
      * --only NAME simulates that run alone */
     if (in->dry || !picked) return rr;

@@ -175,6 +175,7 @@ double ev_want_num(interp *in, const node *at, const value *v, dim d,
                    const char *what)
 {
     char b1[96], b2[96];
+    if (v->k == V_NUM && isnan(v->x)) in->nan_arg = 1;
     if (v->k != V_NUM)
         ev_error(in, at, "%s: expected %s, found %s", what,
                  dim_none(d) ? "a number" : un_dimname(d, b1, sizeof b1),
@@ -249,6 +250,13 @@ static value *env_get(env *e, const char *s, int len)
 static void env_put(interp *in, env *e, const node *at, const char *s, int len,
                     value v)
 {
+    /* builtin names (the global frame's entries without a place) are
+     * reserved in every scope, not just at top level */
+    if (at && e != in->global) {
+        int g = env_find_here(in->global, s, len);
+        if (g >= 0 && !in->global->where[g])
+            ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+    }
     int i = env_find_here(e, s, len);
     if (i >= 0) {
         const node *w = e->where[i];
@@ -564,6 +572,8 @@ static NOINLINE value eval_index(interp *in, env *e, const node *n)
 {
         value a = eval(in, e, n->u.index.a), i = eval(in, e, n->u.index.b);
         if (a.k != V_LIST) ev_error(in, n, "only a list can be indexed");
+        if (i.k == V_NUM && isnan(i.x) && a.n > 0) /* a placeholder */
+            return a.items[0];
         if (i.k != V_NUM || !dim_none(i.d) || i.x != floor(i.x))
             ev_error(in, n->u.index.b, "an index is a whole plain number");
         if (i.x < 0 || i.x >= a.n)
@@ -603,7 +613,7 @@ static NOINLINE value eval_window(interp *in, env *e, const node *n)
         v.d = d;
         v.x = ev_want_num(in, n->u.win.lo, &lo, d, w);
         v.hi = ev_want_num(in, n->u.win.hi, &hi, d, w);
-        if (!(v.hi >= v.x) && !in->dry)
+        if (!isnan(v.x) && !isnan(v.hi) && !(v.hi >= v.x))
             ev_error(in, n, "%s: the end is before the start", w);
     return v;
 }

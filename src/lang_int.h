@@ -63,6 +63,7 @@ typedef struct {
     double num;    /* T_NUM: value in canonical units */
     dim d;         /* T_NUM: its dimension */
     int has_unit;
+    int nest;      /* brackets open before this token */
 } token;
 
 #define LX_MAXNEST 200
@@ -213,6 +214,7 @@ struct interp {
     const node *callstack[EV_MAXCALL];
     int ncall;
     int edepth;        /* evaluations under way (see EV_MAXDEPTH) */
+    int nan_arg;       /* a builtin got a number from an unsimulated run */
     int dry;           /* check mode: no simulation, no output */
     int only_matched;  /* --only NAME met its run */
     int touched_unsim; /* a query read a run that was not simulated */

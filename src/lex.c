@@ -55,6 +55,7 @@ static token mk(lexer *lx, toktype t, const char *p, int len, int line,
     (void)lx;
     token k;
     memset(&k, 0, sizeof k);
+    k.nest = lx->nopen;
     k.t = t;
     k.p = p;
     k.len = len;
@@ -262,6 +263,7 @@ again:
         adv(lx, 1);
         return mk(lx, T_BAD, p, 1, line, col);
     }
+    token tk = mk(lx, t, p, n, line, col); /* its nest: before it opens */
     if (t == T_LP || t == T_LB || t == T_LC) {
         if (lx->nopen >= LX_MAXNEST) {
             snprintf(lx->err, sizeof lx->err,
@@ -273,8 +275,20 @@ again:
         lx->open_col[lx->nopen] = col;
         lx->open[lx->nopen++] = c;
     } else if ((t == T_RP || t == T_RB || t == T_RC) && lx->nopen > 0) {
+        /* a closer must match the innermost opener; otherwise it is the
+         * error, and the opener stays open */
+        char want = lx->open[lx->nopen - 1] == '(' ? ')'
+                    : lx->open[lx->nopen - 1] == '[' ? ']' : '}';
+        if (c != want) {
+            snprintf(lx->err, sizeof lx->err,
+                     "'%c' does not close '%c' at %d:%d (expected '%c')", c,
+                     lx->open[lx->nopen - 1], lx->open_line[lx->nopen - 1],
+                     lx->open_col[lx->nopen - 1], want);
+            adv(lx, 1);
+            return mk(lx, T_BAD, p, 1, line, col);
+        }
         lx->nopen--;
     }
     adv(lx, n);
-    return mk(lx, t, p, n, line, col);
+    return tk;
 }

@@ -16,11 +16,13 @@ typedef struct {
     token tok, peek;
     int have_peek;
     const char *prev_end; /* end of the last consumed token */
+    int prev_line, prev_col; /* where it ended (end-of-input errors) */
     ps_err_fn err;
     void *ctx;
     int nerr;
     int depth;
     int no_brace_call; /* in a for header '{' opens the body, not a record */
+    int brace_level;   /* ...unless inside brackets opened in the header */
     int quiet;         /* after a lexical error, until the next statement */
     jmp_buf jb;
 } parser;
@@ -52,7 +54,11 @@ static void fail(parser *p, const token *t, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    perr(p, t->line, t->col, "%s", msg);
+    /* at the end of input, point just past the last token, on its line */
+    if (t->t == T_EOF && p->prev_line > 0)
+        perr(p, p->prev_line, p->prev_col, "%s", msg);
+    else
+        perr(p, t->line, t->col, "%s", msg);
     longjmp(p->jb, 1);
 }
 
@@ -70,6 +76,10 @@ static token lex1(parser *p)
 static void next(parser *p)
 {
     p->prev_end = p->tok.p + p->tok.len;
+    if (p->tok.t != T_NL && p->tok.t != T_EOF) {
+        p->prev_line = p->tok.line;
+        p->prev_col = p->tok.col + p->tok.len;
+    }
     if (p->have_peek) {
         p->tok = p->peek;
         p->have_peek = 0;
@@ -297,12 +307,25 @@ static node *primary(parser *p)
         n->u.num.has_unit = t.has_unit;
         next(p);
         break;
-    case T_STR:
+    case T_STR: {
+        /* \" \\ \n \t are the escapes; others stand for themselves */
         n = mknode(p, N_STR, &t);
-        n->u.str.s = t.p + 1;
-        n->u.str.len = t.len - 2;
+        char *s = alloc(p, (size_t)t.len);
+        int k = 0;
+        for (int i = 1; i < t.len - 1; i++) {
+            char ch = t.p[i];
+            if (ch == '\\' && i + 1 < t.len - 1) {
+                ch = t.p[++i];
+                if (ch == 'n') ch = '\n';
+                else if (ch == 't') ch = '\t';
+            }
+            s[k++] = ch;
+        }
+        n->u.str.s = s;
+        n->u.str.len = k;
         next(p);
         break;
+    }
     case T_TRUE:
     case T_FALSE:
         n = mknode(p, N_BOOL, &t);
@@ -379,7 +402,8 @@ static node *postfix(parser *p)
                  "or indexes in a row", PS_MAXDEPTH);
         if (p->tok.t == T_LP) {
             n = call(p, n);
-        } else if (p->tok.t == T_LC && n->k == N_NAME && !p->no_brace_call) {
+        } else if (p->tok.t == T_LC && n->k == N_NAME &&
+                   (!p->no_brace_call || p->tok.nest > p->brace_level)) {
             /* name { ... } is name({ ... }): piv { kp: 1 }, rn_prot { ... } */
             node *c = mknode(p, N_CALL, &p->tok);
             c->line = n->line;
@@ -679,6 +703,7 @@ static node *stmt(parser *p)
         name_after(p, n, "for");
         expect(p, T_IN, "after the loop variable");
         p->no_brace_call = 1;
+        p->brace_level = p->tok.nest;
         n->u.st.v = expr(p);
         p->no_brace_call = 0;
         if (p->tok.t != T_LC)
