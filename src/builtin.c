@@ -1,5 +1,6 @@
 /* builtin.c - the .drl builtins: constructors of core objects, queries */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1006,6 +1007,38 @@ static const value *field(const value *r, const char *name, int *idx)
     return NULL;
 }
 
+/* the run log's sink: append, doubling the buffer; rows allocated here
+ * in the language layer, never by the core's step loop */
+typedef struct {
+    interp *in;
+    runres *rr;
+    int over;
+    int nomem;
+} logctx;
+
+static int log_row(void *ctx, const drl_row *row)
+{
+    logctx *c = ctx;
+    drl_rec *r = &c->rr->rec;
+    if (c->in->rows_total >= EV_MAXROWS) {
+        c->over = 1;
+        return 1;
+    }
+    if (r->n == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 4096;
+        drl_row *nr = realloc(r->rows, cap * sizeof *nr);
+        if (!nr) {
+            c->nomem = 1;
+            return 1;
+        }
+        r->rows = nr;
+        r->cap = cap;
+    }
+    c->in->rows_total++;
+    r->rows[r->n++] = *row;
+    return 0;
+}
+
 /* until: depth >= D | time >= T | both joined by 'or' */
 static void stop_of(interp *in, const node *n, double *depth, double *tmax,
                     env_eval_fn ev, void *ctx)
@@ -1159,13 +1192,31 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
      * --only NAME simulates that run alone */
     if (in->dry || !picked) return rr;
     /* the log is held for the queries: bound it before the run */
-    size_t rows = drl_sim_rows_needed(sim);
-    if (rows > 20000000)
-        ev_error(in, at, "run %.*s: its log would hold %zu rows (limit %g s at "
-                 "one row every %g s); lower 'limit' or raise 'log'", nlen,
-                 name, rows, cfg.t_max, rr->dt_log);
-    core(in, at, "run", drl_rec_init(&rr->rec, rows, &e), &e);
-    drl_status stt = drl_sim_run(sim, &rr->rec, NULL, NULL, &e);
+    /* the log grows with the rows the run really makes (a run that stops
+     * early holds no more than it logged), within one budget for the
+     * whole script */
+    logctx lc = {in, rr, 0, 0};
+    /* reserve what the time limit could need, up to 4 M rows: pages are
+     * only touched as rows come, and the log grows past that if needed */
+    size_t want = drl_sim_rows_needed(sim);
+    if (drl_rec_init(&rr->rec, want < 4000000 ? want : 4000000, &e)) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    }
+    /* a run that can only end on its time limit logs a known number of
+     * rows: refuse it before simulating, not when the budget runs out */
+    if (cfg.depth_stop <= 0 &&
+        drl_sim_rows_needed(sim) > EV_MAXROWS - in->rows_total)
+        lc.over = 1;
+    drl_status stt = lc.over ? DRL_OK : drl_sim_run(sim, NULL, log_row, &lc, &e);
+    if (lc.over)
+        ev_error(in, at, "run %.*s: the script's logs would pass %d million "
+                 "rows (one every %g s); raise 'log' or lower 'limit'", nlen,
+                 name, EV_MAXROWS / 1000000, rr->dt_log);
+    if (lc.nomem) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: out of memory for its log", nlen, name);
+    }
     rr->simulated = 1;
     rr->switches = pctl ? pctl->sup.switches : 0;
     if (rr->rec.n) {

@@ -201,6 +201,7 @@ extern const int drl_nbuiltins;
 #define EV_MAXFILES 64
 #define EV_MAXCALL 64
 #define EV_MAXDEPTH 1000 /* nested evaluations: about 2 MB of C stack */
+#define EV_MAXROWS 30000000 /* logged rows, all runs of a script (2.6 GB) */
 
 struct interp {
     arena a;
@@ -215,6 +216,7 @@ struct interp {
     int ncall;
     int edepth;        /* evaluations under way (see EV_MAXDEPTH) */
     int nan_arg;       /* a builtin got a number from an unsimulated run */
+    size_t rows_total; /* log rows allocated by all runs */
     int dry;           /* check mode: no simulation, no output */
     int only_matched;  /* --only NAME met its run */
     int touched_unsim; /* a query read a run that was not simulated */
