@@ -171,7 +171,8 @@ again:
         token t = mk(lx, T_NUM, p, (int)n, line, col);
         t.num = x;
         t.d = DIM_NONE;
-        /* an attached unit: "130 rpm", "0.5 in/rev" (one space at most) */
+        /* an attached unit: "130 rpm", "0.5 in/rev", "90rpm" (blanks
+         * between the number and its unit, none inside the unit) */
         const char *u = q;
         while (*u == ' ' || *u == '\t') u++;
         if (is_name0((unsigned char)*u)) {
