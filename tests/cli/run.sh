@@ -94,6 +94,19 @@ if [ -w /dev/full ]; then
     expect_err full_disk_is_reported "standard output: write error"
 fi
 
+# drl run / check / help
+expect_exit run_without_file_is_64 64 "$DRL" run
+expect_exit run_unknown_option_is_64 64 "$DRL" run examples/thesis-7-4.drl --frob
+expect_exit run_missing_script_is_66 66 "$DRL" run "$T/none.drl"
+expect_err run_missing_script_says_so "cannot read '$T/none.drl': No such file or directory"
+expect_exit run_out_to_missing_dir_is_74 74 "$DRL" run examples/thesis-7-4.drl --out "$T/no/dir"
+expect_exit run_bad_set_is_64 64 "$DRL" run examples/thesis-7-4.drl --set novalue
+expect_exit check_example_is_0 0 "$DRL" check examples/thesis-7-1.drl
+if grep -qx "examples/thesis-7-1.drl: ok" "$T/out"; then ok; else bad "check prints FILE: ok"; fi
+expect_exit help_builtin_is_0 0 "$DRL" help first_depth
+if grep -q "first_depth(signal, level, from = 0 ft)" "$T/out"; then ok; else bad "help shows the signature"; fi
+expect_exit help_unknown_builtin_is_64 64 "$DRL" help nosuch
+
 # the demo prints the layer table beside the thesis
 expect_exit demo_is_0 0 "$DRL" demo
 for layer in "Bankston Fork Limestone" "Sandy Shale" "Anvil Rock Sandstone" "Lawson Shale" "Brereton Limestone"; do
