@@ -509,31 +509,24 @@ static node *unary(parser *p)
     return power(p);
 }
 
-/* product = unary { ("*" | "/") unary } */
-static node *product(parser *p)
+/* a left-associative level: sub { (op1 | op2) sub } */
+static node *chain(parser *p, node *(*sub)(parser *), toktype op1, toktype op2)
 {
-    node *a = unary(p);
-    while (p->tok.t == T_STAR || p->tok.t == T_SLASH) {
+    node *a = sub(p);
+    while (p->tok.t == op1 || p->tok.t == op2) {
         token op = p->tok;
         next(p);
         after_op(p);
-        a = binary(p, op.t, a, unary(p), &op);
+        a = binary(p, op.t, a, sub(p), &op);
     }
     return a;
 }
 
+/* product = unary { ("*" | "/") unary } */
+static node *product(parser *p) { return chain(p, unary, T_STAR, T_SLASH); }
+
 /* sum = product { ("+" | "-") product } */
-static node *sum(parser *p)
-{
-    node *a = product(p);
-    while (p->tok.t == T_PLUS || p->tok.t == T_MINUS) {
-        token op = p->tok;
-        next(p);
-        after_op(p);
-        a = binary(p, op.t, a, product(p), &op);
-    }
-    return a;
-}
+static node *sum(parser *p) { return chain(p, product, T_PLUS, T_MINUS); }
 
 /* range = sum [ ".." sum ] */
 static node *range(parser *p)
@@ -585,29 +578,14 @@ static node *notx(parser *p)
     return cmp(p);
 }
 
-/* and = not { "and" not };  or = and { "or" and } */
-static node *andx(parser *p)
-{
-    node *a = notx(p);
-    while (p->tok.t == T_AND) {
-        token op = p->tok;
-        next(p);
-        after_op(p);
-        a = binary(p, T_AND, a, notx(p), &op);
-    }
-    return a;
-}
+/* and = not { "and" not } */
+static node *andx(parser *p) { return chain(p, notx, T_AND, T_AND); }
 
+/* expr = or = and { "or" and } */
 static node *expr(parser *p)
 {
     enter(p);
-    node *a = andx(p);
-    while (p->tok.t == T_OR) {
-        token op = p->tok;
-        next(p);
-        after_op(p);
-        a = binary(p, T_OR, a, andx(p), &op);
-    }
+    node *a = chain(p, andx, T_OR, T_OR);
     p->depth--;
     return a;
 }
