@@ -30,10 +30,10 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev python3-pandas
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev python3-pandas
 
 .PHONY: all check test demo bench asan deps install uninstall clean \
-        unit scorecard clitests recon-search fuzz fuzz-replay
+        unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
 
 all: $(DRL)
 
@@ -45,8 +45,17 @@ $(LIB): $(CORE_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(DRL): src/main.c $(LIB)
-	$(CC) $(ALL_CFLAGS) -Isrc src/main.c $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
+# line editing: libedit (BSD) when pkg-config finds it, unless NO_LIBEDIT=1;
+# plain input otherwise.  GNU readline is not linked.
+ifneq ($(NO_LIBEDIT),1)
+EDIT_LIBS := $(shell pkg-config --libs libedit 2>/dev/null)
+endif
+ifneq ($(EDIT_LIBS),)
+EDIT_CFLAGS := -DDRL_EDITLINE
+endif
+
+$(DRL): src/main.c src/repl.c src/repl.h $(LIB)
+	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) -Isrc src/main.c src/repl.c $(LIB) $(LDLIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
 
 $(BUILD)/tests:
 	mkdir -p $(BUILD)/tests
@@ -91,9 +100,15 @@ clitests: $(DRL)
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
 	DRL=$(DRL) sh tests/golden/run.sh
+	DRL=$(DRL) sh tests/repl/run.sh
+
+# the REPL without libedit too: plain line input behind the same layer
+repl-noedit:
+	$(MAKE) BUILD=$(BUILD)/noedit NO_LIBEDIT=1 $(BUILD)/noedit/drl
+	DRL=$(BUILD)/noedit/drl sh tests/repl/run.sh
 
 check: deps
-	$(MAKE) all unit scorecard clitests fuzz-replay
+	$(MAKE) all unit scorecard clitests fuzz-replay repl-noedit
 
 test: check
 
@@ -108,9 +123,9 @@ demo: deps $(DRL)
 
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
-bench:
+bench: $(DRL)
 	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench
-	build/lto/bench
+	DRL=$(DRL) build/lto/bench
 
 $(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@

@@ -1014,12 +1014,17 @@ typedef struct {
     runres *rr;
     int over;
     int nomem;
+    int interrupted;
 } logctx;
 
 static int log_row(void *ctx, const drl_row *row)
 {
     logctx *c = ctx;
     drl_rec *r = &c->rr->rec;
+    if (c->in->o->interrupt && *c->in->o->interrupt) {
+        c->interrupted = 1;
+        return 1;
+    }
     if (c->in->rows_total >= EV_MAXROWS) {
         c->over = 1;
         return 1;
@@ -1195,7 +1200,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     /* the log grows with the rows the run really makes (a run that stops
      * early holds no more than it logged), within one budget for the
      * whole script */
-    logctx lc = {in, rr, 0, 0};
+    logctx lc = {in, rr, 0, 0, 0};
     /* reserve what the time limit could need, up to 4 M rows: pages are
      * only touched as rows come, and the log grows past that if needed */
     size_t want = drl_sim_rows_needed(sim);
@@ -1213,6 +1218,11 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "run %.*s: the script's logs would pass %d million "
                  "rows (one every %g s); raise 'log' or lower 'limit'", nlen,
                  name, EV_MAXROWS / 1000000, rr->dt_log);
+    if (lc.interrupted) {
+        *in->o->interrupt = 0;
+        ev_error(in, at, "run %.*s: interrupted at t = %.2f s", nlen, name,
+                 rr->rec.n ? rr->rec.rows[rr->rec.n - 1].t : 0.0);
+    }
     if (lc.nomem) {
         in->status = DRL_SCRIPT_INTERNAL;
         ev_error(in, at, "run %.*s: out of memory for its log", nlen, name);

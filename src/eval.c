@@ -38,7 +38,7 @@ void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg)
     snprintf(d->msg, sizeof d->msg, "%s", msg);
     if (f && line > 0) {
         const char *p = f->text;
-        for (int l = 1; l < line && *p; p++)
+        for (int l = f->line0 > 0 ? f->line0 : 1; l < line && *p; p++)
             if (*p == '\n') l++;
         const char *e = p;
         while (*e && *e != '\n') e++;
@@ -221,6 +221,8 @@ int ev_arg(int argc, const char *const *names, const int *nlens,
     return arg_n(argc, names, nlens, name, (int)strlen(name), pos);
 }
 
+static void out(interp *in, const char *line);
+
 /* ------------------------------------------------------------ envs */
 
 static env *env_new(interp *in, env *up)
@@ -258,6 +260,17 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
             ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
     }
     int i = env_find_here(e, s, len);
+    if (i >= 0 && in->repl && e == in->global && e->where[i] && at) {
+        /* the REPL: the later definition wins, and says so */
+        const node *w = e->where[i];
+        char line[200];
+        snprintf(line, sizeof line, "'%.*s' redefined (was %s:%d)", len, s,
+                 w->f->name, w->line);
+        e->vals[i] = v;
+        e->where[i] = at;
+        out(in, line);
+        return;
+    }
     if (i >= 0) {
         const node *w = e->where[i];
         if (w)
@@ -978,9 +991,14 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         if (!name) oom(in, st);
         int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
         for (runres *r = in->runs; r; r = r->next)
-            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl))
+            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl)) {
+                if (in->repl) {
+                    r->nlen = -1; /* replaced: no longer found by name */
+                    break;
+                }
                 ev_error(in, st, "run '%s' is already defined at %s:%d", name,
                          r->at->f->name, r->at->line);
+            }
         value v = ev_nil();
         v.k = V_RUN;
         evctx c = {in, e};
@@ -1029,6 +1047,17 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
     case N_ASSERT:
         exec_assert(in, e, st);
         break;
+    case N_SHOW: { /* the REPL: a bare expression shows its value */
+        value v = eval(in, e, st->u.st.v);
+        if (v.k == V_RUN) {
+            run_summary(in, v.run);
+        } else {
+            char one[256];
+            ev_show(&v, one, sizeof one);
+            out(in, one);
+        }
+        break;
+    }
     default:
         ev_error(in, st, "internal: not a statement");
     }
@@ -1163,3 +1192,87 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
 
 /* overrides from --set: replace the value of a top-level let */
 int ev_apply_set(interp *in, const char *name, const char *text);
+
+/* ------------------------------------------------------------ the REPL */
+
+const char *ev_global_name(interp *in, int i, int *len)
+{
+    env *g = in->global;
+    if (i < 0 || i >= g->n) return NULL;
+    *len = g->lens[i];
+    return g->names[i];
+}
+
+const node *ev_global_def(interp *in, const char *s, int len)
+{
+    int i = env_find_here(in->global, s, len);
+    return i >= 0 ? in->global->where[i] : NULL;
+}
+
+static void quiet_cb(void *ctx, const srcfile *f, int line, int col,
+                     const char *msg)
+{
+    (void)ctx; (void)f; (void)line; (void)col; (void)msg;
+}
+
+drl_script_status ev_feed(interp *in, const char *name, const char *text,
+                          int line0, int *incomplete, char *open)
+{
+    in->status = DRL_SCRIPT_OK;
+    in->ndiag = 0;
+    in->asserts_failed = 0;
+    *incomplete = 0;
+    /* a first, silent parse decides whether the input is finished: the
+     * parser's own end-of-input state, not a count of braces */
+    srcfile probe = {name, text, strlen(text), line0};
+    arena tmp = {NULL, 0, 64u << 20};
+    int nerr = 0;
+    ps_parse_repl(&tmp, &probe, quiet_cb, NULL, &nerr, incomplete, open);
+    ar_free(&tmp);
+    if (*incomplete) return DRL_SCRIPT_OK;
+    srcfile *f = ar_alloc(&in->a, sizeof *f);
+    char *t = f ? ar_strndup(&in->a, text, strlen(text)) : NULL;
+    if (!t) return DRL_SCRIPT_INTERNAL;
+    f->name = name;
+    f->text = t;
+    f->len = strlen(t);
+    f->line0 = line0;
+    node *b = ps_parse_repl(&in->a, f, perr_cb, in, &nerr, incomplete, open);
+    *incomplete = 0;
+    if (nerr || !b) return DRL_SCRIPT_ERROR;
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        if (in->nfiles == 0) {
+            in->fcanon[0] = name;
+            in->files[in->nfiles++] = f;
+        }
+        exec_block(in, in->global, b);
+    }
+    in->jb = NULL;
+    in->ncall = 0;
+    in->edepth = 0;
+    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
+        return DRL_SCRIPT_ASSERT;
+    return in->status;
+}
+
+/* :load FILE - run a file into the session (again, if it was loaded) */
+drl_script_status ev_load_into(interp *in, const char *path)
+{
+    in->status = DRL_SCRIPT_OK;
+    in->ndiag = 0;
+    in->asserts_failed = 0;
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        const srcfile *f = NULL;
+        if (ev_load_file(in, NULL, path, &f) == 0) ev_run_source(in, f);
+    }
+    in->jb = NULL;
+    in->ncall = 0;
+    in->edepth = 0;
+    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
+        return DRL_SCRIPT_ASSERT;
+    return in->status;
+}

@@ -10,6 +10,7 @@
 #ifndef DRL_LANG_H
 #define DRL_LANG_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -46,6 +47,8 @@ typedef struct {
     int check_only;          /* parse and check, no simulation */
     drl_out_fn out;
     void *out_ctx;
+    /* set non-zero (from a signal handler) to stop the run under way */
+    volatile sig_atomic_t *interrupt;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
     int nset;
     const char *set_name[32];
@@ -61,6 +64,31 @@ drl_script_status drl_script_run_text(drl_script *s, const char *name,
                                       const char *text);
 int drl_script_ndiags(const drl_script *s);
 const drl_diag *drl_script_diag(const drl_script *s, int i);
+/* A REPL session: one interpreter across inputs; definitions persist and
+ * a later one replaces an earlier (with a note through opts->out).
+ * drl_repl_feed takes one complete or partial input: *incomplete says the
+ * parser wants more (*open: '(', '[', '{', or '.' after an operator), and
+ * nothing ran; the caller appends the next line and feeds it all again.
+ * Bare expressions print their value. */
+drl_script *drl_repl_new(const drl_script_opts *opts);
+drl_script_status drl_repl_feed(drl_script *s, const char *text,
+                                int *incomplete, char *open);
+drl_script_status drl_repl_load(drl_script *s, const char *path);
+/* one line per finished run, newest first */
+void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx);
+/* a run's logged signal against depth (vs_depth) or time, as borrowed
+ * arrays of *n rows (stride: drl_row); run NULL is the newest run.
+ * Returns the run's name, or NULL when run or signal is unknown. */
+const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
+                            int vs_depth, const drl_row **rows, size_t *n,
+                            int *col, int *xcol);
+
+/* the i-th name defined at top level (builtins included; NULL past the
+ * end), for completion */
+const char *drl_repl_name(drl_script *s, int i);
+/* a name's definition as it was written, into buf; 0 when unknown */
+int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n);
+
 /* the builtins' own docs, for `drl help`: the i-th name (NULL past the
  * end), and the signature and one-line doc of a name (0 when unknown) */
 const char *drl_lang_builtin(int i);

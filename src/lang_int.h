@@ -23,6 +23,7 @@ typedef struct {
     const char *name; /* path or label, for messages */
     const char *text; /* NUL-terminated, owned by the arena */
     size_t len;
+    int line0;        /* line number of its first line (REPL chunks); 0 = 1 */
 } srcfile;
 
 /* ------------------------------------------------ units */
@@ -89,7 +90,7 @@ typedef enum {
     N_NUM, N_STR, N_BOOL, N_NAME, N_LIST, N_REC, N_CALL, N_FIELD, N_INDEX,
     N_UNARY, N_BIN, N_WINDOW,
     /* statements */
-    N_USE, N_LET, N_FNDEF, N_RUN, N_FOR, N_PRINT, N_ASSERT, N_BLOCK
+    N_USE, N_LET, N_FNDEF, N_RUN, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
 } nkind;
 
 typedef struct node node;
@@ -135,6 +136,12 @@ typedef void (*ps_err_fn)(void *ctx, const srcfile *f, int line, int col,
                           const char *msg);
 node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
                int *nerr);
+/* The REPL's form: a bare expression is a statement that shows its value
+ * (N_SHOW); *incomplete is set when the text ends inside an open bracket,
+ * after an operator or a keyword that needs more, and *open then names
+ * what is open ('(', '[', '{' or '.' for a dangling operator). */
+node *ps_parse_repl(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+                    int *nerr, int *incomplete, char *open);
 
 #endif
 
@@ -217,6 +224,7 @@ struct interp {
     int edepth;        /* evaluations under way (see EV_MAXDEPTH) */
     int nan_arg;       /* a builtin got a number from an unsimulated run */
     size_t rows_total; /* log rows allocated by all runs */
+    int repl;          /* a REPL session: redefinition is allowed */
     int dry;           /* check mode: no simulation, no output */
     int only_matched;  /* --only NAME met its run */
     int touched_unsim; /* a query read a run that was not simulated */
@@ -260,6 +268,11 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
  * free names to constants with it) */
 value ev_eval_global(interp *in, const node *n);
 interp *ev_new(const drl_script_opts *o);
+drl_script_status ev_feed(interp *in, const char *name, const char *text,
+                          int line0, int *incomplete, char *open);
+drl_script_status ev_load_into(interp *in, const char *path);
+const char *ev_global_name(interp *in, int i, int *len);
+const node *ev_global_def(interp *in, const char *s, int len);
 drl_script_status ev_run_top(interp *in, const srcfile *f);
 int ev_load_file(interp *in, const node *at, const char *path,
                  const srcfile **out);

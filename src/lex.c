@@ -32,7 +32,7 @@ void lx_init(lexer *lx, const srcfile *f)
     memset(lx, 0, sizeof *lx);
     lx->f = f;
     lx->p = f->text;
-    lx->line = 1;
+    lx->line = f->line0 > 0 ? f->line0 : 1;
     lx->col = 1;
 }
 

@@ -11,6 +11,7 @@
 #include "drl.h"
 #include "drl_thesis.h"
 #include "lang.h"
+#include "repl.h"
 
 #define DRL_VERSION "0.1.0"
 
@@ -26,6 +27,9 @@ static int usage(FILE *f, int code)
             "usage: %s COMMAND [ARGS]\n"
             "\n"
             "commands:\n"
+            "  repl [FILE]              the interactive prompt (also: drl with no\n"
+            "                           command on a terminal; piped input runs\n"
+            "                           without prompts)\n"
             "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
             "                           run a .drl script: its runs, prints and\n"
             "                           asserts; CSV logs to DIR/<run>.csv\n"
@@ -327,7 +331,7 @@ static int cmd_scenario(int argc, char **argv)
 
 /* where `use "thesis"` finds the stdlib: $DRL_STDLIB, else next to the
  * program (build/drl -> stdlib/, bin/drl -> share/drl/stdlib/) */
-static const char *stdlib_dir(char *buf, size_t n)
+const char *repl_stdlib(char *buf, size_t n)
 {
     const char *env = getenv("DRL_STDLIB");
     if (env && *env) return env;
@@ -359,7 +363,7 @@ static int cmd_script(int argc, char **argv, int check_only)
     drl_script_opts o;
     memset(&o, 0, sizeof o);
     char lib[PATH_MAX + 64];
-    o.stdlib_dir = stdlib_dir(lib, sizeof lib);
+    o.stdlib_dir = repl_stdlib(lib, sizeof lib);
     o.check_only = check_only;
     o.out = print_line;
     const char *file = NULL;
@@ -449,12 +453,21 @@ int main(int argc, char **argv)
 
 static int dispatch(int argc, char **argv)
 {
-    if (argc < 2) return usage(stderr, EX_USAGE);
+    /* no command: the REPL on a terminal; a piped script otherwise, read
+     * the same way but with no prompts */
+    if (argc < 2) return repl_main(NULL, isatty(0));
     const char *c = argv[1];
     if ((!strcmp(c, "help") || !strcmp(c, "--help")) && argc == 3)
         return cmd_help(argv[2]);
     if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h"))
         return usage(stdout, EX_OKAY);
+    if (!strcmp(c, "repl")) {
+        if (argc > 3) {
+            fprintf(stderr, "%s: repl: at most one FILE\n", prog);
+            return EX_USAGE;
+        }
+        return repl_main(argc == 3 ? argv[2] : NULL, isatty(0));
+    }
     if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, 0);
     if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, 1);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {

@@ -24,6 +24,8 @@ typedef struct {
     int no_brace_call; /* in a for header '{' opens the body, not a record */
     int brace_level;   /* ...unless inside brackets opened in the header */
     int quiet;         /* after a lexical error, until the next statement */
+    int repl;          /* bare expressions show their value */
+    int eof_error;     /* the first error was at the end of input */
     jmp_buf jb;
 } parser;
 
@@ -35,6 +37,7 @@ static void perr(parser *p, int line, int col, const char *fmt, ...)
 static void perr(parser *p, int line, int col, const char *fmt, ...)
 {
     if (p->quiet) return; /* a lexical error's knock-on effects */
+    if (p->nerr == 0 && p->tok.t == T_EOF) p->eof_error = 1;
     char msg[256];
     va_list ap;
     va_start(ap, fmt);
@@ -736,6 +739,11 @@ static node *stmt(parser *p)
             n->u.st.v = expr(p);
             break;
         }
+        if (p->repl) { /* the REPL shows a bare expression's value */
+            n = mknode(p, N_SHOW, &t);
+            n->u.st.v = expr(p);
+            break;
+        }
         if (t.t == T_NAME || t.t == T_NUM) {
             node *e = expr(p);
             (void)e;
@@ -816,8 +824,8 @@ static node *block(parser *p, const token *open)
     return b;
 }
 
-node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
-               int *nerr)
+static node *parse_any(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+                       int *nerr, int repl, int *incomplete, char *open)
 {
     parser *p = ar_alloc(a, sizeof *p);
     if (!p) {
@@ -829,6 +837,7 @@ node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
     p->f = f;
     p->err = err;
     p->ctx = ctx;
+    p->repl = repl;
     lx_init(&p->lx, f);
     node *b = NULL;
     if (setjmp(p->jb) == 0) {
@@ -836,5 +845,21 @@ node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
         b = stmts(p, T_EOF, NULL);
     }
     *nerr = p->nerr;
+    if (incomplete) {
+        *incomplete = p->nerr > 0 && (p->eof_error || p->lx.nopen > 0);
+        *open = p->lx.nopen > 0 ? p->lx.open[p->lx.nopen - 1] : '.';
+    }
     return b;
+}
+
+node *ps_parse(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+               int *nerr)
+{
+    return parse_any(a, f, err, ctx, nerr, 0, NULL, NULL);
+}
+
+node *ps_parse_repl(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
+                    int *nerr, int *incomplete, char *open)
+{
+    return parse_any(a, f, err, ctx, nerr, 1, incomplete, open);
 }

@@ -1,4 +1,5 @@
 /* script.c - the public face of the language layer (lang.h) */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -8,6 +9,7 @@ struct drl_script {
     drl_script_opts o;
     interp *check, *exec; /* the checking pass, then the running pass */
     const interp *last;
+    int line;             /* REPL: the next input's first line number */
 };
 
 drl_script *drl_script_new(const drl_script_opts *opts)
@@ -137,4 +139,100 @@ int drl_lang_help(const char *name, const char **sig, const char **doc)
             return 1;
         }
     return 0;
+}
+
+drl_script *drl_repl_new(const drl_script_opts *opts)
+{
+    drl_script *s = drl_script_new(opts);
+    if (!s) return NULL;
+    s->exec = ev_new(&s->o);
+    if (!s->exec) {
+        free(s);
+        return NULL;
+    }
+    s->exec->repl = 1;
+    s->last = s->exec;
+    s->line = 1;
+    return s;
+}
+
+drl_script_status drl_repl_feed(drl_script *s, const char *text,
+                                int *incomplete, char *open)
+{
+    drl_script_status st = ev_feed(s->exec, "<stdin>", text, s->line,
+                                   incomplete, open);
+    if (!*incomplete)
+        for (const char *p = text; *p; p++)
+            if (*p == '\n') s->line++;
+    return st;
+}
+
+drl_script_status drl_repl_load(drl_script *s, const char *path)
+{
+    return ev_load_into(s->exec, path);
+}
+
+void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx)
+{
+    int n = 0;
+    for (runres *r = s->exec->runs; r; r = r->next) {
+        if (r->nlen < 0 || !r->simulated) continue;
+        char line[300];
+        drl_window all = {0, -INFINITY, INFINITY};
+        snprintf(line, sizeof line,
+                 "%.*s: %.3f ft at %.2f s, %d mode switches, peak prot %.0f "
+                 "psi, peak rn %.3f in/rev", r->nlen, r->name, r->depth_end,
+                 r->t_end, r->switches, drl_q_max(&r->rec, 7, all),
+                 drl_q_max(&r->rec, 8, all));
+        out(ctx, line);
+        n++;
+    }
+    if (!n) out(ctx, "no runs yet");
+}
+
+const char *drl_repl_name(drl_script *s, int i)
+{
+    int len;
+    const char *n = ev_global_name(s->exec, i, &len);
+    if (!n) return NULL;
+    /* names point into the source: hand out a terminated copy */
+    char *c = ar_strndup(&s->exec->a, n, (size_t)len);
+    return c ? c : "";
+}
+
+int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n)
+{
+    const node *d = ev_global_def(s->exec, name, (int)strlen(name));
+    if (!d) {
+        int len;
+        for (int i = 0; ev_global_name(s->exec, i, &len); i++) {
+            const char *nm = ev_global_name(s->exec, i, &len);
+            if ((size_t)len == strlen(name) && !memcmp(nm, name, (size_t)len)) {
+                snprintf(buf, n, "%s is a builtin (drl help %s)", name, name);
+                return 1;
+            }
+        }
+        return 0;
+    }
+    snprintf(buf, n, "%.*s    # %s:%d", d->srclen, d->src, d->f->name, d->line);
+    return 1;
+}
+
+const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
+                            int vs_depth, const drl_row **rows, size_t *n,
+                            int *col, int *xcol)
+{
+    *col = drl_col_index(signal);
+    *xcol = vs_depth ? 1 : 0;
+    if (*col < 0) return NULL;
+    for (runres *r = s->exec->runs; r; r = r->next) {
+        if (r->nlen < 0 || !r->simulated) continue;
+        if (run && ((size_t)r->nlen != strlen(run) ||
+                    memcmp(r->name, run, (size_t)r->nlen)))
+            continue;
+        *rows = r->rec.rows;
+        *n = r->rec.n;
+        return ar_strndup(&s->exec->a, r->name, (size_t)r->nlen);
+    }
+    return NULL;
 }

@@ -8,6 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "drl_thesis.h"
 #include "lang.h"
@@ -187,6 +191,39 @@ static double time_c74(int reps, int hour)
     return best;
 }
 
+extern char **environ;
+
+/* wall time of a whole REPL process: start, load the stdlib, read its
+ * input, print, leave; the first prompt comes no later than this */
+static double time_repl(const char *drl, int reps)
+{
+    double best = 1e30;
+    for (int i = 0; i < reps; i++) {
+        int fd[2];
+        if (pipe(fd)) return NAN;
+        posix_spawn_file_actions_t fa;
+        posix_spawn_file_actions_init(&fa);
+        posix_spawn_file_actions_adddup2(&fa, fd[0], 0);
+        posix_spawn_file_actions_addclose(&fa, fd[1]);
+        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+        char *argv[] = {(char *)drl, NULL};
+        pid_t pid;
+        double t0 = now();
+        int rc = posix_spawn(&pid, drl, &fa, NULL, argv, environ);
+        close(fd[0]);
+        static const char in[] = "use \"thesis\"\n:quit\n";
+        if (write(fd[1], in, sizeof in - 1) < 0) rc = -1;
+        close(fd[1]);
+        int status = 0;
+        if (rc == 0) waitpid(pid, &status, 0);
+        double t1 = now();
+        posix_spawn_file_actions_destroy(&fa);
+        if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return NAN;
+        if (t1 - t0 < best) best = t1 - t0;
+    }
+    return best;
+}
+
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 200;
@@ -264,5 +301,12 @@ int main(int argc, char **argv)
     double tl = time_script("use \"thesis\"\nuse \"tails\"\n", 1, 50, lib);
     printf("parse and check of the whole stdlib: %.2f ms (target < 5 ms)\n",
            1e3 * tl);
+    const char *drl = getenv("DRL") ? getenv("DRL") : "build/drl";
+    double tr = time_repl(drl, 20);
+    if (isnan(tr))
+        printf("REPL start-up: could not run %s\n", drl);
+    else
+        printf("REPL start-up to first prompt, stdlib loaded (a whole %s "
+               "session): %.2f ms (target < 10 ms)\n", drl, 1e3 * tr);
     return 0;
 }

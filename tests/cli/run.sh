@@ -22,7 +22,9 @@ expect_err() {
     if grep -qF -- "$2" "$T/err"; then ok; else bad "$1: stderr lacks '$2'"; cat "$T/err"; fi
 }
 
-expect_exit usage_without_command_is_64 64 "$DRL"
+# with no command, drl reads a session from standard input (here: none)
+expect_exit no_command_reads_stdin_as_a_session 0 "$DRL" </dev/null
+if [ ! -s "$T/out" ]; then ok; else bad "no_command_piped_prints_no_prompt"; fi
 expect_exit unknown_command_is_64 64 "$DRL" frobnicate
 expect_err unknown_command_names_it "unknown command 'frobnicate'"
 expect_exit help_is_0 0 "$DRL" --help

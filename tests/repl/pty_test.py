@@ -1,0 +1,139 @@
+"""REPL transcript tests through a real pseudo-terminal.
+
+Runs build/drl with no arguments on a pty (so it is interactive), types
+lines, and checks prompts, continuation, auto-printing, error recovery,
+Ctrl-C stopping a long run, and Ctrl-D leaving.  Every read has a timeout.
+"""
+import os, pty, select, sys, time
+
+DRL = os.environ.get("DRL", "build/drl")
+passed = failed = 0
+
+
+def check(name, cond, detail=""):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL: %s %s" % (name, detail))
+
+
+class Session:
+    def __init__(self):
+        self.pid, self.fd = pty.fork()
+        if self.pid == 0:
+            env = dict(os.environ, HOME=os.environ.get("TMPHOME", "/tmp"),
+                       TERM="dumb")
+            os.execve(DRL, [DRL], env)
+        self.buf = b""
+
+    def read_until(self, text, timeout=10.0):
+        end = time.time() + timeout
+        want = text.encode()
+        while want not in self.buf:
+            left = end - time.time()
+            if left <= 0:
+                return None
+            r, _, _ = select.select([self.fd], [], [], left)
+            if not r:
+                return None
+            try:
+                chunk = os.read(self.fd, 4096)
+            except OSError:
+                return None
+            if not chunk:
+                return None
+            self.buf += chunk
+        i = self.buf.index(want) + len(want)
+        got, self.buf = self.buf[:i], self.buf[i:]
+        return got.decode(errors="replace")
+
+    def send(self, text):
+        os.write(self.fd, text.encode())
+
+    def wait(self, timeout=10.0):
+        end = time.time() + timeout
+        while time.time() < end:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                return os.waitstatus_to_exitcode(status)
+            try:  # drain so the child never blocks on a full pty
+                r, _, _ = select.select([self.fd], [], [], 0.05)
+                if r:
+                    os.read(self.fd, 4096)
+            except OSError:
+                pass
+        os.kill(self.pid, 9)
+        return None
+
+
+s = Session()
+out = s.read_until("drl> ")
+check("banner_and_prompt", out is not None and "drl 0.1.0" in out, repr(out))
+
+s.send('use "thesis"\r')
+check("use_returns_to_prompt", s.read_until("drl> ") is not None)
+
+s.send("2 ft + 6 in\r")
+out = s.read_until("drl> ")
+check("expression_prints_with_unit", out is not None and "2.5 ft" in out, repr(out))
+
+s.send("let speeds = [60 rpm,\r")
+out = s.read_until("..[  ")
+check("open_bracket_continues_with_its_prompt", out is not None, repr(out))
+s.send("  90 rpm]\r")
+check("continuation_completes", s.read_until("drl> ") is not None)
+s.send("speeds\r")
+out = s.read_until("drl> ")
+check("continued_definition_holds", out is not None and "[60 rpm, 90 rpm]" in out,
+      repr(out))
+
+s.send("let y = 1 +\r")
+out = s.read_until("..")
+check("trailing_operator_continues", out is not None, repr(out))
+s.send("2\r")
+s.read_until("drl> ")
+s.send("y\r")
+out = s.read_until("drl> ")
+check("trailing_operator_value", out is not None and "3" in out, repr(out))
+
+s.send("1 psi + 1 ft\r")
+out = s.read_until("drl> ")
+check("error_is_located_and_session_goes_on",
+      out is not None and "<stdin>:" in out and "unit mismatch" in out, repr(out))
+
+s.send("let y = 5\r")
+out = s.read_until("drl> ")
+check("redefinition_is_announced", out is not None and "'y' redefined" in out,
+      repr(out))
+
+s.send("run long { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, "
+       "until: time >= 1e6 s, log: 100 s }\r")
+time.sleep(1.0)
+s.send("\x03")  # Ctrl-C
+out = s.read_until("drl> ", timeout=15)
+check("ctrl_c_stops_a_long_run", out is not None and "interrupted at t =" in out,
+      repr(out)[-200:] if out else "no prompt came back")
+
+s.send(":runs\r")
+out = s.read_until("drl> ")
+check("session_survives_interrupt", out is not None, repr(out))
+
+s.send(":help peak\r")
+out = s.read_until("drl> ")
+check("help_topic", out is not None and "peak(signal, [window])" in out, repr(out))
+
+if os.environ.get("DRL_EDITLINE") == "1":
+    s.send("first_de\t")  # libedit completes names
+    out = s.read_until("first_depth ", timeout=5)
+    check("tab_completes_a_builtin", out is not None, repr(s.buf[-80:]))
+    s.send("\x03")  # drop the line
+    s.read_until("drl> ", timeout=5)
+
+s.send("\x04")  # Ctrl-D
+code = s.wait()
+check("ctrl_d_leaves_with_0", code == 0, "exit %r" % code)
+
+print("repl: %d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)

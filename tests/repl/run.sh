@@ -1,0 +1,60 @@
+#!/bin/sh
+# REPL tests: piped transcripts (no prompt noise, exit codes like a script)
+# and, through a pseudo-terminal, the interactive session (pty_test.py),
+# for the binary given as DRL.
+DRL=${DRL:-build/drl}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# piped: the same session, no banner and no prompts
+printf 'use "thesis"\nlet x = 2 ft +\n  6 in\nx\nlet x = 3\nx\n:runs\n' | "$DRL" >"$T/out" 2>"$T/err"
+rc=$?
+[ $rc -eq 0 ] && ok || bad "piped_session_exits_0 (got $rc)"
+printf "2.5 ft\n'x' redefined (was <stdin>:2)\n3\nno runs yet\n" >"$T/want"
+if cmp -s "$T/want" "$T/out"; then ok; else bad "piped_output_has_no_prompt_noise"; diff "$T/want" "$T/out"; fi
+printf '1 psi + 1 ft\nprint 2\n' | "$DRL" >"$T/out" 2>"$T/err"
+[ $? -eq 65 ] && ok || bad "piped_error_exits_65"
+grep -qx "<stdin>:1:7: error: unit mismatch: cannot add pressure (psi) and length (ft)" "$T/err" && ok || bad "piped_error_is_located"
+grep -qx "2" "$T/out" && ok || bad "piped_session_goes_on_after_an_error"
+printf 'assert 1 ft > 2 ft\n' | "$DRL" >"$T/out" 2>"$T/err"
+[ $? -eq 1 ] && ok || bad "piped_failed_assert_exits_1"
+printf 'let x = (1 +\n' | "$DRL" >"$T/out" 2>"$T/err"
+[ $? -eq 65 ] && ok || bad "piped_input_ending_open_exits_65"
+grep -q "ends inside an open '('" "$T/err" && ok || bad "piped_open_input_says_what_is_open"
+# drl repl FILE loads the file first
+printf 'let loaded = 42 psi\n' >"$T/f.drl"
+printf 'loaded\n:show loaded\n' | "$DRL" repl "$T/f.drl" >"$T/out" 2>"$T/err"
+grep -qx "42 psi" "$T/out" && ok || bad "repl_file_is_loaded_first"
+grep -q "^let loaded = 42 psi    # $T/f.drl:1" "$T/out" && ok || bad "show_prints_the_definition"
+# :save writes the session as a script that runs
+printf 'let a = 1 ft\nlet b = a * 2\n:save %s\n' "$T/saved.drl" | "$DRL" >"$T/out" 2>&1
+printf 'print b\n' >>"$T/saved.drl"
+"$DRL" run "$T/saved.drl" >"$T/out2" 2>&1 && grep -qx "2 ft" "$T/out2" && ok || bad "save_writes_a_runnable_script"
+# :plot draws through gnuplot's dumb terminal
+printf 'use "thesis"\nrun a { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, until: time >= 20 s }\n:plot rop vs time\n:plot nosuch\n' | "$DRL" >"$T/out" 2>&1
+if command -v gnuplot >/dev/null 2>&1; then
+    grep -q " t (s)" "$T/out" && ok || bad "plot_draws_with_axis_label"
+else
+    grep -q "gnuplot is not installed" "$T/out" && ok || bad "plot_without_gnuplot_says_so"
+fi
+grep -q ":plot: no signal 'nosuch'" "$T/out" && ok || bad "plot_unknown_signal_is_an_error"
+# history is written only by interactive sessions
+HOME="$T" sh -c "printf 'print 1\n' | '$DRL' >/dev/null"
+[ ! -e "$T/.drl_history" ] && ok || bad "piped_session_writes_no_history"
+
+echo "repl (piped): $pass passed, $fail failed"
+pf=$fail
+PY=$(command -v python3 || echo /usr/bin/python3)
+mkdir -p "$T/home"
+EDIT=0
+ldd "$DRL" 2>/dev/null | grep -q libedit && EDIT=1
+if DRL="$DRL" DRL_EDITLINE=$EDIT TMPHOME="$T/home" timeout 120 "$PY" tests/repl/pty_test.py; then
+    :
+else
+    pf=$((pf + 1))
+fi
+[ "$pf" -eq 0 ]
