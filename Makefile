@@ -46,12 +46,17 @@ $(LIB): $(CORE_OBJ)
 	$(AR) rcs $@ $^
 
 # line editing: libedit (BSD) when pkg-config finds it, unless NO_LIBEDIT=1;
-# plain input otherwise.  GNU readline is not linked.
+# plain input otherwise.  GNU readline (GPL) only when asked: READLINE=1.
+ifeq ($(READLINE),1)
+EDIT_LIBS := -lreadline
+EDIT_CFLAGS := -DDRL_EDITLINE -DDRL_GNU_READLINE
+else
 ifneq ($(NO_LIBEDIT),1)
 EDIT_LIBS := $(shell pkg-config --libs libedit 2>/dev/null)
 endif
 ifneq ($(EDIT_LIBS),)
 EDIT_CFLAGS := -DDRL_EDITLINE
+endif
 endif
 
 $(DRL): src/main.c src/repl.c src/repl.h $(LIB)

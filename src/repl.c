@@ -21,8 +21,52 @@ static void on_sigint(int sig)
 
 /* ------------------------------------------------ line input, one layer */
 
+/* plain input: the prompt, then one line (a Ctrl-C drops it) */
+static char *plain_read(const char *prompt)
+{
+    fputs(prompt, stdout);
+    fflush(stdout);
+    size_t cap = 256, n = 0;
+    char *buf = malloc(cap);
+    if (!buf) return NULL;
+    for (;;) {
+        int c = getchar();
+        if (c == EOF) {
+            if (ferror(stdin) && errno == EINTR && interrupted) {
+                clearerr(stdin);
+                free(buf);
+                return strdup(""); /* an interrupted line: start again */
+            }
+            if (n == 0) {
+                free(buf);
+                return NULL;
+            }
+            break;
+        }
+        if (c == '\n') break;
+        if (n + 1 >= cap) {
+            char *nb = realloc(buf, cap *= 2);
+            if (!nb) {
+                free(buf);
+                return NULL;
+            }
+            buf = nb;
+        }
+        buf[n++] = (char)c;
+    }
+    buf[n] = 0;
+    return buf;
+}
+
+
+
 #ifdef DRL_EDITLINE
+#ifdef DRL_GNU_READLINE /* opt-in (GPL): make READLINE=1 */
+#include <readline/history.h>
+#include <readline/readline.h>
+#else
 #include <editline/readline.h>
+#endif
 
 static drl_script *completing; /* the session completion draws names from */
 
@@ -88,42 +132,7 @@ static void line_init(drl_script *s, int interactive, char *hist, size_t n)
     hist[0] = 0;
 }
 
-/* plain input: the prompt, then one line (a Ctrl-C drops it) */
-static char *line_read(const char *prompt)
-{
-    fputs(prompt, stdout);
-    fflush(stdout);
-    size_t cap = 256, n = 0;
-    char *buf = malloc(cap);
-    if (!buf) return NULL;
-    for (;;) {
-        int c = getchar();
-        if (c == EOF) {
-            if (ferror(stdin) && errno == EINTR && interrupted) {
-                clearerr(stdin);
-                free(buf);
-                return strdup(""); /* an interrupted line: start again */
-            }
-            if (n == 0) {
-                free(buf);
-                return NULL;
-            }
-            break;
-        }
-        if (c == '\n') break;
-        if (n + 1 >= cap) {
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb) {
-                free(buf);
-                return NULL;
-            }
-            buf = nb;
-        }
-        buf[n++] = (char)c;
-    }
-    buf[n] = 0;
-    return buf;
-}
+static char *line_read(const char *prompt) { return plain_read(prompt); }
 
 static void line_done(const char *hist) { (void)hist; }
 #endif
@@ -316,7 +325,7 @@ int repl_main(const char *file, int interactive)
         else if (len == 0) snprintf(prompt, sizeof prompt, "drl> ");
         else snprintf(prompt, sizeof prompt, "..%c  ", open);
         interrupted = 0;
-        char *line = line_read(prompt);
+        char *line = interactive ? line_read(prompt) : plain_read(prompt);
         if (!line) break; /* Ctrl-D */
         if (interrupted && !*line) { /* Ctrl-C at the prompt */
             free(line);
