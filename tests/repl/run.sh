@@ -3,6 +3,7 @@
 # and, through a pseudo-terminal, the interactive session (pty_test.py),
 # for the binary given as DRL.
 DRL=${DRL:-build/drl}
+case $DRL in /*) ;; *) DRL="$(pwd)/$DRL" ;; esac
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0
@@ -42,6 +43,11 @@ else
     grep -q "gnuplot is not installed" "$T/out" && ok || bad "plot_without_gnuplot_says_so"
 fi
 grep -q ":plot: no signal 'nosuch'" "$T/out" && ok || bad "plot_unknown_signal_is_an_error"
+# without gnuplot, the plot is written as a gnuplot script with its data
+(cd "$T" && printf 'use "thesis"\nrun a { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, until: time >= 5 s }\n:plot rop\n' | PATH=/nonexistent "$DRL" >"$T/out" 2>&1)
+grep -q "gnuplot is not installed: wrote the plot to drl-plot-" "$T/out" && ok || bad "plot_without_gnuplot_writes_the_script"
+f=$(ls "$T"/drl-plot-*.gp 2>/dev/null | head -n 1)
+[ -n "$f" ] && grep -q "^plot '-' with lines title 'a'" "$f" && grep -q "^e$" "$f" && ok || bad "plot_script_holds_the_data"
 # history is written only by interactive sessions
 HOME="$T" sh -c "printf 'print 1\n' | '$DRL' >/dev/null"
 [ ! -e "$T/.drl_history" ] && ok || bad "piped_session_writes_no_history"
