@@ -341,7 +341,9 @@ const char *repl_stdlib(char *buf, size_t n)
     exe[l] = 0;
     char *s = strrchr(exe, '/');
     if (s) *s = 0;
-    static const char *const tries[] = {"/../stdlib", "/../share/drl/stdlib"};
+    /* build/drl, build/asan/drl -> stdlib/; bin/drl -> share/drl/stdlib */
+    static const char *const tries[] = {"/../stdlib", "/../../stdlib",
+                                        "/../share/drl/stdlib"};
     for (size_t i = 0; i < sizeof tries / sizeof tries[0]; i++) {
         snprintf(buf, n, "%s%s/thesis.drl", exe, tries[i]);
         if (access(buf, R_OK) == 0) {
