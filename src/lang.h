@@ -70,6 +70,8 @@ const drl_diag *drl_script_diag(const drl_script *s, int i);
  * parser wants more (*open: '(', '[', '{', or '.' after an operator), and
  * nothing ran; the caller appends the next line and feeds it all again.
  * Bare expressions print their value. */
+/* (opts->check_only makes a session that checks its inputs without
+ * simulating: what the fuzzer drives) */
 drl_script *drl_repl_new(const drl_script_opts *opts);
 drl_script_status drl_repl_feed(drl_script *s, const char *text,
                                 int *incomplete, char *open);

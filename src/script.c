@@ -151,6 +151,7 @@ drl_script *drl_repl_new(const drl_script_opts *opts)
         return NULL;
     }
     s->exec->repl = 1;
+    s->exec->dry = opts->check_only; /* a session that checks, not runs */
     s->last = s->exec;
     s->line = 1;
     return s;

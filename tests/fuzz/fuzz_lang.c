@@ -61,6 +61,29 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         drl_script_free(s);
     }
+    /* the same text typed into a REPL session, line by line: the REPL's
+     * parse mode, continuation and redefinition paths */
+    s = drl_repl_new(&o);
+    if (s) {
+        char *acc = malloc(size + 2);
+        size_t alen = 0;
+        const char *p = text;
+        while (acc && *p) {
+            const char *nl = strchr(p, '\n');
+            size_t l = nl ? (size_t)(nl - p) : strlen(p);
+            memcpy(acc + alen, p, l);
+            alen += l;
+            acc[alen++] = '\n';
+            acc[alen] = 0;
+            int incomplete = 0;
+            char open = 0;
+            (void)drl_repl_feed(s, acc, &incomplete, &open);
+            if (!incomplete) alen = 0;
+            p = nl ? nl + 1 : p + l;
+        }
+        free(acc);
+        drl_script_free(s);
+    }
     free(text);
     return 0;
 }
