@@ -782,11 +782,18 @@ compare:
     in->fcanon[in->nfiles] = cn;
     in->files[in->nfiles++] = f;
     in->loading[in->nloading++] = cn;
-    jmp_buf *saved = in->jb;
-    int rc = ev_run_source(in, f);
+    int nfiles = in->nfiles - 1;
+    jmp_buf *saved = in->jb, mine;
+    volatile int rc = -1;
+    in->jb = &mine;
+    if (setjmp(mine) == 0) rc = ev_run_source(in, f);
     in->jb = saved;
     in->nloading--;
-    if (rc || in->status != DRL_SCRIPT_OK) longjmp(*in->jb, 1);
+    if (rc || in->status != DRL_SCRIPT_OK) {
+        /* forget the failed file, so a REPL can 'use' it again once fixed */
+        in->nfiles = nfiles;
+        longjmp(*in->jb, 1);
+    }
 }
 
 /* ------------------------------------------------------------ statements */
@@ -990,19 +997,20 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         char *name = ar_alloc(&in->a, cap);
         if (!name) oom(in, st);
         int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
-        for (runres *r = in->runs; r; r = r->next)
-            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl)) {
-                if (in->repl) {
-                    r->nlen = -1; /* replaced: no longer found by name */
-                    break;
-                }
+        for (runres *r = in->runs; r && !in->repl; r = r->next)
+            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl))
                 ev_error(in, st, "run '%s' is already defined at %s:%d", name,
                          r->at->f->name, r->at->line);
-            }
         value v = ev_nil();
         v.k = V_RUN;
         evctx c = {in, e};
         v.run = ev_simulate(in, st, name, nl, &rec, until, eval_cb, &c);
+        /* the REPL replaces a run of the same name, but only once the new
+         * one has succeeded: a failed attempt keeps the old results */
+        for (runres *r = in->runs; r && in->repl; r = r->next)
+            if (r != v.run && r->nlen == nl &&
+                !memcmp(r->name, name, (size_t)nl))
+                r->replaced = 1;
         if (!in->dry && v.run->simulated) {
             in->runs_done++;
             run_summary(in, v.run);
@@ -1252,6 +1260,7 @@ drl_script_status ev_feed(interp *in, const char *name, const char *text,
     in->jb = NULL;
     in->ncall = 0;
     in->edepth = 0;
+    in->nloading = 0;
     if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
         return DRL_SCRIPT_ASSERT;
     return in->status;
@@ -1272,6 +1281,7 @@ drl_script_status ev_load_into(interp *in, const char *path)
     in->jb = NULL;
     in->ncall = 0;
     in->edepth = 0;
+    in->nloading = 0;
     if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
         return DRL_SCRIPT_ASSERT;
     return in->status;

@@ -76,6 +76,9 @@ drl_script *drl_repl_new(const drl_script_opts *opts);
 drl_script_status drl_repl_feed(drl_script *s, const char *text,
                                 int *incomplete, char *open);
 drl_script_status drl_repl_load(drl_script *s, const char *path);
+/* n lines of input the session did not feed (commands, dropped lines):
+ * later diagnostics keep the line numbers the user sees */
+void drl_repl_skip_lines(drl_script *s, int n);
 /* one line per finished run, newest first */
 void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx);
 /* a run's logged signal against depth (vs_depth) or time, as borrowed

@@ -189,6 +189,7 @@ struct runres {
     int nlen;
     drl_rec rec;
     int simulated;     /* 0 in check mode: queries give placeholders */
+    int replaced;      /* REPL: a later run of the name took its place */
     double dt_log;
     int switches;
     double t_end, depth_end;

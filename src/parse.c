@@ -780,11 +780,12 @@ static void sync(parser *p, int level)
     }
 }
 
-static node *stmts(parser *p, toktype end, const token *open)
+/* level: brackets open around these statements, fixed by the caller because
+ * the first token may already have opened one more */
+static node *stmts(parser *p, toktype end, const token *open, int level)
 {
     node *b = mknode(p, N_BLOCK, &p->tok);
     vec v = {0};
-    int level = p->lx.nopen;
     for (;;) {
         skip_nl(p);
         if (p->tok.t == end) break;
@@ -818,7 +819,7 @@ static node *block(parser *p, const token *open)
     next(p);
     jmp_buf saved;
     memcpy(saved, p->jb, sizeof saved);
-    node *b = stmts(p, T_RC, open);
+    node *b = stmts(p, T_RC, open, open->nest + 1);
     memcpy(p->jb, saved, sizeof saved);
     if (p->tok.t == T_RC) next(p);
     return b;
@@ -842,11 +843,12 @@ static node *parse_any(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
     node *b = NULL;
     if (setjmp(p->jb) == 0) {
         p->tok = lex1(p);
-        b = stmts(p, T_EOF, NULL);
+        b = stmts(p, T_EOF, NULL, 0);
     }
     *nerr = p->nerr;
     if (incomplete) {
-        *incomplete = p->nerr > 0 && (p->eof_error || p->lx.nopen > 0);
+        /* only an error at the end of input can be cured by more lines */
+        *incomplete = p->nerr > 0 && p->eof_error;
         *open = p->lx.nopen > 0 ? p->lx.open[p->lx.nopen - 1] : '.';
     }
     return b;

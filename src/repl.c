@@ -1,6 +1,7 @@
 /* repl.c - the interactive prompt (part of the program, not the library) */
 #include <errno.h>
 #include <signal.h>
+#include <sys/wait.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -106,7 +107,7 @@ static void line_init(drl_script *s, int interactive, char *hist, size_t n)
     rl_attempted_completion_function = complete;
     hist[0] = 0;
     const char *home = getenv("HOME");
-    if (interactive && home) {
+    if (interactive && home && *home) {
         snprintf(hist, n, "%s/.drl_history", home);
         read_history(hist);
     }
@@ -115,6 +116,8 @@ static void line_init(drl_script *s, int interactive, char *hist, size_t n)
 static char *line_read(const char *prompt)
 {
     char *l = readline(prompt);
+    /* libedit's readline gives NULL on Ctrl-C as well as on Ctrl-D */
+    if (!l && interrupted) return strdup("");
     if (l && *l) add_history(l);
     return l;
 }
@@ -183,6 +186,13 @@ typedef struct {
     int n, cap;
 } strlist;
 
+/* an assertion failure is the mildest failure: any error outranks it */
+static void note(int *worst, drl_script_status st)
+{
+    if (st != DRL_SCRIPT_OK && ((int)st > *worst || *worst == DRL_SCRIPT_ASSERT))
+        *worst = (int)st;
+}
+
 static void push(strlist *l, const char *s)
 {
     if (l->n == l->cap) {
@@ -227,7 +237,13 @@ static void plot(drl_script *s, char *args)
     }
     const char *runs[16];
     int nr = 0;
-    for (; tok && nr < 16; tok = strtok(NULL, " \t")) runs[nr++] = tok;
+    for (; tok; tok = strtok(NULL, " \t")) {
+        if (nr == 16) {
+            printf(":plot: at most 16 runs in one plot\n");
+            return;
+        }
+        runs[nr++] = tok;
+    }
     if (nr == 0) runs[nr++] = NULL; /* the newest run */
     const drl_row *rows[16];
     size_t n[16];
@@ -250,12 +266,19 @@ static void plot(drl_script *s, char *args)
     FILE *g = NULL;
     int have = system("command -v gnuplot >/dev/null 2>&1") == 0;
     char data[64] = "";
+    /* a gnuplot that dies early must not take the session with it */
+    struct sigaction ign, old;
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGPIPE, &ign, &old);
     if (have) g = popen("gnuplot", "w");
     if (!g) {
         snprintf(data, sizeof data, "drl-plot-%d.gp", (int)getpid());
         g = fopen(data, "w");
         if (!g) {
             printf(":plot: cannot write %s: %s\n", data, strerror(errno));
+            sigaction(SIGPIPE, &old, NULL);
             return;
         }
     }
@@ -274,14 +297,22 @@ static void plot(drl_script *s, char *args)
                     drl_row_get(&rows[i][k], col));
         fprintf(g, "e\n");
     }
-    fflush(g);
+    int bad = fflush(g) != 0 || ferror(g);
     if (data[0]) {
-        fclose(g);
-        printf("gnuplot is not installed: wrote the plot to %s; render it "
-               "with 'gnuplot %s' (apt-get install gnuplot-nox)\n", data, data);
+        if (fclose(g)) bad = 1;
+        if (bad)
+            printf(":plot: cannot write %s: %s\n", data, strerror(errno));
+        else
+            printf("gnuplot is not installed: wrote the plot to %s; render it "
+                   "with 'gnuplot %s' (apt-get install gnuplot-nox)\n", data,
+                   data);
     } else {
-        pclose(g);
+        int rc = pclose(g);
+        if (bad || rc != 0)
+            printf(":plot: gnuplot failed (exit status %d)\n",
+                   rc > 0 && WIFEXITED(rc) ? WEXITSTATUS(rc) : rc);
     }
+    sigaction(SIGPIPE, &old, NULL);
     fflush(stdout);
 }
 
@@ -303,10 +334,12 @@ int repl_main(const char *file, int interactive)
     char hist[4200];
     line_init(s, interactive, hist, sizeof hist);
     strlist loaded = {0}, inputs = {0};
+    int worst = 0; /* piped input ends with its worst status, as a script */
     if (file) {
         push(&loaded, file);
         drl_script_status st = drl_repl_load(s, file);
         show_diags(s);
+        note(&worst, st);
         if (st == DRL_SCRIPT_NOINPUT) {
             drl_script_free(s);
             clear(&loaded);
@@ -318,7 +351,6 @@ int repl_main(const char *file, int interactive)
     size_t cap = 1024, len = 0;
     char *buf = malloc(cap);
     char open = 0;
-    int worst = 0; /* piped input ends with its worst status, as a script */
     while (buf) {
         char prompt[16];
         if (!interactive) prompt[0] = 0;
@@ -329,11 +361,15 @@ int repl_main(const char *file, int interactive)
         if (!line) break; /* Ctrl-D */
         if (interrupted && !*line) { /* Ctrl-C at the prompt */
             free(line);
+            int dropped = 0;
+            for (size_t i = 0; i < len; i++) dropped += buf[i] == '\n';
+            drl_repl_skip_lines(s, dropped);
             len = 0;
             if (interactive) printf("\n");
             continue;
         }
         if (len == 0 && line[0] == ':') {
+            drl_repl_skip_lines(s, 1);
             char *cmd = line + 1, *arg = strpbrk(cmd, " \t");
             if (arg) *arg++ = 0;
             while (arg && (*arg == ' ' || *arg == '\t')) arg++;
@@ -345,12 +381,13 @@ int repl_main(const char *file, int interactive)
             } else if (!strcmp(cmd, "runs")) {
                 drl_repl_runs(s, print_line, NULL);
             } else if (!strcmp(cmd, "load") && arg && *arg) {
-                push(&loaded, arg);
-                drl_repl_load(s, arg);
+                drl_script_status st = drl_repl_load(s, arg);
                 show_diags(s);
+                if (st != DRL_SCRIPT_NOINPUT) push(&loaded, arg);
+                note(&worst, st);
             } else if (!strcmp(cmd, "reload")) {
                 for (int i = 0; i < loaded.n; i++) {
-                    drl_repl_load(s, loaded.v[i]);
+                    note(&worst, drl_repl_load(s, loaded.v[i]));
                     show_diags(s);
                 }
                 if (!loaded.n) printf("nothing loaded yet (:load FILE)\n");
@@ -367,6 +404,10 @@ int repl_main(const char *file, int interactive)
                 if (bad) printf(":save: cannot write '%s': %s\n", arg, strerror(errno));
                 else printf("saved %d input%s to %s\n", inputs.n,
                             inputs.n == 1 ? "" : "s", arg);
+            } else if (!strcmp(cmd, "load") || !strcmp(cmd, "show") ||
+                       !strcmp(cmd, "save")) {
+                printf(":%s needs %s (:help)\n", cmd,
+                       strcmp(cmd, "show") ? "a file name" : "a name");
             } else if (!strcmp(cmd, "plot")) {
                 plot(s, arg ? arg : (char *)"");
             } else {
@@ -397,7 +438,7 @@ int repl_main(const char *file, int interactive)
         fflush(stdout);
         show_diags(s);
         if (st == DRL_SCRIPT_OK) push(&inputs, buf);
-        else if ((int)st > worst || worst == DRL_SCRIPT_ASSERT) worst = (int)st;
+        note(&worst, st);
         len = 0;
     }
     if (len > 0) { /* input ended inside an open construct */

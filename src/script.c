@@ -168,6 +168,11 @@ drl_script_status drl_repl_feed(drl_script *s, const char *text,
     return st;
 }
 
+void drl_repl_skip_lines(drl_script *s, int n)
+{
+    if (n > 0) s->line += n;
+}
+
 drl_script_status drl_repl_load(drl_script *s, const char *path)
 {
     return ev_load_into(s->exec, path);
@@ -177,7 +182,7 @@ void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx)
 {
     int n = 0;
     for (runres *r = s->exec->runs; r; r = r->next) {
-        if (r->nlen < 0 || !r->simulated) continue;
+        if (r->replaced || !r->simulated) continue;
         char line[300];
         drl_window all = {0, -INFINITY, INFINITY};
         snprintf(line, sizeof line,
@@ -209,7 +214,12 @@ int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n)
         for (int i = 0; ev_global_name(s->exec, i, &len); i++) {
             const char *nm = ev_global_name(s->exec, i, &len);
             if ((size_t)len == strlen(name) && !memcmp(nm, name, (size_t)len)) {
-                snprintf(buf, n, "%s is a builtin (drl help %s)", name, name);
+                const char *sig, *doc;
+                if (drl_lang_help(name, &sig, &doc))
+                    snprintf(buf, n, "%s is a builtin: %s - %s", name, sig, doc);
+                else
+                    snprintf(buf, n, "%s is a predefined name (a choice "
+                             "value, see the language reference)", name);
                 return 1;
             }
         }
@@ -227,7 +237,7 @@ const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
     *xcol = vs_depth ? 1 : 0;
     if (*col < 0) return NULL;
     for (runres *r = s->exec->runs; r; r = r->next) {
-        if (r->nlen < 0 || !r->simulated) continue;
+        if (r->replaced || !r->simulated) continue;
         if (run && ((size_t)r->nlen != strlen(run) ||
                     memcmp(r->name, run, (size_t)r->nlen)))
             continue;

@@ -13,6 +13,7 @@
 #   # stdout: TEXT     zero or more: whole lines that must appear in stdout,
 #                      in this order (other lines may come between them)
 #   # stderr: TEXT     the same, for stderr
+#   # errors: N        optional: stderr holds exactly N 'error:' diagnostics
 #   # args: ARGS...    the drl command and its options (default: run); the
 #                      test's path is appended as the last argument
 #
@@ -94,6 +95,7 @@ while IFS= read -r f; do
     awk '/^#/ { print; next } { exit }' "$src" >"$T/head"
     code=$(sed -n 's/^# exit: *//p' "$T/head" | head -n 1)
     args=$(sed -n 's/^# args: *//p' "$T/head" | head -n 1)
+    nerr=$(sed -n 's/^# errors: *//p' "$T/head" | head -n 1)
     sed -n 's/^# stdout: //p' "$T/head" | sub "$f" >"$T/want_out"
     sed -n 's/^# stderr: //p' "$T/head" | sub "$f" >"$T/want_err"
     case $code in
@@ -120,6 +122,8 @@ while IFS= read -r f; do
         why="stdout lacks (in order) '$miss'; got: $(head -n 1 "$T/out")"
     elif ! miss=$(inorder "$T/want_err" "$T/err"); then
         why="stderr lacks (in order) '$miss'; got: $(head -n 1 "$T/err")"
+    elif [ -n "$nerr" ] && [ "$(grep -c ': error: ' "$T/err")" -ne "$nerr" ]; then
+        why="$(grep -c ': error: ' "$T/err") errors on stderr, expected $nerr"
     fi
     if [ -n "$why" ]; then
         echo "FAIL $f: $why"

@@ -131,6 +131,15 @@ if os.environ.get("DRL_EDITLINE") == "1":
     s.send("\x03")  # drop the line
     s.read_until("drl> ", timeout=5)
 
+s.send("print(1 +\r")  # half a statement, then Ctrl-C at the prompt
+s.read_until("..( ", timeout=5)
+s.send("\x03")
+s.read_until("drl> ", timeout=5)
+s.send("print(40 + 2)\r")
+out = s.read_until("drl> ", timeout=5)
+check("ctrl_c_at_prompt_drops_the_line_and_keeps_the_session",
+      out is not None and "42" in out, repr(s.buf[-120:]))
+
 s.send("\x04")  # Ctrl-D
 code = s.wait()
 check("ctrl_d_leaves_with_0", code == 0, "exit %r" % code)

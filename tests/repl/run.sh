@@ -51,6 +51,27 @@ f=$(ls "$T"/drl-plot-*.gp 2>/dev/null | head -n 1)
 # history is written only by interactive sessions
 HOME="$T" sh -c "printf 'print 1\n' | '$DRL' >/dev/null"
 [ ! -e "$T/.drl_history" ] && ok || bad "piped_session_writes_no_history"
+# a failed rerun keeps the earlier run of the name
+printf 'use "thesis"\nrun a { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, until: time >= 5 s }\nrun a { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, until: time >= 5 s, bogus: 1 }\n:runs\n' | "$DRL" >"$T/out" 2>"$T/err"
+grep -q "^a: .* ft at 5.00 s" "$T/out" && ok || bad "failed_rerun_keeps_the_old_run"
+# a 'use' that failed can be used again once its cause is fixed (here: a
+# name the file needs, defined in the session afterwards)
+printf 'let broken = base * 3\n' >"$T/lib.drl"
+printf 'use "%s"\nlet base = 1 psi\nuse "%s"\nprint(broken)\n' "$T/lib.drl" "$T/lib.drl" | "$DRL" >"$T/out" 2>"$T/err"
+grep -qx "3 psi" "$T/out" && ok || bad "failed_use_can_be_retried"
+# commands and dropped lines count: later errors name the line typed
+printf ':runs\n:help\nprint(nope)\n' | "$DRL" >"$T/out" 2>"$T/err"
+grep -q "^<stdin>:3:7: error: unknown name 'nope'" "$T/err" && ok || bad "line_numbers_count_command_lines"
+# a top-level line that opens with a bracket reports its error once
+printf '{ a: 1 } }\n' | "$DRL" >"$T/out" 2>"$T/err"
+[ "$(grep -c error "$T/err")" -eq 1 ] && ok || bad "bracket_first_line_reports_one_error"
+# an error that more lines cannot fix is reported at once, not held open
+printf 'print(1 @ 2\nprint(5)\n' | "$DRL" >"$T/out" 2>"$T/err"
+grep -q "1:9: error: unexpected character '@'" "$T/err" && grep -qx 5 "$T/out" && ok || bad "lexical_error_in_brackets_is_reported_at_once"
+# :load of a missing file: piped session exits 66, and :reload skips it
+printf ':load %s/missing.drl\n:reload\n' "$T" | "$DRL" >"$T/out" 2>"$T/err"
+[ $? -eq 66 ] && ok || bad "piped_load_failure_sets_the_exit_status"
+grep -q "nothing loaded yet" "$T/out" && ok || bad "missing_file_is_not_remembered_for_reload"
 
 echo "repl (piped): $pass passed, $fail failed"
 pf=$fail
