@@ -52,6 +52,17 @@ class Session:
     def send(self, text):
         os.write(self.fd, text.encode())
 
+    def interrupt(self, want="drl> "):
+        """Ctrl-C until the prompt comes back: a SIGINT that lands while
+        libedit is between reads (say, still completing) does not reach
+        it, and a second Ctrl-C at an empty prompt is harmless."""
+        for _ in range(5):
+            self.send("\x03")
+            out = self.read_until(want, timeout=2)
+            if out is not None:
+                return out
+        return None
+
     def wait(self, timeout=10.0):
         end = time.time() + timeout
         while time.time() < end:
@@ -128,17 +139,15 @@ if os.environ.get("DRL_EDITLINE") == "1":
     s.send("first_de\t")  # libedit completes names
     out = s.read_until("first_depth ", timeout=5)
     check("tab_completes_a_builtin", out is not None, repr(s.buf[-80:]))
-    s.send("\x03")  # drop the line
-    s.read_until("drl> ", timeout=5)
+    s.interrupt()  # drop the line
 
 s.send("print(1 +\r")  # half a statement, then Ctrl-C at the prompt
-s.read_until("..( ", timeout=5)
-s.send("\x03")
-s.read_until("drl> ", timeout=5)
+got = [s.read_until("..( ", timeout=5)]
+got.append(s.interrupt())
 s.send("print(40 + 2)\r")
 out = s.read_until("drl> ", timeout=5)
 check("ctrl_c_at_prompt_drops_the_line_and_keeps_the_session",
-      out is not None and "42" in out, repr(s.buf[-120:]))
+      out is not None and "42" in out, repr((got, out, s.buf[-120:])))
 
 s.send("\x04")  # Ctrl-D
 code = s.wait()
