@@ -681,6 +681,19 @@ value ev_eval_global(interp *in, const node *n) { return eval(in, in->global, n)
 
 /* ------------------------------------------------------------ files */
 
+const srcfile *ev_text_source(interp *in, const char *name, const char *text,
+                              int line0)
+{
+    srcfile *f = ar_alloc(&in->a, sizeof *f);
+    char *t = f ? ar_strndup(&in->a, text, strlen(text)) : NULL;
+    if (!t) return NULL;
+    f->name = name;
+    f->text = t;
+    f->len = strlen(t);
+    f->line0 = line0;
+    return f;
+}
+
 int ev_load_file(interp *in, const node *at, const char *path,
                  const srcfile **out)
 {
@@ -779,10 +792,10 @@ compare:
     ev_load_file(in, st, path, &f);
     const char *cn = ar_strndup(&in->a, canon, strlen(canon));
     if (!cn) oom(in, st);
+    int nfiles = in->nfiles;
     in->fcanon[in->nfiles] = cn;
     in->files[in->nfiles++] = f;
     in->loading[in->nloading++] = cn;
-    int nfiles = in->nfiles - 1;
     jmp_buf *saved = in->jb, mine;
     volatile int rc = -1;
     in->jb = &mine;
@@ -1138,6 +1151,27 @@ interp *ev_new(const drl_script_opts *o)
     return in;
 }
 
+/* the end of a script or of one REPL input: whatever an error unwound,
+ * nothing is under way any more */
+static drl_script_status ev_finish(interp *in)
+{
+    in->jb = NULL;
+    in->ncall = 0;
+    in->edepth = 0;
+    in->nloading = 0;
+    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
+        return DRL_SCRIPT_ASSERT;
+    return in->status;
+}
+
+/* the start of one REPL input: its own diagnostics and status */
+static void ev_begin(interp *in)
+{
+    in->status = DRL_SCRIPT_OK;
+    in->ndiag = 0;
+    in->asserts_failed = 0;
+}
+
 /* top level: the outermost jump target */
 drl_script_status ev_run_top(interp *in, const srcfile *f)
 {
@@ -1191,15 +1225,8 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
                 in->status = DRL_SCRIPT_ERROR;
             }
     }
-    in->jb = NULL;
-    in->nloading = 0;
-    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
-        return DRL_SCRIPT_ASSERT;
-    return in->status;
+    return ev_finish(in);
 }
-
-/* overrides from --set: replace the value of a top-level let */
-int ev_apply_set(interp *in, const char *name, const char *text);
 
 /* ------------------------------------------------------------ the REPL */
 
@@ -1226,9 +1253,7 @@ static void quiet_cb(void *ctx, const srcfile *f, int line, int col,
 drl_script_status ev_feed(interp *in, const char *name, const char *text,
                           int line0, int *incomplete, char *open)
 {
-    in->status = DRL_SCRIPT_OK;
-    in->ndiag = 0;
-    in->asserts_failed = 0;
+    ev_begin(in);
     *incomplete = 0;
     /* a first, silent parse decides whether the input is finished: the
      * parser's own end-of-input state, not a count of braces */
@@ -1238,13 +1263,8 @@ drl_script_status ev_feed(interp *in, const char *name, const char *text,
     ps_parse_repl(&tmp, &probe, quiet_cb, NULL, &nerr, incomplete, open);
     ar_free(&tmp);
     if (*incomplete) return DRL_SCRIPT_OK;
-    srcfile *f = ar_alloc(&in->a, sizeof *f);
-    char *t = f ? ar_strndup(&in->a, text, strlen(text)) : NULL;
-    if (!t) return DRL_SCRIPT_INTERNAL;
-    f->name = name;
-    f->text = t;
-    f->len = strlen(t);
-    f->line0 = line0;
+    const srcfile *f = ev_text_source(in, name, text, line0);
+    if (!f) return DRL_SCRIPT_INTERNAL;
     node *b = ps_parse_repl(&in->a, f, perr_cb, in, &nerr, incomplete, open);
     *incomplete = 0;
     if (nerr || !b) return DRL_SCRIPT_ERROR;
@@ -1257,32 +1277,18 @@ drl_script_status ev_feed(interp *in, const char *name, const char *text,
         }
         exec_block(in, in->global, b);
     }
-    in->jb = NULL;
-    in->ncall = 0;
-    in->edepth = 0;
-    in->nloading = 0;
-    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
-        return DRL_SCRIPT_ASSERT;
-    return in->status;
+    return ev_finish(in);
 }
 
 /* :load FILE - run a file into the session (again, if it was loaded) */
 drl_script_status ev_load_into(interp *in, const char *path)
 {
-    in->status = DRL_SCRIPT_OK;
-    in->ndiag = 0;
-    in->asserts_failed = 0;
+    ev_begin(in);
     jmp_buf jb;
     in->jb = &jb;
     if (setjmp(jb) == 0) {
         const srcfile *f = NULL;
         if (ev_load_file(in, NULL, path, &f) == 0) ev_run_source(in, f);
     }
-    in->jb = NULL;
-    in->ncall = 0;
-    in->edepth = 0;
-    in->nloading = 0;
-    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
-        return DRL_SCRIPT_ASSERT;
-    return in->status;
+    return ev_finish(in);
 }

@@ -275,5 +275,9 @@ drl_script_status ev_load_into(interp *in, const char *path);
 const char *ev_global_name(interp *in, int i, int *len);
 const node *ev_global_def(interp *in, const char *s, int len);
 drl_script_status ev_run_top(interp *in, const srcfile *f);
+/* text held in memory as a source, copied into the arena; NULL when out
+ * of memory */
+const srcfile *ev_text_source(interp *in, const char *name, const char *text,
+                              int line0);
 int ev_load_file(interp *in, const node *at, const char *path,
                  const srcfile **out);

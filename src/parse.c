@@ -495,22 +495,24 @@ static node *power(parser *p)
     return a;
 }
 
-/* unary = "-" unary | power */
-static node *unary(parser *p)
+/* a prefix level: op self | sub */
+static node *prefix(parser *p, toktype op_t, node *(*self)(parser *),
+                    node *(*sub)(parser *))
 {
-    if (p->tok.t == T_MINUS) {
-        token op = p->tok;
-        next(p);
-        enter(p);
-        node *n = mknode(p, N_UNARY, &op);
-        n->u.op.op = T_MINUS;
-        n->u.op.a = unary(p);
-        p->depth--;
-        finish(p, n);
-        return n;
-    }
-    return power(p);
+    if (p->tok.t != op_t) return sub(p);
+    token op = p->tok;
+    next(p);
+    enter(p);
+    node *n = mknode(p, N_UNARY, &op);
+    n->u.op.op = op_t;
+    n->u.op.a = self(p);
+    p->depth--;
+    finish(p, n);
+    return n;
 }
+
+/* unary = "-" unary | power */
+static node *unary(parser *p) { return prefix(p, T_MINUS, unary, power); }
 
 /* a left-associative level: sub { (op1 | op2) sub } */
 static node *chain(parser *p, node *(*sub)(parser *), toktype op1, toktype op2)
@@ -565,21 +567,7 @@ static node *cmp(parser *p)
 }
 
 /* not = "not" not | cmp */
-static node *notx(parser *p)
-{
-    if (p->tok.t == T_NOT) {
-        token op = p->tok;
-        next(p);
-        enter(p);
-        node *n = mknode(p, N_UNARY, &op);
-        n->u.op.op = T_NOT;
-        n->u.op.a = notx(p);
-        p->depth--;
-        finish(p, n);
-        return n;
-    }
-    return cmp(p);
-}
+static node *notx(parser *p) { return prefix(p, T_NOT, notx, cmp); }
 
 /* and = not { "and" not } */
 static node *andx(parser *p) { return chain(p, notx, T_AND, T_AND); }

@@ -54,13 +54,8 @@ static drl_script_status go(drl_script *s, const char *path, const char *name,
         s->last = in;
         const srcfile *f = NULL;
         if (text) {
-            srcfile *sf = ar_alloc(&in->a, sizeof *sf);
-            char *t = sf ? ar_strndup(&in->a, text, strlen(text)) : NULL;
-            if (!t) return DRL_SCRIPT_INTERNAL;
-            sf->name = name;
-            sf->text = t;
-            sf->len = strlen(t);
-            f = sf;
+            f = ev_text_source(in, name, text, 0);
+            if (!f) return DRL_SCRIPT_INTERNAL;
         } else {
             jmp_buf jb;
             in->jb = &jb;
