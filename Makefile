@@ -13,14 +13,15 @@ ifeq ($(WERROR),1)
 WARN += -Werror
 endif
 ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
-LDLIBS = -lm
+NLOPT_LIBS = $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
+LDLIBS = $(NLOPT_LIBS) -lm
 
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c \
+           src/thesis.c src/score.c src/opt.c src/tune.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/script.c src/textfile.c
+           src/builtin.c src/tuning.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl
@@ -30,14 +31,14 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev libedit-dev python3-pandas
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev python3-pandas
 
 .PHONY: all check test demo bench asan deps install uninstall clean \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
 
 all: $(DRL)
 
-HEADERS = src/drl.h src/drl_thesis.h src/lang.h src/lang_int.h
+HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/lang.h src/lang_int.h
 $(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
@@ -59,8 +60,8 @@ EDIT_CFLAGS := -DDRL_EDITLINE
 endif
 endif
 
-$(DRL): src/main.c src/repl.c src/repl.h $(LIB)
-	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) -Isrc src/main.c src/repl.c $(LIB) $(LDLIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
+$(DRL): src/main.c src/repl.c src/repl.h src/bar.c src/bar.h $(LIB)
+	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) -Isrc src/main.c src/repl.c src/bar.c $(LIB) $(LDLIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
 
 $(BUILD)/tests:
 	mkdir -p $(BUILD)/tests
@@ -102,6 +103,7 @@ scorecard: $(SCORE_BIN)
 
 clitests: $(DRL)
 	DRL=$(DRL) sh tests/cli/run.sh
+	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
 	DRL=$(DRL) sh tests/golden/run.sh
@@ -129,10 +131,14 @@ demo: deps $(DRL)
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
 bench: $(DRL)
-	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune
 	DRL=$(DRL) build/lto/bench
+	build/lto/bench_tune
 
 $(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/bench_tune: tests/bench/bench_tune.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
 recon-search: $(LIB)

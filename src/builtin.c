@@ -675,12 +675,7 @@ static value b_presets(interp *in, const node *call, int argc,
     return objv(O_PRESETS, p);
 }
 
-typedef struct {
-    drl_pivcfg rn, prot;
-    drl_presets p;
-    drl_logic logic;
-    int bumpless;
-} ctlspec;
+typedef drl_ctlspec ctlspec; /* the tuner varies the same description */
 
 static value b_rn_prot(interp *in, const node *call, int argc,
                        const value *argv, const char *const *names,
@@ -792,6 +787,9 @@ static drl_window window_arg(args *a, int pos)
     int i = find(a, "window", pos);
     if (i < 0) return w;
     const value *v = &a->argv[i];
+    if (v->k == V_RANGE)
+        ev_error(a->in, where(a, i), "%s: a window needs 'depth' or 'time' in "
+                 "front of its range, as in 'depth 1 ft .. 2 ft'", a->fname);
     if (v->k != V_WINDOW)
         ev_error(a->in, where(a, i), "%s: expected a window such as 'depth 1 ft "
                  ".. 2 ft' or 'time 10 s .. 20 s'", a->fname);
@@ -937,6 +935,85 @@ static value b_min(interp *in, const node *c, int n, const value *v,
     return minmax(in, c, n, v, nm, nl, 0);
 }
 
+/* ------------------------------------------------------- tuning */
+
+static value b_logscale(interp *in, const node *call, int argc,
+                        const value *argv, const char *const *names,
+                        const int *nlens)
+{
+    A("logscale");
+    const value *r = need(&a, "range", 0);
+    done(&a, "range");
+    if (r->k != V_RANGE)
+        ev_error(in, where(&a, 0), "logscale: expected a range such as '100 .. "
+                 "20000'");
+    value v = *r;
+    v.b = 1;
+    return v;
+}
+
+static value b_random_strata(interp *in, const node *call, int argc,
+                             const value *argv, const char *const *names,
+                             const int *nlens)
+{
+    A("random_strata");
+    const value *l = need(&a, "rocks", 0);
+    int ic = find(&a, "count", 1), is = find(&a, "seed", 2),
+        il = find(&a, "layers", 3), it = find(&a, "thickness", 4);
+    done(&a, "rocks, count, seed, layers and thickness");
+    if (l->k != V_LIST || l->n == 0)
+        ev_error(in, where(&a, 0), "random_strata: 'rocks' is a list of rocks");
+    double cnt = ic >= 0 ? ev_want_num(in, where(&a, ic), &argv[ic], DIM_NONE,
+                                       "random_strata: 'count'") : 1;
+    double seed = is >= 0 ? ev_want_num(in, where(&a, is), &argv[is], DIM_NONE,
+                                        "random_strata: 'seed'") : 1;
+    double nl = il >= 0 ? ev_want_num(in, where(&a, il), &argv[il], DIM_NONE,
+                                      "random_strata: 'layers'") : 5;
+    if (!(cnt >= 1 && cnt <= 256 && cnt == floor(cnt)))
+        ev_error(in, where(&a, ic), "random_strata: 'count' is a whole number "
+                 "from 1 to 256");
+    if (!(seed >= 0 && seed <= 1e15 && seed == floor(seed)))
+        ev_error(in, where(&a, is), "random_strata: 'seed' is a whole number "
+                 "from 0");
+    if (!(nl >= 1 && nl <= DRL_STRATA_MAX && nl == floor(nl)))
+        ev_error(in, where(&a, il), "random_strata: 'layers' is a whole number "
+                 "from 1 to %d", DRL_STRATA_MAX);
+    double tmin = 0.5, tmax = 1.5;
+    if (it >= 0) {
+        const value *t = &argv[it];
+        if (t->k != V_RANGE)
+            ev_error(in, where(&a, it), "random_strata: 'thickness' is a range "
+                     "such as '0.5 ft .. 1.5 ft'");
+        value lo = ev_num(t->x, t->d), hi = ev_num(t->hi, t->d);
+        tmin = ev_want_num(in, where(&a, it), &lo, DIM_FT, "random_strata: 'thickness'");
+        tmax = ev_want_num(in, where(&a, it), &hi, DIM_FT, "random_strata: 'thickness'");
+    }
+    drl_rock *rocks = ar_alloc(&in->a, (size_t)l->n * sizeof *rocks);
+    if (!rocks) ev_error(in, call, "out of memory");
+    for (int i = 0; i < l->n; i++)
+        rocks[i] = *(drl_rock *)ev_want_obj(in, l->items[i].at ? l->items[i].at
+                                                                : call,
+                                            &l->items[i], O_ROCK,
+                                            "random_strata: each rock");
+    int n = (int)cnt;
+    value out = ev_nil();
+    out.k = V_LIST;
+    out.n = n;
+    out.items = ar_alloc(&in->a, (size_t)n * sizeof(value));
+    if (!out.items) ev_error(in, call, "out of memory");
+    unsigned long long state = (unsigned long long)seed;
+    for (int i = 0; i < n; i++) {
+        drl_strata *s = mkobj(in, call, sizeof *s);
+        drl_err e;
+        core(in, call, "random_strata",
+             drl_strata_random(s, rocks, l->n, (int)nl, tmin, tmax, &state, &e),
+             &e);
+        out.items[i] = objv(O_STRATA, s);
+        out.items[i].at = call;
+    }
+    return out;
+}
+
 const builtin drl_builtins[] = {
     {"rock", "rock { name, a1 .. a10 }",
      "a rock type by the power laws of Tables 6-8: R = a1 W^a2 N^a3, "
@@ -987,6 +1064,14 @@ const builtin drl_builtins[] = {
     {"ln", "ln(x)", "the natural logarithm of a plain number", b_ln},
     {"max", "max(a, b)", "the larger of two numbers of one unit", b_max},
     {"min", "min(a, b)", "the smaller of two numbers of one unit", b_min},
+    {"logscale", "logscale(lo .. hi)",
+     "a tuned parameter's range searched by its logarithm (gains that span "
+     "decades)", b_logscale},
+    {"random_strata",
+     "random_strata([rocks], count = 1, seed = 1, layers = 5, thickness = "
+     "0.5 ft .. 1.5 ft)",
+     "a list of generated stratigraphies: random rocks and thicknesses, the "
+     "same for the same seed", b_random_strata},
 };
 const int drl_nbuiltins = (int)(sizeof drl_builtins / sizeof drl_builtins[0]);
 
@@ -1070,6 +1155,66 @@ static void stop_of(interp *in, const node *n, double *depth, double *tmax,
              "joined by 'or'");
 }
 
+const drl_sched *ev_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
+                            const char *what)
+{
+    if (v->k == V_OBJ && v->ok == O_SCHED) {
+        if (!dim_eq(v->d, DIM_RPM))
+            ev_error(in, v->at, "%s: 'rpm' schedule steps psi, not rpm", what);
+        return v->obj;
+    }
+    char w[64];
+    snprintf(w, sizeof w, "%s: 'rpm'", what);
+    cfg->rpm_set = ev_want_num(in, v->at, v, DIM_RPM, w) * 60.0;
+    return NULL;
+}
+
+void ev_run_cfg(interp *in, const node *at, const value *rec,
+                const node *until, env_eval_fn ev, void *ctx, drl_simcfg *cfg,
+                const char *what)
+{
+    const value *v;
+    char w[64];
+    if ((v = field(rec, "from", NULL))) {
+        snprintf(w, sizeof w, "%s: 'from'", what);
+        cfg->d0 = ev_want_num(in, v->at, v, DIM_FT, w);
+    }
+    if ((v = field(rec, "limit", NULL))) {
+        snprintf(w, sizeof w, "%s: 'limit'", what);
+        cfg->t_max = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    if ((v = field(rec, "dt", NULL))) {
+        snprintf(w, sizeof w, "%s: 'dt'", what);
+        cfg->dt = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    double log = 0.01;
+    if ((v = field(rec, "log", NULL))) {
+        snprintf(w, sizeof w, "%s: 'log'", what);
+        log = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    if (until) {
+        double dstop = 0, tm = 0;
+        stop_of(in, until, &dstop, &tm, ev, ctx);
+        if (dstop > 0) cfg->depth_stop = dstop;
+        if (tm > 0) cfg->t_max = tm;
+    }
+    double r = log / cfg->dt;
+    if (!(r >= 0.5) || !isfinite(r))
+        ev_error(in, at, "%s: 'log' (%g s) is shorter than the plant step "
+                 "(%g s)", what, log, cfg->dt);
+    cfg->decim = (int)lround(r);
+}
+
+void ev_drill_build(interp *in, const node *at, const void *drill,
+                    drl_drill *dr)
+{
+    const drillspec *ds = drill;
+    drl_err e;
+    dr->cfg = ds->cfg;
+    core(in, at, "run", act_build(&dr->feed, &ds->feed, &e), &e);
+    core(in, at, "run", act_build(&dr->rot, &ds->rot, &e), &e);
+}
+
 runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                     const value *rec, const node *until, env_eval_fn ev,
                     void *ctx)
@@ -1108,7 +1253,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
     const value *v;
     if (!(v = field(rec, "drill", NULL)))
         ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
-    const drillspec *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    const void *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
     if (!(v = field(rec, "strata", NULL)))
         ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
     drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
@@ -1142,45 +1287,17 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "run %.*s: needs 'controller' (closed loop) or 'feed' "
                  "(open loop)", nlen, name);
     }
-    if ((v = field(rec, "rpm", NULL))) {
-        if (v->k == V_OBJ && v->ok == O_SCHED) {
-            if (!dim_eq(v->d, DIM_RPM))
-                ev_error(in, v->at, "run: 'rpm' schedule steps psi, not rpm");
-            rs = v->obj;
-        } else {
-            cfg.rpm_set = ev_want_num(in, v->at, v, DIM_RPM, "run: 'rpm'") * 60.0;
-        }
-    } else {
+    if ((v = field(rec, "rpm", NULL)))
+        rs = ev_rpm_arg(in, v, &cfg, "run");
+    else
         ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
-    }
-    if ((v = field(rec, "from", NULL)))
-        cfg.d0 = ev_want_num(in, v->at, v, DIM_FT, "run: 'from'");
-    if ((v = field(rec, "limit", NULL)))
-        cfg.t_max = ev_want_num(in, v->at, v, DIM_S, "run: 'limit'");
-    if ((v = field(rec, "dt", NULL)))
-        cfg.dt = ev_want_num(in, v->at, v, DIM_S, "run: 'dt'");
-    double log = 0.01;
-    if ((v = field(rec, "log", NULL)))
-        log = ev_want_num(in, v->at, v, DIM_S, "run: 'log'");
-    if (until) {
-        double dstop = 0, tm = 0;
-        stop_of(in, until, &dstop, &tm, ev, ctx);
-        if (dstop > 0) cfg.depth_stop = dstop;
-        if (tm > 0) cfg.t_max = tm;
-    }
-    double r = log / cfg.dt;
-    if (!(r >= 0.5) || !isfinite(r))
-        ev_error(in, at, "run: 'log' (%g s) is shorter than the plant step "
-                 "(%g s)", log, cfg.dt);
-    cfg.decim = (int)lround(r);
+    ev_run_cfg(in, at, rec, until, ev, ctx, &cfg, "run");
     rr->dt_log = cfg.decim * cfg.dt;
     drl_err e;
     /* the runtime drill, built into the simulator's own copy */
-    drl_drill *dr = &sim->drill;
-    dr->cfg = ds->cfg;
-    core(in, at, "run", act_build(&dr->feed, &ds->feed, &e), &e);
-    core(in, at, "run", act_build(&dr->rot, &ds->rot, &e), &e);
-    core(in, at, "run", drl_sim_init(sim, &cfg, dr, st, pctl, fs, rs, &e), &e);
+    ev_drill_build(in, at, ds, &sim->drill);
+    core(in, at, "run", drl_sim_init(sim, &cfg, &sim->drill, st, pctl, fs, rs,
+                                     &e), &e);
     int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
                                   !memcmp(in->o->only, name, (size_t)nlen));
     if (in->o->only && picked) in->only_matched = 1;

@@ -112,6 +112,15 @@ typedef struct {
 drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
                          drl_err *err);
 
+/* The Section 7.4 claims (S17-S22, E74) for any controller on the
+ * Section 7.4 set-up, with the untuned Section 7.3 run as S22's reference:
+ * how a tuned controller reads against the thesis' outcomes. */
+#define DRL_NCLAIMS74 7
+drl_status drl_scorecard74(const drl_recon *rc, const drl_pivcfg *rn,
+                           const drl_pivcfg *prot, const drl_presets *p,
+                           drl_logic logic, int bumpless,
+                           drl_claim out[DRL_NCLAIMS74], drl_err *err);
+
 /* The bench tails (last 40 % of each 1 ft layer of Table 10). */
 extern const double drl_thesis_tails[5][2];
 

@@ -113,6 +113,7 @@ const char *ev_kindname(const value *v, char *buf, size_t n)
     case V_RUN: return "a run";
     case V_SIGNAL: return "a signal";
     case V_WINDOW: return "a window";
+    case V_RANGE: return "a range";
     }
     return "?";
 }
@@ -156,6 +157,13 @@ void ev_show(const value *v, char *buf, size_t n)
         show_num(v->x, v->d, a, sizeof a);
         show_num(v->hi, v->d, b, sizeof b);
         snprintf(buf, n, "%s %s .. %s", v->b ? "depth" : "time", a, b);
+        return;
+    }
+    case V_RANGE: {
+        char a[48], b[48];
+        show_num(v->x, v->d, a, sizeof a);
+        show_num(v->hi, v->d, b, sizeof b);
+        snprintf(buf, n, v->b ? "logscale(%s .. %s)" : "%s .. %s", a, b);
         return;
     }
     default: {
@@ -319,6 +327,18 @@ static int edit_distance(const char *a, int la, const char *b, int lb)
     return d[la][lb];
 }
 
+const char *ev_nearest(const char *s, int len, const char *const *cands,
+                       int n)
+{
+    const char *best = NULL;
+    int bd = 99;
+    for (int i = 0; i < n; i++) {
+        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]));
+        if (d < bd) { bd = d; best = cands[i]; }
+    }
+    return best && bd <= (len > 4 ? 2 : 1) ? best : NULL;
+}
+
 static void unknown_name(interp *in, env *e, const node *at, const char *s,
                          int len)
 {
@@ -463,10 +483,24 @@ static __attribute__((noinline)) value eval_bin(interp *in, env *e,
         else a.b = b.b;
         return a;
     }
-    if (op == T_DOTDOT)
-        ev_error(in, n, "a range needs 'depth' or 'time' in front, as in "
-                 "'depth 1 ft .. 2 ft'");
     value a = eval(in, e, n->u.op.a), b = eval(in, e, n->u.op.b);
+    if (op == T_DOTDOT) { /* lo .. hi: bounds of a tuned parameter */
+        if (a.k != V_NUM || b.k != V_NUM)
+            ev_error(in, n, "'..' needs two numbers, found %s and %s",
+                     ev_kindname(&a, b1, sizeof b1),
+                     ev_kindname(&b, b2, sizeof b2));
+        if (!dim_eq(a.d, b.d))
+            ev_error(in, n, "unit mismatch: a range from %s to %s",
+                     un_dimname(a.d, b1, sizeof b1),
+                     un_dimname(b.d, b2, sizeof b2));
+        value r = ev_nil();
+        r.k = V_RANGE;
+        r.x = a.x;
+        r.hi = b.x;
+        r.d = a.d;
+        r.at = n;
+        return r;
+    }
     if (op >= T_LT && op <= T_NE) {
         value r = ev_nil();
         r.k = V_BOOL;
@@ -846,6 +880,40 @@ static value eval_cb(void *ctx, const node *n)
     return eval(c->in, c->e, n);
 }
 
+/* a run's or a tune's record: every field but 'until', which is a
+ * condition on the run and is analysed, not evaluated */
+static value run_fields(interp *in, env *e, const node *rn,
+                        const node **until, const char *what)
+{
+    value rec = ev_nil();
+    rec.k = V_REC;
+    rec.items = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(value));
+    rec.keys = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(char *));
+    rec.klens = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(int));
+    for (int i = 0; i < rn->u.list.n; i++) {
+        const item *it = &rn->u.list.it[i];
+        if (!it->name)
+            ev_error(in, it->key ? it->key : it->v, "%s: fields are "
+                     "'name: value'", what);
+        for (int j = 0; j < rec.n; j++)
+            if (rec.klens[j] == it->nlen &&
+                !memcmp(rec.keys[j], it->name, (size_t)it->nlen))
+                ev_error(in, it->v, "field '%.*s' is given twice",
+                         it->nlen, it->name);
+        if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
+            if (*until) ev_error(in, it->v, "field 'until' is given twice");
+            *until = it->v;
+            continue;
+        }
+        rec.items[rec.n] = eval(in, e, it->v);
+        rec.items[rec.n].at = it->v;
+        rec.keys[rec.n] = it->name;
+        rec.klens[rec.n] = it->nlen;
+        rec.n++;
+    }
+    return rec;
+}
+
 static void run_summary(interp *in, const runres *r)
 {
     char line[320];
@@ -975,35 +1043,20 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
         break;
     }
+    case N_TUNE: {
+        const node *until = NULL;
+        value rec = run_fields(in, e, st->u.st.v, &until, "tune");
+        evctx c = {in, e};
+        /* in loops, "name_2" as runs are: reports and files stay apart */
+        char tn[160];
+        snprintf(tn, sizeof tn, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
+        value v = tn_tune(in, st, tn, &rec, until, eval_cb, &c);
+        env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
+        break;
+    }
     case N_RUN: {
-        /* every field but 'until', which is a condition on the run */
-        const node *rn = st->u.st.v, *until = NULL;
-        value rec = ev_nil();
-        rec.k = V_REC;
-        rec.items = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(value));
-        rec.keys = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(char *));
-        rec.klens = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(int));
-        for (int i = 0; i < rn->u.list.n; i++) {
-            const item *it = &rn->u.list.it[i];
-            if (!it->name)
-                ev_error(in, it->key ? it->key : it->v, "run: fields are "
-                         "'name: value'");
-            for (int j = 0; j < rec.n; j++)
-                if (rec.klens[j] == it->nlen &&
-                    !memcmp(rec.keys[j], it->name, (size_t)it->nlen))
-                    ev_error(in, it->v, "field '%.*s' is given twice",
-                             it->nlen, it->name);
-            if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
-                if (until) ev_error(in, it->v, "field 'until' is given twice");
-                until = it->v;
-                continue;
-            }
-            rec.items[rec.n] = eval(in, e, it->v);
-            rec.items[rec.n].at = it->v;
-            rec.keys[rec.n] = it->name;
-            rec.klens[rec.n] = it->nlen;
-            rec.n++;
-        }
+        const node *until = NULL;
+        value rec = run_fields(in, e, st->u.st.v, &until, "run");
         /* the name at its full length: "name", or in loops "name_2_1"
          * (the index of each enclosing loop) */
         size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
@@ -1139,7 +1192,7 @@ interp *ev_new(const drl_script_opts *o)
     static const char *const syms[] = {"thesis", "bumpless", "plain",
                                        "section_7_4", "none", "clamp",
                                        "backcalc", "conditional", "time",
-                                       "depth"};
+                                       "depth", "worst", "penalty", "nlopt"};
     for (size_t i = 0; i < sizeof syms / sizeof syms[0]; i++) {
         value v = ev_nil();
         v.k = V_SYM;

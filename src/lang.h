@@ -15,6 +15,7 @@
 #include <stdio.h>
 
 #include "drl.h"
+#include "drl_tune.h"
 
 typedef enum {
     DRL_SCRIPT_OK = 0,
@@ -49,6 +50,12 @@ typedef struct {
     void *out_ctx;
     /* set non-zero (from a signal handler) to stop the run under way */
     volatile sig_atomic_t *interrupt;
+    /* tune: a JSON report of every tune into this file (NULL: none); the
+     * .drl snippets go to out_dir */
+    const char *json_path;
+    /* tune: called after each evaluation (a progress bar), NULL: none */
+    void (*progress)(void *ctx, const char *tune, const drl_opt_progress *p);
+    void *progress_ctx;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
     int nset;
     const char *set_name[32];
@@ -63,6 +70,8 @@ drl_script_status drl_script_run_file(drl_script *s, const char *path);
 drl_script_status drl_script_run_text(drl_script *s, const char *name,
                                       const char *text);
 int drl_script_ndiags(const drl_script *s);
+/* tune statements that ran (searched) */
+int drl_script_ntunes(const drl_script *s);
 const drl_diag *drl_script_diag(const drl_script *s, int i);
 /* A REPL session: one interpreter across inputs; definitions persist and
  * a later one replaces an earlier (with a note through opts->out).

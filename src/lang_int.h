@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "drl_thesis.h"
+#include "drl_tune.h"
 #include "lang.h"
 
 /* ------------------------------------------------ arena: one funnel */
@@ -52,7 +53,7 @@ typedef enum {
     T_LT, T_LE, T_GT, T_GE, T_EQEQ, T_NE,
     /* keywords */
     T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
-    T_NOT, T_TRUE, T_FALSE, T_ELSE,
+    T_NOT, T_TRUE, T_FALSE, T_ELSE, T_TUNE,
     T_BAD
 } toktype;
 
@@ -90,7 +91,7 @@ typedef enum {
     N_NUM, N_STR, N_BOOL, N_NAME, N_LIST, N_REC, N_CALL, N_FIELD, N_INDEX,
     N_UNARY, N_BIN, N_WINDOW,
     /* statements */
-    N_USE, N_LET, N_FNDEF, N_RUN, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
+    N_USE, N_LET, N_FNDEF, N_RUN, N_TUNE, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
 } nkind;
 
 typedef struct node node;
@@ -119,7 +120,7 @@ struct node {
         struct { toktype op; node *a, *b; } op;     /* UNARY, BIN */
         struct { int by_depth; node *lo, *hi; } win;
         struct {
-            const char *name; int nlen;   /* LET/FNDEF/RUN/FOR */
+            const char *name; int nlen;   /* LET/FNDEF/RUN/TUNE/FOR */
             const char *kind; int klen;   /* LET: the definition kind or 0 */
             node *v;                      /* value, body, record, list */
             int nparam;
@@ -148,7 +149,7 @@ node *ps_parse_repl(arena *a, const srcfile *f, ps_err_fn err, void *ctx,
 /* ------------------------------------------------ values */
 typedef enum {
     V_NIL, V_NUM, V_BOOL, V_STR, V_SYM, V_LIST, V_REC, V_FN, V_BUILTIN,
-    V_OBJ, V_RUN, V_SIGNAL, V_WINDOW
+    V_OBJ, V_RUN, V_SIGNAL, V_WINDOW, V_RANGE
 } vkind;
 
 typedef enum {
@@ -162,10 +163,10 @@ typedef struct runres runres;
 
 struct value {
     vkind k;
-    double x;          /* NUM (canonical units); WINDOW lo */
+    double x;          /* NUM (canonical units); WINDOW, RANGE lo */
     dim d;             /* NUM, WINDOW */
-    double hi;         /* WINDOW */
-    int b;             /* BOOL; WINDOW by_depth */
+    double hi;         /* WINDOW, RANGE */
+    int b;             /* BOOL; WINDOW by_depth; RANGE log scale */
     const char *s;     /* STR, SYM (not terminated: slen) */
     int slen;
     int n;             /* LIST, REC */
@@ -232,12 +233,16 @@ struct interp {
     drl_sim *scratch_sim;
     runres *runs;      /* their recorders are malloc'ed: freed with in */
     const char *fcanon[EV_MAXFILES]; /* canonical paths of files[] */
-    int asserts_failed, asserts_run, runs_done;
+    int asserts_failed, asserts_run, runs_done, tunes_done;
     /* diagnostics */
     drl_diag *diags;
     int ndiag, capdiag;
     jmp_buf *jb;       /* where an evaluation error unwinds to */
     drl_script_status status;
+    /* the JSON objects of the tunes so far (--json rewrites the file
+     * after each one) */
+    const char *tune_json[64];
+    int ntune_json;
     /* --set overrides: the parsed value of each, and whether a let took it */
     const node *set_expr[32];
     int set_used[32];
@@ -259,12 +264,29 @@ double ev_want_num(interp *in, const node *at, const value *v, dim d,
 void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
                   const char *what);
 int ev_sym_is(const value *v, const char *s);
+/* the candidate nearest to s[0..len) when it is close (a typo), else NULL */
+const char *ev_nearest(const char *s, int len, const char *const *cands,
+                       int n);
 typedef value (*env_eval_fn)(void *ctx, const node *n);
 /* builds the core objects of a run record and simulates it (not in check
  * mode); 'until' is analysed, not evaluated: depth >= D, time >= T */
 runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                     const value *rec, const node *until, env_eval_fn ev,
                     void *ctx);
+/* the set-up that run and tune share: from, limit, dt, log and until of a
+ * run-like record into cfg; an rpm value (a speed into cfg->rpm_set, or
+ * the schedule returned); a drill value's runtime blocks into dr */
+void ev_run_cfg(interp *in, const node *at, const value *rec,
+                const node *until, env_eval_fn ev, void *ctx, drl_simcfg *cfg,
+                const char *what);
+const drl_sched *ev_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
+                            const char *what);
+void ev_drill_build(interp *in, const node *at, const void *drill,
+                    drl_drill *dr);
+/* the tune statement (tuning.c): searches, reports, and returns the value
+ * bound to its name */
+value tn_tune(interp *in, const node *st, const char *name,
+              const value *rec, const node *until, env_eval_fn ev, void *ctx);
 /* evaluate an expression in the global environment (rock laws fold their
  * free names to constants with it) */
 value ev_eval_global(interp *in, const node *n);

@@ -12,7 +12,7 @@ static const struct { const char *s; toktype t; } keywords[] = {
     {"use", T_USE}, {"let", T_LET}, {"fn", T_FN}, {"for", T_FOR},
     {"in", T_IN}, {"run", T_RUN}, {"print", T_PRINT}, {"assert", T_ASSERT},
     {"and", T_AND}, {"or", T_OR}, {"not", T_NOT}, {"true", T_TRUE},
-    {"false", T_FALSE}, {"else", T_ELSE},
+    {"false", T_FALSE}, {"else", T_ELSE}, {"tune", T_TUNE},
 };
 
 const char *tok_name(toktype t)
@@ -23,7 +23,7 @@ const char *tok_name(toktype t)
         "'+'", "'-'", "'*'", "'/'", "'^'", "'<'", "'<='", "'>'", "'>='",
         "'=='", "'!='", "'use'", "'let'", "'fn'", "'for'", "'in'", "'run'",
         "'print'", "'assert'", "'and'", "'or'", "'not'", "'true'", "'false'",
-        "'else'", "bad token"};
+        "'else'", "'tune'", "bad token"};
     return (t >= 0 && (size_t)t < sizeof n / sizeof n[0]) ? n[t] : "?";
 }
 

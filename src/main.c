@@ -6,11 +6,13 @@
 #include <string.h>
 
 #include <limits.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include "drl.h"
 #include "drl_thesis.h"
 #include "lang.h"
+#include "bar.h"
 #include "repl.h"
 
 #define DRL_VERSION "0.1.0"
@@ -33,6 +35,12 @@ static int usage(FILE *f, int code)
             "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
             "                           run a .drl script: its runs, prints and\n"
             "                           asserts; CSV logs to DIR/<run>.csv\n"
+            "  tune FILE [--out DIR] [--json FILE] [--set NAME=VALUE]...\n"
+            "                           run a script's tune statements (and the\n"
+            "                           rest of it); a progress bar on a terminal;\n"
+            "                           Ctrl-C keeps the best point; the tuned\n"
+            "                           controllers to DIR/<tune>.drl, a report\n"
+            "                           to the JSON FILE\n"
             "  check FILE               parse and check a script, no simulation\n"
             "  help TOPIC               a builtin's signature and what it does\n"
             "  demo                     run the Section 7.4 scenario; print each\n"
@@ -354,24 +362,39 @@ const char *repl_stdlib(char *buf, size_t n)
     return "stdlib";
 }
 
-static void print_line(void *ctx, const char *line)
+/* Ctrl-C during a tune stops the search and keeps its best point; a
+ * second one before the first is handled ends the program */
+static volatile sig_atomic_t stop_flag;
+static void on_sigint(int sig)
 {
-    (void)ctx;
-    printf("%s\n", line);
+    if (stop_flag) {
+        signal(sig, SIG_DFL);
+        raise(sig);
+        return;
+    }
+    stop_flag = 1;
 }
 
-static int cmd_script(int argc, char **argv, int check_only)
+enum { MODE_RUN, MODE_CHECK, MODE_TUNE };
+
+static int cmd_script(int argc, char **argv, int mode)
 {
+    static const char *const cmd[] = {"run", "check", "tune"};
+    int check_only = mode == MODE_CHECK;
     drl_script_opts o;
     memset(&o, 0, sizeof o);
     char lib[PATH_MAX + 64];
     o.stdlib_dir = repl_stdlib(lib, sizeof lib);
     o.check_only = check_only;
-    o.out = print_line;
+    bar_screen sc = {0, 0, 0};
+    o.out = bar_line;
+    o.out_ctx = &sc;
     const char *file = NULL;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
+        if (mode == MODE_TUNE && !strcmp(a, "--json") && i + 1 < argc) {
+            o.json_path = argv[++i];
+        } else if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
             o.out_dir = argv[++i];
         } else if (!check_only && !strcmp(a, "--only") && i + 1 < argc) {
             o.only = argv[++i];
@@ -390,30 +413,49 @@ static int cmd_script(int argc, char **argv, int check_only)
             o.set_name[o.nset] = name;
             o.set_value[o.nset++] = eq + 1;
         } else if (a[0] == '-' && a[1]) {
-            fprintf(stderr, "%s: %s: unknown option '%s'\n", prog,
-                    check_only ? "check" : "run", a);
+            fprintf(stderr, "%s: %s: unknown option '%s'%s\n", prog,
+                    cmd[mode], a, i + 1 == argc && a[1] == '-' &&
+                    strcmp(a, "--set") && strcmp(a, "--help")
+                        ? " (or its value is missing)" : "");
             return EX_USAGE;
         } else if (!file) {
             file = a;
         } else {
             fprintf(stderr, "%s: %s: one FILE only, got '%s' too\n", prog,
-                    check_only ? "check" : "run", a);
+                    cmd[mode], a);
             return EX_USAGE;
         }
     }
     if (!file) {
-        fprintf(stderr, "%s: %s: expected a FILE\n", prog,
-                check_only ? "check" : "run");
+        fprintf(stderr, "%s: %s: expected a FILE\n", prog, cmd[mode]);
         return EX_USAGE;
     }
     if (o.out_dir && access(o.out_dir, W_OK) != 0) {
         fprintf(stderr, "%s: --out %s: %s\n", prog, o.out_dir, strerror(errno));
         return EX_IOERR;
     }
+    struct sigaction sa, old_sa;
+    if (mode == MODE_TUNE) {
+        sc.tty = isatty(2);
+        o.progress = bar_progress;
+        o.progress_ctx = &sc;
+        stop_flag = 0;
+        o.interrupt = &stop_flag;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_sigint;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, &old_sa);
+    }
     drl_script *s = drl_script_new(&o);
     if (!s) return EX_SOFTWARE;
     drl_script_status st = drl_script_run_file(s, file);
+    if (mode == MODE_TUNE) sigaction(SIGINT, &old_sa, NULL);
+    bar_clear(&sc);
     fflush(stdout);
+    if (mode == MODE_TUNE && st == DRL_SCRIPT_OK && !drl_script_ntunes(s)) {
+        fprintf(stderr, "%s: tune: %s has no tune statement\n", prog, file);
+        st = DRL_SCRIPT_ERROR;
+    }
     for (int i = 0; i < drl_script_ndiags(s); i++) {
         char buf[1024];
         drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
@@ -470,8 +512,9 @@ static int dispatch(int argc, char **argv)
         }
         return repl_main(argc == 3 ? argv[2] : NULL, isatty(0));
     }
-    if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, 0);
-    if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, 1);
+    if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, MODE_RUN);
+    if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, MODE_CHECK);
+    if (!strcmp(c, "tune")) return cmd_script(argc - 2, argv + 2, MODE_TUNE);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("drl %s\n", DRL_VERSION);
         return EX_OKAY;

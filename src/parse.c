@@ -605,7 +605,7 @@ static int is_kind(const token *t)
     return 0;
 }
 
-/* stmt = use | let | def | fndef | run | for | print | assert */
+/* stmt = use | let | def | fndef | run | tune | for | print | assert */
 static node *stmt(parser *p)
 {
     token t = p->tok;
@@ -664,6 +664,16 @@ static node *stmt(parser *p)
         if (p->tok.t != T_LC)
             fail(p, &p->tok, "expected '{' to open the run's fields, as in "
                  "'run name { drill: ph120a, ... }'");
+        n->u.st.v = record(p);
+        break;
+    case T_TUNE:
+        /* tune = "tune" name record */
+        n = mknode(p, N_TUNE, &t);
+        next(p);
+        name_after(p, n, "tune");
+        if (p->tok.t != T_LC)
+            fail(p, &p->tok, "expected '{' to open the tune's fields, as in "
+                 "'tune name { controller: untuned, vary: { ... }, ... }'");
         n->u.st.v = record(p);
         break;
     case T_FOR: {
@@ -741,8 +751,8 @@ static node *stmt(parser *p)
         {
             char got[64];
             describe(&t, got, sizeof got);
-            fail(p, &t, "expected a statement (use, let, fn, run, for, print, "
-                 "assert or a definition such as 'strata name = ...'), found "
+            fail(p, &t, "expected a statement (use, let, fn, run, tune, for, "
+                 "print, assert or a definition such as 'strata name = ...'), found "
                  "%s", got);
         }
     }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "lang.h"
+#include "bar.h"
 #include "repl.h"
 
 /* Ctrl-C: stops the run under way (the library polls this) or drops the
@@ -324,6 +325,14 @@ int repl_main(const char *file, int interactive)
     o.stdlib_dir = repl_stdlib(lib, sizeof lib);
     o.out = print_line;
     o.interrupt = &interrupted;
+    /* a tune at the prompt shows its progress bar too */
+    bar_screen sc = {0, interactive && isatty(2), 0};
+    if (sc.tty) {
+        o.out = bar_line;
+        o.out_ctx = &sc;
+        o.progress = bar_progress;
+        o.progress_ctx = &sc;
+    }
     drl_script *s = drl_repl_new(&o);
     if (!s) return 70;
     struct sigaction sa;

@@ -279,3 +279,40 @@ drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
     free(sc);
     return st;
 }
+
+drl_status drl_scorecard74(const drl_recon *rc, const drl_pivcfg *rn,
+                           const drl_pivcfg *prot, const drl_presets *p,
+                           drl_logic logic, int bumpless,
+                           drl_claim out[DRL_NCLAIMS74], drl_err *err)
+{
+    static const int pick[DRL_NCLAIMS74] = {16, 17, 18, 19, 20, 21, 24};
+    drl_claim all[DRL_NCLAIMS];
+    drl_scenario *sc = malloc(sizeof *sc);
+    if (!sc) return drl_err_set(err, DRL_ENOMEM, "scorecard: out of memory");
+    drl_rec r73 = {0, 0, NULL}, r74 = {0, 0, NULL};
+    drl_status st = drl_scenario_init(sc, DRL_SEC73, rc, err);
+    if (!st) st = drl_scenario_run(sc, &r73, NULL, NULL, err);
+    if (!st) st = drl_scenario_init(sc, DRL_SEC74, rc, err);
+    /* the Section 7.4 set-up with this controller in place of Table 11's */
+    if (!st) st = drl_ctl_init(&sc->ctl, rn, prot, p, logic, bumpless, err);
+    if (!st) st = drl_sim_init(&sc->sim, &sc->sim.cfg, &sc->sim.drill,
+                               &sc->strata, &sc->ctl, NULL, NULL, err);
+    if (!st) st = drl_scenario_run(sc, &r74, NULL, NULL, err);
+    if (!st) {
+        for (int i = 0; i < DRL_NCLAIMS; i++) all[i].got[0] = 0;
+        score74(&r74, &r73, all);
+        score_eq(&r74, &all[24]);
+        static const char *const ids[DRL_NCLAIMS74] = {"S17", "S18", "S19",
+                                                       "S20", "S21", "S22",
+                                                       "E74"};
+        for (int i = 0; i < DRL_NCLAIMS74; i++) {
+            out[i] = all[pick[i]];
+            out[i].id = ids[i];
+            out[i].claim = claim_text[pick[i]];
+        }
+    }
+    drl_rec_free(&r73);
+    drl_rec_free(&r74);
+    free(sc);
+    return st;
+}

@@ -80,6 +80,11 @@ drl_script_status drl_script_run_text(drl_script *s, const char *name,
     return go(s, NULL, name, text);
 }
 
+int drl_script_ntunes(const drl_script *s)
+{
+    return s->exec ? s->exec->tunes_done : 0;
+}
+
 int drl_script_ndiags(const drl_script *s)
 {
     return s->last ? s->last->ndiag : 0;

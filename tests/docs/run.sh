@@ -20,8 +20,10 @@ mode == 2     { print > o }
 
 for f in "$T"/*.drl; do
     exp="${f%.drl}.out"
-    "$DRL" run "$f" >"$T/got" 2>"$T/err"
+    "$DRL" run "$f" >"$T/raw" 2>"$T/err"
     rc=$?
+    # T stands for a tune's wall time, the one figure that varies
+    sed 's/simulations) in [0-9.]* s:/simulations) in T s:/' "$T/raw" >"$T/got"
     if [ -f "$exp" ]; then
         sed "s|FILE|$f|g" "$exp" >"$T/want"
         if [ $rc -eq 0 ] && cmp -s "$T/want" "$T/got"; then

@@ -20,12 +20,12 @@ def check(name, cond, detail=""):
 
 
 class Session:
-    def __init__(self):
+    def __init__(self, args=()):
         self.pid, self.fd = pty.fork()
         if self.pid == 0:
             env = dict(os.environ, HOME=os.environ.get("TMPHOME", "/tmp"),
                        TERM="dumb")
-            os.execve(DRL, [DRL], env)
+            os.execve(DRL, [DRL] + list(args), env)
         self.buf = b""
 
     def read_until(self, text, timeout=10.0):
@@ -152,6 +152,32 @@ check("ctrl_c_at_prompt_drops_the_line_and_keeps_the_session",
 s.send("\x04")  # Ctrl-D
 code = s.wait()
 check("ctrl_d_leaves_with_0", code == 0, "exit %r" % code)
+
+# drl tune on a terminal: a progress bar on stderr; Ctrl-C stops the
+# search, keeps the best point and still reports it
+import tempfile
+tmp = tempfile.mkdtemp()
+script = os.path.join(tmp, "tune.drl")
+with open("examples/tune-7-4.drl") as f, open(script, "w") as g:
+    # the example up to its prints and asserts (an interrupted search
+    # need not meet them)
+    g.write(f.read().split("\nprint ")[0] + "\n")
+os.environ["DRL_STDLIB"] = os.path.abspath("stdlib")
+t = Session(["tune", "--set", "evals=1000000", script])
+out = t.read_until("(Ctrl-C: stop, keep the best)", timeout=20)
+check("tune_draws_a_progress_bar",
+      out is not None and "tune t74 [" in out and "best " in out, repr(out))
+time.sleep(0.3)
+t.send("\x03")
+out = t.read_until("; the best point so far is kept\r\n", timeout=20)
+out = out and out + (t.read_until("so far is kept", timeout=20) or "")
+check("tune_ctrl_c_keeps_the_best_point",
+      out is not None and "interrupted" in out and "controller t74 = rn_prot" in out
+      and "S17" in out, repr(out)[-300:] if out else repr(t.buf[-300:]))
+code = t.wait(timeout=30)
+check("tune_interrupted_still_finishes_the_script", code == 0, "exit %r" % code)
+os.remove(script)
+os.rmdir(tmp)
 
 print("repl: %d passed, %d failed" % (passed, failed))
 sys.exit(1 if failed else 0)
