@@ -78,9 +78,14 @@ void drl_opt_default(drl_opt_cfg *c);
 drl_status drl_opt_algorithm_check(const char *name, int global, int ncon,
                                    drl_err *err);
 drl_status drl_opt_check(const drl_opt_cfg *c, drl_err *err);
+/* the algorithm takes NLopt constraints itself (else AUGLAG wraps it) */
+int drl_opt_takes_constraints(const char *name);
+/* the algorithm runs a sub-optimiser (AUGLAG, MLSL): 'local' */
+int drl_opt_uses_local(const char *name);
 /* Minimises f from x0.  Every point tried is clamped into the bounds; the
- * best point is tracked here, not taken from NLopt, so an interrupt or a
- * failed pass still returns it. */
+ * best point is tracked here, not taken from NLopt, so an interrupt still
+ * returns it (an interrupt during the very first evaluation returns x0
+ * with f NaN and evals 0).  NLopt's own failures are errors. */
 drl_status drl_opt_run(const drl_opt_cfg *c, drl_opt_cost f, void *ctx,
                        drl_opt_result *r, drl_err *err);
 
@@ -186,6 +191,7 @@ typedef struct {
     drl_ctlspec best;
     drl_costval before, after;
     drl_opt_result opt;
+    long sims;        /* simulations the search ran */
 } drl_tune_result;
 
 /* Searches from t->start with the search settings in oc (its n, bounds,

@@ -1048,8 +1048,10 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         value rec = run_fields(in, e, st->u.st.v, &until, "tune");
         evctx c = {in, e};
         /* in loops, "name_2" as runs are: reports and files stay apart */
-        char tn[160];
-        snprintf(tn, sizeof tn, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
+        size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
+        char *tn = ar_alloc(&in->a, cap);
+        if (!tn) oom(in, st);
+        snprintf(tn, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
         value v = tn_tune(in, st, tn, &rec, until, eval_cb, &c);
         env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
         break;

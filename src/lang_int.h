@@ -241,8 +241,8 @@ struct interp {
     drl_script_status status;
     /* the JSON objects of the tunes so far (--json rewrites the file
      * after each one) */
-    const char *tune_json[64];
-    int ntune_json;
+    const char **tune_json; /* in the arena, grown by doubling */
+    int ntune_json, captune_json;
     /* --set overrides: the parsed value of each, and whether a let took it */
     const node *set_expr[32];
     int set_used[32];

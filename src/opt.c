@@ -39,7 +39,17 @@ static int takes_constraints(nlopt_algorithm a)
 {
     return a == NLOPT_LN_COBYLA || a == NLOPT_GN_ISRES ||
            a == NLOPT_GN_ORIG_DIRECT || a == NLOPT_GN_ORIG_DIRECT_L ||
-           a == NLOPT_AUGLAG || a == NLOPT_LN_AUGLAG || a == NLOPT_GN_AGS;
+           a == NLOPT_AUGLAG || a == NLOPT_LN_AUGLAG;
+}
+
+int drl_opt_takes_constraints(const char *name)
+{
+    return takes_constraints(nlopt_algorithm_from_string(strip(name)));
+}
+
+int drl_opt_uses_local(const char *name)
+{
+    return needs_local(nlopt_algorithm_from_string(strip(name)));
 }
 
 static int is_global(const char *s) { return s[0] == 'G'; }
@@ -68,7 +78,13 @@ drl_status drl_opt_algorithm_check(const char *name, int global, int ncon,
                            "'%s' is a local algorithm; the global pass needs "
                            "a GN_ one (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, "
                            "GN_ESCH, ...)", name);
-    (void)ncon;
+    if (ncon > 0 && needs_local((nlopt_algorithm)a) &&
+        !takes_constraints((nlopt_algorithm)a))
+        return drl_err_set(err, DRL_EINVAL,
+                           "'%s' cannot run inside AUGLAG for NLopt "
+                           "constraints (it needs a sub-optimiser of its own): "
+                           "use AUGLAG, LN_COBYLA or GN_ISRES, or constraints "
+                           "as penalties", name);
     return DRL_OK;
 }
 
@@ -168,10 +184,15 @@ static double to_u(const drl_opt_cfg *c, int i, double x)
                : (x - c->lo[i]) / (c->hi[i] - c->lo[i]);
 }
 
-static double eval_at(wrap *w, const double *u)
+/* x: the point itself when known exactly (the start: mapping it to the
+ * cube and back could move it by a rounding) */
+static double eval_at(wrap *w, const double *u, const double *x)
 {
     const drl_opt_cfg *c = w->c;
-    for (int i = 0; i < c->n; i++) w->x[i] = to_x(c, i, u[i]);
+    for (int i = 0; i < c->n; i++) {
+        double xi = x ? x[i] : to_x(c, i, u[i]);
+        w->x[i] = xi < c->lo[i] ? c->lo[i] : (xi > c->hi[i] ? c->hi[i] : xi);
+    }
     for (int j = 0; j < c->ncon; j++) w->con[j] = 0;
     int abort = 0;
     double f = w->f(w->ctx, w->x, w->con, &abort);
@@ -232,7 +253,7 @@ static double obj(unsigned n, const double *u, double *grad, void *data)
         nlopt_force_stop(w->opt);
         return w->have_best ? w->r->f : DRL_OPT_BAD;
     }
-    return eval_at(w, u);
+    return eval_at(w, u, NULL);
 }
 
 static void mcon(unsigned m, double *res, unsigned n, const double *u,
@@ -241,7 +262,7 @@ static void mcon(unsigned m, double *res, unsigned n, const double *u,
     (void)grad;
     wrap *w = data;
     if (!w->have_last || memcmp(u, w->last_u, n * sizeof *u)) {
-        if (!w->aborted) eval_at(w, u);
+        if (!w->aborted) eval_at(w, u, NULL);
     }
     for (unsigned j = 0; j < m; j++) res[j] = w->last_con[j];
 }
@@ -311,15 +332,20 @@ static drl_status pass(wrap *w, const char *name, long budget, double *u,
     nlopt_result res = nlopt_optimize(o, u, &fmin);
     w->r->result = (int)res;
     w->opt = NULL;
+    char errmsg[160] = "";
+    const char *em = nlopt_get_errmsg(o);
+    if (em) snprintf(errmsg, sizeof errmsg, "%s", em);
     nlopt_destroy(sub);
     nlopt_destroy(o);
     /* the next pass starts from the best point found so far */
     if (w->have_best)
         for (int i = 0; i < c->n; i++) u[i] = to_u(c, i, w->r->x[i]);
-    if (res < 0 && res != NLOPT_FORCED_STOP && res != NLOPT_ROUNDOFF_LIMITED &&
-        !w->have_best)
-        return drl_err_set(err, DRL_EINVAL, "NLopt %s failed: %s", name,
-                           nlopt_result_to_string(res));
+    if (res < 0 && res != NLOPT_FORCED_STOP && res != NLOPT_ROUNDOFF_LIMITED)
+        return drl_err_set(err, res == NLOPT_OUT_OF_MEMORY ? DRL_ENOMEM
+                                                           : DRL_EINVAL,
+                           "NLopt %s failed (%s)%s%s", name,
+                           nlopt_result_to_string(res), errmsg[0] ? ": " : "",
+                           errmsg);
     return DRL_OK;
 }
 
@@ -367,7 +393,7 @@ drl_status drl_opt_run(const drl_opt_cfg *c, drl_opt_cost f, void *ctx,
     {
         nlopt_opt dummy = nlopt_create(NLOPT_LN_SBPLX, (unsigned)c->n);
         w.opt = dummy;
-        eval_at(&w, u);
+        eval_at(&w, u, c->x0);
         w.opt = NULL;
         nlopt_destroy(dummy);
     }
@@ -376,14 +402,16 @@ drl_status drl_opt_run(const drl_opt_cfg *c, drl_opt_cost f, void *ctx,
         w.phase = 0;
     }
     if (!st && !w.aborted && !w.out_of_time) {
-        w.out_of_evals = 0;
-        st = pass(&w, c->algorithm, c->global[0] ? c->max_evals : c->max_evals - 1, u,
-                  err);
+        long budget = c->global[0] ? c->max_evals : c->max_evals - 1;
+        w.out_of_evals = budget < 1; /* the start was the whole budget */
+        st = pass(&w, c->algorithm, budget, u, err);
     }
     r->interrupted = w.aborted;
     r->seconds = now() - w.t0;
     stop_words(&w, r->stop, sizeof r->stop);
-    if (!w.have_best)
-        return st ? st : drl_err_set(err, DRL_EINVAL, "the search made no evaluation");
+    if (!w.have_best && !st) { /* interrupted during the first evaluation */
+        for (int i = 0; i < c->n; i++) r->x[i] = c->x0[i];
+        r->f = r->f0 = NAN;
+    }
     return st;
 }

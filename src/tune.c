@@ -177,7 +177,7 @@ drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
         return drl_err_set(err, DRL_EINVAL, "at most %d scenarios",
                            DRL_TUNE_MAXSC);
     drl_sim *ns = realloc(t->sim, (size_t)(t->nsc + 1) * sizeof *ns);
-    if (!ns) return drl_err_set(err, DRL_ENOMEM, "tune: out of memory");
+    if (!ns) return drl_err_set(err, DRL_ENOMEM, "out of memory");
     t->sim = ns;
     drl_status st = drl_sim_init(&t->sim[t->nsc], cfg, drill, strata, &t->ctl,
                                  NULL, rpm, err);
@@ -300,12 +300,17 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
 {
     memset(comb, 0, sizeof *comb);
     if (t->nsc == 0)
-        return drl_err_set(err, DRL_EINVAL, "tune: no scenario to evaluate");
+        return drl_err_set(err, DRL_EINVAL, "no scenario to evaluate");
     drl_err e;
     /* the period stays (the simulators' controller step is built in) */
-    if (drl_ctl_init(&t->ctl, &c->rn, &c->prot, &c->p, c->logic, c->bumpless,
-                     &e) || fabs(c->rn.ts - t->start.rn.ts) > 1e-12) {
-        /* a combination the controller refuses (imin above imax, say) */
+    int bad = drl_ctl_init(&t->ctl, &c->rn, &c->prot, &c->p, c->logic,
+                           c->bumpless, &e) != DRL_OK;
+    if (!bad && fabs(c->rn.ts - t->start.rn.ts) > 1e-12) {
+        bad = 1;
+        drl_err_set(&e, DRL_EINVAL, "the controller period %g s is not the "
+                    "start's %g s", c->rn.ts, t->start.rn.ts);
+    }
+    if (bad) { /* a combination the controller refuses (imin above imax) */
         comb->total = DRL_OPT_BAD * 3;
         comb->diverged = 1;
         return drl_err_set(err, DRL_EINVAL, "%s", e.msg);
@@ -314,7 +319,7 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
     for (int s = 0; s < t->nsc; s++) {
         drl_costval v;
         if (eval_one(t, &t->sim[s], &v))
-            return drl_err_set(err, DRL_ESTOP, "tune: interrupted");
+            return drl_err_set(err, DRL_ESTOP, "interrupted");
         t->evals++;
         if (per) per[s] = v;
         if (t->cost.worst) {
@@ -336,6 +341,15 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
         comb->incomplete |= v.incomplete;
     }
     return DRL_OK;
+}
+
+/* figures not measured (an interrupt came first) */
+static void nan_costval(drl_costval *v)
+{
+    memset(v, 0, sizeof *v);
+    v->total = NAN;
+    for (int i = 0; i < DRL_NTERMS; i++) v->term[i] = NAN;
+    for (int i = 0; i < DRL_NLIMS; i++) v->peak[i] = v->viol[i] = NAN;
 }
 
 typedef struct {
@@ -369,9 +383,9 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
 {
     memset(r, 0, sizeof *r);
     if (t->nsc == 0)
-        return drl_err_set(err, DRL_EINVAL, "tune: the scenario set is empty");
+        return drl_err_set(err, DRL_EINVAL, "the scenario set is empty");
     if (t->nvar == 0)
-        return drl_err_set(err, DRL_EINVAL, "tune: nothing to vary");
+        return drl_err_set(err, DRL_EINVAL, "nothing to vary");
     drl_opt_cfg c = *oc;
     search s;
     memset(&s, 0, sizeof s);
@@ -395,22 +409,25 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
     if (st == DRL_ESTOP) { /* interrupted before the search began */
         r->opt.interrupted = 1;
         r->opt.f = r->opt.f0 = NAN;
-        r->before.total = r->after.total = NAN;
+        nan_costval(&r->before);
+        nan_costval(&r->after);
+        t->interrupt = NULL;
         snprintf(r->opt.stop, sizeof r->opt.stop,
                  "interrupted before the search began");
         return DRL_OK;
     }
     if (st) return st;
+    long sims0 = t->evals;
     st = drl_opt_run(&c, cost_at, &s, &r->opt, err);
-    if (st) return st;
-    for (int i = 0; i < t->nvar; i++)
-        drl_tune_set(&r->best, t->var[i].id, r->opt.x[i]);
-    /* the figures of the best point, without the interrupt (the search
-     * has stopped; this one evaluation always finishes) */
+    r->sims = t->evals - sims0;
+    /* whatever follows the search (the result's figures, a reference, a
+     * held-out set) finishes: the interrupt was for the search */
     t->interrupt = NULL;
-    st = drl_tuner_eval(t, &r->best, &r->after, NULL, err);
-    t->interrupt = oc->interrupt;
-    return st;
+    if (st) return st;
+    if (r->opt.evals > 0)
+        for (int i = 0; i < t->nvar; i++)
+            drl_tune_set(&r->best, t->var[i].id, r->opt.x[i]);
+    return drl_tuner_eval(t, &r->best, &r->after, NULL, err);
 }
 
 /* ------------------------------------------- generated stratigraphies */

@@ -118,22 +118,47 @@ static void sb_add(sbuf *s, const char *fmt, ...)
     }
 }
 
+/* the length of a valid UTF-8 sequence at t, 0 when it is not one */
+static int utf8_len(const unsigned char *t)
+{
+    int n = t[0] >= 0xF0 && t[0] <= 0xF4 ? 4
+            : t[0] >= 0xE0               ? 3
+            : t[0] >= 0xC2 && t[0] < 0xE0 ? 2 : 0;
+    for (int i = 1; i < n; i++)
+        if ((t[i] & 0xC0) != 0x80) return 0;
+    return n;
+}
+
+/* a JSON string; bytes that are not UTF-8 (a file name, say) become
+ * U+FFFD, so the report always parses */
 static void js_str(sbuf *s, const char *t)
 {
     sb_add(s, "\"");
-    for (; *t; t++) {
-        unsigned char c = (unsigned char)*t;
+    for (const unsigned char *p = (const unsigned char *)t; *p;) {
+        unsigned char c = *p;
         if (c == '"' || c == '\\') sb_add(s, "\\%c", c);
         else if (c == '\n') sb_add(s, "\\n");
         else if (c < 0x20) sb_add(s, "\\u%04x", c);
-        else sb_add(s, "%c", c);
+        else if (c < 0x80) sb_add(s, "%c", c);
+        else {
+            int n = utf8_len(p);
+            if (n) sb_add(s, "%.*s", n, (const char *)p);
+            else sb_add(s, "\\ufffd");
+            p += n ? n : 1;
+            continue;
+        }
+        p++;
     }
     sb_add(s, "\"");
 }
 
+static void sb_num(sbuf *s, double x);
+
+/* numbers as the snippet writes them (they read back exactly); null for
+ * what was not measured */
 static void js_num(sbuf *s, double x)
 {
-    if (isfinite(x)) sb_add(s, "%.10g", x);
+    if (isfinite(x)) sb_num(s, x);
     else sb_add(s, "null");
 }
 
@@ -245,15 +270,35 @@ static void write_json(interp *in, const node *st)
 
 /* ------------------------------------------------- the statement */
 
+/* the search's convergence: each new best, with its evaluation and time */
 typedef struct {
     interp *in;
     const char *name;
+    double (*pt)[3];  /* evaluation, best cost, s */
+    int n, cap;
 } progctx;
 
 static void on_progress(void *ctx, const drl_opt_progress *p)
 {
     progctx *c = ctx;
-    c->in->o->progress(c->in->o->progress_ctx, c->name, p);
+    if (c->n == 0 || p->best < c->pt[c->n - 1][1]) {
+        if (c->n == c->cap) {
+            int cap = c->cap ? 2 * c->cap : 64;
+            void *np = realloc(c->pt, (size_t)cap * sizeof *c->pt);
+            if (np) {
+                c->pt = np;
+                c->cap = cap;
+            }
+        }
+        if (c->n < c->cap) {
+            c->pt[c->n][0] = (double)p->evals;
+            c->pt[c->n][1] = p->best;
+            c->pt[c->n][2] = p->elapsed;
+            c->n++;
+        }
+    }
+    if (c->in->o->progress)
+        c->in->o->progress(c->in->o->progress_ctx, c->name, p);
 }
 
 /* every resource the statement holds, freed before any error unwinds */
@@ -262,6 +307,7 @@ typedef struct {
     drl_drill *dr;  /* in the arena: a failed build unwinds with nothing
                        to free */
     sbuf js, snip;
+    progctx pc;
 } owned;
 
 static void release(owned *o)
@@ -270,6 +316,7 @@ static void release(owned *o)
     if (o->ho) drl_tuner_free(o->ho);
     free(o->t);
     free(o->ho);
+    free(o->pc.pt);
     free(o->js.b);
     free(o->snip.b);
     memset(o, 0, sizeof *o);
@@ -324,8 +371,7 @@ static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
 value tn_tune(interp *in, const node *st, const char *tname,
               const value *rec, const node *until, env_eval_fn ev, void *ctx)
 {
-    char name[80];
-    snprintf(name, sizeof name, "%s", tname);
+    const char *name = tname;
     for (int i = 0; i < rec->n; i++) {
         int ok = 0;
         for (int k = 0; k < NKNOWN; k++)
@@ -468,12 +514,19 @@ value tn_tune(interp *in, const node *st, const char *tname,
                      v->slen, v->s);
         char nm[32];
         snprintf(nm, sizeof nm, "%.*s", v->slen, v->s);
-        if (drl_opt_algorithm_check(nm, k == 1, 0, &e))
+        int ncon = 0;
+        for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints && k == 0; l++)
+            ncon += cc.limit[l] > 0;
+        if (drl_opt_algorithm_check(nm, k == 1, ncon, &e))
             ev_error(in, at_of(v, st), "tune: %s", e.msg);
         if (k == 2 && strncmp(nm + (strncmp(nm, "NLOPT_", 6) ? 0 : 6), "LN", 2))
             ev_error(in, at_of(v, st), "tune: 'local' is an LN_ algorithm");
         memcpy(dst[k], nm, sizeof nm);
     }
+    if (oc.local[0] && !drl_opt_uses_local(oc.algorithm) &&
+        !(oc.global[0] && drl_opt_uses_local(oc.global)))
+        ev_error(in, at_of(fld(rec, "local"), st), "tune: 'local' is the "
+                 "sub-optimiser of AUGLAG or MLSL, and neither runs here");
     if ((v = fld(rec, "evals"))) oc.max_evals = (long)whole(in, v, 1, "tune: 'evals'");
     if ((v = fld(rec, "global_evals")))
         oc.global_evals = (long)whole(in, v, 1, "tune: 'global_evals'");
@@ -498,11 +551,11 @@ value tn_tune(interp *in, const node *st, const char *tname,
     if (cc.nlopt_constraints && oc.global[0]) {
         const char *g = oc.global + (strncmp(oc.global, "NLOPT_", 6) ? 0 : 6);
         if (strcmp(g, "GN_ISRES") && strcmp(g, "GN_ORIG_DIRECT") &&
-            strcmp(g, "GN_ORIG_DIRECT_L") && strcmp(g, "GN_AGS"))
+            strcmp(g, "GN_ORIG_DIRECT_L"))
             ev_error(in, at_of(fld(rec, "global"), st),
                      "tune: with constraints: nlopt the global pass needs an "
                      "algorithm that takes constraints (GN_ISRES, "
-                     "GN_ORIG_DIRECT, GN_ORIG_DIRECT_L, GN_AGS)");
+                     "GN_ORIG_DIRECT, GN_ORIG_DIRECT_L)");
     }
     int scorecard = 1;
     if ((v = fld(rec, "scorecard"))) {
@@ -513,12 +566,13 @@ value tn_tune(interp *in, const node *st, const char *tname,
 
     const drl_ctlspec *ref = NULL;
     const node *ref_at = st;
-    char ref_name[80] = "controller";
+    char ref_name[120] = "controller";
     if ((v = fld(rec, "reference"))) {
         ref = ev_want_obj(in, at_of(v, st), v, O_CTL, "tune: 'reference'");
         ref_at = at_of(v, st);
         if (ref_at->k == N_NAME)
-            snprintf(ref_name, sizeof ref_name, "'%.*s'", ref_at->u.str.len,
+            snprintf(ref_name, sizeof ref_name, "'%.*s'",
+                     ref_at->u.str.len < 100 ? ref_at->u.str.len : 100,
                      ref_at->u.str.s);
         if (fabs(ref->rn.ts - start->rn.ts) > 1e-12)
             ev_error(in, ref_at, "tune: the reference runs at another "
@@ -646,6 +700,8 @@ value tn_tune(interp *in, const node *st, const char *tname,
     {
         drl_opt_cfg chk = oc;
         chk.n = o.t->nvar;
+        for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints; l++)
+            chk.ncon += cc.limit[l] > 0;
         for (int i = 0; i < chk.n; i++) {
             chk.lo[i] = vi[i].lo;
             chk.hi[i] = vi[i].hi;
@@ -672,14 +728,14 @@ value tn_tune(interp *in, const node *st, const char *tname,
     ha = rf = rh = hb;
     if (!in->dry) {
         oc.interrupt = in->o->interrupt;
-        progctx pc = {in, name};
-        if (in->o->progress) {
-            oc.progress = on_progress;
-            oc.progress_ctx = &pc;
-        }
+        o.pc.in = in;
+        o.pc.name = name;
+        oc.progress = on_progress;
+        oc.progress_ctx = &o.pc;
         if ((stt = drl_tuner_run(o.t, &oc, &res, &e))) fail(in, &o, st, stt, &e);
         *best = res.best;
-        if (res.opt.interrupted && in->o->interrupt) *in->o->interrupt = 0;
+        /* the Ctrl-C was for the search: the script goes on */
+        if (in->o->interrupt) *in->o->interrupt = 0;
         if (ref && (stt = drl_tuner_eval(o.t, ref, &rf, NULL, &e)))
             fail(in, &o, ref_at, stt, &e);
         if (o.ho) {
@@ -714,10 +770,14 @@ value tn_tune(interp *in, const node *st, const char *tname,
              "scenario%s, %s", res.before.total, res.after.total,
              pct(res.before.total, res.after.total), nsc, nsc == 1 ? "" : "s",
              cc.worst ? "worst case" : "mean");
+    char alg_desc[80];
+    snprintf(alg_desc, sizeof alg_desc, "%s%s%s",
+             cc.nlopt_constraints && !drl_opt_takes_constraints(oc.algorithm)
+                 ? "AUGLAG around " : "", oc.algorithm, "");
     if (!in->dry) {
         say(in, "tune %s: %s%s%s, %ld evaluations (%ld simulations) in %.2f s: %s",
             name, oc.global[0] ? oc.global : "", oc.global[0] ? " then " : "",
-            oc.algorithm, res.opt.evals, res.opt.evals * nsc, res.opt.seconds,
+            alg_desc, res.opt.evals, res.sims, res.opt.seconds,
             res.opt.stop);
         say(in, "  %s", head);
         if (ref)
@@ -786,8 +846,14 @@ value tn_tune(interp *in, const node *st, const char *tname,
         }
     }
     if (!in->dry && in->o->out_dir) {
-        char path[1024];
-        snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name);
+        char path[4096];
+        if (snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name) >=
+            (int)sizeof path) {
+            release(&o);
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, st, "tune %s: the path of its .drl file is too long",
+                     name);
+        }
         FILE *f = fopen(path, "w");
         int bad = !f || o.snip.bad || fputs(o.snip.b, f) < 0;
         if (f && fclose(f)) bad = 1;
@@ -813,7 +879,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
         if (oc.global[0]) js_str(s, oc.global);
         else sb_add(s, "null");
         sb_add(s, ", \"seed\": %lu, \"evaluations\": %ld, \"simulations\": %ld, "
-               "\"seconds\": ", oc.seed, res.opt.evals, res.opt.evals * nsc);
+               "\"seconds\": ", oc.seed, res.opt.evals, res.sims);
         js_num(s, res.opt.seconds);
         sb_add(s, ", \"stop\": ");
         js_str(s, res.opt.stop);
@@ -832,7 +898,8 @@ value tn_tune(interp *in, const node *st, const char *tname,
             js_num(s, vi[i].lo);
             sb_add(s, ", \"hi\": ");
             js_num(s, vi[i].hi);
-            sb_add(s, ", \"log\": %s}", vi[i].log ? "true" : "false");
+            sb_add(s, ", \"log\": %s, \"start_outside\": %s}",
+                   vi[i].log ? "true" : "false", vi[i].clamped ? "true" : "false");
         }
         sb_add(s, "},\n \"cost\": {\"before\": ");
         js_cost(s, &res.before, &cc);
@@ -866,7 +933,8 @@ value tn_tune(interp *in, const node *st, const char *tname,
             js_num(s, res.before.peak[l]);
             sb_add(s, ", \"peak_after\": ");
             js_num(s, res.after.peak[l]);
-            sb_add(s, ", \"met\": %s}", res.after.viol[l] > 0 ? "false" : "true");
+            sb_add(s, ", \"met\": %s}", isnan(res.after.viol[l]) ? "null"
+                                       : res.after.viol[l] > 0 ? "false" : "true");
         }
         sb_add(s, "},\n \"held_out\": ");
         if (o.ho) {
@@ -891,19 +959,31 @@ value tn_tune(interp *in, const node *st, const char *tname,
             js_str(s, c1[i].got);
             sb_add(s, "}");
         }
+        sb_add(s, "],\n \"convergence\": [");
+        for (int i = 0; i < o.pc.n; i++) {
+            sb_add(s, "%s[%.0f, ", i ? (i % 4 ? ", " : ",\n   ") : "", o.pc.pt[i][0]);
+            js_num(s, o.pc.pt[i][1]);
+            sb_add(s, ", ");
+            js_num(s, o.pc.pt[i][2]);
+            sb_add(s, "]");
+        }
         sb_add(s, "],\n \"snippet\": ");
         js_str(s, o.snip.bad ? "" : o.snip.b);
         sb_add(s, "}");
-        if (s->bad || in->ntune_json == 64) {
-            release(&o);
-            in->status = DRL_SCRIPT_INTERNAL;
-            ev_error(in, st, "tune %s: the JSON report does not fit (at most 64 "
-                     "tunes a script)", name);
+        char *j = s->bad ? NULL : ar_strndup(&in->a, s->b, s->n);
+        if (j && in->ntune_json == in->captune_json) {
+            int cap = in->captune_json ? 2 * in->captune_json : 8;
+            const char **nl = ar_alloc(&in->a, (size_t)cap * sizeof *nl);
+            if (nl && in->ntune_json)
+                memcpy(nl, in->tune_json, (size_t)in->ntune_json * sizeof *nl);
+            in->tune_json = nl;
+            in->captune_json = nl ? cap : 0;
+            if (!nl) j = NULL;
         }
-        char *j = ar_strndup(&in->a, s->b, s->n);
         if (!j) {
             release(&o);
-            ev_error(in, st, "out of memory");
+            in->status = DRL_SCRIPT_INTERNAL;
+            ev_error(in, st, "tune %s: out of memory for the JSON report", name);
         }
         in->tune_json[in->ntune_json++] = j;
         release(&o);
@@ -912,7 +992,12 @@ value tn_tune(interp *in, const node *st, const char *tname,
     if (res.opt.interrupted)
         say(in, "tune %s: interrupted after %ld evaluations; the best point "
             "so far is kept", name, res.opt.evals);
+    if (res.after.total > res.before.total)
+        say(in, "tune %s: the result costs more than the start, which lies "
+            "outside the bounds", name);
     release(&o);
+    /* a Ctrl-C during the figures after the search is spent too */
+    if (!in->dry && in->o->interrupt) *in->o->interrupt = 0;
 
     /* the value: a record of the result */
     static const char *const fn[] = {"controller", "cost", "start_cost",

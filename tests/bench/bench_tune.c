@@ -34,8 +34,8 @@ static void keep(void *ctx, const char *line)
 }
 
 /* runs a script with evals overridden; the report lines into c */
-static double run_script(const char *path, const char *evals, const char *lib,
-                         capture *c)
+static double run_script(const char *path, const char *evals,
+                         const char *start_up, const char *lib, capture *c)
 {
     drl_script_opts o;
     memset(&o, 0, sizeof o);
@@ -45,10 +45,30 @@ static double run_script(const char *path, const char *evals, const char *lib,
     o.nset = 1;
     o.set_name[0] = "evals";
     o.set_value[0] = evals;
+    if (start_up) {
+        o.set_name[1] = "start_up";
+        o.set_value[1] = start_up;
+        o.nset = 2;
+    }
     c->n = 0;
     drl_script *s = drl_script_new(&o);
     double t0 = now();
-    drl_script_status st = drl_script_run_file(s, path);
+    drl_script_status st;
+    if (start_up) {
+        /* the example without its asserts, which hold for its own cost */
+        drl_err e;
+        char *text = drl_read_text(path, 1 << 20, NULL, &e);
+        if (!text) {
+            fprintf(stderr, "bench: %s\n", e.msg);
+            exit(66);
+        }
+        char *cut = strstr(text, "\nprint ");
+        if (cut) cut[1] = 0;
+        st = drl_script_run_text(s, path, text);
+        free(text);
+    } else {
+        st = drl_script_run_file(s, path);
+    }
     double t1 = now();
     if (st != DRL_SCRIPT_OK) {
         char buf[512];
@@ -68,6 +88,15 @@ static const char *find(const capture *c, const char *prefix)
     for (int i = 0; i < c->n; i++)
         if (!strncmp(c->lines[i], prefix, strlen(prefix))) return c->lines[i];
     return NULL;
+}
+
+static double pct_lower_of(const capture *c)
+{
+    const char *ref = find(c, "  reference ");
+    double p = NAN;
+    if (ref && strstr(ref, "cost is ")) sscanf(strstr(ref, "cost is ") + 8, "%lf", &p);
+    if (ref && strstr(ref, "higher")) p = -p;
+    return p;
 }
 
 /* the report, without the snippet */
@@ -110,7 +139,7 @@ int main(void)
     double best_tune = 1e30, best_bare = 1e30, tune_s = 0;
     long evals = 0, sims = 0;
     for (int round = 0; round < 3; round++) {
-        double w = run_script("examples/tune-7-4.drl", "1000", lib, c);
+        double w = run_script("examples/tune-7-4.drl", "1000", NULL, lib, c);
         const char *h = find(c, "tune t74: ");
         double secs = NAN;
         if (!h || !strstr(h, " evaluations (") ||
@@ -126,11 +155,7 @@ int main(void)
     printf("examples/tune-7-4.drl, %ld evaluations (LN_SBPLX from Table 11's "
            "untuned gains), best of 3 rounds:\n", evals);
     show(c);
-    const char *ref = find(c, "  reference ");
-    double pct_lower = NAN;
-    if (ref && strstr(ref, "cost is "))
-        sscanf(strstr(ref, "cost is ") + 8, "%lf", &pct_lower);
-    if (ref && strstr(ref, "higher")) pct_lower = -pct_lower;
+    double pct_lower = pct_lower_of(c);
     int s1721 = 1;
     for (int k = 17; k <= 21; k++) {
         char id[16];
@@ -147,7 +172,13 @@ int main(void)
            "bare = %.2f (the tuner's overhead)\n", sims, best_bare,
            tune_s / best_bare);
 
-    double wr = run_script("examples/tune-robust.drl", "400", lib, c);
+    /* the same search with the IAE counted from t = 0: the feed's rise from
+     * rest is the same for every gain set and dilutes the difference */
+    run_script("examples/tune-7-4.drl", "1000", "0 s", lib, c);
+    printf("  the same, the IAE counted from t = 0 (no start-up window): %.1f %% "
+           "lower than hand-tuned\n", pct_lower_of(c));
+
+    double wr = run_script("examples/tune-robust.drl", "400", NULL, lib, c);
     printf("examples/tune-robust.drl, 400 evaluations, %.2f s:\n", wr);
     show(c);
     free(c);

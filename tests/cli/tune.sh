@@ -52,6 +52,10 @@ assert [c["id"] for c in t["scorecard"]] == ["S17", "S18", "S19", "S20", "S21", 
 assert all(isinstance(c["pass"], bool) for c in t["scorecard"])
 assert t["limits"]["prot"]["limit"] == 3300 and t["limits"]["feed"]["limit"] == 3000
 assert t["snippet"] == open(sys.argv[2]).read()
+conv = t["convergence"]  # each new best: evaluation, cost, seconds
+assert conv[0][0] == 1 and conv[0][1] == b["total"], conv[0]
+assert all(q[0] > p[0] and q[1] < p[1] for p, q in zip(conv, conv[1:]))
+assert conv[-1][1] == a["total"], (conv[-1], a["total"])
 PYEOF
 then ok; else bad "the JSON report reads back with every field"; fi
 
@@ -78,14 +82,15 @@ sed 's/evals: evals, seed: 1/global: "GN_CRS2_LM", global_evals: 30, evals: 10, 
     examples/tune-7-4.drl >"$T/crs.drl"
 grep -q GN_CRS2_LM "$T/crs.drl" || bad "the seeded variant of the example"
 for k in 1 2; do
-    "$DRL" tune "$T/crs.drl" --json "$T/s$k.json" >/dev/null 2>&1
+    expect_exit seeded_tune_$k 0 "$DRL" tune "$T/crs.drl" --json "$T/s$k.json"
 done
 if "$PY" - "$T/s1.json" "$T/s2.json" <<'PYEOF'
 import json, sys
 a, b = (json.load(open(f))["tunes"][0] for f in sys.argv[1:])
 assert a["global"] == "GN_CRS2_LM" and a["evaluations"] == 40
-for t in (a, b):
+for t in (a, b):  # the wall times differ, nothing else
     t.pop("seconds")
+    t["convergence"] = [c[:2] for c in t["convergence"]]
 assert a == b
 PYEOF
 then ok; else bad "the same seed gives the same report"; fi

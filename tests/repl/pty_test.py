@@ -161,12 +161,16 @@ script = os.path.join(tmp, "tune.drl")
 with open("examples/tune-7-4.drl") as f, open(script, "w") as g:
     # the example up to its prints and asserts (an interrupted search
     # need not meet them)
-    g.write(f.read().split("\nprint ")[0] + "\n")
+    # a random global search: it never stops on its own before the Ctrl-C
+    g.write(f.read().split("\nprint ")[0].replace(
+        "evals: evals, seed: 1",
+        'global: "GN_CRS2_LM", global_evals: evals, evals: 10, seed: 1') + "\n")
 os.environ["DRL_STDLIB"] = os.path.abspath("stdlib")
-t = Session(["tune", "--set", "evals=1000000", script])
+report = os.path.join(tmp, "report.json")
+t = Session(["tune", "--set", "evals=1000000", "--json", report, script])
 out = t.read_until("(Ctrl-C: stop, keep the best)", timeout=20)
 check("tune_draws_a_progress_bar",
-      out is not None and "tune t74 [" in out and "best " in out, repr(out))
+      out is not None and "tune t74 (global) [" in out and "best " in out, repr(out))
 time.sleep(0.3)
 t.send("\x03")
 out = t.read_until("; the best point so far is kept\r\n", timeout=20)
@@ -176,7 +180,17 @@ check("tune_ctrl_c_keeps_the_best_point",
       and "S17" in out, repr(out)[-300:] if out else repr(t.buf[-300:]))
 code = t.wait(timeout=30)
 check("tune_interrupted_still_finishes_the_script", code == 0, "exit %r" % code)
-os.remove(script)
+import json
+try:
+    rep = json.load(open(report))["tunes"][0]
+    ok = (rep["interrupted"] is True and 1 <= rep["evaluations"] < 1000000
+          and rep["cost"]["after"]["total"] <= rep["cost"]["before"]["total"])
+except (OSError, ValueError, KeyError, IndexError) as e:
+    ok, rep = False, repr(e)
+check("tune_interrupted_writes_its_json_report", ok, repr(rep)[:300])
+for p in (script, report):
+    if os.path.exists(p):
+        os.remove(p)
 os.rmdir(tmp)
 
 print("repl: %d passed, %d failed" % (passed, failed))

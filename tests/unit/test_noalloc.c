@@ -12,7 +12,7 @@
 
 #include <cmocka.h>
 
-#include "drl_thesis.h"
+#include "drl_tune.h"
 
 void *__real_malloc(size_t n);
 void *__real_calloc(size_t n, size_t m);
@@ -48,10 +48,50 @@ static void sim_run_allocates_nothing_per_step(void **state)
     free(sc);
 }
 
+/* the tuner builds its simulators once: an evaluation (every scenario
+ * simulated through the cost) allocates nothing */
+static void tuner_eval_allocates_nothing(void **state)
+{
+    (void)state;
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_scenario *sc = __real_malloc(sizeof *sc);
+    drl_tuner *t = __real_malloc(sizeof *t);
+    assert_non_null(sc);
+    assert_non_null(t);
+    drl_err e;
+    assert_int_equal(drl_scenario_init(sc, DRL_SEC74, &rc, &e), DRL_OK);
+    drl_ctlspec start;
+    drl_thesis_gains(&rc, 0, &start.rn, &start.prot);
+    drl_thesis_presets(&start.p);
+    start.logic = DRL_LOGIC_SEC74;
+    start.bumpless = 0;
+    drl_costcfg cc;
+    drl_costcfg_default(&cc);
+    cc.w[DRL_TERM_RN_PEAK] = 1;
+    cc.limit[DRL_LIM_PROT] = 3300;
+    assert_int_equal(drl_tuner_init(t, &start, &cc, &e), DRL_OK);
+    for (int k = 0; k < 2; k++)
+        assert_int_equal(drl_tuner_scenario(t, &sc->sim.cfg, &sc->drill,
+                                            &sc->strata, NULL, &e), DRL_OK);
+    drl_costval v, per[2];
+    long before = allocs;
+    for (int i = 0; i < 3; i++) {
+        start.rn.kp = 1000.0 * (i + 1);
+        assert_int_equal(drl_tuner_eval(t, &start, &v, per, &e), DRL_OK);
+    }
+    assert_int_equal(allocs - before, 0);
+    assert_true(v.term[DRL_TERM_IAE] > 0 && per[1].term[DRL_TERM_TIME] > 70);
+    drl_tuner_free(t);
+    free(t);
+    free(sc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sim_run_allocates_nothing_per_step),
+        cmocka_unit_test(tuner_eval_allocates_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

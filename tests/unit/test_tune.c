@@ -178,6 +178,42 @@ static void an_interrupt_stops_the_search_and_keeps_the_best_point(void **st)
     assert_true(isfinite(r.f) && r.f < r.f0);
 }
 
+static void an_interrupt_during_the_first_evaluation_returns_the_start(void **st)
+{
+    (void)st;
+    volatile sig_atomic_t flag = 0;
+    drl_opt_cfg c;
+    bowl_cfg(&c, "LN_SBPLX");
+    c.interrupt = &flag;
+    bowl b = {0.3, -0.2, 1e9, -1e9, 0, 1, &flag, 0};
+    drl_opt_result r;
+    drl_err e;
+    assert_int_equal(drl_opt_run(&c, bowl_cost, &b, &r, &e), DRL_OK);
+    assert_true(r.interrupted);
+    assert_int_equal(r.evals, 0);
+    assert_true(r.x[0] == c.x0[0] && r.x[1] == c.x0[1]);
+    assert_true(isnan(r.f));
+}
+
+static void a_failing_nlopt_pass_is_an_error_not_a_result(void **st)
+{
+    (void)st;
+    /* AGS takes at most 10 variables (NLopt's documentation) */
+    drl_opt_cfg c;
+    bowl_cfg(&c, "GN_AGS");
+    c.n = 12;
+    for (int i = 2; i < 12; i++) {
+        c.lo[i] = -1;
+        c.hi[i] = 1;
+        c.x0[i] = 0;
+    }
+    bowl b = {0, 0, 1e9, -1e9, 0, 0, NULL, 0};
+    drl_opt_result r;
+    drl_err e;
+    assert_int_equal(drl_opt_run(&c, bowl_cost, &b, &r, &e), DRL_EINVAL);
+    assert_msg_has(&e, "NLopt GN_AGS failed");
+}
+
 static void nlopt_constraints_hold_with_cobyla_and_with_auglag(void **st)
 {
     (void)st;
@@ -225,6 +261,10 @@ static void bad_settings_are_refused_with_the_reason(void **st)
     c.logscale[0] = 1;
     assert_int_equal(drl_opt_run(&c, bowl_cost, &b, &r, &e), DRL_EINVAL);
     assert_msg_has(&e, "log scale needs a positive lower bound");
+    bowl_cfg(&c, "GN_MLSL_LDS");
+    c.ncon = 1;
+    assert_int_equal(drl_opt_run(&c, bowl_cost, &b, &r, &e), DRL_EINVAL);
+    assert_msg_has(&e, "cannot run inside AUGLAG");
     bowl_cfg(&c, "LN_SBPLX");
     c.max_evals = 0;
     assert_int_equal(drl_opt_run(&c, bowl_cost, &b, &r, &e), DRL_EINVAL);
@@ -486,6 +526,8 @@ int main(void)
         cmocka_unit_test(a_log_scale_searches_a_range_of_decades),
         cmocka_unit_test(nan_costs_never_reach_nlopt_and_the_best_is_finite),
         cmocka_unit_test(an_interrupt_stops_the_search_and_keeps_the_best_point),
+        cmocka_unit_test(an_interrupt_during_the_first_evaluation_returns_the_start),
+        cmocka_unit_test(a_failing_nlopt_pass_is_an_error_not_a_result),
         cmocka_unit_test(nlopt_constraints_hold_with_cobyla_and_with_auglag),
         cmocka_unit_test(bad_settings_are_refused_with_the_reason),
         cmocka_unit_test(tunes_a_first_order_loop_into_its_known_itae_optimum),
