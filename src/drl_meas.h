@@ -1,0 +1,221 @@
+/*
+ * drl_meas.h - measured drill logs: CSV in, mapped to the model's
+ * signals, resampled onto a uniform index, and cut into holes.
+ *
+ * Rules, as in drl.h: no globals, no printing, no exit(); errors return as
+ * drl_status with a message that names the place: "file:line:col: ..." for
+ * a cell, "file:line: ..." for a row, "file: ..." for the whole log.
+ *
+ * Ownership: drl_meas_read allocates the series; drl_meas_free releases
+ * them.  Memory is bounded by the resampled series (4 bytes a sample and
+ * channel) and opts->max_samples; the file itself streams through one
+ * line at a time, so a long log with many unused columns costs nothing
+ * more.
+ */
+#ifndef DRL_MEAS_H
+#define DRL_MEAS_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "drl.h"
+
+#define DRL_MEAS_MAXCH 16
+#define DRL_MEAS_NAME 64
+
+typedef struct {
+    char column[DRL_MEAS_NAME]; /* the header's name for it */
+    int signal;                 /* the model signal: a drl_row column */
+    double scale, offset;       /* signal = scale * cell + offset */
+} drl_meas_chan;
+
+typedef struct {
+    int skip;                   /* preamble lines before the header */
+    char sep;                   /* ',' (default), ';' or '\t' */
+    char index[DRL_MEAS_NAME];  /* the time (or depth) column */
+    int by_depth;               /* the index is depth (ft), not time (s) */
+    double index_scale;         /* index unit -> s or ft (1; 0.001 for ms) */
+    int nch;
+    drl_meas_chan ch[DRL_MEAS_MAXCH];
+    char missing[16];           /* this text in a cell is a missing value
+                                   (an empty cell always is); "NA" */
+    double step;                /* resample to this step (s or ft); 0: the
+                                   log's first step */
+    double max_gap;             /* longest run of missing values bridged by
+                                   interpolation (s or ft); 0: 10 steps */
+    size_t max_samples;         /* refuse longer logs (bounded memory) */
+} drl_meas_opts;
+
+typedef struct {
+    size_t n;                   /* samples on the uniform index */
+    double x0, dx;              /* index of sample i: x0 + i dx */
+    int by_depth;
+    int nch;
+    int signal[DRL_MEAS_MAXCH];
+    float *v[DRL_MEAS_MAXCH];   /* NaN where missing */
+    size_t rows;                /* data rows read */
+    size_t missing;             /* cells read as missing */
+    size_t cap;
+} drl_meas;
+
+void drl_meas_opts_default(drl_meas_opts *o);
+/* add a channel: column -> signal, with scale and offset */
+drl_status drl_meas_map(drl_meas_opts *o, const char *column, int signal,
+                        double scale, double offset, drl_err *err);
+/* name labels the messages (the path, usually) */
+drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
+                              const drl_meas_opts *o, drl_err *err);
+drl_status drl_meas_read(drl_meas *m, const char *path,
+                         const drl_meas_opts *o, drl_err *err);
+void drl_meas_free(drl_meas *m);
+/* the series of a signal, or NULL */
+const float *drl_meas_series(const drl_meas *m, int signal);
+
+/* A hole: a stretch of new footage, from where the bit starts to cut to
+ * where it reaches the hole's deepest point (a cleaning pass after it,
+ * retract and return, adds no footage and is left out).  Holes are told
+ * apart by the bit returning to the collar (depth near zero). */
+typedef struct {
+    size_t i0, i1;              /* samples [i0, i1] */
+    double d0, d1;              /* depth at both ends, ft */
+} drl_hole;
+
+/* surface: depth at or below which the bit is out of the hole (ft);
+ * min_footage: shorter stretches are not holes (ft) */
+drl_status drl_meas_holes(const drl_meas *m, double surface, double min_footage,
+                          drl_hole *out, int max, int *n, drl_err *err);
+
+/* ------------------------------------------------------ effects */
+
+/* Blocks a model may lack, each with its parameters:
+ *   gain       p0: factor on a sensor channel (measured = g model)
+ *   offset     p0: bias on a sensor channel (measured = model + b)
+ *   delay      p0: transport delay of a sensor channel, s
+ *   slew_limit p0, p1: largest rise and fall rates of an actuator
+ *              output (feed psi/s or rpm/s)
+ *   deadband   p0: backlash width on an actuator's command (psi or rpm)
+ *   asymmetric_lag p0, p1: extra lag on an actuator output for rises and
+ *              falls, s
+ *   droop      p0: rotary speed lost per psi of Prot, rpm/psi
+ *   wear       p0: penetration decays as exp(-p0 footage), per ft
+ *   rock_band  p0, p1, p2: from p0 to p1 ft the penetration (rop, rn)
+ *              is p2 times the declared rock's */
+typedef enum {
+    DRL_FX_GAIN, DRL_FX_OFFSET, DRL_FX_DELAY, DRL_FX_SLEW, DRL_FX_DEADBAND,
+    DRL_FX_ASYM_LAG, DRL_FX_DROOP, DRL_FX_WEAR, DRL_FX_ROCK_BAND, DRL_NFX
+} drl_fx_kind;
+#define DRL_FX_MAXP 3
+
+typedef struct {
+    drl_fx_kind kind;
+    int channel;               /* the drl_row column it acts on */
+    double p[DRL_FX_MAXP];
+} drl_fx;
+
+const char *drl_fx_name(int kind);
+int drl_fx_find(const char *name);        /* -1 when unknown */
+int drl_fx_nparams(int kind);
+const char *drl_fx_param(int kind, int i); /* "g", "up", ... */
+/* the channels an effect can act on */
+int drl_fx_applies(int kind, int channel);
+
+typedef enum {
+    DRL_REPLAY_COMMANDS,  /* inputs feed_cmd, rpm_cmd: the actuators run */
+    DRL_REPLAY_ACTUATORS  /* inputs feed, rpm as measured: the rock only */
+} drl_replay_mode;
+
+#define DRL_MODEL_MAXFX 8
+/* a model to replay: the drill (copied: its blocks keep state), the
+ * stratigraphy (borrowed) and the effects added to it */
+typedef struct {
+    drl_drill drill;
+    const drl_strata *strata;
+    drl_replay_mode mode;
+    double d0;                 /* start depth when the log has none, ft */
+    int nfx;
+    drl_fx fx[DRL_MODEL_MAXFX];
+} drl_model;
+
+/* Runs the model on the log's inputs (a time-indexed log whose step is a
+ * whole number of 2.5 ms plant steps).  out[col], when not NULL, receives
+ * the model's value of that signal at every sample (m->n floats).  The
+ * depth comes from the log when it has a depth channel.  Allocates
+ * nothing. */
+drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCOLS],
+                      drl_err *err);
+
+/* ------------------------------------------------------ comparison */
+
+#define DRL_WHITE_LAGS 25
+typedef struct {
+    size_t n;                  /* samples compared (both finite) */
+    double rmse, fit, bias, maxerr; /* fit: MATLAB compare's NRMSE %% */
+    double noise;              /* the log's noise floor (std), estimated */
+    /* resid: autocorrelation at lags 1..25, cross-correlation with each
+     * input at -25..25, and the 99 %% band +-2.58/sqrt(n) */
+    double acf[DRL_WHITE_LAGS + 1];
+    double band;
+    int nout_acf;              /* lags outside the band */
+    int acf_out[DRL_WHITE_LAGS];
+    int ninputs;
+    int input[2];              /* drl_row columns */
+    double ccf[2][2 * DRL_WHITE_LAGS + 1];
+    int nout_ccf[2];
+    int ccf_out[2][2 * DRL_WHITE_LAGS + 1];
+} drl_fitstat;
+
+/* the model's series y_model against the log's channel col */
+drl_status drl_compare(const drl_meas *m, int col, const float *y_model,
+                       const int *inputs, int ninputs,
+                       const float *const *input_series, drl_fitstat *st,
+                       drl_err *err);
+/* the noise floor of a series: the robust spread of its second
+ * differences (white noise of std s gives second differences of std
+ * s sqrt 6) */
+double drl_noise_floor(const float *y, size_t n);
+
+/* ------------------------------------------------------ explain */
+
+typedef struct {
+    int max_effects;       /* added greedily while they pay: 3 */
+    double min_dbic;       /* an effect must lower BIC by this: 10 */
+    double min_share;      /* ... and explain this share of the error above
+                              the noise floor: 0.2 */
+    double floor_ratio;    /* at or below ratio x noise: explained (1.1) */
+    int evals;             /* NLopt evaluations a candidate: 120 */
+    volatile sig_atomic_t *interrupt;
+} drl_explain_opts;
+
+#define DRL_EXPLAIN_MAXCH 6
+typedef struct {
+    int channel;
+    double rmse_before, rmse_after, fit_before, fit_after, noise;
+} drl_explain_chan;
+
+typedef struct {
+    int channel;
+    int periodic;          /* 1: a spectral peak; 0: other structure */
+    double freq;           /* Hz, for periodic */
+    double excess;         /* rmse above the noise floor */
+    char signature[120];
+} drl_unexplained;
+
+typedef struct {
+    int nch;
+    drl_explain_chan ch[DRL_EXPLAIN_MAXCH];
+    int nfx;
+    drl_fx fx[DRL_MODEL_MAXFX];
+    double dbic[DRL_MODEL_MAXFX];
+    int nun;
+    drl_unexplained un[DRL_EXPLAIN_MAXCH];
+    int candidates;        /* candidates fitted */
+    long replays;          /* model runs */
+} drl_explain_result;
+
+void drl_explain_default(drl_explain_opts *o);
+/* Finds the effects md lacks to explain the log m; md->fx gets them. */
+drl_status drl_explain(drl_model *md, const drl_meas *m,
+                       const drl_explain_opts *o, drl_explain_result *r,
+                       drl_err *err);
+
+#endif

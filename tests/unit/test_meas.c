@@ -1,0 +1,226 @@
+/* test_meas.c - measured logs: mapping, resampling, missing values, the
+ * located errors of bad input, and holes */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drl_meas.h"
+
+enum { S_T = 0, S_DEPTH = 1, S_FEED_CMD = 2, S_FEED = 3, S_RPM = 5 };
+
+static drl_status read_text(const char *text, const drl_meas_opts *o,
+                            drl_meas *m, drl_err *e)
+{
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    assert_non_null(f);
+    drl_status st = drl_meas_read_file(m, f, "log.csv", o, e);
+    fclose(f);
+    return st;
+}
+
+static void opts_feed(drl_meas_opts *o)
+{
+    drl_meas_opts_default(o);
+    snprintf(o->index, sizeof o->index, "time");
+    drl_err e;
+    assert_int_equal(drl_meas_map(o, "FeedV", S_FEED, 460, -10, &e), DRL_OK);
+    assert_int_equal(drl_meas_map(o, "rpm", S_RPM, 1, 0, &e), DRL_OK);
+}
+
+static void maps_columns_with_scale_and_offset_through_bom_crlf_and_quotes(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    o.skip = 2;
+    const char *text = "\xEF\xBB\xBF" "logger 7, site B\r\n"
+                       "channels: 3\r\n"
+                       "\"time\",\"rpm\",note,\"FeedV\"\r\n"
+                       "0.0,100,\"a, b\",1.0\r\n"
+                       "0.5,101,x,2.0\r\n"
+                       "1.0,102,,3.0\r\n";
+    drl_meas m;
+    drl_err e;
+    drl_status s = read_text(text, &o, &m, &e);
+    if (s) fail_msg("%s", e.msg);
+    assert_int_equal(m.rows, 3);
+    assert_int_equal(m.n, 3);
+    assert_true(m.x0 == 0 && m.dx == 0.5);
+    const float *f = drl_meas_series(&m, S_FEED), *r = drl_meas_series(&m, S_RPM);
+    assert_non_null(f);
+    assert_true(f[0] == 450 && f[1] == 910 && f[2] == 1370);
+    assert_true(r[2] == 102);
+    assert_null(drl_meas_series(&m, S_DEPTH));
+    drl_meas_free(&m);
+}
+
+static void resamples_onto_the_model_step_by_linear_interpolation(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    o.step = 0.025;
+    /* 10 Hz rows of a ramp: feed = 460 (t + 1) - 10 */
+    char text[4096] = "time,FeedV,rpm\n";
+    for (int i = 0; i <= 20; i++) {
+        size_t l = strlen(text);
+        snprintf(text + l, sizeof text - l, "%g,%g,%d\n", 0.1 * i, 0.1 * i + 1, 60);
+    }
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_OK);
+    assert_int_equal(m.n, 81); /* 0 .. 2 s in 25 ms */
+    const float *f = drl_meas_series(&m, S_FEED);
+    for (size_t k = 0; k < m.n; k++) {
+        double t = 0.025 * (double)k;
+        if (fabs(f[k] - (460 * (t + 1) - 10)) > 1e-3)
+            fail_msg("sample %zu: %g, expected %g", k, f[k], 460 * (t + 1) - 10);
+    }
+    drl_meas_free(&m);
+}
+
+static void bridges_short_gaps_and_leaves_long_ones_missing(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    drl_meas_opts_default(&o);
+    snprintf(o.index, sizeof o.index, "t");
+    drl_err e;
+    assert_int_equal(drl_meas_map(&o, "p", 7, 1, 0, &e), DRL_OK);
+    o.max_gap = 2.5; /* samples 1 s apart: gaps up to 2.5 s are bridged */
+    const char *text = "t,p\n0,10\n1,\n2,30\n3,NA\n4,NA\n5,NA\n6,70\n7,80\n";
+    drl_meas m;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_OK);
+    assert_int_equal(m.n, 8);
+    assert_int_equal(m.missing, 4);
+    const float *p = drl_meas_series(&m, 7);
+    assert_true(p[0] == 10 && fabs(p[1] - 20) < 1e-6 && p[2] == 30);
+    assert_true(isnan(p[3]) && isnan(p[4]) && isnan(p[5]));
+    assert_true(p[6] == 70 && p[7] == 80);
+    drl_meas_free(&m);
+}
+
+typedef struct {
+    const char *name, *text, *msg;
+} badcase;
+
+static void bad_input_gets_an_error_that_names_the_place(void **st)
+{
+    (void)st;
+    static const badcase cases[] = {
+        {"ragged", "time,FeedV,rpm\n0,1,2\n1,2\n", "log.csv:3: expected 3 cells, as in the header, found 2"},
+        {"non-numeric", "time,FeedV,rpm\n0,1,2\n1,x2,3\n", "log.csv:3:3: expected a number in column 'FeedV', found 'x2'"},
+        {"missing header", "0,1,2\n1,2,3\n", "log.csv:1: expected a header row of column names, found numbers"},
+        {"nan", "time,FeedV,rpm\n0,nan,2\n", "log.csv:2:3: column 'FeedV' holds 'nan'; a missing value is an empty cell or 'NA'"},
+        {"inf", "time,FeedV,rpm\n0,1,-Inf\n", "log.csv:2:5: column 'rpm' holds '-Inf'"},
+        {"backwards", "time,FeedV,rpm\n0,1,2\n1,1,2\n0.5,1,2\n", "log.csv:4:1: the time goes backwards (0.5 after 1 at line 3)"},
+        {"repeats", "time,FeedV,rpm\n0,1,2\n1,1,2\n1,1,2\n", "log.csv:4:1: the time repeats (1 after 1 at line 3)"},
+        {"empty", "", "log.csv: the log is empty (no header row)"},
+        {"no column", "time,Feed,rpm\n0,1,2\n", "log.csv:1: no column 'FeedV' (mapped to feed) in the header"},
+        {"no time", "t,FeedV,rpm\n0,1,2\n", "log.csv:1: no column 'time' for the time in the header"},
+        {"too short", "time,FeedV,rpm\n0,1,2\n", "log.csv: 1 data row; a log needs at least 2"},
+        {"header only", "time,FeedV,rpm\n", "log.csv: 0 data rows; a log needs at least 2"},
+        {"bad time", "time,FeedV,rpm\n0,1,2\n,1,2\n", "log.csv:3:1: expected the time in column 'time', found ''"},
+        {"quote", "time,FeedV,rpm\n0,\"1,2\n", "log.csv:2:3: a quote that does not close"},
+        {"hex", "time,FeedV,rpm\n0,0x10,2\n", "log.csv:2:3: expected a number in column 'FeedV', found '0x10'"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        drl_meas_opts o;
+        opts_feed(&o);
+        drl_meas m;
+        drl_err e;
+        drl_status s = read_text(cases[i].text, &o, &m, &e);
+        if (s == DRL_OK) fail_msg("%s: accepted", cases[i].name);
+        if (!strstr(e.msg, cases[i].msg))
+            fail_msg("%s: '%s' lacks '%s'", cases[i].name, e.msg, cases[i].msg);
+        /* nothing is left allocated */
+        for (int c = 0; c < DRL_MEAS_MAXCH; c++) assert_null(m.v[c]);
+    }
+}
+
+static void a_missing_file_and_bad_mappings_are_refused(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(drl_meas_read(&m, "/nonexistent/log.csv", &o, &e), DRL_EIO);
+    assert_true(strstr(e.msg, "cannot read '/nonexistent/log.csv'") != NULL);
+    assert_int_equal(drl_meas_map(&o, "again", S_FEED, 1, 0, &e), DRL_EINVAL);
+    assert_true(strstr(e.msg, "'feed' is mapped twice") != NULL);
+    assert_int_equal(drl_meas_map(&o, "z", S_DEPTH, 0, 0, &e), DRL_EINVAL);
+}
+
+static void a_long_log_is_bounded_by_its_limit(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    o.max_samples = 100;
+    char *text = malloc(1 << 16);
+    strcpy(text, "time,FeedV,rpm\n");
+    for (int i = 0; i < 500; i++) {
+        size_t l = strlen(text);
+        snprintf(text + l, (1 << 16) - l, "%d,1,2\n", i);
+    }
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_ENOMEM);
+    assert_true(strstr(e.msg, "passes 100 samples") != NULL);
+    free(text);
+}
+
+static void cuts_a_log_into_holes_and_leaves_out_the_cleaning_pass(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    drl_meas_opts_default(&o);
+    snprintf(o.index, sizeof o.index, "t");
+    drl_err e;
+    assert_int_equal(drl_meas_map(&o, "d", S_DEPTH, 1, 0, &e), DRL_OK);
+    /* hole 1: collar, drill to 10 ft, retract to 4 and return to 10
+     * (cleaning), out; hole 2: drill to 6 ft, out; a 0.4 ft touch */
+    static const double d[] = {0, 0, 1, 3, 5, 7, 9, 10, 7, 4, 7, 10, 5, 0,
+                               0, 0.2, 2, 4, 6, 3, 0, 0, 0.4, 0.4, 0};
+    char text[4096] = "t,d\n";
+    int nd = (int)(sizeof d / sizeof d[0]);
+    for (int i = 0; i < nd; i++) {
+        size_t l = strlen(text);
+        snprintf(text + l, sizeof text - l, "%d,%g\n", i, d[i]);
+    }
+    drl_meas m;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_OK);
+    drl_hole h[4];
+    int n = 0;
+    assert_int_equal(drl_meas_holes(&m, 0.5, 1.0, h, 4, &n, &e), DRL_OK);
+    assert_int_equal(n, 2);
+    assert_int_equal(h[0].i0, 1);
+    assert_int_equal(h[0].i1, 7); /* the first time at 10 ft */
+    assert_true(h[0].d1 == 10);
+    assert_int_equal(h[1].i0, 15);
+    assert_int_equal(h[1].i1, 18);
+    assert_true(h[1].d1 == 6);
+    drl_meas_free(&m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(maps_columns_with_scale_and_offset_through_bom_crlf_and_quotes),
+        cmocka_unit_test(resamples_onto_the_model_step_by_linear_interpolation),
+        cmocka_unit_test(bridges_short_gaps_and_leaves_long_ones_missing),
+        cmocka_unit_test(bad_input_gets_an_error_that_names_the_place),
+        cmocka_unit_test(a_missing_file_and_bad_mappings_are_refused),
+        cmocka_unit_test(a_long_log_is_bounded_by_its_limit),
+        cmocka_unit_test(cuts_a_log_into_holes_and_leaves_out_the_cleaning_pass),
+    };
+    return cmocka_run_group_tests_name("meas", tests, NULL, NULL);
+}
