@@ -19,7 +19,7 @@ LDLIBS = $(NLOPT_LIBS) -lm
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c \
+           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
            src/builtin.c src/tuning.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)

@@ -174,6 +174,38 @@ drl_status drl_compare(const drl_meas *m, int col, const float *y_model,
  * s sqrt 6) */
 double drl_noise_floor(const float *y, size_t n);
 
+/* ------------------------------------------------------ identify */
+
+typedef struct {
+    int order;            /* 1, 2 (two modes), 0: chosen by BIC */
+    int with_delay;       /* fit a transport delay (1) */
+    double ts;            /* the model's sample time (0: the log's step) */
+    double slew_share;    /* a step spending more than this share of its
+                             move near its peak rate is slew-limited: 0.3 */
+    double min_hold;      /* steps held shorter than this are left out, s */
+} drl_ident_opts;
+
+typedef struct {
+    int order;            /* 1: K e^-theta s / (tau s + 1); 2: two modes */
+    double p[5];          /* K, delay, tau1, tau2, share of the slow mode */
+    int steps;            /* steps fitted together */
+    double rmse;
+    drl_tf tf;            /* at opts->ts, zero-order hold */
+    drl_stepinfo si;      /* tr, ts, gain, -3 dB, as Tables 4 and 5 */
+} drl_ident_fit;
+
+typedef struct {
+    drl_ident_fit up, down;
+    int have_up, have_down;
+    int dropped_short, dropped_slew;
+} drl_ident_result;
+
+void drl_ident_default(drl_ident_opts *o);
+/* a step test: command u, actuator output y, n samples dx apart */
+drl_status drl_identify(const float *u, const float *y, size_t n, double dx,
+                        const drl_ident_opts *o, drl_ident_result *r,
+                        drl_err *err);
+
 /* ------------------------------------------------------ explain */
 
 typedef struct {

@@ -1,0 +1,164 @@
+/* test_ident.c - identify recovers the eight actuator rows of Tables 4
+ * and 5 from step tests simulated with the reconstructed models plus
+ * noise, within the tolerances the table test uses; slew-limited steps
+ * are left out */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drl_meas.h"
+#include "drl_thesis.h"
+
+static unsigned long long rs = 12345;
+static double nrand(void)
+{
+    double u[2];
+    for (int i = 0; i < 2; i++) {
+        unsigned long long z = (rs += 0x9E3779B97F4A7C15ULL);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+        u[i] = (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+    }
+    return sqrt(-2 * log(u[0] + 1e-300)) * cos(2 * M_PI * u[1]);
+}
+
+/* steps of the command, each answered by the row model of its direction
+ * from where the last one ended; optionally a slew limit on some steps */
+static size_t step_test(int up_row, int down_row, double hold, double amp,
+                        double noise, double slew, float **pu, float **py,
+                        double *pdx)
+{
+    drl_err e;
+    drl_tf tu, td;
+    assert_int_equal(drl_thesis_act_tf(up_row, &tu, &e), DRL_OK);
+    assert_int_equal(drl_thesis_act_tf(down_row, &td, &e), DRL_OK);
+    double dx = tu.ts;
+    static const double levels[] = {0.2, 0.5, 0.3, 0.8, 0.4, 0.9, 0.2, 0.6, 0.1};
+    int nl = (int)(sizeof levels / sizeof levels[0]);
+    size_t per = (size_t)(hold / dx), n = per * (size_t)nl;
+    float *u = malloc(n * sizeof *u), *y = malloc(n * sizeof *y);
+    assert_non_null(u);
+    assert_non_null(y);
+    drl_lti *m = malloc(sizeof *m);
+    assert_non_null(m);
+    double y0 = 0, ulast = 0;
+    for (int j = 0; j < nl; j++) {
+        double uj = amp * levels[j], du = uj - ulast;
+        const drl_tf *tf = du >= 0 ? &tu : &td;
+        double g = drl_tf_dcgain(tf);
+        assert_int_equal(drl_lti_init(m, tf, &e), DRL_OK);
+        drl_lti_reset(m, 0);
+        double yl = y0;
+        for (size_t k = 0; k < per; k++) {
+            double v = y0 + du * drl_lti_step(m, 1.0);
+            if (slew > 0 && j == 3) { /* one step limited by the drive */
+                double lim = slew * dx;
+                if (v > yl + lim) v = yl + lim;
+                if (v < yl - lim) v = yl - lim;
+            }
+            yl = v;
+            u[j * per + k] = (float)uj;
+            y[j * per + k] = (float)(v + noise * amp * g * nrand());
+        }
+        (void)g;
+        y0 = yl;
+        ulast = uj;
+    }
+    free(m);
+    *pu = u;
+    *py = y;
+    *pdx = dx;
+    return n;
+}
+
+static void check_row(const char *what, const drl_ident_fit *f, int row)
+{
+    const drl_thesis_actrow *t = &drl_thesis_actrows[row];
+    double etr = f->si.rise / t->tr - 1, ets = f->si.settle / t->ts - 1;
+    double eg = f->si.dcgain / t->gain - 1, ebw = f->si.bw3db / t->bw3db - 1;
+    print_message("  %-28s order %d: tr %.3f (%.2f), ts %.3f (%.2f), gain %.4f "
+                  "(%.3f), -3 dB %.3f Hz (%.2f)\n", t->name, f->order, f->si.rise,
+                  t->tr, f->si.settle, t->ts, f->si.dcgain, t->gain, f->si.bw3db,
+                  t->bw3db);
+    if (fabs(etr) > 0.05 || fabs(ets) > 0.05 || fabs(eg) > 0.01 || fabs(ebw) > 0.15)
+        fail_msg("%s: %s off Table 4/5 (tr %+.1f%%, ts %+.1f%%, gain %+.2f%%, "
+                 "-3 dB %+.1f%%)", what, t->name, 100 * etr, 100 * ets, 100 * eg,
+                 100 * ebw);
+}
+
+static void identify_recovers_the_eight_rows_of_tables_4_and_5(void **st)
+{
+    (void)st;
+    static const int pairs[4][2] = {
+        {DRL_ACT_ROT_UP_AIR, DRL_ACT_ROT_DOWN_AIR},
+        {DRL_ACT_ROT_UP_DRILL, DRL_ACT_ROT_DOWN_DRILL},
+        {DRL_ACT_FEED_UP_AIR, DRL_ACT_FEED_DOWN_AIR},
+        {DRL_ACT_FEED_UP_DRILL, DRL_ACT_FEED_DOWN_DRILL}};
+    for (int i = 0; i < 4; i++) {
+        float *u, *y;
+        double dx;
+        size_t n = step_test(pairs[i][0], pairs[i][1], 15, 1000, 0.002, 0, &u, &y, &dx);
+        drl_ident_opts o;
+        drl_ident_default(&o);
+        drl_ident_result r;
+        drl_err e;
+        drl_status s = drl_identify(u, y, n, dx, &o, &r, &e);
+        if (s) fail_msg("%s", e.msg);
+        assert_true(r.have_up && r.have_down);
+        check_row("up", &r.up, pairs[i][0]);
+        check_row("down", &r.down, pairs[i][1]);
+        free(u);
+        free(y);
+    }
+}
+
+static void a_slew_limited_step_is_left_out(void **st)
+{
+    (void)st;
+    float *u, *y;
+    double dx;
+    /* step 4 (0.3 -> 0.8 of 1000 rpm-equivalent) limited to 60 a second */
+    size_t n = step_test(DRL_ACT_ROT_UP_AIR, DRL_ACT_ROT_DOWN_AIR, 15, 1000, 0.002,
+                         60, &u, &y, &dx);
+    drl_ident_opts o;
+    drl_ident_default(&o);
+    drl_ident_result r;
+    drl_err e;
+    assert_int_equal(drl_identify(u, y, n, dx, &o, &r, &e), DRL_OK);
+    assert_int_equal(r.dropped_slew, 1);
+    check_row("up, slew step dropped", &r.up, DRL_ACT_ROT_UP_AIR);
+    free(u);
+    free(y);
+}
+
+static void a_log_without_steps_is_refused(void **st)
+{
+    (void)st;
+    float u[100], y[100];
+    for (int i = 0; i < 100; i++) u[i] = y[i] = 1;
+    drl_ident_opts o;
+    drl_ident_default(&o);
+    drl_ident_result r;
+    drl_err e;
+    assert_int_equal(drl_identify(u, y, 100, 0.01, &o, &r, &e), DRL_EINVAL);
+    assert_true(strstr(e.msg, "the command never steps") != NULL);
+    assert_int_equal(drl_identify(u, y, 10, 0.01, &o, &r, &e), DRL_EINVAL);
+    assert_true(strstr(e.msg, "10 samples") != NULL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(identify_recovers_the_eight_rows_of_tables_4_and_5),
+        cmocka_unit_test(a_slew_limited_step_is_left_out),
+        cmocka_unit_test(a_log_without_steps_is_refused),
+    };
+    return cmocka_run_group_tests_name("ident", tests, NULL, NULL);
+}
