@@ -21,7 +21,7 @@ CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
            src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/tuning.c src/script.c src/textfile.c
+           src/builtin.c src/tuning.c src/measure.c src/json.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl
@@ -104,6 +104,7 @@ scorecard: $(SCORE_BIN)
 clitests: $(DRL)
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
+	DRL=$(DRL) sh tests/cli/measure.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
 	DRL=$(DRL) sh tests/golden/run.sh
@@ -131,14 +132,18 @@ demo: deps $(DRL)
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
 bench: $(DRL)
-	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas
 	DRL=$(DRL) build/lto/bench
 	build/lto/bench_tune
+	build/lto/bench_meas build/bench_1h.csv
 
 $(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/bench_tune: tests/bench/bench_tune.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/bench_meas: tests/bench/bench_meas.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
 recon-search: $(LIB)

@@ -741,7 +741,7 @@ static value b_steps(interp *in, const node *call, int argc, const value *argv,
 
 /* ------------------------------------------------------- queries */
 
-static dim col_dim(int col)
+dim ev_col_dim(int col)
 {
     switch (col) {
     case 0: return DIM_S;
@@ -755,7 +755,7 @@ static dim col_dim(int col)
 }
 
 /* recorded values are in the core's units; values here are canonical */
-static double col_scale(int col)
+double ev_col_scale(int col)
 {
     switch (col) {
     case 4: case 5: return 1.0 / 60.0;
@@ -808,14 +808,14 @@ static value query(interp *in, const node *call, int argc, const value *argv,
     drl_window w = window_arg(&a, 1);
     done(&a, "signal and window");
     if (!s->run->simulated || isnan(w.x0) || isnan(w.x1))
-        return unsim(in, col_dim(s->col));
+        return unsim(in, ev_col_dim(s->col));
     double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
                : which == 1 ? drl_q_min(&s->run->rec, s->col, w)
                             : drl_q_mean(&s->run->rec, s->col, w);
     if (isnan(r))
         ev_error(in, call, "%s: no samples of %s in the window", fname,
                  drl_col_names[s->col]);
-    return ev_num(r * col_scale(s->col), col_dim(s->col));
+    return ev_num(r * ev_col_scale(s->col), ev_col_dim(s->col));
 }
 
 static value b_peak(interp *in, const node *c, int n, const value *v,
@@ -845,12 +845,12 @@ static value b_at(interp *in, const node *call, int argc, const value *argv,
     if (x->k == V_NUM && dim_eq(x->d, DIM_FT)) xcol = 1;
     else if (x->k == V_NUM && dim_eq(x->d, DIM_S)) xcol = 0;
     else ev_error(in, where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
-    if (!s->run->simulated || isnan(x->x)) return unsim(in, col_dim(s->col));
+    if (!s->run->simulated || isnan(x->x)) return unsim(in, ev_col_dim(s->col));
     const drl_rec *r = &s->run->rec;
     for (size_t i = 0; i < r->n; i++)
         if (drl_row_get(&r->rows[i], xcol) >= x->x)
-            return ev_num(drl_row_get(&r->rows[i], s->col) * col_scale(s->col),
-                          col_dim(s->col));
+            return ev_num(drl_row_get(&r->rows[i], s->col) * ev_col_scale(s->col),
+                          ev_col_dim(s->col));
     ev_error(in, call, "at: the run never reached %g %s", x->x,
              xcol ? "ft" : "s");
 }
@@ -861,13 +861,13 @@ static value b_time_above(interp *in, const node *call, int argc,
 {
     A("time_above");
     const value *s = signal_arg(&a, 0);
-    double level = num(&a, "level", 1, col_dim(s->col));
+    double level = num(&a, "level", 1, ev_col_dim(s->col));
     drl_window w = window_arg(&a, 2);
     done(&a, "signal, level and window");
     if (!s->run->simulated || isnan(level) || isnan(w.x0) || isnan(w.x1))
         return unsim(in, DIM_S);
     return ev_num(drl_q_time_above(&s->run->rec, s->col,
-                                   level / col_scale(s->col), w),
+                                   level / ev_col_scale(s->col), w),
                   DIM_S);
 }
 
@@ -877,13 +877,13 @@ static value b_first_depth(interp *in, const node *call, int argc,
 {
     A("first_depth");
     const value *s = signal_arg(&a, 0);
-    double level = num(&a, "level", 1, col_dim(s->col));
+    double level = num(&a, "level", 1, ev_col_dim(s->col));
     double from = num_or(&a, "from", 2, DIM_FT, -INFINITY);
     done(&a, "signal, level and from");
     if (!s->run->simulated || isnan(level) || isnan(from))
         return unsim(in, DIM_FT);
     double d = drl_q_first_cross(&s->run->rec, s->col,
-                                 level / col_scale(s->col), 1, from);
+                                 level / ev_col_scale(s->col), 1, from);
     if (isnan(d))
         ev_error(in, call, "first_depth: %s never reaches the level",
                  drl_col_names[s->col]);
@@ -933,6 +933,35 @@ static value b_min(interp *in, const node *c, int n, const value *v,
                    const char *const *nm, const int *nl)
 {
     return minmax(in, c, n, v, nm, nl, 0);
+}
+
+static value b_contains(interp *in, const node *call, int argc,
+                        const value *argv, const char *const *names,
+                        const int *nlens)
+{
+    A("contains");
+    const value *l = need(&a, "list", 0), *x = need(&a, "value", 1);
+    done(&a, "list and value");
+    if (l->k != V_LIST) ev_error(in, where(&a, 0), "contains: expected a list");
+    value r = ev_nil();
+    r.k = V_BOOL;
+    for (int i = 0; i < l->n && !r.b; i++) {
+        int eq;
+        if (ev_equal(&l->items[i], x, &eq) && eq) r.b = 1;
+    }
+    if (in->dry) r.b = 1; /* check mode: results are placeholders */
+    return r;
+}
+
+static value b_len(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    A("len");
+    const value *l = need(&a, "list", 0);
+    done(&a, "list");
+    if (l->k != V_LIST && l->k != V_STR)
+        ev_error(in, where(&a, 0), "len: expected a list or a string");
+    return ev_num(l->k == V_LIST ? l->n : l->slen, DIM_NONE);
 }
 
 /* ------------------------------------------------------- tuning */
@@ -1064,6 +1093,18 @@ const builtin drl_builtins[] = {
     {"ln", "ln(x)", "the natural logarithm of a plain number", b_ln},
     {"max", "max(a, b)", "the larger of two numbers of one unit", b_max},
     {"min", "min(a, b)", "the smaller of two numbers of one unit", b_min},
+    {"contains", "contains(list, value)", "whether a list holds a value",
+     b_contains},
+    {"len", "len(list)", "the length of a list or a string", b_len},
+    {"column", "column(\"name\", scale = 1, offset = 0)",
+     "a log column mapped to a signal: signal = scale x cell + offset, with "
+     "the signal's unit on scale and offset", ms_b_column},
+    {"effect", "effect(\"kind\", \"signal\", params...)",
+     "a block a model may lack: gain, offset, delay, slew_limit, deadband, "
+     "asymmetric_lag, droop, wear, rock_band", ms_b_effect},
+    {"model", "model { drill, strata, mode = commands, from = 0 ft, effects }",
+     "a model to replay on a measured log: mode commands or actuators",
+     ms_b_model},
     {"logscale", "logscale(lo .. hi)",
      "a tuned parameter's range searched by its logarithm (gains that span "
      "decades)", b_logscale},

@@ -169,9 +169,9 @@ drl_status drl_compare(const drl_meas *m, int col, const float *y_model,
                        const int *inputs, int ninputs,
                        const float *const *input_series, drl_fitstat *st,
                        drl_err *err);
-/* the noise floor of a series: the robust spread of its second
+/* the noise floor of a series: the trimmed spread of its second
  * differences (white noise of std s gives second differences of std
- * s sqrt 6) */
+ * s sqrt 6), and never below a quantised log's LSB / sqrt 12 */
 double drl_noise_floor(const float *y, size_t n);
 
 /* ------------------------------------------------------ identify */
@@ -215,6 +215,9 @@ typedef struct {
                               the noise floor: 0.2 */
     double floor_ratio;    /* at or below ratio x noise: explained (1.1) */
     int evals;             /* NLopt evaluations a candidate: 120 */
+    size_t fit_samples;    /* a longer log is searched on 4 windows of this
+                              many samples in all (100000); the before and
+                              after figures use the whole log */
     volatile sig_atomic_t *interrupt;
 } drl_explain_opts;
 

@@ -92,7 +92,7 @@ value ev_num(double x, dim d)
 
 static const char *const okind_name[] = {
     "rock", "strata", "transfer function", "actuator", "drill", "piv",
-    "presets", "controller", "schedule"};
+    "presets", "controller", "schedule", "data log", "model", "effect"};
 
 const char *ev_kindname(const value *v, char *buf, size_t n)
 {
@@ -171,6 +171,34 @@ void ev_show(const value *v, char *buf, size_t n)
         snprintf(buf, n, "<%s>", ev_kindname(v, tmp, sizeof tmp));
     }
     }
+}
+
+/* equality of strings, choices, and lists of numbers, strings and
+ * true/false; 0 when the two cannot be compared */
+int ev_equal(const value *a, const value *b, int *eq)
+{
+    if ((a->k == V_STR || a->k == V_SYM) && a->k == b->k) {
+        *eq = a->slen == b->slen && !memcmp(a->s, b->s, (size_t)a->slen);
+        return 1;
+    }
+    if (a->k == V_NUM && b->k == V_NUM) {
+        *eq = dim_eq(a->d, b->d) && a->x == b->x;
+        return 1;
+    }
+    if (a->k == V_BOOL && b->k == V_BOOL) {
+        *eq = a->b == b->b;
+        return 1;
+    }
+    if (a->k == V_LIST && b->k == V_LIST) {
+        *eq = a->n == b->n;
+        for (int i = 0; *eq && i < a->n; i++) {
+            int e;
+            if (!ev_equal(&a->items[i], &b->items[i], &e)) return 0;
+            *eq = e;
+        }
+        return 1;
+    }
+    return 0;
 }
 
 int ev_sym_is(const value *v, const char *s)
@@ -524,6 +552,11 @@ static __attribute__((noinline)) value eval_bin(interp *in, env *e,
             r.b = (a.b == b.b) == (op == T_EQEQ);
             return r;
         }
+        int eq;
+        if ((op == T_EQEQ || op == T_NE) && ev_equal(&a, &b, &eq)) {
+            r.b = eq == (op == T_EQEQ);
+            return r;
+        }
         if (a.k == V_SIGNAL || b.k == V_SIGNAL)
             ev_error(in, n, "a signal is a whole trace: compare a query of it, "
                      "such as 'peak(%s) < ...'",
@@ -845,13 +878,15 @@ compare:
 
 /* ------------------------------------------------------------ statements */
 
+/* by okind: the definition kinds ("" for kinds no definition names) */
 static const char *const kind_names[] = {"rock", "strata", "tf", "actuator",
                                          "drill", "piv", "presets",
-                                         "controller", "schedule"};
+                                         "controller", "schedule", "",
+                                         "model", ""};
 
 static void check_kind(interp *in, const node *st, const value *v)
 {
-    for (int k = 0; k < 9; k++)
+    for (int k = 0; k < (int)(sizeof kind_names / sizeof kind_names[0]); k++)
         if ((int)strlen(kind_names[k]) == st->u.st.klen &&
             !memcmp(kind_names[k], st->u.st.kind, (size_t)st->u.st.klen)) {
             if (v->k != V_OBJ || v->ok != (okind)k) {
@@ -1053,6 +1088,21 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         if (!tn) oom(in, st);
         snprintf(tn, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
         value v = tn_tune(in, st, tn, &rec, until, eval_cb, &c);
+        env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
+        break;
+    }
+    case N_MEAS: {
+        const node *until = NULL;
+        char what[16];
+        snprintf(what, sizeof what, "%.*s", st->u.st.klen, st->u.st.kind);
+        value rec = run_fields(in, e, st->u.st.v, &until, what);
+        if (until) ev_error(in, until, "%s: no field 'until'", what);
+        evctx c = {in, e};
+        size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
+        char *nm = ar_alloc(&in->a, cap);
+        if (!nm) oom(in, st);
+        snprintf(nm, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
+        value v = ms_statement(in, st, nm, &rec, eval_cb, &c);
         env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
         break;
     }

@@ -35,38 +35,64 @@ typedef struct {
     long replays;
     int failed;
     int only;   /* fit on this output channel alone (-1: all) */
+    /* a long log is searched on a few windows spread along it; the full
+     * log is scored before and after (full = 1) */
+    int nwin, full;
+    size_t w0[8], wn[8];
+    int all;    /* the held-out samples count too (a band's edges) */
     drl_err err;
 } ctx;
 
-/* held-out stretches: the 4th and 9th tenth of the log */
+/* held-out stretches: one fiftieth of the log in every five (20 %),
+ * spread along it so that every part of the log is judged */
 static int held_out(size_t k, size_t n)
 {
-    size_t b = k * 10 / n;
-    return b == 3 || b == 8;
+    return (k * 50 / n) % 5 == 3;
 }
 
 /* the normalised squared error of the model as it stands, on the fitting
  * and on the held-out samples; 0 on success */
+static int in_window(const ctx *c, size_t k)
+{
+    if (c->full || c->nwin == 0) return 1;
+    for (int w = 0; w < c->nwin; w++)
+        if (k >= c->w0[w] && k < c->w0[w] + c->wn[w]) return 1;
+    return 0;
+}
+
 static int score(ctx *c, double *jfit, double *jho, size_t *nfit)
 {
-    c->replays++;
-    if (drl_replay(c->md, c->m, c->outv, &c->err)) {
-        c->failed = 1;
-        return -1;
-    }
+    const drl_meas *m = c->m;
+    int nw = c->full || c->nwin == 0 ? 1 : c->nwin;
     double a = 0, b = 0;
     size_t na = 0;
-    for (int i = 0; i < c->nout; i++) {
-        if (c->only >= 0 && c->out[i] != c->only) continue;
-        const float *y = c->y[i], *yh = c->yh[i];
-        double w = 1.0 / c->s2[i];
-        for (size_t k = 0; k < c->m->n; k++) {
-            if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
-            double e = (double)y[k] - yh[k];
-            if (held_out(k, c->m->n)) b += w * e * e;
-            else {
-                a += w * e * e;
-                na++;
+    for (int w = 0; w < nw; w++) {
+        size_t k0 = nw == 1 && (c->full || c->nwin == 0) ? 0 : c->w0[w];
+        size_t kn = nw == 1 && (c->full || c->nwin == 0) ? m->n : c->wn[w];
+        /* a view of the window: the same series from k0 on */
+        drl_meas v = *m;
+        v.n = kn;
+        v.x0 = m->x0 + (double)k0 * m->dx;
+        for (int i = 0; i < m->nch; i++) v.v[i] = m->v[i] + k0;
+        float *out[DRL_NCOLS];
+        for (int i = 0; i < DRL_NCOLS; i++) out[i] = c->outv[i] ? c->outv[i] + k0 : NULL;
+        c->replays++;
+        if (drl_replay(c->md, &v, out, &c->err)) {
+            c->failed = 1;
+            return -1;
+        }
+        for (int i = 0; i < c->nout; i++) {
+            if (c->only >= 0 && c->out[i] != c->only) continue;
+            const float *y = c->y[i], *yh = c->yh[i];
+            double wt = 1.0 / c->s2[i];
+            for (size_t k = k0; k < k0 + kn; k++) {
+                if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
+                double e = (double)y[k] - yh[k];
+                if (!c->all && held_out(k, m->n)) b += wt * e * e;
+                else {
+                    a += wt * e * e;
+                    na++;
+                }
             }
         }
     }
@@ -144,7 +170,7 @@ static void band_start(ctx *c, double *top, double *bot, double *fac)
         run = 0;
         s = 0;
         for (size_t k = 0; k < c->m->n; k++) {
-            if (!isfinite(y[k]) || !(yh[k] > 0)) continue;
+            if (!isfinite(y[k]) || !(yh[k] > 0) || !in_window(c, k)) continue;
             double r = sign * ((double)y[k] / yh[k] - 1) - 0.05;
             if (run <= 0) {
                 run = 0;
@@ -164,11 +190,48 @@ static void band_start(ctx *c, double *top, double *bot, double *fac)
         *bot = d[be];
         double sy = 0, sh = 0;
         for (size_t k = bs; k <= be; k++)
-            if (isfinite(y[k]) && isfinite(yh[k])) {
+            if (isfinite(y[k]) && isfinite(yh[k]) && in_window(c, k)) {
                 sy += y[k];
                 sh += yh[k];
             }
         *fac = sh > 0 ? sy / sh : 1;
+    }
+}
+
+static int cmpd_edges(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void snap_edges(ctx *c, fitctx *fc, drl_fx *slot, const float *d)
+{
+    size_t n = c->m->n;
+    for (int e = 0; e < 2; e++) {
+        double p = slot->p[e], near[9];
+        /* the samples around the first crossing of the edge */
+        size_t k = 1;
+        while (k < n && !(isfinite(d[k - 1]) && isfinite(d[k]) && d[k - 1] < p &&
+                          d[k] >= p && in_window(c, k)))
+            k++;
+        if (k >= n) continue;
+        int m = 0;
+        for (size_t j = k >= 4 ? k - 4 : 0; j <= k + 4 && j < n; j++)
+            if (isfinite(d[j])) near[m++] = d[j];
+        qsort(near, (size_t)m, sizeof *near, cmpd_edges);
+        double best = INFINITY, bx = p;
+        for (int i = 0; i + 1 < m; i++) {
+            if (near[i + 1] == near[i]) continue;
+            double x[3] = {slot->p[0], slot->p[1], slot->p[2]};
+            x[e] = 0.5 * (near[i] + near[i + 1]);
+            int ab = 0;
+            double j = fit_cost(fc, x, NULL, &ab);
+            if (j < best) {
+                best = j;
+                bx = x[e];
+            }
+        }
+        slot->p[e] = bx;
     }
 }
 
@@ -308,8 +371,18 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
         md->nfx = base;
         return st;
     }
-    c->only = -1;
     for (int i = 0; i < np; i++) slot->p[i] = res.x[i];
+    /* a band's edges only matter between two depth samples: the cost is
+     * flat in between and steps at each sample, which a local search
+     * cannot see; try the gaps around each edge */
+    if (kind == DRL_FX_ROCK_BAND && dd) {
+        /* an edge is a place, not a fitted level: it is put where the
+         * samples say, all of them (the factor came from the fit set) */
+        c->all = 1;
+        snap_edges(c, &fc, slot, dd);
+        c->all = 0;
+    }
+    c->only = -1;
     cd->fx = *slot;
     double jf, jh;
     if (score(c, &jf, &jh, NULL)) {
@@ -393,14 +466,23 @@ static double peak_line(const float *y, const float *yh, size_t n, double dx,
         re[i] = (re[i] - mean) * w; /* Hann */
     }
     fft(re, im, np);
-    size_t best = 0;
-    for (size_t i = 0; i < np / 2; i++) {
+    size_t best = 2, nb = np / 2;
+    for (size_t i = 0; i < nb; i++) {
         pw[i] = re[i] * re[i] + im[i] * im[i];
         if (i >= 2 && pw[i] > pw[best]) best = i;
     }
     double pk = pw[best];
-    qsort(pw, np / 2, sizeof *pw, cmpd_public);
-    double med = pw[np / 4];
+    /* against its neighbourhood, not the whole spectrum: red noise rises
+     * smoothly toward low frequencies, a line stands alone */
+    double loc[64];
+    int nl = 0;
+    for (long i = (long)best - 32; i <= (long)best + 32 && nl < 64; i++)
+        if (i >= 1 && (size_t)i < nb && labs(i - (long)best) > 2) loc[nl++] = pw[i];
+    double med = 0;
+    if (nl > 4) {
+        qsort(loc, (size_t)nl, sizeof *loc, cmpd_public);
+        med = loc[nl / 2];
+    }
     free(re);
     free(im);
     free(pw);
@@ -492,15 +574,32 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
     for (int j = 0; j < c.nout; j++) c.yh[j] = c.outv[c.out[j]];
     double j0, h0;
     size_t nfit;
+    c.full = 1;
     if (score(&c, &j0, &h0, &nfit)) {
         free_ctx(&c);
         return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
     }
     channel_stats(&c, r, 0);
+    c.full = 0;
+    /* a long log: the search runs on 4 windows spread along it */
+    size_t budget = o->fit_samples > 0 ? o->fit_samples : 100000;
+    /* windows need the log's depth: without it each would start from the
+     * model's first depth */
+    if (m->n > budget && drl_meas_series(m, C_DEPTH)) {
+        c.nwin = 4;
+        for (int w = 0; w < c.nwin; w++) {
+            c.wn[w] = budget / (size_t)c.nwin;
+            c.w0[w] = (m->n - c.wn[w]) * (size_t)w / (size_t)(c.nwin - 1);
+        }
+        if (score(&c, &j0, &h0, &nfit)) {
+            free_ctx(&c);
+            return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
+        }
+    }
     size_t nall = 0;
     for (int j = 0; j < c.nout; j++)
         for (size_t k = 0; k < m->n; k++)
-            nall += isfinite(c.y[j][k]) && isfinite(c.yh[j][k]);
+            nall += in_window(&c, k) && isfinite(c.y[j][k]) && isfinite(c.yh[j][k]);
     double nho = (double)nall - (double)nfit;
     /* candidates while they pay */
     while (md->nfx < o->max_effects && md->nfx < DRL_MODEL_MAXFX) {
@@ -555,6 +654,18 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         if (!(dbic <= -o->min_dbic) || !(share >= o->min_share) ||
             !(hshare >= 0.25 * o->min_share))
             break;
+        if (c.nwin) { /* found on windows: it must pay on the whole log */
+            double fb, fa;
+            c.full = 1;
+            int e1 = score(&c, &fb, NULL, NULL);
+            md->fx[md->nfx] = best.fx;
+            md->nfx++;
+            int e2 = score(&c, &fa, NULL, NULL);
+            md->nfx--;
+            c.full = 0;
+            c.failed = 0;
+            if (e1 || e2 || !(fa < fb)) break;
+        }
         md->fx[md->nfx] = best.fx;
         r->fx[r->nfx] = best.fx;
         r->dbic[r->nfx] = dbic;
@@ -563,6 +674,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         j0 = best.j;
         h0 = best.jho;
     }
+    c.full = 1;
     if (score(&c, &j0, &h0, &nfit)) {
         free_ctx(&c);
         return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);

@@ -216,12 +216,15 @@ drl_status drl_identify(const float *u, const float *y, size_t n, double dx,
     if (!(umax > umin))
         return drl_err_set(err, DRL_EINVAL, "identify: the command never "
                            "steps");
-    double tol = 1e-6 * (umax - umin);
-    seg *s = malloc(n / 2 * sizeof *s + sizeof *s);
+    /* a step is a change of more than 0.1 % of the command's range: a
+     * noisy command does not make a step of every sample */
+    double tol = 1e-3 * (umax - umin);
+    seg *s = malloc((n + 1) * sizeof *s);
     if (!s) return drl_err_set(err, DRL_ENOMEM, "identify: out of memory");
     int ns = 0;
     size_t last = 0;
-    double ulast = u[0];
+    double ulast = NAN;
+    for (size_t k = 0; k < n && isnan(ulast); k++) if (isfinite(u[k])) ulast = u[k];
     for (size_t k = 1; k <= n; k++) {
         int end = k == n;
         if (!end && (!isfinite(u[k]) || fabs(u[k] - ulast) <= tol)) continue;

@@ -53,6 +53,11 @@ typedef struct {
     /* tune: a JSON report of every tune into this file (NULL: none); the
      * .drl snippets go to out_dir */
     const char *json_path;
+    /* which statements report into json_path: "tune", "compare",
+     * "identify" or "explain" (NULL: tune) */
+    const char *json_kind;
+    /* data statements read this file instead of their own (NULL: theirs) */
+    const char *data_path;
     /* tune: called after each evaluation (a progress bar), NULL: none */
     void (*progress)(void *ctx, const char *tune, const drl_opt_progress *p);
     void *progress_ctx;
@@ -72,6 +77,8 @@ drl_script_status drl_script_run_text(drl_script *s, const char *name,
 int drl_script_ndiags(const drl_script *s);
 /* tune statements that ran (searched) */
 int drl_script_ntunes(const drl_script *s);
+/* compare, identify or explain statements (kind) that ran */
+int drl_script_nmeas(const drl_script *s, const char *kind);
 const drl_diag *drl_script_diag(const drl_script *s, int i);
 /* A REPL session: one interpreter across inputs; definitions persist and
  * a later one replaces an earlier (with a note through opts->out).

@@ -19,6 +19,21 @@ void *ar_alloc(arena *a, size_t n); /* zeroed; NULL past the limit */
 char *ar_strndup(arena *a, const char *s, size_t n);
 void ar_free(arena *a);
 
+/* text built in memory (json.c): a growing buffer; numbers that read back
+ * exactly; JSON strings (bytes that are not UTF-8 become U+FFFD) and
+ * numbers (null for NaN and Inf) */
+typedef struct {
+    char *b;
+    size_t n, cap;
+    int bad;   /* out of memory: the text is incomplete */
+} sbuf;
+void sb_add(sbuf *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void sb_free(sbuf *s);
+void sb_num(sbuf *s, double x);
+void js_str(sbuf *s, const char *t);
+void js_num(sbuf *s, double x);
+int sb_write(const sbuf *s, const char *path); /* 0, or -1 */
+
 /* ------------------------------------------------ source files */
 typedef struct {
     const char *name; /* path or label, for messages */
@@ -53,7 +68,8 @@ typedef enum {
     T_LT, T_LE, T_GT, T_GE, T_EQEQ, T_NE,
     /* keywords */
     T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
-    T_NOT, T_TRUE, T_FALSE, T_ELSE, T_TUNE,
+    T_NOT, T_TRUE, T_FALSE, T_ELSE, T_TUNE, T_DATA, T_COMPARE, T_IDENTIFY,
+    T_EXPLAIN,
     T_BAD
 } toktype;
 
@@ -91,7 +107,7 @@ typedef enum {
     N_NUM, N_STR, N_BOOL, N_NAME, N_LIST, N_REC, N_CALL, N_FIELD, N_INDEX,
     N_UNARY, N_BIN, N_WINDOW,
     /* statements */
-    N_USE, N_LET, N_FNDEF, N_RUN, N_TUNE, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
+    N_USE, N_LET, N_FNDEF, N_RUN, N_TUNE, N_MEAS, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
 } nkind;
 
 typedef struct node node;
@@ -153,7 +169,8 @@ typedef enum {
 } vkind;
 
 typedef enum {
-    O_ROCK, O_STRATA, O_TF, O_ACT, O_DRILL, O_PIV, O_PRESETS, O_CTL, O_SCHED
+    O_ROCK, O_STRATA, O_TF, O_ACT, O_DRILL, O_PIV, O_PRESETS, O_CTL, O_SCHED,
+    O_DATA, O_MODEL, O_EFFECT
 } okind;
 
 typedef struct value value;
@@ -234,6 +251,12 @@ struct interp {
     runres *runs;      /* their recorders are malloc'ed: freed with in */
     const char *fcanon[EV_MAXFILES]; /* canonical paths of files[] */
     int asserts_failed, asserts_run, runs_done, tunes_done;
+    int meas_done[3]; /* compare, identify, explain */
+    /* measured logs read or generated: their series are malloc'ed */
+    struct measres *logs;
+    /* compare, identify and explain reports for --json */
+    sbuf *reports;
+    int nreports;
     /* diagnostics */
     drl_diag *diags;
     int ndiag, capdiag;
@@ -264,6 +287,7 @@ double ev_want_num(interp *in, const node *at, const value *v, dim d,
 void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
                   const char *what);
 int ev_sym_is(const value *v, const char *s);
+int ev_equal(const value *a, const value *b, int *eq);
 /* the candidate nearest to s[0..len) when it is close (a typo), else NULL */
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n);
@@ -283,10 +307,31 @@ const drl_sched *ev_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
                             const char *what);
 void ev_drill_build(interp *in, const node *at, const void *drill,
                     drl_drill *dr);
+
+/* measured data (measure.c): the data, compare, identify and explain
+ * statements, and the builtins column, effect and model */
+#include "drl_meas.h"
+typedef struct measres {
+    struct measres *next;
+    drl_meas m;
+    char name[64];
+} measres;
+value ms_statement(interp *in, const node *st, const char *name,
+                   const value *rec, env_eval_fn ev, void *ctx);
+value ms_b_column(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens);
+value ms_b_effect(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens);
+value ms_b_model(interp *in, const node *call, int argc, const value *argv,
+                 const char *const *names, const int *nlens);
 /* the tune statement (tuning.c): searches, reports, and returns the value
  * bound to its name */
 value tn_tune(interp *in, const node *st, const char *name,
               const value *rec, const node *until, env_eval_fn ev, void *ctx);
+/* a drl_row column's dimension, and the factor from the core's unit to the
+ * canonical one */
+dim ev_col_dim(int col);
+double ev_col_scale(int col);
 /* evaluate an expression in the global environment (rock laws fold their
  * free names to constants with it) */
 value ev_eval_global(interp *in, const node *n);

@@ -13,6 +13,8 @@ static const struct { const char *s; toktype t; } keywords[] = {
     {"in", T_IN}, {"run", T_RUN}, {"print", T_PRINT}, {"assert", T_ASSERT},
     {"and", T_AND}, {"or", T_OR}, {"not", T_NOT}, {"true", T_TRUE},
     {"false", T_FALSE}, {"else", T_ELSE}, {"tune", T_TUNE},
+    {"data", T_DATA}, {"compare", T_COMPARE}, {"identify", T_IDENTIFY},
+    {"explain", T_EXPLAIN},
 };
 
 const char *tok_name(toktype t)
@@ -23,7 +25,8 @@ const char *tok_name(toktype t)
         "'+'", "'-'", "'*'", "'/'", "'^'", "'<'", "'<='", "'>'", "'>='",
         "'=='", "'!='", "'use'", "'let'", "'fn'", "'for'", "'in'", "'run'",
         "'print'", "'assert'", "'and'", "'or'", "'not'", "'true'", "'false'",
-        "'else'", "'tune'", "bad token"};
+        "'else'", "'tune'", "'data'", "'compare'", "'identify'",
+        "'explain'", "bad token"};
     return (t >= 0 && (size_t)t < sizeof n / sizeof n[0]) ? n[t] : "?";
 }
 

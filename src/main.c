@@ -32,7 +32,7 @@ static int usage(FILE *f, int code)
             "  repl [FILE]              the interactive prompt (also: drl with no\n"
             "                           command on a terminal; piped input runs\n"
             "                           without prompts)\n"
-            "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
+            "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE] [--data LOG]...\n"
             "                           run a .drl script: its runs, prints and\n"
             "                           asserts; CSV logs to DIR/<run>.csv\n"
             "  tune FILE [--out DIR] [--json FILE] [--set NAME=VALUE]...\n"
@@ -41,6 +41,12 @@ static int usage(FILE *f, int code)
             "                           Ctrl-C keeps the best point; the tuned\n"
             "                           controllers to DIR/<tune>.drl, a report\n"
             "                           to the JSON FILE\n"
+            "  compare|identify|explain FILE [--data LOG.csv] [--json FILE] [--out DIR]\n"
+            "                           run a script's measured-data statements:\n"
+            "                           the model against a log, actuator models\n"
+            "                           from step tests, the effects the model\n"
+            "                           lacks; --data replaces the data\n"
+            "                           statements' file\n"
             "  check FILE               parse and check a script, no simulation\n"
             "  help TOPIC               a builtin's signature and what it does\n"
             "  demo                     run the Section 7.4 scenario; print each\n"
@@ -375,11 +381,14 @@ static void on_sigint(int sig)
     stop_flag = 1;
 }
 
-enum { MODE_RUN, MODE_CHECK, MODE_TUNE };
+enum { MODE_RUN, MODE_CHECK, MODE_TUNE, MODE_COMPARE, MODE_IDENTIFY,
+       MODE_EXPLAIN };
 
 static int cmd_script(int argc, char **argv, int mode)
 {
-    static const char *const cmd[] = {"run", "check", "tune"};
+    static const char *const cmd[] = {"run", "check", "tune", "compare",
+                                      "identify", "explain"};
+    int meas = mode >= MODE_COMPARE;
     int check_only = mode == MODE_CHECK;
     drl_script_opts o;
     memset(&o, 0, sizeof o);
@@ -392,8 +401,10 @@ static int cmd_script(int argc, char **argv, int mode)
     const char *file = NULL;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        if (mode == MODE_TUNE && !strcmp(a, "--json") && i + 1 < argc) {
+        if ((mode == MODE_TUNE || meas) && !strcmp(a, "--json") && i + 1 < argc) {
             o.json_path = argv[++i];
+        } else if (!check_only && !strcmp(a, "--data") && i + 1 < argc) {
+            o.data_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
             o.out_dir = argv[++i];
         } else if (!check_only && !strcmp(a, "--only") && i + 1 < argc) {
@@ -434,6 +445,7 @@ static int cmd_script(int argc, char **argv, int mode)
         fprintf(stderr, "%s: --out %s: %s\n", prog, o.out_dir, strerror(errno));
         return EX_IOERR;
     }
+    o.json_kind = cmd[mode];
     struct sigaction sa, old_sa;
     if (mode == MODE_TUNE) {
         sc.tty = isatty(2);
@@ -454,6 +466,11 @@ static int cmd_script(int argc, char **argv, int mode)
     fflush(stdout);
     if (mode == MODE_TUNE && st == DRL_SCRIPT_OK && !drl_script_ntunes(s)) {
         fprintf(stderr, "%s: tune: %s has no tune statement\n", prog, file);
+        st = DRL_SCRIPT_ERROR;
+    }
+    if (meas && st == DRL_SCRIPT_OK && !drl_script_nmeas(s, cmd[mode])) {
+        fprintf(stderr, "%s: %s: %s has no %s statement\n", prog, cmd[mode],
+                file, cmd[mode]);
         st = DRL_SCRIPT_ERROR;
     }
     for (int i = 0; i < drl_script_ndiags(s); i++) {
@@ -515,6 +532,9 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, MODE_RUN);
     if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, MODE_CHECK);
     if (!strcmp(c, "tune")) return cmd_script(argc - 2, argv + 2, MODE_TUNE);
+    if (!strcmp(c, "compare")) return cmd_script(argc - 2, argv + 2, MODE_COMPARE);
+    if (!strcmp(c, "identify")) return cmd_script(argc - 2, argv + 2, MODE_IDENTIFY);
+    if (!strcmp(c, "explain")) return cmd_script(argc - 2, argv + 2, MODE_EXPLAIN);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("drl %s\n", DRL_VERSION);
         return EX_OKAY;

@@ -185,13 +185,13 @@ static drl_status fill(rs *r, int c, double x, double v, int valid,
     for (;;) {
         size_t k = r->next[c];
         double g = m->x0 + (double)k * m->dx;
-        if (g > x + 1e-9 * m->dx) break;
+        if (g > x + 1e-3 * m->dx) break; /* time stamps carry rounding */
         drl_status st = grow(r, k + 1, name, err);
         if (st) return st;
         float out = NAN;
-        if (valid && fabs(g - x) <= 1e-9 * m->dx) {
+        if (valid && fabs(g - x) <= 1e-3 * m->dx) {
             out = (float)v;
-        } else if (valid && r->have[c] && x - r->xl[c] <= r->gap + 1e-9 * m->dx) {
+        } else if (valid && r->have[c] && x - r->xl[c] <= r->gap + 1e-3 * m->dx) {
             double w = (g - r->xl[c]) / (x - r->xl[c]);
             out = (float)(r->vl[c] + w * (v - r->vl[c]));
         } else if (!valid) {
@@ -225,13 +225,10 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         !(o->step >= 0) || !isfinite(o->step) || !(o->max_gap >= 0))
         return drl_err_set(err, DRL_EINVAL, "%s: index scale, step and gap "
                            "must be positive", name);
-    char *line = malloc(LINE_MAX_BYTES);
+    char *line = NULL;
+    size_t linecap = 0;
     cell *cells = malloc(MAX_CELLS * sizeof *cells);
-    if (!line || !cells) {
-        free(line);
-        free(cells);
-        return drl_err_set(err, DRL_ENOMEM, "%s: out of memory", name);
-    }
+    if (!cells) return drl_err_set(err, DRL_ENOMEM, "%s: out of memory", name);
     rs r;
     memset(&r, 0, sizeof r);
     r.m = m;
@@ -242,23 +239,34 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     double xprev = NAN;
     int prev_line = 0;
     for (;;) {
-        if (!fgets(line, LINE_MAX_BYTES, f)) {
+        ssize_t got = getline(&line, &linecap, f);
+        if (got < 0) {
             if (ferror(f))
                 st = drl_err_set(err, DRL_EIO, "%s:%d: read error", name,
                                  lineno + 1);
             break;
         }
         lineno++;
-        size_t len = strlen(line);
-        if (len == LINE_MAX_BYTES - 1 && line[len - 1] != '\n' && !feof(f)) {
+        size_t len = (size_t)got;
+        if (len > LINE_MAX_BYTES) {
             st = drl_err_set(err, DRL_EPARSE, "%s:%d: the line is longer than "
-                             "%d bytes", name, lineno, LINE_MAX_BYTES - 2);
+                             "%d bytes", name, lineno, LINE_MAX_BYTES);
             break;
         }
-        if (memchr(line, 0, len) != NULL || len != strlen(line)) {
-            st = drl_err_set(err, DRL_EPARSE, "%s:%d: a NUL byte: not a text "
-                             "log", name, lineno);
+        if (memchr(line, 0, len) != NULL) {
+            st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: a NUL byte: not a "
+                             "text log", name, lineno,
+                             (int)((char *)memchr(line, 0, len) - line) + 1);
             break;
+        }
+        {
+            char *cr = memchr(line, '\r', len);
+            if (cr && (size_t)(cr - line) + 2 < len) {
+                st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: a carriage return "
+                                 "inside a line (lines that end in CR alone?)",
+                                 name, lineno, (int)(cr - line) + 1);
+                break;
+            }
         }
         while (len && (line[len - 1] == '\n' || line[len - 1] == '\r'))
             line[--len] = 0;
@@ -292,10 +300,20 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                                  "preamble lines with 'skip')", name, lineno);
                 break;
             }
-            for (int i = 0; i < n; i++) {
+            for (int i = 0; i < n && !st; i++) {
                 char *h = trim(cells[i].s);
+                for (int j = 0; j < i; j++)
+                    if (!strcmp(h, cells[j].s)) {
+                        st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: column "
+                                         "'%s' appears twice (also at column "
+                                         "%d)", name, lineno, cells[i].col, h,
+                                         cells[j].col);
+                        break;
+                    }
+                cells[i].s = h;
                 if (!strcmp(h, o->index)) idx = i;
             }
+            if (st) break;
             if (idx < 0) {
                 st = drl_err_set(err, DRL_EINVAL, "%s:%d: no column '%s' for "
                                  "the %s in the header", name, lineno,
@@ -342,8 +360,16 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         if (m->rows == 0) {
             m->x0 = x;
         } else if (m->rows == 1) {
-            m->dx = o->step > 0 ? o->step : x - xprev;
-            r.gap = o->max_gap > 0 ? o->max_gap : 10 * m->dx;
+            /* the log's own step, to 4 figures: time stamps of absolute
+             * (epoch) time carry rounding in their last digits */
+            double raw = x - xprev;
+            if (o->step > 0) m->dx = o->step;
+            else {
+                double e = pow(10, floor(log10(raw)) - 3);
+                m->dx = round(raw / e) * e;
+            }
+            /* gaps are bridged up to 10 of the log's own rows */
+            r.gap = o->max_gap > 0 ? o->max_gap : 10 * (raw > m->dx ? raw : m->dx);
             /* the first row waited for the step */
             for (int c = 0; c < o->nch && !st; c++)
                 if (r.have[c]) {
@@ -366,6 +392,12 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                 break;
             }
             if (k == 1) m->missing++;
+            if (k == 0 && fabs(o->ch[c].scale * v + o->ch[c].offset) > 3e38) {
+                st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: %g in column '%s' "
+                                 "is out of range", name, lineno, ce->col, v,
+                                 o->ch[c].column);
+                break;
+            }
             if (m->rows == 0) { /* the step is not known yet */
                 r.vl[c] = o->ch[c].scale * v + o->ch[c].offset;
                 r.have[c] = k == 0;
@@ -389,7 +421,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     if (!st) {
         /* the grid ends at the last row; what no valid sample reached is
          * missing */
-        size_t last = (size_t)floor((xprev - m->x0) / m->dx + 1e-9);
+        size_t last = (size_t)floor((xprev - m->x0) / m->dx + 1e-3);
         st = grow(&r, last + 1, name, err);
         for (int c = 0; c < o->nch && !st; c++)
             for (size_t k = r.next[c]; k <= last; k++) m->v[c][k] = NAN;

@@ -30,7 +30,8 @@ typedef struct {
 } parser;
 
 static const char *const kinds[] = {"rock", "strata", "tf", "actuator", "drill",
-                                    "piv", "presets", "controller", "schedule"};
+                                    "piv", "presets", "controller", "schedule",
+                                    "model"};
 
 static void perr(parser *p, int line, int col, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -215,7 +216,9 @@ static node *record(parser *p)
             fail(p, &p->tok, "expected '}' to close '{' at %d:%d, found end "
                  "of input", open.line, open.col);
         item *it = alloc(p, sizeof *it);
-        if (p->tok.t == T_NAME && peek(p)->t == T_COLON) {
+        /* a keyword may name a field ("data: log") */
+        if ((p->tok.t == T_NAME || (p->tok.t >= T_USE && p->tok.t <= T_EXPLAIN)) &&
+            peek(p)->t == T_COLON) {
             it->name = p->tok.p;
             it->nlen = p->tok.len;
             next(p);
@@ -605,7 +608,8 @@ static int is_kind(const token *t)
     return 0;
 }
 
-/* stmt = use | let | def | fndef | run | tune | for | print | assert */
+/* stmt = use | let | def | fndef | run | tune | data | compare | identify
+ *      | explain | for | print | assert */
 static node *stmt(parser *p)
 {
     token t = p->tok;
@@ -676,6 +680,22 @@ static node *stmt(parser *p)
                  "'tune name { controller: untuned, vary: { ... }, ... }'");
         n->u.st.v = record(p);
         break;
+    case T_DATA:
+    case T_COMPARE:
+    case T_IDENTIFY:
+    case T_EXPLAIN: {
+        /* data | compare | identify | explain = keyword name record */
+        n = mknode(p, N_MEAS, &t);
+        n->u.st.kind = t.p;
+        n->u.st.klen = t.len;
+        next(p);
+        name_after(p, n, t.t == T_DATA ? "data" : t.t == T_COMPARE ? "compare"
+                         : t.t == T_IDENTIFY ? "identify" : "explain");
+        if (p->tok.t != T_LC)
+            fail(p, &p->tok, "expected '{' to open the %.*s's fields", t.len, t.p);
+        n->u.st.v = record(p);
+        break;
+    }
     case T_FOR: {
         n = mknode(p, N_FOR, &t);
         next(p);
@@ -751,8 +771,8 @@ static node *stmt(parser *p)
         {
             char got[64];
             describe(&t, got, sizeof got);
-            fail(p, &t, "expected a statement (use, let, fn, run, tune, for, "
-                 "print, assert or a definition such as 'strata name = ...'), found "
+            fail(p, &t, "expected a statement (use, let, fn, run, tune, data, "
+                 "compare, identify, explain, for, print, assert or a definition such as 'strata name = ...'), found "
                  "%s", got);
         }
     }

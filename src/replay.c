@@ -101,6 +101,8 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     if (m->by_depth)
         return drl_err_set(err, DRL_EINVAL, "replay: a depth-indexed log has "
                            "no time to run the model on");
+    if (m->n < 1)
+        return drl_err_set(err, DRL_EINVAL, "replay: the log is empty");
     double r = m->dx / PLANT_DT;
     long sub = lround(r);
     if (sub < 1 || fabs(r - (double)sub) > 1e-6 * r)
@@ -166,7 +168,11 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     if (!cmds && (ffx.slew || ffx.asym || rfx.slew || rfx.asym || db_feed || db_rpm))
         return drl_err_set(err, DRL_EINVAL, "replay: actuator effects need "
                            "the commands replayed (mode: commands)");
+    /* a log's gaps hold the last value; before the first, the first */
     double lf = 0, lr = 0, ld = md->d0;
+    for (size_t k = 0; fc && k < m->n; k++) if (isfinite(fc[k])) { lf = fc[k]; break; }
+    for (size_t k = 0; rc && k < m->n; k++) if (isfinite(rc[k])) { lr = rc[k]; break; }
+    for (size_t k = 0; dm && k < m->n; k++) if (isfinite(dm[k])) { ld = dm[k]; break; }
     double u0f = cmds ? held(fc, 0, &lf) : 0, u0r = cmds ? held(rc, 0, &lr) : 0;
     drl_act_reset(&md->drill.feed, u0f);
     drl_act_reset(&md->drill.rot, u0r);
@@ -216,6 +222,7 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     for (int c = 0; c < DRL_NCOLS; c++) {
         if (!out[c] || !(sens_d[c] > 0)) continue;
         double sh = sens_d[c] / m->dx;
+        if (sh > (double)m->n) sh = (double)m->n;
         long whole = (long)floor(sh);
         double fr = sh - (double)whole;
         for (size_t k = m->n; k-- > 0;) {
@@ -249,7 +256,23 @@ double drl_noise_floor(const float *y, size_t n)
     double s = NAN;
     if (cnt > 10) {
         qsort(d, cnt, sizeof *d, cmpd);
-        s = 1.4826 * d[cnt / 2] / sqrt(6.0);
+        /* the rms of the smallest 95 % (steps in the signal fall in the
+         * rest): for Gaussian noise it is 0.871 of the whole rms, and a
+         * second difference has sqrt 6 times the noise's spread.  A mean
+         * of squares, not a median: a quantised log's median is coarse */
+        size_t keep = cnt * 95 / 100;
+        double ss = 0;
+        for (size_t k = 0; k < keep; k++) ss += d[k] * d[k];
+        s = sqrt(ss / (double)keep) / 0.8710 / sqrt(6.0);
+        /* a quantised log's second differences are mostly zero: its
+         * resolution sets a floor (LSB / sqrt 12) */
+        double q = INFINITY;
+        for (size_t k = 1; k < n; k += step)
+            if (isfinite(y[k]) && isfinite(y[k - 1])) {
+                double dd = fabs((double)y[k] - y[k - 1]);
+                if (dd > 0 && dd < q) q = dd;
+            }
+        if (isfinite(q) && q / sqrt(12.0) > s) s = q / sqrt(12.0);
     }
     free(d);
     return s;

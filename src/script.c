@@ -23,6 +23,8 @@ static void drop(interp *in)
 {
     if (in) {
         for (runres *r = in->runs; r; r = r->next) drl_rec_free(&r->rec);
+        for (measres *l = in->logs; l; l = l->next) drl_meas_free(&l->m);
+        if (in->reports) sb_free(in->reports);
         arena a = in->a; /* the interpreter lives in its own arena */
         ar_free(&a);
     }
@@ -83,6 +85,13 @@ drl_script_status drl_script_run_text(drl_script *s, const char *name,
 int drl_script_ntunes(const drl_script *s)
 {
     return s->exec ? s->exec->tunes_done : 0;
+}
+
+int drl_script_nmeas(const drl_script *s, const char *kind)
+{
+    if (!s->exec) return 0;
+    int k = !strcmp(kind, "compare") ? 0 : !strcmp(kind, "identify") ? 1 : 2;
+    return s->exec->meas_done[k];
 }
 
 int drl_script_ndiags(const drl_script *s)

@@ -89,79 +89,6 @@ static const node *at_of(const value *v, const node *dflt)
     return v->at ? v->at : dflt;
 }
 
-/* --------------------------------------------------------- JSON */
-
-typedef struct {
-    char *b;
-    size_t n, cap;
-    int bad;
-} sbuf;
-
-static void sb_add(sbuf *s, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-static void sb_add(sbuf *s, const char *fmt, ...)
-{
-    if (s->bad) return;
-    va_list ap;
-    for (;;) {
-        va_start(ap, fmt);
-        int k = vsnprintf(s->b + s->n, s->cap - s->n, fmt, ap);
-        va_end(ap);
-        if (k < 0) { s->bad = 1; return; }
-        if (s->n + (size_t)k < s->cap) { s->n += (size_t)k; return; }
-        size_t cap = s->cap ? 2 * s->cap : 4096;
-        while (cap <= s->n + (size_t)k) cap *= 2;
-        char *nb = realloc(s->b, cap);
-        if (!nb) { s->bad = 1; return; }
-        s->b = nb;
-        s->cap = cap;
-    }
-}
-
-/* the length of a valid UTF-8 sequence at t, 0 when it is not one */
-static int utf8_len(const unsigned char *t)
-{
-    int n = t[0] >= 0xF0 && t[0] <= 0xF4 ? 4
-            : t[0] >= 0xE0               ? 3
-            : t[0] >= 0xC2 && t[0] < 0xE0 ? 2 : 0;
-    for (int i = 1; i < n; i++)
-        if ((t[i] & 0xC0) != 0x80) return 0;
-    return n;
-}
-
-/* a JSON string; bytes that are not UTF-8 (a file name, say) become
- * U+FFFD, so the report always parses */
-static void js_str(sbuf *s, const char *t)
-{
-    sb_add(s, "\"");
-    for (const unsigned char *p = (const unsigned char *)t; *p;) {
-        unsigned char c = *p;
-        if (c == '"' || c == '\\') sb_add(s, "\\%c", c);
-        else if (c == '\n') sb_add(s, "\\n");
-        else if (c < 0x20) sb_add(s, "\\u%04x", c);
-        else if (c < 0x80) sb_add(s, "%c", c);
-        else {
-            int n = utf8_len(p);
-            if (n) sb_add(s, "%.*s", n, (const char *)p);
-            else sb_add(s, "\\ufffd");
-            p += n ? n : 1;
-            continue;
-        }
-        p++;
-    }
-    sb_add(s, "\"");
-}
-
-static void sb_num(sbuf *s, double x);
-
-/* numbers as the snippet writes them (they read back exactly); null for
- * what was not measured */
-static void js_num(sbuf *s, double x)
-{
-    if (isfinite(x)) sb_num(s, x);
-    else sb_add(s, "null");
-}
-
 static void js_cost(sbuf *s, const drl_costval *v, const drl_costcfg *c)
 {
     sb_add(s, "{\"total\": ");
@@ -177,17 +104,6 @@ static void js_cost(sbuf *s, const drl_costval *v, const drl_costcfg *c)
 }
 
 /* ----------------------------------------------------- the snippet */
-
-/* the shortest text that reads back as the same number */
-static void sb_num(sbuf *s, double x)
-{
-    char buf[40];
-    for (int p = 6; p <= 17; p++) {
-        snprintf(buf, sizeof buf, "%.*g", p, x);
-        if (strtod(buf, NULL) == x) break;
-    }
-    sb_add(s, "%s", buf);
-}
 
 static void snip_piv(sbuf *s, const char *name, const char *loop,
                      const drl_pivcfg *c)
@@ -865,7 +781,8 @@ value tn_tune(interp *in, const node *st, const char *tname,
         say(in, "tune %s: wrote %s", name, path);
     }
     /* JSON */
-    if (!in->dry && in->o->json_path) {
+    if (!in->dry && in->o->json_path &&
+        (!in->o->json_kind || !strcmp(in->o->json_kind, "tune"))) {
         sbuf *s = &o.js;
         sb_add(s, "{\"name\": ");
         js_str(s, name);

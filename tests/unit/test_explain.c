@@ -255,6 +255,33 @@ static void a_clean_log_gets_no_effect(void **st)
     }
 }
 
+/* a logger's resolution (1 psi, 0.1 rpm, ...) leaves most second
+ * differences at zero: the noise floor is then the quantisation's */
+static void a_quantised_clean_log_gets_no_effect(void **st)
+{
+    (void)st;
+    bench *b = generate(NULL, 0, 0.0005, 0, 0, 8);
+    for (int c = 0; c < b->log.nch; c++) {
+        if (b->log.signal[c] == C_DEPTH || b->log.signal[c] == C_FEED_CMD ||
+            b->log.signal[c] == C_RPM_CMD)
+            continue;
+        float q = b->log.signal[c] == C_RPM ? 0.1f : 1.0f;
+        for (size_t k = 0; k < b->log.n; k++)
+            b->log.v[c][k] = q * roundf(b->log.v[c][k] / q);
+    }
+    drl_explain_opts o;
+    drl_explain_default(&o);
+    drl_explain_result r;
+    drl_err e;
+    assert_int_equal(drl_explain(b->model, &b->log, &o, &r, &e), DRL_OK);
+    if (r.nfx) fail_msg("quantised clean log: %s on %s claimed",
+                        drl_fx_name(r.fx[0].kind), drl_col_names[r.fx[0].channel]);
+    for (int i = 0; i < r.nun; i++)
+        fail_msg("quantised clean log: %s on %s", r.un[i].periodic ? "periodic" : "unexplained",
+                 drl_col_names[r.un[i].channel]);
+    bench_free(b);
+}
+
 static void two_effects_on_two_channels_are_both_found(void **st)
 {
     (void)st;
@@ -330,6 +357,7 @@ int main(void)
         cmocka_unit_test(finds_each_effect_the_model_lacks),
         cmocka_unit_test(finds_effects_with_values_drawn_at_random),
         cmocka_unit_test(a_clean_log_gets_no_effect),
+        cmocka_unit_test(a_quantised_clean_log_gets_no_effect),
         cmocka_unit_test(two_effects_on_two_channels_are_both_found),
         cmocka_unit_test(a_periodic_disturbance_is_named_periodic_and_nothing_else),
         cmocka_unit_test(a_log_too_short_or_without_outputs_is_refused),

@@ -138,6 +138,28 @@ static void a_slew_limited_step_is_left_out(void **st)
     free(y);
 }
 
+/* a command that changes every sample (a ramp, a noisy signal) is not a
+ * step every sample: nothing overflows and the ramp yields no step */
+static void a_ramp_command_is_no_train_of_steps(void **st)
+{
+    (void)st;
+    size_t n = 4000;
+    float *u = malloc(n * sizeof *u), *y = malloc(n * sizeof *y);
+    assert_non_null(u);
+    assert_non_null(y);
+    for (size_t k = 0; k < n; k++) u[k] = y[k] = (float)(1000 + 0.01 * (double)k);
+    u[0] = NAN; /* and a missing first cell */
+    drl_ident_opts o;
+    drl_ident_default(&o);
+    drl_ident_result r;
+    drl_err e;
+    drl_status s = drl_identify(u, y, n, 0.0025, &o, &r, &e);
+    assert_int_equal(s, DRL_EINVAL);
+    assert_true(strstr(e.msg, "no step is long enough") != NULL);
+    free(u);
+    free(y);
+}
+
 static void a_log_without_steps_is_refused(void **st)
 {
     (void)st;
@@ -158,6 +180,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(identify_recovers_the_eight_rows_of_tables_4_and_5),
         cmocka_unit_test(a_slew_limited_step_is_left_out),
+        cmocka_unit_test(a_ramp_command_is_no_train_of_steps),
         cmocka_unit_test(a_log_without_steps_is_refused),
     };
     return cmocka_run_group_tests_name("ident", tests, NULL, NULL);

@@ -130,6 +130,9 @@ static void bad_input_gets_an_error_that_names_the_place(void **st)
         {"bad time", "time,FeedV,rpm\n0,1,2\n,1,2\n", "log.csv:3:1: expected the time in column 'time', found ''"},
         {"quote", "time,FeedV,rpm\n0,\"1,2\n", "log.csv:2:3: a quote that does not close"},
         {"hex", "time,FeedV,rpm\n0,0x10,2\n", "log.csv:2:3: expected a number in column 'FeedV', found '0x10'"},
+        {"duplicate", "time,FeedV,FeedV,rpm\n0,1,1,2\n", "log.csv:1:12: column 'FeedV' appears twice (also at column 6)"},
+        {"cr only", "time,FeedV,rpm\r0,1,2\r1,1,2\r", "log.csv:1:15: a carriage return inside a line"},
+        {"out of range", "time,FeedV,rpm\n0,1e300,2\n", "log.csv:2:3: 1e+300 in column 'FeedV' is out of range"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         drl_meas_opts o;
@@ -143,6 +146,61 @@ static void bad_input_gets_an_error_that_names_the_place(void **st)
         /* nothing is left allocated */
         for (int c = 0; c < DRL_MEAS_MAXCH; c++) assert_null(m.v[c]);
     }
+}
+
+static void a_nul_byte_is_refused_with_its_place(void **st)
+{
+    (void)st;
+    static const char text[] = "time,FeedV,rpm\n0,1,2\n1,2\0x,3\n";
+    drl_meas_opts o;
+    opts_feed(&o);
+    FILE *f = fmemopen((void *)text, sizeof text - 1, "r");
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(drl_meas_read_file(&m, f, "log.csv", &o, &e), DRL_EPARSE);
+    fclose(f);
+    assert_true(strstr(e.msg, "log.csv:3:4: a NUL byte") != NULL);
+}
+
+static void epoch_time_stamps_keep_the_log_step(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    char text[4096] = "time,FeedV,rpm\n";
+    for (int i = 0; i < 50; i++) {
+        size_t l = strlen(text);
+        snprintf(text + l, sizeof text - l, "%.4f,1,2\n", 1700000000.0 + 0.0025 * i);
+    }
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_OK);
+    assert_true(m.dx == 0.0025);
+    assert_int_equal(m.n, 50);
+    const float *f = drl_meas_series(&m, S_FEED);
+    for (size_t k = 0; k < m.n; k++) assert_true(fabsf(f[k] - 450) < 1e-3);
+    drl_meas_free(&m);
+}
+
+static void upsampling_bridges_the_rows_of_the_log(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    o.step = 0.0025; /* a 10 Hz log onto the model's 400 Hz */
+    char text[4096] = "time,FeedV,rpm\n";
+    for (int i = 0; i <= 20; i++) {
+        size_t l = strlen(text);
+        snprintf(text + l, sizeof text - l, "%g,1,2\n", 0.1 * i);
+    }
+    drl_meas m;
+    drl_err e;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_OK);
+    assert_int_equal(m.n, 801);
+    const float *f = drl_meas_series(&m, S_FEED);
+    for (size_t k = 0; k < m.n; k++)
+        if (!isfinite(f[k])) fail_msg("sample %zu missing", k);
+    drl_meas_free(&m);
 }
 
 static void a_missing_file_and_bad_mappings_are_refused(void **st)
@@ -218,6 +276,9 @@ int main(void)
         cmocka_unit_test(resamples_onto_the_model_step_by_linear_interpolation),
         cmocka_unit_test(bridges_short_gaps_and_leaves_long_ones_missing),
         cmocka_unit_test(bad_input_gets_an_error_that_names_the_place),
+        cmocka_unit_test(a_nul_byte_is_refused_with_its_place),
+        cmocka_unit_test(epoch_time_stamps_keep_the_log_step),
+        cmocka_unit_test(upsampling_bridges_the_rows_of_the_log),
         cmocka_unit_test(a_missing_file_and_bad_mappings_are_refused),
         cmocka_unit_test(a_long_log_is_bounded_by_its_limit),
         cmocka_unit_test(cuts_a_log_into_holes_and_leaves_out_the_cleaning_pass),
