@@ -125,6 +125,15 @@ typedef enum {
 } drl_replay_mode;
 
 #define DRL_MODEL_MAXFX 8
+/* The model's own parameters a script may mark free for explain to fit:
+ * the actuators' d.c. gains (factors on their outputs), the rotation
+ * pressure's c0 (psi) and c1 (psi per rpm), and the bit-loading droop
+ * (rpm per psi). */
+enum { DRL_FREE_FEED_GAIN, DRL_FREE_ROT_GAIN, DRL_FREE_C0, DRL_FREE_C1,
+       DRL_FREE_DROOP, DRL_NFREE };
+const char *drl_free_name(int id);
+int drl_free_find(const char *name); /* -1 when unknown */
+
 /* a model to replay: the drill (copied: its blocks keep state), the
  * stratigraphy (borrowed) and the effects added to it */
 typedef struct {
@@ -132,9 +141,14 @@ typedef struct {
     const drl_strata *strata;
     drl_replay_mode mode;
     double d0;                 /* start depth when the log has none, ft */
+    double feed_gain, rot_gain;/* factors on the actuators' outputs; 0 = 1 */
+    int nfree;                 /* parameters explain fits first */
+    int free_id[DRL_NFREE];
     int nfx;
     drl_fx fx[DRL_MODEL_MAXFX];
 } drl_model;
+double drl_model_get(const drl_model *md, int id);
+void drl_model_set(drl_model *md, int id, double v);
 
 /* Runs the model on the log's inputs (a time-indexed log whose step is a
  * whole number of 2.5 ms plant steps).  out[col], when not NULL, receives
@@ -243,6 +257,9 @@ typedef struct {
     double dbic[DRL_MODEL_MAXFX];
     int nun;
     drl_unexplained un[DRL_EXPLAIN_MAXCH];
+    int nfree;             /* the model's free parameters, fitted first */
+    int free_id[DRL_NFREE];
+    double free_before[DRL_NFREE], free_after[DRL_NFREE];
     int candidates;        /* candidates fitted */
     long replays;          /* model runs */
 } drl_explain_result;

@@ -10,6 +10,7 @@
 #include "drl_meas.h"
 #include "drl_tune.h"
 
+
 enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
        C_RN };
 
@@ -492,6 +493,65 @@ static double peak_line(const float *y, const float *yh, size_t n, double dx,
 
 /* ------------------------------------------------------- explain */
 
+typedef struct {
+    ctx *c;
+} freectx;
+
+static double free_cost(void *p, const double *x, double *con, int *abort)
+{
+    (void)con;
+    ctx *c = ((freectx *)p)->c;
+    if (c->failed) {
+        *abort = 1;
+        return 0;
+    }
+    for (int i = 0; i < c->md->nfree; i++) drl_model_set(c->md, c->md->free_id[i], x[i]);
+    double j;
+    if (score(c, &j, NULL, NULL)) {
+        c->failed = 0;
+        return DRL_OPT_BAD;
+    }
+    return j;
+}
+
+static drl_status fit_free(ctx *c, const drl_explain_opts *o, drl_explain_result *r,
+                           drl_err *err)
+{
+    drl_model *md = c->md;
+    drl_opt_cfg oc;
+    drl_opt_default(&oc);
+    snprintf(oc.algorithm, sizeof oc.algorithm, "LN_BOBYQA");
+    oc.n = md->nfree;
+    for (int i = 0; i < md->nfree; i++) {
+        int id = md->free_id[i];
+        double v = drl_model_get(md, id);
+        r->free_id[i] = id;
+        r->free_before[i] = v;
+        switch (id) {
+        case DRL_FREE_FEED_GAIN:
+        case DRL_FREE_ROT_GAIN: oc.lo[i] = 0.5 * v; oc.hi[i] = 2 * v; break;
+        case DRL_FREE_C0: oc.lo[i] = v - 1000; oc.hi[i] = v + 1000; break;
+        case DRL_FREE_C1: oc.lo[i] = 0; oc.hi[i] = 4 * v + 1; break;
+        default: oc.lo[i] = 0; oc.hi[i] = 0.05; break;
+        }
+        oc.x0[i] = v;
+    }
+    oc.max_evals = 60 * md->nfree + 60;
+    oc.xtol_rel = 1e-7;
+    oc.step = 0.05;
+    oc.interrupt = o->interrupt;
+    freectx fc = {c};
+    drl_opt_result res;
+    drl_status st = drl_opt_run(&oc, free_cost, &fc, &res, err);
+    if (st) return st;
+    for (int i = 0; i < md->nfree; i++) {
+        drl_model_set(md, md->free_id[i], res.x[i]);
+        r->free_after[i] = res.x[i];
+    }
+    r->nfree = md->nfree;
+    return DRL_OK;
+}
+
 static void free_ctx(ctx *c)
 {
     for (int i = 0; i < DRL_NCOLS; i++) {
@@ -601,6 +661,19 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         for (size_t k = 0; k < m->n; k++)
             nall += in_window(&c, k) && isfinite(c.y[j][k]) && isfinite(c.yh[j][k]);
     double nho = (double)nall - (double)nfit;
+    /* the model's own free parameters first: its calibration, before any
+     * effect is sought */
+    if (md->nfree > 0) {
+        drl_status st = fit_free(&c, o, r, err);
+        if (st) {
+            free_ctx(&c);
+            return st;
+        }
+        if (score(&c, &j0, &h0, &nfit)) {
+            free_ctx(&c);
+            return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
+        }
+    }
     /* candidates while they pay */
     while (md->nfx < o->max_effects && md->nfx < DRL_MODEL_MAXFX) {
         /* explained to the noise floor: nothing more to claim */

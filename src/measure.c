@@ -231,7 +231,35 @@ typedef struct {
     int nfx;
     drl_fx fx[DRL_MODEL_MAXFX];
     const char *drill_name, *strata_name;
+    int nfree, free_id[DRL_NFREE];   /* fitted by explain first */
+    int setmask;                     /* values given (set:) or fitted */
+    double set[DRL_NFREE];
 } modelspec;
+
+/* a free parameter's value in the language's units into the core's */
+static double free_value(interp *in, const node *at, const value *v, int id)
+{
+    char what[48];
+    snprintf(what, sizeof what, "model: '%s'", drl_free_name(id));
+    switch (id) {
+    case DRL_FREE_C0: return ev_want_num(in, at, v, DIM_PSI, what);
+    case DRL_FREE_C1: /* psi per rpm */
+        return ev_want_num(in, at, v, dim_div(DIM_PSI, DIM_RPM), what) / 60.0;
+    case DRL_FREE_DROOP: return ev_want_num(in, at, v, DIM_RPMPSI, what) * 60.0;
+    default: {
+        double x = ev_want_num(in, at, v, DIM_NONE, what);
+        if (!(x > 0)) ev_error(in, at, "%s: a gain is positive", what);
+        return x;
+    }
+    }
+}
+
+static void free_text(sbuf *s, int id, double v)
+{
+    sb_num(s, v);
+    sb_add(s, "%s", id == DRL_FREE_C0 ? " psi" : id == DRL_FREE_C1 ? " psi/rpm"
+                    : id == DRL_FREE_DROOP ? " rpm/psi" : "");
+}
 
 value ms_b_model(interp *in, const node *call, int argc, const value *argv,
                  const char *const *names, const int *nlens)
@@ -275,9 +303,44 @@ value ms_b_model(interp *in, const node *call, int argc, const value *argv,
                 m->fx[m->nfx++] = *(drl_fx *)ev_want_obj(in, it[j].at ? it[j].at : at,
                                                          &it[j], O_EFFECT,
                                                          "model: each effect");
+        } else if (IS("free")) {
+            const value *it = v->k == V_LIST ? v->items : v;
+            int n = v->k == V_LIST ? v->n : 1;
+            for (int j = 0; j < n; j++) {
+                char fn[32];
+                if (it[j].k != V_STR)
+                    ev_error(in, it[j].at ? it[j].at : at, "model: 'free' lists "
+                             "parameter names in quotes");
+                snprintf(fn, sizeof fn, "%.*s", it[j].slen, it[j].s);
+                int id = drl_free_find(fn);
+                if (id < 0)
+                    ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is not a "
+                             "free parameter (feed_gain, rot_gain, c0, c1, droop)", fn);
+                for (int q = 0; q < m->nfree; q++)
+                    if (m->free_id[q] == id)
+                        ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is "
+                                 "free twice", fn);
+                m->free_id[m->nfree++] = id;
+            }
+        } else if (IS("set")) {
+            if (v->k != V_REC || v->tkeys)
+                ev_error(in, at, "model: 'set' is a record, as in { feed_gain: "
+                         "0.9, c0: 400 psi }");
+            for (int j = 0; j < v->n; j++) {
+                char fn[32];
+                snprintf(fn, sizeof fn, "%.*s", v->klens[j], v->keys[j]);
+                int id = drl_free_find(fn);
+                if (id < 0)
+                    ev_error(in, v->items[j].at ? v->items[j].at : at, "model: "
+                             "'%s' is not a model parameter (feed_gain, rot_gain, "
+                             "c0, c1, droop)", fn);
+                m->set[id] = free_value(in, v->items[j].at ? v->items[j].at : at,
+                                        &v->items[j], id);
+                m->setmask |= 1 << id;
+            }
         } else {
             ev_error(in, at, "model: no field '%.*s' (drill, strata, mode, from, "
-                     "effects)", nm ? l : 1, nm ? nm : "?");
+                     "effects, free, set)", nm ? l : 1, nm ? nm : "?");
         }
 #undef IS
     }
@@ -306,6 +369,10 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
     md->d0 = ms->d0;
     md->nfx = ms->nfx;
     memcpy(md->fx, ms->fx, sizeof md->fx);
+    for (int id = 0; id < DRL_NFREE; id++)
+        if (ms->setmask & (1 << id)) drl_model_set(md, id, ms->set[id]);
+    md->nfree = ms->nfree;
+    memcpy(md->free_id, ms->free_id, sizeof md->free_id);
     return md;
 }
 
@@ -1078,6 +1145,11 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     if (!stt) {
         after->nfx = md->nfx;
         memcpy(after->fx, md->fx, sizeof after->fx);
+        for (int i = 0; i < res.nfree; i++) {
+            after->set[res.free_id[i]] = res.free_after[i];
+            after->setmask |= 1 << res.free_id[i];
+        }
+        after->nfree = 0; /* calibrated now */
     }
     free(md);
     if (in->o->interrupt) *in->o->interrupt = 0;
@@ -1089,6 +1161,13 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         "effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
         res.nfx == 1 ? "" : "s");
     sbuf js = {0}, fx = {0};
+    for (int i = 0; i < res.nfree; i++) {
+        sb_free(&fx);
+        free_text(&fx, res.free_id[i], res.free_before[i]);
+        sb_add(&fx, " -> ");
+        free_text(&fx, res.free_id[i], res.free_after[i]);
+        say(in, "  free %s: %s", drl_free_name(res.free_id[i]), fx.b);
+    }
     for (int i = 0; i < res.nfx; i++) {
         sb_free(&fx);
         fx_text(&fx, &res.fx[i]);
@@ -1124,6 +1203,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         rec_put(&ch, "rmse_after", sigv(c->rmse_after, c->channel), st);
         rec_put(&ch, "noise", sigv(c->noise, c->channel), st);
         rec_put(&chans, drl_col_names[c->channel], ch, st);
+    }
+    sb_add(&js, "},\n \"free\": {");
+    for (int i = 0; i < res.nfree; i++) {
+        sb_add(&js, "%s\"%s\": {\"before\": ", i ? ", " : "", drl_free_name(res.free_id[i]));
+        js_num(&js, res.free_before[i]);
+        sb_add(&js, ", \"after\": ");
+        js_num(&js, res.free_after[i]);
+        sb_add(&js, "}");
     }
     sb_add(&js, "},\n \"effects\": [");
     value found = ev_nil();
@@ -1177,7 +1264,19 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
            ms->mode == DRL_REPLAY_COMMANDS ? "commands" : "actuators");
     sb_add(&snip, "  from: ");
     sb_num(&snip, ms->d0);
-    sb_add(&snip, " ft, effects: [");
+    sb_add(&snip, " ft, ");
+    if (after->setmask) {
+        sb_add(&snip, "set: {");
+        int first = 1;
+        for (int id = 0; id < DRL_NFREE; id++) {
+            if (!(after->setmask & (1 << id))) continue;
+            sb_add(&snip, "%s %s: ", first ? "" : ",", drl_free_name(id));
+            free_text(&snip, id, after->set[id]);
+            first = 0;
+        }
+        sb_add(&snip, " },\n  ");
+    }
+    sb_add(&snip, "effects: [");
     for (int i = 0; i < after->nfx; i++) {
         sb_add(&snip, "%s\n    ", i ? "," : "");
         fx_text(&snip, &after->fx[i]);

@@ -19,6 +19,44 @@ static const char *const fx_pn[DRL_NFX][DRL_FX_MAXP] = {
     {"g"}, {"b"}, {"tau"}, {"up", "down"}, {"width"}, {"tau_up", "tau_down"},
     {"k"}, {"rate"}, {"top", "bottom", "factor"}};
 
+static const char *const free_names[DRL_NFREE] = {"feed_gain", "rot_gain",
+                                                  "c0", "c1", "droop"};
+
+const char *drl_free_name(int id)
+{
+    return id >= 0 && id < DRL_NFREE ? free_names[id] : NULL;
+}
+
+int drl_free_find(const char *name)
+{
+    for (int i = 0; i < DRL_NFREE; i++)
+        if (!strcmp(free_names[i], name)) return i;
+    return -1;
+}
+
+double drl_model_get(const drl_model *md, int id)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: return md->feed_gain > 0 ? md->feed_gain : 1;
+    case DRL_FREE_ROT_GAIN: return md->rot_gain > 0 ? md->rot_gain : 1;
+    case DRL_FREE_C0: return md->drill.cfg.c0;
+    case DRL_FREE_C1: return md->drill.cfg.c1;
+    case DRL_FREE_DROOP: return md->drill.cfg.droop;
+    }
+    return NAN;
+}
+
+void drl_model_set(drl_model *md, int id, double v)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: md->feed_gain = v; break;
+    case DRL_FREE_ROT_GAIN: md->rot_gain = v; break;
+    case DRL_FREE_C0: md->drill.cfg.c0 = v; break;
+    case DRL_FREE_C1: md->drill.cfg.c1 = v; break;
+    case DRL_FREE_DROOP: md->drill.cfg.droop = v; break;
+    }
+}
+
 const char *drl_fx_name(int k) { return k >= 0 && k < DRL_NFX ? fx_names[k] : NULL; }
 int drl_fx_nparams(int k) { return k >= 0 && k < DRL_NFX ? fx_np[k] : 0; }
 
@@ -124,6 +162,8 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
         return drl_err_set(err, st, "replay: %s", e2.msg);
     /* the effects */
     drl_plantcfg pcfg = md->drill.cfg;
+    double kf = md->feed_gain > 0 ? md->feed_gain : 1;
+    double kr = md->rot_gain > 0 ? md->rot_gain : 1;
     outfx ffx = {0}, rfx = {0};
     double db_feed = 0, db_rpm = 0, wear = 0, btop = 0, bbot = -1, bf = 1;
     double sens_g[DRL_NCOLS], sens_b[DRL_NCOLS], sens_d[DRL_NCOLS];
@@ -193,8 +233,8 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
         if (dm) depth = held(dm, k, &ld);
         for (long j = 0; j < sub; j++) {
             if (cmds) {
-                w = outfx_step(&ffx, drl_act_step(&md->drill.feed, ucf));
-                n = outfx_step(&rfx, drl_act_step(&md->drill.rot, ucr));
+                w = outfx_step(&ffx, kf * drl_act_step(&md->drill.feed, ucf));
+                n = outfx_step(&rfx, kr * drl_act_step(&md->drill.rot, ucr));
             } else {
                 double a = fm[k], b = rm[k];
                 if (isfinite(a)) w = a;

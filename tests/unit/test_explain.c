@@ -71,6 +71,9 @@ static float *series(drl_meas *m, int sig)
 /* the log: commands stepping every few seconds, the outputs of the model
  * with the effects fx, noise of 'level' times each channel's span, and a
  * sine of amplitude 'sine' (relative) at 'hz' on prot */
+/* the truth's own calibration, when a test sets it (0 / NaN: nominal) */
+static double truth_feed_gain = 0, truth_c0 = NAN;
+
 static bench *generate(const drl_fx *fx, int nfx, double level, double sine,
                        double hz, unsigned long long seed)
 {
@@ -85,6 +88,8 @@ static bench *generate(const drl_fx *fx, int nfx, double level, double sine,
     model_init(truth, &b->strata);
     truth->nfx = nfx;
     for (int i = 0; i < nfx; i++) truth->fx[i] = fx[i];
+    truth->feed_gain = truth_feed_gain;
+    if (!isnan(truth_c0)) truth->drill.cfg.c0 = truth_c0;
     drl_meas *m = &b->log;
     m->n = m->cap = (size_t)(SECONDS / DT);
     m->x0 = 0;
@@ -332,6 +337,36 @@ static void a_periodic_disturbance_is_named_periodic_and_nothing_else(void **st)
     bench_free(b);
 }
 
+/* the model's own parameters marked free are fitted first, then the
+ * effect it lacks is found */
+static void free_model_parameters_are_fitted_before_the_effects(void **st)
+{
+    (void)st;
+    truth_feed_gain = 0.9;
+    truth_c0 = 400;
+    drl_fx fx = {DRL_FX_GAIN, C_RPM, {0.85}};
+    bench *b = generate(&fx, 1, 0.005, 0, 0, 21);
+    truth_feed_gain = 0;
+    truth_c0 = NAN;
+    b->model->nfree = 2;
+    b->model->free_id[0] = DRL_FREE_FEED_GAIN;
+    b->model->free_id[1] = DRL_FREE_C0;
+    drl_explain_opts o;
+    drl_explain_default(&o);
+    drl_explain_result r;
+    drl_err e;
+    assert_int_equal(drl_explain(b->model, &b->log, &o, &r, &e), DRL_OK);
+    assert_int_equal(r.nfree, 2);
+    assert_true(fabs(r.free_after[0] - 0.9) < 0.009);
+    assert_true(fabs(r.free_after[1] - 400) < 4);
+    assert_int_equal(r.nfx, 1);
+    assert_true(r.fx[0].kind == DRL_FX_GAIN && r.fx[0].channel == C_RPM);
+    assert_true(fabs(r.fx[0].p[0] - 0.85) < 0.0085);
+    print_message("  free feed_gain %.4g (0.9), c0 %.4g psi (400); gain on rpm %.4g (0.85)\n",
+                  r.free_after[0], r.free_after[1], r.fx[0].p[0]);
+    bench_free(b);
+}
+
 static void a_log_too_short_or_without_outputs_is_refused(void **st)
 {
     (void)st;
@@ -360,6 +395,7 @@ int main(void)
         cmocka_unit_test(a_quantised_clean_log_gets_no_effect),
         cmocka_unit_test(two_effects_on_two_channels_are_both_found),
         cmocka_unit_test(a_periodic_disturbance_is_named_periodic_and_nothing_else),
+        cmocka_unit_test(free_model_parameters_are_fitted_before_the_effects),
         cmocka_unit_test(a_log_too_short_or_without_outputs_is_refused),
     };
     return cmocka_run_group_tests_name("explain", tests, NULL, NULL);
