@@ -31,9 +31,9 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev python3-pandas
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas
 
-.PHONY: all check test demo bench asan deps install uninstall clean \
+.PHONY: all check test demo bench asan deps install uninstall clean plctests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
 
 all: $(DRL)
@@ -60,8 +60,12 @@ EDIT_CFLAGS := -DDRL_EDITLINE
 endif
 endif
 
-$(DRL): src/main.c src/repl.c src/repl.h src/bar.c src/bar.h $(LIB)
-	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) -Isrc src/main.c src/repl.c src/bar.c $(LIB) $(LDLIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
+# the virtual PLC and drill I/O: libmodbus (LGPL), from pkg-config
+MODBUS_CFLAGS = $(shell pkg-config --cflags libmodbus 2>/dev/null)
+MODBUS_LIBS = $(shell pkg-config --libs libmodbus 2>/dev/null || echo -lmodbus)
+
+$(DRL): src/main.c src/repl.c src/repl.h src/bar.c src/bar.h src/plc.c src/plc.h $(LIB)
+	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) $(MODBUS_CFLAGS) -Isrc src/main.c src/repl.c src/bar.c src/plc.c $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
 
 $(BUILD)/tests:
 	mkdir -p $(BUILD)/tests
@@ -101,7 +105,14 @@ unit: $(UNIT_BIN)
 scorecard: $(SCORE_BIN)
 	$(SCORE_BIN)
 
-clitests: $(DRL)
+# the virtual PLC as a real server on 127.0.0.1, with a libmodbus client
+$(BUILD)/tests/test_plc: tests/plc/test_plc.c | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) $< $(MODBUS_LIBS) -lm $(LDFLAGS) -o $@
+
+plctests: $(DRL) $(BUILD)/tests/test_plc
+	DRL=$(DRL) $(BUILD)/tests/test_plc
+
+clitests: $(DRL) plctests
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/cli/measure.sh

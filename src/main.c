@@ -13,6 +13,7 @@
 #include "drl_thesis.h"
 #include "lang.h"
 #include "bar.h"
+#include "plc.h"
 #include "repl.h"
 
 #define DRL_VERSION "0.1.0"
@@ -49,6 +50,9 @@ static int usage(FILE *f, int code)
             "                           statements' file\n"
             "  check FILE               parse and check a script, no simulation\n"
             "  help TOPIC               a builtin's signature and what it does\n"
+            "  plc [--port N] [--bind ADDR] [--speed X] [--duration S]\n"
+            "                           a virtual drill (P&H 120A) behind a Modbus\n"
+            "                           TCP server on 127.0.0.1:1502; see drl(1)\n"
             "  demo                     run the Section 7.4 scenario; print each\n"
             "                           layer's tail beside the thesis\n"
             "  scenario SEC [--csv FILE] [--every N]\n"
@@ -538,6 +542,38 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("drl %s\n", DRL_VERSION);
         return EX_OKAY;
+    }
+    if (!strcmp(c, "plc")) {
+        plc_opts po = {"127.0.0.1", 1502, 1.0, 0};
+        for (int i = 2; i < argc; i++) {
+            const char *a = argv[i];
+            char *end = NULL;
+            if (!strcmp(a, "--port") && i + 1 < argc) {
+                long p = strtol(argv[++i], &end, 10);
+                if (*end || p < 1 || p > 65535) {
+                    fprintf(stderr, "%s: plc: --port expects 1 to 65535, got '%s'\n",
+                            prog, argv[i]);
+                    return EX_USAGE;
+                }
+                po.port = (int)p;
+            } else if (!strcmp(a, "--bind") && i + 1 < argc) {
+                po.bind = argv[++i];
+            } else if ((!strcmp(a, "--speed") || !strcmp(a, "--duration")) && i + 1 < argc) {
+                double x = strtod(argv[++i], &end);
+                if (*end || !(x > 0) || !isfinite(x)) {
+                    fprintf(stderr, "%s: plc: %s expects a positive number, got '%s'\n",
+                            prog, a, argv[i]);
+                    return EX_USAGE;
+                }
+                if (a[2] == 's') po.speed = x;
+                else po.duration = x;
+            } else {
+                fprintf(stderr, "%s: plc: unknown option '%s' (--port N, --bind ADDR, "
+                        "--speed X, --duration S)\n", prog, a);
+                return EX_USAGE;
+            }
+        }
+        return plc_main(&po);
     }
     if (!strcmp(c, "demo")) return cmd_demo();
     if (!strcmp(c, "scorecard")) return cmd_scorecard();

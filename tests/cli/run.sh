@@ -108,6 +108,9 @@ if grep -qx "examples/thesis-7-1.drl: ok" "$T/out"; then ok; else bad "check pri
 expect_exit help_builtin_is_0 0 "$DRL" help first_depth
 if grep -q "first_depth(signal, level, from = 0 ft)" "$T/out"; then ok; else bad "help shows the signature"; fi
 expect_exit help_unknown_builtin_is_64 64 "$DRL" help nosuch
+expect_exit plc_bad_port_is_64 64 "$DRL" plc --port 70000
+expect_err plc_bad_port_says_the_range "--port expects 1 to 65535, got '70000'"
+expect_exit plc_unknown_option_is_64 64 "$DRL" plc --frob
 
 # the demo prints the layer table beside the thesis
 expect_exit demo_is_0 0 "$DRL" demo

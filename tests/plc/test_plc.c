@@ -1,0 +1,172 @@
+/* test_plc.c - drl plc as a real server process on 127.0.0.1, talked to
+ * by a libmodbus client: the register map, the plant following the
+ * set-points in (scaled) real time, the uint16 copies, and a clean stop on
+ * SIGTERM.  Bounded: about 6 s of wall time. */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <stdint.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <modbus/modbus.h>
+
+/* float32 in two registers, word order ABCD (the high word first) */
+static void f32_set(float f, uint16_t *r)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    r[0] = (uint16_t)(u >> 16);
+    r[1] = (uint16_t)(u & 0xFFFF);
+}
+
+static float f32_get(const uint16_t *r)
+{
+    uint32_t u = ((uint32_t)r[0] << 16) | r[1];
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static int passed, failed;
+static void check(const char *name, int ok, const char *detail)
+{
+    if (ok) passed++;
+    else {
+        failed++;
+        printf("FAIL: %s %s\n", name, detail ? detail : "");
+    }
+}
+
+static void nap(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - floor(s)) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+int main(void)
+{
+    const char *drl = getenv("DRL") ? getenv("DRL") : "build/drl";
+    int port = 20000 + (int)(getpid() % 20000);
+    char ps[16];
+    snprintf(ps, sizeof ps, "%d", port);
+    int pfd[2];
+    if (pipe(pfd)) return 2;
+    pid_t pid = fork();
+    if (pid == 0) {
+        dup2(pfd[1], 1);
+        close(pfd[0]);
+        execl(drl, drl, "plc", "--port", ps, "--speed", "5", "--duration", "120",
+              (char *)NULL);
+        _exit(127);
+    }
+    close(pfd[1]);
+    FILE *out = fdopen(pfd[0], "r");
+    char line[256] = "";
+    int ready = out && fgets(line, sizeof line, out) && strstr(line, "listening on 127.0.0.1:");
+    check("plc_announces_its_address", ready, line);
+    if (!ready) {
+        kill(pid, SIGKILL);
+        waitpid(pid, NULL, 0);
+        printf("plc: %d passed, %d failed\n", passed, failed);
+        return 1;
+    }
+    modbus_t *c = modbus_new_tcp("127.0.0.1", port);
+    modbus_set_response_timeout(c, 1, 0);
+    int conn = modbus_connect(c) == 0;
+    check("client_connects_on_loopback", conn, modbus_strerror(errno));
+    uint16_t hr[4], in[26];
+    f32_set(2000.0f, hr + 0);
+    f32_set(100.0f, hr + 2);
+    check("writes_the_float_set_points", conn && modbus_write_registers(c, 0, 4, hr) == 4,
+          modbus_strerror(errno));
+    unsigned beat0 = 0;
+    double t0 = 0, d0 = 0;
+    if (conn && modbus_read_input_registers(c, 0, 26, in) == 26) {
+        beat0 = in[18];
+        t0 = f32_get(in + 0);
+        d0 = f32_get(in + 2);
+    }
+    /* 4 s of wall time at 5x: 20 s of plant time, several actuator time
+     * constants */
+    nap(4.0);
+    int got = conn && modbus_read_input_registers(c, 0, 26, in) == 26;
+    check("reads_the_input_registers", got, modbus_strerror(errno));
+    if (got) {
+        double t = f32_get(in + 0), depth = f32_get(in + 2);
+        double feed = f32_get(in + 4), rpm = f32_get(in + 6);
+        double prot = f32_get(in + 8), fset = f32_get(in + 14);
+        char b[200];
+        snprintf(b, sizeof b, "t %g -> %g", t0, t);
+        check("plant_time_runs_at_the_asked_speed", t - t0 > 15 && t - t0 < 25, b);
+        snprintf(b, sizeof b, "beat %u -> %u", beat0, (unsigned)in[18]);
+        check("heartbeat_advances", (uint16_t)(in[18] - beat0) > 1000, b);
+        /* the P&H 120A's drilling gains: feed 0.648, rotary 0.850 */
+        snprintf(b, sizeof b, "feed %g psi", feed);
+        check("feed_follows_its_set_point", fabs(feed / (0.648 * 2000) - 1) < 0.05, b);
+        snprintf(b, sizeof b, "rpm %g", rpm);
+        check("rpm_follows_its_set_point", fabs(rpm / (0.850 * 100) - 1) < 0.05, b);
+        snprintf(b, sizeof b, "depth %g -> %g ft, prot %g psi", d0, depth, prot);
+        check("the_drill_drills", depth > d0 + 0.1 && prot > 500, b);
+        check("set_point_is_echoed", fabs(fset - 2000) < 1e-3, NULL);
+        snprintf(b, sizeof b, "uint16 feed %u rpm x10 %u prot %u", in[20], in[21], in[22]);
+        check("uint16_copies_match", abs((int)in[20] - (int)lround(feed)) <= 2 &&
+              abs((int)in[21] - (int)lround(10 * rpm)) <= 20 &&
+              abs((int)in[22] - (int)lround(prot)) <= 20, b);
+    }
+    /* a second server on the same port cannot listen: 74 */
+    {
+        pid_t p2 = fork();
+        if (p2 == 0) {
+            int devnull = open("/dev/null", 1);
+            if (devnull >= 0) {
+                dup2(devnull, 1);
+                dup2(devnull, 2);
+            }
+            execl(drl, drl, "plc", "--port", ps, "--duration", "1", (char *)NULL);
+            _exit(127);
+        }
+        int st2 = -1;
+        for (int i = 0; i < 60 && waitpid(p2, &st2, WNOHANG) != p2; i++) {
+            nap(0.05);
+            st2 = -1;
+        }
+        if (st2 == -1) {
+            kill(p2, SIGKILL);
+            waitpid(p2, &st2, 0);
+        }
+        check("a_busy_port_is_74", WIFEXITED(st2) && WEXITSTATUS(st2) == 74, NULL);
+    }
+    /* a uint16 write replaces the float set-point */
+    uint16_t h4 = 1000, hr2[2];
+    int w = conn && modbus_write_register(c, 4, h4) == 1 &&
+            modbus_read_registers(c, 0, 2, hr2) == 2;
+    check("uint16_set_point_replaces_the_float", w && fabs(f32_get(hr2) - 1000) < 1e-3,
+          NULL);
+    modbus_close(c);
+    modbus_free(c);
+    kill(pid, SIGTERM);
+    int status = -1;
+    for (int i = 0; i < 40; i++) {
+        if (waitpid(pid, &status, WNOHANG) == pid) break;
+        nap(0.05);
+        status = -1;
+    }
+    if (status == -1) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        check("stops_on_sigterm_within_2_s", 0, NULL);
+    } else {
+        check("stops_on_sigterm_with_0", WIFEXITED(status) && WEXITSTATUS(status) == 0, NULL);
+        char l2[256] = "";
+        check("says_where_it_stopped", fgets(l2, sizeof l2, out) && strstr(l2, "stopped at t ="), l2);
+    }
+    fclose(out);
+    printf("plc: %d passed, %d failed\n", passed, failed);
+    return failed ? 1 : 0;
+}
