@@ -19,7 +19,7 @@ LDLIBS = $(NLOPT_LIBS) -lm
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c \
+           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
            src/builtin.c src/tuning.c src/measure.c src/json.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
@@ -38,7 +38,7 @@ DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev 
 
 all: $(DRL)
 
-HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/lang.h src/lang_int.h
+HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/drl_field.h src/lang.h src/lang_int.h
 $(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
