@@ -1122,16 +1122,6 @@ typedef struct {
     FILE *f;
 } csvctx;
 
-static const value *field(const value *r, const char *name, int *idx)
-{
-    int l = (int)strlen(name);
-    for (int i = 0; i < r->n; i++)
-        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l)) {
-            if (idx) *idx = i;
-            return &r->items[i];
-        }
-    return NULL;
-}
 
 /* the run log's sink: append, doubling the buffer; rows allocated here
  * in the language layer, never by the core's step loop */
@@ -1216,20 +1206,20 @@ void ev_run_cfg(interp *in, const node *at, const value *rec,
 {
     const value *v;
     char w[64];
-    if ((v = field(rec, "from", NULL))) {
+    if ((v = ev_field(rec, "from"))) {
         snprintf(w, sizeof w, "%s: 'from'", what);
         cfg->d0 = ev_want_num(in, v->at, v, DIM_FT, w);
     }
-    if ((v = field(rec, "limit", NULL))) {
+    if ((v = ev_field(rec, "limit"))) {
         snprintf(w, sizeof w, "%s: 'limit'", what);
         cfg->t_max = ev_want_num(in, v->at, v, DIM_S, w);
     }
-    if ((v = field(rec, "dt", NULL))) {
+    if ((v = ev_field(rec, "dt"))) {
         snprintf(w, sizeof w, "%s: 'dt'", what);
         cfg->dt = ev_want_num(in, v->at, v, DIM_S, w);
     }
     double log = 0.01;
-    if ((v = field(rec, "log", NULL))) {
+    if ((v = ev_field(rec, "log"))) {
         snprintf(w, sizeof w, "%s: 'log'", what);
         log = ev_want_num(in, v->at, v, DIM_S, w);
     }
@@ -1292,17 +1282,17 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                      rec->klens[i], rec->keys[i] ? rec->keys[i] : "?");
     }
     const value *v;
-    if (!(v = field(rec, "drill", NULL)))
+    if (!(v = ev_field(rec, "drill")))
         ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
     const void *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
-    if (!(v = field(rec, "strata", NULL)))
+    if (!(v = ev_field(rec, "strata")))
         ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
     drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
     drl_simcfg cfg;
     drl_simcfg_default(&cfg);
     cfg.t_max = 3600;
-    const value *cv = field(rec, "controller", NULL);
-    const value *fv = field(rec, "feed", NULL);
+    const value *cv = ev_field(rec, "controller");
+    const value *fv = ev_field(rec, "feed");
     drl_ctl *pctl = NULL;
     const drl_sched *fs = NULL, *rs = NULL;
     if (cv && fv)
@@ -1328,7 +1318,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "run %.*s: needs 'controller' (closed loop) or 'feed' "
                  "(open loop)", nlen, name);
     }
-    if ((v = field(rec, "rpm", NULL)))
+    if ((v = ev_field(rec, "rpm")))
         rs = ev_rpm_arg(in, v, &cfg, "run");
     else
         ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);

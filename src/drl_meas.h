@@ -187,6 +187,8 @@ drl_status drl_compare(const drl_meas *m, int col, const float *y_model,
  * differences (white noise of std s gives second differences of std
  * s sqrt 6), and never below a quantised log's LSB / sqrt 12 */
 double drl_noise_floor(const float *y, size_t n);
+/* qsort's comparison of doubles */
+int drl_cmp_double(const void *a, const void *b);
 
 /* ------------------------------------------------------ identify */
 

@@ -201,6 +201,11 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
 
 /* ------------------------------------------- generated stratigraphies */
 
+/* splitmix64: the next of a seeded stream, and a uniform draw in [0, 1)
+ * (generated stratigraphies and logs: the same seed, the same draws) */
+unsigned long long drl_splitmix64(unsigned long long *state);
+double drl_uniform(unsigned long long *state);
+
 /* nlayers layers of rocks picked at random from rocks[0..nrocks-1] (no
  * two neighbours alike when there is a choice), each tmin..tmax ft thick,
  * from 0 ft.  *state is a splitmix64 state: the same seed, the same

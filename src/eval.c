@@ -906,6 +906,58 @@ static void out(interp *in, const char *line)
     if (!in->dry && in->o->out) in->o->out(in->o->out_ctx, line);
 }
 
+void ev_say(interp *in, const char *fmt, ...)
+{
+    if (in->dry || !in->o->out) return;
+    char line[600];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    out(in, line);
+}
+
+void ev_say_lines(interp *in, const char *text)
+{
+    while (text && *text) {
+        const char *nl = strchr(text, '\n');
+        int n = nl ? (int)(nl - text) : (int)strlen(text);
+        ev_say(in, "%.*s", n, text);
+        if (!nl) break;
+        text = nl + 1;
+    }
+}
+
+const value *ev_field(const value *r, const char *name)
+{
+    int l = (int)strlen(name);
+    for (int i = 0; i < r->n; i++)
+        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l))
+            return &r->items[i];
+    return NULL;
+}
+
+void ev_check_fields(interp *in, const node *st, const value *rec,
+                     const char *what, const char *const *names, int n,
+                     const char *list)
+{
+    for (int i = 0; i < rec->n; i++) {
+        int ok = 0;
+        for (int k = 0; k < n; k++)
+            if ((int)strlen(names[k]) == rec->klens[i] &&
+                !memcmp(names[k], rec->keys[i], (size_t)rec->klens[i]))
+                ok = 1;
+        if (ok) continue;
+        const node *at = rec->items[i].at ? rec->items[i].at : st;
+        const char *near = ev_nearest(rec->keys[i], rec->klens[i], names, n);
+        if (near)
+            ev_error(in, at, "%s: unknown field '%.*s'; did you mean '%s'?", what,
+                     rec->klens[i], rec->keys[i], near);
+        ev_error(in, at, "%s: unknown field '%.*s' (%s)", what, rec->klens[i],
+                 rec->keys[i], list);
+    }
+}
+
 static void exec_stmt(interp *in, env *e, const node *st, const char *sfx);
 
 typedef struct { interp *in; env *e; } evctx;

@@ -199,12 +199,6 @@ static void band_start(ctx *c, double *top, double *bot, double *fac)
     }
 }
 
-static int cmpd_edges(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 static void snap_edges(ctx *c, fitctx *fc, drl_fx *slot, const float *d)
 {
     size_t n = c->m->n;
@@ -219,7 +213,7 @@ static void snap_edges(ctx *c, fitctx *fc, drl_fx *slot, const float *d)
         int m = 0;
         for (size_t j = k >= 4 ? k - 4 : 0; j <= k + 4 && j < n; j++)
             if (isfinite(d[j])) near[m++] = d[j];
-        qsort(near, (size_t)m, sizeof *near, cmpd_edges);
+        qsort(near, (size_t)m, sizeof *near, drl_cmp_double);
         double best = INFINITY, bx = p;
         for (int i = 0; i + 1 < m; i++) {
             if (near[i + 1] == near[i]) continue;
@@ -398,11 +392,6 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
 
 /* ------------------------------------------------------- spectrum */
 
-static int cmpd_public(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 static void fft(double *re, double *im, size_t n)
 {
@@ -481,7 +470,7 @@ static double peak_line(const float *y, const float *yh, size_t n, double dx,
         if (i >= 1 && (size_t)i < nb && labs(i - (long)best) > 2) loc[nl++] = pw[i];
     double med = 0;
     if (nl > 4) {
-        qsort(loc, (size_t)nl, sizeof *loc, cmpd_public);
+        qsort(loc, (size_t)nl, sizeof *loc, drl_cmp_double);
         med = loc[nl / 2];
     }
     free(re);

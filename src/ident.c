@@ -71,12 +71,6 @@ static double sse_of(void *ctx, const double *x, double *con, int *abort)
     return s;
 }
 
-static int cmpd(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* A response that climbs at one rate for long is a slew limit, not the
  * actuator's dynamics: a lag is at its top rate only at the start, a
  * drive that slews stays there for most of the move.  The top rate is
@@ -99,7 +93,7 @@ static int slew_limited(const float *y, const seg *g, double dx, double share)
                     ? (b - a) / ((double)w * dx) * (g->du > 0 ? 1 : -1) : 0;
         so[k] = sl[k];
     }
-    qsort(so, m, sizeof *so, cmpd);
+    qsort(so, m, sizeof *so, drl_cmp_double);
     double top = so[m * 98 / 100];
     size_t near = 0, move = 0;
     for (size_t k = 0; k < m; k++) {

@@ -83,6 +83,12 @@ void js_num(sbuf *s, double x)
     else sb_add(s, "null");
 }
 
+void js_field(sbuf *s, const char *key, double x)
+{
+    sb_add(s, ", \"%s\": ", key);
+    js_num(s, x);
+}
+
 int sb_write(const sbuf *s, const char *path)
 {
     FILE *f = fopen(path, "w");

@@ -32,6 +32,8 @@ void sb_free(sbuf *s);
 void sb_num(sbuf *s, double x);
 void js_str(sbuf *s, const char *t);
 void js_num(sbuf *s, double x);
+/* ', "key": x' */
+void js_field(sbuf *s, const char *key, double x);
 int sb_write(const sbuf *s, const char *path); /* 0, or -1 */
 
 /* ------------------------------------------------ source files */
@@ -288,6 +290,22 @@ void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
                   const char *what);
 int ev_sym_is(const value *v, const char *s);
 int ev_equal(const value *a, const value *b, int *eq);
+/* a record's field by name, or NULL */
+const value *ev_field(const value *r, const char *name);
+/* where a value was written, or dflt */
+static inline const node *ev_at(const value *v, const node *dflt)
+{
+    return v->at ? v->at : dflt;
+}
+/* a line of the script's output (nothing in check mode), and a text of
+ * several lines, one call each */
+void ev_say(interp *in, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void ev_say_lines(interp *in, const char *text);
+/* every field of rec is one of names[0..n); else an error with a
+ * nearest-match suggestion, or with the parenthetical list */
+void ev_check_fields(interp *in, const node *st, const value *rec,
+                     const char *what, const char *const *names, int n,
+                     const char *list);
 /* the candidate nearest to s[0..len) when it is close (a typo), else NULL */
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n);

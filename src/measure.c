@@ -12,52 +12,10 @@
 enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
        C_RN };
 
-static const value *fld(const value *r, const char *name)
-{
-    int l = (int)strlen(name);
-    for (int i = 0; i < r->n; i++)
-        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l))
-            return &r->items[i];
-    return NULL;
-}
-
-static const node *at_of(const value *v, const node *d) { return v->at ? v->at : d; }
-
-static void say(interp *in, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void say(interp *in, const char *fmt, ...)
-{
-    if (in->dry || !in->o->out) return;
-    char line[600];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(line, sizeof line, fmt, ap);
-    va_end(ap);
-    in->o->out(in->o->out_ctx, line);
-}
-
-static void known(interp *in, const node *st, const value *rec, const char *what,
-                  const char *const *names, int n, const char *list)
-{
-    for (int i = 0; i < rec->n; i++) {
-        int ok = 0;
-        for (int k = 0; k < n; k++)
-            if ((int)strlen(names[k]) == rec->klens[i] &&
-                !memcmp(names[k], rec->keys[i], (size_t)rec->klens[i]))
-                ok = 1;
-        if (ok) continue;
-        const char *near = ev_nearest(rec->keys[i], rec->klens[i], names, n);
-        if (near)
-            ev_error(in, at_of(&rec->items[i], st), "%s: unknown field '%.*s'; "
-                     "did you mean '%s'?", what, rec->klens[i], rec->keys[i], near);
-        ev_error(in, at_of(&rec->items[i], st), "%s: unknown field '%.*s' (it "
-                 "takes %s)", what, rec->klens[i], rec->keys[i], list);
-    }
-}
-
 static char *str_of(interp *in, const value *v, const node *st, const char *what)
 {
     if (v->k != V_STR)
-        ev_error(in, at_of(v, st), "%s: expected a string in quotes", what);
+        ev_error(in, ev_at(v, st), "%s: expected a string in quotes", what);
     char *s = ar_strndup(&in->a, v->s, (size_t)v->slen);
     if (!s) ev_error(in, st, "out of memory");
     return s;
@@ -69,7 +27,7 @@ static int signal_of(interp *in, const value *v, const node *st, const char *wha
     char *s = str_of(in, v, st, what);
     int c = drl_col_index(s);
     if (c < 0 || c == C_T || c >= 9)
-        ev_error(in, at_of(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
+        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
                  "rpm_cmd, rpm, rop, prot or rn)", what, s);
     return c;
 }
@@ -78,7 +36,7 @@ static int signal_of(interp *in, const value *v, const node *st, const char *wha
 static double sig_value(interp *in, const value *v, const node *st, int col,
                         const char *what)
 {
-    return ev_want_num(in, at_of(v, st), v, ev_col_dim(col), what) /
+    return ev_want_num(in, ev_at(v, st), v, ev_col_dim(col), what) /
            ev_col_scale(col);
 }
 
@@ -387,13 +345,13 @@ static value objv(okind k, void *p, const node *at);
 static const drl_meas *data_of(interp *in, const value *v, const node *st,
                                const char *what)
 {
-    const value *lv = v->k == V_REC ? fld(v, "log") : NULL;
+    const value *lv = v->k == V_REC ? ev_field(v, "log") : NULL;
     if (!lv) {
         char b[64];
-        ev_error(in, at_of(v, st), "%s: expected a data log (a data "
+        ev_error(in, ev_at(v, st), "%s: expected a data log (a data "
                  "statement's name), found %s", what, ev_kindname(v, b, sizeof b));
     }
-    return &((measres *)ev_want_obj(in, at_of(v, st), lv, O_DATA, what))->m;
+    return &((measres *)ev_want_obj(in, ev_at(v, st), lv, O_DATA, what))->m;
 }
 
 static value data_value(interp *in, const node *st, measres *l, const char *file)
@@ -444,18 +402,9 @@ static const char *script_path(interp *in, const node *st, const char *p)
     return out;
 }
 
-static unsigned long long rng_next(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
 static double gauss(unsigned long long *s)
 {
-    double a = (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
-    double b = (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
+    double a = drl_uniform(s), b = drl_uniform(s);
     return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
 }
 
@@ -489,26 +438,26 @@ static void write_csv(interp *in, const node *st, const drl_meas *m, const char 
 static void generate(interp *in, const node *st, const value *rec, measres *l)
 {
     const value *v;
-    modelspec *ms = ev_want_obj(in, at_of(fld(rec, "model"), st), fld(rec, "model"),
+    modelspec *ms = ev_want_obj(in, ev_at(ev_field(rec, "model"), st), ev_field(rec, "model"),
                                 O_MODEL, "data: 'model'");
     double dur = 60, step = 0.0025, noise = 0, amp = 0, hz = 0;
     unsigned long long seed = 1;
     int dist_col = C_PROT;
     const drl_sched *fs = NULL, *rs = NULL;
-    if ((v = fld(rec, "duration"))) dur = ev_want_num(in, at_of(v, st), v, DIM_S, "data: 'duration'");
-    if ((v = fld(rec, "step"))) step = ev_want_num(in, at_of(v, st), v, DIM_S, "data: 'step'");
-    if ((v = fld(rec, "noise"))) noise = ev_want_num(in, at_of(v, st), v, DIM_NONE, "data: 'noise'");
-    if ((v = fld(rec, "seed"))) seed = (unsigned long long)ev_want_num(in, at_of(v, st), v, DIM_NONE, "data: 'seed'");
-    if ((v = fld(rec, "feed_cmd"))) fs = ev_want_obj(in, at_of(v, st), v, O_SCHED, "data: 'feed_cmd'");
-    if ((v = fld(rec, "rpm_cmd"))) rs = ev_want_obj(in, at_of(v, st), v, O_SCHED, "data: 'rpm_cmd'");
-    if ((v = fld(rec, "disturb"))) {
+    if ((v = ev_field(rec, "duration"))) dur = ev_want_num(in, ev_at(v, st), v, DIM_S, "data: 'duration'");
+    if ((v = ev_field(rec, "step"))) step = ev_want_num(in, ev_at(v, st), v, DIM_S, "data: 'step'");
+    if ((v = ev_field(rec, "noise"))) noise = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'noise'");
+    if ((v = ev_field(rec, "seed"))) seed = (unsigned long long)ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'seed'");
+    if ((v = ev_field(rec, "feed_cmd"))) fs = ev_want_obj(in, ev_at(v, st), v, O_SCHED, "data: 'feed_cmd'");
+    if ((v = ev_field(rec, "rpm_cmd"))) rs = ev_want_obj(in, ev_at(v, st), v, O_SCHED, "data: 'rpm_cmd'");
+    if ((v = ev_field(rec, "disturb"))) {
         if (v->k != V_REC)
-            ev_error(in, at_of(v, st), "data: 'disturb' is { on: \"prot\", amp: "
+            ev_error(in, ev_at(v, st), "data: 'disturb' is { on: \"prot\", amp: "
                      "0.03, hz: 0.7 Hz }");
         const value *w;
-        if ((w = fld(v, "on"))) dist_col = signal_of(in, w, st, "data: 'disturb'");
-        if ((w = fld(v, "amp"))) amp = ev_want_num(in, at_of(w, st), w, DIM_NONE, "data: 'disturb' amp");
-        if ((w = fld(v, "hz"))) hz = ev_want_num(in, at_of(w, st), w, DIM_HZ, "data: 'disturb' hz");
+        if ((w = ev_field(v, "on"))) dist_col = signal_of(in, w, st, "data: 'disturb'");
+        if ((w = ev_field(v, "amp"))) amp = ev_want_num(in, ev_at(w, st), w, DIM_NONE, "data: 'disturb' amp");
+        if ((w = ev_field(v, "hz"))) hz = ev_want_num(in, ev_at(w, st), w, DIM_HZ, "data: 'disturb' hz");
     }
     if (!fs || !rs)
         ev_error(in, st, "data: a generated log needs 'feed_cmd' and 'rpm_cmd' "
@@ -569,19 +518,19 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                                     "hole", "surface", "min_footage",
                                     "model", "feed_cmd", "rpm_cmd", "duration",
                                     "noise", "seed", "disturb", "write"};
-    known(in, st, rec, "data", f, (int)(sizeof f / sizeof f[0]),
-          "file, time or depth, time_unit, skip, sep, missing, step, gap, "
+    ev_check_fields(in, st, rec, "data", f, (int)(sizeof f / sizeof f[0]),
+          "it takes file, time or depth, time_unit, skip, sep, missing, step, gap, "
           "columns, hole, surface and min_footage; or model, feed_cmd, rpm_cmd, duration, step, noise, seed, "
           "disturb, write");
     measres *l = new_log(in, st, name);
     const value *v;
-    if (fld(rec, "model")) {
-        if (fld(rec, "file") || fld(rec, "columns"))
+    if (ev_field(rec, "model")) {
+        if (ev_field(rec, "file") || ev_field(rec, "columns"))
             ev_error(in, st, "data: give 'file' (a log to read) or 'model' (a "
                      "log to generate), not both");
         /* a written log goes to --out DIR, else beside the script */
         const char *full = NULL;
-        if ((v = fld(rec, "write"))) {
+        if ((v = ev_field(rec, "write"))) {
             const char *p = str_of(in, v, st, "data: 'write'");
             if (in->o->out_dir && p[0] != '/') {
                 size_t n = strlen(in->o->out_dir) + strlen(p) + 2;
@@ -597,14 +546,14 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         if (in->dry) return data_value(in, st, l, full);
         if (full) {
             write_csv(in, st, &l->m, full);
-            say(in, "data %s: wrote %s (%zu samples, %d channels)", name, full,
+            ev_say(in, "data %s: wrote %s (%zu samples, %d channels)", name, full,
                 l->m.n, l->m.nch);
         }
         return data_value(in, st, l, full);
     } else {
         drl_meas_opts o;
         drl_meas_opts_default(&o);
-        if (!(v = fld(rec, "file")))
+        if (!(v = ev_field(rec, "file")))
             ev_error(in, st, "data %s: needs 'file' (a CSV log) or 'model' (to "
                      "generate one)", name);
         /* a file named in the script is beside it; another data
@@ -613,35 +562,35 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                            : v->at && v->at->k == N_STR
                                ? script_path(in, st, str_of(in, v, st, "data: 'file'"))
                                : str_of(in, v, st, "data: 'file'");
-        const value *tv = fld(rec, "time"), *dv = fld(rec, "depth");
+        const value *tv = ev_field(rec, "time"), *dv = ev_field(rec, "depth");
         if (!tv == !dv)
             ev_error(in, st, "data %s: name the index column: 'time' or "
                      "'depth'", name);
         o.by_depth = dv != NULL;
         snprintf(o.index, sizeof o.index, "%s", str_of(in, tv ? tv : dv, st, "data: the index"));
-        if ((v = fld(rec, "time_unit")))
-            o.index_scale = ev_want_num(in, at_of(v, st), v, o.by_depth ? DIM_FT : DIM_S,
+        if ((v = ev_field(rec, "time_unit")))
+            o.index_scale = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S,
                                         "data: 'time_unit'");
-        if ((v = fld(rec, "skip"))) {
-            double x = ev_want_num(in, at_of(v, st), v, DIM_NONE, "data: 'skip'");
+        if ((v = ev_field(rec, "skip"))) {
+            double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'skip'");
             if (!(x >= 0 && x < 1e6 && x == floor(x)))
-                ev_error(in, at_of(v, st), "data: 'skip' is a whole number of lines");
+                ev_error(in, ev_at(v, st), "data: 'skip' is a whole number of lines");
             o.skip = (int)x;
         }
-        if ((v = fld(rec, "sep"))) {
+        if ((v = ev_field(rec, "sep"))) {
             char *s = str_of(in, v, st, "data: 'sep'");
             if (strlen(s) != 1 || !strchr(",;\t", s[0]))
-                ev_error(in, at_of(v, st), "data: 'sep' is \",\", \";\" or a tab");
+                ev_error(in, ev_at(v, st), "data: 'sep' is \",\", \";\" or a tab");
             o.sep = s[0];
         }
-        if ((v = fld(rec, "missing")))
+        if ((v = ev_field(rec, "missing")))
             snprintf(o.missing, sizeof o.missing, "%s", str_of(in, v, st, "data: 'missing'"));
-        if ((v = fld(rec, "step")))
-            o.step = ev_want_num(in, at_of(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'step'");
-        if ((v = fld(rec, "gap")))
-            o.max_gap = ev_want_num(in, at_of(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'gap'");
-        if (!(v = fld(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
-            ev_error(in, v ? at_of(v, st) : st, "data %s: 'columns' maps signals "
+        if ((v = ev_field(rec, "step")))
+            o.step = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'step'");
+        if ((v = ev_field(rec, "gap")))
+            o.max_gap = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'gap'");
+        if (!(v = ev_field(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
+            ev_error(in, v ? ev_at(v, st) : st, "data %s: 'columns' maps signals "
                      "to the log's columns, as in { feed: \"FeedP\", rpm: "
                      "column(\"RPM\", scale = 1) }", name);
         drl_err e;
@@ -651,31 +600,31 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             snprintf(sg, sizeof sg, "%.*s", v->klens[i], v->keys[i]);
             int col = drl_col_index(sg);
             if (col < 0 || col == C_T || col >= 9)
-                ev_error(in, at_of(c, st), "data: no signal '%s' to map (depth, "
+                ev_error(in, ev_at(c, st), "data: no signal '%s' to map (depth, "
                          "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn)", sg);
             const char *cn;
             double scale = 1, off = 0;
             if (c->k == V_STR) {
                 cn = str_of(in, c, st, "data: a column");
-            } else if (c->k == V_REC && fld(c, "column")) {
-                cn = str_of(in, fld(c, "column"), st, "data: a column");
+            } else if (c->k == V_REC && ev_field(c, "column")) {
+                cn = str_of(in, ev_field(c, "column"), st, "data: a column");
                 /* scale carries the signal's unit per cell (a plain number:
                  * the signal's thesis unit); the offset the signal's unit */
-                const value *sv = fld(c, "scale"), *ov = fld(c, "offset");
+                const value *sv = ev_field(c, "scale"), *ov = ev_field(c, "offset");
                 if (sv) scale = sig_value(in, sv, st, col, "column: 'scale'");
                 if (ov) off = sig_value(in, ov, st, col, "column: 'offset'");
             } else {
-                ev_error(in, at_of(c, st), "data: '%s' maps to a column name in "
+                ev_error(in, ev_at(c, st), "data: '%s' maps to a column name in "
                          "quotes or column(\"name\", scale, offset)", sg);
             }
             if (drl_meas_map(&o, cn, col, scale, off, &e))
-                ev_error(in, at_of(c, st), "%s", e.msg);
+                ev_error(in, ev_at(c, st), "%s", e.msg);
         }
         /* check mode reads no file: a generated one does not exist yet */
         if (in->dry) {
-            if ((v = fld(rec, "hole"))) ev_want_num(in, at_of(v, st), v, DIM_NONE, "data: 'hole'");
-            if ((v = fld(rec, "surface"))) ev_want_num(in, at_of(v, st), v, DIM_FT, "data: 'surface'");
-            if ((v = fld(rec, "min_footage"))) ev_want_num(in, at_of(v, st), v, DIM_FT, "data: 'min_footage'");
+            if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
+            if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
+            if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");
             return data_value(in, st, l, path);
         }
         drl_status stt = drl_meas_read(&l->m, path, &o, &e);
@@ -684,23 +633,23 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                          : stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
             ev_error(in, st, "data %s: %s", name, e.msg);
         }
-        say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
+        ev_say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
             "%zu cells missing", name, l->m.rows, path, l->m.n, l->m.dx,
             o.by_depth ? "ft" : "s", l->m.nch, l->m.missing);
-        if ((v = fld(rec, "hole"))) {
+        if ((v = ev_field(rec, "hole"))) {
             /* one hole's drilling stretch of a long log (Section 4.2):
              * holes run collar to collar, a cleaning pass is left out */
-            double hn = ev_want_num(in, at_of(v, st), v, DIM_NONE, "data: 'hole'");
+            double hn = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
             double surf = 0.5, foot = 1.0;
             const value *w;
-            if ((w = fld(rec, "surface"))) surf = ev_want_num(in, at_of(w, st), w, DIM_FT, "data: 'surface'");
-            if ((w = fld(rec, "min_footage"))) foot = ev_want_num(in, at_of(w, st), w, DIM_FT, "data: 'min_footage'");
+            if ((w = ev_field(rec, "surface"))) surf = ev_want_num(in, ev_at(w, st), w, DIM_FT, "data: 'surface'");
+            if ((w = ev_field(rec, "min_footage"))) foot = ev_want_num(in, ev_at(w, st), w, DIM_FT, "data: 'min_footage'");
             drl_hole holes[256];
             int nh = 0;
             if (drl_meas_holes(&l->m, surf, foot, holes, 256, &nh, &e))
-                ev_error(in, at_of(v, st), "data %s: %s", name, e.msg);
+                ev_error(in, ev_at(v, st), "data %s: %s", name, e.msg);
             if (!(hn >= 1 && hn <= nh && hn == floor(hn)))
-                ev_error(in, at_of(v, st), "data %s: hole %g of %d in the log "
+                ev_error(in, ev_at(v, st), "data %s: hole %g of %d in the log "
                          "(holes are numbered from 1)", name, hn, nh);
             const drl_hole *h = &holes[(int)hn - 1];
             size_t cnt = h->i1 - h->i0 + 1;
@@ -708,7 +657,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                 memmove(l->m.v[c], l->m.v[c] + h->i0, cnt * sizeof(float));
             l->m.x0 += (double)h->i0 * l->m.dx;
             l->m.n = cnt;
-            say(in, "data %s: hole %d of %d, %.2f to %.2f ft, %zu samples from "
+            ev_say(in, "data %s: hole %d of %d, %.2f to %.2f ft, %zu samples from "
                 "%g %s", name, (int)hn, nh, h->d0, h->d1, cnt, l->m.x0,
                 o.by_depth ? "ft" : "s");
         }
@@ -795,12 +744,12 @@ static value placeholder_channels(interp *in, const node *st, const char *const 
 static value compare_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     static const char *const f[] = {"model", "data"};
-    known(in, st, rec, "compare", f, 2, "model and data");
-    if (!fld(rec, "model") || !fld(rec, "data"))
+    ev_check_fields(in, st, rec, "compare", f, 2, "it takes model and data");
+    if (!ev_field(rec, "model") || !ev_field(rec, "data"))
         ev_error(in, st, "compare %s: needs 'model' and 'data'", name);
-    const modelspec *ms = ev_want_obj(in, at_of(fld(rec, "model"), st), fld(rec, "model"),
+    const modelspec *ms = ev_want_obj(in, ev_at(ev_field(rec, "model"), st), ev_field(rec, "model"),
                                       O_MODEL, "compare: 'model'");
-    const drl_meas *m = data_of(in, fld(rec, "data"), st, "compare: 'data'");
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "compare: 'data'");
     static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
     int ins[2] = {ms->mode == DRL_REPLAY_COMMANDS ? C_FEED_CMD : C_FEED,
                   ms->mode == DRL_REPLAY_COMMANDS ? C_RPM_CMD : C_RPM};
@@ -831,10 +780,10 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
     sb_add(&js, ", \"samples\": %zu, \"channels\": {", m->n);
-    say(in, "compare %s: %zu samples every %g s, the model replayed on the "
+    ev_say(in, "compare %s: %zu samples every %g s, the model replayed on the "
         "measured %s", name, m->n, m->dx, ms->mode == DRL_REPLAY_COMMANDS
         ? "commands" : "feed and rpm");
-    say(in, "  %-8s %12s %8s %12s %12s %10s  %s", "channel", "rmse", "fit %",
+    ev_say(in, "  %-8s %12s %8s %12s %12s %10s  %s", "channel", "rmse", "fit %",
         "bias", "max error", "noise", "resid: lags outside the 99 % band");
     int first = 1;
     for (int c = 0; c < DRL_NCOLS; c++) {
@@ -857,21 +806,16 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
                                   drl_col_names[fs.input[j]], fs.nout_ccf[j]);
         char fit[16] = "-";
         if (isfinite(fs.fit)) snprintf(fit, sizeof fit, "%.2f", fs.fit);
-        say(in, "  %-8s %12.5g %8s %12.5g %12.5g %10.4g  %s", drl_col_names[c],
+        ev_say(in, "  %-8s %12.5g %8s %12.5g %12.5g %10.4g  %s", drl_col_names[c],
             fs.rmse, fit, fs.bias, fs.maxerr, fs.noise, lags);
         sb_add(&js, "%s\"%s\": {\"rmse\": ", first ? "" : ", ", drl_col_names[c]);
         first = 0;
         js_num(&js, fs.rmse);
-        sb_add(&js, ", \"fit\": ");
-        js_num(&js, fs.fit);
-        sb_add(&js, ", \"bias\": ");
-        js_num(&js, fs.bias);
-        sb_add(&js, ", \"max_error\": ");
-        js_num(&js, fs.maxerr);
-        sb_add(&js, ", \"noise\": ");
-        js_num(&js, fs.noise);
-        sb_add(&js, ", \"band\": ");
-        js_num(&js, fs.band);
+        js_field(&js, "fit", fs.fit);
+        js_field(&js, "bias", fs.bias);
+        js_field(&js, "max_error", fs.maxerr);
+        js_field(&js, "noise", fs.noise);
+        js_field(&js, "band", fs.band);
         sb_add(&js, ", \"acf_outside\": [");
         for (int i = 0; i < fs.nout_acf; i++) sb_add(&js, "%s%d", i ? ", " : "", fs.acf_out[i]);
         sb_add(&js, "], \"ccf_outside\": {");
@@ -895,6 +839,25 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     report_add(in, st, "compare", &js);
     sb_free(&js);
     return r;
+}
+
+/* a statement's .drl text: printed, and written to --out DIR/name.drl;
+ * on a write error the texts are freed before the error unwinds */
+static void put_snippet(interp *in, const node *st, const char *kind,
+                        const char *name, sbuf *snip, sbuf *js, sbuf *more)
+{
+    ev_say_lines(in, snip->b);
+    if (!in->o->out_dir) return;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name);
+    if (sb_write(snip, path)) {
+        sb_free(snip);
+        sb_free(js);
+        if (more) sb_free(more);
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "%s %s: cannot write '%s'", kind, name, path);
+    }
+    ev_say(in, "%s %s: wrote %s", kind, name, path);
 }
 
 /* ------------------------------------------------------- identify */
@@ -940,34 +903,34 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
 {
     static const char *const f[] = {"data", "input", "output", "order", "delay",
                                     "ts", "min_hold"};
-    known(in, st, rec, "identify", f, 7, "data, input, output, order, delay, ts, min_hold");
+    ev_check_fields(in, st, rec, "identify", f, 7, "it takes data, input, output, order, delay, ts, min_hold");
     const value *v;
-    if (!fld(rec, "data")) ev_error(in, st, "identify %s: needs 'data'", name);
-    const drl_meas *m = data_of(in, fld(rec, "data"), st, "identify: 'data'");
+    if (!ev_field(rec, "data")) ev_error(in, st, "identify %s: needs 'data'", name);
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "identify: 'data'");
     int ui = C_FEED_CMD, yo = C_FEED;
-    if ((v = fld(rec, "input"))) ui = signal_of(in, v, st, "identify: 'input'");
-    if ((v = fld(rec, "output"))) yo = signal_of(in, v, st, "identify: 'output'");
+    if ((v = ev_field(rec, "input"))) ui = signal_of(in, v, st, "identify: 'input'");
+    if ((v = ev_field(rec, "output"))) yo = signal_of(in, v, st, "identify: 'output'");
     drl_ident_opts o;
     drl_ident_default(&o);
-    if ((v = fld(rec, "order"))) {
-        double x = ev_want_num(in, at_of(v, st), v, DIM_NONE, "identify: 'order'");
+    if ((v = ev_field(rec, "order"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "identify: 'order'");
         if (x != 0 && x != 1 && x != 2)
-            ev_error(in, at_of(v, st), "identify: 'order' is 1, 2 or 0 (chosen by BIC)");
+            ev_error(in, ev_at(v, st), "identify: 'order' is 1, 2 or 0 (chosen by BIC)");
         o.order = (int)x;
     }
-    if ((v = fld(rec, "delay"))) {
-        if (v->k != V_BOOL) ev_error(in, at_of(v, st), "identify: 'delay' is true or false");
+    if ((v = ev_field(rec, "delay"))) {
+        if (v->k != V_BOOL) ev_error(in, ev_at(v, st), "identify: 'delay' is true or false");
         o.with_delay = v->b;
     }
-    if ((v = fld(rec, "ts"))) {
-        o.ts = ev_want_num(in, at_of(v, st), v, DIM_S, "identify: 'ts'");
+    if ((v = ev_field(rec, "ts"))) {
+        o.ts = ev_want_num(in, ev_at(v, st), v, DIM_S, "identify: 'ts'");
         if (!(o.ts > 0) || !isfinite(o.ts))
-            ev_error(in, at_of(v, st), "identify: 'ts' must be positive");
+            ev_error(in, ev_at(v, st), "identify: 'ts' must be positive");
     }
-    if ((v = fld(rec, "min_hold"))) {
-        o.min_hold = ev_want_num(in, at_of(v, st), v, DIM_S, "identify: 'min_hold'");
+    if ((v = ev_field(rec, "min_hold"))) {
+        o.min_hold = ev_want_num(in, ev_at(v, st), v, DIM_S, "identify: 'min_hold'");
         if (!(o.min_hold >= 0) || !isfinite(o.min_hold))
-            ev_error(in, at_of(v, st), "identify: 'min_hold' must be zero or more");
+            ev_error(in, ev_at(v, st), "identify: 'min_hold' must be zero or more");
     }
     value r = rec_new(in, st, 2);
     if (in->dry) {
@@ -994,10 +957,10 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
     if (drl_identify(u, y, m->n, m->dx, &o, &res, &e))
         ev_error(in, st, "identify %s: %s", name, e.msg);
     double ts = o.ts > 0 ? o.ts : m->dx;
-    say(in, "identify %s: %s from %s, %d steps used (%d too short, %d slew-limited)",
+    ev_say(in, "identify %s: %s from %s, %d steps used (%d too short, %d slew-limited)",
         name, drl_col_names[yo], drl_col_names[ui],
         res.up.steps + res.down.steps, res.dropped_short, res.dropped_slew);
-    say(in, "  %-10s %5s %5s %8s %8s %8s %9s %9s", "", "order", "steps", "tr s",
+    ev_say(in, "  %-10s %5s %5s %8s %8s %8s %9s %9s", "", "order", "steps", "tr s",
         "ts s", "gain", "-3 dB Hz", "rmse");
     sbuf js = {0}, snip = {0};
     sb_add(&js, "{\"name\": ");
@@ -1009,20 +972,16 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
     for (int d = 0; d < 2; d++) {
         const drl_ident_fit *fit = d ? &res.down : &res.up;
         if (!(d ? res.have_down : res.have_up)) continue;
-        say(in, "  %-10s %5d %5d %8.3f %8.3f %8.4f %9.4f %9.4g",
+        ev_say(in, "  %-10s %5d %5d %8.3f %8.3f %8.4f %9.4f %9.4g",
             d ? "decreases" : "increases", fit->order, fit->steps, fit->si.rise,
             fit->si.settle, fit->si.dcgain, fit->si.bw3db, fit->rmse);
         sb_add(&js, ", \"%s\": {\"order\": %d, \"steps\": %d, \"tr\": ", dir[d],
                fit->order, fit->steps);
         js_num(&js, fit->si.rise);
-        sb_add(&js, ", \"ts\": ");
-        js_num(&js, fit->si.settle);
-        sb_add(&js, ", \"gain\": ");
-        js_num(&js, fit->si.dcgain);
-        sb_add(&js, ", \"bw3db\": ");
-        js_num(&js, fit->si.bw3db);
-        sb_add(&js, ", \"rmse\": ");
-        js_num(&js, fit->rmse);
+        js_field(&js, "ts", fit->si.settle);
+        js_field(&js, "gain", fit->si.dcgain);
+        js_field(&js, "bw3db", fit->si.bw3db);
+        js_field(&js, "rmse", fit->rmse);
         sb_add(&js, "}");
         char tn[128];
         snprintf(tn, sizeof tn, "%s_%s", name, dir[d]);
@@ -1040,26 +999,7 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
     sb_add(&js, ", \"snippet\": ");
     js_str(&js, snip.b ? snip.b : "");
     sb_add(&js, "}");
-    char *line = snip.b;
-    while (line && *line) {
-        char *nl = strchr(line, '\n');
-        if (nl) *nl = 0;
-        say(in, "%s", line);
-        if (!nl) break;
-        *nl = '\n';
-        line = nl + 1;
-    }
-    if (in->o->out_dir) {
-        char path[4096];
-        snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name);
-        if (sb_write(&snip, path)) {
-            sb_free(&js);
-            sb_free(&snip);
-            in->status = DRL_SCRIPT_IO;
-            ev_error(in, st, "identify %s: cannot write '%s'", name, path);
-        }
-        say(in, "identify %s: wrote %s", name, path);
-    }
+    put_snippet(in, st, "identify", name, &snip, &js, NULL);
     sb_free(&snip);
     report_add(in, st, "identify", &js);
     sb_free(&js);
@@ -1100,28 +1040,28 @@ static void fx_text(sbuf *s, const drl_fx *fx)
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     static const char *const f[] = {"model", "data", "max_effects", "evals"};
-    known(in, st, rec, "explain", f, 4, "model, data, max_effects and evals");
-    if (!fld(rec, "model") || !fld(rec, "data"))
+    ev_check_fields(in, st, rec, "explain", f, 4, "it takes model, data, max_effects and evals");
+    if (!ev_field(rec, "model") || !ev_field(rec, "data"))
         ev_error(in, st, "explain %s: needs 'model' and 'data'", name);
-    const node *mat = at_of(fld(rec, "model"), st);
-    const modelspec *ms = ev_want_obj(in, mat, fld(rec, "model"), O_MODEL,
+    const node *mat = ev_at(ev_field(rec, "model"), st);
+    const modelspec *ms = ev_want_obj(in, mat, ev_field(rec, "model"), O_MODEL,
                                       "explain: 'model'");
-    const drl_meas *m = data_of(in, fld(rec, "data"), st, "explain: 'data'");
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "explain: 'data'");
     drl_explain_opts o;
     drl_explain_default(&o);
     const value *v;
-    if ((v = fld(rec, "max_effects"))) {
-        double x = ev_want_num(in, at_of(v, st), v, DIM_NONE, "explain: 'max_effects'");
+    if ((v = ev_field(rec, "max_effects"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'max_effects'");
         if (!(x >= 0 && x <= DRL_MODEL_MAXFX - ms->nfx && x == floor(x)))
-            ev_error(in, at_of(v, st), "explain: 'max_effects' is a whole number "
+            ev_error(in, ev_at(v, st), "explain: 'max_effects' is a whole number "
                      "from 0 to %d", DRL_MODEL_MAXFX - ms->nfx);
         o.max_effects = ms->nfx + (int)x;
     } else {
         o.max_effects = ms->nfx + 3;
     }
-    if ((v = fld(rec, "evals"))) {
-        double x = ev_want_num(in, at_of(v, st), v, DIM_NONE, "explain: 'evals'");
-        if (!(x >= 1 && x <= 1e6)) ev_error(in, at_of(v, st), "explain: 'evals' from 1");
+    if ((v = ev_field(rec, "evals"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'evals'");
+        if (!(x >= 1 && x <= 1e6)) ev_error(in, ev_at(v, st), "explain: 'evals' from 1");
         o.evals = (int)x;
     }
     o.interrupt = in->o->interrupt;
@@ -1157,7 +1097,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
         ev_error(in, st, "explain %s: %s", name, e.msg);
     }
-    say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: %d "
+    ev_say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: %d "
         "effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
         res.nfx == 1 ? "" : "s");
     sbuf js = {0}, fx = {0};
@@ -1166,14 +1106,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         free_text(&fx, res.free_id[i], res.free_before[i]);
         sb_add(&fx, " -> ");
         free_text(&fx, res.free_id[i], res.free_after[i]);
-        say(in, "  free %s: %s", drl_free_name(res.free_id[i]), fx.b);
+        ev_say(in, "  free %s: %s", drl_free_name(res.free_id[i]), fx.b);
     }
     for (int i = 0; i < res.nfx; i++) {
         sb_free(&fx);
         fx_text(&fx, &res.fx[i]);
-        say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
+        ev_say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
     }
-    say(in, "  %-8s %12s %12s %9s %9s %12s", "channel", "rmse before", "rmse after",
+    ev_say(in, "  %-8s %12s %12s %9s %9s %12s", "channel", "rmse before", "rmse after",
         "fit % b", "fit % a", "noise floor");
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
@@ -1185,18 +1125,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         char fb[16] = "-", fa[16] = "-"; /* a flat channel has no fit */
         if (isfinite(c->fit_before)) snprintf(fb, sizeof fb, "%.2f", c->fit_before);
         if (isfinite(c->fit_after)) snprintf(fa, sizeof fa, "%.2f", c->fit_after);
-        say(in, "  %-8s %12.5g %12.5g %9s %9s %12.5g", drl_col_names[c->channel],
+        ev_say(in, "  %-8s %12.5g %12.5g %9s %9s %12.5g", drl_col_names[c->channel],
             c->rmse_before, c->rmse_after, fb, fa, c->noise);
         sb_add(&js, "%s\"%s\": {\"rmse_before\": ", i ? ", " : "", drl_col_names[c->channel]);
         js_num(&js, c->rmse_before);
-        sb_add(&js, ", \"rmse_after\": ");
-        js_num(&js, c->rmse_after);
-        sb_add(&js, ", \"fit_before\": ");
-        js_num(&js, c->fit_before);
-        sb_add(&js, ", \"fit_after\": ");
-        js_num(&js, c->fit_after);
-        sb_add(&js, ", \"noise\": ");
-        js_num(&js, c->noise);
+        js_field(&js, "rmse_after", c->rmse_after);
+        js_field(&js, "fit_before", c->fit_before);
+        js_field(&js, "fit_after", c->fit_after);
+        js_field(&js, "noise", c->noise);
         sb_add(&js, "}");
         value ch = rec_new(in, st, 3);
         rec_put(&ch, "rmse_before", sigv(c->rmse_before, c->channel), st);
@@ -1208,8 +1144,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     for (int i = 0; i < res.nfree; i++) {
         sb_add(&js, "%s\"%s\": {\"before\": ", i ? ", " : "", drl_free_name(res.free_id[i]));
         js_num(&js, res.free_before[i]);
-        sb_add(&js, ", \"after\": ");
-        js_num(&js, res.free_after[i]);
+        js_field(&js, "after", res.free_after[i]);
         sb_add(&js, "}");
     }
     sb_add(&js, "},\n \"effects\": [");
@@ -1241,19 +1176,18 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     sb_add(&js, "],\n \"unexplained\": [");
     for (int i = 0; i < res.nun; i++) {
         const drl_unexplained *u = &res.un[i];
-        say(in, "  %s on %s: %s", u->periodic ? "periodic" : "unexplained",
+        ev_say(in, "  %s on %s: %s", u->periodic ? "periodic" : "unexplained",
             drl_col_names[u->channel], u->signature);
         sb_add(&js, "%s{\"kind\": \"%s\", \"channel\": \"%s\", \"frequency\": ",
                i ? ", " : "", u->periodic ? "periodic" : "unexplained",
                drl_col_names[u->channel]);
         js_num(&js, u->periodic ? u->freq : NAN);
-        sb_add(&js, ", \"excess\": ");
-        js_num(&js, u->excess);
+        js_field(&js, "excess", u->excess);
         sb_add(&js, ", \"signature\": ");
         js_str(&js, u->signature);
         sb_add(&js, "}");
     }
-    if (!res.nun) say(in, "  nothing left above the noise floor");
+    if (!res.nun) ev_say(in, "  nothing left above the noise floor");
     /* the model with its effects, as .drl */
     sbuf snip = {0};
     sb_add(&snip, "# %s: the model of %s with the effects drl explain found\n",
@@ -1285,27 +1219,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     sb_add(&js, "],\n \"model\": ");
     js_str(&js, snip.b ? snip.b : "");
     sb_add(&js, "}");
-    char *line = snip.b;
-    while (line && *line) {
-        char *nl = strchr(line, '\n');
-        if (nl) *nl = 0;
-        say(in, "%s", line);
-        if (!nl) break;
-        *nl = '\n';
-        line = nl + 1;
-    }
-    if (in->o->out_dir) {
-        char path[4096];
-        snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name);
-        if (sb_write(&snip, path)) {
-            sb_free(&snip);
-            sb_free(&js);
-            sb_free(&fx);
-            in->status = DRL_SCRIPT_IO;
-            ev_error(in, st, "explain %s: cannot write '%s'", name, path);
-        }
-        say(in, "explain %s: wrote %s", name, path);
-    }
+    put_snippet(in, st, "explain", name, &snip, &js, &fx);
     sb_free(&snip);
     sb_free(&fx);
     report_add(in, st, "explain", &js);

@@ -608,6 +608,24 @@ static int is_kind(const token *t)
     return 0;
 }
 
+/* run | tune | data | compare | identify | explain = keyword name record;
+ * a measured-data statement keeps its keyword in st.kind (the four share
+ * one node kind) */
+static node *named_record(parser *p, nkind k, const token *t, const char *kw,
+                          const char *what)
+{
+    node *n = mknode(p, k, t);
+    if (k == N_MEAS) {
+        n->u.st.kind = t->p;
+        n->u.st.klen = t->len;
+    }
+    next(p);
+    name_after(p, n, kw);
+    if (p->tok.t != T_LC) fail(p, &p->tok, "expected '{' to open %s", what);
+    n->u.st.v = record(p);
+    return n;
+}
+
 /* stmt = use | let | def | fndef | run | tune | data | compare | identify
  *      | explain | for | print | assert */
 static node *stmt(parser *p)
@@ -662,40 +680,25 @@ static node *stmt(parser *p)
         break;
     }
     case T_RUN:
-        n = mknode(p, N_RUN, &t);
-        next(p);
-        name_after(p, n, "run");
-        if (p->tok.t != T_LC)
-            fail(p, &p->tok, "expected '{' to open the run's fields, as in "
-                 "'run name { drill: ph120a, ... }'");
-        n->u.st.v = record(p);
+        n = named_record(p, N_RUN, &t, "run", "the run's fields, as in 'run "
+                         "name { drill: ph120a, ... }'");
         break;
     case T_TUNE:
-        /* tune = "tune" name record */
-        n = mknode(p, N_TUNE, &t);
-        next(p);
-        name_after(p, n, "tune");
-        if (p->tok.t != T_LC)
-            fail(p, &p->tok, "expected '{' to open the tune's fields, as in "
-                 "'tune name { controller: untuned, vary: { ... }, ... }'");
-        n->u.st.v = record(p);
+        n = named_record(p, N_TUNE, &t, "tune", "the tune's fields, as in "
+                         "'tune name { controller: untuned, vary: { ... }, ... }'");
         break;
     case T_DATA:
-    case T_COMPARE:
-    case T_IDENTIFY:
-    case T_EXPLAIN: {
-        /* data | compare | identify | explain = keyword name record */
-        n = mknode(p, N_MEAS, &t);
-        n->u.st.kind = t.p;
-        n->u.st.klen = t.len;
-        next(p);
-        name_after(p, n, t.t == T_DATA ? "data" : t.t == T_COMPARE ? "compare"
-                         : t.t == T_IDENTIFY ? "identify" : "explain");
-        if (p->tok.t != T_LC)
-            fail(p, &p->tok, "expected '{' to open the %.*s's fields", t.len, t.p);
-        n->u.st.v = record(p);
+        n = named_record(p, N_MEAS, &t, "data", "the data's fields");
         break;
-    }
+    case T_COMPARE:
+        n = named_record(p, N_MEAS, &t, "compare", "the compare's fields");
+        break;
+    case T_IDENTIFY:
+        n = named_record(p, N_MEAS, &t, "identify", "the identify's fields");
+        break;
+    case T_EXPLAIN:
+        n = named_record(p, N_MEAS, &t, "explain", "the explain's fields");
+        break;
     case T_FOR: {
         n = mknode(p, N_FOR, &t);
         next(p);

@@ -277,7 +277,7 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
 
 /* ------------------------------------------------------ comparison */
 
-static int cmpd(const void *a, const void *b)
+int drl_cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
@@ -295,7 +295,7 @@ double drl_noise_floor(const float *y, size_t n)
     }
     double s = NAN;
     if (cnt > 10) {
-        qsort(d, cnt, sizeof *d, cmpd);
+        qsort(d, cnt, sizeof *d, drl_cmp_double);
         /* the rms of the smallest 95 % (steps in the signal fall in the
          * rest): for Gaussian noise it is 0.871 of the whole rms, and a
          * second difference has sqrt 6 times the noise's spread.  A mean

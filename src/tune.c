@@ -432,7 +432,7 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
 
 /* ------------------------------------------- generated stratigraphies */
 
-static unsigned long long splitmix(unsigned long long *s)
+unsigned long long drl_splitmix64(unsigned long long *s)
 {
     unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
@@ -440,9 +440,9 @@ static unsigned long long splitmix(unsigned long long *s)
     return z ^ (z >> 31);
 }
 
-static double uniform(unsigned long long *s)
+double drl_uniform(unsigned long long *s)
 {
-    return (double)(splitmix(s) >> 11) * (1.0 / 9007199254740992.0);
+    return (double)(drl_splitmix64(s) >> 11) * (1.0 / 9007199254740992.0);
 }
 
 drl_status drl_strata_random(drl_strata *s, const drl_rock *rocks,
@@ -463,14 +463,14 @@ drl_status drl_strata_random(drl_strata *s, const drl_rock *rocks,
     double top = 0;
     int prev = -1;
     for (int i = 0; i < nlayers; i++) {
-        int k = (int)(uniform(state) * nrocks);
+        int k = (int)(drl_uniform(state) * nrocks);
         if (k >= nrocks) k = nrocks - 1;
         if (k == prev && nrocks > 1) /* a repeat would merge two layers */
-            k = (k + 1 + (int)(uniform(state) * (nrocks - 1))) % nrocks;
+            k = (k + 1 + (int)(drl_uniform(state) * (nrocks - 1))) % nrocks;
         drl_status st = drl_strata_add(s, top, &rocks[k], err);
         if (st) return st;
         prev = k;
-        top += tmin + (tmax - tmin) * uniform(state);
+        top += tmin + (tmax - tmin) * drl_uniform(state);
     }
     return DRL_OK;
 }

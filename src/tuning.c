@@ -16,28 +16,6 @@ static const char *const known_fields[] = {
     "evals", "time", "xtol", "ftol", "step", "seed", "scorecard"};
 #define NKNOWN ((int)(sizeof known_fields / sizeof known_fields[0]))
 
-static const value *fld(const value *r, const char *name)
-{
-    int l = (int)strlen(name);
-    for (int i = 0; i < r->n; i++)
-        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l))
-            return &r->items[i];
-    return NULL;
-}
-
-static void say(interp *in, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-static void say(interp *in, const char *fmt, ...)
-{
-    if (in->dry || !in->o->out) return;
-    char line[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(line, sizeof line, fmt, ap);
-    va_end(ap);
-    in->o->out(in->o->out_ctx, line);
-}
-
 /* ------------------------------------------------ units of parameters */
 
 /* the language's dimension of a core unit, and the factor from the
@@ -84,10 +62,6 @@ static void as_list(const value *v, const value **items, int *n)
     }
 }
 
-static const node *at_of(const value *v, const node *dflt)
-{
-    return v->at ? v->at : dflt;
-}
 
 static void js_cost(sbuf *s, const drl_costval *v, const drl_costcfg *c)
 {
@@ -252,10 +226,10 @@ static void check_set(interp *in, const node *at, const value *drills, int nd,
                       const value *strata, int ns, const value *rpms, int nr)
 {
     for (int d = 0; d < nd; d++)
-        ev_want_obj(in, at_of(&drills[d], at), &drills[d], O_DRILL,
+        ev_want_obj(in, ev_at(&drills[d], at), &drills[d], O_DRILL,
                     "tune: 'drill'");
     for (int s = 0; s < ns; s++)
-        ev_want_obj(in, at_of(&strata[s], at), &strata[s], O_STRATA,
+        ev_want_obj(in, ev_at(&strata[s], at), &strata[s], O_STRATA,
                     "tune: 'strata'");
     for (int r = 0; r < nr; r++) {
         drl_simcfg cfg;
@@ -272,14 +246,14 @@ static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
 {
     drl_err e;
     for (int d = 0; d < nd; d++) {
-        ev_drill_build(in, at_of(&drills[d], at), drills[d].obj, o->dr);
+        ev_drill_build(in, ev_at(&drills[d], at), drills[d].obj, o->dr);
         for (int s = 0; s < ns; s++)
             for (int r = 0; r < nr; r++) {
                 drl_simcfg cfg = *base;
                 const drl_sched *rs = ev_rpm_arg(in, &rpms[r], &cfg, "tune");
                 drl_status st = drl_tuner_scenario(t, &cfg, o->dr, strata[s].obj,
                                                    rs, &e);
-                if (st) fail(in, o, at_of(&strata[s], at), st, &e);
+                if (st) fail(in, o, ev_at(&strata[s], at), st, &e);
             }
     }
 }
@@ -288,33 +262,17 @@ value tn_tune(interp *in, const node *st, const char *tname,
               const value *rec, const node *until, env_eval_fn ev, void *ctx)
 {
     const char *name = tname;
-    for (int i = 0; i < rec->n; i++) {
-        int ok = 0;
-        for (int k = 0; k < NKNOWN; k++)
-            if ((int)strlen(known_fields[k]) == rec->klens[i] &&
-                !memcmp(known_fields[k], rec->keys[i], (size_t)rec->klens[i]))
-                ok = 1;
-        if (!ok) {
-            const char *near = ev_nearest(rec->keys[i], rec->klens[i],
-                                          known_fields, NKNOWN);
-            if (near)
-                ev_error(in, at_of(&rec->items[i], st), "tune: unknown field "
-                         "'%.*s'; did you mean '%s'?", rec->klens[i],
-                         rec->keys[i], near);
-            ev_error(in, at_of(&rec->items[i], st), "tune: unknown field "
-                     "'%.*s' (the fields are listed under 'tune' in "
-                     "lang/reference.md and drl(5))", rec->klens[i],
-                     rec->keys[i]);
-        }
-    }
+    ev_check_fields(in, st, rec, "tune", known_fields, NKNOWN,
+                    "the fields are listed under 'tune' in lang/reference.md "
+                    "and drl(5)");
     const value *v;
     /* the start */
-    if (!(v = fld(rec, "controller")))
+    if (!(v = ev_field(rec, "controller")))
         ev_error(in, st, "tune %s: needs 'controller', the starting point "
                  "(its other parameters stay as they are)", name);
-    const drl_ctlspec *start = ev_want_obj(in, at_of(v, st), v, O_CTL,
+    const drl_ctlspec *start = ev_want_obj(in, ev_at(v, st), v, O_CTL,
                                            "tune: 'controller'");
-    const node *ctl_at = at_of(v, st);
+    const node *ctl_at = ev_at(v, st);
     char from_name[160];
     if (ctl_at->k == N_NAME)
         snprintf(from_name, sizeof from_name, "'%.*s'", ctl_at->u.str.len,
@@ -326,21 +284,21 @@ value tn_tune(interp *in, const node *st, const char *tname,
     /* the cost */
     drl_costcfg cc;
     drl_costcfg_default(&cc);
-    if ((v = fld(rec, "cost"))) {
+    if ((v = ev_field(rec, "cost"))) {
         if (v->k != V_REC || v->tkeys)
-            ev_error(in, at_of(v, st), "tune: 'cost' is a record of weights, "
+            ev_error(in, ev_at(v, st), "tune: 'cost' is a record of weights, "
                      "as in '{ iae: 1, rn_peak: 0.5 }'");
         memset(cc.w, 0, sizeof cc.w);
         for (int i = 0; i < v->n; i++) {
             const value *w = &v->items[i];
             int term = drl_term_find(v->keys[i], (size_t)v->klens[i]);
             if (term < 0)
-                ev_error(in, at_of(w, st), "tune: no cost term '%.*s' (the "
+                ev_error(in, ev_at(w, st), "tune: no cost term '%.*s' (the "
                          "terms are iae, ise, itae, rn_peak, prot_over and "
                          "time)", v->klens[i], v->keys[i]);
-            double x = ev_want_num(in, at_of(w, st), w, DIM_NONE, "tune: a cost weight");
+            double x = ev_want_num(in, ev_at(w, st), w, DIM_NONE, "tune: a cost weight");
             if (!(x >= 0) || !isfinite(x))
-                ev_error(in, at_of(w, st), "tune: a cost weight must be zero "
+                ev_error(in, ev_at(w, st), "tune: a cost weight must be zero "
                          "or positive, found %g", x);
             cc.w[term] = x;
         }
@@ -351,9 +309,9 @@ value tn_tune(interp *in, const node *st, const char *tname,
     cc.limit[DRL_LIM_RN] = 2 * start->p.rn_set;
     cc.limit[DRL_LIM_FEED] = start->rn.umax > start->prot.umax ? start->rn.umax
                                                                 : start->prot.umax;
-    if ((v = fld(rec, "limits"))) {
+    if ((v = ev_field(rec, "limits"))) {
         if (v->k != V_REC || v->tkeys)
-            ev_error(in, at_of(v, st), "tune: 'limits' is a record, as in "
+            ev_error(in, ev_at(v, st), "tune: 'limits' is a record, as in "
                      "'{ prot: 3300 psi, rn: 1 in/rev, feed: 3000 psi }'");
         for (int i = 0; i < v->n; i++) {
             const value *w = &v->items[i];
@@ -363,7 +321,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
                     !memcmp(drl_limit_name(k), v->keys[i], (size_t)v->klens[i]))
                     l = k;
             if (l < 0)
-                ev_error(in, at_of(w, st), "tune: no limit '%.*s' (the limits "
+                ev_error(in, ev_at(w, st), "tune: no limit '%.*s' (the limits "
                          "are prot, rn and feed)", v->klens[i], v->keys[i]);
             if (ev_sym_is(w, "none")) {
                 cc.limit[l] = 0;
@@ -371,45 +329,45 @@ value tn_tune(interp *in, const node *st, const char *tname,
             }
             char what[40];
             snprintf(what, sizeof what, "tune: limit '%s'", drl_limit_name(l));
-            double x = to_core(in, at_of(w, st), w->k == V_NUM ? w->x : NAN,
+            double x = to_core(in, ev_at(w, st), w->k == V_NUM ? w->x : NAN,
                                w->k == V_NUM ? w->d : DIM_NONE,
                                l == DRL_LIM_RN ? "in/rev" : "psi", what);
             if (w->k != V_NUM || !(x > 0) || !isfinite(x))
-                ev_error(in, at_of(w, st), "%s: expected a positive quantity "
+                ev_error(in, ev_at(w, st), "%s: expected a positive quantity "
                          "or none", what);
             cc.limit[l] = x;
         }
     }
-    if ((v = fld(rec, "constraints"))) {
+    if ((v = ev_field(rec, "constraints"))) {
         if (ev_sym_is(v, "nlopt")) cc.nlopt_constraints = 1;
         else if (!ev_sym_is(v, "penalty"))
-            ev_error(in, at_of(v, st), "tune: 'constraints' is penalty (a "
+            ev_error(in, ev_at(v, st), "tune: 'constraints' is penalty (a "
                      "cost added per unit of violation) or nlopt (NLopt's "
                      "own constraint handling)");
     }
-    if ((v = fld(rec, "penalty"))) {
-        cc.penalty = ev_want_num(in, at_of(v, st), v, DIM_NONE, "tune: 'penalty'");
+    if ((v = ev_field(rec, "penalty"))) {
+        cc.penalty = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "tune: 'penalty'");
         if (!(cc.penalty >= 0) || !isfinite(cc.penalty))
-            ev_error(in, at_of(v, st), "tune: 'penalty' must be zero or positive");
+            ev_error(in, ev_at(v, st), "tune: 'penalty' must be zero or positive");
     }
-    if ((v = fld(rec, "window"))) {
+    if ((v = ev_field(rec, "window"))) {
         if (v->k != V_WINDOW)
-            ev_error(in, at_of(v, st), "tune: 'window' is a window such as "
+            ev_error(in, ev_at(v, st), "tune: 'window' is a window such as "
                      "'time 2 s .. 600 s' or 'depth 0.5 ft .. 5 ft'");
         cc.window = 1;
         cc.window_depth = v->b;
         cc.win_lo = v->x;
         cc.win_hi = v->hi;
     }
-    if ((v = fld(rec, "combine"))) {
+    if ((v = ev_field(rec, "combine"))) {
         if (ev_sym_is(v, "worst")) cc.worst = 1;
         else if (!(v->k == V_BUILTIN && !strcmp(v->bi->name, "mean")))
-            ev_error(in, at_of(v, st), "tune: 'combine' is mean or worst");
+            ev_error(in, ev_at(v, st), "tune: 'combine' is mean or worst");
     }
     int any = 0;
     for (int i = 0; i < DRL_NTERMS; i++) any |= cc.w[i] > 0;
     if (!any)
-        ev_error(in, fld(rec, "cost") ? at_of(fld(rec, "cost"), st) : st,
+        ev_error(in, ev_field(rec, "cost") ? ev_at(ev_field(rec, "cost"), st) : st,
                  "tune: the cost has no term with a positive weight");
 
     /* the search */
@@ -421,12 +379,12 @@ value tn_tune(interp *in, const node *st, const char *tname,
     static const char *const algs[3] = {"algorithm", "global", "local"};
     char *dst[3] = {oc.algorithm, oc.global, oc.local};
     for (int k = 0; k < 3; k++) {
-        if (!(v = fld(rec, algs[k]))) continue;
+        if (!(v = ev_field(rec, algs[k]))) continue;
         if (v->k != V_STR)
-            ev_error(in, at_of(v, st), "tune: '%s' is an NLopt algorithm's "
+            ev_error(in, ev_at(v, st), "tune: '%s' is an NLopt algorithm's "
                      "name in quotes, as in \"LN_SBPLX\"", algs[k]);
         if (v->slen >= 31)
-            ev_error(in, at_of(v, st), "tune: unknown NLopt algorithm '%.*s'",
+            ev_error(in, ev_at(v, st), "tune: unknown NLopt algorithm '%.*s'",
                      v->slen, v->s);
         char nm[32];
         snprintf(nm, sizeof nm, "%.*s", v->slen, v->s);
@@ -434,33 +392,33 @@ value tn_tune(interp *in, const node *st, const char *tname,
         for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints && k == 0; l++)
             ncon += cc.limit[l] > 0;
         if (drl_opt_algorithm_check(nm, k == 1, ncon, &e))
-            ev_error(in, at_of(v, st), "tune: %s", e.msg);
+            ev_error(in, ev_at(v, st), "tune: %s", e.msg);
         if (k == 2 && strncmp(nm + (strncmp(nm, "NLOPT_", 6) ? 0 : 6), "LN", 2))
-            ev_error(in, at_of(v, st), "tune: 'local' is an LN_ algorithm");
+            ev_error(in, ev_at(v, st), "tune: 'local' is an LN_ algorithm");
         memcpy(dst[k], nm, sizeof nm);
     }
     if (oc.local[0] && !drl_opt_uses_local(oc.algorithm) &&
         !(oc.global[0] && drl_opt_uses_local(oc.global)))
-        ev_error(in, at_of(fld(rec, "local"), st), "tune: 'local' is the "
+        ev_error(in, ev_at(ev_field(rec, "local"), st), "tune: 'local' is the "
                  "sub-optimiser of AUGLAG or MLSL, and neither runs here");
-    if ((v = fld(rec, "evals"))) oc.max_evals = (long)whole(in, v, 1, "tune: 'evals'");
-    if ((v = fld(rec, "global_evals")))
+    if ((v = ev_field(rec, "evals"))) oc.max_evals = (long)whole(in, v, 1, "tune: 'evals'");
+    if ((v = ev_field(rec, "global_evals")))
         oc.global_evals = (long)whole(in, v, 1, "tune: 'global_evals'");
-    if ((v = fld(rec, "seed"))) oc.seed = (unsigned long)whole(in, v, 0, "tune: 'seed'");
-    if ((v = fld(rec, "time"))) {
-        oc.max_time = ev_want_num(in, at_of(v, st), v, DIM_S, "tune: 'time'");
+    if ((v = ev_field(rec, "seed"))) oc.seed = (unsigned long)whole(in, v, 0, "tune: 'seed'");
+    if ((v = ev_field(rec, "time"))) {
+        oc.max_time = ev_want_num(in, ev_at(v, st), v, DIM_S, "tune: 'time'");
         if (!(oc.max_time > 0) || !isfinite(oc.max_time))
-            ev_error(in, at_of(v, st), "tune: 'time' must be positive");
+            ev_error(in, ev_at(v, st), "tune: 'time' must be positive");
     }
     static const char *const tols[3] = {"xtol", "ftol", "step"};
     double *tv[3] = {&oc.xtol_rel, &oc.ftol_rel, &oc.step};
     for (int k = 0; k < 3; k++) {
-        if (!(v = fld(rec, tols[k]))) continue;
+        if (!(v = ev_field(rec, tols[k]))) continue;
         char what[32];
         snprintf(what, sizeof what, "tune: '%s'", tols[k]);
-        double x = ev_want_num(in, at_of(v, st), v, DIM_NONE, what);
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, what);
         if (k < 2 ? !(x >= 0 && x < 1) : !(x > 0 && x <= 1))
-            ev_error(in, at_of(v, st), "%s: expected a fraction %s, found %g",
+            ev_error(in, ev_at(v, st), "%s: expected a fraction %s, found %g",
                      what, k < 2 ? "from 0 up to 1" : "in (0, 1]", x);
         *tv[k] = x;
     }
@@ -468,24 +426,24 @@ value tn_tune(interp *in, const node *st, const char *tname,
         const char *g = oc.global + (strncmp(oc.global, "NLOPT_", 6) ? 0 : 6);
         if (strcmp(g, "GN_ISRES") && strcmp(g, "GN_ORIG_DIRECT") &&
             strcmp(g, "GN_ORIG_DIRECT_L"))
-            ev_error(in, at_of(fld(rec, "global"), st),
+            ev_error(in, ev_at(ev_field(rec, "global"), st),
                      "tune: with constraints: nlopt the global pass needs an "
                      "algorithm that takes constraints (GN_ISRES, "
                      "GN_ORIG_DIRECT, GN_ORIG_DIRECT_L)");
     }
     int scorecard = 1;
-    if ((v = fld(rec, "scorecard"))) {
+    if ((v = ev_field(rec, "scorecard"))) {
         if (v->k != V_BOOL)
-            ev_error(in, at_of(v, st), "tune: 'scorecard' is true or false");
+            ev_error(in, ev_at(v, st), "tune: 'scorecard' is true or false");
         scorecard = v->b;
     }
 
     const drl_ctlspec *ref = NULL;
     const node *ref_at = st;
     char ref_name[120] = "controller";
-    if ((v = fld(rec, "reference"))) {
-        ref = ev_want_obj(in, at_of(v, st), v, O_CTL, "tune: 'reference'");
-        ref_at = at_of(v, st);
+    if ((v = ev_field(rec, "reference"))) {
+        ref = ev_want_obj(in, ev_at(v, st), v, O_CTL, "tune: 'reference'");
+        ref_at = ev_at(v, st);
         if (ref_at->k == N_NAME)
             snprintf(ref_name, sizeof ref_name, "'%.*s'",
                      ref_at->u.str.len < 100 ? ref_at->u.str.len : 100,
@@ -497,24 +455,24 @@ value tn_tune(interp *in, const node *st, const char *tname,
     }
 
     /* what is varied */
-    if (!(v = fld(rec, "vary")))
+    if (!(v = ev_field(rec, "vary")))
         ev_error(in, st, "tune %s: needs 'vary', the parameters to tune and "
                  "their bounds, as in 'vary: { rn_kp: logscale(100 .. 20000) }'",
                  name);
     const value *vary = v;
     if (vary->k != V_REC || vary->tkeys)
-        ev_error(in, at_of(vary, st), "tune: 'vary' is a record of parameter "
+        ev_error(in, ev_at(vary, st), "tune: 'vary' is a record of parameter "
                  "ranges, as in '{ rn_kp: logscale(100 .. 20000), rn_kv: 0 .. "
                  "500 }'");
     if (vary->n == 0)
-        ev_error(in, at_of(vary, st), "tune: 'vary' names no parameter");
+        ev_error(in, ev_at(vary, st), "tune: 'vary' names no parameter");
     if (vary->n > DRL_OPT_MAXN)
-        ev_error(in, at_of(vary, st), "tune: at most %d parameters at once",
+        ev_error(in, ev_at(vary, st), "tune: at most %d parameters at once",
                  DRL_OPT_MAXN);
     varinfo vi[DRL_OPT_MAXN];
     for (int i = 0; i < vary->n; i++) {
         const value *r = &vary->items[i];
-        const node *rat = at_of(r, st);
+        const node *rat = ev_at(r, st);
         int id = drl_tune_param(vary->keys[i], (size_t)vary->klens[i]);
         if (id < 0) {
             const char *names[64];
@@ -557,15 +515,15 @@ value tn_tune(interp *in, const node *st, const char *tname,
     ev_run_cfg(in, st, rec, until, ev, ctx, &base, "tune");
     const value *drills, *strata, *rpms, *held = NULL;
     int nd, ns, nr, nh = 0;
-    if (!(v = fld(rec, "drill"))) ev_error(in, st, "tune %s: needs 'drill'", name);
+    if (!(v = ev_field(rec, "drill"))) ev_error(in, st, "tune %s: needs 'drill'", name);
     as_list(v, &drills, &nd);
-    const node *drill_at = at_of(v, st);
-    if (!(v = fld(rec, "strata"))) ev_error(in, st, "tune %s: needs 'strata'", name);
+    const node *drill_at = ev_at(v, st);
+    if (!(v = ev_field(rec, "strata"))) ev_error(in, st, "tune %s: needs 'strata'", name);
     as_list(v, &strata, &ns);
-    const node *strata_at = at_of(v, st);
-    if (!(v = fld(rec, "rpm"))) ev_error(in, st, "tune %s: needs 'rpm'", name);
+    const node *strata_at = ev_at(v, st);
+    if (!(v = ev_field(rec, "rpm"))) ev_error(in, st, "tune %s: needs 'rpm'", name);
     as_list(v, &rpms, &nr);
-    const node *rpm_at = at_of(v, st);
+    const node *rpm_at = ev_at(v, st);
     if (nd == 0 || ns == 0 || nr == 0)
         ev_error(in, nd == 0 ? drill_at : ns == 0 ? strata_at : rpm_at,
                  "tune %s: the scenario set is empty (every drill x every "
@@ -574,9 +532,9 @@ value tn_tune(interp *in, const node *st, const char *tname,
         ev_error(in, st, "tune %s: %d scenarios; at most %d", name, nd * ns * nr,
                  DRL_TUNE_MAXSC);
     const node *held_at = NULL;
-    if ((v = fld(rec, "held_out"))) {
+    if ((v = ev_field(rec, "held_out"))) {
         as_list(v, &held, &nh);
-        held_at = at_of(v, st);
+        held_at = ev_at(v, st);
         if (nh == 0)
             ev_error(in, held_at, "tune %s: 'held_out' is an empty list of "
                      "strata", name);
@@ -600,7 +558,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
     for (int i = 0; i < vary->n; i++) {
         int id = drl_tune_param(vary->keys[i], (size_t)vary->klens[i]);
         stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
-        if (stt) fail(in, &o, at_of(&vary->items[i], st), stt, &e);
+        if (stt) fail(in, &o, ev_at(&vary->items[i], st), stt, &e);
     }
     add_scenarios(in, &o, o.t, drill_at, drills, nd, strata, ns, rpms, nr, &base);
     if (held) {
@@ -691,29 +649,29 @@ value tn_tune(interp *in, const node *st, const char *tname,
              cc.nlopt_constraints && !drl_opt_takes_constraints(oc.algorithm)
                  ? "AUGLAG around " : "", oc.algorithm, "");
     if (!in->dry) {
-        say(in, "tune %s: %s%s%s, %ld evaluations (%ld simulations) in %.2f s: %s",
+        ev_say(in, "tune %s: %s%s%s, %ld evaluations (%ld simulations) in %.2f s: %s",
             name, oc.global[0] ? oc.global : "", oc.global[0] ? " then " : "",
             alg_desc, res.opt.evals, res.sims, res.opt.seconds,
             res.opt.stop);
-        say(in, "  %s", head);
+        ev_say(in, "  %s", head);
         if (ref)
-            say(in, "  reference %s: cost %.6g; the tuned cost is %.1f %% %s",
+            ev_say(in, "  reference %s: cost %.6g; the tuned cost is %.1f %% %s",
                 ref_name, rf.total, fabs(pct(rf.total, res.after.total)),
                 res.after.total <= rf.total ? "lower" : "higher");
         char rh_col[24] = "";
         if (ref) snprintf(rh_col, sizeof rh_col, " %12s", "reference");
-        say(in, "  %-10s %12s%s %12s", "", "start", rh_col, "tuned");
+        ev_say(in, "  %-10s %12s%s %12s", "", "start", rh_col, "tuned");
         for (int i = 0; i < DRL_NTERMS; i++) {
             if (!(cc.w[i] > 0)) continue;
             if (ref) snprintf(rh_col, sizeof rh_col, " %12.6g", rf.term[i]);
-            say(in, "  %-10s %12.6g%s %12.6g   (weight %g)", drl_term_name(i),
+            ev_say(in, "  %-10s %12.6g%s %12.6g   (weight %g)", drl_term_name(i),
                 res.before.term[i], rh_col, res.after.term[i], cc.w[i]);
         }
         static const char *const lu[DRL_NLIMS] = {"psi", "in/rev", "psi"};
         for (int l = 0; l < DRL_NLIMS; l++) {
             if (!(cc.limit[l] > 0)) continue;
             if (ref) snprintf(rh_col, sizeof rh_col, " %12.4g", rf.peak[l]);
-            say(in, "  peak %-5s %12.4g%s %12.4g   (limit %g %s, %s)%s",
+            ev_say(in, "  peak %-5s %12.4g%s %12.4g   (limit %g %s, %s)%s",
                 drl_limit_name(l), res.before.peak[l], rh_col, res.after.peak[l],
                 cc.limit[l], lu[l], cc.nlopt_constraints ? "NLopt constraint"
                                                         : "penalty",
@@ -723,7 +681,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
             if (ref)
                 snprintf(rh_col, sizeof rh_col, " %12.6g",
                          drl_tune_get(ref, o.t->var[i].id));
-            say(in, "  %-10s %12.6g%s %12.6g   [%g .. %g%s%s%s]%s", vi[i].name,
+            ev_say(in, "  %-10s %12.6g%s %12.6g   [%g .. %g%s%s%s]%s", vi[i].name,
                 vi[i].start, rh_col, vi[i].tuned, vi[i].lo, vi[i].hi,
                 *vi[i].unit ? " " : "", vi[i].unit,
                 vi[i].log ? ", log" : "",
@@ -731,17 +689,17 @@ value tn_tune(interp *in, const node *st, const char *tname,
         }
         if (o.ho) {
             if (ref) snprintf(rh_col, sizeof rh_col, " %12.6g", rh.total);
-            say(in, "  %-10s %12.6g%s %12.6g   (held out: %d scenario%s, "
+            ev_say(in, "  %-10s %12.6g%s %12.6g   (held out: %d scenario%s, "
                 "%+.1f %%)", "cost", hb.total, rh_col, ha.total, nho,
                 nho == 1 ? "" : "s", pct(hb.total, ha.total));
         }
         if (have_sc) {
-            say(in, "  Section 7.4 scorecard on the 7.4 set-up, start%s -> "
+            ev_say(in, "  Section 7.4 scorecard on the 7.4 set-up, start%s -> "
                 "tuned:", ref ? " / reference" : "");
             for (int i = 0; i < DRL_NCLAIMS74; i++) {
                 if (ref) snprintf(rh_col, sizeof rh_col, " / %s",
                                   claim_word(c2[i].pass));
-                say(in, "    %-4s %s%s -> %s  %s", c1[i].id,
+                ev_say(in, "    %-4s %s%s -> %s  %s", c1[i].id,
                     claim_word(c0[i].pass), ref ? rh_col : "",
                     claim_word(c1[i].pass), c1[i].got);
             }
@@ -749,18 +707,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
     }
     /* the snippet */
     snippet(&o.snip, name, from_name, best, head);
-    if (!in->dry) {
-        /* print it as it is written: ready to paste */
-        char *line = o.snip.b;
-        while (line && *line) {
-            char *nl = strchr(line, '\n');
-            if (nl) *nl = 0;
-            say(in, "%s", line);
-            if (!nl) break;
-            *nl = '\n';
-            line = nl + 1;
-        }
-    }
+    ev_say_lines(in, o.snip.b); /* as it is written: ready to paste */
     if (!in->dry && in->o->out_dir) {
         char path[4096];
         if (snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name) >=
@@ -778,7 +725,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
             in->status = DRL_SCRIPT_IO;
             ev_error(in, st, "tune %s: cannot write '%s'", name, path);
         }
-        say(in, "tune %s: wrote %s", name, path);
+        ev_say(in, "tune %s: wrote %s", name, path);
     }
     /* JSON */
     if (!in->dry && in->o->json_path &&
@@ -809,12 +756,9 @@ value tn_tune(interp *in, const node *st, const char *tname,
             sb_add(s, "%s\"%s\": {\"unit\": \"%s\", \"start\": ", i ? ", " : "",
                    vi[i].name, vi[i].unit);
             js_num(s, vi[i].start);
-            sb_add(s, ", \"tuned\": ");
-            js_num(s, vi[i].tuned);
-            sb_add(s, ", \"lo\": ");
-            js_num(s, vi[i].lo);
-            sb_add(s, ", \"hi\": ");
-            js_num(s, vi[i].hi);
+            js_field(s, "tuned", vi[i].tuned);
+            js_field(s, "lo", vi[i].lo);
+            js_field(s, "hi", vi[i].hi);
             sb_add(s, ", \"log\": %s, \"start_outside\": %s}",
                    vi[i].log ? "true" : "false", vi[i].clamped ? "true" : "false");
         }
@@ -822,18 +766,15 @@ value tn_tune(interp *in, const node *st, const char *tname,
         js_cost(s, &res.before, &cc);
         sb_add(s, ",\n  \"after\": ");
         js_cost(s, &res.after, &cc);
-        sb_add(s, ", \"change_percent\": ");
-        js_num(s, pct(res.before.total, res.after.total));
+        js_field(s, "change_percent", pct(res.before.total, res.after.total));
         sb_add(s, "},\n \"reference\": ");
         if (ref) {
             sb_add(s, "{\"name\": ");
             js_str(s, ref_name);
             sb_add(s, ", \"cost\": ");
             js_cost(s, &rf, &cc);
-            sb_add(s, ", \"tuned_change_percent\": ");
-            js_num(s, pct(rf.total, res.after.total));
-            sb_add(s, ", \"held_out_cost\": ");
-            js_num(s, rh.total);
+            js_field(s, "tuned_change_percent", pct(rf.total, res.after.total));
+            js_field(s, "held_out_cost", rh.total);
             sb_add(s, "}");
         } else {
             sb_add(s, "null");
@@ -848,8 +789,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
             js_num(s, cc.limit[l]);
             sb_add(s, ", \"unit\": \"%s\", \"peak_before\": ", lu[l]);
             js_num(s, res.before.peak[l]);
-            sb_add(s, ", \"peak_after\": ");
-            js_num(s, res.after.peak[l]);
+            js_field(s, "peak_after", res.after.peak[l]);
             sb_add(s, ", \"met\": %s}", isnan(res.after.viol[l]) ? "null"
                                        : res.after.viol[l] > 0 ? "false" : "true");
         }
@@ -859,8 +799,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
             js_cost(s, &hb, &cc);
             sb_add(s, ", \"after\": ");
             js_cost(s, &ha, &cc);
-            sb_add(s, ", \"change_percent\": ");
-            js_num(s, pct(hb.total, ha.total));
+            js_field(s, "change_percent", pct(hb.total, ha.total));
             sb_add(s, "}");
         } else {
             sb_add(s, "null");
@@ -907,10 +846,10 @@ value tn_tune(interp *in, const node *st, const char *tname,
         write_json(in, st);
     }
     if (res.opt.interrupted)
-        say(in, "tune %s: interrupted after %ld evaluations; the best point "
+        ev_say(in, "tune %s: interrupted after %ld evaluations; the best point "
             "so far is kept", name, res.opt.evals);
     if (res.after.total > res.before.total)
-        say(in, "tune %s: the result costs more than the start, which lies "
+        ev_say(in, "tune %s: the result costs more than the start, which lies "
             "outside the bounds", name);
     release(&o);
     /* a Ctrl-C during the figures after the search is spent too */

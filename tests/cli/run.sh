@@ -1,26 +1,7 @@
 #!/bin/sh
 # CLI tests: exit codes, located error messages, and the CSV log read back
 # by pandas.  Prints "N passed, M failed" and exits non-zero on a failure.
-DRL=${DRL:-build/drl}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect_exit NAME CODE CMD...: the command exits with CODE
-expect_exit() {
-    name=$1 code=$2
-    shift 2
-    "$@" >"$T/out" 2>"$T/err"
-    got=$?
-    if [ "$got" -eq "$code" ]; then ok; else bad "$name: exit $got, expected $code"; cat "$T/err"; fi
-}
-# expect_err NAME TEXT: the last command's stderr holds TEXT exactly
-expect_err() {
-    if grep -qF -- "$2" "$T/err"; then ok; else bad "$1: stderr lacks '$2'"; cat "$T/err"; fi
-}
+. "$(dirname "$0")/lib.sh"
 
 # with no command, drl reads a session from standard input (here: none)
 expect_exit no_command_reads_stdin_as_a_session 0 "$DRL" </dev/null

@@ -1,23 +1,7 @@
 #!/bin/sh
 # drl tune from the command line: the JSON report (read back by Python),
 # the .drl snippet used again, repeatable seeds, and the errors.
-DRL=${DRL:-build/drl}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-expect_exit() {
-    name=$1 code=$2
-    shift 2
-    "$@" >"$T/out" 2>"$T/err"
-    got=$?
-    if [ "$got" -eq "$code" ]; then ok; else bad "$name: exit $got, expected $code"; cat "$T/err"; fi
-}
-expect_err() {
-    if grep -qF -- "$2" "$T/err"; then ok; else bad "$1: stderr lacks '$2'"; cat "$T/err"; fi
-}
+. "$(dirname "$0")/lib.sh"
 PY=/usr/bin/python3
 
 # the example with a small budget: report, snippet, JSON
