@@ -14,14 +14,14 @@ WARN += -Werror
 endif
 ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
 NLOPT_LIBS = $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
-LDLIBS = $(NLOPT_LIBS) -lm
+LDLIBS = $(NLOPT_LIBS) $(MODBUS_LIBS) -lm
 
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c \
+           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c src/drv.c src/drv_modbus.c src/field.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/tuning.c src/measure.c src/json.c src/script.c src/textfile.c
+           src/builtin.c src/tuning.c src/measure.c src/fieldlang.c src/json.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl
@@ -31,16 +31,16 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll
 
-.PHONY: all check test demo bench asan deps install uninstall clean plctests \
+.PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
 
 all: $(DRL)
 
 HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/drl_field.h src/lang.h src/lang_int.h
 $(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
-	$(CC) $(ALL_CFLAGS) -c $< -o $@
+	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -c $< -o $@
 
 $(LIB): $(CORE_OBJ)
 	rm -f $@
@@ -109,10 +109,19 @@ scorecard: $(SCORE_BIN)
 $(BUILD)/tests/test_plc: tests/plc/test_plc.c | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) $< $(MODBUS_LIBS) -lm $(LDFLAGS) -o $@
 
-plctests: $(DRL) $(BUILD)/tests/test_plc
-	DRL=$(DRL) $(BUILD)/tests/test_plc
+# drl's own Modbus driver against the same server
+$(BUILD)/tests/test_drv: tests/plc/test_drv.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
 
-clitests: $(DRL) plctests
+plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv
+	DRL=$(DRL) $(BUILD)/tests/test_plc
+	DRL=$(DRL) $(BUILD)/tests/test_drv
+
+# field runs against a real drl plc process, with faults injected
+fieldtests: $(DRL)
+	DRL=$(DRL) sh tests/field/run.sh
+
+clitests: $(DRL) plctests fieldtests
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/cli/measure.sh
@@ -143,12 +152,16 @@ demo: deps $(DRL)
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
 bench: $(DRL)
-	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas build/lto/bench_field
 	DRL=$(DRL) build/lto/bench
 	build/lto/bench_tune
 	build/lto/bench_meas build/bench_1h.csv
+	build/lto/bench_field $(DRL) 10
 
 $(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/bench_field: tests/bench/bench_field.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/bench_tune: tests/bench/bench_tune.c $(LIB) | $(BUILD)/tests
@@ -172,7 +185,7 @@ FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_DIR = $(BUILD)/fuzz
 FUZZ_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fno-omit-frame-pointer \
-              -Isrc -DFUZZ_STDLIB='"stdlib"'
+              -Isrc -DFUZZ_STDLIB='"stdlib"' $(MODBUS_CFLAGS)
 FUZZ_BIN = $(FUZZ_DIR)/fuzz_lang
 FUZZ_REPLAY_BIN = $(FUZZ_DIR)/replay_lang
 

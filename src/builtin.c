@@ -7,91 +7,80 @@
 
 #include "lang_int.h"
 
-typedef struct {
-    interp *in;
-    const node *call;
-    const char *fname;
-    int argc;
-    const value *argv;
-    const char *const *names;
-    const int *nlens;
-    unsigned used;
-} args;
-
 /* every builtin starts here; nan_arg tracks placeholders of unsimulated
  * runs among its arguments */
 #define A(name_)                                                    \
-    args a = {in, call, name_, argc, argv, names, nlens, 0};        \
+    bi_args a = {in, call, name_, argc, argv, names, nlens, 0};        \
     in->nan_arg = 0
 
-static const node *where(const args *a, int i)
+const node *bi_where(const bi_args *a, int i)
 {
     return (i >= 0 && a->argv[i].at) ? a->argv[i].at : a->call;
 }
 
-static int find(args *a, const char *name, int pos)
+int bi_find(bi_args *a, const char *name, int pos)
 {
     int i = ev_arg(a->argc, a->names, a->nlens, name, pos);
     if (i >= 0) a->used |= 1u << i;
     return i;
 }
 
-static const value *need(args *a, const char *name, int pos)
+const value *bi_need(bi_args *a, const char *name, int pos)
 {
-    int i = find(a, name, pos);
+    int i = bi_find(a, name, pos);
     if (i < 0)
         ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
     return &a->argv[i];
 }
 
-static double num(args *a, const char *name, int pos, dim d)
+double bi_num(bi_args *a, const char *name, int pos, dim d)
 {
-    int i = find(a, name, pos);
+    int i = bi_find(a, name, pos);
     if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
     char what[80];
     snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
-    return ev_want_num(a->in, where(a, i), &a->argv[i], d, what);
+    return ev_want_num(a->in, bi_where(a, i), &a->argv[i], d, what);
 }
 
-static double num_or(args *a, const char *name, int pos, dim d, double dflt)
+double bi_num_or(bi_args *a, const char *name, int pos, dim d, double dflt)
 {
-    int i = find(a, name, pos);
+    int i = bi_find(a, name, pos);
     if (i < 0) return dflt;
     char what[80];
     snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
-    return ev_want_num(a->in, where(a, i), &a->argv[i], d, what);
+    return ev_want_num(a->in, bi_where(a, i), &a->argv[i], d, what);
 }
 
-static void *obj(args *a, const char *name, int pos, okind k)
+void *bi_obj(bi_args *a, const char *name, int pos, okind k)
 {
-    int i = find(a, name, pos);
+    int i = bi_find(a, name, pos);
     if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
     char what[80];
     snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
-    return ev_want_obj(a->in, where(a, i), &a->argv[i], k, what);
+    return ev_want_obj(a->in, bi_where(a, i), &a->argv[i], k, what);
 }
 
 /* every argument must have been asked for: a typo gets caught */
-static void done(args *a, const char *known)
+void bi_done(bi_args *a, const char *known)
 {
     for (int i = 0; i < a->argc; i++) {
         if (a->used & (1u << i)) continue;
         if (a->names[i])
-            ev_error(a->in, where(a, i), "%s: unknown parameter '%.*s' (it "
+            ev_error(a->in, bi_where(a, i), "%s: unknown parameter '%.*s' (it "
                      "takes %s)", a->fname, a->nlens[i], a->names[i], known);
-        ev_error(a->in, where(a, i), "%s: too many arguments (it takes %s)",
+        ev_error(a->in, bi_where(a, i), "%s: too many arguments (it takes %s)",
                  a->fname, known);
     }
 }
 
-static void *mkobj(interp *in, const node *at, size_t n)
+void *bi_mkobj(interp *in, const node *at, size_t n)
 {
     void *p = ar_alloc(&in->a, n);
     if (!p) ev_error(in, at, "out of memory");
     return p;
 }
 
-static value objv(okind k, void *p)
+value bi_objv(okind k, void *p)
 {
     value v = ev_nil();
     v.k = V_OBJ;
@@ -295,7 +284,7 @@ static drl_expr *compile_law(interp *in, const node *at, const value *fv,
     if (fv->k != V_FN || fv->fn->u.st.nparam != 2)
         ev_error(in, at, "rock: '%s' is a function of W (psi) and N (rpm), as "
                  "in 'fn %s_law(w, n) = ...'", what, what);
-    drl_expr *e = mkobj(in, at, sizeof *e);
+    drl_expr *e = bi_mkobj(in, at, sizeof *e);
     lawc c = {in, e, fv->fn, {{{0}}}, 0, 0};
     law(&c, fv->fn->u.st.v);
     char b1[96], b2[96];
@@ -315,7 +304,7 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     A("rock");
-    drl_rock *r = mkobj(in, call, sizeof *r);
+    drl_rock *r = bi_mkobj(in, call, sizeof *r);
     static const struct { const char *f; int first, last; dim d; double k; }
         lawf[3] = {{"rop", 1, 3, {{1, -1, 0, 0, 0, 0, 0}}, 3600.0},
                    {"pdist", 6, 7, {{0, 0, 1, 0, 0, 0, 0}}, 1.0},
@@ -323,15 +312,15 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
     int has_law[11] = {0};
     const drl_expr **slot[3] = {&r->rop_law, &r->pdist_law, &r->rn_law};
     for (int j = 0; j < 3; j++) {
-        int i = find(&a, lawf[j].f, -1);
+        int i = bi_find(&a, lawf[j].f, -1);
         if (i < 0) continue;
-        *slot[j] = compile_law(in, where(&a, i), &argv[i], lawf[j].f, lawf[j].d,
+        *slot[j] = compile_law(in, bi_where(&a, i), &argv[i], lawf[j].f, lawf[j].d,
                                lawf[j].k);
         for (int q = lawf[j].first; q <= lawf[j].last; q++) has_law[q] = 1;
     }
-    int ni = find(&a, "name", -1);
+    int ni = bi_find(&a, "name", -1);
     if (ni >= 0) {
-        if (argv[ni].k != V_STR) ev_error(in, where(&a, ni), "rock: 'name' is a string");
+        if (argv[ni].k != V_STR) ev_error(in, bi_where(&a, ni), "rock: 'name' is a string");
         snprintf(r->name, sizeof r->name, "%.*s", argv[ni].slen, argv[ni].s);
     } else {
         snprintf(r->name, sizeof r->name, "rock");
@@ -340,13 +329,13 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
                                        "a7", "a8", "a9", "a10"};
     for (int i = 1; i <= 10; i++)
         r->a[i] = (i == 4 || i == 5 || has_law[i])
-                      ? num_or(&a, an[i], -1, DIM_NONE, 0)
-                      : num(&a, an[i], -1, DIM_NONE);
-    done(&a, "name, a1 to a10 (the coefficients of Tables 6-8), and laws "
+                      ? bi_num_or(&a, an[i], -1, DIM_NONE, 0)
+                      : bi_num(&a, an[i], -1, DIM_NONE);
+    bi_done(&a, "name, a1 to a10 (the coefficients of Tables 6-8), and laws "
          "rop, pdist, rn in place of theirs");
     drl_err e;
     core(in, call, "rock", drl_rock_check(r, &e), &e);
-    return objv(O_ROCK, r);
+    return bi_objv(O_ROCK, r);
 }
 
 static value b_layers(interp *in, const node *call, int argc,
@@ -354,15 +343,15 @@ static value b_layers(interp *in, const node *call, int argc,
                       const int *nlens)
 {
     A("layers");
-    double th = num(&a, "thickness", 0, DIM_FT);
-    const value *l = need(&a, "rocks", 1);
-    double top = num_or(&a, "from", 2, DIM_FT, 0);
-    done(&a, "thickness, rocks and from");
+    double th = bi_num(&a, "thickness", 0, DIM_FT);
+    const value *l = bi_need(&a, "rocks", 1);
+    double top = bi_num_or(&a, "from", 2, DIM_FT, 0);
+    bi_done(&a, "thickness, rocks and from");
     if (!(th > 0))
-        ev_error(in, where(&a, 0), "layers: thickness must be positive");
+        ev_error(in, bi_where(&a, 0), "layers: thickness must be positive");
     if (l->k != V_LIST || l->n == 0)
-        ev_error(in, where(&a, 1), "layers: 'rocks' is a list of rocks");
-    drl_strata *s = mkobj(in, call, sizeof *s);
+        ev_error(in, bi_where(&a, 1), "layers: 'rocks' is a list of rocks");
+    drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_strata_clear(s);
     for (int i = 0; i < l->n; i++) {
         drl_rock *r = ev_want_obj(in, l->items[i].at ? l->items[i].at : call,
@@ -370,7 +359,7 @@ static value b_layers(interp *in, const node *call, int argc,
         drl_err e;
         core(in, call, "layers", drl_strata_add(s, top + i * th, r, &e), &e);
     }
-    return objv(O_STRATA, s);
+    return bi_objv(O_STRATA, s);
 }
 
 static value b_table(interp *in, const node *call, int argc, const value *argv,
@@ -382,7 +371,7 @@ static value b_table(interp *in, const node *call, int argc, const value *argv,
         ev_error(in, call, "table: expected rows 'top: rock', as in "
                  "'table { 0 ft: bankston_fork, 1 ft: sandy_shale }'");
     const value *r = &argv[0];
-    drl_strata *s = mkobj(in, call, sizeof *s);
+    drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_strata_clear(s);
     for (int i = 0; i < r->n; i++) {
         double top = ev_want_num(in, r->tkeys[i].at, &r->tkeys[i], DIM_FT,
@@ -393,7 +382,7 @@ static value b_table(interp *in, const node *call, int argc, const value *argv,
         if (drl_strata_add(s, top, rk, &e))
             ev_error(in, r->tkeys[i].at, "table: %s", e.msg);
     }
-    return objv(O_STRATA, s);
+    return bi_objv(O_STRATA, s);
 }
 
 static value b_stratdata(interp *in, const node *call, int argc,
@@ -401,8 +390,8 @@ static value b_stratdata(interp *in, const node *call, int argc,
                          const int *nlens)
 {
     A("stratdata");
-    const value *p = need(&a, "file", 0);
-    done(&a, "file");
+    const value *p = bi_need(&a, "file", 0);
+    bi_done(&a, "file");
     if (p->k != V_STR) ev_error(in, call, "stratdata: 'file' is a string");
     char path[1024], dir[512];
     const char *sl = strrchr(call->f->name, '/');
@@ -414,13 +403,13 @@ static value b_stratdata(interp *in, const node *call, int argc,
         snprintf(path, sizeof path, "%s/%.*s", dir, p->slen, p->s);
     const srcfile *f;
     ev_load_file(in, call, path, &f);
-    drl_strata *s = mkobj(in, call, sizeof *s);
+    drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_err e;
     if (drl_strata_parse(s, f->text, path, &e)) {
         in->status = DRL_SCRIPT_ERROR;
         ev_error(in, call, "%s", e.msg);
     }
-    return objv(O_STRATA, s);
+    return bi_objv(O_STRATA, s);
 }
 
 /* ------------------------------------------------------- dynamics */
@@ -429,31 +418,31 @@ static value b_lag1(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     A("lag1");
-    double k = num(&a, "gain", 0, DIM_NONE);
-    double tau = num(&a, "tau", 1, DIM_S);
-    double th = num_or(&a, "delay", 2, DIM_S, 0);
-    double ts = num_or(&a, "ts", 3, DIM_S, 1.0 / 400);
-    done(&a, "gain, tau, delay and ts");
-    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    double k = bi_num(&a, "gain", 0, DIM_NONE);
+    double tau = bi_num(&a, "tau", 1, DIM_S);
+    double th = bi_num_or(&a, "delay", 2, DIM_S, 0);
+    double ts = bi_num_or(&a, "ts", 3, DIM_S, 1.0 / 400);
+    bi_done(&a, "gain, tau, delay and ts");
+    drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
     core(in, call, "lag1", drl_tf_lag1(tf, k, tau, th, ts, &e), &e);
-    return objv(O_TF, tf);
+    return bi_objv(O_TF, tf);
 }
 
 static value b_lag2(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     A("lag2");
-    double k = num(&a, "gain", 0, DIM_NONE);
-    double wn = num(&a, "wn", 1, DIM_HZ);
-    double z = num(&a, "zeta", 2, DIM_NONE);
-    double th = num_or(&a, "delay", 3, DIM_S, 0);
-    double ts = num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
-    done(&a, "gain, wn (rad/s), zeta, delay and ts");
-    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    double k = bi_num(&a, "gain", 0, DIM_NONE);
+    double wn = bi_num(&a, "wn", 1, DIM_HZ);
+    double z = bi_num(&a, "zeta", 2, DIM_NONE);
+    double th = bi_num_or(&a, "delay", 3, DIM_S, 0);
+    double ts = bi_num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    bi_done(&a, "gain, wn (rad/s), zeta, delay and ts");
+    drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
     core(in, call, "lag2", drl_tf_lag2(tf, k, wn, z, th, ts, &e), &e);
-    return objv(O_TF, tf);
+    return bi_objv(O_TF, tf);
 }
 
 static value b_two_modes(interp *in, const node *call, int argc,
@@ -461,21 +450,21 @@ static value b_two_modes(interp *in, const node *call, int argc,
                          const int *nlens)
 {
     A("two_modes");
-    double k = num(&a, "gain", 0, DIM_NONE);
-    double t1 = num(&a, "tau1", 1, DIM_S);
-    double t2 = num(&a, "tau2", 2, DIM_S);
-    double c = num(&a, "share", 3, DIM_NONE);
-    double ts = num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
-    done(&a, "gain, tau1, tau2, share (of tau2) and ts");
+    double k = bi_num(&a, "gain", 0, DIM_NONE);
+    double t1 = bi_num(&a, "tau1", 1, DIM_S);
+    double t2 = bi_num(&a, "tau2", 2, DIM_S);
+    double c = bi_num(&a, "share", 3, DIM_NONE);
+    double ts = bi_num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    bi_done(&a, "gain, tau1, tau2, share (of tau2) and ts");
     if (!(c >= 0 && c <= 1))
         ev_error(in, call, "two_modes: 'share' must be 0 to 1, got %g", c);
     drl_tf f, s;
-    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
     core(in, call, "two_modes", drl_tf_lag1(&f, k * (1 - c), t1, 0, ts, &e), &e);
     core(in, call, "two_modes", drl_tf_lag1(&s, k * c, t2, 0, ts, &e), &e);
     core(in, call, "two_modes", drl_tf_parallel(tf, &f, &s, &e), &e);
-    return objv(O_TF, tf);
+    return bi_objv(O_TF, tf);
 }
 
 static int num_list(interp *in, const node *at, const value *v, double *out,
@@ -495,22 +484,22 @@ static value b_ztf(interp *in, const node *call, int argc, const value *argv,
 {
     A("ztf");
     double nu[DRL_TF_MAXORD + 1], de[DRL_TF_MAXORD + 1];
-    int inum = find(&a, "num", 0), iden = find(&a, "den", 1);
+    int inum = bi_find(&a, "num", 0), iden = bi_find(&a, "den", 1);
     if (inum < 0 || iden < 0) ev_error(in, call, "ztf: needs 'num' and 'den'");
-    int nn = num_list(in, where(&a, inum), &argv[inum], nu, DRL_TF_MAXORD + 1,
+    int nn = num_list(in, bi_where(&a, inum), &argv[inum], nu, DRL_TF_MAXORD + 1,
                       "ztf: 'num'");
-    int nd = num_list(in, where(&a, iden), &argv[iden], de, DRL_TF_MAXORD + 1,
+    int nd = num_list(in, bi_where(&a, iden), &argv[iden], de, DRL_TF_MAXORD + 1,
                       "ztf: 'den'");
-    double ts = num(&a, "ts", 2, DIM_S);
-    double dl = num_or(&a, "delay", 3, DIM_NONE, 0);
-    done(&a, "num, den (in powers of 1/z), ts and delay (samples)");
+    double ts = bi_num(&a, "ts", 2, DIM_S);
+    double dl = bi_num_or(&a, "delay", 3, DIM_NONE, 0);
+    bi_done(&a, "num, den (in powers of 1/z), ts and delay (samples)");
     if (dl != floor(dl) || dl < 0 || dl > DRL_DELAY_MAX)
         ev_error(in, call, "ztf: 'delay' is a whole number of samples, 0 to %d",
                  DRL_DELAY_MAX);
-    drl_tf *tf = mkobj(in, call, sizeof *tf);
+    drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
     core(in, call, "ztf", drl_tf_init(tf, nu, nn, de, nd, (int)dl, ts, &e), &e);
-    return objv(O_TF, tf);
+    return bi_objv(O_TF, tf);
 }
 
 /* Actuators and drills are kept as their description (a few hundred
@@ -549,13 +538,13 @@ static value b_single(interp *in, const node *call, int argc,
                       const int *nlens)
 {
     A("single");
-    drl_tf *tf = obj(&a, "model", 0, O_TF);
-    done(&a, "model");
-    actspec *ac = mkobj(in, call, sizeof *ac);
+    drl_tf *tf = bi_obj(&a, "model", 0, O_TF);
+    bi_done(&a, "model");
+    actspec *ac = bi_mkobj(in, call, sizeof *ac);
     ac->kind = DRL_ACT_SINGLE;
     ac->up = ac->down = *tf;
     act_check(in, call, "single", ac);
-    return objv(O_ACT, ac);
+    return bi_objv(O_ACT, ac);
 }
 
 static value b_switched(interp *in, const node *call, int argc,
@@ -563,51 +552,51 @@ static value b_switched(interp *in, const node *call, int argc,
                         const int *nlens)
 {
     A("switched");
-    drl_tf *up = obj(&a, "up", 0, O_TF);
-    drl_tf *dn = obj(&a, "down", 1, O_TF);
-    int idb = find(&a, "deadband", 2);
+    drl_tf *up = bi_obj(&a, "up", 0, O_TF);
+    drl_tf *dn = bi_obj(&a, "down", 1, O_TF);
+    int idb = bi_find(&a, "deadband", 2);
     double db = 0;
     if (idb >= 0) {
         const value *v = &argv[idb];
-        if (v->k != V_NUM) ev_error(in, where(&a, idb), "switched: 'deadband' is a quantity");
+        if (v->k != V_NUM) ev_error(in, bi_where(&a, idb), "switched: 'deadband' is a quantity");
         /* in the units of the actuated signal: psi for feed, rpm for rotary */
         if (dim_eq(v->d, DIM_PSI) || dim_none(v->d)) db = v->x;
         else if (dim_eq(v->d, DIM_RPM)) db = v->x * 60.0;
-        else ev_error(in, where(&a, idb), "switched: 'deadband' is in psi or rpm");
+        else ev_error(in, bi_where(&a, idb), "switched: 'deadband' is in psi or rpm");
     }
     drl_act_kind kind = DRL_ACT_THESIS;
-    int im = find(&a, "mode", 3);
+    int im = bi_find(&a, "mode", 3);
     if (im >= 0) {
         if (ev_sym_is(&argv[im], "thesis")) kind = DRL_ACT_THESIS;
         else if (ev_sym_is(&argv[im], "bumpless")) kind = DRL_ACT_BUMPLESS;
-        else ev_error(in, where(&a, im), "switched: 'mode' is thesis or bumpless");
+        else ev_error(in, bi_where(&a, im), "switched: 'mode' is thesis or bumpless");
     }
-    done(&a, "up, down, deadband and mode");
-    actspec *ac = mkobj(in, call, sizeof *ac);
+    bi_done(&a, "up, down, deadband and mode");
+    actspec *ac = bi_mkobj(in, call, sizeof *ac);
     ac->kind = kind;
     ac->up = *up;
     ac->down = *dn;
     ac->deadband = db;
     act_check(in, call, "switched", ac);
-    return objv(O_ACT, ac);
+    return bi_objv(O_ACT, ac);
 }
 
 static value b_drill(interp *in, const node *call, int argc, const value *argv,
                      const char *const *names, const int *nlens)
 {
     A("drill");
-    drillspec *d = mkobj(in, call, sizeof *d);
-    d->feed = *(actspec *)obj(&a, "feed", 0, O_ACT);
-    d->rot = *(actspec *)obj(&a, "rotary", 1, O_ACT);
+    drillspec *d = bi_mkobj(in, call, sizeof *d);
+    d->feed = *(actspec *)bi_obj(&a, "feed", 0, O_ACT);
+    d->rot = *(actspec *)bi_obj(&a, "rotary", 1, O_ACT);
     drl_plantcfg_default(&d->cfg);
-    d->cfg.droop = num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
-    d->cfg.c0 = num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
+    d->cfg.droop = bi_num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
+    d->cfg.c0 = bi_num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
     /* psi per rpm: canonical psi s/rev is 60 times the core's psi/rpm */
-    d->cfg.c1 = num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
-    done(&a, "feed, rotary, droop, c0 and c1");
+    d->cfg.c1 = bi_num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
+    bi_done(&a, "feed, rotary, droop, c0 and c1");
     if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
         ev_error(in, call, "drill: 'droop' must be zero or positive");
-    return objv(O_DRILL, d);
+    return bi_objv(O_DRILL, d);
 }
 
 /* ------------------------------------------------------- control */
@@ -618,45 +607,45 @@ static value b_piv(interp *in, const node *call, int argc, const value *argv,
     A("piv");
     drl_recon rc;
     drl_recon_default(&rc);
-    drl_pivcfg *c = mkobj(in, call, sizeof *c);
+    drl_pivcfg *c = bi_mkobj(in, call, sizeof *c);
     drl_pivcfg_default(c);
-    c->kp = num(&a, "kp", 0, DIM_NONE);
-    c->ki = num(&a, "ki", 1, DIM_NONE);
-    c->kv = num_or(&a, "kv", 2, DIM_NONE, 0);
-    c->k = num_or(&a, "k", -1, DIM_NONE, rc.k_rn);
-    c->tau = num_or(&a, "tau", -1, DIM_S, rc.tau_rn);
-    c->ts = num_or(&a, "ts", -1, DIM_S, rc.ctl_ts);
-    c->umin = num_or(&a, "umin", -1, DIM_PSI, 0);
-    c->umax = num_or(&a, "umax", -1, DIM_PSI, rc.umax);
-    c->imin = num_or(&a, "imin", -1, DIM_PSI, 0);
-    c->imax = num_or(&a, "imax", -1, DIM_PSI, c->umax);
-    c->preload = num_or(&a, "preload", -1, DIM_PSI, c->imin);
-    c->vmax = num_or(&a, "vmax", -1, DIM_PSI, 0);
-    c->tt = num_or(&a, "tt", -1, DIM_S, 1.0);
-    c->cond_band = num_or(&a, "band", -1, DIM_NONE, INFINITY);
+    c->kp = bi_num(&a, "kp", 0, DIM_NONE);
+    c->ki = bi_num(&a, "ki", 1, DIM_NONE);
+    c->kv = bi_num_or(&a, "kv", 2, DIM_NONE, 0);
+    c->k = bi_num_or(&a, "k", -1, DIM_NONE, rc.k_rn);
+    c->tau = bi_num_or(&a, "tau", -1, DIM_S, rc.tau_rn);
+    c->ts = bi_num_or(&a, "ts", -1, DIM_S, rc.ctl_ts);
+    c->umin = bi_num_or(&a, "umin", -1, DIM_PSI, 0);
+    c->umax = bi_num_or(&a, "umax", -1, DIM_PSI, rc.umax);
+    c->imin = bi_num_or(&a, "imin", -1, DIM_PSI, 0);
+    c->imax = bi_num_or(&a, "imax", -1, DIM_PSI, c->umax);
+    c->preload = bi_num_or(&a, "preload", -1, DIM_PSI, c->imin);
+    c->vmax = bi_num_or(&a, "vmax", -1, DIM_PSI, 0);
+    c->tt = bi_num_or(&a, "tt", -1, DIM_S, 1.0);
+    c->cond_band = bi_num_or(&a, "band", -1, DIM_NONE, INFINITY);
     c->aw = DRL_AW_CLAMP;
-    int iaw = find(&a, "antiwindup", -1);
+    int iaw = bi_find(&a, "antiwindup", -1);
     if (iaw >= 0) {
         const value *v = &argv[iaw];
         if (ev_sym_is(v, "none")) c->aw = DRL_AW_NONE;
         else if (ev_sym_is(v, "clamp")) c->aw = DRL_AW_CLAMP;
         else if (ev_sym_is(v, "backcalc")) c->aw = DRL_AW_BACKCALC;
         else if (ev_sym_is(v, "conditional")) c->aw = DRL_AW_CONDITIONAL;
-        else ev_error(in, where(&a, iaw), "piv: 'antiwindup' is none, clamp, "
+        else ev_error(in, bi_where(&a, iaw), "piv: 'antiwindup' is none, clamp, "
                       "backcalc or conditional");
     }
-    int ips = find(&a, "ki_per_sample", -1);
+    int ips = bi_find(&a, "ki_per_sample", -1);
     if (ips >= 0) {
         if (argv[ips].k != V_BOOL)
-            ev_error(in, where(&a, ips), "piv: 'ki_per_sample' is true or false");
+            ev_error(in, bi_where(&a, ips), "piv: 'ki_per_sample' is true or false");
         c->ki_per_sample = argv[ips].b;
     }
-    done(&a, "kp, ki, kv, k, tau, ts, umin, umax, imin, imax, preload, vmax, "
+    bi_done(&a, "kp, ki, kv, k, tau, ts, umin, umax, imin, imax, preload, vmax, "
          "antiwindup, tt, band and ki_per_sample");
     drl_piv tmp;
     drl_err e;
     core(in, call, "piv", drl_piv_init(&tmp, c, &e), &e);
-    return objv(O_PIV, c);
+    return bi_objv(O_PIV, c);
 }
 
 static value b_presets(interp *in, const node *call, int argc,
@@ -664,15 +653,15 @@ static value b_presets(interp *in, const node *call, int argc,
                        const int *nlens)
 {
     A("presets");
-    drl_presets *p = mkobj(in, call, sizeof *p);
-    p->rn_max = num(&a, "rn_max", 0, DIM_INREV) * 12.0;
-    p->rn_set = num(&a, "rn_set", 1, DIM_INREV) * 12.0;
-    p->pr_max = num(&a, "pr_max", 2, DIM_PSI);
-    p->pr_set = num(&a, "pr_set", 3, DIM_PSI);
-    done(&a, "rn_max, rn_set, pr_max and pr_set");
+    drl_presets *p = bi_mkobj(in, call, sizeof *p);
+    p->rn_max = bi_num(&a, "rn_max", 0, DIM_INREV) * 12.0;
+    p->rn_set = bi_num(&a, "rn_set", 1, DIM_INREV) * 12.0;
+    p->pr_max = bi_num(&a, "pr_max", 2, DIM_PSI);
+    p->pr_set = bi_num(&a, "pr_set", 3, DIM_PSI);
+    bi_done(&a, "rn_max, rn_set, pr_max and pr_set");
     drl_err e;
     core(in, call, "presets", drl_presets_check(p, &e), &e);
-    return objv(O_PRESETS, p);
+    return bi_objv(O_PRESETS, p);
 }
 
 typedef drl_ctlspec ctlspec; /* the tuner varies the same description */
@@ -682,30 +671,30 @@ static value b_rn_prot(interp *in, const node *call, int argc,
                        const int *nlens)
 {
     A("rn_prot");
-    ctlspec *c = mkobj(in, call, sizeof *c);
-    c->rn = *(drl_pivcfg *)obj(&a, "rn", -1, O_PIV);
-    c->prot = *(drl_pivcfg *)obj(&a, "prot", -1, O_PIV);
-    c->p = *(drl_presets *)obj(&a, "presets", -1, O_PRESETS);
+    ctlspec *c = bi_mkobj(in, call, sizeof *c);
+    c->rn = *(drl_pivcfg *)bi_obj(&a, "rn", -1, O_PIV);
+    c->prot = *(drl_pivcfg *)bi_obj(&a, "prot", -1, O_PIV);
+    c->p = *(drl_presets *)bi_obj(&a, "presets", -1, O_PRESETS);
     c->logic = DRL_LOGIC_PLAIN;
-    int il = find(&a, "logic", -1);
+    int il = bi_find(&a, "logic", -1);
     if (il >= 0) {
         if (ev_sym_is(&argv[il], "plain")) c->logic = DRL_LOGIC_PLAIN;
         else if (ev_sym_is(&argv[il], "section_7_4")) c->logic = DRL_LOGIC_SEC74;
-        else ev_error(in, where(&a, il), "rn_prot: 'logic' is plain or section_7_4");
+        else ev_error(in, bi_where(&a, il), "rn_prot: 'logic' is plain or section_7_4");
     }
-    int ib = find(&a, "bumpless", -1);
+    int ib = bi_find(&a, "bumpless", -1);
     if (ib >= 0) {
         if (argv[ib].k != V_BOOL)
-            ev_error(in, where(&a, ib), "rn_prot: 'bumpless' is true or false");
+            ev_error(in, bi_where(&a, ib), "rn_prot: 'bumpless' is true or false");
         c->bumpless = argv[ib].b;
     }
-    done(&a, "rn, prot, presets, logic and bumpless");
+    bi_done(&a, "rn, prot, presets, logic and bumpless");
     drl_ctl tmp;
     drl_err e;
     core(in, call, "rn_prot",
          drl_ctl_init(&tmp, &c->rn, &c->prot, &c->p, c->logic, c->bumpless, &e),
          &e);
-    return objv(O_CTL, c);
+    return bi_objv(O_CTL, c);
 }
 
 static value b_steps(interp *in, const node *call, int argc, const value *argv,
@@ -731,10 +720,10 @@ static value b_steps(interp *in, const node *call, int argc, const value *argv,
         v[i] = ev_want_num(in, r->items[i].at, &r->items[i], vd, "steps: a value");
         if (dim_eq(vd, DIM_RPM)) v[i] *= 60.0;
     }
-    drl_sched *s = mkobj(in, call, sizeof *s);
+    drl_sched *s = bi_mkobj(in, call, sizeof *s);
     drl_err e;
     core(in, call, "steps", drl_sched_init(s, by_depth, x, v, r->n, &e), &e);
-    value o = objv(O_SCHED, s);
+    value o = bi_objv(O_SCHED, s);
     o.d = vd; /* what it drives */
     return o;
 }
@@ -772,26 +761,26 @@ static value unsim(interp *in, dim d)
     return ev_num(NAN, d);
 }
 
-static const value *signal_arg(args *a, int pos)
+static const value *signal_arg(bi_args *a, int pos)
 {
-    const value *s = need(a, "signal", pos);
+    const value *s = bi_need(a, "signal", pos);
     if (s->k != V_SIGNAL)
-        ev_error(a->in, where(a, pos), "%s: expected a run's signal, such as "
+        ev_error(a->in, bi_where(a, pos), "%s: expected a run's signal, such as "
                  "'sec7_4.rn'", a->fname);
     return s;
 }
 
-static drl_window window_arg(args *a, int pos)
+static drl_window window_arg(bi_args *a, int pos)
 {
     drl_window w = {0, -INFINITY, INFINITY};
-    int i = find(a, "window", pos);
+    int i = bi_find(a, "window", pos);
     if (i < 0) return w;
     const value *v = &a->argv[i];
     if (v->k == V_RANGE)
-        ev_error(a->in, where(a, i), "%s: a window needs 'depth' or 'time' in "
+        ev_error(a->in, bi_where(a, i), "%s: a window needs 'depth' or 'time' in "
                  "front of its range, as in 'depth 1 ft .. 2 ft'", a->fname);
     if (v->k != V_WINDOW)
-        ev_error(a->in, where(a, i), "%s: expected a window such as 'depth 1 ft "
+        ev_error(a->in, bi_where(a, i), "%s: expected a window such as 'depth 1 ft "
                  ".. 2 ft' or 'time 10 s .. 20 s'", a->fname);
     w.xcol = v->b ? 1 : 0;
     w.x0 = v->x;
@@ -806,7 +795,7 @@ static value query(interp *in, const node *call, int argc, const value *argv,
     A(fname);
     const value *s = signal_arg(&a, 0);
     drl_window w = window_arg(&a, 1);
-    done(&a, "signal and window");
+    bi_done(&a, "signal and window");
     if (!s->run->simulated || isnan(w.x0) || isnan(w.x1))
         return unsim(in, ev_col_dim(s->col));
     double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
@@ -839,12 +828,12 @@ static value b_at(interp *in, const node *call, int argc, const value *argv,
 {
     A("at");
     const value *s = signal_arg(&a, 0);
-    const value *x = need(&a, "where", 1);
-    done(&a, "signal and where (a depth or a time)");
+    const value *x = bi_need(&a, "where", 1);
+    bi_done(&a, "signal and where (a depth or a time)");
     int xcol;
     if (x->k == V_NUM && dim_eq(x->d, DIM_FT)) xcol = 1;
     else if (x->k == V_NUM && dim_eq(x->d, DIM_S)) xcol = 0;
-    else ev_error(in, where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
+    else ev_error(in, bi_where(&a, 1), "at: 'where' is a depth (ft) or a time (s)");
     if (!s->run->simulated || isnan(x->x)) return unsim(in, ev_col_dim(s->col));
     const drl_rec *r = &s->run->rec;
     for (size_t i = 0; i < r->n; i++)
@@ -861,9 +850,9 @@ static value b_time_above(interp *in, const node *call, int argc,
 {
     A("time_above");
     const value *s = signal_arg(&a, 0);
-    double level = num(&a, "level", 1, ev_col_dim(s->col));
+    double level = bi_num(&a, "level", 1, ev_col_dim(s->col));
     drl_window w = window_arg(&a, 2);
-    done(&a, "signal, level and window");
+    bi_done(&a, "signal, level and window");
     if (!s->run->simulated || isnan(level) || isnan(w.x0) || isnan(w.x1))
         return unsim(in, DIM_S);
     return ev_num(drl_q_time_above(&s->run->rec, s->col,
@@ -877,9 +866,9 @@ static value b_first_depth(interp *in, const node *call, int argc,
 {
     A("first_depth");
     const value *s = signal_arg(&a, 0);
-    double level = num(&a, "level", 1, ev_col_dim(s->col));
-    double from = num_or(&a, "from", 2, DIM_FT, -INFINITY);
-    done(&a, "signal, level and from");
+    double level = bi_num(&a, "level", 1, ev_col_dim(s->col));
+    double from = bi_num_or(&a, "from", 2, DIM_FT, -INFINITY);
+    bi_done(&a, "signal, level and from");
     if (!s->run->simulated || isnan(level) || isnan(from))
         return unsim(in, DIM_FT);
     double d = drl_q_first_cross(&s->run->rec, s->col,
@@ -894,8 +883,8 @@ static value b_abs(interp *in, const node *call, int argc, const value *argv,
                    const char *const *names, const int *nlens)
 {
     A("abs");
-    const value *x = need(&a, "x", 0);
-    done(&a, "x");
+    const value *x = bi_need(&a, "x", 0);
+    bi_done(&a, "x");
     if (x->k != V_NUM) ev_error(in, call, "abs: expected a number");
     return ev_num(fabs(x->x), x->d);
 }
@@ -904,8 +893,8 @@ static value b_ln(interp *in, const node *call, int argc, const value *argv,
                   const char *const *names, const int *nlens)
 {
     A("ln");
-    double x = num(&a, "x", 0, DIM_NONE);
-    done(&a, "x");
+    double x = bi_num(&a, "x", 0, DIM_NONE);
+    bi_done(&a, "x");
     if (isnan(x)) return ev_num(NAN, DIM_NONE); /* a placeholder stays one */
     if (!(x > 0)) ev_error(in, call, "ln: needs a positive number, got %g", x);
     return ev_num(log(x), DIM_NONE);
@@ -915,8 +904,8 @@ static value minmax(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens, int want_max)
 {
     A(want_max ? "max" : "min");
-    const value *x = need(&a, "a", 0), *y = need(&a, "b", 1);
-    done(&a, "a and b");
+    const value *x = bi_need(&a, "a", 0), *y = bi_need(&a, "b", 1);
+    bi_done(&a, "a and b");
     if (x->k != V_NUM || y->k != V_NUM)
         ev_error(in, call, "%s: expected two numbers", a.fname);
     if (!dim_eq(x->d, y->d))
@@ -940,9 +929,9 @@ static value b_contains(interp *in, const node *call, int argc,
                         const int *nlens)
 {
     A("contains");
-    const value *l = need(&a, "list", 0), *x = need(&a, "value", 1);
-    done(&a, "list and value");
-    if (l->k != V_LIST) ev_error(in, where(&a, 0), "contains: expected a list");
+    const value *l = bi_need(&a, "list", 0), *x = bi_need(&a, "value", 1);
+    bi_done(&a, "list and value");
+    if (l->k != V_LIST) ev_error(in, bi_where(&a, 0), "contains: expected a list");
     value r = ev_nil();
     r.k = V_BOOL;
     for (int i = 0; i < l->n && !r.b; i++) {
@@ -957,10 +946,10 @@ static value b_len(interp *in, const node *call, int argc, const value *argv,
                    const char *const *names, const int *nlens)
 {
     A("len");
-    const value *l = need(&a, "list", 0);
-    done(&a, "list");
+    const value *l = bi_need(&a, "list", 0);
+    bi_done(&a, "list");
     if (l->k != V_LIST && l->k != V_STR)
-        ev_error(in, where(&a, 0), "len: expected a list or a string");
+        ev_error(in, bi_where(&a, 0), "len: expected a list or a string");
     return ev_num(l->k == V_LIST ? l->n : l->slen, DIM_NONE);
 }
 
@@ -971,10 +960,10 @@ static value b_logscale(interp *in, const node *call, int argc,
                         const int *nlens)
 {
     A("logscale");
-    const value *r = need(&a, "range", 0);
-    done(&a, "range");
+    const value *r = bi_need(&a, "range", 0);
+    bi_done(&a, "range");
     if (r->k != V_RANGE)
-        ev_error(in, where(&a, 0), "logscale: expected a range such as '100 .. "
+        ev_error(in, bi_where(&a, 0), "logscale: expected a range such as '100 .. "
                  "20000'");
     value v = *r;
     v.b = 1;
@@ -986,36 +975,36 @@ static value b_random_strata(interp *in, const node *call, int argc,
                              const int *nlens)
 {
     A("random_strata");
-    const value *l = need(&a, "rocks", 0);
-    int ic = find(&a, "count", 1), is = find(&a, "seed", 2),
-        il = find(&a, "layers", 3), it = find(&a, "thickness", 4);
-    done(&a, "rocks, count, seed, layers and thickness");
+    const value *l = bi_need(&a, "rocks", 0);
+    int ic = bi_find(&a, "count", 1), is = bi_find(&a, "seed", 2),
+        il = bi_find(&a, "layers", 3), it = bi_find(&a, "thickness", 4);
+    bi_done(&a, "rocks, count, seed, layers and thickness");
     if (l->k != V_LIST || l->n == 0)
-        ev_error(in, where(&a, 0), "random_strata: 'rocks' is a list of rocks");
-    double cnt = ic >= 0 ? ev_want_num(in, where(&a, ic), &argv[ic], DIM_NONE,
+        ev_error(in, bi_where(&a, 0), "random_strata: 'rocks' is a list of rocks");
+    double cnt = ic >= 0 ? ev_want_num(in, bi_where(&a, ic), &argv[ic], DIM_NONE,
                                        "random_strata: 'count'") : 1;
-    double seed = is >= 0 ? ev_want_num(in, where(&a, is), &argv[is], DIM_NONE,
+    double seed = is >= 0 ? ev_want_num(in, bi_where(&a, is), &argv[is], DIM_NONE,
                                         "random_strata: 'seed'") : 1;
-    double nl = il >= 0 ? ev_want_num(in, where(&a, il), &argv[il], DIM_NONE,
+    double nl = il >= 0 ? ev_want_num(in, bi_where(&a, il), &argv[il], DIM_NONE,
                                       "random_strata: 'layers'") : 5;
     if (!(cnt >= 1 && cnt <= 256 && cnt == floor(cnt)))
-        ev_error(in, where(&a, ic), "random_strata: 'count' is a whole number "
+        ev_error(in, bi_where(&a, ic), "random_strata: 'count' is a whole number "
                  "from 1 to 256");
     if (!(seed >= 0 && seed <= 1e15 && seed == floor(seed)))
-        ev_error(in, where(&a, is), "random_strata: 'seed' is a whole number "
+        ev_error(in, bi_where(&a, is), "random_strata: 'seed' is a whole number "
                  "from 0");
     if (!(nl >= 1 && nl <= DRL_STRATA_MAX && nl == floor(nl)))
-        ev_error(in, where(&a, il), "random_strata: 'layers' is a whole number "
+        ev_error(in, bi_where(&a, il), "random_strata: 'layers' is a whole number "
                  "from 1 to %d", DRL_STRATA_MAX);
     double tmin = 0.5, tmax = 1.5;
     if (it >= 0) {
         const value *t = &argv[it];
         if (t->k != V_RANGE)
-            ev_error(in, where(&a, it), "random_strata: 'thickness' is a range "
+            ev_error(in, bi_where(&a, it), "random_strata: 'thickness' is a range "
                      "such as '0.5 ft .. 1.5 ft'");
         value lo = ev_num(t->x, t->d), hi = ev_num(t->hi, t->d);
-        tmin = ev_want_num(in, where(&a, it), &lo, DIM_FT, "random_strata: 'thickness'");
-        tmax = ev_want_num(in, where(&a, it), &hi, DIM_FT, "random_strata: 'thickness'");
+        tmin = ev_want_num(in, bi_where(&a, it), &lo, DIM_FT, "random_strata: 'thickness'");
+        tmax = ev_want_num(in, bi_where(&a, it), &hi, DIM_FT, "random_strata: 'thickness'");
     }
     drl_rock *rocks = ar_alloc(&in->a, (size_t)l->n * sizeof *rocks);
     if (!rocks) ev_error(in, call, "out of memory");
@@ -1032,12 +1021,12 @@ static value b_random_strata(interp *in, const node *call, int argc,
     if (!out.items) ev_error(in, call, "out of memory");
     unsigned long long state = (unsigned long long)seed;
     for (int i = 0; i < n; i++) {
-        drl_strata *s = mkobj(in, call, sizeof *s);
+        drl_strata *s = bi_mkobj(in, call, sizeof *s);
         drl_err e;
         core(in, call, "random_strata",
              drl_strata_random(s, rocks, l->n, (int)nl, tmin, tmax, &state, &e),
              &e);
-        out.items[i] = objv(O_STRATA, s);
+        out.items[i] = bi_objv(O_STRATA, s);
         out.items[i].at = call;
     }
     return out;
@@ -1108,6 +1097,30 @@ const builtin drl_builtins[] = {
     {"logscale", "logscale(lo .. hi)",
      "a tuned parameter's range searched by its logarithm (gains that span "
      "decades)", b_logscale},
+    {"modbus", "modbus { host, port, unit, timeout, read, write, write_policy, "
+     "keepalive, reconnect, give_up }",
+     "a Modbus TCP drill: its sensors' and commands' points, for a field run's "
+     "'driver'", fl_b_modbus},
+    {"sim", "sim { drill, strata, from = 0 ft, dt = 2.5 ms, speed = 0 }",
+     "the plant in process as a field run's 'driver' (speed 0: as fast as it "
+     "goes)", fl_b_sim},
+    {"replay", "replay { data, from, speed = 0 }",
+     "a measured log's channels as a field run's sensors", fl_b_replay},
+    {"stdio", "stdio { in = \"-\", out = \"-\" }",
+     "CSV sensors in, one line a period, and commands out, for a field run's "
+     "'driver'", fl_b_stdio},
+    {"input", "input(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
+     "a Modbus input register point: value = scale x raw + offset", fl_b_point},
+    {"holding", "holding(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
+     "a Modbus holding register point", fl_b_point},
+    {"coil", "coil(addr)", "a Modbus coil point (a bit, read or written)",
+     fl_b_point},
+    {"discrete", "discrete(addr)", "a Modbus discrete input point (a bit)",
+     fl_b_point},
+    {"guard", "guard { feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, "
+     "retract, sensors, on_trip, rearm_after, finish }",
+     "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
+     "and the safe action", fl_b_guard},
     {"random_strata",
      "random_strata([rocks], count = 1, seed = 1, layers = 5, thickness = "
      "0.5 ft .. 1.5 ft)",
@@ -1368,6 +1381,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
                  name, EV_MAXROWS / 1000000, rr->dt_log);
     if (lc.interrupted) {
         *in->o->interrupt = 0;
+        in->status = DRL_SCRIPT_STOPPED;
         ev_error(in, at, "run %.*s: interrupted at t = %.2f s", nlen, name,
                  rr->rec.n ? rr->rec.rows[rr->rec.n - 1].t : 0.0);
     }

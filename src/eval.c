@@ -92,7 +92,8 @@ value ev_num(double x, dim d)
 
 static const char *const okind_name[] = {
     "rock", "strata", "transfer function", "actuator", "drill", "piv",
-    "presets", "controller", "schedule", "data log", "model", "effect"};
+    "presets", "controller", "schedule", "data log", "model", "effect",
+    "driver", "guard", "register point"};
 
 const char *ev_kindname(const value *v, char *buf, size_t n)
 {
@@ -882,7 +883,7 @@ compare:
 static const char *const kind_names[] = {"rock", "strata", "tf", "actuator",
                                          "drill", "piv", "presets",
                                          "controller", "schedule", "",
-                                         "model", ""};
+                                         "model", "", "driver", "guard", ""};
 
 static void check_kind(interp *in, const node *st, const value *v)
 {
@@ -987,6 +988,13 @@ static value run_fields(interp *in, env *e, const node *rn,
                 !memcmp(rec.keys[j], it->name, (size_t)it->nlen))
                 ev_error(in, it->v, "field '%.*s' is given twice",
                          it->nlen, it->name);
+        if (it->v->k == N_WHEN) {
+            /* a field run's rule: compiled by the field run itself */
+            if (strcmp(what, "run"))
+                ev_error(in, it->v, "%s: 'when' rules belong to field runs "
+                         "(a run with a 'driver')", what);
+            continue;
+        }
         if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
             if (*until) ev_error(in, it->v, "field 'until' is given twice");
             *until = it->v;
@@ -1174,14 +1182,22 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         value v = ev_nil();
         v.k = V_RUN;
         evctx c = {in, e};
-        v.run = ev_simulate(in, st, name, nl, &rec, until, eval_cb, &c);
+        if (ev_field(&rec, "driver")) {
+            v.run = fl_field(in, st, name, nl, &rec, until, eval_cb, &c);
+        } else {
+            for (int i = 0; i < st->u.st.v->u.list.n; i++)
+                if (st->u.st.v->u.list.it[i].v->k == N_WHEN)
+                    ev_error(in, st->u.st.v->u.list.it[i].v, "run %s: 'when' "
+                             "rules belong to field runs: add a 'driver'", name);
+            v.run = ev_simulate(in, st, name, nl, &rec, until, eval_cb, &c);
+        }
         /* the REPL replaces a run of the same name, but only once the new
          * one has succeeded: a failed attempt keeps the old results */
         for (runres *r = in->runs; r && in->repl; r = r->next)
             if (r != v.run && r->nlen == nl &&
                 !memcmp(r->name, name, (size_t)nl))
                 r->replaced = 1;
-        if (!in->dry && v.run->simulated) {
+        if (!in->dry && v.run->simulated && !ev_field(&rec, "driver")) {
             in->runs_done++;
             run_summary(in, v.run);
         }
@@ -1296,7 +1312,11 @@ interp *ev_new(const drl_script_opts *o)
     static const char *const syms[] = {"thesis", "bumpless", "plain",
                                        "section_7_4", "none", "clamp",
                                        "backcalc", "conditional", "time",
-                                       "depth", "worst", "penalty", "nlopt"};
+                                       "depth", "worst", "penalty", "nlopt",
+                                       "float32", "uint16", "int16", "uint32",
+                                       "int32", "ABCD", "CDAB", "BADC", "DCBA",
+                                       "ramp", "hold", "retract", "resume",
+                                       "stop", "on_change", "every_period"};
     for (size_t i = 0; i < sizeof syms / sizeof syms[0]; i++) {
         value v = ev_nil();
         v.k = V_SYM;

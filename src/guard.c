@@ -97,7 +97,8 @@ int drl_guard_step(drl_guard *g, double t, const double *sensors, int fresh,
         g->rpm = 0;
     }
     int sev = sensor_events(g, t, sensors, fresh, &which, 1);
-    int stale = t - g->t_fresh > c->watchdog;
+    /* an age of exactly the watchdog period is still within it */
+    int stale = t - g->t_fresh > c->watchdog + 1e-9;
     if (stale) sev |= DRL_EV_WATCHDOG;
     g->primed = 1;
     g->t_last = t;
@@ -132,6 +133,27 @@ int drl_guard_step(drl_guard *g, double t, const double *sensors, int fresh,
     *feed = fs;
     *rpm = rs;
     return ev;
+}
+
+void drl_guard_trip(drl_guard *g, double t, int why)
+{
+    if (g->safe) return;
+    g->safe = 1;
+    g->why = why;
+    g->why_sensor = -1;
+    g->t_trip = t;
+}
+
+int drl_guard_good(drl_guard *g, double t, const double *sensors, int fresh)
+{
+    if (!fresh) return 0;
+    int which;
+    if (sensor_events(g, t, sensors, fresh, &which, 0)) return 0;
+    for (int i = 0; i < g->c.nsens; i++)
+        if (g->c.sens[i].frozen > 0 && g->t_changed[i] <= g->t_trip &&
+            (g->why & DRL_EV_FROZEN))
+            return 0;
+    return 1;
 }
 
 int drl_guard_rearm(drl_guard *g, double t, const double *sensors, int fresh)

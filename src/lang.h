@@ -20,6 +20,9 @@
 typedef enum {
     DRL_SCRIPT_OK = 0,
     DRL_SCRIPT_ASSERT = 1,  /* ran, and an assert failed */
+    DRL_SCRIPT_INTERLOCK = 3, /* a field run stopped on an interlock or a
+                                 fault (the safe action ran) */
+    DRL_SCRIPT_STOPPED = 130, /* a field run stopped by the operator */
     DRL_SCRIPT_ERROR = 65,  /* syntax, name, type or unit error */
     DRL_SCRIPT_NOINPUT = 66,/* a file (script or use) cannot be read */
     DRL_SCRIPT_INTERNAL = 70,

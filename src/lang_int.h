@@ -71,7 +71,7 @@ typedef enum {
     /* keywords */
     T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
     T_NOT, T_TRUE, T_FALSE, T_ELSE, T_TUNE, T_DATA, T_COMPARE, T_IDENTIFY,
-    T_EXPLAIN,
+    T_EXPLAIN, T_WHEN,
     T_BAD
 } toktype;
 
@@ -109,7 +109,8 @@ typedef enum {
     N_NUM, N_STR, N_BOOL, N_NAME, N_LIST, N_REC, N_CALL, N_FIELD, N_INDEX,
     N_UNARY, N_BIN, N_WINDOW,
     /* statements */
-    N_USE, N_LET, N_FNDEF, N_RUN, N_TUNE, N_MEAS, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW
+    N_USE, N_LET, N_FNDEF, N_RUN, N_TUNE, N_MEAS, N_FOR, N_PRINT, N_ASSERT, N_BLOCK, N_SHOW,
+    N_WHEN /* a field run's rule: when cond [for hold]: act */
 } nkind;
 
 typedef struct node node;
@@ -146,6 +147,7 @@ struct node {
             node *body;                   /* FOR */
         } st;
         struct { int n; node **s; } block; /* N_BLOCK, N_PRINT (exprs) */
+        struct { node *cond, *hold, *act; } when;
     } u;
 };
 
@@ -172,7 +174,7 @@ typedef enum {
 
 typedef enum {
     O_ROCK, O_STRATA, O_TF, O_ACT, O_DRILL, O_PIV, O_PRESETS, O_CTL, O_SCHED,
-    O_DATA, O_MODEL, O_EFFECT
+    O_DATA, O_MODEL, O_EFFECT, O_DRIVER, O_GUARD, O_POINT
 } okind;
 
 typedef struct value value;
@@ -225,6 +227,31 @@ struct builtin {
 };
 extern const builtin drl_builtins[];
 extern const int drl_nbuiltins;
+
+/* a builtin's arguments, and the helpers every builtin reads them with
+ * (builtin.c): each one asked for is marked used, so bi_done catches a
+ * typo or an extra argument */
+typedef struct {
+    interp *in;
+    const node *call;
+    const char *fname;
+    int argc;
+    const value *argv;
+    const char *const *names;
+    const int *nlens;
+    unsigned used;
+} bi_args;
+/* where argument i was written (the call when i < 0) */
+const node *bi_where(const bi_args *a, int i);
+/* the index of the argument named name, or at position pos; -1 */
+int bi_find(bi_args *a, const char *name, int pos);
+const value *bi_need(bi_args *a, const char *name, int pos);
+double bi_num(bi_args *a, const char *name, int pos, dim d);
+double bi_num_or(bi_args *a, const char *name, int pos, dim d, double dflt);
+void *bi_obj(bi_args *a, const char *name, int pos, okind k);
+void bi_done(bi_args *a, const char *known);
+void *bi_mkobj(interp *in, const node *at, size_t n);
+value bi_objv(okind k, void *p);
 
 #define EV_MAXFILES 64
 #define EV_MAXCALL 64
@@ -336,12 +363,30 @@ typedef struct measres {
 } measres;
 value ms_statement(interp *in, const node *st, const char *name,
                    const value *rec, env_eval_fn ev, void *ctx);
+/* a path written in a script: relative to the script's folder */
+const char *ms_script_path(interp *in, const node *st, const char *p);
 value ms_b_column(interp *in, const node *call, int argc, const value *argv,
                   const char *const *names, const int *nlens);
 value ms_b_effect(interp *in, const node *call, int argc, const value *argv,
                   const char *const *names, const int *nlens);
 value ms_b_model(interp *in, const node *call, int argc, const value *argv,
                  const char *const *names, const int *nlens);
+/* field runs (fieldlang.c): the driver and guard builtins, and a run
+ * with a 'driver' */
+value fl_b_point(interp *in, const node *call, int argc, const value *argv,
+                 const char *const *names, const int *nlens);
+value fl_b_modbus(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens);
+value fl_b_sim(interp *in, const node *call, int argc, const value *argv,
+               const char *const *names, const int *nlens);
+value fl_b_replay(interp *in, const node *call, int argc, const value *argv,
+                  const char *const *names, const int *nlens);
+value fl_b_stdio(interp *in, const node *call, int argc, const value *argv,
+                 const char *const *names, const int *nlens);
+value fl_b_guard(interp *in, const node *call, int argc, const value *argv,
+                 const char *const *names, const int *nlens);
+runres *fl_field(interp *in, const node *at, const char *name, int nlen,
+                 const value *rec, const node *until, env_eval_fn ev, void *ctx);
 /* the tune statement (tuning.c): searches, reports, and returns the value
  * bound to its name */
 value tn_tune(interp *in, const node *st, const char *name,

@@ -50,7 +50,7 @@ static int usage(FILE *f, int code)
             "                           statements' file\n"
             "  check FILE               parse and check a script, no simulation\n"
             "  help TOPIC               a builtin's signature and what it does\n"
-            "  plc [--port N] [--bind ADDR] [--speed X] [--duration S]\n"
+            "  plc [--port N] [--bind ADDR] [--speed X] [--duration S] [--fault F]\n"
             "                           a virtual drill (P&H 120A) behind a Modbus\n"
             "                           TCP server on 127.0.0.1:1502; see drl(1)\n"
             "  demo                     run the Section 7.4 scenario; print each\n"
@@ -65,9 +65,10 @@ static int usage(FILE *f, int code)
             "  help | --help            this text\n"
             "  version | --version\n"
             "\n"
-            "exit status: 0 ok, 1 an assert or scorecard claim failed, 64 usage,\n"
-            "65 bad input data or script error, 66 input not found, 70 simulation\n"
-            "or internal error, 74 i/o error\n",
+            "exit status: 0 ok, 1 an assert or scorecard claim failed, 3 a field\n"
+            "run stopped on an interlock or a fault, 64 usage, 65 bad input data\n"
+            "or script error, 66 input not found, 70 simulation or internal error,\n"
+            "74 i/o error, 130 a field run stopped by the operator\n",
             prog);
     return code;
 }
@@ -450,22 +451,29 @@ static int cmd_script(int argc, char **argv, int mode)
         return EX_IOERR;
     }
     o.json_kind = cmd[mode];
-    struct sigaction sa, old_sa;
-    if (mode == MODE_TUNE) {
-        sc.tty = isatty(2);
-        o.progress = bar_progress;
-        o.progress_ctx = &sc;
+    struct sigaction sa, old_sa, old_term;
+    if (mode == MODE_TUNE || mode == MODE_RUN) {
+        if (mode == MODE_TUNE) {
+            sc.tty = isatty(2);
+            o.progress = bar_progress;
+            o.progress_ctx = &sc;
+        }
         stop_flag = 0;
         o.interrupt = &stop_flag;
         memset(&sa, 0, sizeof sa);
         sa.sa_handler = on_sigint;
         sigemptyset(&sa.sa_mask);
         sigaction(SIGINT, &sa, &old_sa);
+        /* a field run's operator stop: the safe action, then the end */
+        sigaction(SIGTERM, &sa, &old_term);
     }
     drl_script *s = drl_script_new(&o);
     if (!s) return EX_SOFTWARE;
     drl_script_status st = drl_script_run_file(s, file);
-    if (mode == MODE_TUNE) sigaction(SIGINT, &old_sa, NULL);
+    if (mode == MODE_TUNE || mode == MODE_RUN) {
+        sigaction(SIGINT, &old_sa, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+    }
     bar_clear(&sc);
     fflush(stdout);
     if (mode == MODE_TUNE && st == DRL_SCRIPT_OK && !drl_script_ntunes(s)) {
@@ -544,7 +552,11 @@ static int dispatch(int argc, char **argv)
         return EX_OKAY;
     }
     if (!strcmp(c, "plc")) {
-        plc_opts po = {"127.0.0.1", 1502, 1.0, 0};
+        plc_opts po;
+        memset(&po, 0, sizeof po);
+        po.bind = "127.0.0.1";
+        po.port = 1502;
+        po.speed = 1.0;
         for (int i = 2; i < argc; i++) {
             const char *a = argv[i];
             char *end = NULL;
@@ -558,6 +570,14 @@ static int dispatch(int argc, char **argv)
                 po.port = (int)p;
             } else if (!strcmp(a, "--bind") && i + 1 < argc) {
                 po.bind = argv[++i];
+            } else if (!strcmp(a, "--fault") && i + 1 < argc) {
+                if (plc_parse_fault(&po, argv[++i])) {
+                    fprintf(stderr, "%s: plc: --fault expects KIND:SIGNAL@T (KIND "
+                            "nan, range or freeze; SIGNAL depth, feed, rpm, prot, "
+                            "rop, rn) or garbage@T, at most 8, got '%s'\n", prog,
+                            argv[i]);
+                    return EX_USAGE;
+                }
             } else if ((!strcmp(a, "--speed") || !strcmp(a, "--duration")) && i + 1 < argc) {
                 double x = strtod(argv[++i], &end);
                 if (*end || !(x > 0) || !isfinite(x)) {
@@ -569,7 +589,7 @@ static int dispatch(int argc, char **argv)
                 else po.duration = x;
             } else {
                 fprintf(stderr, "%s: plc: unknown option '%s' (--port N, --bind ADDR, "
-                        "--speed X, --duration S)\n", prog, a);
+                        "--speed X, --duration S, --fault F)\n", prog, a);
                 return EX_USAGE;
             }
         }

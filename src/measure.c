@@ -389,7 +389,7 @@ static value objv(okind k, void *p, const node *at)
 }
 
 /* a path in a script: relative to the script's folder */
-static const char *script_path(interp *in, const node *st, const char *p)
+const char *ms_script_path(interp *in, const node *st, const char *p)
 {
     if (p[0] == '/') return p;
     const char *f = st->f->name, *sl = strrchr(f, '/');
@@ -539,7 +539,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                 snprintf(b, n, "%s/%s", in->o->out_dir, p);
                 full = b;
             } else {
-                full = script_path(in, st, p);
+                full = ms_script_path(in, st, p);
             }
         }
         generate(in, st, rec, l); /* in check mode: its fields only */
@@ -560,7 +560,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
          * statement's file (generated.file) is used as it is */
         const char *path = in->o->data_path ? in->o->data_path
                            : v->at && v->at->k == N_STR
-                               ? script_path(in, st, str_of(in, v, st, "data: 'file'"))
+                               ? ms_script_path(in, st, str_of(in, v, st, "data: 'file'"))
                                : str_of(in, v, st, "data: 'file'");
         const value *tv = ev_field(rec, "time"), *dv = ev_field(rec, "depth");
         if (!tv == !dv)

@@ -31,7 +31,7 @@ typedef struct {
 
 static const char *const kinds[] = {"rock", "strata", "tf", "actuator", "drill",
                                     "piv", "presets", "controller", "schedule",
-                                    "model"};
+                                    "model", "driver", "guard"};
 
 static void perr(parser *p, int line, int col, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -216,8 +216,40 @@ static node *record(parser *p)
             fail(p, &p->tok, "expected '}' to close '{' at %d:%d, found end "
                  "of input", open.line, open.col);
         item *it = alloc(p, sizeof *it);
+        if (p->tok.t == T_WHEN && peek(p)->t != T_COLON) {
+            /* a rule: when cond [for hold]: act */
+            node *w = mknode(p, N_WHEN, &p->tok);
+            it->name = p->tok.p;
+            it->nlen = p->tok.len;
+            next(p);
+            w->u.when.cond = expr(p);
+            if (p->tok.t == T_FOR) {
+                next(p);
+                w->u.when.hold = expr(p);
+            }
+            if (p->tok.t != T_COLON) {
+                char got[64];
+                describe(&p->tok, got, sizeof got);
+                fail(p, &p->tok, "expected 'for' and a time, or ':' and the "
+                     "action, after the rule's condition, found %s", got);
+            }
+            next(p);
+            while (p->tok.t == T_NL) next(p);
+            w->u.when.act = expr(p);
+            finish(p, w);
+            it->v = w;
+            push(p, &v, it);
+            if (p->tok.t != T_NL && p->tok.t != T_COMMA && p->tok.t != T_SEMI &&
+                p->tok.t != T_RC) {
+                char got[64];
+                describe(&p->tok, got, sizeof got);
+                fail(p, &p->tok, "expected ',', a new line or '}' after a rule, "
+                     "found %s", got);
+            }
+            continue;
+        }
         /* a keyword may name a field ("data: log") */
-        if ((p->tok.t == T_NAME || (p->tok.t >= T_USE && p->tok.t <= T_EXPLAIN)) &&
+        if ((p->tok.t == T_NAME || (p->tok.t >= T_USE && p->tok.t <= T_WHEN)) &&
             peek(p)->t == T_COLON) {
             it->name = p->tok.p;
             it->nlen = p->tok.len;

@@ -12,9 +12,12 @@
  *     16 rpm set-point echo (rpm)
  *   input registers, uint16:
  *     18 heartbeat (one more every plant period, wrapping)
- *     19 status: bit 0 running
+ *     19 status: bit 0 running, bit 1 coil 0
  *     20 feed psi   21 rpm x 10   22 prot psi   23 depth x 100 ft
  *     24 rop x 10 ft/hr   25 rn x 1000 in/rev
+ *     26 write requests received (wrapping)
+ *   coil 0: a controller in charge (written by its enable output),
+ *     mirrored in status bit 1; discrete input 0: ready (1 while running)
  *   holding registers (functions 3, 6, 16):
  *     0 feed set-point (float32, psi)   2 rpm set-point (float32, rpm)
  *     4 feed set-point (uint16 psi)     5 rpm set-point x 10 (uint16)
@@ -36,7 +39,7 @@
 #include "drl_thesis.h"
 #include "plc.h"
 
-#define NIN 26
+#define NIN 27
 #define NHOLD 6
 
 /* float32 in two registers, word order ABCD (the high word first); our
@@ -77,20 +80,77 @@ static uint16_t u16(double x)
     return x <= 0 ? 0 : x >= 65535 ? 65535 : (uint16_t)lround(x);
 }
 
+/* the signals a fault may name, and their float register pair (index) */
+static const struct { const char *name; int idx; } fsig[] = {
+    {"depth", 1}, {"feed", 2}, {"rpm", 3}, {"prot", 4}, {"rop", 5}, {"rn", 6}};
+
+int plc_parse_fault(plc_opts *o, const char *s)
+{
+    static const char *const kinds[] = {"nan", "range", "freeze", "garbage"};
+    if (o->nfault >= 8) return -1;
+    const char *at = strchr(s, '@');
+    if (!at) return -1;
+    int kind = -1, sig = -1;
+    for (int k = 0; k < 4; k++) {
+        size_t n = strlen(kinds[k]);
+        if (!strncmp(s, kinds[k], n) && (s[n] == ':' || s + n == at)) {
+            kind = k;
+            if (s[n] == ':') {
+                const char *nm = s + n + 1;
+                for (size_t j = 0; j < sizeof fsig / sizeof fsig[0]; j++)
+                    if (strlen(fsig[j].name) == (size_t)(at - nm) &&
+                        !strncmp(nm, fsig[j].name, (size_t)(at - nm)))
+                        sig = fsig[j].idx;
+            }
+        }
+    }
+    if (kind < 0 || (kind == PLC_GARBAGE) != (sig < 0)) return -1;
+    char *end;
+    double t = strtod(at + 1, &end);
+    if (*end || !(t >= 0) || !isfinite(t)) return -1;
+    o->fault[o->nfault].kind = kind;
+    o->fault[o->nfault].sig = sig;
+    o->fault[o->nfault].at = t;
+    o->nfault++;
+    return 0;
+}
+
 static void publish(modbus_mapping_t *mb, double t, const drl_plantsig *s,
-                    double fset, double rset, unsigned beat)
+                    double fset, double rset, unsigned beat, const plc_opts *o,
+                    double *frozen, uint64_t *rng)
 {
     uint16_t *r = mb->tab_input_registers;
     double v[9] = {t, s->depth, s->feed, s->rpm, s->prot, s->rop, s->rn, fset, rset};
+    int garbage = 0;
+    for (int i = 0; i < o->nfault; i++) {
+        int k = o->fault[i].sig;
+        if (t < o->fault[i].at) {
+            if (k >= 0) frozen[k] = v[k];
+            continue;
+        }
+        switch (o->fault[i].kind) {
+        case PLC_NAN: v[k] = NAN; break;
+        case PLC_RANGE: v[k] = 1e6; break;
+        case PLC_FREEZE: v[k] = frozen[k]; break;
+        default: garbage = 1; break;
+        }
+    }
     for (int i = 0; i < 9; i++) f32_set((float)v[i], r + 2 * i);
     r[18] = (uint16_t)beat;
-    r[19] = 1;
-    r[20] = u16(s->feed);
-    r[21] = u16(10 * s->rpm);
-    r[22] = u16(s->prot);
-    r[23] = u16(100 * s->depth);
-    r[24] = u16(10 * s->rop);
-    r[25] = u16(1000 * s->rn);
+    r[19] = (uint16_t)(1 | (mb->tab_bits[0] ? 2 : 0));
+    r[20] = isnan(v[2]) ? 65535 : u16(v[2]);
+    r[21] = isnan(v[3]) ? 65535 : u16(10 * v[3]);
+    r[22] = isnan(v[4]) ? 65535 : u16(v[4]);
+    r[23] = isnan(v[1]) ? 65535 : u16(100 * v[1]);
+    r[24] = isnan(v[5]) ? 65535 : u16(10 * v[5]);
+    r[25] = isnan(v[6]) ? 65535 : u16(1000 * v[6]);
+    if (garbage) /* noise in every register but the heartbeat: it must
+                  * look alive to be a garbage test, not a watchdog one */
+        for (int i = 0; i < 26; i++) {
+            if (i == 18) continue;
+            *rng = *rng * 6364136223846793005ULL + 1442695040888963407ULL;
+            r[i] = (uint16_t)(*rng >> 48);
+        }
 }
 
 int plc_main(const plc_opts *o)
@@ -114,7 +174,13 @@ int plc_main(const plc_opts *o)
     }
     drl_act_reset(&dr->feed, 0);
     drl_act_reset(&dr->rot, 0);
-    modbus_mapping_t *mb = modbus_mapping_new(0, 0, NHOLD, NIN);
+    /* coil 0: a controller in charge (its enable output), mirrored in
+     * status bit 1; discrete input 0: ready */
+    modbus_mapping_t *mb = modbus_mapping_new(1, 1, NHOLD, NIN);
+    if (mb) {
+        mb->tab_bits[0] = 0;
+        mb->tab_input_bits[0] = 1;
+    }
     modbus_t *ctx = modbus_new_tcp(o->bind, o->port);
     if (!mb || !ctx) {
         fprintf(stderr, "drl plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
@@ -154,7 +220,9 @@ int plc_main(const plc_opts *o)
     const double period = 0.01; /* plant time published each period, s */
     const int sub = 4;          /* 2.5 ms plant steps a period */
     unsigned beat = 0;
-    publish(mb, t, &s, fset, rset, beat);
+    double frozen[9] = {0};
+    uint64_t rng = 12345;
+    publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
     fd_set all;
     FD_ZERO(&all);
     FD_SET(server, &all);
@@ -181,7 +249,7 @@ int plc_main(const plc_opts *o)
                 t += 0.0025;
             }
             beat++;
-            publish(mb, t, &s, fset, rset, beat);
+            publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
             next += period / o->speed;
             if (next < now - 1.0) next = now; /* fell far behind: no burst */
         }
@@ -214,6 +282,9 @@ int plc_main(const plc_opts *o)
                 uint16_t *h = mb->tab_registers;
                 int fn = q[7], addr = (q[8] << 8) | q[9];
                 int end = addr + (fn == 16 ? ((q[10] << 8) | q[11]) : 1);
+                /* writes received, for checking a client's write policy */
+                if (fn == 5 || fn == 6 || fn == 15 || fn == 16)
+                    mb->tab_input_registers[26]++;
                 if (fn == 6 || fn == 16) {
                     if (addr <= 4 && end > 4) f32_set((float)h[4], h + 0);
                     if (addr <= 5 && end > 5)

@@ -7,7 +7,17 @@ typedef struct {
     int port;
     double speed;      /* times real time */
     double duration;   /* plant seconds, then stop; 0: until a signal */
+    /* injected faults, for commissioning the interlocks: from plant time
+     * at, the signal's registers read NaN (nan), a value past any range
+     * (range), their value at that time (freeze), or every input register
+     * reads noise (garbage) */
+    int nfault;
+    struct { int kind; int sig; double at; } fault[8];
 } plc_opts;
+
+enum { PLC_NAN, PLC_RANGE, PLC_FREEZE, PLC_GARBAGE };
+/* "nan:prot@5", "freeze:rn@2.5", "garbage@3": 0, or -1 when not one */
+int plc_parse_fault(plc_opts *o, const char *s);
 
 int plc_main(const plc_opts *o);
 

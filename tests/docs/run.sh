@@ -20,10 +20,14 @@ mode == 2     { print > o }
 
 for f in "$T"/*.drl; do
     exp="${f%.drl}.out"
-    "$DRL" run "$f" >"$T/raw" 2>"$T/err"
+    rm -rf "$T/o" && mkdir "$T/o"
+    set --
+    grep -q '^driver' "$f" && set -- --out "$T/o"
+    "$DRL" run "$f" "$@" >"$T/raw" 2>"$T/err"
     rc=$?
-    # T stands for a tune's wall time, the one figure that varies
-    sed 's/simulations) in [0-9.]* s:/simulations) in T s:/' "$T/raw" >"$T/got"
+    # T stands for a tune's wall time, the one figure that varies; DIR
+    # for the --out folder (a field run names its logs)
+    sed "s/simulations) in [0-9.]* s:/simulations) in T s:/; s|$T/o|DIR|g" "$T/raw" >"$T/got"
     if [ -f "$exp" ]; then
         sed "s|FILE|$f|g" "$exp" >"$T/want"
         if [ $rc -eq 0 ] && cmp -s "$T/want" "$T/got"; then

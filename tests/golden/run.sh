@@ -15,7 +15,8 @@
 #   # stderr: TEXT     the same, for stderr
 #   # errors: N        optional: stderr holds exactly N 'error:' diagnostics
 #   # args: ARGS...    the drl command and its options (default: run); the
-#                      test's path is appended as the last argument
+#                      test's path is appended as the last argument; the
+#                      word TMPDIR stands for a fresh empty folder
 #
 # A file that cannot carry comments (an empty file) takes its directives
 # from a sidecar FILE.drl.expect written in the same format.
@@ -106,6 +107,8 @@ while IFS= read -r f; do
             ;;
     esac
     [ -n "$args" ] || args=run
+    rm -rf "$T/w" && mkdir "$T/w"
+    args=$(printf '%s\n' "$args" | sed "s#TMPDIR#$T/w#g")
     set -f
     # shellcheck disable=SC2086 # ARGS splits on blanks, by design
     timeout 20 "$DRL" $args "$f" >"$T/out" 2>"$T/err" </dev/null

@@ -12,6 +12,9 @@
 
 #include <cmocka.h>
 
+#include <string.h>
+
+#include "drl_field.h"
 #include "drl_tune.h"
 
 void *__real_malloc(size_t n);
@@ -87,11 +90,50 @@ static void tuner_eval_allocates_nothing(void **state)
     free(sc);
 }
 
+/* a field run on the in-process plant: the loop (read, rules, control,
+ * guard, write) allocates nothing either */
+static void field_run_allocates_nothing(void **state)
+{
+    (void)state;
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_scenario *sc = __real_malloc(sizeof *sc);
+    drl_drv_sim *ds = __real_malloc(sizeof *ds);
+    assert_non_null(sc);
+    assert_non_null(ds);
+    drl_err e;
+    assert_int_equal(drl_scenario_init(sc, DRL_SEC74, &rc, &e), DRL_OK);
+    drl_drv d;
+    assert_int_equal(drl_drv_sim_init(&d, ds, &sc->drill, &sc->strata, 0.1,
+                                      0.0025, &e), DRL_OK);
+    drl_guard_cfg gc;
+    memset(&gc, 0, sizeof gc);
+    gc.feed = (drl_cmd_limit){0, 4600, 0};
+    gc.rpm = (drl_cmd_limit){0, 140, 0};
+    gc.watchdog = 0.1;
+    gc.safe = DRL_SAFE_RAMP;
+    gc.ramp_rate = 1000;
+    drl_guard g;
+    assert_int_equal(drl_guard_init(&g, &gc, &e), DRL_OK);
+    drl_field_cfg fc;
+    drl_field_cfg_default(&fc);
+    fc.t_max = 30;
+    fc.rpm_set = 130;
+    long before = allocs;
+    drl_field_result r;
+    assert_int_equal(drl_field_run(&fc, &d, &sc->ctl, &g, &r, &e), DRL_OK);
+    assert_int_equal(allocs - before, 0);
+    assert_true(r.periods > 1000 && r.depth_end > 1);
+    free(ds);
+    free(sc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sim_run_allocates_nothing_per_step),
         cmocka_unit_test(tuner_eval_allocates_nothing),
+        cmocka_unit_test(field_run_allocates_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,275 @@
+#!/bin/sh
+# Field runs against a real drl plc process on 127.0.0.1 (a Modbus TCP
+# server), with faults injected: the PLC killed, stalled, restarted,
+# garbage, out-of-range, frozen and NaN registers, SIGINT to the
+# controller, the controller killed.  Every process runs under timeout;
+# the plant and the controller run 10 times faster than real time (the
+# closed-loop comparison 5 times).
+. "$(dirname "$0")/../cli/lib.sh"
+PY=/usr/bin/python3
+SRC=$(cd "$(dirname "$0")" && pwd)
+PORT=$((21000 + $$ % 20000))
+PLC_PID=
+
+# start_plc [ARGS...]: a virtual PLC on $PORT, ready when it says so
+NPLC=0
+start_plc() {
+    NPLC=$((NPLC + 1))
+    out="$T/plc.$NPLC.out"
+    # bounded by its own clock: 600 plant seconds are 60 s at 10x
+    "$DRL" plc --port "$PORT" --speed "${SPEED:-10}" --duration 600 "$@" >"$out" 2>&1 &
+    PLC_PID=$!
+    i=0
+    while ! grep -q listening "$out" 2>/dev/null; do
+        i=$((i + 1))
+        if [ $i -gt 100 ]; then bad "plc did not start"; cat "$out"; return 1; fi
+        sleep 0.05
+    done
+}
+stop_plc() {
+    [ -n "$PLC_PID" ] && kill "$PLC_PID" 2>/dev/null && wait "$PLC_PID" 2>/dev/null
+    PLC_PID=
+}
+trap 'stop_plc; [ -n "$KEEP" ] || rm -rf "$T"' EXIT
+
+# field NAME [--set ...]: the field run, its logs in $T/NAME/
+field() {
+    name=$1
+    shift
+    mkdir -p "$T/$name"
+    timeout 60 "$DRL" run "$SRC/field.drl" --out "$T/$name" --set port="$PORT" "$@" \
+        >"$T/$name/out" 2>"$T/$name/err"
+}
+
+# field_bg NAME [--set ...]: the same in the background, F its pid (the
+# run is bounded by its own 'until' and the guard's finish)
+field_bg() {
+    name=$1
+    shift
+    mkdir -p "$T/$name"
+    "$DRL" run "$SRC/field.drl" --out "$T/$name" --set port="$PORT" "$@" \
+        >"$T/$name/out" 2>"$T/$name/err" &
+    F=$!
+}
+
+# check NAME PYTHON: the logs read in pandas as `log` and `ev`; the code
+# asserts (a failed assert prints and fails the test)
+check() {
+    name=$1
+    if "$PY" - "$T/$name/f.csv" "$T/$name/f.events.csv" <<PYEOF >"$T/$name/py" 2>&1
+import sys
+import pandas as pd
+log = pd.read_csv(sys.argv[1])
+ev = pd.read_csv(sys.argv[2])
+assert list(log.columns) == ["t", "depth", "feed_cmd", "feed", "rpm_cmd", "rpm",
+    "rop", "prot", "rn", "mode", "mse", "ctl_feed", "safe", "fresh",
+    "written", "late_ms"], list(log.columns)
+assert log.t.is_monotonic_increasing
+def first(kind, text=""):
+    e = ev[(ev.event == kind) & ev.detail.str.contains(text, regex=False)]
+    assert len(e), "no %s event with '%s':\n%s" % (kind, text, ev.to_string())
+    return float(e.t.iloc[0])
+$2
+PYEOF
+    then ok; else bad "$name: log check"; cat "$T/$name/py"; cat "$T/$name/out" "$T/$name/err"; fi
+}
+rc_is() {
+    if [ "$2" -eq "$3" ]; then ok; else bad "$1: exit $2, expected $3"; cat "$T/$1/out" "$T/$1/err"; fi
+}
+
+if ! "$PY" -c 'import pandas' 2>/dev/null; then
+    bad "pandas missing (make deps installs python3-pandas)"
+    exit 1
+fi
+
+# 1. closed loop: the Section 7.4 run through Modbus, as in process (at
+# 5x, with an 18 ms answer time-out: room for a loaded machine or ASan)
+SPEED=5 start_plc
+field loop --set seconds=120s --set depth_goal=5ft --set speed=5 --set tmo=18ms
+rc_is loop $? 0
+stop_plc
+"$DRL" run "$SRC/../../examples/thesis-7-4.drl" --out "$T/loop" --only sec7_4 >/dev/null 2>&1
+check loop '
+ref = pd.read_csv(sys.argv[1].replace("f.csv", "sec7_4.csv"))
+run = log[log.t <= float(log[log.depth >= 5].t.iloc[0])]
+def switch_depth(d, k):
+    m = d["mode"].to_numpy()
+    i = [j for j in range(1, len(m)) if m[j] != m[j - 1]]
+    return float(d.depth.iloc[i[k]])
+# the switches: 3 in both, at the same depths within 0.01 ft
+assert (run["mode"].diff().abs() > 0).sum() == 3, run["mode"].diff().abs().sum()
+for k in range(3):
+    assert abs(switch_depth(run, k) - switch_depth(ref, k)) < 0.01, (k, switch_depth(run, k), switch_depth(ref, k))
+# peaks within 1 %, time to 5 ft within 1 %
+for c in ["prot", "rn", "feed"]:
+    assert abs(run[c].max() - ref[c].max()) <= 0.01 * ref[c].max(), (c, run[c].max(), ref[c].max())
+assert abs(run.t.iloc[-1] - ref.t.iloc[-1]) <= 0.01 * ref.t.iloc[-1], (run.t.iloc[-1], ref.t.iloc[-1])
+assert run.safe.sum() == 0 and run.written.all()
+assert ev[ev.event == "interlock"].empty, ev.to_string()
+'
+grep -q "field run on modbus 127.0.0.1:$PORT" "$T/loop/out" && ok || { bad "loop: summary"; cat "$T/loop/out"; }
+
+# 2. the PLC killed mid-run: connection lost, the watchdog trips at once,
+# no PLC comes back: a fault stop after give_up
+start_plc
+field_bg killed --set give=1s
+sleep 0.5
+kill -9 "$PLC_PID"
+wait "$PLC_PID" 2>/dev/null
+PLC_PID=
+wait $F
+rc_is killed $? 3
+check killed '
+lost = first("fault", "connection lost")
+trip = first("interlock", "watchdog")
+assert trip - lost <= 0.1 + 0.02 + 1e-9, (lost, trip)
+assert first("done", "no connection") >= lost + 1
+after = log[log.t > lost]
+assert (after.written == 0).all() and (after.safe[after.t >= trip] == 1).all()
+# the safe ramp on the commands: down at 2000 psi/s at most, none from the controller
+assert after.ctl_feed[after.t > trip].isna().all()
+'
+grep -q "stopped at t = .*: no connection" "$T/killed/err" && ok || { bad "killed: message"; cat "$T/killed/err"; }
+
+# 3. the PLC restarted: reconnect, then control only on fresh data
+start_plc
+field_bg restart --set seconds=12s
+sleep 0.4
+kill -9 "$PLC_PID"
+wait "$PLC_PID" 2>/dev/null
+sleep 0.2
+start_plc
+wait $F
+rc_is restart $? 0
+stop_plc
+check restart '
+lost = first("fault", "connection lost")
+back = first("reconnect")
+rearm = first("rearm")
+assert lost < back < rearm, (lost, back, rearm)
+# from the reconnect to the re-arm: the safe action only, and re-armed
+# only after 0.5 s of fresh data
+gap = log[(log.t >= back) & (log.t < rearm)]
+assert (gap.safe == 1).all() and gap.ctl_feed.isna().all()
+fr = log[(log.t >= back) & (log.fresh == 1)]
+assert rearm - float(fr.t.iloc[0]) >= 0.5 - 1e-9
+# the first command written after the reconnect is the ramped one, not
+# the one of the controller: at most what was written before the loss
+before = log[(log.t < lost) & (log.written == 1)].feed_cmd.iloc[-1]
+w = log[(log.t >= back) & (log.written == 1)].feed_cmd.iloc[0]
+assert w <= before + 1e-6, (w, before)
+assert (log[(log.t > rearm + 0.2) & (log.t < 12)].safe == 0).all()
+'
+
+# 4. the PLC stalled (SIGSTOP: it accepts, it never answers), then back
+start_plc
+field_bg stall --set seconds=12s
+sleep 0.4
+kill -STOP "$PLC_PID"
+sleep 0.3
+kill -CONT "$PLC_PID"
+wait $F
+rc_is stall $? 0
+stop_plc
+check stall '
+lost = first("fault", "connection lost")
+trip = first("interlock", "watchdog")
+fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
+# a 9 ms answer time-out is 90 ms of run time at 10x: the trip comes
+# within the watchdog plus one time-out and one period of the last data
+assert trip - fresh <= 0.1 + 0.09 + 0.02 + 1e-9, (fresh, trip)
+assert first("rearm") > first("reconnect")
+'
+
+# 5-8. bad registers, each tripping its own check; on_trip stop: exit 3
+for f in "garbage|garbage@4|sensor" "range|range:prot@4|out of range: prot" \
+         "frozen|freeze:prot@4|frozen: prot" "nan|nan:rn@4|NaN or infinite: rn"; do
+    name=${f%%|*}
+    rest=${f#*|}
+    fault=${rest%|*}
+    text=${rest##*|}
+    start_plc --fault "$fault"
+    field "$name" --set policy=stop --set seconds=20s
+    rc_is "$name" $? 3
+    stop_plc
+    check "$name" "
+trip = first('interlock', '$text')
+rows = log[log.t >= trip]
+# the safe command goes out in the period of the trip: written, ramping
+assert rows.safe.iloc[0] == 1 and rows.written.iloc[0] == 1
+d = rows.feed_cmd.diff().dropna()
+assert (d <= 1e-6).all() and (d >= -2000 * 0.02 - 1e-6).all(), d.min()
+assert rows.feed_cmd.iloc[-1] == 0 or rows.t.iloc[-1] - trip >= 3 - 0.02
+assert first('done', 'interlock') >= trip
+"
+done
+
+# 9. SIGINT to the controller: operator stop, the safe ramp, exit 130
+start_plc
+field_bg sigint --set seconds=60s
+sleep 0.8
+# in control: the enable coil is set, the PLC mirrors it in status bit 1
+mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3 -r 19 127.0.0.1 >"$T/sigint/st1" 2>&1
+kill -INT $F
+wait $F
+rc_is sigint $? 130
+mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3 -r 19 127.0.0.1 >"$T/sigint/st2" 2>&1
+stop_plc
+if grep -q '^\[19\]:[[:space:]]*3$' "$T/sigint/st1" && grep -q '^\[19\]:[[:space:]]*1$' "$T/sigint/st2"; then
+    ok
+else
+    bad "sigint: enable coil (status 3 in control, 1 after)"; cat "$T/sigint/st1" "$T/sigint/st2"
+fi
+check sigint '
+stop = first("stop", "operator")
+rows = log[log.t >= stop]
+assert (rows.safe == 1).all() and (rows.written == 1).all()
+assert rows.feed_cmd.iloc[-1] == 0, rows.feed_cmd.iloc[-1]
+assert log.t.iloc[-1] < 60
+'
+grep -q "operator stop at t = " "$T/sigint/err" && ok || { bad "sigint: message"; cat "$T/sigint/err"; }
+
+# 10. the controller killed (-9): the logs are valid CSV up to the end
+start_plc
+field_bg killed9 --set seconds=60s
+sleep 1.2
+kill -9 $F
+wait $F 2>/dev/null
+stop_plc
+check killed9 '
+assert len(log) > 100 and not log.isna().t.any()
+assert log.shape[1] == 16 and log.dropna(subset=["t", "feed_cmd", "safe", "late_ms"]).shape[0] == len(log)
+with open(sys.argv[1], "rb") as f:
+    assert f.read().endswith(b"\n")
+'
+
+# 11. an independent Modbus client (Debian mbpoll) reads the map
+if command -v mbpoll >/dev/null 2>&1; then
+    start_plc
+    sleep 0.3
+    mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3:float -B -r 0 -c 9 127.0.0.1 >"$T/mbpoll" 2>&1 &&
+        mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3 -r 18 -c 8 127.0.0.1 >>"$T/mbpoll" 2>&1 &&
+        mbpoll -m tcp -0 -1 -q -p "$PORT" -t 4:float -B -r 0 127.0.0.1 500 130 >>"$T/mbpoll" 2>&1 &&
+        sleep 0.3 &&
+        mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3:float -B -r 14 -c 2 127.0.0.1 >>"$T/mbpoll" 2>&1
+    rc=$?
+    stop_plc
+    if [ $rc -eq 0 ] && "$PY" - "$T/mbpoll" <<'PYEOF'
+import re, sys
+v = {}
+for line in open(sys.argv[1]):
+    m = re.match(r"\[(\d+)\]:\s+(\S+)", line.strip())
+    if m: v.setdefault(int(m.group(1)), []).append(float(m.group(2)))
+t, depth = v[0][0], v[2][0]
+assert t > 0 and abs(depth - 0.1) < 1e-6, (t, depth)          # float32 ABCD
+assert v[18][0] > 0 and v[19][0] == 1                          # heartbeat, running
+assert abs(v[23][0] - 10) <= 1                                 # depth x 100
+assert v[14][-1] == 500 and v[16][-1] == 130                   # set-points echoed
+PYEOF
+    then ok; else bad "mbpoll reads the register map"; cat "$T/mbpoll"; fi
+else
+    bad "mbpoll missing (make deps installs it)"
+fi
+
+echo "field tests: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
