@@ -19,9 +19,9 @@ LDLIBS = $(NLOPT_LIBS) $(MODBUS_LIBS) -lm
 BUILD ?= build
 CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
            src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c src/drv.c src/drv_modbus.c src/field.c \
+           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c src/drv.c src/drv_modbus.c src/field.c src/plot.c src/gnuplot.c \
            src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/tuning.c src/measure.c src/fieldlang.c src/json.c src/script.c src/textfile.c
+           src/builtin.c src/tuning.c src/measure.c src/fieldlang.c src/plotlang.c src/json.c src/script.c src/textfile.c
 CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
 DRL = $(BUILD)/drl
@@ -31,14 +31,14 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox
 
-.PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests \
+.PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
 
 all: $(DRL)
 
-HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/drl_field.h src/lang.h src/lang_int.h
+HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/drl_field.h src/drl_plot.h src/lang.h src/lang_int.h
 $(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -c $< -o $@
 
@@ -121,7 +121,11 @@ plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv
 fieldtests: $(DRL)
 	DRL=$(DRL) sh tests/field/run.sh
 
-clitests: $(DRL) plctests fieldtests
+# figures through gnuplot and without it, reports, drl plot and drl report
+plottests: $(DRL)
+	DRL=$(DRL) sh tests/plot/run.sh
+
+clitests: $(DRL) plctests fieldtests plottests
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/cli/measure.sh
@@ -147,7 +151,7 @@ asan: deps
 	  LDFLAGS="-fsanitize=address,undefined" all unit scorecard clitests
 
 demo: deps $(DRL)
-	$(DRL) demo
+	$(DRL) demo --figures $(BUILD)/figures
 
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder

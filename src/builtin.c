@@ -504,16 +504,6 @@ static value b_ztf(interp *in, const node *call, int argc, const value *argv,
 
 /* Actuators and drills are kept as their description (a few hundred
  * bytes); the runtime blocks, with their input rings, are built per run. */
-typedef struct {
-    drl_act_kind kind;
-    drl_tf up, down;
-    double deadband;
-} actspec;
-
-typedef struct {
-    actspec feed, rot;
-    drl_plantcfg cfg;
-} drillspec;
 
 static drl_status act_build(drl_act *ac, const actspec *s, drl_err *e)
 {
@@ -1121,6 +1111,11 @@ const builtin drl_builtins[] = {
      "retract, sensors, on_trip, rearm_after, finish }",
      "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
      "and the safe action", fl_b_guard},
+    {"runs", "runs()", "the script's runs so far, oldest first (for a report)",
+     pl_b_runs},
+    {"load_log", "load_log(\"file.csv\", strata)",
+     "a run's CSV log read back as a run (its columns by the header's names), "
+     "to plot or report", pl_b_load_log},
     {"random_strata",
      "random_strata([rocks], count = 1, seed = 1, layers = 5, thickness = "
      "0.5 ft .. 1.5 ft)",
@@ -1337,6 +1332,7 @@ runres *ev_simulate(interp *in, const node *at, const char *name, int nlen,
         ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
     ev_run_cfg(in, at, rec, until, ev, ctx, &cfg, "run");
     rr->dt_log = cfg.decim * cfg.dt;
+    rr->strata = st;
     drl_err e;
     /* the runtime drill, built into the simulator's own copy */
     ev_drill_build(in, at, ds, &sim->drill);

@@ -1162,7 +1162,10 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         char *nm = ar_alloc(&in->a, cap);
         if (!nm) oom(in, st);
         snprintf(nm, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
-        value v = ms_statement(in, st, nm, &rec, eval_cb, &c);
+        int pr = (st->u.st.klen == 4 && !memcmp(st->u.st.kind, "plot", 4)) ||
+                 (st->u.st.klen == 6 && !memcmp(st->u.st.kind, "report", 6));
+        value v = pr ? pl_statement(in, st, nm, &rec)
+                     : ms_statement(in, st, nm, &rec, eval_cb, &c);
         env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
         break;
     }

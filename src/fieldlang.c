@@ -920,6 +920,7 @@ runres *fl_field(interp *in, const node *at, const char *name, int nlen,
     }
     rr->simulated = 1;
     rr->dt_log = ctl->ts;
+    if (ds->kind == FD_SIM) rr->strata = ds->strata;
     rr->switches = res.switches;
     rr->t_end = res.t_end;
     rr->depth_end = res.depth_end;

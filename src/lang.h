@@ -64,6 +64,8 @@ typedef struct {
     /* tune: called after each evaluation (a progress bar), NULL: none */
     void (*progress)(void *ctx, const char *tune, const drl_opt_progress *p);
     void *progress_ctx;
+    /* the gnuplot to pipe figures into (NULL: "gnuplot" on the PATH) */
+    const char *gnuplot;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
     int nset;
     const char *set_name[32];

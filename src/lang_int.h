@@ -71,7 +71,7 @@ typedef enum {
     /* keywords */
     T_USE, T_LET, T_FN, T_FOR, T_IN, T_RUN, T_PRINT, T_ASSERT, T_AND, T_OR,
     T_NOT, T_TRUE, T_FALSE, T_ELSE, T_TUNE, T_DATA, T_COMPARE, T_IDENTIFY,
-    T_EXPLAIN, T_WHEN,
+    T_EXPLAIN, T_WHEN, T_PLOT, T_REPORT,
     T_BAD
 } toktype;
 
@@ -215,6 +215,9 @@ struct runres {
     double dt_log;
     int switches;
     double t_end, depth_end;
+    const drl_strata *strata; /* its rock layers, when known */
+    unsigned absent;   /* a log read back: the columns it did not have */
+    const char *file;  /* ... and its file */
 };
 
 typedef struct interp interp;
@@ -227,6 +230,19 @@ struct builtin {
 };
 extern const builtin drl_builtins[];
 extern const int drl_nbuiltins;
+
+/* Actuators and drills are kept as their description (a few hundred
+ * bytes); the runtime blocks, with their input rings, are built per run. */
+typedef struct {
+    drl_act_kind kind;
+    drl_tf up, down;
+    double deadband;
+} actspec;
+
+typedef struct {
+    actspec feed, rot;
+    drl_plantcfg cfg;
+} drillspec;
 
 /* a builtin's arguments, and the helpers every builtin reads them with
  * (builtin.c): each one asked for is marked used, so bi_done catches a
@@ -363,6 +379,10 @@ typedef struct measres {
 } measres;
 value ms_statement(interp *in, const node *st, const char *name,
                    const value *rec, env_eval_fn ev, void *ctx);
+/* a model replayed on a data log: the channel col, malloc'ed (the caller
+ * frees it); *log is the data's log */
+float *ms_simulate(interp *in, const node *st, const value *model,
+                   const value *data, int col, const drl_meas **log);
 /* a path written in a script: relative to the script's folder */
 const char *ms_script_path(interp *in, const node *st, const char *p);
 value ms_b_column(interp *in, const node *call, int argc, const value *argv,
@@ -387,6 +407,12 @@ value fl_b_guard(interp *in, const node *call, int argc, const value *argv,
                  const char *const *names, const int *nlens);
 runres *fl_field(interp *in, const node *at, const char *name, int nlen,
                  const value *rec, const node *until, env_eval_fn ev, void *ctx);
+/* the plot and report statements (plotlang.c) */
+value pl_statement(interp *in, const node *st, const char *name, const value *rec);
+value pl_b_runs(interp *in, const node *call, int argc, const value *argv,
+                const char *const *names, const int *nlens);
+value pl_b_load_log(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens);
 /* the tune statement (tuning.c): searches, reports, and returns the value
  * bound to its name */
 value tn_tune(interp *in, const node *st, const char *name,

@@ -14,7 +14,8 @@ static const struct { const char *s; toktype t; } keywords[] = {
     {"and", T_AND}, {"or", T_OR}, {"not", T_NOT}, {"true", T_TRUE},
     {"false", T_FALSE}, {"else", T_ELSE}, {"tune", T_TUNE},
     {"data", T_DATA}, {"compare", T_COMPARE}, {"identify", T_IDENTIFY},
-    {"explain", T_EXPLAIN}, {"when", T_WHEN},
+    {"explain", T_EXPLAIN}, {"when", T_WHEN}, {"plot", T_PLOT},
+    {"report", T_REPORT},
 };
 
 const char *tok_name(toktype t)
@@ -26,7 +27,7 @@ const char *tok_name(toktype t)
         "'=='", "'!='", "'use'", "'let'", "'fn'", "'for'", "'in'", "'run'",
         "'print'", "'assert'", "'and'", "'or'", "'not'", "'true'", "'false'",
         "'else'", "'tune'", "'data'", "'compare'", "'identify'",
-        "'explain'", "'when'", "bad token"};
+        "'explain'", "'when'", "'plot'", "'report'", "bad token"};
     return (t >= 0 && (size_t)t < sizeof n / sizeof n[0]) ? n[t] : "?";
 }
 

@@ -1,4 +1,5 @@
 /* main.c - the drl command line: the only place that prints or exits */
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -7,6 +8,8 @@
 
 #include <limits.h>
 #include <signal.h>
+#include <stdarg.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "drl.h"
@@ -150,7 +153,170 @@ static void tail_table(const drl_rec *r, const drl_strata *s)
     }
 }
 
-static int cmd_demo(void)
+/* a script made here (drl plot, drl report, the demo's figures), run
+ * like a file: its output on stdout, its diagnostics on stderr */
+static int run_text(const char *name, const char *text, const char *out_dir)
+{
+    drl_script_opts o;
+    memset(&o, 0, sizeof o);
+    char lib[PATH_MAX + 64];
+    o.stdlib_dir = repl_stdlib(lib, sizeof lib);
+    o.out_dir = out_dir;
+    o.gnuplot = getenv("DRL_GNUPLOT");
+    bar_screen sc = {0, 0, 0};
+    o.out = bar_line;
+    o.out_ctx = &sc;
+    drl_script *s = drl_script_new(&o);
+    if (!s) return EX_SOFTWARE;
+    drl_script_status st = drl_script_run_text(s, name, text);
+    fflush(stdout);
+    for (int i = 0; i < drl_script_ndiags(s); i++) {
+        char buf[1024];
+        drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
+        fputs(buf, stderr);
+    }
+    drl_script_free(s);
+    return (int)st;
+}
+
+/* a text that grows; NULL when out of memory */
+typedef struct { char *b; size_t n, cap; int bad; } tbuf;
+static void tb_add(tbuf *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void tb_add(tbuf *t, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (k < 0 || t->bad) { t->bad = 1; return; }
+    if (t->n + (size_t)k + 1 > t->cap) {
+        size_t cap = (t->cap + (size_t)k + 1) * 2;
+        char *nb = realloc(t->b, cap);
+        if (!nb) { t->bad = 1; return; }
+        t->b = nb;
+        t->cap = cap;
+    }
+    va_start(ap, fmt);
+    vsnprintf(t->b + t->n, t->cap - t->n, fmt, ap);
+    va_end(ap);
+    t->n += (size_t)k;
+}
+
+/* a string for a .drl text: quotes and backslashes escaped */
+static void tb_str(tbuf *t, const char *s)
+{
+    tb_add(t, "\"");
+    for (; *s; s++) tb_add(t, "%s%c", *s == '"' || *s == '\\' ? "\\" : "", *s);
+    tb_add(t, "\"");
+}
+
+/* drl plot FILE... / drl report FILE...: each FILE a run's CSV log or a
+ * script (its runs); the figure or the page of them all */
+static int cmd_figures(int argc, char **argv, int report)
+{
+    const char *cmd = report ? "report" : "plot";
+    const char *out = NULL, *name = report ? "drl_report" : "drl_plot", *title = NULL;
+    const char *ys = "feed,prot,rn", *x = "depth", *fmt = "svg", *strata = NULL;
+    int nfiles = 0;
+    char **files = calloc((size_t)argc + 1, sizeof *files);
+    if (!files) return EX_SOFTWARE;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int more = i + 1 < argc;
+        if (!strcmp(a, "--out") && more) out = argv[++i];
+        else if (!strcmp(a, "--name") && more) name = argv[++i];
+        else if (!strcmp(a, "--title") && more) title = argv[++i];
+        else if (!strcmp(a, "--strata") && more) strata = argv[++i];
+        else if (!report && !strcmp(a, "--y") && more) ys = argv[++i];
+        else if (!report && !strcmp(a, "--x") && more) x = argv[++i];
+        else if (!report && !strcmp(a, "--format") && more) fmt = argv[++i];
+        else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "%s: %s: unknown option '%s'%s\n", prog, cmd, a,
+                    more ? "" : " (or its value is missing)");
+            free(files);
+            return EX_USAGE;
+        } else files[nfiles++] = argv[i];
+    }
+    int bad = !nfiles;
+    if (bad) fprintf(stderr, "%s: %s: expected one or more FILEs (.csv logs or "
+                     ".drl scripts)\n", prog, cmd);
+    for (const char *c = name; !bad && *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '_')) {
+            fprintf(stderr, "%s: %s: --name takes letters, digits and '_', got "
+                    "'%s'\n", prog, cmd, name);
+            bad = 1;
+        }
+    if (!bad && strcmp(x, "depth") && strcmp(x, "time")) {
+        fprintf(stderr, "%s: plot: --x is depth or time, got '%s'\n", prog, x);
+        bad = 1;
+    }
+    if (!bad && strcmp(fmt, "svg") && strcmp(fmt, "png") && strcmp(fmt, "both")) {
+        fprintf(stderr, "%s: plot: --format is svg, png or both, got '%s'\n", prog, fmt);
+        bad = 1;
+    }
+    if (!bad && out && access(out, W_OK) != 0) {
+        fprintf(stderr, "%s: --out %s: %s\n", prog, out, strerror(errno));
+        free(files);
+        return EX_IOERR;
+    }
+    if (bad) {
+        free(files);
+        return EX_USAGE;
+    }
+    tbuf t = {0};
+    tb_add(&t, "use \"thesis\"\n");
+    for (int i = 0; i < nfiles; i++) {
+        char abs[PATH_MAX];
+        if (!realpath(files[i], abs)) {
+            fprintf(stderr, "%s: %s: %s: %s\n", prog, cmd, files[i], strerror(errno));
+            free(t.b);
+            free(files);
+            return EX_NOINPUT;
+        }
+        size_t l = strlen(abs);
+        if (l > 4 && !strcmp(abs + l - 4, ".drl")) {
+            tb_add(&t, "use ");
+            tb_str(&t, abs);
+            tb_add(&t, "\n");
+        } else {
+            tb_add(&t, "let log_%d_ = load_log(", i + 1);
+            tb_str(&t, abs);
+            if (strata) tb_add(&t, ", strata = %s", strata);
+            tb_add(&t, ")\n");
+        }
+    }
+    tb_add(&t, "%s %s { runs: runs()", cmd, name);
+    if (title) {
+        tb_add(&t, ", title: ");
+        tb_str(&t, title);
+    }
+    if (!report) {
+        tb_add(&t, ", x: %s, signals: [", x);
+        char sig[256];
+        snprintf(sig, sizeof sig, "%s", ys);
+        int first = 1;
+        for (char *p = strtok(sig, ","); p; p = strtok(NULL, ",")) {
+            tb_add(&t, "%s", first ? "" : ", ");
+            tb_str(&t, p);
+            first = 0;
+        }
+        tb_add(&t, "], format: %s", !strcmp(fmt, "both") ? "[\"svg\", \"png\"]"
+               : !strcmp(fmt, "png") ? "\"png\"" : "\"svg\"");
+    }
+    tb_add(&t, " }\n");
+    free(files);
+    if (t.bad) {
+        free(t.b);
+        return EX_SOFTWARE;
+    }
+    char label[32];
+    snprintf(label, sizeof label, "<drl %s>", cmd);
+    int rc = run_text(label, t.b, out);
+    free(t.b);
+    return rc;
+}
+
+static int cmd_demo(const char *figures)
 {
     drl_scenario *sc;
     drl_rec rec;
@@ -189,7 +355,32 @@ static int cmd_demo(void)
     printf("\nthesis scorecard: %d of %d claims hold (S1-S22, E72-E74; "
            "'drl scorecard' lists them,\ndocs/reconstruction.md says why the "
            "others cannot with one set of constants)\n", np, DRL_NCLAIMS);
-    return EX_OKAY;
+    if (!figures) return EX_OKAY;
+    /* the Section 7.4 figures (thesis Figures 72-76): tuned against
+     * untuned, each signal against depth, the bench's layers shaded */
+    if (mkdir(figures, 0777) && errno != EEXIST) {
+        fprintf(stderr, "%s: demo: --figures %s: %s\n", prog, figures, strerror(errno));
+        return EX_IOERR;
+    }
+    printf("\nthe Section 7.4 figures, tuned against untuned, in %s/:\n", figures);
+    fflush(stdout);
+    static const char text[] =
+        "use \"thesis\"\n"
+        "run tuned_7_4 { drill: ph120a, strata: bench, controller: tuned, rpm: 130 rpm,\n"
+        "                from: 0.1 ft, until: depth >= 5 ft }\n"
+        "run untuned_7_3 { drill: ph120a, strata: bench, controller: untuned,\n"
+        "                  rpm: 130 rpm, from: 0.1 ft, until: depth >= 5 ft }\n"
+        "plot sec74_feed { y: [tuned_7_4.feed, untuned_7_3.feed], x: depth,\n"
+        "    title: \"Feed pressure, tuned against untuned (cf. thesis Fig. 72)\" }\n"
+        "plot sec74_prot { y: [tuned_7_4.prot, untuned_7_3.prot], x: depth,\n"
+        "    title: \"Rotation pressure, tuned against untuned (cf. Fig. 73)\" }\n"
+        "plot sec74_rn { y: [tuned_7_4.rn, untuned_7_3.rn], x: depth,\n"
+        "    title: \"Penetration per revolution, tuned against untuned (cf. Fig. 74)\" }\n"
+        "plot sec74_rpm { y: [tuned_7_4.rpm, untuned_7_3.rpm], x: depth,\n"
+        "    title: \"Rotary speed, tuned against untuned (cf. Fig. 75)\" }\n"
+        "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth,\n"
+        "    title: \"Penetration rate, tuned against untuned (cf. Fig. 76)\" }\n";
+    return run_text("<drl demo>", text, figures);
 }
 
 static int cmd_scorecard(void)
@@ -400,6 +591,7 @@ static int cmd_script(int argc, char **argv, int mode)
     char lib[PATH_MAX + 64];
     o.stdlib_dir = repl_stdlib(lib, sizeof lib);
     o.check_only = check_only;
+    o.gnuplot = getenv("DRL_GNUPLOT");
     bar_screen sc = {0, 0, 0};
     o.out = bar_line;
     o.out_ctx = &sc;
@@ -595,7 +787,16 @@ static int dispatch(int argc, char **argv)
         }
         return plc_main(&po);
     }
-    if (!strcmp(c, "demo")) return cmd_demo();
+    if (!strcmp(c, "demo")) {
+        if (argc == 4 && !strcmp(argv[2], "--figures")) return cmd_demo(argv[3]);
+        if (argc != 2) {
+            fprintf(stderr, "%s: demo: the one option is --figures DIR\n", prog);
+            return EX_USAGE;
+        }
+        return cmd_demo(NULL);
+    }
+    if (!strcmp(c, "plot")) return cmd_figures(argc - 2, argv + 2, 0);
+    if (!strcmp(c, "report")) return cmd_figures(argc - 2, argv + 2, 1);
     if (!strcmp(c, "scorecard")) return cmd_scorecard();
     if (!strcmp(c, "actuators")) return cmd_actuators();
     if (!strcmp(c, "scenario")) return cmd_scenario(argc - 2, argv + 2);

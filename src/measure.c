@@ -338,13 +338,41 @@ static value rec_new(interp *in, const node *st, int n);
 static void rec_put(value *r, const char *key, value v, const node *st);
 static value objv(okind k, void *p, const node *at);
 
+static const drl_meas *data_of(interp *in, const value *v, const node *st,
+                               const char *what);
+
 /* ------------------------------------------------------- data */
+
+float *ms_simulate(interp *in, const node *st, const value *model,
+                   const value *data, int col, const drl_meas **log)
+{
+    const modelspec *ms = ev_want_obj(in, ev_at(model, st), model, O_MODEL,
+                                      "plot: 'model'");
+    const drl_meas *m = data_of(in, data, st, "plot: 'data'");
+    *log = m;
+    if (!drl_meas_series(m, col))
+        ev_error(in, ev_at(data, st), "plot: the log has no %s column",
+                 drl_col_names[col]);
+    float *out[DRL_NCOLS] = {0};
+    out[col] = malloc(m->n * sizeof(float));
+    if (!out[col]) ev_error(in, st, "out of memory");
+    drl_model *md = model_build(in, st, ms);
+    drl_err e;
+    drl_status r = drl_replay(md, m, out, &e);
+    free(md);
+    if (r) {
+        free(out[col]);
+        ev_error(in, st, "plot: %s", e.msg);
+    }
+    return out[col];
+}
 
 /* a data statement's value is a record: the log itself, its file and
  * size */
 static const drl_meas *data_of(interp *in, const value *v, const node *st,
                                const char *what)
 {
+    if (!v) ev_error(in, st, "%s: missing", what);
     const value *lv = v->k == V_REC ? ev_field(v, "log") : NULL;
     if (!lv) {
         char b[64];

@@ -249,7 +249,7 @@ static node *record(parser *p)
             continue;
         }
         /* a keyword may name a field ("data: log") */
-        if ((p->tok.t == T_NAME || (p->tok.t >= T_USE && p->tok.t <= T_WHEN)) &&
+        if ((p->tok.t == T_NAME || (p->tok.t >= T_USE && p->tok.t <= T_REPORT)) &&
             peek(p)->t == T_COLON) {
             it->name = p->tok.p;
             it->nlen = p->tok.len;
@@ -730,6 +730,14 @@ static node *stmt(parser *p)
         break;
     case T_EXPLAIN:
         n = named_record(p, N_MEAS, &t, "explain", "the explain's fields");
+        break;
+    case T_PLOT:
+        n = named_record(p, N_MEAS, &t, "plot", "the plot's fields, as in 'plot "
+                         "name { y: run.feed, x: depth }'");
+        break;
+    case T_REPORT:
+        n = named_record(p, N_MEAS, &t, "report", "the report's fields, as in "
+                         "'report name { runs: [a, b] }'");
         break;
     case T_FOR: {
         n = mknode(p, N_FOR, &t);

@@ -851,6 +851,21 @@ value tn_tune(interp *in, const node *st, const char *tname,
     if (res.after.total > res.before.total)
         ev_say(in, "tune %s: the result costs more than the start, which lies "
             "outside the bounds", name);
+    /* the convergence, for plots: [[evaluation, best cost], ...] */
+    value conv = ev_nil();
+    conv.k = V_LIST;
+    conv.items = ar_alloc(&in->a, (size_t)(o.pc.n + 1) * sizeof(value));
+    if (!conv.items) ev_error(in, st, "out of memory");
+    for (int i = 0; i < o.pc.n; i++) {
+        value pr = ev_nil();
+        pr.k = V_LIST;
+        pr.items = ar_alloc(&in->a, 2 * sizeof(value));
+        if (!pr.items) ev_error(in, st, "out of memory");
+        pr.items[0] = ev_num(o.pc.pt[i][0], DIM_NONE);
+        pr.items[1] = ev_num(o.pc.pt[i][1], DIM_NONE);
+        pr.n = 2;
+        conv.items[conv.n++] = pr;
+    }
     release(&o);
     /* a Ctrl-C during the figures after the search is spent too */
     if (!in->dry && in->o->interrupt) *in->o->interrupt = 0;
@@ -860,7 +875,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
                                      "reference_cost", "held_out_cost",
                                      "held_out_start_cost",
                                      "held_out_reference_cost", "evals",
-                                     "claims"};
+                                     "claims", "convergence"};
     enum { NF = (int)(sizeof fn / sizeof fn[0]) };
     int nf = NF + vary->n;
     value r = ev_nil();
@@ -899,7 +914,7 @@ value tn_tune(interp *in, const node *st, const char *tname,
                     ev_num(res.before.total, DIM_NONE),
                     ev_num(rf.total, DIM_NONE), ev_num(ha.total, DIM_NONE),
                     ev_num(hb.total, DIM_NONE), ev_num(rh.total, DIM_NONE),
-                    ev_num(ne, DIM_NONE), cl};
+                    ev_num(ne, DIM_NONE), cl, conv};
     for (int i = 0; i < NF; i++) {
         r.items[r.n] = fv[i];
         r.items[r.n].at = st;

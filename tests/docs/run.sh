@@ -22,7 +22,7 @@ for f in "$T"/*.drl; do
     exp="${f%.drl}.out"
     rm -rf "$T/o" && mkdir "$T/o"
     set --
-    grep -q '^driver' "$f" && set -- --out "$T/o"
+    grep -q '^driver\|^plot\|^report' "$f" && set -- --out "$T/o"
     "$DRL" run "$f" "$@" >"$T/raw" 2>"$T/err"
     rc=$?
     # T stands for a tune's wall time, the one figure that varies; DIR
