@@ -106,11 +106,11 @@ scorecard: $(SCORE_BIN)
 	$(SCORE_BIN)
 
 # the virtual PLC as a real server on 127.0.0.1, with a libmodbus client
-$(BUILD)/tests/test_plc: tests/plc/test_plc.c | $(BUILD)/tests
+$(BUILD)/tests/test_plc: tests/plc/test_plc.c tests/plc/plc_spawn.h | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) $< $(MODBUS_LIBS) -lm $(LDFLAGS) -o $@
 
 # drl's own Modbus driver against the same server
-$(BUILD)/tests/test_drv: tests/plc/test_drv.c $(LIB) | $(BUILD)/tests
+$(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
 
 plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv

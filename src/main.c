@@ -153,28 +153,40 @@ static void tail_table(const drl_rec *r, const drl_strata *s)
     }
 }
 
-/* a script made here (drl plot, drl report, the demo's figures), run
- * like a file: its output on stdout, its diagnostics on stderr */
-static int run_text(const char *name, const char *text, const char *out_dir)
+/* what every script command starts from: the stdlib, gnuplot, and the
+ * output through the progress bar's screen */
+static void script_opts(drl_script_opts *o, char *lib, size_t n, bar_screen *sc)
 {
-    drl_script_opts o;
-    memset(&o, 0, sizeof o);
-    char lib[PATH_MAX + 64];
-    o.stdlib_dir = repl_stdlib(lib, sizeof lib);
-    o.out_dir = out_dir;
-    o.gnuplot = getenv("DRL_GNUPLOT");
-    bar_screen sc = {0, 0, 0};
-    o.out = bar_line;
-    o.out_ctx = &sc;
-    drl_script *s = drl_script_new(&o);
-    if (!s) return EX_SOFTWARE;
-    drl_script_status st = drl_script_run_text(s, name, text);
-    fflush(stdout);
+    memset(o, 0, sizeof *o);
+    o->stdlib_dir = repl_stdlib(lib, n);
+    o->gnuplot = getenv("DRL_GNUPLOT");
+    o->out = bar_line;
+    o->out_ctx = sc;
+}
+
+static void print_diags(const drl_script *s)
+{
     for (int i = 0; i < drl_script_ndiags(s); i++) {
         char buf[1024];
         drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
         fputs(buf, stderr);
     }
+}
+
+/* a script made here (drl plot, drl report, the demo's figures), run
+ * like a file: its output on stdout, its diagnostics on stderr */
+static int run_text(const char *name, const char *text, const char *out_dir)
+{
+    drl_script_opts o;
+    char lib[PATH_MAX + 64];
+    bar_screen sc = {0, 0, 0};
+    script_opts(&o, lib, sizeof lib, &sc);
+    o.out_dir = out_dir;
+    drl_script *s = drl_script_new(&o);
+    if (!s) return EX_SOFTWARE;
+    drl_script_status st = drl_script_run_text(s, name, text);
+    fflush(stdout);
+    print_diags(s);
     drl_script_free(s);
     return (int)st;
 }
@@ -587,14 +599,10 @@ static int cmd_script(int argc, char **argv, int mode)
     int meas = mode >= MODE_COMPARE;
     int check_only = mode == MODE_CHECK;
     drl_script_opts o;
-    memset(&o, 0, sizeof o);
     char lib[PATH_MAX + 64];
-    o.stdlib_dir = repl_stdlib(lib, sizeof lib);
-    o.check_only = check_only;
-    o.gnuplot = getenv("DRL_GNUPLOT");
     bar_screen sc = {0, 0, 0};
-    o.out = bar_line;
-    o.out_ctx = &sc;
+    script_opts(&o, lib, sizeof lib, &sc);
+    o.check_only = check_only;
     const char *file = NULL;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
@@ -677,11 +685,7 @@ static int cmd_script(int argc, char **argv, int mode)
                 file, cmd[mode]);
         st = DRL_SCRIPT_ERROR;
     }
-    for (int i = 0; i < drl_script_ndiags(s); i++) {
-        char buf[1024];
-        drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
-        fputs(buf, stderr);
-    }
+    print_diags(s);
     if (st == DRL_SCRIPT_OK && check_only) printf("%s: ok\n", file);
     drl_script_free(s);
     for (int i = 0; i < o.nset; i++) free((char *)o.set_name[i]);

@@ -197,8 +197,10 @@ trip = first('interlock', '$text')
 rows = log[log.t >= trip]
 # the safe command goes out in the period of the trip: written, ramping
 assert rows.safe.iloc[0] == 1 and rows.written.iloc[0] == 1
+# (rate per second of run time: an overrun period makes a longer step)
 d = rows.feed_cmd.diff().dropna()
-assert (d <= 1e-6).all() and (d >= -2000 * 0.02 - 1e-6).all(), d.min()
+rate = d / rows.t.diff().dropna()
+assert (d <= 1e-6).all() and (rate >= -2000 - 1e-3).all(), rate.min()
 assert rows.feed_cmd.iloc[-1] == 0 or rows.t.iloc[-1] - trip >= 3 - 0.02
 assert first('done', 'interlock') >= trip
 "

@@ -16,22 +16,8 @@
 #include <modbus/modbus.h>
 
 #include "drl_field.h"
+#include "plc_spawn.h"
 
-static int passed, failed;
-static void check(const char *name, int ok, const char *detail)
-{
-    if (ok) passed++;
-    else {
-        failed++;
-        printf("FAIL: %s %s\n", name, detail ? detail : "");
-    }
-}
-
-static void nap(double s)
-{
-    struct timespec ts = {(time_t)s, (long)((s - floor(s)) * 1e9)};
-    nanosleep(&ts, NULL);
-}
 
 static drl_mb_point pt(int sig, drl_mb_table tab, int addr, drl_mb_type t,
                        double scale)
@@ -60,24 +46,11 @@ int main(void)
 {
     const char *drl = getenv("DRL") ? getenv("DRL") : "build/drl";
     int port = 25000 + (int)(getpid() % 20000);
-    char ps[16];
-    snprintf(ps, sizeof ps, "%d", port);
-    int pfd[2];
-    if (pipe(pfd)) return 2;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(pfd[1], 1);
-        close(pfd[0]);
-        execl(drl, drl, "plc", "--port", ps, "--speed", "1", "--duration", "60",
-              (char *)NULL);
-        _exit(127);
-    }
-    close(pfd[1]);
-    FILE *out = fdopen(pfd[0], "r");
-    char line[256] = "";
-    if (!out || !fgets(line, sizeof line, out) || !strstr(line, "listening")) {
+    pid_t pid;
+    FILE *out;
+    char line[256];
+    if (plc_spawn(drl, port, "1", "60", &pid, &out, line, sizeof line)) {
         printf("FAIL: plc did not start: %s\n", line);
-        kill(pid, SIGKILL);
         return 1;
     }
     modbus_t *peer = modbus_new_tcp("127.0.0.1", port);

@@ -16,6 +16,8 @@
 
 #include <modbus/modbus.h>
 
+#include "plc_spawn.h"
+
 /* float32 in two registers, word order ABCD (the high word first) */
 static void f32_set(float f, uint16_t *r)
 {
@@ -33,21 +35,6 @@ static float f32_get(const uint16_t *r)
     return f;
 }
 
-static int passed, failed;
-static void check(const char *name, int ok, const char *detail)
-{
-    if (ok) passed++;
-    else {
-        failed++;
-        printf("FAIL: %s %s\n", name, detail ? detail : "");
-    }
-}
-
-static void nap(double s)
-{
-    struct timespec ts = {(time_t)s, (long)((s - floor(s)) * 1e9)};
-    nanosleep(&ts, NULL);
-}
 
 int main(void)
 {
@@ -55,24 +42,12 @@ int main(void)
     int port = 20000 + (int)(getpid() % 20000);
     char ps[16];
     snprintf(ps, sizeof ps, "%d", port);
-    int pfd[2];
-    if (pipe(pfd)) return 2;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(pfd[1], 1);
-        close(pfd[0]);
-        execl(drl, drl, "plc", "--port", ps, "--speed", "5", "--duration", "120",
-              (char *)NULL);
-        _exit(127);
-    }
-    close(pfd[1]);
-    FILE *out = fdopen(pfd[0], "r");
-    char line[256] = "";
-    int ready = out && fgets(line, sizeof line, out) && strstr(line, "listening on 127.0.0.1:");
+    pid_t pid;
+    FILE *out;
+    char line[256];
+    int ready = plc_spawn(drl, port, "5", "120", &pid, &out, line, sizeof line) == 0;
     check("plc_announces_its_address", ready, line);
     if (!ready) {
-        kill(pid, SIGKILL);
-        waitpid(pid, NULL, 0);
         printf("plc: %d passed, %d failed\n", passed, failed);
         return 1;
     }
