@@ -47,6 +47,13 @@ static const struct { const char *name; int sig; } sigs[] = {
     {"heartbeat", DRL_MB_HEARTBEAT}, {"ready", DRL_MB_READY},
 };
 
+/* a point as written: its scale and offset keep their units until the
+ * point is bound to a signal */
+typedef struct {
+    drl_mb_point p;
+    value scale, offset;    /* V_NIL when not given */
+} ptspec;
+
 value fl_b_point(interp *in, const node *call, int argc, const value *argv,
                  const char *const *names, const int *nlens)
 {
@@ -54,7 +61,9 @@ value fl_b_point(interp *in, const node *call, int argc, const value *argv,
     char fname[16];
     snprintf(fname, sizeof fname, "%.*s", fn->u.str.len, fn->u.str.s);
     bi_args a = {in, call, fname, argc, argv, names, nlens, 0};
-    drl_mb_point *p = bi_mkobj(in, call, sizeof *p);
+    ptspec *ps = bi_mkobj(in, call, sizeof *ps);
+    ps->scale = ps->offset = ev_nil();
+    drl_mb_point *p = &ps->p;
     p->table = !strcmp(fname, "input") ? DRL_MB_INPUT
                : !strcmp(fname, "holding") ? DRL_MB_HOLDING
                : !strcmp(fname, "coil") ? DRL_MB_COIL : DRL_MB_DISCRETE;
@@ -93,58 +102,48 @@ value fl_b_point(interp *in, const node *call, int argc, const value *argv,
             p->order = (drl_mb_order)k;
         }
         /* scale and offset are read against the signal's unit when the
-         * point is bound to one: keep them as given until then */
+         * point is bound to one: kept as given until then */
         i = bi_find(&a, "scale", 3);
         if (i >= 0) {
             if (argv[i].k != V_NUM)
                 ev_error(in, bi_where(&a, i), "%s: 'scale' is a number", fname);
-            p->scale = argv[i].x;
+            ps->scale = argv[i];
+            ps->scale.at = bi_where(&a, i);
         }
         i = bi_find(&a, "offset", 4);
         if (i >= 0) {
             if (argv[i].k != V_NUM)
                 ev_error(in, bi_where(&a, i), "%s: 'offset' is a number", fname);
-            p->offset = argv[i].x;
+            ps->offset = argv[i];
+            ps->offset.at = bi_where(&a, i);
         }
     }
     bi_done(&a, bit ? "addr" : "addr, type, order, scale, offset");
-    value v = bi_objv(O_POINT, p);
-    return v;
+    return bi_objv(O_POINT, ps);
 }
 
 /* a point bound to a signal: its scale and offset into the core's unit */
 static void bind_point(interp *in, const value *pv, const value *src,
                        drl_mb_point *out, int sig, const char *what)
 {
-    const drl_mb_point *p = ev_want_obj(in, ev_at(pv, src->at), pv, O_POINT, what);
-    *out = *p;
+    const ptspec *ps = ev_want_obj(in, ev_at(pv, src->at), pv, O_POINT, what);
+    *out = ps->p;
     out->signal = sig;
-    if (sig < 0 || sig >= DRL_NCOLS) {
-        out->scale = 1;
-        out->offset = 0;
-        return;
-    }
-    /* the call's own scale/offset values: plain numbers are in the
-     * signal's display unit; quantities must have its dimension */
-    const node *call = pv->at;
+    out->scale = 1;
+    out->offset = 0;
+    if (sig < 0 || sig >= DRL_NCOLS) return;
+    /* a plain number is in the signal's thesis unit, a quantity must have
+     * its dimension: canonical, then the core's unit */
     dim d = ev_col_dim(sig);
     double f = ev_col_scale(sig);
-    if (call && call->k == N_CALL) {
-        for (int k = 0; k < call->u.list.n; k++) {
-            const item *it = &call->u.list.it[k];
-            int is_scale = it->name ? it->nlen == 5 && !memcmp(it->name, "scale", 5) : k == 3;
-            int is_off = it->name ? it->nlen == 6 && !memcmp(it->name, "offset", 6) : k == 4;
-            if (!is_scale && !is_off) continue;
-            value v = ev_eval_global(in, it->v);
-            if (v.k != V_NUM) continue;
-            char w[80];
-            snprintf(w, sizeof w, "%s: '%s'", what, is_scale ? "scale" : "offset");
-            /* canonical (a plain number is in the signal's thesis unit),
-             * then the core's unit */
-            double x = ev_want_num(in, it->v, &v, d, w) / f;
-            if (is_scale) out->scale = x;
-            else out->offset = x;
-        }
+    char w[80];
+    if (ps->scale.k == V_NUM) {
+        snprintf(w, sizeof w, "%s: 'scale'", what);
+        out->scale = ev_want_num(in, ps->scale.at, &ps->scale, d, w) / f;
+    }
+    if (ps->offset.k == V_NUM) {
+        snprintf(w, sizeof w, "%s: 'offset'", what);
+        out->offset = ev_want_num(in, ps->offset.at, &ps->offset, d, w) / f;
     }
 }
 
@@ -937,6 +936,8 @@ runres *fl_field(interp *in, const node *at, const char *name, int nlen,
     }
     switch (res.end) {
     case DRL_END_OPERATOR:
+        /* the stop is spent: a REPL goes on with a clear flag */
+        if (in->o->interrupt) *in->o->interrupt = 0;
         in->status = DRL_SCRIPT_STOPPED;
         ev_error(in, at, "run %s: operator stop at t = %.2f s (the safe action "
                  "ran)", name, res.t_end);

@@ -3,8 +3,9 @@
 # server), with faults injected: the PLC killed, stalled, restarted,
 # garbage, out-of-range, frozen and NaN registers, SIGINT to the
 # controller, the controller killed.  Every process runs under timeout;
-# the plant and the controller run 10 times faster than real time (the
-# closed-loop comparison 5 times).
+# the plant and the controller run 5 times faster than real time, with a
+# 200 ms watchdog and an 18 ms answer time-out: 40 and 18 ms of wall time,
+# room for a loaded machine or ASan.
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
@@ -16,8 +17,8 @@ NPLC=0
 start_plc() {
     NPLC=$((NPLC + 1))
     out="$T/plc.$NPLC.out"
-    # bounded by its own clock: 600 plant seconds are 60 s at 10x
-    "$DRL" plc --port "$PORT" --speed "${SPEED:-10}" --duration 600 "$@" >"$out" 2>&1 &
+    # bounded by its own clock: 600 plant seconds are 2 minutes at 5x
+    "$DRL" plc --port "$PORT" --speed "${SPEED:-5}" --duration 600 "$@" >"$out" 2>&1 &
     PLC_PID=$!
     i=0
     while ! grep -q listening "$out" 2>/dev/null; do
@@ -82,10 +83,9 @@ if ! "$PY" -c 'import pandas' 2>/dev/null; then
     exit 1
 fi
 
-# 1. closed loop: the Section 7.4 run through Modbus, as in process (at
-# 5x, with an 18 ms answer time-out: room for a loaded machine or ASan)
-SPEED=5 start_plc
-field loop --set seconds=120s --set depth_goal=5ft --set speed=5 --set tmo=18ms
+# 1. closed loop: the Section 7.4 run through Modbus, as in process
+start_plc
+field loop --set seconds=120s --set depth_goal=5ft
 rc_is loop $? 0
 stop_plc
 "$DRL" run "$SRC/../../examples/thesis-7-4.drl" --out "$T/loop" --only sec7_4 >/dev/null 2>&1
@@ -122,7 +122,7 @@ rc_is killed $? 3
 check killed '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
-assert trip - lost <= 0.1 + 0.02 + 1e-9, (lost, trip)
+assert trip - lost <= 0.2 + 0.02 + 1e-9, (lost, trip)
 assert first("done", "no connection") >= lost + 1
 after = log[log.t > lost]
 assert (after.written == 0).all() and (after.safe[after.t >= trip] == 1).all()
@@ -175,9 +175,9 @@ check stall '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
 fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
-# a 9 ms answer time-out is 90 ms of run time at 10x: the trip comes
+# an 18 ms answer time-out is 90 ms of run time at 5x: the trip comes
 # within the watchdog plus one time-out and one period of the last data
-assert trip - fresh <= 0.1 + 0.09 + 0.02 + 1e-9, (fresh, trip)
+assert trip - fresh <= 0.2 + 0.09 + 0.02 + 1e-9, (fresh, trip)
 assert first("rearm") > first("reconnect")
 '
 
@@ -245,7 +245,22 @@ with open(sys.argv[1], "rb") as f:
     assert f.read().endswith(b"\n")
 '
 
-# 11. an independent Modbus client (Debian mbpoll) reads the map
+# 11. scaled uint16 points, written and read in the signals' units
+start_plc
+mkdir -p "$T/u16"
+timeout 60 "$DRL" run "$SRC/field_uint16.drl" --out "$T/u16" --set port="$PORT" \
+    >"$T/u16/out" 2>"$T/u16/err"
+rc_is u16 $? 0
+stop_plc
+check u16 '
+late = log[log.t > 10]
+# rpm in rpm (not x10, not per second), rn in in/rev, depth in ft
+assert 100 < late.rpm.max() < 131 and 100 < late.rpm_cmd.max() <= 130, late.rpm.max()
+assert 0.2 < late.rn.max() < 1 and 0.2 < late.depth.max() < 5, (late.rn.max(), late.depth.max())
+assert 1000 < late.prot.max() < 4000 and (log.safe[log.t < 20] == 0).all()
+'
+
+# 12. an independent Modbus client (Debian mbpoll) reads the map
 if command -v mbpoll >/dev/null 2>&1; then
     start_plc
     sleep 0.3
