@@ -6,9 +6,9 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0
 fail=0
-# field examples against a virtual PLC: one on a port of our own, 10x
+# field examples against a virtual PLC: one on a port of our own, 5x
 PORT=$((22000 + $$ % 20000))
-"$DRL" plc --port "$PORT" --speed 10 --duration 900 >"$T/plc.out" 2>&1 &
+"$DRL" plc --port "$PORT" --speed 5 --duration 900 >"$T/plc.out" 2>&1 &
 PLC=$!
 trap 'kill $PLC 2>/dev/null; rm -rf "$T"' EXIT
 i=0
@@ -16,7 +16,7 @@ while ! grep -q listening "$T/plc.out" && [ $i -lt 100 ]; do sleep 0.05; i=$((i 
 for f in examples/*.drl; do
     set --
     case $f in
-        examples/field-plc*) set -- --set port="$PORT" --set speed=10 ;;
+        examples/field-plc*) set -- --set port="$PORT" --set speed=5 ;;
     esac
     if "$DRL" run "$f" --out "$T" "$@" >"$T/out" 2>"$T/err"; then
         pass=$((pass + 1))
