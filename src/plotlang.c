@@ -146,8 +146,17 @@ static value cross(interp *in, const node *st, const value *rv, const value *sv)
     return l;
 }
 
-static void signals_plot(interp *in, const node *st, const char *name,
-                         const value *rec, drl_plot *p)
+/* a run that --only left out: its figures are skipped, as its asserts */
+static int left_out(interp *in, const runres *r, const char *what, const char *name)
+{
+    if (r->simulated || !in->o->only) return 0;
+    ev_say(in, "%s %s skipped: it draws run %.*s, which --only left out", what,
+           name, r->nlen, r->name);
+    return 1;
+}
+
+static int signals_plot(interp *in, const node *st, const char *name,
+                        const value *rec, drl_plot *p)
 {
     const value *yv = ev_field(rec, "y");
     value yx;
@@ -191,7 +200,9 @@ static void signals_plot(interp *in, const node *st, const char *name,
         for (int k = 0; k < nsig; k++) seen |= cols[k] == s->col;
         if (!seen && nsig < 16) cols[nsig++] = s->col;
     }
-    if (in->dry) return;
+    if (in->dry) return 0;
+    for (int i = 0; i < n; i++)
+        if (left_out(in, list[i].run, "plot", name)) return 1;
     for (int i = 0; i < n; i++) {
         const value *s = &list[i];
         const runres *r = s->run;
@@ -280,6 +291,7 @@ static void signals_plot(interp *in, const node *st, const char *name,
             p->nband++;
         }
     }
+    return 0;
 }
 
 /* ------------------------------------------------- models: step, bode */
@@ -670,7 +682,9 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
     pool pl = {0};
     const value *kv = ev_field(rec, kinds[kind]);
     switch (kind) {
-    case 0: signals_plot(in, st, name, rec, p); break;
+    case 0:
+        if (signals_plot(in, st, name, rec, p)) return ev_nil();
+        break;
     case 1: step_plot(in, st, kv, p, &pl); break;
     case 2: bode_plot(in, st, kv, p, &pl); break;
     case 3: compare_plot(in, st, kv, p, &pl, 0); break;
@@ -779,6 +793,8 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         }
     }
     if (in->dry) return ev_nil();
+    for (int i = 0; i < rv->n; i++)
+        if (left_out(in, rv->items[i].run, "report", name)) return ev_nil();
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.html", out_dir(in), name);
     /* the figures first: each signal against depth, every run overlaid */
@@ -824,7 +840,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         snprintf(p->title, sizeof p->title, "%s against %s", drl_col_names[sig[k]], x.s);
         char fname[200];
         snprintf(fname, sizeof fname, "%s_%s", name, drl_col_names[sig[k]]);
-        signals_plot(in, st, fname, &r2, p);
+        (void)signals_plot(in, st, fname, &r2, p);
         render(in, st, fname, p, DRL_PLOT_SVG, &figs[nfig], 1);
         rendered += figs[nfig].rendered;
         nfig++;
