@@ -282,6 +282,12 @@ void drl_plant_eval(const drl_plantcfg *c, const drl_rock *r, double w,
 /* the simulator's form: leaves s->mse NaN (computed only for logged rows) */
 void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
                       double n_act, drl_plantsig *s, drl_plantcache *pc);
+/* One plant step of dt: the actuators take their commands, the layer at
+ * the bit is found (s->layer), the plant is evaluated and the bit moves
+ * down.  What a driver or a virtual PLC steps; the simulator interleaves
+ * its checks and logging between these and keeps its own loop. */
+void drl_plant_advance(drl_drill *d, const drl_strata *st, double feed_cmd,
+                       double rpm_cmd, double dt, drl_plantsig *s);
 /* Teale (1965) specific energy, psi; 0 while R < DRL_MSE_ROP_MIN, where
  * the bit is not cutting and the formula has no meaning. */
 #define DRL_MSE_ROP_MIN 0.01 /* ft/hr */

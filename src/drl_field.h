@@ -204,8 +204,9 @@ drl_status drl_drv_modbus_init(drl_drv *d, drl_drv_modbus *m,
 /* raw registers <-> value, for a point: n registers (1 or 2) */
 int drl_mb_nregs(drl_mb_type t);
 double drl_mb_decode(const drl_mb_point *p, const unsigned short *r);
-/* the raw registers for a value; 0, or -1 when it does not fit the type
- * (the registers then hold the nearest value that does) */
+/* the raw registers for a value; 0, or -1 when it is not a finite value
+ * the type holds (the registers then hold the nearest value that does;
+ * a float32 holds NaN and the infinities as they are, an integer 0) */
 int drl_mb_encode(const drl_mb_point *p, double v, unsigned short *r);
 
 /* ---------------------------------------------------------- field runs */

@@ -29,11 +29,7 @@ static drl_status sim_read(drl_drv *d, double t, double *sens, int *fresh,
     (void)err;
     long k = lround((t - s->t) / s->dt);
     for (long i = 0; i < k; i++) {
-        double w = drl_act_step(&s->drill.feed, s->feed);
-        double n = drl_act_step(&s->drill.rot, s->rpm);
-        s->s.layer = drl_strata_find(s->strata, s->s.depth, s->s.layer);
-        drl_plant_eval(&s->drill.cfg, &s->strata->rock[s->s.layer], w, n, &s->s);
-        s->s.depth += s->s.rop * s->dt / 3600.0;
+        drl_plant_advance(&s->drill, s->strata, s->feed, s->rpm, s->dt, &s->s);
         s->t += s->dt;
     }
     sens_clear(sens);

@@ -57,6 +57,15 @@ double drl_mb_decode(const drl_mb_point *p, const unsigned short *r)
 
 int drl_mb_encode(const drl_mb_point *p, double v, unsigned short *r)
 {
+    if (p->type == DRL_MB_F32 && !isfinite(v)) {
+        /* a float register holds NaN and the infinities as they are (a
+         * virtual PLC publishing a fault); still not a usable value */
+        float f = (float)v;
+        uint32_t u;
+        memcpy(&u, &f, sizeof u);
+        split32(p->order, u, r);
+        return -1;
+    }
     double raw = (v - p->offset) / p->scale;
     int bad = !isfinite(raw);
     if (bad) raw = 0;

@@ -21,7 +21,7 @@ typedef struct {
     double t0;
     const char *in, *out;        /* stdio: paths, "-" for stdin/stdout */
     drl_mb_cfg mb;               /* modbus */
-    double backoff_min, backoff_max, give_up;
+    double backoff_min, backoff_max, give_up; /* modbus: reconnection */
     double speed;                /* sim and replay: 0 as fast as they go */
 } drvspec;
 
@@ -189,11 +189,14 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
 
 /* ------------------------------------------------------------ drivers */
 
+/* a bus's reconnection: the field loop's defaults unless given */
 static void backoff_args(bi_args *a, drvspec *d)
 {
-    d->backoff_min = 0.1;
-    d->backoff_max = 2.0;
-    d->give_up = 30.0;
+    drl_field_cfg fc;
+    drl_field_cfg_default(&fc);
+    d->backoff_min = fc.backoff_min;
+    d->backoff_max = fc.backoff_max;
+    d->give_up = fc.give_up;
     int i = bi_find(a, "reconnect", -1);
     if (i >= 0) {
         const value *v = &a->argv[i];
@@ -298,7 +301,6 @@ value fl_b_sim(interp *in, const node *call, int argc, const value *argv,
     if (d->speed < 0) ev_error(in, call, "sim: 'speed' is 0 (as fast as it goes) "
                                "or a positive factor on real time");
     bi_done(&a, "drill, strata, from, dt, speed");
-    backoff_args(&a, d);
     return bi_objv(O_DRIVER, d);
 }
 
@@ -324,7 +326,6 @@ value fl_b_replay(interp *in, const node *call, int argc, const value *argv,
     if (d->speed < 0) ev_error(in, call, "replay: 'speed' is 0 (as fast as it "
                                "goes) or a positive factor on real time");
     bi_done(&a, "data, from, speed");
-    backoff_args(&a, d);
     if (d->log->by_depth)
         ev_error(in, bi_where(&a, 0), "replay: the log is indexed by depth; a "
                  "replay plays a log indexed by time");
@@ -347,7 +348,6 @@ value fl_b_stdio(interp *in, const node *call, int argc, const value *argv,
     if (i >= 0) d->out = fl_str(in, bi_where(&a, i), &argv[i], "stdio: 'out'");
     if (strcmp(d->out, "-")) d->out = ms_script_path(in, call, d->out);
     bi_done(&a, "in, out");
-    backoff_args(&a, d);
     return bi_objv(O_DRIVER, d);
 }
 
@@ -745,9 +745,11 @@ runres *fl_field(interp *in, const node *at, const char *name, int nlen,
     ev_run_cfg(in, at, rec, until, ev, ctx, &sc, "run");
     fc->t_max = sc.t_max;
     fc->depth_stop = sc.depth_stop;
-    fc->backoff_min = ds->backoff_min;
-    fc->backoff_max = ds->backoff_max;
-    fc->give_up = ds->give_up;
+    if (ds->kind == FD_MODBUS) { /* the local drivers keep the defaults */
+        fc->backoff_min = ds->backoff_min;
+        fc->backoff_max = ds->backoff_max;
+        fc->give_up = ds->give_up;
+    }
     /* the interlocks: declared apart from the controller; a real drill
      * must have them written down */
     guardspec gdef;

@@ -101,3 +101,13 @@ void drl_plant_eval(const drl_plantcfg *c, const drl_rock *r, double w,
     drl_plant_eval_c(c, r, w, n_act, s, &pc);
     s->mse = drl_mse(c, w, s->rpm, s->prot, s->rop);
 }
+
+void drl_plant_advance(drl_drill *d, const drl_strata *st, double feed_cmd,
+                       double rpm_cmd, double dt, drl_plantsig *s)
+{
+    double w = drl_act_step(&d->feed, feed_cmd);
+    double n = drl_act_step(&d->rot, rpm_cmd);
+    s->layer = drl_strata_find(st, s->depth, s->layer);
+    drl_plant_eval(&d->cfg, &st->rock[s->layer], w, n, s);
+    s->depth += s->rop * dt / 3600.0;
+}

@@ -36,30 +36,25 @@
 
 #include <modbus/modbus.h>
 
+#include "drl_field.h"
 #include "drl_thesis.h"
 #include "plc.h"
 
 #define NIN 27
 #define NHOLD 6
 
-/* float32 in two registers, word order ABCD (the high word first); our
- * own, since libmodbus 3.1.6's float helpers swap bytes wrongly on little
- * endian machines */
-static void f32_set(float f, uint16_t *r)
+/* float32 in two registers, word order ABCD (the high word first), by
+ * the core's Modbus packing (libmodbus 3.1.6's float helpers swap bytes
+ * wrongly on little endian machines) */
+static const drl_mb_point f32 = {0, DRL_MB_INPUT, 0, DRL_MB_F32, DRL_MB_ABCD, 1, 0};
+
+static void f32_set(double v, uint16_t *r)
 {
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    r[0] = (uint16_t)(u >> 16);
-    r[1] = (uint16_t)(u & 0xFFFF);
+    /* a value a float cannot hold is stored as the nearest it can */
+    (void)drl_mb_encode(&f32, v, r);
 }
 
-static float f32_get(const uint16_t *r)
-{
-    uint32_t u = ((uint32_t)r[0] << 16) | r[1];
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
+static double f32_get(const uint16_t *r) { return drl_mb_decode(&f32, r); }
 
 static volatile sig_atomic_t plc_stop;
 static void on_term(int sig)
@@ -135,7 +130,7 @@ static void publish(modbus_mapping_t *mb, double t, const drl_plantsig *s,
         default: garbage = 1; break;
         }
     }
-    for (int i = 0; i < 9; i++) f32_set((float)v[i], r + 2 * i);
+    for (int i = 0; i < 9; i++) f32_set(v[i], r + 2 * i);
     r[18] = (uint16_t)beat;
     r[19] = (uint16_t)(1 | (mb->tab_bits[0] ? 2 : 0));
     r[20] = isnan(v[2]) ? 65535 : u16(v[2]);
@@ -215,7 +210,7 @@ int plc_main(const plc_opts *o)
     drl_plantsig s;
     memset(&s, 0, sizeof s);
     s.depth = 0.1;
-    int layer = drl_strata_find(st, s.depth, 0);
+    s.layer = drl_strata_find(st, s.depth, 0);
     double fset = 0, rset = 0, t = 0;
     const double period = 0.01; /* plant time published each period, s */
     const int sub = 4;          /* 2.5 ms plant steps a period */
@@ -241,11 +236,7 @@ int plc_main(const plc_opts *o)
             if (!isfinite(fset) || fset < 0) fset = 0;
             if (!isfinite(rset) || rset < 0) rset = 0;
             for (int k = 0; k < sub; k++) {
-                double w = drl_act_step(&dr->feed, fset);
-                double n = drl_act_step(&dr->rot, rset);
-                layer = drl_strata_find(st, s.depth, layer);
-                drl_plant_eval(&dr->cfg, &st->rock[layer], w, n, &s);
-                s.depth += s.rop * 0.0025 / 3600.0;
+                drl_plant_advance(dr, st, fset, rset, 0.0025, &s);
                 t += 0.0025;
             }
             beat++;
@@ -286,9 +277,9 @@ int plc_main(const plc_opts *o)
                 if (fn == 5 || fn == 6 || fn == 15 || fn == 16)
                     mb->tab_input_registers[26]++;
                 if (fn == 6 || fn == 16) {
-                    if (addr <= 4 && end > 4) f32_set((float)h[4], h + 0);
+                    if (addr <= 4 && end > 4) f32_set(h[4], h + 0);
                     if (addr <= 5 && end > 5)
-                        f32_set((float)(h[5] / 10.0), h + 2);
+                        f32_set(h[5] / 10.0, h + 2);
                 }
             } else if (len < 0) {
                 close(fd);

@@ -86,11 +86,10 @@ static void window_rows(const runres *r, const value *w, size_t *i0, size_t *i1)
     *i0 = 0;
     *i1 = r->rec.n;
     if (!w) return;
-    int col = w->b ? 1 : 0;
-    double f = w->b ? 1 : 1; /* canonical ft and s are the core's units */
+    int col = w->b ? 1 : 0; /* canonical ft and s are the core's units */
     size_t a = r->rec.n, b = 0;
     for (size_t i = 0; i < r->rec.n; i++) {
-        double x = drl_row_get(&r->rec.rows[i], col) * f;
+        double x = drl_row_get(&r->rec.rows[i], col);
         if (x >= w->x && x <= w->hi) {
             if (i < a) a = i;
             b = i + 1;
@@ -111,6 +110,18 @@ static int col_of_x(interp *in, const value *x)
     ev_error(in, x->at, "plot: 'x' is time or depth");
 }
 
+/* a logged signal by its name in quotes: its drl_row column */
+static int signal_named(interp *in, const value *v, const node *st, const char *what)
+{
+    char b[32] = "";
+    if (v->k == V_STR) snprintf(b, sizeof b, "%.*s", v->slen, v->s);
+    int c = drl_col_index(b);
+    if (c < 1)
+        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot, rn, mode, mse)", what, b);
+    return c;
+}
+
 /* runs: [...] with signals: ["feed", ...]: every signal of every run */
 static value cross(interp *in, const node *st, const value *rv, const value *sv)
 {
@@ -124,13 +135,7 @@ static value cross(interp *in, const node *st, const value *rv, const value *sv)
     l.items = ar_alloc(&in->a, (size_t)(rv->n * sv->n) * sizeof(value));
     if (!l.items) ev_error(in, st, "out of memory");
     for (int j = 0; j < sv->n; j++) {
-        char b[32] = "";
-        if (sv->items[j].k == V_STR)
-            snprintf(b, sizeof b, "%.*s", sv->items[j].slen, sv->items[j].s);
-        int c = drl_col_index(b);
-        if (c < 1)
-            ev_error(in, ev_at(&sv->items[j], st), "plot: no signal '%s' (depth, "
-                     "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, mse)", b);
+        int c = signal_named(in, &sv->items[j], st, "plot");
         for (int i = 0; i < rv->n; i++) {
             if (rv->items[i].k != V_RUN)
                 ev_error(in, ev_at(&rv->items[i], st), "plot: 'runs' holds runs");
@@ -331,19 +336,16 @@ static int tfs_of(interp *in, const node *st, const value *v, tfitem *out, int m
     return n;
 }
 
-/* arrays for a figure: in the arena, so an error on the way loses
+/* an array for a figure: in the arena, so an error on the way loses
  * nothing */
-typedef struct { int n; } pool;
-static double *pool_get(interp *in, const node *st, pool *pl, size_t n)
+static double *fig_array(interp *in, const node *st, size_t n)
 {
     double *a = ar_alloc(&in->a, (n ? n : 1) * sizeof *a);
     if (!a) ev_error(in, st, "out of memory");
-    pl->n++;
     return a;
 }
 
-static void step_plot(interp *in, const node *st, const value *v, drl_plot *p,
-                      pool *pl)
+static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
 {
     tfitem t[8];
     int n = tfs_of(in, st, v, t, 8);
@@ -363,7 +365,7 @@ static void step_plot(interp *in, const node *st, const value *v, drl_plot *p,
         const drl_tf *tf = t[i].tf;
         size_t m = (size_t)ceil(tend / tf->ts) + 1;
         if (m > 400000) m = 400000;
-        double *x = pool_get(in, st, pl, m), *y = pool_get(in, st, pl, m);
+        double *x = fig_array(in, st, m), *y = fig_array(in, st, m);
         drl_lti s;
         drl_err e;
         if (drl_lti_init(&s, tf, &e)) ev_error(in, ev_at(v, st), "plot: %s", e.msg);
@@ -395,8 +397,7 @@ static void step_plot(interp *in, const node *st, const value *v, drl_plot *p,
     snprintf(p->xlabel, sizeof p->xlabel, "time (s)");
 }
 
-static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p,
-                      pool *pl)
+static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
 {
     tfitem t[8];
     int n = tfs_of(in, st, v, t, 8);
@@ -407,7 +408,7 @@ static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p,
     for (int i = 0; i < n; i++) {
         const drl_tf *tf = t[i].tf;
         double fmax = 0.5 / tf->ts, fmin = fmax * 1e-5;
-        double *x = pool_get(in, st, pl, m), *y = pool_get(in, st, pl, m);
+        double *x = fig_array(in, st, m), *y = fig_array(in, st, m);
         for (int k = 0; k < m; k++) {
             x[k] = fmin * pow(fmax / fmin, (double)k / (m - 1)) * 0.999;
             y[k] = 20 * log10(drl_tf_mag(tf, x[k]));
@@ -451,7 +452,7 @@ static int channel_of(interp *in, const value *rec, const node *st, const char *
 }
 
 static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *p,
-                         pool *pl, int correlation)
+                         int correlation)
 {
     const char *what = correlation ? "correlation" : "compare";
     if (cv->k != V_REC)
@@ -463,8 +464,8 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
                              col, &m);
     const float *meas = drl_meas_series(m, col);
     size_t n = m->n;
-    double *t = pool_get(in, st, pl, n), *y = pool_get(in, st, pl, n),
-           *ys = pool_get(in, st, pl, n), *res = pool_get(in, st, pl, n);
+    double *t = fig_array(in, st, n), *y = fig_array(in, st, n),
+           *ys = fig_array(in, st, n), *res = fig_array(in, st, n);
     double mean = 0;
     size_t nf = 0;
     for (size_t i = 0; i < n; i++) {
@@ -501,7 +502,7 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
     double var = 0;
     for (size_t i = 0; i < n; i++) var += res[i] * res[i];
     double band = 2.5758 / sqrt((double)n);
-    double *lag = pool_get(in, st, pl, 2 * nl + 1), *ac = pool_get(in, st, pl, nl + 1);
+    double *lag = fig_array(in, st, 2 * nl + 1), *ac = fig_array(in, st, nl + 1);
     for (size_t q = 0; q <= nl; q++) {
         size_t k = q * ls;
         double s = 0;
@@ -511,8 +512,8 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
     for (size_t q = 0; q <= 2 * nl; q++)
         lag[q] = ((double)q - (double)nl) * (double)ls * m->dx;
     /* the band as two dashed series, so the legend names it */
-    double *bx = pool_get(in, st, pl, 2), *bu = pool_get(in, st, pl, 2),
-           *bd = pool_get(in, st, pl, 2);
+    double *bx = fig_array(in, st, 2), *bu = fig_array(in, st, 2),
+           *bd = fig_array(in, st, 2);
     bx[0] = -(double)K * m->dx;
     bx[1] = (double)K * m->dx;
     bu[0] = bu[1] = band;
@@ -532,7 +533,7 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
         for (size_t i = 0; i < n; i++) um += u_[i];
         um /= (double)n;
         for (size_t i = 0; i < n; i++) uv += (u_[i] - um) * (u_[i] - um);
-        double *cc = pool_get(in, st, pl, 2 * nl + 1);
+        double *cc = fig_array(in, st, 2 * nl + 1);
         for (size_t q = 0; q <= 2 * nl; q++) {
             long L = ((long)q - (long)nl) * (long)ls;
             double s = 0;
@@ -558,8 +559,7 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
     snprintf(p->xlabel, sizeof p->xlabel, "lag (s)");
 }
 
-static void convergence_plot(interp *in, const node *st, const value *tv, drl_plot *p,
-                             pool *pl)
+static void convergence_plot(interp *in, const node *st, const value *tv, drl_plot *p)
 {
     const value *c = tv->k == V_REC ? ev_field(tv, "convergence") : NULL;
     if (!c || c->k != V_LIST)
@@ -567,7 +567,7 @@ static void convergence_plot(interp *in, const node *st, const value *tv, drl_pl
     if (in->dry) return;
     if (c->n < 1) ev_error(in, ev_at(tv, st), "plot: the tune has no convergence "
                            "history");
-    double *x = pool_get(in, st, pl, (size_t)c->n + 1), *y = pool_get(in, st, pl, (size_t)c->n + 1);
+    double *x = fig_array(in, st, (size_t)c->n + 1), *y = fig_array(in, st, (size_t)c->n + 1);
     int n = 0;
     for (int i = 0; i < c->n; i++) {
         x[n] = c->items[i].items[0].x;
@@ -679,17 +679,16 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
         p->height = (int)sz->items[1].x;
     }
     int fm = formats_of(in, st, ev_field(rec, "format"));
-    pool pl = {0};
     const value *kv = ev_field(rec, kinds[kind]);
     switch (kind) {
     case 0:
         if (signals_plot(in, st, name, rec, p)) return ev_nil();
         break;
-    case 1: step_plot(in, st, kv, p, &pl); break;
-    case 2: bode_plot(in, st, kv, p, &pl); break;
-    case 3: compare_plot(in, st, kv, p, &pl, 0); break;
-    case 4: compare_plot(in, st, kv, p, &pl, 1); break;
-    default: convergence_plot(in, st, kv, p, &pl); break;
+    case 1: step_plot(in, st, kv, p); break;
+    case 2: bode_plot(in, st, kv, p); break;
+    case 3: compare_plot(in, st, kv, p, 0); break;
+    case 4: compare_plot(in, st, kv, p, 1); break;
+    default: convergence_plot(in, st, kv, p); break;
     }
     figure fg;
     memset(&fg, 0, sizeof fg);
@@ -781,16 +780,8 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         if (sv->k != V_LIST || sv->n < 1 || sv->n > 11)
             ev_error(in, ev_at(sv, st), "report: 'signals' is a list of signal names");
         nsig = 0;
-        for (int i = 0; i < sv->n; i++) {
-            char b[32] = "";
-            if (sv->items[i].k == V_STR)
-                snprintf(b, sizeof b, "%.*s", sv->items[i].slen, sv->items[i].s);
-            int c = drl_col_index(b);
-            if (c < 1)
-                ev_error(in, ev_at(&sv->items[i], st), "report: no signal '%s' (depth, "
-                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, mse)", b);
-            sig[nsig++] = c;
-        }
+        for (int i = 0; i < sv->n; i++)
+            sig[nsig++] = signal_named(in, &sv->items[i], st, "report");
     }
     if (in->dry) return ev_nil();
     for (int i = 0; i < rv->n; i++)

@@ -83,6 +83,12 @@ static void a_value_the_type_cannot_hold_is_clamped_and_said(void **st)
     p = pt(DRL_MB_I16, DRL_MB_ABCD);
     assert_int_equal(drl_mb_encode(&p, -40000, r), -1);
     assert_true(drl_mb_decode(&p, r) == -32768);
+    /* a float register holds NaN and infinity as they are, and says so */
+    p = pt(DRL_MB_F32, DRL_MB_CDAB);
+    assert_int_equal(drl_mb_encode(&p, NAN, r), -1);
+    assert_true(isnan(drl_mb_decode(&p, r)));
+    assert_int_equal(drl_mb_encode(&p, -INFINITY, r), -1);
+    assert_true(drl_mb_decode(&p, r) == -INFINITY);
 }
 
 static void modbus_config_errors_name_what_is_wrong(void **st)
