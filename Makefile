@@ -17,14 +17,28 @@ NLOPT_LIBS = $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
 LDLIBS = $(NLOPT_LIBS) $(MODBUS_LIBS) -lm
 
 BUILD ?= build
-CORE_SRC = src/err.c src/tf.c src/blk.c src/act.c src/rock.c src/plant.c \
-           src/piv.c src/sup.c src/sched.c src/csv.c src/query.c src/sim.c \
-           src/thesis.c src/score.c src/opt.c src/tune.c src/meas.c src/replay.c src/explain.c src/ident.c src/guard.c src/drv.c src/drv_modbus.c src/field.c src/plot.c src/gnuplot.c \
-           src/arena.c src/units.c src/lex.c src/parse.c src/eval.c \
-           src/builtin.c src/tuning.c src/measure.c src/fieldlang.c src/plotlang.c src/json.c src/script.c src/textfile.c
-CORE_OBJ = $(CORE_SRC:src/%.c=$(BUILD)/%.o)
+# Three layers, each in its folder, each seeing only itself and those below
+# (tests/layout/layers.py holds them to it): src/ the core library, lang/
+# the language, cli/ the command line.
+CORE_SRC = $(sort $(wildcard src/*.c src/*/*.c))
+CORE_HDR = $(sort $(wildcard src/*.h src/*/*.h))
+# the REPL is built with the program: it alone needs the line editor
+REPL_SRC = lang/repl.c
+LANG_SRC = $(filter-out $(REPL_SRC),$(sort $(wildcard lang/*.c)))
+LANG_HDR = $(sort $(wildcard lang/*.h))
+CLI_SRC = $(sort $(wildcard cli/*.c))
+CLI_HDR = $(sort $(wildcard cli/*.h))
+CORE_OBJ = $(CORE_SRC:%.c=$(BUILD)/%.o)
+LANG_OBJ = $(LANG_SRC:%.c=$(BUILD)/%.o)
+REPL_OBJ = $(REPL_SRC:%.c=$(BUILD)/%.o)
+CLI_OBJ = $(CLI_SRC:%.c=$(BUILD)/%.o)
 LIB = $(BUILD)/libdrl.a
+LANG_LIB = $(BUILD)/libdrl-lang.a
 DRL = $(BUILD)/drl
+# each layer's include path: its own folder and those below, no higher
+CORE_INC = -Isrc
+LANG_INC = -Isrc -Ilang
+CLI_INC = -Isrc -Ilang -Icli
 
 UNIT_SRC = $(wildcard tests/unit/test_*.c)
 UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
@@ -34,15 +48,27 @@ SCORE_BIN = $(BUILD)/tests/test_scorecard
 DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox
 
 .PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
-        unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit
+        unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers
 
 all: $(DRL)
 
-HEADERS = src/drl.h src/drl_thesis.h src/drl_tune.h src/drl_meas.h src/drl_field.h src/drl_plot.h src/lang.h src/lang_int.h
-$(BUILD)/%.o: src/%.c $(HEADERS) | $(BUILD)/tests
-	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -c $< -o $@
+$(BUILD)/src/%.o: src/%.c $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(CORE_INC) $(MODBUS_CFLAGS) -c $< -o $@
+
+$(BUILD)/lang/%.o: lang/%.c $(CORE_HDR) $(LANG_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(LANG_INC) $(EDIT_CFLAGS) -c $< -o $@
+
+$(BUILD)/cli/%.o: cli/%.c $(CORE_HDR) $(LANG_HDR) $(CLI_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(CLI_INC) $(MODBUS_CFLAGS) -c $< -o $@
 
 $(LIB): $(CORE_OBJ)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(LANG_LIB): $(LANG_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
@@ -64,8 +90,13 @@ endif
 MODBUS_CFLAGS = $(shell pkg-config --cflags libmodbus 2>/dev/null)
 MODBUS_LIBS = $(shell pkg-config --libs libmodbus 2>/dev/null || echo -lmodbus)
 
-$(DRL): src/main.c src/repl.c src/repl.h src/bar.c src/bar.h src/plc.c src/plc.h $(LIB)
-	$(CC) $(ALL_CFLAGS) $(EDIT_CFLAGS) $(MODBUS_CFLAGS) -Isrc src/main.c src/repl.c src/bar.c src/plc.c $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
+$(DRL): $(CLI_OBJ) $(REPL_OBJ) $(LANG_LIB) $(LIB)
+	$(CC) $(CLI_OBJ) $(REPL_OBJ) $(LANG_LIB) $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
+
+# the layout stays true: no upward include, no loop of calls between files
+layers: $(CORE_OBJ) $(LANG_OBJ) $(REPL_OBJ) $(CLI_OBJ)
+	python3 tests/layout/layers.py . $^
+	sh tests/layout/run.sh
 
 $(BUILD)/tests:
 	mkdir -p $(BUILD)/tests
@@ -140,7 +171,7 @@ repl-noedit:
 	DRL=$(BUILD)/noedit/drl sh tests/repl/run.sh
 
 check: deps
-	$(MAKE) all unit scorecard clitests fuzz-replay repl-noedit
+	$(MAKE) all layers unit scorecard clitests fuzz-replay repl-noedit
 
 test: check
 
@@ -162,14 +193,14 @@ bench: $(DRL)
 	build/lto/bench_meas build/bench_1h.csv
 	build/lto/bench_field $(DRL) 10
 
-$(BUILD)/bench: tests/bench/bench.c $(LIB) | $(BUILD)/tests
-	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+$(BUILD)/bench: tests/bench/bench.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/bench_field: tests/bench/bench_field.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
-$(BUILD)/bench_tune: tests/bench/bench_tune.c $(LIB) | $(BUILD)/tests
-	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+$(BUILD)/bench_tune: tests/bench/bench_tune.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/bench_meas: tests/bench/bench_meas.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
@@ -189,19 +220,19 @@ FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_DIR = $(BUILD)/fuzz
 FUZZ_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fno-omit-frame-pointer \
-              -Isrc -DFUZZ_STDLIB='"stdlib"' $(MODBUS_CFLAGS)
+              $(LANG_INC) -DFUZZ_STDLIB='"stdlib"' $(MODBUS_CFLAGS)
 FUZZ_BIN = $(FUZZ_DIR)/fuzz_lang
 FUZZ_REPLAY_BIN = $(FUZZ_DIR)/replay_lang
 
-$(FUZZ_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(HEADERS)
+$(FUZZ_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(LANG_SRC) $(CORE_HDR) $(LANG_HDR)
 	mkdir -p $(FUZZ_DIR)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer,address,undefined \
-	  $(CORE_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+	  $(CORE_SRC) $(LANG_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
 
-$(FUZZ_REPLAY_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(HEADERS)
+$(FUZZ_REPLAY_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(LANG_SRC) $(CORE_HDR) $(LANG_HDR)
 	mkdir -p $(FUZZ_DIR)
 	gcc $(FUZZ_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=all \
-	  -DFUZZ_REPLAY $(CORE_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+	  -DFUZZ_REPLAY $(CORE_SRC) $(LANG_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
 
 fuzz: $(FUZZ_BIN)
 	mkdir -p $(FUZZ_DIR)/corpus $(FUZZ_DIR)/artifacts

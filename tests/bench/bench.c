@@ -13,7 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "drl_thesis.h"
+#include "thesis/drl_thesis.h"
 #include "lang.h"
 
 static double now(void)

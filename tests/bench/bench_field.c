@@ -16,9 +16,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "drl_field.h"
-#include "drl_meas.h"
-#include "drl_thesis.h"
+#include "field/drl_field.h"
+#include "meas/drl_meas.h"
+#include "thesis/drl_thesis.h"
 
 extern char **environ;
 

@@ -9,8 +9,8 @@
 #include <sys/resource.h>
 #include <time.h>
 
-#include "drl_meas.h"
-#include "drl_thesis.h"
+#include "meas/drl_meas.h"
+#include "thesis/drl_thesis.h"
 
 enum { C_DEPTH = 1, C_FEED_CMD = 2, C_FEED = 3, C_RPM_CMD = 4, C_RPM = 5,
        C_ROP = 6, C_PROT = 7 };

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "drl_thesis.h"
+#include "thesis/drl_thesis.h"
 #include "lang.h"
 
 static double now(void)

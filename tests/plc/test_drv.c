@@ -15,7 +15,7 @@
 
 #include <modbus/modbus.h>
 
-#include "drl_field.h"
+#include "field/drl_field.h"
 #include "plc_spawn.h"
 
 

@@ -18,7 +18,7 @@
 
 #include <cmocka.h>
 
-#include "drl_thesis.h"
+#include "thesis/drl_thesis.h"
 
 static drl_claim claims[DRL_NCLAIMS];
 static drl_status score_status;

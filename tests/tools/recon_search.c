@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drl_thesis.h"
+#include "thesis/drl_thesis.h"
 
 static unsigned long long rng = 88172645463325252ULL;
 static double urand(void)

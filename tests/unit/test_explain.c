@@ -15,8 +15,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "drl_meas.h"
-#include "drl_thesis.h"
+#include "meas/drl_meas.h"
+#include "thesis/drl_thesis.h"
 
 enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
        C_RN };

@@ -12,8 +12,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "drl_thesis.h"
-#include "drl_field.h"
+#include "thesis/drl_thesis.h"
+#include "field/drl_field.h"
 
 /* ------------------------------------------------------ register values */
 

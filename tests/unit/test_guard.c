@@ -11,7 +11,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "drl_field.h"
+#include "field/drl_field.h"
 
 enum { C_FEED = 3, C_RPM = 5, C_PROT = 7 };
 #define T 0.01 /* the control period */

@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drl_meas.h"
-#include "drl_thesis.h"
+#include "meas/drl_meas.h"
+#include "thesis/drl_thesis.h"
 
 static unsigned long long rs = 12345;
 static double nrand(void)

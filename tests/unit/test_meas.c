@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drl_meas.h"
+#include "meas/drl_meas.h"
 
 enum { S_T = 0, S_DEPTH = 1, S_FEED_CMD = 2, S_FEED = 3, S_RPM = 5 };
 

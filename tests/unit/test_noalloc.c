@@ -14,8 +14,8 @@
 
 #include <string.h>
 
-#include "drl_field.h"
-#include "drl_tune.h"
+#include "field/drl_field.h"
+#include "tune/drl_tune.h"
 
 void *__real_malloc(size_t n);
 void *__real_calloc(size_t n, size_t m);

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drl_plot.h"
+#include "plot/drl_plot.h"
 
 static char *script(const drl_plot *p, drl_status *st)
 {

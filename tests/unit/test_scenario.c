@@ -8,7 +8,7 @@
 
 #include <cmocka.h>
 
-#include "drl_thesis.h"
+#include "thesis/drl_thesis.h"
 
 static drl_scenario *new_scenario(drl_section sec)
 {

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drl_tune.h"
+#include "tune/drl_tune.h"
 
 static void assert_msg_has(const drl_err *err, const char *needle)
 {

@@ -1,0 +1,98 @@
+/* args.c - how builtins read their arguments and report the core's
+ * errors: each argument asked for is marked used, so bi_done catches a typo
+ * or an extra one */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "interp.h"
+
+const node *bi_where(const bi_args *a, int i)
+{
+    return (i >= 0 && a->argv[i].at) ? a->argv[i].at : a->call;
+}
+
+int bi_find(bi_args *a, const char *name, int pos)
+{
+    int i = ev_arg(a->argc, a->names, a->nlens, name, pos);
+    if (i >= 0) a->used |= 1u << i;
+    return i;
+}
+
+const value *bi_need(bi_args *a, const char *name, int pos)
+{
+    int i = bi_find(a, name, pos);
+    if (i < 0)
+        ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    return &a->argv[i];
+}
+
+double bi_num(bi_args *a, const char *name, int pos, dim d)
+{
+    int i = bi_find(a, name, pos);
+    if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_num(a->in, bi_where(a, i), &a->argv[i], d, what);
+}
+
+double bi_num_or(bi_args *a, const char *name, int pos, dim d, double dflt)
+{
+    int i = bi_find(a, name, pos);
+    if (i < 0) return dflt;
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_num(a->in, bi_where(a, i), &a->argv[i], d, what);
+}
+
+void *bi_obj(bi_args *a, const char *name, int pos, okind k)
+{
+    int i = bi_find(a, name, pos);
+    if (i < 0) ev_error(a->in, a->call, "%s: missing '%s'", a->fname, name);
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return ev_want_obj(a->in, bi_where(a, i), &a->argv[i], k, what);
+}
+
+/* every argument must have been asked for: a typo gets caught */
+void bi_done(bi_args *a, const char *known)
+{
+    for (int i = 0; i < a->argc; i++) {
+        if (a->used & (1u << i)) continue;
+        if (a->names[i])
+            ev_error(a->in, bi_where(a, i), "%s: unknown parameter '%.*s' (it "
+                     "takes %s)", a->fname, a->nlens[i], a->names[i], known);
+        ev_error(a->in, bi_where(a, i), "%s: too many arguments (it takes %s)",
+                 a->fname, known);
+    }
+}
+
+void *bi_mkobj(interp *in, const node *at, size_t n)
+{
+    void *p = ar_alloc(&in->a, n);
+    if (!p) ev_error(in, at, "out of memory");
+    return p;
+}
+
+value bi_objv(okind k, void *p)
+{
+    value v = ev_nil();
+    v.k = V_OBJ;
+    v.ok = k;
+    v.obj = p;
+    return v;
+}
+
+void bi_core(interp *in, const node *at, const char *fname, drl_status st,
+             const drl_err *e)
+{
+    /* a placeholder (a query of a run not simulated: check mode, --only)
+     * cannot be validated; the real pass will */
+    if (st && in->nan_arg) {
+        if (!in->dry) in->touched_unsim = 1;
+        return;
+    }
+    if (st) ev_error(in, at, "%s: %s", fname, e->msg);
+}

@@ -1,0 +1,1471 @@
+/* eval.c - the .drl evaluator: environments, expressions, statements */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <limits.h>
+
+#include "interp.h"
+
+struct env {
+    env *up;
+    int n, cap;
+    const char **names;
+    int *lens;
+    value *vals;
+    const node **where;
+};
+
+/* ------------------------------------------------------------ errors */
+
+void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg)
+{
+    if (in->ndiag == in->capdiag) {
+        int cap = in->capdiag ? 2 * in->capdiag : 8;
+        drl_diag *d = ar_alloc(&in->a, (size_t)cap * sizeof *d);
+        if (!d) return;
+        if (in->ndiag) memcpy(d, in->diags, (size_t)in->ndiag * sizeof *d);
+        in->diags = d;
+        in->capdiag = cap;
+    }
+    drl_diag *d = &in->diags[in->ndiag++];
+    memset(d, 0, sizeof *d);
+    d->file = f ? f->name : NULL;
+    d->line = line;
+    d->col = col;
+    snprintf(d->msg, sizeof d->msg, "%s", msg);
+    if (f && line > 0) {
+        const char *p = f->text;
+        for (int l = f->line0 > 0 ? f->line0 : 1; l < line && *p; p++)
+            if (*p == '\n') l++;
+        const char *e = p;
+        while (*e && *e != '\n') e++;
+        d->src_line = p;
+        d->src_len = (int)(e - p);
+    }
+}
+
+void ev_error(interp *in, const node *at, const char *fmt, ...)
+{
+    char msg[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    ev_diag(in, at ? at->f : NULL, at ? at->line : 0, at ? at->col : 0, msg);
+    if (in->status == DRL_SCRIPT_OK) in->status = DRL_SCRIPT_ERROR;
+    longjmp(*in->jb, 1);
+}
+
+static void oom(interp *in, const node *at)
+{
+    in->status = DRL_SCRIPT_INTERNAL;
+    ev_error(in, at, "out of memory (the script is too large)");
+}
+
+static void *ealloc(interp *in, const node *at, size_t n)
+{
+    void *p = ar_alloc(&in->a, n);
+    if (!p) oom(in, at);
+    return p;
+}
+
+/* ------------------------------------------------------------ values */
+
+value ev_nil(void)
+{
+    value v;
+    memset(&v, 0, sizeof v);
+    return v;
+}
+
+value ev_num(double x, dim d)
+{
+    value v = ev_nil();
+    v.k = V_NUM;
+    v.x = x;
+    v.d = d;
+    return v;
+}
+
+static const char *const okind_name[] = {
+    "rock", "strata", "transfer function", "actuator", "drill", "piv",
+    "presets", "controller", "schedule", "data log", "model", "effect",
+    "driver", "guard", "register point"};
+
+const char *ev_kindname(const value *v, char *buf, size_t n)
+{
+    switch (v->k) {
+    case V_NIL: return "nothing";
+    case V_NUM:
+        if (dim_none(v->d)) return "a number";
+        snprintf(buf, n, "a %s", un_dimname(v->d, buf + n / 2, n / 2));
+        return buf;
+    case V_BOOL: return "true/false";
+    case V_STR: return "a string";
+    case V_SYM: snprintf(buf, n, "the choice '%.*s'", v->slen, v->s); return buf;
+    case V_LIST: return "a list";
+    case V_REC: return "a record";
+    case V_FN: return "a function";
+    case V_BUILTIN: return "a builtin function";
+    case V_OBJ: snprintf(buf, n, "a %s", okind_name[v->ok]); return buf;
+    case V_RUN: return "a run";
+    case V_SIGNAL: return "a signal";
+    case V_WINDOW: return "a window";
+    case V_RANGE: return "a range";
+    }
+    return "?";
+}
+
+static void show_num(double x, dim d, char *buf, size_t n)
+{
+    double f;
+    char tmp[64];
+    const char *u = un_show(d, &f, tmp, sizeof tmp);
+    if (isnan(x)) snprintf(buf, n, "(not simulated)%s%s", *u ? " " : "", u);
+    else snprintf(buf, n, "%.6g%s%s", x * f, *u ? " " : "", u);
+}
+
+void ev_show(const value *v, char *buf, size_t n)
+{
+    switch (v->k) {
+    case V_NUM: show_num(v->x, v->d, buf, n); return;
+    case V_BOOL: snprintf(buf, n, "%s", v->b ? "true" : "false"); return;
+    case V_STR: snprintf(buf, n, "%.*s", v->slen, v->s); return;
+    case V_SYM: snprintf(buf, n, "%.*s", v->slen, v->s); return;
+    case V_LIST: {
+        size_t k = 0;
+        k += (size_t)snprintf(buf + k, n - k, "[");
+        for (int i = 0; i < v->n && k < n; i++) {
+            char one[96];
+            ev_show(&v->items[i], one, sizeof one);
+            k += (size_t)snprintf(buf + k, n - k, "%s%s", i ? ", " : "", one);
+        }
+        if (k < n) snprintf(buf + k, n - k, "]");
+        return;
+    }
+    case V_RUN:
+        snprintf(buf, n, "run %.*s", v->run->nlen, v->run->name);
+        return;
+    case V_SIGNAL:
+        snprintf(buf, n, "%.*s.%s", v->run->nlen, v->run->name,
+                 drl_col_names[v->col]);
+        return;
+    case V_WINDOW: {
+        char a[48], b[48];
+        show_num(v->x, v->d, a, sizeof a);
+        show_num(v->hi, v->d, b, sizeof b);
+        snprintf(buf, n, "%s %s .. %s", v->b ? "depth" : "time", a, b);
+        return;
+    }
+    case V_RANGE: {
+        char a[48], b[48];
+        show_num(v->x, v->d, a, sizeof a);
+        show_num(v->hi, v->d, b, sizeof b);
+        snprintf(buf, n, v->b ? "logscale(%s .. %s)" : "%s .. %s", a, b);
+        return;
+    }
+    default: {
+        char tmp[64];
+        snprintf(buf, n, "<%s>", ev_kindname(v, tmp, sizeof tmp));
+    }
+    }
+}
+
+/* equality of strings, choices, and lists of numbers, strings and
+ * true/false; 0 when the two cannot be compared */
+int ev_equal(const value *a, const value *b, int *eq)
+{
+    if ((a->k == V_STR || a->k == V_SYM) && a->k == b->k) {
+        *eq = a->slen == b->slen && !memcmp(a->s, b->s, (size_t)a->slen);
+        return 1;
+    }
+    if (a->k == V_NUM && b->k == V_NUM) {
+        *eq = dim_eq(a->d, b->d) && a->x == b->x;
+        return 1;
+    }
+    if (a->k == V_BOOL && b->k == V_BOOL) {
+        *eq = a->b == b->b;
+        return 1;
+    }
+    if (a->k == V_LIST && b->k == V_LIST) {
+        *eq = a->n == b->n;
+        for (int i = 0; *eq && i < a->n; i++) {
+            int e;
+            if (!ev_equal(&a->items[i], &b->items[i], &e)) return 0;
+            *eq = e;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+int ev_sym_is(const value *v, const char *s)
+{
+    return v->k == V_SYM && (int)strlen(s) == v->slen &&
+           memcmp(v->s, s, (size_t)v->slen) == 0;
+}
+
+double ev_want_num(interp *in, const node *at, const value *v, dim d,
+                   const char *what)
+{
+    char b1[96], b2[96];
+    if (v->k == V_NUM && isnan(v->x)) in->nan_arg = 1;
+    if (v->k != V_NUM)
+        ev_error(in, at, "%s: expected %s, found %s", what,
+                 dim_none(d) ? "a number" : un_dimname(d, b1, sizeof b1),
+                 ev_kindname(v, b2, sizeof b2));
+    if (!dim_eq(v->d, d)) {
+        /* a plain number stands for the thesis unit of the parameter */
+        if (dim_none(v->d)) {
+            double f;
+            char t[64];
+            un_show(d, &f, t, sizeof t);
+            return v->x / f;
+        }
+        ev_error(in, at, "%s: expected %s, found %s", what,
+                 dim_none(d) ? "a plain number" : un_dimname(d, b1, sizeof b1),
+                 ev_kindname(v, b2, sizeof b2));
+    }
+    return v->x;
+}
+
+void *ev_want_obj(interp *in, const node *at, const value *v, okind k,
+                  const char *what)
+{
+    char b[96];
+    if (v->k != V_OBJ || v->ok != k)
+        ev_error(in, at, "%s: expected a %s, found %s", what, okind_name[k],
+                 ev_kindname(v, b, sizeof b));
+    return v->obj;
+}
+
+static int arg_n(int argc, const char *const *names, const int *nlens,
+                 const char *name, int l, int pos)
+{
+    for (int i = 0; i < argc; i++)
+        if (names[i] && nlens[i] == l && memcmp(names[i], name, (size_t)l) == 0)
+            return i;
+    if (pos >= 0 && pos < argc && !names[pos]) return pos;
+    return -1;
+}
+
+int ev_arg(int argc, const char *const *names, const int *nlens,
+           const char *name, int pos)
+{
+    return arg_n(argc, names, nlens, name, (int)strlen(name), pos);
+}
+
+static void out(interp *in, const char *line);
+
+/* ------------------------------------------------------------ envs */
+
+static env *env_new(interp *in, env *up)
+{
+    env *e = ealloc(in, NULL, sizeof *e);
+    e->up = up;
+    return e;
+}
+
+static int env_find_here(const env *e, const char *s, int len)
+{
+    for (int i = e->n - 1; i >= 0; i--)
+        if (e->lens[i] == len && memcmp(e->names[i], s, (size_t)len) == 0)
+            return i;
+    return -1;
+}
+
+static value *env_get(env *e, const char *s, int len)
+{
+    for (; e; e = e->up) {
+        int i = env_find_here(e, s, len);
+        if (i >= 0) return &e->vals[i];
+    }
+    return NULL;
+}
+
+static void env_put(interp *in, env *e, const node *at, const char *s, int len,
+                    value v)
+{
+    /* builtin names (the global frame's entries without a place) are
+     * reserved in every scope, not just at top level */
+    if (at && e != in->global) {
+        int g = env_find_here(in->global, s, len);
+        if (g >= 0 && !in->global->where[g])
+            ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+    }
+    int i = env_find_here(e, s, len);
+    if (i >= 0 && in->repl && e == in->global && e->where[i] && at) {
+        /* the REPL: the later definition wins, and says so */
+        const node *w = e->where[i];
+        char line[200];
+        snprintf(line, sizeof line, "'%.*s' redefined (was %s:%d)", len, s,
+                 w->f->name, w->line);
+        e->vals[i] = v;
+        e->where[i] = at;
+        out(in, line);
+        return;
+    }
+    if (i >= 0) {
+        const node *w = e->where[i];
+        if (w)
+            ev_error(in, at, "'%.*s' is already defined at %s:%d:%d", len, s,
+                     w->f->name, w->line, w->col);
+        ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+    }
+    if (e->n == e->cap) {
+        int cap = e->cap ? 2 * e->cap : 16;
+        const char **nn = ealloc(in, at, (size_t)cap * sizeof *nn);
+        int *nl = ealloc(in, at, (size_t)cap * sizeof *nl);
+        value *nv = ealloc(in, at, (size_t)cap * sizeof *nv);
+        const node **nw = ealloc(in, at, (size_t)cap * sizeof *nw);
+        if (e->n) {
+            memcpy(nn, e->names, (size_t)e->n * sizeof *nn);
+            memcpy(nl, e->lens, (size_t)e->n * sizeof *nl);
+            memcpy(nv, e->vals, (size_t)e->n * sizeof *nv);
+            memcpy(nw, e->where, (size_t)e->n * sizeof *nw);
+        }
+        e->names = nn;
+        e->lens = nl;
+        e->vals = nv;
+        e->where = nw;
+        e->cap = cap;
+    }
+    e->names[e->n] = s;
+    e->lens[e->n] = len;
+    e->vals[e->n] = v;
+    e->where[e->n] = at;
+    e->n++;
+}
+
+static int edit_distance(const char *a, int la, const char *b, int lb)
+{
+    if (la > 40 || lb > 40) return 99;
+    int d[41][41];
+    for (int i = 0; i <= la; i++) d[i][0] = i;
+    for (int j = 0; j <= lb; j++) d[0][j] = j;
+    for (int i = 1; i <= la; i++)
+        for (int j = 1; j <= lb; j++) {
+            int c = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
+            d[i][j] = c;
+        }
+    return d[la][lb];
+}
+
+const char *ev_nearest(const char *s, int len, const char *const *cands,
+                       int n)
+{
+    const char *best = NULL;
+    int bd = 99;
+    for (int i = 0; i < n; i++) {
+        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]));
+        if (d < bd) { bd = d; best = cands[i]; }
+    }
+    return best && bd <= (len > 4 ? 2 : 1) ? best : NULL;
+}
+
+static void unknown_name(interp *in, env *e, const node *at, const char *s,
+                         int len)
+{
+    const char *best = NULL;
+    int bl = 0, bd = 99;
+    for (env *x = e; x; x = x->up)
+        for (int i = 0; i < x->n; i++) {
+            int d = edit_distance(s, len, x->names[i], x->lens[i]);
+            if (d < bd) { bd = d; best = x->names[i]; bl = x->lens[i]; }
+        }
+    if (best && bd <= (len > 4 ? 2 : 1))
+        ev_error(in, at, "unknown name '%.*s'; did you mean '%.*s'?", len, s,
+                 bl, best);
+    ev_error(in, at, "unknown name '%.*s'", len, s);
+}
+
+/* ------------------------------------------------------------ exprs */
+
+static value eval(interp *in, env *e, const node *n);
+
+static __attribute__((noinline)) value eval_call(interp *in, env *e,
+                                                const node *n)
+{
+    const node *fnn = n->u.list.fn;
+    value f = eval(in, e, fnn);
+    int argc = n->u.list.n;
+    value *argv = ealloc(in, n, (size_t)(argc ? argc : 1) * sizeof *argv);
+    const char **names = ealloc(in, n, (size_t)(argc ? argc : 1) * sizeof *names);
+    int *nlens = ealloc(in, n, (size_t)(argc ? argc : 1) * sizeof *nlens);
+    for (int i = 0; i < argc; i++) {
+        const item *it = &n->u.list.it[i];
+        argv[i] = eval(in, e, it->v);
+        argv[i].at = it->v;
+        names[i] = it->name;
+        nlens[i] = it->nlen;
+    }
+    if (f.k == V_BUILTIN) {
+        /* f { a: 1, b: 2 } is f(a = 1, b = 2) */
+        if (argc == 1 && !names[0] && argv[0].k == V_REC &&
+            argv[0].tkeys == NULL) {
+            value r = argv[0];
+            argc = r.n;
+            argv = r.items;
+            names = r.keys;
+            nlens = r.klens;
+        }
+        if (argc > 32)
+            ev_error(in, n, "too many arguments (a builtin takes at most 32)");
+        value r = f.bi->fn(in, n, argc, argv, names, nlens);
+        r.at = n;
+        return r;
+    }
+    if (f.k != V_FN) {
+        char b[64];
+        ev_error(in, fnn, "'%.*s' is %s, not a function", fnn->srclen,
+                 fnn->src, ev_kindname(&f, b, sizeof b));
+    }
+    const node *def = f.fn;
+    for (int i = 0; i < in->ncall; i++)
+        if (in->callstack[i] == def) {
+            char chain[200] = "";
+            size_t k = 0;
+            for (int j = i; j < in->ncall && k < sizeof chain - 40; j++)
+                k += (size_t)snprintf(chain + k, sizeof chain - k, "%.*s -> ",
+                                      in->callstack[j]->u.st.nlen,
+                                      in->callstack[j]->u.st.name);
+            ev_error(in, n, "fn %.*s calls itself (%s%.*s): recursion is not "
+                     "supported, nothing could end it", def->u.st.nlen,
+                     def->u.st.name, chain, def->u.st.nlen, def->u.st.name);
+        }
+    if (in->ncall >= EV_MAXCALL)
+        ev_error(in, n, "calls nested deeper than %d", EV_MAXCALL);
+    int np = def->u.st.nparam;
+    if (argc != np)
+        ev_error(in, n, "fn %.*s takes %d argument%s, got %d", def->u.st.nlen,
+                 def->u.st.name, np, np == 1 ? "" : "s", argc);
+    env *fe = env_new(in, in->global);
+    for (int i = 0; i < np; i++) {
+        int k = arg_n(argc, names, nlens, def->u.st.param[i],
+                      def->u.st.plen[i], i);
+        if (k < 0)
+            ev_error(in, n, "fn %.*s: missing argument '%.*s'", def->u.st.nlen,
+                     def->u.st.name, def->u.st.plen[i], def->u.st.param[i]);
+        env_put(in, fe, def, def->u.st.param[i], def->u.st.plen[i], argv[k]);
+    }
+    in->callstack[in->ncall++] = def;
+    value r = eval(in, fe, def->u.st.v);
+    in->ncall--;
+    return r;
+}
+
+static __attribute__((noinline)) value arith(interp *in, const node *n,
+                                            toktype op, value a, value b)
+{
+    char b1[96], b2[96];
+    if (a.k != V_NUM || b.k != V_NUM)
+        ev_error(in, n, "%s needs numbers, found %s and %s", tok_name(op),
+                 ev_kindname(&a, b1, sizeof b1), ev_kindname(&b, b2, sizeof b2));
+    switch (op) {
+    case T_PLUS:
+    case T_MINUS:
+        if (!dim_eq(a.d, b.d))
+            ev_error(in, n, "unit mismatch: cannot %s %s and %s",
+                     op == T_PLUS ? "add" : "subtract",
+                     un_dimname(a.d, b1, sizeof b1), un_dimname(b.d, b2, sizeof b2));
+        return ev_num(op == T_PLUS ? a.x + b.x : a.x - b.x, a.d);
+    case T_STAR: return ev_num(a.x * b.x, dim_mul(a.d, b.d));
+    case T_SLASH:
+        if (b.x == 0 && !isnan(b.x)) ev_error(in, n, "division by zero");
+        return ev_num(a.x / b.x, dim_div(a.d, b.d));
+    case T_CARET: {
+        if (!dim_none(b.d)) ev_error(in, n, "an exponent must be a plain number");
+        if (!dim_none(a.d)) {
+            if (b.x != floor(b.x) || fabs(b.x) > 8)
+                ev_error(in, n, "a quantity with a unit takes only a whole "
+                         "power from -8 to 8");
+            return ev_num(pow(a.x, b.x), dim_pow(a.d, (int)b.x));
+        }
+        return ev_num(pow(a.x, b.x), DIM_NONE);
+    }
+    default: break;
+    }
+    ev_error(in, n, "internal: operator %s", tok_name(op));
+}
+
+static __attribute__((noinline)) value eval_bin(interp *in, env *e,
+                                               const node *n)
+{
+    toktype op = n->u.op.op;
+    char b1[96], b2[96];
+    if (op == T_AND || op == T_OR) {
+        value a = eval(in, e, n->u.op.a);
+        if (a.k != V_BOOL)
+            ev_error(in, n->u.op.a, "%s needs true/false, found %s",
+                     tok_name(op), ev_kindname(&a, b1, sizeof b1));
+        if (!in->dry && (op == T_AND ? !a.b : a.b)) return a;
+        value b = eval(in, e, n->u.op.b);
+        if (b.k != V_BOOL)
+            ev_error(in, n->u.op.b, "%s needs true/false, found %s",
+                     tok_name(op), ev_kindname(&b, b1, sizeof b1));
+        if (in->dry) a.b = 1;
+        else a.b = b.b;
+        return a;
+    }
+    value a = eval(in, e, n->u.op.a), b = eval(in, e, n->u.op.b);
+    if (op == T_DOTDOT) { /* lo .. hi: bounds of a tuned parameter */
+        if (a.k != V_NUM || b.k != V_NUM)
+            ev_error(in, n, "'..' needs two numbers, found %s and %s",
+                     ev_kindname(&a, b1, sizeof b1),
+                     ev_kindname(&b, b2, sizeof b2));
+        if (!dim_eq(a.d, b.d))
+            ev_error(in, n, "unit mismatch: a range from %s to %s",
+                     un_dimname(a.d, b1, sizeof b1),
+                     un_dimname(b.d, b2, sizeof b2));
+        value r = ev_nil();
+        r.k = V_RANGE;
+        r.x = a.x;
+        r.hi = b.x;
+        r.d = a.d;
+        r.at = n;
+        return r;
+    }
+    if (op >= T_LT && op <= T_NE) {
+        value r = ev_nil();
+        r.k = V_BOOL;
+        if (a.k == V_NUM && b.k == V_NUM) {
+            if (!dim_eq(a.d, b.d))
+                ev_error(in, n, "unit mismatch: cannot compare %s with %s",
+                         un_dimname(a.d, b1, sizeof b1),
+                         un_dimname(b.d, b2, sizeof b2));
+            double x = a.x, y = b.x;
+            switch (op) {
+            case T_LT: r.b = x < y; break;
+            case T_LE: r.b = x <= y; break;
+            case T_GT: r.b = x > y; break;
+            case T_GE: r.b = x >= y; break;
+            case T_EQEQ: r.b = x == y; break;
+            default: r.b = x != y; break;
+            }
+            return r;
+        }
+        if ((op == T_EQEQ || op == T_NE) && a.k == V_BOOL && b.k == V_BOOL) {
+            r.b = (a.b == b.b) == (op == T_EQEQ);
+            return r;
+        }
+        int eq;
+        if ((op == T_EQEQ || op == T_NE) && ev_equal(&a, &b, &eq)) {
+            r.b = eq == (op == T_EQEQ);
+            return r;
+        }
+        if (a.k == V_SIGNAL || b.k == V_SIGNAL)
+            ev_error(in, n, "a signal is a whole trace: compare a query of it, "
+                     "such as 'peak(%s) < ...'",
+                     a.k == V_SIGNAL ? "run.rn" : "run.rn");
+        ev_error(in, n, "cannot compare %s with %s",
+                 ev_kindname(&a, b1, sizeof b1), ev_kindname(&b, b2, sizeof b2));
+    }
+    value r = arith(in, n, op, a, b);
+    if (!isfinite(r.x) && !(in->dry && isnan(r.x)) && !isnan(a.x) && !isnan(b.x))
+        ev_error(in, n, "the result is out of range (%s)", tok_name(op));
+    return r;
+}
+
+
+/* the cases of eval, each in its own frame: eval recurses through them and
+ * must keep a small stack frame (EV_MAXDEPTH levels deep) */
+#define NOINLINE __attribute__((noinline))
+
+static NOINLINE value eval_aggr(interp *in, env *e, const node *n)
+{
+    value v = ev_nil();
+    v.at = n;
+
+        int cnt = n->u.list.n;
+        v.k = n->k == N_LIST ? V_LIST : V_REC;
+        v.n = cnt;
+        v.items = ealloc(in, n, (size_t)(cnt ? cnt : 1) * sizeof(value));
+        if (n->k == N_REC) {
+            v.keys = ealloc(in, n, (size_t)(cnt ? cnt : 1) * sizeof(char *));
+            v.klens = ealloc(in, n, (size_t)(cnt ? cnt : 1) * sizeof(int));
+        }
+        for (int i = 0; i < cnt; i++) {
+            const item *it = &n->u.list.it[i];
+            v.items[i] = eval(in, e, it->v);
+            v.items[i].at = it->v;
+            if (n->k == N_REC) {
+                if (it->key) {
+                    if (!v.tkeys)
+                        v.tkeys = ealloc(in, n, (size_t)cnt * sizeof(value));
+                    v.tkeys[i] = eval(in, e, it->key);
+                    v.tkeys[i].at = it->key;
+                } else {
+                    for (int j = 0; j < i; j++)
+                        if (v.keys[j] && v.klens[j] == it->nlen &&
+                            !memcmp(v.keys[j], it->name, (size_t)it->nlen))
+                            ev_error(in, it->v, "field '%.*s' is given twice",
+                                     it->nlen, it->name);
+                    v.keys[i] = it->name;
+                    v.klens[i] = it->nlen;
+                }
+            }
+        }
+        if (n->k == N_REC && v.tkeys)
+            for (int i = 0; i < cnt; i++)
+                if (!n->u.list.it[i].key)
+                    ev_error(in, n->u.list.it[i].v, "a table mixes 'key: value' "
+                             "rows with named fields");
+    return v;
+}
+
+static NOINLINE value eval_field(interp *in, env *e, const node *n)
+{
+        value a = eval(in, e, n->u.field.a);
+        const char *s = n->u.field.name;
+        int l = n->u.field.nlen;
+        if (a.k == V_RUN) {
+            char nm[32];
+            snprintf(nm, sizeof nm, "%.*s", l, s);
+            int col = drl_col_index(nm);
+            if (col < 0)
+                ev_error(in, n, "a run has no signal '%.*s' (it has t, depth, "
+                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, "
+                         "mse)", l, s);
+            value v = ev_nil();
+            v.k = V_SIGNAL;
+            v.run = a.run;
+            v.col = col;
+            return v;
+        }
+        if (a.k == V_REC && !a.tkeys) {
+            for (int i = 0; i < a.n; i++)
+                if (a.klens[i] == l && !memcmp(a.keys[i], s, (size_t)l)) {
+                    return a.items[i];
+                }
+            ev_error(in, n, "the record has no field '%.*s'", l, s);
+        }
+        char b[64];
+        ev_error(in, n, "'.%.*s': %s has no fields", l, s,
+                 ev_kindname(&a, b, sizeof b));
+}
+
+static NOINLINE value eval_index(interp *in, env *e, const node *n)
+{
+        value a = eval(in, e, n->u.index.a), i = eval(in, e, n->u.index.b);
+        if (a.k != V_LIST) ev_error(in, n, "only a list can be indexed");
+        if (i.k == V_NUM && isnan(i.x) && a.n > 0) /* a placeholder */
+            return a.items[0];
+        if (i.k != V_NUM || !dim_none(i.d) || i.x != floor(i.x))
+            ev_error(in, n->u.index.b, "an index is a whole plain number");
+        if (i.x < 0 || i.x >= a.n)
+            ev_error(in, n->u.index.b, "index %g is outside the list (0 to %d)",
+                     i.x, a.n - 1);
+        return a.items[(int)i.x];
+}
+
+static NOINLINE value eval_unary(interp *in, env *e, const node *n)
+{
+    value v;
+        value a = eval(in, e, n->u.op.a);
+        char b[64];
+        if (n->u.op.op == T_MINUS) {
+            if (a.k != V_NUM)
+                ev_error(in, n, "'-' needs a number, found %s",
+                         ev_kindname(&a, b, sizeof b));
+            v = ev_num(-a.x, a.d);
+        } else {
+            if (a.k != V_BOOL)
+                ev_error(in, n, "'not' needs true/false, found %s",
+                         ev_kindname(&a, b, sizeof b));
+            v = a;
+            v.b = !a.b;
+        }
+    return v;
+}
+
+static NOINLINE value eval_window(interp *in, env *e, const node *n)
+{
+    value v = ev_nil();
+        value lo = eval(in, e, n->u.win.lo), hi = eval(in, e, n->u.win.hi);
+        dim d = n->u.win.by_depth ? DIM_FT : DIM_S;
+        const char *w = n->u.win.by_depth ? "depth window" : "time window";
+        v.k = V_WINDOW;
+        v.b = n->u.win.by_depth;
+        v.d = d;
+        v.x = ev_want_num(in, n->u.win.lo, &lo, d, w);
+        v.hi = ev_want_num(in, n->u.win.hi, &hi, d, w);
+        if (!isnan(v.x) && !isnan(v.hi) && !(v.hi >= v.x))
+            ev_error(in, n, "%s: the end is before the start", w);
+    return v;
+}
+
+static value eval(interp *in, env *e, const node *n)
+{
+    /* every construct nests eval: bound the C stack it can take */
+    if (++in->edepth > EV_MAXDEPTH)
+        ev_error(in, n, "expression nested too deeply (more than %d levels, "
+                 "counting calls)", EV_MAXDEPTH);
+    value v;
+    switch (n->k) {
+    case N_NUM:
+        v = ev_num(n->u.num.x, n->u.num.d);
+        break;
+    case N_STR:
+        v = ev_nil();
+        v.k = V_STR;
+        v.s = n->u.str.s;
+        v.slen = n->u.str.len;
+        break;
+    case N_BOOL:
+        v = ev_nil();
+        v.k = V_BOOL;
+        v.b = n->u.b;
+        break;
+    case N_NAME: {
+        value *p = env_get(e, n->u.str.s, n->u.str.len);
+        if (!p) unknown_name(in, e, n, n->u.str.s, n->u.str.len);
+        v = *p;
+        /* NaN only comes from a query of a run left unsimulated */
+        if (v.k == V_NUM && isnan(v.x) && !in->dry) in->touched_unsim = 1;
+        break;
+    }
+    case N_LIST:
+    case N_REC: v = eval_aggr(in, e, n); break;
+    case N_CALL: v = eval_call(in, e, n); break;
+    case N_FIELD: v = eval_field(in, e, n); break;
+    case N_INDEX: v = eval_index(in, e, n); break;
+    case N_UNARY: v = eval_unary(in, e, n); break;
+    case N_BIN: v = eval_bin(in, e, n); break;
+    case N_WINDOW: v = eval_window(in, e, n); break;
+    default:
+        ev_error(in, n, "internal: statement used as a value");
+    }
+    v.at = n;
+    in->edepth--;
+    return v;
+}
+
+value ev_eval_global(interp *in, const node *n) { return eval(in, in->global, n); }
+
+/* ------------------------------------------------------------ files */
+
+const srcfile *ev_text_source(interp *in, const char *name, const char *text,
+                              int line0)
+{
+    srcfile *f = ar_alloc(&in->a, sizeof *f);
+    char *t = f ? ar_strndup(&in->a, text, strlen(text)) : NULL;
+    if (!t) return NULL;
+    f->name = name;
+    f->text = t;
+    f->len = strlen(t);
+    f->line0 = line0;
+    return f;
+}
+
+int ev_load_file(interp *in, const node *at, const char *path,
+                 const srcfile **out)
+{
+    size_t n = 0;
+    drl_err e;
+    char *buf = drl_read_text(path, 64u << 20, &n, &e);
+    if (!buf) {
+        in->status = e.code == DRL_EPARSE ? DRL_SCRIPT_ERROR
+                     : e.code == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL
+                                            : DRL_SCRIPT_NOINPUT;
+        if (at) ev_error(in, at, "%s", e.msg);
+        ev_diag(in, NULL, 0, 0, e.msg);
+        return -1;
+    }
+    srcfile *sf = ar_alloc(&in->a, sizeof *sf);
+    char *text = sf ? ar_strndup(&in->a, buf, n) : NULL;
+    char *name = text ? ar_strndup(&in->a, path, strlen(path)) : NULL;
+    free(buf);
+    if (!name) oom(in, at);
+    sf->name = name;
+    sf->text = text;
+    sf->len = n;
+    *out = sf;
+    return 0;
+}
+
+static void perr_cb(void *ctx, const srcfile *f, int line, int col,
+                    const char *msg)
+{
+    ev_diag((interp *)ctx, f, line, col, msg);
+}
+
+static void exec_block(interp *in, env *e, const node *b);
+
+/* parse and run one file into the global environment */
+int ev_run_source(interp *in, const srcfile *f)
+{
+    int nerr = 0;
+    node *b = ps_parse(&in->a, f, perr_cb, in, &nerr);
+    if (nerr || !b) {
+        if (in->status == DRL_SCRIPT_OK) in->status = DRL_SCRIPT_ERROR;
+        return -1;
+    }
+    exec_block(in, in->global, b);
+    return 0;
+}
+
+static void dir_of(const char *path, char *buf, size_t n)
+{
+    const char *s = strrchr(path, '/');
+    if (!s) snprintf(buf, n, ".");
+    else snprintf(buf, n, "%.*s", (int)(s - path), path);
+}
+
+static void exec_use(interp *in, const node *st)
+{
+    char name[256], path[PATH_MAX + 64];
+    snprintf(name, sizeof name, "%.*s", st->u.st.nlen, st->u.st.name);
+    int bare = !strchr(name, '/') && !strstr(name, ".drl");
+    char dir[400];
+    dir_of(st->f->name, dir, sizeof dir);
+    path[0] = 0;
+    if (bare) {
+        /* the script's own folder first, then the stdlib */
+        snprintf(path, sizeof path, "%s/%s.drl", dir, name);
+        FILE *t = fopen(path, "rb");
+        if (t) fclose(t);
+        else if (in->o->stdlib_dir)
+            snprintf(path, sizeof path, "%s/%s.drl", in->o->stdlib_dir, name);
+    } else if (name[0] == '/') {
+        snprintf(path, sizeof path, "%s", name);
+    } else {
+        snprintf(path, sizeof path, "%s/%s", dir, name);
+    }
+    /* compare canonical names, so "a/../b.drl" is "b.drl"; show the
+     * path as written */
+    char canon[PATH_MAX + 64];
+    if (!realpath(path, canon)) {
+        snprintf(canon, sizeof canon, "%s", path);
+        if (!bare) goto compare;
+        in->status = DRL_SCRIPT_NOINPUT;
+        ev_error(in, st, "cannot find '%s': looked for %s/%s.drl and %s/%s.drl",
+                 name, dir, name, in->o->stdlib_dir ? in->o->stdlib_dir : ".",
+                 name);
+    }
+compare:
+    for (int i = 0; i < in->nloading; i++)
+        if (!strcmp(in->loading[i], canon))
+            ev_error(in, st, "use cycle: '%s' is already being loaded (it uses "
+                     "itself through this file)", name);
+    for (int i = 0; i < in->nfiles; i++)
+        if (!strcmp(in->fcanon[i], canon)) return; /* once per file */
+    if (in->nfiles >= EV_MAXFILES || in->nloading >= EV_MAXFILES)
+        ev_error(in, st, "more than %d files in use", EV_MAXFILES);
+    const srcfile *f;
+    ev_load_file(in, st, path, &f);
+    const char *cn = ar_strndup(&in->a, canon, strlen(canon));
+    if (!cn) oom(in, st);
+    int nfiles = in->nfiles;
+    in->fcanon[in->nfiles] = cn;
+    in->files[in->nfiles++] = f;
+    in->loading[in->nloading++] = cn;
+    jmp_buf *saved = in->jb, mine;
+    volatile int rc = -1;
+    in->jb = &mine;
+    if (setjmp(mine) == 0) rc = ev_run_source(in, f);
+    in->jb = saved;
+    in->nloading--;
+    if (rc || in->status != DRL_SCRIPT_OK) {
+        /* forget the failed file, so a REPL can 'use' it again once fixed */
+        in->nfiles = nfiles;
+        longjmp(*in->jb, 1);
+    }
+}
+
+/* ------------------------------------------------------------ statements */
+
+/* by okind: the definition kinds ("" for kinds no definition names) */
+static const char *const kind_names[] = {"rock", "strata", "tf", "actuator",
+                                         "drill", "piv", "presets",
+                                         "controller", "schedule", "",
+                                         "model", "", "driver", "guard", ""};
+
+static void check_kind(interp *in, const node *st, const value *v)
+{
+    for (int k = 0; k < EV_COUNT(kind_names); k++)
+        if ((int)strlen(kind_names[k]) == st->u.st.klen &&
+            !memcmp(kind_names[k], st->u.st.kind, (size_t)st->u.st.klen)) {
+            if (v->k != V_OBJ || v->ok != (okind)k) {
+                char b[96];
+                ev_error(in, st->u.st.v, "'%.*s %.*s' must be a %s, but the "
+                         "value is %s", st->u.st.klen, st->u.st.kind,
+                         st->u.st.nlen, st->u.st.name, okind_name[k],
+                         ev_kindname(v, b, sizeof b));
+            }
+            return;
+        }
+}
+
+
+static void out(interp *in, const char *line)
+{
+    if (!in->dry && in->o->out) in->o->out(in->o->out_ctx, line);
+}
+
+const char *ev_script_path(interp *in, const node *st, const char *p)
+{
+    if (p[0] == '/') return p;
+    const char *f = st->f->name, *sl = strrchr(f, '/');
+    if (!sl) return p;
+    size_t dl = (size_t)(sl - f) + 1, n = dl + strlen(p) + 1;
+    char *out = ar_alloc(&in->a, n);
+    if (!out) ev_error(in, st, "out of memory");
+    memcpy(out, f, dl);
+    memcpy(out + dl, p, strlen(p) + 1);
+    return out;
+}
+
+void ev_say(interp *in, const char *fmt, ...)
+{
+    if (in->dry || !in->o->out) return;
+    char line[600];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    out(in, line);
+}
+
+void ev_say_lines(interp *in, const char *text)
+{
+    while (text && *text) {
+        const char *nl = strchr(text, '\n');
+        int n = nl ? (int)(nl - text) : (int)strlen(text);
+        ev_say(in, "%.*s", n, text);
+        if (!nl) break;
+        text = nl + 1;
+    }
+}
+
+const value *ev_field(const value *r, const char *name)
+{
+    int l = (int)strlen(name);
+    for (int i = 0; i < r->n; i++)
+        if (r->keys[i] && r->klens[i] == l && !memcmp(r->keys[i], name, (size_t)l))
+            return &r->items[i];
+    return NULL;
+}
+
+void ev_check_fields(interp *in, const node *st, const value *rec,
+                     const char *what, const char *const *names, int n,
+                     const char *list)
+{
+    for (int i = 0; i < rec->n; i++) {
+        int ok = 0;
+        for (int k = 0; k < n; k++)
+            if ((int)strlen(names[k]) == rec->klens[i] &&
+                !memcmp(names[k], rec->keys[i], (size_t)rec->klens[i]))
+                ok = 1;
+        if (ok) continue;
+        const node *at = rec->items[i].at ? rec->items[i].at : st;
+        const char *near = ev_nearest(rec->keys[i], rec->klens[i], names, n);
+        if (near)
+            ev_error(in, at, "%s: unknown field '%.*s'; did you mean '%s'?", what,
+                     rec->klens[i], rec->keys[i], near);
+        ev_error(in, at, "%s: unknown field '%.*s' (%s)", what, rec->klens[i],
+                 rec->keys[i], list);
+    }
+}
+
+static void exec_stmt(interp *in, env *e, const node *st, const char *sfx);
+
+typedef struct { interp *in; env *e; } evctx;
+static value eval_cb(void *ctx, const node *n)
+{
+    evctx *c = ctx;
+    return eval(c->in, c->e, n);
+}
+
+/* a run's or a tune's record: every field but 'until', which is a
+ * condition on the run and is analysed, not evaluated */
+static value run_fields(interp *in, env *e, const node *rn,
+                        const node **until, const char *what)
+{
+    value rec = ev_nil();
+    rec.k = V_REC;
+    rec.items = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(value));
+    rec.keys = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(char *));
+    rec.klens = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(int));
+    for (int i = 0; i < rn->u.list.n; i++) {
+        const item *it = &rn->u.list.it[i];
+        if (!it->name)
+            ev_error(in, it->key ? it->key : it->v, "%s: fields are "
+                     "'name: value'", what);
+        for (int j = 0; j < rec.n; j++)
+            if (rec.klens[j] == it->nlen &&
+                !memcmp(rec.keys[j], it->name, (size_t)it->nlen))
+                ev_error(in, it->v, "field '%.*s' is given twice",
+                         it->nlen, it->name);
+        if (it->v->k == N_WHEN) {
+            /* a field run's rule: compiled by the field run itself */
+            if (strcmp(what, "run"))
+                ev_error(in, it->v, "%s: 'when' rules belong to field runs "
+                         "(a run with a 'driver')", what);
+            continue;
+        }
+        if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
+            if (*until) ev_error(in, it->v, "field 'until' is given twice");
+            *until = it->v;
+            continue;
+        }
+        rec.items[rec.n] = eval(in, e, it->v);
+        rec.items[rec.n].at = it->v;
+        rec.keys[rec.n] = it->name;
+        rec.klens[rec.n] = it->nlen;
+        rec.n++;
+    }
+    return rec;
+}
+
+void ev_run_summary(interp *in, const runres *r)
+{
+    char line[320];
+    drl_window all = {0, -INFINITY, INFINITY};
+    snprintf(line, sizeof line,
+             "run %.*s: %.3f ft at %.2f s, %d mode switches, peak feed %.0f "
+             "psi, peak prot %.0f psi, peak rn %.3f in/rev",
+             r->nlen, r->name, r->depth_end, r->t_end, r->switches,
+             drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
+             drl_q_max(&r->rec, 8, all));
+    out(in, line);
+}
+
+/* an expression's source on one line, for messages: runs of white space
+ * become one space, long text ends in "..." */
+static void src_text(const node *x, char *buf, size_t n)
+{
+    size_t k = 0;
+    int sp = 0;
+    for (int i = 0; i < x->srclen && k + 4 < n; i++) {
+        char c = x->src[i];
+        if (c == '\n' || c == '\t' || c == '\r' || c == ' ') {
+            sp = 1;
+            continue;
+        }
+        if (sp && k) buf[k++] = ' ';
+        sp = 0;
+        buf[k++] = c;
+    }
+    if (k + 4 >= n) memcpy(buf + k, "...", 3), k += 3;
+    buf[k] = 0;
+}
+
+static void exec_assert(interp *in, env *e, const node *st)
+{
+    const node *x = st->u.st.v;
+    in->touched_unsim = 0;
+    value v = eval(in, e, x);
+    if (v.k != V_BOOL) {
+        char b[64];
+        ev_error(in, x, "assert needs a true/false condition, found %s",
+                 ev_kindname(&v, b, sizeof b));
+    }
+    if (in->dry) return;
+    if (in->touched_unsim) {
+        char msg[200];
+        snprintf(msg, sizeof msg, "assert skipped at %s:%d: it reads a run "
+                 "that --only left out", x->f->name, x->line);
+        out(in, msg);
+        return;
+    }
+    in->asserts_run++;
+    if (st->u.st.kind) { /* a known failure: it must keep failing */
+        char msg[400], src[120];
+        src_text(x, src, sizeof src);
+        if (v.b) {
+            in->asserts_failed++;
+            snprintf(msg, sizeof msg, "assert now holds: %s (remove its "
+                     "'else known')", src);
+            ev_diag(in, x->f, x->line, x->col, msg);
+        } else {
+            snprintf(msg, sizeof msg, "known failure at %s:%d: %.*s", x->f->name,
+                     x->line, st->u.st.klen < 200 ? st->u.st.klen : 200,
+                     st->u.st.kind);
+            out(in, msg);
+        }
+        return;
+    }
+    if (v.b) return;
+    in->asserts_failed++;
+    char msg[448], detail[256] = "";
+    /* in 'a and b and ...' name the part that failed */
+    const node *y = x;
+    while (y->k == N_BIN && y->u.op.op == T_AND) {
+        value l = eval(in, e, y->u.op.a);
+        y = (l.k == V_BOOL && !l.b) ? y->u.op.a : y->u.op.b;
+    }
+    if (y->k == N_BIN && y->u.op.op >= T_LT && y->u.op.op <= T_NE) {
+        value a = eval(in, e, y->u.op.a), b = eval(in, e, y->u.op.b);
+        char sa[64], sb[64];
+        ev_show(&a, sa, sizeof sa);
+        ev_show(&b, sb, sizeof sb);
+        if (y == x) {
+            snprintf(detail, sizeof detail, ": measured %s, bound %s", sa, sb);
+        } else {
+            char part[64];
+            src_text(y, part, sizeof part);
+            snprintf(detail, sizeof detail, ": %s fails, measured %s, bound %s",
+                     part, sa, sb);
+        }
+    }
+    char src[120];
+    src_text(x, src, sizeof src);
+    snprintf(msg, sizeof msg, "assert failed: %s%s", src, detail);
+    ev_diag(in, x->f, y->line, y->col, msg); /* at the part that failed */
+}
+
+/* the statement a library registered for keyword, given its fields */
+static const stmt_def *find_stmt(interp *in, const char *kw, const value *rec)
+{
+    for (int l = 0; in->libs[l]; l++)
+        for (int i = 0; i < in->libs[l]->nstmts; i++) {
+            const stmt_def *d = &in->libs[l]->stmts[i];
+            if (!strcmp(d->keyword, kw) && (!d->needs || ev_field(rec, d->needs)))
+                return d;
+        }
+    return NULL;
+}
+
+/* keyword name { fields }: run, tune, data, compare, ..., whichever
+ * library registered it */
+static void exec_named(interp *in, env *e, const node *st, const char *sfx)
+{
+    char kw[16];
+    snprintf(kw, sizeof kw, "%.*s", st->u.st.klen, st->u.st.kind);
+    const node *until = NULL;
+    value rec = run_fields(in, e, st->u.st.v, &until, kw);
+    const stmt_def *d = find_stmt(in, kw, &rec);
+    if (!d) ev_error(in, st, "internal: no library runs '%s'", kw);
+    if (until && !d->until) ev_error(in, until, "%s: no field 'until'", kw);
+    /* the name at its full length: "name", or in loops "name_2_1" (the
+     * index of each enclosing loop): reports, files and runs stay apart */
+    size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
+    char *name = ar_alloc(&in->a, cap);
+    if (!name) oom(in, st);
+    int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
+    if (st->k == N_RUN)
+        for (runres *r = in->runs; r && !in->repl; r = r->next)
+            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl))
+                ev_error(in, st, "run '%s' is already defined at %s:%d", name,
+                         r->at->f->name, r->at->line);
+    evctx c = {in, e};
+    stmt_args sa = {st, name, nl, &rec, until, eval_cb, &c};
+    value v = d->exec(in, &sa);
+    /* the REPL replaces a run of the same name, but only once the new one
+     * has succeeded: a failed attempt keeps the old results */
+    if (st->k == N_RUN)
+        for (runres *r = in->runs; r && in->repl; r = r->next)
+            if (r != v.run && r->nlen == nl &&
+                !memcmp(r->name, name, (size_t)nl))
+                r->replaced = 1;
+    env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
+}
+
+static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
+{
+    char buf[512];
+    switch (st->k) {
+    case N_USE:
+        if (e != in->global)
+            ev_error(in, st, "'use' belongs at the top of a file, not inside a "
+                     "loop");
+        exec_use(in, st);
+        break;
+    case N_LET: {
+        const node *vx = st->u.st.v;
+        if (e == in->global && in->nfiles > 0 && st->f == in->files[0])
+            for (int i = 0; i < in->o->nset; i++)
+                if ((int)strlen(in->o->set_name[i]) == st->u.st.nlen &&
+                    !memcmp(in->o->set_name[i], st->u.st.name,
+                            (size_t)st->u.st.nlen)) {
+                    vx = in->set_expr[i];
+                    in->set_used[i] = 1;
+                }
+        value v = eval(in, e, vx);
+        if (st->u.st.kind) check_kind(in, st, &v);
+        env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
+        break;
+    }
+    case N_FNDEF: {
+        value v = ev_nil();
+        v.k = V_FN;
+        v.fn = st;
+        env_put(in, e, st, st->u.st.name, st->u.st.nlen, v);
+        break;
+    }
+    case N_RUN:
+    case N_STMT:
+        exec_named(in, e, st, sfx);
+        break;
+    case N_FOR: {
+        value l = eval(in, e, st->u.st.v);
+        if (l.k != V_LIST) {
+            char b[64];
+            ev_error(in, st->u.st.v, "'for' needs a list, found %s",
+                     ev_kindname(&l, b, sizeof b));
+        }
+        const node *body = st->u.st.body;
+        for (int i = 0; i < l.n; i++) {
+            env *le = env_new(in, e);
+            env_put(in, le, st, st->u.st.name, st->u.st.nlen, l.items[i]);
+            size_t cap = strlen(sfx) + 16;
+            char *isfx = ar_alloc(&in->a, cap);
+            if (!isfx) oom(in, st);
+            snprintf(isfx, cap, "%s_%d", sfx, i + 1);
+            for (int j = 0; j < body->u.block.n; j++)
+                exec_stmt(in, le, body->u.block.s[j], isfx);
+        }
+        break;
+    }
+    case N_PRINT: {
+        size_t k = 0;
+        buf[0] = 0;
+        for (int i = 0; i < st->u.block.n; i++) {
+            value v = eval(in, e, st->u.block.s[i]);
+            char one[256];
+            ev_show(&v, one, sizeof one);
+            k += (size_t)snprintf(buf + k, sizeof buf - k, "%s%s", i ? " " : "",
+                                  one);
+            if (k >= sizeof buf) k = sizeof buf - 1;
+        }
+        out(in, buf);
+        break;
+    }
+    case N_ASSERT:
+        exec_assert(in, e, st);
+        break;
+    case N_SHOW: { /* the REPL: a bare expression shows its value */
+        value v = eval(in, e, st->u.st.v);
+        if (v.k == V_RUN) {
+            ev_run_summary(in, v.run);
+        } else {
+            char one[256];
+            ev_show(&v, one, sizeof one);
+            out(in, one);
+        }
+        break;
+    }
+    default:
+        ev_error(in, st, "internal: not a statement");
+    }
+}
+
+/* one statement under its own jump target; -1 when it failed */
+static int exec_one(interp *in, env *e, const node *st)
+{
+    jmp_buf jb, *volatile saved = in->jb;
+    volatile int depth = in->edepth;
+    in->jb = &jb;
+    if (setjmp(jb)) {
+        in->jb = saved;
+        in->edepth = depth; /* the unwound evals did not count down */
+        return -1;
+    }
+    exec_stmt(in, e, st, "");
+    in->jb = saved;
+    return 0;
+}
+
+static void exec_block(interp *in, env *e, const node *b)
+{
+    for (int i = 0; i < b->u.block.n; i++)
+        if (exec_one(in, e, b->u.block.s[i])) {
+            /* the first evaluation error ends the file: later statements
+             * would only repeat it */
+            if (in->jb) longjmp(*in->jb, 1);
+            return;
+        }
+}
+
+/* ------------------------------------------------------------ set-up */
+
+interp *ev_new(const drl_script_opts *o, const ev_lib *const *libs)
+{
+    arena a = {NULL, 0, 256u << 20};
+    interp *in = ar_alloc(&a, sizeof *in);
+    if (!in) return NULL;
+    in->a = a;
+    in->o = o;
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb)) {
+        arena dead = in->a; /* in lives in the arena it frees */
+        ar_free(&dead);
+        return NULL;
+    }
+    in->global = env_new(in, NULL);
+    in->libs = libs;
+    for (int l = 0; libs[l]; l++)
+        for (int i = 0; i < libs[l]->nbuiltins; i++) {
+            const builtin *b = &libs[l]->builtins[i];
+            value v = ev_nil();
+            v.k = V_BUILTIN;
+            v.bi = b;
+            env_put(in, in->global, NULL, b->name, (int)strlen(b->name), v);
+        }
+    /* the choices, as names */
+    static const char *const syms[] = {"thesis", "bumpless", "plain",
+                                       "section_7_4", "none", "clamp",
+                                       "backcalc", "conditional", "time",
+                                       "depth", "worst", "penalty", "nlopt",
+                                       "float32", "uint16", "int16", "uint32",
+                                       "int32", "ABCD", "CDAB", "BADC", "DCBA",
+                                       "ramp", "hold", "retract", "resume",
+                                       "stop", "on_change", "every_period"};
+    for (size_t i = 0; i < sizeof syms / sizeof syms[0]; i++) {
+        value v = ev_nil();
+        v.k = V_SYM;
+        v.s = syms[i];
+        v.slen = (int)strlen(syms[i]);
+        env_put(in, in->global, NULL, syms[i], v.slen, v);
+    }
+    in->jb = NULL;
+    return in;
+}
+
+/* the end of a script or of one REPL input: whatever an error unwound,
+ * nothing is under way any more */
+static drl_script_status ev_finish(interp *in)
+{
+    in->jb = NULL;
+    in->ncall = 0;
+    in->edepth = 0;
+    in->nloading = 0;
+    if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
+        return DRL_SCRIPT_ASSERT;
+    return in->status;
+}
+
+/* the start of one REPL input: its own diagnostics and status */
+static void ev_begin(interp *in)
+{
+    in->status = DRL_SCRIPT_OK;
+    in->ndiag = 0;
+    in->asserts_failed = 0;
+}
+
+/* top level: the outermost jump target */
+drl_script_status ev_run_top(interp *in, const srcfile *f)
+{
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        /* --set NAME=VALUE: VALUE is an expression, parsed on its own */
+        for (int i = 0; i < in->o->nset; i++) {
+            char *txt = ar_alloc(&in->a, strlen(in->o->set_name[i]) +
+                                             strlen(in->o->set_value[i]) + 16);
+            srcfile *sf = ar_alloc(&in->a, sizeof *sf);
+            if (!txt || !sf) oom(in, NULL);
+            sprintf(txt, "let %s = %s", in->o->set_name[i],
+                    in->o->set_value[i]);
+            sf->name = "--set";
+            sf->text = txt;
+            sf->len = strlen(txt);
+            int nerr = 0;
+            node *b = ps_parse(&in->a, sf, perr_cb, in, &nerr);
+            if (nerr || !b || b->u.block.n != 1 || b->u.block.s[0]->k != N_LET) {
+                in->status = DRL_SCRIPT_ERROR;
+                if (!nerr)
+                    ev_diag(in, sf, 1, 1, "--set expects NAME=VALUE");
+                longjmp(jb, 1);
+            }
+            in->set_expr[i] = b->u.block.s[0]->u.st.v;
+        }
+        /* the loading chain holds canonical paths (see exec_use) */
+        char canon[PATH_MAX];
+        const char *cn = realpath(f->name, canon)
+                             ? ar_strndup(&in->a, canon, strlen(canon)) : f->name;
+        in->fcanon[in->nfiles] = cn ? cn : f->name;
+        in->files[in->nfiles++] = f;
+        in->loading[in->nloading++] = in->fcanon[0];
+        ev_run_source(in, f);
+        if (in->o->only && !in->only_matched &&
+            in->status == DRL_SCRIPT_OK) {
+            char msg[200];
+            snprintf(msg, sizeof msg, "--only %s: the script has no run of "
+                     "that name", in->o->only);
+            ev_diag(in, NULL, 0, 0, msg);
+            in->status = DRL_SCRIPT_ERROR;
+        }
+        for (int i = 0; i < in->o->nset; i++)
+            if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) {
+                char msg[200];
+                snprintf(msg, sizeof msg, "--set %s: the script has no "
+                         "top-level 'let %s'", in->o->set_name[i],
+                         in->o->set_name[i]);
+                ev_diag(in, NULL, 0, 0, msg);
+                in->status = DRL_SCRIPT_ERROR;
+            }
+    }
+    return ev_finish(in);
+}
+
+/* ------------------------------------------------------------ the REPL */
+
+const char *ev_global_name(interp *in, int i, int *len)
+{
+    env *g = in->global;
+    if (i < 0 || i >= g->n) return NULL;
+    *len = g->lens[i];
+    return g->names[i];
+}
+
+const node *ev_global_def(interp *in, const char *s, int len)
+{
+    int i = env_find_here(in->global, s, len);
+    return i >= 0 ? in->global->where[i] : NULL;
+}
+
+static void quiet_cb(void *ctx, const srcfile *f, int line, int col,
+                     const char *msg)
+{
+    (void)ctx; (void)f; (void)line; (void)col; (void)msg;
+}
+
+drl_script_status ev_feed(interp *in, const char *name, const char *text,
+                          int line0, int *incomplete, char *open)
+{
+    ev_begin(in);
+    *incomplete = 0;
+    /* a first, silent parse decides whether the input is finished: the
+     * parser's own end-of-input state, not a count of braces */
+    srcfile probe = {name, text, strlen(text), line0};
+    arena tmp = {NULL, 0, 64u << 20};
+    int nerr = 0;
+    ps_parse_repl(&tmp, &probe, quiet_cb, NULL, &nerr, incomplete, open);
+    ar_free(&tmp);
+    if (*incomplete) return DRL_SCRIPT_OK;
+    const srcfile *f = ev_text_source(in, name, text, line0);
+    if (!f) return DRL_SCRIPT_INTERNAL;
+    node *b = ps_parse_repl(&in->a, f, perr_cb, in, &nerr, incomplete, open);
+    *incomplete = 0;
+    if (nerr || !b) return DRL_SCRIPT_ERROR;
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        if (in->nfiles == 0) {
+            in->fcanon[0] = name;
+            in->files[in->nfiles++] = f;
+        }
+        exec_block(in, in->global, b);
+    }
+    return ev_finish(in);
+}
+
+/* :load FILE - run a file into the session (again, if it was loaded) */
+drl_script_status ev_load_into(interp *in, const char *path)
+{
+    ev_begin(in);
+    jmp_buf jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        const srcfile *f = NULL;
+        if (ev_load_file(in, NULL, path, &f) == 0) ev_run_source(in, f);
+    }
+    return ev_finish(in);
+}

@@ -1,0 +1,126 @@
+/*
+ * lang.h - the .drl scenario language: parse, check and run a script.
+ *
+ * Ownership: a drl_script owns everything it parsed and evaluated (one
+ * arena); drl_script_free releases it all.  Nothing here prints: messages
+ * collect in the script's diagnostics and the caller formats them
+ * (drl_diag_format gives "file:line:col: error: msg", the source line and
+ * a caret).
+ */
+#ifndef DRL_LANG_H
+#define DRL_LANG_H
+
+#include <signal.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "drl.h"
+#include "tune/drl_tune.h"
+
+typedef enum {
+    DRL_SCRIPT_OK = 0,
+    DRL_SCRIPT_ASSERT = 1,  /* ran, and an assert failed */
+    DRL_SCRIPT_INTERLOCK = 3, /* a field run stopped on an interlock or a
+                                 fault (the safe action ran) */
+    DRL_SCRIPT_STOPPED = 130, /* a field run stopped by the operator */
+    DRL_SCRIPT_ERROR = 65,  /* syntax, name, type or unit error */
+    DRL_SCRIPT_NOINPUT = 66,/* a file (script or use) cannot be read */
+    DRL_SCRIPT_INTERNAL = 70,
+    DRL_SCRIPT_IO = 74
+} drl_script_status;
+
+typedef struct {
+    const char *file; /* as given to the loader */
+    int line, col;    /* 1-based; 0 when not tied to a place */
+    char msg[256];
+    const char *src_line; /* start of the source line (not terminated) */
+    int src_len;
+} drl_diag;
+
+typedef struct drl_script drl_script;
+
+/* Output of a script (print, run summaries, assert results), one line a
+ * call; the program decides where it goes. */
+typedef void (*drl_out_fn)(void *ctx, const char *line);
+
+typedef struct {
+    const char *stdlib_dir;  /* where `use "name"` looks after the script's
+                                folder */
+    const char *out_dir;     /* NULL: no CSV logs */
+    const char *only;        /* run only the run of this name (NULL: all) */
+    int check_only;          /* parse and check, no simulation */
+    drl_out_fn out;
+    void *out_ctx;
+    /* set non-zero (from a signal handler) to stop the run under way */
+    volatile sig_atomic_t *interrupt;
+    /* tune: a JSON report of every tune into this file (NULL: none); the
+     * .drl snippets go to out_dir */
+    const char *json_path;
+    /* which statements report into json_path: "tune", "compare",
+     * "identify" or "explain" (NULL: tune) */
+    const char *json_kind;
+    /* data statements read this file instead of their own (NULL: theirs) */
+    const char *data_path;
+    /* tune: called after each evaluation (a progress bar), NULL: none */
+    void (*progress)(void *ctx, const char *tune, const drl_opt_progress *p);
+    void *progress_ctx;
+    /* the gnuplot to pipe figures into (NULL: "gnuplot" on the PATH) */
+    const char *gnuplot;
+    /* --set NAME=VALUE overrides of top-level lets, as source text */
+    int nset;
+    const char *set_name[32];
+    const char *set_value[32];
+} drl_script_opts;
+
+drl_script *drl_script_new(const drl_script_opts *opts);
+void drl_script_free(drl_script *s);
+/* Loads and runs a file (path) or a text (text != NULL, path used as its
+ * name). */
+drl_script_status drl_script_run_file(drl_script *s, const char *path);
+drl_script_status drl_script_run_text(drl_script *s, const char *name,
+                                      const char *text);
+int drl_script_ndiags(const drl_script *s);
+/* tune statements that ran (searched) */
+int drl_script_ntunes(const drl_script *s);
+/* compare, identify or explain statements (kind) that ran */
+int drl_script_nmeas(const drl_script *s, const char *kind);
+const drl_diag *drl_script_diag(const drl_script *s, int i);
+/* A REPL session: one interpreter across inputs; definitions persist and
+ * a later one replaces an earlier (with a note through opts->out).
+ * drl_repl_feed takes one complete or partial input: *incomplete says the
+ * parser wants more (*open: '(', '[', '{', or '.' after an operator), and
+ * nothing ran; the caller appends the next line and feeds it all again.
+ * Bare expressions print their value. */
+/* (opts->check_only makes a session that checks its inputs without
+ * simulating: what the fuzzer drives) */
+drl_script *drl_repl_new(const drl_script_opts *opts);
+drl_script_status drl_repl_feed(drl_script *s, const char *text,
+                                int *incomplete, char *open);
+drl_script_status drl_repl_load(drl_script *s, const char *path);
+/* n lines of input the session did not feed (commands, dropped lines):
+ * later diagnostics keep the line numbers the user sees */
+void drl_repl_skip_lines(drl_script *s, int n);
+/* one line per finished run, newest first */
+void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx);
+/* a run's logged signal against depth (vs_depth) or time, as borrowed
+ * arrays of *n rows (stride: drl_row); run NULL is the newest run.
+ * Returns the run's name, or NULL when run or signal is unknown. */
+const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
+                            int vs_depth, const drl_row **rows, size_t *n,
+                            int *col, int *xcol);
+
+/* the i-th name defined at top level (builtins included; NULL past the
+ * end), for completion */
+const char *drl_repl_name(drl_script *s, int i);
+/* a name's definition as it was written, into buf; 0 when unknown */
+int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n);
+
+/* the builtins' own docs, for `drl help`: the i-th name (NULL past the
+ * end), and the signature and one-line doc of a name (0 when unknown) */
+const char *drl_lang_builtin(int i);
+int drl_lang_help(const char *name, const char **sig, const char **doc);
+
+/* "file:line:col: error: msg\n  source\n  ^" into buf */
+size_t drl_diag_format(const drl_diag *d, char *buf, size_t n);
+
+#endif

@@ -1,0 +1,40 @@
+/* libs.h - the language's libraries: the table each one registers, and
+ * the few functions one library lends another */
+#ifndef DRL_LIBS_H
+#define DRL_LIBS_H
+
+#include "interp.h"
+
+/* every library, in the order its names are registered; NULL-terminated */
+extern const ev_lib *const drl_libs[];
+
+extern const ev_lib lp_lib; /* lib_plant.c: rocks, actuators, drills,
+                               controllers, schedules, strata */
+extern const ev_lib lq_lib; /* lib_query.c: queries of signals, math */
+extern const ev_lib run_lib; /* stmt_run.c: the run statement */
+extern const ev_lib tn_lib; /* stmt_tune.c: tune */
+extern const ev_lib ms_lib; /* stmt_meas.c: data, compare, identify,
+                               explain; column, effect, model */
+extern const ev_lib fl_lib; /* stmt_field.c: drivers, guard, a run with a
+                               driver */
+extern const ev_lib pl_lib; /* stmt_plot.c: plot, report; runs, load_log */
+
+/* lib_plant.c: a drill value's runtime blocks */
+void lp_drill_build(interp *in, const node *at, const void *drill,
+                    drl_drill *dr);
+
+/* stmt_run.c: the set-up that run, tune and a field run share: from,
+ * limit, dt, log and until of a run-like record into cfg; an rpm value (a
+ * speed into cfg->rpm_set, or the schedule returned) */
+void run_cfg(interp *in, const node *at, const value *rec,
+             const node *until, env_eval_fn ev, void *ctx, drl_simcfg *cfg,
+             const char *what);
+const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
+                             const char *what);
+
+/* stmt_meas.c: a model replayed on a data log: the channel col,
+ * malloc'ed (the caller frees it); *log is the data's log */
+float *ms_simulate(interp *in, const node *st, const value *model,
+                   const value *data, int col, const drl_meas **log);
+
+#endif

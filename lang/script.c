@@ -1,0 +1,269 @@
+/* script.c - the public face of the language layer (lang.h) */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "libs.h"
+
+struct drl_script {
+    drl_script_opts o;
+    interp *check, *exec; /* the checking pass, then the running pass */
+    const interp *last;
+    int line;             /* REPL: the next input's first line number */
+};
+
+drl_script *drl_script_new(const drl_script_opts *opts)
+{
+    drl_script *s = calloc(1, sizeof *s);
+    if (s) s->o = *opts;
+    return s;
+}
+
+static void drop(interp *in)
+{
+    if (in) {
+        for (runres *r = in->runs; r; r = r->next) drl_rec_free(&r->rec);
+        for (measres *l = in->logs; l; l = l->next) drl_meas_free(&l->m);
+        if (in->reports) sb_free(in->reports);
+        arena a = in->a; /* the interpreter lives in its own arena */
+        ar_free(&a);
+    }
+}
+
+void drl_script_free(drl_script *s)
+{
+    if (!s) return;
+    drop(s->check);
+    drop(s->exec);
+    free(s);
+}
+
+static drl_script_status go(drl_script *s, const char *path, const char *name,
+                            const char *text)
+{
+    drop(s->check);
+    drop(s->exec);
+    s->check = s->exec = NULL;
+    /* pass 1: everything but simulation, so a unit error at the end of a
+     * script is reported before minutes of simulation */
+    drl_script_status st = DRL_SCRIPT_INTERNAL;
+    for (int pass = 0; pass < 2; pass++) {
+        interp *in = ev_new(&s->o, drl_libs);
+        if (!in) return DRL_SCRIPT_INTERNAL;
+        in->dry = pass == 0;
+        if (pass == 0) s->check = in;
+        else s->exec = in;
+        s->last = in;
+        const srcfile *f = NULL;
+        if (text) {
+            f = ev_text_source(in, name, text, 0);
+            if (!f) return DRL_SCRIPT_INTERNAL;
+        } else {
+            jmp_buf jb;
+            in->jb = &jb;
+            if (setjmp(jb) == 0) ev_load_file(in, NULL, path, &f);
+            in->jb = NULL;
+            if (!f) return in->status ? in->status : DRL_SCRIPT_NOINPUT;
+        }
+        st = ev_run_top(in, f);
+        if (st != DRL_SCRIPT_OK || s->o.check_only) return st;
+    }
+    return st;
+}
+
+drl_script_status drl_script_run_file(drl_script *s, const char *path)
+{
+    return go(s, path, path, NULL);
+}
+
+drl_script_status drl_script_run_text(drl_script *s, const char *name,
+                                      const char *text)
+{
+    return go(s, NULL, name, text);
+}
+
+int drl_script_ntunes(const drl_script *s)
+{
+    return s->exec ? s->exec->tunes_done : 0;
+}
+
+int drl_script_nmeas(const drl_script *s, const char *kind)
+{
+    if (!s->exec) return 0;
+    int k = !strcmp(kind, "compare") ? 0 : !strcmp(kind, "identify") ? 1 : 2;
+    return s->exec->meas_done[k];
+}
+
+int drl_script_ndiags(const drl_script *s)
+{
+    return s->last ? s->last->ndiag : 0;
+}
+
+const drl_diag *drl_script_diag(const drl_script *s, int i)
+{
+    return (s->last && i >= 0 && i < s->last->ndiag) ? &s->last->diags[i] : NULL;
+}
+
+size_t drl_diag_format(const drl_diag *d, char *buf, size_t n)
+{
+    int is_assert = strncmp(d->msg, "assert failed", 13) == 0;
+    const char *kind = is_assert ? "" : "error: ";
+    int k;
+    if (d->file && d->line > 0)
+        k = snprintf(buf, n, "%s:%d:%d: %s%s\n", d->file, d->line, d->col, kind,
+                     d->msg);
+    else if (d->file)
+        k = snprintf(buf, n, "%s: %s%s\n", d->file, kind, d->msg);
+    else
+        k = snprintf(buf, n, "%s%s\n", kind, d->msg);
+    if (k < 0 || (size_t)k >= n) return n ? n - 1 : 0;
+    if (d->src_line) {
+        /* the source line, then a caret under the column (tabs kept) */
+        int len = d->src_len > 200 ? 200 : d->src_len;
+        int w = snprintf(buf + k, n - (size_t)k, "  %.*s\n  ", len, d->src_line);
+        if (w < 0 || (size_t)(k + w) >= n) return (size_t)k;
+        k += w;
+        for (int i = 1; i < d->col && i <= len && (size_t)k + 2 < n; i++)
+            buf[k++] = d->src_line[i - 1] == '\t' ? '\t' : ' ';
+        if ((size_t)k + 2 < n) {
+            buf[k++] = '^';
+            buf[k++] = '\n';
+        }
+        buf[k] = 0;
+    }
+    return (size_t)k;
+}
+
+/* the i-th builtin over every library, in registration order */
+static const builtin *nth_builtin(int i)
+{
+    for (int l = 0; drl_libs[l] && i >= 0; l++) {
+        if (i < drl_libs[l]->nbuiltins) return &drl_libs[l]->builtins[i];
+        i -= drl_libs[l]->nbuiltins;
+    }
+    return NULL;
+}
+
+const char *drl_lang_builtin(int i)
+{
+    const builtin *b = nth_builtin(i);
+    return b ? b->name : NULL;
+}
+
+int drl_lang_help(const char *name, const char **sig, const char **doc)
+{
+    for (int i = 0; nth_builtin(i); i++)
+        if (!strcmp(nth_builtin(i)->name, name)) {
+            *sig = nth_builtin(i)->sig;
+            *doc = nth_builtin(i)->doc;
+            return 1;
+        }
+    return 0;
+}
+
+drl_script *drl_repl_new(const drl_script_opts *opts)
+{
+    drl_script *s = drl_script_new(opts);
+    if (!s) return NULL;
+    s->exec = ev_new(&s->o, drl_libs);
+    if (!s->exec) {
+        free(s);
+        return NULL;
+    }
+    s->exec->repl = 1;
+    s->exec->dry = opts->check_only; /* a session that checks, not runs */
+    s->last = s->exec;
+    s->line = 1;
+    return s;
+}
+
+drl_script_status drl_repl_feed(drl_script *s, const char *text,
+                                int *incomplete, char *open)
+{
+    drl_script_status st = ev_feed(s->exec, "<stdin>", text, s->line,
+                                   incomplete, open);
+    if (!*incomplete)
+        for (const char *p = text; *p; p++)
+            if (*p == '\n') s->line++;
+    return st;
+}
+
+void drl_repl_skip_lines(drl_script *s, int n)
+{
+    if (n > 0) s->line += n;
+}
+
+drl_script_status drl_repl_load(drl_script *s, const char *path)
+{
+    return ev_load_into(s->exec, path);
+}
+
+void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx)
+{
+    int n = 0;
+    for (runres *r = s->exec->runs; r; r = r->next) {
+        if (r->replaced || !r->simulated) continue;
+        char line[300];
+        drl_window all = {0, -INFINITY, INFINITY};
+        snprintf(line, sizeof line,
+                 "%.*s: %.3f ft at %.2f s, %d mode switches, peak prot %.0f "
+                 "psi, peak rn %.3f in/rev", r->nlen, r->name, r->depth_end,
+                 r->t_end, r->switches, drl_q_max(&r->rec, 7, all),
+                 drl_q_max(&r->rec, 8, all));
+        out(ctx, line);
+        n++;
+    }
+    if (!n) out(ctx, "no runs yet");
+}
+
+const char *drl_repl_name(drl_script *s, int i)
+{
+    int len;
+    const char *n = ev_global_name(s->exec, i, &len);
+    if (!n) return NULL;
+    /* names point into the source: hand out a terminated copy */
+    char *c = ar_strndup(&s->exec->a, n, (size_t)len);
+    return c ? c : "";
+}
+
+int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n)
+{
+    const node *d = ev_global_def(s->exec, name, (int)strlen(name));
+    if (!d) {
+        int len;
+        for (int i = 0; ev_global_name(s->exec, i, &len); i++) {
+            const char *nm = ev_global_name(s->exec, i, &len);
+            if ((size_t)len == strlen(name) && !memcmp(nm, name, (size_t)len)) {
+                const char *sig, *doc;
+                if (drl_lang_help(name, &sig, &doc))
+                    snprintf(buf, n, "%s is a builtin: %s - %s", name, sig, doc);
+                else
+                    snprintf(buf, n, "%s is a predefined name (a choice "
+                             "value, see the language reference)", name);
+                return 1;
+            }
+        }
+        return 0;
+    }
+    snprintf(buf, n, "%.*s    # %s:%d", d->srclen, d->src, d->f->name, d->line);
+    return 1;
+}
+
+const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
+                            int vs_depth, const drl_row **rows, size_t *n,
+                            int *col, int *xcol)
+{
+    *col = drl_col_index(signal);
+    *xcol = vs_depth ? 1 : 0;
+    if (*col < 0) return NULL;
+    for (runres *r = s->exec->runs; r; r = r->next) {
+        if (r->replaced || !r->simulated) continue;
+        if (run && ((size_t)r->nlen != strlen(run) ||
+                    memcmp(r->name, run, (size_t)r->nlen)))
+            continue;
+        *rows = r->rec.rows;
+        *n = r->rec.n;
+        return ar_strndup(&s->exec->a, r->name, (size_t)r->nlen);
+    }
+    return NULL;
+}

@@ -1,0 +1,999 @@
+/* stmt_field.c - the language side of field runs: the driver backends
+ * (sim, replay, stdio, modbus) and their register points, the guard (the
+ * interlocks), the supervisory rules ('when cond for time: action') and
+ * a run with a 'driver', which runs in the field instead of simulating */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "field/drl_field.h"
+#include "libs.h"
+
+/* a driver as the script describes it; built into a drl_drv per run */
+typedef enum { FD_SIM, FD_REPLAY, FD_STDIO, FD_MODBUS } fd_kind;
+typedef struct {
+    fd_kind kind;
+    const void *drill;           /* sim: a drill value's description */
+    const drl_strata *strata;
+    double d0, dt;
+    const drl_meas *log;         /* replay */
+    double t0;
+    const char *in, *out;        /* stdio: paths, "-" for stdin/stdout */
+    drl_mb_cfg mb;               /* modbus */
+    double backoff_min, backoff_max, give_up; /* modbus: reconnection */
+    double speed;                /* sim and replay: 0 as fast as they go */
+} drvspec;
+
+typedef struct {
+    drl_guard_cfg g;
+    int stop_on_trip;
+    double rearm_after, finish;
+} guardspec;
+
+static char *fl_str(interp *in, const node *at, const value *v, const char *what)
+{
+    if (v->k != V_STR) ev_error(in, at, "%s: expected a string in quotes", what);
+    char *s = ar_strndup(&in->a, v->s, (size_t)v->slen);
+    if (!s) ev_error(in, at, "out of memory");
+    return s;
+}
+
+/* --------------------------------------------------- register points */
+
+/* the signals a point may carry, by the name a script gives them */
+static const struct { const char *name; int sig; } sigs[] = {
+    {"depth", 1}, {"feed", 3}, {"rpm", 5}, {"rop", 6}, {"prot", 7}, {"rn", 8},
+    {"heartbeat", DRL_MB_HEARTBEAT}, {"ready", DRL_MB_READY},
+};
+
+/* a point as written: its scale and offset keep their units until the
+ * point is bound to a signal */
+typedef struct {
+    drl_mb_point p;
+    value scale, offset;    /* V_NIL when not given */
+} ptspec;
+
+static value b_point(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    const node *fn = call->u.list.fn;
+    char fname[16];
+    snprintf(fname, sizeof fname, "%.*s", fn->u.str.len, fn->u.str.s);
+    bi_args a = {in, call, fname, argc, argv, names, nlens, 0};
+    ptspec *ps = bi_mkobj(in, call, sizeof *ps);
+    ps->scale = ps->offset = ev_nil();
+    drl_mb_point *p = &ps->p;
+    p->table = !strcmp(fname, "input") ? DRL_MB_INPUT
+               : !strcmp(fname, "holding") ? DRL_MB_HOLDING
+               : !strcmp(fname, "coil") ? DRL_MB_COIL : DRL_MB_DISCRETE;
+    double addr = bi_num(&a, "addr", 0, DIM_NONE);
+    if (addr != floor(addr) || addr < 0 || addr > 65535)
+        ev_error(in, bi_where(&a, bi_find(&a, "addr", 0)), "%s: the address is a "
+                 "whole number 0 to 65535", fname);
+    p->addr = (int)addr;
+    p->type = DRL_MB_U16;
+    p->order = DRL_MB_ABCD;
+    p->scale = 1;
+    p->offset = 0;
+    int bit = p->table == DRL_MB_COIL || p->table == DRL_MB_DISCRETE;
+    if (!bit) {
+        int i = bi_find(&a, "type", 1);
+        if (i >= 0) {
+            static const char *const tn[] = {"uint16", "int16", "uint32", "int32",
+                                             "float32"};
+            int k = -1;
+            for (int j = 0; j < 5; j++)
+                if (ev_sym_is(&argv[i], tn[j])) k = j;
+            if (k < 0)
+                ev_error(in, bi_where(&a, i), "%s: the type is uint16, int16, "
+                         "uint32, int32 or float32", fname);
+            p->type = (drl_mb_type)k;
+        }
+        i = bi_find(&a, "order", 2);
+        if (i >= 0) {
+            static const char *const on[] = {"ABCD", "CDAB", "BADC", "DCBA"};
+            int k = -1;
+            for (int j = 0; j < 4; j++)
+                if (ev_sym_is(&argv[i], on[j])) k = j;
+            if (k < 0)
+                ev_error(in, bi_where(&a, i), "%s: the word order is ABCD, CDAB, "
+                         "BADC or DCBA", fname);
+            p->order = (drl_mb_order)k;
+        }
+        /* scale and offset are read against the signal's unit when the
+         * point is bound to one: kept as given until then */
+        i = bi_find(&a, "scale", 3);
+        if (i >= 0) {
+            if (argv[i].k != V_NUM)
+                ev_error(in, bi_where(&a, i), "%s: 'scale' is a number", fname);
+            ps->scale = argv[i];
+            ps->scale.at = bi_where(&a, i);
+        }
+        i = bi_find(&a, "offset", 4);
+        if (i >= 0) {
+            if (argv[i].k != V_NUM)
+                ev_error(in, bi_where(&a, i), "%s: 'offset' is a number", fname);
+            ps->offset = argv[i];
+            ps->offset.at = bi_where(&a, i);
+        }
+    }
+    bi_done(&a, bit ? "addr" : "addr, type, order, scale, offset");
+    return bi_objv(O_POINT, ps);
+}
+
+/* a point bound to a signal: its scale and offset into the core's unit */
+static void bind_point(interp *in, const value *pv, const value *src,
+                       drl_mb_point *out, int sig, const char *what)
+{
+    const ptspec *ps = ev_want_obj(in, ev_at(pv, src->at), pv, O_POINT, what);
+    *out = ps->p;
+    out->signal = sig;
+    out->scale = 1;
+    out->offset = 0;
+    if (sig < 0 || sig >= DRL_NCOLS) return;
+    /* a plain number is in the signal's thesis unit, a quantity must have
+     * its dimension: canonical, then the core's unit */
+    dim d = un_col_dim(sig);
+    double f = un_col_scale(sig);
+    char w[80];
+    if (ps->scale.k == V_NUM) {
+        snprintf(w, sizeof w, "%s: 'scale'", what);
+        out->scale = ev_want_num(in, ps->scale.at, &ps->scale, d, w) / f;
+    }
+    if (ps->offset.k == V_NUM) {
+        snprintf(w, sizeof w, "%s: 'offset'", what);
+        out->offset = ev_want_num(in, ps->offset.at, &ps->offset, d, w) / f;
+    }
+}
+
+static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
+                     int writing, const char *what)
+{
+    if (rec->k != V_REC || rec->tkeys)
+        ev_error(in, rec->at, "%s: a record of signal: point, as in { prot: "
+                 "input(8, float32) }", what);
+    *n = 0;
+    for (int i = 0; i < rec->n; i++) {
+        int sig = -1;
+        const char *k = rec->keys[i];
+        int kl = rec->klens[i];
+        if (writing) {
+            if (kl == 4 && !memcmp(k, "feed", 4)) sig = 2;
+            else if (kl == 3 && !memcmp(k, "rpm", 3)) sig = 4;
+            else if (kl == 6 && !memcmp(k, "enable", 6)) sig = DRL_MB_ENABLE;
+        } else {
+            for (size_t j = 0; j < sizeof sigs / sizeof sigs[0]; j++)
+                if ((int)strlen(sigs[j].name) == kl && !memcmp(sigs[j].name, k, (size_t)kl))
+                    sig = sigs[j].sig;
+        }
+        if (sig == -1)
+            ev_error(in, ev_at(&rec->items[i], rec->at), "%s: no signal '%.*s' "
+                     "to %s (%s)", what, kl, k, writing ? "write" : "read",
+                     writing ? "feed, rpm, enable"
+                             : "depth, feed, rpm, rop, prot, rn, heartbeat, ready");
+        if (*n >= DRL_MB_MAXPT)
+            ev_error(in, rec->at, "%s: at most %d points", what, DRL_MB_MAXPT);
+        bind_point(in, &rec->items[i], rec, &pts[*n], sig, what);
+        if (writing && (pts[*n].table == DRL_MB_INPUT || pts[*n].table == DRL_MB_DISCRETE))
+            ev_error(in, ev_at(&rec->items[i], rec->at), "%s: '%.*s' cannot be "
+                     "written to an input %s: use holding() or coil()", what, kl,
+                     k, pts[*n].table == DRL_MB_INPUT ? "register" : "bit");
+        if (sig == DRL_MB_ENABLE && pts[*n].table != DRL_MB_COIL &&
+            pts[*n].type == DRL_MB_F32)
+            ev_error(in, ev_at(&rec->items[i], rec->at), "%s: 'enable' is a coil "
+                     "or an integer register", what);
+        (*n)++;
+    }
+}
+
+/* ------------------------------------------------------------ drivers */
+
+/* a bus's reconnection: the field loop's defaults unless given */
+static void backoff_args(bi_args *a, drvspec *d)
+{
+    drl_field_cfg fc;
+    drl_field_cfg_default(&fc);
+    d->backoff_min = fc.backoff_min;
+    d->backoff_max = fc.backoff_max;
+    d->give_up = fc.give_up;
+    int i = bi_find(a, "reconnect", -1);
+    if (i >= 0) {
+        const value *v = &a->argv[i];
+        if (v->k != V_RANGE)
+            ev_error(a->in, bi_where(a, i), "%s: 'reconnect' is the back-off's "
+                     "range, as in 100 ms .. 2 s", a->fname);
+        value lo = ev_num(v->x, v->d), hi = ev_num(v->hi, v->d);
+        d->backoff_min = ev_want_num(a->in, bi_where(a, i), &lo, DIM_S, "reconnect");
+        d->backoff_max = ev_want_num(a->in, bi_where(a, i), &hi, DIM_S, "reconnect");
+        if (!(d->backoff_min > 0) || !(d->backoff_max >= d->backoff_min))
+            ev_error(a->in, bi_where(a, i), "%s: 'reconnect' needs 0 < first <= "
+                     "longest wait", a->fname);
+    }
+    d->give_up = bi_num_or(a, "give_up", -1, DIM_S, d->give_up);
+    if (!(d->give_up > 0))
+        ev_error(a->in, a->call, "%s: 'give_up' must be positive", a->fname);
+}
+
+static value b_modbus(interp *in, const node *call, int argc, const value *argv,
+                      const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "modbus", argc, argv, names, nlens, 0};
+    drvspec *d = bi_mkobj(in, call, sizeof *d);
+    d->kind = FD_MODBUS;
+    drl_mb_cfg *c = &d->mb;
+    snprintf(c->host, sizeof c->host, "127.0.0.1");
+    int i = bi_find(&a, "host", -1);
+    if (i >= 0) {
+        const char *h = fl_str(in, bi_where(&a, i), &argv[i], "modbus: 'host'");
+        if (strlen(h) >= sizeof c->host || !*h)
+            ev_error(in, bi_where(&a, i), "modbus: 'host' is 1 to %zu characters",
+                     sizeof c->host - 1);
+        snprintf(c->host, sizeof c->host, "%s", h);
+    }
+    double port = bi_num_or(&a, "port", -1, DIM_NONE, 502);
+    if (port != floor(port) || port < 1 || port > 65535)
+        ev_error(in, bi_where(&a, bi_find(&a, "port", -1)), "modbus: 'port' is 1 "
+                 "to 65535");
+    c->port = (int)port;
+    double unit = bi_num_or(&a, "unit", -1, DIM_NONE, 1);
+    if (unit != floor(unit) || unit < 0 || unit > 247)
+        ev_error(in, bi_where(&a, bi_find(&a, "unit", -1)), "modbus: 'unit' is 0 "
+                 "to 247");
+    c->unit = (int)unit;
+    c->timeout = bi_num_or(&a, "timeout", -1, DIM_S, 0.05);
+    if (!(c->timeout > 0) || c->timeout > 60)
+        ev_error(in, bi_where(&a, bi_find(&a, "timeout", -1)), "modbus: 'timeout' "
+                 "is above 0 and at most 60 s");
+    i = bi_find(&a, "read", -1);
+    if (i < 0) ev_error(in, call, "modbus: missing 'read' (the sensors' points)");
+    bind_map(in, &argv[i], c->read, &c->nread, 0, "modbus: 'read'");
+    int has_sensor = 0;
+    for (int k = 0; k < c->nread; k++)
+        if (c->read[k].signal == 7 || c->read[k].signal == 8 || c->read[k].signal == 6)
+            has_sensor = 1;
+    if (!has_sensor)
+        ev_error(in, bi_where(&a, i), "modbus: 'read' needs prot and rn (or rop "
+                 "and rpm), the controller's inputs");
+    i = bi_find(&a, "write", -1);
+    if (i < 0) ev_error(in, call, "modbus: missing 'write' (the commands' points)");
+    bind_map(in, &argv[i], c->write, &c->nwrite, 1, "modbus: 'write'");
+    int has_feed = 0;
+    for (int k = 0; k < c->nwrite; k++) has_feed |= c->write[k].signal == 2;
+    if (!has_feed) ev_error(in, bi_where(&a, i), "modbus: 'write' needs feed");
+    i = bi_find(&a, "write_policy", -1);
+    if (i >= 0) {
+        if (ev_sym_is(&argv[i], "on_change")) c->on_change = 1;
+        else if (!ev_sym_is(&argv[i], "every_period"))
+            ev_error(in, bi_where(&a, i), "modbus: 'write_policy' is every_period "
+                     "or on_change");
+    }
+    c->keepalive = bi_num_or(&a, "keepalive", -1, DIM_S, 1.0);
+    /* a virtual PLC run faster than real time (drl plc --speed) */
+    d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 1);
+    if (!(d->speed > 0)) ev_error(in, call, "modbus: 'speed' must be positive");
+    backoff_args(&a, d);
+    bi_done(&a, "host, port, unit, timeout, read, write, write_policy, "
+                "keepalive, reconnect, give_up, speed");
+    drl_drv dd;
+    drl_drv_modbus mm;
+    drl_err e;
+    if (drl_drv_modbus_init(&dd, &mm, c, &e)) ev_error(in, call, "%s", e.msg);
+    return bi_objv(O_DRIVER, d);
+}
+
+static value b_sim(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "sim", argc, argv, names, nlens, 0};
+    drvspec *d = bi_mkobj(in, call, sizeof *d);
+    d->kind = FD_SIM;
+    int i = bi_find(&a, "drill", 0);
+    if (i < 0) ev_error(in, call, "sim: missing 'drill'");
+    d->drill = ev_want_obj(in, bi_where(&a, i), &argv[i], O_DRILL, "sim: 'drill'");
+    i = bi_find(&a, "strata", 1);
+    if (i < 0) ev_error(in, call, "sim: missing 'strata'");
+    d->strata = ev_want_obj(in, bi_where(&a, i), &argv[i], O_STRATA, "sim: 'strata'");
+    d->d0 = bi_num_or(&a, "from", -1, DIM_FT, 0);
+    d->dt = bi_num_or(&a, "dt", -1, DIM_S, 0.0025);
+    if (!(d->dt > 0)) ev_error(in, call, "sim: 'dt' must be positive");
+    d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
+    if (d->speed < 0) ev_error(in, call, "sim: 'speed' is 0 (as fast as it goes) "
+                               "or a positive factor on real time");
+    bi_done(&a, "drill, strata, from, dt, speed");
+    return bi_objv(O_DRIVER, d);
+}
+
+static value b_replay(interp *in, const node *call, int argc, const value *argv,
+                      const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "replay", argc, argv, names, nlens, 0};
+    drvspec *d = bi_mkobj(in, call, sizeof *d);
+    d->kind = FD_REPLAY;
+    int i = bi_find(&a, "data", 0);
+    if (i < 0) ev_error(in, call, "replay: missing 'data' (a data statement's log)");
+    const value *lv = &argv[i];
+    if (lv->k == V_REC) {
+        const value *l = ev_field(lv, "log");
+        if (l) lv = l;
+    }
+    d->log = &((measres *)ev_want_obj(in, bi_where(&a, i), lv, O_DATA,
+                                      "replay: 'data'"))->m;
+    d->t0 = NAN;
+    i = bi_find(&a, "from", -1);
+    if (i >= 0) d->t0 = bi_num(&a, "from", -1, DIM_S);
+    d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
+    if (d->speed < 0) ev_error(in, call, "replay: 'speed' is 0 (as fast as it "
+                               "goes) or a positive factor on real time");
+    bi_done(&a, "data, from, speed");
+    if (d->log->by_depth)
+        ev_error(in, bi_where(&a, 0), "replay: the log is indexed by depth; a "
+                 "replay plays a log indexed by time");
+    return bi_objv(O_DRIVER, d);
+}
+
+static value b_stdio(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "stdio", argc, argv, names, nlens, 0};
+    drvspec *d = bi_mkobj(in, call, sizeof *d);
+    d->kind = FD_STDIO;
+    d->in = "-";
+    d->out = "-";
+    int i = bi_find(&a, "in", -1);
+    /* files, as a data statement's, are relative to the script's folder */
+    if (i >= 0) d->in = fl_str(in, bi_where(&a, i), &argv[i], "stdio: 'in'");
+    if (strcmp(d->in, "-")) d->in = ev_script_path(in, call, d->in);
+    i = bi_find(&a, "out", -1);
+    if (i >= 0) d->out = fl_str(in, bi_where(&a, i), &argv[i], "stdio: 'out'");
+    if (strcmp(d->out, "-")) d->out = ev_script_path(in, call, d->out);
+    bi_done(&a, "in, out");
+    return bi_objv(O_DRIVER, d);
+}
+
+/* -------------------------------------------------------------- guard */
+
+static void range_of(bi_args *a, int i, dim d, double *lo, double *hi)
+{
+    const value *v = &a->argv[i];
+    char w[80];
+    snprintf(w, sizeof w, "%s: '%.*s'", a->fname, a->nlens[i], a->names[i]);
+    if (v->k != V_RANGE)
+        ev_error(a->in, bi_where(a, i), "%s: expected a range lo .. hi", w);
+    value l = ev_num(v->x, v->d), h = ev_num(v->hi, v->d);
+    l.at = h.at = v->at;
+    *lo = ev_want_num(a->in, bi_where(a, i), &l, d, w);
+    *hi = ev_want_num(a->in, bi_where(a, i), &h, d, w);
+    if (!(*lo <= *hi))
+        ev_error(a->in, bi_where(a, i), "%s: the range must increase", w);
+}
+
+static void cmd_limit(bi_args *a, const char *name, const char *rate, dim d,
+                      double f, drl_cmd_limit *l, double lo, double hi)
+{
+    l->lo = lo;
+    l->hi = hi;
+    int i = bi_find(a, name, -1);
+    if (i >= 0) {
+        range_of(a, i, d, &l->lo, &l->hi);
+        l->lo /= f;
+        l->hi /= f;
+    }
+    l->rate = bi_num_or(a, rate, -1, dim_div(d, DIM_S), 0) / f;
+    if (l->rate < 0) ev_error(a->in, a->call, "guard: '%s' must be positive", rate);
+}
+
+static value b_guard(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "guard", argc, argv, names, nlens, 0};
+    guardspec *gs = bi_mkobj(in, call, sizeof *gs);
+    drl_guard_cfg *g = &gs->g;
+    cmd_limit(&a, "feed", "feed_rate", DIM_PSI, 1, &g->feed, 0, 4600);
+    cmd_limit(&a, "rpm", "rpm_rate", DIM_RPM, un_col_scale(5), &g->rpm, 0, 200);
+    g->watchdog = bi_num_or(&a, "watchdog", -1, DIM_S, 0.1);
+    if (!(g->watchdog > 0)) ev_error(in, call, "guard: 'watchdog' must be positive");
+    g->safe = DRL_SAFE_RAMP;
+    int i = bi_find(&a, "safe", -1);
+    if (i >= 0) {
+        if (ev_sym_is(&argv[i], "ramp")) g->safe = DRL_SAFE_RAMP;
+        else if (ev_sym_is(&argv[i], "hold")) g->safe = DRL_SAFE_HOLD;
+        else if (ev_sym_is(&argv[i], "retract")) g->safe = DRL_SAFE_RETRACT;
+        else ev_error(in, bi_where(&a, i), "guard: 'safe' is ramp, hold or retract");
+    }
+    g->ramp_rate = bi_num_or(&a, "ramp", -1, dim_div(DIM_PSI, DIM_S), 1000);
+    if (!(g->ramp_rate > 0)) ev_error(in, call, "guard: 'ramp' must be positive");
+    g->retract_feed = bi_num_or(&a, "retract", -1, DIM_PSI, 0);
+    i = bi_find(&a, "sensors", -1);
+    if (i >= 0) {
+        const value *r = &argv[i];
+        if (r->k != V_REC || r->tkeys)
+            ev_error(in, bi_where(&a, i), "guard: 'sensors' is a record of signal: "
+                     "{ range, rate, frozen }");
+        for (int k = 0; k < r->n; k++) {
+            int sig = -1;
+            for (size_t j = 0; j < 6; j++)
+                if ((int)strlen(sigs[j].name) == r->klens[k] &&
+                    !memcmp(sigs[j].name, r->keys[k], (size_t)r->klens[k]))
+                    sig = sigs[j].sig;
+            const value *sv = &r->items[k];
+            if (sig < 0)
+                ev_error(in, ev_at(sv, bi_where(&a, i)), "guard: no sensor '%.*s' "
+                         "(depth, feed, rpm, rop, prot, rn)", r->klens[k], r->keys[k]);
+            if (sv->k != V_REC)
+                ev_error(in, ev_at(sv, bi_where(&a, i)), "guard: sensor '%.*s' takes "
+                         "{ range: lo .. hi, rate: ..., frozen: ... }", r->klens[k],
+                         r->keys[k]);
+            if (g->nsens >= DRL_GUARD_MAXSENS)
+                ev_error(in, bi_where(&a, i), "guard: at most %d sensors", DRL_GUARD_MAXSENS);
+            drl_sensor_check *sc = &g->sens[g->nsens++];
+            sc->signal = sig;
+            sc->lo = -INFINITY;
+            sc->hi = INFINITY;
+            bi_args sa = {in, sv->at ? sv->at : call, "guard: sensor", sv->n, sv->items,
+                        sv->keys, sv->klens, 0};
+            dim d = un_col_dim(sig);
+            double f = un_col_scale(sig);
+            int ri = bi_find(&sa, "range", -1);
+            if (ri >= 0) {
+                range_of(&sa, ri, d, &sc->lo, &sc->hi);
+                sc->lo /= f;
+                sc->hi /= f;
+            }
+            sc->max_rate = bi_num_or(&sa, "rate", -1, dim_div(d, DIM_S), 0) / f;
+            sc->frozen = bi_num_or(&sa, "frozen", -1, DIM_S, 0);
+            bi_done(&sa, "range, rate, frozen");
+        }
+    }
+    gs->stop_on_trip = 0;
+    i = bi_find(&a, "on_trip", -1);
+    if (i >= 0) {
+        if (ev_sym_is(&argv[i], "stop")) gs->stop_on_trip = 1;
+        else if (!ev_sym_is(&argv[i], "resume"))
+            ev_error(in, bi_where(&a, i), "guard: 'on_trip' is resume (control "
+                     "comes back on good data) or stop (the run ends)");
+    }
+    gs->rearm_after = bi_num_or(&a, "rearm_after", -1, DIM_S, 1.0);
+    gs->finish = bi_num_or(&a, "finish", -1, DIM_S, 10.0);
+    if (gs->rearm_after < 0 || gs->finish < 0)
+        ev_error(in, call, "guard: 'rearm_after' and 'finish' are zero or positive");
+    bi_done(&a, "feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, retract, "
+                "sensors, on_trip, rearm_after, finish");
+    drl_guard gg;
+    drl_err e;
+    if (drl_guard_init(&gg, g, &e)) ev_error(in, call, "%s", e.msg);
+    return bi_objv(O_GUARD, gs);
+}
+
+/* -------------------------------------------------------------- rules */
+
+typedef struct {
+    interp *in;
+    drl_cond *c;
+    const drl_presets *p;
+    env_eval_fn ev;
+    void *ctx;
+    dim st[24];
+    int isb[24];
+    int sp;
+} rcomp;
+
+static void rc_emit(rcomp *r, const node *at, drl_rc_op op, double k)
+{
+    if (r->c->n >= DRL_RULE_MAX)
+        ev_error(r->in, at, "when: more than %d operations", DRL_RULE_MAX);
+    r->c->op[r->c->n] = (unsigned char)op;
+    r->c->k[r->c->n++] = k;
+}
+
+static void rc_push(rcomp *r, const node *at, dim d, int b)
+{
+    if (r->sp >= 16) ev_error(r->in, at, "when: the condition is too deep");
+    r->st[r->sp] = d;
+    r->isb[r->sp++] = b;
+}
+
+static int name_is(const node *n, const char *s)
+{
+    return n->k == N_NAME && (int)strlen(s) == n->u.str.len &&
+           !memcmp(n->u.str.s, s, (size_t)n->u.str.len);
+}
+
+static void rc(rcomp *r, const node *n)
+{
+    interp *in = r->in;
+    char b1[64], b2[64];
+    switch (n->k) {
+    case N_NUM:
+        rc_emit(r, n, DRL_RC_CONST, n->u.num.x);
+        rc_push(r, n, n->u.num.d, 0);
+        return;
+    case N_BOOL:
+        rc_emit(r, n, DRL_RC_CONST, n->u.b);
+        rc_push(r, n, DIM_NONE, 1);
+        return;
+    case N_NAME: {
+        static const struct { const char *s; int col; } live[] = {
+            {"t", 0}, {"time", 0}, {"depth", 1}, {"feed_cmd", 2}, {"feed", 3},
+            {"rpm_cmd", 4}, {"rpm", 5}, {"rop", 6}, {"prot", 7}, {"rn", 8},
+            {"mode", 9}};
+        for (size_t i = 0; i < sizeof live / sizeof live[0]; i++)
+            if (name_is(n, live[i].s)) {
+                int col = live[i].col;
+                rc_emit(r, n, DRL_RC_SIG, col);
+                if (un_col_scale(col) != 1) {
+                    rc_emit(r, n, DRL_RC_CONST, un_col_scale(col));
+                    rc_emit(r, n, DRL_RC_MUL, 0);
+                }
+                rc_push(r, n, un_col_dim(col), 0);
+                return;
+            }
+        /* the controller's presets, by their names */
+        static const char *const pn[] = {"rn_max", "rn_set", "pr_max", "pr_set",
+                                         "prot_max", "prot_set"};
+        for (int i = 0; i < 6; i++)
+            if (name_is(n, pn[i])) {
+                double v = i == 0 ? r->p->rn_max / 12 : i == 1 ? r->p->rn_set / 12
+                           : (i == 2 || i == 4) ? r->p->pr_max : r->p->pr_set;
+                rc_emit(r, n, DRL_RC_CONST, v);
+                rc_push(r, n, i < 2 ? DIM_INREV : DIM_PSI, 0);
+                return;
+            }
+        value v = r->ev(r->ctx, n);
+        if (v.k == V_BOOL) {
+            rc_emit(r, n, DRL_RC_CONST, v.b);
+            rc_push(r, n, DIM_NONE, 1);
+            return;
+        }
+        if (v.k != V_NUM)
+            ev_error(in, n, "when: '%.*s' is %s; a condition reads signals "
+                     "(t, depth, feed, rpm, rop, prot, rn, feed_cmd, rpm_cmd, "
+                     "mode), the presets and numbers", n->u.str.len, n->u.str.s,
+                     ev_kindname(&v, b1, sizeof b1));
+        rc_emit(r, n, DRL_RC_CONST, v.x);
+        rc_push(r, n, v.d, 0);
+        return;
+    }
+    case N_UNARY:
+        rc(r, n->u.op.a);
+        if (n->u.op.op == T_NOT) {
+            if (!r->isb[r->sp - 1])
+                ev_error(in, n, "when: 'not' needs a condition");
+            rc_emit(r, n, DRL_RC_NOT, 0);
+        } else {
+            if (r->isb[r->sp - 1]) ev_error(in, n, "when: '-' needs a number");
+            rc_emit(r, n, DRL_RC_NEG, 0);
+        }
+        return;
+    case N_BIN: {
+        toktype op = n->u.op.op;
+        rc(r, n->u.op.a);
+        rc(r, n->u.op.b);
+        dim db = r->st[--r->sp], da = r->st[r->sp - 1];
+        int bb = r->isb[r->sp], ba = r->isb[r->sp - 1];
+        if (op == T_AND || op == T_OR) {
+            if (!ba || !bb)
+                ev_error(in, n, "when: '%s' joins conditions", op == T_AND ? "and" : "or");
+            rc_emit(r, n, op == T_AND ? DRL_RC_AND : DRL_RC_OR, 0);
+            r->isb[r->sp - 1] = 1;
+            return;
+        }
+        if (ba || bb) ev_error(in, n, "when: arithmetic and comparisons take numbers");
+        int cmp = op == T_LT || op == T_LE || op == T_GT || op == T_GE ||
+                  op == T_EQEQ || op == T_NE;
+        if ((cmp || op == T_PLUS || op == T_MINUS) && !dim_eq(da, db))
+            ev_error(in, n, "when: unit mismatch: %s and %s",
+                     un_dimname(da, b1, sizeof b1), un_dimname(db, b2, sizeof b2));
+        drl_rc_op o;
+        switch (op) {
+        case T_PLUS: o = DRL_RC_ADD; break;
+        case T_MINUS: o = DRL_RC_SUB; break;
+        case T_STAR: o = DRL_RC_MUL; r->st[r->sp - 1] = dim_mul(da, db); break;
+        case T_SLASH: o = DRL_RC_DIV; r->st[r->sp - 1] = dim_div(da, db); break;
+        case T_LT: o = DRL_RC_LT; break;
+        case T_LE: o = DRL_RC_LE; break;
+        case T_GT: o = DRL_RC_GT; break;
+        case T_GE: o = DRL_RC_GE; break;
+        case T_EQEQ: o = DRL_RC_EQ; break;
+        case T_NE: o = DRL_RC_NE; break;
+        default: ev_error(in, n, "when: the operators are + - * / < <= > >= == != "
+                          "and or not");
+        }
+        rc_emit(r, n, o, 0);
+        if (cmp) {
+            r->st[r->sp - 1] = DIM_NONE;
+            r->isb[r->sp - 1] = 1;
+        }
+        return;
+    }
+    case N_CALL: {
+        const node *f = n->u.list.fn;
+        if (name_is(f, "abs") && n->u.list.n == 1) {
+            rc(r, n->u.list.it[0].v);
+            rc_emit(r, n, DRL_RC_ABS, 0);
+            return;
+        }
+        if ((name_is(f, "min") || name_is(f, "max")) && n->u.list.n == 2) {
+            rc(r, n->u.list.it[0].v);
+            rc(r, n->u.list.it[1].v);
+            dim db = r->st[--r->sp];
+            if (!dim_eq(db, r->st[r->sp - 1]))
+                ev_error(in, n, "when: unit mismatch in %s", name_is(f, "min") ? "min" : "max");
+            rc_emit(r, n, name_is(f, "min") ? DRL_RC_MIN : DRL_RC_MAX, 0);
+            return;
+        }
+        break;
+    }
+    default:
+        break;
+    }
+    ev_error(in, n, "when: a condition uses signals, presets, numbers, + - * /, "
+             "comparisons, and or not, abs, min and max");
+}
+
+static void compile_rule(interp *in, const node *w, const drl_presets *p,
+                         env_eval_fn ev, void *ctx, drl_rule *ru)
+{
+    memset(ru, 0, sizeof *ru);
+    rcomp r = {in, &ru->cond, p, ev, ctx, {{{0}}}, {0}, 0};
+    rc(&r, w->u.when.cond);
+    if (!r.isb[0])
+        ev_error(in, w->u.when.cond, "when: expected a condition (a comparison), "
+                 "as in 'when prot > pr_max + 300 psi: stop'");
+    drl_err e;
+    if (drl_cond_check(&ru->cond, &e)) ev_error(in, w, "when: %s", e.msg);
+    if (w->u.when.hold) {
+        value h = ev(ctx, w->u.when.hold);
+        ru->hold = ev_want_num(in, w->u.when.hold, &h, DIM_S, "when: 'for'");
+        if (ru->hold < 0) ev_error(in, w->u.when.hold, "when: 'for' is a duration");
+    }
+    const node *a = w->u.when.act;
+    if (name_is(a, "stop")) ru->act = DRL_RULE_STOP;
+    else if (name_is(a, "trip")) ru->act = DRL_RULE_SAFE;
+    else if (a->k == N_STR) ru->act = DRL_RULE_WARN;
+    else
+        ev_error(in, a, "when: the action is stop (the safe action, then the "
+                 "run ends), trip (the safe action until the condition clears "
+                 "and the data is good) or a warning in quotes");
+    int k = 0;
+    const char *s = w->src;
+    for (int i = 0; i < w->srclen && k < (int)sizeof ru->text - 1; i++) {
+        char ch = s[i] == '\n' || s[i] == '\t' ? ' ' : s[i];
+        if (ch == ' ' && k && ru->text[k - 1] == ' ') continue;
+        ru->text[k++] = ch;
+    }
+    ru->text[k] = 0;
+}
+
+/* ---------------------------------------------------------- field run */
+
+typedef struct {
+    interp *in;
+    runres *rr;
+    int nomem, echo;
+    const char *name;
+    int nlen;
+} fctx;
+
+static int keep_row(void *p, const drl_row *row)
+{
+    fctx *c = p;
+    drl_rec *r = &c->rr->rec;
+    if (r->n == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 4096;
+        if (c->in->rows_total + cap - r->cap > EV_MAXROWS) { c->nomem = 1; return 0; }
+        drl_row *nr = realloc(r->rows, cap * sizeof *nr);
+        if (!nr) { c->nomem = 1; return 0; }
+        c->in->rows_total += cap - r->cap;
+        r->rows = nr;
+        r->cap = cap;
+    }
+    r->rows[r->n++] = *row;
+    return 0;
+}
+
+static void echo_event(void *p, double t, const char *kind, const char *detail)
+{
+    fctx *c = p;
+    /* limits that bind are in the event log; the console keeps to what
+     * changes the run's course */
+    if (c->echo && strcmp(kind, "limit")) ev_say(c->in, "run %.*s: %.3f s %s: %s", c->nlen, c->name, t, kind, detail);
+}
+
+static FILE *open_log(const char *dir, const char *name, const char *suffix,
+                      char *path, size_t n)
+{
+    snprintf(path, n, "%s/%s%s", dir, name, suffix);
+    FILE *f = fopen(path, "w");
+    /* whole periods in one write: a kill leaves only complete lines */
+    if (f) setvbuf(f, NULL, _IOFBF, 1 << 16);
+    return f;
+}
+
+static runres *field_run(interp *in, const node *at, const char *name,
+                         int nlen, const value *rec, const node *until,
+                         env_eval_fn ev, void *ctx)
+{
+    static const char *const known[] = {"driver", "controller", "rpm", "guard",
+                                        "limit", "drill"};
+    ev_check_fields(in, at, rec, "field run", known, 6,
+                    "driver, controller, rpm, guard, until, limit, drill, and "
+                    "'when' rules");
+    runres *rr = bi_mkobj(in, at, sizeof *rr);
+    rr->name = name;
+    rr->nlen = nlen;
+    rr->at = at;
+    rr->next = in->runs;
+    in->runs = rr;
+    const value *v = ev_field(rec, "driver");
+    const drvspec *ds = ev_want_obj(in, v->at, v, O_DRIVER, "run: 'driver'");
+    if (!(v = ev_field(rec, "controller")))
+        ev_error(in, at, "run %s: a field run needs 'controller'", name);
+    const drl_ctlspec *cs = ev_want_obj(in, v->at, v, O_CTL, "run: 'controller'");
+    drl_ctl *ctl = bi_mkobj(in, at, sizeof *ctl);
+    drl_err e;
+    if (drl_ctl_init(ctl, &cs->rn, &cs->prot, &cs->p, cs->logic, cs->bumpless, &e))
+        ev_error(in, v->at, "run: %s", e.msg);
+    drl_field_cfg *fc = bi_mkobj(in, at, sizeof *fc);
+    drl_field_cfg_default(fc);
+    drl_simcfg sc;
+    drl_simcfg_default(&sc);
+    if (!(v = ev_field(rec, "rpm")))
+        ev_error(in, at, "run %s: needs 'rpm'", name);
+    fc->rpm_sched = run_rpm_arg(in, v, &sc, "run");
+    fc->rpm_set = sc.rpm_set;
+    sc.t_max = 3600;
+    run_cfg(in, at, rec, until, ev, ctx, &sc, "run");
+    fc->t_max = sc.t_max;
+    fc->depth_stop = sc.depth_stop;
+    if (ds->kind == FD_MODBUS) { /* the local drivers keep the defaults */
+        fc->backoff_min = ds->backoff_min;
+        fc->backoff_max = ds->backoff_max;
+        fc->give_up = ds->give_up;
+    }
+    /* the interlocks: declared apart from the controller; a real drill
+     * must have them written down */
+    guardspec gdef;
+    const guardspec *gs;
+    if ((v = ev_field(rec, "guard"))) {
+        gs = ev_want_obj(in, v->at, v, O_GUARD, "run: 'guard'");
+    } else if (ds->kind == FD_MODBUS) {
+        ev_error(in, at, "run %s: a field run on a Modbus drill needs 'guard' "
+                 "(its hard and slew limits, watchdog and safe action)", name);
+    } else {
+        memset(&gdef, 0, sizeof gdef);
+        gdef.g.feed.lo = 0;
+        gdef.g.feed.hi = cs->prot.umax > cs->rn.umax ? cs->prot.umax : cs->rn.umax;
+        gdef.g.rpm.lo = 0;
+        gdef.g.rpm.hi = 200;
+        gdef.g.watchdog = 0.1;
+        gdef.g.safe = DRL_SAFE_RAMP;
+        gdef.g.ramp_rate = 1000;
+        gdef.rearm_after = 1;
+        gdef.finish = 10;
+        gs = &gdef;
+    }
+    drl_guard *g = bi_mkobj(in, at, sizeof *g);
+    if (drl_guard_init(g, &gs->g, &e)) ev_error(in, at, "run: %s", e.msg);
+    if (gs->g.watchdog < ctl->ts)
+        ev_error(in, v ? v->at : at, "run %s: the watchdog (%g s) is shorter "
+                 "than the controller's period (%g s)", name, gs->g.watchdog, ctl->ts);
+    if (ds->kind == FD_MODBUS && ds->mb.timeout * ds->speed >= gs->g.watchdog)
+        ev_error(in, v ? v->at : at, "run %s: the Modbus timeout (%g s) must be "
+                 "shorter than the watchdog (%g s of run time): a stalled PLC "
+                 "would hold the loop past it", name, ds->mb.timeout,
+                 gs->g.watchdog / ds->speed);
+    fc->stop_on_trip = gs->stop_on_trip;
+    fc->rearm_after = gs->rearm_after;
+    fc->finish = gs->finish;
+    /* the rules */
+    const node *rn = at->u.st.v;
+    for (int i = 0; i < rn->u.list.n; i++) {
+        const node *w = rn->u.list.it[i].v;
+        if (w->k != N_WHEN) continue;
+        if (fc->nrules >= DRL_FIELD_MAXRULES)
+            ev_error(in, w, "run %s: at most %d rules", name, DRL_FIELD_MAXRULES);
+        compile_rule(in, w, &cs->p, ev, ctx, &fc->rules[fc->nrules++]);
+    }
+    const drl_drill *plant_drill = NULL;
+    drl_drill *dr = NULL;
+    if ((v = ev_field(rec, "drill"))) {
+        const void *dsp = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+        dr = bi_mkobj(in, at, sizeof *dr);
+        lp_drill_build(in, v->at, dsp, dr);
+        plant_drill = dr;
+    }
+    if (ds->kind == FD_SIM) {
+        dr = bi_mkobj(in, at, sizeof *dr);
+        lp_drill_build(in, at, ds->drill, dr);
+    }
+    int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
+                                  !memcmp(in->o->only, name, (size_t)nlen));
+    if (in->o->only && picked) in->only_matched = 1;
+    if (in->dry || !picked) return rr;
+
+    /* the driver */
+    drl_drv drv;
+    drl_drv_sim *dsim = NULL;
+    drl_drv_replay drep;
+    drl_drv_stdio *dstd = NULL;
+    drl_drv_modbus *dmb = NULL;
+    FILE *fin = NULL, *fout = NULL;
+    drl_status st = DRL_OK;
+    const char *where = "";
+    char wbuf[128];
+    fctx fx = {in, rr, 0, 1, name, nlen};
+    switch (ds->kind) {
+    case FD_SIM:
+        dsim = bi_mkobj(in, at, sizeof *dsim);
+        st = drl_drv_sim_init(&drv, dsim, dr, ds->strata, ds->d0, ds->dt, &e);
+        where = "the in-process plant";
+        break;
+    case FD_REPLAY:
+        st = drl_drv_replay_init(&drv, &drep, ds->log, ds->t0, &e);
+        where = "a replayed log";
+        break;
+    case FD_STDIO:
+        dstd = bi_mkobj(in, at, sizeof *dstd);
+        fin = strcmp(ds->in, "-") ? fopen(ds->in, "r") : stdin;
+        if (!fin) {
+            in->status = DRL_SCRIPT_NOINPUT;
+            ev_error(in, at, "run %s: cannot read '%s': %s", name, ds->in, strerror(errno));
+        }
+        fout = strcmp(ds->out, "-") ? fopen(ds->out, "w") : stdout;
+        if (!fout) {
+            if (fin != stdin) fclose(fin);
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, at, "run %s: cannot write '%s': %s", name, ds->out, strerror(errno));
+        }
+        /* the command stream owns stdout: no echo there */
+        if (fout == stdout) fx.echo = 0;
+        st = drl_drv_stdio_init(&drv, dstd, fin, strcmp(ds->in, "-") ? ds->in : "<stdin>",
+                                fout, &e);
+        where = "stdio";
+        break;
+    case FD_MODBUS:
+        dmb = bi_mkobj(in, at, sizeof *dmb);
+        st = drl_drv_modbus_init(&drv, dmb, &ds->mb, &e);
+        snprintf(wbuf, sizeof wbuf, "modbus %s:%d", ds->mb.host, ds->mb.port);
+        where = wbuf;
+        break;
+    }
+    if (st) ev_error(in, at, "run %s: %s", name, e.msg);
+    if (ds->speed > 0) {
+        drv.realtime = 1;
+        fc->speed = ds->speed;
+    }
+    if (plant_drill) drv.plant = &plant_drill->cfg;
+    /* the logs: always, a field run is its record */
+    const char *dir = in->o->out_dir ? in->o->out_dir : ".";
+    char lpath[1100], epath[1100];
+    fc->log = open_log(dir, name, ".csv", lpath, sizeof lpath);
+    fc->events = fc->log ? open_log(dir, name, ".events.csv", epath, sizeof epath) : NULL;
+    if (!fc->events) {
+        int en = errno;
+        if (fc->log) fclose(fc->log);
+        if (fin && fin != stdin) fclose(fin);
+        if (fout && fout != stdout) fclose(fout);
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, at, "run %s: cannot write '%s': %s", name,
+                 fc->log ? epath : lpath, strerror(en));
+    }
+    fc->stop = in->o->interrupt;
+    fc->sink = keep_row;
+    fc->sink_ctx = &fx;
+    fc->on_event = echo_event;
+    fc->event_ctx = &fx;
+    /* the lateness of each period, for the jitter in the summary (the
+     * first hour at 100 Hz; later periods are run, not measured) */
+    if (drv.realtime) {
+        fc->late_cap = 360000;
+        fc->late = malloc(fc->late_cap * sizeof *fc->late);
+        if (!fc->late) fc->late_cap = 0;
+    }
+    drl_field_result res;
+    st = drl_field_run(fc, &drv, ctl, g, &res, &e);
+    char jit[160] = "";
+    if (fc->late && res.nlate > 0) {
+        qsort(fc->late, res.nlate, sizeof *fc->late, drl_cmp_double);
+        size_t n = res.nlate;
+        snprintf(jit, sizeof jit, "; period %.0f ms late by median %.3f ms, "
+                 "p99 %.3f ms, worst %.3f ms, %ld missed", ctl->ts * 1e3 / fc->speed,
+                 fc->late[n / 2] * 1e3, fc->late[(size_t)(0.99 * (double)(n - 1))] * 1e3,
+                 fc->late[n - 1] * 1e3, res.missed);
+    }
+    free(fc->late);
+    fc->late = NULL;
+    int bad = fclose(fc->log) | fclose(fc->events);
+    if (fin && fin != stdin) fclose(fin);
+    if (fout && fout != stdout && fclose(fout)) bad = 1;
+    if (st) {
+        in->status = st == DRL_EIO ? DRL_SCRIPT_IO : DRL_SCRIPT_ERROR;
+        ev_error(in, at, "run %s: %s", name, e.msg);
+    }
+    if (bad) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, at, "run %s: cannot write its logs in '%s'", name, dir);
+    }
+    if (fx.nomem) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %s: out of memory for its log (the files are "
+                 "complete)", name);
+    }
+    rr->simulated = 1;
+    rr->dt_log = ctl->ts;
+    if (ds->kind == FD_SIM) rr->strata = ds->strata;
+    rr->switches = res.switches;
+    rr->t_end = res.t_end;
+    rr->depth_end = res.depth_end;
+    in->runs_done++;
+    if (fx.echo) {
+        drl_window all = {0, -INFINITY, INFINITY};
+        ev_say(in, "run %s: field run on %s: %.3f ft at %.2f s, %d mode switches, "
+               "peak feed command %.0f psi, %d interlock trip%s, %d reconnect%s; "
+               "%s%s", name, where, res.depth_end, res.t_end, res.switches,
+               rr->rec.n ? drl_q_max(&rr->rec, 2, all) : 0.0, res.trips,
+               res.trips == 1 ? "" : "s", res.reconnects, res.reconnects == 1 ? "" : "s",
+               res.why, jit);
+        ev_say(in, "run %s: logs %s, %s", name, lpath, epath);
+    }
+    switch (res.end) {
+    case DRL_END_OPERATOR:
+        /* the stop is spent: a REPL goes on with a clear flag */
+        if (in->o->interrupt) *in->o->interrupt = 0;
+        in->status = DRL_SCRIPT_STOPPED;
+        ev_error(in, at, "run %s: operator stop at t = %.2f s (the safe action "
+                 "ran)", name, res.t_end);
+    case DRL_END_INTERLOCK:
+    case DRL_END_FAULT:
+        in->status = DRL_SCRIPT_INTERLOCK;
+        ev_error(in, at, "run %s: stopped at t = %.2f s: %s", name, res.t_end, res.why);
+    default:
+        break;
+    }
+    return rr;
+}
+
+/* a run with a 'driver' is a field run */
+static value s_run(interp *in, const stmt_args *a)
+{
+    value v = ev_nil();
+    v.k = V_RUN;
+    v.run = field_run(in, a->st, a->name, a->nlen, a->rec, a->until, a->ev,
+                      a->ctx);
+    return v;
+}
+
+static const builtin fl_builtins[] = {
+    {"modbus", "modbus { host, port, unit, timeout, read, write, write_policy, "
+     "keepalive, reconnect, give_up }",
+     "a Modbus TCP drill: its sensors' and commands' points, for a field run's "
+     "'driver'", b_modbus},
+    {"sim", "sim { drill, strata, from = 0 ft, dt = 2.5 ms, speed = 0 }",
+     "the plant in process as a field run's 'driver' (speed 0: as fast as it "
+     "goes)", b_sim},
+    {"replay", "replay { data, from, speed = 0 }",
+     "a measured log's channels as a field run's sensors", b_replay},
+    {"stdio", "stdio { in = \"-\", out = \"-\" }",
+     "CSV sensors in, one line a period, and commands out, for a field run's "
+     "'driver'", b_stdio},
+    {"input", "input(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
+     "a Modbus input register point: value = scale x raw + offset", b_point},
+    {"holding", "holding(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
+     "a Modbus holding register point", b_point},
+    {"coil", "coil(addr)", "a Modbus coil point (a bit, read or written)",
+     b_point},
+    {"discrete", "discrete(addr)", "a Modbus discrete input point (a bit)",
+     b_point},
+    {"guard", "guard { feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, "
+     "retract, sensors, on_trip, rearm_after, finish }",
+     "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
+     "and the safe action", b_guard},
+};
+
+static const stmt_def fl_stmts[] = {
+    {"run", "driver", 1, s_run},
+};
+
+const ev_lib fl_lib = {fl_builtins, EV_COUNT(fl_builtins),
+                       fl_stmts, EV_COUNT(fl_stmts)};

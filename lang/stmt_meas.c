@@ -1,0 +1,1294 @@
+/* stmt_meas.c - measured data in the language: the data statement (a CSV
+ * log read and mapped, or a log generated from a model), compare,
+ * identify and explain, and the builtins column, effect and model */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "libs.h"
+
+enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
+       C_RN };
+
+static char *str_of(interp *in, const value *v, const node *st, const char *what)
+{
+    if (v->k != V_STR)
+        ev_error(in, ev_at(v, st), "%s: expected a string in quotes", what);
+    char *s = ar_strndup(&in->a, v->s, (size_t)v->slen);
+    if (!s) ev_error(in, st, "out of memory");
+    return s;
+}
+
+/* a signal named in a string: its drl_row column */
+static int signal_of(interp *in, const value *v, const node *st, const char *what)
+{
+    char *s = str_of(in, v, st, what);
+    int c = drl_col_index(s);
+    if (c < 0 || c == C_T || c >= 9)
+        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot or rn)", what, s);
+    return c;
+}
+
+/* a quantity of a signal's unit into the core's unit */
+static double sig_value(interp *in, const value *v, const node *st, int col,
+                        const char *what)
+{
+    return ev_want_num(in, ev_at(v, st), v, un_col_dim(col), what) /
+           un_col_scale(col);
+}
+
+/* ------------------------------------------------------- builtins */
+
+static value b_column(interp *in, const node *call, int argc, const value *argv,
+                      const char *const *names, const int *nlens)
+{
+    /* a record { column, scale, offset } with the numbers as given: the
+     * data statement reads them against the signal's unit */
+    value r = ev_nil();
+    r.k = V_REC;
+    r.items = ar_alloc(&in->a, 3 * sizeof(value));
+    r.keys = ar_alloc(&in->a, 3 * sizeof(char *));
+    r.klens = ar_alloc(&in->a, 3 * sizeof(int));
+    if (!r.items || !r.keys || !r.klens) ev_error(in, call, "out of memory");
+    static const char *const k[3] = {"column", "scale", "offset"};
+    value dflt[3] = {ev_nil(), ev_num(1, DIM_NONE), ev_num(0, DIM_NONE)};
+    int seen[3] = {0, 0, 0};
+    for (int i = 0; i < argc; i++) {
+        int pos = -1;
+        if (names[i]) {
+            for (int j = 0; j < 3; j++)
+                if ((int)strlen(k[j]) == nlens[i] && !memcmp(k[j], names[i], (size_t)nlens[i]))
+                    pos = j;
+            if (pos < 0 && nlens[i] == 4 && !memcmp(names[i], "name", 4)) pos = 0;
+            if (pos < 0)
+                ev_error(in, argv[i].at ? argv[i].at : call, "column: no "
+                         "parameter '%.*s' (name, scale, offset)", nlens[i], names[i]);
+        } else {
+            pos = i;
+            if (pos > 2) ev_error(in, call, "column: at most 3 arguments");
+        }
+        dflt[pos] = argv[i];
+        seen[pos] = 1;
+    }
+    if (!seen[0] || dflt[0].k != V_STR)
+        ev_error(in, call, "column: the first argument is the column's name "
+                 "in quotes");
+    for (int j = 0; j < 3; j++) {
+        r.items[j] = dflt[j];
+        if (!r.items[j].at) r.items[j].at = call;
+        r.keys[j] = k[j];
+        r.klens[j] = (int)strlen(k[j]);
+    }
+    r.n = 3;
+    return r;
+}
+
+/* the unit of an effect's parameter: of the channel, per second, s, ... */
+static double fx_param(interp *in, const node *at, const value *v, int kind,
+                       int i, int col)
+{
+    char what[64];
+    snprintf(what, sizeof what, "effect %s: '%s'", drl_fx_name(kind),
+             drl_fx_param(kind, i));
+    switch (kind) {
+    case DRL_FX_GAIN: return ev_want_num(in, at, v, DIM_NONE, what);
+    case DRL_FX_OFFSET:
+    case DRL_FX_DEADBAND: return sig_value(in, v, at, col, what);
+    case DRL_FX_DELAY:
+    case DRL_FX_ASYM_LAG: return ev_want_num(in, at, v, DIM_S, what);
+    case DRL_FX_SLEW: {
+        /* a plain number is psi/s or rpm/s, as the report writes them */
+        if (v->k == V_NUM && dim_none(v->d)) return v->x;
+        dim d = dim_div(un_col_dim(col), DIM_S);
+        return ev_want_num(in, at, v, d, what) / un_col_scale(col);
+    }
+    case DRL_FX_DROOP:
+        return ev_want_num(in, at, v, DIM_RPMPSI, what) * 60.0;
+    case DRL_FX_WEAR: return ev_want_num(in, at, v, dim_pow(DIM_FT, -1), what);
+    case DRL_FX_ROCK_BAND:
+        return i < 2 ? ev_want_num(in, at, v, DIM_FT, what)
+                     : ev_want_num(in, at, v, DIM_NONE, what);
+    }
+    return NAN;
+}
+
+static value b_effect(interp *in, const node *call, int argc, const value *argv,
+                      const char *const *names, const int *nlens)
+{
+    if (argc < 2 || names[0] || names[1] || argv[0].k != V_STR || argv[1].k != V_STR)
+        ev_error(in, call, "effect: expected the kind and the signal in quotes, "
+                 "then the parameters, as in effect(\"gain\", \"prot\", g = 0.85)");
+    char kind[32], sig[32];
+    snprintf(kind, sizeof kind, "%.*s", argv[0].slen, argv[0].s);
+    int k = drl_fx_find(kind);
+    if (k < 0)
+        ev_error(in, argv[0].at ? argv[0].at : call, "effect: no effect '%s' "
+                 "(gain, offset, delay, slew_limit, deadband, asymmetric_lag, "
+                 "droop, wear, rock_band)", kind);
+    snprintf(sig, sizeof sig, "%.*s", argv[1].slen, argv[1].s);
+    int col = drl_col_index(sig);
+    if (col < 0 || !drl_fx_applies(k, col))
+        ev_error(in, argv[1].at ? argv[1].at : call, "effect: %s does not act "
+                 "on '%s'", kind, sig);
+    drl_fx *fx = ar_alloc(&in->a, sizeof *fx);
+    if (!fx) ev_error(in, call, "out of memory");
+    fx->kind = (drl_fx_kind)k;
+    fx->channel = col;
+    int np = drl_fx_nparams(k), got[DRL_FX_MAXP] = {0};
+    for (int i = 2; i < argc; i++) {
+        int p = -1;
+        for (int j = 0; j < np; j++)
+            if (names[i] && (int)strlen(drl_fx_param(k, j)) == nlens[i] &&
+                !memcmp(drl_fx_param(k, j), names[i], (size_t)nlens[i]))
+                p = j;
+        if (!names[i] && i - 2 < np) p = i - 2;
+        if (p < 0)
+            ev_error(in, argv[i].at ? argv[i].at : call, "effect %s: no "
+                     "parameter '%.*s'", kind, names[i] ? nlens[i] : 1,
+                     names[i] ? names[i] : "?");
+        fx->p[p] = fx_param(in, argv[i].at ? argv[i].at : call, &argv[i], k, p, col);
+        got[p] = 1;
+    }
+    for (int j = 0; j < np; j++)
+        if (!got[j])
+            ev_error(in, call, "effect %s: needs '%s'", kind, drl_fx_param(k, j));
+    /* the ranges where each block means something */
+    int okp = 1;
+    for (int j = 0; j < np; j++) okp &= isfinite(fx->p[j]);
+    switch (k) {
+    case DRL_FX_GAIN: okp &= fx->p[0] > 0; break;
+    case DRL_FX_DELAY: okp &= fx->p[0] >= 0 && fx->p[0] <= 60; break;
+    case DRL_FX_SLEW: okp &= fx->p[0] > 0 && fx->p[1] > 0; break;
+    case DRL_FX_DEADBAND: okp &= fx->p[0] >= 0; break;
+    case DRL_FX_ASYM_LAG: okp &= fx->p[0] >= 0 && fx->p[1] >= 0; break;
+    case DRL_FX_DROOP: okp &= fx->p[0] >= 0; break;
+    case DRL_FX_WEAR: okp &= fx->p[0] >= 0; break;
+    case DRL_FX_ROCK_BAND: okp &= fx->p[0] < fx->p[1] && fx->p[2] > 0; break;
+    default: break;
+    }
+    if (!okp)
+        ev_error(in, call, "effect %s: the parameters are out of range (a gain, "
+                 "rates and a band's factor are positive; a delay is 0 to 60 "
+                 "s; widths, lags, droop and wear are not negative; a band's "
+                 "top is above its bottom)", kind);
+    value v = ev_nil();
+    v.k = V_OBJ;
+    v.ok = O_EFFECT;
+    v.obj = fx;
+    return v;
+}
+
+typedef struct {
+    const void *drill;     /* the drill's description (lib_plant.c) */
+    const drl_strata *strata;
+    drl_replay_mode mode;
+    double d0;
+    int nfx;
+    drl_fx fx[DRL_MODEL_MAXFX];
+    const char *drill_name, *strata_name;
+    int nfree, free_id[DRL_NFREE];   /* fitted by explain first */
+    int setmask;                     /* values given (set:) or fitted */
+    double set[DRL_NFREE];
+} modelspec;
+
+/* a free parameter's value in the language's units into the core's */
+static double free_value(interp *in, const node *at, const value *v, int id)
+{
+    char what[48];
+    snprintf(what, sizeof what, "model: '%s'", drl_free_name(id));
+    switch (id) {
+    case DRL_FREE_C0: return ev_want_num(in, at, v, DIM_PSI, what);
+    case DRL_FREE_C1: /* psi per rpm */
+        return ev_want_num(in, at, v, dim_div(DIM_PSI, DIM_RPM), what) / 60.0;
+    case DRL_FREE_DROOP: return ev_want_num(in, at, v, DIM_RPMPSI, what) * 60.0;
+    default: {
+        double x = ev_want_num(in, at, v, DIM_NONE, what);
+        if (!(x > 0)) ev_error(in, at, "%s: a gain is positive", what);
+        return x;
+    }
+    }
+}
+
+static void free_text(sbuf *s, int id, double v)
+{
+    sb_num(s, v);
+    sb_add(s, "%s", id == DRL_FREE_C0 ? " psi" : id == DRL_FREE_C1 ? " psi/rpm"
+                    : id == DRL_FREE_DROOP ? " rpm/psi" : "");
+}
+
+static value b_model(interp *in, const node *call, int argc, const value *argv,
+                     const char *const *names, const int *nlens)
+{
+    modelspec *m = ar_alloc(&in->a, sizeof *m);
+    if (!m) ev_error(in, call, "out of memory");
+    m->mode = DRL_REPLAY_COMMANDS;
+    int have_d = 0, have_s = 0;
+    for (int i = 0; i < argc; i++) {
+        const value *v = &argv[i];
+        const node *at = v->at ? v->at : call;
+        const char *nm = names[i];
+        int l = nlens[i];
+        for (int j = 0; j < i; j++)
+            if (nm && names[j] && nlens[j] == l && !memcmp(names[j], nm, (size_t)l))
+                ev_error(in, at, "model: '%.*s' is given twice", l, nm);
+#define IS(s) (nm && l == (int)strlen(s) && !memcmp(nm, s, (size_t)l))
+        if (IS("drill")) {
+            m->drill = ev_want_obj(in, at, v, O_DRILL, "model: 'drill'");
+            if (at->k == N_NAME) m->drill_name = ar_strndup(&in->a, at->u.str.s, (size_t)at->u.str.len);
+            have_d = 1;
+        } else if (IS("strata")) {
+            m->strata = ev_want_obj(in, at, v, O_STRATA, "model: 'strata'");
+            if (at->k == N_NAME) m->strata_name = ar_strndup(&in->a, at->u.str.s, (size_t)at->u.str.len);
+            have_s = 1;
+        } else if (IS("mode")) {
+            char *s = v->k == V_STR ? ar_strndup(&in->a, v->s, (size_t)v->slen) : NULL;
+            if (s && !strcmp(s, "commands")) m->mode = DRL_REPLAY_COMMANDS;
+            else if (s && !strcmp(s, "actuators")) m->mode = DRL_REPLAY_ACTUATORS;
+            else ev_error(in, at, "model: 'mode' is \"commands\" (replay the "
+                          "measured commands) or \"actuators\" (the measured "
+                          "feed and rpm)");
+        } else if (IS("from")) {
+            m->d0 = ev_want_num(in, at, v, DIM_FT, "model: 'from'");
+        } else if (IS("effects")) {
+            const value *it = v->k == V_LIST ? v->items : v;
+            int n = v->k == V_LIST ? v->n : 1;
+            if (m->nfx + n > DRL_MODEL_MAXFX)
+                ev_error(in, at, "model: at most %d effects", DRL_MODEL_MAXFX);
+            for (int j = 0; j < n; j++)
+                m->fx[m->nfx++] = *(drl_fx *)ev_want_obj(in, it[j].at ? it[j].at : at,
+                                                         &it[j], O_EFFECT,
+                                                         "model: each effect");
+        } else if (IS("free")) {
+            const value *it = v->k == V_LIST ? v->items : v;
+            int n = v->k == V_LIST ? v->n : 1;
+            for (int j = 0; j < n; j++) {
+                char fn[32];
+                if (it[j].k != V_STR)
+                    ev_error(in, it[j].at ? it[j].at : at, "model: 'free' lists "
+                             "parameter names in quotes");
+                snprintf(fn, sizeof fn, "%.*s", it[j].slen, it[j].s);
+                int id = drl_free_find(fn);
+                if (id < 0)
+                    ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is not a "
+                             "free parameter (feed_gain, rot_gain, c0, c1, droop)", fn);
+                for (int q = 0; q < m->nfree; q++)
+                    if (m->free_id[q] == id)
+                        ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is "
+                                 "free twice", fn);
+                m->free_id[m->nfree++] = id;
+            }
+        } else if (IS("set")) {
+            if (v->k != V_REC || v->tkeys)
+                ev_error(in, at, "model: 'set' is a record, as in { feed_gain: "
+                         "0.9, c0: 400 psi }");
+            for (int j = 0; j < v->n; j++) {
+                char fn[32];
+                snprintf(fn, sizeof fn, "%.*s", v->klens[j], v->keys[j]);
+                int id = drl_free_find(fn);
+                if (id < 0)
+                    ev_error(in, v->items[j].at ? v->items[j].at : at, "model: "
+                             "'%s' is not a model parameter (feed_gain, rot_gain, "
+                             "c0, c1, droop)", fn);
+                m->set[id] = free_value(in, v->items[j].at ? v->items[j].at : at,
+                                        &v->items[j], id);
+                m->setmask |= 1 << id;
+            }
+        } else {
+            ev_error(in, at, "model: no field '%.*s' (drill, strata, mode, from, "
+                     "effects, free, set)", nm ? l : 1, nm ? nm : "?");
+        }
+#undef IS
+    }
+    if (!have_d || !have_s)
+        ev_error(in, call, "model: needs 'drill' and 'strata'");
+    value r = ev_nil();
+    r.k = V_OBJ;
+    r.ok = O_MODEL;
+    r.obj = m;
+    return r;
+}
+
+/* the runtime model of a description, in malloc'ed memory (large) */
+static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
+{
+    /* the drill is built first, into the arena: a failed build unwinds
+     * with nothing malloc'ed yet */
+    drl_drill *dr = ar_alloc(&in->a, sizeof *dr);
+    if (!dr) ev_error(in, at, "out of memory");
+    lp_drill_build(in, at, ms->drill, dr);
+    drl_model *md = calloc(1, sizeof *md);
+    if (!md) ev_error(in, at, "out of memory");
+    md->drill = *dr;
+    md->strata = ms->strata;
+    md->mode = ms->mode;
+    md->d0 = ms->d0;
+    md->nfx = ms->nfx;
+    memcpy(md->fx, ms->fx, sizeof md->fx);
+    for (int id = 0; id < DRL_NFREE; id++)
+        if (ms->setmask & (1 << id)) drl_model_set(md, id, ms->set[id]);
+    md->nfree = ms->nfree;
+    memcpy(md->free_id, ms->free_id, sizeof md->free_id);
+    return md;
+}
+
+static value rec_new(interp *in, const node *st, int n);
+static void rec_put(value *r, const char *key, value v, const node *st);
+static value objv(okind k, void *p, const node *at);
+
+static const drl_meas *data_of(interp *in, const value *v, const node *st,
+                               const char *what);
+
+/* ------------------------------------------------------- data */
+
+float *ms_simulate(interp *in, const node *st, const value *model,
+                   const value *data, int col, const drl_meas **log)
+{
+    const modelspec *ms = ev_want_obj(in, ev_at(model, st), model, O_MODEL,
+                                      "plot: 'model'");
+    const drl_meas *m = data_of(in, data, st, "plot: 'data'");
+    *log = m;
+    if (!drl_meas_series(m, col))
+        ev_error(in, ev_at(data, st), "plot: the log has no %s column",
+                 drl_col_names[col]);
+    float *out[DRL_NCOLS] = {0};
+    out[col] = malloc(m->n * sizeof(float));
+    if (!out[col]) ev_error(in, st, "out of memory");
+    drl_model *md = model_build(in, st, ms);
+    drl_err e;
+    drl_status r = drl_replay(md, m, out, &e);
+    free(md);
+    if (r) {
+        free(out[col]);
+        ev_error(in, st, "plot: %s", e.msg);
+    }
+    return out[col];
+}
+
+/* a data statement's value is a record: the log itself, its file and
+ * size */
+static const drl_meas *data_of(interp *in, const value *v, const node *st,
+                               const char *what)
+{
+    if (!v) ev_error(in, st, "%s: missing", what);
+    const value *lv = v->k == V_REC ? ev_field(v, "log") : NULL;
+    if (!lv) {
+        char b[64];
+        ev_error(in, ev_at(v, st), "%s: expected a data log (a data "
+                 "statement's name), found %s", what, ev_kindname(v, b, sizeof b));
+    }
+    return &((measres *)ev_want_obj(in, ev_at(v, st), lv, O_DATA, what))->m;
+}
+
+static value data_value(interp *in, const node *st, measres *l, const char *file)
+{
+    value r = rec_new(in, st, 4);
+    rec_put(&r, "log", objv(O_DATA, l, st), st);
+    value f = ev_nil();
+    f.k = V_STR;
+    f.s = file ? file : "";
+    f.slen = (int)strlen(f.s);
+    rec_put(&r, "file", f, st);
+    rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
+    rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
+    return r;
+}
+
+static measres *new_log(interp *in, const node *st, const char *name)
+{
+    measres *l = ar_alloc(&in->a, sizeof *l);
+    if (!l) ev_error(in, st, "out of memory");
+    snprintf(l->name, sizeof l->name, "%s", name);
+    l->next = in->logs;
+    in->logs = l;
+    return l;
+}
+
+static value objv(okind k, void *p, const node *at)
+{
+    value v = ev_nil();
+    v.k = V_OBJ;
+    v.ok = k;
+    v.obj = p;
+    v.at = at;
+    return v;
+}
+
+static double gauss(unsigned long long *s)
+{
+    double a = drl_uniform(s), b = drl_uniform(s);
+    return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
+}
+
+static void write_csv(interp *in, const node *st, const drl_meas *m, const char *path)
+{
+    FILE *f = fopen(path, "w");
+    int bad = !f;
+    if (!bad) {
+        bad = fputs("t", f) < 0;
+        for (int c = 0; c < m->nch && !bad; c++)
+            bad = fprintf(f, ",%s", drl_col_names[m->signal[c]]) < 0;
+        bad = bad || fputc('\n', f) == EOF;
+        for (size_t k = 0; k < m->n && !bad; k++) {
+            bad = fprintf(f, "%.6f", m->x0 + (double)k * m->dx) < 0;
+            for (int c = 0; c < m->nch && !bad; c++) {
+                float v = m->v[c][k];
+                bad = isfinite(v) ? fprintf(f, ",%.7g", v) < 0 : fputs(",", f) < 0;
+            }
+            bad = bad || fputc('\n', f) == EOF;
+        }
+    }
+    if (f && fclose(f)) bad = 1;
+    if (bad) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "data: cannot write '%s'", path);
+    }
+}
+
+/* a log generated from a model with effects: commands from schedules,
+ * outputs from the replay, noise of 'noise' times each channel's span */
+static void generate(interp *in, const node *st, const value *rec, measres *l)
+{
+    const value *v;
+    modelspec *ms = ev_want_obj(in, ev_at(ev_field(rec, "model"), st), ev_field(rec, "model"),
+                                O_MODEL, "data: 'model'");
+    double dur = 60, step = 0.0025, noise = 0, amp = 0, hz = 0;
+    unsigned long long seed = 1;
+    int dist_col = C_PROT;
+    const drl_sched *fs = NULL, *rs = NULL;
+    if ((v = ev_field(rec, "duration"))) dur = ev_want_num(in, ev_at(v, st), v, DIM_S, "data: 'duration'");
+    if ((v = ev_field(rec, "step"))) step = ev_want_num(in, ev_at(v, st), v, DIM_S, "data: 'step'");
+    if ((v = ev_field(rec, "noise"))) noise = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'noise'");
+    if ((v = ev_field(rec, "seed"))) seed = (unsigned long long)ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'seed'");
+    if ((v = ev_field(rec, "feed_cmd"))) fs = ev_want_obj(in, ev_at(v, st), v, O_SCHED, "data: 'feed_cmd'");
+    if ((v = ev_field(rec, "rpm_cmd"))) rs = ev_want_obj(in, ev_at(v, st), v, O_SCHED, "data: 'rpm_cmd'");
+    if ((v = ev_field(rec, "disturb"))) {
+        if (v->k != V_REC)
+            ev_error(in, ev_at(v, st), "data: 'disturb' is { on: \"prot\", amp: "
+                     "0.03, hz: 0.7 Hz }");
+        const value *w;
+        if ((w = ev_field(v, "on"))) dist_col = signal_of(in, w, st, "data: 'disturb'");
+        if ((w = ev_field(v, "amp"))) amp = ev_want_num(in, ev_at(w, st), w, DIM_NONE, "data: 'disturb' amp");
+        if ((w = ev_field(v, "hz"))) hz = ev_want_num(in, ev_at(w, st), w, DIM_HZ, "data: 'disturb' hz");
+    }
+    if (!fs || !rs)
+        ev_error(in, st, "data: a generated log needs 'feed_cmd' and 'rpm_cmd' "
+                 "schedules");
+    if (!(dur > 0) || !(step > 0) || dur / step > 5e7 || dur / step < 2 ||
+        !(noise >= 0) || !isfinite(noise))
+        ev_error(in, st, "data: 'duration' and 'step' must be positive, with 2 "
+                 "to 50 million samples, and 'noise' zero or more");
+    if (ms->mode != DRL_REPLAY_COMMANDS)
+        ev_error(in, st, "data: a log is generated from the commands: the "
+                 "model's mode must be \"commands\"");
+    if (in->dry) return; /* checked; the log is made when the script runs */
+    drl_meas *m = &l->m;
+    memset(m, 0, sizeof *m);
+    m->n = m->cap = (size_t)llround(dur / step);
+    m->dx = step;
+    static const int sig[7] = {C_FEED_CMD, C_RPM_CMD, C_DEPTH, C_FEED, C_RPM, C_PROT, C_ROP};
+    for (int c = 0; c < 7; c++) {
+        m->signal[c] = sig[c];
+        m->v[c] = malloc(m->n * sizeof(float));
+        m->nch = c + 1;
+        if (!m->v[c]) ev_error(in, st, "data: out of memory for %zu samples", m->n);
+    }
+    m->nch = 2; /* the replay sees the commands alone */
+    int h1 = 0, h2 = 0;
+    for (size_t k = 0; k < m->n; k++) {
+        double t = (double)k * step;
+        m->v[0][k] = (float)drl_sched_at(fs, t, &h1);
+        m->v[1][k] = (float)drl_sched_at(rs, t, &h2);
+    }
+    float *out[DRL_NCOLS] = {0};
+    for (int c = 2; c < 7; c++) out[sig[c]] = m->v[c];
+    drl_model *md = model_build(in, st, ms);
+    drl_err e;
+    drl_status stt = drl_replay(md, m, out, &e);
+    free(md);
+    m->nch = 7;
+    if (stt) ev_error(in, st, "data: %s", e.msg);
+    unsigned long long s = seed;
+    for (int c = 3; c < 7; c++) {
+        float lo = m->v[c][0], hi = lo;
+        for (size_t k = 0; k < m->n; k++) {
+            if (m->v[c][k] < lo) lo = m->v[c][k];
+            if (m->v[c][k] > hi) hi = m->v[c][k];
+        }
+        double sd = noise * (hi - lo), a = sig[c] == dist_col ? amp * (hi - lo) : 0;
+        for (size_t k = 0; k < m->n; k++)
+            m->v[c][k] = (float)(m->v[c][k] + sd * gauss(&s) +
+                                 a * sin(2 * M_PI * hz * (double)k * step));
+    }
+    m->rows = m->n;
+}
+
+static value data_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"file", "time", "depth", "time_unit", "skip",
+                                    "sep", "missing", "step", "gap", "columns",
+                                    "hole", "surface", "min_footage",
+                                    "model", "feed_cmd", "rpm_cmd", "duration",
+                                    "noise", "seed", "disturb", "write"};
+    ev_check_fields(in, st, rec, "data", f, EV_COUNT(f),
+          "it takes file, time or depth, time_unit, skip, sep, missing, step, gap, "
+          "columns, hole, surface and min_footage; or model, feed_cmd, rpm_cmd, duration, step, noise, seed, "
+          "disturb, write");
+    measres *l = new_log(in, st, name);
+    const value *v;
+    if (ev_field(rec, "model")) {
+        if (ev_field(rec, "file") || ev_field(rec, "columns"))
+            ev_error(in, st, "data: give 'file' (a log to read) or 'model' (a "
+                     "log to generate), not both");
+        /* a written log goes to --out DIR, else beside the script */
+        const char *full = NULL;
+        if ((v = ev_field(rec, "write"))) {
+            const char *p = str_of(in, v, st, "data: 'write'");
+            if (in->o->out_dir && p[0] != '/') {
+                size_t n = strlen(in->o->out_dir) + strlen(p) + 2;
+                char *b = ar_alloc(&in->a, n);
+                if (!b) ev_error(in, st, "out of memory");
+                snprintf(b, n, "%s/%s", in->o->out_dir, p);
+                full = b;
+            } else {
+                full = ev_script_path(in, st, p);
+            }
+        }
+        generate(in, st, rec, l); /* in check mode: its fields only */
+        if (in->dry) return data_value(in, st, l, full);
+        if (full) {
+            write_csv(in, st, &l->m, full);
+            ev_say(in, "data %s: wrote %s (%zu samples, %d channels)", name, full,
+                l->m.n, l->m.nch);
+        }
+        return data_value(in, st, l, full);
+    } else {
+        drl_meas_opts o;
+        drl_meas_opts_default(&o);
+        if (!(v = ev_field(rec, "file")))
+            ev_error(in, st, "data %s: needs 'file' (a CSV log) or 'model' (to "
+                     "generate one)", name);
+        /* a file named in the script is beside it; another data
+         * statement's file (generated.file) is used as it is */
+        const char *path = in->o->data_path ? in->o->data_path
+                           : v->at && v->at->k == N_STR
+                               ? ev_script_path(in, st, str_of(in, v, st, "data: 'file'"))
+                               : str_of(in, v, st, "data: 'file'");
+        const value *tv = ev_field(rec, "time"), *dv = ev_field(rec, "depth");
+        if (!tv == !dv)
+            ev_error(in, st, "data %s: name the index column: 'time' or "
+                     "'depth'", name);
+        o.by_depth = dv != NULL;
+        snprintf(o.index, sizeof o.index, "%s", str_of(in, tv ? tv : dv, st, "data: the index"));
+        if ((v = ev_field(rec, "time_unit")))
+            o.index_scale = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S,
+                                        "data: 'time_unit'");
+        if ((v = ev_field(rec, "skip"))) {
+            double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'skip'");
+            if (!(x >= 0 && x < 1e6 && x == floor(x)))
+                ev_error(in, ev_at(v, st), "data: 'skip' is a whole number of lines");
+            o.skip = (int)x;
+        }
+        if ((v = ev_field(rec, "sep"))) {
+            char *s = str_of(in, v, st, "data: 'sep'");
+            if (strlen(s) != 1 || !strchr(",;\t", s[0]))
+                ev_error(in, ev_at(v, st), "data: 'sep' is \",\", \";\" or a tab");
+            o.sep = s[0];
+        }
+        if ((v = ev_field(rec, "missing")))
+            snprintf(o.missing, sizeof o.missing, "%s", str_of(in, v, st, "data: 'missing'"));
+        if ((v = ev_field(rec, "step")))
+            o.step = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'step'");
+        if ((v = ev_field(rec, "gap")))
+            o.max_gap = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'gap'");
+        if (!(v = ev_field(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
+            ev_error(in, v ? ev_at(v, st) : st, "data %s: 'columns' maps signals "
+                     "to the log's columns, as in { feed: \"FeedP\", rpm: "
+                     "column(\"RPM\", scale = 1) }", name);
+        drl_err e;
+        for (int i = 0; i < v->n; i++) {
+            const value *c = &v->items[i];
+            char sg[40];
+            snprintf(sg, sizeof sg, "%.*s", v->klens[i], v->keys[i]);
+            int col = drl_col_index(sg);
+            if (col < 0 || col == C_T || col >= 9)
+                ev_error(in, ev_at(c, st), "data: no signal '%s' to map (depth, "
+                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn)", sg);
+            const char *cn;
+            double scale = 1, off = 0;
+            if (c->k == V_STR) {
+                cn = str_of(in, c, st, "data: a column");
+            } else if (c->k == V_REC && ev_field(c, "column")) {
+                cn = str_of(in, ev_field(c, "column"), st, "data: a column");
+                /* scale carries the signal's unit per cell (a plain number:
+                 * the signal's thesis unit); the offset the signal's unit */
+                const value *sv = ev_field(c, "scale"), *ov = ev_field(c, "offset");
+                if (sv) scale = sig_value(in, sv, st, col, "column: 'scale'");
+                if (ov) off = sig_value(in, ov, st, col, "column: 'offset'");
+            } else {
+                ev_error(in, ev_at(c, st), "data: '%s' maps to a column name in "
+                         "quotes or column(\"name\", scale, offset)", sg);
+            }
+            if (drl_meas_map(&o, cn, col, scale, off, &e))
+                ev_error(in, ev_at(c, st), "%s", e.msg);
+        }
+        /* check mode reads no file: a generated one does not exist yet */
+        if (in->dry) {
+            if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
+            if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
+            if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");
+            return data_value(in, st, l, path);
+        }
+        drl_status stt = drl_meas_read(&l->m, path, &o, &e);
+        if (stt) {
+            in->status = stt == DRL_EIO ? DRL_SCRIPT_NOINPUT
+                         : stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
+            ev_error(in, st, "data %s: %s", name, e.msg);
+        }
+        ev_say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
+            "%zu cells missing", name, l->m.rows, path, l->m.n, l->m.dx,
+            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing);
+        if ((v = ev_field(rec, "hole"))) {
+            /* one hole's drilling stretch of a long log (Section 4.2):
+             * holes run collar to collar, a cleaning pass is left out */
+            double hn = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
+            double surf = 0.5, foot = 1.0;
+            const value *w;
+            if ((w = ev_field(rec, "surface"))) surf = ev_want_num(in, ev_at(w, st), w, DIM_FT, "data: 'surface'");
+            if ((w = ev_field(rec, "min_footage"))) foot = ev_want_num(in, ev_at(w, st), w, DIM_FT, "data: 'min_footage'");
+            drl_hole holes[256];
+            int nh = 0;
+            if (drl_meas_holes(&l->m, surf, foot, holes, 256, &nh, &e))
+                ev_error(in, ev_at(v, st), "data %s: %s", name, e.msg);
+            if (!(hn >= 1 && hn <= nh && hn == floor(hn)))
+                ev_error(in, ev_at(v, st), "data %s: hole %g of %d in the log "
+                         "(holes are numbered from 1)", name, hn, nh);
+            const drl_hole *h = &holes[(int)hn - 1];
+            size_t cnt = h->i1 - h->i0 + 1;
+            for (int c = 0; c < l->m.nch; c++)
+                memmove(l->m.v[c], l->m.v[c] + h->i0, cnt * sizeof(float));
+            l->m.x0 += (double)h->i0 * l->m.dx;
+            l->m.n = cnt;
+            ev_say(in, "data %s: hole %d of %d, %.2f to %.2f ft, %zu samples from "
+                "%g %s", name, (int)hn, nh, h->d0, h->d1, cnt, l->m.x0,
+                o.by_depth ? "ft" : "s");
+        }
+        return data_value(in, st, l, path);
+    }
+    return data_value(in, st, l, NULL);
+}
+
+/* ------------------------------------------------------- reports */
+
+/* adds a statement's JSON object to the report file; frees obj's text
+ * before an error unwinds */
+static void report_add(interp *in, const node *st, const char *kind, sbuf *obj)
+{
+    if (!in->o->json_path || in->dry || !in->o->json_kind ||
+        strcmp(in->o->json_kind, kind))
+        return;
+    if (!in->reports) {
+        in->reports = ar_alloc(&in->a, sizeof *in->reports);
+        if (!in->reports) ev_error(in, st, "out of memory");
+    }
+    sbuf *r = in->reports;
+    sb_add(r, "%s{\"statement\": \"%s\", ", r->n ? ",\n" : "", kind);
+    sb_add(r, "%s", obj->b ? obj->b + 1 : "}"); /* obj starts with '{' */
+    in->nreports++;
+    /* the file: one report is the top level, several a list */
+    sbuf out = {0};
+    if (in->nreports > 1) sb_add(&out, "{\"reports\": [\n%s]}\n", r->b);
+    else sb_add(&out, "%s\n", r->b);
+    int bad = out.bad || r->bad || sb_write(&out, in->o->json_path);
+    sb_free(&out);
+    if (bad) {
+        sb_free(obj); /* the caller's text: the error unwinds past it */
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "%s: cannot write the JSON report '%s'", kind,
+                 in->o->json_path);
+    }
+}
+
+static value rec_new(interp *in, const node *st, int n)
+{
+    value r = ev_nil();
+    r.k = V_REC;
+    r.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
+    r.keys = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(char *));
+    r.klens = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(int));
+    if (!r.items || !r.keys || !r.klens) ev_error(in, st, "out of memory");
+    return r;
+}
+
+static void rec_put(value *r, const char *key, value v, const node *st)
+{
+    if (!v.at) v.at = st;
+    r->items[r->n] = v;
+    r->keys[r->n] = key;
+    r->klens[r->n] = (int)strlen(key);
+    r->n++;
+}
+
+/* a channel's figure with the signal's unit */
+static value sigv(double core, int col)
+{
+    return ev_num(core * un_col_scale(col), un_col_dim(col));
+}
+
+/* check mode: a placeholder record for every channel a log may have */
+static value placeholder_channels(interp *in, const node *st, const char *const *keys,
+                                  int nkeys)
+{
+    static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
+    value r = rec_new(in, st, 6);
+    for (int i = 0; i < 6; i++) {
+        value ch = rec_new(in, st, nkeys);
+        for (int k = 0; k < nkeys; k++)
+            rec_put(&ch, keys[k], k && !strcmp(keys[k], "fit")
+                                      ? ev_num(NAN, DIM_NONE) : sigv(NAN, outs[i]), st);
+        rec_put(&r, drl_col_names[outs[i]], ch, st);
+    }
+    return r;
+}
+
+/* ------------------------------------------------------- compare */
+
+static value compare_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"model", "data"};
+    ev_check_fields(in, st, rec, "compare", f, 2, "it takes model and data");
+    if (!ev_field(rec, "model") || !ev_field(rec, "data"))
+        ev_error(in, st, "compare %s: needs 'model' and 'data'", name);
+    const modelspec *ms = ev_want_obj(in, ev_at(ev_field(rec, "model"), st), ev_field(rec, "model"),
+                                      O_MODEL, "compare: 'model'");
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "compare: 'data'");
+    static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
+    int ins[2] = {ms->mode == DRL_REPLAY_COMMANDS ? C_FEED_CMD : C_FEED,
+                  ms->mode == DRL_REPLAY_COMMANDS ? C_RPM_CMD : C_RPM};
+    static const char *const keys[] = {"rmse", "fit", "bias", "max_error", "noise"};
+    if (in->dry) return placeholder_channels(in, st, keys, 5);
+    value r = rec_new(in, st, 6);
+    drl_model *md = model_build(in, st, ms);
+    float *out[DRL_NCOLS] = {0};
+    int ok = 1;
+    for (int i = 0; i < 6; i++) {
+        int c = outs[i];
+        if (!drl_meas_series(m, c) || c == ins[0] || c == ins[1]) continue;
+        if (c == C_DEPTH && drl_meas_series(m, C_DEPTH)) continue; /* an input */
+        out[c] = malloc(m->n * sizeof(float));
+        if (!out[c]) ok = 0;
+    }
+    drl_err e;
+    drl_status stt = ok ? drl_replay(md, m, out, &e)
+                        : drl_err_set(&e, DRL_ENOMEM, "out of memory");
+    free(md);
+    if (stt) {
+        for (int c = 0; c < DRL_NCOLS; c++) free(out[c]);
+        in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
+        ev_error(in, st, "compare %s: %s", name, e.msg);
+    }
+    const float *us[2] = {drl_meas_series(m, ins[0]), drl_meas_series(m, ins[1])};
+    sbuf js = {0};
+    sb_add(&js, "{\"name\": ");
+    js_str(&js, name);
+    sb_add(&js, ", \"samples\": %zu, \"channels\": {", m->n);
+    ev_say(in, "compare %s: %zu samples every %g s, the model replayed on the "
+        "measured %s", name, m->n, m->dx, ms->mode == DRL_REPLAY_COMMANDS
+        ? "commands" : "feed and rpm");
+    ev_say(in, "  %-8s %12s %8s %12s %12s %10s  %s", "channel", "rmse", "fit %",
+        "bias", "max error", "noise", "resid: lags outside the 99 % band");
+    int first = 1;
+    for (int c = 0; c < DRL_NCOLS; c++) {
+        if (!out[c]) continue;
+        drl_fitstat fs;
+        if (drl_compare(m, c, out[c], ins, 2, us, &fs, &e)) {
+            for (int k = 0; k < DRL_NCOLS; k++) free(out[k]);
+            sb_free(&js);
+            ev_error(in, st, "compare %s: %s", name, e.msg);
+        }
+        char lags[200] = "";
+        size_t L = 0;
+        L += (size_t)snprintf(lags + L, sizeof lags - L, "acf %d", fs.nout_acf);
+        for (int i = 0; i < fs.nout_acf && i < 6 && L < sizeof lags; i++)
+            L += (size_t)snprintf(lags + L, sizeof lags - L, "%s%d", i ? "," : " (", fs.acf_out[i]);
+        if (fs.nout_acf && L < sizeof lags)
+            L += (size_t)snprintf(lags + L, sizeof lags - L, "%s)", fs.nout_acf > 6 ? ",..." : "");
+        for (int j = 0; j < fs.ninputs && L < sizeof lags; j++)
+            L += (size_t)snprintf(lags + L, sizeof lags - L, "; x %s %d",
+                                  drl_col_names[fs.input[j]], fs.nout_ccf[j]);
+        char fit[16] = "-";
+        if (isfinite(fs.fit)) snprintf(fit, sizeof fit, "%.2f", fs.fit);
+        ev_say(in, "  %-8s %12.5g %8s %12.5g %12.5g %10.4g  %s", drl_col_names[c],
+            fs.rmse, fit, fs.bias, fs.maxerr, fs.noise, lags);
+        sb_add(&js, "%s\"%s\": {\"rmse\": ", first ? "" : ", ", drl_col_names[c]);
+        first = 0;
+        js_num(&js, fs.rmse);
+        js_field(&js, "fit", fs.fit);
+        js_field(&js, "bias", fs.bias);
+        js_field(&js, "max_error", fs.maxerr);
+        js_field(&js, "noise", fs.noise);
+        js_field(&js, "band", fs.band);
+        sb_add(&js, ", \"acf_outside\": [");
+        for (int i = 0; i < fs.nout_acf; i++) sb_add(&js, "%s%d", i ? ", " : "", fs.acf_out[i]);
+        sb_add(&js, "], \"ccf_outside\": {");
+        for (int j = 0; j < fs.ninputs; j++) {
+            sb_add(&js, "%s\"%s\": [", j ? ", " : "", drl_col_names[fs.input[j]]);
+            for (int i = 0; i < fs.nout_ccf[j]; i++)
+                sb_add(&js, "%s%d", i ? ", " : "", fs.ccf_out[j][i]);
+            sb_add(&js, "]");
+        }
+        sb_add(&js, "}}");
+        value ch = rec_new(in, st, 5);
+        rec_put(&ch, "rmse", sigv(fs.rmse, c), st);
+        rec_put(&ch, "fit", ev_num(fs.fit, DIM_NONE), st);
+        rec_put(&ch, "bias", sigv(fs.bias, c), st);
+        rec_put(&ch, "max_error", sigv(fs.maxerr, c), st);
+        rec_put(&ch, "noise", sigv(fs.noise, c), st);
+        rec_put(&r, drl_col_names[c], ch, st);
+    }
+    sb_add(&js, "}}");
+    for (int c = 0; c < DRL_NCOLS; c++) free(out[c]);
+    report_add(in, st, "compare", &js);
+    sb_free(&js);
+    return r;
+}
+
+/* a statement's .drl text: printed, and written to --out DIR/name.drl;
+ * on a write error the texts are freed before the error unwinds */
+static void put_snippet(interp *in, const node *st, const char *kind,
+                        const char *name, sbuf *snip, sbuf *js, sbuf *more)
+{
+    ev_say_lines(in, snip->b);
+    if (!in->o->out_dir) return;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name);
+    if (sb_write(snip, path)) {
+        sb_free(snip);
+        sb_free(js);
+        if (more) sb_free(more);
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "%s %s: cannot write '%s'", kind, name, path);
+    }
+    ev_say(in, "%s %s: wrote %s", kind, name, path);
+}
+
+/* ------------------------------------------------------- identify */
+
+static void tf_drl(sbuf *s, const char *name, const drl_ident_fit *f, double ts)
+{
+    if (f->order == 1) {
+        sb_add(s, "tf %s = lag1(gain = ", name);
+        sb_num(s, f->p[0]);
+        sb_add(s, ", tau = ");
+        sb_num(s, f->p[2]);
+        sb_add(s, " s, delay = ");
+        sb_num(s, f->p[1]);
+        sb_add(s, " s, ts = ");
+        sb_num(s, ts);
+        sb_add(s, " s)\n");
+    } else {
+        sb_add(s, "tf %s = ztf(num = [", name);
+        for (int i = 0; i < f->tf.nb; i++) {
+            if (i) sb_add(s, ", ");
+            sb_num(s, f->tf.b[i]);
+        }
+        sb_add(s, "], den = [");
+        for (int i = 0; i < f->tf.na; i++) {
+            if (i) sb_add(s, ", ");
+            sb_num(s, f->tf.a[i]);
+        }
+        sb_add(s, "], ts = ");
+        sb_num(s, ts);
+        sb_add(s, " s, delay = %d)  # two modes: gain ", f->tf.delay);
+        sb_num(s, f->p[0]);
+        sb_add(s, ", tau ");
+        sb_num(s, f->p[2]);
+        sb_add(s, " s and ");
+        sb_num(s, f->p[3]);
+        sb_add(s, " s, slow share ");
+        sb_num(s, f->p[4]);
+        sb_add(s, "\n");
+    }
+}
+
+static value identify_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"data", "input", "output", "order", "delay",
+                                    "ts", "min_hold"};
+    ev_check_fields(in, st, rec, "identify", f, 7, "it takes data, input, output, order, delay, ts, min_hold");
+    const value *v;
+    if (!ev_field(rec, "data")) ev_error(in, st, "identify %s: needs 'data'", name);
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "identify: 'data'");
+    int ui = C_FEED_CMD, yo = C_FEED;
+    if ((v = ev_field(rec, "input"))) ui = signal_of(in, v, st, "identify: 'input'");
+    if ((v = ev_field(rec, "output"))) yo = signal_of(in, v, st, "identify: 'output'");
+    drl_ident_opts o;
+    drl_ident_default(&o);
+    if ((v = ev_field(rec, "order"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "identify: 'order'");
+        if (x != 0 && x != 1 && x != 2)
+            ev_error(in, ev_at(v, st), "identify: 'order' is 1, 2 or 0 (chosen by BIC)");
+        o.order = (int)x;
+    }
+    if ((v = ev_field(rec, "delay"))) {
+        if (v->k != V_BOOL) ev_error(in, ev_at(v, st), "identify: 'delay' is true or false");
+        o.with_delay = v->b;
+    }
+    if ((v = ev_field(rec, "ts"))) {
+        o.ts = ev_want_num(in, ev_at(v, st), v, DIM_S, "identify: 'ts'");
+        if (!(o.ts > 0) || !isfinite(o.ts))
+            ev_error(in, ev_at(v, st), "identify: 'ts' must be positive");
+    }
+    if ((v = ev_field(rec, "min_hold"))) {
+        o.min_hold = ev_want_num(in, ev_at(v, st), v, DIM_S, "identify: 'min_hold'");
+        if (!(o.min_hold >= 0) || !isfinite(o.min_hold))
+            ev_error(in, ev_at(v, st), "identify: 'min_hold' must be zero or more");
+    }
+    value r = rec_new(in, st, 2);
+    if (in->dry) {
+        static const char *const dn[2] = {"up", "down"};
+        for (int d = 0; d < 2; d++) {
+            value x = rec_new(in, st, 4);
+            rec_put(&x, "tr", ev_num(NAN, DIM_S), st);
+            rec_put(&x, "ts", ev_num(NAN, DIM_S), st);
+            rec_put(&x, "gain", ev_num(NAN, DIM_NONE), st);
+            rec_put(&x, "bw3db", ev_num(NAN, DIM_HZ), st);
+            rec_put(&r, dn[d], x, st);
+        }
+        return r;
+    }
+    if (m->by_depth)
+        ev_error(in, st, "identify %s: a step test is indexed by time, not "
+                 "depth", name);
+    const float *u = drl_meas_series(m, ui), *y = drl_meas_series(m, yo);
+    if (!u || !y)
+        ev_error(in, st, "identify %s: the log has no '%s' channel", name,
+                 drl_col_names[u ? yo : ui]);
+    drl_ident_result res;
+    drl_err e;
+    if (drl_identify(u, y, m->n, m->dx, &o, &res, &e))
+        ev_error(in, st, "identify %s: %s", name, e.msg);
+    double ts = o.ts > 0 ? o.ts : m->dx;
+    ev_say(in, "identify %s: %s from %s, %d steps used (%d too short, %d slew-limited)",
+        name, drl_col_names[yo], drl_col_names[ui],
+        res.up.steps + res.down.steps, res.dropped_short, res.dropped_slew);
+    ev_say(in, "  %-10s %5s %5s %8s %8s %8s %9s %9s", "", "order", "steps", "tr s",
+        "ts s", "gain", "-3 dB Hz", "rmse");
+    sbuf js = {0}, snip = {0};
+    sb_add(&js, "{\"name\": ");
+    js_str(&js, name);
+    sb_add(&js, ", \"input\": \"%s\", \"output\": \"%s\"", drl_col_names[ui], drl_col_names[yo]);
+    sb_add(&snip, "# %s: identified by drl from %s (%s from %s)\n", name,
+           st->f->name, drl_col_names[yo], drl_col_names[ui]);
+    static const char *const dir[2] = {"up", "down"};
+    for (int d = 0; d < 2; d++) {
+        const drl_ident_fit *fit = d ? &res.down : &res.up;
+        if (!(d ? res.have_down : res.have_up)) continue;
+        ev_say(in, "  %-10s %5d %5d %8.3f %8.3f %8.4f %9.4f %9.4g",
+            d ? "decreases" : "increases", fit->order, fit->steps, fit->si.rise,
+            fit->si.settle, fit->si.dcgain, fit->si.bw3db, fit->rmse);
+        sb_add(&js, ", \"%s\": {\"order\": %d, \"steps\": %d, \"tr\": ", dir[d],
+               fit->order, fit->steps);
+        js_num(&js, fit->si.rise);
+        js_field(&js, "ts", fit->si.settle);
+        js_field(&js, "gain", fit->si.dcgain);
+        js_field(&js, "bw3db", fit->si.bw3db);
+        js_field(&js, "rmse", fit->rmse);
+        sb_add(&js, "}");
+        char tn[128];
+        snprintf(tn, sizeof tn, "%s_%s", name, dir[d]);
+        tf_drl(&snip, tn, fit, ts);
+        value x = rec_new(in, st, 4);
+        rec_put(&x, "tr", ev_num(fit->si.rise, DIM_S), st);
+        rec_put(&x, "ts", ev_num(fit->si.settle, DIM_S), st);
+        rec_put(&x, "gain", ev_num(fit->si.dcgain, DIM_NONE), st);
+        rec_put(&x, "bw3db", ev_num(fit->si.bw3db, DIM_HZ), st);
+        rec_put(&r, dir[d], x, st);
+    }
+    if (res.have_up && res.have_down)
+        sb_add(&snip, "actuator %s = switched { up: %s_up, down: %s_down }\n", name,
+               name, name);
+    sb_add(&js, ", \"snippet\": ");
+    js_str(&js, snip.b ? snip.b : "");
+    sb_add(&js, "}");
+    put_snippet(in, st, "identify", name, &snip, &js, NULL);
+    sb_free(&snip);
+    report_add(in, st, "identify", &js);
+    sb_free(&js);
+    return r;
+}
+
+/* ------------------------------------------------------- explain */
+
+static void fx_text(sbuf *s, const drl_fx *fx)
+{
+    sb_add(s, "effect(\"%s\", \"%s\"", drl_fx_name(fx->kind), drl_col_names[fx->channel]);
+    static const char *const u_slew[] = {"", "", "", "psi/s", "", "rpm/s"};
+    for (int i = 0; i < drl_fx_nparams(fx->kind); i++) {
+        sb_add(s, ", %s = ", drl_fx_param(fx->kind, i));
+        double x = fx->p[i];
+        const char *u = "";
+        int c = fx->channel;
+        switch (fx->kind) {
+        case DRL_FX_OFFSET:
+        case DRL_FX_DEADBAND: u = c == C_FEED || c == C_FEED_CMD || c == C_PROT ? " psi"
+                               : c == C_RPM || c == C_RPM_CMD ? " rpm"
+                               : c == C_ROP ? " ft/hr" : " in/rev"; break;
+        case DRL_FX_DELAY:
+        case DRL_FX_ASYM_LAG: u = " s"; break;
+        case DRL_FX_SLEW: u = c == C_FEED ? " psi/s" : " rpm/s"; break;
+        case DRL_FX_DROOP: u = " rpm/psi"; break;
+        case DRL_FX_WEAR: u = " ft^-1"; break;
+        case DRL_FX_ROCK_BAND: u = i < 2 ? " ft" : ""; break;
+        default: break;
+        }
+        (void)u_slew;
+        sb_num(s, x);
+        sb_add(s, "%s", u);
+    }
+    sb_add(s, ")");
+}
+
+static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"model", "data", "max_effects", "evals"};
+    ev_check_fields(in, st, rec, "explain", f, 4, "it takes model, data, max_effects and evals");
+    if (!ev_field(rec, "model") || !ev_field(rec, "data"))
+        ev_error(in, st, "explain %s: needs 'model' and 'data'", name);
+    const node *mat = ev_at(ev_field(rec, "model"), st);
+    const modelspec *ms = ev_want_obj(in, mat, ev_field(rec, "model"), O_MODEL,
+                                      "explain: 'model'");
+    const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "explain: 'data'");
+    drl_explain_opts o;
+    drl_explain_default(&o);
+    const value *v;
+    if ((v = ev_field(rec, "max_effects"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'max_effects'");
+        if (!(x >= 0 && x <= DRL_MODEL_MAXFX - ms->nfx && x == floor(x)))
+            ev_error(in, ev_at(v, st), "explain: 'max_effects' is a whole number "
+                     "from 0 to %d", DRL_MODEL_MAXFX - ms->nfx);
+        o.max_effects = ms->nfx + (int)x;
+    } else {
+        o.max_effects = ms->nfx + 3;
+    }
+    if ((v = ev_field(rec, "evals"))) {
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'evals'");
+        if (!(x >= 1 && x <= 1e6)) ev_error(in, ev_at(v, st), "explain: 'evals' from 1");
+        o.evals = (int)x;
+    }
+    o.interrupt = in->o->interrupt;
+    modelspec *after = ar_alloc(&in->a, sizeof *after);
+    if (!after) ev_error(in, st, "out of memory");
+    *after = *ms;
+    value r = rec_new(in, st, 4);
+    if (in->dry) {
+        rec_put(&r, "model", objv(O_MODEL, after, st), st);
+        value none = ev_nil();
+        none.k = V_LIST;
+        rec_put(&r, "found", none, st);
+        static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
+        rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
+        return r;
+    }
+    drl_model *md = model_build(in, st, ms);
+    drl_explain_result res;
+    drl_err e;
+    drl_status stt = drl_explain(md, m, &o, &res, &e);
+    if (!stt) {
+        after->nfx = md->nfx;
+        memcpy(after->fx, md->fx, sizeof after->fx);
+        for (int i = 0; i < res.nfree; i++) {
+            after->set[res.free_id[i]] = res.free_after[i];
+            after->setmask |= 1 << res.free_id[i];
+        }
+        after->nfree = 0; /* calibrated now */
+    }
+    free(md);
+    if (in->o->interrupt) *in->o->interrupt = 0;
+    if (stt) {
+        in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
+        ev_error(in, st, "explain %s: %s", name, e.msg);
+    }
+    ev_say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: %d "
+        "effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
+        res.nfx == 1 ? "" : "s");
+    sbuf js = {0}, fx = {0};
+    for (int i = 0; i < res.nfree; i++) {
+        sb_free(&fx);
+        free_text(&fx, res.free_id[i], res.free_before[i]);
+        sb_add(&fx, " -> ");
+        free_text(&fx, res.free_id[i], res.free_after[i]);
+        ev_say(in, "  free %s: %s", drl_free_name(res.free_id[i]), fx.b);
+    }
+    for (int i = 0; i < res.nfx; i++) {
+        sb_free(&fx);
+        fx_text(&fx, &res.fx[i]);
+        ev_say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
+    }
+    ev_say(in, "  %-8s %12s %12s %9s %9s %12s", "channel", "rmse before", "rmse after",
+        "fit % b", "fit % a", "noise floor");
+    sb_add(&js, "{\"name\": ");
+    js_str(&js, name);
+    sb_add(&js, ", \"samples\": %zu, \"candidates\": %d, \"channels\": {", m->n,
+           res.candidates);
+    value chans = rec_new(in, st, res.nch);
+    for (int i = 0; i < res.nch; i++) {
+        const drl_explain_chan *c = &res.ch[i];
+        char fb[16] = "-", fa[16] = "-"; /* a flat channel has no fit */
+        if (isfinite(c->fit_before)) snprintf(fb, sizeof fb, "%.2f", c->fit_before);
+        if (isfinite(c->fit_after)) snprintf(fa, sizeof fa, "%.2f", c->fit_after);
+        ev_say(in, "  %-8s %12.5g %12.5g %9s %9s %12.5g", drl_col_names[c->channel],
+            c->rmse_before, c->rmse_after, fb, fa, c->noise);
+        sb_add(&js, "%s\"%s\": {\"rmse_before\": ", i ? ", " : "", drl_col_names[c->channel]);
+        js_num(&js, c->rmse_before);
+        js_field(&js, "rmse_after", c->rmse_after);
+        js_field(&js, "fit_before", c->fit_before);
+        js_field(&js, "fit_after", c->fit_after);
+        js_field(&js, "noise", c->noise);
+        sb_add(&js, "}");
+        value ch = rec_new(in, st, 3);
+        rec_put(&ch, "rmse_before", sigv(c->rmse_before, c->channel), st);
+        rec_put(&ch, "rmse_after", sigv(c->rmse_after, c->channel), st);
+        rec_put(&ch, "noise", sigv(c->noise, c->channel), st);
+        rec_put(&chans, drl_col_names[c->channel], ch, st);
+    }
+    sb_add(&js, "},\n \"free\": {");
+    for (int i = 0; i < res.nfree; i++) {
+        sb_add(&js, "%s\"%s\": {\"before\": ", i ? ", " : "", drl_free_name(res.free_id[i]));
+        js_num(&js, res.free_before[i]);
+        js_field(&js, "after", res.free_after[i]);
+        sb_add(&js, "}");
+    }
+    sb_add(&js, "},\n \"effects\": [");
+    value found = ev_nil();
+    found.k = V_LIST;
+    found.items = ar_alloc(&in->a, (size_t)(res.nfx + 1) * sizeof(value));
+    if (!found.items) ev_error(in, st, "out of memory");
+    for (int i = 0; i < res.nfx; i++) {
+        const drl_fx *x = &res.fx[i];
+        sb_add(&js, "%s{\"name\": \"%s\", \"channel\": \"%s\", \"params\": {",
+               i ? ", " : "", drl_fx_name(x->kind), drl_col_names[x->channel]);
+        for (int p = 0; p < drl_fx_nparams(x->kind); p++) {
+            sb_add(&js, "%s\"%s\": ", p ? ", " : "", drl_fx_param(x->kind, p));
+            js_num(&js, x->p[p]);
+        }
+        sb_add(&js, "}, \"delta_bic\": ");
+        js_num(&js, res.dbic[i]);
+        sb_add(&js, "}");
+        char t[80];
+        snprintf(t, sizeof t, "%s on %s", drl_fx_name(x->kind), drl_col_names[x->channel]);
+        char *ts = ar_strndup(&in->a, t, strlen(t));
+        if (!ts) ev_error(in, st, "out of memory");
+        value sv = ev_nil();
+        sv.k = V_STR;
+        sv.s = ts;
+        sv.slen = (int)strlen(ts);
+        found.items[found.n++] = sv;
+    }
+    sb_add(&js, "],\n \"unexplained\": [");
+    for (int i = 0; i < res.nun; i++) {
+        const drl_unexplained *u = &res.un[i];
+        ev_say(in, "  %s on %s: %s", u->periodic ? "periodic" : "unexplained",
+            drl_col_names[u->channel], u->signature);
+        sb_add(&js, "%s{\"kind\": \"%s\", \"channel\": \"%s\", \"frequency\": ",
+               i ? ", " : "", u->periodic ? "periodic" : "unexplained",
+               drl_col_names[u->channel]);
+        js_num(&js, u->periodic ? u->freq : NAN);
+        js_field(&js, "excess", u->excess);
+        sb_add(&js, ", \"signature\": ");
+        js_str(&js, u->signature);
+        sb_add(&js, "}");
+    }
+    if (!res.nun) ev_say(in, "  nothing left above the noise floor");
+    /* the model with its effects, as .drl */
+    sbuf snip = {0};
+    sb_add(&snip, "# %s: the model of %s with the effects drl explain found\n",
+           name, st->f->name);
+    sb_add(&snip, "model %s = model { drill: %s, strata: %s, mode: \"%s\",\n",
+           name, ms->drill_name ? ms->drill_name : "DRILL",
+           ms->strata_name ? ms->strata_name : "STRATA",
+           ms->mode == DRL_REPLAY_COMMANDS ? "commands" : "actuators");
+    sb_add(&snip, "  from: ");
+    sb_num(&snip, ms->d0);
+    sb_add(&snip, " ft, ");
+    if (after->setmask) {
+        sb_add(&snip, "set: {");
+        int first = 1;
+        for (int id = 0; id < DRL_NFREE; id++) {
+            if (!(after->setmask & (1 << id))) continue;
+            sb_add(&snip, "%s %s: ", first ? "" : ",", drl_free_name(id));
+            free_text(&snip, id, after->set[id]);
+            first = 0;
+        }
+        sb_add(&snip, " },\n  ");
+    }
+    sb_add(&snip, "effects: [");
+    for (int i = 0; i < after->nfx; i++) {
+        sb_add(&snip, "%s\n    ", i ? "," : "");
+        fx_text(&snip, &after->fx[i]);
+    }
+    sb_add(&snip, "] }\n");
+    sb_add(&js, "],\n \"model\": ");
+    js_str(&js, snip.b ? snip.b : "");
+    sb_add(&js, "}");
+    put_snippet(in, st, "explain", name, &snip, &js, &fx);
+    sb_free(&snip);
+    sb_free(&fx);
+    report_add(in, st, "explain", &js);
+    sb_free(&js);
+    rec_put(&r, "model", objv(O_MODEL, after, st), st);
+    rec_put(&r, "found", found, st);
+    rec_put(&r, "channels", chans, st);
+    return r;
+}
+
+/* compare, identify and explain count for --json and the exit summary */
+static value counted(interp *in, value r, int which)
+{
+    if (!in->dry) in->meas_done[which]++;
+    return r;
+}
+
+static value s_data(interp *in, const stmt_args *a)
+{
+    return data_stmt(in, a->st, a->name, a->rec);
+}
+
+static value s_compare(interp *in, const stmt_args *a)
+{
+    return counted(in, compare_stmt(in, a->st, a->name, a->rec), 0);
+}
+
+static value s_identify(interp *in, const stmt_args *a)
+{
+    return counted(in, identify_stmt(in, a->st, a->name, a->rec), 1);
+}
+
+static value s_explain(interp *in, const stmt_args *a)
+{
+    return counted(in, explain_stmt(in, a->st, a->name, a->rec), 2);
+}
+
+static const builtin ms_builtins[] = {
+    {"column", "column(\"name\", scale = 1, offset = 0)",
+     "a log column mapped to a signal: signal = scale x cell + offset, with "
+     "the signal's unit on scale and offset", b_column},
+    {"effect", "effect(\"kind\", \"signal\", params...)",
+     "a block a model may lack: gain, offset, delay, slew_limit, deadband, "
+     "asymmetric_lag, droop, wear, rock_band", b_effect},
+    {"model", "model { drill, strata, mode = commands, from = 0 ft, effects }",
+     "a model to replay on a measured log: mode commands or actuators",
+     b_model},
+};
+
+static const stmt_def ms_stmts[] = {
+    {"data", NULL, 0, s_data},
+    {"compare", NULL, 0, s_compare},
+    {"identify", NULL, 0, s_identify},
+    {"explain", NULL, 0, s_explain},
+};
+
+const ev_lib ms_lib = {ms_builtins, EV_COUNT(ms_builtins),
+                       ms_stmts, EV_COUNT(ms_stmts)};

@@ -1,0 +1,1081 @@
+/* stmt_plot.c - the plot and report statements: figures of runs (signals
+ * against time or depth, runs overlaid, rock layers shaded), of models
+ * (step responses with rise and settling marked, Bode magnitude with the
+ * -3 dB point), of a model against a log (with the residual, and its
+ * correlations within their 99 % bands), of a tune's convergence; and an
+ * HTML page of runs with their figures inline.  gnuplot draws them
+ * through a pipe; without it the scripts are written and the run says so. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plot/drl_plot.h"
+#include "libs.h"
+
+/* a figure rendered: where it went */
+typedef struct {
+    char path[1024];     /* the image, or the script when not rendered */
+    int rendered;
+    int nseries, nbands;
+} figure;
+
+static const char *out_dir(interp *in) { return in->o->out_dir ? in->o->out_dir : "."; }
+
+/* the figure's script into memory, then to gnuplot or, without it, to a
+ * file; fills f and says what happened */
+static void render(interp *in, const node *st, const char *name, const drl_plot *p,
+                   drl_plot_format fmt, figure *fg, int quiet)
+{
+    const char *ext = fmt == DRL_PLOT_SVG ? "svg" : "png";
+    char img[1024];
+    snprintf(img, sizeof img, "%s/%s.%s", out_dir(in), name, ext);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *mf = open_memstream(&buf, &len);
+    if (!mf) ev_error(in, st, "out of memory");
+    drl_err e;
+    drl_status r = drl_plot_script(p, fmt, img, mf, &e);
+    fclose(mf);
+    if (r) {
+        free(buf);
+        ev_error(in, st, "plot %s: %s", name, e.msg);
+    }
+    memset(fg, 0, sizeof *fg);
+    for (int k = 0; k < p->npanel; k++) fg->nseries += p->panel[k].nser;
+    fg->nbands = p->nband;
+    char msg[600];
+    const char *gp = in->o->gnuplot ? in->o->gnuplot : "gnuplot";
+    int g = drl_gnuplot(gp, buf, len, msg, sizeof msg);
+    if (g == 0) {
+        snprintf(fg->path, sizeof fg->path, "%s", img);
+        fg->rendered = 1;
+        free(buf);
+        if (!quiet)
+            ev_say(in, "plot %s: %s (%d series, %d panel%s%s)", name, img,
+                   fg->nseries, p->npanel, p->npanel == 1 ? "" : "s",
+                   p->nband ? ", rock layers shaded" : "");
+        return;
+    }
+    if (g < 0) {
+        free(buf);
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "plot %s: %s", name, msg);
+    }
+    /* no gnuplot: the script, with its data, for whoever has one */
+    snprintf(fg->path, sizeof fg->path, "%s/%s.%s.gp", out_dir(in), name, ext);
+    FILE *f = fopen(fg->path, "w");
+    int bad = !f || fwrite(buf, 1, len, f) != len;
+    if (f && fclose(f)) bad = 1;
+    free(buf);
+    if (bad) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "plot %s: cannot write '%s': %s", name, fg->path,
+                 strerror(errno));
+    }
+    if (!quiet)
+        ev_say(in, "plot %s: gnuplot not found (%s): wrote %s; render it with "
+               "'gnuplot %s' (writes %s)", name, gp, fg->path, fg->path, img);
+}
+
+/* ------------------------------------------------------ run signals */
+
+/* the rows of a run inside a window: [*i0, *i1) */
+static void window_rows(const runres *r, const value *w, size_t *i0, size_t *i1)
+{
+    *i0 = 0;
+    *i1 = r->rec.n;
+    if (!w) return;
+    int col = w->b ? 1 : 0; /* canonical ft and s are the core's units */
+    size_t a = r->rec.n, b = 0;
+    for (size_t i = 0; i < r->rec.n; i++) {
+        double x = drl_row_get(&r->rec.rows[i], col);
+        if (x >= w->x && x <= w->hi) {
+            if (i < a) a = i;
+            b = i + 1;
+        }
+    }
+    if (a < b) {
+        *i0 = a;
+        *i1 = b;
+    } else {
+        *i0 = *i1 = 0;
+    }
+}
+
+static int col_of_x(interp *in, const value *x)
+{
+    if (!x || ev_sym_is(x, "time")) return 0;
+    if (ev_sym_is(x, "depth")) return 1;
+    ev_error(in, x->at, "plot: 'x' is time or depth");
+}
+
+/* a logged signal by its name in quotes: its drl_row column */
+static int signal_named(interp *in, const value *v, const node *st, const char *what)
+{
+    char b[32] = "";
+    if (v->k == V_STR) snprintf(b, sizeof b, "%.*s", v->slen, v->s);
+    int c = drl_col_index(b);
+    if (c < 1)
+        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot, rn, mode, mse)", what, b);
+    return c;
+}
+
+/* runs: [...] with signals: ["feed", ...]: every signal of every run */
+static value cross(interp *in, const node *st, const value *rv, const value *sv)
+{
+    if (rv->k != V_LIST || rv->n < 1)
+        ev_error(in, ev_at(rv, st), "plot: 'runs' is a list of runs");
+    if (!sv || sv->k != V_LIST || sv->n < 1)
+        ev_error(in, sv ? ev_at(sv, st) : st, "plot: 'runs' goes with 'signals', a "
+                 "list of signal names such as [\"feed\", \"prot\"]");
+    value l = ev_nil();
+    l.k = V_LIST;
+    l.items = ar_alloc(&in->a, (size_t)(rv->n * sv->n) * sizeof(value));
+    if (!l.items) ev_error(in, st, "out of memory");
+    for (int j = 0; j < sv->n; j++) {
+        int c = signal_named(in, &sv->items[j], st, "plot");
+        for (int i = 0; i < rv->n; i++) {
+            if (rv->items[i].k != V_RUN)
+                ev_error(in, ev_at(&rv->items[i], st), "plot: 'runs' holds runs");
+            value s = ev_nil();
+            s.k = V_SIGNAL;
+            s.run = rv->items[i].run;
+            s.col = c;
+            s.at = sv->items[j].at;
+            l.items[l.n++] = s;
+        }
+    }
+    l.at = rv->at;
+    return l;
+}
+
+/* a run that --only left out: its figures are skipped, as its asserts */
+static int left_out(interp *in, const runres *r, const char *what, const char *name)
+{
+    if (r->simulated || !in->o->only) return 0;
+    ev_say(in, "%s %s skipped: it draws run %.*s, which --only left out", what,
+           name, r->nlen, r->name);
+    return 1;
+}
+
+static int signals_plot(interp *in, const node *st, const char *name,
+                        const value *rec, drl_plot *p)
+{
+    const value *yv = ev_field(rec, "y");
+    value yx;
+    if (!yv) {
+        yx = cross(in, st, ev_field(rec, "runs"), ev_field(rec, "signals"));
+        yv = &yx;
+    }
+    value one;
+    const value *list;
+    int n;
+    if (yv->k == V_LIST) {
+        list = yv->items;
+        n = yv->n;
+    } else {
+        one = *yv;
+        list = &one;
+        n = 1;
+    }
+    if (n < 1) ev_error(in, ev_at(yv, st), "plot %s: 'y' is an empty list", name);
+    const value *xv = ev_field(rec, "x");
+    int xc = col_of_x(in, xv);
+    const value *wv = ev_field(rec, "window");
+    if (wv && wv->k != V_WINDOW)
+        ev_error(in, ev_at(wv, st), "plot: 'window' is depth a .. b or time a .. b");
+    /* one panel per unit; a series per signal */
+    dim pd[DRL_PLOT_MAXPANEL];
+    int nruns = 0, nsig = 0;
+    const runres *runs[16];
+    int cols[16];
+    for (int i = 0; i < n; i++) {
+        const value *s = &list[i];
+        if (s->k != V_SIGNAL) {
+            char b[64];
+            ev_error(in, ev_at(s, st), "plot: 'y' takes signals such as "
+                     "run.feed, found %s", ev_kindname(s, b, sizeof b));
+        }
+        int seen = 0;
+        for (int k = 0; k < nruns; k++) seen |= runs[k] == s->run;
+        if (!seen && nruns < 16) runs[nruns++] = s->run;
+        seen = 0;
+        for (int k = 0; k < nsig; k++) seen |= cols[k] == s->col;
+        if (!seen && nsig < 16) cols[nsig++] = s->col;
+    }
+    if (in->dry) return 0;
+    for (int i = 0; i < n; i++)
+        if (left_out(in, list[i].run, "plot", name)) return 1;
+    for (int i = 0; i < n; i++) {
+        const value *s = &list[i];
+        const runres *r = s->run;
+        if (r->absent & (1u << s->col))
+            ev_error(in, ev_at(s, st), "plot %s: the log %s has no column '%s'",
+                     name, r->file, drl_col_names[s->col]);
+        if (!r->simulated || r->rec.n == 0)
+            ev_error(in, ev_at(s, st), "plot %s: run %.*s has no rows to plot%s",
+                     name, r->nlen, r->name, r->simulated ? "" : " (it was not run)");
+        dim d = un_col_dim(s->col);
+        int k = 0;
+        while (k < p->npanel && !dim_eq(pd[k], d)) k++;
+        if (k == p->npanel) {
+            if (k == DRL_PLOT_MAXPANEL)
+                ev_error(in, ev_at(s, st), "plot %s: at most %d units (panels)",
+                         name, DRL_PLOT_MAXPANEL);
+            pd[k] = d;
+            char yl[64];
+            snprintf(yl, sizeof yl, "%s (%s)", drl_col_names[s->col],
+                     drl_col_units[s->col][0] ? drl_col_units[s->col] : "-");
+            drl_plot_panel_add(p, yl);
+        } else if (!strstr(p->panel[k].ylabel, drl_col_names[s->col])) {
+            /* two signals of one unit share a panel: name both */
+            char yl[64];
+            const char *u = strrchr(p->panel[k].ylabel, '(');
+            snprintf(yl, sizeof yl, "%.*s, %s %s", (int)(u - p->panel[k].ylabel - 1),
+                     p->panel[k].ylabel, drl_col_names[s->col], u);
+            snprintf(p->panel[k].ylabel, sizeof p->panel[k].ylabel, "%s", yl);
+        }
+        size_t i0, i1;
+        window_rows(r, wv, &i0, &i1);
+        if (i1 <= i0)
+            ev_error(in, ev_at(wv, st), "plot %s: run %.*s has no rows in the window",
+                     name, r->nlen, r->name);
+        char lab[80];
+        if (nruns > 1 && nsig > 1)
+            snprintf(lab, sizeof lab, "%.*s %s", r->nlen, r->name, drl_col_names[s->col]);
+        else if (nruns > 1)
+            snprintf(lab, sizeof lab, "%.*s", r->nlen, r->name);
+        else
+            snprintf(lab, sizeof lab, "%s", drl_col_names[s->col]);
+        const drl_row *rows = r->rec.rows + i0;
+        if (drl_plot_series_add(p, k, lab, (const double *)((const char *)rows +
+                                drl_col_offset[xc]), (const double *)((const char *)rows +
+                                drl_col_offset[s->col]), i1 - i0, DRL_ROW_STRIDE) < 0)
+            ev_error(in, ev_at(s, st), "plot %s: at most %d series a panel", name,
+                     DRL_PLOT_MAXSER);
+    }
+    snprintf(p->xlabel, sizeof p->xlabel, xc ? "depth (ft)" : "time (s)");
+    if (wv && (wv->b != 0) == (xc == 1)) {
+        p->xlo = wv->x;
+        p->xhi = wv->hi;
+    }
+    /* the rock layers of the first run with a stratigraphy, on depth */
+    const value *lv = ev_field(rec, "layers");
+    int layers = !lv || (lv->k == V_BOOL && lv->b);
+    if (lv && lv->k != V_BOOL)
+        ev_error(in, ev_at(lv, st), "plot: 'layers' is true or false");
+    const value *sv = ev_field(rec, "strata");
+    const drl_strata *sa = sv ? ev_want_obj(in, ev_at(sv, st), sv, O_STRATA,
+                                            "plot: 'strata'") : NULL;
+    for (int k = 0; !sa && k < nruns; k++) sa = runs[k]->strata;
+    if (xc == 1 && layers && sa) {
+        /* the layers the drawn depths cross, cut to them */
+        double dmin = INFINITY, dmax = -INFINITY;
+        for (int k = 0; k < p->npanel; k++)
+            for (int j = 0; j < p->panel[k].nser; j++) {
+                const drl_plot_series *s = &p->panel[k].ser[j];
+                for (size_t i = 0; i < s->n; i++) {
+                    double x = s->x[i * s->stride];
+                    if (x > dmax) dmax = x;
+                    if (x < dmin) dmin = x;
+                }
+            }
+        if (isfinite(p->xlo)) dmin = p->xlo;
+        if (isfinite(p->xhi)) dmax = p->xhi;
+        for (int i = 0; i < sa->n && p->nband < DRL_PLOT_MAXBAND; i++) {
+            double lo = sa->top[i], hi = i + 1 < sa->n ? sa->top[i + 1] : dmax;
+            if (lo < dmin) lo = dmin;
+            if (hi > dmax) hi = dmax;
+            if (!(hi > lo)) continue;
+            p->band[p->nband].lo = lo;
+            p->band[p->nband].hi = hi;
+            snprintf(p->band[p->nband].label, sizeof p->band[0].label, "%s",
+                     sa->rock[i].name);
+            p->nband++;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------- models: step, bode */
+
+typedef struct { const drl_tf *tf; char label[64]; } tfitem;
+
+static int tfs_of(interp *in, const node *st, const value *v, tfitem *out, int max)
+{
+    int n = 0;
+    int cnt = v->k == V_LIST ? v->n : 1;
+    for (int i = 0; i < cnt; i++) {
+        const value *x = v->k == V_LIST ? &v->items[i] : v;
+        const char *nm = x->at && x->at->k == N_NAME ? x->at->u.str.s : NULL;
+        int nl = nm ? x->at->u.str.len : 0;
+        if (x->k == V_OBJ && x->ok == O_TF && n < max) {
+            out[n].tf = x->obj;
+            snprintf(out[n].label, sizeof out[n].label, "%.*s", nl ? nl : 2, nl ? nm : "tf");
+            n++;
+        } else if (x->k == V_OBJ && x->ok == O_ACT && n + 2 <= max) {
+            const actspec *a = x->obj;
+            out[n].tf = &a->up;
+            snprintf(out[n].label, sizeof out[n].label, "%.*s increase", nl ? nl : 8,
+                     nl ? nm : "actuator");
+            n++;
+            if (a->kind != DRL_ACT_SINGLE) {
+                out[n].tf = &a->down;
+                snprintf(out[n].label, sizeof out[n].label, "%.*s decrease",
+                         nl ? nl : 8, nl ? nm : "actuator");
+                n++;
+            }
+        } else {
+            char b[64];
+            ev_error(in, ev_at(x, st), "plot: expected a transfer function or an "
+                     "actuator, found %s", ev_kindname(x, b, sizeof b));
+        }
+    }
+    return n;
+}
+
+/* an array for a figure: in the arena, so an error on the way loses
+ * nothing */
+static double *fig_array(interp *in, const node *st, size_t n)
+{
+    double *a = ar_alloc(&in->a, (n ? n : 1) * sizeof *a);
+    if (!a) ev_error(in, st, "out of memory");
+    return a;
+}
+
+static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
+{
+    tfitem t[8];
+    int n = tfs_of(in, st, v, t, 8);
+    drl_plot_panel_add(p, "response to a unit step (normalised)");
+    p->key = 1;
+    double tend = 0;
+    drl_stepinfo si[8];
+    for (int i = 0; i < n; i++) {
+        drl_err e;
+        if (drl_tf_stepinfo(t[i].tf, &si[i], &e))
+            ev_error(in, ev_at(v, st), "plot: %s: %s", t[i].label, e.msg);
+        double te = 1.5 * si[i].settle;
+        if (!(te > 0) || !isfinite(te)) te = 2000 * t[i].tf->ts;
+        if (te > tend) tend = te;
+    }
+    for (int i = 0; i < n; i++) {
+        const drl_tf *tf = t[i].tf;
+        size_t m = (size_t)ceil(tend / tf->ts) + 1;
+        if (m > 400000) m = 400000;
+        double *x = fig_array(in, st, m), *y = fig_array(in, st, m);
+        drl_lti s;
+        drl_err e;
+        if (drl_lti_init(&s, tf, &e)) ev_error(in, ev_at(v, st), "plot: %s", e.msg);
+        drl_lti_reset(&s, 0);
+        double g = drl_tf_dcgain(tf);
+        if (!(fabs(g) > 0)) g = 1;
+        for (size_t k = 0; k < m; k++) {
+            x[k] = (double)k * tf->ts;
+            y[k] = drl_lti_step(&s, 1.0) / g;
+        }
+        drl_plot_series_add(p, 0, t[i].label, x, y, m, 1);
+        if (p->nmark + 2 <= DRL_PLOT_MAXMARK) {
+            /* the rise ends at 90 %: mark it with the 10-90 % time */
+            double t90 = NAN;
+            for (size_t k = 0; k < m; k++)
+                if (y[k] >= 0.9) { t90 = x[k]; break; }
+            p->mark[p->nmark].x = t90;
+            p->mark[p->nmark].panel = 0;
+            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
+                     "%s: rise %.3g s", t[i].label, si[i].rise);
+            if (isfinite(t90)) p->nmark++;
+            p->mark[p->nmark].x = si[i].settle;
+            p->mark[p->nmark].panel = 0;
+            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
+                     "%s: settled (2 %%) %.3g s", t[i].label, si[i].settle);
+            if (isfinite(si[i].settle)) p->nmark++;
+        }
+    }
+    snprintf(p->xlabel, sizeof p->xlabel, "time (s)");
+}
+
+static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
+{
+    tfitem t[8];
+    int n = tfs_of(in, st, v, t, 8);
+    drl_plot_panel_add(p, "magnitude (dB)");
+    p->logx = 1;
+    p->key = 2;
+    const int m = 400;
+    for (int i = 0; i < n; i++) {
+        const drl_tf *tf = t[i].tf;
+        double fmax = 0.5 / tf->ts, fmin = fmax * 1e-5;
+        double *x = fig_array(in, st, m), *y = fig_array(in, st, m);
+        for (int k = 0; k < m; k++) {
+            x[k] = fmin * pow(fmax / fmin, (double)k / (m - 1)) * 0.999;
+            y[k] = 20 * log10(drl_tf_mag(tf, x[k]));
+        }
+        drl_plot_series_add(p, 0, t[i].label, x, y, (size_t)m, 1);
+        drl_stepinfo si;
+        drl_err e;
+        if (!drl_tf_stepinfo(tf, &si, &e) && isfinite(si.bw3db) &&
+            p->nmark < DRL_PLOT_MAXMARK) {
+            p->mark[p->nmark].x = si.bw3db;
+            p->mark[p->nmark].panel = 0;
+            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
+                     "%s: -3 dB at %.3g Hz", t[i].label, si.bw3db);
+            p->nmark++;
+        }
+        if (i == 0) {
+            p->panel[0].hline[0].y = 20 * log10(fabs(drl_tf_dcgain(tf))) - 3.0103;
+            snprintf(p->panel[0].hline[0].label, sizeof p->panel[0].hline[0].label,
+                     "-3 dB");
+            p->panel[0].nhline = 1;
+        }
+    }
+    snprintf(p->xlabel, sizeof p->xlabel, "frequency (Hz)");
+}
+
+/* ------------------------------------------- a model against a log */
+
+static int channel_of(interp *in, const value *rec, const node *st, const char *what)
+{
+    const value *c = ev_field(rec, "channel");
+    if (!c || c->k != V_STR)
+        ev_error(in, c ? ev_at(c, st) : st, "plot: '%s' needs channel: \"prot\" "
+                 "(a signal in quotes)", what);
+    char b[32];
+    snprintf(b, sizeof b, "%.*s", c->slen, c->s);
+    int col = drl_col_index(b);
+    if (col < 1 || col == 9 || col == 10)
+        ev_error(in, ev_at(c, st), "plot: no channel '%s' (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot, rn)", b);
+    return col;
+}
+
+static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *p,
+                         int correlation)
+{
+    const char *what = correlation ? "correlation" : "compare";
+    if (cv->k != V_REC)
+        ev_error(in, ev_at(cv, st), "plot: '%s' is { model, data, channel }", what);
+    int col = channel_of(in, cv, st, what);
+    if (in->dry) return;
+    const drl_meas *m;
+    float *sim = ms_simulate(in, st, ev_field(cv, "model"), ev_field(cv, "data"),
+                             col, &m);
+    const float *meas = drl_meas_series(m, col);
+    size_t n = m->n;
+    double *t = fig_array(in, st, n), *y = fig_array(in, st, n),
+           *ys = fig_array(in, st, n), *res = fig_array(in, st, n);
+    double mean = 0;
+    size_t nf = 0;
+    for (size_t i = 0; i < n; i++) {
+        t[i] = m->x0 + (double)i * m->dx;
+        y[i] = meas[i];
+        ys[i] = sim[i];
+        res[i] = y[i] - ys[i];
+        if (isfinite(res[i])) { mean += res[i]; nf++; }
+    }
+    free(sim);
+    const char *u = drl_col_units[col];
+    char yl[64];
+    snprintf(yl, sizeof yl, "%s (%s)", drl_col_names[col], u);
+    if (!correlation) {
+        drl_plot_panel_add(p, yl);
+        drl_plot_series_add(p, 0, "measured", t, y, n, 1);
+        drl_plot_series_add(p, 0, "simulated", t, ys, n, 1);
+        snprintf(yl, sizeof yl, "residual (%s)", u);
+        drl_plot_panel_add(p, yl);
+        drl_plot_series_add(p, 1, "measured - simulated", t, res, n, 1);
+        snprintf(p->xlabel, sizeof p->xlabel, m->by_depth ? "depth (ft)" : "time (s)");
+        return;
+    }
+    /* the residual's autocorrelation, and its cross-correlation with the
+     * log's inputs, over lags up to 5 s (150 of them, evenly spread), with
+     * the 99 % band of white noise */
+    if (nf < 20) ev_error(in, st, "plot: too few samples for correlations");
+    mean /= (double)nf;
+    for (size_t i = 0; i < n; i++) res[i] = isfinite(res[i]) ? res[i] - mean : 0;
+    size_t K = (size_t)floor(5.0 / m->dx);
+    if (K > n / 4) K = n / 4;
+    size_t ls = K / 150 ? K / 150 : 1, nl = K / ls;
+    K = nl * ls;
+    double var = 0;
+    for (size_t i = 0; i < n; i++) var += res[i] * res[i];
+    double band = 2.5758 / sqrt((double)n);
+    double *lag = fig_array(in, st, 2 * nl + 1), *ac = fig_array(in, st, nl + 1);
+    for (size_t q = 0; q <= nl; q++) {
+        size_t k = q * ls;
+        double s = 0;
+        for (size_t i = k; i < n; i++) s += res[i] * res[i - k];
+        ac[q] = var > 0 ? s / var : 0;
+    }
+    for (size_t q = 0; q <= 2 * nl; q++)
+        lag[q] = ((double)q - (double)nl) * (double)ls * m->dx;
+    /* the band as two dashed series, so the legend names it */
+    double *bx = fig_array(in, st, 2), *bu = fig_array(in, st, 2),
+           *bd = fig_array(in, st, 2);
+    bx[0] = -(double)K * m->dx;
+    bx[1] = (double)K * m->dx;
+    bu[0] = bu[1] = band;
+    bd[0] = bd[1] = -band;
+    drl_plot_panel_add(p, "residual autocorrelation");
+    int s0 = drl_plot_series_add(p, 0, "acf", lag + nl, ac, nl + 1, 1);
+    p->panel[0].ser[s0].impulses = 1;
+    s0 = drl_plot_series_add(p, 0, "99 % band", bx, bu, 2, 1);
+    p->panel[0].ser[s0].dashed = 1;
+    s0 = drl_plot_series_add(p, 0, "", bx, bd, 2, 1);
+    p->panel[0].ser[s0].dashed = 1;
+    static const int inputs[4] = {2, 4, 3, 5}; /* feed_cmd, rpm_cmd, feed, rpm */
+    for (int j = 0; j < 4 && p->npanel < 3; j++) {
+        const float *u_ = drl_meas_series(m, inputs[j]);
+        if (!u_ || inputs[j] == col) continue;
+        double um = 0, uv = 0;
+        for (size_t i = 0; i < n; i++) um += u_[i];
+        um /= (double)n;
+        for (size_t i = 0; i < n; i++) uv += (u_[i] - um) * (u_[i] - um);
+        double *cc = fig_array(in, st, 2 * nl + 1);
+        for (size_t q = 0; q <= 2 * nl; q++) {
+            long L = ((long)q - (long)nl) * (long)ls;
+            double s = 0;
+            for (size_t i = 0; i < n; i++) {
+                long jx = (long)i - L;
+                if (jx < 0 || jx >= (long)n) continue;
+                s += res[i] * (u_[jx] - um);
+            }
+            cc[q] = var > 0 && uv > 0 ? s / sqrt(var * uv) : 0;
+        }
+        char pl_[64];
+        snprintf(pl_, sizeof pl_, "x-corr. with %s", drl_col_names[inputs[j]]);
+        int k = drl_plot_panel_add(p, pl_);
+        int sj = drl_plot_series_add(p, k, drl_col_names[inputs[j]], lag, cc, 2 * nl + 1, 1);
+        p->panel[k].ser[sj].impulses = 1;
+        sj = drl_plot_series_add(p, k, "99 % band", bx, bu, 2, 1);
+        p->panel[k].ser[sj].dashed = 1;
+        sj = drl_plot_series_add(p, k, "", bx, bd, 2, 1);
+        p->panel[k].ser[sj].dashed = 1;
+    }
+    p->xlo = -(double)K * m->dx;
+    p->xhi = (double)K * m->dx;
+    snprintf(p->xlabel, sizeof p->xlabel, "lag (s)");
+}
+
+static void convergence_plot(interp *in, const node *st, const value *tv, drl_plot *p)
+{
+    const value *c = tv->k == V_REC ? ev_field(tv, "convergence") : NULL;
+    if (!c || c->k != V_LIST)
+        ev_error(in, ev_at(tv, st), "plot: 'convergence' takes a tune's result");
+    if (in->dry) return;
+    if (c->n < 1) ev_error(in, ev_at(tv, st), "plot: the tune has no convergence "
+                           "history");
+    double *x = fig_array(in, st, (size_t)c->n + 1), *y = fig_array(in, st, (size_t)c->n + 1);
+    int n = 0;
+    for (int i = 0; i < c->n; i++) {
+        x[n] = c->items[i].items[0].x;
+        y[n] = c->items[i].items[1].x;
+        n++;
+    }
+    /* the best so far is a staircase: hold each value to the next */
+    const value *ev = ev_field(tv, "evals");
+    if (ev && ev->k == V_NUM && ev->x > x[n - 1]) {
+        x[n] = ev->x;
+        y[n] = y[n - 1];
+        n++;
+    }
+    drl_plot_panel_add(p, "best cost");
+    p->panel[0].logy = 1;
+    drl_plot_series_add(p, 0, "tuned (best so far)", x, y, (size_t)n, 1);
+    const value *rc = ev_field(tv, "reference_cost");
+    if (rc && rc->k == V_NUM && rc->x > 0 && isfinite(rc->x)) {
+        p->panel[0].hline[0].y = rc->x;
+        snprintf(p->panel[0].hline[0].label, 48, "reference");
+        p->panel[0].nhline = 1;
+    }
+    snprintf(p->xlabel, sizeof p->xlabel, "evaluation");
+}
+
+/* ------------------------------------------------------- statements */
+
+static int formats_of(interp *in, const node *st, const value *v)
+{
+    if (!v) return 1;
+    int n = v->k == V_LIST ? v->n : 1, mask = 0;
+    for (int i = 0; i < n; i++) {
+        const value *x = v->k == V_LIST ? &v->items[i] : v;
+        if (x->k == V_STR && x->slen == 3 && !memcmp(x->s, "svg", 3)) mask |= 1;
+        else if (x->k == V_STR && x->slen == 3 && !memcmp(x->s, "png", 3)) mask |= 2;
+        else ev_error(in, ev_at(x, st), "plot: 'format' is \"svg\", \"png\" or both "
+                      "in a list");
+    }
+    return mask;
+}
+
+static value fig_value(interp *in, const node *st, const figure *fg, const char *title)
+{
+    value r = ev_nil();
+    r.k = V_REC;
+    r.items = ar_alloc(&in->a, 4 * sizeof(value));
+    r.keys = ar_alloc(&in->a, 4 * sizeof(char *));
+    r.klens = ar_alloc(&in->a, 4 * sizeof(int));
+    char *path = ar_strndup(&in->a, fg->path, strlen(fg->path));
+    char *t = ar_strndup(&in->a, title, strlen(title));
+    if (!r.items || !r.keys || !r.klens || !path || !t) ev_error(in, st, "out of memory");
+    static const char *const k[4] = {"file", "title", "series", "layers"};
+    value v[4] = {ev_nil(), ev_nil(), ev_num(fg->nseries, DIM_NONE),
+                  ev_num(fg->nbands, DIM_NONE)};
+    v[0].k = v[1].k = V_STR;
+    v[0].s = path;
+    v[0].slen = (int)strlen(path);
+    v[1].s = t;
+    v[1].slen = (int)strlen(t);
+    for (int i = 0; i < 4; i++) {
+        r.items[i] = v[i];
+        r.items[i].at = st;
+        r.keys[i] = k[i];
+        r.klens[i] = (int)strlen(k[i]);
+    }
+    r.n = 4;
+    return r;
+}
+
+static value plot_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"y", "x", "window", "layers", "strata", "title",
+                                    "format", "step", "bode", "compare",
+                                    "correlation", "convergence", "size", "runs",
+                                    "signals"};
+    ev_check_fields(in, st, rec, "plot", f, 15, "y (or runs and signals), x, "
+                    "window, layers, strata, title, format, size; or step, bode, "
+                    "compare, correlation, convergence");
+    static const char *const kinds[] = {"y", "step", "bode", "compare",
+                                        "correlation", "convergence", "runs"};
+    int kind = -1;
+    for (int i = 0; i < 7; i++)
+        if (ev_field(rec, kinds[i])) {
+            if (kind >= 0)
+                ev_error(in, ev_at(ev_field(rec, kinds[i]), st), "plot %s: give one "
+                         "of y, runs, step, bode, compare, correlation, convergence",
+                         name);
+            kind = i;
+        }
+    if (kind < 0)
+        ev_error(in, st, "plot %s: what to draw: y (signals), step, bode, compare, "
+                 "correlation or convergence", name);
+    if (kind == 6) kind = 0;
+    drl_plot *p = ar_alloc(&in->a, sizeof *p);
+    if (!p) ev_error(in, st, "out of memory");
+    drl_plot_init(p);
+    const value *tv = ev_field(rec, "title");
+    if (tv && tv->k != V_STR) ev_error(in, ev_at(tv, st), "plot: 'title' is a string");
+    snprintf(p->title, sizeof p->title, "%.*s", tv ? tv->slen : (int)strlen(name),
+             tv ? tv->s : name);
+    const value *sz = ev_field(rec, "size");
+    if (sz) {
+        if (sz->k != V_LIST || sz->n != 2 || sz->items[0].k != V_NUM ||
+            sz->items[1].k != V_NUM || !(sz->items[0].x >= 100) ||
+            !(sz->items[1].x >= 100) || sz->items[0].x > 10000 || sz->items[1].x > 10000)
+            ev_error(in, ev_at(sz, st), "plot: 'size' is [width, height] in pixels, "
+                     "100 to 10000");
+        p->width = (int)sz->items[0].x;
+        p->height = (int)sz->items[1].x;
+    }
+    int fm = formats_of(in, st, ev_field(rec, "format"));
+    const value *kv = ev_field(rec, kinds[kind]);
+    switch (kind) {
+    case 0:
+        if (signals_plot(in, st, name, rec, p)) return ev_nil();
+        break;
+    case 1: step_plot(in, st, kv, p); break;
+    case 2: bode_plot(in, st, kv, p); break;
+    case 3: compare_plot(in, st, kv, p, 0); break;
+    case 4: compare_plot(in, st, kv, p, 1); break;
+    default: convergence_plot(in, st, kv, p); break;
+    }
+    figure fg;
+    memset(&fg, 0, sizeof fg);
+    if (!in->dry) {
+        if (fm & 1) render(in, st, name, p, DRL_PLOT_SVG, &fg, 0);
+        figure f2;
+        if (fm & 2) render(in, st, name, p, DRL_PLOT_PNG, fm & 1 ? &f2 : &fg, 0);
+    }
+    return fig_value(in, st, &fg, p->title);
+}
+
+/* ------------------------------------------------------------ report */
+
+static void html_text(FILE *f, const char *s, size_t n)
+{
+    for (size_t i = 0; i < n && s[i]; i++) {
+        switch (s[i]) {
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '&': fputs("&amp;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(s[i], f);
+        }
+    }
+}
+
+/* an SVG file inline (its XML prolog dropped), or a PNG as a data URI */
+static int embed(FILE *f, const char *path)
+{
+    FILE *g = fopen(path, "rb");
+    if (!g) return -1;
+    size_t pl = strlen(path);
+    int png = pl > 4 && !strcmp(path + pl - 4, ".png");
+    if (png) fputs("<img alt=\"figure\" src=\"data:image/png;base64,", f);
+    static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    unsigned char buf[3 * 1024];
+    size_t n;
+    int started = png;
+    char line[4096];
+    if (png) {
+        while ((n = fread(buf, 1, sizeof buf, g)) > 0) {
+            for (size_t i = 0; i < n; i += 3) {
+                unsigned v = (unsigned)buf[i] << 16 | (i + 1 < n ? (unsigned)buf[i + 1] << 8 : 0) |
+                             (i + 2 < n ? buf[i + 2] : 0);
+                fputc(b64[v >> 18 & 63], f);
+                fputc(b64[v >> 12 & 63], f);
+                fputc(i + 1 < n ? b64[v >> 6 & 63] : '=', f);
+                fputc(i + 2 < n ? b64[v & 63] : '=', f);
+            }
+        }
+        fputs("\">\n", f);
+    } else {
+        while (fgets(line, sizeof line, g)) {
+            if (!started) {
+                char *s = strstr(line, "<svg");
+                if (!s) continue;
+                started = 1;
+                fputs(s, f);
+            } else {
+                fputs(line, f);
+            }
+        }
+    }
+    fclose(g);
+    return started ? 0 : -1;
+}
+
+static value report_stmt(interp *in, const node *st, const char *name, const value *rec)
+{
+    static const char *const f[] = {"runs", "title", "plots", "signals"};
+    ev_check_fields(in, st, rec, "report", f, 4, "runs, title, plots, signals");
+    const value *rv = ev_field(rec, "runs");
+    if (!rv || rv->k != V_LIST || rv->n < 1)
+        ev_error(in, rv ? ev_at(rv, st) : st, "report %s: 'runs' is a list of runs",
+                 name);
+    for (int i = 0; i < rv->n; i++)
+        if (rv->items[i].k != V_RUN)
+            ev_error(in, ev_at(&rv->items[i], st), "report: 'runs' holds runs");
+    const value *tv = ev_field(rec, "title");
+    if (tv && tv->k != V_STR) ev_error(in, ev_at(tv, st), "report: 'title' is a string");
+    const value *pv = ev_field(rec, "plots");
+    if (pv && pv->k != V_LIST)
+        ev_error(in, ev_at(pv, st), "report: 'plots' is a list of plots");
+    static const int dflt[] = {3, 7, 8, 5, 6}; /* feed, prot, rn, rpm, rop */
+    int sig[11], nsig = 5;
+    memcpy(sig, dflt, sizeof dflt);
+    const value *sv = ev_field(rec, "signals");
+    if (sv) {
+        if (sv->k != V_LIST || sv->n < 1 || sv->n > 11)
+            ev_error(in, ev_at(sv, st), "report: 'signals' is a list of signal names");
+        nsig = 0;
+        for (int i = 0; i < sv->n; i++)
+            sig[nsig++] = signal_named(in, &sv->items[i], st, "report");
+    }
+    if (in->dry) return ev_nil();
+    for (int i = 0; i < rv->n; i++)
+        if (left_out(in, rv->items[i].run, "report", name)) return ev_nil();
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s.html", out_dir(in), name);
+    /* the figures first: each signal against depth, every run overlaid */
+    figure figs[11];
+    int nfig = 0, rendered = 0;
+    for (int k = 0; k < nsig; k++) {
+        drl_plot *p = ar_alloc(&in->a, sizeof *p);
+        if (!p) ev_error(in, st, "out of memory");
+        drl_plot_init(p);
+        value ys = ev_nil();
+        ys.k = V_LIST;
+        ys.items = ar_alloc(&in->a, (size_t)rv->n * sizeof(value));
+        if (!ys.items) ev_error(in, st, "out of memory");
+        for (int i = 0; i < rv->n; i++) {
+            value s = ev_nil();
+            s.k = V_SIGNAL;
+            s.run = rv->items[i].run;
+            s.col = sig[k];
+            s.at = rv->items[i].at;
+            ys.items[ys.n++] = s;
+        }
+        ys.at = st;
+        /* against depth unless the runs stay put (a test in the air) */
+        int moves = 0;
+        for (int i = 0; i < rv->n; i++) {
+            const runres *r = rv->items[i].run;
+            if (r->rec.n && r->rec.rows[r->rec.n - 1].depth > r->rec.rows[0].depth + 1e-6)
+                moves = 1;
+        }
+        value x = ev_nil();
+        x.k = V_SYM;
+        x.s = moves ? "depth" : "time";
+        x.slen = (int)strlen(x.s);
+        value items[2] = {ys, x};
+        const char *keys[2] = {"y", "x"};
+        int kl[2] = {1, 1};
+        value r2 = ev_nil();
+        r2.k = V_REC;
+        r2.items = items;
+        r2.keys = keys;
+        r2.klens = kl;
+        r2.n = 2;
+        snprintf(p->title, sizeof p->title, "%s against %s", drl_col_names[sig[k]], x.s);
+        char fname[200];
+        snprintf(fname, sizeof fname, "%s_%s", name, drl_col_names[sig[k]]);
+        (void)signals_plot(in, st, fname, &r2, p);
+        render(in, st, fname, p, DRL_PLOT_SVG, &figs[nfig], 1);
+        rendered += figs[nfig].rendered;
+        nfig++;
+    }
+    FILE *h = fopen(path, "w");
+    if (!h) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "report %s: cannot write '%s': %s", name, path, strerror(errno));
+    }
+    const char *title = tv ? tv->s : name;
+    int tl = tv ? tv->slen : (int)strlen(name);
+    fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>", h);
+    html_text(h, title, (size_t)tl);
+    fputs("</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;"
+          "color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid "
+          "#bbb;padding:3px 8px;text-align:right}th{background:#eee}td:first-child,"
+          "th:first-child{text-align:left}figure{margin:1.5em 0}svg{max-width:100%;"
+          "height:auto}</style>\n</head><body>\n<h1>", h);
+    html_text(h, title, (size_t)tl);
+    fputs("</h1>\n<h2>Runs</h2>\n<table><tr><th>run</th><th>depth (ft)</th><th>time (s)"
+          "</th><th>mode switches</th><th>peak feed (psi)</th><th>peak prot (psi)</th>"
+          "<th>peak rn (in/rev)</th><th>peak rop (ft/hr)</th></tr>\n", h);
+    drl_window all = {0, -INFINITY, INFINITY};
+    for (int i = 0; i < rv->n; i++) {
+        const runres *r = rv->items[i].run;
+        fputs("<tr><td>", h);
+        html_text(h, r->name, (size_t)r->nlen);
+        fprintf(h, "</td><td>%.3f</td><td>%.2f</td><td>%d</td><td>%.0f</td><td>%.0f</td>"
+                "<td>%.3f</td><td>%.1f</td></tr>\n", r->depth_end, r->t_end, r->switches,
+                drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
+                drl_q_max(&r->rec, 8, all), drl_q_max(&r->rec, 6, all));
+    }
+    fputs("</table>\n", h);
+    /* the layers: each run's mean over the last 40 % of every layer */
+    for (int i = 0; i < rv->n; i++) {
+        const runres *r = rv->items[i].run;
+        const drl_strata *sa = r->strata;
+        if (!sa || !r->rec.n) continue;
+        fputs("<h3>", h);
+        html_text(h, r->name, (size_t)r->nlen);
+        fputs(": the tail of each layer (its last 40 %)</h3>\n<table><tr><th>layer</th>"
+              "<th>from (ft)</th><th>feed (psi)</th><th>rpm</th><th>prot (psi)</th>"
+              "<th>rn (in/rev)</th><th>rop (ft/hr)</th></tr>\n", h);
+        double dend = r->rec.rows[r->rec.n - 1].depth;
+        for (int l = 0; l < sa->n; l++) {
+            double lo = sa->top[l], hi = l + 1 < sa->n ? sa->top[l + 1] : dend;
+            if (!(hi > lo) || lo >= dend) continue;
+            if (hi > dend) hi = dend;
+            drl_window w = {1, lo + 0.6 * (hi - lo), hi};
+            fputs("<tr><td>", h);
+            html_text(h, sa->rock[l].name, sizeof sa->rock[l].name);
+            fprintf(h, "</td><td>%.2f</td><td>%.0f</td><td>%.1f</td><td>%.0f</td><td>%.3f"
+                    "</td><td>%.1f</td></tr>\n", lo, drl_q_mean(&r->rec, 3, w),
+                    drl_q_mean(&r->rec, 5, w), drl_q_mean(&r->rec, 7, w),
+                    drl_q_mean(&r->rec, 8, w), drl_q_mean(&r->rec, 6, w));
+        }
+        fputs("</table>\n", h);
+    }
+    fputs("<h2>Figures</h2>\n", h);
+    if (!rendered)
+        fprintf(h, "<p>gnuplot was not found: the figures' scripts are beside this page "
+                "(<code>%s_*.svg.gp</code>); <code>gnuplot FILE</code> draws each.</p>\n",
+                name);
+    int embedded = 0;
+    for (int k = 0; k < nfig; k++) {
+        if (!figs[k].rendered) continue;
+        fputs("<figure>\n", h);
+        if (embed(h, figs[k].path) == 0) embedded++;
+        fputs("</figure>\n", h);
+    }
+    for (int i = 0; pv && i < pv->n; i++) {
+        const value *pf = ev_field(&pv->items[i], "file");
+        if (!pf || pf->k != V_STR) continue;
+        char fp[1024];
+        snprintf(fp, sizeof fp, "%.*s", pf->slen, pf->s);
+        size_t fl = strlen(fp);
+        if (fl > 3 && !strcmp(fp + fl - 3, ".gp")) continue;
+        fputs("<figure>\n", h);
+        if (embed(h, fp) == 0) embedded++;
+        const value *pt = ev_field(&pv->items[i], "title");
+        if (pt && pt->k == V_STR) {
+            fputs("<figcaption>", h);
+            html_text(h, pt->s, (size_t)pt->slen);
+            fputs("</figcaption>\n", h);
+        }
+        fputs("</figure>\n", h);
+    }
+    fputs("<p><small>made by drl</small></p>\n</body></html>\n", h);
+    if (ferror(h) | fclose(h)) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "report %s: cannot write '%s'", name, path);
+    }
+    ev_say(in, "report %s: %s (%d run%s, %d figure%s inline)", name, path, rv->n,
+           rv->n == 1 ? "" : "s", embedded, embedded == 1 ? "" : "s");
+    figure fg;
+    memset(&fg, 0, sizeof fg);
+    snprintf(fg.path, sizeof fg.path, "%s", path);
+    fg.rendered = 1;
+    fg.nseries = embedded;
+    return fig_value(in, st, &fg, title);
+}
+
+/* ------------------------------------------------------- builtins */
+
+static value b_runs(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "runs", argc, argv, names, nlens, 0};
+    bi_done(&a, "no arguments");
+    int n = 0;
+    for (runres *r = in->runs; r; r = r->next) n += !r->replaced;
+    value l = ev_nil();
+    l.k = V_LIST;
+    l.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
+    if (!l.items) ev_error(in, call, "out of memory");
+    l.n = n;
+    int i = n;
+    for (runres *r = in->runs; r; r = r->next) {
+        if (r->replaced) continue;
+        value v = ev_nil();
+        v.k = V_RUN;
+        v.run = r;
+        v.at = call;
+        l.items[--i] = v;
+    }
+    return l;
+}
+
+static value b_load_log(interp *in, const node *call, int argc,
+                        const value *argv, const char *const *names,
+                        const int *nlens)
+{
+    bi_args a = {in, call, "load_log", argc, argv, names, nlens, 0};
+    int fi = bi_find(&a, "file", 0);
+    if (fi < 0 || argv[fi].k != V_STR)
+        ev_error(in, bi_where(&a, fi), "load_log: the first argument is the log's "
+                 "file in quotes");
+    int si = bi_find(&a, "strata", 1);
+    const drl_strata *sa = si >= 0 ? ev_want_obj(in, bi_where(&a, si), &argv[si],
+                                                 O_STRATA, "load_log: 'strata'") : NULL;
+    bi_done(&a, "file, strata");
+    char rel[1024];
+    snprintf(rel, sizeof rel, "%.*s", argv[fi].slen, argv[fi].s);
+    const char *path = ev_script_path(in, call, rel);
+    runres *rr = ar_alloc(&in->a, sizeof *rr);
+    if (!rr) ev_error(in, call, "out of memory");
+    /* named after the file: sec7_4.csv is run sec7_4 */
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    size_t bl = strcspn(b, ".");
+    char *nm = ar_strndup(&in->a, b, bl);
+    rr->name = nm;
+    rr->nlen = (int)bl;
+    rr->at = call;
+    rr->file = ar_strndup(&in->a, path, strlen(path));
+    rr->strata = sa;
+    rr->next = in->runs;
+    in->runs = rr;
+    value v = ev_nil();
+    v.k = V_RUN;
+    v.run = rr;
+    if (in->dry) return v;
+    /* which of the Core's columns the header has */
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        in->status = DRL_SCRIPT_NOINPUT;
+        ev_error(in, bi_where(&a, fi), "load_log: cannot read '%s': %s", path,
+                 strerror(errno));
+    }
+    char hdr[4096];
+    int got = fgets(hdr, sizeof hdr, f) != NULL;
+    fclose(f);
+    drl_meas_opts o;
+    drl_meas_opts_default(&o);
+    snprintf(o.index, sizeof o.index, "t");
+    unsigned have = 0;
+    drl_err e;
+    for (char *p = hdr, *q; got && p && *p; p = q) {
+        q = strchr(p, ',');
+        if (q) *q++ = 0;
+        p[strcspn(p, "\r\n")] = 0;
+        int c = drl_col_index(p);
+        if (c > 0 && !(have & (1u << c))) {
+            have |= 1u << c;
+            if (drl_meas_map(&o, p, c, 1, 0, &e)) ev_error(in, call, "load_log: %s", e.msg);
+        }
+        if (c == 0) have |= 1;
+    }
+    if (!(have & 1))
+        ev_error(in, bi_where(&a, fi), "load_log: %s:1: no 't' column (a run's "
+                 "log has t, depth, feed, ... in its header)", path);
+    measres *l = ar_alloc(&in->a, sizeof *l);
+    if (!l) ev_error(in, call, "out of memory");
+    l->next = in->logs;
+    in->logs = l;
+    if (drl_meas_read(&l->m, path, &o, &e)) {
+        in->status = e.code == DRL_EIO ? DRL_SCRIPT_NOINPUT : DRL_SCRIPT_ERROR;
+        ev_error(in, bi_where(&a, fi), "load_log: %s", e.msg);
+    }
+    const drl_meas *m = &l->m;
+    if (drl_rec_init(&rr->rec, m->n, &e)) ev_error(in, call, "load_log: %s", e.msg);
+    for (size_t i = 0; i < m->n; i++) {
+        drl_row *row = &rr->rec.rows[i];
+        double *d = (double *)row;
+        for (int c = 0; c < DRL_NCOLS; c++) d[c] = NAN;
+        row->t = m->x0 + (double)i * m->dx;
+        for (int k = 0; k < m->nch; k++)
+            *(double *)((char *)row + drl_col_offset[m->signal[k]]) = m->v[k][i];
+    }
+    rr->rec.n = m->n;
+    rr->absent = ~have & ((1u << DRL_NCOLS) - 1);
+    rr->simulated = 1;
+    rr->dt_log = m->dx;
+    rr->t_end = rr->rec.rows[m->n - 1].t;
+    rr->depth_end = (have & 2) ? rr->rec.rows[m->n - 1].depth : NAN;
+    if (have & (1u << 9)) {
+        for (size_t i = 1; i < m->n; i++)
+            rr->switches += rr->rec.rows[i].mode != rr->rec.rows[i - 1].mode;
+    }
+    return v;
+}
+
+static value s_plot(interp *in, const stmt_args *a)
+{
+    return plot_stmt(in, a->st, a->name, a->rec);
+}
+
+static value s_report(interp *in, const stmt_args *a)
+{
+    return report_stmt(in, a->st, a->name, a->rec);
+}
+
+static const builtin pl_builtins[] = {
+    {"runs", "runs()", "the script's runs so far, oldest first (for a report)",
+     b_runs},
+    {"load_log", "load_log(\"file.csv\", strata)",
+     "a run's CSV log read back as a run (its columns by the header's names), "
+     "to plot or report", b_load_log},
+};
+
+static const stmt_def pl_stmts[] = {
+    {"plot", NULL, 0, s_plot},
+    {"report", NULL, 0, s_report},
+};
+
+const ev_lib pl_lib = {pl_builtins, EV_COUNT(pl_builtins),
+                       pl_stmts, EV_COUNT(pl_stmts)};

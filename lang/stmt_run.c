@@ -1,0 +1,305 @@
+/* stmt_run.c - the run statement: a run record's core objects built and
+ * simulated, its log kept; and the set-up run, tune and field runs share */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "libs.h"
+
+/* the run log's sink: append, doubling the buffer; rows allocated here
+ * in the language layer, never by the core's step loop */
+typedef struct {
+    interp *in;
+    runres *rr;
+    int over;
+    int nomem;
+    int interrupted;
+} logctx;
+
+static int log_row(void *ctx, const drl_row *row)
+{
+    logctx *c = ctx;
+    drl_rec *r = &c->rr->rec;
+    if (c->in->o->interrupt && *c->in->o->interrupt) {
+        c->interrupted = 1;
+        return 1;
+    }
+    if (c->in->rows_total >= EV_MAXROWS) {
+        c->over = 1;
+        return 1;
+    }
+    if (r->n == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 4096;
+        drl_row *nr = realloc(r->rows, cap * sizeof *nr);
+        if (!nr) {
+            c->nomem = 1;
+            return 1;
+        }
+        r->rows = nr;
+        r->cap = cap;
+    }
+    c->in->rows_total++;
+    r->rows[r->n++] = *row;
+    return 0;
+}
+
+/* until: depth >= D | time >= T | both joined by 'or' */
+static void stop_of(interp *in, const node *n, double *depth, double *tmax,
+                    env_eval_fn ev, void *ctx)
+{
+    if (n->k == N_BIN && n->u.op.op == T_OR) {
+        stop_of(in, n->u.op.a, depth, tmax, ev, ctx);
+        stop_of(in, n->u.op.b, depth, tmax, ev, ctx);
+        return;
+    }
+    if (n->k == N_BIN && (n->u.op.op == T_GE || n->u.op.op == T_GT) &&
+        n->u.op.a->k == N_NAME) {
+        const node *l = n->u.op.a;
+        value v = ev(ctx, n->u.op.b);
+        if (l->u.str.len == 5 && !memcmp(l->u.str.s, "depth", 5)) {
+            *depth = ev_want_num(in, n->u.op.b, &v, DIM_FT, "until: depth");
+            return;
+        }
+        if (l->u.str.len == 4 && !memcmp(l->u.str.s, "time", 4)) {
+            *tmax = ev_want_num(in, n->u.op.b, &v, DIM_S, "until: time");
+            return;
+        }
+    }
+    ev_error(in, n, "until: expected 'depth >= D', 'time >= T', or both "
+             "joined by 'or'");
+}
+
+const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
+                            const char *what)
+{
+    if (v->k == V_OBJ && v->ok == O_SCHED) {
+        if (!dim_eq(v->d, DIM_RPM))
+            ev_error(in, v->at, "%s: 'rpm' schedule steps psi, not rpm", what);
+        return v->obj;
+    }
+    char w[64];
+    snprintf(w, sizeof w, "%s: 'rpm'", what);
+    cfg->rpm_set = ev_want_num(in, v->at, v, DIM_RPM, w) * 60.0;
+    return NULL;
+}
+
+void run_cfg(interp *in, const node *at, const value *rec,
+                const node *until, env_eval_fn ev, void *ctx, drl_simcfg *cfg,
+                const char *what)
+{
+    const value *v;
+    char w[64];
+    if ((v = ev_field(rec, "from"))) {
+        snprintf(w, sizeof w, "%s: 'from'", what);
+        cfg->d0 = ev_want_num(in, v->at, v, DIM_FT, w);
+    }
+    if ((v = ev_field(rec, "limit"))) {
+        snprintf(w, sizeof w, "%s: 'limit'", what);
+        cfg->t_max = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    if ((v = ev_field(rec, "dt"))) {
+        snprintf(w, sizeof w, "%s: 'dt'", what);
+        cfg->dt = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    double log = 0.01;
+    if ((v = ev_field(rec, "log"))) {
+        snprintf(w, sizeof w, "%s: 'log'", what);
+        log = ev_want_num(in, v->at, v, DIM_S, w);
+    }
+    if (until) {
+        double dstop = 0, tm = 0;
+        stop_of(in, until, &dstop, &tm, ev, ctx);
+        if (dstop > 0) cfg->depth_stop = dstop;
+        if (tm > 0) cfg->t_max = tm;
+    }
+    double r = log / cfg->dt;
+    if (!(r >= 0.5) || !isfinite(r))
+        ev_error(in, at, "%s: 'log' (%g s) is shorter than the plant step "
+                 "(%g s)", what, log, cfg->dt);
+    cfg->decim = (int)lround(r);
+}
+
+/* builds the core objects of a run record and simulates it (not in check
+ * mode); 'until' is analysed, not evaluated: depth >= D, time >= T */
+static runres *simulate(interp *in, const node *at, const char *name,
+                        int nlen, const value *rec, const node *until,
+                        env_eval_fn ev, void *ctx)
+{
+    runres *rr = ar_alloc(&in->a, sizeof *rr);
+    /* check mode validates every run on one scratch simulator */
+    drl_sim *sim = in->dry && in->scratch_sim ? in->scratch_sim
+                                              : ar_alloc(&in->a, sizeof *sim);
+    if (in->dry) in->scratch_sim = sim;
+    drl_ctl *ctl = ar_alloc(&in->a, sizeof *ctl);
+    drl_sched *feed1 = ar_alloc(&in->a, sizeof *feed1);
+    drl_sched *rpm1 = ar_alloc(&in->a, sizeof *rpm1);
+    if (!rr || !sim || !ctl || !feed1 || !rpm1)
+        ev_error(in, at, "out of memory");
+    rr->name = name;
+    rr->nlen = nlen;
+    rr->at = at;
+    in->nan_arg = 0;
+    rr->next = in->runs;
+    in->runs = rr;
+    static const char *const known[] = {"drill", "strata", "controller", "feed",
+                                        "rpm", "from", "until", "limit", "dt",
+                                        "log"};
+    for (int i = 0; i < rec->n; i++) {
+        int ok = 0;
+        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
+            if (rec->keys[i] && (int)strlen(known[k]) == rec->klens[i] &&
+                !memcmp(known[k], rec->keys[i], (size_t)rec->klens[i]))
+                ok = 1;
+        if (!ok)
+            ev_error(in, rec->items[i].at ? rec->items[i].at : at,
+                     "run: unknown field '%.*s' (a run takes drill, strata, "
+                     "controller or feed, rpm, from, until, limit, dt, log)",
+                     rec->klens[i], rec->keys[i] ? rec->keys[i] : "?");
+    }
+    const value *v;
+    if (!(v = ev_field(rec, "drill")))
+        ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
+    const void *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    if (!(v = ev_field(rec, "strata")))
+        ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
+    drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
+    drl_simcfg cfg;
+    drl_simcfg_default(&cfg);
+    cfg.t_max = 3600;
+    const value *cv = ev_field(rec, "controller");
+    const value *fv = ev_field(rec, "feed");
+    drl_ctl *pctl = NULL;
+    const drl_sched *fs = NULL, *rs = NULL;
+    if (cv && fv)
+        ev_error(in, fv->at, "run: give 'controller' or 'feed', not both");
+    if (cv) {
+        drl_ctlspec *cs = ev_want_obj(in, cv->at, cv, O_CTL, "run: 'controller'");
+        drl_err e;
+        bi_core(in, cv->at, "run", drl_ctl_init(ctl, &cs->rn, &cs->prot, &cs->p,
+                                             cs->logic, cs->bumpless, &e), &e);
+        pctl = ctl;
+    } else if (fv) {
+        if (fv->k == V_OBJ && fv->ok == O_SCHED) {
+            if (!dim_eq(fv->d, DIM_PSI))
+                ev_error(in, fv->at, "run: 'feed' schedule steps rpm, not psi");
+            fs = fv->obj;
+        } else {
+            double x = 0, w = ev_want_num(in, fv->at, fv, DIM_PSI, "run: 'feed'");
+            drl_err e;
+            bi_core(in, fv->at, "run", drl_sched_init(feed1, 0, &x, &w, 1, &e), &e);
+            fs = feed1;
+        }
+    } else {
+        ev_error(in, at, "run %.*s: needs 'controller' (closed loop) or 'feed' "
+                 "(open loop)", nlen, name);
+    }
+    if ((v = ev_field(rec, "rpm")))
+        rs = run_rpm_arg(in, v, &cfg, "run");
+    else
+        ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
+    run_cfg(in, at, rec, until, ev, ctx, &cfg, "run");
+    rr->dt_log = cfg.decim * cfg.dt;
+    rr->strata = st;
+    drl_err e;
+    /* the runtime drill, built into the simulator's own copy */
+    lp_drill_build(in, at, ds, &sim->drill);
+    bi_core(in, at, "run", drl_sim_init(sim, &cfg, &sim->drill, st, pctl, fs, rs,
+                                     &e), &e);
+    int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
+                                  !memcmp(in->o->only, name, (size_t)nlen));
+    if (in->o->only && picked) in->only_matched = 1;
+    if (in->nan_arg && !in->dry) { /* its set-up reads a run not simulated */
+        if (in->o->out) {
+            char line[200];
+            snprintf(line, sizeof line, "run %.*s: not simulated: its set-up "
+                     "reads a run that --only left out", nlen, name);
+            in->o->out(in->o->out_ctx, line);
+        }
+        return rr;
+    }
+    /* check mode builds and validates everything but does not simulate;
+     * --only NAME simulates that run alone */
+    if (in->dry || !picked) return rr;
+    /* the log is held for the queries: bound it before the run */
+    /* the log grows with the rows the run really makes (a run that stops
+     * early holds no more than it logged), within one budget for the
+     * whole script */
+    logctx lc = {in, rr, 0, 0, 0};
+    /* reserve what the time limit could need, up to 4 M rows: pages are
+     * only touched as rows come, and the log grows past that if needed */
+    size_t want = drl_sim_rows_needed(sim);
+    if (drl_rec_init(&rr->rec, want < 4000000 ? want : 4000000, &e)) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    }
+    /* a run that can only end on its time limit logs a known number of
+     * rows: refuse it before simulating, not when the budget runs out */
+    if (cfg.depth_stop <= 0 &&
+        drl_sim_rows_needed(sim) > EV_MAXROWS - in->rows_total)
+        lc.over = 1;
+    drl_status stt = lc.over ? DRL_OK : drl_sim_run(sim, NULL, log_row, &lc, &e);
+    if (lc.over)
+        ev_error(in, at, "run %.*s: the script's logs would pass %d million "
+                 "rows (one every %g s); raise 'log' or lower 'limit'", nlen,
+                 name, EV_MAXROWS / 1000000, rr->dt_log);
+    if (lc.interrupted) {
+        *in->o->interrupt = 0;
+        in->status = DRL_SCRIPT_STOPPED;
+        ev_error(in, at, "run %.*s: interrupted at t = %.2f s", nlen, name,
+                 rr->rec.n ? rr->rec.rows[rr->rec.n - 1].t : 0.0);
+    }
+    if (lc.nomem) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: out of memory for its log", nlen, name);
+    }
+    rr->simulated = 1;
+    rr->switches = pctl ? pctl->sup.switches : 0;
+    if (rr->rec.n) {
+        rr->t_end = rr->rec.rows[rr->rec.n - 1].t;
+        rr->depth_end = rr->rec.rows[rr->rec.n - 1].depth;
+    }
+    if (in->o->out_dir && rr->rec.n) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%.*s.csv", in->o->out_dir, nlen, name);
+        FILE *f = fopen(path, "w");
+        int bad = !f || drl_csv_header(f);
+        for (size_t i = 0; !bad && i < rr->rec.n; i++)
+            bad = drl_csv_row(f, &rr->rec.rows[i]);
+        if (f && fclose(f)) bad = 1;
+        if (bad) {
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, at, "run %.*s: cannot write '%s'", nlen, name, path);
+        }
+    }
+    if (stt) {
+        in->status = DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    }
+    return rr;
+}
+
+static value s_run(interp *in, const stmt_args *a)
+{
+    const node *rn = a->st->u.st.v;
+    for (int i = 0; i < rn->u.list.n; i++)
+        if (rn->u.list.it[i].v->k == N_WHEN)
+            ev_error(in, rn->u.list.it[i].v, "run %s: 'when' rules belong to "
+                     "field runs: add a 'driver'", a->name);
+    value v = ev_nil();
+    v.k = V_RUN;
+    v.run = simulate(in, a->st, a->name, a->nlen, a->rec, a->until, a->ev,
+                     a->ctx);
+    if (!in->dry && v.run->simulated) {
+        in->runs_done++;
+        ev_run_summary(in, v.run);
+    }
+    return v;
+}
+
+static const stmt_def run_stmts[] = {
+    {"run", NULL, 1, s_run},
+};
+
+const ev_lib run_lib = {NULL, 0, run_stmts, EV_COUNT(run_stmts)};

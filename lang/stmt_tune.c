@@ -1,0 +1,947 @@
+/* stmt_tune.c - the tune statement: reads its record, builds the tuner and
+ * its scenarios, searches, reports (text, a .drl snippet, JSON) and binds
+ * the result to the statement's name. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "libs.h"
+
+static const char *const known_fields[] = {
+    "controller", "vary", "cost", "limits", "constraints", "penalty",
+    "window", "drill", "strata", "rpm", "from", "limit", "dt", "log",
+    "combine", "held_out", "reference", "algorithm", "global", "global_evals", "local",
+    "evals", "time", "xtol", "ftol", "step", "seed", "scorecard"};
+#define NKNOWN (EV_COUNT(known_fields))
+
+/* ------------------------------------------------ units of parameters */
+
+/* the language's dimension of a core unit, and the factor from the
+ * language's canonical value to the core's */
+static dim unit_dim(const char *u, double *to_core)
+{
+    *to_core = 1;
+    if (!strcmp(u, "psi")) return DIM_PSI;
+    if (!strcmp(u, "s")) return DIM_S;
+    if (!strcmp(u, "in/rev")) {
+        *to_core = 12.0;
+        return DIM_INREV;
+    }
+    return DIM_NONE;
+}
+
+static double to_core(interp *in, const node *at, double x, dim d,
+                      const char *unit, const char *what)
+{
+    double f;
+    dim want = unit_dim(unit, &f);
+    value v = ev_num(x, d);
+    return ev_want_num(in, at, &v, want, what) * f;
+}
+
+static double whole(interp *in, const value *v, double lo, const char *what)
+{
+    double x = ev_want_num(in, v->at, v, DIM_NONE, what);
+    if (!(x >= lo) || x != floor(x) || x > 1e9)
+        ev_error(in, v->at, "%s: expected a whole number from %g, found %g",
+                 what, lo, x);
+    return x;
+}
+
+/* a value or a list of values, as a list */
+static void as_list(const value *v, const value **items, int *n)
+{
+    if (v->k == V_LIST) {
+        *items = v->items;
+        *n = v->n;
+    } else {
+        *items = v;
+        *n = 1;
+    }
+}
+
+
+static void js_cost(sbuf *s, const drl_costval *v, const drl_costcfg *c)
+{
+    sb_add(s, "{\"total\": ");
+    js_num(s, v->total);
+    for (int i = 0; i < DRL_NTERMS; i++) {
+        sb_add(s, ", \"%s\": ", drl_term_name(i));
+        js_num(s, v->term[i]);
+        sb_add(s, ", \"%s_weighted\": ", drl_term_name(i));
+        js_num(s, v->term[i] * c->w[i]);
+    }
+    sb_add(s, ", \"diverged\": %s, \"incomplete\": %s}",
+           v->diverged ? "true" : "false", v->incomplete ? "true" : "false");
+}
+
+/* ----------------------------------------------------- the snippet */
+
+static void snip_piv(sbuf *s, const char *name, const char *loop,
+                     const drl_pivcfg *c)
+{
+    static const char *const aw[] = {"none", "clamp", "backcalc",
+                                     "conditional"};
+    const struct { const char *k; double x; const char *u; } f[] = {
+        {"kp", c->kp, ""}, {"ki", c->ki, ""}, {"kv", c->kv, ""},
+        {"k", c->k, ""}, {"tau", c->tau, " s"}, {"ts", c->ts, " s"},
+        {"umin", c->umin, " psi"}, {"umax", c->umax, " psi"},
+        {"imin", c->imin, " psi"}, {"imax", c->imax, " psi"},
+        {"preload", c->preload, " psi"}, {"vmax", c->vmax, " psi"},
+        {"tt", c->tt, " s"}, {"band", c->cond_band, ""}};
+    sb_add(s, "piv %s_%s = piv(", name, loop);
+    for (size_t i = 0; i < sizeof f / sizeof f[0]; i++) {
+        if (!isfinite(f[i].x)) continue; /* band: none */
+        sb_add(s, "%s%s = ", i == 0 ? "" : i % 4 == 0 ? ",\n    " : ", ", f[i].k);
+        sb_num(s, f[i].x);
+        sb_add(s, "%s", f[i].u);
+    }
+    sb_add(s, ", antiwindup = %s, ki_per_sample = %s)\n", aw[c->aw],
+           c->ki_per_sample ? "true" : "false");
+}
+
+static void snippet(sbuf *s, const char *name, const char *from,
+                    const drl_ctlspec *c, const char *head)
+{
+    sb_add(s, "# %s: %s\n", name, head);
+    sb_add(s, "# tuned by drl from %s; load it with use \"./%s.drl\"\n", from,
+           name);
+    snip_piv(s, name, "rn", &c->rn);
+    snip_piv(s, name, "prot", &c->prot);
+    sb_add(s, "presets %s_presets = presets { rn_max: ", name);
+    sb_num(s, c->p.rn_max);
+    sb_add(s, " in/rev, rn_set: ");
+    sb_num(s, c->p.rn_set);
+    sb_add(s, " in/rev,\n    pr_max: ");
+    sb_num(s, c->p.pr_max);
+    sb_add(s, " psi, pr_set: ");
+    sb_num(s, c->p.pr_set);
+    sb_add(s, " psi }\n");
+    sb_add(s, "controller %s = rn_prot { rn: %s_rn, prot: %s_prot, presets: "
+           "%s_presets,\n    logic: %s, bumpless: %s }\n", name, name, name,
+           name, c->logic == DRL_LOGIC_SEC74 ? "section_7_4" : "plain",
+           c->bumpless ? "true" : "false");
+}
+
+/* ------------------------------------------------------ the report */
+
+typedef struct {
+    const char *name;
+    double lo, hi, start, tuned;
+    int log, clamped;
+    const char *unit;
+} varinfo;
+
+static const char *claim_word(int pass) { return pass ? "pass" : "FAIL"; }
+
+static double pct(double before, double after)
+{
+    return before != 0 ? 100.0 * (after - before) / fabs(before) : 0;
+}
+
+static void write_json(interp *in, const node *st)
+{
+    const char *path = in->o->json_path;
+    if (!path) return;
+    FILE *f = fopen(path, "w");
+    int bad = !f || fputs("{\"tunes\": [\n", f) < 0;
+    for (int i = 0; !bad && i < in->ntune_json; i++)
+        bad = fputs(in->tune_json[i], f) < 0 ||
+              fputs(i + 1 < in->ntune_json ? ",\n" : "\n", f) < 0;
+    if (!bad) bad = fputs("]}\n", f) < 0;
+    if (f && fclose(f)) bad = 1;
+    if (bad) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "tune: cannot write the JSON report '%s'", path);
+    }
+}
+
+/* ------------------------------------------------- the statement */
+
+/* the search's convergence: each new best, with its evaluation and time */
+typedef struct {
+    interp *in;
+    const char *name;
+    double (*pt)[3];  /* evaluation, best cost, s */
+    int n, cap;
+} progctx;
+
+static void on_progress(void *ctx, const drl_opt_progress *p)
+{
+    progctx *c = ctx;
+    if (c->n == 0 || p->best < c->pt[c->n - 1][1]) {
+        if (c->n == c->cap) {
+            int cap = c->cap ? 2 * c->cap : 64;
+            void *np = realloc(c->pt, (size_t)cap * sizeof *c->pt);
+            if (np) {
+                c->pt = np;
+                c->cap = cap;
+            }
+        }
+        if (c->n < c->cap) {
+            c->pt[c->n][0] = (double)p->evals;
+            c->pt[c->n][1] = p->best;
+            c->pt[c->n][2] = p->elapsed;
+            c->n++;
+        }
+    }
+    if (c->in->o->progress)
+        c->in->o->progress(c->in->o->progress_ctx, c->name, p);
+}
+
+/* every resource the statement holds, freed before any error unwinds */
+typedef struct {
+    drl_tuner *t, *ho;
+    drl_drill *dr;  /* in the arena: a failed build unwinds with nothing
+                       to free */
+    sbuf js, snip;
+    progctx pc;
+} owned;
+
+static void release(owned *o)
+{
+    if (o->t) drl_tuner_free(o->t);
+    if (o->ho) drl_tuner_free(o->ho);
+    free(o->t);
+    free(o->ho);
+    free(o->pc.pt);
+    free(o->js.b);
+    free(o->snip.b);
+    memset(o, 0, sizeof *o);
+}
+
+static void fail(interp *in, owned *o, const node *at, drl_status st,
+                 const drl_err *e)
+{
+    release(o);
+    if (st == DRL_ENOMEM) in->status = DRL_SCRIPT_INTERNAL;
+    ev_error(in, at, "tune: %s", e->msg);
+}
+
+/* every drill, strata and rpm value of the set has the right kind (before
+ * anything is allocated: these errors unwind) */
+static void check_set(interp *in, const node *at, const value *drills, int nd,
+                      const value *strata, int ns, const value *rpms, int nr)
+{
+    for (int d = 0; d < nd; d++)
+        ev_want_obj(in, ev_at(&drills[d], at), &drills[d], O_DRILL,
+                    "tune: 'drill'");
+    for (int s = 0; s < ns; s++)
+        ev_want_obj(in, ev_at(&strata[s], at), &strata[s], O_STRATA,
+                    "tune: 'strata'");
+    for (int r = 0; r < nr; r++) {
+        drl_simcfg cfg;
+        drl_simcfg_default(&cfg);
+        run_rpm_arg(in, &rpms[r], &cfg, "tune");
+    }
+}
+
+/* the scenarios: every drill x every strata x every rpm */
+static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
+                          const value *drills, int nd, const value *strata,
+                          int ns, const value *rpms, int nr,
+                          const drl_simcfg *base)
+{
+    drl_err e;
+    for (int d = 0; d < nd; d++) {
+        lp_drill_build(in, ev_at(&drills[d], at), drills[d].obj, o->dr);
+        for (int s = 0; s < ns; s++)
+            for (int r = 0; r < nr; r++) {
+                drl_simcfg cfg = *base;
+                const drl_sched *rs = run_rpm_arg(in, &rpms[r], &cfg, "tune");
+                drl_status st = drl_tuner_scenario(t, &cfg, o->dr, strata[s].obj,
+                                                   rs, &e);
+                if (st) fail(in, o, ev_at(&strata[s], at), st, &e);
+            }
+    }
+}
+
+static value tune_stmt(interp *in, const node *st, const char *tname,
+                        const value *rec, const node *until, env_eval_fn ev,
+                        void *ctx)
+{
+    const char *name = tname;
+    ev_check_fields(in, st, rec, "tune", known_fields, NKNOWN,
+                    "the fields are listed under 'tune' in lang/reference.md "
+                    "and drl(5)");
+    const value *v;
+    /* the start */
+    if (!(v = ev_field(rec, "controller")))
+        ev_error(in, st, "tune %s: needs 'controller', the starting point "
+                 "(its other parameters stay as they are)", name);
+    const drl_ctlspec *start = ev_want_obj(in, ev_at(v, st), v, O_CTL,
+                                           "tune: 'controller'");
+    const node *ctl_at = ev_at(v, st);
+    char from_name[160];
+    if (ctl_at->k == N_NAME)
+        snprintf(from_name, sizeof from_name, "'%.*s'", ctl_at->u.str.len,
+                 ctl_at->u.str.s);
+    else
+        snprintf(from_name, sizeof from_name, "the controller at %s:%d",
+                 ctl_at->f->name, ctl_at->line);
+
+    /* the cost */
+    drl_costcfg cc;
+    drl_costcfg_default(&cc);
+    if ((v = ev_field(rec, "cost"))) {
+        if (v->k != V_REC || v->tkeys)
+            ev_error(in, ev_at(v, st), "tune: 'cost' is a record of weights, "
+                     "as in '{ iae: 1, rn_peak: 0.5 }'");
+        memset(cc.w, 0, sizeof cc.w);
+        for (int i = 0; i < v->n; i++) {
+            const value *w = &v->items[i];
+            int term = drl_term_find(v->keys[i], (size_t)v->klens[i]);
+            if (term < 0)
+                ev_error(in, ev_at(w, st), "tune: no cost term '%.*s' (the "
+                         "terms are iae, ise, itae, rn_peak, prot_over and "
+                         "time)", v->klens[i], v->keys[i]);
+            double x = ev_want_num(in, ev_at(w, st), w, DIM_NONE, "tune: a cost weight");
+            if (!(x >= 0) || !isfinite(x))
+                ev_error(in, ev_at(w, st), "tune: a cost weight must be zero "
+                         "or positive, found %g", x);
+            cc.w[term] = x;
+        }
+    }
+    /* hard limits: prot <= pr_max + 100 psi (S18 with the thesis' presets),
+     * rn <= 2 rn_set, feed <= the controller's command limit */
+    cc.limit[DRL_LIM_PROT] = start->p.pr_max + 100;
+    cc.limit[DRL_LIM_RN] = 2 * start->p.rn_set;
+    cc.limit[DRL_LIM_FEED] = start->rn.umax > start->prot.umax ? start->rn.umax
+                                                                : start->prot.umax;
+    if ((v = ev_field(rec, "limits"))) {
+        if (v->k != V_REC || v->tkeys)
+            ev_error(in, ev_at(v, st), "tune: 'limits' is a record, as in "
+                     "'{ prot: 3300 psi, rn: 1 in/rev, feed: 3000 psi }'");
+        for (int i = 0; i < v->n; i++) {
+            const value *w = &v->items[i];
+            int l = -1;
+            for (int k = 0; k < DRL_NLIMS; k++)
+                if ((int)strlen(drl_limit_name(k)) == v->klens[i] &&
+                    !memcmp(drl_limit_name(k), v->keys[i], (size_t)v->klens[i]))
+                    l = k;
+            if (l < 0)
+                ev_error(in, ev_at(w, st), "tune: no limit '%.*s' (the limits "
+                         "are prot, rn and feed)", v->klens[i], v->keys[i]);
+            if (ev_sym_is(w, "none")) {
+                cc.limit[l] = 0;
+                continue;
+            }
+            char what[40];
+            snprintf(what, sizeof what, "tune: limit '%s'", drl_limit_name(l));
+            double x = to_core(in, ev_at(w, st), w->k == V_NUM ? w->x : NAN,
+                               w->k == V_NUM ? w->d : DIM_NONE,
+                               l == DRL_LIM_RN ? "in/rev" : "psi", what);
+            if (w->k != V_NUM || !(x > 0) || !isfinite(x))
+                ev_error(in, ev_at(w, st), "%s: expected a positive quantity "
+                         "or none", what);
+            cc.limit[l] = x;
+        }
+    }
+    if ((v = ev_field(rec, "constraints"))) {
+        if (ev_sym_is(v, "nlopt")) cc.nlopt_constraints = 1;
+        else if (!ev_sym_is(v, "penalty"))
+            ev_error(in, ev_at(v, st), "tune: 'constraints' is penalty (a "
+                     "cost added per unit of violation) or nlopt (NLopt's "
+                     "own constraint handling)");
+    }
+    if ((v = ev_field(rec, "penalty"))) {
+        cc.penalty = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "tune: 'penalty'");
+        if (!(cc.penalty >= 0) || !isfinite(cc.penalty))
+            ev_error(in, ev_at(v, st), "tune: 'penalty' must be zero or positive");
+    }
+    if ((v = ev_field(rec, "window"))) {
+        if (v->k != V_WINDOW)
+            ev_error(in, ev_at(v, st), "tune: 'window' is a window such as "
+                     "'time 2 s .. 600 s' or 'depth 0.5 ft .. 5 ft'");
+        cc.window = 1;
+        cc.window_depth = v->b;
+        cc.win_lo = v->x;
+        cc.win_hi = v->hi;
+    }
+    if ((v = ev_field(rec, "combine"))) {
+        if (ev_sym_is(v, "worst")) cc.worst = 1;
+        else if (!(v->k == V_BUILTIN && !strcmp(v->bi->name, "mean")))
+            ev_error(in, ev_at(v, st), "tune: 'combine' is mean or worst");
+    }
+    int any = 0;
+    for (int i = 0; i < DRL_NTERMS; i++) any |= cc.w[i] > 0;
+    if (!any)
+        ev_error(in, ev_field(rec, "cost") ? ev_at(ev_field(rec, "cost"), st) : st,
+                 "tune: the cost has no term with a positive weight");
+
+    /* the search */
+    drl_opt_cfg oc;
+    drl_opt_default(&oc);
+    oc.max_evals = 500;
+    oc.global_evals = 500;
+    drl_err e;
+    static const char *const algs[3] = {"algorithm", "global", "local"};
+    char *dst[3] = {oc.algorithm, oc.global, oc.local};
+    for (int k = 0; k < 3; k++) {
+        if (!(v = ev_field(rec, algs[k]))) continue;
+        if (v->k != V_STR)
+            ev_error(in, ev_at(v, st), "tune: '%s' is an NLopt algorithm's "
+                     "name in quotes, as in \"LN_SBPLX\"", algs[k]);
+        if (v->slen >= 31)
+            ev_error(in, ev_at(v, st), "tune: unknown NLopt algorithm '%.*s'",
+                     v->slen, v->s);
+        char nm[32];
+        snprintf(nm, sizeof nm, "%.*s", v->slen, v->s);
+        int ncon = 0;
+        for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints && k == 0; l++)
+            ncon += cc.limit[l] > 0;
+        if (drl_opt_algorithm_check(nm, k == 1, ncon, &e))
+            ev_error(in, ev_at(v, st), "tune: %s", e.msg);
+        if (k == 2 && strncmp(nm + (strncmp(nm, "NLOPT_", 6) ? 0 : 6), "LN", 2))
+            ev_error(in, ev_at(v, st), "tune: 'local' is an LN_ algorithm");
+        memcpy(dst[k], nm, sizeof nm);
+    }
+    if (oc.local[0] && !drl_opt_uses_local(oc.algorithm) &&
+        !(oc.global[0] && drl_opt_uses_local(oc.global)))
+        ev_error(in, ev_at(ev_field(rec, "local"), st), "tune: 'local' is the "
+                 "sub-optimiser of AUGLAG or MLSL, and neither runs here");
+    if ((v = ev_field(rec, "evals"))) oc.max_evals = (long)whole(in, v, 1, "tune: 'evals'");
+    if ((v = ev_field(rec, "global_evals")))
+        oc.global_evals = (long)whole(in, v, 1, "tune: 'global_evals'");
+    if ((v = ev_field(rec, "seed"))) oc.seed = (unsigned long)whole(in, v, 0, "tune: 'seed'");
+    if ((v = ev_field(rec, "time"))) {
+        oc.max_time = ev_want_num(in, ev_at(v, st), v, DIM_S, "tune: 'time'");
+        if (!(oc.max_time > 0) || !isfinite(oc.max_time))
+            ev_error(in, ev_at(v, st), "tune: 'time' must be positive");
+    }
+    static const char *const tols[3] = {"xtol", "ftol", "step"};
+    double *tv[3] = {&oc.xtol_rel, &oc.ftol_rel, &oc.step};
+    for (int k = 0; k < 3; k++) {
+        if (!(v = ev_field(rec, tols[k]))) continue;
+        char what[32];
+        snprintf(what, sizeof what, "tune: '%s'", tols[k]);
+        double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, what);
+        if (k < 2 ? !(x >= 0 && x < 1) : !(x > 0 && x <= 1))
+            ev_error(in, ev_at(v, st), "%s: expected a fraction %s, found %g",
+                     what, k < 2 ? "from 0 up to 1" : "in (0, 1]", x);
+        *tv[k] = x;
+    }
+    if (cc.nlopt_constraints && oc.global[0]) {
+        const char *g = oc.global + (strncmp(oc.global, "NLOPT_", 6) ? 0 : 6);
+        if (strcmp(g, "GN_ISRES") && strcmp(g, "GN_ORIG_DIRECT") &&
+            strcmp(g, "GN_ORIG_DIRECT_L"))
+            ev_error(in, ev_at(ev_field(rec, "global"), st),
+                     "tune: with constraints: nlopt the global pass needs an "
+                     "algorithm that takes constraints (GN_ISRES, "
+                     "GN_ORIG_DIRECT, GN_ORIG_DIRECT_L)");
+    }
+    int scorecard = 1;
+    if ((v = ev_field(rec, "scorecard"))) {
+        if (v->k != V_BOOL)
+            ev_error(in, ev_at(v, st), "tune: 'scorecard' is true or false");
+        scorecard = v->b;
+    }
+
+    const drl_ctlspec *ref = NULL;
+    const node *ref_at = st;
+    char ref_name[120] = "controller";
+    if ((v = ev_field(rec, "reference"))) {
+        ref = ev_want_obj(in, ev_at(v, st), v, O_CTL, "tune: 'reference'");
+        ref_at = ev_at(v, st);
+        if (ref_at->k == N_NAME)
+            snprintf(ref_name, sizeof ref_name, "'%.*s'",
+                     ref_at->u.str.len < 100 ? ref_at->u.str.len : 100,
+                     ref_at->u.str.s);
+        if (fabs(ref->rn.ts - start->rn.ts) > 1e-12)
+            ev_error(in, ref_at, "tune: the reference runs at another "
+                     "controller period (%g s) than the start (%g s)",
+                     ref->rn.ts, start->rn.ts);
+    }
+
+    /* what is varied */
+    if (!(v = ev_field(rec, "vary")))
+        ev_error(in, st, "tune %s: needs 'vary', the parameters to tune and "
+                 "their bounds, as in 'vary: { rn_kp: logscale(100 .. 20000) }'",
+                 name);
+    const value *vary = v;
+    if (vary->k != V_REC || vary->tkeys)
+        ev_error(in, ev_at(vary, st), "tune: 'vary' is a record of parameter "
+                 "ranges, as in '{ rn_kp: logscale(100 .. 20000), rn_kv: 0 .. "
+                 "500 }'");
+    if (vary->n == 0)
+        ev_error(in, ev_at(vary, st), "tune: 'vary' names no parameter");
+    if (vary->n > DRL_OPT_MAXN)
+        ev_error(in, ev_at(vary, st), "tune: at most %d parameters at once",
+                 DRL_OPT_MAXN);
+    varinfo vi[DRL_OPT_MAXN];
+    for (int i = 0; i < vary->n; i++) {
+        const value *r = &vary->items[i];
+        const node *rat = ev_at(r, st);
+        int id = drl_tune_param(vary->keys[i], (size_t)vary->klens[i]);
+        if (id < 0) {
+            const char *names[64];
+            int nn = drl_tune_nparams();
+            for (int k = 0; k < nn && k < 64; k++) names[k] = drl_tune_param_name(k);
+            const char *near = ev_nearest(vary->keys[i], vary->klens[i], names,
+                                          nn < 64 ? nn : 64);
+            if (near)
+                ev_error(in, rat, "tune: '%.*s' is not a tunable parameter; "
+                         "did you mean '%s'?", vary->klens[i], vary->keys[i],
+                         near);
+            ev_error(in, rat, "tune: '%.*s' is not a tunable parameter of a "
+                     "controller (%s)", vary->klens[i], vary->keys[i],
+                     drl_tune_param_list());
+        }
+        if (r->k != V_RANGE)
+            ev_error(in, rat, "tune: '%s' needs a range, as in 'lo .. hi' or "
+                     "'logscale(lo .. hi)'", drl_tune_param_name(id));
+        const char *unit = drl_tune_param_unit(id);
+        char what[48];
+        snprintf(what, sizeof what, "tune: '%s'", drl_tune_param_name(id));
+        double lo = to_core(in, rat, r->x, r->d, unit, what);
+        double hi = to_core(in, rat, r->hi, r->d, unit, what);
+        if (!(lo < hi))
+            ev_error(in, rat, "tune: '%s': the range %g .. %g %s; give the "
+                     "lower bound first", drl_tune_param_name(id), lo, hi,
+                     lo == hi ? "is empty" : "runs backwards");
+        if (r->b && !(lo > 0))
+            ev_error(in, rat, "tune: '%s': a log scale needs a positive lower "
+                     "bound, found %g", drl_tune_param_name(id), lo);
+        double x0 = drl_tune_get(start, id);
+        vi[i] = (varinfo){drl_tune_param_name(id), lo, hi, x0, x0, r->b,
+                          !(x0 >= lo && x0 <= hi), unit};
+    }
+
+    /* the scenarios */
+    drl_simcfg base;
+    drl_simcfg_default(&base);
+    base.t_max = 3600;
+    run_cfg(in, st, rec, until, ev, ctx, &base, "tune");
+    const value *drills, *strata, *rpms, *held = NULL;
+    int nd, ns, nr, nh = 0;
+    if (!(v = ev_field(rec, "drill"))) ev_error(in, st, "tune %s: needs 'drill'", name);
+    as_list(v, &drills, &nd);
+    const node *drill_at = ev_at(v, st);
+    if (!(v = ev_field(rec, "strata"))) ev_error(in, st, "tune %s: needs 'strata'", name);
+    as_list(v, &strata, &ns);
+    const node *strata_at = ev_at(v, st);
+    if (!(v = ev_field(rec, "rpm"))) ev_error(in, st, "tune %s: needs 'rpm'", name);
+    as_list(v, &rpms, &nr);
+    const node *rpm_at = ev_at(v, st);
+    if (nd == 0 || ns == 0 || nr == 0)
+        ev_error(in, nd == 0 ? drill_at : ns == 0 ? strata_at : rpm_at,
+                 "tune %s: the scenario set is empty (every drill x every "
+                 "strata x every rpm: give at least one of each)", name);
+    if ((double)nd * ns * nr > DRL_TUNE_MAXSC)
+        ev_error(in, st, "tune %s: %d scenarios; at most %d", name, nd * ns * nr,
+                 DRL_TUNE_MAXSC);
+    const node *held_at = NULL;
+    if ((v = ev_field(rec, "held_out"))) {
+        as_list(v, &held, &nh);
+        held_at = ev_at(v, st);
+        if (nh == 0)
+            ev_error(in, held_at, "tune %s: 'held_out' is an empty list of "
+                     "strata", name);
+        if ((double)nd * nh * nr > DRL_TUNE_MAXSC)
+            ev_error(in, held_at, "tune %s: too many held-out scenarios", name);
+    }
+
+    check_set(in, st, drills, nd, strata, ns, rpms, nr);
+    if (held) check_set(in, held_at, drills, 0, held, nh, rpms, 0);
+    owned o;
+    memset(&o, 0, sizeof o);
+    o.dr = ar_alloc(&in->a, sizeof *o.dr);
+    if (!o.dr) ev_error(in, st, "out of memory");
+    o.t = calloc(1, sizeof *o.t);
+    if (!o.t || !o.dr) {
+        drl_err_set(&e, DRL_ENOMEM, "out of memory");
+        fail(in, &o, st, DRL_ENOMEM, &e);
+    }
+    drl_status stt = drl_tuner_init(o.t, start, &cc, &e);
+    if (stt) fail(in, &o, st, stt, &e);
+    for (int i = 0; i < vary->n; i++) {
+        int id = drl_tune_param(vary->keys[i], (size_t)vary->klens[i]);
+        stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
+        if (stt) fail(in, &o, ev_at(&vary->items[i], st), stt, &e);
+    }
+    add_scenarios(in, &o, o.t, drill_at, drills, nd, strata, ns, rpms, nr, &base);
+    if (held) {
+        o.ho = calloc(1, sizeof *o.ho);
+        if (!o.ho) {
+            drl_err_set(&e, DRL_ENOMEM, "out of memory");
+            fail(in, &o, st, DRL_ENOMEM, &e);
+        }
+        if ((stt = drl_tuner_init(o.ho, start, &cc, &e))) fail(in, &o, st, stt, &e);
+        add_scenarios(in, &o, o.ho, held_at, drills, nd, held, nh, rpms, nr, &base);
+    }
+    /* the settings, checked as the search will see them */
+    {
+        drl_opt_cfg chk = oc;
+        chk.n = o.t->nvar;
+        for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints; l++)
+            chk.ncon += cc.limit[l] > 0;
+        for (int i = 0; i < chk.n; i++) {
+            chk.lo[i] = vi[i].lo;
+            chk.hi[i] = vi[i].hi;
+            chk.logscale[i] = vi[i].log;
+            chk.x0[i] = vi[i].lo;
+        }
+        if ((stt = drl_opt_check(&chk, &e))) fail(in, &o, st, stt, &e);
+    }
+
+    /* the value: the result (the start, unsearched, in check mode) */
+    drl_ctlspec *best = ar_alloc(&in->a, sizeof *best);
+    if (!best) {
+        drl_err_set(&e, DRL_ENOMEM, "out of memory");
+        fail(in, &o, st, DRL_ENOMEM, &e);
+    }
+    *best = *start;
+    drl_tune_result res;
+    memset(&res, 0, sizeof res);
+    res.before.total = res.after.total = NAN;
+    /* held out: start, tuned; the reference on both sets */
+    drl_costval hb, ha, rf, rh;
+    memset(&hb, 0, sizeof hb);
+    hb.total = NAN;
+    ha = rf = rh = hb;
+    if (!in->dry) {
+        oc.interrupt = in->o->interrupt;
+        o.pc.in = in;
+        o.pc.name = name;
+        oc.progress = on_progress;
+        oc.progress_ctx = &o.pc;
+        if ((stt = drl_tuner_run(o.t, &oc, &res, &e))) fail(in, &o, st, stt, &e);
+        *best = res.best;
+        /* the Ctrl-C was for the search: the script goes on */
+        if (in->o->interrupt) *in->o->interrupt = 0;
+        if (ref && (stt = drl_tuner_eval(o.t, ref, &rf, NULL, &e)))
+            fail(in, &o, ref_at, stt, &e);
+        if (o.ho) {
+            if ((stt = drl_tuner_eval(o.ho, start, &hb, NULL, &e)) ||
+                (stt = drl_tuner_eval(o.ho, best, &ha, NULL, &e)) ||
+                (ref && (stt = drl_tuner_eval(o.ho, ref, &rh, NULL, &e))))
+                fail(in, &o, held_at, stt, &e);
+        }
+        for (int i = 0; i < o.t->nvar; i++)
+            vi[i].tuned = drl_tune_get(best, o.t->var[i].id);
+        in->tunes_done++;
+    }
+    int nsc = o.t->nsc, nho = o.ho ? o.ho->nsc : 0;
+
+    /* the report */
+    drl_claim c0[DRL_NCLAIMS74], c1[DRL_NCLAIMS74], c2[DRL_NCLAIMS74];
+    int have_sc = 0;
+    if (!in->dry && scorecard) {
+        drl_recon rc;
+        drl_recon_default(&rc);
+        const drl_ctlspec *who[3] = {start, best, ref};
+        drl_claim *into[3] = {c0, c1, c2};
+        for (int k = 0; k < 3; k++)
+            if (who[k] && (stt = drl_scorecard74(&rc, &who[k]->rn, &who[k]->prot,
+                                                 &who[k]->p, who[k]->logic,
+                                                 who[k]->bumpless, into[k], &e)))
+                fail(in, &o, st, stt, &e);
+        have_sc = 1;
+    }
+    char head[200];
+    snprintf(head, sizeof head, "cost %.6g -> %.6g (%+.1f %%) over %d "
+             "scenario%s, %s", res.before.total, res.after.total,
+             pct(res.before.total, res.after.total), nsc, nsc == 1 ? "" : "s",
+             cc.worst ? "worst case" : "mean");
+    char alg_desc[80];
+    snprintf(alg_desc, sizeof alg_desc, "%s%s%s",
+             cc.nlopt_constraints && !drl_opt_takes_constraints(oc.algorithm)
+                 ? "AUGLAG around " : "", oc.algorithm, "");
+    if (!in->dry) {
+        ev_say(in, "tune %s: %s%s%s, %ld evaluations (%ld simulations) in %.2f s: %s",
+            name, oc.global[0] ? oc.global : "", oc.global[0] ? " then " : "",
+            alg_desc, res.opt.evals, res.sims, res.opt.seconds,
+            res.opt.stop);
+        ev_say(in, "  %s", head);
+        if (ref)
+            ev_say(in, "  reference %s: cost %.6g; the tuned cost is %.1f %% %s",
+                ref_name, rf.total, fabs(pct(rf.total, res.after.total)),
+                res.after.total <= rf.total ? "lower" : "higher");
+        char rh_col[24] = "";
+        if (ref) snprintf(rh_col, sizeof rh_col, " %12s", "reference");
+        ev_say(in, "  %-10s %12s%s %12s", "", "start", rh_col, "tuned");
+        for (int i = 0; i < DRL_NTERMS; i++) {
+            if (!(cc.w[i] > 0)) continue;
+            if (ref) snprintf(rh_col, sizeof rh_col, " %12.6g", rf.term[i]);
+            ev_say(in, "  %-10s %12.6g%s %12.6g   (weight %g)", drl_term_name(i),
+                res.before.term[i], rh_col, res.after.term[i], cc.w[i]);
+        }
+        static const char *const lu[DRL_NLIMS] = {"psi", "in/rev", "psi"};
+        for (int l = 0; l < DRL_NLIMS; l++) {
+            if (!(cc.limit[l] > 0)) continue;
+            if (ref) snprintf(rh_col, sizeof rh_col, " %12.4g", rf.peak[l]);
+            ev_say(in, "  peak %-5s %12.4g%s %12.4g   (limit %g %s, %s)%s",
+                drl_limit_name(l), res.before.peak[l], rh_col, res.after.peak[l],
+                cc.limit[l], lu[l], cc.nlopt_constraints ? "NLopt constraint"
+                                                        : "penalty",
+                res.after.viol[l] > 0 ? "  VIOLATED" : "");
+        }
+        for (int i = 0; i < o.t->nvar; i++) {
+            if (ref)
+                snprintf(rh_col, sizeof rh_col, " %12.6g",
+                         drl_tune_get(ref, o.t->var[i].id));
+            ev_say(in, "  %-10s %12.6g%s %12.6g   [%g .. %g%s%s%s]%s", vi[i].name,
+                vi[i].start, rh_col, vi[i].tuned, vi[i].lo, vi[i].hi,
+                *vi[i].unit ? " " : "", vi[i].unit,
+                vi[i].log ? ", log" : "",
+                vi[i].clamped ? "  (start outside: began at the bound)" : "");
+        }
+        if (o.ho) {
+            if (ref) snprintf(rh_col, sizeof rh_col, " %12.6g", rh.total);
+            ev_say(in, "  %-10s %12.6g%s %12.6g   (held out: %d scenario%s, "
+                "%+.1f %%)", "cost", hb.total, rh_col, ha.total, nho,
+                nho == 1 ? "" : "s", pct(hb.total, ha.total));
+        }
+        if (have_sc) {
+            ev_say(in, "  Section 7.4 scorecard on the 7.4 set-up, start%s -> "
+                "tuned:", ref ? " / reference" : "");
+            for (int i = 0; i < DRL_NCLAIMS74; i++) {
+                if (ref) snprintf(rh_col, sizeof rh_col, " / %s",
+                                  claim_word(c2[i].pass));
+                ev_say(in, "    %-4s %s%s -> %s  %s", c1[i].id,
+                    claim_word(c0[i].pass), ref ? rh_col : "",
+                    claim_word(c1[i].pass), c1[i].got);
+            }
+        }
+    }
+    /* the snippet */
+    snippet(&o.snip, name, from_name, best, head);
+    ev_say_lines(in, o.snip.b); /* as it is written: ready to paste */
+    if (!in->dry && in->o->out_dir) {
+        char path[4096];
+        if (snprintf(path, sizeof path, "%s/%s.drl", in->o->out_dir, name) >=
+            (int)sizeof path) {
+            release(&o);
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, st, "tune %s: the path of its .drl file is too long",
+                     name);
+        }
+        FILE *f = fopen(path, "w");
+        int bad = !f || o.snip.bad || fputs(o.snip.b, f) < 0;
+        if (f && fclose(f)) bad = 1;
+        if (bad) {
+            release(&o);
+            in->status = DRL_SCRIPT_IO;
+            ev_error(in, st, "tune %s: cannot write '%s'", name, path);
+        }
+        ev_say(in, "tune %s: wrote %s", name, path);
+    }
+    /* JSON */
+    if (!in->dry && in->o->json_path &&
+        (!in->o->json_kind || !strcmp(in->o->json_kind, "tune"))) {
+        sbuf *s = &o.js;
+        sb_add(s, "{\"name\": ");
+        js_str(s, name);
+        sb_add(s, ", \"file\": ");
+        js_str(s, st->f->name);
+        sb_add(s, ", \"line\": %d, \"from\": ", st->line);
+        js_str(s, from_name);
+        sb_add(s, ",\n \"algorithm\": ");
+        js_str(s, oc.algorithm);
+        sb_add(s, ", \"global\": ");
+        if (oc.global[0]) js_str(s, oc.global);
+        else sb_add(s, "null");
+        sb_add(s, ", \"seed\": %lu, \"evaluations\": %ld, \"simulations\": %ld, "
+               "\"seconds\": ", oc.seed, res.opt.evals, res.sims);
+        js_num(s, res.opt.seconds);
+        sb_add(s, ", \"stop\": ");
+        js_str(s, res.opt.stop);
+        sb_add(s, ", \"interrupted\": %s,\n \"scenarios\": %d, \"combine\": \"%s\","
+               " \"constraints\": \"%s\",\n \"params\": {",
+               res.opt.interrupted ? "true" : "false", nsc,
+               cc.worst ? "worst" : "mean",
+               cc.nlopt_constraints ? "nlopt" : "penalty");
+        for (int i = 0; i < o.t->nvar; i++) {
+            sb_add(s, "%s\"%s\": {\"unit\": \"%s\", \"start\": ", i ? ", " : "",
+                   vi[i].name, vi[i].unit);
+            js_num(s, vi[i].start);
+            js_field(s, "tuned", vi[i].tuned);
+            js_field(s, "lo", vi[i].lo);
+            js_field(s, "hi", vi[i].hi);
+            sb_add(s, ", \"log\": %s, \"start_outside\": %s}",
+                   vi[i].log ? "true" : "false", vi[i].clamped ? "true" : "false");
+        }
+        sb_add(s, "},\n \"cost\": {\"before\": ");
+        js_cost(s, &res.before, &cc);
+        sb_add(s, ",\n  \"after\": ");
+        js_cost(s, &res.after, &cc);
+        js_field(s, "change_percent", pct(res.before.total, res.after.total));
+        sb_add(s, "},\n \"reference\": ");
+        if (ref) {
+            sb_add(s, "{\"name\": ");
+            js_str(s, ref_name);
+            sb_add(s, ", \"cost\": ");
+            js_cost(s, &rf, &cc);
+            js_field(s, "tuned_change_percent", pct(rf.total, res.after.total));
+            js_field(s, "held_out_cost", rh.total);
+            sb_add(s, "}");
+        } else {
+            sb_add(s, "null");
+        }
+        sb_add(s, ",\n \"limits\": {");
+        static const char *const lu[DRL_NLIMS] = {"psi", "in/rev", "psi"};
+        int first = 1;
+        for (int l = 0; l < DRL_NLIMS; l++) {
+            if (!(cc.limit[l] > 0)) continue;
+            sb_add(s, "%s\"%s\": {\"limit\": ", first ? "" : ", ", drl_limit_name(l));
+            first = 0;
+            js_num(s, cc.limit[l]);
+            sb_add(s, ", \"unit\": \"%s\", \"peak_before\": ", lu[l]);
+            js_num(s, res.before.peak[l]);
+            js_field(s, "peak_after", res.after.peak[l]);
+            sb_add(s, ", \"met\": %s}", isnan(res.after.viol[l]) ? "null"
+                                       : res.after.viol[l] > 0 ? "false" : "true");
+        }
+        sb_add(s, "},\n \"held_out\": ");
+        if (o.ho) {
+            sb_add(s, "{\"scenarios\": %d, \"before\": ", nho);
+            js_cost(s, &hb, &cc);
+            sb_add(s, ", \"after\": ");
+            js_cost(s, &ha, &cc);
+            js_field(s, "change_percent", pct(hb.total, ha.total));
+            sb_add(s, "}");
+        } else {
+            sb_add(s, "null");
+        }
+        sb_add(s, ",\n \"scorecard\": [");
+        for (int i = 0; have_sc && i < DRL_NCLAIMS74; i++) {
+            sb_add(s, "%s{\"id\": \"%s\", \"claim\": ", i ? ",\n   " : "", c1[i].id);
+            js_str(s, c1[i].claim);
+            sb_add(s, ", \"pass_start\": %s, \"pass\": %s, \"pass_reference\": %s, "
+                   "\"got\": ", c0[i].pass ? "true" : "false",
+                   c1[i].pass ? "true" : "false",
+                   ref ? (c2[i].pass ? "true" : "false") : "null");
+            js_str(s, c1[i].got);
+            sb_add(s, "}");
+        }
+        sb_add(s, "],\n \"convergence\": [");
+        for (int i = 0; i < o.pc.n; i++) {
+            sb_add(s, "%s[%.0f, ", i ? (i % 4 ? ", " : ",\n   ") : "", o.pc.pt[i][0]);
+            js_num(s, o.pc.pt[i][1]);
+            sb_add(s, ", ");
+            js_num(s, o.pc.pt[i][2]);
+            sb_add(s, "]");
+        }
+        sb_add(s, "],\n \"snippet\": ");
+        js_str(s, o.snip.bad ? "" : o.snip.b);
+        sb_add(s, "}");
+        char *j = s->bad ? NULL : ar_strndup(&in->a, s->b, s->n);
+        if (j && in->ntune_json == in->captune_json) {
+            int cap = in->captune_json ? 2 * in->captune_json : 8;
+            const char **nl = ar_alloc(&in->a, (size_t)cap * sizeof *nl);
+            if (nl && in->ntune_json)
+                memcpy(nl, in->tune_json, (size_t)in->ntune_json * sizeof *nl);
+            in->tune_json = nl;
+            in->captune_json = nl ? cap : 0;
+            if (!nl) j = NULL;
+        }
+        if (!j) {
+            release(&o);
+            in->status = DRL_SCRIPT_INTERNAL;
+            ev_error(in, st, "tune %s: out of memory for the JSON report", name);
+        }
+        in->tune_json[in->ntune_json++] = j;
+        release(&o);
+        write_json(in, st);
+    }
+    if (res.opt.interrupted)
+        ev_say(in, "tune %s: interrupted after %ld evaluations; the best point "
+            "so far is kept", name, res.opt.evals);
+    if (res.after.total > res.before.total)
+        ev_say(in, "tune %s: the result costs more than the start, which lies "
+            "outside the bounds", name);
+    /* the convergence, for plots: [[evaluation, best cost], ...] */
+    value conv = ev_nil();
+    conv.k = V_LIST;
+    conv.items = ar_alloc(&in->a, (size_t)(o.pc.n + 1) * sizeof(value));
+    if (!conv.items) ev_error(in, st, "out of memory");
+    for (int i = 0; i < o.pc.n; i++) {
+        value pr = ev_nil();
+        pr.k = V_LIST;
+        pr.items = ar_alloc(&in->a, 2 * sizeof(value));
+        if (!pr.items) ev_error(in, st, "out of memory");
+        pr.items[0] = ev_num(o.pc.pt[i][0], DIM_NONE);
+        pr.items[1] = ev_num(o.pc.pt[i][1], DIM_NONE);
+        pr.n = 2;
+        conv.items[conv.n++] = pr;
+    }
+    release(&o);
+    /* a Ctrl-C during the figures after the search is spent too */
+    if (!in->dry && in->o->interrupt) *in->o->interrupt = 0;
+
+    /* the value: a record of the result */
+    static const char *const fn[] = {"controller", "cost", "start_cost",
+                                     "reference_cost", "held_out_cost",
+                                     "held_out_start_cost",
+                                     "held_out_reference_cost", "evals",
+                                     "claims", "convergence"};
+    enum { NF = EV_COUNT(fn) };
+    int nf = NF + vary->n;
+    value r = ev_nil();
+    r.k = V_REC;
+    r.items = ar_alloc(&in->a, (size_t)nf * sizeof(value));
+    r.keys = ar_alloc(&in->a, (size_t)nf * sizeof(char *));
+    r.klens = ar_alloc(&in->a, (size_t)nf * sizeof(int));
+    /* claims: { S17: true, ... } of the tuned controller on the 7.4 set-up */
+    value cl = ev_nil();
+    cl.k = V_REC;
+    /* check mode: placeholders, so the script's uses of them check */
+    int ncl = have_sc || (in->dry && scorecard) ? DRL_NCLAIMS74 : 0;
+    static const char *const ids[DRL_NCLAIMS74] = {"S17", "S18", "S19", "S20",
+                                                   "S21", "S22", "E74"};
+    cl.items = ar_alloc(&in->a, (size_t)(ncl + 1) * sizeof(value));
+    cl.keys = ar_alloc(&in->a, (size_t)(ncl + 1) * sizeof(char *));
+    cl.klens = ar_alloc(&in->a, (size_t)(ncl + 1) * sizeof(int));
+    if (!r.items || !r.keys || !r.klens || !cl.items || !cl.keys || !cl.klens)
+        ev_error(in, st, "out of memory");
+    for (int i = 0; i < ncl; i++) {
+        value b = ev_nil();
+        b.k = V_BOOL;
+        b.b = have_sc ? c1[i].pass : 1;
+        b.at = st;
+        cl.items[cl.n] = b;
+        cl.keys[cl.n] = ids[i];
+        cl.klens[cl.n] = (int)strlen(ids[i]);
+        cl.n++;
+    }
+    value cv = ev_nil();
+    cv.k = V_OBJ;
+    cv.ok = O_CTL;
+    cv.obj = best;
+    double ne = in->dry ? NAN : (double)res.opt.evals;
+    value fv[NF] = {cv, ev_num(res.after.total, DIM_NONE),
+                    ev_num(res.before.total, DIM_NONE),
+                    ev_num(rf.total, DIM_NONE), ev_num(ha.total, DIM_NONE),
+                    ev_num(hb.total, DIM_NONE), ev_num(rh.total, DIM_NONE),
+                    ev_num(ne, DIM_NONE), cl, conv};
+    for (int i = 0; i < NF; i++) {
+        r.items[r.n] = fv[i];
+        r.items[r.n].at = st;
+        r.keys[r.n] = fn[i];
+        r.klens[r.n] = (int)strlen(fn[i]);
+        r.n++;
+    }
+    for (int i = 0; i < vary->n; i++) {
+        double f;
+        dim d = unit_dim(vi[i].unit, &f);
+        r.items[r.n] = ev_num(in->dry ? NAN : vi[i].tuned / f, d);
+        r.items[r.n].at = st;
+        r.keys[r.n] = vi[i].name;
+        r.klens[r.n] = (int)strlen(vi[i].name);
+        r.n++;
+    }
+    return r;
+}
+
+static value s_tune(interp *in, const stmt_args *a)
+{
+    return tune_stmt(in, a->st, a->name, a->rec, a->until, a->ev, a->ctx);
+}
+
+static const stmt_def tn_stmts[] = {
+    {"tune", NULL, 1, s_tune},
+};
+
+const ev_lib tn_lib = {NULL, 0, tn_stmts, EV_COUNT(tn_stmts)};

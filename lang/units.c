@@ -1,0 +1,170 @@
+/* units.c - dimensions and unit names; values live in canonical units
+ * (ft, s, psi, rev, lbf, A, V) */
+#include <stdio.h>
+#include <string.h>
+
+#include "syntax.h"
+
+const dim DIM_NONE = {{0}};
+const dim DIM_PSI = {{0, 0, 1, 0, 0, 0, 0}};
+const dim DIM_RPM = {{0, -1, 0, 1, 0, 0, 0}};
+const dim DIM_FT = {{1, 0, 0, 0, 0, 0, 0}};
+const dim DIM_S = {{0, 1, 0, 0, 0, 0, 0}};
+const dim DIM_FTHR = {{1, -1, 0, 0, 0, 0, 0}};
+const dim DIM_INREV = {{1, 0, 0, -1, 0, 0, 0}};
+const dim DIM_RPMPSI = {{0, -1, -1, 1, 0, 0, 0}};
+const dim DIM_HZ = {{0, -1, 0, 0, 0, 0, 0}};
+
+static const struct {
+    const char *name;
+    double scale; /* canonical units per one of these */
+    dim d;
+} units[] = {
+    {"psi", 1.0, {{0, 0, 1, 0, 0, 0, 0}}},
+    {"ft", 1.0, {{1, 0, 0, 0, 0, 0, 0}}},
+    {"in", 1.0 / 12.0, {{1, 0, 0, 0, 0, 0, 0}}},
+    {"s", 1.0, {{0, 1, 0, 0, 0, 0, 0}}},
+    {"ms", 1e-3, {{0, 1, 0, 0, 0, 0, 0}}},
+    {"min", 60.0, {{0, 1, 0, 0, 0, 0, 0}}},
+    {"hr", 3600.0, {{0, 1, 0, 0, 0, 0, 0}}},
+    {"Hz", 1.0, {{0, -1, 0, 0, 0, 0, 0}}},
+    {"rev", 1.0, {{0, 0, 0, 1, 0, 0, 0}}},
+    {"rpm", 1.0 / 60.0, {{0, -1, 0, 1, 0, 0, 0}}},
+    {"lbf", 1.0, {{0, 0, 0, 0, 1, 0, 0}}},
+    {"A", 1.0, {{0, 0, 0, 0, 0, 1, 0}}},
+    {"V", 1.0, {{0, 0, 0, 0, 0, 0, 1}}},
+};
+
+int un_lookup(const char *name, size_t len, double *scale, dim *d)
+{
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+        if (strlen(units[i].name) == len &&
+            memcmp(units[i].name, name, len) == 0) {
+            *scale = units[i].scale;
+            *d = units[i].d;
+            return 1;
+        }
+    return 0;
+}
+
+int dim_eq(dim a, dim b) { return memcmp(&a, &b, sizeof a) == 0; }
+int dim_none(dim a) { return dim_eq(a, DIM_NONE); }
+
+dim dim_mul(dim a, dim b)
+{
+    for (int i = 0; i < D_N; i++) a.e[i] = (int8_t)(a.e[i] + b.e[i]);
+    return a;
+}
+
+dim dim_div(dim a, dim b)
+{
+    for (int i = 0; i < D_N; i++) a.e[i] = (int8_t)(a.e[i] - b.e[i]);
+    return a;
+}
+
+dim dim_pow(dim a, int k)
+{
+    for (int i = 0; i < D_N; i++) a.e[i] = (int8_t)(a.e[i] * k);
+    return a;
+}
+
+/* how a dimension is shown: the thesis' own units first */
+static const struct {
+    dim d;
+    const char *name;
+    double factor; /* shown = canonical * factor */
+} shows[] = {
+    {{{0, 0, 1, 0, 0, 0, 0}}, "psi", 1.0},
+    {{{0, -1, 0, 1, 0, 0, 0}}, "rpm", 60.0},
+    {{{1, 0, 0, 0, 0, 0, 0}}, "ft", 1.0},
+    {{{0, 1, 0, 0, 0, 0, 0}}, "s", 1.0},
+    {{{1, -1, 0, 0, 0, 0, 0}}, "ft/hr", 3600.0},
+    {{{1, 0, 0, -1, 0, 0, 0}}, "in/rev", 12.0},
+    {{{0, -1, 0, 0, 0, 0, 0}}, "Hz", 1.0},
+    {{{0, 0, 0, 1, 0, 0, 0}}, "rev", 1.0},
+    {{{0, 0, 0, 0, 1, 0, 0}}, "lbf", 1.0},
+    {{{0, 0, 0, 0, 0, 1, 0}}, "A", 1.0},
+    {{{0, 0, 0, 0, 0, 0, 1}}, "V", 1.0},
+    {{{0, -1, -1, 1, 0, 0, 0}}, "rpm/psi", 60.0},
+    {{{0, 1, 1, -1, 0, 0, 0}}, "psi/rpm", 1.0 / 60.0},
+    {{{0, 0, -1, 0, 1, 0, 0}}, "lbf/psi", 1.0},
+};
+
+static const char *const base[D_N] = {"ft", "s", "psi", "rev", "lbf", "A", "V"};
+
+const char *un_show(dim d, double *factor, char *buf, size_t n)
+{
+    *factor = 1.0;
+    if (dim_none(d)) return "";
+    for (size_t i = 0; i < sizeof shows / sizeof shows[0]; i++)
+        if (dim_eq(shows[i].d, d)) {
+            *factor = shows[i].factor;
+            return shows[i].name;
+        }
+    /* compose: "num/den", each side joined by '*' */
+    char side[2][64] = {"", ""};
+    int terms[2] = {0, 0};
+    for (int i = 0; i < D_N; i++) {
+        int e = d.e[i];
+        if (!e) continue;
+        int j = e < 0, a = e < 0 ? -e : e;
+        size_t k = strlen(side[j]);
+        if (a > 1)
+            snprintf(side[j] + k, sizeof side[j] - k, "%s%s^%d",
+                     terms[j] ? "*" : "", base[i], a);
+        else
+            snprintf(side[j] + k, sizeof side[j] - k, "%s%s",
+                     terms[j] ? "*" : "", base[i]);
+        terms[j]++;
+    }
+    if (!terms[1]) snprintf(buf, n, "%s", side[0]);
+    else if (terms[1] == 1)
+        snprintf(buf, n, "%s/%s", terms[0] ? side[0] : "1", side[1]);
+    else
+        snprintf(buf, n, "%s/(%s)", terms[0] ? side[0] : "1", side[1]);
+    return buf;
+}
+
+const char *un_dimname(dim d, char *buf, size_t n)
+{
+    static const struct { dim d; const char *name; } names[] = {
+        {{{0, 0, 1, 0, 0, 0, 0}}, "pressure (psi)"},
+        {{{0, -1, 0, 1, 0, 0, 0}}, "rotary speed (rpm)"},
+        {{{1, 0, 0, 0, 0, 0, 0}}, "length (ft)"},
+        {{{0, 1, 0, 0, 0, 0, 0}}, "time (s)"},
+        {{{1, -1, 0, 0, 0, 0, 0}}, "penetration rate (ft/hr)"},
+        {{{1, 0, 0, -1, 0, 0, 0}}, "penetration per revolution (in/rev)"},
+        {{{0, -1, 0, 0, 0, 0, 0}}, "frequency (Hz)"},
+    };
+    if (dim_none(d)) return "a plain number";
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (dim_eq(names[i].d, d)) return names[i].name;
+    double f;
+    char tmp[64];
+    snprintf(buf, n, "%s", un_show(d, &f, tmp, sizeof tmp));
+    return buf;
+}
+
+dim un_col_dim(int col)
+{
+    switch (col) {
+    case 0: return DIM_S;
+    case 1: return DIM_FT;
+    case 2: case 3: case 7: case 10: return DIM_PSI;
+    case 4: case 5: return DIM_RPM;
+    case 6: return DIM_FTHR;
+    case 8: return DIM_INREV;
+    default: return DIM_NONE;
+    }
+}
+
+/* recorded values are in the core's units; values here are canonical */
+double un_col_scale(int col)
+{
+    switch (col) {
+    case 4: case 5: return 1.0 / 60.0;
+    case 6: return 1.0 / 3600.0;
+    case 8: return 1.0 / 12.0;
+    default: return 1.0;
+    }
+}

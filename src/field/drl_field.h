@@ -1,0 +1,291 @@
+/*
+ * drl_field.h - the interlocks that stand between a controller and a real
+ * drill: whatever the controller computes, the command written is inside
+ * its hard limits and slew limits, and stale, missing or implausible
+ * sensor data turns into the safe action until the data is good again and
+ * the run is re-armed.
+ *
+ * Rules, as in drl.h: no globals, no printing; the guard is a plain
+ * struct the caller owns, and its step never allocates or fails.
+ */
+#ifndef DRL_FIELD_H
+#define DRL_FIELD_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "drl.h"
+#include "meas/drl_meas.h"
+
+/* a command's hard limits and slew limit (units per second; 0: none) */
+typedef struct {
+    double lo, hi;
+    double rate;
+} drl_cmd_limit;
+
+/* a sensor's checks: its plausible range, its largest plausible rate of
+ * change (0: none), and how long it may read the same value before it
+ * counts as frozen (0: never) */
+typedef struct {
+    int signal;        /* a drl_row column: prot, rn, feed, rpm, ... */
+    double lo, hi;
+    double max_rate;   /* units per second */
+    double frozen;     /* s */
+} drl_sensor_check;
+
+typedef enum {
+    DRL_SAFE_RAMP,     /* feed down to zero at ramp_rate; rpm held (default) */
+    DRL_SAFE_HOLD,     /* both commands held where they were */
+    DRL_SAFE_RETRACT   /* feed to retract_feed at once (within its slew) */
+} drl_safe_kind;
+
+#define DRL_GUARD_MAXSENS 8
+typedef struct {
+    drl_cmd_limit feed, rpm;
+    int nsens;
+    drl_sensor_check sens[DRL_GUARD_MAXSENS];
+    double watchdog;       /* s without fresh sensor data: the safe action */
+    drl_safe_kind safe;
+    double ramp_rate;      /* psi/s, for DRL_SAFE_RAMP */
+    double retract_feed;   /* psi, for DRL_SAFE_RETRACT */
+} drl_guard_cfg;
+
+typedef enum {
+    DRL_EV_NONE = 0,
+    DRL_EV_CLAMP = 1,      /* a command was clamped into its limits */
+    DRL_EV_SLEW = 2,       /* a command was slew-limited */
+    DRL_EV_WATCHDOG = 4,   /* no fresh data within the watchdog period */
+    DRL_EV_NAN = 8,        /* a sensor read NaN or infinite */
+    DRL_EV_RANGE = 16,     /* a sensor left its range */
+    DRL_EV_FROZEN = 32,    /* a sensor stopped changing */
+    DRL_EV_RATE = 64,      /* a sensor changed faster than it can */
+    DRL_EV_SAFE = 128      /* the safe action took over (this step) */
+} drl_guard_event;
+
+typedef struct {
+    drl_guard_cfg c;
+    int primed;
+    int safe;              /* the safe action is in force */
+    int why;               /* the events that tripped it */
+    int why_sensor;        /* the sensor's index, or -1 */
+    double t_trip;
+    double t_fresh;        /* when data was last fresh */
+    double feed, rpm;      /* the commands last written */
+    double t_last;         /* the last step's time */
+    double last[DRL_GUARD_MAXSENS], t_changed[DRL_GUARD_MAXSENS];
+    double t_prev_sens;
+} drl_guard;
+
+drl_status drl_guard_init(drl_guard *g, const drl_guard_cfg *c, drl_err *err);
+/* One period at time t (s): the sensors (values by drl_row column, as a
+ * drl_row's doubles), whether they are fresh, and the controller's
+ * commands; writes the commands to send into *feed and *rpm and returns
+ * the events of this step (a bit set of drl_guard_event). */
+int drl_guard_step(drl_guard *g, double t, const double *sensors, int fresh,
+                   double feed_cmd, double rpm_cmd, double *feed, double *rpm);
+/* Back to control after a trip: only when the sensors are fresh and pass
+ * every check now; returns 1 when re-armed. */
+int drl_guard_rearm(drl_guard *g, double t, const double *sensors, int fresh);
+/* whether drl_guard_rearm would re-arm now (nothing changes) */
+int drl_guard_good(drl_guard *g, double t, const double *sensors, int fresh);
+/* the safe action from now on, for a reason of the caller's (a rule, the
+ * end of a run): why is a drl_guard_event bit set, or 0 */
+void drl_guard_trip(drl_guard *g, double t, int why);
+/* "watchdog", "sensor prot NaN", ... for the event log */
+const char *drl_guard_event_name(int ev);
+
+/* ------------------------------------------------------------ drivers */
+
+/* A driver is the I/O a field run talks to, behind one table of
+ * operations: the in-process plant (sim), a measured log played back
+ * (replay), standard input and output (stdio), a Modbus TCP PLC
+ * (modbus); a second bus goes behind the same table.
+ *
+ * read fills the sensors by drl_row column (NaN where the driver has no
+ * such signal) and says whether they are fresh: new data since the last
+ * read.  It returns DRL_EIO when the connection is lost (the run
+ * reconnects through open, with back-off), DRL_ESTOP when the source has
+ * ended (a log or an input stream), DRL_EPARSE for a reading that cannot
+ * be used (a bad line, a garbage register): the run logs it and treats
+ * the period as stale.  write sends the commands; in_control is 0 while
+ * the safe action is in force (for an enable output). */
+typedef struct drl_drv drl_drv;
+typedef struct {
+    const char *name;
+    drl_status (*open)(drl_drv *d, drl_err *err);
+    drl_status (*read)(drl_drv *d, double t, double *sens, int *fresh,
+                       drl_err *err);
+    drl_status (*write)(drl_drv *d, double t, double feed, double rpm,
+                        int in_control, drl_err *err);
+    void (*close)(drl_drv *d);
+} drl_drv_ops;
+
+struct drl_drv {
+    const drl_drv_ops *ops;
+    void *self;
+    int realtime;   /* paced by the wall clock (a real or virtual PLC) */
+    double period;  /* the driver's own read period, s (0: every period) */
+    /* the driver has rop and rpm but no rn: the run derives it */
+    int derive_rn;
+    /* a drill for the logged mse (NULL: NaN) */
+    const drl_plantcfg *plant;
+};
+
+/* sim: the plant in process, stepped by dt between reads */
+typedef struct {
+    drl_drill drill;
+    const drl_strata *strata;
+    drl_plantsig s;
+    double dt, t, feed, rpm;
+} drl_drv_sim;
+drl_status drl_drv_sim_init(drl_drv *d, drl_drv_sim *s, const drl_drill *dr,
+                            const drl_strata *st, double d0, double dt,
+                            drl_err *err);
+
+/* replay: a measured log's channels as the sensors, at the run's time
+ * (by time index only); the commands go nowhere (the run logs them) */
+typedef struct {
+    const drl_meas *m;
+    double t0;        /* the log's time at the run's t = 0 */
+} drl_drv_replay;
+drl_status drl_drv_replay_init(drl_drv *d, drl_drv_replay *r,
+                               const drl_meas *m, double t0, drl_err *err);
+
+/* stdio: one CSV line of sensors in a period (a header line first naming
+ * drl_row columns), one line of commands out ("t,feed_cmd,rpm_cmd,safe"
+ * after a header) */
+#define DRL_STDIO_MAXCOL 16
+typedef struct {
+    FILE *in, *out;
+    const char *in_name;   /* for messages: "<stdin>" or the path */
+    long line;
+    int ncol, col[DRL_STDIO_MAXCOL];  /* drl_row column of each field, -1 */
+    int header_out;
+    char buf[1024];
+} drl_drv_stdio;
+drl_status drl_drv_stdio_init(drl_drv *d, drl_drv_stdio *s, FILE *in,
+                              const char *in_name, FILE *out, drl_err *err);
+
+/* modbus: a TCP client, one point per signal */
+typedef enum { DRL_MB_INPUT, DRL_MB_HOLDING, DRL_MB_COIL, DRL_MB_DISCRETE } drl_mb_table;
+typedef enum { DRL_MB_U16, DRL_MB_I16, DRL_MB_U32, DRL_MB_I32, DRL_MB_F32 } drl_mb_type;
+typedef enum { DRL_MB_ABCD, DRL_MB_CDAB, DRL_MB_BADC, DRL_MB_DCBA } drl_mb_order;
+/* what a point carries besides drl_row columns */
+enum { DRL_MB_HEARTBEAT = 100, DRL_MB_READY, DRL_MB_ENABLE };
+typedef struct {
+    int signal;             /* a drl_row column, or DRL_MB_HEARTBEAT ... */
+    drl_mb_table table;
+    int addr;
+    drl_mb_type type;
+    drl_mb_order order;
+    double scale, offset;   /* value = scale * raw + offset */
+} drl_mb_point;
+#define DRL_MB_MAXPT 16
+typedef struct {
+    char host[64];
+    int port, unit;
+    double timeout;         /* s: a response later than this is lost */
+    int nread, nwrite;
+    drl_mb_point read[DRL_MB_MAXPT], write[DRL_MB_MAXPT];
+    int on_change;          /* write a command only when it changes ... */
+    double keepalive;       /* ... or this long after the last write, s */
+} drl_mb_cfg;
+typedef struct {
+    drl_mb_cfg c;
+    void *ctx;              /* modbus_t */
+    int connected;
+    unsigned heartbeat;
+    int have_beat;
+    double last_w[DRL_MB_MAXPT], t_w;
+    int wrote;
+} drl_drv_modbus;
+drl_status drl_drv_modbus_init(drl_drv *d, drl_drv_modbus *m,
+                               const drl_mb_cfg *c, drl_err *err);
+/* raw registers <-> value, for a point: n registers (1 or 2) */
+int drl_mb_nregs(drl_mb_type t);
+double drl_mb_decode(const drl_mb_point *p, const unsigned short *r);
+/* the raw registers for a value; 0, or -1 when it is not a finite value
+ * the type holds (the registers then hold the nearest value that does;
+ * a float32 holds NaN and the infinities as they are, an integer 0) */
+int drl_mb_encode(const drl_mb_point *p, double v, unsigned short *r);
+
+/* ---------------------------------------------------------- field runs */
+
+/* a supervisory rule: a condition on the live signals, held for a time,
+ * and what it does */
+typedef enum {
+    DRL_RC_CONST, DRL_RC_SIG, DRL_RC_ADD, DRL_RC_SUB, DRL_RC_MUL, DRL_RC_DIV,
+    DRL_RC_NEG, DRL_RC_ABS, DRL_RC_MIN, DRL_RC_MAX, DRL_RC_LT, DRL_RC_LE,
+    DRL_RC_GT, DRL_RC_GE, DRL_RC_EQ, DRL_RC_NE, DRL_RC_AND, DRL_RC_OR,
+    DRL_RC_NOT
+} drl_rc_op;
+#define DRL_RULE_MAX 48
+typedef struct {
+    int n;
+    unsigned char op[DRL_RULE_MAX];
+    double k[DRL_RULE_MAX];  /* CONST: the number; SIG: the drl_row column */
+} drl_cond;
+drl_status drl_cond_check(const drl_cond *c, drl_err *err);
+double drl_cond_eval(const drl_cond *c, const double *sig);
+
+typedef enum { DRL_RULE_WARN, DRL_RULE_SAFE, DRL_RULE_STOP } drl_rule_act;
+typedef struct {
+    drl_cond cond;
+    double hold;            /* s the condition must hold */
+    drl_rule_act act;
+    char text[96];          /* the rule as written, for the event log */
+} drl_rule;
+
+typedef enum {
+    DRL_END_GOAL,           /* its depth or time was reached */
+    DRL_END_SOURCE,         /* the driver's source ended (log, input) */
+    DRL_END_OPERATOR,       /* operator stop (SIGINT, SIGTERM) */
+    DRL_END_INTERLOCK,      /* a rule or a trip that stops the run */
+    DRL_END_FAULT           /* the connection could not be restored */
+} drl_field_end;
+
+#define DRL_FIELD_MAXRULES 16
+typedef struct {
+    double t_max, depth_stop;
+    double rpm_set;              /* rpm, when rpm_sched is NULL */
+    const drl_sched *rpm_sched;
+    int nrules;
+    drl_rule rules[DRL_FIELD_MAXRULES];
+    int stop_on_trip;            /* an interlock trip ends the run */
+    double rearm_after;          /* s of good, fresh data before control
+                                    resumes after a trip */
+    double backoff_min, backoff_max; /* reconnection back-off, s */
+    double give_up;              /* s without a connection: a fault stop */
+    double speed;                /* wall clock = run time / speed */
+    double finish;               /* s of the safe action at the end */
+    FILE *log, *events;          /* the run and event logs, or NULL */
+    volatile sig_atomic_t *stop; /* set from a signal handler */
+    drl_sink_fn sink;            /* each logged row, as drl_sim_run */
+    void *sink_ctx;
+    /* each event as it is logged (a console echo), or NULL */
+    void (*on_event)(void *ctx, double t, const char *kind, const char *detail);
+    void *event_ctx;
+    double *late;                /* lateness of each period, s, or NULL */
+    size_t late_cap;
+} drl_field_cfg;
+void drl_field_cfg_default(drl_field_cfg *c);
+
+typedef struct {
+    drl_field_end end;
+    char why[320];
+    double t_end, depth_end;
+    long periods, missed;        /* periods run, and lost to overruns */
+    size_t nlate;
+    int trips, reconnects, lost, switches, events, rules_fired;
+} drl_field_result;
+
+/* The run: each controller period, read, check, control, guard, write,
+ * log; until the goal, the source's end, an operator stop, a stopping
+ * interlock or a lost connection past give_up; then the safe action for
+ * cfg->finish seconds (while the driver answers).  Errors are for what
+ * stops the run from starting (the logs cannot be written, a driver
+ * that cannot open at all is not one: it is retried). */
+drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
+                         drl_guard *g, drl_field_result *r, drl_err *err);
+
+#endif

@@ -1,0 +1,399 @@
+/* replay.c - the model run on a measured log's inputs, with the effects
+ * it may lack, and the comparison of its outputs with the log's */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "meas/drl_meas.h"
+
+enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
+       C_RN, C_MODE, C_MSE };
+
+#define PLANT_DT (1.0 / 400.0)
+
+static const char *const fx_names[DRL_NFX] = {
+    "gain", "offset", "delay", "slew_limit", "deadband", "asymmetric_lag",
+    "droop", "wear", "rock_band"};
+static const int fx_np[DRL_NFX] = {1, 1, 1, 2, 1, 2, 1, 1, 3};
+static const char *const fx_pn[DRL_NFX][DRL_FX_MAXP] = {
+    {"g"}, {"b"}, {"tau"}, {"up", "down"}, {"width"}, {"tau_up", "tau_down"},
+    {"k"}, {"rate"}, {"top", "bottom", "factor"}};
+
+static const char *const free_names[DRL_NFREE] = {"feed_gain", "rot_gain",
+                                                  "c0", "c1", "droop"};
+
+const char *drl_free_name(int id)
+{
+    return id >= 0 && id < DRL_NFREE ? free_names[id] : NULL;
+}
+
+int drl_free_find(const char *name)
+{
+    for (int i = 0; i < DRL_NFREE; i++)
+        if (!strcmp(free_names[i], name)) return i;
+    return -1;
+}
+
+double drl_model_get(const drl_model *md, int id)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: return md->feed_gain > 0 ? md->feed_gain : 1;
+    case DRL_FREE_ROT_GAIN: return md->rot_gain > 0 ? md->rot_gain : 1;
+    case DRL_FREE_C0: return md->drill.cfg.c0;
+    case DRL_FREE_C1: return md->drill.cfg.c1;
+    case DRL_FREE_DROOP: return md->drill.cfg.droop;
+    }
+    return NAN;
+}
+
+void drl_model_set(drl_model *md, int id, double v)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: md->feed_gain = v; break;
+    case DRL_FREE_ROT_GAIN: md->rot_gain = v; break;
+    case DRL_FREE_C0: md->drill.cfg.c0 = v; break;
+    case DRL_FREE_C1: md->drill.cfg.c1 = v; break;
+    case DRL_FREE_DROOP: md->drill.cfg.droop = v; break;
+    }
+}
+
+const char *drl_fx_name(int k) { return k >= 0 && k < DRL_NFX ? fx_names[k] : NULL; }
+int drl_fx_nparams(int k) { return k >= 0 && k < DRL_NFX ? fx_np[k] : 0; }
+
+const char *drl_fx_param(int k, int i)
+{
+    return k >= 0 && k < DRL_NFX && i >= 0 && i < fx_np[k] ? fx_pn[k][i] : NULL;
+}
+
+int drl_fx_find(const char *name)
+{
+    for (int k = 0; k < DRL_NFX; k++)
+        if (!strcmp(fx_names[k], name)) return k;
+    return -1;
+}
+
+int drl_fx_applies(int kind, int c)
+{
+    switch (kind) {
+    case DRL_FX_GAIN:
+    case DRL_FX_OFFSET:
+    case DRL_FX_DELAY: /* sensors */
+        return c == C_FEED || c == C_RPM || c == C_PROT || c == C_RN ||
+               c == C_ROP;
+    case DRL_FX_SLEW:
+    case DRL_FX_ASYM_LAG: return c == C_FEED || c == C_RPM;
+    case DRL_FX_DEADBAND: return c == C_FEED_CMD || c == C_RPM_CMD;
+    case DRL_FX_DROOP: return c == C_RPM;
+    case DRL_FX_WEAR:
+    case DRL_FX_ROCK_BAND: return c == C_ROP;
+    }
+    return 0;
+}
+
+/* the last finite value up to k (a log's gaps hold the input) */
+static double held(const float *s, size_t k, double *last)
+{
+    if (s && isfinite(s[k])) *last = s[k];
+    return *last;
+}
+
+static double backlash(double u, double *y, double w)
+{
+    if (u > *y + 0.5 * w) *y = u - 0.5 * w;
+    else if (u < *y - 0.5 * w) *y = u + 0.5 * w;
+    return *y;
+}
+
+/* actuator-output effects on x (feed or rpm), state in st[] */
+typedef struct {
+    int slew, asym;
+    double up, down, tu, td;
+    double y_slew, y_asym;
+    int primed;
+} outfx;
+
+static double outfx_step(outfx *f, double x)
+{
+    if (!f->primed) {
+        f->y_slew = f->y_asym = x;
+        f->primed = 1;
+        return x;
+    }
+    if (f->slew) {
+        double d = x - f->y_slew, up = f->up * PLANT_DT, dn = f->down * PLANT_DT;
+        f->y_slew += d > up ? up : (d < -dn ? -dn : d);
+        x = f->y_slew;
+    }
+    if (f->asym) {
+        double tau = x > f->y_asym ? f->tu : f->td;
+        double a = tau > 0 ? 1.0 - exp(-PLANT_DT / tau) : 1.0;
+        f->y_asym += a * (x - f->y_asym);
+        x = f->y_asym;
+    }
+    return x;
+}
+
+drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCOLS],
+                      drl_err *err)
+{
+    if (m->by_depth)
+        return drl_err_set(err, DRL_EINVAL, "replay: a depth-indexed log has "
+                           "no time to run the model on");
+    if (m->n < 1)
+        return drl_err_set(err, DRL_EINVAL, "replay: the log is empty");
+    double r = m->dx / PLANT_DT;
+    long sub = lround(r);
+    if (sub < 1 || fabs(r - (double)sub) > 1e-6 * r)
+        return drl_err_set(err, DRL_EINVAL, "replay: the log's step %g s is "
+                           "not a whole number of 2.5 ms plant steps: "
+                           "resample it (step: 2.5 ms)", m->dx);
+    const float *fc = drl_meas_series(m, C_FEED_CMD), *rc = drl_meas_series(m, C_RPM_CMD);
+    const float *fm = drl_meas_series(m, C_FEED), *rm = drl_meas_series(m, C_RPM);
+    const float *dm = drl_meas_series(m, C_DEPTH);
+    int cmds = md->mode == DRL_REPLAY_COMMANDS;
+    if (cmds ? !fc || !rc : !fm || !rm)
+        return drl_err_set(err, DRL_EINVAL, "replay: the log lacks %s",
+                           cmds ? (!fc ? "feed_cmd" : "rpm_cmd")
+                                : (!fm ? "feed" : "rpm"));
+    drl_status st;
+    drl_err e2;
+    if ((st = drl_act_set_rate(&md->drill.feed, PLANT_DT, &e2)) ||
+        (st = drl_act_set_rate(&md->drill.rot, PLANT_DT, &e2)))
+        return drl_err_set(err, st, "replay: %s", e2.msg);
+    /* the effects */
+    drl_plantcfg pcfg = md->drill.cfg;
+    double kf = md->feed_gain > 0 ? md->feed_gain : 1;
+    double kr = md->rot_gain > 0 ? md->rot_gain : 1;
+    outfx ffx = {0}, rfx = {0};
+    double db_feed = 0, db_rpm = 0, wear = 0, btop = 0, bbot = -1, bf = 1;
+    double sens_g[DRL_NCOLS], sens_b[DRL_NCOLS], sens_d[DRL_NCOLS];
+    for (int c = 0; c < DRL_NCOLS; c++) {
+        sens_g[c] = 1;
+        sens_b[c] = sens_d[c] = 0;
+    }
+    for (int i = 0; i < md->nfx; i++) {
+        const drl_fx *x = &md->fx[i];
+        if (!drl_fx_applies(x->kind, x->channel))
+            return drl_err_set(err, DRL_EINVAL, "replay: %s does not act on %s",
+                               fx_names[x->kind], drl_col_names[x->channel]);
+        outfx *of = x->channel == C_FEED ? &ffx : &rfx;
+        switch (x->kind) {
+        case DRL_FX_GAIN: sens_g[x->channel] = x->p[0]; break;
+        case DRL_FX_OFFSET: sens_b[x->channel] = x->p[0]; break;
+        case DRL_FX_DELAY: sens_d[x->channel] = x->p[0]; break;
+        case DRL_FX_SLEW:
+            of->slew = 1;
+            of->up = x->p[0];
+            of->down = x->p[1];
+            break;
+        case DRL_FX_ASYM_LAG:
+            of->asym = 1;
+            of->tu = x->p[0];
+            of->td = x->p[1];
+            break;
+        case DRL_FX_DEADBAND:
+            if (x->channel == C_FEED_CMD) db_feed = x->p[0];
+            else db_rpm = x->p[0];
+            break;
+        case DRL_FX_DROOP: pcfg.droop = x->p[0]; break;
+        case DRL_FX_WEAR: wear = x->p[0]; break;
+        case DRL_FX_ROCK_BAND:
+            btop = x->p[0];
+            bbot = x->p[1];
+            bf = x->p[2];
+            break;
+        default: break;
+        }
+    }
+    if (!cmds && (ffx.slew || ffx.asym || rfx.slew || rfx.asym || db_feed || db_rpm))
+        return drl_err_set(err, DRL_EINVAL, "replay: actuator effects need "
+                           "the commands replayed (mode: commands)");
+    /* a log's gaps hold the last value; before the first, the first */
+    double lf = 0, lr = 0, ld = md->d0;
+    for (size_t k = 0; fc && k < m->n; k++) if (isfinite(fc[k])) { lf = fc[k]; break; }
+    for (size_t k = 0; rc && k < m->n; k++) if (isfinite(rc[k])) { lr = rc[k]; break; }
+    for (size_t k = 0; dm && k < m->n; k++) if (isfinite(dm[k])) { ld = dm[k]; break; }
+    double u0f = cmds ? held(fc, 0, &lf) : 0, u0r = cmds ? held(rc, 0, &lr) : 0;
+    drl_act_reset(&md->drill.feed, u0f);
+    drl_act_reset(&md->drill.rot, u0r);
+    double bl_f = u0f, bl_r = u0r;
+    drl_plantsig s;
+    memset(&s, 0, sizeof s);
+    double depth = dm ? held(dm, 0, &ld) : md->d0, dfirst = depth;
+    int layer = drl_strata_find(md->strata, depth, 0);
+    double w = 0, n = 0, dused = depth;
+    for (size_t k = 0; k < m->n; k++) {
+        double ucf = 0, ucr = 0;
+        if (cmds) {
+            ucf = held(fc, k, &lf);
+            ucr = held(rc, k, &lr);
+            if (db_feed > 0) ucf = backlash(ucf, &bl_f, db_feed);
+            if (db_rpm > 0) ucr = backlash(ucr, &bl_r, db_rpm);
+        }
+        if (dm) depth = held(dm, k, &ld);
+        for (long j = 0; j < sub; j++) {
+            if (cmds) {
+                w = outfx_step(&ffx, kf * drl_act_step(&md->drill.feed, ucf));
+                n = outfx_step(&rfx, kr * drl_act_step(&md->drill.rot, ucr));
+            } else {
+                double a = fm[k], b = rm[k];
+                if (isfinite(a)) w = a;
+                if (isfinite(b)) n = b;
+            }
+            layer = drl_strata_find(md->strata, depth, layer);
+            dused = depth; /* the depth at this sample's time */
+            drl_plant_eval(&pcfg, &md->strata->rock[layer], w, n, &s);
+            double f = 1;
+            if (wear > 0) f *= exp(-wear * fabs(depth - dfirst));
+            if (depth >= btop && depth < bbot) f *= bf;
+            s.rop *= f;
+            s.rn *= f;
+            if (!dm) depth += s.rop * PLANT_DT / 3600.0;
+        }
+        if (!isfinite(s.prot) || !isfinite(s.rop) || !isfinite(w) || !isfinite(n))
+            return drl_err_set(err, DRL_EDIVERGE, "replay: the model diverged "
+                               "at t = %g s", m->x0 + (double)k * m->dx);
+        double v[DRL_NCOLS] = {m->x0 + (double)k * m->dx, dused, ucf, w, ucr,
+                               s.rpm, s.rop, s.prot, s.rn, 0, 0};
+        for (int c = 0; c < DRL_NCOLS; c++)
+            if (out[c]) out[c][k] = (float)(sens_g[c] * v[c] + sens_b[c]);
+    }
+    /* sensor delays: a shift of the recorded series, interpolated */
+    for (int c = 0; c < DRL_NCOLS; c++) {
+        if (!out[c] || !(sens_d[c] > 0)) continue;
+        double sh = sens_d[c] / m->dx;
+        if (sh > (double)m->n) sh = (double)m->n;
+        long whole = (long)floor(sh);
+        double fr = sh - (double)whole;
+        for (size_t k = m->n; k-- > 0;) {
+            long a = (long)k - whole, b = a - 1;
+            double ya = a >= 0 ? out[c][a] : out[c][0];
+            double yb = b >= 0 ? out[c][b] : out[c][0];
+            out[c][k] = (float)((1 - fr) * ya + fr * yb);
+        }
+    }
+    return DRL_OK;
+}
+
+/* ------------------------------------------------------ comparison */
+
+int drl_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+double drl_noise_floor(const float *y, size_t n)
+{
+    /* a subsample keeps it cheap on long logs */
+    size_t step = n > 400000 ? n / 200000 : 1, cnt = 0;
+    double *d = malloc((n / step + 1) * sizeof *d);
+    if (!d) return NAN;
+    for (size_t k = step; k + step < n; k += step) {
+        double a = y[k - 1], b = y[k], c = y[k + 1];
+        if (isfinite(a) && isfinite(b) && isfinite(c)) d[cnt++] = fabs(a - 2 * b + c);
+    }
+    double s = NAN;
+    if (cnt > 10) {
+        qsort(d, cnt, sizeof *d, drl_cmp_double);
+        /* the rms of the smallest 95 % (steps in the signal fall in the
+         * rest): for Gaussian noise it is 0.871 of the whole rms, and a
+         * second difference has sqrt 6 times the noise's spread.  A mean
+         * of squares, not a median: a quantised log's median is coarse */
+        size_t keep = cnt * 95 / 100;
+        double ss = 0;
+        for (size_t k = 0; k < keep; k++) ss += d[k] * d[k];
+        s = sqrt(ss / (double)keep) / 0.8710 / sqrt(6.0);
+        /* a quantised log's second differences are mostly zero: its
+         * resolution sets a floor (LSB / sqrt 12) */
+        double q = INFINITY;
+        for (size_t k = 1; k < n; k += step)
+            if (isfinite(y[k]) && isfinite(y[k - 1])) {
+                double dd = fabs((double)y[k] - y[k - 1]);
+                if (dd > 0 && dd < q) q = dd;
+            }
+        if (isfinite(q) && q / sqrt(12.0) > s) s = q / sqrt(12.0);
+    }
+    free(d);
+    return s;
+}
+
+drl_status drl_compare(const drl_meas *m, int col, const float *ym,
+                       const int *inputs, int ninputs,
+                       const float *const *us, drl_fitstat *st, drl_err *err)
+{
+    memset(st, 0, sizeof *st);
+    const float *y = drl_meas_series(m, col);
+    if (!y)
+        return drl_err_set(err, DRL_EINVAL, "compare: the log has no '%s' "
+                           "channel", drl_col_names[col]);
+    double se = 0, sy = 0, syy = 0, sum = 0, mx = 0;
+    size_t cnt = 0;
+    for (size_t k = 0; k < m->n; k++) {
+        if (!isfinite(y[k]) || !isfinite(ym[k])) continue;
+        double e = (double)y[k] - ym[k];
+        se += e * e;
+        sum += e;
+        sy += y[k];
+        syy += (double)y[k] * y[k];
+        if (fabs(e) > mx) mx = fabs(e);
+        cnt++;
+    }
+    if (cnt < 2 * DRL_WHITE_LAGS + 2)
+        return drl_err_set(err, DRL_EINVAL, "compare: '%s' has %zu samples to "
+                           "compare; at least %d are needed", drl_col_names[col],
+                           cnt, 2 * DRL_WHITE_LAGS + 2);
+    st->n = cnt;
+    st->rmse = sqrt(se / (double)cnt);
+    st->bias = sum / (double)cnt;
+    st->maxerr = mx;
+    double var = syy - sy * sy / (double)cnt; /* ||y - mean(y)||^2 */
+    st->fit = var > 0 ? 100.0 * (1.0 - sqrt(se) / sqrt(var)) : NAN;
+    st->noise = drl_noise_floor(y, m->n);
+    /* resid: the residual's correlations, MATLAB style */
+    st->band = 2.5758 / sqrt((double)cnt);
+    double mean = st->bias, e0 = 0;
+    for (size_t k = 0; k < m->n; k++) {
+        if (!isfinite(y[k]) || !isfinite(ym[k])) continue;
+        double e = (double)y[k] - ym[k] - mean;
+        e0 += e * e;
+    }
+    st->acf[0] = 1;
+    for (int lag = 1; lag <= DRL_WHITE_LAGS; lag++) {
+        double s = 0;
+        for (size_t k = (size_t)lag; k < m->n; k++) {
+            double a = (double)y[k] - ym[k], b = (double)y[k - lag] - ym[k - lag];
+            if (isfinite(a) && isfinite(b)) s += (a - mean) * (b - mean);
+        }
+        st->acf[lag] = e0 > 0 ? s / e0 : 0;
+        if (fabs(st->acf[lag]) > st->band) st->acf_out[st->nout_acf++] = lag;
+    }
+    st->ninputs = ninputs > 2 ? 2 : ninputs;
+    for (int i = 0; i < st->ninputs; i++) {
+        const float *u = us[i];
+        st->input[i] = inputs[i];
+        double um = 0, uu = 0;
+        size_t un = 0;
+        for (size_t k = 0; k < m->n; k++)
+            if (isfinite(u[k])) {
+                um += u[k];
+                un++;
+            }
+        um = un ? um / (double)un : 0;
+        for (size_t k = 0; k < m->n; k++)
+            if (isfinite(u[k])) uu += (u[k] - um) * (u[k] - um);
+        for (int lag = -DRL_WHITE_LAGS; lag <= DRL_WHITE_LAGS; lag++) {
+            double s = 0;
+            for (size_t k = 0; k < m->n; k++) {
+                long j = (long)k - lag;
+                if (j < 0 || j >= (long)m->n) continue;
+                double a = (double)y[k] - ym[k];
+                if (isfinite(a) && isfinite(u[j])) s += (a - mean) * (u[j] - um);
+            }
+            double r = e0 > 0 && uu > 0 ? s / sqrt(e0 * uu) : 0;
+            st->ccf[i][lag + DRL_WHITE_LAGS] = r;
+            if (fabs(r) > st->band) st->ccf_out[i][st->nout_ccf[i]++] = lag;
+        }
+    }
+    return DRL_OK;
+}

@@ -1,0 +1,476 @@
+/* tune.c - the controller tuner: which parameters, the cost's blocks,
+ * scenarios, and the search through opt.c.  Each scenario's simulator is
+ * built once; an evaluation re-initialises the controller, resets the
+ * simulators and streams their rows through the cost, so the search
+ * allocates nothing per evaluation. */
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tune/drl_tune.h"
+
+/* ------------------------------------------------------- parameters */
+
+enum { L_RN, L_PROT, L_PRESETS };
+typedef struct {
+    const char *name;
+    int loop;
+    size_t off;
+    const char *unit;
+} param;
+
+#define PIV(l, f, u) {#l "_" #f, L_##l, offsetof(drl_pivcfg, f), u}
+/* loop prefixes in lower case for the names */
+#define L_rn L_RN
+#define L_prot L_PROT
+static const param params[] = {
+    PIV(rn, kp, ""), PIV(rn, ki, ""), PIV(rn, kv, ""), PIV(rn, k, ""),
+    PIV(rn, tau, "s"), PIV(rn, preload, "psi"), PIV(rn, imin, "psi"),
+    PIV(rn, imax, "psi"), PIV(rn, umax, "psi"), PIV(rn, vmax, "psi"),
+    PIV(rn, tt, "s"),
+    PIV(prot, kp, ""), PIV(prot, ki, ""), PIV(prot, kv, ""), PIV(prot, k, ""),
+    PIV(prot, tau, "s"), PIV(prot, preload, "psi"), PIV(prot, imin, "psi"),
+    PIV(prot, imax, "psi"), PIV(prot, umax, "psi"), PIV(prot, vmax, "psi"),
+    PIV(prot, tt, "s"),
+    {"rn_max", L_PRESETS, offsetof(drl_presets, rn_max), "in/rev"},
+    {"rn_set", L_PRESETS, offsetof(drl_presets, rn_set), "in/rev"},
+    {"pr_max", L_PRESETS, offsetof(drl_presets, pr_max), "psi"},
+    {"pr_set", L_PRESETS, offsetof(drl_presets, pr_set), "psi"},
+};
+#define NPARAMS ((int)(sizeof params / sizeof params[0]))
+
+int drl_tune_nparams(void) { return NPARAMS; }
+
+int drl_tune_param(const char *name, size_t len)
+{
+    for (int i = 0; i < NPARAMS; i++)
+        if (strlen(params[i].name) == len && !memcmp(params[i].name, name, len))
+            return i;
+    return -1;
+}
+
+const char *drl_tune_param_name(int id)
+{
+    return id >= 0 && id < NPARAMS ? params[id].name : NULL;
+}
+
+const char *drl_tune_param_unit(int id)
+{
+    return id >= 0 && id < NPARAMS ? params[id].unit : NULL;
+}
+
+const char *drl_tune_param_list(void)
+{
+    return "rn_ or prot_ followed by kp, ki, kv, k, tau, preload, imin, imax, "
+           "umax, vmax or tt; or the presets rn_max, rn_set, pr_max, pr_set";
+}
+
+static double *slot(drl_ctlspec *c, int id)
+{
+    const param *p = &params[id];
+    char *base = p->loop == L_RN     ? (char *)&c->rn
+                 : p->loop == L_PROT ? (char *)&c->prot
+                                     : (char *)&c->p;
+    return (double *)(void *)(base + p->off);
+}
+
+double drl_tune_get(const drl_ctlspec *c, int id)
+{
+    return *slot((drl_ctlspec *)c, id);
+}
+
+void drl_tune_set(drl_ctlspec *c, int id, double v) { *slot(c, id) = v; }
+
+/* ------------------------------------------------------- cost */
+
+static const char *const term_names[DRL_NTERMS] = {
+    "iae", "ise", "itae", "rn_peak", "prot_over", "time"};
+static const char *const limit_names[DRL_NLIMS] = {"prot", "rn", "feed"};
+
+const char *drl_term_name(int t)
+{
+    return t >= 0 && t < DRL_NTERMS ? term_names[t] : NULL;
+}
+
+int drl_term_find(const char *name, size_t len)
+{
+    for (int i = 0; i < DRL_NTERMS; i++)
+        if (strlen(term_names[i]) == len && !memcmp(term_names[i], name, len))
+            return i;
+    return -1;
+}
+
+const char *drl_limit_name(int l)
+{
+    return l >= 0 && l < DRL_NLIMS ? limit_names[l] : NULL;
+}
+
+void drl_costcfg_default(drl_costcfg *c)
+{
+    memset(c, 0, sizeof *c);
+    c->w[DRL_TERM_IAE] = 1;
+    c->penalty = 1000;
+}
+
+/* ------------------------------------------------------- tuner */
+
+drl_status drl_tuner_init(drl_tuner *t, const drl_ctlspec *start,
+                          const drl_costcfg *cost, drl_err *err)
+{
+    memset(t, 0, sizeof *t);
+    t->start = *start;
+    t->cost = *cost;
+    for (int i = 0; i < DRL_NTERMS; i++)
+        if (!(cost->w[i] >= 0) || !isfinite(cost->w[i]))
+            return drl_err_set(err, DRL_EINVAL,
+                               "cost: the weight of '%s' must be zero or "
+                               "positive, got %g", term_names[i], cost->w[i]);
+    for (int i = 0; i < DRL_NLIMS; i++)
+        if (isnan(cost->limit[i]) || isinf(cost->limit[i]))
+            return drl_err_set(err, DRL_EINVAL, "limits: '%s' must be finite",
+                               limit_names[i]);
+    if (cost->window && !(cost->win_lo <= cost->win_hi))
+        return drl_err_set(err, DRL_EINVAL, "cost: the window %g .. %g is "
+                           "empty", cost->win_lo, cost->win_hi);
+    if (!(cost->penalty >= 0) || !isfinite(cost->penalty))
+        return drl_err_set(err, DRL_EINVAL,
+                           "cost: the penalty weight must be zero or positive");
+    drl_status st = drl_ctl_init(&t->ctl, &start->rn, &start->prot, &start->p,
+                                 start->logic, start->bumpless, err);
+    if (st) return st;
+    t->rn_ref = start->p.rn_set;
+    t->pr_ref = start->p.pr_set;
+    return DRL_OK;
+}
+
+drl_status drl_tuner_vary(drl_tuner *t, int id, double lo, double hi,
+                          int logscale, drl_err *err)
+{
+    if (id < 0 || id >= NPARAMS)
+        return drl_err_set(err, DRL_EINVAL, "no tunable parameter %d", id);
+    for (int i = 0; i < t->nvar; i++)
+        if (t->var[i].id == id)
+            return drl_err_set(err, DRL_EINVAL, "'%s' is varied twice",
+                               params[id].name);
+    if (t->nvar == DRL_OPT_MAXN)
+        return drl_err_set(err, DRL_EINVAL, "at most %d parameters are tuned "
+                           "at once", DRL_OPT_MAXN);
+    if (!isfinite(lo) || !isfinite(hi) || !(lo < hi))
+        return drl_err_set(err, DRL_EINVAL,
+                           "'%s': the bounds %g .. %g are not an increasing "
+                           "range", params[id].name, lo, hi);
+    if (logscale && !(lo > 0))
+        return drl_err_set(err, DRL_EINVAL,
+                           "'%s': a log scale needs a positive lower bound, "
+                           "got %g", params[id].name, lo);
+    t->var[t->nvar++] = (drl_tune_var){id, lo, hi, logscale};
+    return DRL_OK;
+}
+
+drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
+                              const drl_drill *drill, const drl_strata *strata,
+                              const drl_sched *rpm, drl_err *err)
+{
+    if (t->nsc == DRL_TUNE_MAXSC)
+        return drl_err_set(err, DRL_EINVAL, "at most %d scenarios",
+                           DRL_TUNE_MAXSC);
+    drl_sim *ns = realloc(t->sim, (size_t)(t->nsc + 1) * sizeof *ns);
+    if (!ns) return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    t->sim = ns;
+    drl_status st = drl_sim_init(&t->sim[t->nsc], cfg, drill, strata, &t->ctl,
+                                 NULL, rpm, err);
+    if (st) return st;
+    t->nsc++;
+    return DRL_OK;
+}
+
+void drl_tuner_free(drl_tuner *t)
+{
+    free(t->sim);
+    t->sim = NULL;
+    t->nsc = 0;
+}
+
+/* the cost's accumulators, fed one logged row at a time */
+typedef struct {
+    const drl_tuner *t;
+    const drl_strata *strata;
+    double t_prev;
+    int first, layer, hint;
+    double layer_peak;
+    double term[DRL_NTERMS];
+    double peak[DRL_NLIMS];
+    int aborted;
+} acc;
+
+static void close_layer(acc *a)
+{
+    double over = (a->layer_peak - a->t->rn_ref) / a->t->rn_ref;
+    if (over > 0) a->term[DRL_TERM_RN_PEAK] += over;
+}
+
+static int cost_row(void *ctx, const drl_row *r)
+{
+    acc *a = ctx;
+    const drl_tuner *t = a->t;
+    if (t->interrupt && *t->interrupt) {
+        a->aborted = 1;
+        return 1;
+    }
+    double dt = a->first ? 0 : r->t - a->t_prev;
+    a->t_prev = r->t;
+    const drl_costcfg *c = &t->cost;
+    /* the limits watch the whole run; the integrals only the window */
+    if (r->prot > a->peak[DRL_LIM_PROT]) a->peak[DRL_LIM_PROT] = r->prot;
+    if (r->rn > a->peak[DRL_LIM_RN]) a->peak[DRL_LIM_RN] = r->rn;
+    if (r->feed > a->peak[DRL_LIM_FEED]) a->peak[DRL_LIM_FEED] = r->feed;
+    if (c->window) {
+        double x = c->window_depth ? r->depth : r->t;
+        if (x < c->win_lo || x > c->win_hi) return 0;
+    }
+    int layer = drl_strata_find(a->strata, r->depth, a->hint);
+    a->hint = layer;
+    if (a->first) {
+        a->first = 0;
+        a->layer = layer;
+        a->layer_peak = r->rn;
+    } else if (layer != a->layer) {
+        close_layer(a);
+        a->layer = layer;
+        a->layer_peak = r->rn;
+    } else if (r->rn > a->layer_peak) {
+        a->layer_peak = r->rn;
+    }
+    double e = r->mode > 0.5 ? (t->pr_ref - r->prot) / t->pr_ref
+                             : (t->rn_ref - r->rn) / t->rn_ref;
+    double ae = fabs(e);
+    a->term[DRL_TERM_IAE] += ae * dt;
+    a->term[DRL_TERM_ISE] += e * e * dt;
+    a->term[DRL_TERM_ITAE] += r->t * ae * dt;
+    double po = (r->prot - t->start.p.pr_max) / t->start.p.pr_max;
+    if (po > 0) a->term[DRL_TERM_PROT_OVER] += po * dt;
+    return 0;
+}
+
+/* one scenario, into v; returns 1 when interrupted */
+static int eval_one(drl_tuner *t, drl_sim *sim, drl_costval *v)
+{
+    acc a;
+    memset(&a, 0, sizeof a);
+    a.t = t;
+    a.strata = sim->strata;
+    a.first = 1;
+    drl_sim_reset(sim);
+    drl_err e;
+    drl_status st = drl_sim_run(sim, NULL, cost_row, &a, &e);
+    if (a.aborted) return 1;
+    if (!a.first) close_layer(&a);
+    memset(v, 0, sizeof *v);
+    memcpy(v->term, a.term, sizeof v->term);
+    memcpy(v->peak, a.peak, sizeof v->peak);
+    v->term[DRL_TERM_TIME] = sim->t;
+    const drl_costcfg *c = &t->cost;
+    double total = 0;
+    for (int i = 0; i < DRL_NTERMS; i++) total += c->w[i] * v->term[i];
+    for (int i = 0; i < DRL_NLIMS; i++) {
+        double lim = c->limit[i];
+        v->viol[i] = lim > 0 && v->peak[i] > lim ? (v->peak[i] - lim) / lim : 0;
+        if (!c->nlopt_constraints) total += c->penalty * v->viol[i];
+    }
+    const drl_simcfg *sc = &sim->cfg;
+    if (st) { /* diverged: graded by how long it lasted, never NaN */
+        v->diverged = 1;
+        total = DRL_OPT_BAD * (2.0 - sim->t / sc->t_max);
+    } else if (sc->depth_stop > 0 && sim->stopped_by != DRL_STOP_DEPTH) {
+        double frac = (sim->s.depth - sc->d0) / (sc->depth_stop - sc->d0);
+        if (!(frac >= 0)) frac = 0;
+        if (frac > 1) frac = 1;
+        v->incomplete = 1;
+        total += 0.01 * DRL_OPT_BAD * (1.1 - frac);
+    }
+    if (!isfinite(total)) total = 2 * DRL_OPT_BAD;
+    v->total = total;
+    return 0;
+}
+
+drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
+                          drl_costval *comb, drl_costval *per, drl_err *err)
+{
+    memset(comb, 0, sizeof *comb);
+    if (t->nsc == 0)
+        return drl_err_set(err, DRL_EINVAL, "no scenario to evaluate");
+    drl_err e;
+    /* the period stays (the simulators' controller step is built in) */
+    int bad = drl_ctl_init(&t->ctl, &c->rn, &c->prot, &c->p, c->logic,
+                           c->bumpless, &e) != DRL_OK;
+    if (!bad && fabs(c->rn.ts - t->start.rn.ts) > 1e-12) {
+        bad = 1;
+        drl_err_set(&e, DRL_EINVAL, "the controller period %g s is not the "
+                    "start's %g s", c->rn.ts, t->start.rn.ts);
+    }
+    if (bad) { /* a combination the controller refuses (imin above imax) */
+        comb->total = DRL_OPT_BAD * 3;
+        comb->diverged = 1;
+        return drl_err_set(err, DRL_EINVAL, "%s", e.msg);
+    }
+    double worst = -1;
+    for (int s = 0; s < t->nsc; s++) {
+        drl_costval v;
+        if (eval_one(t, &t->sim[s], &v))
+            return drl_err_set(err, DRL_ESTOP, "interrupted");
+        t->evals++;
+        if (per) per[s] = v;
+        if (t->cost.worst) {
+            if (v.total > worst) {
+                worst = v.total;
+                memcpy(comb->term, v.term, sizeof v.term);
+                comb->total = v.total;
+            }
+        } else {
+            for (int i = 0; i < DRL_NTERMS; i++)
+                comb->term[i] += v.term[i] / t->nsc;
+            comb->total += v.total / t->nsc;
+        }
+        for (int i = 0; i < DRL_NLIMS; i++) {
+            if (v.peak[i] > comb->peak[i]) comb->peak[i] = v.peak[i];
+            if (v.viol[i] > comb->viol[i]) comb->viol[i] = v.viol[i];
+        }
+        comb->diverged |= v.diverged;
+        comb->incomplete |= v.incomplete;
+    }
+    return DRL_OK;
+}
+
+/* figures not measured (an interrupt came first) */
+static void nan_costval(drl_costval *v)
+{
+    memset(v, 0, sizeof *v);
+    v->total = NAN;
+    for (int i = 0; i < DRL_NTERMS; i++) v->term[i] = NAN;
+    for (int i = 0; i < DRL_NLIMS; i++) v->peak[i] = v->viol[i] = NAN;
+}
+
+typedef struct {
+    drl_tuner *t;
+    drl_ctlspec spec;
+    int nlopt_limits[DRL_NLIMS], ncon;
+} search;
+
+static double cost_at(void *ctx, const double *x, double *con, int *abort)
+{
+    search *s = ctx;
+    drl_tuner *t = s->t;
+    for (int i = 0; i < t->nvar; i++) drl_tune_set(&s->spec, t->var[i].id, x[i]);
+    drl_costval v;
+    drl_err e;
+    drl_status st = drl_tuner_eval(t, &s->spec, &v, NULL, &e);
+    if (st == DRL_ESTOP) {
+        *abort = 1;
+        return 0;
+    }
+    for (int j = 0; j < s->ncon; j++) {
+        int l = s->nlopt_limits[j];
+        double lim = t->cost.limit[l];
+        con[j] = st ? DRL_OPT_BAD : (v.peak[l] - lim) / lim;
+    }
+    return v.total;
+}
+
+drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
+                         drl_tune_result *r, drl_err *err)
+{
+    memset(r, 0, sizeof *r);
+    if (t->nsc == 0)
+        return drl_err_set(err, DRL_EINVAL, "the scenario set is empty");
+    if (t->nvar == 0)
+        return drl_err_set(err, DRL_EINVAL, "nothing to vary");
+    drl_opt_cfg c = *oc;
+    search s;
+    memset(&s, 0, sizeof s);
+    s.t = t;
+    s.spec = t->start;
+    c.n = t->nvar;
+    for (int i = 0; i < t->nvar; i++) {
+        c.lo[i] = t->var[i].lo;
+        c.hi[i] = t->var[i].hi;
+        c.logscale[i] = t->var[i].logscale;
+        double x0 = drl_tune_get(&t->start, t->var[i].id);
+        c.x0[i] = x0 < c.lo[i] ? c.lo[i] : (x0 > c.hi[i] ? c.hi[i] : x0);
+    }
+    if (t->cost.nlopt_constraints)
+        for (int l = 0; l < DRL_NLIMS; l++)
+            if (t->cost.limit[l] > 0) s.nlopt_limits[s.ncon++] = l;
+    c.ncon = s.ncon;
+    t->interrupt = oc->interrupt;
+    r->best = t->start;
+    drl_status st = drl_tuner_eval(t, &t->start, &r->before, NULL, err);
+    if (st == DRL_ESTOP) { /* interrupted before the search began */
+        r->opt.interrupted = 1;
+        r->opt.f = r->opt.f0 = NAN;
+        nan_costval(&r->before);
+        nan_costval(&r->after);
+        t->interrupt = NULL;
+        snprintf(r->opt.stop, sizeof r->opt.stop,
+                 "interrupted before the search began");
+        return DRL_OK;
+    }
+    if (st) return st;
+    long sims0 = t->evals;
+    st = drl_opt_run(&c, cost_at, &s, &r->opt, err);
+    r->sims = t->evals - sims0;
+    /* whatever follows the search (the result's figures, a reference, a
+     * held-out set) finishes: the interrupt was for the search */
+    t->interrupt = NULL;
+    if (st) return st;
+    if (r->opt.evals > 0)
+        for (int i = 0; i < t->nvar; i++)
+            drl_tune_set(&r->best, t->var[i].id, r->opt.x[i]);
+    return drl_tuner_eval(t, &r->best, &r->after, NULL, err);
+}
+
+/* ------------------------------------------- generated stratigraphies */
+
+unsigned long long drl_splitmix64(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+double drl_uniform(unsigned long long *s)
+{
+    return (double)(drl_splitmix64(s) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+drl_status drl_strata_random(drl_strata *s, const drl_rock *rocks,
+                             int nrocks, int nlayers, double tmin, double tmax,
+                             unsigned long long *state, drl_err *err)
+{
+    if (nrocks < 1)
+        return drl_err_set(err, DRL_EINVAL, "random strata: no rocks to pick");
+    if (nlayers < 1 || nlayers > DRL_STRATA_MAX)
+        return drl_err_set(err, DRL_EINVAL,
+                           "random strata: 1 to %d layers, got %d",
+                           DRL_STRATA_MAX, nlayers);
+    if (!(tmin > 0) || !(tmax >= tmin) || !isfinite(tmax))
+        return drl_err_set(err, DRL_EINVAL,
+                           "random strata: thickness %g .. %g ft is not a "
+                           "positive range", tmin, tmax);
+    drl_strata_clear(s);
+    double top = 0;
+    int prev = -1;
+    for (int i = 0; i < nlayers; i++) {
+        int k = (int)(drl_uniform(state) * nrocks);
+        if (k >= nrocks) k = nrocks - 1;
+        if (k == prev && nrocks > 1) /* a repeat would merge two layers */
+            k = (k + 1 + (int)(drl_uniform(state) * (nrocks - 1))) % nrocks;
+        drl_status st = drl_strata_add(s, top, &rocks[k], err);
+        if (st) return st;
+        prev = k;
+        top += tmin + (tmax - tmin) * drl_uniform(state);
+    }
+    return DRL_OK;
+}
