@@ -14,7 +14,7 @@ WARN += -Werror
 endif
 ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
 NLOPT_LIBS = $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
-LDLIBS = $(NLOPT_LIBS) $(MODBUS_LIBS) -lm
+LDLIBS = $(NLOPT_LIBS) -lm
 
 BUILD ?= build
 # Three layers, each in its folder, each seeing only itself and those below
@@ -54,7 +54,7 @@ all: $(DRL)
 
 $(BUILD)/src/%.o: src/%.c $(CORE_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) $(CORE_INC) $(MODBUS_CFLAGS) -c $< -o $@
+	$(CC) $(ALL_CFLAGS) $(CORE_INC) -c $< -o $@
 
 $(BUILD)/lang/%.o: lang/%.c $(CORE_HDR) $(LANG_HDR)
 	@mkdir -p $(@D)
@@ -86,7 +86,8 @@ EDIT_CFLAGS := -DDRL_EDITLINE
 endif
 endif
 
-# the virtual PLC and drill I/O: libmodbus (LGPL), from pkg-config
+# drl plc, the virtual PLC, serves Modbus through libmodbus (LGPL); the
+# core's field runs use their own checked client (src/field/mbtcp.c)
 MODBUS_CFLAGS = $(shell pkg-config --cflags libmodbus 2>/dev/null)
 MODBUS_LIBS = $(shell pkg-config --libs libmodbus 2>/dev/null || echo -lmodbus)
 
@@ -142,7 +143,7 @@ $(BUILD)/tests/test_plc: tests/plc/test_plc.c tests/plc/plc_spawn.h | $(BUILD)/t
 
 # drl's own Modbus driver against the same server
 $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
-	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
+	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(LDFLAGS) -o $@
 
 plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv
 	DRL=$(DRL) $(BUILD)/tests/test_plc

@@ -211,8 +211,10 @@ static void backoff_args(bi_args *a, drvspec *d)
                      "longest wait", a->fname);
     }
     d->give_up = bi_num_or(a, "give_up", -1, DIM_S, d->give_up);
-    if (!(d->give_up > 0))
-        ev_error(a->in, a->call, "%s: 'give_up' must be positive", a->fname);
+    /* an hour without the drill is long past any reason to wait */
+    if (!(d->give_up > 0) || d->give_up > 3600)
+        ev_error(a->in, bi_where(a, bi_find(a, "give_up", -1)), "%s: 'give_up' "
+                 "is above 0 and at most 3600 s, got %g s", a->fname, d->give_up);
 }
 
 static value b_modbus(interp *in, const node *call, int argc, const value *argv,
@@ -392,7 +394,11 @@ static value b_guard(interp *in, const node *call, int argc, const value *argv,
     cmd_limit(&a, "feed", "feed_rate", DIM_PSI, 1, &g->feed, 0, 4600);
     cmd_limit(&a, "rpm", "rpm_rate", DIM_RPM, un_col_scale(5), &g->rpm, 0, 200);
     g->watchdog = bi_num_or(&a, "watchdog", -1, DIM_S, 0.1);
-    if (!(g->watchdog > 0)) ev_error(in, call, "guard: 'watchdog' must be positive");
+    /* a drill feeds through a rock layer in seconds: data older than 10 s
+     * is no measurement of it, and a longer watchdog is no interlock */
+    if (!(g->watchdog > 0) || g->watchdog > 10)
+        ev_error(in, bi_where(&a, bi_find(&a, "watchdog", -1)), "guard: "
+                 "'watchdog' is above 0 and at most 10 s, got %g s", g->watchdog);
     g->safe = DRL_SAFE_RAMP;
     int i = bi_find(&a, "safe", -1);
     if (i >= 0) {
@@ -455,8 +461,10 @@ static value b_guard(interp *in, const node *call, int argc, const value *argv,
     }
     gs->rearm_after = bi_num_or(&a, "rearm_after", -1, DIM_S, 1.0);
     gs->finish = bi_num_or(&a, "finish", -1, DIM_S, 10.0);
-    if (gs->rearm_after < 0 || gs->finish < 0)
-        ev_error(in, call, "guard: 'rearm_after' and 'finish' are zero or positive");
+    if (!(gs->rearm_after >= 0 && gs->rearm_after <= 600) ||
+        !(gs->finish >= 0 && gs->finish <= 600))
+        ev_error(in, call, "guard: 'rearm_after' and 'finish' are from 0 to "
+                 "600 s");
     bi_done(&a, "feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, retract, "
                 "sensors, on_trip, rearm_after, finish");
     drl_guard gg;

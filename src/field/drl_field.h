@@ -48,6 +48,10 @@ typedef struct {
     drl_safe_kind safe;
     double ramp_rate;      /* psi/s, for DRL_SAFE_RAMP */
     double retract_feed;   /* psi, for DRL_SAFE_RETRACT */
+    /* drl_row columns (bit 1 << col) that must read a finite number
+     * besides the listed sensors: a field run adds every signal its
+     * controller and its rules read */
+    unsigned finite;
 } drl_guard_cfg;
 
 typedef enum {
@@ -67,7 +71,7 @@ typedef struct {
     int primed;
     int safe;              /* the safe action is in force */
     int why;               /* the events that tripped it */
-    int why_sensor;        /* the sensor's index, or -1 */
+    int why_signal;        /* the drl_row column that tripped it, or -1 */
     double t_trip;
     double t_fresh;        /* when data was last fresh */
     double feed, rpm;      /* the commands last written */
@@ -84,7 +88,8 @@ drl_status drl_guard_init(drl_guard *g, const drl_guard_cfg *c, drl_err *err);
 int drl_guard_step(drl_guard *g, double t, const double *sensors, int fresh,
                    double feed_cmd, double rpm_cmd, double *feed, double *rpm);
 /* Back to control after a trip: only when the sensors are fresh and pass
- * every check now; returns 1 when re-armed. */
+ * every check now; returns 1 when re-armed.  (A field run passes fresh
+ * only for data that is also alive: see DRL_FRESH_LIVE.) */
 int drl_guard_rearm(drl_guard *g, double t, const double *sensors, int fresh);
 /* whether drl_guard_rearm would re-arm now (nothing changes) */
 int drl_guard_good(drl_guard *g, double t, const double *sensors, int fresh);
@@ -102,13 +107,17 @@ const char *drl_guard_event_name(int ev);
  * (modbus); a second bus goes behind the same table.
  *
  * read fills the sensors by drl_row column (NaN where the driver has no
- * such signal) and says whether they are fresh: new data since the last
- * read.  It returns DRL_EIO when the connection is lost (the run
+ * such signal) and says whether they are fresh: 0 no new data,
+ * DRL_FRESH_READ a reading that arrived, DRL_FRESH_LIVE one with proof
+ * that the source is alive (a heartbeat that moved, a plant stepped);
+ * after a trip, a reading without that proof re-arms only when its values
+ * have moved since the trip.  It returns DRL_EIO when the connection is lost (the run
  * reconnects through open, with back-off), DRL_ESTOP when the source has
  * ended (a log or an input stream), DRL_EPARSE for a reading that cannot
  * be used (a bad line, a garbage register): the run logs it and treats
  * the period as stale.  write sends the commands; in_control is 0 while
  * the safe action is in force (for an enable output). */
+enum { DRL_FRESH_READ = 1, DRL_FRESH_LIVE = 2 };
 typedef struct drl_drv drl_drv;
 typedef struct {
     const char *name;
@@ -190,9 +199,34 @@ typedef struct {
     int on_change;          /* write a command only when it changes ... */
     double keepalive;       /* ... or this long after the last write, s */
 } drl_mb_cfg;
+/* The Modbus TCP client under the driver (mbtcp.c): one transaction at a
+ * time, each reply checked against its request (transaction, protocol
+ * and unit id, function, lengths) and whole by one deadline (a monotonic
+ * time, drl_mono()).  DRL_EIO: the connection is lost, and closed (a
+ * time-out, a reset, a reply that does not match); DRL_EPARSE: the server
+ * answered with an exception. */
+typedef struct {
+    int fd;                 /* -1: closed */
+    unsigned short tid;     /* the last transaction id sent */
+    int unit;
+} drl_mbtcp;
+double drl_mono(void);      /* CLOCK_MONOTONIC, s */
+void drl_mbtcp_init(drl_mbtcp *c);
+drl_status drl_mbtcp_open(drl_mbtcp *c, const char *host, int port, int unit,
+                          double timeout, drl_err *err);
+void drl_mbtcp_close(drl_mbtcp *c);
+/* fc 1, 2 (bits into bits[]) or 3, 4 (registers into regs[]) */
+drl_status drl_mbtcp_read(drl_mbtcp *c, int fc, int addr, int count,
+                          unsigned short *regs, unsigned char *bits,
+                          double deadline, drl_err *err);
+/* fc 5 (a coil: regs[0] != 0), 6 (one register), 16 (count registers) */
+drl_status drl_mbtcp_write(drl_mbtcp *c, int fc, int addr, int count,
+                           const unsigned short *regs, double deadline,
+                           drl_err *err);
+
 typedef struct {
     drl_mb_cfg c;
-    void *ctx;              /* modbus_t */
+    drl_mbtcp mb;
     int connected;
     unsigned heartbeat;
     int have_beat;

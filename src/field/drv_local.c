@@ -39,7 +39,7 @@ static drl_status sim_read(drl_drv *d, double t, double *sens, int *fresh,
     sens[6] = s->s.rop;
     sens[7] = s->s.prot;
     sens[8] = s->s.rn;
-    *fresh = 1;
+    *fresh = DRL_FRESH_LIVE; /* the plant was stepped */
     return DRL_OK;
 }
 

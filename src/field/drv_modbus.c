@@ -1,11 +1,11 @@
-/* drv_modbus.c - the Modbus TCP driver (libmodbus): one point per signal,
- * a register or a bit, in any of the common types and word orders */
+/* drv_modbus.c - the Modbus TCP driver: one point per signal, a register
+ * or a bit, in any of the common types and word orders, over the checked
+ * client of mbtcp.c */
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
-
-#include <modbus/modbus.h>
 
 #include "field/drl_field.h"
 
@@ -49,7 +49,9 @@ double drl_mb_decode(const drl_mb_point *p, const unsigned short *r)
         uint32_t u = join32(p->order, r);
         float f;
         memcpy(&f, &u, sizeof f);
-        raw = f;
+        /* no sensor reads a subnormal (below 1.2e-38): such a register is
+         * garbage or uninitialised memory, not a value */
+        raw = fpclassify(f) == FP_SUBNORMAL ? NAN : f;
     }
     }
     return p->scale * raw + p->offset;
@@ -100,11 +102,7 @@ int drl_mb_encode(const drl_mb_point *p, double v, unsigned short *r)
 static void mb_close(drl_drv *d)
 {
     drl_drv_modbus *m = d->self;
-    if (m->ctx) {
-        modbus_close(m->ctx);
-        modbus_free(m->ctx);
-        m->ctx = NULL;
-    }
+    drl_mbtcp_close(&m->mb);
     m->connected = 0;
 }
 
@@ -112,42 +110,32 @@ static drl_status mb_open(drl_drv *d, drl_err *err)
 {
     drl_drv_modbus *m = d->self;
     mb_close(d);
-    modbus_t *ctx = modbus_new_tcp(m->c.host, m->c.port);
-    if (!ctx)
-        return drl_err_set(err, DRL_EINVAL, "modbus: cannot use %s:%d",
-                           m->c.host, m->c.port);
-    double to = m->c.timeout;
-    modbus_set_response_timeout(ctx, (uint32_t)to, (uint32_t)((to - floor(to)) * 1e6));
-    modbus_set_slave(ctx, m->c.unit);
-    if (modbus_connect(ctx) < 0) {
-        int e = errno;
-        modbus_free(ctx);
-        return drl_err_set(err, DRL_EIO, "modbus: cannot connect to %s:%d: %s",
-                           m->c.host, m->c.port, modbus_strerror(e));
-    }
-    m->ctx = ctx;
+    drl_status st = drl_mbtcp_open(&m->mb, m->c.host, m->c.port, m->c.unit,
+                                   m->c.timeout, err);
+    if (st) return st;
     m->connected = 1;
     m->have_beat = 0;
     m->wrote = 0;
     return DRL_OK;
 }
 
-/* an exception reply (a bad address, say) is the map's fault, not the
- * connection's: reconnecting would not help */
-static drl_status mb_fail(drl_drv *d, const char *what, int addr, drl_err *err)
+/* the client closed the connection on anything but an exception reply */
+static drl_status mb_fail(drl_drv *d, drl_status st, const char *what, int addr,
+                          drl_err *err)
 {
-    int e = errno;
-    if (e >= EMBXILFUN && e <= EMBXGTAR)
-        return drl_err_set(err, DRL_EPARSE, "modbus: %s at %d: %s", what, addr,
-                           modbus_strerror(e));
-    mb_close(d);
-    return drl_err_set(err, DRL_EIO, "modbus: %s at %d: %s", what, addr,
-                       modbus_strerror(e));
+    drl_drv_modbus *m = d->self;
+    if (m->mb.fd < 0) m->connected = 0;
+    char msg[sizeof err->msg];
+    const char *why = err->msg;
+    if (!strncmp(why, "modbus: ", 8)) why += 8;
+    snprintf(msg, sizeof msg, "%s", why);
+    return drl_err_set(err, st, "modbus: %s at %d: %s", what, addr, msg);
 }
 
 /* one table's points in one request when they span few enough addresses */
 static drl_status read_table(drl_drv *d, drl_mb_table tab, uint16_t *regs,
-                             uint8_t *bits, int *base, drl_err *err)
+                             uint8_t *bits, int *base, double deadline,
+                             drl_err *err)
 {
     drl_drv_modbus *m = d->self;
     int lo = 1 << 30, hi = -1;
@@ -160,15 +148,10 @@ static drl_status read_table(drl_drv *d, drl_mb_table tab, uint16_t *regs,
     }
     *base = lo;
     if (hi < 0) return DRL_OK;
-    int n = hi - lo, rc;
-    switch (tab) {
-    case DRL_MB_INPUT: rc = modbus_read_input_registers(m->ctx, lo, n, regs); break;
-    case DRL_MB_HOLDING: rc = modbus_read_registers(m->ctx, lo, n, regs); break;
-    case DRL_MB_COIL: rc = modbus_read_bits(m->ctx, lo, n, bits); break;
-    default: rc = modbus_read_input_bits(m->ctx, lo, n, bits); break;
-    }
-    if (rc != n) return mb_fail(d, "read", lo, err);
-    return DRL_OK;
+    static const int fc[4] = {4, 3, 1, 2}; /* by drl_mb_table */
+    drl_status st = drl_mbtcp_read(&m->mb, fc[tab], lo, hi - lo, regs, bits,
+                                   deadline, err);
+    return st ? mb_fail(d, st, "read", lo, err) : DRL_OK;
 }
 
 static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
@@ -180,15 +163,18 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
     for (int i = 0; i < DRL_NCOLS; i++) sens[i] = NAN;
     if (!m->connected)
         return drl_err_set(err, DRL_EIO, "modbus: not connected");
+    /* the period's reads share one time-out: data that takes longer to
+     * arrive is too old to control on, however it trickles in */
+    double deadline = drl_mono() + m->c.timeout;
     /* spans are checked at init: at most 125 registers, 2000 bits */
     uint16_t regs[2][125];
     uint8_t bits[2][2000];
     int base[4];
     drl_status r;
-    if ((r = read_table(d, DRL_MB_INPUT, regs[0], NULL, &base[0], err)) ||
-        (r = read_table(d, DRL_MB_HOLDING, regs[1], NULL, &base[1], err)) ||
-        (r = read_table(d, DRL_MB_COIL, NULL, bits[0], &base[2], err)) ||
-        (r = read_table(d, DRL_MB_DISCRETE, NULL, bits[1], &base[3], err)))
+    if ((r = read_table(d, DRL_MB_INPUT, regs[0], NULL, &base[0], deadline, err)) ||
+        (r = read_table(d, DRL_MB_HOLDING, regs[1], NULL, &base[1], deadline, err)) ||
+        (r = read_table(d, DRL_MB_COIL, NULL, bits[0], &base[2], deadline, err)) ||
+        (r = read_table(d, DRL_MB_DISCRETE, NULL, bits[1], &base[3], deadline, err)))
         return r;
     int beat_seen = 0, ready = 1;
     unsigned beat = 0;
@@ -210,13 +196,13 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
         }
     }
     if (beat_seen) {
-        /* fresh: the PLC's heartbeat moved since the last read (the first
+        /* live: the PLC's heartbeat moved since the last read (the first
          * read after a connect only sets where it stands) */
-        *fresh = m->have_beat && beat != m->heartbeat;
+        *fresh = m->have_beat && beat != m->heartbeat ? DRL_FRESH_LIVE : 0;
         m->heartbeat = beat;
         m->have_beat = 1;
     } else {
-        *fresh = 1;
+        *fresh = DRL_FRESH_READ;
     }
     if (!ready) *fresh = 0;
     return DRL_OK;
@@ -236,20 +222,20 @@ static drl_status mb_write(drl_drv *d, double t, double feed, double rpm,
         if (v[i] != m->last_w[i]) same = 0;
     }
     if (m->c.on_change && same && t - m->t_w < m->c.keepalive) return DRL_OK;
+    double deadline = drl_mono() + m->c.timeout;
     for (int i = 0; i < m->c.nwrite; i++) {
         const drl_mb_point *p = &m->c.write[i];
-        int rc;
+        uint16_t r[2];
+        int n = 1, fc = 5;
         if (p->table == DRL_MB_COIL) {
-            rc = modbus_write_bit(m->ctx, p->addr, v[i] != 0) == 1 ? 0 : -1;
+            r[0] = v[i] != 0;
         } else {
-            uint16_t r[2];
             drl_mb_encode(p, v[i], r);
-            int n = drl_mb_nregs(p->type);
-            int w = n == 1 ? modbus_write_register(m->ctx, p->addr, r[0])
-                           : modbus_write_registers(m->ctx, p->addr, n, r);
-            rc = w == (n == 1 ? 1 : n) ? 0 : -1;
+            n = drl_mb_nregs(p->type);
+            fc = n == 1 ? 6 : 16;
         }
-        if (rc) return mb_fail(d, "write", p->addr, err);
+        drl_status st = drl_mbtcp_write(&m->mb, fc, p->addr, n, r, deadline, err);
+        if (st) return mb_fail(d, st, "write", p->addr, err);
         m->last_w[i] = v[i];
     }
     m->t_w = t;
@@ -264,6 +250,7 @@ drl_status drl_drv_modbus_init(drl_drv *d, drl_drv_modbus *m,
 {
     memset(d, 0, sizeof *d);
     memset(m, 0, sizeof *m);
+    drl_mbtcp_init(&m->mb);
     if (c->port < 1 || c->port > 65535)
         return drl_err_set(err, DRL_EINVAL, "modbus: port %d is not 1 to 65535",
                            c->port);

@@ -42,12 +42,16 @@ drl_status drl_guard_init(drl_guard *g, const drl_guard_cfg *c, drl_err *err)
     if (c->safe == DRL_SAFE_RAMP && !(c->ramp_rate > 0))
         return drl_err_set(err, DRL_EINVAL, "guard: the safe ramp needs a "
                            "positive rate");
+    if (c->finite >> DRL_NCOLS)
+        return drl_err_set(err, DRL_EINVAL, "guard: no signal %d to check",
+                           DRL_NCOLS);
     g->c = *c;
-    g->why_sensor = -1;
+    g->why_signal = -1;
     return DRL_OK;
 }
 
-/* the sensor checks at t; the first failing sensor into *which */
+/* the sensor checks at t; the first failing signal (a drl_row column)
+ * into *which */
 static int sensor_events(drl_guard *g, double t, const double *s, int fresh,
                          int *which, int update)
 {
@@ -70,9 +74,14 @@ static int sensor_events(drl_guard *g, double t, const double *s, int fresh,
             if (!g->primed || v != g->last[i]) g->t_changed[i] = t;
             g->last[i] = v;
         }
-        if (e && *which < 0) *which = i;
+        if (e && *which < 0) *which = c->signal;
         ev |= e;
     }
+    for (int col = 0; col < DRL_NCOLS; col++)
+        if ((g->c.finite >> col & 1) && !isfinite(s[col])) {
+            if (*which < 0) *which = col;
+            ev |= DRL_EV_NAN;
+        }
     if (update && fresh) g->t_prev_sens = t;
     return ev;
 }
@@ -105,7 +114,7 @@ int drl_guard_step(drl_guard *g, double t, const double *sensors, int fresh,
     if (sev && !g->safe) {
         g->safe = 1;
         g->why = sev;
-        g->why_sensor = which;
+        g->why_signal = which;
         g->t_trip = t;
         ev |= DRL_EV_SAFE;
     }
@@ -140,7 +149,7 @@ void drl_guard_trip(drl_guard *g, double t, int why)
     if (g->safe) return;
     g->safe = 1;
     g->why = why;
-    g->why_sensor = -1;
+    g->why_signal = -1;
     g->t_trip = t;
 }
 
@@ -172,7 +181,7 @@ int drl_guard_rearm(drl_guard *g, double t, const double *sensors, int fresh)
             return 0;
     g->safe = 0;
     g->why = 0;
-    g->why_sensor = -1;
+    g->why_signal = -1;
     return 1;
 }
 

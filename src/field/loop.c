@@ -86,13 +86,6 @@ void drl_field_cfg_default(drl_field_cfg *c)
     c->finish = 10.0;
 }
 
-static double mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void sleep_until(double when)
 {
     struct timespec ts;
@@ -149,6 +142,7 @@ static void sync_logs(run_st *s)
 typedef struct {
     int connected;
     double t_lost, t_retry, backoff;
+    char why[256];          /* the last failure, for the give-up message */
 } link_st;
 
 static void link_lost(run_st *s, link_st *l, drl_drv *d, double t, const char *why)
@@ -160,14 +154,15 @@ static void link_lost(run_st *s, link_st *l, drl_drv *d, double t, const char *w
     l->t_retry = t + l->backoff;
     l->backoff = fmin(2 * l->backoff, s->c->backoff_max);
     event(s, t, "fault", "connection lost: %s", why);
+    snprintf(l->why, sizeof l->why, "%s", why);
     d->ops->close(d);
 }
 
 static const char *trip_text(const drl_guard *g, char *buf, size_t n)
 {
     const char *w = drl_guard_event_name(g->why);
-    if (g->why_sensor >= 0)
-        snprintf(buf, n, "%s: %s", w, drl_col_names[g->c.sens[g->why_sensor].signal]);
+    if (g->why_signal >= 0)
+        snprintf(buf, n, "%s: %s", w, drl_col_names[g->why_signal]);
     else
         snprintf(buf, n, "%s", w);
     return buf;
@@ -188,6 +183,22 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
     }
     const double period = ctl->ts;
     drl_ctl_reset(ctl);
+    /* every signal the controller and the rules read must be a number,
+     * listed in the guard or not: rn and prot; rop and rpm when rn is
+     * derived from them; depth for a depth schedule or goal; the rules'
+     * (the loop's own: time, the commands, the mode, the mse, aside) */
+    unsigned need = 1u << 7 | 1u << 8;
+    if (d->derive_rn) need |= 1u << 5 | 1u << 6;
+    if ((c->rpm_sched && c->rpm_sched->by_depth) || c->depth_stop > 0)
+        need |= 1u << 1;
+    for (int i = 0; i < c->nrules; i++)
+        for (int j = 0; j < c->rules[i].cond.n; j++)
+            if (c->rules[i].cond.op[j] == DRL_RC_SIG) {
+                int col = (int)c->rules[i].cond.k[j];
+                if (col != 0 && col != 2 && col != 4 && col != 9 && col != 10)
+                    need |= 1u << col;
+            }
+    g->c.finite |= need;
     if (c->log &&
         fputs("t,depth,feed_cmd,feed,rpm_cmd,rpm,rop,prot,rn,mode,mse,"
               "ctl_feed,safe,fresh,written,late_ms\n", c->log) < 0)
@@ -196,8 +207,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         return drl_err_set(err, DRL_EIO, "field run: cannot write the event log");
 
     drl_err e;
-    char conn_msg[256] = "no answer";
-    link_st L = {0, 0, 0, c->backoff_min};
+    link_st L = {0, 0, 0, c->backoff_min, "no answer"};
     double t_ok = 0;
     drl_status st = d->ops->open(d, &e);
     if (st == DRL_OK) {
@@ -205,7 +215,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         event(&S, 0, "connect", "%s driver ready", d->ops->name);
     } else if (st == DRL_EIO) {
         event(&S, 0, "fault", "%s", e.msg);
-        snprintf(conn_msg, sizeof conn_msg, "%s", e.msg);
+        snprintf(L.why, sizeof L.why, "%s", e.msg);
         r->lost++;
         L.t_retry = L.backoff;
         L.backoff = fmin(2 * L.backoff, c->backoff_max);
@@ -222,9 +232,12 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
     double t_bad = 0;
     int ending = 0;                /* 1: the safe action to the end */
     double t_end_start = 0, t_good = -1;
+    /* when the readings last changed, and the last fresh data: a source
+     * that answers but whose data never moves is not alive */
+    double t_moved = -1, t_fresh = 0;
     drl_field_end end = DRL_END_GOAL;
     char why[320] = "";
-    double t0 = mono(), t_sync = t0, feed = 0, rpm = 0;
+    double t0 = drl_mono(), t_sync = t0, feed = 0, rpm = 0;
     long k = 0;
     double t = 0;
     for (;; k++) {
@@ -232,10 +245,10 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         t = (double)k * period;
         if (d->realtime) {
             double target = t0 + t / c->speed;
-            double now = mono();
+            double now = drl_mono();
             if (now < target) {
                 sleep_until(target);
-                now = mono();
+                now = drl_mono();
             } else if (now - target >= period / c->speed) {
                 /* a period overran (a slow answer, a stall): no burst of
                  * catch-up periods on old data; go on from the period
@@ -269,18 +282,28 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
                 event(&S, t, "reconnect", "%s driver back after %.2f s; control "
                       "resumes only on fresh data", d->ops->name, t - L.t_lost);
             } else {
-                snprintf(conn_msg, sizeof conn_msg, "%s", e.msg);
+                snprintf(L.why, sizeof L.why, "%s", e.msg);
                 L.t_retry = t + L.backoff;
                 L.backoff = fmin(2 * L.backoff, c->backoff_max);
             }
         }
-        /* counted from the last answer, so a link that connects and then
-         * fails at every read gives up too */
+        /* no connection: counted from the last answer, so a link that
+         * connects and then fails at every read gives up too */
         if (t - t_ok > c->give_up && !L.connected) {
             end = DRL_END_FAULT;
             snprintf(why, sizeof why, "no connection for %.1f s: %s", t - t_ok,
-                     conn_msg);
+                     L.why);
             break;
+        }
+        /* a drill that answers but gives no fresh data (exceptions, a
+         * frozen heartbeat, not ready, a link that drops after every
+         * answer) is lost too: the safe action, then the end */
+        if (t - t_fresh > c->give_up && !ending) {
+            ending = 1;
+            end = DRL_END_FAULT;
+            snprintf(why, sizeof why, "no fresh data for %.1f s%s%s", t - t_fresh,
+                     bad_msg[0] ? ": " : "", bad_msg);
+            event(&S, t, "fault", "%s: the safe action, then the end", why);
         }
         int fresh = 0;
         if (L.connected) {
@@ -312,8 +335,11 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
              * from a drill that does is a fault, not a gap to fill) */
             if (d->derive_rn && isfinite(sens[6]) && isfinite(sens[5]))
                 sens[8] = sens[5] > 0 ? sens[6] * 12.0 / 60.0 / sens[5] : 0;
+            if (have_data && memcmp(last + 1, sens + 1, sizeof last - sizeof last[0]))
+                t_moved = t;
             memcpy(last, sens, sizeof last);
             have_data = 1;
+            t_fresh = t;
         }
         /* a stale period is judged on the last good data: its age trips
          * the watchdog, not the NaN of a reading that never came */
@@ -359,12 +385,17 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         if (rule_safe >= 0 && !rule_on && !fired[rule_safe]) rule_safe = -1;
         if (ending && !g->safe) drl_guard_trip(g, t, 0);
         if (ending && t_end_start == 0) t_end_start = t > 0 ? t : 1e-9;
-        /* back to control after a trip: fresh, good data for a while */
+        /* back to control after a trip: fresh, good data for a while,
+         * and alive: a heartbeat that moves, or readings that moved since
+         * the trip and lately (unchanged data that still reads is a PLC
+         * stuck on its last values, not a drill) */
+        int live = fresh == DRL_FRESH_LIVE ||
+                   (fresh && t_moved > g->t_trip && t - t_moved <= g->c.watchdog);
         if (g->safe && !ending && rule_safe < 0 && r->trips && have_data) {
-            if (drl_guard_good(g, t, use, fresh)) {
+            if (drl_guard_good(g, t, use, live)) {
                 if (t_good < 0) t_good = t;
                 if (t - t_good + 1e-9 >= c->rearm_after &&
-                    drl_guard_rearm(g, t, use, fresh)) {
+                    drl_guard_rearm(g, t, use, live)) {
                     drl_ctl_reset(ctl);
                     event(&S, t, "rearm", "data good for %.2f s: control resumes",
                           t - t_good);
@@ -400,7 +431,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         if ((ev & DRL_EV_SAFE) && !was_safe) {
             char b[96];
             r->trips++;
-            int sgn = g->why_sensor >= 0 ? g->c.sens[g->why_sensor].signal : -1;
+            int sgn = g->why_signal;
             if (sgn >= 0)
                 event(&S, t, "interlock", "%s = %g; the safe action", trip_text(g, b, sizeof b),
                       use[sgn]);
@@ -448,7 +479,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
                      "%.4f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.5f,%d,%.7g,%.3f,"
                      "%d,%d,%d,%.3f\n", row.t, row.depth, row.feed_cmd, row.feed,
                      row.rpm_cmd, row.rpm, row.rop, row.prot, row.rn, (int)row.mode,
-                     row.mse, ctl_feed, g->safe, fresh, written, late * 1e3);
+                     row.mse, ctl_feed, g->safe, fresh != 0, written, late * 1e3);
             if (fputs(line, c->log) < 0) S.io_bad = 1;
         }
         if (c->log && fflush(c->log)) S.io_bad = 1;
@@ -460,7 +491,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
             snprintf(why, sizeof why, "the logs cannot be written");
             break;
         }
-        double now = mono();
+        double now = drl_mono();
         if (now - t_sync >= 1.0) {
             sync_logs(&S);
             t_sync = now;

@@ -4,7 +4,8 @@
 # garbage, out-of-range, frozen and NaN registers, SIGINT to the
 # controller, the controller killed.  Every process runs under timeout;
 # the plant and the controller run 5 times faster than real time, with a
-# 200 ms watchdog and an 18 ms answer time-out: 40 and 18 ms of wall time,
+# 200 ms watchdog and a 30 ms answer time-out (for all of a period's reads
+# together): 40 and 30 ms of wall time,
 # room for a loaded machine or ASan.
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
@@ -175,9 +176,9 @@ check stall '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
 fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
-# an 18 ms answer time-out is 90 ms of run time at 5x: the trip comes
+# a 30 ms answer time-out is 150 ms of run time at 5x: the trip comes
 # within the watchdog plus one time-out and one period of the last data
-assert trip - fresh <= 0.2 + 0.09 + 0.02 + 1e-9, (fresh, trip)
+assert trip - fresh <= 0.2 + 0.15 + 0.02 + 1e-9, (fresh, trip)
 assert first("rearm") > first("reconnect")
 '
 
@@ -287,6 +288,101 @@ PYEOF
 else
     bad "mbpoll missing (make deps installs it)"
 fi
+
+# 13. a hostile PLC (tests/field/hostile_plc.py, written apart from drl):
+# well-behaved for 1 s of wall time (5 s of run time), then misbehaving.
+# hostile NAME MODE SCRIPT [--set ...]: the run's logs in $T/NAME/
+hostile() {
+    hn=$1 hm=$2 hs=$3
+    shift 3
+    mkdir -p "$T/$hn"
+    "$PY" "$SRC/hostile_plc.py" --port "$PORT" --mode "$hm" --at 1 --duration 30 \
+        >"$T/$hn/plc" 2>&1 &
+    H=$!
+    i=0
+    while ! grep -q listening "$T/$hn/plc" 2>/dev/null; do
+        i=$((i + 1))
+        if [ $i -gt 100 ]; then bad "$hn: hostile plc did not start"; break; fi
+        sleep 0.05
+    done
+    timeout 60 "$DRL" run "$SRC/$hs" --out "$T/$hn" --set port="$PORT" "$@" \
+        >"$T/$hn/out" 2>"$T/$hn/err"
+    rc=$?
+    kill "$H" 2>/dev/null
+    wait "$H" 2>/dev/null
+    return $rc
+}
+
+# replies that do not match their request, or that never arrive whole:
+# the link is lost, the watchdog trips within its period plus the answer
+# time-out of the last fresh data, and on_trip stop ends the run: exit 3
+for f in "unit|from unit" "proto|protocol id 1" "tid|a reply for transaction" \
+         "length|reply length of 2000" "extra|answer no request" \
+         "truncate|did not arrive whole" "drip|within the time-out"; do
+    name=${f%%|*}
+    text=${f#*|}
+    hostile "hostile_$name" "$name" field.drl --set policy=stop --set seconds=20s
+    rc_is "hostile_$name" $? 3
+    check "hostile_$name" "
+lost = first('fault', '$text')
+trip = first('interlock', 'watchdog')
+fresh = float(log[(log.fresh == 1) & (log.t <= lost)].t.iloc[-1])
+assert 3 < lost < 8, lost
+assert trip - fresh <= 0.2 + 0.15 + 0.02 + 1e-9, (fresh, trip)
+assert first('done', 'interlock') >= trip
+assert (log[log.t >= trip].safe == 1).all()
+"
+done
+
+# a drill that answers but gives no fresh data: give_up ends the run
+for f in "exception|exception 4|no fresh data" "freeze|no fresh data|no fresh data" \
+         "close|closed the connection|no connection"; do
+    name=${f%%|*}
+    rest=${f#*|}
+    text=${rest%|*}
+    end=${rest#*|}
+    hostile "hostile_$name" "$name" field.drl --set give=1s --set seconds=20s
+    rc_is "hostile_$name" $? 3
+    check "hostile_$name" "
+ev.detail = ev.detail.fillna('')
+assert ev.detail.str.contains('$text', regex=False).any(), ev.to_string()
+trip = first('interlock', 'watchdog')
+done = first('done', '$end')
+assert 3 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
+assert (log[log.t >= trip].safe == 1).all()
+"
+done
+
+# subnormal floats are not readings: the trip names the signal, and the
+# run stays in the safe action (no re-arm onto them)
+hostile hostile_denormal denormal field.drl --set seconds=12s
+rc_is hostile_denormal $? 0
+check hostile_denormal '
+trip = first("interlock", "NaN or infinite")
+assert 3 < trip < 8, trip
+assert ev[ev.event == "rearm"].empty, ev.to_string()
+assert (log[log.t >= trip].safe == 1).all()
+'
+
+# a NaN on a signal the guard does not list but the controller reads (rpm,
+# from which rn is derived): the safe action
+hostile hostile_nanrpm nanrpm field_nobeat.drl --set policy=stop --set seconds=20s
+rc_is hostile_nanrpm $? 3
+check hostile_nanrpm '
+trip = first("interlock", "NaN or infinite: rpm")
+assert 3 < trip < 8, trip
+'
+
+# with no heartbeat, data that still reads but no longer moves is not a
+# drill: after the prot blip trips the guard, no re-arm onto frozen values
+hostile hostile_blip blip field_nobeat.drl --set seconds=12s
+rc_is hostile_blip $? 0
+check hostile_blip '
+trip = first("interlock", "out of range: prot")
+assert 3 < trip < 8, trip
+assert ev[ev.event == "rearm"].empty, ev.to_string()
+assert (log[log.t >= trip].safe == 1).all()
+'
 
 echo "field tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

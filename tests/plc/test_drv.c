@@ -80,7 +80,7 @@ int main(void)
     check("first_read_after_connect_is_not_fresh", st == DRL_OK && fresh == 0, e.msg);
     nap(0.03); /* three plant periods: the heartbeat moves */
     st = d.ops->read(&d, 0.02, s, &fresh, &e);
-    check("next_read_is_fresh", st == DRL_OK && fresh == 1, e.msg);
+    check("next_read_is_fresh_and_live", st == DRL_OK && fresh == DRL_FRESH_LIVE, e.msg);
     char b[160];
     snprintf(b, sizeof b, "depth %g / %g, prot %g / %g", s[1], s[6], s[7], s[3]);
     check("float_and_scaled_points_agree", fabs(s[1] - 0.1) < 1e-6 &&
@@ -144,7 +144,7 @@ int main(void)
     d3.ops->open(&d3, &e);
     st = d3.ops->read(&d3, 0, s, &fresh, &e);
     check("exception_reply_is_a_bad_reading", st == DRL_EPARSE &&
-          strstr(e.msg, "Illegal data address") && m3.connected, e.msg);
+          strstr(e.msg, "illegal data address") && m3.connected, e.msg);
     d3.ops->close(&d3);
 
     /* nobody on the port: refused at once */

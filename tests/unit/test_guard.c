@@ -203,6 +203,43 @@ static void bad_settings_are_refused(void **st)
     assert_int_equal(drl_guard_init(&g, &c, &e), DRL_EINVAL);
 }
 
+static void a_signal_that_must_be_finite_trips_though_no_check_lists_it(void **st)
+{
+    (void)st;
+    drl_guard_cfg c;
+    cfg_default(&c);
+    c.finite = 1u << C_RPM; /* the run adds what its controller reads */
+    drl_guard g;
+    drl_err e;
+    assert_int_equal(drl_guard_init(&g, &c, &e), DRL_OK);
+    double s[DRL_NCOLS], f, r;
+    sens(s, 1000);
+    assert_int_equal(drl_guard_step(&g, 0, s, 1, 100, 50, &f, &r) & DRL_EV_SAFE, 0);
+    s[C_RPM] = NAN;
+    int ev = drl_guard_step(&g, T, s, 1, 100, 50, &f, &r);
+    assert_true(ev & DRL_EV_SAFE);
+    assert_true(ev & DRL_EV_NAN);
+    assert_int_equal(g.why_signal, C_RPM);
+    /* not good again until rpm is a number */
+    assert_false(drl_guard_good(&g, 2 * T, s, 1));
+    s[C_RPM] = 60;
+    assert_true(drl_guard_good(&g, 3 * T, s, 1));
+    c.finite = 1u << DRL_NCOLS;
+    assert_int_equal(drl_guard_init(&g, &c, &e), DRL_EINVAL);
+}
+
+static void a_subnormal_float_register_reads_as_no_value(void **st)
+{
+    (void)st;
+    drl_mb_point p = {C_PROT, DRL_MB_INPUT, 0, DRL_MB_F32, DRL_MB_ABCD, 1, 0};
+    unsigned short r[2] = {0x0001, 0x0000}; /* 2^-133: subnormal */
+    assert_true(isnan(drl_mb_decode(&p, r)));
+    r[0] = 0x0080; /* 2^-126: the smallest normal float */
+    assert_false(isnan(drl_mb_decode(&p, r)));
+    r[0] = 0; /* zero is a value */
+    assert_true(drl_mb_decode(&p, r) == 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -212,6 +249,8 @@ int main(void)
         cmocka_unit_test(a_frozen_sensor_trips_and_must_move_before_rearming),
         cmocka_unit_test(hold_and_retract_are_the_other_safe_actions),
         cmocka_unit_test(bad_settings_are_refused),
+        cmocka_unit_test(a_signal_that_must_be_finite_trips_though_no_check_lists_it),
+        cmocka_unit_test(a_subnormal_float_register_reads_as_no_value),
     };
     return cmocka_run_group_tests_name("guard", tests, NULL, NULL);
 }
