@@ -821,6 +821,12 @@ static void exec_use(interp *in, const node *st)
     char name[256], path[PATH_MAX + 64];
     snprintf(name, sizeof name, "%.*s", st->u.st.nlen, st->u.st.name);
     int bare = !strchr(name, '/') && !strstr(name, ".drl");
+    size_t nl = strlen(name);
+    /* only scripts: a parse error quotes its line, and another file's
+     * first line is not the script's to show */
+    if (!bare && (nl < 4 || strcmp(name + nl - 4, ".drl")))
+        ev_error(in, st, "use: '%s' is not a .drl file: 'use' loads scripts "
+                 "only, as in 'use \"thesis\"' or 'use \"lib/rocks.drl\"'", name);
     char dir[400];
     dir_of(st->f->name, dir, sizeof dir);
     path[0] = 0;
@@ -905,6 +911,30 @@ static void check_kind(interp *in, const node *st, const value *v)
 static void out(interp *in, const char *line)
 {
     if (!in->dry && in->o->out) in->o->out(in->o->out_ctx, line);
+}
+
+/* The one rule for every file a script writes: a relative name without
+ * '..', inside --out DIR, or the script's folder without one.  A script
+ * from elsewhere cannot write where it likes. */
+const char *ev_out_path(interp *in, const node *at, const char *p,
+                        const char *what)
+{
+    int up = 0;
+    for (const char *s = p; *s; s = strchr(s, '/') ? strchr(s, '/') + 1 : "") {
+        size_t n = strcspn(s, "/");
+        if (n == 2 && s[0] == '.' && s[1] == '.') up = 1;
+    }
+    if (!*p || p[0] == '/' || up || p[strlen(p) - 1] == '/')
+        ev_error(in, at, "%s: '%s' is not a file inside the output folder: a "
+                 "script writes only inside --out DIR (or its own folder "
+                 "without one), by a relative name without '..', such as "
+                 "'log.csv' or 'logs/log.csv'", what, p);
+    if (!in->o->out_dir) return ev_script_path(in, at, p);
+    size_t n = strlen(in->o->out_dir) + strlen(p) + 2;
+    char *out = ar_alloc(&in->a, n);
+    if (!out) oom(in, at);
+    snprintf(out, n, "%s/%s", in->o->out_dir, p);
+    return out;
 }
 
 const char *ev_script_path(interp *in, const node *st, const char *p)

@@ -212,6 +212,11 @@ typedef value (*env_eval_fn)(void *ctx, const node *n);
 /* a path a script names: relative to the folder of the script that
  * names it */
 const char *ev_script_path(interp *in, const node *st, const char *p);
+/* a file the script writes (what names it in messages): inside --out DIR,
+ * or the script's folder without one; an absolute path or '..' is an
+ * error at 'at' */
+const char *ev_out_path(interp *in, const node *at, const char *p,
+                        const char *what);
 /* the line a run prints when it ends (and the REPL when it shows one) */
 void ev_run_summary(interp *in, const runres *r);
 

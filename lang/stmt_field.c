@@ -343,12 +343,15 @@ static value b_stdio(interp *in, const node *call, int argc, const value *argv,
     d->in = "-";
     d->out = "-";
     int i = bi_find(&a, "in", -1);
-    /* files, as a data statement's, are relative to the script's folder */
+    /* the input is read beside the script; the output is written where
+     * every file a script writes goes (ev_out_path) */
     if (i >= 0) d->in = fl_str(in, bi_where(&a, i), &argv[i], "stdio: 'in'");
     if (strcmp(d->in, "-")) d->in = ev_script_path(in, call, d->in);
     i = bi_find(&a, "out", -1);
     if (i >= 0) d->out = fl_str(in, bi_where(&a, i), &argv[i], "stdio: 'out'");
-    if (strcmp(d->out, "-")) d->out = ev_script_path(in, call, d->out);
+    /* "-" is standard output, "/dev/null" throws the commands away */
+    if (strcmp(d->out, "-") && strcmp(d->out, "/dev/null"))
+        d->out = ev_out_path(in, bi_where(&a, i), d->out, "stdio: 'out'");
     bi_done(&a, "in, out");
     return bi_objv(O_DRIVER, d);
 }

@@ -545,16 +545,8 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         /* a written log goes to --out DIR, else beside the script */
         const char *full = NULL;
         if ((v = ev_field(rec, "write"))) {
-            const char *p = str_of(in, v, st, "data: 'write'");
-            if (in->o->out_dir && p[0] != '/') {
-                size_t n = strlen(in->o->out_dir) + strlen(p) + 2;
-                char *b = ar_alloc(&in->a, n);
-                if (!b) ev_error(in, st, "out of memory");
-                snprintf(b, n, "%s/%s", in->o->out_dir, p);
-                full = b;
-            } else {
-                full = ev_script_path(in, st, p);
-            }
+            full = ev_out_path(in, ev_at(v, st), str_of(in, v, st, "data: 'write'"),
+                               "data: 'write'");
         }
         generate(in, st, rec, l); /* in check mode: its fields only */
         if (in->dry) return data_value(in, st, l, full);
