@@ -144,9 +144,14 @@ $(BUILD)/tests/test_plc: tests/plc/test_plc.c tests/plc/plc_spawn.h | $(BUILD)/t
 $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
 
-plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv
+# many clients at once, stalled, flooding or sending garbage
+$(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $< -lm $(LDFLAGS) -o $@
+
+plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients
 	DRL=$(DRL) $(BUILD)/tests/test_plc
 	DRL=$(DRL) $(BUILD)/tests/test_drv
+	DRL=$(DRL) $(BUILD)/tests/test_clients
 
 # field runs against a real drl plc process, with faults injected
 fieldtests: $(DRL)

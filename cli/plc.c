@@ -22,15 +22,31 @@
  *     0 feed set-point (float32, psi)   2 rpm set-point (float32, rpm)
  *     4 feed set-point (uint16 psi)     5 rpm set-point x 10 (uint16)
  *       (a write to 4 or 5 replaces the float set-point)
+ *
+ * Clients: up to PLC_MAXCLIENT at once, each socket non-blocking under one
+ * poll(), so no client can hold up another or the plant.  A client's bytes
+ * gather in its own buffer and a request is answered only once its whole
+ * frame (by the MBAP header's length) is in; the replies are built here,
+ * not by modbus_reply, which sleeps half a second on some malformed
+ * requests and writes a reply once, whole or not, to a socket that may be
+ * full.  A frame that is not Modbus TCP (protocol id not 0, a length past
+ * 260 bytes) closes its client, as does a frame or a reply stuck for
+ * PLC_STALL s.
  */
+#define _GNU_SOURCE /* ppoll: a time-out finer than a millisecond */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <stdint.h>
 #include <string.h>
-#include <sys/select.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -42,6 +58,11 @@
 
 #define NIN 27
 #define NHOLD 6
+#define PLC_MAXCLIENT 4096
+#define PLC_RESERVE 16  /* descriptors kept for stdio, the listener, a spare */
+#define PLC_ADU 260     /* the longest Modbus TCP frame */
+#define PLC_OUT (4 * PLC_ADU)
+#define PLC_STALL 10.0  /* s a frame may take to arrive, a reply to leave */
 
 /* float32 in two registers, word order ABCD (the high word first), by
  * the core's Modbus packing (libmodbus 3.1.6's float helpers swap bytes
@@ -148,6 +169,283 @@ static void publish(modbus_mapping_t *mb, double t, const drl_plantsig *s,
         }
 }
 
+/* holding registers lo to hi - 1 written: a uint16 set-point among them
+ * replaces its float */
+static void copy_u16(uint16_t *h, int lo, int hi)
+{
+    if (lo <= 4 && hi > 4) f32_set(h[4], h + 0);
+    if (lo <= 5 && hi > 5) f32_set(h[5] / 10.0, h + 2);
+}
+
+/* one Modbus request, a whole frame q of n bytes (MBAP header, unit id,
+ * PDU), answered into r as libmodbus' modbus_reply would, from the same
+ * map; the reply's length (at most PLC_ADU) */
+static int answer(modbus_mapping_t *mb, const uint8_t *q, int n, uint8_t *r)
+{
+    const uint8_t *p = q + 7; /* the PDU: function code, then its data */
+    int np = n - 7, fn = p[0], k = 0, ex = 0;
+    int a = np >= 3 ? (p[1] << 8) | p[2] : 0;
+    int nb = np >= 5 ? (p[3] << 8) | p[4] : 0;
+    uint8_t *o = r + 7;
+    uint16_t *h = mb->tab_registers;
+    /* writes received, for checking a client's write policy */
+    if (fn == 5 || fn == 6 || fn == 15 || fn == 16 || fn == 22 || fn == 23)
+        mb->tab_input_registers[26]++;
+    switch (fn) {
+    case 1:
+    case 2: {
+        const uint8_t *bits = fn == 1 ? mb->tab_bits : mb->tab_input_bits;
+        if (np != 5 || nb < 1 || nb > MODBUS_MAX_READ_BITS) ex = 3;
+        else if (a + nb > (fn == 1 ? mb->nb_bits : mb->nb_input_bits)) ex = 2;
+        else {
+            int nbyte = (nb + 7) / 8;
+            o[k++] = (uint8_t)fn;
+            o[k++] = (uint8_t)nbyte;
+            memset(o + k, 0, (size_t)nbyte);
+            for (int i = 0; i < nb; i++)
+                if (bits[a + i]) o[k + i / 8] |= (uint8_t)(1 << (i % 8));
+            k += nbyte;
+        }
+        break;
+    }
+    case 3:
+    case 4: {
+        const uint16_t *reg = fn == 3 ? h : mb->tab_input_registers;
+        if (np != 5 || nb < 1 || nb > MODBUS_MAX_READ_REGISTERS) ex = 3;
+        else if (a + nb > (fn == 3 ? mb->nb_registers : mb->nb_input_registers)) ex = 2;
+        else {
+            o[k++] = (uint8_t)fn;
+            o[k++] = (uint8_t)(2 * nb);
+            for (int i = 0; i < nb; i++) {
+                o[k++] = (uint8_t)(reg[a + i] >> 8);
+                o[k++] = (uint8_t)reg[a + i];
+            }
+        }
+        break;
+    }
+    case 5:
+        if (np != 5) ex = 3;
+        else if (a >= mb->nb_bits) ex = 2;
+        else if (nb != 0xFF00 && nb != 0) ex = 3;
+        else {
+            mb->tab_bits[a] = nb ? 1 : 0;
+            memcpy(o, p, 5);
+            k = 5;
+        }
+        break;
+    case 6:
+        if (np != 5) ex = 3;
+        else if (a >= mb->nb_registers) ex = 2;
+        else {
+            h[a] = (uint16_t)nb;
+            copy_u16(h, a, a + 1);
+            memcpy(o, p, 5);
+            k = 5;
+        }
+        break;
+    case 15:
+        if (np < 6 || np != 6 + p[5] || nb < 1 || nb > MODBUS_MAX_WRITE_BITS ||
+            p[5] != (nb + 7) / 8)
+            ex = 3;
+        else if (a + nb > mb->nb_bits) ex = 2;
+        else {
+            for (int i = 0; i < nb; i++) mb->tab_bits[a + i] = (p[6 + i / 8] >> (i % 8)) & 1;
+            memcpy(o, p, 5);
+            k = 5;
+        }
+        break;
+    case 16:
+        if (np < 6 || np != 6 + p[5] || nb < 1 || nb > MODBUS_MAX_WRITE_REGISTERS ||
+            p[5] != 2 * nb)
+            ex = 3;
+        else if (a + nb > mb->nb_registers) ex = 2;
+        else {
+            for (int i = 0; i < nb; i++) h[a + i] = (uint16_t)((p[6 + 2 * i] << 8) | p[7 + 2 * i]);
+            copy_u16(h, a, a + nb);
+            memcpy(o, p, 5);
+            k = 5;
+        }
+        break;
+    case 22: /* mask write: (value AND and) OR (or AND NOT and) */
+        if (np != 7) ex = 3;
+        else if (a >= mb->nb_registers) ex = 2;
+        else {
+            unsigned keep = (unsigned)nb, set = (unsigned)((p[5] << 8) | p[6]);
+            h[a] = (uint16_t)((h[a] & keep) | (set & ~keep));
+            copy_u16(h, a, a + 1);
+            memcpy(o, p, 7);
+            k = 7;
+        }
+        break;
+    case 23: { /* write, then read */
+        int aw = np >= 7 ? (p[5] << 8) | p[6] : 0, nw = np >= 9 ? (p[7] << 8) | p[8] : 0;
+        if (np < 10 || np != 10 + p[9] || nb < 1 || nb > MODBUS_MAX_WR_READ_REGISTERS ||
+            nw < 1 || nw > MODBUS_MAX_WR_WRITE_REGISTERS || p[9] != 2 * nw)
+            ex = 3;
+        else if (a + nb > mb->nb_registers || aw + nw > mb->nb_registers) ex = 2;
+        else {
+            for (int i = 0; i < nw; i++)
+                h[aw + i] = (uint16_t)((p[10 + 2 * i] << 8) | p[11 + 2 * i]);
+            copy_u16(h, aw, aw + nw);
+            o[k++] = (uint8_t)fn;
+            o[k++] = (uint8_t)(2 * nb);
+            for (int i = 0; i < nb; i++) {
+                o[k++] = (uint8_t)(h[a + i] >> 8);
+                o[k++] = (uint8_t)h[a + i];
+            }
+        }
+        break;
+    }
+    default:
+        ex = 1;
+    }
+    if (ex) {
+        o[0] = (uint8_t)(fn | 0x80);
+        o[1] = (uint8_t)ex;
+        k = 2;
+    }
+    memcpy(r, q, 2); /* the transaction id */
+    r[2] = r[3] = 0;
+    r[4] = (uint8_t)((k + 1) >> 8);
+    r[5] = (uint8_t)(k + 1);
+    r[6] = q[6]; /* the unit id */
+    return 7 + k;
+}
+
+/* a client: its partial request and its replies not yet sent */
+typedef struct {
+    int fd, nin, nout;
+    double tin, tout; /* when the partial frame began, the replies last moved */
+    uint8_t in[PLC_ADU];
+    uint8_t out[PLC_OUT];
+} plc_client;
+
+/* sends what it can of c's replies; -1 when the connection is gone */
+static int flush_out(plc_client *c, double now)
+{
+    while (c->nout > 0) {
+        ssize_t w = send(c->fd, c->out, (size_t)c->nout, MSG_NOSIGNAL);
+        if (w < 0) {
+            if (errno == EINTR) continue;
+            return errno == EAGAIN || errno == EWOULDBLOCK ? 0 : -1;
+        }
+        memmove(c->out, c->out + w, (size_t)(c->nout - w));
+        c->nout -= (int)w;
+        c->tout = now;
+    }
+    return 0;
+}
+
+/* answers every whole frame in c's buffer that its reply room allows;
+ * -1 when the client is to be closed (not Modbus TCP) */
+static int serve_frames(plc_client *c, modbus_mapping_t *mb, double now)
+{
+    while (c->nin >= 6) {
+        int proto = (c->in[2] << 8) | c->in[3], len = (c->in[4] << 8) | c->in[5];
+        if (proto != 0 || len < 2 || 6 + len > PLC_ADU) return -1;
+        if (c->nin < 6 + len || PLC_OUT - c->nout < PLC_ADU) return 0;
+        if (c->nout == 0) c->tout = now;
+        c->nout += answer(mb, c->in, 6 + len, c->out + c->nout);
+        c->nin -= 6 + len;
+        memmove(c->in, c->in + 6 + len, (size_t)c->nin);
+        c->tin = now;
+    }
+    return 0;
+}
+
+/* a readable or writable client, or one due a check: 0, or -1 to close it */
+static int serve(plc_client *c, short rev, modbus_mapping_t *mb, double now)
+{
+    if (rev & (POLLERR | POLLHUP | POLLNVAL)) return -1;
+    int eof = 0;
+    if ((rev & POLLIN) && c->nin < PLC_ADU) {
+        ssize_t r = recv(c->fd, c->in + c->nin, (size_t)(PLC_ADU - c->nin), 0);
+        if (r > 0) {
+            if (c->nin == 0) c->tin = now;
+            c->nin += (int)r;
+        } else if (r == 0) eof = 1;
+        else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return -1;
+    }
+    if (serve_frames(c, mb, now) || flush_out(c, now)) return -1;
+    /* the room a send made may let a waiting frame through */
+    if (serve_frames(c, mb, now) || flush_out(c, now)) return -1;
+    if (eof) return -1;
+    if (c->nin > 0 && now - c->tin > PLC_STALL) return -1;
+    if (c->nout > 0 && now - c->tout > PLC_STALL) return -1;
+    return 0;
+}
+
+/* what to wait for on c: more of a request while a reply has room, and
+ * room for its replies */
+static short wanted(const plc_client *c)
+{
+    short ev = 0;
+    if (c->nin < PLC_ADU && PLC_OUT - c->nout >= PLC_ADU) ev |= POLLIN;
+    if (c->nout > 0) ev |= POLLOUT;
+    return ev;
+}
+
+/* how many clients the descriptors allow, the soft limit raised toward
+ * the hard one when it is short */
+static int client_bound(void)
+{
+    struct rlimit rl;
+    const rlim_t want = PLC_MAXCLIENT + PLC_RESERVE;
+    if (getrlimit(RLIMIT_NOFILE, &rl)) return 1;
+    if (rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < want) {
+        struct rlimit up = rl;
+        up.rlim_cur = rl.rlim_max != RLIM_INFINITY && rl.rlim_max < want ? rl.rlim_max : want;
+        if (!setrlimit(RLIMIT_NOFILE, &up)) rl = up;
+    }
+    if (rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur >= want) return PLC_MAXCLIENT;
+    return rl.rlim_cur > 2 * PLC_RESERVE ? (int)(rl.rlim_cur - PLC_RESERVE) : 1;
+}
+
+static int set_nonblock(int fd)
+{
+    int fl = fcntl(fd, F_GETFL);
+    return fl < 0 ? -1 : fcntl(fd, F_SETFL, fl | O_NONBLOCK);
+}
+
+/* takes the waiting connections (a bounded batch, so that a flood cannot
+ * starve the plant): past the bound, or with no descriptor left, each is
+ * accepted and closed at once */
+static void take_clients(int server, plc_client *cl, struct pollfd *pf, int *ncl,
+                         int max, int *spare, double now)
+{
+    for (int k = 0; k < 256; k++) {
+        int fd = accept(server, NULL, NULL);
+        if (fd < 0) {
+            if ((errno == EMFILE || errno == ENFILE) && *spare >= 0) {
+                /* the spare descriptor lets the refusal happen rather than
+                 * the listener stay readable for ever */
+                close(*spare);
+                fd = accept(server, NULL, NULL);
+                if (fd >= 0) close(fd);
+                *spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
+                continue;
+            }
+            if (errno == EINTR || errno == ECONNABORTED) continue;
+            return; /* EAGAIN: none left */
+        }
+        int one = 1;
+        if (*ncl >= max || set_nonblock(fd) || fcntl(fd, F_SETFD, FD_CLOEXEC)) {
+            close(fd);
+            continue;
+        }
+        /* a reply goes out as it is made, not held for the last one's ack */
+        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        plc_client *c = &cl[*ncl];
+        c->fd = fd;
+        c->nin = c->nout = 0;
+        c->tin = c->tout = now;
+        pf[*ncl + 1].fd = fd;
+        pf[*ncl + 1].events = POLLIN;
+        pf[*ncl + 1].revents = 0;
+        (*ncl)++;
+    }
+}
+
 int plc_main(const plc_opts *o)
 {
     drl_err e;
@@ -169,6 +467,9 @@ int plc_main(const plc_opts *o)
     }
     drl_act_reset(&dr->feed, 0);
     drl_act_reset(&dr->rot, 0);
+    int max = client_bound();
+    plc_client *cl = calloc((size_t)max, sizeof *cl);
+    struct pollfd *pf = calloc((size_t)max + 1, sizeof *pf);
     /* coil 0: a controller in charge (its enable output), mirrored in
      * status bit 1; discrete input 0: ready */
     modbus_mapping_t *mb = modbus_mapping_new(1, 1, NHOLD, NIN);
@@ -177,24 +478,30 @@ int plc_main(const plc_opts *o)
         mb->tab_input_bits[0] = 1;
     }
     modbus_t *ctx = modbus_new_tcp(o->bind, o->port);
-    if (!mb || !ctx) {
+    if (!mb || !ctx || !cl || !pf) {
         fprintf(stderr, "drl plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
         free(dr);
         free(st);
+        free(cl);
+        free(pf);
         if (mb) modbus_mapping_free(mb);
         if (ctx) modbus_free(ctx);
         return 70;
     }
-    int server = modbus_tcp_listen(ctx, 8);
-    if (server < 0) {
+    int server = modbus_tcp_listen(ctx, PLC_MAXCLIENT); /* a burst waits, not retries */
+    if (server < 0 || set_nonblock(server)) {
         fprintf(stderr, "drl plc: cannot listen on %s:%d: %s\n", o->bind, o->port,
                 modbus_strerror(errno));
+        if (server >= 0) close(server);
         modbus_mapping_free(mb);
         modbus_free(ctx);
         free(dr);
         free(st);
+        free(cl);
+        free(pf);
         return 74;
     }
+    int spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_term;
@@ -204,7 +511,7 @@ int plc_main(const plc_opts *o)
     signal(SIGPIPE, SIG_IGN);
     plc_stop = 0;
     printf("drl plc: listening on %s:%d (P&H 120A on the Table 10 bench, %g x "
-           "real time)\n", o->bind, o->port, o->speed);
+           "real time, up to %d clients)\n", o->bind, o->port, o->speed, max);
     fflush(stdout);
 
     drl_plantsig s;
@@ -218,82 +525,73 @@ int plc_main(const plc_opts *o)
     double frozen[9] = {0};
     uint64_t rng = 12345;
     publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
-    fd_set all;
-    FD_ZERO(&all);
-    FD_SET(server, &all);
-    int maxfd = server;
-    uint8_t *q = malloc(MODBUS_TCP_MAX_ADU_LENGTH);
-    double t0 = mono(), next = t0;
+    pf[0].fd = server;
+    pf[0].events = POLLIN;
+    int ncl = 0;
+    double t0 = mono(), next = t0, sweep = t0;
     int rc = 0;
-    while (!plc_stop && q) {
-        if (o->duration > 0 && t >= o->duration) break;
+    while (!plc_stop) {
         double now = mono();
-        if (now >= next) {
+        if (next < now - 1.0) next = now; /* fell far behind (stopped): no burst */
+        /* every period due, whatever the clients did meanwhile */
+        for (int k = 0; now >= next && k < 1000; k++) {
+            if (o->duration > 0 && t >= o->duration) break;
             /* the set-points as the registers hold them */
             uint16_t *h = mb->tab_registers;
             fset = f32_get(h + 0);
             rset = f32_get(h + 2);
             if (!isfinite(fset) || fset < 0) fset = 0;
             if (!isfinite(rset) || rset < 0) rset = 0;
-            for (int k = 0; k < sub; k++) {
+            for (int j = 0; j < sub; j++) {
                 drl_plant_advance(dr, st, fset, rset, 0.0025, &s);
                 t += 0.0025;
             }
             beat++;
             publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
             next += period / o->speed;
-            if (next < now - 1.0) next = now; /* fell far behind: no burst */
         }
+        if (o->duration > 0 && t >= o->duration) break;
+        /* at a high speed, periods are taken a millisecond's worth at a
+         * time rather than waking for each */
         double wait = next - mono();
+        if (wait < 0.001 && o->speed > 10) wait = 0.001;
         if (wait < 0) wait = 0;
-        struct timeval tv = {(time_t)wait, (suseconds_t)((wait - floor(wait)) * 1e6)};
-        fd_set rd = all;
-        int n = select(maxfd + 1, &rd, NULL, NULL, &tv);
+        if (wait > 0.5) wait = 0.5;
+        struct timespec ts = {(time_t)wait, (long)((wait - floor(wait)) * 1e9)};
+        int n = ppoll(pf, (nfds_t)ncl + 1, &ts, NULL);
         if (n < 0) {
             if (errno == EINTR) continue;
+            fprintf(stderr, "drl plc: poll: %s\n", strerror(errno));
             rc = 74;
             break;
         }
-        for (int fd = 0; fd <= maxfd && n > 0; fd++) {
-            if (!FD_ISSET(fd, &rd)) continue;
-            n--;
-            if (fd == server) {
-                int c = modbus_tcp_accept(ctx, &server);
-                if (c >= 0) {
-                    FD_SET(c, &all);
-                    if (c > maxfd) maxfd = c;
-                }
-                continue;
-            }
-            modbus_set_socket(ctx, fd);
-            int len = modbus_receive(ctx, q);
-            if (len > 0) {
-                modbus_reply(ctx, q, len, mb);
-                /* a uint16 set-point write replaces the float one */
-                uint16_t *h = mb->tab_registers;
-                int fn = q[7], addr = (q[8] << 8) | q[9];
-                int end = addr + (fn == 16 ? ((q[10] << 8) | q[11]) : 1);
-                /* writes received, for checking a client's write policy */
-                if (fn == 5 || fn == 6 || fn == 15 || fn == 16)
-                    mb->tab_input_registers[26]++;
-                if (fn == 6 || fn == 16) {
-                    if (addr <= 4 && end > 4) f32_set(h[4], h + 0);
-                    if (addr <= 5 && end > 5)
-                        f32_set(h[5] / 10.0, h + 2);
-                }
-            } else if (len < 0) {
-                close(fd);
-                FD_CLR(fd, &all);
-            }
+        now = mono();
+        int check = now >= sweep;
+        if (check) sweep = now + 0.5;
+        /* from the end, so that the last moved into a closed one's place
+         * has been seen */
+        for (int i = ncl - 1; i >= 0 && (n > 0 || check); i--) {
+            short rev = pf[i + 1].revents;
+            if (!rev && !check) continue;
+            if (rev) n--;
+            if (serve(&cl[i], rev, mb, now)) {
+                close(cl[i].fd);
+                ncl--;
+                cl[i] = cl[ncl];
+                pf[i + 1] = pf[ncl + 1];
+            } else
+                pf[i + 1].events = wanted(&cl[i]);
         }
+        if (pf[0].revents & POLLIN) take_clients(server, cl, pf, &ncl, max, &spare, now);
     }
     printf("drl plc: stopped at t = %.2f s, depth %.3f ft\n", t, s.depth);
-    free(q);
-    for (int fd = 0; fd <= maxfd; fd++)
-        if (FD_ISSET(fd, &all) && fd != server) close(fd);
+    for (int i = 0; i < ncl; i++) close(cl[i].fd);
+    if (spare >= 0) close(spare);
     close(server);
     modbus_mapping_free(mb);
     modbus_free(ctx);
+    free(cl);
+    free(pf);
     free(dr);
     free(st);
     return rc;

@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -28,12 +29,13 @@ static void nap(double s)
     nanosleep(&ts, NULL);
 }
 
-/* drl plc --port PORT --speed SPEED --duration DURATION; *out is its
- * stdout, *line its first line.  Returns 0 when it listens, else -1 (the
- * process is gone). */
-static inline int plc_spawn(const char *drl, int port, const char *speed,
-                            const char *duration, pid_t *pid, FILE **out,
-                            char *line, size_t n)
+/* drl plc --port PORT --speed SPEED --duration DURATION, with at most
+ * NOFILE descriptors (soft and hard limit; 0: as the caller has); *out is
+ * its stdout, *line its first line.  Returns 0 when it listens, else -1
+ * (the process is gone). */
+static inline int plc_spawn_nofile(const char *drl, int port, const char *speed,
+                                   const char *duration, long nofile, pid_t *pid,
+                                   FILE **out, char *line, size_t n)
 {
     char ps[16];
     snprintf(ps, sizeof ps, "%d", port);
@@ -42,6 +44,8 @@ static inline int plc_spawn(const char *drl, int port, const char *speed,
     if (pipe(pfd)) return -1;
     *pid = fork();
     if (*pid == 0) {
+        struct rlimit rl = {(rlim_t)nofile, (rlim_t)nofile};
+        if (nofile > 0 && setrlimit(RLIMIT_NOFILE, &rl)) _exit(126);
         dup2(pfd[1], 1);
         close(pfd[0]);
         execl(drl, drl, "plc", "--port", ps, "--speed", speed, "--duration",
@@ -55,6 +59,13 @@ static inline int plc_spawn(const char *drl, int port, const char *speed,
     kill(*pid, SIGKILL);
     waitpid(*pid, NULL, 0);
     return -1;
+}
+
+static inline int plc_spawn(const char *drl, int port, const char *speed,
+                            const char *duration, pid_t *pid, FILE **out,
+                            char *line, size_t n)
+{
+    return plc_spawn_nofile(drl, port, speed, duration, 0, pid, out, line, n);
 }
 
 #endif

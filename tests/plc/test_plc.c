@@ -123,6 +123,43 @@ int main(void)
             modbus_read_registers(c, 0, 2, hr2) == 2;
     check("uint16_set_point_replaces_the_float", w && fabs(f32_get(hr2) - 1000) < 1e-3,
           NULL);
+    /* every function a libmodbus server answers, answered alike; each
+     * write counted in input register 26 */
+    {
+        uint16_t n0 = 0, n1 = 0, st = 0, h5 = 0, rw[6] = {0}, one = 1500;
+        uint8_t rdy = 0, coil = 9, zero = 0, bits[1] = {1};
+        int ok = conn && modbus_read_input_registers(c, 26, 1, &n0) == 1;
+        check("reads_the_ready_input",
+              conn && modbus_read_input_bits(c, 0, 1, &rdy) == 1 && rdy == 1, NULL);
+        ok = ok && modbus_write_bit(c, 0, 1) == 1 && modbus_read_bits(c, 0, 1, &coil) == 1;
+        check("writes_and_reads_the_coil", ok && coil == 1, NULL);
+        nap(0.1); /* a plant period: the status follows */
+        check("status_mirrors_the_coil",
+              conn && modbus_read_input_registers(c, 19, 1, &st) == 1 && st == 3, NULL);
+        ok = ok && modbus_write_bits(c, 0, 1, &zero) == 1 &&
+             modbus_read_bits(c, 0, 1, bits) == 1;
+        check("writes_the_coils", ok && bits[0] == 0, NULL);
+        /* mask write of the rpm x 10 copy: 0 AND 0, OR 900: 90 rpm */
+        ok = ok && modbus_mask_write_register(c, 5, 0, 900) == 1 &&
+             modbus_read_registers(c, 5, 1, &h5) == 1;
+        check("mask_write_replaces_the_float", ok && h5 == 900 &&
+              modbus_read_registers(c, 0, 4, rw) == 4 && fabs(f32_get(rw + 2) - 90) < 1e-3,
+              NULL);
+        /* write the feed copy, read all six back: the float already new */
+        ok = ok && modbus_write_and_read_registers(c, 4, 1, &one, 0, 6, rw) == 6;
+        check("write_and_read_registers", ok && rw[4] == 1500 &&
+              fabs(f32_get(rw) - 1500) < 1e-3, NULL);
+        ok = ok && modbus_read_input_registers(c, 26, 1, &n1) == 1;
+        char b[80];
+        snprintf(b, sizeof b, "%u -> %u", n0, n1);
+        check("each_write_is_counted", ok && (uint16_t)(n1 - n0) == 4, b);
+        errno = 0;
+        check("a_read_past_the_map_is_illegal_address",
+              conn && modbus_read_registers(c, 6, 1, &h5) == -1 && errno == EMBXILADD,
+              modbus_strerror(errno));
+        check("the_connection_survives_the_exception",
+              conn && modbus_read_registers(c, 5, 1, &h5) == 1, NULL);
+    }
     modbus_close(c);
     modbus_free(c);
     kill(pid, SIGTERM);
