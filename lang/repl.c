@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "plot/drl_plot.h"
 #include "repl.h"
 
 /* Ctrl-C: stops the run under way (the library polls this) or drops the
@@ -282,12 +283,20 @@ static void plot(drl_script *s, char *args)
             return;
         }
     }
-    fprintf(g, "set terminal dumb 100 28\nset xlabel '%s (%s)'\n"
-               "set ylabel '%s (%s)'\nplot",
-            drl_col_names[xcol], drl_col_units[xcol], drl_col_names[col],
-            drl_col_units[col]);
-    for (int i = 0; i < nr; i++)
-        fprintf(g, "%s '-' with lines title '%s'", i ? "," : "", name[i]);
+    /* every text through the core's quoting: a run named after a log's
+     * file may hold a backquote, which gnuplot would run */
+    char lab[64];
+    fputs("set terminal dumb 100 28\nset xlabel ", g);
+    snprintf(lab, sizeof lab, "%s (%s)", drl_col_names[xcol], drl_col_units[xcol]);
+    drl_plot_quote(g, lab);
+    fputs("\nset ylabel ", g);
+    snprintf(lab, sizeof lab, "%s (%s)", drl_col_names[col], drl_col_units[col]);
+    drl_plot_quote(g, lab);
+    fputs("\nplot", g);
+    for (int i = 0; i < nr; i++) {
+        fprintf(g, "%s '-' with lines title ", i ? "," : "");
+        drl_plot_quote(g, name[i]);
+    }
     fprintf(g, "\n");
     for (int i = 0; i < nr; i++) {
         /* at most ~2000 points: a terminal plot has 100 columns */

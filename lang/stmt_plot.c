@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "plot/drl_plot.h"
 #include "libs.h"
@@ -22,57 +23,99 @@ typedef struct {
 
 static const char *out_dir(interp *in) { return in->o->out_dir ? in->o->out_dir : "."; }
 
-/* the figure's script into memory, then to gnuplot or, without it, to a
- * file; fills f and says what happened */
-static void render(interp *in, const node *st, const char *name, const drl_plot *p,
-                   drl_plot_format fmt, figure *fg, int quiet)
+/* a file written whole from memory (buf is freed), or a located error
+ * naming it: a write error is never lost */
+static void save(interp *in, const node *st, const char *what, const char *path,
+                 char *buf, size_t len)
 {
-    const char *ext = fmt == DRL_PLOT_SVG ? "svg" : "png";
-    char img[1024];
-    snprintf(img, sizeof img, "%s/%s.%s", out_dir(in), name, ext);
+    int e = 0;
+    errno = 0;
+    FILE *f = fopen(path, "wb");
+    if (!f) {
+        e = errno;
+    } else {
+        if (fwrite(buf, 1, len, f) != len) e = errno ? errno : EIO;
+        errno = 0;
+        if (fclose(f) && !e) e = errno ? errno : EIO;
+    }
+    free(buf);
+    if (e) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "%s: cannot write '%s': %s", what, path, strerror(e));
+    }
+}
+
+/* a figure's gnuplot script, in memory */
+static char *script_of(interp *in, const node *st, const char *name, const drl_plot *p,
+                       drl_plot_format fmt, const char *out, size_t *len)
+{
     char *buf = NULL;
-    size_t len = 0;
-    FILE *mf = open_memstream(&buf, &len);
+    FILE *mf = open_memstream(&buf, len);
     if (!mf) ev_error(in, st, "out of memory");
     drl_err e;
-    drl_status r = drl_plot_script(p, fmt, img, mf, &e);
-    fclose(mf);
+    drl_status r = drl_plot_script(p, fmt, out, mf, &e);
+    if (fclose(mf) && !r) r = drl_err_set(&e, DRL_ENOMEM, "out of memory");
     if (r) {
         free(buf);
         ev_error(in, st, "plot %s: %s", name, e.msg);
     }
+    return buf;
+}
+
+/* the figure drawn by gnuplot, its image kept in memory and then written
+ * here (gnuplot itself ignores a full disk); without gnuplot, the script
+ * for whoever has one; fills fg and says what happened */
+static void render(interp *in, const node *st, const char *name, const drl_plot *p,
+                   drl_plot_format fmt, figure *fg, int quiet)
+{
+    const char *ext = fmt == DRL_PLOT_SVG ? "svg" : "png";
+    char img[1024], what[300];
+    snprintf(img, sizeof img, "%s/%s.%s", out_dir(in), name, ext);
+    snprintf(what, sizeof what, "plot %s", name);
+    size_t len = 0;
+    char *buf = script_of(in, st, name, p, fmt, NULL, &len);
     memset(fg, 0, sizeof *fg);
     for (int k = 0; k < p->npanel; k++) fg->nseries += p->panel[k].nser;
     fg->nbands = p->nband;
     char msg[600];
     const char *gp = in->o->gnuplot ? in->o->gnuplot : "gnuplot";
-    int g = drl_gnuplot(gp, buf, len, msg, sizeof msg);
+    char *ibuf = NULL;
+    size_t ilen = 0;
+    FILE *im = open_memstream(&ibuf, &ilen);
+    if (!im) {
+        free(buf);
+        ev_error(in, st, "out of memory");
+    }
+    int g = drl_gnuplot(gp, buf, len, im, msg, sizeof msg);
+    free(buf);
+    if (fclose(im) && g == 0) {
+        g = -1;
+        snprintf(msg, sizeof msg, "out of memory");
+    }
+    if (g == 0 && ilen == 0) {
+        g = -1;
+        snprintf(msg, sizeof msg, "gnuplot drew nothing");
+    }
+    if (g < 0) {
+        free(ibuf);
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, st, "plot %s: %s", name, msg);
+    }
     if (g == 0) {
+        save(in, st, what, img, ibuf, ilen);
         snprintf(fg->path, sizeof fg->path, "%s", img);
         fg->rendered = 1;
-        free(buf);
         if (!quiet)
             ev_say(in, "plot %s: %s (%d series, %d panel%s%s)", name, img,
                    fg->nseries, p->npanel, p->npanel == 1 ? "" : "s",
                    p->nband ? ", rock layers shaded" : "");
         return;
     }
-    if (g < 0) {
-        free(buf);
-        in->status = DRL_SCRIPT_IO;
-        ev_error(in, st, "plot %s: %s", name, msg);
-    }
-    /* no gnuplot: the script, with its data, for whoever has one */
+    free(ibuf);
+    /* no gnuplot: the script, with its data, writing the image itself */
+    buf = script_of(in, st, name, p, fmt, img, &len);
     snprintf(fg->path, sizeof fg->path, "%s/%s.%s.gp", out_dir(in), name, ext);
-    FILE *f = fopen(fg->path, "w");
-    int bad = !f || fwrite(buf, 1, len, f) != len;
-    if (f && fclose(f)) bad = 1;
-    free(buf);
-    if (bad) {
-        in->status = DRL_SCRIPT_IO;
-        ev_error(in, st, "plot %s: cannot write '%s': %s", name, fg->path,
-                 strerror(errno));
-    }
+    save(in, st, what, fg->path, buf, len);
     if (!quiet)
         ev_say(in, "plot %s: gnuplot not found (%s): wrote %s; render it with "
                "'gnuplot %s' (writes %s)", name, gp, fg->path, fg->path, img);
@@ -710,50 +753,58 @@ static void html_text(FILE *f, const char *s, size_t n)
         case '>': fputs("&gt;", f); break;
         case '&': fputs("&amp;", f); break;
         case '"': fputs("&quot;", f); break;
+        case '\'': fputs("&#39;", f); break;
         default: fputc(s[i], f);
         }
     }
 }
 
-/* an SVG file inline (its XML prolog dropped), or a PNG as a data URI */
+/* an SVG file inline (its XML prolog dropped), or a PNG as a data URI;
+ * only a regular file, and only what it held when opened (a device such
+ * as /dev/zero would never end) */
 static int embed(FILE *f, const char *path)
 {
     FILE *g = fopen(path, "rb");
     if (!g) return -1;
+    struct stat sb;
+    if (fstat(fileno(g), &sb) || !S_ISREG(sb.st_mode) || sb.st_size <= 0 ||
+        sb.st_size > (64 << 20)) {
+        fclose(g);
+        return -1;
+    }
+    size_t n = (size_t)sb.st_size;
+    unsigned char *buf = malloc(n + 1);
+    if (!buf || fread(buf, 1, n, g) != n) {
+        free(buf);
+        fclose(g);
+        return -1;
+    }
+    fclose(g);
+    buf[n] = 0;
     size_t pl = strlen(path);
-    int png = pl > 4 && !strcmp(path + pl - 4, ".png");
-    if (png) fputs("<img alt=\"figure\" src=\"data:image/png;base64,", f);
-    static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    unsigned char buf[3 * 1024];
-    size_t n;
-    int started = png;
-    char line[4096];
+    int png = pl > 4 && !strcmp(path + pl - 4, ".png"), done = png;
     if (png) {
-        while ((n = fread(buf, 1, sizeof buf, g)) > 0) {
-            for (size_t i = 0; i < n; i += 3) {
-                unsigned v = (unsigned)buf[i] << 16 | (i + 1 < n ? (unsigned)buf[i + 1] << 8 : 0) |
-                             (i + 2 < n ? buf[i + 2] : 0);
-                fputc(b64[v >> 18 & 63], f);
-                fputc(b64[v >> 12 & 63], f);
-                fputc(i + 1 < n ? b64[v >> 6 & 63] : '=', f);
-                fputc(i + 2 < n ? b64[v & 63] : '=', f);
-            }
+        static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        fputs("<img alt=\"figure\" src=\"data:image/png;base64,", f);
+        for (size_t i = 0; i < n; i += 3) {
+            unsigned v = (unsigned)buf[i] << 16 | (i + 1 < n ? (unsigned)buf[i + 1] << 8 : 0) |
+                         (i + 2 < n ? buf[i + 2] : 0);
+            fputc(b64[v >> 18 & 63], f);
+            fputc(b64[v >> 12 & 63], f);
+            fputc(i + 1 < n ? b64[v >> 6 & 63] : '=', f);
+            fputc(i + 2 < n ? b64[v & 63] : '=', f);
         }
         fputs("\">\n", f);
     } else {
-        while (fgets(line, sizeof line, g)) {
-            if (!started) {
-                char *s = strstr(line, "<svg");
-                if (!s) continue;
-                started = 1;
-                fputs(s, f);
-            } else {
-                fputs(line, f);
+        for (size_t i = 0; i + 4 <= n; i++)
+            if (!memcmp(buf + i, "<svg", 4)) {
+                fwrite(buf + i, 1, n - i, f);
+                done = 1;
+                break;
             }
-        }
     }
-    fclose(g);
-    return started ? 0 : -1;
+    free(buf);
+    return done ? 0 : -1;
 }
 
 static value report_stmt(interp *in, const node *st, const char *name, const value *rec)
@@ -836,11 +887,11 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         rendered += figs[nfig].rendered;
         nfig++;
     }
-    FILE *h = fopen(path, "w");
-    if (!h) {
-        in->status = DRL_SCRIPT_IO;
-        ev_error(in, st, "report %s: cannot write '%s': %s", name, path, strerror(errno));
-    }
+    /* the page in memory, then written at once with its errors checked */
+    char *page = NULL;
+    size_t plen = 0;
+    FILE *h = open_memstream(&page, &plen);
+    if (!h) ev_error(in, st, "out of memory");
     const char *title = tv ? tv->s : name;
     int tl = tv ? tv->slen : (int)strlen(name);
     fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>", h);
@@ -891,10 +942,12 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         fputs("</table>\n", h);
     }
     fputs("<h2>Figures</h2>\n", h);
-    if (!rendered)
-        fprintf(h, "<p>gnuplot was not found: the figures' scripts are beside this page "
-                "(<code>%s_*.svg.gp</code>); <code>gnuplot FILE</code> draws each.</p>\n",
-                name);
+    if (!rendered) {
+        fputs("<p>gnuplot was not found: the figures' scripts are beside this page "
+              "(<code>", h);
+        html_text(h, name, strlen(name));
+        fputs("_*.svg.gp</code>); <code>gnuplot FILE</code> draws each.</p>\n", h);
+    }
     int embedded = 0;
     for (int k = 0; k < nfig; k++) {
         if (!figs[k].rendered) continue;
@@ -921,9 +974,12 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     }
     fputs("<p><small>made by drl</small></p>\n</body></html>\n", h);
     if (ferror(h) | fclose(h)) {
-        in->status = DRL_SCRIPT_IO;
-        ev_error(in, st, "report %s: cannot write '%s'", name, path);
+        free(page);
+        ev_error(in, st, "out of memory");
     }
+    char what[300];
+    snprintf(what, sizeof what, "report %s", name);
+    save(in, st, what, path, page, plen);
     ev_say(in, "report %s: %s (%d run%s, %d figure%s inline)", name, path, rv->n,
            rv->n == 1 ? "" : "s", embedded, embedded == 1 ? "" : "s");
     figure fg;

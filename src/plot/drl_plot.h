@@ -66,15 +66,25 @@ int drl_plot_series_add(drl_plot *p, int panel, const char *label,
 
 typedef enum { DRL_PLOT_SVG, DRL_PLOT_PNG } drl_plot_format;
 /* the gnuplot script of the figure, writing the image to out (a path,
- * quoted for gnuplot here); errors: an empty figure, a series with no
- * finite point, a log axis on values <= 0 */
+ * quoted for gnuplot here), or to gnuplot's standard output when out is
+ * NULL; errors: an empty figure, a series with no finite point, a log
+ * axis on values <= 0, a path that drl_plot_quote would change */
 drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                            const char *out, FILE *f, drl_err *err);
 
-/* the script piped into gnuplot (prog: "gnuplot" or a path): 0 done (msg
- * may hold its warnings), 1 gnuplot is not there, -1 it failed (msg says
- * why).  Nothing reaches our stderr. */
-int drl_gnuplot(const char *prog, const char *script, size_t len, char *msg,
-                size_t msgn);
+/* s as a gnuplot string that gnuplot takes as plain text, whatever s
+ * holds: in single quotes, a quote doubled, a backquote written as U+2018,
+ * a control character as a space, a byte that is not UTF-8 as '?'.  Every
+ * text of a script goes through it.  The number of bytes it changed;
+ * with f NULL it only counts them. */
+size_t drl_plot_quote(FILE *f, const char *s);
+
+/* the script piped into gnuplot (prog: "gnuplot" or a path), its
+ * standard output copied into img (NULL: dropped): 0 done (msg may hold
+ * its warnings), 1 gnuplot is not there, -1 it failed or img could not
+ * take the output (msg says why).  Nothing reaches our stderr; a gnuplot
+ * silent for 30 s is killed. */
+int drl_gnuplot(const char *prog, const char *script, size_t len, FILE *img,
+                char *msg, size_t msgn);
 
 #endif

@@ -36,15 +36,54 @@ int drl_plot_series_add(drl_plot *p, int panel, const char *label,
     return q->nser++;
 }
 
-/* a string for gnuplot's double quotes */
-static void qstr(FILE *f, const char *s)
+/* the length of the UTF-8 character at s that XML takes (0: none) */
+static int utf8_len(const unsigned char *s)
 {
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\') fputc('\\', f);
-        fputc(*s == '\n' ? ' ' : *s, f);
+    unsigned char c = s[0];
+    if (c < 0x80) return 1;
+    int n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3
+            : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+    for (int i = 1; i < n; i++)
+        if ((s[i] & 0xc0) != 0x80) return 0;
+    /* no overlong forms, surrogates, code points past U+10FFFF, nor the
+     * non-characters U+FFFE and U+FFFF */
+    if ((c == 0xe0 && s[1] < 0xa0) || (c == 0xed && s[1] > 0x9f) ||
+        (c == 0xf0 && s[1] < 0x90) || (c == 0xf4 && s[1] > 0x8f) ||
+        (c == 0xef && s[1] == 0xbf && s[2] >= 0xbe))
+        return 0;
+    return n;
+}
+
+/* The one way text reaches gnuplot.  Single quotes, because gnuplot runs
+ * a backquoted command inside double quotes and expands '\' escapes
+ * there; in single quotes it takes everything literally but a doubled
+ * quote.  A backquote is still never written (a look-alike instead), so
+ * no later quoting slip can run a command; control characters would end
+ * the line or the SVG, and so would bytes that are not UTF-8. */
+size_t drl_plot_quote(FILE *f, const char *s)
+{
+    size_t changed = 0;
+    if (f) fputc('\'', f);
+    for (const unsigned char *c = (const unsigned char *)s; *c;) {
+        int n = utf8_len(c);
+        const char *rep = NULL;
+        if (*c == '`') rep = "\xe2\x80\x98"; /* U+2018 */
+        else if (*c < 0x20 || *c == 0x7f) rep = " ";
+        else if (!n) rep = "?";
+        if (rep) {
+            changed++;
+            if (f) fputs(rep, f);
+            c++;
+            continue;
+        }
+        if (f) {
+            if (*c == '\'') fputc('\'', f);
+            fwrite(c, 1, (size_t)n, f);
+        }
+        c += n;
     }
-    fputc('"', f);
+    if (f) fputc('\'', f);
+    return changed;
 }
 
 static void point(FILE *f, double x, double y)
@@ -93,6 +132,10 @@ static const char *band_fill(const char *label)
 drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                            const char *out, FILE *f, drl_err *err)
 {
+    if (out && drl_plot_quote(NULL, out))
+        return drl_err_set(err, DRL_EINVAL, "plot: the path '%s' has a character "
+                           "a gnuplot script cannot hold as it is (a backquote, "
+                           "a control character or a byte that is not UTF-8)", out);
     if (p->npanel < 1)
         return drl_err_set(err, DRL_EINVAL, "plot: nothing to draw");
     double xmin = INFINITY, xmax = -INFINITY;
@@ -125,7 +168,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     int w = p->width > 0 ? p->width : 900;
     int h = p->height > 0 ? p->height : 120 + 260 * p->npanel;
     fprintf(f, "# drl figure: ");
-    qstr(f, p->title);
+    drl_plot_quote(f, p->title);
     fputs("\n# render: gnuplot THIS_FILE (the data is inline)\n", f);
     if (fmt == DRL_PLOT_SVG)
         fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font "
@@ -133,9 +176,12 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     else
         fprintf(f, "set terminal pngcairo size %d,%d noenhanced font "
                 "\"Sans,10\" background rgb \"white\"\n", w, h);
-    fputs("set encoding utf8\nset output ", f);
-    qstr(f, out);
-    fputc('\n', f);
+    fputs("set encoding utf8\n", f);
+    if (out) {
+        fputs("set output ", f);
+        drl_plot_quote(f, out);
+        fputc('\n', f);
+    }
     size_t max = p->max_points ? p->max_points : 4000;
     if (max < 4) max = 4;
     int id = 0;
@@ -150,11 +196,11 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
             "set lmargin 12\nset rmargin 4\n", key[p->key >= 0 && p->key < 3 ? p->key : 0]);
     if (p->npanel > 1) {
         fprintf(f, "set multiplot layout %d,1 title ", p->npanel);
-        qstr(f, p->title);
+        drl_plot_quote(f, p->title);
         fputs(" font \",14\"\n", f);
     } else {
         fputs("set title ", f);
-        qstr(f, p->title);
+        drl_plot_quote(f, p->title);
         fputs(" font \",14\"\n", f);
     }
     static const char *const colour[] = {"#1f5fa8", "#c0392b", "#2e8b3a",
@@ -180,11 +226,11 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
             fputs("set autoscale y\n", f);
         }
         fputs("set ylabel ", f);
-        qstr(f, q->ylabel);
+        drl_plot_quote(f, q->ylabel);
         fputc('\n', f);
         if (k == p->npanel - 1) {
             fputs("set xlabel ", f);
-            qstr(f, p->xlabel);
+            drl_plot_quote(f, p->xlabel);
             fputc('\n', f);
         } else {
             fputs("unset xlabel\n", f);
@@ -198,7 +244,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                     band_fill(p->band[b].label));
             if (k == 0) {
                 fprintf(f, "set label %d ", b + 1);
-                qstr(f, p->band[b].label);
+                drl_plot_quote(f, p->band[b].label);
                 fprintf(f, " at %.9g, graph 0.04 center font \",9\" tc rgb "
                         "\"#404040\" front\n", 0.5 * (lo + hi));
             }
@@ -210,7 +256,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                     "dt 2 lw 1.2 lc rgb \"#303030\" front\n", ++na, p->mark[m].x,
                     p->mark[m].x);
             fprintf(f, "set label %d ", p->nband + 1 + m);
-            qstr(f, p->mark[m].label);
+            drl_plot_quote(f, p->mark[m].label);
             fprintf(f, " at %.9g, graph %.2f left offset 0.6,0 font \",10\" front\n",
                     p->mark[m].x, 0.92 - 0.08 * (m % 4));
         }
@@ -220,7 +266,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                     q->hline[l].y, q->hline[l].y);
             if (q->hline[l].label[0]) {
                 fprintf(f, "set label %d ", p->nband + p->nmark + 1 + l);
-                qstr(f, q->hline[l].label);
+                drl_plot_quote(f, q->hline[l].label);
                 fprintf(f, " at graph 0.01, first %.9g left offset 0,0.5 font "
                         "\",9\" tc rgb \"#606060\" front\n", q->hline[l].y);
             }
@@ -233,7 +279,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
             fprintf(f, "%s$d%d using 1:2 with %s lw %s lc rgb \"%s\"%s title ",
                     j ? ", \\\n     " : "", ++id, s->impulses ? "impulses" : "lines",
                     s->impulses ? "2" : "1.6", c, s->dashed ? " dt 2" : "");
-            qstr(f, s->label);
+            drl_plot_quote(f, s->label);
         }
         fputc('\n', f);
     }

@@ -4,7 +4,8 @@
 # figures without gnuplot (the scripts written, their data blocks and
 # layer rectangles counted, then rendered by gnuplot to prove them), the
 # HTML report, drl plot and drl report on CSV logs, the demo's figures,
-# and bad requests.
+# bad requests, hostile text (nothing run, nothing injected) and a full
+# disk (exit 74).
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
@@ -122,6 +123,102 @@ expect_exit bad_x 64 "$DRL" plot "$T/g/tuned74.csv" --x angle
 expect_exit bad_option 64 "$DRL" report "$T/g/tuned74.csv" --y feed
 expect_exit no_files 64 "$DRL" plot
 expect_exit bad_demo 64 "$DRL" demo --figure x
+
+# 6. hostile text: a title, a run's name (from its log's file name) and a
+# rock's name holding commands for gnuplot's backquotes, $(...), @macros,
+# backslashes, quotes, a newline and HTML; drawn by gnuplot, written as
+# scripts and then drawn, and plotted at the REPL: nothing is run, the
+# figures are whole, the texts are there (a backquote as U+2018)
+DRLA=$(cd "$(dirname "$DRL")" && pwd)/$(basename "$DRL")
+H=$T/h
+mkdir -p "$H/out" "$H/gp"
+evil="r\`touch F3\`\$(touch F4)@GPVAL_TERM'q\"b\\s"
+cp "$T/g/tuned74.csv" "$H/$evil.csv"
+cat >"$H/evil.drl" <<'EOF'
+use "thesis"
+rock evilrock = rock { name: "R `touch F5` <script>x</script>", a1: 0.5, a2: 0.5,
+                   a3: 0.6, a6: 14, a7: 0.66, a8: 0.1, a9: 0.5, a10: -0.4 }
+strata hs = table { 0 ft: evilrock, 1 ft: anvil_rock }
+let a = load_log("r`touch F3`$(touch F4)@GPVAL_TERM'q\"b\\s.csv", strata = hs)
+let b = load_log("b.csv")
+plot evil { y: [a.rn, b.rn], x: depth,
+            title: "T `touch F1` $(touch F2) @GPVAL_TERM \\ 'q' \"d\"\nN <b>x</b>" }
+report evilpage { runs: [a, b], title: "P `touch F6` <script>y</script>" }
+EOF
+cp "$T/g/tuned74.csv" "$H/b.csv"
+ran() { find "$T" -name 'F[0-9]' | head -n 3; }
+(cd "$H" && "$DRLA" run evil.drl --out out) >"$T/out" 2>"$T/err" && ok || { bad "hostile: exit"; cat "$T/err"; }
+[ -z "$(ran)" ] && ok || bad "hostile: gnuplot ran a command: $(ran)"
+(cd "$H" && DRL_GNUPLOT=/nonexistent/gnuplot "$DRLA" run evil.drl --out gp) >"$T/out" 2>"$T/err" &&
+    ok || { bad "hostile, no gnuplot: exit"; cat "$T/err"; }
+! grep -l '`' "$H"/gp/*.gp && ok || bad "hostile: a backquote in a script"
+(cd "$H" && gnuplot gp/evil.svg.gp) 2>"$T/err" && ok || { bad "hostile script renders"; cat "$T/err"; }
+[ -z "$(ran)" ] && ok || bad "hostile script: gnuplot ran a command: $(ran)"
+if "$PY" - "$H" "$evil" <<'PYEOF'
+import sys, xml.etree.ElementTree as ET
+d, evil = sys.argv[1], sys.argv[2]
+q = "\u2018"
+title = "T %stouch F1%s $(touch F2) @GPVAL_TERM \\ 'q' \"d\" N <b>x</b>" % (q, q)
+for svg in ["out/evil.svg", "gp/evil.svg", "out/evilpage_rn.svg"]:
+    t = [e.text for e in ET.parse("%s/%s" % (d, svg)).getroot().iter()
+         if e.tag.endswith("text") and e.text]
+    for w in [evil.replace("`", q), "R %stouch F5%s <script>x</script>" % (q, q)]:
+        assert w in t, (svg, w, t)
+    if "evilpage" not in svg:
+        assert title in t, (svg, title, t)
+html = open(d + "/out/evilpage.html", encoding="utf-8").read()
+assert "<script" not in html.lower(), "markup injected"
+assert "<title>P `touch F6` &lt;script&gt;y&lt;/script&gt;</title>" in html
+assert "<td>R `touch F5` &lt;script&gt;x&lt;/script&gt;</td>" in html
+assert "<tr><td>r`touch F3`$(touch F4)@GPVAL_TERM&#39;q&quot;b\\s</td>" in html
+assert html.count("<svg") == 5, html.count("<svg")
+PYEOF
+then ok; else bad "hostile: figures and page"; fi
+(cd "$H" && printf 'let a = load_log("%s")\n:plot rn\n' "r\`touch F3\`\$(touch F4)@GPVAL_TERM'q\\\"b\\\\s.csv" |
+    "$DRLA") >"$T/out" 2>&1
+[ -z "$(ran)" ] && ok || bad "REPL :plot: gnuplot ran a command: $(ran)"
+grep -q "touch F3" "$T/out" && ok || { bad "REPL :plot: the run's name in the key"; cat "$T/out"; }
+
+# 7. a full disk is an error naming the file (74), never a lost figure:
+# the image, the PNG, the script without gnuplot, the report's page and
+# its figures, drl plot, drl report and the demo's figures
+F=$T/f
+mkdir -p "$F"
+printf 'let a = load_log("%s")\nplot full { y: [a.rn], x: depth }\n' "$T/g/tuned74.csv" >"$T/full.drl"
+printf 'let a = load_log("%s")\nplot fullpng { y: [a.rn], format: "png" }\n' "$T/g/tuned74.csv" >"$T/fullpng.drl"
+printf 'let a = load_log("%s")\nreport fullrep { runs: [a] }\n' "$T/g/tuned74.csv" >"$T/fullrep.drl"
+for l in full.svg fullpng.png full.svg.gp fullrep.html fullrep_prot.svg cli.svg rep.html; do
+    ln -s /dev/full "$F/$l"
+done
+nospace="No space left on device"
+expect_exit full_svg 74 "$DRL" run "$T/full.drl" --out "$F"
+expect_err full_svg "$T/full.drl:2:1: error: plot full: cannot write '$F/full.svg': $nospace"
+expect_exit full_png 74 "$DRL" run "$T/fullpng.drl" --out "$F"
+expect_err full_png "error: plot fullpng: cannot write '$F/fullpng.png': $nospace"
+DRL_GNUPLOT=/nonexistent/gnuplot expect_exit full_script 74 "$DRL" run "$T/full.drl" --out "$F"
+expect_err full_script "error: plot full: cannot write '$F/full.svg.gp': $nospace"
+rm "$F/fullrep_prot.svg"
+expect_exit full_report 74 "$DRL" run "$T/fullrep.drl" --out "$F"
+expect_err full_report "$T/fullrep.drl:2:1: error: report fullrep: cannot write '$F/fullrep.html': $nospace"
+ln -sf /dev/full "$F/fullrep_prot.svg"
+expect_exit full_report_figure 74 "$DRL" run "$T/fullrep.drl" --out "$F"
+expect_err full_report_figure "error: plot fullrep_prot: cannot write '$F/fullrep_prot.svg': $nospace"
+expect_exit full_cli_plot 74 "$DRL" plot "$T/g/tuned74.csv" --out "$F" --name cli
+expect_err full_cli_plot "error: plot cli: cannot write '$F/cli.svg': $nospace"
+expect_exit full_cli_report 74 "$DRL" report "$T/g/tuned74.csv" --out "$F" --name rep
+expect_err full_cli_report "error: report rep: cannot write '$F/rep.html': $nospace"
+mkdir -p "$T/df"
+ln -s /dev/full "$T/df/sec74_rn.svg"
+expect_exit full_demo 74 "$DRL" demo --figures "$T/df"
+expect_err full_demo "error: plot sec74_rn: cannot write '$T/df/sec74_rn.svg': $nospace"
+# a page's figure that is a device, not a file, is left out, not read for ever
+printf 'let a = load_log("%s")\nreport dev { runs: [a], signals: ["rn"], plots: [{ file: "/dev/zero" }] }\n' \
+    "$T/g/tuned74.csv" >"$T/dev.drl"
+mkdir -p "$T/dv"
+expect_exit report_device 0 timeout 60 "$DRL" run "$T/dev.drl" --out "$T/dv"
+grep -qF "report dev: $T/dv/dev.html (1 run, 1 figure inline)" "$T/out" && ok || { bad "report_device: 1 figure"; cat "$T/out"; }
+expect_exit out_not_a_folder 74 "$DRL" run "$T/full.drl" --out /dev/null
+expect_err out_not_a_folder "error: plot full: cannot write '/dev/null/full.svg': Not a directory"
 
 echo "plot tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,16 +1,20 @@
 /* test_plot.c - a figure's gnuplot script: one data block per series,
  * long series thinned without losing their peaks, bands and marks
- * written, bad figures refused; and the pipe to gnuplot: missing,
- * failing and working */
+ * written, bad figures refused, hostile text made inert (and proved so
+ * by a real gnuplot); and the pipe to gnuplot: missing, failing,
+ * working, its image kept, a full image reported */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "plot/drl_plot.h"
 
@@ -61,9 +65,9 @@ static void each_series_is_a_data_block_and_bands_and_marks_are_drawn(void **st)
     /* bands on both panels, cut to the data (the second ends at 2) */
     assert_int_equal(count(s, "set object 1 rect from 0, graph 0 to 1,"), 2);
     assert_int_equal(count(s, "set object 2 rect from 1, graph 0 to 2,"), 2);
-    assert_non_null(strstr(s, "\"Lawson Shale\""));
+    assert_non_null(strstr(s, "'Lawson Shale'"));
     assert_int_equal(count(s, "set arrow 1 from 1.5, graph 0"), 1);
-    assert_non_null(strstr(s, "\"a \\\"quoted\\\" title\""));
+    assert_non_null(strstr(s, "'a \"quoted\" title'"));
     free(s);
 }
 
@@ -127,17 +131,182 @@ static void the_pipe_to_gnuplot_tells_missing_failing_and_working(void **st)
     (void)st;
     char msg[600];
     const char ok[] = "set terminal dumb\nset output '/dev/null'\nplot sin(x)\n";
-    assert_int_equal(drl_gnuplot("/nonexistent/gnuplot", ok, sizeof ok - 1, msg,
+    assert_int_equal(drl_gnuplot("/nonexistent/gnuplot", ok, sizeof ok - 1, NULL, msg,
                                  sizeof msg), 1);
     assert_non_null(strstr(msg, "/nonexistent/gnuplot"));
     /* a program that reads nothing and fails: no SIGPIPE, an error */
-    assert_int_equal(drl_gnuplot("false", ok, sizeof ok - 1, msg, sizeof msg), -1);
+    assert_int_equal(drl_gnuplot("false", ok, sizeof ok - 1, NULL, msg, sizeof msg), -1);
     assert_non_null(strstr(msg, "gnuplot failed"));
-    assert_int_equal(drl_gnuplot("gnuplot", ok, sizeof ok - 1, msg, sizeof msg), 0);
+    assert_int_equal(drl_gnuplot("gnuplot", ok, sizeof ok - 1, NULL, msg, sizeof msg), 0);
     const char bad[] = "set terminal dumb\nset output '/dev/null'\nplot $nothing\n";
-    assert_int_equal(drl_gnuplot("gnuplot", bad, sizeof bad - 1, msg, sizeof msg), -1);
+    assert_int_equal(drl_gnuplot("gnuplot", bad, sizeof bad - 1, NULL, msg, sizeof msg), -1);
     assert_non_null(strstr(msg, "gnuplot failed: "));
     assert_non_null(strstr(msg, "nothing"));
+}
+
+/* the quoted form of s, and how many bytes were changed */
+static char *quoted(const char *s, size_t *changed)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    *changed = drl_plot_quote(f, s);
+    fclose(f);
+    char *c = malloc(len + 1);
+    memcpy(c, buf, len + 1);
+    free(buf);
+    return c;
+}
+
+static void quoting_makes_hostile_text_inert(void **st)
+{
+    (void)st;
+    static const struct { const char *in, *out; size_t changed; } t[] = {
+        {"plain", "'plain'", 0},
+        {"", "''", 0},
+        {"it's", "'it''s'", 0},
+        {"''", "''''''", 0},
+        /* a backquote never reaches gnuplot, in any quoting */
+        {"x `touch F` y", "'x \xe2\x80\x98touch F\xe2\x80\x98 y'", 2},
+        {"'`id`'", "'''\xe2\x80\x98id\xe2\x80\x98'''", 2},
+        /* no meaning in single quotes: kept as they are */
+        {"$(touch F) @GPVAL_TERM \\ \\n \"q\" ${x}",
+         "'$(touch F) @GPVAL_TERM \\ \\n \"q\" ${x}'", 0},
+        {"ends in \\", "'ends in \\'", 0},
+        /* a newline would end the command, and gnuplot would read on */
+        {"a\nset output 'x'\r\t\x7f\x01", "'a set output ''x''    '", 5},
+        /* UTF-8 kept, the rest (what would spoil the SVG) as '?' */
+        {"\xc3\xa9\xe2\x80\x98\xf0\x9f\x98\x80", "'\xc3\xa9\xe2\x80\x98\xf0\x9f\x98\x80'", 0},
+        {"\xff\xfe", "'?\?'", 2},
+        {"cut \xe2\x82", "'cut ?\?'", 2},
+        {"\xc0\xaf", "'?\?'", 2},                 /* an overlong '/' */
+        {"\xed\xa0\x80", "'?\?\?'", 3},           /* a surrogate */
+        {"\xef\xbf\xbe", "'?\?\?'", 3},           /* U+FFFE */
+        {"\xf4\x90\x80\x80", "'?\?\?\?'", 4},     /* past U+10FFFF */
+    };
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        size_t ch;
+        char *q = quoted(t[i].in, &ch);
+        if (strcmp(q, t[i].out) || ch != t[i].changed)
+            fail_msg("case %zu: got [%s] (%zu changed), expected [%s] (%zu)", i, q,
+                     ch, t[i].out, t[i].changed);
+        assert_null(strchr(q, '`'));
+        assert_int_equal(drl_plot_quote(NULL, t[i].in), ch);
+        free(q);
+    }
+}
+
+/* a figure whose every text is hostile, drawn by a real gnuplot in a
+ * folder of its own: nothing runs, the SVG comes back whole */
+static void hostile_text_runs_nothing_in_a_real_gnuplot(void **st)
+{
+    (void)st;
+    char dir[] = "/tmp/drl-plot-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char cwd[4096];
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    assert_int_equal(chdir(dir), 0);
+    static double x[3] = {0, 1, 2}, y[3] = {1, 2, 3};
+    drl_plot p;
+    drl_plot_init(&p);
+    snprintf(p.title, sizeof p.title, "T `touch F1` $(touch F2) @GPVAL_TERM \\ 'q' \"d\"\nN");
+    snprintf(p.xlabel, sizeof p.xlabel, "x \"`touch F3`\"");
+    int k = drl_plot_panel_add(&p, "y '`touch F4`'");
+    drl_plot_series_add(&p, k, "s\\\"`touch F5`", x, y, 3, 1);
+    p.nband = 1;
+    p.band[0].lo = 0;
+    p.band[0].hi = 1;
+    snprintf(p.band[0].label, sizeof p.band[0].label, "rock `touch F6`\\");
+    p.nmark = 1;
+    p.mark[0].x = 1;
+    snprintf(p.mark[0].label, sizeof p.mark[0].label, "@GPVAL_TERM `touch F7`");
+    p.panel[k].nhline = 1;
+    p.panel[k].hline[0].y = 2;
+    snprintf(p.panel[k].hline[0].label, sizeof p.panel[k].hline[0].label, "\"; `touch F8`");
+    char *sc = NULL, *img = NULL;
+    size_t sl = 0, il = 0;
+    FILE *f = open_memstream(&sc, &sl);
+    drl_err e;
+    assert_int_equal(drl_plot_script(&p, DRL_PLOT_SVG, NULL, f, &e), DRL_OK);
+    fclose(f);
+    assert_null(memchr(sc, '`', sl));
+    assert_null(strstr(sc, "set output '"));
+    FILE *im = open_memstream(&img, &il);
+    char msg[600];
+    int g = drl_gnuplot("gnuplot", sc, sl, im, msg, sizeof msg);
+    fclose(im);
+    int ran = 0;
+    for (int i = 1; i <= 8; i++) {
+        char fn[16];
+        snprintf(fn, sizeof fn, "F%d", i);
+        ran += unlink(fn) == 0;
+    }
+    assert_int_equal(chdir(cwd), 0);
+    int left = rmdir(dir); /* empty: nothing else was written there */
+    if (ran) fail_msg("gnuplot ran %d of the commands", ran);
+    assert_int_equal(left, 0);
+    if (g != 0) fail_msg("gnuplot: %s", msg);
+    assert_true(il > 100);
+    assert_non_null(strstr(img, "<svg"));
+    assert_non_null(strstr(img, "</svg>"));
+    /* the texts as given, but for the backquotes and the newline */
+    assert_non_null(strstr(img, "T \xe2\x80\x98touch F1\xe2\x80\x98 $(touch F2) "
+                           "@GPVAL_TERM \\ 'q' \"d\" N"));
+    assert_non_null(strstr(img, "rock \xe2\x80\x98touch F6\xe2\x80\x98\\"));
+    assert_non_null(strstr(img, "@GPVAL_TERM \xe2\x80\x98touch F7\xe2\x80\x98"));
+    free(sc);
+    free(img);
+}
+
+static void a_path_a_script_cannot_hold_is_refused(void **st)
+{
+    (void)st;
+    static double x[2] = {0, 1}, y[2] = {1, 2};
+    drl_plot p;
+    drl_plot_init(&p);
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "s", x, y, 2, 1);
+    char *sc = NULL;
+    size_t sl = 0;
+    FILE *f = open_memstream(&sc, &sl);
+    drl_err e;
+    /* changed, it would write elsewhere: an error, not a guess */
+    assert_int_equal(drl_plot_script(&p, DRL_PLOT_SVG, "out/`id`.svg", f, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "out/`id`.svg"));
+    assert_int_equal(drl_plot_script(&p, DRL_PLOT_SVG, "out/a\nb.svg", f, &e), DRL_EINVAL);
+    /* quotes and dollars are fine */
+    assert_int_equal(drl_plot_script(&p, DRL_PLOT_SVG, "out/it's $(x).svg", f, &e), DRL_OK);
+    fclose(f);
+    assert_non_null(strstr(sc, "set output 'out/it''s $(x).svg'\n"));
+    free(sc);
+}
+
+static void the_image_is_kept_and_a_full_one_is_an_error(void **st)
+{
+    (void)st;
+    const char svg[] = "set terminal svg\nplot sin(x)\n";
+    char msg[600];
+    char *img = NULL;
+    size_t il = 0;
+    FILE *im = open_memstream(&img, &il);
+    assert_int_equal(drl_gnuplot("gnuplot", svg, sizeof svg - 1, im, msg, sizeof msg), 0);
+    fclose(im);
+    assert_non_null(strstr(img, "</svg>"));
+    free(img);
+    FILE *full = fopen("/dev/full", "w");
+    assert_non_null(full);
+    assert_int_equal(drl_gnuplot("gnuplot", svg, sizeof svg - 1, full, msg, sizeof msg), -1);
+    assert_non_null(strstr(msg, "cannot keep gnuplot's image: "));
+    assert_non_null(strstr(msg, strerror(ENOSPC)));
+    fclose(full);
+    /* a program that leaves before reading the whole script: a failure,
+     * though it exits 0 (the script is larger than a pipe holds) */
+    size_t n = 1 << 20;
+    char *big = malloc(n);
+    memset(big, '#', n);
+    big[n - 1] = '\n';
+    assert_int_equal(drl_gnuplot("true", big, n, NULL, msg, sizeof msg), -1);
+    assert_non_null(strstr(msg, "gnuplot failed"));
+    free(big);
 }
 
 int main(void)
@@ -147,6 +316,10 @@ int main(void)
         cmocka_unit_test(long_series_are_thinned_and_keep_their_peaks),
         cmocka_unit_test(bad_figures_are_refused),
         cmocka_unit_test(the_pipe_to_gnuplot_tells_missing_failing_and_working),
+        cmocka_unit_test(quoting_makes_hostile_text_inert),
+        cmocka_unit_test(hostile_text_runs_nothing_in_a_real_gnuplot),
+        cmocka_unit_test(a_path_a_script_cannot_hold_is_refused),
+        cmocka_unit_test(the_image_is_kept_and_a_full_one_is_an_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
