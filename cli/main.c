@@ -225,10 +225,18 @@ static void tb_add(tbuf *t, const char *fmt, ...)
 }
 
 /* a string for a .drl text: quotes and backslashes escaped */
+/* a string literal of the language: its escapes for quotes, backslashes,
+ * newlines and tabs; another control character (a string ends on its own
+ * line) becomes a space */
 static void tb_str(tbuf *t, const char *s)
 {
     tb_add(t, "\"");
-    for (; *s; s++) tb_add(t, "%s%c", *s == '"' || *s == '\\' ? "\\" : "", *s);
+    for (; *s; s++) {
+        if (*s == '\n') tb_add(t, "\\n");
+        else if (*s == '\t') tb_add(t, "\\t");
+        else if ((unsigned char)*s < 0x20) tb_add(t, " ");
+        else tb_add(t, "%s%c", *s == '"' || *s == '\\' ? "\\" : "", *s);
+    }
     tb_add(t, "\"");
 }
 

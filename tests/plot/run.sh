@@ -88,6 +88,15 @@ t = [e.text for e in ET.parse(sys.argv[1]).getroot().iter() if e.tag.endswith("t
 for w in ["tuned74 rn", "untuned73 rn", "tuned74 prot", "untuned73 prot", "Lawson Shale", "from the logs"]:
     assert w in t, (w, t)
 PYEOF
+# a title with a newline and a tab: the generated script carries them as
+# escapes, not as a string broken across lines
+expect_exit cli_plot_title_with_a_newline 0 "$DRL" plot "$T/g/tuned74.csv" --out "$T/c" \
+    --name nl --title "$(printf 'first line\nsecond\tpart')"
+"$PY" - "$T/c/nl.svg" <<'PYEOF' && ok || bad "cli plot: a title with a newline"
+import sys, xml.etree.ElementTree as ET
+t = " ".join(e.text or "" for e in ET.parse(sys.argv[1]).getroot().iter() if e.tag.endswith("text"))
+assert "first line second part" in t, t
+PYEOF
 expect_exit cli_report 0 "$DRL" report "$T/g/tuned74.csv" "$T/g/untuned73.csv" --out "$T/c" --name logs
 grep -c "<svg" "$T/c/logs.html" | grep -qx 5 && ok || bad "cli report: 5 figures"
 expect_exit cli_report_script 0 "$DRL" report examples/thesis-7-4.drl --out "$T/c" --name script
