@@ -160,6 +160,7 @@ clitests: $(DRL) plctests fieldtests plottests
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/cli/measure.sh
+	DRL=$(DRL) sh tests/cli/hostile.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
 	DRL=$(DRL) sh tests/golden/run.sh
@@ -212,36 +213,76 @@ recon-search: $(LIB)
 MAN5DIR ?= $(PREFIX)/share/man/man5
 LIBDIR ?= $(PREFIX)/share/drl/stdlib
 
-# ---- fuzzing the .drl language layer (tests/fuzz)
-# `make fuzz` needs clang with libFuzzer (Debian: clang-14 libclang-rt-14-dev);
-# `make fuzz-replay` (part of `make check`) replays the seed corpus and the
-# fixed crashes through the same entry point under gcc ASan+UBSan.
+# ---- fuzzing (tests/fuzz): three libFuzzer targets, each with its seeds
+#   lang    a .drl script, checked, then typed into a REPL session
+#   meas    a measured-data CSV log through the reader (src/meas/reader.c)
+#   strata  a stratdata(...) table through drl_strata_parse
+# `make fuzz` needs clang with libFuzzer (Debian: clang-14 libclang-rt-14-dev)
+# and runs them one after the other, FUZZ_SECONDS each (FUZZ_TARGETS picks);
+# `make fuzz-replay` (part of `make check`) replays the seeds, the fixed
+# crashes and the generated large seeds (gen_large.py: inputs of up to
+# 1 MB, which the small seeds never lead the fuzzer to) through the same
+# entry points under gcc ASan+UBSan, and under clang's too when it is
+# installed (only clang's UBSan reports NULL + 0).
 FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
+FUZZ_MAXLEN ?= 131072
+FUZZ_TARGETS ?= lang meas strata
 FUZZ_DIR = $(BUILD)/fuzz
 FUZZ_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fno-omit-frame-pointer \
-              $(LANG_INC) -DFUZZ_STDLIB='"stdlib"' $(MODBUS_CFLAGS)
-FUZZ_BIN = $(FUZZ_DIR)/fuzz_lang
-FUZZ_REPLAY_BIN = $(FUZZ_DIR)/replay_lang
+              $(LANG_INC) -Itests/fuzz -DFUZZ_STDLIB='"stdlib"' $(MODBUS_CFLAGS)
+FUZZ_DEPS = $(CORE_SRC) $(LANG_SRC) $(CORE_HDR) $(LANG_HDR) tests/fuzz/fuzz.h
+# what each target is built from, its seeds, its fixed crashes, its words
+FUZZ_SRC_lang = $(CORE_SRC) $(LANG_SRC)
+FUZZ_SRC_meas = $(CORE_SRC)
+FUZZ_SRC_strata = $(CORE_SRC)
+FUZZ_SEEDS_lang = tests/fuzz/corpus
+FUZZ_SEEDS_meas = tests/fuzz/corpus-meas
+FUZZ_SEEDS_strata = tests/fuzz/corpus-strata
+FUZZ_CRASHES_lang = tests/fuzz/crashes
+FUZZ_CRASHES_meas = $(wildcard tests/fuzz/crashes-meas)
+FUZZ_CRASHES_strata = $(wildcard tests/fuzz/crashes-strata)
+FUZZ_DICT_lang = -dict=tests/fuzz/drl.dict
+FUZZ_LARGE = $(FUZZ_DIR)/large/.made
+FUZZ_SAN_OK = echo 'int main(void){return 0;}' | \
+  $(FUZZ_CC) -x c -fsanitize=address,undefined -o /dev/null - 2>/dev/null
 
-$(FUZZ_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(LANG_SRC) $(CORE_HDR) $(LANG_HDR)
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS)
 	mkdir -p $(FUZZ_DIR)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer,address,undefined \
-	  $(CORE_SRC) $(LANG_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+	  $(FUZZ_SRC_$*) $< $(LDLIBS) -o $@
 
-$(FUZZ_REPLAY_BIN): tests/fuzz/fuzz_lang.c $(CORE_SRC) $(LANG_SRC) $(CORE_HDR) $(LANG_HDR)
+$(FUZZ_DIR)/replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(FUZZ_DEPS)
 	mkdir -p $(FUZZ_DIR)
 	gcc $(FUZZ_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=all \
-	  -DFUZZ_REPLAY $(CORE_SRC) $(LANG_SRC) tests/fuzz/fuzz_lang.c $(LDLIBS) -o $@
+	  $(FUZZ_SRC_$*) $< tests/fuzz/replay.c $(LDLIBS) -o $@
 
-fuzz: $(FUZZ_BIN)
-	mkdir -p $(FUZZ_DIR)/corpus $(FUZZ_DIR)/artifacts
-	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -timeout=5 -rss_limit_mb=2048 \
-	  -dict=tests/fuzz/drl.dict -artifact_prefix=$(FUZZ_DIR)/artifacts/ \
-	  $(FUZZ_DIR)/corpus tests/fuzz/corpus
+$(FUZZ_DIR)/creplay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(FUZZ_DEPS)
+	mkdir -p $(FUZZ_DIR)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=all \
+	  $(FUZZ_SRC_$*) $< tests/fuzz/replay.c $(LDLIBS) -o $@
 
-fuzz-replay: $(FUZZ_REPLAY_BIN)
-	$(FUZZ_REPLAY_BIN) tests/fuzz/corpus tests/fuzz/crashes
+$(FUZZ_LARGE): tests/fuzz/gen_large.py
+	rm -rf $(FUZZ_DIR)/large
+	python3 tests/fuzz/gen_large.py $(FUZZ_DIR)/large
+	touch $@
+
+fuzz: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz_%) $(FUZZ_LARGE)
+	for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_DIR)/corpus-$$t $(FUZZ_DIR)/artifacts-$$t || exit 1; \
+	done
+	$(foreach t,$(FUZZ_TARGETS),$(FUZZ_DIR)/fuzz_$(t) -max_total_time=$(FUZZ_SECONDS) \
+	  -max_len=$(FUZZ_MAXLEN) -timeout=5 -rss_limit_mb=2048 $(FUZZ_DICT_$(t)) \
+	  -artifact_prefix=$(FUZZ_DIR)/artifacts-$(t)/ $(FUZZ_DIR)/corpus-$(t) \
+	  $(FUZZ_SEEDS_$(t)) $(FUZZ_DIR)/large/$(t) &&) true
+
+fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
+	$(foreach t,$(FUZZ_TARGETS),$(FUZZ_DIR)/replay_$(t) $(FUZZ_SEEDS_$(t)) \
+	  $(FUZZ_CRASHES_$(t)) $(FUZZ_DIR)/large/$(t) &&) true
+	@if $(FUZZ_SAN_OK); then \
+	  $(MAKE) --no-print-directory $(FUZZ_DIR)/creplay_lang && \
+	  $(FUZZ_DIR)/creplay_lang $(FUZZ_SEEDS_lang) $(FUZZ_CRASHES_lang) $(FUZZ_DIR)/large/lang; \
+	else echo "fuzz-replay: no $(FUZZ_CC) with ASan+UBSan here: the clang replay is skipped"; fi
 
 install: $(DRL)
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)

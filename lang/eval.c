@@ -9,6 +9,9 @@
 
 #include "interp.h"
 
+/* a scope: its names in the order they were defined (the REPL lists
+ * them), with a hash index once it holds more than a few, so a script of
+ * 100 000 lets defines and looks up each in constant time */
 struct env {
     env *up;
     int n, cap;
@@ -16,30 +19,61 @@ struct env {
     int *lens;
     value *vals;
     const node **where;
+    int *slot;      /* open addressing: 1 + entry, 0 empty; NULL while small */
+    unsigned nslot; /* a power of two, at least twice cap */
 };
+#define ENV_SMALL 8 /* up to this many names a scan is as quick */
 
 /* ------------------------------------------------------------ errors */
 
 void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg)
 {
-    if (in->ndiag == in->capdiag) {
+    in->ndiag_seen++;
+    if (in->ndiag == in->capdiag && in->ndiag < EV_MAXDIAG) {
         int cap = in->capdiag ? 2 * in->capdiag : 8;
+        if (cap > EV_MAXDIAG) cap = EV_MAXDIAG;
+        /* the message that says the arena is full must find room: the
+         * diagnostics are few (EV_MAXDIAG) and may pass its limit */
+        size_t limit = in->a.limit;
+        in->a.limit = 0;
         drl_diag *d = ar_alloc(&in->a, (size_t)cap * sizeof *d);
+        in->a.limit = limit;
         if (!d) return;
         if (in->ndiag) memcpy(d, in->diags, (size_t)in->ndiag * sizeof *d);
         in->diags = d;
         in->capdiag = cap;
     }
-    drl_diag *d = &in->diags[in->ndiag++];
+    drl_diag *d;
+    if (in->ndiag < EV_MAXDIAG) {
+        d = &in->diags[in->ndiag++];
+    } else {
+        /* the first ones, a count of those left out, and the latest (the
+         * error that stopped the script, often) */
+        d = &in->diags[EV_MAXDIAG - 2];
+        memset(d, 0, sizeof *d);
+        snprintf(d->msg, sizeof d->msg, "(%d more messages not shown)",
+                 in->ndiag_seen - (EV_MAXDIAG - 1));
+        d = &in->diags[EV_MAXDIAG - 1];
+    }
     memset(d, 0, sizeof *d);
     d->file = f ? f->name : NULL;
     d->line = line;
     d->col = col;
     snprintf(d->msg, sizeof d->msg, "%s", msg);
     if (f && line > 0) {
+        /* from the last line found, when it is on the way: an assert that
+         * fails on each pass of a loop does not rescan the file */
         const char *p = f->text;
-        for (int l = f->line0 > 0 ? f->line0 : 1; l < line && *p; p++)
+        int l = f->line0 > 0 ? f->line0 : 1;
+        if (in->dline_f == f && in->dline <= line) {
+            p = in->dline_p;
+            l = in->dline;
+        }
+        for (; l < line && *p; p++)
             if (*p == '\n') l++;
+        in->dline_f = f;
+        in->dline = l;
+        in->dline_p = p;
         const char *e = p;
         while (*e && *e != '\n') e++;
         d->src_line = p;
@@ -62,7 +96,8 @@ void ev_error(interp *in, const node *at, const char *fmt, ...)
 static void oom(interp *in, const node *at)
 {
     in->status = DRL_SCRIPT_INTERNAL;
-    ev_error(in, at, "out of memory (the script is too large)");
+    ev_error(in, at, "out of memory: the script passed its limit of %zu MB "
+             "for values, names and results", in->a.limit >> 20);
 }
 
 static void *ealloc(interp *in, const node *at, size_t n)
@@ -128,7 +163,11 @@ static void show_num(double x, dim d, char *buf, size_t n)
     else snprintf(buf, n, "%.6g%s%s", x * f, *u ? " " : "", u);
 }
 
-void ev_show(const value *v, char *buf, size_t n)
+/* nested lists show to this depth, then "[...]": a list can nest as
+ * deep as a script has lets, and the text is short anyway */
+#define SHOW_DEPTH 8
+
+static void show(const value *v, char *buf, size_t n, int depth)
 {
     switch (v->k) {
     case V_NUM: show_num(v->x, v->d, buf, n); return;
@@ -136,11 +175,15 @@ void ev_show(const value *v, char *buf, size_t n)
     case V_STR: snprintf(buf, n, "%.*s", v->slen, v->s); return;
     case V_SYM: snprintf(buf, n, "%.*s", v->slen, v->s); return;
     case V_LIST: {
+        if (depth >= SHOW_DEPTH) {
+            snprintf(buf, n, "[...]");
+            return;
+        }
         size_t k = 0;
         k += (size_t)snprintf(buf + k, n - k, "[");
         for (int i = 0; i < v->n && k < n; i++) {
             char one[96];
-            ev_show(&v->items[i], one, sizeof one);
+            show(&v->items[i], one, sizeof one, depth + 1);
             k += (size_t)snprintf(buf + k, n - k, "%s%s", i ? ", " : "", one);
         }
         if (k < n) snprintf(buf + k, n - k, "]");
@@ -174,9 +217,12 @@ void ev_show(const value *v, char *buf, size_t n)
     }
 }
 
+void ev_show(const value *v, char *buf, size_t n) { show(v, buf, n, 0); }
+
 /* equality of strings, choices, and lists of numbers, strings and
- * true/false; 0 when the two cannot be compared */
-int ev_equal(const value *a, const value *b, int *eq)
+ * true/false; 0 when the two cannot be compared, -1 when lists nest
+ * deeper than EV_MAXDEPTH (the C stack bounds the comparison) */
+static int equal(const value *a, const value *b, int *eq, int depth)
 {
     if ((a->k == V_STR || a->k == V_SYM) && a->k == b->k) {
         *eq = a->slen == b->slen && !memcmp(a->s, b->s, (size_t)a->slen);
@@ -191,15 +237,21 @@ int ev_equal(const value *a, const value *b, int *eq)
         return 1;
     }
     if (a->k == V_LIST && b->k == V_LIST) {
+        if (depth >= EV_MAXDEPTH) return -1;
         *eq = a->n == b->n;
         for (int i = 0; *eq && i < a->n; i++) {
-            int e;
-            if (!ev_equal(&a->items[i], &b->items[i], &e)) return 0;
+            int e, r = equal(&a->items[i], &b->items[i], &e, depth + 1);
+            if (r <= 0) return r;
             *eq = e;
         }
         return 1;
     }
     return 0;
+}
+
+int ev_equal(const value *a, const value *b, int *eq)
+{
+    return equal(a, b, eq, 0) > 0;
 }
 
 int ev_sym_is(const value *v, const char *s)
@@ -262,19 +314,65 @@ static void out(interp *in, const char *line);
 
 /* ------------------------------------------------------------ envs */
 
-static env *env_new(interp *in, env *up)
+static env *env_new(interp *in, env *up, const node *at)
 {
-    env *e = ealloc(in, NULL, sizeof *e);
+    env *e = ealloc(in, at, sizeof *e);
     e->up = up;
     return e;
 }
 
+/* empty again, its arrays kept: a loop's pass or a call reuses its scope
+ * (nothing refers to a scope once its pass or call is over: values are
+ * copied out, and functions are not closures) */
+static void env_reset(env *e)
+{
+    e->n = 0;
+    if (e->slot) memset(e->slot, 0, e->nslot * sizeof *e->slot);
+}
+
+static unsigned env_hash(const char *s, int len)
+{
+    unsigned h = 2166136261u; /* FNV-1a */
+    for (int i = 0; i < len; i++) h = (h ^ (unsigned char)s[i]) * 16777619u;
+    return h;
+}
+
 static int env_find_here(const env *e, const char *s, int len)
 {
-    for (int i = e->n - 1; i >= 0; i--)
+    if (!e->slot) {
+        for (int i = e->n - 1; i >= 0; i--)
+            if (e->lens[i] == len && memcmp(e->names[i], s, (size_t)len) == 0)
+                return i;
+        return -1;
+    }
+    unsigned m = e->nslot - 1;
+    for (unsigned h = env_hash(s, len) & m; e->slot[h]; h = (h + 1) & m) {
+        int i = e->slot[h] - 1;
         if (e->lens[i] == len && memcmp(e->names[i], s, (size_t)len) == 0)
             return i;
+    }
     return -1;
+}
+
+static void env_slot_add(env *e, int i)
+{
+    unsigned m = e->nslot - 1, h = env_hash(e->names[i], e->lens[i]) & m;
+    while (e->slot[h]) h = (h + 1) & m;
+    e->slot[h] = i + 1;
+}
+
+/* the hash index, sized for cap entries at most half full */
+static void env_index(interp *in, env *e, const node *at)
+{
+    unsigned ns = 32;
+    while (ns < 2u * (unsigned)e->cap) ns *= 2;
+    if (ns != e->nslot) {
+        e->slot = ealloc(in, at, ns * sizeof *e->slot);
+        e->nslot = ns;
+    } else {
+        memset(e->slot, 0, ns * sizeof *e->slot);
+    }
+    for (int i = 0; i < e->n; i++) env_slot_add(e, i);
 }
 
 static value *env_get(env *e, const char *s, int len)
@@ -332,12 +430,15 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
         e->vals = nv;
         e->where = nw;
         e->cap = cap;
+        if (e->slot) env_index(in, e, at);
     }
     e->names[e->n] = s;
     e->lens[e->n] = len;
     e->vals[e->n] = v;
     e->where[e->n] = at;
     e->n++;
+    if (e->slot) env_slot_add(e, e->n - 1);
+    else if (e->n > ENV_SMALL) env_index(in, e, at);
 }
 
 static int edit_distance(const char *a, int la, const char *b, int lb)
@@ -444,7 +545,11 @@ static __attribute__((noinline)) value eval_call(interp *in, env *e,
     if (argc != np)
         ev_error(in, n, "fn %.*s takes %d argument%s, got %d", def->u.st.nlen,
                  def->u.st.name, np, np == 1 ? "" : "s", argc);
-    env *fe = env_new(in, in->global);
+    /* one scope per call depth, reused (recursion is refused above, so
+     * the call at this depth is the only one using it) */
+    env *fe = in->callenv[in->ncall];
+    if (!fe) fe = in->callenv[in->ncall] = env_new(in, in->global, n);
+    env_reset(fe);
     for (int i = 0; i < np; i++) {
         int k = arg_n(argc, names, nlens, def->u.st.param[i],
                       def->u.st.plen[i], i);
@@ -553,8 +658,11 @@ static __attribute__((noinline)) value eval_bin(interp *in, env *e,
             r.b = (a.b == b.b) == (op == T_EQEQ);
             return r;
         }
-        int eq;
-        if ((op == T_EQEQ || op == T_NE) && ev_equal(&a, &b, &eq)) {
+        int eq, cmp = op == T_EQEQ || op == T_NE ? equal(&a, &b, &eq, 0) : 0;
+        if (cmp < 0)
+            ev_error(in, n, "cannot compare lists nested deeper than %d levels",
+                     EV_MAXDEPTH);
+        if (cmp) {
             r.b = eq == (op == T_EQEQ);
             return r;
         }
@@ -600,11 +708,9 @@ static NOINLINE value eval_aggr(interp *in, env *e, const node *n)
                     v.tkeys[i] = eval(in, e, it->key);
                     v.tkeys[i].at = it->key;
                 } else {
-                    for (int j = 0; j < i; j++)
-                        if (v.keys[j] && v.klens[j] == it->nlen &&
-                            !memcmp(v.keys[j], it->name, (size_t)it->nlen))
-                            ev_error(in, it->v, "field '%.*s' is given twice",
-                                     it->nlen, it->name);
+                    if (i + 1 == n->u.list.dup)
+                        ev_error(in, it->v, "field '%.*s' is given twice",
+                                 it->nlen, it->name);
                     v.keys[i] = it->name;
                     v.klens[i] = it->nlen;
                 }
@@ -996,11 +1102,9 @@ static value run_fields(interp *in, env *e, const node *rn,
         if (!it->name)
             ev_error(in, it->key ? it->key : it->v, "%s: fields are "
                      "'name: value'", what);
-        for (int j = 0; j < rec.n; j++)
-            if (rec.klens[j] == it->nlen &&
-                !memcmp(rec.keys[j], it->name, (size_t)it->nlen))
-                ev_error(in, it->v, "field '%.*s' is given twice",
-                         it->nlen, it->name);
+        if (i + 1 == rn->u.list.dup)
+            ev_error(in, it->v, "field '%.*s' is given twice", it->nlen,
+                     it->name);
         if (it->v->k == N_WHEN) {
             /* a field run's rule: compiled by the field run itself */
             if (strcmp(what, "run"))
@@ -1131,6 +1235,57 @@ static const stmt_def *find_stmt(interp *in, const char *kw, const value *rec)
     return NULL;
 }
 
+static int same_name(const runres *r, const char *s, int len)
+{
+    return r->nlen == len && (!len || !memcmp(r->name, s, (size_t)len));
+}
+
+/* the runs by name: a hash index over in->runs, brought up to date when
+ * asked (the libraries prepend their runs to the list), so a loop of
+ * 10 000 runs does not compare each name with every earlier one */
+static void runs_index(interp *in, const node *at)
+{
+    int k = 0;
+    for (runres *r = in->runs; r != in->runs_indexed; r = r->next) k++;
+    if (!k) return;
+    if (2u * (unsigned)(in->nruns_indexed + k) > in->nrunslot) {
+        unsigned ns = in->nrunslot ? in->nrunslot : 64;
+        while (ns < 2u * (unsigned)(in->nruns_indexed + k)) ns *= 2;
+        in->runslot = ealloc(in, at, ns * sizeof *in->runslot);
+        in->nrunslot = ns;
+        in->runs_indexed = NULL; /* index them all again */
+        in->nruns_indexed = 0;
+        k = 0;
+        for (runres *r = in->runs; r; r = r->next) k++;
+    }
+    unsigned m = in->nrunslot - 1;
+    /* newest first: a name already there from this pass is newer */
+    runres *stop = in->runs_indexed;
+    int seq = in->nruns_indexed + k;
+    for (runres *r = in->runs; r != stop; r = r->next, seq--) {
+        unsigned h = env_hash(r->name, r->nlen) & m;
+        for (; in->runslot[h].r; h = (h + 1) & m)
+            if (same_name(in->runslot[h].r, r->name, r->nlen)) break;
+        if (!in->runslot[h].r || in->runslot[h].seq < seq) {
+            in->runslot[h].r = r;
+            in->runslot[h].seq = seq;
+        }
+    }
+    in->runs_indexed = in->runs;
+    in->nruns_indexed += k;
+}
+
+static const runres *run_named(interp *in, const node *at, const char *s,
+                               int len)
+{
+    runs_index(in, at);
+    if (!in->nrunslot) return NULL;
+    unsigned m = in->nrunslot - 1;
+    for (unsigned h = env_hash(s, len) & m; in->runslot[h].r; h = (h + 1) & m)
+        if (same_name(in->runslot[h].r, s, len)) return in->runslot[h].r;
+    return NULL;
+}
+
 /* keyword name { fields }: run, tune, data, compare, ..., whichever
  * library registered it */
 static void exec_named(interp *in, env *e, const node *st, const char *sfx)
@@ -1148,11 +1303,10 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
     char *name = ar_alloc(&in->a, cap);
     if (!name) oom(in, st);
     int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
-    if (st->k == N_RUN)
-        for (runres *r = in->runs; r && !in->repl; r = r->next)
-            if (r->nlen == nl && !memcmp(r->name, name, (size_t)nl))
-                ev_error(in, st, "run '%s' is already defined at %s:%d", name,
-                         r->at->f->name, r->at->line);
+    const runres *dup;
+    if (st->k == N_RUN && !in->repl && (dup = run_named(in, st, name, nl)))
+        ev_error(in, st, "run '%s' is already defined at %s:%d", name,
+                 dup->at->f->name, dup->at->line);
     evctx c = {in, e};
     stmt_args sa = {st, name, nl, &rec, until, eval_cb, &c};
     value v = d->exec(in, &sa);
@@ -1210,16 +1364,38 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
                      ev_kindname(&l, b, sizeof b));
         }
         const node *body = st->u.st.body;
+        /* a scope for each loop depth, emptied before each pass, and the
+         * names' suffix written in place in in->sfx: a pass allocates
+         * nothing of its own (10^5 passes of five nested loops) */
+        int depth = in->nloop;
+        size_t base = strlen(sfx);
+        if (depth >= EV_MAXLOOP || base + 12 > sizeof in->sfx)
+            ev_error(in, st, "loops nested deeper than %d", EV_MAXLOOP);
+        env *le = in->loopenv[depth];
+        if (!le) le = in->loopenv[depth] = env_new(in, e, st);
+        le->up = e;
+        if (sfx != in->sfx) memcpy(in->sfx, sfx, base + 1);
+        in->nloop++;
         for (int i = 0; i < l.n; i++) {
-            env *le = env_new(in, e);
+            if (++in->passes > EV_MAXPASSES) {
+                in->status = DRL_SCRIPT_ERROR;
+                ev_error(in, st, "more than %d loop passes in all: the script "
+                         "would run too long (the limit on loop passes)",
+                         EV_MAXPASSES);
+            }
+            if (in->o->interrupt && *in->o->interrupt) {
+                *in->o->interrupt = 0;
+                in->status = DRL_SCRIPT_STOPPED;
+                ev_error(in, st, "interrupted in pass %d of the loop", i + 1);
+            }
+            env_reset(le);
             env_put(in, le, st, st->u.st.name, st->u.st.nlen, l.items[i]);
-            size_t cap = strlen(sfx) + 16;
-            char *isfx = ar_alloc(&in->a, cap);
-            if (!isfx) oom(in, st);
-            snprintf(isfx, cap, "%s_%d", sfx, i + 1);
+            snprintf(in->sfx + base, sizeof in->sfx - base, "_%d", i + 1);
             for (int j = 0; j < body->u.block.n; j++)
-                exec_stmt(in, le, body->u.block.s[j], isfx);
+                exec_stmt(in, le, body->u.block.s[j], in->sfx);
         }
+        in->sfx[base] = 0;
+        in->nloop = depth;
         break;
     }
     case N_PRINT: {
@@ -1259,11 +1435,12 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
 static int exec_one(interp *in, env *e, const node *st)
 {
     jmp_buf jb, *volatile saved = in->jb;
-    volatile int depth = in->edepth;
+    volatile int depth = in->edepth, nloop = in->nloop;
     in->jb = &jb;
     if (setjmp(jb)) {
         in->jb = saved;
         in->edepth = depth; /* the unwound evals did not count down */
+        in->nloop = nloop;  /* nor the loops */
         return -1;
     }
     exec_stmt(in, e, st, "");
@@ -1298,7 +1475,7 @@ interp *ev_new(const drl_script_opts *o, const ev_lib *const *libs)
         ar_free(&dead);
         return NULL;
     }
-    in->global = env_new(in, NULL);
+    in->global = env_new(in, NULL, NULL);
     in->libs = libs;
     for (int l = 0; libs[l]; l++)
         for (int i = 0; i < libs[l]->nbuiltins; i++) {
@@ -1335,6 +1512,7 @@ static drl_script_status ev_finish(interp *in)
     in->jb = NULL;
     in->ncall = 0;
     in->edepth = 0;
+    in->nloop = 0;
     in->nloading = 0;
     if (in->status == DRL_SCRIPT_OK && in->asserts_failed)
         return DRL_SCRIPT_ASSERT;
@@ -1346,6 +1524,8 @@ static void ev_begin(interp *in)
 {
     in->status = DRL_SCRIPT_OK;
     in->ndiag = 0;
+    in->ndiag_seen = 0;
+    in->passes = 0;
     in->asserts_failed = 0;
 }
 

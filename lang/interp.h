@@ -128,6 +128,10 @@ void bi_core(interp *in, const node *at, const char *fname, drl_status st,
 #define EV_MAXCALL 64
 #define EV_MAXDEPTH 1000 /* nested evaluations: about 2 MB of C stack */
 #define EV_MAXROWS 30000000 /* logged rows, all runs of a script (2.6 GB) */
+#define EV_MAXLOOP LX_MAXNEST /* nested loops (each a '{') */
+#define EV_MAXPASSES 1000000 /* loop passes, all loops of a script (of a
+                                small body: 0.3 s; 1 s under ASan) */
+#define EV_MAXDIAG 200 /* diagnostics kept: the first, a count, the last */
 
 struct interp {
     arena a;
@@ -140,6 +144,11 @@ struct interp {
     int nloading;
     const node *callstack[EV_MAXCALL];
     int ncall;
+    env *callenv[EV_MAXCALL]; /* each call depth's scope, reused */
+    env *loopenv[EV_MAXLOOP]; /* each loop depth's scope, reused */
+    int nloop;         /* loops under way */
+    char sfx[EV_MAXLOOP * 12]; /* their pass numbers: "_2_1" */
+    long passes;       /* loop passes so far (EV_MAXPASSES) */
     int edepth;        /* evaluations under way (see EV_MAXDEPTH) */
     int nan_arg;       /* a builtin got a number from an unsimulated run */
     size_t rows_total; /* log rows allocated by all runs */
@@ -149,6 +158,12 @@ struct interp {
     int touched_unsim; /* a query read a run that was not simulated */
     drl_sim *scratch_sim;
     runres *runs;      /* their recorders are malloc'ed: freed with in */
+    /* a hash index of runs by name (eval.c: run_named), of the list up to
+     * runs_indexed */
+    struct { runres *r; int seq; } *runslot;
+    unsigned nrunslot;
+    runres *runs_indexed;
+    int nruns_indexed;
     const char *fcanon[EV_MAXFILES]; /* canonical paths of files[] */
     int asserts_failed, asserts_run, runs_done, tunes_done;
     int meas_done[3]; /* compare, identify, explain */
@@ -161,6 +176,10 @@ struct interp {
     /* diagnostics */
     drl_diag *diags;
     int ndiag, capdiag;
+    int ndiag_seen;    /* counting those past EV_MAXDIAG */
+    const srcfile *dline_f; /* the start of the line last shown */
+    int dline;
+    const char *dline_p;
     jmp_buf *jb;       /* where an evaluation error unwinds to */
     drl_script_status status;
     /* the JSON objects of the tunes so far (--json rewrites the file

@@ -13,8 +13,10 @@ void sb_add(sbuf *s, const char *fmt, ...)
     if (s->bad) return;
     va_list ap;
     for (;;) {
+        /* an empty buffer has no b to offset (NULL + 0 is undefined) */
         va_start(ap, fmt);
-        int k = vsnprintf(s->b + s->n, s->cap - s->n, fmt, ap);
+        int k = s->b ? vsnprintf(s->b + s->n, s->cap - s->n, fmt, ap)
+                     : vsnprintf(NULL, 0, fmt, ap);
         va_end(ap);
         if (k < 0) { s->bad = 1; return; }
         if (s->n + (size_t)k < s->cap) { s->n += (size_t)k; return; }

@@ -45,7 +45,13 @@ static void perr(parser *p, int line, int col, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (p->nerr < PS_MAXERR) p->err(p->ctx, p->f, line, col, msg);
+    if (p->nerr < PS_MAXERR)
+        p->err(p->ctx, p->f, line, col, msg);
+    else if (p->nerr == PS_MAXERR) { /* one more: say so, and stop there */
+        snprintf(msg, sizeof msg, "too many errors: stopped after the first %d",
+                 PS_MAXERR);
+        p->err(p->ctx, p->f, line, col, msg);
+    }
     p->nerr++;
 }
 
@@ -67,15 +73,20 @@ static void fail(parser *p, const token *t, const char *fmt, ...)
     longjmp(p->jb, 1);
 }
 
+/* a loop, not a recursion: a line of 60 000 bad characters is 60 000
+ * bad tokens (the lexer skips each one's text) */
 static token lex1(parser *p)
 {
-    token t = lx_next(&p->lx);
-    if (t.t == T_BAD) {
+    for (;;) {
+        token t = lx_next(&p->lx);
+        if (t.t != T_BAD) return t;
+        int eof = p->eof_error;
         perr(p, t.line, t.col, "%s", p->lx.err);
+        /* a bad character is not the end of input: more lines cannot cure
+         * it (the REPL would wait for them, and re-read them all) */
+        p->eof_error = eof;
         p->quiet = 1; /* what follows in this statement only echoes it */
-        return lex1(p); /* the lexer has skipped the bad text */
     }
-    return t;
 }
 
 static void next(parser *p)
@@ -143,9 +154,14 @@ static void expect(parser *p, toktype t, const char *what)
     next(p);
 }
 
+/* between statements: past each separator a lexical error is news again
+ * (each of 20 lines of bad characters gets its message) */
 static void skip_nl(parser *p)
 {
-    while (p->tok.t == T_NL || p->tok.t == T_SEMI) next(p);
+    while (p->tok.t == T_NL || p->tok.t == T_SEMI) {
+        p->quiet = 0;
+        next(p);
+    }
 }
 
 /* growable arrays in the arena */
@@ -199,6 +215,44 @@ static node *list(parser *p)
     for (int i = 0; i < v.n; i++) n->u.list.it[i] = *(item *)v.v[i];
     finish(p, n);
     return n;
+}
+
+static unsigned name_hash(const char *s, int n)
+{
+    unsigned h = 2166136261u;
+    for (int i = 0; i < n; i++) h = (h ^ (unsigned char)s[i]) * 16777619u;
+    return h;
+}
+
+static int is_field(const item *it) { return it->name && it->v->k != N_WHEN; }
+static int same_name(const item *a, const item *b)
+{
+    return a->nlen == b->nlen && !memcmp(a->name, b->name, (size_t)a->nlen);
+}
+
+/* 1 + the index of the first field that repeats an earlier one's name, or
+ * 0; a field run's 'when' rules are not fields.  Linear (a hash set in the
+ * arena), so a record of 100 000 fields checks as fast as it parses. */
+static int first_dup(parser *p, const item *it, int n)
+{
+    if (n < 2) return 0;
+    if (n <= 16) {
+        for (int i = 1; i < n; i++)
+            for (int j = 0; is_field(&it[i]) && j < i; j++)
+                if (is_field(&it[j]) && same_name(&it[j], &it[i])) return i + 1;
+        return 0;
+    }
+    unsigned cap = 32;
+    while (cap < 2u * (unsigned)n) cap *= 2;
+    int *slot = alloc(p, cap * sizeof *slot); /* 1 + item index; 0 empty */
+    for (int i = 0; i < n; i++) {
+        if (!is_field(&it[i])) continue;
+        unsigned h = name_hash(it[i].name, it[i].nlen) & (cap - 1);
+        for (; slot[h]; h = (h + 1) & (cap - 1))
+            if (same_name(&it[slot[h] - 1], &it[i])) return i + 1;
+        slot[h] = i + 1;
+    }
+    return 0;
 }
 
 /* record = "{" [ field { ("," | sep) field } ] "}"
@@ -285,6 +339,7 @@ static node *record(parser *p)
     n->u.list.n = v.n;
     n->u.list.it = alloc(p, (size_t)(v.n ? v.n : 1) * sizeof(item));
     for (int i = 0; i < v.n; i++) n->u.list.it[i] = *(item *)v.v[i];
+    n->u.list.dup = first_dup(p, n->u.list.it, v.n);
     finish(p, n);
     return n;
 }
@@ -857,8 +912,7 @@ static node *stmts(parser *p, toktype end, const token *open, int level)
                      open->line, open->col);
             break;
         }
-        if (p->nerr >= PS_MAXERR) break;
-        p->quiet = 0;
+        if (p->nerr > PS_MAXERR) break;
         int depth = p->depth;
         if (setjmp(p->jb) == 0) {
             push(p, &v, stmt(p));

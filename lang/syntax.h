@@ -133,8 +133,11 @@ struct node {
         struct { double x; dim d; int has_unit; } num;
         struct { const char *s; int len; } str;     /* N_STR, N_NAME */
         int b;
-        struct { int n; item *it; node *fn; } list; /* LIST, REC, CALL
-                                                       (fn set for CALL) */
+        struct { int n; item *it; node *fn; /* LIST, REC, CALL (fn set
+                                                 for CALL) */
+                 int dup; } list; /* REC: 1 + the index of the first field
+                                     named as an earlier one, 0: none
+                                     (the parser finds it once) */
         struct { node *a; const char *name; int nlen; } field;
         struct { node *a, *b; } index;
         struct { toktype op; node *a, *b; } op;     /* UNARY, BIN */

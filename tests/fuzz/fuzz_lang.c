@@ -2,15 +2,14 @@
  * fuzz_lang.c - libFuzzer target for the .drl language layer.
  *
  * Each input is a script: it is parsed and checked (check_only = 1, no
- * simulation), and every diagnostic is formatted with drl_diag_format.
+ * simulation), and every diagnostic is formatted with drl_diag_format;
+ * then the same text is typed into a REPL session, line by line.
  *
- * libFuzzer build (from the repository root):
- *   clang -std=c11 -D_DEFAULT_SOURCE -O1 -g -fsanitize=fuzzer,address,undefined \
- *     -Isrc -DFUZZ_STDLIB='"stdlib"' <CORE_SRC> tests/fuzz/fuzz_lang.c -lm -o fuzz_lang
- *   ./fuzz_lang -max_total_time=60 -timeout=5 /tmp/corpus_work tests/fuzz/corpus
- *
- * Replay build (no libFuzzer; gcc or clang with ASan+UBSan):
- *   gcc ... -DFUZZ_REPLAY ... -o replay && ./replay tests/fuzz/corpus [file...]
+ * `make fuzz` builds it with clang -fsanitize=fuzzer,address,undefined and
+ * runs it on tests/fuzz/corpus plus the generated large seeds
+ * (gen_large.py); `make fuzz-replay` builds it with replay.c instead of
+ * libFuzzer (-DFUZZ_REPLAY, gcc ASan+UBSan) and replays the seeds and
+ * tests/fuzz/crashes.
  *
  * FUZZ_STDLIB is where `use "thesis"` is found; the default "stdlib" is
  * relative, so run from the repository root.
@@ -20,15 +19,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz.h"
 #include "lang.h"
 
 #ifndef FUZZ_STDLIB
 #define FUZZ_STDLIB "stdlib"
 #endif
-
-#define FUZZ_MAX_INPUT (64 * 1024)
-
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -87,80 +83,3 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     free(text);
     return 0;
 }
-
-#ifdef FUZZ_REPLAY
-#include <dirent.h>
-#include <stdio.h>
-#include <sys/stat.h>
-
-static int run_file(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        fprintf(stderr, "replay: cannot open %s\n", path);
-        return 1;
-    }
-    uint8_t *buf = malloc(FUZZ_MAX_INPUT + 1);
-    if (!buf) {
-        fclose(f);
-        return 1;
-    }
-    size_t n = fread(buf, 1, FUZZ_MAX_INPUT + 1, f);
-    int err = ferror(f);
-    fclose(f);
-    if (err) {
-        fprintf(stderr, "replay: cannot read %s\n", path);
-        free(buf);
-        return 1;
-    }
-    LLVMFuzzerTestOneInput(buf, n);
-    free(buf);
-    return 0;
-}
-
-static int run_path(const char *path, int *count)
-{
-    struct stat st;
-    if (stat(path, &st) != 0) {
-        fprintf(stderr, "replay: cannot stat %s\n", path);
-        return 1;
-    }
-    if (!S_ISDIR(st.st_mode)) {
-        (*count)++;
-        return run_file(path);
-    }
-    DIR *d = opendir(path);
-    if (!d) {
-        fprintf(stderr, "replay: cannot open directory %s\n", path);
-        return 1;
-    }
-    int fail = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.') continue;
-        size_t len = strlen(path) + strlen(e->d_name) + 2;
-        char *sub = malloc(len);
-        if (!sub) {
-            fail = 1;
-            break;
-        }
-        snprintf(sub, len, "%s/%s", path, e->d_name);
-        fail |= run_path(sub, count);
-        free(sub);
-    }
-    closedir(d);
-    return fail;
-}
-
-int main(int argc, char **argv)
-{
-    if (argc < 2) {
-        fprintf(stderr, "usage: %s FILE_OR_DIR...\n", argv[0]);
-        return 2;
-    }
-    int fail = 0, count = 0;
-    for (int i = 1; i < argc; i++) fail |= run_path(argv[i], &count);
-    fprintf(stderr, "replay: %d input(s)%s\n", count, fail ? ", with errors" : "");
-    return fail;
-}
-#endif
