@@ -169,7 +169,7 @@ if [ "$(grep -c 'assert failed' "$T/err")" -eq 199 ]; then ok; else bad "loop_as
 
 # ---- definitions: linear, not quadratic (the ratio, not a time)
 "$PY" - "$DRL" "$T" <<'PYEOF' >"$T/lets.txt"
-import subprocess, sys, time
+import resource, subprocess, sys, time
 drl, tmp = sys.argv[1], sys.argv[2]
 t = {}
 for n in (25000, 100000):
@@ -178,10 +178,12 @@ for n in (25000, 100000):
         f.write("let v0 = 1\n")
         f.writelines("let v%d = v%d + 1\n" % (i + 1, i) for i in range(n))
     best = None
-    for _ in range(3):  # the best of three: other work shares the cores
-        t0 = time.monotonic()
+    for _ in range(3):  # the best of three, in the child's CPU time (user
+        # and system): other work on the cores does not count
+        u0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         r = subprocess.run([drl, "check", path], capture_output=True)
-        dt = time.monotonic() - t0
+        u1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        dt = (u1.ru_utime - u0.ru_utime) + (u1.ru_stime - u0.ru_stime)
         if r.returncode != 0:
             print("fail exit %d" % r.returncode)
             sys.exit(0)
