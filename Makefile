@@ -160,6 +160,7 @@ clitests: $(DRL) plctests fieldtests plottests
 	DRL=$(DRL) sh tests/cli/run.sh
 	DRL=$(DRL) sh tests/cli/tune.sh
 	DRL=$(DRL) sh tests/cli/measure.sh
+	DRL=$(DRL) sh tests/cli/inputs.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
 	DRL=$(DRL) sh tests/golden/run.sh

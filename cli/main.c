@@ -625,18 +625,22 @@ static int cmd_script(int argc, char **argv, int mode)
         } else if (!check_only && !strcmp(a, "--only") && i + 1 < argc) {
             o.only = argv[++i];
         } else if (!check_only && !strcmp(a, "--set") && i + 1 < argc) {
-            const char *eq = strchr(argv[++i], '=');
-            if (!eq || eq == argv[i] || o.nset >= 32) {
+            char *eq = strchr(argv[++i], '=');
+            if (!eq || eq == argv[i]) {
                 fprintf(stderr, "%s: --set expects NAME=VALUE, got '%s'\n",
                         prog, argv[i]);
                 return EX_USAGE;
             }
-            size_t nl = (size_t)(eq - argv[i]);
-            char *name = malloc(nl + 1);
-            if (!name) return EX_SOFTWARE;
-            memcpy(name, argv[i], nl);
-            name[nl] = 0;
-            o.set_name[o.nset] = name;
+            if (o.nset == DRL_SET_MAX) {
+                fprintf(stderr, "%s: at most %d --set options, got another: "
+                        "'%s'\n", prog, DRL_SET_MAX, argv[i]);
+                return EX_USAGE;
+            }
+            /* NAME ends where '=' was: argv's strings are the program's to
+             * change (C11 5.1.2.2.1), so nothing is allocated and no early
+             * return can leak */
+            *eq = 0;
+            o.set_name[o.nset] = argv[i];
             o.set_value[o.nset++] = eq + 1;
         } else if (a[0] == '-' && a[1]) {
             fprintf(stderr, "%s: %s: unknown option '%s'%s\n", prog,
@@ -698,7 +702,6 @@ static int cmd_script(int argc, char **argv, int mode)
     print_diags(s);
     if (st == DRL_SCRIPT_OK && check_only) printf("%s: ok\n", file);
     drl_script_free(s);
-    for (int i = 0; i < o.nset; i++) free((char *)o.set_name[i]);
     return (int)st;
 }
 

@@ -39,6 +39,9 @@ typedef struct {
 
 typedef struct drl_script drl_script;
 
+/* at most this many --set overrides (drl_script_opts.set_name) */
+#define DRL_SET_MAX 32
+
 /* Output of a script (print, run summaries, assert results), one line a
  * call; the program decides where it goes. */
 typedef void (*drl_out_fn)(void *ctx, const char *line);
@@ -68,8 +71,8 @@ typedef struct {
     const char *gnuplot;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
     int nset;
-    const char *set_name[32];
-    const char *set_value[32];
+    const char *set_name[DRL_SET_MAX];
+    const char *set_value[DRL_SET_MAX];
 } drl_script_opts;
 
 drl_script *drl_script_new(const drl_script_opts *opts);

@@ -8,7 +8,144 @@
 
 #include "libs.h"
 
+/* ----------------------------------------------------------- bounds */
+
+/* Bounds far outside any rotary drill's working range: a value past one
+ * is a typo or a unit slip, refused where it is written instead of
+ * simulated into nonsense.  The thesis drill, the P&H 120A, turns to
+ * about 150 rpm on about 3500 psi.  stmt_run.c holds the same speed,
+ * pressure, depth and time bounds for a run's fields; lang/reference.md
+ * lists them all with their reasons. */
+typedef struct {
+    double lo, hi;
+    int open_lo; /* lo itself is refused */
+    const char *unit, *why;
+} bound;
+/* the fastest rotary drills turn a few hundred rpm */
+static const bound B_RPM = {0, 1000, 0, "rpm", "no rotary drill turns faster"};
+/* drill hydraulics run to about 5000 psi */
+static const bound B_PSI = {0, 20000, 0, "psi", "four times any drill's "
+                            "hydraulics"};
+/* a blasthole is tens of feet; the deepest rotary holes a few thousand */
+static const bound B_DEPTH = {0, 10000, 0, "ft", "deeper than any rotary "
+                              "hole"};
+static const bound B_THICK = {0, 10000, 1, "ft", "deeper than any rotary "
+                              "hole"};
+/* a hole takes minutes to hours, a field run a shift */
+static const bound B_TIME = {0, 1e6, 0, "s", "11.6 days of drilling"};
+/* hydraulics and motors answer in seconds (Tables 4 and 5: 0.9 to 4 s) */
+static const bound B_TAU = {0, 1000, 0, "s", "a drill's actuators answer "
+                            "in seconds"};
+/* wn is the inverse of a time constant: 1000 s to 10 us */
+static const bound B_WN = {1e-3, 1e5, 0, "rad/s", "a drill's actuators "
+                           "answer in seconds"};
+static const bound B_ZETA = {0, 100, 0, "", "past 1 the lag is overdamped; "
+                             "100 is a first-order lag"};
+/* a sample period from 10 us (far finer than an actuator's milliseconds)
+ * to 1 s (a slow PLC scan; beyond, lags of seconds lose their shape) */
+static const bound B_TS = {1e-5, 1, 0, "s", "a finer period is wasted, a "
+                           "coarser one loses the lags"};
+/* an actuator passes its command on: Tables 4 and 5 measure 0.65 to 1.08 */
+static const bound B_AGAIN = {0, 10, 0, "", "an actuator passes its command "
+                              "on; the thesis' gains are 0.65 to 1.08"};
+/* the D75K's droop is 0.003 rpm/psi; 1 rpm/psi stalls 1000 rpm at
+ * 1000 psi of Prot */
+static const bound B_DROOP = {0, 1, 0, "rpm/psi", "1 rpm/psi stalls any "
+                              "drill"};
+/* Prot = Pdist + c0 + c1 N (prot.m: 325 psi and 1.84 psi/rpm); a fit may
+ * give either sign */
+static const bound B_C0 = {-20000, 20000, 0, "psi", "four times any drill's "
+                           "hydraulics"};
+static const bound B_C1 = {-100, 100, 0, "psi/rpm", "100 psi/rpm is 20000 "
+                           "psi of Prot at 200 rpm"};
+/* the thesis' gains run from 0.05 to 5000, tuned ones to 1e5; a gain of
+ * 1e7 turns a 0.01 in/rev error into 1e5 psi */
+static const bound B_GAIN = {-1e7, 1e7, 0, "", "a PIV gain of 1e7 turns a "
+                             "0.01 in/rev error into 1e5 psi"};
+/* a tricone bit cuts well under 1 in a turn (the thesis' presets: 0.5
+ * and 0.6 in/rev); 20 in/rev at 100 rpm is 10000 ft/hr */
+static const bound B_RN = {0, 20, 0, "in/rev", "no bit cuts 20 in a turn"};
+static const bound B_ROP = {0, 10000, 0, "ft/hr", "five times the thesis' "
+                            "fastest rock there"};
+
+/* the message of a value out of its bound: what is, as in "lag1: 'tau'" */
+static void out_of(interp *in, const node *at, const char *what, double x,
+                   const bound *b)
+{
+    const char *sp = b->unit[0] ? " " : "";
+    ev_error(in, at, "%s is %g%s%s: it must be %s %g %s %g%s%s (%s)",
+             what, x, sp, b->unit, b->open_lo ? "more than" : "from", b->lo,
+             b->open_lo ? "and at most" : "to", b->hi, sp, b->unit, b->why);
+}
+
+/* NaN is a placeholder of check mode (a query of a run not simulated):
+ * let through, as bi_core does */
+static int inside(double x, const bound *b)
+{
+    /* 1e-9 of slack: 1000 rpm comes back from rev/s as 1000.0000000000001 */
+    double lo = b->lo - 1e-9 * fabs(b->lo), hi = b->hi + 1e-9 * fabs(b->hi);
+    return isnan(x) || ((b->open_lo ? x > b->lo : x >= lo) && x <= hi);
+}
+
+/* x, argument 'name' of a builtin in the bound's unit, within b */
+static double arg_in(bi_args *a, const char *name, int pos, double x,
+                     const bound *b)
+{
+    if (!inside(x, b)) {
+        char what[80];
+        snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+        out_of(a->in, bi_where(a, bi_find(a, name, pos)), what, x, b);
+    }
+    return x;
+}
+
+static double num_in(bi_args *a, const char *name, int pos, dim d,
+                     const bound *b)
+{
+    return arg_in(a, name, pos, bi_num(a, name, pos, d), b);
+}
+
+/* a default (the argument not given) is not checked */
+static double num_in_or(bi_args *a, const char *name, int pos, dim d,
+                        double dflt, const bound *b)
+{
+    if (bi_find(a, name, pos) < 0) return dflt;
+    return num_in(a, name, pos, d, b);
+}
+
+static double want_in(interp *in, const node *at, const value *v, dim d,
+                      const char *what, const bound *b)
+{
+    double x = ev_want_num(in, at, v, d, what);
+    if (!inside(x, b)) out_of(in, at, what, x, b);
+    return x;
+}
+
 /* ----------------------------------------------------------- rocks */
+
+/* A rock's laws across the working range of rotary drills (100 to 5000
+ * psi of feed, 10 to 300 rpm): coefficients in the wrong units give a
+ * rate, a pressure or a cut per turn no rock gives (the thesis' rocks:
+ * 0.7 to 1900 ft/hr, 190 to 4900 psi, 0.01 to 2.6 in/rev there) */
+static void rock_sane(interp *in, const node *at, const drl_rock *r)
+{
+    static const double w[3] = {100, 1000, 5000}, n[3] = {10, 100, 300};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            drl_rockout o;
+            drl_rock_eval(r, w[i], n[j], &o);
+            const struct { const char *law; double v; const bound *b; } q[3] = {
+                {"rop", o.rop, &B_ROP}, {"pdist", o.pdist, &B_PSI},
+                {"rn", o.rn, &B_RN}};
+            for (int k = 0; k < 3; k++) {
+                if (inside(q[k].v, q[k].b) && !isnan(q[k].v)) continue;
+                char what[160];
+                snprintf(what, sizeof what, "rock '%s': its %s at %g psi and "
+                         "%g rpm", r->name, q[k].law, w[i], n[j]);
+                out_of(in, at, what, q[k].v, q[k].b);
+            }
+        }
+}
 
 /* ------------------------------------------------ compiled rock laws */
 
@@ -242,6 +379,7 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
          "rop, pdist, rn in place of theirs");
     drl_err e;
     bi_core(in, call, "rock", drl_rock_check(r, &e), &e);
+    if (!in->nan_arg) rock_sane(in, call, r);
     return bi_objv(O_ROCK, r);
 }
 
@@ -252,12 +390,16 @@ static value b_layers(interp *in, const node *call, int argc,
     BI_BEGIN("layers");
     double th = bi_num(&a, "thickness", 0, DIM_FT);
     const value *l = bi_need(&a, "rocks", 1);
-    double top = bi_num_or(&a, "from", 2, DIM_FT, 0);
+    double top = num_in_or(&a, "from", 2, DIM_FT, 0, &B_DEPTH);
     bi_done(&a, "thickness, rocks and from");
     if (!(th > 0))
         ev_error(in, bi_where(&a, 0), "layers: thickness must be positive");
+    arg_in(&a, "thickness", 0, th, &B_THICK);
     if (l->k != V_LIST || l->n == 0)
         ev_error(in, bi_where(&a, 1), "layers: 'rocks' is a list of rocks");
+    if (!inside(top + (l->n - 1) * th, &B_DEPTH))
+        out_of(in, call, "layers: the last layer's top", top + (l->n - 1) * th,
+               &B_DEPTH);
     drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_strata_clear(s);
     for (int i = 0; i < l->n; i++) {
@@ -281,8 +423,8 @@ static value b_table(interp *in, const node *call, int argc, const value *argv,
     drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_strata_clear(s);
     for (int i = 0; i < r->n; i++) {
-        double top = ev_want_num(in, r->tkeys[i].at, &r->tkeys[i], DIM_FT,
-                                 "table: a layer's top");
+        double top = want_in(in, r->tkeys[i].at, &r->tkeys[i], DIM_FT,
+                             "table: a layer's top", &B_DEPTH);
         drl_rock *rk = ev_want_obj(in, r->items[i].at, &r->items[i], O_ROCK,
                                    "table: a layer's rock");
         drl_err e;
@@ -316,6 +458,12 @@ static value b_stratdata(interp *in, const node *call, int argc,
         in->status = DRL_SCRIPT_ERROR;
         ev_error(in, call, "%s", e.msg);
     }
+    for (int i = 0; i < s->n; i++) {
+        char what[80];
+        snprintf(what, sizeof what, "stratdata: layer %d's top", i + 1);
+        if (!inside(s->top[i], &B_DEPTH)) out_of(in, call, what, s->top[i], &B_DEPTH);
+        rock_sane(in, call, &s->rock[i]);
+    }
     return bi_objv(O_STRATA, s);
 }
 
@@ -325,10 +473,10 @@ static value b_lag1(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     BI_BEGIN("lag1");
-    double k = bi_num(&a, "gain", 0, DIM_NONE);
-    double tau = bi_num(&a, "tau", 1, DIM_S);
-    double th = bi_num_or(&a, "delay", 2, DIM_S, 0);
-    double ts = bi_num_or(&a, "ts", 3, DIM_S, 1.0 / 400);
+    double k = num_in(&a, "gain", 0, DIM_NONE, &B_AGAIN);
+    double tau = num_in(&a, "tau", 1, DIM_S, &B_TAU);
+    double th = num_in_or(&a, "delay", 2, DIM_S, 0, &B_TAU);
+    double ts = num_in_or(&a, "ts", 3, DIM_S, 1.0 / 400, &B_TS);
     bi_done(&a, "gain, tau, delay and ts");
     drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
@@ -340,11 +488,11 @@ static value b_lag2(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
     BI_BEGIN("lag2");
-    double k = bi_num(&a, "gain", 0, DIM_NONE);
-    double wn = bi_num(&a, "wn", 1, DIM_HZ);
-    double z = bi_num(&a, "zeta", 2, DIM_NONE);
-    double th = bi_num_or(&a, "delay", 3, DIM_S, 0);
-    double ts = bi_num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    double k = num_in(&a, "gain", 0, DIM_NONE, &B_AGAIN);
+    double wn = num_in(&a, "wn", 1, DIM_HZ, &B_WN);
+    double z = num_in(&a, "zeta", 2, DIM_NONE, &B_ZETA);
+    double th = num_in_or(&a, "delay", 3, DIM_S, 0, &B_TAU);
+    double ts = num_in_or(&a, "ts", 4, DIM_S, 1.0 / 400, &B_TS);
     bi_done(&a, "gain, wn (rad/s), zeta, delay and ts");
     drl_tf *tf = bi_mkobj(in, call, sizeof *tf);
     drl_err e;
@@ -357,11 +505,11 @@ static value b_two_modes(interp *in, const node *call, int argc,
                          const int *nlens)
 {
     BI_BEGIN("two_modes");
-    double k = bi_num(&a, "gain", 0, DIM_NONE);
-    double t1 = bi_num(&a, "tau1", 1, DIM_S);
-    double t2 = bi_num(&a, "tau2", 2, DIM_S);
+    double k = num_in(&a, "gain", 0, DIM_NONE, &B_AGAIN);
+    double t1 = num_in(&a, "tau1", 1, DIM_S, &B_TAU);
+    double t2 = num_in(&a, "tau2", 2, DIM_S, &B_TAU);
     double c = bi_num(&a, "share", 3, DIM_NONE);
-    double ts = bi_num_or(&a, "ts", 4, DIM_S, 1.0 / 400);
+    double ts = num_in_or(&a, "ts", 4, DIM_S, 1.0 / 400, &B_TS);
     bi_done(&a, "gain, tau1, tau2, share (of tau2) and ts");
     if (!(c >= 0 && c <= 1))
         ev_error(in, call, "two_modes: 'share' must be 0 to 1, got %g", c);
@@ -397,7 +545,7 @@ static value b_ztf(interp *in, const node *call, int argc, const value *argv,
                       "ztf: 'num'");
     int nd = num_list(in, bi_where(&a, iden), &argv[iden], de, DRL_TF_MAXORD + 1,
                       "ztf: 'den'");
-    double ts = bi_num(&a, "ts", 2, DIM_S);
+    double ts = num_in(&a, "ts", 2, DIM_S, &B_TS);
     double dl = bi_num_or(&a, "delay", 3, DIM_NONE, 0);
     bi_done(&a, "num, den (in powers of 1/z), ts and delay (samples)");
     if (dl != floor(dl) || dl < 0 || dl > DRL_DELAY_MAX)
@@ -457,8 +605,10 @@ static value b_switched(interp *in, const node *call, int argc,
         const value *v = &argv[idb];
         if (v->k != V_NUM) ev_error(in, bi_where(&a, idb), "switched: 'deadband' is a quantity");
         /* in the units of the actuated signal: psi for feed, rpm for rotary */
-        if (dim_eq(v->d, DIM_PSI) || dim_none(v->d)) db = v->x;
-        else if (dim_eq(v->d, DIM_RPM)) db = v->x * 60.0;
+        if (dim_eq(v->d, DIM_PSI) || dim_none(v->d))
+            db = arg_in(&a, "deadband", 2, v->x, &B_PSI);
+        else if (dim_eq(v->d, DIM_RPM))
+            db = arg_in(&a, "deadband", 2, v->x * 60.0, &B_RPM);
         else ev_error(in, bi_where(&a, idb), "switched: 'deadband' is in psi or rpm");
     }
     drl_act_kind kind = DRL_ACT_THESIS;
@@ -487,12 +637,14 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
     d->rot = *(actspec *)bi_obj(&a, "rotary", 1, O_ACT);
     drl_plantcfg_default(&d->cfg);
     d->cfg.droop = bi_num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
-    d->cfg.c0 = bi_num_or(&a, "c0", -1, DIM_PSI, d->cfg.c0);
+    d->cfg.c0 = num_in_or(&a, "c0", -1, DIM_PSI, d->cfg.c0, &B_C0);
     /* psi per rpm: canonical psi s/rev is 60 times the core's psi/rpm */
     d->cfg.c1 = bi_num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
     bi_done(&a, "feed, rotary, droop, c0 and c1");
     if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
         ev_error(in, call, "drill: 'droop' must be zero or positive");
+    arg_in(&a, "droop", 2, d->cfg.droop, &B_DROOP);
+    arg_in(&a, "c1", -1, d->cfg.c1, &B_C1);
     return bi_objv(O_DRILL, d);
 }
 
@@ -506,19 +658,21 @@ static value b_piv(interp *in, const node *call, int argc, const value *argv,
     drl_recon_default(&rc);
     drl_pivcfg *c = bi_mkobj(in, call, sizeof *c);
     drl_pivcfg_default(c);
-    c->kp = bi_num(&a, "kp", 0, DIM_NONE);
-    c->ki = bi_num(&a, "ki", 1, DIM_NONE);
-    c->kv = bi_num_or(&a, "kv", 2, DIM_NONE, 0);
-    c->k = bi_num_or(&a, "k", -1, DIM_NONE, rc.k_rn);
-    c->tau = bi_num_or(&a, "tau", -1, DIM_S, rc.tau_rn);
-    c->ts = bi_num_or(&a, "ts", -1, DIM_S, rc.ctl_ts);
+    c->kp = num_in(&a, "kp", 0, DIM_NONE, &B_GAIN);
+    c->ki = num_in(&a, "ki", 1, DIM_NONE, &B_GAIN);
+    c->kv = num_in_or(&a, "kv", 2, DIM_NONE, 0, &B_GAIN);
+    c->k = num_in_or(&a, "k", -1, DIM_NONE, rc.k_rn, &B_GAIN);
+    c->tau = num_in_or(&a, "tau", -1, DIM_S, rc.tau_rn, &B_TAU);
+    c->ts = num_in_or(&a, "ts", -1, DIM_S, rc.ctl_ts, &B_TS);
+    /* limits are not bounded: one beyond reach only never binds (a plain
+     * PI loop for tests); the integrator's start is a feed pressure */
     c->umin = bi_num_or(&a, "umin", -1, DIM_PSI, 0);
     c->umax = bi_num_or(&a, "umax", -1, DIM_PSI, rc.umax);
     c->imin = bi_num_or(&a, "imin", -1, DIM_PSI, 0);
     c->imax = bi_num_or(&a, "imax", -1, DIM_PSI, c->umax);
-    c->preload = bi_num_or(&a, "preload", -1, DIM_PSI, c->imin);
+    c->preload = num_in_or(&a, "preload", -1, DIM_PSI, c->imin, &B_PSI);
     c->vmax = bi_num_or(&a, "vmax", -1, DIM_PSI, 0);
-    c->tt = bi_num_or(&a, "tt", -1, DIM_S, 1.0);
+    c->tt = num_in_or(&a, "tt", -1, DIM_S, 1.0, &B_TAU);
     c->cond_band = bi_num_or(&a, "band", -1, DIM_NONE, INFINITY);
     c->aw = DRL_AW_CLAMP;
     int iaw = bi_find(&a, "antiwindup", -1);
@@ -551,11 +705,16 @@ static value b_presets(interp *in, const node *call, int argc,
 {
     BI_BEGIN("presets");
     drl_presets *p = bi_mkobj(in, call, sizeof *p);
-    p->rn_max = bi_num(&a, "rn_max", 0, DIM_INREV) * 12.0;
-    p->rn_set = bi_num(&a, "rn_set", 1, DIM_INREV) * 12.0;
+    p->rn_max = arg_in(&a, "rn_max", 0, bi_num(&a, "rn_max", 0, DIM_INREV) * 12.0,
+                       &B_RN);
+    p->rn_set = arg_in(&a, "rn_set", 1, bi_num(&a, "rn_set", 1, DIM_INREV) * 12.0,
+                       &B_RN);
     p->pr_max = bi_num(&a, "pr_max", 2, DIM_PSI);
     p->pr_set = bi_num(&a, "pr_set", 3, DIM_PSI);
     bi_done(&a, "rn_max, rn_set, pr_max and pr_set");
+    /* a pr_max past any drill's pressure says Prot control never engages
+     * (a loop under test); then pr_set, its set-point, is never used */
+    if (p->pr_max <= B_PSI.hi) arg_in(&a, "pr_set", 3, p->pr_set, &B_PSI);
     drl_err e;
     bi_core(in, call, "presets", drl_presets_check(p, &e), &e);
     return bi_objv(O_PRESETS, p);
@@ -611,11 +770,16 @@ static value b_steps(interp *in, const node *call, int argc, const value *argv,
     if (!dim_eq(vd, DIM_PSI) && !dim_eq(vd, DIM_RPM))
         ev_error(in, r->items[0].at, "steps: values are feed (psi) or rpm");
     for (int i = 0; i < r->n; i++) {
-        x[i] = ev_want_num(in, r->tkeys[i].at, &r->tkeys[i],
-                           by_depth ? DIM_FT : DIM_S,
-                           by_depth ? "steps: a depth" : "steps: a time");
+        x[i] = want_in(in, r->tkeys[i].at, &r->tkeys[i],
+                       by_depth ? DIM_FT : DIM_S,
+                       by_depth ? "steps: a depth" : "steps: a time",
+                       by_depth ? &B_DEPTH : &B_TIME);
         v[i] = ev_want_num(in, r->items[i].at, &r->items[i], vd, "steps: a value");
         if (dim_eq(vd, DIM_RPM)) v[i] *= 60.0;
+        int rpm = dim_eq(vd, DIM_RPM);
+        if (!inside(v[i], rpm ? &B_RPM : &B_PSI))
+            out_of(in, r->items[i].at, "steps: a value", v[i],
+                   rpm ? &B_RPM : &B_PSI);
     }
     drl_sched *s = bi_mkobj(in, call, sizeof *s);
     drl_err e;
@@ -675,8 +839,10 @@ static value b_random_strata(interp *in, const node *call, int argc,
             ev_error(in, bi_where(&a, it), "random_strata: 'thickness' is a range "
                      "such as '0.5 ft .. 1.5 ft'");
         value lo = ev_num(t->x, t->d), hi = ev_num(t->hi, t->d);
-        tmin = ev_want_num(in, bi_where(&a, it), &lo, DIM_FT, "random_strata: 'thickness'");
-        tmax = ev_want_num(in, bi_where(&a, it), &hi, DIM_FT, "random_strata: 'thickness'");
+        tmin = want_in(in, bi_where(&a, it), &lo, DIM_FT,
+                       "random_strata: 'thickness'", &B_THICK);
+        tmax = want_in(in, bi_where(&a, it), &hi, DIM_FT,
+                       "random_strata: 'thickness'", &B_THICK);
     }
     drl_rock *rocks = ar_alloc(&in->a, (size_t)l->n * sizeof *rocks);
     if (!rocks) ev_error(in, call, "out of memory");

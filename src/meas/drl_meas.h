@@ -10,7 +10,8 @@
  * them.  Memory is bounded by the resampled series (4 bytes a sample and
  * channel) and opts->max_samples; the file itself streams through one
  * line at a time, so a long log with many unused columns costs nothing
- * more.
+ * more, and a line is read no further than DRL_MEAS_LINE_MAX bytes (a
+ * longer one is an error at its line number).
  */
 #ifndef DRL_MEAS_H
 #define DRL_MEAS_H
@@ -22,6 +23,7 @@
 
 #define DRL_MEAS_MAXCH 16
 #define DRL_MEAS_NAME 64
+#define DRL_MEAS_LINE_MAX 65536 /* bytes in a line, before its LF or CRLF */
 
 typedef struct {
     char column[DRL_MEAS_NAME]; /* the header's name for it */
@@ -65,6 +67,8 @@ drl_status drl_meas_map(drl_meas_opts *o, const char *column, int signal,
 /* name labels the messages (the path, usually) */
 drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                               const drl_meas_opts *o, drl_err *err);
+/* a regular file only: a device, a FIFO or a folder is DRL_EIO, found
+ * without blocking on it */
 drl_status drl_meas_read(drl_meas *m, const char *path,
                          const drl_meas_opts *o, drl_err *err);
 void drl_meas_free(drl_meas *m);

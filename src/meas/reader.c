@@ -3,14 +3,17 @@
  * and the cutting of a long log into holes */
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "meas/drl_meas.h"
 
-#define LINE_MAX_BYTES 65536
+#define LINE_MAX_BYTES DRL_MEAS_LINE_MAX
 #define MAX_CELLS 1024
 
 void drl_meas_opts_default(drl_meas_opts *o)
@@ -141,6 +144,58 @@ static int number(char *s, const char *missing, double *x)
     return 0;
 }
 
+/* ------------------------------------------------------- lines */
+
+/* A line is read in bounded pieces: however long it runs (a device, a
+ * sparse file of NULs, a file with no newline at all), it never costs
+ * more than LINE_MAX_BYTES and a read-ahead chunk. */
+#define CHUNK 65536
+
+typedef struct {
+    FILE *f;
+    char *buf; /* CHUNK bytes read ahead */
+    size_t pos, end;
+    int eof;
+} lines;
+
+enum { LINE_END = -1, LINE_EIO = -2, LINE_LONG = -3 };
+
+/* the next line into line (LINE_MAX_BYTES + 2 bytes), NUL-terminated, its
+ * '\n' dropped (a '\r' before it kept): its length, or LINE_END,
+ * LINE_EIO, or LINE_LONG past LINE_MAX_BYTES (the rest of it unread) */
+static long next_line(lines *r, char *line)
+{
+    size_t n = 0;
+    int any = 0;
+    for (;;) {
+        if (r->pos == r->end) {
+            if (r->eof) break;
+            r->pos = 0;
+            r->end = fread(r->buf, 1, CHUNK, r->f);
+            if (r->end == 0) {
+                if (ferror(r->f)) return LINE_EIO;
+                r->eof = 1;
+                break;
+            }
+        }
+        any = 1;
+        char *s = r->buf + r->pos;
+        size_t avail = r->end - r->pos;
+        char *nl = memchr(s, '\n', avail);
+        size_t take = nl ? (size_t)(nl - s) : avail;
+        /* one byte over the limit is kept for a CR before the newline */
+        if (n + take > LINE_MAX_BYTES + 1) return LINE_LONG;
+        memcpy(line + n, s, take);
+        n += take;
+        r->pos += take + (nl != NULL);
+        if (nl) break;
+    }
+    if (!any) return LINE_END;
+    if (n > LINE_MAX_BYTES && line[n - 1] != '\r') return LINE_LONG;
+    line[n] = 0;
+    return (long)n;
+}
+
 /* ------------------------------------------------------- the reader */
 
 typedef struct {
@@ -225,10 +280,15 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         !(o->step >= 0) || !isfinite(o->step) || !(o->max_gap >= 0))
         return drl_err_set(err, DRL_EINVAL, "%s: index scale, step and gap "
                            "must be positive", name);
-    char *line = NULL;
-    size_t linecap = 0;
+    char *line = malloc(LINE_MAX_BYTES + 2);
+    lines rd = {f, malloc(CHUNK), 0, 0, 0};
     cell *cells = malloc(MAX_CELLS * sizeof *cells);
-    if (!cells) return drl_err_set(err, DRL_ENOMEM, "%s: out of memory", name);
+    if (!line || !rd.buf || !cells) {
+        free(line);
+        free(rd.buf);
+        free(cells);
+        return drl_err_set(err, DRL_ENOMEM, "%s: out of memory", name);
+    }
     rs r;
     memset(&r, 0, sizeof r);
     r.m = m;
@@ -239,20 +299,20 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     double xprev = NAN;
     int prev_line = 0;
     for (;;) {
-        ssize_t got = getline(&line, &linecap, f);
-        if (got < 0) {
-            if (ferror(f))
-                st = drl_err_set(err, DRL_EIO, "%s:%d: read error", name,
-                                 lineno + 1);
+        long got = next_line(&rd, line);
+        if (got == LINE_END) break;
+        if (got == LINE_EIO) {
+            st = drl_err_set(err, DRL_EIO, "%s:%d: read error", name,
+                             lineno + 1);
             break;
         }
         lineno++;
-        size_t len = (size_t)got;
-        if (len > LINE_MAX_BYTES) {
-            st = drl_err_set(err, DRL_EPARSE, "%s:%d: the line is longer than "
-                             "%d bytes", name, lineno, LINE_MAX_BYTES);
+        if (got == LINE_LONG) {
+            st = drl_err_set(err, DRL_EPARSE, "%s:%d: a line longer than %d "
+                             "bytes", name, lineno, LINE_MAX_BYTES);
             break;
         }
+        size_t len = (size_t)got;
         if (memchr(line, 0, len) != NULL) {
             st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: a NUL byte: not a "
                              "text log", name, lineno,
@@ -261,7 +321,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         }
         {
             char *cr = memchr(line, '\r', len);
-            if (cr && (size_t)(cr - line) + 2 < len) {
+            if (cr && (size_t)(cr - line) + 1 < len) {
                 st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: a carriage return "
                                  "inside a line (lines that end in CR alone?)",
                                  name, lineno, (int)(cr - line) + 1);
@@ -428,6 +488,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         if (!st) m->n = last + 1;
     }
     free(line);
+    free(rd.buf);
     free(cells);
     if (st) drl_meas_free(m);
     return st;
@@ -437,10 +498,35 @@ drl_status drl_meas_read(drl_meas *m, const char *path,
                          const drl_meas_opts *o, drl_err *err)
 {
     memset(m, 0, sizeof *m);
-    FILE *f = fopen(path, "r");
-    if (!f)
+    /* only regular files, as drl_read_text: a FIFO or a device could block
+     * or never end.  Opened without blocking (a FIFO with no writer would
+     * hold open() itself), then asked what it is */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         return drl_err_set(err, DRL_EIO, "cannot read '%s': %s", path,
                            strerror(errno));
+    struct stat sb;
+    if (fstat(fd, &sb) != 0) {
+        int e = errno;
+        close(fd);
+        return drl_err_set(err, DRL_EIO, "cannot read '%s': %s", path,
+                           strerror(e));
+    }
+    if (!S_ISREG(sb.st_mode)) {
+        close(fd);
+        return drl_err_set(err, DRL_EIO, "cannot read '%s': not a regular "
+                           "file (a log is a file, not a device, FIFO or "
+                           "folder)", path);
+    }
+    int fl = fcntl(fd, F_GETFL);
+    FILE *f = fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) < 0
+                  ? NULL : fdopen(fd, "r");
+    if (!f) {
+        int e = errno;
+        close(fd);
+        return drl_err_set(err, DRL_EIO, "cannot read '%s': %s", path,
+                           strerror(e));
+    }
     drl_status st = drl_meas_read_file(m, f, path, o, err);
     fclose(f);
     return st;

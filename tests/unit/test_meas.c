@@ -1,5 +1,6 @@
 /* test_meas.c - measured logs: mapping, resampling, missing values, the
  * located errors of bad input, and holes */
+#define _GNU_SOURCE /* fopencookie: a stream that counts what is read */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -10,6 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "meas/drl_meas.h"
 
@@ -162,6 +166,140 @@ static void a_nul_byte_is_refused_with_its_place(void **st)
     assert_true(strstr(e.msg, "log.csv:3:4: a NUL byte") != NULL);
 }
 
+/* a row "t,1,2" padded with blanks to n bytes before its line end */
+static char *padded_log(size_t n, const char *eol)
+{
+    char *t = malloc(n + 64);
+    assert_non_null(t);
+    int h = sprintf(t, "time,FeedV,rpm\n0,1,2\n");
+    size_t row = (size_t)h;
+    memcpy(t + row, "1,1,2", 5);
+    memset(t + row + 5, ' ', n - 5);
+    strcpy(t + row + n, eol);
+    return t;
+}
+
+static void a_line_past_the_limit_is_refused_with_its_line_number(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    drl_meas m;
+    drl_err e;
+    char *t = padded_log(70000, "\n");
+    assert_int_equal(read_text(t, &o, &m, &e), DRL_EPARSE);
+    if (!strstr(e.msg, "log.csv:3: a line longer than 65536 bytes"))
+        fail_msg("%s", e.msg);
+    free(t);
+    /* the limit itself is a line, also before a CR */
+    static const char *const eol[2] = {"\n", "\r\n"};
+    for (int i = 0; i < 2; i++) {
+        t = padded_log(65536, eol[i]);
+        if (read_text(t, &o, &m, &e)) fail_msg("%d: %s", i, e.msg);
+        assert_int_equal(m.rows, 2);
+        drl_meas_free(&m);
+        free(t);
+    }
+    t = padded_log(65537, "\n");
+    assert_int_equal(read_text(t, &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "log.csv:3: a line longer than 65536 bytes"));
+    free(t);
+}
+
+/* an endless line (a device, a sparse file): how much of it is read */
+typedef struct {
+    char fill;
+    size_t left, pulled;
+} endless;
+
+static ssize_t endless_read(void *c, char *buf, size_t n)
+{
+    endless *z = c;
+    if (n > z->left) n = z->left;
+    memset(buf, z->fill, n);
+    z->left -= n;
+    z->pulled += n;
+    return (ssize_t)n;
+}
+
+static void an_endless_line_is_read_in_bounded_pieces(void **st)
+{
+    (void)st;
+    static const char fill[2] = {0, 'x'};
+    for (int i = 0; i < 2; i++) {
+        /* 64 MB with no newline: reading it whole once took the lot */
+        endless z = {fill[i], (size_t)64 << 20, 0};
+        cookie_io_functions_t io = {endless_read, NULL, NULL, NULL};
+        FILE *f = fopencookie(&z, "r", io);
+        assert_non_null(f);
+        drl_meas_opts o;
+        opts_feed(&o);
+        drl_meas m;
+        drl_err e;
+        assert_int_equal(drl_meas_read_file(&m, f, "zero.csv", &o, &e), DRL_EPARSE);
+        fclose(f);
+        if (!strstr(e.msg, "zero.csv:1: a line longer than 65536 bytes"))
+            fail_msg("%d: %s", i, e.msg);
+        /* the line, a read-ahead chunk and stdio's buffer: no more */
+        if (z.pulled > 4 * 65536)
+            fail_msg("%d: %zu bytes read for one line", i, z.pulled);
+    }
+}
+
+static void no_final_newline_crlf_and_an_empty_file_are_read_or_located(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    drl_meas m;
+    drl_err e;
+    static const char *const ok[2] = {"time,FeedV,rpm\n0,1,2\n1,2,3",
+                                      "time,FeedV,rpm\r\n0,1,2\r\n1,2,3\r\n"};
+    for (int i = 0; i < 2; i++) {
+        if (read_text(ok[i], &o, &m, &e)) fail_msg("%d: %s", i, e.msg);
+        assert_int_equal(m.rows, 2);
+        const float *r = drl_meas_series(&m, S_RPM);
+        assert_true(r[0] == 2 && r[1] == 3);
+        drl_meas_free(&m);
+    }
+    char dir[] = "/tmp/drl-meas-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[64];
+    snprintf(path, sizeof path, "%s/empty.csv", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fclose(f);
+    assert_int_equal(drl_meas_read(&m, path, &o, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "the log is empty (no header row)"));
+    unlink(path);
+    rmdir(dir);
+}
+
+static void only_a_regular_file_is_read(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    drl_meas m;
+    drl_err e;
+    char dir[] = "/tmp/drl-meas-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char fifo[64];
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    /* a FIFO with no writer once held the open for good: a hang fails */
+    alarm(20);
+    const char *const paths[3] = {"/dev/zero", fifo, dir};
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(drl_meas_read(&m, paths[i], &o, &e), DRL_EIO);
+        if (!strstr(e.msg, "not a regular file")) fail_msg("%s: %s", paths[i], e.msg);
+        for (int c = 0; c < DRL_MEAS_MAXCH; c++) assert_null(m.v[c]);
+    }
+    alarm(0);
+    unlink(fifo);
+    rmdir(dir);
+}
+
 static void epoch_time_stamps_keep_the_log_step(void **st)
 {
     (void)st;
@@ -277,6 +415,10 @@ int main(void)
         cmocka_unit_test(bridges_short_gaps_and_leaves_long_ones_missing),
         cmocka_unit_test(bad_input_gets_an_error_that_names_the_place),
         cmocka_unit_test(a_nul_byte_is_refused_with_its_place),
+        cmocka_unit_test(a_line_past_the_limit_is_refused_with_its_line_number),
+        cmocka_unit_test(an_endless_line_is_read_in_bounded_pieces),
+        cmocka_unit_test(no_final_newline_crlf_and_an_empty_file_are_read_or_located),
+        cmocka_unit_test(only_a_regular_file_is_read),
         cmocka_unit_test(epoch_time_stamps_keep_the_log_step),
         cmocka_unit_test(upsampling_bridges_the_rows_of_the_log),
         cmocka_unit_test(a_missing_file_and_bad_mappings_are_refused),
