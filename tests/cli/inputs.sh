@@ -57,15 +57,18 @@ expect_err limit_1e9_names_the_bound "longer.drl:3:43: error: run: 'limit' is 1e
 data() {
     printf 'data log { file: "%s", time: "t", columns: { feed: "f" } }\n' "$2" >"$T/$1.drl"
 }
-# the memory bound, where the build can run under it at all (a sanitizer
-# reserves terabytes of address space)
+# the memory bound: 300 MB of address space, or, for a sanitizer build
+# (it reserves terabytes of address space), 300 MB resident
 LIMIT_KB=300000
 # shellcheck disable=SC3045 # dash and bash have ulimit -v; a shell without it takes the else
-if (ulimit -v $LIMIT_KB && "$DRL" help >/dev/null 2>&1); then
+# (not exec'd: a sanitizer's abort is told to /dev/null, not here)
+if (ulimit -v $LIMIT_KB && "$DRL" help >/dev/null 2>&1; exit $?) 2>/dev/null; then
     bounded() { (ulimit -v $LIMIT_KB && exec timeout 20 "$@"); }
 else
-    echo "inputs: this build does not run under ulimit -v; memory is not bounded here"
-    bounded() { timeout 20 "$@"; }
+    bounded() {
+        ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=$((LIMIT_KB / 1000))" \
+            timeout 20 "$@"
+    }
 fi
 
 data zero /dev/zero
