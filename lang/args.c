@@ -96,3 +96,23 @@ void bi_core(interp *in, const node *at, const char *fname, drl_status st,
     }
     if (st) ev_error(in, at, "%s: %s", fname, e->msg);
 }
+
+/* the fastest rotary drills turn a few hundred rpm */
+const bi_bound BI_RPM = {0, 1000, 0, "rpm", "no rotary drill turns faster"};
+/* drill hydraulics run to about 5000 psi */
+const bi_bound BI_PSI = {0, 20000, 0, "psi", "four times any drill's "
+                         "hydraulics"};
+/* a blasthole is tens of feet; the deepest rotary holes a few thousand */
+const bi_bound BI_DEPTH = {0, 10000, 0, "ft", "deeper than any rotary hole"};
+
+double bi_within(interp *in, const node *at, const char *what, double x,
+                 const bi_bound *b)
+{
+    /* 1e-9 of slack: 1000 rpm comes back from rev/s as 1000.0000000000001 */
+    double lo = b->lo - 1e-9 * fabs(b->lo), hi = b->hi + 1e-9 * fabs(b->hi);
+    if (isnan(x) || ((b->open_lo ? x > b->lo : x >= lo) && x <= hi)) return x;
+    const char *sp = b->unit[0] ? " " : "";
+    ev_error(in, at, "%s is %g%s%s: it must be %s %g %s %g%s%s (%s)", what, x,
+             sp, b->unit, b->open_lo ? "more than" : "from", b->lo,
+             b->open_lo ? "and at most" : "to", b->hi, sp, b->unit, b->why);
+}

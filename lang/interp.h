@@ -118,6 +118,23 @@ value bi_objv(okind k, void *p);
  * placeholder of a run not simulated (the real pass will validate it) */
 void bi_core(interp *in, const node *at, const char *fname, drl_status st,
              const drl_err *e);
+/* A bound far outside any rotary drill's working range (the thesis
+ * drill, the P&H 120A, turns to about 150 rpm on about 3500 psi): a value
+ * past one is a typo or a unit slip, refused where it is written instead
+ * of simulated into nonsense.  lang/reference.md lists each with its
+ * reason. */
+typedef struct {
+    double lo, hi;
+    int open_lo;           /* lo itself is refused */
+    const char *unit, *why;
+} bi_bound;
+/* the ones a run's fields and the builtins share (args.c) */
+extern const bi_bound BI_RPM, BI_PSI, BI_DEPTH;
+/* x, in the bound's unit, within b; else a located error at 'at' that
+ * names what, the bound and its reason.  NaN (a placeholder of check
+ * mode: a run not simulated) passes. */
+double bi_within(interp *in, const node *at, const char *what, double x,
+                 const bi_bound *b);
 /* a builtin's first line: its arguments as 'a' (nan_arg then tracks
  * placeholders among them) */
 #define BI_BEGIN(name_)                                                  \

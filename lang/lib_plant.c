@@ -10,115 +10,75 @@
 
 /* ----------------------------------------------------------- bounds */
 
-/* Bounds far outside any rotary drill's working range: a value past one
- * is a typo or a unit slip, refused where it is written instead of
- * simulated into nonsense.  The thesis drill, the P&H 120A, turns to
- * about 150 rpm on about 3500 psi.  stmt_run.c holds the same speed,
- * pressure, depth and time bounds for a run's fields; lang/reference.md
- * lists them all with their reasons. */
-typedef struct {
-    double lo, hi;
-    int open_lo; /* lo itself is refused */
-    const char *unit, *why;
-} bound;
-/* the fastest rotary drills turn a few hundred rpm */
-static const bound B_RPM = {0, 1000, 0, "rpm", "no rotary drill turns faster"};
-/* drill hydraulics run to about 5000 psi */
-static const bound B_PSI = {0, 20000, 0, "psi", "four times any drill's "
-                            "hydraulics"};
-/* a blasthole is tens of feet; the deepest rotary holes a few thousand */
-static const bound B_DEPTH = {0, 10000, 0, "ft", "deeper than any rotary "
-                              "hole"};
-static const bound B_THICK = {0, 10000, 1, "ft", "deeper than any rotary "
-                              "hole"};
+/* The builtins' bounds (the type, the checker and the speed, pressure
+ * and depth bounds a run shares are in args.c) */
+static const bi_bound B_THICK = {0, 10000, 1, "ft", "deeper than any rotary "
+                                 "hole"};
 /* a hole takes minutes to hours, a field run a shift */
-static const bound B_TIME = {0, 1e6, 0, "s", "11.6 days of drilling"};
+static const bi_bound B_TIME = {0, 1e6, 0, "s", "11.6 days of drilling"};
 /* hydraulics and motors answer in seconds (Tables 4 and 5: 0.9 to 4 s) */
-static const bound B_TAU = {0, 1000, 0, "s", "a drill's actuators answer "
-                            "in seconds"};
+static const bi_bound B_TAU = {0, 1000, 0, "s", "a drill's actuators answer in "
+                               "seconds"};
 /* wn is the inverse of a time constant: 1000 s to 10 us */
-static const bound B_WN = {1e-3, 1e5, 0, "rad/s", "a drill's actuators "
-                           "answer in seconds"};
-static const bound B_ZETA = {0, 100, 0, "", "past 1 the lag is overdamped; "
-                             "100 is a first-order lag"};
+static const bi_bound B_WN = {1e-3, 1e5, 0, "rad/s", "a drill's actuators "
+                              "answer in seconds"};
+static const bi_bound B_ZETA = {0, 100, 0, "", "past 1 the lag is overdamped; "
+                                "100 is a first-order lag"};
 /* a sample period from 10 us (far finer than an actuator's milliseconds)
  * to 1 s (a slow PLC scan; beyond, lags of seconds lose their shape) */
-static const bound B_TS = {1e-5, 1, 0, "s", "a finer period is wasted, a "
-                           "coarser one loses the lags"};
+static const bi_bound B_TS = {1e-5, 1, 0, "s", "a finer period is wasted, a "
+                              "coarser one loses the lags"};
 /* an actuator passes its command on: Tables 4 and 5 measure 0.65 to 1.08 */
-static const bound B_AGAIN = {0, 10, 0, "", "an actuator passes its command "
-                              "on; the thesis' gains are 0.65 to 1.08"};
+static const bi_bound B_AGAIN = {0, 10, 0, "", "an actuator passes its command "
+                                 "on; the thesis' gains are 0.65 to 1.08"};
 /* the D75K's droop is 0.003 rpm/psi; 1 rpm/psi stalls 1000 rpm at
  * 1000 psi of Prot */
-static const bound B_DROOP = {0, 1, 0, "rpm/psi", "1 rpm/psi stalls any "
-                              "drill"};
+static const bi_bound B_DROOP = {0, 1, 0, "rpm/psi", "1 rpm/psi stalls any "
+                                 "drill"};
 /* Prot = Pdist + c0 + c1 N (prot.m: 325 psi and 1.84 psi/rpm); a fit may
  * give either sign */
-static const bound B_C0 = {-20000, 20000, 0, "psi", "four times any drill's "
-                           "hydraulics"};
-static const bound B_C1 = {-100, 100, 0, "psi/rpm", "100 psi/rpm is 20000 "
-                           "psi of Prot at 200 rpm"};
+static const bi_bound B_C0 = {-20000, 20000, 0, "psi", "four times any drill's "
+                              "hydraulics"};
+static const bi_bound B_C1 = {-100, 100, 0, "psi/rpm", "100 psi/rpm is 20000 "
+                              "psi of Prot at 200 rpm"};
 /* the thesis' gains run from 0.05 to 5000, tuned ones to 1e5; a gain of
  * 1e7 turns a 0.01 in/rev error into 1e5 psi */
-static const bound B_GAIN = {-1e7, 1e7, 0, "", "a PIV gain of 1e7 turns a "
-                             "0.01 in/rev error into 1e5 psi"};
+static const bi_bound B_GAIN = {-1e7, 1e7, 0, "", "a PIV gain of 1e7 turns a "
+                                "0.01 in/rev error into 1e5 psi"};
 /* a tricone bit cuts well under 1 in a turn (the thesis' presets: 0.5
  * and 0.6 in/rev); 20 in/rev at 100 rpm is 10000 ft/hr */
-static const bound B_RN = {0, 20, 0, "in/rev", "no bit cuts 20 in a turn"};
-static const bound B_ROP = {0, 10000, 0, "ft/hr", "five times the thesis' "
-                            "fastest rock there"};
+static const bi_bound B_RN = {0, 20, 0, "in/rev", "no bit cuts 20 in a turn"};
+static const bi_bound B_ROP = {0, 10000, 0, "ft/hr", "five times the thesis' "
+                               "fastest rock there"};
 
 /* the message of a value out of its bound: what is, as in "lag1: 'tau'" */
-static void out_of(interp *in, const node *at, const char *what, double x,
-                   const bound *b)
-{
-    const char *sp = b->unit[0] ? " " : "";
-    ev_error(in, at, "%s is %g%s%s: it must be %s %g %s %g%s%s (%s)",
-             what, x, sp, b->unit, b->open_lo ? "more than" : "from", b->lo,
-             b->open_lo ? "and at most" : "to", b->hi, sp, b->unit, b->why);
-}
-
-/* NaN is a placeholder of check mode (a query of a run not simulated):
- * let through, as bi_core does */
-static int inside(double x, const bound *b)
-{
-    /* 1e-9 of slack: 1000 rpm comes back from rev/s as 1000.0000000000001 */
-    double lo = b->lo - 1e-9 * fabs(b->lo), hi = b->hi + 1e-9 * fabs(b->hi);
-    return isnan(x) || ((b->open_lo ? x > b->lo : x >= lo) && x <= hi);
-}
-
 /* x, argument 'name' of a builtin in the bound's unit, within b */
 static double arg_in(bi_args *a, const char *name, int pos, double x,
-                     const bound *b)
+                     const bi_bound *b)
 {
-    if (!inside(x, b)) {
-        char what[80];
-        snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
-        out_of(a->in, bi_where(a, bi_find(a, name, pos)), what, x, b);
-    }
-    return x;
+    char what[80];
+    snprintf(what, sizeof what, "%s: '%s'", a->fname, name);
+    return bi_within(a->in, bi_where(a, bi_find(a, name, pos)), what, x, b);
 }
 
 static double num_in(bi_args *a, const char *name, int pos, dim d,
-                     const bound *b)
+                     const bi_bound *b)
 {
     return arg_in(a, name, pos, bi_num(a, name, pos, d), b);
 }
 
 /* a default (the argument not given) is not checked */
 static double num_in_or(bi_args *a, const char *name, int pos, dim d,
-                        double dflt, const bound *b)
+                        double dflt, const bi_bound *b)
 {
     if (bi_find(a, name, pos) < 0) return dflt;
     return num_in(a, name, pos, d, b);
 }
 
 static double want_in(interp *in, const node *at, const value *v, dim d,
-                      const char *what, const bound *b)
+                      const char *what, const bi_bound *b)
 {
-    double x = ev_want_num(in, at, v, d, what);
-    if (!inside(x, b)) out_of(in, at, what, x, b);
-    return x;
+    return bi_within(in, at, what, ev_want_num(in, at, v, d, what), b);
 }
 
 /* ----------------------------------------------------------- rocks */
@@ -134,15 +94,15 @@ static void rock_sane(interp *in, const node *at, const drl_rock *r)
         for (int j = 0; j < 3; j++) {
             drl_rockout o;
             drl_rock_eval(r, w[i], n[j], &o);
-            const struct { const char *law; double v; const bound *b; } q[3] = {
-                {"rop", o.rop, &B_ROP}, {"pdist", o.pdist, &B_PSI},
+            const struct { const char *law; double v; const bi_bound *b; } q[3] = {
+                {"rop", o.rop, &B_ROP}, {"pdist", o.pdist, &BI_PSI},
                 {"rn", o.rn, &B_RN}};
             for (int k = 0; k < 3; k++) {
-                if (inside(q[k].v, q[k].b) && !isnan(q[k].v)) continue;
                 char what[160];
                 snprintf(what, sizeof what, "rock '%s': its %s at %g psi and "
                          "%g rpm", r->name, q[k].law, w[i], n[j]);
-                out_of(in, at, what, q[k].v, q[k].b);
+                /* a law that gives no number at all is out of range too */
+                bi_within(in, at, what, isnan(q[k].v) ? INFINITY : q[k].v, q[k].b);
             }
         }
 }
@@ -390,16 +350,15 @@ static value b_layers(interp *in, const node *call, int argc,
     BI_BEGIN("layers");
     double th = bi_num(&a, "thickness", 0, DIM_FT);
     const value *l = bi_need(&a, "rocks", 1);
-    double top = num_in_or(&a, "from", 2, DIM_FT, 0, &B_DEPTH);
+    double top = num_in_or(&a, "from", 2, DIM_FT, 0, &BI_DEPTH);
     bi_done(&a, "thickness, rocks and from");
     if (!(th > 0))
         ev_error(in, bi_where(&a, 0), "layers: thickness must be positive");
     arg_in(&a, "thickness", 0, th, &B_THICK);
     if (l->k != V_LIST || l->n == 0)
         ev_error(in, bi_where(&a, 1), "layers: 'rocks' is a list of rocks");
-    if (!inside(top + (l->n - 1) * th, &B_DEPTH))
-        out_of(in, call, "layers: the last layer's top", top + (l->n - 1) * th,
-               &B_DEPTH);
+    bi_within(in, call, "layers: the last layer's top", top + (l->n - 1) * th,
+              &BI_DEPTH);
     drl_strata *s = bi_mkobj(in, call, sizeof *s);
     drl_strata_clear(s);
     for (int i = 0; i < l->n; i++) {
@@ -424,7 +383,7 @@ static value b_table(interp *in, const node *call, int argc, const value *argv,
     drl_strata_clear(s);
     for (int i = 0; i < r->n; i++) {
         double top = want_in(in, r->tkeys[i].at, &r->tkeys[i], DIM_FT,
-                             "table: a layer's top", &B_DEPTH);
+                             "table: a layer's top", &BI_DEPTH);
         drl_rock *rk = ev_want_obj(in, r->items[i].at, &r->items[i], O_ROCK,
                                    "table: a layer's rock");
         drl_err e;
@@ -461,7 +420,7 @@ static value b_stratdata(interp *in, const node *call, int argc,
     for (int i = 0; i < s->n; i++) {
         char what[80];
         snprintf(what, sizeof what, "stratdata: layer %d's top", i + 1);
-        if (!inside(s->top[i], &B_DEPTH)) out_of(in, call, what, s->top[i], &B_DEPTH);
+        bi_within(in, call, what, s->top[i], &BI_DEPTH);
         rock_sane(in, call, &s->rock[i]);
     }
     return bi_objv(O_STRATA, s);
@@ -606,9 +565,9 @@ static value b_switched(interp *in, const node *call, int argc,
         if (v->k != V_NUM) ev_error(in, bi_where(&a, idb), "switched: 'deadband' is a quantity");
         /* in the units of the actuated signal: psi for feed, rpm for rotary */
         if (dim_eq(v->d, DIM_PSI) || dim_none(v->d))
-            db = arg_in(&a, "deadband", 2, v->x, &B_PSI);
+            db = arg_in(&a, "deadband", 2, v->x, &BI_PSI);
         else if (dim_eq(v->d, DIM_RPM))
-            db = arg_in(&a, "deadband", 2, v->x * 60.0, &B_RPM);
+            db = arg_in(&a, "deadband", 2, v->x * 60.0, &BI_RPM);
         else ev_error(in, bi_where(&a, idb), "switched: 'deadband' is in psi or rpm");
     }
     drl_act_kind kind = DRL_ACT_THESIS;
@@ -670,7 +629,7 @@ static value b_piv(interp *in, const node *call, int argc, const value *argv,
     c->umax = bi_num_or(&a, "umax", -1, DIM_PSI, rc.umax);
     c->imin = bi_num_or(&a, "imin", -1, DIM_PSI, 0);
     c->imax = bi_num_or(&a, "imax", -1, DIM_PSI, c->umax);
-    c->preload = num_in_or(&a, "preload", -1, DIM_PSI, c->imin, &B_PSI);
+    c->preload = num_in_or(&a, "preload", -1, DIM_PSI, c->imin, &BI_PSI);
     c->vmax = bi_num_or(&a, "vmax", -1, DIM_PSI, 0);
     c->tt = num_in_or(&a, "tt", -1, DIM_S, 1.0, &B_TAU);
     c->cond_band = bi_num_or(&a, "band", -1, DIM_NONE, INFINITY);
@@ -714,7 +673,7 @@ static value b_presets(interp *in, const node *call, int argc,
     bi_done(&a, "rn_max, rn_set, pr_max and pr_set");
     /* a pr_max past any drill's pressure says Prot control never engages
      * (a loop under test); then pr_set, its set-point, is never used */
-    if (p->pr_max <= B_PSI.hi) arg_in(&a, "pr_set", 3, p->pr_set, &B_PSI);
+    if (p->pr_max <= BI_PSI.hi) arg_in(&a, "pr_set", 3, p->pr_set, &BI_PSI);
     drl_err e;
     bi_core(in, call, "presets", drl_presets_check(p, &e), &e);
     return bi_objv(O_PRESETS, p);
@@ -773,13 +732,12 @@ static value b_steps(interp *in, const node *call, int argc, const value *argv,
         x[i] = want_in(in, r->tkeys[i].at, &r->tkeys[i],
                        by_depth ? DIM_FT : DIM_S,
                        by_depth ? "steps: a depth" : "steps: a time",
-                       by_depth ? &B_DEPTH : &B_TIME);
+                       by_depth ? &BI_DEPTH : &B_TIME);
         v[i] = ev_want_num(in, r->items[i].at, &r->items[i], vd, "steps: a value");
         if (dim_eq(vd, DIM_RPM)) v[i] *= 60.0;
         int rpm = dim_eq(vd, DIM_RPM);
-        if (!inside(v[i], rpm ? &B_RPM : &B_PSI))
-            out_of(in, r->items[i].at, "steps: a value", v[i],
-                   rpm ? &B_RPM : &B_PSI);
+        bi_within(in, r->items[i].at, "steps: a value", v[i],
+                  rpm ? &BI_RPM : &BI_PSI);
     }
     drl_sched *s = bi_mkobj(in, call, sizeof *s);
     drl_err e;

@@ -45,55 +45,24 @@ static int log_row(void *ctx, const drl_row *row)
     return 0;
 }
 
-/* Bounds far outside any rotary drill's working range: a value past one
- * is a typo or a unit slip (1e12 rpm simulated to a Prot of 3.9e10 psi),
- * refused where it is written.  The thesis drill, the P&H 120A, turns to
- * about 150 rpm on about 3500 psi.  lib_plant.c holds the same bounds for
- * the builtins' values; lang/reference.md lists them with their reasons. */
-typedef struct {
-    double lo, hi;
-    int open_lo; /* lo itself is refused */
-    const char *unit, *why;
-} bound;
-/* the fastest rotary drills turn a few hundred rpm */
-static const bound B_RPM = {0, 1000, 0, "rpm", "no rotary drill turns faster"};
-/* drill hydraulics run to about 5000 psi */
-static const bound B_PSI = {0, 20000, 0, "psi", "four times any drill's "
-                            "hydraulics"};
-/* a blasthole is tens of feet; the deepest rotary holes a few thousand */
-static const bound B_DEPTH = {0, 10000, 0, "ft", "deeper than any rotary "
-                              "hole"};
+/* A run's bounds (bi_bound, args.c: 1e12 rpm once simulated to a Prot of
+ * 3.9e10 psi); the speed, pressure and depth ones are shared with the
+ * builtins */
 /* a depth to stop at: zero or less was once ignored, now refused */
-static const bound B_TARGET = {0, 10000, 1, "ft", "deeper than any rotary "
-                               "hole"};
+static const bi_bound B_TARGET = {0, 10000, 1, "ft", "deeper than any rotary "
+                                  "hole"};
 /* a hole takes minutes to hours, a field run a shift: 1e6 s is 11.6 days */
-static const bound B_TIME = {0, 1e6, 1, "s", "11.6 days of drilling"};
+static const bi_bound B_TIME = {0, 1e6, 1, "s", "11.6 days of drilling"};
 /* below 10 us is far finer than any actuator's milliseconds; above 1 s
  * the discretised lags of a few seconds lose their shape */
-static const bound B_DT = {1e-5, 1, 0, "s", "a finer step is wasted, a "
-                           "coarser one loses the lags"};
+static const bi_bound B_DT = {1e-5, 1, 0, "s", "a finer step is wasted, a "
+                              "coarser one loses the lags"};
 /* at about 60 ns a step, 4e8 steps (1e6 s at the default 2.5 ms) is a
  * minute or so of computing: a finer step needs a shorter run */
 #define RUN_STEPS_MAX 4e8
 /* Ctrl-C is seen at each logged row (log_row): at most 1e6 steps apart,
  * a few tenths of a second */
 #define LOG_STEPS_MAX 1e6
-
-/* x (in the bound's unit) within b, or a located error naming the bound;
- * NaN is a placeholder of check mode (a run not simulated), let through */
-static double within(interp *in, const node *at, const char *what, double x,
-                     const bound *b)
-{
-    /* 1e-9 of slack: 1000 rpm comes back from rev/s as 1000.0000000000001 */
-    double lo = b->lo - 1e-9 * fabs(b->lo), hi = b->hi + 1e-9 * fabs(b->hi);
-    if (isnan(x) || ((b->open_lo ? x > b->lo : x >= lo) && x <= hi))
-        return x;
-    /* the same words as lib_plant.c's bounds */
-    ev_error(in, at, "%s is %g %s: it must be %s %g %s %g %s (%s)", what,
-             x, b->unit, b->open_lo ? "more than" : "from", b->lo,
-             b->open_lo ? "and at most" : "to", b->hi, b->unit, b->why);
-    return x;
-}
 
 /* until: depth >= D | time >= T | both joined by 'or' */
 static void stop_of(interp *in, const node *n, double *depth, double *tmax,
@@ -109,13 +78,13 @@ static void stop_of(interp *in, const node *n, double *depth, double *tmax,
         const node *l = n->u.op.a;
         value v = ev(ctx, n->u.op.b);
         if (l->u.str.len == 5 && !memcmp(l->u.str.s, "depth", 5)) {
-            *depth = within(in, n->u.op.b, "until: depth",
+            *depth = bi_within(in, n->u.op.b, "until: depth",
                             ev_want_num(in, n->u.op.b, &v, DIM_FT,
                                         "until: depth"), &B_TARGET);
             return;
         }
         if (l->u.str.len == 4 && !memcmp(l->u.str.s, "time", 4)) {
-            *tmax = within(in, n->u.op.b, "until: time",
+            *tmax = bi_within(in, n->u.op.b, "until: time",
                            ev_want_num(in, n->u.op.b, &v, DIM_S, "until: time"),
                            &B_TIME);
             return;
@@ -135,8 +104,8 @@ const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
     }
     char w[64];
     snprintf(w, sizeof w, "%s: 'rpm'", what);
-    cfg->rpm_set = within(in, v->at, w,
-                          ev_want_num(in, v->at, v, DIM_RPM, w) * 60.0, &B_RPM);
+    cfg->rpm_set = bi_within(in, v->at, w,
+                          ev_want_num(in, v->at, v, DIM_RPM, w) * 60.0, &BI_RPM);
     return NULL;
 }
 
@@ -149,18 +118,18 @@ void run_cfg(interp *in, const node *at, const value *rec,
     const node *limit_at = at, *log_at = at;
     if ((v = ev_field(rec, "from"))) {
         snprintf(w, sizeof w, "%s: 'from'", what);
-        cfg->d0 = within(in, ev_at(v, at), w,
-                         ev_want_num(in, ev_at(v, at), v, DIM_FT, w), &B_DEPTH);
+        cfg->d0 = bi_within(in, ev_at(v, at), w,
+                         ev_want_num(in, ev_at(v, at), v, DIM_FT, w), &BI_DEPTH);
     }
     if ((v = ev_field(rec, "limit"))) {
         snprintf(w, sizeof w, "%s: 'limit'", what);
         limit_at = ev_at(v, at);
-        cfg->t_max = within(in, limit_at, w,
+        cfg->t_max = bi_within(in, limit_at, w,
                             ev_want_num(in, limit_at, v, DIM_S, w), &B_TIME);
     }
     if ((v = ev_field(rec, "dt"))) {
         snprintf(w, sizeof w, "%s: 'dt'", what);
-        cfg->dt = within(in, ev_at(v, at), w,
+        cfg->dt = bi_within(in, ev_at(v, at), w,
                          ev_want_num(in, ev_at(v, at), v, DIM_S, w), &B_DT);
     }
     double log = 0.01;
@@ -259,9 +228,9 @@ static runres *simulate(interp *in, const node *at, const char *name,
                 ev_error(in, fv->at, "run: 'feed' schedule steps rpm, not psi");
             fs = fv->obj;
         } else {
-            double x = 0, w = within(in, fv->at, "run: 'feed'",
+            double x = 0, w = bi_within(in, fv->at, "run: 'feed'",
                                      ev_want_num(in, fv->at, fv, DIM_PSI,
-                                                 "run: 'feed'"), &B_PSI);
+                                                 "run: 'feed'"), &BI_PSI);
             drl_err e;
             bi_core(in, fv->at, "run", drl_sched_init(feed1, 0, &x, &w, 1, &e), &e);
             fs = feed1;
