@@ -227,6 +227,9 @@ LIBDIR ?= $(PREFIX)/share/drl/stdlib
 FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_MAXLEN ?= 131072
+# a hang, not a slow input: under the fuzzer's instrumentation a 128 KB
+# script typed into the REPL, each line an error, takes seconds
+FUZZ_TIMEOUT ?= 25
 FUZZ_TARGETS ?= lang meas strata
 FUZZ_DIR = $(BUILD)/fuzz
 FUZZ_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fno-omit-frame-pointer \
@@ -272,7 +275,7 @@ fuzz: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz_%) $(FUZZ_LARGE)
 	  mkdir -p $(FUZZ_DIR)/corpus-$$t $(FUZZ_DIR)/artifacts-$$t || exit 1; \
 	done
 	$(foreach t,$(FUZZ_TARGETS),$(FUZZ_DIR)/fuzz_$(t) -max_total_time=$(FUZZ_SECONDS) \
-	  -max_len=$(FUZZ_MAXLEN) -timeout=5 -rss_limit_mb=2048 $(FUZZ_DICT_$(t)) \
+	  -max_len=$(FUZZ_MAXLEN) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=2048 $(FUZZ_DICT_$(t)) \
 	  -artifact_prefix=$(FUZZ_DIR)/artifacts-$(t)/ $(FUZZ_DIR)/corpus-$(t) \
 	  $(FUZZ_SEEDS_$(t)) $(FUZZ_DIR)/large/$(t) &&) true
 

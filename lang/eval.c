@@ -441,45 +441,63 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
     else if (e->n > ENV_SMALL) env_index(in, e, at);
 }
 
-static int edit_distance(const char *a, int la, const char *b, int lb)
+/* the edit distance when it is at most k, else k + 1: a suggestion is
+ * only ever 1 or 2 edits away, and a REPL session of 20 000 names asks
+ * for one on every unknown name */
+static int edit_distance(const char *a, int la, const char *b, int lb, int k)
 {
-    if (la > 40 || lb > 40) return 99;
-    int d[41][41];
-    for (int i = 0; i <= la; i++) d[i][0] = i;
-    for (int j = 0; j <= lb; j++) d[0][j] = j;
-    for (int i = 1; i <= la; i++)
+    if (la > 40 || lb > 40 || la - lb > k || lb - la > k) return k + 1;
+    int r0[41], r1[41], *prev = r0, *row = r1;
+    for (int j = 0; j <= lb; j++) prev[j] = j;
+    for (int i = 1; i <= la; i++) {
+        row[0] = i;
+        int lo = row[0];
         for (int j = 1; j <= lb; j++) {
-            int c = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
-            if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
-            d[i][j] = c;
+            int c = prev[j - 1] + (a[i - 1] != b[j - 1]);
+            if (prev[j] + 1 < c) c = prev[j] + 1;
+            if (row[j - 1] + 1 < c) c = row[j - 1] + 1;
+            row[j] = c;
+            if (c < lo) lo = c;
         }
-    return d[la][lb];
+        if (lo > k) return k + 1; /* no later row can come back under */
+        int *t = prev;
+        prev = row;
+        row = t;
+    }
+    return prev[lb] > k ? k + 1 : prev[lb];
 }
 
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n)
 {
     const char *best = NULL;
-    int bd = 99;
+    int k = len > 4 ? 2 : 1, bd = k + 1;
     for (int i = 0; i < n; i++) {
-        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]));
+        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]), k);
         if (d < bd) { bd = d; best = cands[i]; }
     }
-    return best && bd <= (len > 4 ? 2 : 1) ? best : NULL;
+    return best;
 }
 
 static void unknown_name(interp *in, env *e, const node *at, const char *s,
                          int len)
 {
     const char *best = NULL;
-    int bl = 0, bd = 99;
-    for (env *x = e; x; x = x->up)
+    int bl = 0, k = len > 4 ? 2 : 1, bd = k + 1;
+    /* the builtins and the latest SUGGEST_LAST names of each scope: the
+     * work per unknown name stays bounded, or a REPL session of 10 000
+     * names and as many mistyped lines would be quadratic */
+    enum { SUGGEST_LAST = 1000 };
+    for (env *x = e; x; x = x->up) {
+        int fixed = x == in->global ? in->nfixed : 0;
+        int from = x->n - SUGGEST_LAST > fixed ? x->n - SUGGEST_LAST : fixed;
         for (int i = 0; i < x->n; i++) {
-            int d = edit_distance(s, len, x->names[i], x->lens[i]);
+            if (i == fixed && i < from) i = from;
+            int d = edit_distance(s, len, x->names[i], x->lens[i], k);
             if (d < bd) { bd = d; best = x->names[i]; bl = x->lens[i]; }
         }
-    if (best && bd <= (len > 4 ? 2 : 1))
+    }
+    if (best)
         ev_error(in, at, "unknown name '%.*s'; did you mean '%.*s'?", len, s,
                  bl, best);
     ev_error(in, at, "unknown name '%.*s'", len, s);
@@ -1501,6 +1519,7 @@ interp *ev_new(const drl_script_opts *o, const ev_lib *const *libs)
         v.slen = (int)strlen(syms[i]);
         env_put(in, in->global, NULL, syms[i], v.slen, v);
     }
+    in->nfixed = in->global->n;
     in->jb = NULL;
     return in;
 }

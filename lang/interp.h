@@ -137,6 +137,7 @@ struct interp {
     arena a;
     const drl_script_opts *o;
     env *global;
+    int nfixed;        /* its first entries: the builtins and choices */
     /* loaded files, for 'use' (each once) and for cycles */
     const srcfile *files[EV_MAXFILES];
     int nfiles;

@@ -168,34 +168,56 @@ expect_err loop_asserts_last_shown "$T/asserts.drl:5:13: assert failed: v0 < 0: 
 if [ "$(grep -c 'assert failed' "$T/err")" -eq 199 ]; then ok; else bad "loop_asserts_bounded: $(grep -c 'assert failed' "$T/err") shown"; fi
 
 # ---- definitions: linear, not quadratic (the ratio, not a time)
-"$PY" - "$DRL" "$T" <<'PYEOF' >"$T/lets.txt"
+# scale NAME KIND: times 4x the input against 1x (the best of three: other
+# work shares the cores) and passes when the ratio is well under the 16x of
+# a quadratic
+scale() {
+    "$PY" - "$DRL" "$T" "$2" <<'PYEOF' >"$T/scale.txt"
 import subprocess, sys, time
-drl, tmp = sys.argv[1], sys.argv[2]
+drl, tmp, kind = sys.argv[1:4]
+def text(n):
+    if kind == "lets":  # checked: each let defines a name and reads one
+        return "let v0 = 1\n" + "".join(
+            "let v%d = v%d + 1\n" % (i + 1, i) for i in range(n))
+    # typed into the REPL: n names, then n lines naming an unknown one
+    return "".join("let v%d = %d\n" % (i, i) for i in range(n)) + "".join(
+        "let w%d = [u%d]\n" % (i, i) for i in range(n))
 t = {}
-for n in (25000, 100000):
-    path = "%s/lets%d.drl" % (tmp, n)
+for n in (25000, 100000) if kind == "lets" else (2500, 10000):
+    path = "%s/%s%d.drl" % (tmp, kind, n)
     with open(path, "w") as f:
-        f.write("let v0 = 1\n")
-        f.writelines("let v%d = v%d + 1\n" % (i + 1, i) for i in range(n))
+        f.write(text(n))
     best = None
-    for _ in range(3):  # the best of three: other work shares the cores
+    for _ in range(3):
         t0 = time.monotonic()
-        r = subprocess.run([drl, "check", path], capture_output=True)
+        if kind == "lets":
+            r = subprocess.run([drl, "check", path], capture_output=True)
+            good = r.returncode == 0
+        else:
+            with open(path) as f:
+                r = subprocess.run([drl], stdin=f, capture_output=True)
+            good = r.returncode == 65 and r.stderr.count(b"unknown name") == n
         dt = time.monotonic() - t0
-        if r.returncode != 0:
-            print("fail exit %d" % r.returncode)
+        if not good:
+            print("fail fail fail")
             sys.exit(0)
         best = dt if best is None else min(best, dt)
     t[n] = best
-print("%.3f %.3f %.2f" % (t[25000], t[100000], t[100000] / t[25000]))
+a, b = sorted(t)
+print("%.3f %.3f %.2f" % (t[a], t[b], t[b] / t[a]))
 PYEOF
-read t25 t100 ratio <"$T/lets.txt"
-echo "lets: 25000 in ${t25} s, 100000 in ${t100} s, ratio ${ratio}"
-if [ "$t25" != fail ] && "$PY" -c "import sys; sys.exit(0 if float('$ratio') < 8 else 1)"; then
-    ok
-else
-    bad "lets_scale_linearly: $(cat "$T/lets.txt") (4x the lets; quadratic is 16x)"
-fi
+    read t1 t4 ratio <"$T/scale.txt"
+    echo "$1: 1x in ${t1} s, 4x in ${t4} s, ratio ${ratio}"
+    if [ "$t1" != fail ] && "$PY" -c "import sys; sys.exit(0 if float('$ratio') < 8 else 1)"; then
+        ok
+    else
+        bad "$1: $(cat "$T/scale.txt") (4x the input; quadratic is 16x)"
+    fi
+}
+# 25 000 and 100 000 lets (each once scanned the global scope)
+scale lets_scale_linearly lets
+# each unknown name's suggestion once scanned every name of the session
+scale repl_suggestions_scale_linearly repl
 
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

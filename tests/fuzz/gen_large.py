@@ -37,6 +37,11 @@ def lang():
     chain = "let v0 = [1]\n" + "".join(
         "let v%d = [v%d]\n" % (i + 1, i) for i in range(20000))
     s["nested_values_20k"] = chain + "print v20000\nprint v20000 == v20000\n"
+    # once a timeout of the fuzzer: typed into the REPL, each line names
+    # an unknown name, and each suggestion scanned all 10 000 names
+    s["unknown_names_10k"] = "".join(
+        "let v%d = %d\n" % (i, i) for i in range(10000)) + "".join(
+        "let w%d = [u%d]\n" % (i, i) for i in range(10000))
     loops = "let l = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n"
     for i in range(5):
         loops += "  " * i + "for v%d in l {\n" % i
