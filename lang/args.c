@@ -72,7 +72,7 @@ void bi_done(bi_args *a, const char *known)
 void *bi_mkobj(interp *in, const node *at, size_t n)
 {
     void *p = ar_alloc(&in->a, n);
-    if (!p) ev_error(in, at, "out of memory");
+    if (!p) ev_oom(in, at);
     return p;
 }
 

@@ -93,12 +93,17 @@ void ev_error(interp *in, const node *at, const char *fmt, ...)
     longjmp(*in->jb, 1);
 }
 
-static void oom(interp *in, const node *at)
+void ev_oom(interp *in, const node *at)
 {
     in->status = DRL_SCRIPT_INTERNAL;
-    ev_error(in, at, "out of memory: the script passed its limit of %zu MB "
-             "for values, names and results", in->a.limit >> 20);
+    /* the arena's own limit, or the system's memory (a log's series) */
+    if (in->a.used + (1u << 16) >= in->a.limit)
+        ev_error(in, at, "out of memory: the script passed its limit of %zu MB "
+                 "for values, names and results", in->a.limit >> 20);
+    ev_error(in, at, "out of memory: the system gave no more");
 }
+
+#define oom ev_oom
 
 static void *ealloc(interp *in, const node *at, size_t n)
 {
@@ -1068,7 +1073,7 @@ const char *ev_script_path(interp *in, const node *st, const char *p)
     if (!sl) return p;
     size_t dl = (size_t)(sl - f) + 1, n = dl + strlen(p) + 1;
     char *out = ar_alloc(&in->a, n);
-    if (!out) ev_error(in, st, "out of memory");
+    if (!out) ev_oom(in, st);
     memcpy(out, f, dl);
     memcpy(out + dl, p, strlen(p) + 1);
     return out;

@@ -212,6 +212,8 @@ struct interp {
 void ev_error(interp *in, const node *at, const char *fmt, ...)
     __attribute__((format(printf, 3, 4), noreturn));
 void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg);
+/* out of memory at 'at': exit 70, with the limit when it was the arena's */
+void ev_oom(interp *in, const node *at) __attribute__((noreturn));
 value ev_num(double x, dim d);
 value ev_nil(void);
 const char *ev_kindname(const value *v, char *buf, size_t n);

@@ -530,7 +530,7 @@ static void act_check(interp *in, const node *at, const char *fname,
                       const actspec *s)
 {
     drl_act *tmp = malloc(sizeof *tmp);
-    if (!tmp) ev_error(in, at, "out of memory");
+    if (!tmp) ev_oom(in, at);
     drl_err e;
     drl_status st = act_build(tmp, s, &e);
     free(tmp);
@@ -803,7 +803,7 @@ static value b_random_strata(interp *in, const node *call, int argc,
                        "random_strata: 'thickness'", &B_THICK);
     }
     drl_rock *rocks = ar_alloc(&in->a, (size_t)l->n * sizeof *rocks);
-    if (!rocks) ev_error(in, call, "out of memory");
+    if (!rocks) ev_oom(in, call);
     for (int i = 0; i < l->n; i++)
         rocks[i] = *(drl_rock *)ev_want_obj(in, l->items[i].at ? l->items[i].at
                                                                 : call,
@@ -814,7 +814,7 @@ static value b_random_strata(interp *in, const node *call, int argc,
     out.k = V_LIST;
     out.n = n;
     out.items = ar_alloc(&in->a, (size_t)n * sizeof(value));
-    if (!out.items) ev_error(in, call, "out of memory");
+    if (!out.items) ev_oom(in, call);
     unsigned long long state = (unsigned long long)seed;
     for (int i = 0; i < n; i++) {
         drl_strata *s = bi_mkobj(in, call, sizeof *s);

@@ -35,7 +35,7 @@ static char *fl_str(interp *in, const node *at, const value *v, const char *what
 {
     if (v->k != V_STR) ev_error(in, at, "%s: expected a string in quotes", what);
     char *s = ar_strndup(&in->a, v->s, (size_t)v->slen);
-    if (!s) ev_error(in, at, "out of memory");
+    if (!s) ev_oom(in, at);
     return s;
 }
 

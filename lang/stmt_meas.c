@@ -17,7 +17,7 @@ static char *str_of(interp *in, const value *v, const node *st, const char *what
     if (v->k != V_STR)
         ev_error(in, ev_at(v, st), "%s: expected a string in quotes", what);
     char *s = ar_strndup(&in->a, v->s, (size_t)v->slen);
-    if (!s) ev_error(in, st, "out of memory");
+    if (!s) ev_oom(in, st);
     return s;
 }
 
@@ -52,7 +52,7 @@ static value b_column(interp *in, const node *call, int argc, const value *argv,
     r.items = ar_alloc(&in->a, 3 * sizeof(value));
     r.keys = ar_alloc(&in->a, 3 * sizeof(char *));
     r.klens = ar_alloc(&in->a, 3 * sizeof(int));
-    if (!r.items || !r.keys || !r.klens) ev_error(in, call, "out of memory");
+    if (!r.items || !r.keys || !r.klens) ev_oom(in, call);
     static const char *const k[3] = {"column", "scale", "offset"};
     value dflt[3] = {ev_nil(), ev_num(1, DIM_NONE), ev_num(0, DIM_NONE)};
     int seen[3] = {0, 0, 0};
@@ -134,7 +134,7 @@ static value b_effect(interp *in, const node *call, int argc, const value *argv,
         ev_error(in, argv[1].at ? argv[1].at : call, "effect: %s does not act "
                  "on '%s'", kind, sig);
     drl_fx *fx = ar_alloc(&in->a, sizeof *fx);
-    if (!fx) ev_error(in, call, "out of memory");
+    if (!fx) ev_oom(in, call);
     fx->kind = (drl_fx_kind)k;
     fx->channel = col;
     int np = drl_fx_nparams(k), got[DRL_FX_MAXP] = {0};
@@ -223,7 +223,7 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
                      const char *const *names, const int *nlens)
 {
     modelspec *m = ar_alloc(&in->a, sizeof *m);
-    if (!m) ev_error(in, call, "out of memory");
+    if (!m) ev_oom(in, call);
     m->mode = DRL_REPLAY_COMMANDS;
     int have_d = 0, have_s = 0;
     for (int i = 0; i < argc; i++) {
@@ -317,10 +317,10 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
     /* the drill is built first, into the arena: a failed build unwinds
      * with nothing malloc'ed yet */
     drl_drill *dr = ar_alloc(&in->a, sizeof *dr);
-    if (!dr) ev_error(in, at, "out of memory");
+    if (!dr) ev_oom(in, at);
     lp_drill_build(in, at, ms->drill, dr);
     drl_model *md = calloc(1, sizeof *md);
-    if (!md) ev_error(in, at, "out of memory");
+    if (!md) ev_oom(in, at);
     md->drill = *dr;
     md->strata = ms->strata;
     md->mode = ms->mode;
@@ -355,7 +355,7 @@ float *ms_simulate(interp *in, const node *st, const value *model,
                  drl_col_names[col]);
     float *out[DRL_NCOLS] = {0};
     out[col] = malloc(m->n * sizeof(float));
-    if (!out[col]) ev_error(in, st, "out of memory");
+    if (!out[col]) ev_oom(in, st);
     drl_model *md = model_build(in, st, ms);
     drl_err e;
     drl_status r = drl_replay(md, m, out, &e);
@@ -399,7 +399,7 @@ static value data_value(interp *in, const node *st, measres *l, const char *file
 static measres *new_log(interp *in, const node *st, const char *name)
 {
     measres *l = ar_alloc(&in->a, sizeof *l);
-    if (!l) ev_error(in, st, "out of memory");
+    if (!l) ev_oom(in, st);
     snprintf(l->name, sizeof l->name, "%s", name);
     l->next = in->logs;
     in->logs = l;
@@ -683,7 +683,7 @@ static void report_add(interp *in, const node *st, const char *kind, sbuf *obj)
         return;
     if (!in->reports) {
         in->reports = ar_alloc(&in->a, sizeof *in->reports);
-        if (!in->reports) ev_error(in, st, "out of memory");
+        if (!in->reports) ev_oom(in, st);
     }
     sbuf *r = in->reports;
     sb_add(r, "%s{\"statement\": \"%s\", ", r->n ? ",\n" : "", kind);
@@ -710,7 +710,7 @@ static value rec_new(interp *in, const node *st, int n)
     r.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
     r.keys = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(char *));
     r.klens = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(int));
-    if (!r.items || !r.keys || !r.klens) ev_error(in, st, "out of memory");
+    if (!r.items || !r.keys || !r.klens) ev_oom(in, st);
     return r;
 }
 
@@ -1072,7 +1072,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     }
     o.interrupt = in->o->interrupt;
     modelspec *after = ar_alloc(&in->a, sizeof *after);
-    if (!after) ev_error(in, st, "out of memory");
+    if (!after) ev_oom(in, st);
     *after = *ms;
     value r = rec_new(in, st, 4);
     if (in->dry) {
@@ -1157,7 +1157,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     value found = ev_nil();
     found.k = V_LIST;
     found.items = ar_alloc(&in->a, (size_t)(res.nfx + 1) * sizeof(value));
-    if (!found.items) ev_error(in, st, "out of memory");
+    if (!found.items) ev_oom(in, st);
     for (int i = 0; i < res.nfx; i++) {
         const drl_fx *x = &res.fx[i];
         sb_add(&js, "%s{\"name\": \"%s\", \"channel\": \"%s\", \"params\": {",
@@ -1172,7 +1172,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         char t[80];
         snprintf(t, sizeof t, "%s on %s", drl_fx_name(x->kind), drl_col_names[x->channel]);
         char *ts = ar_strndup(&in->a, t, strlen(t));
-        if (!ts) ev_error(in, st, "out of memory");
+        if (!ts) ev_oom(in, st);
         value sv = ev_nil();
         sv.k = V_STR;
         sv.s = ts;

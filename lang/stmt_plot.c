@@ -51,7 +51,7 @@ static char *script_of(interp *in, const node *st, const char *name, const drl_p
 {
     char *buf = NULL;
     FILE *mf = open_memstream(&buf, len);
-    if (!mf) ev_error(in, st, "out of memory");
+    if (!mf) ev_oom(in, st);
     drl_err e;
     drl_status r = drl_plot_script(p, fmt, out, mf, &e);
     if (fclose(mf) && !r) r = drl_err_set(&e, DRL_ENOMEM, "out of memory");
@@ -84,7 +84,7 @@ static void render(interp *in, const node *st, const char *name, const drl_plot 
     FILE *im = open_memstream(&ibuf, &ilen);
     if (!im) {
         free(buf);
-        ev_error(in, st, "out of memory");
+        ev_oom(in, st);
     }
     int g = drl_gnuplot(gp, buf, len, im, msg, sizeof msg);
     free(buf);
@@ -176,7 +176,7 @@ static value cross(interp *in, const node *st, const value *rv, const value *sv)
     value l = ev_nil();
     l.k = V_LIST;
     l.items = ar_alloc(&in->a, (size_t)(rv->n * sv->n) * sizeof(value));
-    if (!l.items) ev_error(in, st, "out of memory");
+    if (!l.items) ev_oom(in, st);
     for (int j = 0; j < sv->n; j++) {
         int c = signal_named(in, &sv->items[j], st, "plot");
         for (int i = 0; i < rv->n; i++) {
@@ -384,7 +384,7 @@ static int tfs_of(interp *in, const node *st, const value *v, tfitem *out, int m
 static double *fig_array(interp *in, const node *st, size_t n)
 {
     double *a = ar_alloc(&in->a, (n ? n : 1) * sizeof *a);
-    if (!a) ev_error(in, st, "out of memory");
+    if (!a) ev_oom(in, st);
     return a;
 }
 
@@ -661,7 +661,7 @@ static value fig_value(interp *in, const node *st, const figure *fg, const char 
     r.klens = ar_alloc(&in->a, 4 * sizeof(int));
     char *path = ar_strndup(&in->a, fg->path, strlen(fg->path));
     char *t = ar_strndup(&in->a, title, strlen(title));
-    if (!r.items || !r.keys || !r.klens || !path || !t) ev_error(in, st, "out of memory");
+    if (!r.items || !r.keys || !r.klens || !path || !t) ev_oom(in, st);
     static const char *const k[4] = {"file", "title", "series", "layers"};
     value v[4] = {ev_nil(), ev_nil(), ev_num(fg->nseries, DIM_NONE),
                   ev_num(fg->nbands, DIM_NONE)};
@@ -705,7 +705,7 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
                  "correlation or convergence", name);
     if (kind == 6) kind = 0;
     drl_plot *p = ar_alloc(&in->a, sizeof *p);
-    if (!p) ev_error(in, st, "out of memory");
+    if (!p) ev_oom(in, st);
     drl_plot_init(p);
     const value *tv = ev_field(rec, "title");
     if (tv && tv->k != V_STR) ev_error(in, ev_at(tv, st), "plot: 'title' is a string");
@@ -844,12 +844,12 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     int nfig = 0, rendered = 0;
     for (int k = 0; k < nsig; k++) {
         drl_plot *p = ar_alloc(&in->a, sizeof *p);
-        if (!p) ev_error(in, st, "out of memory");
+        if (!p) ev_oom(in, st);
         drl_plot_init(p);
         value ys = ev_nil();
         ys.k = V_LIST;
         ys.items = ar_alloc(&in->a, (size_t)rv->n * sizeof(value));
-        if (!ys.items) ev_error(in, st, "out of memory");
+        if (!ys.items) ev_oom(in, st);
         for (int i = 0; i < rv->n; i++) {
             value s = ev_nil();
             s.k = V_SIGNAL;
@@ -891,7 +891,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     char *page = NULL;
     size_t plen = 0;
     FILE *h = open_memstream(&page, &plen);
-    if (!h) ev_error(in, st, "out of memory");
+    if (!h) ev_oom(in, st);
     const char *title = tv ? tv->s : name;
     int tl = tv ? tv->slen : (int)strlen(name);
     fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>", h);
@@ -975,7 +975,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     fputs("<p><small>made by drl</small></p>\n</body></html>\n", h);
     if (ferror(h) | fclose(h)) {
         free(page);
-        ev_error(in, st, "out of memory");
+        ev_oom(in, st);
     }
     char what[300];
     snprintf(what, sizeof what, "report %s", name);
@@ -1002,7 +1002,7 @@ static value b_runs(interp *in, const node *call, int argc, const value *argv,
     value l = ev_nil();
     l.k = V_LIST;
     l.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
-    if (!l.items) ev_error(in, call, "out of memory");
+    if (!l.items) ev_oom(in, call);
     l.n = n;
     int i = n;
     for (runres *r = in->runs; r; r = r->next) {
@@ -1033,7 +1033,7 @@ static value b_load_log(interp *in, const node *call, int argc,
     snprintf(rel, sizeof rel, "%.*s", argv[fi].slen, argv[fi].s);
     const char *path = ev_script_path(in, call, rel);
     runres *rr = ar_alloc(&in->a, sizeof *rr);
-    if (!rr) ev_error(in, call, "out of memory");
+    if (!rr) ev_oom(in, call);
     /* named after the file: sec7_4.csv is run sec7_4 */
     const char *b = strrchr(path, '/');
     b = b ? b + 1 : path;
@@ -1080,7 +1080,7 @@ static value b_load_log(interp *in, const node *call, int argc,
         ev_error(in, bi_where(&a, fi), "load_log: %s:1: no 't' column (a run's "
                  "log has t, depth, feed, ... in its header)", path);
     measres *l = ar_alloc(&in->a, sizeof *l);
-    if (!l) ev_error(in, call, "out of memory");
+    if (!l) ev_oom(in, call);
     l->next = in->logs;
     in->logs = l;
     if (drl_meas_read(&l->m, path, &o, &e)) {

@@ -178,7 +178,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
     drl_sched *feed1 = ar_alloc(&in->a, sizeof *feed1);
     drl_sched *rpm1 = ar_alloc(&in->a, sizeof *rpm1);
     if (!rr || !sim || !ctl || !feed1 || !rpm1)
-        ev_error(in, at, "out of memory");
+        ev_oom(in, at);
     rr->name = name;
     rr->nlen = nlen;
     rr->at = at;

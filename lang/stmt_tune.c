@@ -548,7 +548,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     owned o;
     memset(&o, 0, sizeof o);
     o.dr = ar_alloc(&in->a, sizeof *o.dr);
-    if (!o.dr) ev_error(in, st, "out of memory");
+    if (!o.dr) ev_oom(in, st);
     o.t = calloc(1, sizeof *o.t);
     if (!o.t || !o.dr) {
         drl_err_set(&e, DRL_ENOMEM, "out of memory");
@@ -856,12 +856,12 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     value conv = ev_nil();
     conv.k = V_LIST;
     conv.items = ar_alloc(&in->a, (size_t)(o.pc.n + 1) * sizeof(value));
-    if (!conv.items) ev_error(in, st, "out of memory");
+    if (!conv.items) ev_oom(in, st);
     for (int i = 0; i < o.pc.n; i++) {
         value pr = ev_nil();
         pr.k = V_LIST;
         pr.items = ar_alloc(&in->a, 2 * sizeof(value));
-        if (!pr.items) ev_error(in, st, "out of memory");
+        if (!pr.items) ev_oom(in, st);
         pr.items[0] = ev_num(o.pc.pt[i][0], DIM_NONE);
         pr.items[1] = ev_num(o.pc.pt[i][1], DIM_NONE);
         pr.n = 2;
@@ -895,7 +895,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     cl.keys = ar_alloc(&in->a, (size_t)(ncl + 1) * sizeof(char *));
     cl.klens = ar_alloc(&in->a, (size_t)(ncl + 1) * sizeof(int));
     if (!r.items || !r.keys || !r.klens || !cl.items || !cl.keys || !cl.klens)
-        ev_error(in, st, "out of memory");
+        ev_oom(in, st);
     for (int i = 0; i < ncl; i++) {
         value b = ev_nil();
         b.k = V_BOOL;

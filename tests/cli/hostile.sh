@@ -167,6 +167,13 @@ expect_err loop_asserts_counted "(801 more messages not shown)"
 expect_err loop_asserts_last_shown "$T/asserts.drl:5:13: assert failed: v0 < 0: measured 10, bound 0"
 if [ "$(grep -c 'assert failed' "$T/err")" -eq 199 ]; then ok; else bad "loop_asserts_bounded: $(grep -c 'assert failed' "$T/err") shown"; fi
 
+# 40 000 runs in check mode fill the arena: a located 70 that names the
+# limit, wherever the last allocation was asked for (a builtin's object)
+gen manyruns "'use \"thesis\"\nlet xs = [' + ', '.join(str(i) for i in range(200)) + ']\nfor a in xs { for b in xs { run r { drill: ph120a, strata: bench, controller: tuned, rpm: 130 rpm, until: depth >= 1 ft } } }\n'"
+expect_exit many_runs_fill_the_arena_70 70 $TO "$DRL" check "$T/manyruns.drl"
+expect_err many_runs_name_the_limit "$T/manyruns.drl:3:29: error: out of memory: the script passed its limit of 256 MB for values, names and results"
+clean many_runs
+
 # ---- definitions: linear, not quadratic (the ratio, not a time)
 # scale NAME KIND: times 4x the input against 1x (the best of three, in
 # the child's CPU time, user and system: other work on the cores does not
