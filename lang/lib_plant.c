@@ -401,14 +401,9 @@ static value b_stratdata(interp *in, const node *call, int argc,
     const value *p = bi_need(&a, "file", 0);
     bi_done(&a, "file");
     if (p->k != V_STR) ev_error(in, call, "stratdata: 'file' is a string");
-    char path[1024], dir[512];
-    const char *sl = strrchr(call->f->name, '/');
-    snprintf(dir, sizeof dir, "%.*s", sl ? (int)(sl - call->f->name) : 1,
-             sl ? call->f->name : ".");
-    if (p->slen > 0 && p->s[0] == '/')
-        snprintf(path, sizeof path, "%.*s", p->slen, p->s);
-    else
-        snprintf(path, sizeof path, "%s/%.*s", dir, p->slen, p->s);
+    char *rel = ar_strndup(&in->a, p->s, (size_t)p->slen);
+    if (!rel) ev_oom(in, call);
+    const char *path = ev_script_path(in, call, rel);
     const srcfile *f;
     ev_load_file(in, call, path, &f);
     drl_strata *s = bi_mkobj(in, call, sizeof *s);

@@ -217,10 +217,24 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
             errno = 0;
             double x = strtod(q, &ep);
             if (!plain || ep != q + tl || (errno == ERANGE && fabs(x) > 1.0) ||
-                !isfinite(x))
-                return drl_err_set(err, DRL_EPARSE,
-                                   "%s:%d:%d: expected a number, found '%.*s'",
-                                   name, line, col, tl > 40 ? 40 : (int)tl, q);
+                !isfinite(x)) {
+                /* the token is quoted only when it looks like a mistyped
+                 * number (short, with a digit, of number-like characters):
+                 * a script from elsewhere must not read out the first
+                 * word of any file it names */
+                int quote = tl <= 12, digit = 0;
+                for (size_t i = 0; i < tl && quote; i++) {
+                    digit |= isdigit((unsigned char)q[i]) != 0;
+                    quote = isalnum((unsigned char)q[i]) || strchr(".,+-", q[i]);
+                }
+                if (quote && digit)
+                    return drl_err_set(err, DRL_EPARSE, "%s:%d:%d: expected a "
+                                       "number, found '%.*s'", name, line, col,
+                                       (int)tl, q);
+                return drl_err_set(err, DRL_EPARSE, "%s:%d:%d: expected a "
+                                   "number (a depth or a coefficient)", name,
+                                   line, col);
+            }
             if (nv == 11)
                 return drl_err_set(err, DRL_EPARSE,
                                    "%s:%d:%d: too many numbers: a row is "

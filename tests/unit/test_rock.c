@@ -320,7 +320,7 @@ static void strata_parse_bad_token_reports_line_and_col(void **state)
     memset(&err, 0, sizeof err);
     assert_int_equal(drl_strata_parse(s, t, "name", &err), DRL_EPARSE);
     assert_int_equal(err.code, DRL_EPARSE);
-    assert_string_equal(err.msg, "name:3:9: expected a number, found 'x'");
+    assert_string_equal(err.msg, "name:3:9: expected a number (a depth or a coefficient)");
     /* a token glued to a number is one bad token */
     const char *t2 = "0 1 2 3 4 5 6 7 8 9 10\n1 1 2 3 4 5 6 7 8 9 1O\n";
     assert_int_equal(drl_strata_parse(s, t2, "f", &err), DRL_EPARSE);
@@ -328,7 +328,7 @@ static void strata_parse_bad_token_reports_line_and_col(void **state)
     /* non-finite numbers are not numbers here */
     const char *t3 = "0 1 2 nan 4 5 6 7 8 9 10\n";
     assert_int_equal(drl_strata_parse(s, t3, "f", &err), DRL_EPARSE);
-    assert_string_equal(err.msg, "f:1:7: expected a number, found 'nan'");
+    assert_string_equal(err.msg, "f:1:7: expected a number (a depth or a coefficient)");
     free(s);
 }
 
