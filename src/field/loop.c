@@ -289,7 +289,9 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         }
         /* no connection: counted from the last answer, so a link that
          * connects and then fails at every read gives up too */
-        if (t - t_ok > c->give_up && !L.connected) {
+        /* (a wait of exactly give_up is still within it: t is k periods,
+         * and k * 0.02 - j * 0.02 can come out a hair over) */
+        if (t - t_ok > c->give_up + 1e-9 && !L.connected) {
             end = DRL_END_FAULT;
             snprintf(why, sizeof why, "no connection for %.1f s: %s", t - t_ok,
                      L.why);
@@ -298,7 +300,7 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         /* a drill that answers but gives no fresh data (exceptions, a
          * frozen heartbeat, not ready, a link that drops after every
          * answer) is lost too: the safe action, then the end */
-        if (t - t_fresh > c->give_up && !ending) {
+        if (t - t_fresh > c->give_up + 1e-9 && !ending) {
             ending = 1;
             end = DRL_END_FAULT;
             snprintf(why, sizeof why, "no fresh data for %.1f s%s%s", t - t_fresh,
