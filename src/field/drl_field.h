@@ -134,6 +134,11 @@ struct drl_drv {
     void *self;
     int realtime;   /* paced by the wall clock (a real or virtual PLC) */
     double period;  /* the driver's own read period, s (0: every period) */
+    /* a monotonic time (drl_mono) by which a read must return, whatever
+     * its own time-out (0: none): the field loop sets it to when the
+     * watchdog would expire, so a slow answer cannot hold the safe action
+     * back past it */
+    double io_deadline;
     /* the driver has rop and rpm but no rn: the run derives it */
     int derive_rn;
     /* a drill for the logged mse (NULL: NaN) */

@@ -166,6 +166,7 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
     /* the period's reads share one time-out: data that takes longer to
      * arrive is too old to control on, however it trickles in */
     double deadline = drl_mono() + m->c.timeout;
+    if (d->io_deadline > 0 && d->io_deadline < deadline) deadline = d->io_deadline;
     /* spans are checked at init: at most 125 registers, 2000 bits */
     uint16_t regs[2][125];
     uint8_t bits[2][2000];

@@ -309,6 +309,11 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         }
         int fresh = 0;
         if (L.connected) {
+            /* in control, a read may not outlast the watchdog: the trip
+             * comes when the data is too old, not a time-out later; once
+             * tripped, it takes its whole time-out to bring the data back */
+            d->io_deadline = d->realtime && have_data && !g->safe
+                ? t0 + (g->t_fresh + g->c.watchdog) / c->speed : 0;
             st = d->ops->read(d, t, sens, &fresh, &e);
             if (st == DRL_ESTOP) {
                 end = DRL_END_SOURCE;
