@@ -320,10 +320,10 @@ typedef struct {
 
 /* The run: each controller period, read, check, control, guard, write,
  * log; until the goal, the source's end, an operator stop, a stopping
- * interlock or a lost connection past give_up; then the safe action for
- * cfg->finish seconds (while the driver answers).  Errors are for what
- * stops the run from starting (the logs cannot be written, a driver
- * that cannot open at all is not one: it is retried). */
+ * interlock, or a lost connection or no fresh data past give_up; then the
+ * safe action for cfg->finish seconds (while the driver answers).  Errors
+ * are for what stops the run from starting (the logs cannot be written; a
+ * driver that cannot open at all is not one: it is retried). */
 drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
                          drl_guard *g, drl_field_result *r, drl_err *err);
 

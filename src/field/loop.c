@@ -288,9 +288,9 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
             }
         }
         /* no connection: counted from the last answer, so a link that
-         * connects and then fails at every read gives up too */
-        /* (a wait of exactly give_up is still within it: t is k periods,
-         * and k * 0.02 - j * 0.02 can come out a hair over) */
+         * connects and then fails at every read gives up too (a wait of
+         * exactly give_up is still within it: t is k periods, and
+         * k * 0.02 - j * 0.02 can come out a hair over) */
         if (t - t_ok > c->give_up + 1e-9 && !L.connected) {
             end = DRL_END_FAULT;
             snprintf(why, sizeof why, "no connection for %.1f s: %s", t - t_ok,
