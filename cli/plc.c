@@ -315,7 +315,9 @@ static int answer(modbus_mapping_t *mb, const uint8_t *q, int n, uint8_t *r)
 /* a client: its partial request and its replies not yet sent */
 typedef struct {
     int fd, nin, nout;
-    double tin, tout; /* when the partial frame began, the replies last moved */
+    double tin, tout; /* when the partial frame began; when the replies
+                         were last all sent (a client that lets them back
+                         up is dropped, however the kernel trickles them) */
     uint8_t in[PLC_ADU];
     uint8_t out[PLC_OUT];
 } plc_client;
@@ -331,7 +333,7 @@ static int flush_out(plc_client *c, double now)
         }
         memmove(c->out, c->out + w, (size_t)(c->nout - w));
         c->nout -= (int)w;
-        c->tout = now;
+        if (c->nout == 0) c->tout = now;
     }
     return 0;
 }
