@@ -84,13 +84,6 @@ static void on_term(int sig)
     plc_stop = 1;
 }
 
-static double mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static uint16_t u16(double x)
 {
     return x <= 0 ? 0 : x >= 65535 ? 65535 : (uint16_t)lround(x);
@@ -530,10 +523,10 @@ int plc_main(const plc_opts *o)
     pf[0].fd = server;
     pf[0].events = POLLIN;
     int ncl = 0;
-    double t0 = mono(), next = t0, sweep = t0;
+    double t0 = drl_mono(), next = t0, sweep = t0;
     int rc = 0;
     while (!plc_stop) {
-        double now = mono();
+        double now = drl_mono();
         if (next < now - 1.0) next = now; /* fell far behind (stopped): no burst */
         /* every period due, whatever the clients did meanwhile */
         for (int k = 0; now >= next && k < 1000; k++) {
@@ -555,7 +548,7 @@ int plc_main(const plc_opts *o)
         if (o->duration > 0 && t >= o->duration) break;
         /* at a high speed, periods are taken a millisecond's worth at a
          * time rather than waking for each */
-        double wait = next - mono();
+        double wait = next - drl_mono();
         if (wait < 0.001 && o->speed > 10) wait = 0.001;
         if (wait < 0) wait = 0;
         if (wait > 0.5) wait = 0.5;
@@ -567,7 +560,7 @@ int plc_main(const plc_opts *o)
             rc = 74;
             break;
         }
-        now = mono();
+        now = drl_mono();
         int check = now >= sweep;
         if (check) sweep = now + 0.5;
         /* from the end, so that the last moved into a closed one's place

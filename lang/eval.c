@@ -103,12 +103,11 @@ void ev_oom(interp *in, const node *at)
     ev_error(in, at, "out of memory: the system gave no more");
 }
 
-#define oom ev_oom
 
 static void *ealloc(interp *in, const node *at, size_t n)
 {
     void *p = ar_alloc(&in->a, n);
-    if (!p) oom(in, at);
+    if (!p) ev_oom(in, at);
     return p;
 }
 
@@ -909,7 +908,7 @@ int ev_load_file(interp *in, const node *at, const char *path,
     char *text = sf ? ar_strndup(&in->a, buf, n) : NULL;
     char *name = text ? ar_strndup(&in->a, path, strlen(path)) : NULL;
     free(buf);
-    if (!name) oom(in, at);
+    if (!name) ev_oom(in, at);
     sf->name = name;
     sf->text = text;
     sf->len = n;
@@ -994,7 +993,7 @@ compare:
     const srcfile *f;
     ev_load_file(in, st, path, &f);
     const char *cn = ar_strndup(&in->a, canon, strlen(canon));
-    if (!cn) oom(in, st);
+    if (!cn) ev_oom(in, st);
     int nfiles = in->nfiles;
     in->fcanon[in->nfiles] = cn;
     in->files[in->nfiles++] = f;
@@ -1049,9 +1048,11 @@ const char *ev_out_path(interp *in, const node *at, const char *p,
                         const char *what)
 {
     int up = 0;
-    for (const char *s = p; *s; s = strchr(s, '/') ? strchr(s, '/') + 1 : "") {
+    for (const char *s = p;; s++) {
         size_t n = strcspn(s, "/");
         if (n == 2 && s[0] == '.' && s[1] == '.') up = 1;
+        s += n;
+        if (!*s) break;
     }
     if (!*p || p[0] == '/' || up || p[strlen(p) - 1] == '/')
         ev_error(in, at, "%s: '%s' is not a file inside the output folder: a "
@@ -1061,7 +1062,7 @@ const char *ev_out_path(interp *in, const node *at, const char *p,
     if (!in->o->out_dir) return ev_script_path(in, at, p);
     size_t n = strlen(in->o->out_dir) + strlen(p) + 2;
     char *out = ar_alloc(&in->a, n);
-    if (!out) oom(in, at);
+    if (!out) ev_oom(in, at);
     snprintf(out, n, "%s/%s", in->o->out_dir, p);
     return out;
 }
@@ -1354,7 +1355,7 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
      * index of each enclosing loop): reports, files and runs stay apart */
     size_t cap = (size_t)st->u.st.nlen + strlen(sfx) + 1;
     char *name = ar_alloc(&in->a, cap);
-    if (!name) oom(in, st);
+    if (!name) ev_oom(in, st);
     int nl = snprintf(name, cap, "%.*s%s", st->u.st.nlen, st->u.st.name, sfx);
     const runres *dup;
     if (st->k == N_RUN && !in->repl && (dup = run_named(in, st, name, nl)))
@@ -1594,7 +1595,7 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             char *txt = ar_alloc(&in->a, strlen(in->o->set_name[i]) +
                                              strlen(in->o->set_value[i]) + 16);
             srcfile *sf = ar_alloc(&in->a, sizeof *sf);
-            if (!txt || !sf) oom(in, NULL);
+            if (!txt || !sf) ev_oom(in, NULL);
             sprintf(txt, "let %s = %s", in->o->set_name[i],
                     in->o->set_value[i]);
             sf->name = "--set";

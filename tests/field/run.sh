@@ -13,6 +13,16 @@ SRC=$(cd "$(dirname "$0")" && pwd)
 PORT=$((21000 + $$ % 20000))
 PLC_PID=
 
+# listening OUT WHAT: wait (5 s at most) for a server to say it listens
+listening() {
+    i=0
+    while ! grep -q listening "$1" 2>/dev/null; do
+        i=$((i + 1))
+        if [ $i -gt 100 ]; then bad "$2 did not start"; cat "$1"; return 1; fi
+        sleep 0.05
+    done
+}
+
 # start_plc [ARGS...]: a virtual PLC on $PORT, ready when it says so
 NPLC=0
 start_plc() {
@@ -21,12 +31,7 @@ start_plc() {
     # bounded by its own clock: 600 plant seconds are 2 minutes at 5x
     "$DRL" plc --port "$PORT" --speed "${SPEED:-5}" --duration 600 "$@" >"$out" 2>&1 &
     PLC_PID=$!
-    i=0
-    while ! grep -q listening "$out" 2>/dev/null; do
-        i=$((i + 1))
-        if [ $i -gt 100 ]; then bad "plc did not start"; cat "$out"; return 1; fi
-        sleep 0.05
-    done
+    listening "$out" "plc"
 }
 stop_plc() {
     [ -n "$PLC_PID" ] && kill "$PLC_PID" 2>/dev/null && wait "$PLC_PID" 2>/dev/null
@@ -299,12 +304,7 @@ hostile() {
     "$PY" "$SRC/hostile_plc.py" --port "$PORT" --mode "$hm" --at 1 --duration 30 \
         >"$T/$hn/plc" 2>&1 &
     H=$!
-    i=0
-    while ! grep -q listening "$T/$hn/plc" 2>/dev/null; do
-        i=$((i + 1))
-        if [ $i -gt 100 ]; then bad "$hn: hostile plc did not start"; break; fi
-        sleep 0.05
-    done
+    listening "$T/$hn/plc" "$hn: hostile plc"
     timeout 60 "$DRL" run "$SRC/$hs" --out "$T/$hn" --set port="$PORT" "$@" \
         >"$T/$hn/out" 2>"$T/$hn/err"
     rc=$?
