@@ -46,6 +46,8 @@
 #include <stdint.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
@@ -308,15 +310,16 @@ static int answer(modbus_mapping_t *mb, const uint8_t *q, int n, uint8_t *r)
 /* a client: its partial request and its replies not yet sent */
 typedef struct {
     int fd, nin, nout;
-    double tin, tout; /* when the partial frame began; when the replies
-                         were last all sent (a client that lets them back
-                         up is dropped, however the kernel trickles them) */
+    double tin, tout; /* when the partial frame began; when the client
+                         last had every reply (in our queue and in the
+                         kernel's) taken: one that lets them back up is
+                         dropped, whatever the buffers hold */
     uint8_t in[PLC_ADU];
     uint8_t out[PLC_OUT];
 } plc_client;
 
 /* sends what it can of c's replies; -1 when the connection is gone */
-static int flush_out(plc_client *c, double now)
+static int flush_out(plc_client *c)
 {
     while (c->nout > 0) {
         ssize_t w = send(c->fd, c->out, (size_t)c->nout, MSG_NOSIGNAL);
@@ -326,7 +329,6 @@ static int flush_out(plc_client *c, double now)
         }
         memmove(c->out, c->out + w, (size_t)(c->nout - w));
         c->nout -= (int)w;
-        if (c->nout == 0) c->tout = now;
     }
     return 0;
 }
@@ -339,7 +341,6 @@ static int serve_frames(plc_client *c, modbus_mapping_t *mb, double now)
         int proto = (c->in[2] << 8) | c->in[3], len = (c->in[4] << 8) | c->in[5];
         if (proto != 0 || len < 2 || 6 + len > PLC_ADU) return -1;
         if (c->nin < 6 + len || PLC_OUT - c->nout < PLC_ADU) return 0;
-        if (c->nout == 0) c->tout = now;
         c->nout += answer(mb, c->in, 6 + len, c->out + c->nout);
         c->nin -= 6 + len;
         memmove(c->in, c->in + 6 + len, (size_t)c->nin);
@@ -361,12 +362,17 @@ static int serve(plc_client *c, short rev, modbus_mapping_t *mb, double now)
         } else if (r == 0) eof = 1;
         else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return -1;
     }
-    if (serve_frames(c, mb, now) || flush_out(c, now)) return -1;
+    if (serve_frames(c, mb, now) || flush_out(c)) return -1;
     /* the room a send made may let a waiting frame through */
-    if (serve_frames(c, mb, now) || flush_out(c, now)) return -1;
+    if (serve_frames(c, mb, now) || flush_out(c)) return -1;
     if (eof) return -1;
     if (c->nin > 0 && now - c->tin > PLC_STALL) return -1;
-    if (c->nout > 0 && now - c->tout > PLC_STALL) return -1;
+    /* replies not yet taken: ours, or the kernel's not yet acknowledged
+     * (a kernel buffer can hold megabytes for a client that never reads) */
+    int unsent = 0;
+    if (c->nout == 0 && ioctl(c->fd, SIOCOUTQ, &unsent) < 0) unsent = 0;
+    if (c->nout == 0 && unsent == 0) c->tout = now;
+    else if (now - c->tout > PLC_STALL) return -1;
     return 0;
 }
 
