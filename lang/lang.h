@@ -46,6 +46,15 @@ typedef struct drl_script drl_script;
  * call; the program decides where it goes. */
 typedef void (*drl_out_fn)(void *ctx, const char *line);
 
+/* how far a long piece of work has come: done of total in unit (total 0:
+ * not known, as for a run that ends on a depth it may never reach) */
+typedef struct {
+    const char *kind;  /* "run", "compare", "identify", "explain" */
+    const char *name;  /* the statement's name */
+    double done, total;
+    const char *unit;  /* what done and total count: "s", "ft", "fits" */
+} drl_work;
+
 typedef struct {
     const char *stdlib_dir;  /* where `use "name"` looks after the script's
                                 folder */
@@ -67,6 +76,11 @@ typedef struct {
     /* tune: called after each evaluation (a progress bar), NULL: none */
     void (*progress)(void *ctx, const char *tune, const drl_opt_progress *p);
     void *progress_ctx;
+    /* long work besides tune's search (a run, compare, identify,
+     * explain): called now and then, at most every few thousand steps;
+     * the program decides whether and when to draw it.  NULL: none */
+    void (*work)(void *ctx, const drl_work *w);
+    void *work_ctx;
     /* the gnuplot to pipe figures into (NULL: "gnuplot" on the PATH) */
     const char *gnuplot;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
