@@ -535,7 +535,7 @@ static int cmd_scenario(int argc, char **argv)
         }
         if (drl_csv_header(f)) st = drl_err_set(&e, DRL_EIO, "%s: write error", csv);
     }
-    drl_rec rec = {0, 0, NULL};
+    drl_rec rec = {0};
     csv_ctx cc = {f, every, 0};
     if (!st) st = drl_scenario_run(sc, &rec, f ? csv_every : NULL, &cc, &e);
     /* the log always ends with the row the run stopped on, also when the

@@ -1185,9 +1185,10 @@ void ev_run_summary(interp *in, const runres *r)
     char line[320];
     drl_window all = {0, -INFINITY, INFINITY};
     snprintf(line, sizeof line,
-             "run %.*s: %.3f ft at %.2f s, %d mode switches, peak feed %.0f "
+             "run %.*s: %.3f ft at %.2f s, %d mode switch%s, peak feed %.0f "
              "psi, peak prot %.0f psi, peak rn %.3f in/rev",
              r->nlen, r->name, r->depth_end, r->t_end, r->switches,
+             r->switches == 1 ? "" : "es",
              drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
              drl_q_max(&r->rec, 8, all));
     out(in, line);

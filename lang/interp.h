@@ -63,6 +63,7 @@ struct runres {
     double dt_log;
     int switches;
     double t_end, depth_end;
+    double depth_stop; /* its depth target (0: none) */
     const drl_strata *strata; /* its rock layers, when known */
     unsigned absent;   /* a log read back: the columns it did not have */
     const char *file;  /* ... and its file */

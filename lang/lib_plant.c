@@ -367,6 +367,7 @@ static value b_layers(interp *in, const node *call, int argc,
         drl_err e;
         bi_core(in, call, "layers", drl_strata_add(s, top + i * th, r, &e), &e);
     }
+    s->bottom = top + l->n * th; /* the stack's end: runs warn below it */
     return bi_objv(O_STRATA, s);
 }
 

@@ -206,9 +206,9 @@ void drl_repl_runs(drl_script *s, drl_out_fn out, void *ctx)
         char line[300];
         drl_window all = {0, -INFINITY, INFINITY};
         snprintf(line, sizeof line,
-                 "%.*s: %.3f ft at %.2f s, %d mode switches, peak prot %.0f "
+                 "%.*s: %.3f ft at %.2f s, %d mode switch%s, peak prot %.0f "
                  "psi, peak rn %.3f in/rev", r->nlen, r->name, r->depth_end,
-                 r->t_end, r->switches, drl_q_max(&r->rec, 7, all),
+                 r->t_end, r->switches, r->switches == 1 ? "" : "es", drl_q_max(&r->rec, 7, all),
                  drl_q_max(&r->rec, 8, all));
         out(ctx, line);
         n++;

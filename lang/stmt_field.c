@@ -940,9 +940,10 @@ static runres *field_run(interp *in, const node *at, const char *name,
     in->runs_done++;
     if (fx.echo) {
         drl_window all = {0, -INFINITY, INFINITY};
-        ev_say(in, "run %s: field run on %s: %.3f ft at %.2f s, %d mode switches, "
+        ev_say(in, "run %s: field run on %s: %.3f ft at %.2f s, %d mode switch%s, "
                "peak feed command %.0f psi, %d interlock trip%s, %d reconnect%s; "
                "%s%s", name, where, res.depth_end, res.t_end, res.switches,
+               res.switches == 1 ? "" : "es",
                rr->rec.n ? drl_q_max(&rr->rec, 2, all) : 0.0, res.trips,
                res.trips == 1 ? "" : "s", res.reconnects, res.reconnects == 1 ? "" : "s",
                res.why, jit);

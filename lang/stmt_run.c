@@ -8,20 +8,30 @@
 
 #include "libs.h"
 
-/* the run log's sink: append, doubling the buffer; rows allocated here
- * in the language layer, never by the core's step loop */
+/* the run log's sink: the core appends the row (and its envelope) to the
+ * record; here the script's row budget, Ctrl-C and progress are seen */
 typedef struct {
     interp *in;
     runres *rr;
     int over;
-    int nomem;
     int interrupted;
+    /* progress: every WORK_STEPS plant steps or so, when asked for */
+    long since, every;
+    drl_work w;
+    double d0;
 } logctx;
+
+#define WORK_STEPS 4096
+
+static void work_at(logctx *c, const drl_row *row)
+{
+    c->w.done = c->w.unit[0] == 'f' ? row->depth - c->d0 : row->t;
+    c->in->o->work(c->in->o->work_ctx, &c->w);
+}
 
 static int log_row(void *ctx, const drl_row *row)
 {
     logctx *c = ctx;
-    drl_rec *r = &c->rr->rec;
     if (c->in->o->interrupt && *c->in->o->interrupt) {
         c->interrupted = 1;
         return 1;
@@ -30,18 +40,11 @@ static int log_row(void *ctx, const drl_row *row)
         c->over = 1;
         return 1;
     }
-    if (r->n == r->cap) {
-        size_t cap = r->cap ? 2 * r->cap : 4096;
-        drl_row *nr = realloc(r->rows, cap * sizeof *nr);
-        if (!nr) {
-            c->nomem = 1;
-            return 1;
-        }
-        r->rows = nr;
-        r->cap = cap;
-    }
     c->in->rows_total++;
-    r->rows[r->n++] = *row;
+    if (c->in->o->work && ++c->since >= c->every) {
+        c->since = 0;
+        work_at(c, row);
+    }
     return 0;
 }
 
@@ -163,6 +166,24 @@ void run_cfg(interp *in, const node *at, const value *rec,
     cfg->decim = (int)lround(r);
 }
 
+/* The model goes on in the last rock below a stack's declared bottom
+ * (layers of a thickness); say so once, where the bit crossed it */
+static void below_bottom(interp *in, const runres *rr)
+{
+    const drl_strata *st = rr->strata;
+    /* a run that stops on a depth at or above the bottom passes it by a
+     * plant step's travel at most: that is no drilling below */
+    if (!st || !(st->bottom > 0) || !rr->rec.n ||
+        !(rr->depth_end > st->bottom) ||
+        (rr->depth_stop > 0 && rr->depth_stop <= st->bottom))
+        return;
+    int last = st->n - 1;
+    ev_say(in, "warning: run %.*s: drilled below the last layer (%s, %g ft "
+           "to %g ft), on to %.3f ft; the rock below %g ft is taken to be "
+           "the same", rr->nlen, rr->name, st->rock[last].name,
+           st->top[last], st->bottom, rr->depth_end, st->bottom);
+}
+
 /* builds the core objects of a run record and simulates it (not in check
  * mode); 'until' is analysed, not evaluated: depth >= D, time >= T */
 static runres *simulate(interp *in, const node *at, const char *name,
@@ -245,6 +266,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
         ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
     run_cfg(in, at, rec, until, ev, ctx, &cfg, "run");
     rr->dt_log = cfg.decim * cfg.dt;
+    rr->depth_stop = cfg.depth_stop;
     rr->strata = st;
     drl_err e;
     /* the runtime drill, built into the simulator's own copy */
@@ -270,20 +292,32 @@ static runres *simulate(interp *in, const node *at, const char *name,
     /* the log grows with the rows the run really makes (a run that stops
      * early holds no more than it logged), within one budget for the
      * whole script */
-    logctx lc = {in, rr, 0, 0, 0};
-    /* reserve what the time limit could need, up to 4 M rows: pages are
-     * only touched as rows come, and the log grows past that if needed */
-    size_t want = drl_sim_rows_needed(sim);
-    if (drl_rec_init(&rr->rec, want < 4000000 ? want : 4000000, &e)) {
-        in->status = DRL_SCRIPT_INTERNAL;
-        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    logctx lc = {in, rr, 0, 0, 0, 0, {0}, cfg.d0};
+    /* the record grows with the rows the run really makes (a run that
+     * stops early holds no more than it logged) and spills to a
+     * temporary file past DRL_REC_MEM_MAX, within one row budget for the
+     * whole script */
+    drl_rec_init_grow(&rr->rec, 0, NULL);
+    /* progress counts plant steps through the logged rows */
+    lc.every = WORK_STEPS / cfg.decim > 1 ? WORK_STEPS / cfg.decim : 1;
+    lc.w.kind = "run";
+    lc.w.name = name; /* names are terminated where they were declared */
+    if (cfg.depth_stop > 0) {
+        lc.w.unit = "ft";
+        lc.w.total = cfg.depth_stop - cfg.d0;
+    } else {
+        lc.w.unit = "s";
+        lc.w.total = cfg.t_max;
     }
     /* a run that can only end on its time limit logs a known number of
      * rows: refuse it before simulating, not when the budget runs out */
     if (cfg.depth_stop <= 0 &&
         drl_sim_rows_needed(sim) > EV_MAXROWS - in->rows_total)
         lc.over = 1;
-    drl_status stt = lc.over ? DRL_OK : drl_sim_run(sim, NULL, log_row, &lc, &e);
+    drl_status stt = lc.over ? DRL_OK
+                             : drl_sim_run(sim, &rr->rec, log_row, &lc, &e);
+    drl_err e2;
+    drl_status fst = drl_rec_finish(&rr->rec, &e2);
     if (lc.over)
         ev_error(in, at, "run %.*s: the script's logs would pass %d million "
                  "rows (one every %g s); raise 'log' or lower 'limit'", nlen,
@@ -292,12 +326,18 @@ static runres *simulate(interp *in, const node *at, const char *name,
         *in->o->interrupt = 0;
         in->status = DRL_SCRIPT_STOPPED;
         ev_error(in, at, "run %.*s: interrupted at t = %.2f s", nlen, name,
-                 rr->rec.n ? rr->rec.rows[rr->rec.n - 1].t : 0.0);
+                 fst == DRL_OK && rr->rec.n ? rr->rec.rows[rr->rec.n - 1].t
+                                            : sim->t);
     }
-    if (lc.nomem) {
-        in->status = DRL_SCRIPT_INTERNAL;
-        ev_error(in, at, "run %.*s: out of memory for its log", nlen, name);
+    if (fst) {
+        in->status = DRL_SCRIPT_IO;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e2.msg);
     }
+    if (stt == DRL_ENOMEM || stt == DRL_EIO) {
+        in->status = stt == DRL_EIO ? DRL_SCRIPT_IO : DRL_SCRIPT_INTERNAL;
+        ev_error(in, at, "run %.*s: %s", nlen, name, e.msg);
+    }
+    if (in->o->work && rr->rec.n) work_at(&lc, &rr->rec.rows[rr->rec.n - 1]);
     rr->simulated = 1;
     rr->switches = pctl ? pctl->sup.switches : 0;
     if (rr->rec.n) {
@@ -338,6 +378,7 @@ static value s_run(interp *in, const stmt_args *a)
     if (!in->dry && v.run->simulated) {
         in->runs_done++;
         ev_run_summary(in, v.run);
+        below_bottom(in, v.run);
     }
     return v;
 }

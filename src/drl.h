@@ -222,11 +222,14 @@ void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o);
 #define DRL_STRATA_MAX 64
 /* Layer i spans [top[i], top[i+1]); the last extends downward.  Above the
  * first top the first layer applies.  A stratdata-style sentinel row
- * (depth 999) is simply a last layer. */
+ * (depth 999) is simply a last layer.  bottom, when above 0, is where the
+ * declared stack ends (layers of a thickness): the simulator goes on in
+ * the last rock below it, and the caller may warn. */
 typedef struct {
     int n;
     double top[DRL_STRATA_MAX];
     drl_rock rock[DRL_STRATA_MAX];
+    double bottom; /* 0: none (drl_strata_clear) */
 } drl_strata;
 
 void drl_strata_clear(drl_strata *s);
@@ -414,12 +417,62 @@ static inline double drl_row_col(const drl_row *r, size_t off)
 }
 int drl_col_index(const char *name); /* -1 when unknown */
 
+/* Each logged row covers the plant steps since the row before it; its
+ * envelope holds, per signal from feed_cmd on, the least and greatest
+ * value over those steps (as an oscilloscope decimates), so peaks and
+ * troughs do not depend on the logging interval.  float: 7 digits, far
+ * beyond the model's, rounded outward (lo down, hi up) so that an
+ * envelope never hides an extreme; 72 bytes a row instead of 144. */
+#define DRL_ENV_COL0 2 /* t and depth only grow: their rows are their extremes */
+#define DRL_NENV (DRL_NCOLS - DRL_ENV_COL0)
+typedef struct {
+    float lo[DRL_NENV], hi[DRL_NENV];
+} drl_env;
+
+/* A run's record: its logged rows, their envelopes, and the whole run's
+ * extremes at the full rate.
+ *
+ * Fixed (drl_rec_init): cap rows in memory, no envelopes; a full record
+ * stops the run with DRL_ENOMEM.  Growing (drl_rec_init_grow): rows and
+ * envelopes grow in chunks (outside the step: at most log2 of the run's
+ * rows reallocations) up to mem_max bytes; past that the whole record
+ * moves to two unlinked temporary files in tmpdir and only a chunk stays
+ * in memory, so a 10 h run at 10 ms (3.6 M rows, 576 MB) keeps a few MB
+ * resident.  drl_rec_finish then maps the files read-only: rows and env
+ * point at all n rows again, whichever way they were kept, and the pages
+ * are the kernel's clean page cache, not the process's memory. */
 typedef struct {
     size_t n, cap;
     drl_row *rows;
+    drl_env *env;                     /* NULL: none (a row is its own) */
+    double lo[DRL_NCOLS], hi[DRL_NCOLS]; /* every plant step of the run */
+    int has_ext;                      /* lo/hi hold the run's extremes */
+    /* growing records */
+    size_t mem_max;                   /* bytes in memory; 0: fixed */
+    const char *tmpdir;               /* NULL: $TMPDIR, else /tmp */
+    FILE *frows, *fenv;               /* the spill files, once spilled */
+    size_t nfile;                     /* rows written to them */
+    size_t maplen_rows, maplen_env;   /* mapped by drl_rec_finish */
 } drl_rec;
 
+/* the memory a growing record keeps before it spills, by default */
+#define DRL_REC_MEM_MAX (32u << 20)
+
 drl_status drl_rec_init(drl_rec *r, size_t cap, drl_err *err);
+/* an empty growing record (allocates nothing yet); mem_max 0: default */
+void drl_rec_init_grow(drl_rec *r, size_t mem_max, const char *tmpdir);
+/* append a row with the extremes since the previous row (lo, hi: DRL_NENV
+ * values each, or NULL: the row's own); DRL_ENOMEM when a fixed record is
+ * full or memory runs out, DRL_EIO when a spill file cannot be written */
+drl_status drl_rec_push(drl_rec *r, const drl_row *row, const double *lo,
+                        const double *hi, drl_err *err);
+/* after the run: every row readable through rows (and env); DRL_EIO when
+ * the spill files cannot be flushed or mapped */
+drl_status drl_rec_finish(drl_rec *r, drl_err *err);
+int drl_rec_spilled(const drl_rec *r);
+/* rows [i0, i1) of a finished record are not needed for now: a mapped
+ * record gives their pages back (they are read again on demand) */
+void drl_rec_release(const drl_rec *r, size_t i0, size_t i1);
 void drl_rec_free(drl_rec *r);
 
 /* A row sink, called for each recorded row (CSV streaming, progress...).
@@ -455,6 +508,9 @@ typedef struct {
     drl_plantcache pc;
     int mode;
     drl_stop stopped_by;
+    /* extremes since the last logged row, at the plant rate (with a
+     * record) */
+    double env_lo[DRL_NENV], env_hi[DRL_NENV];
 } drl_sim;
 
 void drl_simcfg_default(drl_simcfg *c);
@@ -466,8 +522,10 @@ drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
 void drl_sim_reset(drl_sim *sim);
 /* rows the recorder needs for the whole run */
 size_t drl_sim_rows_needed(const drl_sim *sim);
-/* Runs to a stop condition.  rec and sink may be NULL.  A full recorder
- * stops the run with DRL_ENOMEM (size it with drl_sim_rows_needed). */
+/* Runs to a stop condition.  rec and sink may be NULL.  A full fixed
+ * recorder stops the run with DRL_ENOMEM (size it with
+ * drl_sim_rows_needed); a growing one is left for drl_rec_finish.  With a
+ * record, every plant step goes into the envelopes and the extremes. */
 drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
                        void *ctx, drl_err *err);
 
@@ -483,7 +541,13 @@ int drl_csv_sink(void *file, const drl_row *row); /* a drl_sink_fn */
 
 /* ------------------------------------------------- signal queries */
 
-/* over rows whose x (time or depth column) lies in [x0, x1] */
+/* over rows whose x (time or depth column) lies in [x0, x1].
+ * max and min take each row's envelope: exact at the plant rate over
+ * (t of the row before the first in the window, t of the last in it],
+ * that is, to within one logging interval at the window's start; a window
+ * holding every row gives the run's own extremes (rec lo/hi).  mean is
+ * the sample mean of the logged rows, time_above counts each logged row
+ * for the interval to the next, first_cross looks at logged rows. */
 typedef struct {
     int xcol;
     double x0, x1;

@@ -136,7 +136,11 @@ void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o)
     o->rn = a[8] * exp(a[9] * lw + a[10] * ln);
 }
 
-void drl_strata_clear(drl_strata *s) { s->n = 0; }
+void drl_strata_clear(drl_strata *s)
+{
+    s->n = 0;
+    s->bottom = 0;
+}
 
 drl_status drl_strata_add(drl_strata *s, double top, const drl_rock *r,
                           drl_err *err)

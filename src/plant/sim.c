@@ -16,30 +16,6 @@ void drl_simcfg_default(drl_simcfg *c)
     c->rpm_set = 0.0;
 }
 
-drl_status drl_rec_init(drl_rec *r, size_t cap, drl_err *err)
-{
-    r->n = 0;
-    r->cap = 0;
-    r->rows = NULL;
-    if (cap == 0) return DRL_OK;
-    if (cap > SIZE_MAX / sizeof *r->rows)
-        return drl_err_set(err, DRL_ENOMEM,
-                           "recorder: %zu rows do not fit in memory", cap);
-    r->rows = malloc(cap * sizeof *r->rows);
-    if (!r->rows)
-        return drl_err_set(err, DRL_ENOMEM,
-                           "recorder: cannot allocate %zu rows", cap);
-    r->cap = cap;
-    return DRL_OK;
-}
-
-void drl_rec_free(drl_rec *r)
-{
-    free(r->rows);
-    r->rows = NULL;
-    r->n = r->cap = 0;
-}
-
 drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
                         const drl_drill *drill, const drl_strata *strata,
                         drl_ctl *ctl, const drl_sched *feed_sched,
@@ -145,17 +121,37 @@ static void fill_row(const drl_sim *sim, drl_row *r)
     r->mse = drl_mse(&sim->drill.cfg, s->feed, s->rpm, s->prot, s->rop);
 }
 
+static void env_clear(drl_sim *sim)
+{
+    for (int j = 0; j < DRL_NENV; j++) {
+        sim->env_lo[j] = INFINITY;
+        sim->env_hi[j] = -INFINITY;
+    }
+}
+
+/* this plant step into the envelope of the next logged row: a few
+ * compares, and MSE, which logged rows alone computed before */
+static void env_step(drl_sim *sim)
+{
+    const drl_plantsig *s = &sim->s;
+    const double v[DRL_NENV] = {
+        s->feed_cmd, s->feed, s->rpm_cmd, s->rpm, s->rop, s->prot, s->rn,
+        sim->mode, drl_mse(&sim->drill.cfg, s->feed, s->rpm, s->prot, s->rop)};
+    for (int j = 0; j < DRL_NENV; j++) {
+        if (v[j] < sim->env_lo[j]) sim->env_lo[j] = v[j];
+        if (v[j] > sim->env_hi[j]) sim->env_hi[j] = v[j];
+    }
+}
+
 static drl_status emit(drl_sim *sim, drl_rec *rec, drl_sink_fn sink, void *ctx,
                        drl_err *err)
 {
     drl_row row;
     fill_row(sim, &row);
     if (rec) {
-        if (rec->n >= rec->cap)
-            return drl_err_set(err, DRL_ENOMEM,
-                               "run: recorder full at t = %.4f s (%zu rows)",
-                               sim->t, rec->cap);
-        rec->rows[rec->n++] = row;
+        drl_status st = drl_rec_push(rec, &row, sim->env_lo, sim->env_hi, err);
+        if (st) return st;
+        env_clear(sim);
     }
     if (sink && sink(ctx, &row))
         return drl_err_set(err, DRL_EIO,
@@ -190,6 +186,7 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
     const long kmax = (long)ceil(c->t_max / c->dt - 1e-9);
     int fh = 0, rh = 0, cphase = 0, decim = 0;
     drl_status st;
+    env_clear(sim);
     for (;;) {
         sim->t = (double)sim->k * c->dt;
         /* inputs */
@@ -220,6 +217,7 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
               isfinite(s->prot) && isfinite(s->rop) && isfinite(s->rn) &&
               isfinite(s->depth)))
             return diverged(sim, err);
+        if (rec) env_step(sim);
         int stop_depth = c->depth_stop > 0 && s->depth >= c->depth_stop;
         int stop_time = sim->k >= kmax;
         if (decim == 0 || stop_depth || stop_time) {

@@ -262,7 +262,7 @@ drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
     }
     drl_scenario *sc = malloc(sizeof *sc);
     if (!sc) return drl_err_set(err, DRL_ENOMEM, "scorecard: out of memory");
-    drl_rec rec[4] = {{0, 0, NULL}, {0, 0, NULL}, {0, 0, NULL}, {0, 0, NULL}};
+    drl_rec rec[4] = {{0}, {0}, {0}, {0}};
     drl_status st = DRL_OK;
     for (int s = 0; s < 4 && !st; s++) {
         st = drl_scenario_init(sc, (drl_section)s, rc, err);
@@ -289,7 +289,7 @@ drl_status drl_scorecard74(const drl_recon *rc, const drl_pivcfg *rn,
     drl_claim all[DRL_NCLAIMS];
     drl_scenario *sc = malloc(sizeof *sc);
     if (!sc) return drl_err_set(err, DRL_ENOMEM, "scorecard: out of memory");
-    drl_rec r73 = {0, 0, NULL}, r74 = {0, 0, NULL};
+    drl_rec r73 = {0}, r74 = {0};
     drl_status st = drl_scenario_init(sc, DRL_SEC73, rc, err);
     if (!st) st = drl_scenario_run(sc, &r73, NULL, NULL, err);
     if (!st) st = drl_scenario_init(sc, DRL_SEC74, rc, err);

@@ -472,5 +472,6 @@ drl_status drl_strata_random(drl_strata *s, const drl_rock *rocks,
         prev = k;
         top += tmin + (tmax - tmin) * drl_uniform(state);
     }
+    s->bottom = top;
     return DRL_OK;
 }
