@@ -136,6 +136,105 @@ typedef struct {
 
 static const char *claim_word(int pass) { return pass ? "pass" : "FAIL"; }
 
+/* "lower" or "upper" when the tuned value ends on (within 0.1 % of the
+ * range, on the search's own scale) a bound: the optimum may lie outside */
+static const char *at_bound(const varinfo *v)
+{
+    double lo = v->log ? log(v->lo) : v->lo, hi = v->log ? log(v->hi) : v->hi;
+    double x = v->log ? log(v->tuned) : v->tuned, tol = 1e-3 * (hi - lo);
+    if (!isfinite(x)) return NULL;
+    if (x <= lo + tol) return "lower";
+    if (x >= hi - tol) return "upper";
+    return NULL;
+}
+
+/* ------------------------------------------- scenarios and violations */
+
+/* the values a scenario set is built from, to name its scenarios */
+typedef struct {
+    const char *set;           /* "training", "held_out" */
+    const value *drills, *strata, *rpms;
+    int nd, ns, nr;
+    const node *drill_at, *strata_at, *rpm_at;
+} scset;
+
+/* one value of a list field: its name where it was written by name, else
+ * list[i] of a named list, else the value itself (130 rpm), else kind #i */
+static void item_name(const value *items, int n, int i, const node *field_at,
+                      const char *kind, char *buf, size_t len)
+{
+    const value *v = &items[i];
+    if (v->at && v->at->k == N_NAME)
+        snprintf(buf, len, "%.*s", v->at->u.str.len, v->at->u.str.s);
+    else if (n > 1 && field_at && field_at->k == N_NAME)
+        snprintf(buf, len, "%.*s[%d]", field_at->u.str.len, field_at->u.str.s, i);
+    else if (n == 1 && field_at && field_at->k == N_NAME)
+        snprintf(buf, len, "%.*s", field_at->u.str.len, field_at->u.str.s);
+    else if (v->k == V_NUM)
+        ev_show(v, buf, len);
+    else
+        snprintf(buf, len, "%s %d", kind, i + 1);
+}
+
+/* "held_out 3 (ph120a, held[2], 130 rpm)": scenario k of the set, counted
+ * from 1, with the drill, strata and rpm it runs (add_scenarios' order) */
+static void sc_name(const scset *c, int k, char *buf, size_t len)
+{
+    int d = k / (c->ns * c->nr), s = k / c->nr % c->ns, r = k % c->nr;
+    char dn[64], sn[64], rn[64];
+    item_name(c->drills, c->nd, d, c->drill_at, "drill", dn, sizeof dn);
+    item_name(c->strata, c->ns, s, c->strata_at, "strata", sn, sizeof sn);
+    item_name(c->rpms, c->nr, r, c->rpm_at, "rpm", rn, sizeof rn);
+    snprintf(buf, len, "%s %d (%s, %s, %s)", c->set, k + 1, dn, sn, rn);
+}
+
+static const char *const lim_unit[DRL_NLIMS] = {"psi", "in/rev", "psi"};
+
+/* every limit the tuned controller breaks, scenario by scenario: in the
+ * text (the first few per limit and set) and in the JSON (all) */
+static void violations(interp *in, sbuf *js, const drl_costcfg *cc,
+                       const scset *sets, const drl_costval *const *per,
+                       const int *nsc, int nsets)
+{
+    enum { SHOWN = 8 };
+    int first = 1;
+    if (js) sb_add(js, "[");
+    for (int l = 0; l < DRL_NLIMS; l++) {
+        if (!(cc->limit[l] > 0)) continue;
+        for (int k = 0; k < nsets; k++) {
+            int n = 0;
+            for (int i = 0; i < nsc[k]; i++) {
+                double peak = per[k][i].peak[l];
+                if (!(peak > cc->limit[l])) continue;
+                char nm[240];
+                sc_name(&sets[k], i, nm, sizeof nm);
+                if (!js && n < SHOWN)
+                    ev_say(in, "  limit %s <= %g %s violated in scenario %s: "
+                           "%.4g %s (by %.3g %s)", drl_limit_name(l),
+                           cc->limit[l], lim_unit[l], nm, peak, lim_unit[l],
+                           peak - cc->limit[l], lim_unit[l]);
+                n++;
+                if (!js) continue;
+                sb_add(js, "%s{\"set\": \"%s\", \"scenario\": ",
+                       first ? "" : ",\n   ", sets[k].set);
+                first = 0;
+                js_str(js, nm);
+                sb_add(js, ", \"index\": %d, \"signal\": \"%s\", \"limit\": ",
+                       i + 1, drl_limit_name(l));
+                js_num(js, cc->limit[l]);
+                js_field(js, "value", peak);
+                js_field(js, "by", peak - cc->limit[l]);
+                sb_add(js, ", \"unit\": \"%s\"}", lim_unit[l]);
+            }
+            if (!js && n > SHOWN)
+                ev_say(in, "  limit %s: and %d more %s scenarios violate it "
+                       "(the JSON report lists them all)", drl_limit_name(l),
+                       n - SHOWN, sets[k].set);
+        }
+    }
+    if (js) sb_add(js, "]");
+}
+
 static double pct(double before, double after)
 {
     return before != 0 ? 100.0 * (after - before) / fabs(before) : 0;
@@ -198,6 +297,7 @@ typedef struct {
                        to free */
     sbuf js, snip;
     progctx pc;
+    drl_costval *per_t, *per_h; /* the tuned controller, scenario by scenario */
 } owned;
 
 static void release(owned *o)
@@ -207,6 +307,8 @@ static void release(owned *o)
     free(o->t);
     free(o->ho);
     free(o->pc.pt);
+    free(o->per_t);
+    free(o->per_h);
     free(o->js.b);
     free(o->snip.b);
     memset(o, 0, sizeof *o);
@@ -274,13 +376,17 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     const drl_ctlspec *start = ev_want_obj(in, ev_at(v, st), v, O_CTL,
                                            "tune: 'controller'");
     const node *ctl_at = ev_at(v, st);
-    char from_name[160];
+    /* the name as it is (the JSON's), and as the text quotes it */
+    char from_raw[160], from_name[164];
     if (ctl_at->k == N_NAME)
-        snprintf(from_name, sizeof from_name, "'%.*s'", ctl_at->u.str.len,
+        snprintf(from_raw, sizeof from_raw, "%.*s",
+                 ctl_at->u.str.len < 150 ? ctl_at->u.str.len : 150,
                  ctl_at->u.str.s);
     else
-        snprintf(from_name, sizeof from_name, "the controller at %s:%d",
+        snprintf(from_raw, sizeof from_raw, "the controller at %s:%d",
                  ctl_at->f->name, ctl_at->line);
+    snprintf(from_name, sizeof from_name, ctl_at->k == N_NAME ? "'%s'" : "%s",
+             from_raw);
 
     /* the cost */
     drl_costcfg cc;
@@ -441,14 +547,17 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
 
     const drl_ctlspec *ref = NULL;
     const node *ref_at = st;
-    char ref_name[120] = "controller";
+    /* as from_raw and from_name */
+    char ref_raw[120] = "controller", ref_name[124] = "controller";
     if ((v = ev_field(rec, "reference"))) {
         ref = ev_want_obj(in, ev_at(v, st), v, O_CTL, "tune: 'reference'");
         ref_at = ev_at(v, st);
-        if (ref_at->k == N_NAME)
-            snprintf(ref_name, sizeof ref_name, "'%.*s'",
+        if (ref_at->k == N_NAME) {
+            snprintf(ref_raw, sizeof ref_raw, "%.*s",
                      ref_at->u.str.len < 100 ? ref_at->u.str.len : 100,
                      ref_at->u.str.s);
+            snprintf(ref_name, sizeof ref_name, "'%s'", ref_raw);
+        }
         if (fabs(ref->rn.ts - start->rn.ts) > 1e-12)
             ev_error(in, ref_at, "tune: the reference runs at another "
                      "controller period (%g s) than the start (%g s)",
@@ -613,9 +722,20 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         if (in->o->interrupt) *in->o->interrupt = 0;
         if (ref && (stt = drl_tuner_eval(o.t, ref, &rf, NULL, &e)))
             fail(in, &o, ref_at, stt, &e);
+        /* the tuned controller once more, scenario by scenario: which
+         * limits it breaks where */
+        o.per_t = calloc((size_t)o.t->nsc, sizeof *o.per_t);
+        if (o.ho) o.per_h = calloc((size_t)o.ho->nsc, sizeof *o.per_h);
+        if (!o.per_t || (o.ho && !o.per_h)) {
+            drl_err_set(&e, DRL_ENOMEM, "out of memory");
+            fail(in, &o, st, DRL_ENOMEM, &e);
+        }
+        drl_costval again;
+        if ((stt = drl_tuner_eval(o.t, best, &again, o.per_t, &e)))
+            fail(in, &o, st, stt, &e);
         if (o.ho) {
             if ((stt = drl_tuner_eval(o.ho, start, &hb, NULL, &e)) ||
-                (stt = drl_tuner_eval(o.ho, best, &ha, NULL, &e)) ||
+                (stt = drl_tuner_eval(o.ho, best, &ha, o.per_h, &e)) ||
                 (ref && (stt = drl_tuner_eval(o.ho, ref, &rh, NULL, &e))))
                 fail(in, &o, held_at, stt, &e);
         }
@@ -624,6 +744,11 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         in->tunes_done++;
     }
     int nsc = o.t->nsc, nho = o.ho ? o.ho->nsc : 0;
+    const scset sets[2] = {
+        {"training", drills, strata, rpms, nd, ns, nr, drill_at, strata_at, rpm_at},
+        {"held_out", drills, held, rpms, nd, nh, nr, drill_at, held_at, rpm_at}};
+    const drl_costval *per[2] = {o.per_t, o.per_h};
+    const int nper[2] = {nsc, nho};
 
     /* the report */
     drl_claim c0[DRL_NCLAIMS74], c1[DRL_NCLAIMS74], c2[DRL_NCLAIMS74];
@@ -678,6 +803,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                                                         : "penalty",
                 res.after.viol[l] > 0 ? "  VIOLATED" : "");
         }
+        violations(in, NULL, &cc, sets, per, nper, 2);
         for (int i = 0; i < o.t->nvar; i++) {
             if (ref)
                 snprintf(rh_col, sizeof rh_col, " %12.6g",
@@ -687,6 +813,14 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                 *vi[i].unit ? " " : "", vi[i].unit,
                 vi[i].log ? ", log" : "",
                 vi[i].clamped ? "  (start outside: began at the bound)" : "");
+        }
+        for (int i = 0; i < o.t->nvar; i++) {
+            const char *b = at_bound(&vi[i]);
+            if (!b) continue;
+            const char *u = vi[i].unit, *sp = *u ? " " : "";
+            ev_say(in, "  %s = %.6g%s%s (at its %s bound %g%s%s: widen the "
+                   "range?)", vi[i].name, vi[i].tuned, sp, u, b,
+                   *b == 'u' ? vi[i].hi : vi[i].lo, sp, u);
         }
         if (o.ho) {
             if (ref) snprintf(rh_col, sizeof rh_col, " %12.6g", rh.total);
@@ -728,6 +862,27 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         }
         ev_say(in, "tune %s: wrote %s", name, path);
     }
+    /* the convergence, for plots: [[evaluation, best cost], ...] */
+    value conv = ev_nil();
+    conv.k = V_LIST;
+    conv.items = ar_alloc(&in->a, (size_t)(o.pc.n + 1) * sizeof(value));
+    if (!conv.items) {
+        release(&o);
+        ev_oom(in, st);
+    }
+    for (int i = 0; i < o.pc.n; i++) {
+        value pr = ev_nil();
+        pr.k = V_LIST;
+        pr.items = ar_alloc(&in->a, 2 * sizeof(value));
+        if (!pr.items) {
+            release(&o);
+            ev_oom(in, st);
+        }
+        pr.items[0] = ev_num(o.pc.pt[i][0], DIM_NONE);
+        pr.items[1] = ev_num(o.pc.pt[i][1], DIM_NONE);
+        pr.n = 2;
+        conv.items[conv.n++] = pr;
+    }
     /* JSON */
     if (!in->dry && in->o->json_path &&
         (!in->o->json_kind || !strcmp(in->o->json_kind, "tune"))) {
@@ -737,7 +892,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         sb_add(s, ", \"file\": ");
         js_str(s, st->f->name);
         sb_add(s, ", \"line\": %d, \"from\": ", st->line);
-        js_str(s, from_name);
+        js_str(s, from_raw);
         sb_add(s, ",\n \"algorithm\": ");
         js_str(s, oc.algorithm);
         sb_add(s, ", \"global\": ");
@@ -754,14 +909,21 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                cc.worst ? "worst" : "mean",
                cc.nlopt_constraints ? "nlopt" : "penalty");
         for (int i = 0; i < o.t->nvar; i++) {
-            sb_add(s, "%s\"%s\": {\"unit\": \"%s\", \"start\": ", i ? ", " : "",
-                   vi[i].name, vi[i].unit);
+            sb_add(s, "%s", i ? ", " : "");
+            js_str(s, vi[i].name);
+            sb_add(s, ": {\"unit\": ");
+            js_str(s, vi[i].unit);
+            sb_add(s, ", \"start\": ");
             js_num(s, vi[i].start);
             js_field(s, "tuned", vi[i].tuned);
             js_field(s, "lo", vi[i].lo);
             js_field(s, "hi", vi[i].hi);
-            sb_add(s, ", \"log\": %s, \"start_outside\": %s}",
+            const char *b = at_bound(&vi[i]);
+            sb_add(s, ", \"log\": %s, \"start_outside\": %s, \"at_bound\": ",
                    vi[i].log ? "true" : "false", vi[i].clamped ? "true" : "false");
+            if (b) js_str(s, b);
+            else sb_add(s, "null");
+            sb_add(s, "}");
         }
         sb_add(s, "},\n \"cost\": {\"before\": ");
         js_cost(s, &res.before, &cc);
@@ -771,7 +933,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         sb_add(s, "},\n \"reference\": ");
         if (ref) {
             sb_add(s, "{\"name\": ");
-            js_str(s, ref_name);
+            js_str(s, ref_raw);
             sb_add(s, ", \"cost\": ");
             js_cost(s, &rf, &cc);
             js_field(s, "tuned_change_percent", pct(rf.total, res.after.total));
@@ -791,10 +953,13 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             sb_add(s, ", \"unit\": \"%s\", \"peak_before\": ", lu[l]);
             js_num(s, res.before.peak[l]);
             js_field(s, "peak_after", res.after.peak[l]);
+            js_field(s, "peak_held_out", o.ho ? ha.peak[l] : NAN);
             sb_add(s, ", \"met\": %s}", isnan(res.after.viol[l]) ? "null"
                                        : res.after.viol[l] > 0 ? "false" : "true");
         }
-        sb_add(s, "},\n \"held_out\": ");
+        sb_add(s, "},\n \"violations\": ");
+        violations(in, s, &cc, sets, per, nper, 2);
+        sb_add(s, ",\n \"held_out\": ");
         if (o.ho) {
             sb_add(s, "{\"scenarios\": %d, \"before\": ", nho);
             js_cost(s, &hb, &cc);
@@ -852,21 +1017,6 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     if (res.after.total > res.before.total)
         ev_say(in, "tune %s: the result costs more than the start, which lies "
             "outside the bounds", name);
-    /* the convergence, for plots: [[evaluation, best cost], ...] */
-    value conv = ev_nil();
-    conv.k = V_LIST;
-    conv.items = ar_alloc(&in->a, (size_t)(o.pc.n + 1) * sizeof(value));
-    if (!conv.items) ev_oom(in, st);
-    for (int i = 0; i < o.pc.n; i++) {
-        value pr = ev_nil();
-        pr.k = V_LIST;
-        pr.items = ar_alloc(&in->a, 2 * sizeof(value));
-        if (!pr.items) ev_oom(in, st);
-        pr.items[0] = ev_num(o.pc.pt[i][0], DIM_NONE);
-        pr.items[1] = ev_num(o.pc.pt[i][1], DIM_NONE);
-        pr.n = 2;
-        conv.items[conv.n++] = pr;
-    }
     release(&o);
     /* a Ctrl-C during the figures after the search is spent too */
     if (!in->dry && in->o->interrupt) *in->o->interrupt = 0;

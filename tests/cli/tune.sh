@@ -30,7 +30,8 @@ b, a = t["cost"]["before"], t["cost"]["after"]
 assert a["total"] < b["total"] and abs(a["iae"] - a["total"]) < 1e-12, (a, b)
 for k in ("iae", "ise", "itae", "rn_peak", "prot_over", "time"):
     assert k in a and k + "_weighted" in a
-assert t["reference"]["name"] == "'tuned'"
+assert t["reference"]["name"] == "tuned", t["reference"]["name"]
+assert t["from"] == "untuned", t["from"]
 assert t["reference"]["cost"]["total"] > 0
 assert [c["id"] for c in t["scorecard"]] == ["S17", "S18", "S19", "S20", "S21", "S22", "E74"]
 assert all(isinstance(c["pass"], bool) for c in t["scorecard"])
@@ -42,6 +43,73 @@ assert all(q[0] > p[0] and q[1] < p[1] for p, q in zip(conv, conv[1:]))
 assert conv[-1][1] == a["total"], (conv[-1], a["total"])
 PYEOF
 then ok; else bad "the JSON report reads back with every field"; fi
+
+# limits broken on held-out scenarios are named, with the scenario and the
+# amount; a parameter that ends on a bound of its range is flagged
+cat >"$T/o/viol.drl" <<'DRL'
+use "thesis"
+let rocks = [bankston_fork, sandy_shale, anvil_rock, lawson_shale, brereton]
+# generated strata: the eighth peaks near 3500 psi whatever the gains
+let held = random_strata(rocks, count = 8, seed = 2)
+tune tv {
+  controller: untuned, reference: tuned
+  # the best rn_kp on bench lies above 4500: the search ends on the bound
+  vary: { rn_kp: logscale(3000 .. 4500), rn_ki: logscale(10 .. 100000) }
+  cost: { iae: 1 }, window: time 2.09 s .. 3600 s
+  limits: { prot: 3300 psi, feed: 3000 psi }
+  drill: ph120a, strata: bench, rpm: [110 rpm, 130 rpm], from: 0.1 ft,
+  until: depth >= 5 ft, held_out: held, evals: 20, seed: 1, scorecard: false
+}
+DRL
+expect_exit tune_with_violations_is_0 0 "$DRL" tune "$T/o/viol.drl" --out "$T/o" \
+    --json "$T/o/viol.json"
+cp "$T/out" "$T/viol.out"
+if "$PY" - "$T/o/viol.json" "$T/viol.out" >"$T/o/check.drl" <<'PYEOF'
+import json, sys
+t = json.load(open(sys.argv[1]))["tunes"][0]
+text = open(sys.argv[2]).read().splitlines()
+v = t["violations"]
+assert v, "no violation reported"
+for x in v:
+    assert x["signal"] == "prot" and x["limit"] == 3300 and x["unit"] == "psi", x
+    assert x["value"] > x["limit"] and abs(x["by"] - (x["value"] - 3300)) < 1e-9, x
+    assert x["set"] == "held_out" and x["scenario"].startswith("held_out %d (" % x["index"])
+    line = ("  limit prot <= 3300 psi violated in scenario %s: %.4g psi (by %.3g psi)"
+            % (x["scenario"], x["value"], x["by"]))
+    assert line in text, (line, text)
+assert t["limits"]["prot"]["peak_held_out"] == max(x["value"] for x in v)
+assert t["limits"]["prot"]["met"] is True  # the training set meets it
+# a script that reruns the first violating scenario with the tuned
+# controller, for the shell to check its peak
+x = v[0]
+drill, strata, rpm = x["scenario"].split("(")[1].rstrip(")").split(", ")
+print('use "thesis"\nuse "./tv.drl"')
+print("let rocks = [bankston_fork, sandy_shale, anvil_rock, lawson_shale, brereton]")
+print("let held = random_strata(rocks, count = 8, seed = 2)")
+print("run r { drill: %s, strata: %s, controller: tv, rpm: %s, from: 0.1 ft, "
+      "until: depth >= 5 ft }" % (drill, strata, rpm))
+print("assert abs(peak(r.prot) - %r psi) < 0.01 psi" % x["value"])
+p = t["params"]
+assert p["rn_kp"]["at_bound"] == "upper" and p["rn_kp"]["tuned"] == p["rn_kp"]["hi"], p
+assert p["rn_ki"]["at_bound"] is None and p["rn_ki"]["lo"] < p["rn_ki"]["tuned"] < p["rn_ki"]["hi"], p
+assert "  rn_kp = %g (at its upper bound %g: widen the range?)" % (
+    p["rn_kp"]["tuned"], p["rn_kp"]["hi"]) in text, text
+assert not any(l.startswith("  rn_ki = ") for l in text), text
+PYEOF
+then ok; else bad "the report names each violation and each parameter on a bound"; fi
+expect_exit violating_scenario_reruns_to_the_reported_peak 0 "$DRL" run "$T/o/check.drl"
+# every string of the JSON report is escaped: a script path with a quote,
+# a backslash and a tab reads back as it is
+q="$T/o/we\"ird\\na	me.drl"
+cp "$T/o/viol.drl" "$q"
+expect_exit tune_odd_file_name_is_0 0 "$DRL" tune "$q" --json "$T/o/q.json"
+if "$PY" - "$T/o/q.json" "$q" <<'PYEOF'
+import json, sys
+t = json.load(open(sys.argv[1]))["tunes"][0]
+assert t["file"] == sys.argv[2], (t["file"], sys.argv[2])
+assert t["reference"]["name"] == "tuned" and t["from"] == "untuned"
+PYEOF
+then ok; else bad "the JSON report escapes the script's path"; fi
 
 # the snippet is ready to use: the same controller runs the same run
 cat >"$T/o/again.drl" <<'DRL'
