@@ -60,6 +60,8 @@ tune tv {
   drill: ph120a, strata: bench, rpm: [110 rpm, 130 rpm], from: 0.1 ft,
   until: depth >= 5 ft, held_out: held, evals: 20, seed: 1, scorecard: false
 }
+# the value's convergence is whole with --json too
+assert len(tv.convergence) >= 2
 DRL
 expect_exit tune_with_violations_is_0 0 "$DRL" tune "$T/o/viol.drl" --out "$T/o" \
     --json "$T/o/viol.json"
