@@ -1193,6 +1193,57 @@ void ev_run_summary(interp *in, const runres *r)
     out(in, line);
 }
 
+/* a summary figure: four significant digits, whole above 10^4 (a long
+ * run's seconds) */
+static void fig(char *buf, size_t n, double x, const char *unit)
+{
+    snprintf(buf, n, fabs(x) >= 1e4 ? "%.0f%s%s" : "%.4g%s%s", x,
+             *unit ? " " : "", unit);
+}
+
+/* The REPL's view of a signal: its rows, min, mean and max in the log's
+ * unit, and where the max is.  From the logged rows, at the log's rate. */
+static void signal_summary(interp *in, const value *v)
+{
+    const runres *r = v->run;
+    int col = v->col;
+    const char *u = drl_col_units[col];
+    char line[320];
+    int k = snprintf(line, sizeof line, "%.*s.%s: ", r->nlen, r->name,
+                     drl_col_names[col]);
+    size_t rest = sizeof line - (size_t)k;
+    size_t n = 0, imax = 0;
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; r->simulated && i < r->rec.n; i++) {
+        double x = drl_row_get(&r->rec.rows[i], col);
+        if (isnan(x)) continue;
+        n++;
+        sum += x;
+        if (x < lo) lo = x;
+        if (x > hi) {
+            hi = x;
+            imax = i;
+        }
+    }
+    if (!r->simulated)
+        snprintf(line + k, rest, "(not simulated)");
+    else if (r->absent & (1u << col))
+        snprintf(line + k, rest, "not in the log %s", r->file ? r->file : "");
+    else if (n == 0)
+        snprintf(line + k, rest, "%zu rows, no values", r->rec.n);
+    else {
+        char a[48], b[48], c[48], d[48], t[48];
+        fig(a, sizeof a, lo, u);
+        fig(b, sizeof b, sum / (double)n, u);
+        fig(c, sizeof c, hi, u);
+        fig(d, sizeof d, r->rec.rows[imax].depth, drl_col_units[1]);
+        fig(t, sizeof t, r->rec.rows[imax].t, drl_col_units[0]);
+        snprintf(line + k, rest, "%zu rows, min %s, mean %s, max %s (at %s, %s)",
+                 n, a, b, c, d, t);
+    }
+    out(in, line);
+}
+
 /* an expression's source on one line, for messages: runs of white space
  * become one space, long text ends in "..." */
 static void src_text(const node *x, char *buf, size_t n)
@@ -1473,6 +1524,8 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         value v = eval(in, e, st->u.st.v);
         if (v.k == V_RUN) {
             ev_run_summary(in, v.run);
+        } else if (v.k == V_SIGNAL) {
+            signal_summary(in, &v);
         } else {
             char one[256];
             ev_show(&v, one, sizeof one);
@@ -1648,6 +1701,37 @@ const char *ev_global_name(interp *in, int i, int *len)
     if (i < 0 || i >= g->n) return NULL;
     *len = g->lens[i];
     return g->names[i];
+}
+
+/* completion after "a.b.": the i-th field of the value a path names
+ * (a run's signals, a record's fields); NULL past the end or when the
+ * path names nothing with fields */
+const char *ev_global_field(interp *in, const char *path, int i, int *len)
+{
+    const char *dot = strchr(path, '.');
+    int l = dot ? (int)(dot - path) : (int)strlen(path);
+    int at = env_find_here(in->global, path, l);
+    if (at < 0 || i < 0) return NULL;
+    const value *v = &in->global->vals[at];
+    while (dot) {
+        const char *p = dot + 1;
+        dot = strchr(p, '.');
+        l = dot ? (int)(dot - p) : (int)strlen(p);
+        const value *f = NULL;
+        for (int k = 0; v->k == V_REC && !v->tkeys && k < v->n && !f; k++)
+            if (v->klens[k] == l && !memcmp(v->keys[k], p, (size_t)l))
+                f = &v->items[k];
+        if (!f) return NULL;
+        v = f;
+    }
+    if (v->k == V_RUN) {
+        if (i >= DRL_NCOLS) return NULL;
+        *len = (int)strlen(drl_col_names[i]);
+        return drl_col_names[i];
+    }
+    if (v->k != V_REC || v->tkeys || i >= v->n) return NULL;
+    *len = v->klens[i];
+    return v->keys[i];
 }
 
 const node *ev_global_def(interp *in, const char *s, int len)

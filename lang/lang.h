@@ -129,6 +129,9 @@ const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
 /* the i-th name defined at top level (builtins included; NULL past the
  * end), for completion */
 const char *drl_repl_name(drl_script *s, int i);
+/* the i-th field of what a dotted path of top-level names holds ("r": a
+ * run's signals; "t.claims": a record's fields); NULL past the end */
+const char *drl_repl_field(drl_script *s, const char *path, int i);
 /* a name's definition as it was written, into buf; 0 when unknown */
 int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n);
 

@@ -76,11 +76,31 @@ static const char *const commands[] = {":help", ":load", ":reload", ":runs",
                                        ":show", ":plot", ":save", ":quit",
                                        NULL};
 
+/* after "a.b.": the fields of what a.b holds, as "a.b.field" */
+static char *complete_field(const char *text, const char *dot, int *i)
+{
+    char path[256];
+    size_t pl = (size_t)(dot - text), len = strlen(dot + 1);
+    if (pl >= sizeof path) return NULL;
+    memcpy(path, text, pl);
+    path[pl] = 0;
+    for (const char *f; completing && (f = drl_repl_field(completing, path, *i)); ) {
+        ++*i;
+        if (strncmp(f, dot + 1, len)) continue;
+        char *m = malloc(pl + strlen(f) + 2);
+        if (m) sprintf(m, "%s.%s", path, f);
+        return m;
+    }
+    return NULL;
+}
+
 static char *complete_name(const char *text, int state)
 {
     static int i, phase;
     size_t len = strlen(text);
     if (!state) i = phase = 0;
+    const char *dot = strrchr(text, '.');
+    if (dot) return complete_field(text, dot, &i);
     if (phase == 0) {
         while (commands[i])
             if (!strncmp(commands[i++], text, len)) return strdup(commands[i - 1]);
@@ -119,8 +139,19 @@ static char *line_read(const char *prompt)
     char *l = readline(prompt);
     /* libedit's readline gives NULL on Ctrl-C as well as on Ctrl-D */
     if (!l && interrupted) return strdup("");
-    if (l && *l) add_history(l);
     return l;
+}
+
+/* a whole input, however many lines it took, is one history entry: the
+ * up arrow brings back the statement, not its last line */
+static void line_remember(const char *input)
+{
+    size_t n = strlen(input);
+    while (n > 0 && input[n - 1] == '\n') n--;
+    if (n == 0) return;
+    char *h = strndup(input, n);
+    if (h) add_history(h);
+    free(h);
 }
 
 static void line_done(const char *hist)
@@ -137,6 +168,8 @@ static void line_init(drl_script *s, int interactive, char *hist, size_t n)
 }
 
 static char *line_read(const char *prompt) { return plain_read(prompt); }
+
+static void line_remember(const char *input) { (void)input; }
 
 static void line_done(const char *hist) { (void)hist; }
 #endif
@@ -169,6 +202,8 @@ static void help(const char *topic)
     }
     printf("Type statements or expressions; an expression prints its value.\n"
            "A line left open (a bracket, a trailing operator) continues.\n"
+           "A run's signal (r.prot) prints its rows, min, mean and max;\n"
+           "TAB completes names, and after 'r.' a run's signals.\n"
            "  :help [builtin]   this, or a builtin's signature and doc\n"
            "  :load FILE        run a file into the session\n"
            "  :reload           run the loaded files again\n"
@@ -374,6 +409,7 @@ int repl_main(const char *file, int interactive, const drl_script_opts *opts)
             continue;
         }
         if (len == 0 && line[0] == ':') {
+            if (interactive) line_remember(line);
             drl_repl_skip_lines(s, 1);
             char *cmd = line + 1, *arg = strpbrk(cmd, " \t");
             if (arg) *arg++ = 0;
@@ -440,6 +476,7 @@ int repl_main(const char *file, int interactive, const drl_script_opts *opts)
         int incomplete = 0;
         drl_script_status st = drl_repl_feed(s, buf, &incomplete, &open);
         if (incomplete) continue;
+        if (interactive) line_remember(buf);
         fflush(stdout);
         show_diags(s);
         if (st == DRL_SCRIPT_OK) push(&inputs, buf);

@@ -226,6 +226,15 @@ const char *drl_repl_name(drl_script *s, int i)
     return c ? c : "";
 }
 
+const char *drl_repl_field(drl_script *s, const char *path, int i)
+{
+    int len;
+    const char *n = ev_global_field(s->exec, path, i, &len);
+    if (!n) return NULL;
+    char *c = ar_strndup(&s->exec->a, n, (size_t)len);
+    return c ? c : "";
+}
+
 int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n)
 {
     const node *d = ev_global_def(s->exec, name, (int)strlen(name));

@@ -72,7 +72,21 @@ grep -q "1:9: error: unexpected character '@'" "$T/err" && grep -qx 5 "$T/out" &
 printf ':load %s/missing.drl\n:reload\n' "$T" | "$DRL" >"$T/out" 2>"$T/err"
 [ $? -eq 66 ] && ok || bad "piped_load_failure_sets_the_exit_status"
 grep -q "nothing loaded yet" "$T/out" && ok || bad "missing_file_is_not_remembered_for_reload"
-
+# a bare signal prints a summary: rows, min, mean, max (and where)
+printf 'use "thesis"\nrun r { drill: d75k, strata: bench, feed: 1000 psi, rpm: 60 rpm, until: time >= 5 s }\nr.prot\nprint peak(r.prot), trough(r.prot), mean(r.prot)\n' | "$DRL" >"$T/out" 2>"$T/err"
+grep -Eq '^r\.prot: [0-9]+ rows, min [0-9.]+ psi, mean [0-9.]+ psi, max [0-9.]+ psi \(at [0-9.]+ ft, [0-9.]+ s\)$' "$T/out" && ok || bad "signal_prints_a_summary"
+# ... whose figures are the queries' own (to the summary's 4 digits)
+"${PY:-python3}" - "$T/out" <<'PYEOF' && ok || bad "signal_summary_agrees_with_peak_trough_mean"
+import re, sys
+out = open(sys.argv[1]).read()
+m = re.search(r"r\.prot: (\d+) rows, min (\S+) psi, mean (\S+) psi, max (\S+) psi", out)
+q = re.search(r"^(\S+) psi (\S+) psi (\S+) psi$", out, re.M)
+lo, mean, hi = map(float, m.group(2, 3, 4))
+peak, trough, avg = map(float, q.groups())
+assert int(m.group(1)) == 501, m.group(1)  # 5 s logged every 10 ms, from 0
+for a, b in ((lo, trough), (mean, avg), (hi, peak)):
+    assert abs(a - b) <= 5e-4 * abs(b) + 1e-9, (a, b)
+PYEOF
 echo "repl (piped): $pass passed, $fail failed"
 pf=$fail
 PY=$(command -v python3 || echo /usr/bin/python3)
@@ -80,6 +94,11 @@ mkdir -p "$T/home"
 EDIT=0
 ldd "$DRL" 2>/dev/null | grep -q libedit && EDIT=1
 if DRL="$DRL" DRL_EDITLINE=$EDIT TMPHOME="$T/home" timeout 120 "$PY" tests/repl/pty_test.py; then
+    :
+else
+    pf=$((pf + 1))
+fi
+if DRL="$DRL" DRL_EDITLINE=$EDIT TMPHOME="$T/home" timeout 180 "$PY" tests/repl/pty_fields.py; then
     :
 else
     pf=$((pf + 1))
