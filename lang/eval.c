@@ -1203,7 +1203,9 @@ static void fig(char *buf, size_t n, double x, const char *unit)
 }
 
 /* The REPL's view of a signal: its rows, min, mean and max in the log's
- * unit, and where the max is.  From the logged rows, at the log's rate. */
+ * unit, and where the max is.  The mean is of the logged rows; min and max
+ * are the run's own, at the plant rate (as peak() and trough() give them),
+ * and the max is placed at the logged row whose interval holds it. */
 static void signal_summary(interp *in, const value *v)
 {
     const runres *r = v->run;
@@ -1221,10 +1223,18 @@ static void signal_summary(interp *in, const value *v)
         n++;
         sum += x;
         if (x < lo) lo = x;
-        if (x > hi) {
-            hi = x;
+        double top = x;
+        if (r->rec.env && col >= DRL_ENV_COL0)
+            top = r->rec.env[i].hi[col - DRL_ENV_COL0];
+        if (top > hi) {
+            hi = top;
             imax = i;
         }
+    }
+    if (n > 0) {
+        drl_window all = {0, -INFINITY, INFINITY};
+        lo = drl_q_min(&r->rec, col, all);
+        hi = drl_q_max(&r->rec, col, all);
     }
     if (!r->simulated)
         snprintf(line + k, rest, "(not simulated)");
