@@ -48,7 +48,8 @@ SCORE_BIN = $(BUILD)/tests/test_scorecard
 DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox
 
 .PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
-        unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers
+        unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers \
+        asan-suites test-bin
 
 all: $(DRL)
 
@@ -149,29 +150,46 @@ $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(B
 $(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $< -lm $(LDFLAGS) -o $@
 
-plctests: $(DRL) $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients
-	DRL=$(DRL) $(BUILD)/tests/test_plc
-	DRL=$(DRL) $(BUILD)/tests/test_drv
-	DRL=$(DRL) $(BUILD)/tests/test_clients
-
+# ---- the suites, each run by tests/suites.sh whatever the others did,
+# which ends with one line for all: a suite is a script (tests/cli/tune.sh
+# is the suite cli/tune) or 'NAME=COMMAND'.  The targets below run theirs
+# the same way; check and asan run them all, after a build (a build that
+# fails stops them: there is nothing to test).
+PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients
+TEST_BIN = $(UNIT_BIN) $(SCORE_BIN) $(PLC_BIN)
+PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
+             'plc/clients=$(BUILD)/tests/test_clients'
 # field runs against a real drl plc process, with faults injected
-fieldtests: $(DRL)
-	DRL=$(DRL) sh tests/field/run.sh
-
+FIELD_SUITES = tests/field/run.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
-plottests: $(DRL)
-	DRL=$(DRL) sh tests/plot/run.sh
+PLOT_SUITES = tests/plot/run.sh
+CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/measure.sh tests/cli/hostile.sh \
+             tests/cli/inputs.sh tests/examples/run.sh tests/docs/run.sh tests/golden/run.sh \
+             tests/repl/run.sh
+SUB_MAKE = $(MAKE) --no-print-directory
+# what ASan checks too: all but the layout, the fuzz replay (its own
+# sanitizer builds) and the second REPL build
+SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
+             $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
+CHECK_SUITES = 'layers=$(SUB_MAKE) layers' tests/suites_selftest.sh $(SAN_SUITES) \
+               'fuzz-replay=$(SUB_MAKE) fuzz-replay' 'repl-noedit=$(SUB_MAKE) repl-noedit'
+# $(call RUN_SUITES,LABEL): the runner, its logs in $(BUILD)/suites/LABEL
+RUN_SUITES = DRL=$(DRL) SUITES_LOGS=$(BUILD)/suites/$(1) sh tests/suites.sh $(1)
 
-clitests: $(DRL) plctests fieldtests plottests
-	DRL=$(DRL) sh tests/cli/run.sh
-	DRL=$(DRL) sh tests/cli/tune.sh
-	DRL=$(DRL) sh tests/cli/measure.sh
-	DRL=$(DRL) sh tests/cli/hostile.sh
-	DRL=$(DRL) sh tests/cli/inputs.sh
-	DRL=$(DRL) sh tests/examples/run.sh
-	DRL=$(DRL) sh tests/docs/run.sh
-	DRL=$(DRL) sh tests/golden/run.sh
-	DRL=$(DRL) sh tests/repl/run.sh
+# what the suites run besides drl, built with it
+test-bin: $(DRL) $(TEST_BIN)
+
+plctests: $(DRL) $(PLC_BIN)
+	@$(call RUN_SUITES,$@) $(PLC_SUITES)
+
+fieldtests: $(DRL)
+	@$(call RUN_SUITES,$@) $(FIELD_SUITES)
+
+plottests: $(DRL)
+	@$(call RUN_SUITES,$@) $(PLOT_SUITES)
+
+clitests: $(DRL) $(PLC_BIN)
+	@$(call RUN_SUITES,$@) $(PLC_SUITES) $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
 
 # the REPL without libedit too: plain line input behind the same layer
 repl-noedit:
@@ -179,15 +197,22 @@ repl-noedit:
 	DRL=$(BUILD)/noedit/drl sh tests/repl/run.sh
 
 check: deps
-	$(MAKE) all layers unit scorecard clitests fuzz-replay repl-noedit
+	$(MAKE) all test-bin
+	@$(call RUN_SUITES,check) $(CHECK_SUITES)
 
 test: check
 
-# ASan+UBSan build of the library and every test, in its own folder
-asan: deps
-	$(MAKE) BUILD=build/asan CC=$(CC) \
+# ASan+UBSan build of the library and every test, in its own folder,
+# through the same suites
+ASAN_MAKE = $(MAKE) BUILD=build/asan CC=$(CC) \
 	  CFLAGS="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all" \
-	  LDFLAGS="-fsanitize=address,undefined" all unit scorecard clitests
+	  LDFLAGS="-fsanitize=address,undefined"
+asan: deps
+	$(ASAN_MAKE) all test-bin
+	@$(ASAN_MAKE) --no-print-directory asan-suites
+
+asan-suites:
+	@$(call RUN_SUITES,asan) $(SAN_SUITES)
 
 demo: deps $(DRL)
 	$(DRL) demo --figures $(BUILD)/figures
