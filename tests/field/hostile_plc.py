@@ -3,7 +3,9 @@
 
 Written apart from drl (raw sockets, its own framing and its own toy drill),
 so that drl's client is judged against a peer that shares none of its code.
-Until --at seconds of wall time it is a well-behaved PLC with the register
+Until --at seconds of wall time after its first client connected (so that
+a client slow to start on a loaded machine still sees the good part) it is
+a well-behaved PLC with the register
 map of `drl plc` (input registers: float32 ABCD t 0, depth 2, feed 4, rpm 6,
 prot 8, rop 10, rn 12, heartbeat uint16 18; discrete input 0 ready; holding
 registers 0 feed and 2 rpm set-points, float32; coil 0 enable); from then on
@@ -49,6 +51,7 @@ ap.add_argument("--writes", default=None)
 args = ap.parse_args()
 
 T0 = time.monotonic()
+T_CONN = [None]  # when the first client connected: the faults count from it
 lock = threading.Lock()
 state = {"feed_sp": 0.0, "rpm_sp": 0.0, "enable": 0, "beat": 0,
          "depth": 0.1, "t_last": 0.0, "frozen": None}
@@ -60,8 +63,12 @@ def wall():
     return time.monotonic() - T0
 
 
+def since_conn():
+    return -1.0 if T_CONN[0] is None else time.monotonic() - T_CONN[0]
+
+
 def faulty():
-    return wall() >= args.at
+    return since_conn() >= args.at
 
 
 def plant():
@@ -79,7 +86,7 @@ def plant():
         state["beat"] = (state["beat"] + 1) & 0xFFFF
         vals = {0: t, 2: state["depth"], 4: feed, 6: rpm, 8: prot, 10: rop,
                 12: rn}
-        if args.mode == "blip" and args.at <= wall() < args.at + 0.1:
+        if args.mode == "blip" and args.at <= since_conn() < args.at + 0.1:
             vals[8] = 9000.0
         elif args.mode in ("freeze", "denormal", "blip") and faulty():
             if state["frozen"] is None:
@@ -223,6 +230,8 @@ def main():
         except socket.timeout:
             continue
         conns += 1
+        if T_CONN[0] is None:
+            T_CONN[0] = time.monotonic()
         c.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         threading.Thread(target=serve, args=(c,), daemon=True).start()
     s.close()

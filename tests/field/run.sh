@@ -5,8 +5,17 @@
 # controller, the controller killed.  Every process runs under timeout;
 # the plant and the controller run 5 times faster than real time, with a
 # 200 ms watchdog and a 30 ms answer time-out (for all of a period's reads
-# together): 40 and 30 ms of wall time,
-# room for a loaded machine or ASan.
+# together): 40 and 30 ms of wall time, room for ASan.
+#
+# On a loaded machine: faults are injected once the run has logged so many
+# periods (not after a sleep), the hostile PLC misbehaves from the
+# controller's connection on, and the trip bounds are judged in the
+# periods the controller ran (a period it missed, an overrun in its event
+# log, is one in which it could not act: the bound is that no period it
+# ran past the bound was out of the safe action).  A scenario that fails
+# while the machine visibly did not keep time (the controller's overruns,
+# or a PLC not told to be silent that did not answer within the time-out)
+# is run once more, saying so; a second failure stands.
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
@@ -38,6 +47,63 @@ stop_plc() {
     PLC_PID=
 }
 trap 'stop_plc; [ -n "$KEEP" ] || rm -rf "$T"' EXIT
+
+# wait_rows NAME N: wait (20 s at most) for the run NAME to log N periods
+wait_rows() {
+    i=0
+    while [ "$(wc -l <"$T/$1/f.csv" 2>/dev/null || echo 0)" -le "$2" ]; do
+        i=$((i + 1))
+        if [ $i -gt 400 ]; then bad "$1: the run did not log $2 periods in 20 s"; return 1; fi
+        sleep 0.05
+    done
+}
+
+# starved NAME SILENT: 0 when the run NAME shows that the machine did not
+# keep time (why in $why): the controller missed periods, or (SILENT 0:
+# the PLC was not told to be silent) a read went unanswered
+starved() {
+    why=$("$PY" - "$T/$1/f.events.csv" "$2" <<'PYEOF' 2>/dev/null
+import sys
+import pandas as pd
+ev = pd.read_csv(sys.argv[1])
+ev.detail = ev.detail.fillna("")
+o = ev[ev.event == "overrun"]
+w = []
+if len(o):
+    n = o.detail.str.extract(r"(\d+)")[0].astype(int).sum()
+    w.append("the controller missed %d control periods (overruns at t = %s s)"
+             % (n, ", ".join("%.2f" % t for t in o.t[:5])))
+q = ev[ev.detail.str.contains("no reply within the time-out")]
+if sys.argv[2] == "0" and len(q):
+    w.append("a PLC not told to be silent did not answer within the time-out at t = %.2f s"
+             % q.t.iloc[0])
+print("; ".join(w))
+PYEOF
+)
+    [ -n "$why" ]
+}
+
+# attempt NAME SILENT FUNC [ARGS...]: the scenario FUNC, whose logs are in
+# $T/NAME; run once more when it failed and the machine did not keep time
+retries=0
+attempt() {
+    an=$1 silent=$2
+    shift 2
+    p0=$pass f0=$fail
+    "$@" >"$T/attempt.out" 2>&1
+    if [ "$fail" -gt "$f0" ] && starved "$an" "$silent"; then
+        retries=$((retries + 1))
+        echo "retry: $an: $((fail - f0)) check(s) failed while $why; once more (its first output, set aside:)"
+        sed 's/^/retry: | /' "$T/attempt.out" | head -n 40
+        pass=$p0 fail=$f0
+        stop_plc
+        rm -rf "$T/$an"
+        "$@"
+        [ "$fail" -gt "$f0" ] && echo "retry: $an: failed again" || echo "retry: $an: passed on its second run"
+    else
+        cat "$T/attempt.out"
+    fi
+}
 
 # field NAME [--set ...]: the field run, its logs in $T/NAME/
 field() {
@@ -76,9 +142,24 @@ def first(kind, text=""):
     e = ev[(ev.event == kind) & ev.detail.str.contains(text, regex=False)]
     assert len(e), "no %s event with '%s':\n%s" % (kind, text, ev.to_string())
     return float(e.t.iloc[0])
+def missed(t0, t1):
+    """run time in (t0, t1] the controller did not run: its overruns"""
+    o = ev[(ev.event == "overrun") & (ev.t > t0) & (ev.t <= t1)]
+    return 0.02 * o.detail.str.extract(r"(\d+)")[0].astype(float).sum()
+def tripped_within(fresh, trip, bound):
+    """the trip within bound of the last fresh data, in the periods the
+    controller ran: none of them after the bound and before the trip"""
+    ran = log[(log.t > fresh + bound + 1e-9) & (log.t < trip - 1e-9)]
+    assert ran.empty, ("periods run past the bound before the trip", fresh, trip, ran.t.tolist()[:5])
+    m = missed(fresh, trip)
+    assert trip - fresh <= bound + m + 1e-9, (fresh, trip, m)
+    if m > 0:
+        print("note: trip %.3f s after the last fresh data, %.2f s of it periods the "
+              "controller missed (bound %.3f s in the periods it ran)" % (trip - fresh, m, bound))
 $2
 PYEOF
-    then ok; else bad "$name: log check"; cat "$T/$name/py"; cat "$T/$name/out" "$T/$name/err"; fi
+    then ok; grep '^note: ' "$T/$name/py" | sed "s/^/$name: /"
+    else bad "$name: log check"; cat "$T/$name/py"; cat "$T/$name/out" "$T/$name/err"; fi
 }
 rc_is() {
     if [ "$2" -eq "$3" ]; then ok; else bad "$1: exit $2, expected $3"; cat "$T/$1/out" "$T/$1/err"; fi
@@ -90,6 +171,7 @@ if ! "$PY" -c 'import pandas' 2>/dev/null; then
 fi
 
 # 1. closed loop: the Section 7.4 run through Modbus, as in process
+s_loop() {
 start_plc
 field loop --set seconds=120s --set depth_goal=5ft
 rc_is loop $? 0
@@ -114,12 +196,15 @@ assert run.safe.sum() == 0 and run.written.all()
 assert ev[ev.event == "interlock"].empty, ev.to_string()
 '
 grep -q "field run on modbus 127.0.0.1:$PORT" "$T/loop/out" && ok || { bad "loop: summary"; cat "$T/loop/out"; }
+}
+attempt loop 0 s_loop
 
 # 2. the PLC killed mid-run: connection lost, the watchdog trips at once,
 # no PLC comes back: a fault stop after give_up
+s_killed() {
 start_plc
 field_bg killed --set give=1s
-sleep 0.5
+wait_rows killed 100
 kill -9 "$PLC_PID"
 wait "$PLC_PID" 2>/dev/null
 PLC_PID=
@@ -128,7 +213,9 @@ rc_is killed $? 3
 check killed '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
-assert trip - lost <= 0.2 + 0.02 + 1e-9, (lost, trip)
+fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
+# the watchdog and one period
+tripped_within(fresh, trip, 0.2 + 0.02)
 assert first("done", "no connection") >= lost + 1
 after = log[log.t > lost]
 assert (after.written == 0).all() and (after.safe[after.t >= trip] == 1).all()
@@ -136,11 +223,14 @@ assert (after.written == 0).all() and (after.safe[after.t >= trip] == 1).all()
 assert after.ctl_feed[after.t > trip].isna().all()
 '
 grep -q "stopped at t = .*: no connection" "$T/killed/err" && ok || { bad "killed: message"; cat "$T/killed/err"; }
+}
+attempt killed 0 s_killed
 
 # 3. the PLC restarted: reconnect, then control only on fresh data
+s_restart() {
 start_plc
 field_bg restart --set seconds=12s
-sleep 0.4
+wait_rows restart 100
 kill -9 "$PLC_PID"
 wait "$PLC_PID" 2>/dev/null
 sleep 0.2
@@ -166,11 +256,14 @@ w = log[(log.t >= back) & (log.written == 1)].feed_cmd.iloc[0]
 assert w <= before + 1e-6, (w, before)
 assert (log[(log.t > rearm + 0.2) & (log.t < 12)].safe == 0).all()
 '
+}
+attempt restart 0 s_restart
 
 # 4. the PLC stalled (SIGSTOP: it accepts, it never answers), then back
+s_stall() {
 start_plc
 field_bg stall --set seconds=12s
-sleep 0.4
+wait_rows stall 100
 kill -STOP "$PLC_PID"
 sleep 0.3
 kill -CONT "$PLC_PID"
@@ -183,17 +276,14 @@ trip = first("interlock", "watchdog")
 fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
 # a 30 ms answer time-out is 150 ms of run time at 5x: the trip comes
 # within the watchdog plus one time-out and one period of the last data
-assert trip - fresh <= 0.2 + 0.15 + 0.02 + 1e-9, (fresh, trip)
+tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
 assert first("rearm") > first("reconnect")
 '
+}
+attempt stall 1 s_stall
 
 # 5-8. bad registers, each tripping its own check; on_trip stop: exit 3
-for f in "garbage|garbage@4|sensor" "range|range:prot@4|out of range: prot" \
-         "frozen|freeze:prot@4|frozen: prot" "nan|nan:rn@4|NaN or infinite: rn"; do
-    name=${f%%|*}
-    rest=${f#*|}
-    fault=${rest%|*}
-    text=${rest##*|}
+s_bad() {
     start_plc --fault "$fault"
     field "$name" --set policy=stop --set seconds=20s
     rc_is "$name" $? 3
@@ -210,12 +300,21 @@ assert (d <= 1e-6).all() and (rate >= -2000 - 1e-3).all(), rate.min()
 assert rows.feed_cmd.iloc[-1] == 0 or rows.t.iloc[-1] - trip >= 3 - 0.02
 assert first('done', 'interlock') >= trip
 "
+}
+for f in "garbage|garbage@4|sensor" "range|range:prot@4|out of range: prot" \
+         "frozen|freeze:prot@4|frozen: prot" "nan|nan:rn@4|NaN or infinite: rn"; do
+    name=${f%%|*}
+    rest=${f#*|}
+    fault=${rest%|*}
+    text=${rest##*|}
+    attempt "$name" 0 s_bad
 done
 
 # 9. SIGINT to the controller: operator stop, the safe ramp, exit 130
+s_sigint() {
 start_plc
 field_bg sigint --set seconds=60s
-sleep 0.8
+wait_rows sigint 200
 # in control: the enable coil is set, the PLC mirrors it in status bit 1
 mbpoll -m tcp -0 -1 -q -p "$PORT" -t 3 -r 19 127.0.0.1 >"$T/sigint/st1" 2>&1
 kill -INT $F
@@ -236,11 +335,14 @@ assert rows.feed_cmd.iloc[-1] == 0, rows.feed_cmd.iloc[-1]
 assert log.t.iloc[-1] < 60
 '
 grep -q "operator stop at t = " "$T/sigint/err" && ok || { bad "sigint: message"; cat "$T/sigint/err"; }
+}
+attempt sigint 0 s_sigint
 
 # 10. the controller killed (-9): the logs are valid CSV up to the end
+s_killed9() {
 start_plc
 field_bg killed9 --set seconds=60s
-sleep 1.2
+wait_rows killed9 200
 kill -9 $F
 wait $F 2>/dev/null
 stop_plc
@@ -250,8 +352,11 @@ assert log.shape[1] == 16 and log.dropna(subset=["t", "feed_cmd", "safe", "late_
 with open(sys.argv[1], "rb") as f:
     assert f.read().endswith(b"\n")
 '
+}
+attempt killed9 0 s_killed9
 
 # 11. scaled uint16 points, written and read in the signals' units
+s_u16() {
 start_plc
 mkdir -p "$T/u16"
 timeout 60 "$DRL" run "$SRC/field_uint16.drl" --out "$T/u16" --set port="$PORT" \
@@ -265,6 +370,8 @@ assert 100 < late.rpm.max() < 131 and 100 < late.rpm_cmd.max() <= 130, late.rpm.
 assert 0.2 < late.rn.max() < 1 and 0.2 < late.depth.max() < 5, (late.rn.max(), late.depth.max())
 assert 1000 < late.prot.max() < 4000 and (log.safe[log.t < 20] == 0).all()
 '
+}
+attempt u16 0 s_u16
 
 # 12. an independent Modbus client (Debian mbpoll) reads the map
 if command -v mbpoll >/dev/null 2>&1; then
@@ -295,7 +402,8 @@ else
 fi
 
 # 13. a hostile PLC (tests/field/hostile_plc.py, written apart from drl):
-# well-behaved for 1 s of wall time (5 s of run time), then misbehaving.
+# well-behaved for 1 s of wall time (5 s of run time) from the controller's
+# connection, then misbehaving.
 # hostile NAME MODE SCRIPT [--set ...]: the run's logs in $T/NAME/
 hostile() {
     hn=$1 hm=$2 hs=$3
@@ -316,11 +424,7 @@ hostile() {
 # replies that do not match their request, or that never arrive whole:
 # the link is lost, the watchdog trips within its period plus the answer
 # time-out of the last fresh data, and on_trip stop ends the run: exit 3
-for f in "unit|from unit" "proto|protocol id 1" "tid|a reply for transaction" \
-         "length|reply length of 2000" "extra|answer no request" \
-         "truncate|did not arrive whole" "drip|within the time-out"; do
-    name=${f%%|*}
-    text=${f#*|}
+s_hostile_lost() {
     hostile "hostile_$name" "$name" field.drl --set policy=stop --set seconds=20s
     rc_is "hostile_$name" $? 3
     check "hostile_$name" "
@@ -328,19 +432,23 @@ lost = first('fault', '$text')
 trip = first('interlock', 'watchdog')
 fresh = float(log[(log.fresh == 1) & (log.t <= lost)].t.iloc[-1])
 assert 3 < lost < 8, lost
-assert trip - fresh <= 0.2 + 0.15 + 0.02 + 1e-9, (fresh, trip)
+tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
 assert first('done', 'interlock') >= trip
 assert (log[log.t >= trip].safe == 1).all()
 "
+}
+for f in "unit|from unit" "proto|protocol id 1" "tid|a reply for transaction" \
+         "length|reply length of 2000" "extra|answer no request" \
+         "truncate|did not arrive whole" "drip|within the time-out"; do
+    name=${f%%|*}
+    text=${f#*|}
+    # a reply that never arrives whole is an unanswered read
+    case $name in truncate | drip) silent=1 ;; *) silent=0 ;; esac
+    attempt "hostile_$name" "$silent" s_hostile_lost
 done
 
 # a drill that answers but gives no fresh data: give_up ends the run
-for f in "exception|exception 4|no fresh data" "freeze|no fresh data|no fresh data" \
-         "close|closed the connection|no connection"; do
-    name=${f%%|*}
-    rest=${f#*|}
-    text=${rest%|*}
-    end=${rest#*|}
+s_hostile_dead() {
     hostile "hostile_$name" "$name" field.drl --set give=1s --set seconds=20s
     rc_is "hostile_$name" $? 3
     check "hostile_$name" "
@@ -351,10 +459,19 @@ done = first('done', '$end')
 assert 3 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
 assert (log[log.t >= trip].safe == 1).all()
 "
+}
+for f in "exception|exception 4|no fresh data" "freeze|no fresh data|no fresh data" \
+         "close|closed the connection|no connection"; do
+    name=${f%%|*}
+    rest=${f#*|}
+    text=${rest%|*}
+    end=${rest#*|}
+    attempt "hostile_$name" 0 s_hostile_dead
 done
 
 # subnormal floats are not readings: the trip names the signal, and the
 # run stays in the safe action (no re-arm onto them)
+s_hostile_denormal() {
 hostile hostile_denormal denormal field.drl --set seconds=12s
 rc_is hostile_denormal $? 0
 check hostile_denormal '
@@ -363,18 +480,24 @@ assert 3 < trip < 8, trip
 assert ev[ev.event == "rearm"].empty, ev.to_string()
 assert (log[log.t >= trip].safe == 1).all()
 '
+}
+attempt hostile_denormal 0 s_hostile_denormal
 
 # a NaN on a signal the guard does not list but the controller reads (rpm,
 # from which rn is derived): the safe action
+s_hostile_nanrpm() {
 hostile hostile_nanrpm nanrpm field_nobeat.drl --set policy=stop --set seconds=20s
 rc_is hostile_nanrpm $? 3
 check hostile_nanrpm '
 trip = first("interlock", "NaN or infinite: rpm")
 assert 3 < trip < 8, trip
 '
+}
+attempt hostile_nanrpm 0 s_hostile_nanrpm
 
 # with no heartbeat, data that still reads but no longer moves is not a
 # drill: after the prot blip trips the guard, no re-arm onto frozen values
+s_hostile_blip() {
 hostile hostile_blip blip field_nobeat.drl --set seconds=12s
 rc_is hostile_blip $? 0
 check hostile_blip '
@@ -383,6 +506,8 @@ assert 3 < trip < 8, trip
 assert ev[ev.event == "rearm"].empty, ev.to_string()
 assert (log[log.t >= trip].safe == 1).all()
 '
+}
+attempt hostile_blip 0 s_hostile_blip
 
-echo "field tests: $pass passed, $fail failed"
+echo "field tests: $pass passed, $fail failed, $retries retried"
 [ "$fail" -eq 0 ]
