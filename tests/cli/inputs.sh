@@ -34,7 +34,8 @@ run long { drill: d75k, strata: bench, feed: 0 psi, rpm: 60 rpm,
 DRL
 "$DRL" run "$T/long.drl" >"$T/out" 2>"$T/err" &
 pid=$!
-sleep 1
+# in the run (0.3 s of its CPU time), not still starting, when interrupted
+wait_cpu "$pid" 30
 kill -INT "$pid"
 # a cap, not a measure: unstopped, the run goes on for 4e8 steps
 n=0

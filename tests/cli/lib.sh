@@ -21,3 +21,16 @@ expect_exit() {
 expect_err() {
     if grep -qF -- "$2" "$T/err"; then ok; else bad "$1: stderr lacks '$2'"; cat "$T/err"; fi
 }
+# wait_cpu PID TICKS: wait (60 s at most) until PID has run TICKS hundredths
+# of a second of CPU time, user and system: a process that has worked that
+# long is past its start-up whatever else the machine runs (a sleep is not)
+wait_cpu() {
+    wn=0
+    while [ $wn -lt 600 ] && kill -0 "$1" 2>/dev/null; do
+        ticks=$(awk '{print $14 + $15}' "/proc/$1/stat" 2>/dev/null || echo 0)
+        [ "${ticks:-0}" -ge "$2" ] && return 0
+        sleep 0.1
+        wn=$((wn + 1))
+    done
+    return 1
+}

@@ -12,7 +12,7 @@ PORT=$((22000 + $$ % 20000))
 PLC=$!
 trap 'kill $PLC 2>/dev/null; rm -rf "$T"' EXIT
 i=0
-while ! grep -q listening "$T/plc.out" && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+while ! grep -q listening "$T/plc.out" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
 for f in examples/*.drl; do
     set --
     case $f in

@@ -78,8 +78,18 @@ int main(void)
     int fresh = -1;
     drl_status st = d.ops->read(&d, 0, s, &fresh, &e);
     check("first_read_after_connect_is_not_fresh", st == DRL_OK && fresh == 0, e.msg);
-    nap(0.03); /* three plant periods: the heartbeat moves */
+    /* three plant periods (6 ms of wall time): the heartbeat moves; a
+     * loaded machine may not have run them yet: up to 2 s more, said */
+    double w0 = wall_s();
+    nap(0.03);
     st = d.ops->read(&d, 0.02, s, &fresh, &e);
+    while (st == DRL_OK && fresh == 0 && wall_s() - w0 < 2) {
+        nap(0.03);
+        st = d.ops->read(&d, 0.02, s, &fresh, &e);
+    }
+    if (wall_s() - w0 > 0.1)
+        printf("note: next_read_is_fresh_and_live: after %.2f s (a loaded machine)\n",
+               wall_s() - w0);
     check("next_read_is_fresh_and_live", st == DRL_OK && fresh == DRL_FRESH_LIVE, e.msg);
     char b[160];
     snprintf(b, sizeof b, "depth %g / %g, prot %g / %g", s[1], s[6], s[7], s[3]);
@@ -88,12 +98,13 @@ int main(void)
     /* two reads back to back (well inside the PLC's 10 ms period): the
      * second finds the heartbeat where it was; a pair that straddles a
      * tick is tried again */
-    int stale = 0;
-    for (int k = 0; k < 5 && !stale; k++) {
+    int stale = 0, k;
+    for (k = 0; k < 5 && !stale; k++) {
         d.ops->read(&d, 0.04, s, &fresh, &e);
         st = d.ops->read(&d, 0.06, s, &fresh, &e);
         stale = st == DRL_OK && fresh == 0;
     }
+    if (k > 1) printf("note: a_read_with_the_heartbeat_still_is_stale: %d pairs tried\n", k);
     check("a_read_with_the_heartbeat_still_is_stale", stale, e.msg);
 
     /* every period: each write sends its three points */

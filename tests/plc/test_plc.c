@@ -62,7 +62,10 @@ int main(void)
           modbus_strerror(errno));
     unsigned beat0 = 0;
     double t0 = 0, d0 = 0;
+    /* the wall time around each read: a loaded machine may sleep longer */
+    double w0 = wall_s(), w1 = w0, w2, w3;
     if (conn && modbus_read_input_registers(c, 0, 26, in) == 26) {
+        w1 = wall_s();
         beat0 = in[18];
         t0 = f32_get(in + 0);
         d0 = f32_get(in + 2);
@@ -70,15 +73,20 @@ int main(void)
     /* 4 s of wall time at 5x: 20 s of plant time, several actuator time
      * constants */
     nap(4.0);
+    w2 = wall_s();
     int got = conn && modbus_read_input_registers(c, 0, 26, in) == 26;
+    w3 = wall_s();
     check("reads_the_input_registers", got, modbus_strerror(errno));
     if (got) {
         double t = f32_get(in + 0), depth = f32_get(in + 2);
         double feed = f32_get(in + 4), rpm = f32_get(in + 6);
         double prot = f32_get(in + 8), fset = f32_get(in + 14);
         char b[200];
-        snprintf(b, sizeof b, "t %g -> %g", t0, t);
-        check("plant_time_runs_at_the_asked_speed", t - t0 > 15 && t - t0 < 25, b);
+        /* 5x the wall time between the reads, give or take the reads
+         * themselves and a plant period (2 ms of wall time) each side */
+        double lo = 5 * (w2 - w1) - 0.05, hi = 5 * (w3 - w0) + 0.05;
+        snprintf(b, sizeof b, "t %g -> %g, expected %.2f .. %.2f", t0, t, lo, hi);
+        check("plant_time_runs_at_the_asked_speed", t - t0 > lo && t - t0 < hi && lo > 15, b);
         snprintf(b, sizeof b, "beat %u -> %u", beat0, (unsigned)in[18]);
         check("heartbeat_advances", (uint16_t)(in[18] - beat0) > 1000, b);
         /* the P&H 120A's drilling gains: feed 0.648, rotary 0.850 */
@@ -133,9 +141,19 @@ int main(void)
               conn && modbus_read_input_bits(c, 0, 1, &rdy) == 1 && rdy == 1, NULL);
         ok = ok && modbus_write_bit(c, 0, 1) == 1 && modbus_read_bits(c, 0, 1, &coil) == 1;
         check("writes_and_reads_the_coil", ok && coil == 1, NULL);
-        nap(0.1); /* a plant period: the status follows */
-        check("status_mirrors_the_coil",
-              conn && modbus_read_input_registers(c, 19, 1, &st) == 1 && st == 3, NULL);
+        /* the status follows at the next plant period (2 ms of wall time):
+         * up to 2 s for a loaded machine to run it, said when it took more
+         * than 0.1 s */
+        double ws = wall_s();
+        int mirrored = 0;
+        while (conn && !mirrored && wall_s() - ws < 2) {
+            nap(0.01);
+            mirrored = modbus_read_input_registers(c, 19, 1, &st) == 1 && st == 3;
+        }
+        if (mirrored && wall_s() - ws > 0.1)
+            printf("note: status_mirrors_the_coil: after %.2f s (a loaded machine)\n",
+                   wall_s() - ws);
+        check("status_mirrors_the_coil", mirrored, NULL);
         ok = ok && modbus_write_bits(c, 0, 1, &zero) == 1 &&
              modbus_read_bits(c, 0, 1, bits) == 1;
         check("writes_the_coils", ok && bits[0] == 0, NULL);

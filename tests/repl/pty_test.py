@@ -29,10 +29,10 @@ class Session:
         self.buf = b""
 
     def read_until(self, text, timeout=10.0):
-        end = time.time() + timeout
+        end = time.monotonic() + timeout
         want = text.encode()
         while want not in self.buf:
-            left = end - time.time()
+            left = end - time.monotonic()
             if left <= 0:
                 return None
             r, _, _ = select.select([self.fd], [], [], left)
@@ -64,8 +64,8 @@ class Session:
         return None
 
     def wait(self, timeout=10.0):
-        end = time.time() + timeout
-        while time.time() < end:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
             pid, status = os.waitpid(self.pid, os.WNOHANG)
             if pid:
                 return os.waitstatus_to_exitcode(status)
