@@ -51,7 +51,8 @@ trap 'stop_plc; [ -n "$KEEP" ] || rm -rf "$T"' EXIT
 # wait_rows NAME N: wait (20 s at most) for the run NAME to log N periods
 wait_rows() {
     i=0
-    while [ "$(wc -l <"$T/$1/f.csv" 2>/dev/null || echo 0)" -le "$2" ]; do
+    # (the log is made by the run: not there yet, no rows yet)
+    while ! [ -f "$T/$1/f.csv" ] || [ "$(wc -l <"$T/$1/f.csv")" -le "$2" ]; do
         i=$((i + 1))
         if [ $i -gt 400 ]; then bad "$1: the run did not log $2 periods in 20 s"; return 1; fi
         sleep 0.05
@@ -89,13 +90,13 @@ retries=0
 attempt() {
     an=$1 silent=$2
     shift 2
-    p0=$pass f0=$fail
+    p0=$pass f0=$fail sv_name=${name:-}
     "$@" >"$T/attempt.out" 2>&1
     if [ "$fail" -gt "$f0" ] && starved "$an" "$silent"; then
         retries=$((retries + 1))
         echo "retry: $an: $((fail - f0)) check(s) failed while $why; once more (its first output, set aside:)"
         sed 's/^/retry: | /' "$T/attempt.out" | head -n 40
-        pass=$p0 fail=$f0
+        pass=$p0 fail=$f0 name=$sv_name
         stop_plc
         rm -rf "$T/$an"
         "$@"
@@ -153,7 +154,7 @@ def tripped_within(fresh, trip, bound):
     assert ran.empty, ("periods run past the bound before the trip", fresh, trip, ran.t.tolist()[:5])
     m = missed(fresh, trip)
     assert trip - fresh <= bound + m + 1e-9, (fresh, trip, m)
-    if m > 0:
+    if trip - fresh > bound + 1e-9:
         print("note: trip %.3f s after the last fresh data, %.2f s of it periods the "
               "controller missed (bound %.3f s in the periods it ran)" % (trip - fresh, m, bound))
 $2
@@ -170,10 +171,12 @@ if ! "$PY" -c 'import pandas' 2>/dev/null; then
     exit 1
 fi
 
-# 1. closed loop: the Section 7.4 run through Modbus, as in process
+# 1. closed loop: the Section 7.4 run through Modbus, as in process (at
+# 2x: what it pins is the loop, not the watchdog, and at 2x the watchdog's
+# 200 ms are 100 ms of wall time, which a loaded machine does not miss)
 s_loop() {
-start_plc
-field loop --set seconds=120s --set depth_goal=5ft
+SPEED=2 start_plc
+field loop --set seconds=120s --set depth_goal=5ft --set speed=2
 rc_is loop $? 0
 stop_plc
 "$DRL" run "$SRC/../../examples/thesis-7-4.drl" --out "$T/loop" --only sec7_4 >/dev/null 2>&1
@@ -355,11 +358,12 @@ with open(sys.argv[1], "rb") as f:
 }
 attempt killed9 0 s_killed9
 
-# 11. scaled uint16 points, written and read in the signals' units
+# 11. scaled uint16 points, written and read in the signals' units (at
+# 2x, as the loop: no trip may come in its 20 s)
 s_u16() {
-start_plc
+SPEED=2 start_plc
 mkdir -p "$T/u16"
-timeout 60 "$DRL" run "$SRC/field_uint16.drl" --out "$T/u16" --set port="$PORT" \
+timeout 60 "$DRL" run "$SRC/field_uint16.drl" --out "$T/u16" --set port="$PORT" --set speed=2 \
     >"$T/u16/out" 2>"$T/u16/err"
 rc_is u16 $? 0
 stop_plc
