@@ -9,7 +9,8 @@
 # and its wall time; the output of each is kept in $SUITES_LOGS/NAME.log
 # (a fresh folder when unset) and, for those that failed, their FAIL lines
 # (or their last lines) are shown again above the summary.  The tests are
-# counted from what the suites print: "X: P passed, F failed" lines and
+# counted from what the suites print: "X: P passed, F failed" lines (what
+# follows a comma aside) and
 # cmocka's "[==========] N test(s) run.".
 [ $# -ge 1 ] || { echo "usage: suites.sh LABEL SUITE..." >&2; exit 64; }
 label=$1
@@ -26,7 +27,7 @@ now() { date +%s; }
 # tests NAME.log: how many tests a suite's output reports
 tests_in() {
     awk '
-        match($0, /: [0-9]+ passed, [0-9]+ failed$/) {
+        match($0, /: [0-9]+ passed, [0-9]+ failed(,|$)/) {
             split(substr($0, RSTART + 2), w, " "); n += w[1] + w[3]; next }
         /^\[==========\] [0-9]+ test\(s\) run\.$/ { n += $2 }
         END { print n + 0 }' "$1"

@@ -18,7 +18,7 @@ exit 1
 SH
 cat >"$T/good.sh" <<'SH'
 echo "ran" >"$MARK"
-echo "good: 4 passed, 0 failed"
+echo "good: 4 passed, 0 failed, 1 retried"
 SH
 MARK="$T/good.ran" SUITES_LOGS="$T/logs" sh "$here/suites.sh" fake "$T/bad.sh" \
     "unit=printf '[==========] 5 test(s) run.\n'" "$T/good.sh" >"$T/out" 2>&1
