@@ -219,7 +219,8 @@ trip = first("interlock", "watchdog")
 fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
 # the watchdog and one period
 tripped_within(fresh, trip, 0.2 + 0.02)
-assert first("done", "no connection") >= lost + 1
+# give_up counts from the last answer (periods missed after it included)
+assert first("done", "no connection") >= fresh + 1 - 1e-9, (fresh, lost)
 after = log[log.t > lost]
 assert (after.written == 0).all() and (after.safe[after.t >= trip] == 1).all()
 # the safe ramp on the commands: down at 2000 psi/s at most, none from the controller
