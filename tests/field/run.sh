@@ -216,7 +216,8 @@ rc_is killed $? 3
 check killed '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
-fresh = float(log[(log.fresh == 1) & (log.t < lost)].t.iloc[-1])
+# (the loss may come at the period's write, after a fresh read)
+fresh = float(log[(log.fresh == 1) & (log.t <= lost)].t.iloc[-1])
 # the watchdog and one period
 tripped_within(fresh, trip, 0.2 + 0.02)
 # give_up counts from the last answer (periods missed after it included)
