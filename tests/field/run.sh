@@ -216,7 +216,7 @@ rc_is killed $? 3
 check killed '
 lost = first("fault", "connection lost")
 trip = first("interlock", "watchdog")
-# (the loss may come at the period's write, after a fresh read)
+# (the loss may come at the write of a period whose read was fresh)
 fresh = float(log[(log.fresh == 1) & (log.t <= lost)].t.iloc[-1])
 # the watchdog and one period
 tripped_within(fresh, trip, 0.2 + 0.02)
