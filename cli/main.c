@@ -18,6 +18,7 @@
 #include "bar.h"
 #include "plc.h"
 #include "repl.h"
+#include "usage.h"
 
 #define DRL_VERSION "0.1.0"
 
@@ -31,23 +32,21 @@ static const char *stdlib_dir(char *buf, size_t n);
 static int usage(FILE *f, int code)
 {
     fprintf(f,
-            "usage: %s COMMAND [ARGS]\n"
+            "usage: %s COMMAND [ARGS]   (drl COMMAND --help: that command's usage)\n"
             "\n"
             "commands:\n"
-            "  repl [FILE]              the interactive prompt (also: drl with no\n"
-            "                           command on a terminal; piped input runs\n"
-            "                           without prompts)\n"
-            "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE] [--data LOG]...\n"
+            "  run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]... [--data LOG]\n"
             "                           run a .drl script: its runs, prints and\n"
             "                           asserts; CSV logs to DIR/<run>.csv; a run\n"
             "                           with a driver is a field run (Ctrl-C: the\n"
             "                           safe action, then exit 130)\n"
+            "  check FILE               parse and check a script, no simulation\n"
             "  tune FILE [--out DIR] [--json FILE] [--set NAME=VALUE]...\n"
             "                           run a script's tune statements (and the\n"
             "                           rest of it); a progress bar on a terminal;\n"
-            "                           Ctrl-C keeps the best point; the tuned\n"
-            "                           controllers to DIR/<tune>.drl, a report\n"
-            "                           to the JSON FILE\n"
+            "                           Ctrl-C keeps the best point (exit 130); the\n"
+            "                           tuned controllers to DIR/<tune>.drl, a\n"
+            "                           report to the JSON FILE\n"
             "  compare|identify|explain FILE [--data LOG.csv] [--json FILE] [--out DIR]\n"
             "                           run a script's measured-data statements:\n"
             "                           the model against a log, actuator models\n"
@@ -60,8 +59,6 @@ static int usage(FILE *f, int code)
             "                           scripts, through gnuplot (SVG or PNG)\n"
             "  report FILE... [--title T] [--name N] [--strata S] [--out DIR]\n"
             "                           one HTML page of those runs, figures inline\n"
-            "  check FILE               parse and check a script, no simulation\n"
-            "  help TOPIC               a builtin's signature and what it does\n"
             "  plc [--port N] [--bind ADDR] [--speed X] [--duration S] [--fault F]\n"
             "                           a virtual drill (P&H 120A) behind a Modbus\n"
             "                           TCP server on 127.0.0.1:1502; see drl(1)\n"
@@ -75,13 +72,19 @@ static int usage(FILE *f, int code)
             "  actuators                the P&H 120A actuator models against\n"
             "                           Tables 4 and 5\n"
             "  strata FILE              read a stratdata-style table and list it\n"
-            "  help | --help            this text\n"
-            "  version | --version\n"
+            "  repl [FILE]              the interactive prompt (also: drl with no\n"
+            "                           command on a terminal; piped input runs\n"
+            "                           without prompts)\n"
+            "  help [TOPIC]             this text, or a command's usage, a\n"
+            "                           statement's fields, a builtin's doc\n"
+            "  version | --version | -V\n"
+            "\n"
+            "--out DIR and --figures DIR make DIR if it is missing (as mkdir -p).\n"
             "\n"
             "exit status: 0 ok, 1 an assert or scorecard claim failed, 3 a field\n"
             "run stopped on an interlock or a fault, 64 usage, 65 bad input data\n"
             "or script error, 66 input not found, 70 simulation or internal error,\n"
-            "74 i/o error, 130 a field run stopped by the operator\n",
+            "74 i/o error, 130 interrupted (Ctrl-C or SIGTERM)\n",
             prog);
     return code;
 }
@@ -172,33 +175,124 @@ static void script_opts(drl_script_opts *o, char *lib, size_t n, bar_screen *sc)
     o->gnuplot = getenv("DRL_GNUPLOT");
     o->out = bar_line;
     o->out_ctx = sc;
+    /* long work shows its progress on a terminal only */
+    sc->tty = isatty(2);
+    if (sc->tty) {
+        o->work = bar_work;
+        o->work_ctx = sc;
+    }
 }
 
-static void print_diags(const drl_script *s)
+/* Ctrl-C or SIGTERM stops the work under way (a tune keeps its best
+ * point, a field run takes its safe action) and the command exits 130;
+ * a second one before the first is handled ends the program */
+static volatile sig_atomic_t stop_flag;
+/* the language clears stop_flag once it has stopped what ran (a script
+ * goes on after an interrupted tune); this one stays for the exit code */
+static volatile sig_atomic_t was_stopped;
+static void on_sigint(int sig)
+{
+    if (stop_flag) {
+        signal(sig, SIG_DFL);
+        raise(sig);
+        return;
+    }
+    stop_flag = 1;
+    was_stopped = 1;
+}
+
+typedef struct { struct sigaction intr, term; } saved_signals;
+
+static void catch_signals(saved_signals *old)
+{
+    struct sigaction sa;
+    stop_flag = 0;
+    was_stopped = 0;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old->intr);
+    sigaction(SIGTERM, &sa, &old->term);
+}
+
+static void release_signals(const saved_signals *old)
+{
+    sigaction(SIGINT, &old->intr, NULL);
+    sigaction(SIGTERM, &old->term, NULL);
+}
+
+/* --out DIR (or --figures DIR): made as mkdir -p would, and writable */
+static int out_dir_ready(const char *cmd, const char *opt, const char *dir)
+{
+    char buf[PATH_MAX];
+    const char *where;
+    if (cli_mkdir_p(dir, buf, sizeof buf, &where) != 0) {
+        if (errno == ENOTDIR && strcmp(where, dir))
+            fprintf(stderr, "%s: %s: %s %s: cannot make it: '%s' is not a "
+                    "folder\n", prog, cmd, opt, dir, where);
+        else if (errno == ENOTDIR)
+            fprintf(stderr, "%s: %s: %s %s: it is a file, not a folder\n",
+                    prog, cmd, opt, dir);
+        else
+            fprintf(stderr, "%s: %s: %s %s: cannot make '%s': %s\n", prog, cmd,
+                    opt, dir, where, strerror(errno));
+        return EX_IOERR;
+    }
+    if (access(dir, W_OK | X_OK) != 0) {
+        fprintf(stderr, "%s: %s: %s %s: cannot write in it: %s\n", prog, cmd,
+                opt, dir, strerror(errno));
+        return EX_IOERR;
+    }
+    return EX_OKAY;
+}
+
+/* a diagnostic with a place keeps the compiler's form (file:line:col,
+ * the line, a caret); one with none is the program's: "drl: CMD: msg".
+ * So is one placed in a script the program wrote (gen, its label): the
+ * user never saw that text, so it is not quoted */
+static void print_diags(const drl_script *s, const char *cmd, const char *gen)
 {
     for (int i = 0; i < drl_script_ndiags(s); i++) {
+        const drl_diag *d = drl_script_diag(s, i);
+        if (!d->file || (gen && !strcmp(d->file, gen))) {
+            const char *m = d->msg;
+            size_t lc = strlen(cmd);
+            if (!strncmp(m, "load_log: ", 10)) m += 10;
+            else if (!strncmp(m, cmd, lc) && !strncmp(m + lc, ": ", 2)) m += lc + 2;
+            fprintf(stderr, "%s: %s: %s\n", prog, cmd, m);
+            continue;
+        }
         char buf[1024];
-        drl_diag_format(drl_script_diag(s, i), buf, sizeof buf);
+        drl_diag_format(d, buf, sizeof buf);
         fputs(buf, stderr);
     }
 }
 
 /* a script made here (drl plot, drl report, the demo's figures), run
  * like a file: its output on stdout, its diagnostics on stderr */
-static int run_text(const char *name, const char *text, const char *out_dir)
+static int run_text(const char *cmd, const char *text, const char *out_dir)
 {
     drl_script_opts o;
-    char lib[PATH_MAX + 64];
-    bar_screen sc = {0, 0, 0};
+    char lib[PATH_MAX + 64], label[32];
+    bar_screen sc = {0};
     script_opts(&o, lib, sizeof lib, &sc);
     o.out_dir = out_dir;
+    snprintf(label, sizeof label, "<drl %s>", cmd);
+    saved_signals old;
+    catch_signals(&old);
+    o.interrupt = &stop_flag;
     drl_script *s = drl_script_new(&o);
-    if (!s) return EX_SOFTWARE;
-    drl_script_status st = drl_script_run_text(s, name, text);
+    if (!s) {
+        release_signals(&old);
+        return EX_SOFTWARE;
+    }
+    drl_script_status st = drl_script_run_text(s, label, text);
+    release_signals(&old);
+    bar_clear(&sc);
     fflush(stdout);
-    print_diags(s);
+    print_diags(s, cmd, label);
     drl_script_free(s);
-    return (int)st;
+    return was_stopped ? DRL_SCRIPT_STOPPED : (int)st;
 }
 
 /* a text that grows; NULL when out of memory */
@@ -240,11 +334,230 @@ static void tb_str(tbuf *t, const char *s)
     tb_add(t, "\"");
 }
 
+/* ---- --strata S: which strata a log's layers come from */
+
+/* a session to ask what a name is: its value's printed form, e.g.
+ * "<a strata>" (the language's own answer, so no list is kept here) */
+typedef struct { drl_script *s; char line[160]; } probe;
+
+static void probe_line(void *ctx, const char *line)
+{
+    probe *p = ctx;
+    snprintf(p->line, sizeof p->line, "%s", line);
+}
+
+static drl_script_status probe_feed(probe *p, const char *text)
+{
+    int inc = 0;
+    char open = 0;
+    p->line[0] = 0;
+    drl_script_status st = drl_repl_feed(p->s, text, &inc, &open);
+    return inc ? DRL_SCRIPT_ERROR : st;
+}
+
+static drl_script *probe_open(probe *p, const char *prelude, char *lib, size_t n)
+{
+    drl_script_opts o;
+    memset(&o, 0, sizeof o);
+    o.stdlib_dir = stdlib_dir(lib, n);
+    o.out = probe_line;
+    o.out_ctx = p;
+    p->s = drl_repl_new(&o);
+    if (p->s && probe_feed(p, prelude) != DRL_SCRIPT_OK) return NULL;
+    return p->s;
+}
+
+static int is_ident(const char *w)
+{
+    if (!(isalpha((unsigned char)*w) || *w == '_')) return 0;
+    for (; *w; w++)
+        if (!(isalnum((unsigned char)*w) || *w == '_')) return 0;
+    return 1;
+}
+
+/* what the name is in the session ("<a strata>"), or NULL if unknown */
+static const char *probe_value(probe *p, const char *name)
+{
+    char text[96];
+    if (!is_ident(name) || strlen(name) > 64) return NULL;
+    snprintf(text, sizeof text, "%s\n", name);
+    return probe_feed(p, text) == DRL_SCRIPT_OK && p->line[0] ? p->line : NULL;
+}
+
+/* the strata names of the session, into names (at most max); their count */
+static int probe_strata(probe *p, char names[][64], int max)
+{
+    int n = 0;
+    for (int i = 0; n < max; i++) {
+        const char *nm = drl_repl_name(p->s, i);
+        if (!nm) break;
+        char copy[64];
+        if (strlen(nm) >= sizeof copy) continue;
+        snprintf(copy, sizeof copy, "%s", nm);
+        const char *v = probe_value(p, copy);
+        int dup = 0;
+        for (int j = 0; j < n; j++) dup |= !strcmp(names[j], copy);
+        if (v && !strcmp(v, "<a strata>") && !dup) snprintf(names[n++], 64, "%s", copy);
+    }
+    return n;
+}
+
+/* "no strata 'X' (did you mean 'Y'?)" among names, or the list of them */
+static void no_strata(const char *cmd, const char *opt, const char *name,
+                      const char *where, char names[][64], int n)
+{
+    const char *cand[64] = {0};
+    for (int i = 0; i < n && i < 64; i++) cand[i] = names[i];
+    const char *near = cli_nearest(name, cand, n < 64 ? n : 64);
+    fprintf(stderr, "%s: %s: --strata %s: no strata '%s'%s", prog, cmd, opt,
+            name, where);
+    if (near || n == 1) fprintf(stderr, " (did you mean '%s'?)\n", near ? near : cand[0]);
+    else {
+        fprintf(stderr, " (%s:", n ? "the strata are" : "there are none");
+        for (int i = 0; i < n; i++) fprintf(stderr, "%s %s", i ? "," : "", cand[i]);
+        fprintf(stderr, ")\n");
+    }
+}
+
+/* --strata S as an expression of the generated script (into ex), with a
+ * `use` it needs first (into pre): S is a strata of the stdlib, a
+ * stratdata table FILE, or a .drl FILE[:NAME] (NAME may go when FILE
+ * defines one strata of its own).  0, or the exit code once said why. */
+static int strata_expr(const char *cmd, const char *S, tbuf *pre, tbuf *ex)
+{
+    char lib[PATH_MAX + 64];
+    enum { MAXN = 64 };
+    static char names[MAXN][64], base[MAXN][64];
+    probe p = {0};
+    int rc = EX_OKAY;
+    if (is_ident(S) && access(S, F_OK) != 0) {
+        if (!probe_open(&p, "use \"thesis\"\n", lib, sizeof lib)) {
+            drl_script_free(p.s);
+            fprintf(stderr, "%s: %s: the stdlib cannot be read from %s\n", prog,
+                    cmd, lib);
+            return EX_NOINPUT;
+        }
+        const char *v = probe_value(&p, S);
+        if (v && !strcmp(v, "<a strata>")) {
+            tb_add(ex, "%s", S);
+        } else if (v) {
+            fprintf(stderr, "%s: %s: --strata %s: '%s' is %s in the stdlib, not a "
+                    "strata\n", prog, cmd, S, S, v);
+            rc = EX_USAGE;
+        } else {
+            no_strata(cmd, S, S, " in the stdlib or as a file", names,
+                      probe_strata(&p, names, MAXN));
+            rc = EX_USAGE;
+        }
+        drl_script_free(p.s);
+        return rc;
+    }
+    char file[PATH_MAX], abs[PATH_MAX];
+    const char *name = NULL;
+    snprintf(file, sizeof file, "%s", S);
+    if (access(file, F_OK) != 0) {
+        char *colon = strrchr(file, ':');
+        if (colon && colon != file) {
+            *colon = 0;
+            name = S + (colon - file) + 1;
+            if (access(file, F_OK) != 0) {
+                *colon = ':';
+                name = NULL;
+            }
+        }
+    }
+    if (!realpath(file, abs)) {
+        fprintf(stderr, "%s: %s: --strata %s: %s (not a strata of the stdlib "
+                "either)\n", prog, cmd, file, strerror(errno));
+        return EX_NOINPUT;
+    }
+    size_t l = strlen(abs);
+    if (l > 4 && !strcmp(abs + l - 4, ".drl")) {
+        tbuf use = {0};
+        tb_add(&use, "use ");
+        tb_str(&use, abs);
+        tb_add(&use, "\n");
+        if (use.bad) {
+            free(use.b);
+            return EX_SOFTWARE;
+        }
+        if (!probe_open(&p, use.b, lib, sizeof lib)) {
+            if (p.s) print_diags(p.s, cmd, NULL);
+            drl_script_free(p.s);
+            free(use.b);
+            return p.s ? EX_DATAERR : EX_SOFTWARE;
+        }
+        int n = probe_strata(&p, names, MAXN);
+        if (name) {
+            const char *v = probe_value(&p, name);
+            if (!v || strcmp(v, "<a strata>")) {
+                char where[PATH_MAX + 8];
+                snprintf(where, sizeof where, " in %s", file);
+                no_strata(cmd, S, name, where, names, n);
+                rc = EX_USAGE;
+            }
+        } else {
+            /* the file's own: those the stdlib does not define */
+            probe q = {0};
+            int nb = probe_open(&q, "use \"thesis\"\n", lib, sizeof lib)
+                         ? probe_strata(&q, base, MAXN) : 0;
+            drl_script_free(q.s);
+            int k = 0;
+            for (int i = 0; i < n; i++) {
+                int std = 0;
+                for (int j = 0; j < nb; j++) std |= !strcmp(names[i], base[j]);
+                if (!std) snprintf(names[k++], 64, "%s", names[i]);
+            }
+            if (k == 1) name = names[0];
+            else if (k == 0) {
+                fprintf(stderr, "%s: %s: --strata %s: the file defines no strata "
+                        "of its own (FILE:NAME picks one it uses)\n", prog, cmd, S);
+                rc = EX_DATAERR;
+            } else {
+                fprintf(stderr, "%s: %s: --strata %s: the file defines %d strata "
+                        "(", prog, cmd, S, k);
+                for (int i = 0; i < k; i++)
+                    fprintf(stderr, "%s%s", i ? ", " : "", names[i]);
+                fprintf(stderr, "): say which, as %s:NAME\n", S);
+                rc = EX_USAGE;
+            }
+        }
+        if (!rc) {
+            tb_add(pre, "%s", use.b);
+            tb_add(ex, "%s", name);
+        }
+        free(use.b);
+        drl_script_free(p.s);
+        return rc;
+    }
+    /* a stratdata table: read here, so that its errors name it */
+    drl_err e;
+    char *text = drl_read_text(abs, 64u << 20, NULL, &e);
+    if (!text) {
+        fprintf(stderr, "%s: %s: --strata %s: %s\n", prog, cmd, S, e.msg);
+        return e.code == DRL_EIO ? EX_NOINPUT : EX_DATAERR;
+    }
+    drl_strata *st = malloc(sizeof *st);
+    drl_status rs = st ? drl_strata_parse(st, text, file, &e)
+                       : drl_err_set(&e, DRL_ENOMEM, "out of memory");
+    free(text);
+    free(st);
+    if (rs) {
+        fprintf(stderr, "%s: %s: --strata: %s\n", prog, cmd, e.msg);
+        return exit_for(rs);
+    }
+    tb_add(ex, "stratdata(");
+    tb_str(ex, abs);
+    tb_add(ex, ")");
+    return EX_OKAY;
+}
+
 /* drl plot FILE... / drl report FILE...: each FILE a run's CSV log or a
  * script (its runs); the figure or the page of them all */
 static int cmd_figures(int argc, char **argv, int report)
 {
     const char *cmd = report ? "report" : "plot";
+    const cli_cmd *cc = cli_cmd_find(cmd);
     const char *out = NULL, *name = report ? "drl_report" : "drl_plot", *title = NULL;
     const char *ys = "feed,prot,rn", *x = "depth", *fmt = "svg", *strata = NULL;
     int nfiles = 0;
@@ -261,10 +574,8 @@ static int cmd_figures(int argc, char **argv, int report)
         else if (!report && !strcmp(a, "--x") && more) x = argv[++i];
         else if (!report && !strcmp(a, "--format") && more) fmt = argv[++i];
         else if (a[0] == '-' && a[1]) {
-            fprintf(stderr, "%s: %s: unknown option '%s'%s\n", prog, cmd, a,
-                    more ? "" : " (or its value is missing)");
             free(files);
-            return EX_USAGE;
+            return cli_bad_option(cc, a);
         } else files[nfiles++] = argv[i];
     }
     int bad = !nfiles;
@@ -284,24 +595,26 @@ static int cmd_figures(int argc, char **argv, int report)
         fprintf(stderr, "%s: plot: --format is svg, png or both, got '%s'\n", prog, fmt);
         bad = 1;
     }
-    if (!bad && out && access(out, W_OK) != 0) {
-        fprintf(stderr, "%s: --out %s: %s\n", prog, out, strerror(errno));
-        free(files);
-        return EX_IOERR;
-    }
     if (bad) {
         free(files);
         return EX_USAGE;
     }
-    tbuf t = {0};
-    tb_add(&t, "use \"thesis\"\n");
-    for (int i = 0; i < nfiles; i++) {
+    tbuf t = {0}, pre = {0}, sx = {0};
+    int rc = EX_OKAY;
+    for (int i = 0; i < nfiles && !rc; i++)
+        if (access(files[i], R_OK) != 0) {
+            fprintf(stderr, "%s: %s: %s: %s\n", prog, cmd, files[i], strerror(errno));
+            rc = EX_NOINPUT;
+        }
+    if (!rc && strata) rc = strata_expr(cmd, strata, &pre, &sx);
+    if (!rc && out) rc = out_dir_ready(cmd, "--out", out);
+    tb_add(&t, "use \"thesis\"\n%s", pre.b ? pre.b : "");
+    for (int i = 0; i < nfiles && !rc; i++) {
         char abs[PATH_MAX];
         if (!realpath(files[i], abs)) {
             fprintf(stderr, "%s: %s: %s: %s\n", prog, cmd, files[i], strerror(errno));
-            free(t.b);
-            free(files);
-            return EX_NOINPUT;
+            rc = EX_NOINPUT;
+            break;
         }
         size_t l = strlen(abs);
         if (l > 4 && !strcmp(abs + l - 4, ".drl")) {
@@ -311,7 +624,7 @@ static int cmd_figures(int argc, char **argv, int report)
         } else {
             tb_add(&t, "let log_%d_ = load_log(", i + 1);
             tb_str(&t, abs);
-            if (strata) tb_add(&t, ", strata = %s", strata);
+            if (strata) tb_add(&t, ", strata = %s", sx.b ? sx.b : "");
             tb_add(&t, ")\n");
         }
     }
@@ -335,13 +648,10 @@ static int cmd_figures(int argc, char **argv, int report)
     }
     tb_add(&t, " }\n");
     free(files);
-    if (t.bad) {
-        free(t.b);
-        return EX_SOFTWARE;
-    }
-    char label[32];
-    snprintf(label, sizeof label, "<drl %s>", cmd);
-    int rc = run_text(label, t.b, out);
+    free(pre.b);
+    free(sx.b);
+    if (!rc && (t.bad || pre.bad || sx.bad)) rc = EX_SOFTWARE;
+    if (!rc) rc = run_text(cmd, t.b, out);
     free(t.b);
     return rc;
 }
@@ -351,8 +661,15 @@ static int cmd_demo(const char *figures)
     drl_scenario *sc;
     drl_rec rec;
     drl_err e;
+    /* the core's runs take no interrupt; they are short, and a Ctrl-C
+     * during them ends the demo with 130 before its figures */
+    saved_signals old;
+    catch_signals(&old);
     drl_status st = run_scenario(DRL_SEC74, &sc, &rec, &e);
-    if (st) return fail(exit_for(st), "demo", &e);
+    if (st) {
+        release_signals(&old);
+        return fail(exit_for(st), "demo", &e);
+    }
     printf("Section 7.4: P&H 120A dynamics, tuned gains (Table 11), "
            "Section 7.4 logic\n"
            "N = 130 rpm, from 0.1 ft to 5 ft; presets RNmax 0.6, RNset 0.5 "
@@ -379,19 +696,20 @@ static int cmd_demo(const char *figures)
     drl_recon rc;
     drl_recon_default(&rc);
     drl_claim c[DRL_NCLAIMS];
-    if ((st = drl_scorecard(&rc, c, &e))) return fail(exit_for(st), "scorecard", &e);
+    st = drl_scorecard(&rc, c, &e);
+    release_signals(&old);
+    if (st) return fail(exit_for(st), "scorecard", &e);
     int np = 0;
     for (int i = 0; i < DRL_NCLAIMS; i++) np += c[i].pass;
     printf("\nthesis scorecard: %d of %d claims hold (S1-S22, E72-E74; "
            "'drl scorecard' lists them,\ndocs/reconstruction.md says why the "
            "others cannot with one set of constants)\n", np, DRL_NCLAIMS);
+    if (was_stopped) return DRL_SCRIPT_STOPPED;
     if (!figures) return EX_OKAY;
     /* the Section 7.4 figures (thesis Figures 72-76): tuned against
      * untuned, each signal against depth, the bench's layers shaded */
-    if (mkdir(figures, 0777) && errno != EEXIST) {
-        fprintf(stderr, "%s: demo: --figures %s: %s\n", prog, figures, strerror(errno));
-        return EX_IOERR;
-    }
+    int orc = out_dir_ready("demo", "--figures", figures);
+    if (orc) return orc;
     printf("\nthe Section 7.4 figures, tuned against untuned, in %s/:\n", figures);
     fflush(stdout);
     static const char text[] =
@@ -410,9 +728,33 @@ static int cmd_demo(const char *figures)
         "    title: \"Rotary speed, tuned against untuned (cf. Fig. 75)\" }\n"
         "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth,\n"
         "    title: \"Penetration rate, tuned against untuned (cf. Fig. 76)\" }\n";
-    return run_text("<drl demo>", text, figures);
+    return run_text("demo", text, figures);
 }
 
+/* text, wrapped at 72 columns, each line after indent spaces */
+static void wrap(const char *text, int indent)
+{
+    int col = indent;
+    printf("%*s", indent, "");
+    while (*text) {
+        size_t w = strcspn(text, " ");
+        if (col > indent && col + 1 + (int)w > 72) {
+            printf("\n%*s", indent, "");
+            col = indent;
+        } else if (col > indent) {
+            putchar(' ');
+            col++;
+        }
+        printf("%.*s", (int)w, text);
+        col += (int)w;
+        text += w;
+        while (*text == ' ') text++;
+    }
+    putchar('\n');
+}
+
+/* a known failure (drl_claim.known) is no failure of the build, but one
+ * that starts to hold is: the list must be kept true */
 static int cmd_scorecard(void)
 {
     drl_recon rc;
@@ -421,14 +763,29 @@ static int cmd_scorecard(void)
     drl_err e;
     drl_status st = drl_scorecard(&rc, c, &e);
     if (st) return fail(exit_for(st), "scorecard", &e);
-    int np = 0;
+    int np = 0, nk = 0, nf = 0, nnow = 0;
     for (int i = 0; i < DRL_NCLAIMS; i++) {
-        printf("%-4s %s  %s\n     %s\n", c[i].id, c[i].pass ? "pass" : "FAIL",
-               c[i].claim, c[i].got);
-        np += c[i].pass;
+        const char *mark = c[i].pass ? (c[i].known ? "PASS" : "pass")
+                                     : (c[i].known ? "known" : "FAIL");
+        printf("%-4s %-5s %s\n     %s\n", c[i].id, mark, c[i].claim, c[i].got);
+        if (c[i].known && !c[i].pass) {
+            printf("     known failure:\n");
+            wrap(c[i].known, 7);
+        }
+        if (c[i].known && c[i].pass)
+            printf("     a known failure now holds: take it off the list in "
+                   "src/thesis/score.c\n");
+        np += c[i].pass && !c[i].known;
+        nk += c[i].known && !c[i].pass;
+        nf += !c[i].pass && !c[i].known;
+        nnow += c[i].pass && c[i].known;
     }
-    printf("%d passed, %d failed\n", np, DRL_NCLAIMS - np);
-    return np == DRL_NCLAIMS ? EX_OKAY : EX_CLAIM;
+    printf("%d passed, %d failed, %d known %s", np, nf, nk,
+           nk == 1 ? "failure" : "failures");
+    if (nnow) printf(", %d known %s now %s", nnow, nnow == 1 ? "failure" : "failures",
+                     nnow == 1 ? "holds" : "hold");
+    printf("\n");
+    return nf || nnow ? EX_CLAIM : EX_OKAY;
 }
 
 static int cmd_actuators(void)
@@ -464,13 +821,28 @@ static int cmd_strata(const char *path)
         free(s);
         return fail(exit_for(st), NULL, &e);
     }
-    printf("%-8s %-10s %-8s %-8s %-8s %-8s %-10s %-8s\n", "top ft", "A1", "A2",
-           "A3", "A6", "A7", "A8", "A9 A10");
-    for (int i = 0; i < s->n; i++) {
-        const double *a = s->rock[i].a;
-        printf("%-8g %-10g %-8g %-8g %-8g %-8g %-10g %g %g\n", s->top[i], a[1],
-               a[2], a[3], a[6], a[7], a[8], a[9], a[10]);
+    /* each column as wide as its widest value, so long ones line up */
+    static const char *const head[9] = {"top ft", "A1", "A2", "A3", "A6", "A7",
+                                        "A8", "A9", "A10"};
+    static const int col[9] = {-1, 1, 2, 3, 6, 7, 8, 9, 10};
+    int w[9];
+    char cell[32];
+    for (int j = 0; j < 9; j++) {
+        w[j] = (int)strlen(head[j]);
+        for (int i = 0; i < s->n; i++) {
+            int k = snprintf(cell, sizeof cell, "%g",
+                             col[j] < 0 ? s->top[i] : s->rock[i].a[col[j]]);
+            if (k > w[j]) w[j] = k;
+        }
     }
+    for (int j = 0; j < 9; j++)
+        printf("%-*s%s", j < 8 ? w[j] : 0, head[j], j < 8 ? "  " : "\n");
+    for (int i = 0; i < s->n; i++)
+        for (int j = 0; j < 9; j++) {
+            snprintf(cell, sizeof cell, "%g",
+                     col[j] < 0 ? s->top[i] : s->rock[i].a[col[j]]);
+            printf("%-*s%s", j < 8 ? w[j] : 0, cell, j < 8 ? "  " : "\n");
+        }
     free(s);
     return EX_OKAY;
 }
@@ -511,6 +883,8 @@ static int cmd_scenario(int argc, char **argv)
                         "1 to 1000000, got '%s'\n", prog, argv[i]);
                 return EX_USAGE;
             }
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            return cli_bad_option(cli_cmd_find("scenario"), argv[i]);
         } else {
             fprintf(stderr, "%s: scenario: unexpected argument '%s'\n", prog,
                     argv[i]);
@@ -537,7 +911,12 @@ static int cmd_scenario(int argc, char **argv)
     }
     drl_rec rec = {0, 0, NULL};
     csv_ctx cc = {f, every, 0};
+    /* the core's run takes no interrupt; it is short, and a Ctrl-C during
+     * it ends the command with 130 once the log is whole */
+    saved_signals old;
+    catch_signals(&old);
     if (!st) st = drl_scenario_run(sc, &rec, f ? csv_every : NULL, &cc, &e);
+    release_signals(&old);
     /* the log always ends with the row the run stopped on, also when the
      * run failed: what was computed is kept, valid CSV up to that row */
     if (f && rec.n > 0 && (cc.k - 1) % every != 0 &&
@@ -566,7 +945,7 @@ static int cmd_scenario(int argc, char **argv)
             sc->ctl.sup.switches);
     drl_rec_free(&rec);
     free(sc);
-    return EX_OKAY;
+    return was_stopped ? DRL_SCRIPT_STOPPED : EX_OKAY;
 }
 
 /* where `use "thesis"` finds the stdlib: $DRL_STDLIB, else next to the
@@ -594,19 +973,6 @@ static const char *stdlib_dir(char *buf, size_t n)
     return "stdlib";
 }
 
-/* Ctrl-C during a tune stops the search and keeps its best point; a
- * second one before the first is handled ends the program */
-static volatile sig_atomic_t stop_flag;
-static void on_sigint(int sig)
-{
-    if (stop_flag) {
-        signal(sig, SIG_DFL);
-        raise(sig);
-        return;
-    }
-    stop_flag = 1;
-}
-
 enum { MODE_RUN, MODE_CHECK, MODE_TUNE, MODE_COMPARE, MODE_IDENTIFY,
        MODE_EXPLAIN };
 
@@ -614,11 +980,12 @@ static int cmd_script(int argc, char **argv, int mode)
 {
     static const char *const cmd[] = {"run", "check", "tune", "compare",
                                       "identify", "explain"};
+    const cli_cmd *cc = cli_cmd_find(cmd[mode]);
     int meas = mode >= MODE_COMPARE;
     int check_only = mode == MODE_CHECK;
     drl_script_opts o;
     char lib[PATH_MAX + 64];
-    bar_screen sc = {0, 0, 0};
+    bar_screen sc = {0};
     script_opts(&o, lib, sizeof lib, &sc);
     o.check_only = check_only;
     const char *file = NULL;
@@ -635,13 +1002,13 @@ static int cmd_script(int argc, char **argv, int mode)
         } else if (!check_only && !strcmp(a, "--set") && i + 1 < argc) {
             char *eq = strchr(argv[++i], '=');
             if (!eq || eq == argv[i]) {
-                fprintf(stderr, "%s: --set expects NAME=VALUE, got '%s'\n",
-                        prog, argv[i]);
+                fprintf(stderr, "%s: %s: --set expects NAME=VALUE, got '%s'\n",
+                        prog, cmd[mode], argv[i]);
                 return EX_USAGE;
             }
             if (o.nset == DRL_SET_MAX) {
-                fprintf(stderr, "%s: at most %d --set options, got another: "
-                        "'%s'\n", prog, DRL_SET_MAX, argv[i]);
+                fprintf(stderr, "%s: %s: at most %d --set options, got another: "
+                        "'%s'\n", prog, cmd[mode], DRL_SET_MAX, argv[i]);
                 return EX_USAGE;
             }
             /* NAME ends where '=' was: argv's strings are the program's to
@@ -651,11 +1018,7 @@ static int cmd_script(int argc, char **argv, int mode)
             o.set_name[o.nset] = argv[i];
             o.set_value[o.nset++] = eq + 1;
         } else if (a[0] == '-' && a[1]) {
-            fprintf(stderr, "%s: %s: unknown option '%s'%s\n", prog,
-                    cmd[mode], a, i + 1 == argc && a[1] == '-' &&
-                    strcmp(a, "--set") && strcmp(a, "--help")
-                        ? " (or its value is missing)" : "");
-            return EX_USAGE;
+            return cli_bad_option(cc, a);
         } else if (!file) {
             file = a;
         } else {
@@ -668,34 +1031,25 @@ static int cmd_script(int argc, char **argv, int mode)
         fprintf(stderr, "%s: %s: expected a FILE\n", prog, cmd[mode]);
         return EX_USAGE;
     }
-    if (o.out_dir && access(o.out_dir, W_OK) != 0) {
-        fprintf(stderr, "%s: --out %s: %s\n", prog, o.out_dir, strerror(errno));
-        return EX_IOERR;
+    if (o.out_dir) {
+        int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
+        if (rc) return rc;
     }
     o.json_kind = cmd[mode];
-    struct sigaction sa, old_sa, old_term;
-    if (mode == MODE_TUNE || mode == MODE_RUN) {
-        if (mode == MODE_TUNE) {
-            sc.tty = isatty(2);
-            o.progress = bar_progress;
-            o.progress_ctx = &sc;
-        }
-        stop_flag = 0;
-        o.interrupt = &stop_flag;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_sigint;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, &old_sa);
-        /* a field run's operator stop: the safe action, then the end */
-        sigaction(SIGTERM, &sa, &old_term);
+    if (mode == MODE_TUNE) {
+        o.progress = bar_progress;
+        o.progress_ctx = &sc;
     }
+    saved_signals old;
+    catch_signals(&old);
+    o.interrupt = &stop_flag;
     drl_script *s = drl_script_new(&o);
-    if (!s) return EX_SOFTWARE;
-    drl_script_status st = drl_script_run_file(s, file);
-    if (mode == MODE_TUNE || mode == MODE_RUN) {
-        sigaction(SIGINT, &old_sa, NULL);
-        sigaction(SIGTERM, &old_term, NULL);
+    if (!s) {
+        release_signals(&old);
+        return EX_SOFTWARE;
     }
+    drl_script_status st = drl_script_run_file(s, file);
+    release_signals(&old);
     bar_clear(&sc);
     fflush(stdout);
     if (mode == MODE_TUNE && st == DRL_SCRIPT_OK && !drl_script_ntunes(s)) {
@@ -707,23 +1061,93 @@ static int cmd_script(int argc, char **argv, int mode)
                 file, cmd[mode]);
         st = DRL_SCRIPT_ERROR;
     }
-    print_diags(s);
+    print_diags(s, cmd[mode], NULL);
     if (st == DRL_SCRIPT_OK && check_only) printf("%s: ok\n", file);
     drl_script_free(s);
+    /* interrupted: whatever the script made of it (a tune keeps and
+     * reports its best point), the command says so by its code */
+    if (was_stopped)
+        st = DRL_SCRIPT_STOPPED;
     return (int)st;
+}
+
+/* statements and record kinds drl help groups apart from the builtins;
+ * only those the language documents are listed (its drl_lang_help is
+ * the one source of what a topic says) */
+static const char *const stmt_topics[] = {
+    "use", "let", "fn", "run", "tune", "data", "compare", "identify",
+    "explain", "plot", "report", "driver", "guard", "when", "print",
+    "assert", "if", "for", "controller", "strata", "rock", "drill", NULL};
+
+static int is_stmt_topic(const char *w)
+{
+    for (int i = 0; stmt_topics[i]; i++)
+        if (!strcmp(stmt_topics[i], w)) return 1;
+    return 0;
+}
+
+static void print_lang_help(const char *sig, const char *doc)
+{
+    printf("%s\n", sig);
+    /* doc may run over several lines: each indented */
+    while (doc && *doc) {
+        size_t l = strcspn(doc, "\n");
+        printf("  %.*s\n", (int)l, doc);
+        doc += l;
+        if (*doc) doc++;
+    }
+}
+
+static void topic_list(FILE *f, const char *head, const char *const *w, int n)
+{
+    fprintf(f, "%s:", head);
+    int col = (int)strlen(head) + 1;
+    for (int i = 0; i < n; i++) {
+        int l = (int)strlen(w[i]) + 2;
+        if (col + l > 76) {
+            fprintf(f, "\n ");
+            col = 1;
+        }
+        fprintf(f, " %s%s", w[i], i + 1 < n ? "," : "");
+        col += l;
+    }
+    fprintf(f, "\n");
 }
 
 static int cmd_help(const char *topic)
 {
     const char *sig, *doc;
-    if (drl_lang_help(topic, &sig, &doc)) {
-        printf("%s\n  %s\n", sig, doc);
+    const cli_cmd *c = cli_cmd_find(topic);
+    int lang = drl_lang_help(topic, &sig, &doc);
+    if (c) {
+        fputs(c->usage, stdout);
+        /* run, tune, plot...: a command and a statement both */
+        if (lang) {
+            printf("\nthe statement:\n");
+            print_lang_help(sig, doc);
+        }
         return EX_OKAY;
     }
-    fprintf(stderr, "%s: help: no builtin '%s'; the builtins are:", prog, topic);
-    for (int i = 0; drl_lang_builtin(i); i++)
-        fprintf(stderr, "%s %s", i ? "," : "", drl_lang_builtin(i));
+    if (lang) {
+        print_lang_help(sig, doc);
+        return EX_OKAY;
+    }
+    const char *cmds[32], *stmts[32], *builtins[256], *all[320];
+    int nc = 0, ns = 0, nb = 0, na = 0;
+    for (int i = 0; cli_cmd_at(i) && nc < 32; i++) all[na++] = cmds[nc++] = cli_cmd_at(i)->name;
+    for (int i = 0; stmt_topics[i]; i++)
+        if (drl_lang_help(stmt_topics[i], &sig, &doc) && ns < 32)
+            all[na++] = stmts[ns++] = stmt_topics[i];
+    for (int i = 0; drl_lang_builtin(i) && nb < 256; i++)
+        if (!is_stmt_topic(drl_lang_builtin(i)))
+            all[na++] = builtins[nb++] = drl_lang_builtin(i);
+    const char *near = cli_nearest(topic, all, na);
+    fprintf(stderr, "%s: help: no topic '%s'", prog, topic);
+    if (near) fprintf(stderr, "; did you mean '%s'?", near);
     fprintf(stderr, "\n");
+    topic_list(stderr, "commands", cmds, nc);
+    if (ns) topic_list(stderr, "statements", stmts, ns);
+    topic_list(stderr, "builtins", builtins, nb);
     return EX_USAGE;
 }
 
@@ -749,14 +1173,76 @@ static int cmd_repl(const char *file, int interactive)
     memset(&o, 0, sizeof o);
     char lib[4200];
     o.stdlib_dir = stdlib_dir(lib, sizeof lib);
-    bar_screen sc = {0, interactive && isatty(2), 0};
+    bar_screen sc = {0};
+    sc.tty = interactive && isatty(2);
     o.out = bar_line;
     o.out_ctx = &sc;
     if (sc.tty) {
         o.progress = bar_progress;
         o.progress_ctx = &sc;
+        o.work = bar_work;
+        o.work_ctx = &sc;
     }
     return repl_main(file, interactive, &o);
+}
+
+static int cmd_plc(int argc, char **argv)
+{
+    const cli_cmd *cc = cli_cmd_find("plc");
+    plc_opts po;
+    memset(&po, 0, sizeof po);
+    po.bind = "127.0.0.1";
+    po.port = 1502;
+    po.speed = 1.0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        char *end = NULL;
+        if (!strcmp(a, "--port") && i + 1 < argc) {
+            long p = strtol(argv[++i], &end, 10);
+            if (*end || p < 1 || p > 65535) {
+                fprintf(stderr, "%s: plc: --port expects 1 to 65535, got '%s'\n",
+                        prog, argv[i]);
+                return EX_USAGE;
+            }
+            po.port = (int)p;
+        } else if (!strcmp(a, "--bind") && i + 1 < argc) {
+            po.bind = argv[++i];
+        } else if (!strcmp(a, "--fault") && i + 1 < argc) {
+            if (plc_parse_fault(&po, argv[++i])) {
+                fprintf(stderr, "%s: plc: --fault expects KIND:SIGNAL@T (KIND "
+                        "nan, range or freeze; SIGNAL depth, feed, rpm, prot, "
+                        "rop, rn) or garbage@T, at most 8, got '%s'\n", prog,
+                        argv[i]);
+                return EX_USAGE;
+            }
+        } else if ((!strcmp(a, "--speed") || !strcmp(a, "--duration")) && i + 1 < argc) {
+            double x = strtod(argv[++i], &end);
+            if (*end || !(x > 0) || !isfinite(x)) {
+                fprintf(stderr, "%s: plc: %s expects a positive number, got '%s'\n",
+                        prog, a, argv[i]);
+                return EX_USAGE;
+            }
+            if (a[2] == 's') po.speed = x;
+            else po.duration = x;
+        } else {
+            return cli_bad_option(cc, a);
+        }
+    }
+    return plc_main(&po);
+}
+
+/* a command that takes no arguments, or FILE only */
+static int no_args(const char *cmd, int argc, char **argv, int max)
+{
+    for (int i = 0; i < argc; i++)
+        if (argv[i][0] == '-' && argv[i][1])
+            return cli_bad_option(cli_cmd_find(cmd), argv[i]);
+    if (argc > max) {
+        fprintf(stderr, "%s: %s: unexpected argument '%s'\n", prog, cmd,
+                argv[max]);
+        return EX_USAGE;
+    }
+    return EX_OKAY;
 }
 
 static int dispatch(int argc, char **argv)
@@ -765,91 +1251,86 @@ static int dispatch(int argc, char **argv)
      * the same way but with no prompts */
     if (argc < 2) return cmd_repl(NULL, isatty(0));
     const char *c = argv[1];
-    if ((!strcmp(c, "help") || !strcmp(c, "--help")) && argc == 3)
-        return cmd_help(argv[2]);
-    if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h"))
-        return usage(stdout, EX_OKAY);
-    if (!strcmp(c, "repl")) {
-        if (argc > 3) {
-            fprintf(stderr, "%s: repl: at most one FILE\n", prog);
-            return EX_USAGE;
-        }
-        return cmd_repl(argc == 3 ? argv[2] : NULL, isatty(0));
+    if (!strcmp(c, "--help") || !strcmp(c, "-h")) c = "help";
+    if (!strcmp(c, "--version") || !strcmp(c, "-V")) c = "version";
+    const cli_cmd *cc = cli_cmd_find(c);
+    if (!cc) {
+        const char *names[32];
+        int n = 0;
+        for (int i = 0; cli_cmd_at(i) && n < 32; i++) names[n++] = cli_cmd_at(i)->name;
+        const char *near = cli_nearest(c, names, n);
+        if (c[0] == '-')
+            fprintf(stderr, "%s: unknown option '%s'", prog, c);
+        else
+            fprintf(stderr, "%s: unknown command '%s'", prog, c);
+        if (near) fprintf(stderr, "; did you mean '%s'?\n", near);
+        else fprintf(stderr, " (try '%s help')\n", prog);
+        return EX_USAGE;
     }
-    if (!strcmp(c, "run")) return cmd_script(argc - 2, argv + 2, MODE_RUN);
-    if (!strcmp(c, "check")) return cmd_script(argc - 2, argv + 2, MODE_CHECK);
-    if (!strcmp(c, "tune")) return cmd_script(argc - 2, argv + 2, MODE_TUNE);
-    if (!strcmp(c, "compare")) return cmd_script(argc - 2, argv + 2, MODE_COMPARE);
-    if (!strcmp(c, "identify")) return cmd_script(argc - 2, argv + 2, MODE_IDENTIFY);
-    if (!strcmp(c, "explain")) return cmd_script(argc - 2, argv + 2, MODE_EXPLAIN);
-    if (!strcmp(c, "version") || !strcmp(c, "--version")) {
+    int n = argc - 2;
+    char **args = argv + 2;
+    /* drl help --help is the help command's own usage; drl help TOPIC
+     * otherwise reads its one word */
+    if (!strcmp(c, "help")) {
+        if (n == 0) return usage(stdout, EX_OKAY);
+        if (n == 1 && strcmp(args[0], "--help") && strcmp(args[0], "-h"))
+            return cmd_help(args[0]);
+        if (cli_wants_help(cc, n, args)) {
+            fputs(cc->usage, stdout);
+            return EX_OKAY;
+        }
+        fprintf(stderr, "%s: help: one TOPIC, got '%s' too\n", prog, args[1]);
+        return EX_USAGE;
+    }
+    if (cli_wants_help(cc, n, args)) {
+        fputs(cc->usage, stdout);
+        return EX_OKAY;
+    }
+    int rc;
+    if (!strcmp(c, "version")) {
+        if ((rc = no_args(c, n, args, 0))) return rc;
         printf("drl %s\n", DRL_VERSION);
         return EX_OKAY;
     }
-    if (!strcmp(c, "plc")) {
-        plc_opts po;
-        memset(&po, 0, sizeof po);
-        po.bind = "127.0.0.1";
-        po.port = 1502;
-        po.speed = 1.0;
-        for (int i = 2; i < argc; i++) {
-            const char *a = argv[i];
-            char *end = NULL;
-            if (!strcmp(a, "--port") && i + 1 < argc) {
-                long p = strtol(argv[++i], &end, 10);
-                if (*end || p < 1 || p > 65535) {
-                    fprintf(stderr, "%s: plc: --port expects 1 to 65535, got '%s'\n",
-                            prog, argv[i]);
-                    return EX_USAGE;
-                }
-                po.port = (int)p;
-            } else if (!strcmp(a, "--bind") && i + 1 < argc) {
-                po.bind = argv[++i];
-            } else if (!strcmp(a, "--fault") && i + 1 < argc) {
-                if (plc_parse_fault(&po, argv[++i])) {
-                    fprintf(stderr, "%s: plc: --fault expects KIND:SIGNAL@T (KIND "
-                            "nan, range or freeze; SIGNAL depth, feed, rpm, prot, "
-                            "rop, rn) or garbage@T, at most 8, got '%s'\n", prog,
-                            argv[i]);
-                    return EX_USAGE;
-                }
-            } else if ((!strcmp(a, "--speed") || !strcmp(a, "--duration")) && i + 1 < argc) {
-                double x = strtod(argv[++i], &end);
-                if (*end || !(x > 0) || !isfinite(x)) {
-                    fprintf(stderr, "%s: plc: %s expects a positive number, got '%s'\n",
-                            prog, a, argv[i]);
-                    return EX_USAGE;
-                }
-                if (a[2] == 's') po.speed = x;
-                else po.duration = x;
-            } else {
-                fprintf(stderr, "%s: plc: unknown option '%s' (--port N, --bind ADDR, "
-                        "--speed X, --duration S, --fault F)\n", prog, a);
-                return EX_USAGE;
-            }
-        }
-        return plc_main(&po);
+    if (!strcmp(c, "repl")) {
+        if ((rc = no_args(c, n, args, 1))) return rc;
+        return cmd_repl(n == 1 ? args[0] : NULL, isatty(0));
     }
+    if (!strcmp(c, "run")) return cmd_script(n, args, MODE_RUN);
+    if (!strcmp(c, "check")) return cmd_script(n, args, MODE_CHECK);
+    if (!strcmp(c, "tune")) return cmd_script(n, args, MODE_TUNE);
+    if (!strcmp(c, "compare")) return cmd_script(n, args, MODE_COMPARE);
+    if (!strcmp(c, "identify")) return cmd_script(n, args, MODE_IDENTIFY);
+    if (!strcmp(c, "explain")) return cmd_script(n, args, MODE_EXPLAIN);
+    if (!strcmp(c, "plc")) return cmd_plc(n, args);
     if (!strcmp(c, "demo")) {
-        if (argc == 4 && !strcmp(argv[2], "--figures")) return cmd_demo(argv[3]);
-        if (argc != 2) {
+        if (n == 2 && !strcmp(args[0], "--figures")) return cmd_demo(args[1]);
+        for (int i = 0; i < n; i++)
+            if (args[i][0] == '-' && args[i][1] && strcmp(args[i], "--figures"))
+                return cli_bad_option(cc, args[i]);
+        if (n != 0) {
+            if (n == 1 && !strcmp(args[0], "--figures"))
+                return cli_bad_option(cc, args[0]);
             fprintf(stderr, "%s: demo: the one option is --figures DIR\n", prog);
             return EX_USAGE;
         }
         return cmd_demo(NULL);
     }
-    if (!strcmp(c, "plot")) return cmd_figures(argc - 2, argv + 2, 0);
-    if (!strcmp(c, "report")) return cmd_figures(argc - 2, argv + 2, 1);
-    if (!strcmp(c, "scorecard")) return cmd_scorecard();
-    if (!strcmp(c, "actuators")) return cmd_actuators();
-    if (!strcmp(c, "scenario")) return cmd_scenario(argc - 2, argv + 2);
-    if (!strcmp(c, "strata")) {
-        if (argc != 3) {
-            fprintf(stderr, "%s: strata: expected one FILE\n", prog);
-            return EX_USAGE;
-        }
-        return cmd_strata(argv[2]);
+    if (!strcmp(c, "plot")) return cmd_figures(n, args, 0);
+    if (!strcmp(c, "report")) return cmd_figures(n, args, 1);
+    if (!strcmp(c, "scorecard")) {
+        if ((rc = no_args(c, n, args, 0))) return rc;
+        return cmd_scorecard();
     }
-    fprintf(stderr, "%s: unknown command '%s' (try '%s help')\n", prog, c, prog);
-    return EX_USAGE;
+    if (!strcmp(c, "actuators")) {
+        if ((rc = no_args(c, n, args, 0))) return rc;
+        return cmd_actuators();
+    }
+    if (!strcmp(c, "scenario")) return cmd_scenario(n, args);
+    if ((rc = no_args(c, n, args, 1))) return rc;
+    if (n != 1) {
+        fprintf(stderr, "%s: strata: expected one FILE\n", prog);
+        return EX_USAGE;
+    }
+    return cmd_strata(args[0]);
 }

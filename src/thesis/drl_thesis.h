@@ -104,6 +104,11 @@ typedef struct {
     int pass;
     double margin;     /* > 0 inside the claim's bounds, in tolerances */
     char got[160];     /* the measured figures */
+    /* a known failure: why the reconstruction cannot meet this claim
+     * (docs/reconstruction.md); NULL for a claim that must hold.  The one
+     * list of them: drl scorecard and the scorecard tests read it, and a
+     * known failure that starts to pass is a failure too */
+    const char *known;
 } drl_claim;
 
 /* S1-S22 from the issue, then E72-E74: equilibrium in every layer */

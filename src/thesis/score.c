@@ -246,6 +246,37 @@ static void score74(const drl_rec *r, const drl_rec *r73, drl_claim *c)
         ta, ta73);
 }
 
+/* the claims the reconstruction cannot meet, and why (docs/
+ * reconstruction.md): the one list, which drl scorecard and the
+ * scorecard tests read through drl_claim.known */
+static const struct { const char *id, *why; } known_fail[] = {
+    {"S11",
+     "the 7.3 peak is 0.748 in/rev, set by the faithful up/down feed switch: "
+     "the command drop at 1 ft picks the decrease model, whose parallel "
+     "output (0.715 x the Bankston Fork command) is 2500 psi, and R/N in "
+     "Sandy Shale at 2500 psi is 0.748.  Windup on top of that needs an "
+     "overall K below ~2, and then the Sandy Shale and limestone tails "
+     "(S13, S14) no longer settle; see docs/reconstruction.md"},
+    {"S22",
+     "the same switch jump sets the 7.4 peak at 0.748, so 7.3 would need "
+     "0.85, and no K (0.5-8) or feed limit (4600-10000 psi) tried takes it "
+     "above 0.82; with K = 8 the untuned loop also recovers as fast as the "
+     "tuned one (1.19 s above 0.55 in 7.4, 0.90 s in 7.3)"},
+    {"E72",
+     "the untuned Prot loop on the hydraulic drill is still settling from "
+     "the 4 ft switch in the 4.6-5.0 ft tail (feed swing 9.6 %, limit 5 %); "
+     "a Prot integrator limit of 3600 psi or a droop of 0.01 rpm/psi would "
+     "pass it, but the first fits the bench and the second is no longer "
+     "the 'slight droop' of Section 6.4"},
+};
+
+static const char *known_reason(const char *id)
+{
+    for (size_t i = 0; i < sizeof known_fail / sizeof known_fail[0]; i++)
+        if (strcmp(known_fail[i].id, id) == 0) return known_fail[i].why;
+    return NULL;
+}
+
 drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
                          drl_err *err)
 {
@@ -256,6 +287,7 @@ drl_status drl_scorecard(const drl_recon *rc, drl_claim out[DRL_NCLAIMS],
             "S21", "S22", "E72", "E73", "E74"};
         out[i].id = ids[i];
         out[i].claim = claim_text[i];
+        out[i].known = known_reason(ids[i]);
         out[i].pass = 0;
         out[i].margin = -10;
         snprintf(out[i].got, sizeof out[i].got, "not run");
@@ -309,6 +341,8 @@ drl_status drl_scorecard74(const drl_recon *rc, const drl_pivcfg *rn,
             out[i] = all[pick[i]];
             out[i].id = ids[i];
             out[i].claim = claim_text[pick[i]];
+            /* another controller's claims: none is expected to fail */
+            out[i].known = NULL;
         }
     }
     drl_rec_free(&r73);

@@ -82,7 +82,9 @@ expect_exit run_without_file_is_64 64 "$DRL" run
 expect_exit run_unknown_option_is_64 64 "$DRL" run examples/thesis-7-4.drl --frob
 expect_exit run_missing_script_is_66 66 "$DRL" run "$T/none.drl"
 expect_err run_missing_script_says_so "cannot read '$T/none.drl': No such file or directory"
-expect_exit run_out_to_missing_dir_is_74 74 "$DRL" run examples/thesis-7-4.drl --out "$T/no/dir"
+: >"$T/afile"
+expect_exit run_out_under_a_file_is_74 74 "$DRL" run examples/thesis-7-4.drl --out "$T/afile/dir"
+expect_err run_out_under_a_file_names_it "'$T/afile' is not a folder"
 expect_exit run_bad_set_is_64 64 "$DRL" run examples/thesis-7-4.drl --set novalue
 expect_exit check_example_is_0 0 "$DRL" check examples/thesis-7-1.drl
 if grep -qx "examples/thesis-7-1.drl: ok" "$T/out"; then ok; else bad "check prints FILE: ok"; fi

@@ -121,10 +121,10 @@ fi
 # 5. bad requests: clear errors, distinct exit codes
 printf 't,depth,feed\n0,0.1,0\n0.01,0.1,10\n0.02,0.1,20\n' >"$T/noprot.csv"
 expect_exit missing_column 65 "$DRL" plot "$T/noprot.csv" --y prot --out "$T/c"
-expect_err missing_column "error: plot drl_plot: the log $T/noprot.csv has no column 'prot'"
+expect_err missing_column "drl: plot: plot drl_plot: the log $T/noprot.csv has no column 'prot'"
 printf 't,depth,feed\n' >"$T/empty.csv"
 expect_exit empty_log 65 "$DRL" plot "$T/empty.csv" --y feed --out "$T/c"
-expect_err empty_log "load_log: $T/empty.csv"
+expect_err empty_log "drl: plot: $T/empty.csv: 0 data rows"
 expect_exit unknown_signal 65 "$DRL" plot "$T/g/tuned74.csv" --y torque --out "$T/c"
 expect_err unknown_signal "plot: no signal 'torque'"
 expect_exit no_such_log 66 "$DRL" plot "$T/none.csv"
@@ -213,13 +213,13 @@ ln -sf /dev/full "$F/fullrep_prot.svg"
 expect_exit full_report_figure 74 "$DRL" run "$T/fullrep.drl" --out "$F"
 expect_err full_report_figure "error: plot fullrep_prot: cannot write '$F/fullrep_prot.svg': $nospace"
 expect_exit full_cli_plot 74 "$DRL" plot "$T/g/tuned74.csv" --out "$F" --name cli
-expect_err full_cli_plot "error: plot cli: cannot write '$F/cli.svg': $nospace"
+expect_err full_cli_plot "drl: plot: plot cli: cannot write '$F/cli.svg': $nospace"
 expect_exit full_cli_report 74 "$DRL" report "$T/g/tuned74.csv" --out "$F" --name rep
-expect_err full_cli_report "error: report rep: cannot write '$F/rep.html': $nospace"
+expect_err full_cli_report "drl: report: report rep: cannot write '$F/rep.html': $nospace"
 mkdir -p "$T/df"
 ln -s /dev/full "$T/df/sec74_rn.svg"
 expect_exit full_demo 74 "$DRL" demo --figures "$T/df"
-expect_err full_demo "error: plot sec74_rn: cannot write '$T/df/sec74_rn.svg': $nospace"
+expect_err full_demo "drl: demo: plot sec74_rn: cannot write '$T/df/sec74_rn.svg': $nospace"
 # a page's figure that is a device, not a file, is left out, not read for ever
 printf 'let a = load_log("%s")\nreport dev { runs: [a], signals: ["rn"], plots: [{ file: "/dev/zero" }] }\n' \
     "$T/g/tuned74.csv" >"$T/dev.drl"
@@ -227,7 +227,7 @@ mkdir -p "$T/dv"
 expect_exit report_device 0 timeout 60 "$DRL" run "$T/dev.drl" --out "$T/dv"
 grep -qF "report dev: $T/dv/dev.html (1 run, 1 figure inline)" "$T/out" && ok || { bad "report_device: 1 figure"; cat "$T/out"; }
 expect_exit out_not_a_folder 74 "$DRL" run "$T/full.drl" --out /dev/null
-expect_err out_not_a_folder "error: plot full: cannot write '/dev/null/full.svg': Not a directory"
+expect_err out_not_a_folder "drl: run: --out /dev/null: it is a file, not a folder"
 
 echo "plot tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

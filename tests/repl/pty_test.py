@@ -168,6 +168,9 @@ with open("examples/tune-7-4.drl") as f, open(script, "w") as g:
 os.environ["DRL_STDLIB"] = os.path.abspath("stdlib")
 report = os.path.join(tmp, "report.json")
 t = Session(["tune", "--set", "evals=1000000", "--json", report, script])
+# a wide terminal: the bar line is cut to the width, its hint last
+import fcntl, struct, termios
+fcntl.ioctl(t.fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 160, 0, 0))
 out = t.read_until("(Ctrl-C: stop, keep the best)", timeout=20)
 check("tune_draws_a_progress_bar",
       out is not None and "tune t74 (global) [" in out and "best " in out, repr(out))
@@ -179,7 +182,9 @@ check("tune_ctrl_c_keeps_the_best_point",
       out is not None and "interrupted" in out and "controller t74 = rn_prot" in out
       and "S17" in out, repr(out)[-300:] if out else repr(t.buf[-300:]))
 code = t.wait(timeout=30)
-check("tune_interrupted_still_finishes_the_script", code == 0, "exit %r" % code)
+# it finishes the script, and exits 130 as every interrupted command does
+check("tune_interrupted_finishes_the_script_and_exits_130", code == 130,
+      "exit %r" % code)
 import json
 try:
     rep = json.load(open(report))["tunes"][0]

@@ -4,8 +4,8 @@
  * One test per Table 4/5 row (the reconstructed actuator model's own
  * step info against the published figures) and one per scorecard claim
  * (S1-S22 from the issue, E72-E74 equilibrium).  A claim that the
- * reconstruction cannot reproduce is listed in xfail[] with its reason:
- * it must keep failing (an unexpected pass fails the test, so the marker
+ * reconstruction cannot reproduce carries its reason (drl_claim.known,
+ * from the core's one list in src/thesis/score.c): it must keep failing (an unexpected pass fails the test, so the marker
  * cannot outlive the problem).
  */
 #include <math.h>
@@ -24,35 +24,6 @@ static drl_claim claims[DRL_NCLAIMS];
 static drl_status score_status;
 static drl_err score_err;
 
-/* expected failures: claim id and why it cannot hold (empty: none) */
-static const struct { const char *id, *why; } xfail[] = {
-    {"S11",
-     "the 7.3 peak is 0.748 in/rev, set by the faithful up/down feed switch: "
-     "the command drop at 1 ft picks the decrease model, whose parallel "
-     "output (0.715 x the Bankston Fork command) is 2500 psi, and R/N in "
-     "Sandy Shale at 2500 psi is 0.748.  Windup on top of that needs an "
-     "overall K below ~2, and then the Sandy Shale and limestone tails "
-     "(S13, S14) no longer settle; see docs/reconstruction.md"},
-    {"S22",
-     "the same switch jump sets the 7.4 peak at 0.748, so 7.3 would need "
-     "0.85, and no K (0.5-8) or feed limit (4600-10000 psi) tried takes it "
-     "above 0.82; with K = 8 the untuned loop also recovers as fast as the "
-     "tuned one (1.19 s above 0.55 in 7.4, 0.90 s in 7.3)"},
-    {"E72",
-     "the untuned Prot loop on the hydraulic drill is still settling from "
-     "the 4 ft switch in the 4.6-5.0 ft tail (feed swing 9.6 %, limit 5 %); "
-     "a Prot integrator limit of 3600 psi or a droop of 0.01 rpm/psi would "
-     "pass it, but the first fits the bench and the second is no longer "
-     "the 'slight droop' of Section 6.4"},
-};
-
-static const char *xfail_reason(const char *id)
-{
-    for (size_t i = 0; i < sizeof xfail / sizeof xfail[0]; i++)
-        if (xfail[i].id && strcmp(xfail[i].id, id) == 0) return xfail[i].why;
-    return NULL;
-}
-
 static int setup_scorecard(void **state)
 {
     (void)state;
@@ -67,7 +38,7 @@ static void check_claim(int i)
     if (score_status != DRL_OK)
         fail_msg("scorecard did not run: %s", score_err.msg);
     const drl_claim *c = &claims[i];
-    const char *why = xfail_reason(c->id);
+    const char *why = c->known;
     if (why) {
         if (c->pass)
             fail_msg("%s now holds (%s): remove its expected-failure marker",

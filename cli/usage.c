@@ -1,0 +1,356 @@
+/* usage.c - the commands' usage texts and options, did-you-mean, mkdir -p */
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "usage.h"
+
+#define EXITS_SCRIPT \
+    "exit status: 0 ok, 1 an assert failed, 64 usage, 65 a script error or\n" \
+    "bad data, 66 a file cannot be read, 70 an internal or simulation error,\n" \
+    "74 an i/o error (--out cannot be made or written), 130 interrupted\n" \
+    "(Ctrl-C or SIGTERM)\n"
+
+static const char *const run_opts[] = {"--out DIR", "--only NAME",
+    "--set NAME=VALUE", "--data LOG", "--help", "-h", NULL};
+static const char *const tune_opts[] = {"--out DIR", "--json FILE",
+    "--only NAME", "--set NAME=VALUE", "--data LOG", "--help", "-h", NULL};
+static const char *const meas_opts[] = {"--data LOG", "--json FILE",
+    "--out DIR", "--only NAME", "--set NAME=VALUE", "--help", "-h", NULL};
+static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
+    "--strata S", "--format F", "--name N", "--title T", "--out DIR",
+    "--help", "-h", NULL};
+static const char *const report_opts[] = {"--title T", "--name N",
+    "--strata S", "--out DIR", "--help", "-h", NULL};
+static const char *const plc_opts_[] = {"--port N", "--bind ADDR",
+    "--speed X", "--duration S", "--fault F", "--help", "-h", NULL};
+static const char *const demo_opts[] = {"--figures DIR", "--help", "-h", NULL};
+static const char *const scenario_opts[] = {"--csv FILE", "--every N",
+    "--help", "-h", NULL};
+static const char *const help_opts[] = {"--help", "-h", NULL};
+
+#define MEAS_USAGE(CMD, WHAT) \
+    "usage: drl " CMD " FILE [--data LOG.csv] [--json FILE] [--out DIR]\n" \
+    "       [--only NAME] [--set NAME=VALUE]...\n" \
+    WHAT \
+    "\n" \
+    "  --data LOG.csv     the data statements read this log instead of theirs\n" \
+    "  --json FILE        a JSON report of every " CMD " statement\n" \
+    "  --out DIR          the .drl and CSV outputs into DIR (made if missing)\n" \
+    "  --only NAME        run only the run of this name\n" \
+    "  --set NAME=VALUE   replace a top-level let (repeatable)\n" \
+    "  -h, --help         this text\n" \
+    "\n" EXITS_SCRIPT
+
+static const cli_cmd cmds[] = {
+    {"run",
+     "usage: drl run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
+     "       [--data LOG]\n"
+     "run a .drl script: its runs, prints and asserts; a run with a driver is\n"
+     "a field run (Ctrl-C or SIGTERM: the safe action, then exit 130)\n"
+     "\n"
+     "  --out DIR          a CSV log of each run into DIR/<run>.csv (DIR is\n"
+     "                     made if missing, as mkdir -p does)\n"
+     "  --only NAME        run only the run of this name\n"
+     "  --set NAME=VALUE   replace a top-level let (repeatable)\n"
+     "  --data LOG         data statements read this log instead of theirs\n"
+     "  -h, --help         this text\n"
+     "\n" EXITS_SCRIPT
+     "3 a field run stopped on an interlock, a rule or a lost drill\n",
+     run_opts},
+    {"check",
+     "usage: drl check FILE\n"
+     "parse and check a script (names, types, units), simulate nothing;\n"
+     "prints 'FILE: ok'\n"
+     "\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 usage, 65 a script error, 66 FILE cannot be read\n",
+     help_opts},
+    {"tune",
+     "usage: drl tune FILE [--out DIR] [--json FILE] [--set NAME=VALUE]...\n"
+     "       [--only NAME] [--data LOG]\n"
+     "run a script's tune statements (and the rest of it); on a terminal a\n"
+     "progress bar with an ETA; Ctrl-C stops the search, keeps and reports\n"
+     "the best point, then exits 130\n"
+     "\n"
+     "  --out DIR          the tuned controllers to DIR/<tune>.drl (made if\n"
+     "                     missing)\n"
+     "  --json FILE        a JSON report of every tune\n"
+     "  --set NAME=VALUE   replace a top-level let, e.g. --set evals=1000\n"
+     "  --only NAME        run only the run of this name\n"
+     "  --data LOG         data statements read this log instead of theirs\n"
+     "  -h, --help         this text\n"
+     "\n" EXITS_SCRIPT,
+     tune_opts},
+    {"compare", MEAS_USAGE("compare",
+     "replay the model on a drill log's inputs: per channel the RMSE, fit %,\n"
+     "bias, largest error, noise floor and the residual's whiteness\n"),
+     meas_opts},
+    {"identify", MEAS_USAGE("identify",
+     "fit actuator models to a log's step tests, increases and decreases apart\n"),
+     meas_opts},
+    {"explain", MEAS_USAGE("explain",
+     "find the effects a model lacks against a log; the model with them to\n"
+     "DIR/<explain>.drl\n"),
+     meas_opts},
+    {"plot",
+     "usage: drl plot FILE... [--y SIGNALS] [--x depth|time] [--strata S]\n"
+     "       [--format svg|png|both] [--name N] [--title T] [--out DIR]\n"
+     "a figure of the runs of .csv logs or .drl scripts, through gnuplot\n"
+     "\n"
+     "  --y SIGNALS        comma-separated signals (default feed,prot,rn)\n"
+     "  --x depth|time     the x axis (default depth)\n"
+     "  --strata S         the layers to shade behind a log: a strata of the\n"
+     "                     stdlib (bench), a stratdata table FILE, or a .drl\n"
+     "                     FILE[:NAME] (NAME may go when it defines one strata)\n"
+     "  --format F         svg (default), png or both\n"
+     "  --name N           the figure's file name (default drl_plot)\n"
+     "  --title T          the figure's title\n"
+     "  --out DIR          where the figure goes (made if missing)\n"
+     "  -h, --help         this text\n"
+     "\n" EXITS_SCRIPT,
+     plot_opts},
+    {"report",
+     "usage: drl report FILE... [--title T] [--name N] [--strata S] [--out DIR]\n"
+     "one self-contained HTML page of the runs of .csv logs or .drl scripts\n"
+     "\n"
+     "  --title T          the page's title\n"
+     "  --name N           the page's file name (default drl_report)\n"
+     "  --strata S         as for drl plot: a stdlib strata, a stratdata table\n"
+     "                     FILE or a .drl FILE[:NAME]\n"
+     "  --out DIR          where the page goes (made if missing)\n"
+     "  -h, --help         this text\n"
+     "\n" EXITS_SCRIPT,
+     report_opts},
+    {"plc",
+     "usage: drl plc [--port N] [--bind ADDR] [--speed X] [--duration S]\n"
+     "       [--fault F]...\n"
+     "a virtual drill (P&H 120A) behind a Modbus TCP server; see drl(1) for\n"
+     "its register map\n"
+     "\n"
+     "  --port N           the TCP port (default 1502)\n"
+     "  --bind ADDR        the address (default 127.0.0.1)\n"
+     "  --speed X          simulated seconds per real second (default 1)\n"
+     "  --duration S       stop after S simulated seconds\n"
+     "  --fault F          KIND:SIGNAL@T (KIND nan, range or freeze; SIGNAL\n"
+     "                     depth, feed, rpm, prot, rop, rn) or garbage@T\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 stopped (SIGINT, SIGTERM or --duration), 64 usage,\n"
+     "74 the port cannot be bound\n",
+     plc_opts_},
+    {"demo",
+     "usage: drl demo [--figures DIR]\n"
+     "run the Section 7.4 scenario: each layer's tail beside the thesis, then\n"
+     "the scorecard total\n"
+     "\n"
+     "  --figures DIR      the 7.4 figures, tuned against untuned, into DIR\n"
+     "                     (made if missing)\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 usage, 70 a simulation error, 74 an i/o error,\n"
+     "130 interrupted\n",
+     demo_opts},
+    {"scenario",
+     "usage: drl scenario SEC [--csv FILE] [--every N]\n"
+     "run a thesis scenario, SEC 7.1, 7.2, 7.3 or 7.4, and summarise it\n"
+     "\n"
+     "  --csv FILE         log every N-th 400 Hz step to FILE (- = stdout),\n"
+     "                     always the step the run stopped on\n"
+     "  --every N          1 to 1000000 (default 4)\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 usage, 70 a simulation error, 74 an i/o error,\n"
+     "130 interrupted\n",
+     scenario_opts},
+    {"scorecard",
+     "usage: drl scorecard\n"
+     "check every published outcome (S1-S22) and the equilibrium checks\n"
+     "(E72-E74); a known failure (docs/reconstruction.md) shows as 'known'\n"
+     "with its reason\n"
+     "\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 every claim holds but the known failures, 1 another\n"
+     "claim fails or a known failure starts to hold, 70 a simulation error\n",
+     help_opts},
+    {"actuators",
+     "usage: drl actuators\n"
+     "the P&H 120A actuator models' step response against Tables 4 and 5\n"
+     "\n"
+     "  -h, --help         this text\n",
+     help_opts},
+    {"strata",
+     "usage: drl strata FILE\n"
+     "read a stratdata-style table (rows of depth and A1..A10) and list it\n"
+     "\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 usage, 65 a bad table (file:line:col), 66 FILE\n"
+     "cannot be read\n",
+     help_opts},
+    {"repl",
+     "usage: drl repl [FILE]\n"
+     "the interactive prompt (also: drl with no command on a terminal);\n"
+     "FILE is run into the session first; piped input runs without prompts\n"
+     "and exits with the worst status it met\n"
+     "\n"
+     "  -h, --help         this text\n",
+     help_opts},
+    {"help",
+     "usage: drl help [TOPIC]\n"
+     "TOPIC: a command (its usage), a statement or record kind (its fields),\n"
+     "or a builtin (its signature and doc); no TOPIC: every command\n"
+     "\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 no such topic\n",
+     help_opts},
+    {"version",
+     "usage: drl version (also: drl --version, drl -V)\n"
+     "the program's version\n"
+     "\n"
+     "  -h, --help         this text\n",
+     help_opts},
+};
+enum { NCMDS = sizeof cmds / sizeof cmds[0] };
+
+const cli_cmd *cli_cmd_at(int i)
+{
+    return i >= 0 && i < NCMDS ? &cmds[i] : NULL;
+}
+
+const cli_cmd *cli_cmd_find(const char *name)
+{
+    for (int i = 0; i < NCMDS; i++)
+        if (!strcmp(cmds[i].name, name)) return &cmds[i];
+    return NULL;
+}
+
+/* "--out DIR" is the entry of "--out" */
+static int opt_is(const char *entry, const char *opt)
+{
+    size_t l = strcspn(entry, " ");
+    return strlen(opt) == l && !strncmp(entry, opt, l);
+}
+
+const char *cli_opt_find(const cli_cmd *c, const char *opt)
+{
+    for (int i = 0; c->opts[i]; i++)
+        if (opt_is(c->opts[i], opt)) return c->opts[i];
+    return NULL;
+}
+
+int cli_wants_help(const cli_cmd *c, int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return 1;
+        const char *e = cli_opt_find(c, argv[i]);
+        if (e && strchr(e, ' ')) i++; /* its value, whatever it reads */
+    }
+    return 0;
+}
+
+int cli_bad_option(const cli_cmd *c, const char *opt)
+{
+    const char *e = cli_opt_find(c, opt);
+    if (e && strchr(e, ' ')) {
+        fprintf(stderr, "drl: %s: %s expects a value (%s %s)\n", c->name, opt,
+                opt, strchr(e, ' ') + 1);
+        return 64;
+    }
+    const char *names[32];
+    char buf[32][24];
+    int n = 0;
+    for (int i = 0; c->opts[i] && n < 32; i++) {
+        size_t l = strcspn(c->opts[i], " ");
+        if (l >= sizeof buf[0]) l = sizeof buf[0] - 1;
+        memcpy(buf[n], c->opts[i], l);
+        buf[n][l] = 0;
+        names[n] = buf[n];
+        n++;
+    }
+    const char *near = cli_nearest(opt, names, n);
+    fprintf(stderr, "drl: %s: unknown option '%s'", c->name, opt);
+    if (near) fprintf(stderr, " (did you mean '%s'?)", near);
+    else fprintf(stderr, " ('drl %s --help' lists them)", c->name);
+    fputc('\n', stderr);
+    return 64;
+}
+
+/* optimal string alignment distance: insertions, deletions, changes and
+ * swaps of neighbours cost one each; words longer than 63 are far */
+static int distance(const char *a, const char *b)
+{
+    int la = (int)strlen(a), lb = (int)strlen(b);
+    if (la > 63 || lb > 63) return 99;
+    int d[64][64];
+    for (int i = 0; i <= la; i++) d[i][0] = i;
+    for (int j = 0; j <= lb; j++) d[0][j] = j;
+    for (int i = 1; i <= la; i++)
+        for (int j = 1; j <= lb; j++) {
+            int cost = a[i - 1] != b[j - 1];
+            int v = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < v) v = d[i][j - 1] + 1;
+            if (d[i - 1][j - 1] + cost < v) v = d[i - 1][j - 1] + cost;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < v)
+                v = d[i - 2][j - 2] + 1;
+            d[i][j] = v;
+        }
+    return d[la][lb];
+}
+
+const char *cli_nearest(const char *w, const char *const *cands, int n)
+{
+    /* a slip: one edit in a short word, two in a longer one, and never
+     * as many edits as the word has letters */
+    size_t lw = strlen(w);
+    int limit = lw <= 4 ? 1 : 2;
+    if (w[0] == '-') limit = lw <= 6 ? 1 : 2;
+    const char *best = NULL;
+    int bd = limit + 1;
+    for (int i = 0; i < n; i++) {
+        if (!cands[i]) continue;
+        int d = distance(w, cands[i]);
+        if (d < bd && (size_t)d < lw) {
+            bd = d;
+            best = cands[i];
+        }
+    }
+    return best;
+}
+
+int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where)
+{
+    *where = dir;
+    if (snprintf(buf, n, "%s", dir) >= (int)n) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    *where = buf;
+    size_t l = strlen(buf);
+    for (size_t i = 1; i <= l; i++) {
+        if (buf[i] != '/' && buf[i] != 0) continue;
+        char c = buf[i];
+        buf[i] = 0;
+        struct stat st;
+        if (mkdir(buf, 0777) != 0) {
+            int e = errno;
+            if (stat(buf, &st) != 0) {
+                errno = e;
+                return -1;
+            }
+            if (!S_ISDIR(st.st_mode)) {
+                errno = ENOTDIR;
+                return -1;
+            }
+        }
+        buf[i] = c;
+        if (!c) break;
+        while (buf[i + 1] == '/') i++;
+    }
+    return 0;
+}
