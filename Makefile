@@ -168,8 +168,10 @@ clitests: $(DRL) plctests fieldtests plottests
 	DRL=$(DRL) sh tests/cli/measure.sh
 	DRL=$(DRL) sh tests/cli/hostile.sh
 	DRL=$(DRL) sh tests/cli/inputs.sh
+	DRL=$(DRL) sh tests/cli/firsthour.sh
 	DRL=$(DRL) sh tests/examples/run.sh
 	DRL=$(DRL) sh tests/docs/run.sh
+	DRL=$(DRL) sh tests/docs/readme_commands.sh
 	DRL=$(DRL) sh tests/golden/run.sh
 	DRL=$(DRL) sh tests/repl/run.sh
 
@@ -294,17 +296,31 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 	  $(FUZZ_DIR)/creplay_lang $(FUZZ_SEEDS_lang) $(FUZZ_CRASHES_lang) $(FUZZ_DIR)/large/lang; \
 	else echo "fuzz-replay: no $(FUZZ_CC) with ASan+UBSan here: the clang replay is skipped"; fi
 
+# the examples and the documents as in the source tree, so their links
+# (README -> docs/, lang/reference.md) hold; the man pages name the
+# installed folder
+DOCDIR ?= $(PREFIX)/share/doc/drl
+DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md \
+            docs/figures/sec74_rn.svg
 install: $(DRL)
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)
+	install -d $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR)/lang $(DESTDIR)$(DOCDIR)/docs/figures
 	install -m 755 $(DRL) $(DESTDIR)$(BINDIR)/drl
-	install -m 644 man/drl.1 $(DESTDIR)$(MANDIR)/drl.1
-	install -m 644 man/drl.5 $(DESTDIR)$(MAN5DIR)/drl.5
+	sed 's|/usr/local/share/doc/drl|$(DOCDIR)|g' man/drl.1 >$(DESTDIR)$(MANDIR)/drl.1
+	sed 's|/usr/local/share/doc/drl|$(DOCDIR)|g' man/drl.5 >$(DESTDIR)$(MAN5DIR)/drl.5
+	chmod 644 $(DESTDIR)$(MANDIR)/drl.1 $(DESTDIR)$(MAN5DIR)/drl.5
 	install -m 644 stdlib/*.drl $(DESTDIR)$(LIBDIR)/
+	install -m 644 examples/*.drl examples/*.txt $(DESTDIR)$(DOCDIR)/examples/
+	for f in $(DOC_FILES); do install -m 644 $$f $(DESTDIR)$(DOCDIR)/$$f || exit 1; done
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/drl $(DESTDIR)$(MANDIR)/drl.1 $(DESTDIR)$(MAN5DIR)/drl.5
 	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,$(notdir $(wildcard stdlib/*.drl)))
 	-rmdir $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PREFIX)/share/drl 2>/dev/null
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/examples/,$(notdir $(wildcard examples/*.drl examples/*.txt)))
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(DOC_FILES))
+	-rmdir $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR)/lang $(DESTDIR)$(DOCDIR)/docs/figures \
+	  $(DESTDIR)$(DOCDIR)/docs $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:
 	rm -rf build

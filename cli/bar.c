@@ -37,9 +37,18 @@ static double mono(void)
 static void fmt_dur(char *b, size_t n, double s)
 {
     if (!(s >= 0)) s = 0;
-    if (s < 60) snprintf(b, n, "%.0f s", s);
+    if (s < 1) snprintf(b, n, "<1 s");
+    else if (s < 60) snprintf(b, n, "%.0f s", s);
     else if (s < 3600) snprintf(b, n, "%d min %02d s", (int)(s / 60), (int)s % 60);
     else snprintf(b, n, "%d h %02d min", (int)(s / 3600), (int)(s / 60) % 60);
+}
+
+/* 48588 ft, 12.5 s, 0.25 ft: as many decimals as a count of its size
+ * wants (no exponents on a progress line) */
+static void fmt_num(char *b, size_t n, double x)
+{
+    double a = x < 0 ? -x : x;
+    snprintf(b, n, a >= 1000 ? "%.0f" : a >= 10 ? "%.1f" : "%.2f", x);
 }
 
 /* "head [####....] tail" on one line of the terminal: the bar takes the
@@ -118,13 +127,17 @@ void bar_work(void *ctx, const drl_work *w)
             fmt_dur(d, sizeof d, el * (w->total - w->done) / w->done);
             snprintf(eta, sizeof eta, ", ETA %s", d);
         }
-        snprintf(tail, sizeof tail, "%.4g/%.4g %s, %.1f s%s", w->done, w->total,
-                 unit, el, eta);
+        char dn[32], tn[32];
+        fmt_num(dn, sizeof dn, w->done);
+        fmt_num(tn, sizeof tn, w->total);
+        snprintf(tail, sizeof tail, "%s/%s %s, %.1f s%s", dn, tn, unit, el, eta);
         draw(sc, job, w->done / w->total, tail);
     } else {
         static const char spin[] = "|/-\\";
-        snprintf(tail, sizeof tail, "%c %.4g %s, %.1f s", spin[sc->spin++ & 3],
-                 w->done, unit, el);
+        char dn[32];
+        fmt_num(dn, sizeof dn, w->done);
+        snprintf(tail, sizeof tail, "%c %s %s, %.1f s", spin[sc->spin++ & 3], dn,
+                 unit, el);
         draw(sc, job, -1, tail);
     }
 }

@@ -866,6 +866,8 @@ static int cmd_scenario(int argc, char **argv)
         return EX_USAGE;
     }
     drl_section sec;
+    if (argv[0][0] == '-' && argv[0][1])
+        return cli_bad_option(cli_cmd_find("scenario"), argv[0]);
     if (parse_section(argv[0], &sec)) {
         fprintf(stderr, "%s: scenario: unknown section '%s' (expected 7.1, "
                 "7.2, 7.3 or 7.4)\n", prog, argv[0]);
