@@ -506,7 +506,9 @@ static int strata_expr(const char *cmd, const char *S, tbuf *pre, tbuf *ex)
             for (int i = 0; i < n; i++) {
                 int std = 0;
                 for (int j = 0; j < nb; j++) std |= !strcmp(names[i], base[j]);
-                if (!std) snprintf(names[k++], 64, "%s", names[i]);
+                if (std) continue;
+                if (k != i) memcpy(names[k], names[i], sizeof names[k]);
+                k++;
             }
             if (k == 1) name = names[0];
             else if (k == 0) {
