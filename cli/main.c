@@ -1081,7 +1081,7 @@ static int cmd_script(int argc, char **argv, int mode)
 static const char *const stmt_topics[] = {
     "use", "let", "fn", "run", "tune", "data", "compare", "identify",
     "explain", "plot", "report", "driver", "guard", "when", "print",
-    "assert", "if", "for", "controller", "strata", "rock", "drill", NULL};
+    "assert", "if", "for", "controller", "strata", NULL};
 
 static int is_stmt_topic(const char *w)
 {
@@ -1118,6 +1118,27 @@ static void topic_list(FILE *f, const char *head, const char *const *w, int n)
     fprintf(f, "\n");
 }
 
+/* the topics of drl help, grouped; into all[] (at most 320) for the
+ * nearest; printed on f unless NULL; their count */
+static int help_topics(FILE *f, const char **all)
+{
+    const char *sig, *doc, *cmds[32], *stmts[32], *builtins[256];
+    int nc = 0, ns = 0, nb = 0, na = 0;
+    for (int i = 0; cli_cmd_at(i) && nc < 32; i++) all[na++] = cmds[nc++] = cli_cmd_at(i)->name;
+    for (int i = 0; stmt_topics[i]; i++)
+        if (drl_lang_help(stmt_topics[i], &sig, &doc) && ns < 32)
+            all[na++] = stmts[ns++] = stmt_topics[i];
+    for (int i = 0; drl_lang_builtin(i) && nb < 256; i++)
+        if (!is_stmt_topic(drl_lang_builtin(i)))
+            all[na++] = builtins[nb++] = drl_lang_builtin(i);
+    if (f) {
+        topic_list(f, "commands", cmds, nc);
+        if (ns) topic_list(f, "statements", stmts, ns);
+        topic_list(f, "builtins", builtins, nb);
+    }
+    return na;
+}
+
 static int cmd_help(const char *topic)
 {
     const char *sig, *doc;
@@ -1136,22 +1157,13 @@ static int cmd_help(const char *topic)
         print_lang_help(sig, doc);
         return EX_OKAY;
     }
-    const char *cmds[32], *stmts[32], *builtins[256], *all[320];
-    int nc = 0, ns = 0, nb = 0, na = 0;
-    for (int i = 0; cli_cmd_at(i) && nc < 32; i++) all[na++] = cmds[nc++] = cli_cmd_at(i)->name;
-    for (int i = 0; stmt_topics[i]; i++)
-        if (drl_lang_help(stmt_topics[i], &sig, &doc) && ns < 32)
-            all[na++] = stmts[ns++] = stmt_topics[i];
-    for (int i = 0; drl_lang_builtin(i) && nb < 256; i++)
-        if (!is_stmt_topic(drl_lang_builtin(i)))
-            all[na++] = builtins[nb++] = drl_lang_builtin(i);
+    const char *all[320];
+    int na = help_topics(NULL, all);
     const char *near = cli_nearest(topic, all, na);
     fprintf(stderr, "%s: help: no topic '%s'", prog, topic);
     if (near) fprintf(stderr, "; did you mean '%s'?", near);
     fprintf(stderr, "\n");
-    topic_list(stderr, "commands", cmds, nc);
-    if (ns) topic_list(stderr, "statements", stmts, ns);
-    topic_list(stderr, "builtins", builtins, nb);
+    help_topics(stderr, all);
     return EX_USAGE;
 }
 
@@ -1276,7 +1288,13 @@ static int dispatch(int argc, char **argv)
     /* drl help --help is the help command's own usage; drl help TOPIC
      * otherwise reads its one word */
     if (!strcmp(c, "help")) {
-        if (n == 0) return usage(stdout, EX_OKAY);
+        if (n == 0) {
+            const char *all[320];
+            usage(stdout, EX_OKAY);
+            printf("\ntopics of drl help TOPIC:\n");
+            help_topics(stdout, all);
+            return EX_OKAY;
+        }
         if (n == 1 && strcmp(args[0], "--help") && strcmp(args[0], "-h"))
             return cmd_help(args[0]);
         if (cli_wants_help(cc, n, args)) {

@@ -453,7 +453,7 @@ int plc_main(const plc_opts *o)
     drl_drill *dr = malloc(sizeof *dr);
     drl_strata *st = malloc(sizeof *st);
     if (!dr || !st) {
-        fprintf(stderr, "drl plc: out of memory\n");
+        fprintf(stderr, "drl: plc: out of memory\n");
         free(dr);
         free(st);
         return 70;
@@ -461,7 +461,7 @@ int plc_main(const plc_opts *o)
     drl_thesis_bench(st);
     if (drl_thesis_ph120a(dr, DRL_ACT_THESIS, 1, &e) ||
         drl_act_set_rate(&dr->feed, 0.0025, &e) || drl_act_set_rate(&dr->rot, 0.0025, &e)) {
-        fprintf(stderr, "drl plc: %s\n", e.msg);
+        fprintf(stderr, "drl: plc: %s\n", e.msg);
         free(dr);
         free(st);
         return 70;
@@ -480,7 +480,7 @@ int plc_main(const plc_opts *o)
     }
     modbus_t *ctx = modbus_new_tcp(o->bind, o->port);
     if (!mb || !ctx || !cl || !pf) {
-        fprintf(stderr, "drl plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
+        fprintf(stderr, "drl: plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
         free(dr);
         free(st);
         free(cl);
@@ -491,7 +491,7 @@ int plc_main(const plc_opts *o)
     }
     int server = modbus_tcp_listen(ctx, PLC_MAXCLIENT); /* a burst waits, not retries */
     if (server < 0 || set_nonblock(server)) {
-        fprintf(stderr, "drl plc: cannot listen on %s:%d: %s\n", o->bind, o->port,
+        fprintf(stderr, "drl: plc: cannot listen on %s:%d: %s\n", o->bind, o->port,
                 modbus_strerror(errno));
         if (server >= 0) close(server);
         modbus_mapping_free(mb);
@@ -562,7 +562,7 @@ int plc_main(const plc_opts *o)
         int n = ppoll(pf, (nfds_t)ncl + 1, &ts, NULL);
         if (n < 0) {
             if (errno == EINTR) continue;
-            fprintf(stderr, "drl plc: poll: %s\n", strerror(errno));
+            fprintf(stderr, "drl: plc: poll: %s\n", strerror(errno));
             rc = 74;
             break;
         }

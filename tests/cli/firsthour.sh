@@ -90,6 +90,10 @@ if [ "$(tail -c 1 "$T/err" | od -An -c | tr -d ' ')" = '\n' ]; then ok; else bad
 for g in commands builtins; do
     if grep -q "^$g:" "$T/err"; then ok; else bad "help_unknown_topic_lists_the_$g"; fi
 done
+expect_exit help_without_topic_is_0 0 "$DRL" help
+for g in commands builtins; do
+    if grep -q "^$g:" "$T/out"; then ok; else bad "help_without_topic_lists_the_$g"; fi
+done
 expect_exit help_far_topic_is_64 64 "$DRL" help xyzzyq
 if head -n 1 "$T/err" | grep -qx "drl: help: no topic 'xyzzyq'"; then ok; else bad "help_far_topic_suggests_nothing"; cat "$T/err"; fi
 # every topic drl help lists, it can show: the list and the help agree
@@ -123,6 +127,17 @@ done
 printf 'let x = 1 psi + 1 ft\n' >"$T/unit.drl"
 expect_exit located_error_is_65 65 "$DRL" run "$T/unit.drl"
 if head -n 1 "$T/err" | grep -q "^$T/unit.drl:1:"; then ok; else bad "located_error_keeps_file_line_col"; cat "$T/err"; fi
+
+# drl plc's messages have the prefix too: a port already taken
+P=$((20000 + $$ % 20000))
+"$DRL" plc --port $P --duration 5 >"$T/plc1" 2>&1 &
+PLC=$!
+i=0
+while ! grep -q listening "$T/plc1" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+expect_exit plc_port_taken_is_74 74 "$DRL" plc --port $P --duration 1
+expect_err plc_port_taken_has_the_prefix "drl: plc: cannot listen on 127.0.0.1:$P"
+kill $PLC 2>/dev/null
+wait $PLC 2>/dev/null
 
 # ---- the scorecard: known failures are known, not failures
 expect_exit scorecard_with_known_failures_only_is_0 0 "$DRL" scorecard
@@ -223,6 +238,15 @@ interrupted("sigint_plot_of_a_long_script_is_130", ["plot", tmp + "/uselong.drl"
             "--out", tmp + "/ip"], signal.SIGINT)
 interrupted("sigint_report_of_a_long_script_is_130", ["report", tmp + "/uselong.drl",
             "--out", tmp + "/ip"], signal.SIGINT)
+# demo and its figures: a gnuplot that takes its time
+slow = tmp + "/slowplot"
+with open(slow, "w") as f:
+    f.write("#!/bin/sh\nsleep 2\ncat >/dev/null\n")
+os.chmod(slow, 0o755)
+os.environ["DRL_GNUPLOT"] = slow
+interrupted("sigint_demo_figures_is_130", ["demo", "--figures", tmp + "/idemo"],
+            signal.SIGINT, 1.0)
+del os.environ["DRL_GNUPLOT"]
 interrupted("sigint_explain_is_130", ["explain", ex + "/explain-plc-gain-and-slew.drl",
             "--out", tmp + "/ie"], signal.SIGINT, 1.0)
 # not a terminal: not a byte of progress on stderr
