@@ -1035,9 +1035,21 @@ static int cmd_script(int argc, char **argv, int mode)
         fprintf(stderr, "%s: %s: expected a FILE\n", prog, cmd[mode]);
         return EX_USAGE;
     }
-    if (o.out_dir) {
+    /* the folders the outputs go to, made as mkdir -p would: --out and
+     * the --json file's; not for a script that cannot be read (that
+     * error comes from the loader, and leaves no empty folder behind) */
+    if (access(file, R_OK) == 0 && o.out_dir) {
         int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
         if (rc) return rc;
+    }
+    if (access(file, R_OK) == 0 && o.json_path && strchr(o.json_path, '/')) {
+        char dir[PATH_MAX];
+        snprintf(dir, sizeof dir, "%s", o.json_path);
+        *strrchr(dir, '/') = 0;
+        if (*dir) {
+            int rc = out_dir_ready(cmd[mode], "--json", dir);
+            if (rc) return rc;
+        }
     }
     o.json_kind = cmd[mode];
     if (mode == MODE_TUNE) {

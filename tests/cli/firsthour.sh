@@ -30,6 +30,10 @@ expect_exit out_report_makes_its_folder 0 "$DRL" report new/a/b/sec7_4.csv --out
 [ -f figs/r/drl_report.html ] && ok || bad "out_report_writes_the_page"
 expect_exit out_demo_figures_makes_nested_folders 0 "$DRL" demo --figures demo/f/g
 [ -d demo/f/g ] && ok || bad "demo_figures_folder_exists"
+expect_exit json_folder_is_made_too 0 "$DRL" tune "$T/tune.drl" --set evals=20 --json rep/x/t.json
+[ -f rep/x/t.json ] && ok || bad "json_folder_holds_the_report"
+expect_exit out_for_a_missing_script_is_66 66 "$DRL" run nope.drl --out notmade
+[ ! -e notmade ] && ok || bad "out_for_a_missing_script_makes_no_folder"
 expect_exit out_existing_folder_is_fine 0 "$DRL" run "$EX/thesis-7-4.drl" --out new/a/b --only sec7_4
 : >afile
 for c in run tune compare identify explain; do

@@ -83,8 +83,9 @@ then ok; else bad "the same seed gives the same report"; fi
 printf 'use "thesis"\nprint 1\n' >"$T/none.drl"
 expect_exit tune_without_tune_is_65 65 "$DRL" tune "$T/none.drl"
 expect_err tune_without_tune_says_so "has no tune statement"
-expect_exit tune_json_unwritable_is_74 74 "$DRL" tune examples/tune-7-4.drl --set evals=5 --json "$T/no/dir/r.json"
-expect_err tune_json_unwritable_names_it "cannot write the JSON report '$T/no/dir/r.json'"
+# (a missing folder is made, as for --out: a full disk cannot be written)
+expect_exit tune_json_unwritable_is_74 74 "$DRL" tune examples/tune-7-4.drl --set evals=5 --json /dev/full
+expect_err tune_json_unwritable_names_it "cannot write the JSON report '/dev/full'"
 expect_exit tune_json_without_value_is_64 64 "$DRL" tune examples/tune-7-4.drl --json
 expect_exit tune_without_file_is_64 64 "$DRL" tune
 expect_exit run_rejects_json_is_64 64 "$DRL" run examples/tune-7-4.drl --json "$T/x.json"
