@@ -62,7 +62,8 @@ if [ -s "$T/feed_act.drl" ] && "$PY" -c "
 import json; d=json.load(open('$T/i.json')); assert abs(d['up']['tr']/4.394-1) < 0.05 and d['up']['order'] == 1"; then ok; else bad "identify writes the .drl and the JSON"; fi
 expect_exit explain_without_explain_is_65 65 "$DRL" explain examples/identify-d75k-feed.drl
 expect_err explain_without_explain_says_so "has no explain statement"
-expect_exit explain_json_unwritable_is_74 74 "$DRL" identify examples/identify-d75k-feed.drl --json "$T/no/dir/x.json"
+# (a missing folder is made, as for --out: a full disk cannot be written)
+expect_exit explain_json_unwritable_is_74 74 "$DRL" identify examples/identify-d75k-feed.drl --json /dev/full
 
 echo "cli measure: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
