@@ -297,17 +297,15 @@ check("tune_bar_is_cleared_before_the_report",
       "\r\x1b[K" in out and "\r\x1b[Ktune t74: interrupted" not in out and
       "tune t74: interrupted" in out.split("\r\x1b[K")[-1], repr(out[-200:]))
 check("tune_on_a_terminal_interrupted_is_130", code == 130, "exit %r" % code)
-# a run on a terminal: the progress line of drl_script_opts.work; until
-# the language calls it, there is nothing to see, and that is reported
+# a run on a terminal: the progress line of drl_script_opts.work, drawn
+# after a second and cleared before the run's summary
 out, first, code = on_pty(["run", tmp + "/mid.drl"], 0)
-if first is None:
-    print("firsthour: skip: a run draws no progress yet (the language does not "
-          "call drl_script_opts.work)")
-else:
-    check("run_progress_waits_a_second", first >= 0.9, repr(first))
-    check("run_progress_names_the_run", "\r\x1b[Krun deep " in out, repr(out[:200]))
-    check("run_progress_is_cleared_before_the_summary",
-          "run deep: " in out.split("\r\x1b[K")[-1], repr(out[-200:]))
+check("run_progress_is_drawn_on_a_terminal", first is not None, repr(out[:200]))
+check("run_progress_waits_a_second", first is not None and first >= 0.9, repr(first))
+check("run_progress_names_the_run_and_its_eta", "\r\x1b[Krun deep [" in out and ", ETA " in out,
+      repr(out[:200]))
+check("run_progress_is_cleared_before_the_summary",
+      "run deep: " in out.split("\r\x1b[K")[-1], repr(out[-200:]))
 print("firsthour signals: %d passed, %d failed" % (passed, failed))
 sys.exit(1 if failed else 0)
 PYEOF
