@@ -57,15 +57,19 @@ void *bi_obj(bi_args *a, const char *name, int pos, okind k)
 }
 
 /* every argument must have been asked for: a typo gets caught */
+static void unknown_arg(bi_args *a, int i, const char *const *cands, int n,
+                        const char *known) __attribute__((noreturn));
+static int list_words(const char *known, char *buf, size_t n,
+                      const char **w, int max);
+
 void bi_done(bi_args *a, const char *known)
 {
     for (int i = 0; i < a->argc; i++) {
         if (a->used & (1u << i)) continue;
-        if (a->names[i])
-            ev_error(a->in, bi_where(a, i), "%s: unknown parameter '%.*s' (it "
-                     "takes %s)", a->fname, a->nlens[i], a->names[i], known);
-        ev_error(a->in, bi_where(a, i), "%s: too many arguments (it takes %s)",
-                 a->fname, known);
+        char buf[600];
+        const char *w[64];
+        int n = list_words(known, buf, sizeof buf, w, 64);
+        unknown_arg(a, i, w, n, known);
     }
 }
 
@@ -115,4 +119,49 @@ double bi_within(interp *in, const node *at, const char *what, double x,
     ev_error(in, at, "%s is %g%s%s: it must be %s %g %s %g%s%s (%s)", what, x,
              sp, b->unit, b->open_lo ? "more than" : "from", b->lo,
              b->open_lo ? "and at most" : "to", b->hi, sp, b->unit, b->why);
+}
+
+/* the words of a "a, b and c" list, for a suggestion */
+static int list_words(const char *known, char *buf, size_t n,
+                      const char **w, int max)
+{
+    snprintf(buf, n, "%s", known);
+    int k = 0;
+    char *sp = NULL;
+    for (char *t = strtok_r(buf, " ,", &sp); t && k < max;
+         t = strtok_r(NULL, " ,", &sp))
+        if (strcmp(t, "and") && strcmp(t, "or")) w[k++] = t;
+    return k;
+}
+
+static void unknown_arg(bi_args *a, int i, const char *const *cands, int n,
+                        const char *known)
+{
+    if (a->names[i]) {
+        const char *near = ev_nearest(a->names[i], a->nlens[i], cands, n);
+        if (near)
+            ev_error(a->in, bi_where(a, i), "%s: unknown parameter '%.*s'; did "
+                     "you mean '%s'? (it takes %s)", a->fname, a->nlens[i],
+                     a->names[i], near, known);
+        ev_error(a->in, bi_where(a, i), "%s: unknown parameter '%.*s' (it "
+                 "takes %s)", a->fname, a->nlens[i], a->names[i], known);
+    }
+    ev_error(a->in, bi_where(a, i), "%s: too many arguments (it takes %s)",
+             a->fname, known);
+}
+
+void bi_done_fdocs(bi_args *a, const ev_fdoc *fields, int n)
+{
+    char known[600];
+    const char *cands[64];
+    size_t u = 0;
+    known[0] = 0;
+    for (int k = 0; k < n && k < 64; k++) {
+        cands[k] = fields[k].name;
+        if (u + strlen(fields[k].name) + 8 < sizeof known)
+            u += (size_t)snprintf(known + u, sizeof known - u, "%s%s",
+                                  k ? ", " : "", fields[k].name);
+    }
+    for (int i = 0; i < a->argc; i++)
+        if (!(a->used & (1u << i))) unknown_arg(a, i, cands, n < 64 ? n : 64, known);
 }

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <limits.h>
+#include <dirent.h>
 
 #include "interp.h"
 
@@ -379,6 +380,64 @@ static void env_index(interp *in, env *e, const node *at)
     for (int i = 0; i < e->n; i++) env_slot_add(e, i);
 }
 
+/* the choice words: names a script may not take, what each one is (for
+ * the refusal and for drl help) */
+static const struct { const char *word, *what; } choices[] = {
+    {"thesis", "a switched actuator's mode (switched { mode: thesis })"},
+    {"bumpless", "a switched actuator's mode (switched { mode: bumpless })"},
+    {"plain", "an rn_prot controller's logic (rn_prot { logic: plain })"},
+    {"section_7_4", "an rn_prot controller's logic (the thesis' Section 7.4)"},
+    {"none", "a piv loop's antiwindup, or no limit (tune's limits)"},
+    {"clamp", "a piv loop's antiwindup"},
+    {"backcalc", "a piv loop's antiwindup (back-calculation, with tt)"},
+    {"conditional", "a piv loop's antiwindup (conditional integration)"},
+    {"time", "a window's axis (time a .. b), a plot's x, or until: time >= T"},
+    {"depth", "a window's axis (depth a .. b), a plot's x, or until: depth >= D"},
+    {"worst", "tune's combine: the worst scenario's cost"},
+    {"penalty", "tune's constraints: the limits as penalties"},
+    {"nlopt", "tune's constraints: the limits as NLopt constraints"},
+    {"float32", "a Modbus point's type (input(addr, float32))"},
+    {"uint16", "a Modbus point's type"},
+    {"int16", "a Modbus point's type"},
+    {"uint32", "a Modbus point's type"},
+    {"int32", "a Modbus point's type"},
+    {"ABCD", "a Modbus point's word order"},
+    {"CDAB", "a Modbus point's word order"},
+    {"BADC", "a Modbus point's word order"},
+    {"DCBA", "a Modbus point's word order"},
+    {"ramp", "a guard's safe action (feed down at the ramp rate)"},
+    {"hold", "a guard's safe action (the commands hold)"},
+    {"retract", "a guard's safe action (feed to the retract pressure)"},
+    {"resume", "a guard's on_trip (control comes back)"},
+    {"stop", "a guard's on_trip, or a rule's action (the run ends)"},
+    {"on_change", "a modbus driver's write_policy"},
+    {"every_period", "a modbus driver's write_policy"},
+};
+
+const char *ev_choice(int i, const char **what)
+{
+    if (i < 0 || i >= EV_COUNT(choices)) return NULL;
+    if (what) *what = choices[i].what;
+    return choices[i].word;
+}
+
+/* 'peak' is a builtin, 'hold' a guard's safe action: the refusal says
+ * which */
+static void reserved(interp *in, const node *at, const char *s, int len)
+{
+    const char *what;
+    for (int i = 0; ev_choice(i, &what); i++)
+        if ((int)strlen(choices[i].word) == len &&
+            !memcmp(choices[i].word, s, (size_t)len)) {
+            /* the part before ' (' */
+            int wl = (int)strcspn(what, "(");
+            while (wl > 0 && what[wl - 1] == ' ') wl--;
+            ev_error(in, at, "'%.*s' is %.*s; pick another name", len, s, wl,
+                     what);
+        }
+    ev_error(in, at, "'%.*s' is a builtin; pick another name", len, s);
+}
+
 static value *env_get(env *e, const char *s, int len)
 {
     for (; e; e = e->up) {
@@ -395,8 +454,7 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
      * reserved in every scope, not just at top level */
     if (at && e != in->global) {
         int g = env_find_here(in->global, s, len);
-        if (g >= 0 && !in->global->where[g])
-            ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+        if (g >= 0 && !in->global->where[g]) reserved(in, at, s, len);
     }
     int i = env_find_here(e, s, len);
     if (i >= 0 && in->repl && e == in->global && e->where[i] && at) {
@@ -415,7 +473,7 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
         if (w)
             ev_error(in, at, "'%.*s' is already defined at %s:%d:%d", len, s,
                      w->f->name, w->line, w->col);
-        ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+        reserved(in, at, s, len);
     }
     if (e->n == e->cap) {
         int cap = e->cap ? 2 * e->cap : 16;
@@ -445,42 +503,24 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
     else if (e->n > ENV_SMALL) env_index(in, e, at);
 }
 
-/* the edit distance when it is at most k, else k + 1: a suggestion is
- * only ever 1 or 2 edits away, and a REPL session of 20 000 names asks
- * for one on every unknown name */
-static int edit_distance(const char *a, int la, const char *b, int lb, int k)
-{
-    if (la > 40 || lb > 40 || la - lb > k || lb - la > k) return k + 1;
-    int r0[41], r1[41], *prev = r0, *row = r1;
-    for (int j = 0; j <= lb; j++) prev[j] = j;
-    for (int i = 1; i <= la; i++) {
-        row[0] = i;
-        int lo = row[0];
-        for (int j = 1; j <= lb; j++) {
-            int c = prev[j - 1] + (a[i - 1] != b[j - 1]);
-            if (prev[j] + 1 < c) c = prev[j] + 1;
-            if (row[j - 1] + 1 < c) c = row[j - 1] + 1;
-            row[j] = c;
-            if (c < lo) lo = c;
-        }
-        if (lo > k) return k + 1; /* no later row can come back under */
-        int *t = prev;
-        prev = row;
-        row = t;
-    }
-    return prev[lb] > k ? k + 1 : prev[lb];
-}
-
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n)
 {
-    const char *best = NULL;
-    int k = len > 4 ? 2 : 1, bd = k + 1;
-    for (int i = 0; i < n; i++) {
-        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]), k);
-        if (d < bd) { bd = d; best = cands[i]; }
-    }
-    return best;
+    return sx_nearest(s, len, cands, n);
+}
+
+const char *ev_suggest(char *buf, size_t n, const char *s, int len,
+                       const char *const *cands, int nc)
+{
+    const char *near = ev_nearest(s, len, cands, nc);
+    if (near) snprintf(buf, n, "; did you mean '%s'?", near);
+    else if (n) buf[0] = 0;
+    return buf;
+}
+
+const char *ev_suggest_signal(char *buf, size_t n, const char *s, int len)
+{
+    return ev_suggest(buf, n, s, len, drl_col_names, DRL_NCOLS);
 }
 
 static void unknown_name(interp *in, env *e, const node *at, const char *s,
@@ -497,8 +537,8 @@ static void unknown_name(interp *in, env *e, const node *at, const char *s,
         int from = x->n - SUGGEST_LAST > fixed ? x->n - SUGGEST_LAST : fixed;
         for (int i = 0; i < x->n; i++) {
             if (i == fixed && i < from) i = from;
-            int d = edit_distance(s, len, x->names[i], x->lens[i], k);
-            if (d < bd) { bd = d; best = x->names[i]; bl = x->lens[i]; }
+            int d = sx_edit_distance(s, len, x->names[i], x->lens[i], k);
+            if (d < bd && d < len) { bd = d; best = x->names[i]; bl = x->lens[i]; }
         }
     }
     if (best)
@@ -755,10 +795,11 @@ static NOINLINE value eval_field(interp *in, env *e, const node *n)
             char nm[32];
             snprintf(nm, sizeof nm, "%.*s", l, s);
             int col = drl_col_index(nm);
+            char sg[48];
             if (col < 0)
-                ev_error(in, n, "a run has no signal '%.*s' (it has t, depth, "
+                ev_error(in, n, "a run has no signal '%.*s'%s (it has t, depth, "
                          "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, "
-                         "mse)", l, s);
+                         "mse)", l, s, ev_suggest_signal(sg, sizeof sg, s, l));
             value v = ev_nil();
             v.k = V_SIGNAL;
             v.run = a.run;
@@ -770,7 +811,17 @@ static NOINLINE value eval_field(interp *in, env *e, const node *n)
                 if (a.klens[i] == l && !memcmp(a.keys[i], s, (size_t)l)) {
                     return a.items[i];
                 }
-            ev_error(in, n, "the record has no field '%.*s'", l, s);
+            const char *keys[64];
+            int nk = 0;
+            for (int i = 0; i < a.n && nk < 64; i++)
+                if (a.keys[i] && a.klens[i] < 40) {
+                    char *k = ealloc(in, n, (size_t)a.klens[i] + 1);
+                    memcpy(k, a.keys[i], (size_t)a.klens[i]);
+                    keys[nk++] = k;
+                }
+            char sg[64];
+            ev_error(in, n, "the record has no field '%.*s'%s", l, s,
+                     ev_suggest(sg, sizeof sg, s, l, keys, nk));
         }
         char b[64];
         ev_error(in, n, "'.%.*s': %s has no fields", l, s,
@@ -944,6 +995,27 @@ static void dir_of(const char *path, char *buf, size_t n)
     else snprintf(buf, n, "%.*s", (int)(s - path), path);
 }
 
+/* "; did you mean 'thesis'?" among the stdlib's files, for a bare name */
+static void stdlib_suggest(interp *in, const char *name, char *buf, size_t n)
+{
+    buf[0] = 0;
+    DIR *d = in->o->stdlib_dir ? opendir(in->o->stdlib_dir) : NULL;
+    if (!d) return;
+    char names[64][64];
+    const char *cands[64];
+    int k = 0;
+    for (struct dirent *de; k < 64 && (de = readdir(d));) {
+        size_t l = strlen(de->d_name);
+        if (l > 4 && l < 64 && !strcmp(de->d_name + l - 4, ".drl")) {
+            snprintf(names[k], sizeof names[k], "%.*s", (int)(l - 4), de->d_name);
+            cands[k] = names[k];
+            k++;
+        }
+    }
+    closedir(d);
+    ev_suggest(buf, n, name, (int)strlen(name), cands, k);
+}
+
 static void exec_use(interp *in, const node *st)
 {
     char name[256], path[PATH_MAX + 64];
@@ -977,6 +1049,11 @@ static void exec_use(interp *in, const node *st)
         snprintf(canon, sizeof canon, "%s", path);
         if (!bare) goto compare;
         in->status = DRL_SCRIPT_NOINPUT;
+        char sg[300];
+        stdlib_suggest(in, name, sg, sizeof sg);
+        if (sg[0])
+            ev_error(in, st, "cannot find '%s'%s (a file of the stdlib)", name,
+                     sg);
         ev_error(in, st, "cannot find '%s': looked for %s/%s.drl and %s/%s.drl",
                  name, dir, name, in->o->stdlib_dir ? in->o->stdlib_dir : ".",
                  name);
@@ -1132,6 +1209,41 @@ void ev_check_fields(interp *in, const node *st, const value *rec,
     }
 }
 
+void ev_check_fdocs(interp *in, const node *rn, const char *what,
+                    const ev_fdoc *fields, int n)
+{
+    for (int i = 0; i < rn->u.list.n; i++) {
+        const item *it = &rn->u.list.it[i];
+        if (!it->name || it->v->k == N_WHEN) continue;
+        int ok = 0;
+        for (int k = 0; k < n && !ok; k++)
+            ok = (int)strlen(fields[k].name) == it->nlen &&
+                 !memcmp(fields[k].name, it->name, (size_t)it->nlen);
+        if (ok) continue;
+        const char *cands[64];
+        char list[600];
+        size_t used = 0;
+        list[0] = 0;
+        for (int k = 0; k < n; k++) {
+            if (k < 64) cands[k] = fields[k].name;
+            if (used + strlen(fields[k].name) + 8 < sizeof list)
+                used += (size_t)snprintf(list + used, sizeof list - used, "%s%s",
+                                         k ? ", " : "", fields[k].name);
+        }
+        const char *near = ev_nearest(it->name, it->nlen, cands, n < 64 ? n : 64);
+        /* the caret under the name, when the value follows on its line */
+        node at = *it->v;
+        if (at.src > it->name && at.col > at.src - it->name &&
+            !memchr(it->name, '\n', (size_t)(at.src - it->name)))
+            at.col -= (int)(at.src - it->name);
+        if (near)
+            ev_error(in, &at, "%s: unknown field '%.*s'; did you mean '%s'?",
+                     what, it->nlen, it->name, near);
+        ev_error(in, &at, "%s: unknown field '%.*s' (it takes %s)", what,
+                 it->nlen, it->name, list);
+    }
+}
+
 static void exec_stmt(interp *in, env *e, const node *st, const char *sfx);
 
 typedef struct { interp *in; env *e; } evctx;
@@ -1277,13 +1389,25 @@ static void exec_assert(interp *in, env *e, const node *st)
     ev_diag(in, x->f, y->line, y->col, msg); /* at the part that failed */
 }
 
-/* the statement a library registered for keyword, given its fields */
-static const stmt_def *find_stmt(interp *in, const char *kw, const value *rec)
+static int node_has_field(const node *rn, const char *name)
+{
+    int l = (int)strlen(name);
+    for (int i = 0; i < rn->u.list.n; i++)
+        if (rn->u.list.it[i].name && rn->u.list.it[i].nlen == l &&
+            !memcmp(rn->u.list.it[i].name, name, (size_t)l))
+            return 1;
+    return 0;
+}
+
+/* the statement a library registered for keyword, given the fields
+ * written in its record (rn) */
+static const stmt_def *find_stmt(interp *in, const char *kw, const node *rn)
 {
     for (int l = 0; in->libs[l]; l++)
         for (int i = 0; i < in->libs[l]->nstmts; i++) {
             const stmt_def *d = &in->libs[l]->stmts[i];
-            if (!strcmp(d->keyword, kw) && (!d->needs || ev_field(rec, d->needs)))
+            if (!strcmp(d->keyword, kw) &&
+                (!d->needs || node_has_field(rn, d->needs)))
                 return d;
         }
     return NULL;
@@ -1347,9 +1471,14 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
     char kw[16];
     snprintf(kw, sizeof kw, "%.*s", st->u.st.klen, st->u.st.kind);
     const node *until = NULL;
-    value rec = run_fields(in, e, st->u.st.v, &until, kw);
-    const stmt_def *d = find_stmt(in, kw, &rec);
+    const stmt_def *d = find_stmt(in, kw, st->u.st.v);
     if (!d) ev_error(in, st, "internal: no library runs '%s'", kw);
+    /* the names first: a misspelt field is named as such before its value
+     * is evaluated ('untill: depth >= 2 ft' is not a comparison to fail) */
+    if (d->fields)
+        ev_check_fdocs(in, st->u.st.v, d->needs ? "field run" : kw, d->fields,
+                       d->nfields);
+    value rec = run_fields(in, e, st->u.st.v, &until, kw);
     if (until && !d->until) ev_error(in, until, "%s: no field 'until'", kw);
     /* the name at its full length: "name", or in loops "name_2_1" (the
      * index of each enclosing loop): reports, files and runs stay apart */
@@ -1540,20 +1669,13 @@ interp *ev_new(const drl_script_opts *o, const ev_lib *const *libs)
             env_put(in, in->global, NULL, b->name, (int)strlen(b->name), v);
         }
     /* the choices, as names */
-    static const char *const syms[] = {"thesis", "bumpless", "plain",
-                                       "section_7_4", "none", "clamp",
-                                       "backcalc", "conditional", "time",
-                                       "depth", "worst", "penalty", "nlopt",
-                                       "float32", "uint16", "int16", "uint32",
-                                       "int32", "ABCD", "CDAB", "BADC", "DCBA",
-                                       "ramp", "hold", "retract", "resume",
-                                       "stop", "on_change", "every_period"};
-    for (size_t i = 0; i < sizeof syms / sizeof syms[0]; i++) {
+    const char *w;
+    for (int i = 0; (w = ev_choice(i, NULL)); i++) {
         value v = ev_nil();
         v.k = V_SYM;
-        v.s = syms[i];
-        v.slen = (int)strlen(syms[i]);
-        env_put(in, in->global, NULL, syms[i], v.slen, v);
+        v.s = w;
+        v.slen = (int)strlen(w);
+        env_put(in, in->global, NULL, w, v.slen, v);
     }
     in->nfixed = in->global->n;
     in->jb = NULL;

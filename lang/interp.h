@@ -68,11 +68,23 @@ struct runres {
     const char *file;  /* ... and its file */
 };
 
+/* A statement's fields (or a record builtin's): the one list that both
+ * the checker and drl help read.  A file writes it once as a macro
+ * FIELDS(X) of X(name, takes, doc) entries (takes: what the field holds,
+ * with its unit; doc: what it does and its default), and expands it with
+ * EV_FDOC into the table and with EV_FTEXT into the help text. */
+typedef struct {
+    const char *name, *takes, *doc;
+} ev_fdoc;
+#define EV_FDOC(n, t, d) {n, t, d},
+#define EV_FTEXT(n, t, d) "\n  " n ": " t " - " d
+
 typedef struct interp interp;
 struct builtin {
     const char *name;
     const char *sig;   /* "peak(signal, [window])" */
-    const char *doc;   /* one line, for drl help */
+    const char *doc;   /* for drl help: a line, then (a record builtin)
+                          one line a field, EV_FTEXT */
     value (*fn)(interp *in, const node *call, int argc, const value *argv,
                 const char *const *names, const int *nlens);
 };
@@ -112,6 +124,8 @@ double bi_num(bi_args *a, const char *name, int pos, dim d);
 double bi_num_or(bi_args *a, const char *name, int pos, dim d, double dflt);
 void *bi_obj(bi_args *a, const char *name, int pos, okind k);
 void bi_done(bi_args *a, const char *known);
+/* the same, for a builtin whose arguments are a field table */
+void bi_done_fdocs(bi_args *a, const ev_fdoc *fields, int n);
 void *bi_mkobj(interp *in, const node *at, size_t n);
 value bi_objv(okind k, void *p);
 /* a core call's status: an error at 'at', unless an argument was a
@@ -239,14 +253,28 @@ static inline const node *ev_at(const value *v, const node *dflt)
  * several lines, one call each */
 void ev_say(interp *in, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void ev_say_lines(interp *in, const char *text);
+/* every field written in the record node rn is one of fields[0..n);
+ * else an error at the field, with a nearest-match suggestion and the
+ * list ('what' names the statement in the message) */
+void ev_check_fdocs(interp *in, const node *rn, const char *what,
+                    const ev_fdoc *fields, int n);
 /* every field of rec is one of names[0..n); else an error with a
  * nearest-match suggestion, or with the parenthetical list */
 void ev_check_fields(interp *in, const node *st, const value *rec,
                      const char *what, const char *const *names, int n,
                      const char *list);
+/* the i-th choice word (hold, thesis, depth ...: a name no script may
+ * take) and what it is; NULL past the end */
+const char *ev_choice(int i, const char **what);
 /* the candidate nearest to s[0..len) when it is close (a typo), else NULL */
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n);
+/* "; did you mean 'x'?" when a candidate is close to s[0..len), else "",
+ * into buf (for a message: "no signal 'prto'%s (...)") */
+const char *ev_suggest(char *buf, size_t n, const char *s, int len,
+                       const char *const *cands, int nc);
+/* the same among a run log's signals (drl_col_names) */
+const char *ev_suggest_signal(char *buf, size_t n, const char *s, int len);
 typedef value (*env_eval_fn)(void *ctx, const node *n);
 /* a path a script names: relative to the folder of the script that
  * names it */
@@ -280,6 +308,12 @@ typedef struct {
                             (NULL: always); the first that fits wins */
     int until;           /* may carry an 'until' */
     value (*exec)(interp *in, const stmt_args *a);
+    const char *sig;     /* "run NAME { field: value, ... }", one line */
+    const char *doc;     /* a line, then one line a field (EV_FTEXT) */
+    const ev_fdoc *fields; /* what the record may hold, checked before any
+                              field is evaluated (a misspelt 'until' is an
+                              unknown field, not a failed comparison) */
+    int nfields;
 } stmt_def;
 
 /* the number of entries of a library's table */

@@ -95,8 +95,10 @@ static int lex_unit(lexer *lx, const char *q, double *scale, dim *d,
         dim d1;
         if (q == b || !un_lookup(b, (size_t)(q - b), &s1, &d1)) {
             if (!any) return 0; /* not a unit: leave it to the parser */
-            snprintf(lx->err, sizeof lx->err, "unknown unit '%.*s'",
-                     (int)(q - b), b);
+            const char *near = un_nearest(b, (int)(q - b));
+            snprintf(lx->err, sizeof lx->err, "unknown unit '%.*s'%s%s%s",
+                     (int)(q - b), b, near ? "; did you mean '" : "",
+                     near ? near : "", near ? "'?" : "");
             *end = b;
             return -1;
         }

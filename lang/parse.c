@@ -400,6 +400,14 @@ static node *primary(parser *p)
         n->u.num.d = t.d;
         n->u.num.has_unit = t.has_unit;
         next(p);
+        /* '5 fts': a name right after a number is a unit or a slip; a
+         * name close to a unit's is taken for a misspelt one */
+        if (!t.has_unit && p->tok.t == T_NAME && p->tok.line == t.line) {
+            const char *near = un_nearest(p->tok.p, p->tok.len);
+            if (near)
+                fail(p, &p->tok, "unknown unit '%.*s'; did you mean '%s'?",
+                     p->tok.len, p->tok.p, near);
+        }
         break;
     case T_STR: {
         /* \" \\ \n \t are the escapes; others stand for themselves */

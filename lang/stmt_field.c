@@ -167,9 +167,15 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
                 if ((int)strlen(sigs[j].name) == kl && !memcmp(sigs[j].name, k, (size_t)kl))
                     sig = sigs[j].sig;
         }
+        static const char *const wr[] = {"feed", "rpm", "enable"};
+        static const char *const rd[] = {"depth", "feed", "rpm", "rop", "prot",
+                                         "rn", "heartbeat", "ready"};
+        char sg[48];
         if (sig == -1)
             ev_error(in, ev_at(&rec->items[i], rec->at), "%s: no signal '%.*s' "
-                     "to %s (%s)", what, kl, k, writing ? "write" : "read",
+                     "to %s%s (%s)", what, kl, k, writing ? "write" : "read",
+                     writing ? ev_suggest(sg, sizeof sg, k, kl, wr, 3)
+                             : ev_suggest(sg, sizeof sg, k, kl, rd, 8),
                      writing ? "feed, rpm, enable"
                              : "depth, feed, rpm, rop, prot, rn, heartbeat, ready");
         if (*n >= DRL_MB_MAXPT)
@@ -388,6 +394,26 @@ static void cmd_limit(bi_args *a, const char *name, const char *rate, dim d,
     if (l->rate < 0) ev_error(a->in, a->call, "guard: '%s' must be positive", rate);
 }
 
+/* guard's fields: what b_guard takes and drl help shows */
+#define GUARD_FIELDS(X)                                                      \
+    X("feed", "a range (psi)", "hard limits; default 0 psi .. 4600 psi")   \
+    X("feed_rate", "a rate (psi/s)", "slew limit; default none")           \
+    X("rpm", "a range (rpm)", "hard limits; default 0 rpm .. 200 rpm")     \
+    X("rpm_rate", "a rate (rpm/s)", "slew limit; default none")            \
+    X("watchdog", "a time (s)", "no fresh data for longer is a trip; "      \
+      "default 100 ms, at most 10 s")                                        \
+    X("safe", "ramp, hold or retract", "the safe action; default ramp")    \
+    X("ramp", "a rate (psi/s)", "the safe ramp's rate; default 1000 psi/s") \
+    X("retract", "a pressure (psi)", "retract's feed; default 0 psi")      \
+    X("sensors", "a record", "per signal { range, rate, frozen }: its "     \
+      "plausible range, rate and how long it may read the same")             \
+    X("on_trip", "resume or stop", "after a trip; default resume")         \
+    X("rearm_after", "a time (s)", "good data this long before control "    \
+      "resumes; default 1 s, at most 600 s")                                 \
+    X("finish", "a time (s)", "the safe action at the end of a run, at "    \
+      "most; default 10 s, at most 600 s")
+static const ev_fdoc guard_fd[] = {GUARD_FIELDS(EV_FDOC)};
+
 static value b_guard(interp *in, const node *call, int argc, const value *argv,
                      const char *const *names, const int *nlens)
 {
@@ -468,8 +494,7 @@ static value b_guard(interp *in, const node *call, int argc, const value *argv,
         !(gs->finish >= 0 && gs->finish <= 600))
         ev_error(in, call, "guard: 'rearm_after' and 'finish' are from 0 to "
                  "600 s");
-    bi_done(&a, "feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, retract, "
-                "sensors, on_trip, rearm_after, finish");
+    bi_done_fdocs(&a, guard_fd, EV_COUNT(guard_fd));
     drl_guard gg;
     drl_err e;
     if (drl_guard_init(&gg, g, &e)) ev_error(in, call, "%s", e.msg);
@@ -725,11 +750,7 @@ static runres *field_run(interp *in, const node *at, const char *name,
                          int nlen, const value *rec, const node *until,
                          env_eval_fn ev, void *ctx)
 {
-    static const char *const known[] = {"driver", "controller", "rpm", "guard",
-                                        "limit", "drill"};
-    ev_check_fields(in, at, rec, "field run", known, 6,
-                    "driver, controller, rpm, guard, until, limit, drill, and "
-                    "'when' rules");
+    /* its fields were checked against FIELD_RUN_FIELDS */
     runres *rr = bi_mkobj(in, at, sizeof *rr);
     rr->name = name;
     rr->nlen = nlen;
@@ -999,11 +1020,28 @@ static const builtin fl_builtins[] = {
     {"guard", "guard { feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, "
      "retract, sensors, on_trip, rearm_after, finish }",
      "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
-     "and the safe action", b_guard},
+     "and the safe action" GUARD_FIELDS(EV_FTEXT), b_guard},
 };
 
+#define FIELD_RUN_FIELDS(X)                                                  \
+    X("driver", "a driver", "modbus { }, sim { }, replay { } or stdio { }") \
+    X("controller", "a controller", "closed loop; its ts is the period")   \
+    X("rpm", "a speed (rpm) or a schedule", "the rotary speed command")    \
+    X("guard", "a guard", "the interlocks; needed with modbus, else a "     \
+      "default guard")                                                       \
+    X("until", "a condition", "as in run")                                  \
+    X("limit", "a time (s)", "as in run; default 3600 s")                   \
+    X("drill", "a drill", "gives the mse column a bit")
+static const ev_fdoc field_run_fd[] = {FIELD_RUN_FIELDS(EV_FDOC)};
+
 static const stmt_def fl_stmts[] = {
-    {"run", "driver", 1, s_run},
+    {"run", "driver", 1, s_run,
+     "run NAME { driver, controller, rpm, guard, until, limit, drill, "
+     "when cond [for time]: action }",
+     "a field run (a run with a 'driver'): reads, checks the rules, "
+     "controls, guards and writes each period; 'when' rules: action stop, "
+     "trip or a warning string" FIELD_RUN_FIELDS(EV_FTEXT), field_run_fd,
+     EV_COUNT(field_run_fd)},
 };
 
 const ev_lib fl_lib = {fl_builtins, EV_COUNT(fl_builtins),

@@ -26,9 +26,11 @@ static int signal_of(interp *in, const value *v, const node *st, const char *wha
 {
     char *s = str_of(in, v, st, what);
     int c = drl_col_index(s);
+    char sg[48];
     if (c < 0 || c == C_T || c >= 9)
-        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
-                 "rpm_cmd, rpm, rop, prot or rn)", what, s);
+        ev_error(in, ev_at(v, st), "%s: no signal '%s'%s (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot or rn)", what, s,
+                 ev_suggest_signal(sg, sizeof sg, s, (int)strlen(s)));
     return c;
 }
 
@@ -527,15 +529,7 @@ static void generate(interp *in, const node *st, const value *rec, measres *l)
 
 static value data_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"file", "time", "depth", "time_unit", "skip",
-                                    "sep", "missing", "step", "gap", "columns",
-                                    "hole", "surface", "min_footage",
-                                    "model", "feed_cmd", "rpm_cmd", "duration",
-                                    "noise", "seed", "disturb", "write"};
-    ev_check_fields(in, st, rec, "data", f, EV_COUNT(f),
-          "it takes file, time or depth, time_unit, skip, sep, missing, step, gap, "
-          "columns, hole, surface and min_footage; or model, feed_cmd, rpm_cmd, duration, step, noise, seed, "
-          "disturb, write");
+    /* its fields were checked against DATA_FIELDS */
     measres *l = new_log(in, st, name);
     const value *v;
     if (ev_field(rec, "model")) {
@@ -605,9 +599,11 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             char sg[40];
             snprintf(sg, sizeof sg, "%.*s", v->klens[i], v->keys[i]);
             int col = drl_col_index(sg);
+            char sug[48];
             if (col < 0 || col == C_T || col >= 9)
-                ev_error(in, ev_at(c, st), "data: no signal '%s' to map (depth, "
-                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn)", sg);
+                ev_error(in, ev_at(c, st), "data: no signal '%s' to map%s (depth, "
+                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn)", sg,
+                         ev_suggest_signal(sug, sizeof sug, sg, (int)strlen(sg)));
             const char *cn;
             double scale = 1, off = 0;
             if (c->k == V_STR) {
@@ -749,8 +745,6 @@ static value placeholder_channels(interp *in, const node *st, const char *const 
 
 static value compare_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"model", "data"};
-    ev_check_fields(in, st, rec, "compare", f, 2, "it takes model and data");
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
         ev_error(in, st, "compare %s: needs 'model' and 'data'", name);
     const modelspec *ms = ev_want_obj(in, ev_at(ev_field(rec, "model"), st), ev_field(rec, "model"),
@@ -907,9 +901,6 @@ static void tf_drl(sbuf *s, const char *name, const drl_ident_fit *f, double ts)
 
 static value identify_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"data", "input", "output", "order", "delay",
-                                    "ts", "min_hold"};
-    ev_check_fields(in, st, rec, "identify", f, 7, "it takes data, input, output, order, delay, ts, min_hold");
     const value *v;
     if (!ev_field(rec, "data")) ev_error(in, st, "identify %s: needs 'data'", name);
     const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "identify: 'data'");
@@ -1045,8 +1036,6 @@ static void fx_text(sbuf *s, const drl_fx *fx)
 
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"model", "data", "max_effects", "evals"};
-    ev_check_fields(in, st, rec, "explain", f, 4, "it takes model, data, max_effects and evals");
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
         ev_error(in, st, "explain %s: needs 'model' and 'data'", name);
     const node *mat = ev_at(ev_field(rec, "model"), st);
@@ -1275,11 +1264,74 @@ static const builtin ms_builtins[] = {
      b_model},
 };
 
+/* the statements' fields: what the dispatcher checks before it
+ * evaluates any, and what drl help shows */
+#define DATA_FIELDS(X)                                                       \
+    X("file", "a string", "the CSV log to read, relative to the script")   \
+    X("time", "a string", "the index column, in s (or 'depth')")           \
+    X("depth", "a string", "the index column, in ft (or 'time')")          \
+    X("time_unit", "a time or a length", "one index unit, as 1 ms; "        \
+      "default 1 s or 1 ft")                                                 \
+    X("columns", "a record", "model signals to columns: { feed: \"FeedP\", " \
+      "rpm: column(\"RPM_V\", scale = 15 rpm) }")                           \
+    X("skip", "a number", "preamble lines before the header; default 0")   \
+    X("sep", "a string", "\",\" (default), \";\" or a tab")                  \
+    X("missing", "a string", "the text of a missing value, as \"NA\"")     \
+    X("step", "a time (s)", "resample to this step; default the log's "     \
+      "first step (a generated log: its step)")                              \
+    X("gap", "a number", "the longest run of missing values bridged; "      \
+      "default 10 rows")                                                     \
+    X("hole", "a number", "keep only this hole's drilling stretch (from 1)") \
+    X("surface", "a depth (ft)", "the bit is out of the hole at or above "  \
+      "it; default 0.5 ft")                                                  \
+    X("min_footage", "a depth (ft)", "a hole adds at least this; default 1 ft") \
+    X("model", "a model", "generate a log instead: the model replayed")     \
+    X("feed_cmd", "a schedule", "a generated log's feed command")          \
+    X("rpm_cmd", "a schedule", "a generated log's rpm command")            \
+    X("duration", "a time (s)", "a generated log's length")                \
+    X("noise", "a number", "white noise, a fraction of each sensor's span") \
+    X("seed", "a number", "the noise's seed; default 1")                    \
+    X("disturb", "a record", "{ on: \"prot\", amp: 0.03, hz: 0.7 Hz }: a sine") \
+    X("write", "a string", "write the generated log here (inside --out DIR)")
+#define COMPARE_FIELDS(X)                                                    \
+    X("model", "a model", "the model replayed on the log")                 \
+    X("data", "a data log", "the measured log")
+#define IDENTIFY_FIELDS(X)                                                   \
+    X("data", "a data log", "the step tests")                              \
+    X("input", "a string", "the stepped signal; default \"feed_cmd\"")     \
+    X("output", "a string", "the response; default \"feed\"")             \
+    X("order", "1 or 2", "a first-order lag or two modes; default: by BIC") \
+    X("delay", "true or false", "fit a transport delay; default true")     \
+    X("ts", "a time (s)", "the model's sample time; default the log's step") \
+    X("min_hold", "a time (s)", "shorter steps are left out; default 1 s")
+#define EXPLAIN_FIELDS(X)                                                    \
+    X("model", "a model", "the model whose residual is explained")         \
+    X("data", "a data log", "the measured log")                            \
+    X("max_effects", "a number", "the most effects it adds; default 3")    \
+    X("evals", "a number", "NLopt evaluations of each candidate; default 120")
+static const ev_fdoc data_fd[] = {DATA_FIELDS(EV_FDOC)};
+static const ev_fdoc compare_fd[] = {COMPARE_FIELDS(EV_FDOC)};
+static const ev_fdoc identify_fd[] = {IDENTIFY_FIELDS(EV_FDOC)};
+static const ev_fdoc explain_fd[] = {EXPLAIN_FIELDS(EV_FDOC)};
+
 static const stmt_def ms_stmts[] = {
-    {"data", NULL, 0, s_data},
-    {"compare", NULL, 0, s_compare},
-    {"identify", NULL, 0, s_identify},
-    {"explain", NULL, 0, s_explain},
+    {"data", NULL, 0, s_data,
+     "data NAME { file, time or depth, columns, ... } or { model, feed_cmd, "
+     "rpm_cmd, duration, ... }",
+     "reads a measured CSV log, or generates one from a model"
+     DATA_FIELDS(EV_FTEXT), data_fd, EV_COUNT(data_fd)},
+    {"compare", NULL, 0, s_compare, "compare NAME { model, data }",
+     "replays a model on a log: RMSE, fit %, bias, noise floor, residual "
+     "whiteness per channel" COMPARE_FIELDS(EV_FTEXT), compare_fd,
+     EV_COUNT(compare_fd)},
+    {"identify", NULL, 0, s_identify,
+     "identify NAME { data, input, output, order, delay, ts, min_hold }",
+     "fits an actuator model (increase and decrease apart) to step tests"
+     IDENTIFY_FIELDS(EV_FTEXT), identify_fd, EV_COUNT(identify_fd)},
+    {"explain", NULL, 0, s_explain,
+     "explain NAME { model, data, max_effects, evals }",
+     "looks for the effects a model lacks, fitting each candidate to the "
+     "residual" EXPLAIN_FIELDS(EV_FTEXT), explain_fd, EV_COUNT(explain_fd)},
 };
 
 const ev_lib ms_lib = {ms_builtins, EV_COUNT(ms_builtins),

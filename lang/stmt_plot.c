@@ -159,9 +159,11 @@ static int signal_named(interp *in, const value *v, const node *st, const char *
     char b[32] = "";
     if (v->k == V_STR) snprintf(b, sizeof b, "%.*s", v->slen, v->s);
     int c = drl_col_index(b);
+    char sg[48];
     if (c < 1)
-        ev_error(in, ev_at(v, st), "%s: no signal '%s' (depth, feed_cmd, feed, "
-                 "rpm_cmd, rpm, rop, prot, rn, mode, mse)", what, b);
+        ev_error(in, ev_at(v, st), "%s: no signal '%s'%s (depth, feed_cmd, feed, "
+                 "rpm_cmd, rpm, rop, prot, rn, mode, mse)", what, b,
+                 ev_suggest_signal(sg, sizeof sg, b, (int)strlen(b)));
     return c;
 }
 
@@ -682,13 +684,6 @@ static value fig_value(interp *in, const node *st, const figure *fg, const char 
 
 static value plot_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"y", "x", "window", "layers", "strata", "title",
-                                    "format", "step", "bode", "compare",
-                                    "correlation", "convergence", "size", "runs",
-                                    "signals"};
-    ev_check_fields(in, st, rec, "plot", f, 15, "y (or runs and signals), x, "
-                    "window, layers, strata, title, format, size; or step, bode, "
-                    "compare, correlation, convergence");
     static const char *const kinds[] = {"y", "step", "bode", "compare",
                                         "correlation", "convergence", "runs"};
     int kind = -1;
@@ -809,8 +804,6 @@ static int embed(FILE *f, const char *path)
 
 static value report_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
-    static const char *const f[] = {"runs", "title", "plots", "signals"};
-    ev_check_fields(in, st, rec, "report", f, 4, "runs, title, plots, signals");
     const value *rv = ev_field(rec, "runs");
     if (!rv || rv->k != V_LIST || rv->n < 1)
         ev_error(in, rv ? ev_at(rv, st) : st, "report %s: 'runs' is a list of runs",
@@ -1128,9 +1121,45 @@ static const builtin pl_builtins[] = {
      "to plot or report", b_load_log},
 };
 
+/* the statements' fields: checked before any is evaluated, shown by
+ * drl help */
+#define PLOT_FIELDS(X)                                                       \
+    X("y", "a signal or a list", "signals (run.feed) against x; runs overlaid") \
+    X("runs", "a list of runs", "with signals: every signal of every run") \
+    X("signals", "a list of strings", "the signals named, as [\"feed\", \"prot\"]") \
+    X("step", "a tf or an actuator", "its unit step response, rise and "   \
+      "settling marked")                                                     \
+    X("bode", "a tf or an actuator", "its magnitude in dB, -3 dB marked")   \
+    X("compare", "a record", "{ model, data, channel }: measured against "  \
+      "simulated, the residual below")                                       \
+    X("correlation", "a record", "{ model, data, channel }: the residual's " \
+      "correlations, 99 % band")                                             \
+    X("convergence", "a tune", "its best cost against the evaluation")     \
+    X("x", "time or depth", "the x axis; default time")                    \
+    X("window", "a window", "depth a .. b or time a .. b: the rows drawn")  \
+    X("layers", "true or false", "against depth, the rock layers shaded; "  \
+      "default true")                                                        \
+    X("strata", "a strata", "the layers to shade when the run has none (a log)") \
+    X("title", "a string", "the figure's title; default its name")          \
+    X("format", "a string or a list", "\"svg\" (default), \"png\", or both") \
+    X("size", "a list", "[width, height] in pixels")
+#define REPORT_FIELDS(X)                                                     \
+    X("runs", "a list of runs", "the runs reported (runs(): all so far)")   \
+    X("title", "a string", "the report's title")                           \
+    X("plots", "a list of plots", "figures to include")                    \
+    X("signals", "a list of strings", "the signals drawn per run")
+static const ev_fdoc plot_fd[] = {PLOT_FIELDS(EV_FDOC)};
+static const ev_fdoc report_fd[] = {REPORT_FIELDS(EV_FDOC)};
+
 static const stmt_def pl_stmts[] = {
-    {"plot", NULL, 0, s_plot},
-    {"report", NULL, 0, s_report},
+    {"plot", NULL, 0, s_plot,
+     "plot NAME { y or runs and signals or step, bode, compare, correlation, "
+     "convergence; x, window, ... }",
+     "draws a figure through gnuplot into --out DIR as NAME.svg or NAME.png"
+     PLOT_FIELDS(EV_FTEXT), plot_fd, EV_COUNT(plot_fd)},
+    {"report", NULL, 0, s_report, "report NAME { runs, title, plots, signals }",
+     "writes an HTML report of runs and figures into --out DIR"
+     REPORT_FIELDS(EV_FTEXT), report_fd, EV_COUNT(report_fd)},
 };
 
 const ev_lib pl_lib = {pl_builtins, EV_COUNT(pl_builtins),

@@ -342,8 +342,28 @@ static value s_run(interp *in, const stmt_args *a)
     return v;
 }
 
+/* a run's fields: the checker's list and drl help's text */
+#define RUN_FIELDS(X)                                                        \
+    X("drill", "a drill", "the drill (feed and rotary actuators)")          \
+    X("strata", "a strata", "the rock layers it drills")                    \
+    X("controller", "a controller", "closed loop (rn_prot or piv)")         \
+    X("feed", "a schedule or a pressure (psi)",                              \
+      "open loop instead of a controller")                                   \
+    X("rpm", "a speed (rpm) or a schedule", "the rotary speed")             \
+    X("from", "a depth (ft)", "start depth; default 0 ft")                  \
+    X("until", "a condition", "depth >= D, time >= T, or both joined by or") \
+    X("limit", "a time (s)", "time limit; default 3600 s")                  \
+    X("dt", "a time (s)", "plant step; default 2.5 ms")                     \
+    X("log", "a time (s)", "logging interval; default 10 ms")
+static const ev_fdoc run_fields_doc[] = {RUN_FIELDS(EV_FDOC)};
+
 static const stmt_def run_stmts[] = {
-    {"run", NULL, 1, s_run},
+    {"run", NULL, 1, s_run,
+     "run NAME { drill, strata, controller or feed, rpm, from, until, limit, "
+     "dt, log }",
+     "simulates a drill through its strata and names the result (its "
+     "signals: NAME.feed, NAME.rn, ...)" RUN_FIELDS(EV_FTEXT),
+     run_fields_doc, EV_COUNT(run_fields_doc)},
 };
 
 const ev_lib run_lib = {NULL, 0, run_stmts, EV_COUNT(run_stmts)};

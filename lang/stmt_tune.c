@@ -940,8 +940,54 @@ static value s_tune(interp *in, const stmt_args *a)
     return tune_stmt(in, a->st, a->name, a->rec, a->until, a->ev, a->ctx);
 }
 
+/* tune's fields (known_fields above is the same list: stmt_tune's own
+ * checker; the dispatcher checks this one first) */
+#define TUNE_FIELDS(X)                                                       \
+    X("controller", "an rn_prot controller", "the starting point")          \
+    X("vary", "a record of ranges", "{ rn_kp: lo .. hi, prot_ki: "           \
+      "logscale(lo .. hi) }: the parameters searched")                       \
+    X("cost", "a record of weights", "cost blocks iae, ise, itae, rn_peak, " \
+      "prot_over, time; default { iae: 1 }")                                 \
+    X("limits", "a record", "hard limits { prot, rn, feed }, each a "        \
+      "quantity or none")                                                    \
+    X("constraints", "penalty or nlopt", "how the limits are kept; "        \
+      "default penalty")                                                     \
+    X("penalty", "a number", "the cost of a limit's relative violation; "    \
+      "default 1000")                                                        \
+    X("window", "a window", "time a .. b or depth a .. b: where the cost "   \
+      "counts; default the whole run")                                       \
+    X("drill", "a drill or a list", "scenarios: every drill x strata x rpm") \
+    X("strata", "a strata or a list", "the scenarios' rock")                \
+    X("rpm", "a speed (rpm), a schedule or a list", "the scenarios' speed") \
+    X("from", "a depth (ft)", "as in run; default 0 ft")                    \
+    X("until", "a condition", "as in run")                                  \
+    X("limit", "a time (s)", "as in run; default 3600 s")                   \
+    X("dt", "a time (s)", "as in run; default 2.5 ms")                      \
+    X("log", "a time (s)", "as in run; default 10 ms")                      \
+    X("combine", "mean or worst", "how scenario costs combine; default mean") \
+    X("held_out", "a list of strata", "other strata judged before and after") \
+    X("reference", "a controller", "another controller judged on the cost") \
+    X("algorithm", "a string", "an NLopt algorithm; default \"LN_SBPLX\"")  \
+    X("global", "a string", "a global pass (GN_...) first; default none")   \
+    X("global_evals", "a number", "the global pass's evaluations; default 500") \
+    X("local", "a string", "AUGLAG's and MLSL's sub-optimiser; default "     \
+      "\"LN_SBPLX\"")                                                        \
+    X("evals", "a number", "evaluations of the local pass; default 500")    \
+    X("time", "a time (s)", "a limit on the whole search; default none")    \
+    X("xtol", "a number", "relative tolerance on the parameters; default none") \
+    X("ftol", "a number", "relative tolerance on the cost; default none")   \
+    X("step", "a number", "the first step, a fraction of each range; "       \
+      "default 0.1")                                                         \
+    X("seed", "a number", "the same seed repeats a search; default 1")      \
+    X("scorecard", "true or false", "judge the Section 7.4 claims; default true")
+static const ev_fdoc tune_fields_doc[] = {TUNE_FIELDS(EV_FDOC)};
+
 static const stmt_def tn_stmts[] = {
-    {"tune", NULL, 1, s_tune},
+    {"tune", NULL, 1, s_tune,
+     "tune NAME { controller, vary, cost, drill, strata, rpm, ..., evals }",
+     "searches controller parameters that lower a cost (NLopt); NAME is the "
+     "result: NAME.controller, NAME.cost, ..." TUNE_FIELDS(EV_FTEXT),
+     tune_fields_doc, EV_COUNT(tune_fields_doc)},
 };
 
 const ev_lib tn_lib = {NULL, 0, tn_stmts, EV_COUNT(tn_stmts)};

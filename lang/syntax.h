@@ -54,6 +54,16 @@ dim dim_pow(dim a, int k);
 /* a name for the dimension and the factor from canonical to it, for
  * printing: pressure in psi, rev/time in rpm, length/time in ft/hr... */
 const char *un_show(dim d, double *factor, char *buf, size_t n);
+/* the language's one edit distance (for did-you-mean): insertions,
+ * deletions, substitutions and swaps of neighbours, when it is at most k,
+ * else k + 1 (a suggestion is only ever 1 or 2 edits away) */
+int sx_edit_distance(const char *a, int la, const char *b, int lb, int k);
+/* the candidate nearest to s[0..len) when it is close (a typo: 1 edit for
+ * up to 4 letters, 2 beyond, and fewer edits than letters), else NULL */
+const char *sx_nearest(const char *s, int len, const char *const *cands,
+                       int n);
+/* the unit name nearest to s[0..len), or NULL */
+const char *un_nearest(const char *s, int len);
 /* human dimension name for messages: "pressure", "length/time", ... */
 const char *un_dimname(dim d, char *buf, size_t n);
 /* a run log's column (drl_row): its dimension, and the factor from the

@@ -35,6 +35,62 @@ static const struct {
     {"V", 1.0, {{0, 0, 0, 0, 0, 0, 1}}},
 };
 
+/* a REPL session of 20 000 names asks for a suggestion on every unknown
+ * name: rows stop once no later one can come back under k */
+int sx_edit_distance(const char *a, int la, const char *b, int lb, int k)
+{
+    if (la > 40 || lb > 40 || la - lb > k || lb - la > k) return k + 1;
+    int r0[41], r1[41], r2[41], *pp = r0, *prev = r1, *row = r2;
+    for (int j = 0; j <= lb; j++) prev[j] = j;
+    for (int i = 1; i <= la; i++) {
+        row[0] = i;
+        int lo = row[0];
+        for (int j = 1; j <= lb; j++) {
+            int c = prev[j - 1] + (a[i - 1] != b[j - 1]);
+            if (prev[j] + 1 < c) c = prev[j] + 1;
+            if (row[j - 1] + 1 < c) c = row[j - 1] + 1;
+            /* 'prto' for 'prot' is one slip, not two */
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                pp[j - 2] + 1 < c)
+                c = pp[j - 2] + 1;
+            row[j] = c;
+            if (c < lo) lo = c;
+        }
+        /* a swap reaches back two rows: stop only when both are past k */
+        int plo = prev[0];
+        for (int j = 1; j <= lb; j++) if (prev[j] < plo) plo = prev[j];
+        if (lo > k && plo > k) return k + 1;
+        int *t = pp;
+        pp = prev;
+        prev = row;
+        row = t;
+    }
+    return prev[lb] > k ? k + 1 : prev[lb];
+}
+
+const char *sx_nearest(const char *s, int len, const char *const *cands,
+                       int n)
+{
+    const char *best = NULL;
+    int k = len > 4 ? 2 : 1, bd = k + 1;
+    for (int i = 0; i < n; i++) {
+        int d = sx_edit_distance(s, len, cands[i], (int)strlen(cands[i]), k);
+        /* 'b' is not a slip of 'a': a suggestion keeps a letter */
+        if (d < bd && d < len) { bd = d; best = cands[i]; }
+    }
+    return best;
+}
+
+const char *un_nearest(const char *s, int len)
+{
+    const char *names[sizeof units / sizeof units[0]];
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+        names[i] = units[i].name;
+    /* one letter ('x') is near every one-letter unit: no suggestion */
+    if (len < 2) return NULL;
+    return sx_nearest(s, len, names, (int)(sizeof units / sizeof units[0]));
+}
+
 int un_lookup(const char *name, size_t len, double *scale, dim *d)
 {
     for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
