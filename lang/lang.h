@@ -132,8 +132,26 @@ const char *drl_repl_name(drl_script *s, int i);
 /* a name's definition as it was written, into buf; 0 when unknown */
 int drl_repl_show(drl_script *s, const char *name, char *buf, size_t n);
 
-/* the builtins' own docs, for `drl help`: the i-th name (NULL past the
- * end), and the signature and one-line doc of a name (0 when unknown) */
+/* The language's own docs, for `drl help` and the REPL's :help.  A topic
+ * is every name the language gives a meaning: each statement (let, use,
+ * fn, for, print, assert, run, field-run (a run with a 'driver'), tune,
+ * data, compare, identify, explain, plot, report), each definition kind
+ * (strata, tf, ...), each record builtin (guard, modbus, drill, ...),
+ * each other builtin (peak, rock, ...), each choice word (hold, ramp,
+ * depth, thesis, ...: reserved, no script may bind them) and the other
+ * words (when, trip, in, and, ...).
+ *
+ * drl_lang_topic: the i-th topic (NULL past the end) and its group
+ * ("statements", "definitions", "records", "builtins", "choices",
+ * "words"; group may be NULL), in the order to list them: a group's
+ * topics come together.  drl_lang_builtin(i) is the same list without
+ * groups (every topic, not only builtins).
+ *
+ * drl_lang_help: a topic's signature (one line) and its doc: a line, and
+ * for a statement or a record one more line a field ("  name: what it
+ * takes (unit) - what it does; default"), each line after the first
+ * beginning with two spaces.  0 when name is no topic. */
+const char *drl_lang_topic(int i, const char **group);
 const char *drl_lang_builtin(int i);
 int drl_lang_help(const char *name, const char **sig, const char **doc);
 

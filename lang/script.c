@@ -144,19 +144,201 @@ static const builtin *nth_builtin(int i)
     return NULL;
 }
 
+/* the i-th statement a library registered */
+static const stmt_def *nth_stmt(int i)
+{
+    for (int l = 0; drl_libs[l] && i >= 0; l++) {
+        if (i < drl_libs[l]->nstmts) return &drl_libs[l]->stmts[i];
+        i -= drl_libs[l]->nstmts;
+    }
+    return NULL;
+}
+
+/* ------------------------------------------------ drl help
+ * Topics come from where the language defines them: the libraries'
+ * statements (with their field tables) and builtins, the choice words of
+ * eval.c, and below the statements and words the parser itself knows. */
+
+typedef struct { const char *name, *sig, *doc; } topic;
+
+static const topic core_stmts[] = {
+    {"let", "let NAME = value",
+     "binds a value to a name; a top-level let can be set from the command "
+     "line with --set NAME=VALUE"},
+    {"use", "use \"name\" or use \"path/file.drl\"",
+     "loads a script once: a bare name from the script's folder, then the "
+     "stdlib (thesis, rocks, ...)"},
+    {"fn", "fn NAME(param, ...) = expression",
+     "a function of its parameters and the top-level names (no recursion)"},
+    {"for", "for NAME in list { statements }",
+     "runs its body once per value; a run inside is named NAME_1, NAME_2, "
+     "...; at most 1 000 000 passes in all"},
+    {"print", "print value, ...", "shows values separated by spaces"},
+    {"assert", "assert condition [else known \"reason\"]",
+     "checks the script (exit 1 when it fails, naming the measured value "
+     "and the bound); 'else known' marks a known failure that must keep "
+     "failing"},
+};
+
+/* definition kinds: 'KIND NAME = value' checks the value's kind */
+static const topic kinds[] = {
+    {"rock", "rock NAME = rock(...)", "defines a rock (see rock())"},
+    {"strata", "strata NAME = value",
+     "defines a stratigraphy: layers(...), table { top: rock, ... }, "
+     "stratdata(\"file\") or one of random_strata(...)"},
+    {"tf", "tf NAME = value",
+     "defines a transfer function: lag1, lag2, two_modes or ztf"},
+    {"actuator", "actuator NAME = value",
+     "defines an actuator: single(tf) or switched { up, down, deadband }"},
+    {"drill", "drill NAME = drill { ... }", "defines a drill (see drill)"},
+    {"piv", "piv NAME = piv(...)", "defines a PIV loop (see piv())"},
+    {"presets", "presets NAME = presets { ... }",
+     "defines switching presets (see presets)"},
+    {"controller", "controller NAME = value",
+     "defines a controller: rn_prot { ... } or a piv loop"},
+    {"schedule", "schedule NAME = steps { ... }",
+     "defines a schedule of feed or rpm (see steps)"},
+    {"model", "model NAME = model { ... }",
+     "defines a model to replay on a log (see model)"},
+    {"driver", "driver NAME = value",
+     "defines a field run's driver: modbus { }, sim { }, replay { } or "
+     "stdio { }"},
+    {"guard", "guard NAME = guard { ... }", "defines interlocks (see guard)"},
+};
+
+static const topic words[] = {
+    {"when", "when condition [for time]: action",
+     "a field run's supervisory rule, inside its record; the action is "
+     "stop, trip or a warning string"},
+    {"trip", "trip", "a field run rule's action: the safe action until the "
+     "condition clears and the data is good"},
+    {"in", "for NAME in list", "the list a for loop walks"},
+    {"else", "assert condition else known \"reason\"",
+     "marks an assert as a known failure"},
+    {"known", "assert condition else known \"reason\"",
+     "marks an assert as a known failure"},
+    {"and", "a and b", "both true (an assert names the part that failed)"},
+    {"or", "a or b", "either true; until: depth >= D or time >= T"},
+    {"not", "not a", "the opposite of a condition"},
+    {"true", "true", "the true value"},
+    {"false", "false", "the false value"},
+};
+
+/* the groups, in the order drl help lists them */
+enum { G_STMT, G_KIND, G_RECORD, G_BUILTIN, G_CHOICE, G_WORD, G_N };
+static const char *const group_name[G_N] = {
+    "statements", "definitions", "records", "builtins", "choices", "words"};
+
+static int is_record_builtin(const builtin *b)
+{
+    return strchr(b->sig, '{') != NULL;
+}
+
+static int is_builtin_name(const char *name)
+{
+    for (int i = 0; nth_builtin(i); i++)
+        if (!strcmp(nth_builtin(i)->name, name)) return 1;
+    return 0;
+}
+
+/* the name under which drl help shows a library's statement: a field
+ * run is a run with a 'driver' */
+static const char *stmt_topic(const stmt_def *d)
+{
+    return d->needs && !strcmp(d->keyword, "run") ? "field-run" : d->keyword;
+}
+
+/* the i-th topic of group g, with its signature and doc; NULL past the
+ * group's end */
+static const char *group_topic(int g, int i, const char **sig,
+                               const char **doc)
+{
+    const char *dummy;
+    if (!sig) sig = &dummy;
+    if (!doc) doc = &dummy;
+    switch (g) {
+    case G_STMT:
+        if (i < EV_COUNT(core_stmts)) {
+            *sig = core_stmts[i].sig;
+            *doc = core_stmts[i].doc;
+            return core_stmts[i].name;
+        }
+        i -= EV_COUNT(core_stmts);
+        {
+            const stmt_def *d = nth_stmt(i);
+            if (!d) return NULL;
+            *sig = d->sig;
+            *doc = d->doc;
+            return stmt_topic(d);
+        }
+    case G_KIND:
+        /* those that are builtins too show as the builtin */
+        for (int k = 0; k < EV_COUNT(kinds); k++) {
+            if (is_builtin_name(kinds[k].name)) continue;
+            if (i-- == 0) {
+                *sig = kinds[k].sig;
+                *doc = kinds[k].doc;
+                return kinds[k].name;
+            }
+        }
+        return NULL;
+    case G_RECORD:
+    case G_BUILTIN:
+        for (int k = 0; nth_builtin(k); k++) {
+            const builtin *b = nth_builtin(k);
+            if (is_record_builtin(b) != (g == G_RECORD)) continue;
+            if (i-- == 0) {
+                *sig = b->sig;
+                *doc = b->doc;
+                return b->name;
+            }
+        }
+        return NULL;
+    case G_CHOICE: {
+        const char *w = ev_choice(i, doc);
+        if (w) *sig = w;
+        return w;
+    }
+    case G_WORD:
+        if (i >= EV_COUNT(words)) return NULL;
+        *sig = words[i].sig;
+        *doc = words[i].doc;
+        return words[i].name;
+    }
+    return NULL;
+}
+
+const char *drl_lang_topic(int i, const char **group)
+{
+    for (int g = 0; g < G_N && i >= 0; g++)
+        for (int k = 0;; k++) {
+            const char *t = group_topic(g, k, NULL, NULL);
+            if (!t) break;
+            if (i-- == 0) {
+                if (group) *group = group_name[g];
+                return t;
+            }
+        }
+    return NULL;
+}
+
 const char *drl_lang_builtin(int i)
 {
-    const builtin *b = nth_builtin(i);
-    return b ? b->name : NULL;
+    return drl_lang_topic(i, NULL);
 }
 
 int drl_lang_help(const char *name, const char **sig, const char **doc)
 {
-    for (int i = 0; nth_builtin(i); i++)
-        if (!strcmp(nth_builtin(i)->name, name)) {
-            *sig = nth_builtin(i)->sig;
-            *doc = nth_builtin(i)->doc;
-            return 1;
+    const char *s, *d;
+    for (int g = 0; g < G_N; g++)
+        for (int k = 0;; k++) {
+            const char *t = group_topic(g, k, &s, &d);
+            if (!t) break;
+            if (!strcmp(t, name)) {
+                *sig = s;
+                *doc = d;
+                return 1;
+            }
         }
     return 0;
 }

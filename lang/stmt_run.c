@@ -362,7 +362,8 @@ static const stmt_def run_stmts[] = {
      "run NAME { drill, strata, controller or feed, rpm, from, until, limit, "
      "dt, log }",
      "simulates a drill through its strata and names the result (its "
-     "signals: NAME.feed, NAME.rn, ...)" RUN_FIELDS(EV_FTEXT),
+     "signals: NAME.feed, NAME.rn, ...); with a 'driver' it is a field run "
+     "(drl help field-run)" RUN_FIELDS(EV_FTEXT),
      run_fields_doc, EV_COUNT(run_fields_doc)},
 };
 

@@ -136,5 +136,8 @@ while IFS= read -r f; do
     fi
 done <"$T/list"
 
+# drl help against the grammar: its own count, one failure here if any
+DRL=$DRL sh "$root/tests/golden/help.sh" || fail=$((fail + 1))
+
 echo "golden: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
