@@ -1255,14 +1255,34 @@ static value eval_cb(void *ctx, const node *n)
 
 /* a run's or a tune's record: every field but 'until', which is a
  * condition on the run and is analysed, not evaluated */
+/* --set STMT.FIELD=VALUE: the index of the override of field f (len fl)
+ * of statement st, or -1; f NULL: the first such override not yet taken */
+static int set_field(interp *in, const node *st, const char *f, int fl)
+{
+    if (!in->nfiles || st->f != in->files[0]) return -1;
+    for (int i = 0; i < in->o->nset; i++) {
+        const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+        if (!dot || (int)(dot - n) != st->u.st.nlen ||
+            memcmp(n, st->u.st.name, (size_t)st->u.st.nlen))
+            continue;
+        if (f ? ((int)strlen(dot + 1) == fl && !memcmp(dot + 1, f, (size_t)fl))
+              : !in->set_used[i])
+            return i;
+    }
+    return -1;
+}
+
 static value run_fields(interp *in, env *e, const node *rn,
-                        const node **until, const char *what)
+                        const node **until, const char *what, const node *st,
+                        const stmt_def *d)
 {
     value rec = ev_nil();
     rec.k = V_REC;
-    rec.items = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(value));
-    rec.keys = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(char *));
-    rec.klens = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(int));
+    int cap = rn->u.list.n + in->o->nset + 1;
+    rec.items = ealloc(in, rn, (size_t)cap * sizeof(value));
+    rec.keys = ealloc(in, rn, (size_t)cap * sizeof(char *));
+    rec.klens = ealloc(in, rn, (size_t)cap * sizeof(int));
+    for (int i = 0; i < in->o->nset; i++) in->set_used[i] &= ~2;
     for (int i = 0; i < rn->u.list.n; i++) {
         const item *it = &rn->u.list.it[i];
         if (!it->name)
@@ -1278,15 +1298,58 @@ static value run_fields(interp *in, env *e, const node *rn,
                          "(a run with a 'driver')", what);
             continue;
         }
+        /* --set STMT.FIELD: its value in the field's place */
+        const node *vx = it->v;
+        int si = it->name ? set_field(in, st, it->name, it->nlen) : -1;
+        if (si >= 0) {
+            vx = in->set_expr[si];
+            in->set_used[si] = 1 | 2;
+        }
         if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
             if (*until) ev_error(in, it->v, "field 'until' is given twice");
-            *until = it->v;
+            *until = vx;
             continue;
         }
-        rec.items[rec.n] = eval(in, e, it->v);
-        rec.items[rec.n].at = it->v;
+        rec.items[rec.n] = eval(in, e, vx);
+        rec.items[rec.n].at = vx;
         rec.keys[rec.n] = it->name;
         rec.klens[rec.n] = it->nlen;
+        rec.n++;
+    }
+    /* --set STMT.FIELD of a field the statement does not write: added,
+     * when the statement takes it */
+    for (int i = 0; i < in->o->nset; i++) {
+        const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+        if (in->set_used[i] & 2 || !dot || set_field(in, st, dot + 1,
+                                                      (int)strlen(dot + 1)) != i)
+            continue;
+        const char *f = dot + 1;
+        int fl = (int)strlen(f), ok = !d || !d->fields;
+        for (int k = 0; d && k < d->nfields && !ok; k++)
+            ok = !strcmp(d->fields[k].name, f);
+        if (!ok) {
+            const char *cands[64];
+            int nc = 0;
+            for (int k = 0; k < d->nfields && nc < 64; k++)
+                cands[nc++] = d->fields[k].name;
+            char sg[64], msg[256];
+            snprintf(msg, sizeof msg, "--set %s: %s %.*s has no field '%s'%s",
+                     n, what, st->u.st.nlen, st->u.st.name, f,
+                     ev_suggest(sg, sizeof sg, f, fl, cands, nc));
+            /* no place in the script: the name came from the command line */
+            ev_diag(in, NULL, 0, 0, msg);
+            in->status = DRL_SCRIPT_ERROR;
+            longjmp(*in->jb, 1);
+        }
+        in->set_used[i] = 1;
+        if (fl == 5 && !memcmp(f, "until", 5)) {
+            *until = in->set_expr[i];
+            continue;
+        }
+        rec.items[rec.n] = eval(in, e, in->set_expr[i]);
+        rec.items[rec.n].at = in->set_expr[i];
+        rec.keys[rec.n] = f;
+        rec.klens[rec.n] = fl;
         rec.n++;
     }
     return rec;
@@ -1478,7 +1541,10 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
     if (d->fields)
         ev_check_fdocs(in, st->u.st.v, d->needs ? "field run" : kw, d->fields,
                        d->nfields);
-    value rec = run_fields(in, e, st->u.st.v, &until, kw);
+    if (in->o->nset && st->f == in->files[0] &&
+        in->nset_seen < EV_COUNT(in->set_seen))
+        in->set_seen[in->nset_seen++] = st;
+    value rec = run_fields(in, e, st->u.st.v, &until, kw, st, d);
     if (until && !d->until) ev_error(in, until, "%s: no field 'until'", kw);
     /* the name at its full length: "name", or in loops "name_2_1" (the
      * index of each enclosing loop): reports, files and runs stay apart */
@@ -1515,6 +1581,9 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         break;
     case N_LET: {
         const node *vx = st->u.st.v;
+        if (e == in->global && in->nfiles > 0 && st->f == in->files[0] &&
+            in->o->nset && in->nset_seen < EV_COUNT(in->set_seen))
+            in->set_seen[in->nset_seen++] = st;
         if (e == in->global && in->nfiles > 0 && st->f == in->files[0])
             for (int i = 0; i < in->o->nset; i++)
                 if ((int)strlen(in->o->set_name[i]) == st->u.st.nlen &&
@@ -1706,6 +1775,75 @@ static void ev_begin(interp *in)
     in->asserts_failed = 0;
 }
 
+/* NAME or NAME.FIELD, each a name of the language */
+static int set_name_ok(const char *s)
+{
+    int parts = 0;
+    for (;;) {
+        if (!(*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')))
+            return 0;
+        while (*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
+               (*s >= '0' && *s <= '9'))
+            s++;
+        parts++;
+        if (!*s) return parts <= 2;
+        if (*s++ != '.') return 0;
+    }
+}
+
+/* an override nothing took: say what --set accepts in this script */
+static void set_unused(interp *in, int i)
+{
+    const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+    const char *cands[64];
+    int nc = 0;
+    char list[160] = "", fields[200] = "";
+    size_t ul = 0, uf = 0;
+    for (int k = 0; k < in->nset_seen; k++) {
+        const node *st = in->set_seen[k];
+        int isl = st->k == N_LET;
+        if (isl == !dot) {
+            char *c = ar_strndup(&in->a, st->u.st.name, (size_t)st->u.st.nlen);
+            if (c && nc < 64) cands[nc++] = c;
+        }
+        if (isl && ul + (size_t)st->u.st.nlen + 8 < sizeof list)
+            ul += (size_t)snprintf(list + ul, sizeof list - ul, "%s%.*s",
+                                   ul ? ", " : "", st->u.st.nlen, st->u.st.name);
+        if (!isl && uf + (size_t)st->u.st.nlen + 16 < sizeof fields)
+            uf += (size_t)snprintf(fields + uf, sizeof fields - uf, "%s%.*s",
+                                   uf ? ", " : "", st->u.st.nlen, st->u.st.name);
+    }
+    char sg[120], msg[256];
+    int l = dot ? (int)(dot - n) : (int)strlen(n);
+    ev_suggest(sg, sizeof sg, n, l, cands, nc);
+    /* '--set evals=...' with no 'let evals' but a statement that takes
+     * 'evals': that statement's field is what was meant */
+    for (int k = 0; !dot && !sg[0] && k < in->nset_seen; k++) {
+        const node *st = in->set_seen[k];
+        if (st->k == N_LET) continue;
+        char kw[16];
+        snprintf(kw, sizeof kw, "%.*s", st->u.st.klen, st->u.st.kind);
+        const stmt_def *d = find_stmt(in, kw, st->u.st.v);
+        for (int f = 0; d && d->fields && f < d->nfields; f++)
+            if (!strcmp(d->fields[f].name, n)) {
+                snprintf(sg, sizeof sg, "; did you mean --set %.*s.%s?",
+                         st->u.st.nlen, st->u.st.name, n);
+                break;
+            }
+    }
+    if (dot)
+        snprintf(msg, sizeof msg, "--set %s: the script has no statement "
+                 "'%.*s'%s (--set STATEMENT.FIELD takes a statement of: %s)",
+                 n, l, n, sg, uf ? fields : "none");
+    else
+        snprintf(msg, sizeof msg, "--set %s: the script has no top-level "
+                 "'let %s'%s (--set NAME takes a top-level let: %s; or "
+                 "STATEMENT.FIELD, of: %s)", n, n, sg, ul ? list : "none",
+                 uf ? fields : "none");
+    ev_diag(in, NULL, 0, 0, msg);
+    in->status = DRL_SCRIPT_ERROR;
+}
+
 /* top level: the outermost jump target */
 drl_script_status ev_run_top(interp *in, const srcfile *f)
 {
@@ -1718,7 +1856,17 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
                                              strlen(in->o->set_value[i]) + 16);
             srcfile *sf = ar_alloc(&in->a, sizeof *sf);
             if (!txt || !sf) ev_oom(in, NULL);
-            sprintf(txt, "let %s = %s", in->o->set_name[i],
+            /* NAME (a let) or STMT.FIELD: the name is matched, not parsed */
+            const char *nm = in->o->set_name[i];
+            if (!set_name_ok(nm)) {
+                char msg[200];
+                snprintf(msg, sizeof msg, "--set %s: NAME is a top-level let "
+                         "(evals) or STATEMENT.FIELD (search.evals)", nm);
+                ev_diag(in, NULL, 0, 0, msg);
+                in->status = DRL_SCRIPT_ERROR;
+                longjmp(jb, 1);
+            }
+            sprintf(txt, "let %s = %s", strchr(nm, '.') ? "set_" : nm,
                     in->o->set_value[i]);
             sf->name = "--set";
             sf->text = txt;
@@ -1728,7 +1876,8 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             if (nerr || !b || b->u.block.n != 1 || b->u.block.s[0]->k != N_LET) {
                 in->status = DRL_SCRIPT_ERROR;
                 if (!nerr)
-                    ev_diag(in, sf, 1, 1, "--set expects NAME=VALUE");
+                    ev_diag(in, sf, 1, 1, "--set expects NAME=VALUE or "
+                            "STATEMENT.FIELD=VALUE");
                 longjmp(jb, 1);
             }
             in->set_expr[i] = b->u.block.s[0]->u.st.v;
@@ -1750,14 +1899,7 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             in->status = DRL_SCRIPT_ERROR;
         }
         for (int i = 0; i < in->o->nset; i++)
-            if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) {
-                char msg[200];
-                snprintf(msg, sizeof msg, "--set %s: the script has no "
-                         "top-level 'let %s'", in->o->set_name[i],
-                         in->o->set_name[i]);
-                ev_diag(in, NULL, 0, 0, msg);
-                in->status = DRL_SCRIPT_ERROR;
-            }
+            if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) set_unused(in, i);
     }
     return ev_finish(in);
 }

@@ -218,9 +218,13 @@ struct interp {
      * after each one) */
     const char **tune_json; /* in the arena, grown by doubling */
     int ntune_json, captune_json;
-    /* --set overrides: the parsed value of each, and whether a let took it */
+    /* --set overrides: the parsed value of each, and whether a let or a
+     * statement's field took it; the top-level lets and the statements
+     * of the script, for the message when one took none */
     const node *set_expr[32];
     int set_used[32];
+    const node *set_seen[64];
+    int nset_seen;
 };
 
 void ev_error(interp *in, const node *at, const char *fmt, ...)
