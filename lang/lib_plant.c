@@ -340,6 +340,10 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
     drl_err e;
     bi_core(in, call, "rock", drl_rock_check(r, &e), &e);
     if (!in->nan_arg) rock_sane(in, call, r);
+    /* an R/N that is not R/(5N) logs a signal the controller reads and the
+     * rop does not bear out: refused, not warned (a run would go on) */
+    if (!in->nan_arg && drl_rock_consistent(r, &e))
+        ev_error(in, call, "rock: %s", e.msg);
     return bi_objv(O_ROCK, r);
 }
 
@@ -417,6 +421,8 @@ static value b_stratdata(interp *in, const node *call, int argc,
         snprintf(what, sizeof what, "stratdata: layer %d's top", i + 1);
         bi_within(in, call, what, s->top[i], &BI_DEPTH);
         rock_sane(in, call, &s->rock[i]);
+        if (drl_rock_consistent(&s->rock[i], &e))
+            ev_error(in, call, "stratdata: %s: %s", path, e.msg);
     }
     return bi_objv(O_STRATA, s);
 }

@@ -216,6 +216,14 @@ typedef struct {
 typedef struct { double rop, pdist, rn; } drl_rockout;
 
 drl_status drl_rock_check(const drl_rock *r, drl_err *err);
+/* R/N is R / (5 N) (ft/hr over rpm in in/rev): the R/N law (a8..a10, or
+ * rn_law) must agree with the ROP law (a1..a3, or rop_law) within
+ * DRL_ROCK_RN_TOL of each other at every point of a working grid (W 1000,
+ * 2000, 3000 psi; N 60, 100, 140 rpm).  For power laws that means a8 =
+ * a1/5, a9 = a2, a10 = a3 - 1, which Tables 6-8 meet to their printed
+ * digits.  Else DRL_EINVAL naming the point and both values. */
+#define DRL_ROCK_RN_TOL 0.02
+drl_status drl_rock_consistent(const drl_rock *r, drl_err *err);
 /* W <= 0 or N <= 0 gives R = R/N = 0 (and Pdist = 0 for W <= 0). */
 void drl_rock_eval(const drl_rock *r, double w, double n, drl_rockout *o);
 

@@ -42,6 +42,31 @@ drl_status drl_rock_check(const drl_rock *r, drl_err *err)
     return DRL_OK;
 }
 
+drl_status drl_rock_consistent(const drl_rock *r, drl_err *err)
+{
+    static const double w[3] = {1000, 2000, 3000}, n[3] = {60, 100, 140};
+    const char *nm = r->name[0] ? r->name : "rock";
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            drl_rockout o;
+            drl_rock_eval(r, w[i], n[j], &o);
+            double want = o.rop / (5.0 * n[j]);
+            double big = fmax(fabs(want), fabs(o.rn));
+            if (fabs(o.rn - want) <= DRL_ROCK_RN_TOL * big) continue;
+            if (r->rop_law || r->rn_law)
+                return drl_err_set(err, DRL_EINVAL,
+                    "%s: its R/N law disagrees with its ROP law: R/N %.4g "
+                    "in/rev, R/(5N) %.4g at %g psi, %g rpm", nm, o.rn, want,
+                    w[i], n[j]);
+            return drl_err_set(err, DRL_EINVAL,
+                "%s: a8..a10 disagree with a1..a3: R/N %.4g in/rev, R/(5N) "
+                "%.4g at %g psi, %g rpm; want a8 = a1/5 = %.4g, a9 = a2 = %g, "
+                "a10 = a3 - 1 = %g", nm, o.rn, want, w[i], n[j], r->a[1] / 5,
+                r->a[2], r->a[3] - 1);
+        }
+    return DRL_OK;
+}
+
 drl_status drl_expr_check(const drl_expr *e, drl_err *err)
 {
     if (e->n < 1 || e->n > DRL_EXPR_MAX)
@@ -216,6 +241,13 @@ drl_status drl_strata_parse(drl_strata *s, const char *text, const char *name,
             char *ep;
             errno = 0;
             double x = strtod(q, &ep);
+            /* a CSV row: the columns are blanks apart; a comma is not taken
+             * as one, since '0,5' may as well be a decimal comma */
+            const char *comma = memchr(q, ',', tl);
+            if (comma)
+                return drl_err_set(err, DRL_EPARSE, "%s:%d:%d: expected "
+                                   "whitespace between columns; got ','",
+                                   name, line, (int)(comma - p) + 1);
             if (!plain || ep != q + tl || (errno == ERANGE && fabs(x) > 1.0) ||
                 !isfinite(x)) {
                 /* the token is quoted only when it looks like a mistyped

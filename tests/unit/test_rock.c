@@ -332,6 +332,68 @@ static void strata_parse_bad_token_reports_line_and_col(void **state)
     free(s);
 }
 
+static void strata_parse_comma_separated_row_asks_for_whitespace(void **state)
+{
+    (void)state;
+    drl_strata *s = new_strata();
+    drl_err err;
+    const char *t = "0 1 2 3 4 5 6 7 8 9 10\n1,1,2,3,4,5,6,7,8,9,10\n";
+    assert_int_equal(drl_strata_parse(s, t, "f", &err), DRL_EPARSE);
+    assert_string_equal(err.msg, "f:2:2: expected whitespace between columns; "
+                                 "got ','");
+    /* a comma alone between blanks is no separator either */
+    const char *t2 = "0 , 1 2 3 4 5 6 7 8 9 10\n";
+    assert_int_equal(drl_strata_parse(s, t2, "f", &err), DRL_EPARSE);
+    assert_string_equal(err.msg, "f:1:3: expected whitespace between columns; "
+                                 "got ','");
+    free(s);
+}
+
+/* ----------------------------------------------------- R/N = R/(5N) */
+
+static void rock_consistent_accepts_tables_6_to_8(void **state)
+{
+    (void)state;
+    /* the five rocks as printed: a8..a10 meet a1/5, a2, a3 - 1 to their
+     * digits */
+    static const double rocks[5][11] = {
+        {0, 0.001178, 0.9, 1.085, 0, 0, 5.046, 0.791, 0.000235, 0.9, 0.085},
+        {0, 0.49012, 0.4889, 0.6191, 0, 0, 14.525, 0.664, 0.098, 0.4889, -0.3809},
+        {0, 0.029, 0.614, 1.028, 0, 0, 11.756, 0.707, 0.0058, 0.614, 0.028},
+        {0, 0.335, 0.5053, 0.6796, 0, 0, 16.418, 0.645, 0.067, 0.5053, -0.3204},
+        {0, 0.0004696, 1.08, 0.982, 0, 0, 6.098, 0.779, 0.00009392, 1.08, -0.018}};
+    drl_err err;
+    for (int i = 0; i < 5; i++) {
+        drl_rock r = mkrock("t", rocks[i]);
+        assert_int_equal(drl_rock_consistent(&r, &err), DRL_OK);
+    }
+}
+
+static void rock_consistent_refuses_rn_not_r_over_5n_naming_the_point(void **state)
+{
+    (void)state;
+    drl_err err;
+    /* a8 = a1 (R/N = R/N in ft/hr per rpm, five times too big) */
+    double a[11];
+    memcpy(a, anvil, sizeof a);
+    a[8] = a[1];
+    drl_rock r = mkrock("anvil", a);
+    assert_int_equal(drl_rock_consistent(&r, &err), DRL_EINVAL);
+    assert_msg_starts(&err, "anvil: a8..a10 disagree with a1..a3: R/N ");
+    assert_msg_has(&err, " at 1000 psi, 60 rpm; want a8 = a1/5 = 0.0058, a9 = "
+                         "a2 = 0.614, a10 = a3 - 1 = 0.028");
+    /* an exponent off: the same */
+    memcpy(a, anvil, sizeof a);
+    a[10] = 1.028;
+    r = mkrock("x", a);
+    assert_int_equal(drl_rock_consistent(&r, &err), DRL_EINVAL);
+    /* within the tolerance of printed digits: accepted */
+    memcpy(a, anvil, sizeof a);
+    a[8] = anvil[1] / 5 * (1 + DRL_ROCK_RN_TOL / 2);
+    r = mkrock("y", a);
+    assert_int_equal(drl_rock_consistent(&r, &err), DRL_OK);
+}
+
 static void strata_parse_short_row_reports_line(void **state)
 {
     (void)state;
@@ -472,6 +534,9 @@ int main(void)
         cmocka_unit_test(strata_parse_reads_stratdata2_with_sentinel),
         cmocka_unit_test(strata_parse_accepts_crlf_lines),
         cmocka_unit_test(strata_parse_bad_token_reports_line_and_col),
+        cmocka_unit_test(strata_parse_comma_separated_row_asks_for_whitespace),
+        cmocka_unit_test(rock_consistent_accepts_tables_6_to_8),
+        cmocka_unit_test(rock_consistent_refuses_rn_not_r_over_5n_naming_the_point),
         cmocka_unit_test(strata_parse_short_row_reports_line),
         cmocka_unit_test(strata_parse_long_row_reports_line_and_col),
         cmocka_unit_test(strata_parse_out_of_order_depth_reports_line),
