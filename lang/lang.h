@@ -49,10 +49,12 @@ typedef void (*drl_out_fn)(void *ctx, const char *line);
 /* how far a long piece of work has come: done of total in unit (total 0:
  * not known, as for a run that ends on a depth it may never reach) */
 typedef struct {
-    const char *kind;  /* "run", "compare", "identify", "explain" */
+    const char *kind;  /* "run", "compare", "identify", "explain", "data"
+                          (a generated log) */
     const char *name;  /* the statement's name */
     double done, total;
-    const char *unit;  /* what done and total count: "s", "ft", "fits" */
+    const char *unit;  /* what done and total count: "s", "ft", "fits",
+                          "samples" (a replay of a log: compare, data) */
 } drl_work;
 
 typedef struct {

@@ -314,6 +314,55 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
 }
 
 /* the runtime model of a description, in malloc'ed memory (large) */
+/* ---------------------------------------------- progress, Ctrl-C
+ * A replay calls back every 4096 samples and an explain after each fit:
+ * the program hears how far the work has come (drl_script_opts.work) and
+ * an interrupt stops it there (exit 130). */
+typedef struct {
+    interp *in;
+    const char *kind, *name;
+    int report;        /* 0: only watch for an interrupt */
+} workctx;
+
+static int interrupted(const interp *in)
+{
+    return in->o->interrupt && *in->o->interrupt;
+}
+
+static void work(interp *in, const char *kind, const char *name, double done,
+                 double total, const char *unit)
+{
+    if (in->dry || !in->o->work) return;
+    drl_work w = {kind, name, done, total, unit};
+    in->o->work(in->o->work_ctx, &w);
+}
+
+static int replay_progress(void *p, size_t done, size_t total)
+{
+    workctx *c = p;
+    if (c->report) work(c->in, c->kind, c->name, (double)done, (double)total,
+                        "samples");
+    return interrupted(c->in);
+}
+
+static void explain_progress(void *p, int done, int planned)
+{
+    workctx *c = p;
+    work(c->in, c->kind, c->name, done, planned, "fits");
+}
+
+/* a core call that returned st: an interrupt is a stop (exit 130), not
+ * an error of the script */
+static void stop_if_interrupted(interp *in, const node *st, const char *kind,
+                                const char *name, drl_status s)
+{
+    (void)s; /* the core stopped on the flag, which is still up */
+    if (!interrupted(in)) return;
+    *in->o->interrupt = 0;
+    in->status = DRL_SCRIPT_STOPPED;
+    ev_error(in, st, "%s %s: interrupted", kind, name);
+}
+
 static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
 {
     /* the drill is built first, into the arena: a failed build unwinds
@@ -359,11 +408,15 @@ float *ms_simulate(interp *in, const node *st, const value *model,
     out[col] = malloc(m->n * sizeof(float));
     if (!out[col]) ev_oom(in, st);
     drl_model *md = model_build(in, st, ms);
+    workctx wc = {in, "plot", "", 0};
+    md->progress = replay_progress;
+    md->progress_ctx = &wc;
     drl_err e;
     drl_status r = drl_replay(md, m, out, &e);
     free(md);
     if (r) {
         free(out[col]);
+        stop_if_interrupted(in, st, "plot", "", r);
         ev_error(in, st, "plot: %s", e.msg);
     }
     return out[col];
@@ -507,10 +560,14 @@ static void generate(interp *in, const node *st, const value *rec, measres *l)
     float *out[DRL_NCOLS] = {0};
     for (int c = 2; c < 7; c++) out[sig[c]] = m->v[c];
     drl_model *md = model_build(in, st, ms);
+    workctx wc = {in, "data", l->name, 1};
+    md->progress = replay_progress;
+    md->progress_ctx = &wc;
     drl_err e;
     drl_status stt = drl_replay(md, m, out, &e);
     free(md);
     m->nch = 7;
+    stop_if_interrupted(in, st, "data", l->name, stt);
     if (stt) ev_error(in, st, "data: %s", e.msg);
     unsigned long long s = seed;
     for (int c = 3; c < 7; c++) {
@@ -757,6 +814,9 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     if (in->dry) return placeholder_channels(in, st, keys, 5);
     value r = rec_new(in, st, 6);
     drl_model *md = model_build(in, st, ms);
+    workctx wc = {in, "compare", name, 1};
+    md->progress = replay_progress;
+    md->progress_ctx = &wc;
     float *out[DRL_NCOLS] = {0};
     int ok = 1;
     for (int i = 0; i < 6; i++) {
@@ -772,9 +832,11 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     free(md);
     if (stt) {
         for (int c = 0; c < DRL_NCOLS; c++) free(out[c]);
+        stop_if_interrupted(in, st, "compare", name, stt);
         in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
         ev_error(in, st, "compare %s: %s", name, e.msg);
     }
+    work(in, "compare", name, (double)m->n, (double)m->n, "samples");
     const float *us[2] = {drl_meas_series(m, ins[0]), drl_meas_series(m, ins[1])};
     sbuf js = {0};
     sb_add(&js, "{\"name\": ");
@@ -951,8 +1013,13 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
                  drl_col_names[u ? yo : ui]);
     drl_ident_result res;
     drl_err e;
-    if (drl_identify(u, y, m->n, m->dx, &o, &res, &e))
-        ev_error(in, st, "identify %s: %s", name, e.msg);
+    /* one fit of both directions, under a second on logs of hours: its
+     * start and end, and Ctrl-C heard as it ends */
+    work(in, "identify", name, 0, 1, "fits");
+    drl_status ist = drl_identify(u, y, m->n, m->dx, &o, &res, &e);
+    stop_if_interrupted(in, st, "identify", name, DRL_OK);
+    if (ist) ev_error(in, st, "identify %s: %s", name, e.msg);
+    work(in, "identify", name, 1, 1, "fits");
     double ts = o.ts > 0 ? o.ts : m->dx;
     ev_say(in, "identify %s: %s from %s, %d steps used (%d too short, %d slew-limited)",
         name, drl_col_names[yo], drl_col_names[ui],
@@ -1074,6 +1141,13 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         return r;
     }
     drl_model *md = model_build(in, st, ms);
+    /* replays only listen for Ctrl-C: the fits are explain's measure */
+    workctx wr = {in, "explain", name, 0}, wf = {in, "explain", name, 1};
+    md->progress = replay_progress;
+    md->progress_ctx = &wr;
+    o.progress = explain_progress;
+    o.progress_ctx = &wf;
+    work(in, "explain", name, 0, 0, "fits");
     drl_explain_result res;
     drl_err e;
     drl_status stt = drl_explain(md, m, &o, &res, &e);
@@ -1087,7 +1161,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         after->nfree = 0; /* calibrated now */
     }
     free(md);
-    if (in->o->interrupt) *in->o->interrupt = 0;
+    stop_if_interrupted(in, st, "explain", name, stt);
     if (stt) {
         in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
         ev_error(in, st, "explain %s: %s", name, e.msg);

@@ -150,6 +150,11 @@ typedef struct {
     int free_id[DRL_NFREE];
     int nfx;
     drl_fx fx[DRL_MODEL_MAXFX];
+    /* called every 4096 samples of a replay with the samples done of the
+     * log's; a non-zero return stops the replay (DRL_ESTOP, "interrupted").
+     * NULL: none */
+    int (*progress)(void *ctx, size_t done, size_t total);
+    void *progress_ctx;
 } drl_model;
 double drl_model_get(const drl_model *md, int id);
 void drl_model_set(drl_model *md, int id, double v);
@@ -238,7 +243,13 @@ typedef struct {
     size_t fit_samples;    /* a longer log is searched on 4 windows of this
                               many samples in all (100000); the before and
                               after figures use the whole log */
-    volatile sig_atomic_t *interrupt;
+    volatile sig_atomic_t *interrupt; /* set: drl_explain ends with
+                                         DRL_ESTOP, "interrupted" */
+    /* after each candidate fit: fits done, and the most still planned
+     * (each round fits every candidate; a round that finds nothing that
+     * pays is the last).  NULL: none */
+    void (*progress)(void *ctx, int done, int planned);
+    void *progress_ctx;
 } drl_explain_opts;
 
 #define DRL_EXPLAIN_MAXCH 6

@@ -670,6 +670,11 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         cand best;
         memset(&best, 0, sizeof best);
         best.j = best.jho = INFINITY;
+        /* the fits of this round, for progress: the rounds left could
+         * each fit as many */
+        int ncand = 0, rounds = o->max_effects - md->nfx, round0 = r->candidates;
+        if (rounds > DRL_MODEL_MAXFX - md->nfx) rounds = DRL_MODEL_MAXFX - md->nfx;
+        for (int pass = 0; pass < 2; pass++)
         for (int k = 0; k < DRL_NFX; k++)
             for (int ch = 0; ch < DRL_NCOLS; ch++) {
                 if (!drl_fx_applies(k, ch)) continue;
@@ -691,11 +696,23 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
                     if (md->fx[f].kind == (drl_fx_kind)k && md->fx[f].channel == ch)
                         ok = 0;
                 if (!ok) continue;
+                if (pass == 0) {
+                    ncand++;
+                    continue;
+                }
+                if (o->interrupt && *o->interrupt) {
+                    free_ctx(&c);
+                    r->replays = c.replays;
+                    return drl_err_set(err, DRL_ESTOP, "interrupted");
+                }
                 cand cd;
                 memset(&cd, 0, sizeof cd);
                 cd.j = cd.jho = INFINITY;
                 drl_status st = fit_one(&c, o, (drl_fx_kind)k, ch, &cd, err);
                 r->candidates++;
+                if (o->progress)
+                    o->progress(o->progress_ctx, r->candidates,
+                                round0 + ncand * rounds);
                 if (st) {
                     free_ctx(&c);
                     r->replays = c.replays;

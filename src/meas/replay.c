@@ -223,6 +223,9 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     int layer = drl_strata_find(md->strata, depth, 0);
     double w = 0, n = 0, dused = depth;
     for (size_t k = 0; k < m->n; k++) {
+        if (md->progress && !(k & 4095) &&
+            md->progress(md->progress_ctx, k, m->n))
+            return drl_err_set(err, DRL_ESTOP, "interrupted");
         double ucf = 0, ucr = 0;
         if (cmds) {
             ucf = held(fc, k, &lf);

@@ -138,6 +138,8 @@ done <"$T/list"
 
 # drl help against the grammar: its own count, one failure here if any
 DRL=$DRL sh "$root/tests/golden/help.sh" || fail=$((fail + 1))
+# Ctrl-C stops a long explain (exit 130)
+DRL=$DRL sh "$root/tests/golden/interrupt.sh" || fail=$((fail + 1))
 
 echo "golden: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
