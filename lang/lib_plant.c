@@ -304,6 +304,24 @@ static drl_expr *compile_law(interp *in, const node *at, const value *fv,
     return e;
 }
 
+/* rock's fields: what it takes and drl help's text */
+#define ROCK_FIELDS(X)                                                       \
+    X("name", "a string", "shown in logs and reports; default \"rock\"")   \
+    X("a1", "a number", "R = a1 W^a2 N^a3, ft/hr (W psi, N rpm)")          \
+    X("a2", "a number", "the rop law's W exponent")                        \
+    X("a3", "a number", "the rop law's N exponent")                        \
+    X("a4", "a number", "data only (stratdata2.txt); default 0")           \
+    X("a5", "a number", "data only; default 0")                            \
+    X("a6", "a number", "Pdist = a6 W^a7, psi")                             \
+    X("a7", "a number", "the pdist law's W exponent")                      \
+    X("a8", "a number", "R/N = a8 W^a9 N^a10, in/rev; must be a1/5")       \
+    X("a9", "a number", "must be a2")                                      \
+    X("a10", "a number", "must be a3 - 1")                                 \
+    X("rop", "a fn of (w, n)", "a law in place of a1..a3, ft/hr")          \
+    X("pdist", "a fn of (w, n)", "a law in place of a6, a7, psi")          \
+    X("rn", "a fn of (w, n)", "a law in place of a8..a10, in/rev; R/(5N)")
+static const ev_fdoc rock_fd[] = {ROCK_FIELDS(EV_FDOC)};
+
 static value b_rock(interp *in, const node *call, int argc, const value *argv,
                     const char *const *names, const int *nlens)
 {
@@ -335,8 +353,7 @@ static value b_rock(interp *in, const node *call, int argc, const value *argv,
         r->a[i] = (i == 4 || i == 5 || has_law[i])
                       ? bi_num_or(&a, an[i], -1, DIM_NONE, 0)
                       : bi_num(&a, an[i], -1, DIM_NONE);
-    bi_done(&a, "name, a1 to a10 (the coefficients of Tables 6-8), and laws "
-         "rop, pdist, rn in place of theirs");
+    bi_done_fdocs(&a, rock_fd, EV_COUNT(rock_fd));
     drl_err e;
     bi_core(in, call, "rock", drl_rock_check(r, &e), &e);
     if (!in->nan_arg) rock_sane(in, call, r);
@@ -552,6 +569,57 @@ static value b_single(interp *in, const node *call, int argc,
     return bi_objv(O_ACT, ac);
 }
 
+/* the record builtins' fields: what each takes (bi_done_fdocs) and drl
+ * help's text */
+#define SWITCHED_FIELDS(X)                                                   \
+    X("up", "a tf", "the model while the input is above the output")       \
+    X("down", "a tf", "the model while it is below")                       \
+    X("deadband", "a pressure (psi) or a speed (rpm)", "no switch within "  \
+      "it; default 0")                                                       \
+    X("mode", "thesis or bumpless", "how the models hand over; default thesis")
+#define DRILL_FIELDS(X)                                                      \
+    X("feed", "an actuator", "the feed (pull-down) actuator, psi")         \
+    X("rotary", "an actuator", "the rotary actuator, rpm")                 \
+    X("droop", "rpm/psi", "bit loading: rpm lost per psi of Prot; default 0") \
+    X("c0", "a pressure (psi)", "Prot = Pdist + c0 + c1 N; default 325 psi") \
+    X("c1", "psi/rpm", "default 1.8443 psi/rpm")
+#define PIV_FIELDS(X)                                                        \
+    X("kp", "a number", "proportional gain")                               \
+    X("ki", "a number", "integral gain")                                   \
+    X("kv", "a number", "velocity gain; default 0")                        \
+    X("k", "a number", "overall gain (Eq. 21); default 8")                 \
+    X("tau", "a time (s)", "velocity-path filter; default 50 ms")          \
+    X("ts", "a time (s)", "sample period; default 20 ms")                  \
+    X("umin", "a pressure (psi)", "command floor; default 0 psi")          \
+    X("umax", "a pressure (psi)", "command ceiling; default 4600 psi")     \
+    X("imin", "a pressure (psi)", "integrator floor; default 0 psi")       \
+    X("imax", "a pressure (psi)", "integrator ceiling; default umax")      \
+    X("preload", "a pressure (psi)", "the integrator's start; default imin") \
+    X("vmax", "a pressure (psi)", "velocity-path limit; default 0: none")  \
+    X("antiwindup", "none, clamp, backcalc or conditional", "default clamp") \
+    X("tt", "a time (s)", "backcalc's tracking time; default 1 s")         \
+    X("band", "a number", "conditional's error band; default none")        \
+    X("ki_per_sample", "true or false", "ki per sample, not per second; "   \
+      "default false")
+#define PRESETS_FIELDS(X)                                                    \
+    X("rn_max", "in/rev", "above it Prot control hands back to R/N")       \
+    X("rn_set", "in/rev", "the R/N set-point")                             \
+    X("pr_max", "a pressure (psi)", "above it (with R/N low) Prot control " \
+      "takes over")                                                          \
+    X("pr_set", "a pressure (psi)", "the Prot set-point")
+#define RN_PROT_FIELDS(X)                                                    \
+    X("rn", "a piv", "the R/N loop")                                       \
+    X("prot", "a piv", "the Prot loop")                                    \
+    X("presets", "presets", "the switching presets")                       \
+    X("logic", "plain or section_7_4", "the switching logic; default plain") \
+    X("bumpless", "true or false", "the idle loop tracks the command; "     \
+      "default false")
+static const ev_fdoc switched_fd[] = {SWITCHED_FIELDS(EV_FDOC)};
+static const ev_fdoc drill_fd[] = {DRILL_FIELDS(EV_FDOC)};
+static const ev_fdoc piv_fd[] = {PIV_FIELDS(EV_FDOC)};
+static const ev_fdoc presets_fd[] = {PRESETS_FIELDS(EV_FDOC)};
+static const ev_fdoc rn_prot_fd[] = {RN_PROT_FIELDS(EV_FDOC)};
+
 static value b_switched(interp *in, const node *call, int argc,
                         const value *argv, const char *const *names,
                         const int *nlens)
@@ -578,7 +646,7 @@ static value b_switched(interp *in, const node *call, int argc,
         else if (ev_sym_is(&argv[im], "bumpless")) kind = DRL_ACT_BUMPLESS;
         else ev_error(in, bi_where(&a, im), "switched: 'mode' is thesis or bumpless");
     }
-    bi_done(&a, "up, down, deadband and mode");
+    bi_done_fdocs(&a, switched_fd, EV_COUNT(switched_fd));
     actspec *ac = bi_mkobj(in, call, sizeof *ac);
     ac->kind = kind;
     ac->up = *up;
@@ -600,7 +668,7 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
     d->cfg.c0 = num_in_or(&a, "c0", -1, DIM_PSI, d->cfg.c0, &B_C0);
     /* psi per rpm: canonical psi s/rev is 60 times the core's psi/rpm */
     d->cfg.c1 = bi_num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
-    bi_done(&a, "feed, rotary, droop, c0 and c1");
+    bi_done_fdocs(&a, drill_fd, EV_COUNT(drill_fd));
     if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
         ev_error(in, call, "drill: 'droop' must be zero or positive");
     arg_in(&a, "droop", 2, d->cfg.droop, &B_DROOP);
@@ -651,8 +719,7 @@ static value b_piv(interp *in, const node *call, int argc, const value *argv,
             ev_error(in, bi_where(&a, ips), "piv: 'ki_per_sample' is true or false");
         c->ki_per_sample = argv[ips].b;
     }
-    bi_done(&a, "kp, ki, kv, k, tau, ts, umin, umax, imin, imax, preload, vmax, "
-         "antiwindup, tt, band and ki_per_sample");
+    bi_done_fdocs(&a, piv_fd, EV_COUNT(piv_fd));
     drl_piv tmp;
     drl_err e;
     bi_core(in, call, "piv", drl_piv_init(&tmp, c, &e), &e);
@@ -671,7 +738,7 @@ static value b_presets(interp *in, const node *call, int argc,
                        &B_RN);
     p->pr_max = bi_num(&a, "pr_max", 2, DIM_PSI);
     p->pr_set = bi_num(&a, "pr_set", 3, DIM_PSI);
-    bi_done(&a, "rn_max, rn_set, pr_max and pr_set");
+    bi_done_fdocs(&a, presets_fd, EV_COUNT(presets_fd));
     /* a pr_max past any drill's pressure says Prot control never engages
      * (a loop under test); then pr_set, its set-point, is never used */
     if (p->pr_max <= BI_PSI.hi) arg_in(&a, "pr_set", 3, p->pr_set, &BI_PSI);
@@ -704,7 +771,7 @@ static value b_rn_prot(interp *in, const node *call, int argc,
             ev_error(in, bi_where(&a, ib), "rn_prot: 'bumpless' is true or false");
         c->bumpless = argv[ib].b;
     }
-    bi_done(&a, "rn, prot, presets, logic and bumpless");
+    bi_done_fdocs(&a, rn_prot_fd, EV_COUNT(rn_prot_fd));
     drl_ctl tmp;
     drl_err e;
     bi_core(in, call, "rn_prot",
@@ -842,7 +909,8 @@ void lp_drill_build(interp *in, const node *at, const void *drill,
 static const builtin lp_builtins[] = {
     {"rock", "rock { name, a1 .. a10 }",
      "a rock type by the power laws of Tables 6-8: R = a1 W^a2 N^a3, "
-     "Pdist = a6 W^a7, R/N = a8 W^a9 N^a10", b_rock},
+     "Pdist = a6 W^a7, R/N = a8 W^a9 N^a10 (= R/(5N))" ROCK_FIELDS(EV_FTEXT),
+     b_rock},
     {"layers", "layers(thickness, [rocks], from = 0 ft)",
      "a stratigraphy of equal layers from a depth down", b_layers},
     {"table", "table { top: rock, ... }",
@@ -862,15 +930,20 @@ static const builtin lp_builtins[] = {
     {"single", "single(model)", "an actuator of one model", b_single},
     {"switched", "switched { up, down, deadband, mode = thesis }",
      "an actuator with increase and decrease models picked by the sign of "
-     "(input - output); mode thesis or bumpless", b_switched},
-    {"drill", "drill { feed, rotary, droop = 0 rpm/psi }",
-     "a drill: feed and rotary actuators and the bit-loading droop", b_drill},
+     "(input - output); mode thesis or bumpless" SWITCHED_FIELDS(EV_FTEXT),
+     b_switched},
+    {"drill", "drill { feed, rotary, droop = 0 rpm/psi, c0, c1 }",
+     "a drill: feed and rotary actuators and the bit-loading droop"
+     DRILL_FIELDS(EV_FTEXT), b_drill},
     {"piv", "piv(kp, ki, kv = 0, k = 8, tau = 50 ms, ts = 20 ms, ...)",
-     "a PIV loop (Eq. 21) with limits, anti-windup, preload", b_piv},
+     "a PIV loop (Eq. 21) with limits, anti-windup, preload"
+     PIV_FIELDS(EV_FTEXT), b_piv},
     {"presets", "presets { rn_max, rn_set, pr_max, pr_set }",
-     "the switching presets of Section 7.2", b_presets},
-    {"rn_prot", "rn_prot { rn, prot, presets, logic = plain }",
-     "the R/N <-> Prot controller; logic plain or section_7_4", b_rn_prot},
+     "the switching presets of Section 7.2" PRESETS_FIELDS(EV_FTEXT),
+     b_presets},
+    {"rn_prot", "rn_prot { rn, prot, presets, logic = plain, bumpless }",
+     "the R/N <-> Prot controller; logic plain or section_7_4"
+     RN_PROT_FIELDS(EV_FTEXT), b_rn_prot},
     {"steps", "steps { at: value, ... }",
      "a step schedule of feed (psi) or rpm, by time (s) or depth (ft)",
      b_steps},

@@ -195,6 +195,44 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
 
 /* ------------------------------------------------------------ drivers */
 
+/* the drivers' fields: what each takes (bi_done_fdocs) and drl help's text */
+#define MODBUS_FIELDS(X)                                                     \
+    X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
+    X("port", "a number", "TCP port; default 502")                         \
+    X("unit", "a number", "the Modbus unit id, 0 to 255; default 1")        \
+    X("timeout", "a time (s)", "an answer's deadline; default 50 ms")      \
+    X("read", "a record", "the sensors' points, as { prot: input(8, "       \
+      "float32), rn: ... }: depth, feed, rpm, rop, prot, rn, heartbeat, ready") \
+    X("write", "a record", "the commands' points: feed, rpm, enable")      \
+    X("write_policy", "every_period or on_change", "when commands are "     \
+      "written; default every_period")                                       \
+    X("keepalive", "a time (s)", "on_change: the longest gap between "      \
+      "writes; default 1 s")                                                 \
+    X("reconnect", "a range (s)", "the back-off between reconnections, as " \
+      "100 ms .. 2 s (the default)")                                         \
+    X("give_up", "a time (s)", "no answer this long ends the run; default " \
+      "30 s, at most 3600 s")                                                \
+    X("speed", "a number", "a virtual PLC run faster than real time; default 1")
+#define SIM_FIELDS(X)                                                        \
+    X("drill", "a drill", "the simulated drill")                           \
+    X("strata", "a strata", "its rock")                                    \
+    X("from", "a depth (ft)", "start depth; default 0 ft")                 \
+    X("dt", "a time (s)", "plant step; default 2.5 ms")                    \
+    X("speed", "a number", "times real time; default 0: as fast as it goes")
+#define REPLAY_FIELDS(X)                                                     \
+    X("data", "a data log", "a time-indexed log whose channels are read")  \
+    X("from", "a time (s)", "where in the log to start; default its start") \
+    X("speed", "a number", "times real time; default 0: as fast as it goes")
+#define STDIO_FIELDS(X)                                                      \
+    X("in", "a string", "the sensors' CSV, one line a period; default \"-\" " \
+      "(standard input)")                                                    \
+    X("out", "a string", "the commands' CSV (inside --out DIR); default "   \
+      "\"-\" (standard output)")
+static const ev_fdoc modbus_fd[] = {MODBUS_FIELDS(EV_FDOC)};
+static const ev_fdoc sim_fd[] = {SIM_FIELDS(EV_FDOC)};
+static const ev_fdoc replay_fd[] = {REPLAY_FIELDS(EV_FDOC)};
+static const ev_fdoc stdio_fd[] = {STDIO_FIELDS(EV_FDOC)};
+
 /* a bus's reconnection: the field loop's defaults unless given */
 static void backoff_args(bi_args *a, drvspec *d)
 {
@@ -281,8 +319,7 @@ static value b_modbus(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 1);
     if (!(d->speed > 0)) ev_error(in, call, "modbus: 'speed' must be positive");
     backoff_args(&a, d);
-    bi_done(&a, "host, port, unit, timeout, read, write, write_policy, "
-                "keepalive, reconnect, give_up, speed");
+    bi_done_fdocs(&a, modbus_fd, EV_COUNT(modbus_fd));
     drl_drv dd;
     drl_drv_modbus mm;
     drl_err e;
@@ -308,7 +345,7 @@ static value b_sim(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
     if (d->speed < 0) ev_error(in, call, "sim: 'speed' is 0 (as fast as it goes) "
                                "or a positive factor on real time");
-    bi_done(&a, "drill, strata, from, dt, speed");
+    bi_done_fdocs(&a, sim_fd, EV_COUNT(sim_fd));
     return bi_objv(O_DRIVER, d);
 }
 
@@ -333,7 +370,7 @@ static value b_replay(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
     if (d->speed < 0) ev_error(in, call, "replay: 'speed' is 0 (as fast as it "
                                "goes) or a positive factor on real time");
-    bi_done(&a, "data, from, speed");
+    bi_done_fdocs(&a, replay_fd, EV_COUNT(replay_fd));
     if (d->log->by_depth)
         ev_error(in, bi_where(&a, 0), "replay: the log is indexed by depth; a "
                  "replay plays a log indexed by time");
@@ -358,7 +395,7 @@ static value b_stdio(interp *in, const node *call, int argc, const value *argv,
     /* "-" is standard output, "/dev/null" throws the commands away */
     if (strcmp(d->out, "-") && strcmp(d->out, "/dev/null"))
         d->out = ev_out_path(in, bi_where(&a, i), d->out, "stdio: 'out'");
-    bi_done(&a, "in, out");
+    bi_done_fdocs(&a, stdio_fd, EV_COUNT(stdio_fd));
     return bi_objv(O_DRIVER, d);
 }
 
@@ -998,17 +1035,18 @@ static value s_run(interp *in, const stmt_args *a)
 
 static const builtin fl_builtins[] = {
     {"modbus", "modbus { host, port, unit, timeout, read, write, write_policy, "
-     "keepalive, reconnect, give_up }",
+     "keepalive, reconnect, give_up, speed }",
      "a Modbus TCP drill: its sensors' and commands' points, for a field run's "
-     "'driver'", b_modbus},
+     "'driver'" MODBUS_FIELDS(EV_FTEXT), b_modbus},
     {"sim", "sim { drill, strata, from = 0 ft, dt = 2.5 ms, speed = 0 }",
      "the plant in process as a field run's 'driver' (speed 0: as fast as it "
-     "goes)", b_sim},
+     "goes)" SIM_FIELDS(EV_FTEXT), b_sim},
     {"replay", "replay { data, from, speed = 0 }",
-     "a measured log's channels as a field run's sensors", b_replay},
+     "a measured log's channels as a field run's sensors" REPLAY_FIELDS(EV_FTEXT),
+     b_replay},
     {"stdio", "stdio { in = \"-\", out = \"-\" }",
      "CSV sensors in, one line a period, and commands out, for a field run's "
-     "'driver'", b_stdio},
+     "'driver'" STDIO_FIELDS(EV_FTEXT), b_stdio},
     {"input", "input(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
      "a Modbus input register point: value = scale x raw + offset", b_point},
     {"holding", "holding(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
