@@ -1813,7 +1813,7 @@ static void set_unused(interp *in, int i)
             uf += (size_t)snprintf(fields + uf, sizeof fields - uf, "%s%.*s",
                                    uf ? ", " : "", st->u.st.nlen, st->u.st.name);
     }
-    char sg[120], msg[256];
+    char sg[120], msg[640];
     int l = dot ? (int)(dot - n) : (int)strlen(n);
     ev_suggest(sg, sizeof sg, n, l, cands, nc);
     /* '--set evals=...' with no 'let evals' but a statement that takes
