@@ -1209,6 +1209,17 @@ void ev_check_fields(interp *in, const node *st, const value *rec,
     }
 }
 
+/* where a record's field is named: the caret under the name, when the
+ * value follows on its line */
+static node field_at(const item *it)
+{
+    node at = *it->v;
+    if (at.src > it->name && at.col > at.src - it->name &&
+        !memchr(it->name, '\n', (size_t)(at.src - it->name)))
+        at.col -= (int)(at.src - it->name);
+    return at;
+}
+
 void ev_check_fdocs(interp *in, const node *rn, const char *what,
                     const ev_fdoc *fields, int n)
 {
@@ -1231,11 +1242,7 @@ void ev_check_fdocs(interp *in, const node *rn, const char *what,
                                          k ? ", " : "", fields[k].name);
         }
         const char *near = ev_nearest(it->name, it->nlen, cands, n < 64 ? n : 64);
-        /* the caret under the name, when the value follows on its line */
-        node at = *it->v;
-        if (at.src > it->name && at.col > at.src - it->name &&
-            !memchr(it->name, '\n', (size_t)(at.src - it->name)))
-            at.col -= (int)(at.src - it->name);
+        node at = field_at(it);
         if (near)
             ev_error(in, &at, "%s: unknown field '%.*s'; did you mean '%s'?",
                      what, it->nlen, it->name, near);
@@ -1538,9 +1545,34 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
     if (!d) ev_error(in, st, "internal: no library runs '%s'", kw);
     /* the names first: a misspelt field is named as such before its value
      * is evaluated ('untill: depth >= 2 ft' is not a comparison to fail) */
-    if (d->fields)
-        ev_check_fdocs(in, st->u.st.v, d->needs ? "field run" : kw, d->fields,
+    if (d->fields) {
+        /* a field the other form of the statement takes ('guard' in a run
+         * without a 'driver'): say which form it belongs to */
+        const node *rn = st->u.st.v;
+        for (int i = 0; i < rn->u.list.n; i++) {
+            const item *it = &rn->u.list.it[i];
+            if (!it->name || it->v->k == N_WHEN) continue;
+            int mine = 0;
+            for (int k = 0; k < d->nfields && !mine; k++)
+                mine = (int)strlen(d->fields[k].name) == it->nlen &&
+                       !memcmp(d->fields[k].name, it->name, (size_t)it->nlen);
+            for (int l = 0; !mine && in->libs[l]; l++)
+                for (int j = 0; j < in->libs[l]->nstmts; j++) {
+                    const stmt_def *o = &in->libs[l]->stmts[j];
+                    if (o == d || strcmp(o->keyword, kw) || !o->needs) continue;
+                    for (int k = 0; k < o->nfields; k++)
+                        if ((int)strlen(o->fields[k].name) == it->nlen &&
+                            !memcmp(o->fields[k].name, it->name, (size_t)it->nlen)) {
+                            node at = field_at(it);
+                            ev_error(in, &at, "%s: '%.*s' belongs to a %s "
+                                     "with a '%s' (drl help field-run)", kw,
+                                     it->nlen, it->name, kw, o->needs);
+                        }
+                }
+        }
+        ev_check_fdocs(in, rn, d->needs ? "field run" : kw, d->fields,
                        d->nfields);
+    }
     if (in->o->nset && st->f == in->files[0] &&
         in->nset_seen < EV_COUNT(in->set_seen))
         in->set_seen[in->nset_seen++] = st;
