@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <limits.h>
+#include <dirent.h>
 
 #include "interp.h"
 
@@ -379,6 +380,64 @@ static void env_index(interp *in, env *e, const node *at)
     for (int i = 0; i < e->n; i++) env_slot_add(e, i);
 }
 
+/* the choice words: names a script may not take, what each one is (for
+ * the refusal and for drl help) */
+static const struct { const char *word, *what; } choices[] = {
+    {"thesis", "a switched actuator's mode (switched { mode: thesis })"},
+    {"bumpless", "a switched actuator's mode (switched { mode: bumpless })"},
+    {"plain", "an rn_prot controller's logic (rn_prot { logic: plain })"},
+    {"section_7_4", "an rn_prot controller's logic (the thesis' Section 7.4)"},
+    {"none", "a piv loop's antiwindup, or no limit (tune's limits)"},
+    {"clamp", "a piv loop's antiwindup"},
+    {"backcalc", "a piv loop's antiwindup (back-calculation, with tt)"},
+    {"conditional", "a piv loop's antiwindup (conditional integration)"},
+    {"time", "a window's axis (time a .. b), a plot's x, or until: time >= T"},
+    {"depth", "a window's axis (depth a .. b), a plot's x, or until: depth >= D"},
+    {"worst", "tune's combine: the worst scenario's cost"},
+    {"penalty", "tune's constraints: the limits as penalties"},
+    {"nlopt", "tune's constraints: the limits as NLopt constraints"},
+    {"float32", "a Modbus point's type (input(addr, float32))"},
+    {"uint16", "a Modbus point's type"},
+    {"int16", "a Modbus point's type"},
+    {"uint32", "a Modbus point's type"},
+    {"int32", "a Modbus point's type"},
+    {"ABCD", "a Modbus point's word order"},
+    {"CDAB", "a Modbus point's word order"},
+    {"BADC", "a Modbus point's word order"},
+    {"DCBA", "a Modbus point's word order"},
+    {"ramp", "a guard's safe action (feed down at the ramp rate)"},
+    {"hold", "a guard's safe action (the commands hold)"},
+    {"retract", "a guard's safe action (feed to the retract pressure)"},
+    {"resume", "a guard's on_trip (control comes back)"},
+    {"stop", "a guard's on_trip, or a rule's action (the run ends)"},
+    {"on_change", "a modbus driver's write_policy"},
+    {"every_period", "a modbus driver's write_policy"},
+};
+
+const char *ev_choice(int i, const char **what)
+{
+    if (i < 0 || i >= EV_COUNT(choices)) return NULL;
+    if (what) *what = choices[i].what;
+    return choices[i].word;
+}
+
+/* 'peak' is a builtin, 'hold' a guard's safe action: the refusal says
+ * which */
+static void reserved(interp *in, const node *at, const char *s, int len)
+{
+    const char *what;
+    for (int i = 0; ev_choice(i, &what); i++)
+        if ((int)strlen(choices[i].word) == len &&
+            !memcmp(choices[i].word, s, (size_t)len)) {
+            /* the part before ' (' */
+            int wl = (int)strcspn(what, "(");
+            while (wl > 0 && what[wl - 1] == ' ') wl--;
+            ev_error(in, at, "'%.*s' is %.*s; pick another name", len, s, wl,
+                     what);
+        }
+    ev_error(in, at, "'%.*s' is a builtin; pick another name", len, s);
+}
+
 static value *env_get(env *e, const char *s, int len)
 {
     for (; e; e = e->up) {
@@ -395,8 +454,7 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
      * reserved in every scope, not just at top level */
     if (at && e != in->global) {
         int g = env_find_here(in->global, s, len);
-        if (g >= 0 && !in->global->where[g])
-            ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+        if (g >= 0 && !in->global->where[g]) reserved(in, at, s, len);
     }
     int i = env_find_here(e, s, len);
     if (i >= 0 && in->repl && e == in->global && e->where[i] && at) {
@@ -415,7 +473,7 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
         if (w)
             ev_error(in, at, "'%.*s' is already defined at %s:%d:%d", len, s,
                      w->f->name, w->line, w->col);
-        ev_error(in, at, "'%.*s' is a builtin name; choose another", len, s);
+        reserved(in, at, s, len);
     }
     if (e->n == e->cap) {
         int cap = e->cap ? 2 * e->cap : 16;
@@ -445,42 +503,24 @@ static void env_put(interp *in, env *e, const node *at, const char *s, int len,
     else if (e->n > ENV_SMALL) env_index(in, e, at);
 }
 
-/* the edit distance when it is at most k, else k + 1: a suggestion is
- * only ever 1 or 2 edits away, and a REPL session of 20 000 names asks
- * for one on every unknown name */
-static int edit_distance(const char *a, int la, const char *b, int lb, int k)
-{
-    if (la > 40 || lb > 40 || la - lb > k || lb - la > k) return k + 1;
-    int r0[41], r1[41], *prev = r0, *row = r1;
-    for (int j = 0; j <= lb; j++) prev[j] = j;
-    for (int i = 1; i <= la; i++) {
-        row[0] = i;
-        int lo = row[0];
-        for (int j = 1; j <= lb; j++) {
-            int c = prev[j - 1] + (a[i - 1] != b[j - 1]);
-            if (prev[j] + 1 < c) c = prev[j] + 1;
-            if (row[j - 1] + 1 < c) c = row[j - 1] + 1;
-            row[j] = c;
-            if (c < lo) lo = c;
-        }
-        if (lo > k) return k + 1; /* no later row can come back under */
-        int *t = prev;
-        prev = row;
-        row = t;
-    }
-    return prev[lb] > k ? k + 1 : prev[lb];
-}
-
 const char *ev_nearest(const char *s, int len, const char *const *cands,
                        int n)
 {
-    const char *best = NULL;
-    int k = len > 4 ? 2 : 1, bd = k + 1;
-    for (int i = 0; i < n; i++) {
-        int d = edit_distance(s, len, cands[i], (int)strlen(cands[i]), k);
-        if (d < bd) { bd = d; best = cands[i]; }
-    }
-    return best;
+    return sx_nearest(s, len, cands, n);
+}
+
+const char *ev_suggest(char *buf, size_t n, const char *s, int len,
+                       const char *const *cands, int nc)
+{
+    const char *near = ev_nearest(s, len, cands, nc);
+    if (near) snprintf(buf, n, "; did you mean '%s'?", near);
+    else if (n) buf[0] = 0;
+    return buf;
+}
+
+const char *ev_suggest_signal(char *buf, size_t n, const char *s, int len)
+{
+    return ev_suggest(buf, n, s, len, drl_col_names, DRL_NCOLS);
 }
 
 static void unknown_name(interp *in, env *e, const node *at, const char *s,
@@ -497,8 +537,8 @@ static void unknown_name(interp *in, env *e, const node *at, const char *s,
         int from = x->n - SUGGEST_LAST > fixed ? x->n - SUGGEST_LAST : fixed;
         for (int i = 0; i < x->n; i++) {
             if (i == fixed && i < from) i = from;
-            int d = edit_distance(s, len, x->names[i], x->lens[i], k);
-            if (d < bd) { bd = d; best = x->names[i]; bl = x->lens[i]; }
+            int d = sx_edit_distance(s, len, x->names[i], x->lens[i], k);
+            if (d < bd && d < len) { bd = d; best = x->names[i]; bl = x->lens[i]; }
         }
     }
     if (best)
@@ -755,10 +795,11 @@ static NOINLINE value eval_field(interp *in, env *e, const node *n)
             char nm[32];
             snprintf(nm, sizeof nm, "%.*s", l, s);
             int col = drl_col_index(nm);
+            char sg[48];
             if (col < 0)
-                ev_error(in, n, "a run has no signal '%.*s' (it has t, depth, "
+                ev_error(in, n, "a run has no signal '%.*s'%s (it has t, depth, "
                          "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, mode, "
-                         "mse)", l, s);
+                         "mse)", l, s, ev_suggest_signal(sg, sizeof sg, s, l));
             value v = ev_nil();
             v.k = V_SIGNAL;
             v.run = a.run;
@@ -770,7 +811,17 @@ static NOINLINE value eval_field(interp *in, env *e, const node *n)
                 if (a.klens[i] == l && !memcmp(a.keys[i], s, (size_t)l)) {
                     return a.items[i];
                 }
-            ev_error(in, n, "the record has no field '%.*s'", l, s);
+            const char *keys[64];
+            int nk = 0;
+            for (int i = 0; i < a.n && nk < 64; i++)
+                if (a.keys[i] && a.klens[i] < 40) {
+                    char *k = ealloc(in, n, (size_t)a.klens[i] + 1);
+                    memcpy(k, a.keys[i], (size_t)a.klens[i]);
+                    keys[nk++] = k;
+                }
+            char sg[64];
+            ev_error(in, n, "the record has no field '%.*s'%s", l, s,
+                     ev_suggest(sg, sizeof sg, s, l, keys, nk));
         }
         char b[64];
         ev_error(in, n, "'.%.*s': %s has no fields", l, s,
@@ -944,6 +995,27 @@ static void dir_of(const char *path, char *buf, size_t n)
     else snprintf(buf, n, "%.*s", (int)(s - path), path);
 }
 
+/* "; did you mean 'thesis'?" among the stdlib's files, for a bare name */
+static void stdlib_suggest(interp *in, const char *name, char *buf, size_t n)
+{
+    buf[0] = 0;
+    DIR *d = in->o->stdlib_dir ? opendir(in->o->stdlib_dir) : NULL;
+    if (!d) return;
+    char names[64][64];
+    const char *cands[64];
+    int k = 0;
+    for (struct dirent *de; k < 64 && (de = readdir(d));) {
+        size_t l = strlen(de->d_name);
+        if (l > 4 && l < 64 && !strcmp(de->d_name + l - 4, ".drl")) {
+            snprintf(names[k], sizeof names[k], "%.*s", (int)(l - 4), de->d_name);
+            cands[k] = names[k];
+            k++;
+        }
+    }
+    closedir(d);
+    ev_suggest(buf, n, name, (int)strlen(name), cands, k);
+}
+
 static void exec_use(interp *in, const node *st)
 {
     char name[256], path[PATH_MAX + 64];
@@ -977,6 +1049,11 @@ static void exec_use(interp *in, const node *st)
         snprintf(canon, sizeof canon, "%s", path);
         if (!bare) goto compare;
         in->status = DRL_SCRIPT_NOINPUT;
+        char sg[300];
+        stdlib_suggest(in, name, sg, sizeof sg);
+        if (sg[0])
+            ev_error(in, st, "cannot find '%s'%s (a file of the stdlib)", name,
+                     sg);
         ev_error(in, st, "cannot find '%s': looked for %s/%s.drl and %s/%s.drl",
                  name, dir, name, in->o->stdlib_dir ? in->o->stdlib_dir : ".",
                  name);
@@ -1132,6 +1209,48 @@ void ev_check_fields(interp *in, const node *st, const value *rec,
     }
 }
 
+/* where a record's field is named: the caret under the name, when the
+ * value follows on its line */
+static node field_at(const item *it)
+{
+    node at = *it->v;
+    if (at.src > it->name && at.col > at.src - it->name &&
+        !memchr(it->name, '\n', (size_t)(at.src - it->name)))
+        at.col -= (int)(at.src - it->name);
+    return at;
+}
+
+void ev_check_fdocs(interp *in, const node *rn, const char *what,
+                    const ev_fdoc *fields, int n)
+{
+    for (int i = 0; i < rn->u.list.n; i++) {
+        const item *it = &rn->u.list.it[i];
+        if (!it->name || it->v->k == N_WHEN) continue;
+        int ok = 0;
+        for (int k = 0; k < n && !ok; k++)
+            ok = (int)strlen(fields[k].name) == it->nlen &&
+                 !memcmp(fields[k].name, it->name, (size_t)it->nlen);
+        if (ok) continue;
+        const char *cands[64];
+        char list[600];
+        size_t used = 0;
+        list[0] = 0;
+        for (int k = 0; k < n; k++) {
+            if (k < 64) cands[k] = fields[k].name;
+            if (used + strlen(fields[k].name) + 8 < sizeof list)
+                used += (size_t)snprintf(list + used, sizeof list - used, "%s%s",
+                                         k ? ", " : "", fields[k].name);
+        }
+        const char *near = ev_nearest(it->name, it->nlen, cands, n < 64 ? n : 64);
+        node at = field_at(it);
+        if (near)
+            ev_error(in, &at, "%s: unknown field '%.*s'; did you mean '%s'?",
+                     what, it->nlen, it->name, near);
+        ev_error(in, &at, "%s: unknown field '%.*s' (it takes %s)", what,
+                 it->nlen, it->name, list);
+    }
+}
+
 static void exec_stmt(interp *in, env *e, const node *st, const char *sfx);
 
 typedef struct { interp *in; env *e; } evctx;
@@ -1143,14 +1262,34 @@ static value eval_cb(void *ctx, const node *n)
 
 /* a run's or a tune's record: every field but 'until', which is a
  * condition on the run and is analysed, not evaluated */
+/* --set STMT.FIELD=VALUE: the index of the override of field f (len fl)
+ * of statement st, or -1; f NULL: the first such override not yet taken */
+static int set_field(interp *in, const node *st, const char *f, int fl)
+{
+    if (!in->nfiles || st->f != in->files[0]) return -1;
+    for (int i = 0; i < in->o->nset; i++) {
+        const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+        if (!dot || (int)(dot - n) != st->u.st.nlen ||
+            memcmp(n, st->u.st.name, (size_t)st->u.st.nlen))
+            continue;
+        if (f ? ((int)strlen(dot + 1) == fl && !memcmp(dot + 1, f, (size_t)fl))
+              : !in->set_used[i])
+            return i;
+    }
+    return -1;
+}
+
 static value run_fields(interp *in, env *e, const node *rn,
-                        const node **until, const char *what)
+                        const node **until, const char *what, const node *st,
+                        const stmt_def *d)
 {
     value rec = ev_nil();
     rec.k = V_REC;
-    rec.items = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(value));
-    rec.keys = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(char *));
-    rec.klens = ealloc(in, rn, (size_t)(rn->u.list.n + 1) * sizeof(int));
+    int cap = rn->u.list.n + in->o->nset + 1;
+    rec.items = ealloc(in, rn, (size_t)cap * sizeof(value));
+    rec.keys = ealloc(in, rn, (size_t)cap * sizeof(char *));
+    rec.klens = ealloc(in, rn, (size_t)cap * sizeof(int));
+    for (int i = 0; i < in->o->nset; i++) in->set_used[i] &= ~2;
     for (int i = 0; i < rn->u.list.n; i++) {
         const item *it = &rn->u.list.it[i];
         if (!it->name)
@@ -1166,15 +1305,58 @@ static value run_fields(interp *in, env *e, const node *rn,
                          "(a run with a 'driver')", what);
             continue;
         }
+        /* --set STMT.FIELD: its value in the field's place */
+        const node *vx = it->v;
+        int si = it->name ? set_field(in, st, it->name, it->nlen) : -1;
+        if (si >= 0) {
+            vx = in->set_expr[si];
+            in->set_used[si] = 1 | 2;
+        }
         if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
             if (*until) ev_error(in, it->v, "field 'until' is given twice");
-            *until = it->v;
+            *until = vx;
             continue;
         }
-        rec.items[rec.n] = eval(in, e, it->v);
-        rec.items[rec.n].at = it->v;
+        rec.items[rec.n] = eval(in, e, vx);
+        rec.items[rec.n].at = vx;
         rec.keys[rec.n] = it->name;
         rec.klens[rec.n] = it->nlen;
+        rec.n++;
+    }
+    /* --set STMT.FIELD of a field the statement does not write: added,
+     * when the statement takes it */
+    for (int i = 0; i < in->o->nset; i++) {
+        const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+        if (in->set_used[i] & 2 || !dot || set_field(in, st, dot + 1,
+                                                      (int)strlen(dot + 1)) != i)
+            continue;
+        const char *f = dot + 1;
+        int fl = (int)strlen(f), ok = !d || !d->fields;
+        for (int k = 0; d && k < d->nfields && !ok; k++)
+            ok = !strcmp(d->fields[k].name, f);
+        if (!ok) {
+            const char *cands[64];
+            int nc = 0;
+            for (int k = 0; k < d->nfields && nc < 64; k++)
+                cands[nc++] = d->fields[k].name;
+            char sg[64], msg[256];
+            snprintf(msg, sizeof msg, "--set %s: %s %.*s has no field '%s'%s",
+                     n, what, st->u.st.nlen, st->u.st.name, f,
+                     ev_suggest(sg, sizeof sg, f, fl, cands, nc));
+            /* no place in the script: the name came from the command line */
+            ev_diag(in, NULL, 0, 0, msg);
+            in->status = DRL_SCRIPT_ERROR;
+            longjmp(*in->jb, 1);
+        }
+        in->set_used[i] = 1;
+        if (fl == 5 && !memcmp(f, "until", 5)) {
+            *until = in->set_expr[i];
+            continue;
+        }
+        rec.items[rec.n] = eval(in, e, in->set_expr[i]);
+        rec.items[rec.n].at = in->set_expr[i];
+        rec.keys[rec.n] = f;
+        rec.klens[rec.n] = fl;
         rec.n++;
     }
     return rec;
@@ -1339,13 +1521,25 @@ static void exec_assert(interp *in, env *e, const node *st)
     ev_diag(in, x->f, y->line, y->col, msg); /* at the part that failed */
 }
 
-/* the statement a library registered for keyword, given its fields */
-static const stmt_def *find_stmt(interp *in, const char *kw, const value *rec)
+static int node_has_field(const node *rn, const char *name)
+{
+    int l = (int)strlen(name);
+    for (int i = 0; i < rn->u.list.n; i++)
+        if (rn->u.list.it[i].name && rn->u.list.it[i].nlen == l &&
+            !memcmp(rn->u.list.it[i].name, name, (size_t)l))
+            return 1;
+    return 0;
+}
+
+/* the statement a library registered for keyword, given the fields
+ * written in its record (rn) */
+static const stmt_def *find_stmt(interp *in, const char *kw, const node *rn)
 {
     for (int l = 0; in->libs[l]; l++)
         for (int i = 0; i < in->libs[l]->nstmts; i++) {
             const stmt_def *d = &in->libs[l]->stmts[i];
-            if (!strcmp(d->keyword, kw) && (!d->needs || ev_field(rec, d->needs)))
+            if (!strcmp(d->keyword, kw) &&
+                (!d->needs || node_has_field(rn, d->needs)))
                 return d;
         }
     return NULL;
@@ -1409,9 +1603,42 @@ static void exec_named(interp *in, env *e, const node *st, const char *sfx)
     char kw[16];
     snprintf(kw, sizeof kw, "%.*s", st->u.st.klen, st->u.st.kind);
     const node *until = NULL;
-    value rec = run_fields(in, e, st->u.st.v, &until, kw);
-    const stmt_def *d = find_stmt(in, kw, &rec);
+    const stmt_def *d = find_stmt(in, kw, st->u.st.v);
     if (!d) ev_error(in, st, "internal: no library runs '%s'", kw);
+    /* the names first: a misspelt field is named as such before its value
+     * is evaluated ('untill: depth >= 2 ft' is not a comparison to fail) */
+    if (d->fields) {
+        /* a field the other form of the statement takes ('guard' in a run
+         * without a 'driver'): say which form it belongs to */
+        const node *rn = st->u.st.v;
+        for (int i = 0; i < rn->u.list.n; i++) {
+            const item *it = &rn->u.list.it[i];
+            if (!it->name || it->v->k == N_WHEN) continue;
+            int mine = 0;
+            for (int k = 0; k < d->nfields && !mine; k++)
+                mine = (int)strlen(d->fields[k].name) == it->nlen &&
+                       !memcmp(d->fields[k].name, it->name, (size_t)it->nlen);
+            for (int l = 0; !mine && in->libs[l]; l++)
+                for (int j = 0; j < in->libs[l]->nstmts; j++) {
+                    const stmt_def *o = &in->libs[l]->stmts[j];
+                    if (o == d || strcmp(o->keyword, kw) || !o->needs) continue;
+                    for (int k = 0; k < o->nfields; k++)
+                        if ((int)strlen(o->fields[k].name) == it->nlen &&
+                            !memcmp(o->fields[k].name, it->name, (size_t)it->nlen)) {
+                            node at = field_at(it);
+                            ev_error(in, &at, "%s: '%.*s' belongs to a %s "
+                                     "with a '%s' (drl help field-run)", kw,
+                                     it->nlen, it->name, kw, o->needs);
+                        }
+                }
+        }
+        ev_check_fdocs(in, rn, d->needs ? "field run" : kw, d->fields,
+                       d->nfields);
+    }
+    if (in->o->nset && st->f == in->files[0] &&
+        in->nset_seen < EV_COUNT(in->set_seen))
+        in->set_seen[in->nset_seen++] = st;
+    value rec = run_fields(in, e, st->u.st.v, &until, kw, st, d);
     if (until && !d->until) ev_error(in, until, "%s: no field 'until'", kw);
     /* the name at its full length: "name", or in loops "name_2_1" (the
      * index of each enclosing loop): reports, files and runs stay apart */
@@ -1448,6 +1675,9 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
         break;
     case N_LET: {
         const node *vx = st->u.st.v;
+        if (e == in->global && in->nfiles > 0 && st->f == in->files[0] &&
+            in->o->nset && in->nset_seen < EV_COUNT(in->set_seen))
+            in->set_seen[in->nset_seen++] = st;
         if (e == in->global && in->nfiles > 0 && st->f == in->files[0])
             for (int i = 0; i < in->o->nset; i++)
                 if ((int)strlen(in->o->set_name[i]) == st->u.st.nlen &&
@@ -1604,20 +1834,13 @@ interp *ev_new(const drl_script_opts *o, const ev_lib *const *libs)
             env_put(in, in->global, NULL, b->name, (int)strlen(b->name), v);
         }
     /* the choices, as names */
-    static const char *const syms[] = {"thesis", "bumpless", "plain",
-                                       "section_7_4", "none", "clamp",
-                                       "backcalc", "conditional", "time",
-                                       "depth", "worst", "penalty", "nlopt",
-                                       "float32", "uint16", "int16", "uint32",
-                                       "int32", "ABCD", "CDAB", "BADC", "DCBA",
-                                       "ramp", "hold", "retract", "resume",
-                                       "stop", "on_change", "every_period"};
-    for (size_t i = 0; i < sizeof syms / sizeof syms[0]; i++) {
+    const char *w;
+    for (int i = 0; (w = ev_choice(i, NULL)); i++) {
         value v = ev_nil();
         v.k = V_SYM;
-        v.s = syms[i];
-        v.slen = (int)strlen(syms[i]);
-        env_put(in, in->global, NULL, syms[i], v.slen, v);
+        v.s = w;
+        v.slen = (int)strlen(w);
+        env_put(in, in->global, NULL, w, v.slen, v);
     }
     in->nfixed = in->global->n;
     in->jb = NULL;
@@ -1648,6 +1871,77 @@ static void ev_begin(interp *in)
     in->asserts_failed = 0;
 }
 
+/* NAME or NAME.FIELD, each a name of the language */
+static int set_name_ok(const char *s)
+{
+    int parts = 0;
+    for (;;) {
+        if (!(*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')))
+            return 0;
+        while (*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
+               (*s >= '0' && *s <= '9'))
+            s++;
+        parts++;
+        if (!*s) return parts <= 2;
+        if (*s++ != '.') return 0;
+    }
+}
+
+/* an override nothing took: say what --set accepts in this script */
+static void set_unused(interp *in, int i)
+{
+    const char *n = in->o->set_name[i], *dot = strchr(n, '.');
+    const char *cands[64];
+    int nc = 0;
+    char list[160] = "", fields[200] = "";
+    size_t ul = 0, uf = 0;
+    for (int k = 0; k < in->nset_seen; k++) {
+        const node *st = in->set_seen[k];
+        int isl = st->k == N_LET;
+        if (isl == !dot) {
+            char *c = ar_strndup(&in->a, st->u.st.name, (size_t)st->u.st.nlen);
+            if (c && nc < 64) cands[nc++] = c;
+        }
+        if (isl && ul + (size_t)st->u.st.nlen + 8 < sizeof list)
+            ul += (size_t)snprintf(list + ul, sizeof list - ul, "%s%.*s",
+                                   ul ? ", " : "", st->u.st.nlen, st->u.st.name);
+        if (!isl && uf + (size_t)st->u.st.nlen + 16 < sizeof fields)
+            uf += (size_t)snprintf(fields + uf, sizeof fields - uf, "%s%.*s",
+                                   uf ? ", " : "", st->u.st.nlen, st->u.st.name);
+    }
+    char sg[120], msg[1024];
+    int l = dot ? (int)(dot - n) : (int)strlen(n);
+    ev_suggest(sg, sizeof sg, n, l, cands, nc);
+    /* '--set evals=...' with no 'let evals' but a statement that takes
+     * 'evals': that statement's field is what was meant */
+    for (int k = 0; !dot && !sg[0] && k < in->nset_seen; k++) {
+        const node *st = in->set_seen[k];
+        if (st->k == N_LET) continue;
+        char kw[16];
+        snprintf(kw, sizeof kw, "%.*s", st->u.st.klen, st->u.st.kind);
+        const stmt_def *d = find_stmt(in, kw, st->u.st.v);
+        for (int f = 0; d && d->fields && f < d->nfields; f++)
+            if (!strcmp(d->fields[f].name, n)) {
+                snprintf(sg, sizeof sg, "; did you mean --set %.*s.%s?",
+                         st->u.st.nlen, st->u.st.name, n);
+                break;
+            }
+    }
+    char lets[300], stmts[300];
+    snprintf(lets, sizeof lets, ul ? "--set NAME takes a top-level let: %s"
+             : "the script has no top-level let for --set NAME%s", ul ? list : "");
+    snprintf(stmts, sizeof stmts, uf ? "--set STATEMENT.FIELD takes a field of: %s"
+             : "no named statement for --set STATEMENT.FIELD%s", uf ? fields : "");
+    if (dot)
+        snprintf(msg, sizeof msg, "--set %s: the script has no statement "
+                 "'%.*s'%s (%s; %s)", n, l, n, sg, stmts, lets);
+    else
+        snprintf(msg, sizeof msg, "--set %s: the script has no top-level "
+                 "'let %s'%s (%s; %s)", n, n, sg, lets, stmts);
+    ev_diag(in, NULL, 0, 0, msg);
+    in->status = DRL_SCRIPT_ERROR;
+}
+
 /* top level: the outermost jump target */
 drl_script_status ev_run_top(interp *in, const srcfile *f)
 {
@@ -1660,7 +1954,17 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
                                              strlen(in->o->set_value[i]) + 16);
             srcfile *sf = ar_alloc(&in->a, sizeof *sf);
             if (!txt || !sf) ev_oom(in, NULL);
-            sprintf(txt, "let %s = %s", in->o->set_name[i],
+            /* NAME (a let) or STMT.FIELD: the name is matched, not parsed */
+            const char *nm = in->o->set_name[i];
+            if (!set_name_ok(nm)) {
+                char msg[200];
+                snprintf(msg, sizeof msg, "--set %s: NAME is a top-level let "
+                         "(evals) or STATEMENT.FIELD (search.evals)", nm);
+                ev_diag(in, NULL, 0, 0, msg);
+                in->status = DRL_SCRIPT_ERROR;
+                longjmp(jb, 1);
+            }
+            sprintf(txt, "let %s = %s", strchr(nm, '.') ? "set_" : nm,
                     in->o->set_value[i]);
             sf->name = "--set";
             sf->text = txt;
@@ -1670,7 +1974,8 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             if (nerr || !b || b->u.block.n != 1 || b->u.block.s[0]->k != N_LET) {
                 in->status = DRL_SCRIPT_ERROR;
                 if (!nerr)
-                    ev_diag(in, sf, 1, 1, "--set expects NAME=VALUE");
+                    ev_diag(in, sf, 1, 1, "--set expects NAME=VALUE or "
+                            "STATEMENT.FIELD=VALUE");
                 longjmp(jb, 1);
             }
             in->set_expr[i] = b->u.block.s[0]->u.st.v;
@@ -1692,14 +1997,7 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             in->status = DRL_SCRIPT_ERROR;
         }
         for (int i = 0; i < in->o->nset; i++)
-            if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) {
-                char msg[200];
-                snprintf(msg, sizeof msg, "--set %s: the script has no "
-                         "top-level 'let %s'", in->o->set_name[i],
-                         in->o->set_name[i]);
-                ev_diag(in, NULL, 0, 0, msg);
-                in->status = DRL_SCRIPT_ERROR;
-            }
+            if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) set_unused(in, i);
     }
     return ev_finish(in);
 }

@@ -167,9 +167,15 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
                 if ((int)strlen(sigs[j].name) == kl && !memcmp(sigs[j].name, k, (size_t)kl))
                     sig = sigs[j].sig;
         }
+        static const char *const wr[] = {"feed", "rpm", "enable"};
+        static const char *const rd[] = {"depth", "feed", "rpm", "rop", "prot",
+                                         "rn", "heartbeat", "ready"};
+        char sg[48];
         if (sig == -1)
             ev_error(in, ev_at(&rec->items[i], rec->at), "%s: no signal '%.*s' "
-                     "to %s (%s)", what, kl, k, writing ? "write" : "read",
+                     "to %s%s (%s)", what, kl, k, writing ? "write" : "read",
+                     writing ? ev_suggest(sg, sizeof sg, k, kl, wr, 3)
+                             : ev_suggest(sg, sizeof sg, k, kl, rd, 8),
                      writing ? "feed, rpm, enable"
                              : "depth, feed, rpm, rop, prot, rn, heartbeat, ready");
         if (*n >= DRL_MB_MAXPT)
@@ -188,6 +194,44 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
 }
 
 /* ------------------------------------------------------------ drivers */
+
+/* the drivers' fields: what each takes (bi_done_fdocs) and drl help's text */
+#define MODBUS_FIELDS(X)                                                     \
+    X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
+    X("port", "a number", "TCP port; default 502")                         \
+    X("unit", "a number", "the Modbus unit id, 0 to 255; default 1")        \
+    X("timeout", "a time (s)", "an answer's deadline; default 50 ms")      \
+    X("read", "a record", "the sensors' points, as { prot: input(8, "       \
+      "float32), rn: ... }: depth, feed, rpm, rop, prot, rn, heartbeat, ready") \
+    X("write", "a record", "the commands' points: feed, rpm, enable")      \
+    X("write_policy", "every_period or on_change", "when commands are "     \
+      "written; default every_period")                                       \
+    X("keepalive", "a time (s)", "on_change: the longest gap between "      \
+      "writes; default 1 s")                                                 \
+    X("reconnect", "a range (s)", "the back-off between reconnections, as " \
+      "100 ms .. 2 s (the default)")                                         \
+    X("give_up", "a time (s)", "no answer this long ends the run; default " \
+      "30 s, at most 3600 s")                                                \
+    X("speed", "a number", "a virtual PLC run faster than real time; default 1")
+#define SIM_FIELDS(X)                                                        \
+    X("drill", "a drill", "the simulated drill")                           \
+    X("strata", "a strata", "its rock")                                    \
+    X("from", "a depth (ft)", "start depth; default 0 ft")                 \
+    X("dt", "a time (s)", "plant step; default 2.5 ms")                    \
+    X("speed", "a number", "times real time; default 0: as fast as it goes")
+#define REPLAY_FIELDS(X)                                                     \
+    X("data", "a data log", "a time-indexed log whose channels are read")  \
+    X("from", "a time (s)", "where in the log to start; default its start") \
+    X("speed", "a number", "times real time; default 0: as fast as it goes")
+#define STDIO_FIELDS(X)                                                      \
+    X("in", "a string", "the sensors' CSV, one line a period; default \"-\" " \
+      "(standard input)")                                                    \
+    X("out", "a string", "the commands' CSV (inside --out DIR); default "   \
+      "\"-\" (standard output)")
+static const ev_fdoc modbus_fd[] = {MODBUS_FIELDS(EV_FDOC)};
+static const ev_fdoc sim_fd[] = {SIM_FIELDS(EV_FDOC)};
+static const ev_fdoc replay_fd[] = {REPLAY_FIELDS(EV_FDOC)};
+static const ev_fdoc stdio_fd[] = {STDIO_FIELDS(EV_FDOC)};
 
 /* a bus's reconnection: the field loop's defaults unless given */
 static void backoff_args(bi_args *a, drvspec *d)
@@ -275,8 +319,7 @@ static value b_modbus(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 1);
     if (!(d->speed > 0)) ev_error(in, call, "modbus: 'speed' must be positive");
     backoff_args(&a, d);
-    bi_done(&a, "host, port, unit, timeout, read, write, write_policy, "
-                "keepalive, reconnect, give_up, speed");
+    bi_done_fdocs(&a, modbus_fd, EV_COUNT(modbus_fd));
     drl_drv dd;
     drl_drv_modbus mm;
     drl_err e;
@@ -302,7 +345,7 @@ static value b_sim(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
     if (d->speed < 0) ev_error(in, call, "sim: 'speed' is 0 (as fast as it goes) "
                                "or a positive factor on real time");
-    bi_done(&a, "drill, strata, from, dt, speed");
+    bi_done_fdocs(&a, sim_fd, EV_COUNT(sim_fd));
     return bi_objv(O_DRIVER, d);
 }
 
@@ -327,7 +370,7 @@ static value b_replay(interp *in, const node *call, int argc, const value *argv,
     d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 0);
     if (d->speed < 0) ev_error(in, call, "replay: 'speed' is 0 (as fast as it "
                                "goes) or a positive factor on real time");
-    bi_done(&a, "data, from, speed");
+    bi_done_fdocs(&a, replay_fd, EV_COUNT(replay_fd));
     if (d->log->by_depth)
         ev_error(in, bi_where(&a, 0), "replay: the log is indexed by depth; a "
                  "replay plays a log indexed by time");
@@ -352,7 +395,7 @@ static value b_stdio(interp *in, const node *call, int argc, const value *argv,
     /* "-" is standard output, "/dev/null" throws the commands away */
     if (strcmp(d->out, "-") && strcmp(d->out, "/dev/null"))
         d->out = ev_out_path(in, bi_where(&a, i), d->out, "stdio: 'out'");
-    bi_done(&a, "in, out");
+    bi_done_fdocs(&a, stdio_fd, EV_COUNT(stdio_fd));
     return bi_objv(O_DRIVER, d);
 }
 
@@ -387,6 +430,26 @@ static void cmd_limit(bi_args *a, const char *name, const char *rate, dim d,
     l->rate = bi_num_or(a, rate, -1, dim_div(d, DIM_S), 0) / f;
     if (l->rate < 0) ev_error(a->in, a->call, "guard: '%s' must be positive", rate);
 }
+
+/* guard's fields: what b_guard takes and drl help shows */
+#define GUARD_FIELDS(X)                                                      \
+    X("feed", "a range (psi)", "hard limits; default 0 psi .. 4600 psi")   \
+    X("feed_rate", "a rate (psi/s)", "slew limit; default none")           \
+    X("rpm", "a range (rpm)", "hard limits; default 0 rpm .. 200 rpm")     \
+    X("rpm_rate", "a rate (rpm/s)", "slew limit; default none")            \
+    X("watchdog", "a time (s)", "no fresh data for longer is a trip; "      \
+      "default 100 ms, at most 10 s")                                        \
+    X("safe", "ramp, hold or retract", "the safe action; default ramp")    \
+    X("ramp", "a rate (psi/s)", "the safe ramp's rate; default 1000 psi/s") \
+    X("retract", "a pressure (psi)", "retract's feed; default 0 psi")      \
+    X("sensors", "a record", "per signal { range, rate, frozen }: its "     \
+      "plausible range, rate and how long it may read the same")             \
+    X("on_trip", "resume or stop", "after a trip; default resume")         \
+    X("rearm_after", "a time (s)", "good data this long before control "    \
+      "resumes; default 1 s, at most 600 s")                                 \
+    X("finish", "a time (s)", "the safe action at the end of a run, at "    \
+      "most; default 10 s, at most 600 s")
+static const ev_fdoc guard_fd[] = {GUARD_FIELDS(EV_FDOC)};
 
 static value b_guard(interp *in, const node *call, int argc, const value *argv,
                      const char *const *names, const int *nlens)
@@ -468,8 +531,7 @@ static value b_guard(interp *in, const node *call, int argc, const value *argv,
         !(gs->finish >= 0 && gs->finish <= 600))
         ev_error(in, call, "guard: 'rearm_after' and 'finish' are from 0 to "
                  "600 s");
-    bi_done(&a, "feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, retract, "
-                "sensors, on_trip, rearm_after, finish");
+    bi_done_fdocs(&a, guard_fd, EV_COUNT(guard_fd));
     drl_guard gg;
     drl_err e;
     if (drl_guard_init(&gg, g, &e)) ev_error(in, call, "%s", e.msg);
@@ -725,11 +787,7 @@ static runres *field_run(interp *in, const node *at, const char *name,
                          int nlen, const value *rec, const node *until,
                          env_eval_fn ev, void *ctx)
 {
-    static const char *const known[] = {"driver", "controller", "rpm", "guard",
-                                        "limit", "drill"};
-    ev_check_fields(in, at, rec, "field run", known, 6,
-                    "driver, controller, rpm, guard, until, limit, drill, and "
-                    "'when' rules");
+    /* its fields were checked against FIELD_RUN_FIELDS */
     runres *rr = bi_mkobj(in, at, sizeof *rr);
     rr->name = name;
     rr->nlen = nlen;
@@ -978,17 +1036,18 @@ static value s_run(interp *in, const stmt_args *a)
 
 static const builtin fl_builtins[] = {
     {"modbus", "modbus { host, port, unit, timeout, read, write, write_policy, "
-     "keepalive, reconnect, give_up }",
+     "keepalive, reconnect, give_up, speed }",
      "a Modbus TCP drill: its sensors' and commands' points, for a field run's "
-     "'driver'", b_modbus},
+     "'driver'" MODBUS_FIELDS(EV_FTEXT), b_modbus},
     {"sim", "sim { drill, strata, from = 0 ft, dt = 2.5 ms, speed = 0 }",
      "the plant in process as a field run's 'driver' (speed 0: as fast as it "
-     "goes)", b_sim},
+     "goes)" SIM_FIELDS(EV_FTEXT), b_sim},
     {"replay", "replay { data, from, speed = 0 }",
-     "a measured log's channels as a field run's sensors", b_replay},
+     "a measured log's channels as a field run's sensors" REPLAY_FIELDS(EV_FTEXT),
+     b_replay},
     {"stdio", "stdio { in = \"-\", out = \"-\" }",
      "CSV sensors in, one line a period, and commands out, for a field run's "
-     "'driver'", b_stdio},
+     "'driver'" STDIO_FIELDS(EV_FTEXT), b_stdio},
     {"input", "input(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
      "a Modbus input register point: value = scale x raw + offset", b_point},
     {"holding", "holding(addr, type = uint16, order = ABCD, scale = 1, offset = 0)",
@@ -1000,11 +1059,28 @@ static const builtin fl_builtins[] = {
     {"guard", "guard { feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, "
      "retract, sensors, on_trip, rearm_after, finish }",
      "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
-     "and the safe action", b_guard},
+     "and the safe action" GUARD_FIELDS(EV_FTEXT), b_guard},
 };
 
+#define FIELD_RUN_FIELDS(X)                                                  \
+    X("driver", "a driver", "modbus { }, sim { }, replay { } or stdio { }") \
+    X("controller", "a controller", "closed loop; its ts is the period")   \
+    X("rpm", "a speed (rpm) or a schedule", "the rotary speed command")    \
+    X("guard", "a guard", "the interlocks; needed with modbus, else a "     \
+      "default guard")                                                       \
+    X("until", "a condition", "as in run")                                  \
+    X("limit", "a time (s)", "as in run; default 3600 s")                   \
+    X("drill", "a drill", "gives the mse column a bit")
+static const ev_fdoc field_run_fd[] = {FIELD_RUN_FIELDS(EV_FDOC)};
+
 static const stmt_def fl_stmts[] = {
-    {"run", "driver", 1, s_run},
+    {"run", "driver", 1, s_run,
+     "run NAME { driver, controller, rpm, guard, until, limit, drill, "
+     "when cond [for time]: action }",
+     "a field run (a run with a 'driver'): reads, checks the rules, "
+     "controls, guards and writes each period; 'when' rules: action stop, "
+     "trip or a warning string" FIELD_RUN_FIELDS(EV_FTEXT), field_run_fd,
+     EV_COUNT(field_run_fd)},
 };
 
 const ev_lib fl_lib = {fl_builtins, EV_COUNT(fl_builtins),
