@@ -1087,21 +1087,6 @@ static int cmd_script(int argc, char **argv, int mode)
     return (int)st;
 }
 
-/* statements and record kinds drl help groups apart from the builtins;
- * only those the language documents are listed (its drl_lang_help is
- * the one source of what a topic says) */
-static const char *const stmt_topics[] = {
-    "use", "let", "fn", "run", "tune", "data", "compare", "identify",
-    "explain", "plot", "report", "driver", "guard", "when", "print",
-    "assert", "if", "for", "controller", "strata", NULL};
-
-static int is_stmt_topic(const char *w)
-{
-    for (int i = 0; stmt_topics[i]; i++)
-        if (!strcmp(stmt_topics[i], w)) return 1;
-    return 0;
-}
-
 static void print_lang_help(const char *sig, const char *doc)
 {
     printf("%s\n", sig);
@@ -1130,23 +1115,26 @@ static void topic_list(FILE *f, const char *head, const char *const *w, int n)
     fprintf(f, "\n");
 }
 
-/* the topics of drl help, grouped; into all[] (at most 320) for the
+/* the topics of drl help, grouped: the commands, then the language's own
+ * groups as drl_lang_topic gives them; into all[] (at most 320) for the
  * nearest; printed on f unless NULL; their count */
 static int help_topics(FILE *f, const char **all)
 {
-    const char *sig, *doc, *cmds[32], *stmts[32], *builtins[256];
-    int nc = 0, ns = 0, nb = 0, na = 0;
+    const char *cmds[32], *words[320];
+    int nc = 0, na = 0;
     for (int i = 0; cli_cmd_at(i) && nc < 32; i++) all[na++] = cmds[nc++] = cli_cmd_at(i)->name;
-    for (int i = 0; stmt_topics[i]; i++)
-        if (drl_lang_help(stmt_topics[i], &sig, &doc) && ns < 32)
-            all[na++] = stmts[ns++] = stmt_topics[i];
-    for (int i = 0; drl_lang_builtin(i) && nb < 256; i++)
-        if (!is_stmt_topic(drl_lang_builtin(i)))
-            all[na++] = builtins[nb++] = drl_lang_builtin(i);
-    if (f) {
-        topic_list(f, "commands", cmds, nc);
-        if (ns) topic_list(f, "statements", stmts, ns);
-        topic_list(f, "builtins", builtins, nb);
+    if (f) topic_list(f, "commands", cmds, nc);
+    const char *group = NULL, *g;
+    int nw = 0;
+    for (int i = 0;; i++) {
+        const char *w = drl_lang_topic(i, &g);
+        if (group && (!w || strcmp(g, group))) {
+            if (f) topic_list(f, group, words, nw);
+            nw = 0;
+        }
+        if (!w || na >= 320) break;
+        group = g;
+        all[na++] = words[nw++] = w;
     }
     return na;
 }
