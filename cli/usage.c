@@ -39,7 +39,8 @@ static const char *const help_opts[] = {"--help", "-h", NULL};
     "  --json FILE        a JSON report of every " CMD " statement\n" \
     "  --out DIR          the .drl and CSV outputs into DIR (made if missing)\n" \
     "  --only NAME        run only the run of this name\n" \
-    "  --set NAME=VALUE   replace a top-level let (repeatable)\n" \
+    "  --set NAME=VALUE   replace a top-level let, or STMT.FIELD=VALUE a\n" \
+    "                     statement's field (repeatable)\n" \
     "  -h, --help         this text\n" \
     "\n" EXITS_SCRIPT
 
@@ -52,7 +53,8 @@ static const cli_cmd cmds[] = {
      "\n"
      "  --out DIR          each run's CSV log as DIR/<run>.csv (DIR made if missing)\n"
      "  --only NAME        run only the run of this name\n"
-     "  --set NAME=VALUE   replace a top-level let (repeatable)\n"
+     "  --set NAME=VALUE   replace a top-level let, or STMT.FIELD=VALUE a\n"
+     "                     statement's field (repeatable)\n"
      "  --data LOG         data statements read this log instead of theirs\n"
      "  -h, --help         this text\n"
      "\n" EXITS_SCRIPT
@@ -76,7 +78,8 @@ static const cli_cmd cmds[] = {
      "\n"
      "  --out DIR          each tuned controller as DIR/<tune>.drl (made if missing)\n"
      "  --json FILE        a JSON report of every tune\n"
-     "  --set NAME=VALUE   replace a top-level let, e.g. --set evals=1000\n"
+     "  --set NAME=VALUE   replace a top-level let, e.g. --set evals=1000,\n"
+     "                     or STMT.FIELD=VALUE a statement's field\n"
      "  --only NAME        run only the run of this name\n"
      "  --data LOG         data statements read this log instead of theirs\n"
      "  -h, --help         this text\n"
