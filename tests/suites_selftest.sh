@@ -4,6 +4,9 @@
 # any failed and 0 when none did, and the tests are counted from what the
 # suites print.
 here=$(cd "$(dirname "$0")" && pwd)
+# the runner that runs this test keeps its logs there: the nested runners
+# below must not clear them
+unset SUITES_LOGS
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0 fail=0

@@ -83,7 +83,8 @@ int main(int argc, char **argv)
     }
     int fail = 0, count = 0;
     for (int i = 1; i < argc; i++) fail |= run_path(argv[i], &count);
-    fprintf(stderr, "replay %s: %d input(s)%s\n", argv[0], count,
-            fail ? ", with errors" : "");
+    /* a crash ends the process under the sanitizers: each input counted
+     * came through; a path that cannot be read is the one failure */
+    fprintf(stderr, "replay %s: %d passed, %d failed\n", argv[0], count, fail);
     return fail;
 }

@@ -7,13 +7,7 @@
 #
 #   DRL=build/drl sh tests/golden/interrupt.sh
 here=$(dirname "$0")
-root=$(cd "$here/../.." && pwd) || exit 2
-case ${DRL:-} in
-    "") DRL=$root/build/drl ;;
-    /*) ;;
-    */*) DRL=$(pwd)/$DRL ;;
-esac
-cd "$root" || exit 2
+. "$here/lib.sh"
 T=$(mktemp -d) || exit 2
 trap 'rm -rf "$T"' EXIT
 pass=0 fail=0

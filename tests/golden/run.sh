@@ -30,13 +30,7 @@
 # is non-zero when any test failed.
 
 here=$(dirname "$0")
-root=$(cd "$here/../.." && pwd) || exit 2
-case ${DRL:-} in
-    "") DRL=$root/build/drl ;;
-    /*) ;;
-    */*) DRL=$(pwd)/$DRL ;;
-esac
-cd "$root" || exit 2
+. "$here/lib.sh"
 
 if [ ! -x "$DRL" ]; then
     echo "golden: $DRL is not an executable (run 'make all' first)"

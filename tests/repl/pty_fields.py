@@ -8,68 +8,12 @@ here depends on how fast the machine is.
 """
 import os, pty, re, select, sys, time
 
-DRL = os.environ.get("DRL", "build/drl")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ptylib
+from ptylib import DRL, Session, check
+
+ptylib.WAIT = 20.0
 EDIT = os.environ.get("DRL_EDITLINE") == "1"
-WAIT = 20.0
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL: %s %s" % (name, detail))
-
-
-class Session:
-    def __init__(self, args=()):
-        self.pid, self.fd = pty.fork()
-        if self.pid == 0:
-            env = dict(os.environ, HOME=os.environ.get("TMPHOME", "/tmp"),
-                       TERM="dumb")
-            os.execve(DRL, [DRL] + list(args), env)
-        self.buf = b""
-
-    def read_until(self, text, timeout=WAIT):
-        end = time.time() + timeout
-        want = text.encode()
-        while want not in self.buf:
-            left = end - time.time()
-            if left <= 0:
-                return None
-            r, _, _ = select.select([self.fd], [], [], left)
-            if not r:
-                return None
-            try:
-                chunk = os.read(self.fd, 4096)
-            except OSError:
-                return None
-            if not chunk:
-                return None
-            self.buf += chunk
-        i = self.buf.index(want) + len(want)
-        got, self.buf = self.buf[:i], self.buf[i:]
-        return got.decode(errors="replace")
-
-    def send(self, text):
-        os.write(self.fd, text.encode())
-
-    def wait(self, timeout=WAIT):
-        end = time.time() + timeout
-        while time.time() < end:
-            pid, status = os.waitpid(self.pid, os.WNOHANG)
-            if pid:
-                return os.waitstatus_to_exitcode(status)
-            try:  # drain so the child never blocks on a full pty
-                r, _, _ = select.select([self.fd], [], [], 0.05)
-                if r:
-                    os.read(self.fd, 4096)
-            except OSError:
-                pass
-        os.kill(self.pid, 9)
-        return None
 
 
 s = Session()
@@ -148,5 +92,5 @@ if EDIT:
     s.send("\x04")
     s.wait()
 
-print("repl (fields, pty): %d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+print("repl (fields, pty): %d passed, %d failed" % (ptylib.counts["passed"], ptylib.counts["failed"]))
+sys.exit(1 if ptylib.counts["failed"] else 0)

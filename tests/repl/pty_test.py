@@ -6,77 +6,10 @@ Ctrl-C stopping a long run, and Ctrl-D leaving.  Every read has a timeout.
 """
 import os, pty, select, sys, time
 
-DRL = os.environ.get("DRL", "build/drl")
-passed = failed = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ptylib
+from ptylib import DRL, Session, check
 
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL: %s %s" % (name, detail))
-
-
-class Session:
-    def __init__(self, args=()):
-        self.pid, self.fd = pty.fork()
-        if self.pid == 0:
-            env = dict(os.environ, HOME=os.environ.get("TMPHOME", "/tmp"),
-                       TERM="dumb")
-            os.execve(DRL, [DRL] + list(args), env)
-        self.buf = b""
-
-    def read_until(self, text, timeout=10.0):
-        end = time.monotonic() + timeout
-        want = text.encode()
-        while want not in self.buf:
-            left = end - time.monotonic()
-            if left <= 0:
-                return None
-            r, _, _ = select.select([self.fd], [], [], left)
-            if not r:
-                return None
-            try:
-                chunk = os.read(self.fd, 4096)
-            except OSError:
-                return None
-            if not chunk:
-                return None
-            self.buf += chunk
-        i = self.buf.index(want) + len(want)
-        got, self.buf = self.buf[:i], self.buf[i:]
-        return got.decode(errors="replace")
-
-    def send(self, text):
-        os.write(self.fd, text.encode())
-
-    def interrupt(self, want="drl> "):
-        """Ctrl-C until the prompt comes back: a SIGINT that lands while
-        libedit is between reads (say, still completing) does not reach
-        it, and a second Ctrl-C at an empty prompt is harmless."""
-        for _ in range(5):
-            self.send("\x03")
-            out = self.read_until(want, timeout=2)
-            if out is not None:
-                return out
-        return None
-
-    def wait(self, timeout=10.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            pid, status = os.waitpid(self.pid, os.WNOHANG)
-            if pid:
-                return os.waitstatus_to_exitcode(status)
-            try:  # drain so the child never blocks on a full pty
-                r, _, _ = select.select([self.fd], [], [], 0.05)
-                if r:
-                    os.read(self.fd, 4096)
-            except OSError:
-                pass
-        os.kill(self.pid, 9)
-        return None
 
 
 s = Session()
@@ -198,5 +131,5 @@ for p in (script, report):
         os.remove(p)
 os.rmdir(tmp)
 
-print("repl: %d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+print("repl: %d passed, %d failed" % (ptylib.counts["passed"], ptylib.counts["failed"]))
+sys.exit(1 if ptylib.counts["failed"] else 0)
