@@ -44,11 +44,13 @@ static void fmt_dur(char *b, size_t n, double s)
 }
 
 /* 48588 ft, 12.5 s, 0.25 ft: as many decimals as a count of its size
- * wants (no exponents on a progress line) */
+ * wants (no exponents on a progress line); a whole count (fits, samples)
+ * without any */
 static void fmt_num(char *b, size_t n, double x)
 {
     double a = x < 0 ? -x : x;
-    snprintf(b, n, a >= 1000 ? "%.0f" : a >= 10 ? "%.1f" : "%.2f", x);
+    snprintf(b, n, a >= 1000 || (a < 1e15 && x == (double)(long long)x) ? "%.0f"
+             : a >= 10 ? "%.1f" : "%.2f", x);
 }
 
 /* "head [####....] tail" on one line of the terminal: the bar takes the

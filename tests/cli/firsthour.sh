@@ -209,7 +209,7 @@ printf 'use "%s"\n' "$T/long.drl" >"$T/uselong.drl"
 # a run of a few seconds: long enough for a progress line
 sed 's/1000000 s/250000 s/g' "$T/long.drl" >"$T/mid.drl"
 if python3 - "$DRL" "$T" "$EX" <<'PYEOF'
-import os, pty, select, signal, subprocess, sys, time, fcntl, struct, termios
+import os, pty, re, select, signal, subprocess, sys, time, fcntl, struct, termios
 drl, tmp, ex = sys.argv[1:4]
 passed = failed = 0
 def check(name, cond, detail=""):
@@ -279,7 +279,8 @@ def on_pty(args, secs):
             if first is None and b"\r\x1b[K" in c:
                 first = time.time() - t0
             buf += c
-        if secs and time.time() - t0 > secs:
+        # secs < 0: interrupt once the progress line is up
+        if (secs > 0 and time.time() - t0 > secs) or (secs < 0 and first is not None):
             os.kill(pid, signal.SIGINT)
             secs = 0
     _, st = os.waitpid(pid, 0)
@@ -297,6 +298,16 @@ check("tune_bar_is_cleared_before_the_report",
       "\r\x1b[K" in out and "\r\x1b[Ktune t74: interrupted" not in out and
       "tune t74: interrupted" in out.split("\r\x1b[K")[-1], repr(out[-200:]))
 check("tune_on_a_terminal_interrupted_is_130", code == 130, "exit %r" % code)
+# explain on a terminal: its fits counted against those planned, with an
+# ETA (the language's drl_script_opts.work for measured-data statements)
+out, first, code = on_pty(["explain", ex + "/explain-plc-gain-and-slew.drl", "--out",
+                           tmp + "/pe"], -1)
+check("explain_progress_is_drawn_on_a_terminal", first is not None and first >= 0.9,
+      repr(out[:300]))
+check("explain_progress_counts_its_fits",
+      re.search(r"\r\x1b\[Kexplain why \[[#.]+\] [0-9]+/[0-9]+ fits, [0-9.]+ s, ETA ", out),
+      repr(out[:300]))
+check("explain_on_a_terminal_interrupted_is_130", code == 130, "exit %r" % code)
 # a run on a terminal: the progress line of drl_script_opts.work, drawn
 # after a second and cleared before the run's summary
 out, first, code = on_pty(["run", tmp + "/mid.drl"], 0)
