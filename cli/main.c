@@ -402,7 +402,7 @@ static int probe_strata(probe *p, char names[][64], int max)
     return n;
 }
 
-/* "no strata 'X' (did you mean 'Y'?)" among names, or the list of them */
+/* "no strata 'X'; did you mean 'Y'?" among names, or the list of them */
 static void no_strata(const char *cmd, const char *opt, const char *name,
                       const char *where, char names[][64], int n)
 {
@@ -411,7 +411,7 @@ static void no_strata(const char *cmd, const char *opt, const char *name,
     const char *near = cli_nearest(name, cand, n < 64 ? n : 64);
     fprintf(stderr, "%s: %s: --strata %s: no strata '%s'%s", prog, cmd, opt,
             name, where);
-    if (near || n == 1) fprintf(stderr, " (did you mean '%s'?)\n", near ? near : cand[0]);
+    if (near || n == 1) fprintf(stderr, "; did you mean '%s'?\n", near ? near : cand[0]);
     else {
         fprintf(stderr, " (%s:", n ? "the strata are" : "there are none");
         for (int i = 0; i < n; i++) fprintf(stderr, "%s %s", i ? "," : "", cand[i]);

@@ -269,7 +269,7 @@ int cli_bad_option(const cli_cmd *c, const char *opt)
     }
     const char *near = cli_nearest(opt, names, n);
     fprintf(stderr, "drl: %s: unknown option '%s'", c->name, opt);
-    if (near) fprintf(stderr, " (did you mean '%s'?)", near);
+    if (near) fprintf(stderr, "; did you mean '%s'?", near);
     else fprintf(stderr, " ('drl %s --help' lists them)", c->name);
     fputc('\n', stderr);
     return 64;

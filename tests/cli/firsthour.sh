@@ -111,12 +111,12 @@ ok
 expect_exit unknown_command_is_64 64 "$DRL" rnu
 expect_err unknown_command_suggests "drl: unknown command 'rnu'; did you mean 'run'?"
 expect_exit unknown_option_is_64 64 "$DRL" run examples/thesis-7-4.drl --outt x
-expect_err unknown_option_suggests "drl: run: unknown option '--outt' (did you mean '--out'?)"
+expect_err unknown_option_suggests "drl: run: unknown option '--outt'; did you mean '--out'?"
 for pair in "tune --jsn" "compare --dat" "identify --jsoon" "explain --ot" "plot --strat" \
             "report --titel" "plc --prt" "demo --figure" "scenario --evry" "check --hlep"; do
     set -- $pair
     expect_exit "unknown_option_$1_is_64" 64 "$DRL" $1 $2
-    if grep -q "^drl: $1: unknown option '$2' (did you mean '--" "$T/err"; then ok; else bad "unknown_option_$1_suggests"; cat "$T/err"; fi
+    if grep -q "^drl: $1: unknown option '$2'; did you mean '--" "$T/err"; then ok; else bad "unknown_option_$1_suggests"; cat "$T/err"; fi
 done
 expect_exit option_without_value_is_64 64 "$DRL" run examples/thesis-7-4.drl --out
 expect_err option_without_value_says_so "drl: run: --out expects a value (--out DIR)"
@@ -156,7 +156,7 @@ if tail -n 1 "$T/out" | grep -qx "22 passed, 0 failed, 3 known failures"; then o
 L=$T/new/a/b/sec7_4.csv
 expect_exit strata_stdlib_name_is_0 0 "$DRL" plot "$L" --strata bench --out "$T/s"
 expect_exit strata_unknown_name_is_64 64 "$DRL" plot "$L" --strata pit --out "$T/s"
-expect_err strata_unknown_name_suggests "drl: plot: --strata pit: no strata 'pit' in the stdlib or as a file (did you mean 'bench'?)"
+expect_err strata_unknown_name_suggests "drl: plot: --strata pit: no strata 'pit' in the stdlib or as a file; did you mean 'bench'?"
 if ! grep -q "<drl\|load_log\|log_1_" "$T/err"; then ok; else bad "strata_error_quotes_no_generated_script"; cat "$T/err"; fi
 expect_exit strata_not_a_strata_is_64 64 "$DRL" report "$L" --strata ph120a --out "$T/s"
 expect_err strata_not_a_strata_says_what_it_is "drl: report: --strata ph120a: 'ph120a' is <a drill> in the stdlib, not a strata"
@@ -173,7 +173,7 @@ expect_exit strata_drl_file_with_one_is_0 0 "$DRL" plot "$L" --strata "$T/mine.d
 if grep -q "Sandy Shale" "$T/s/one.svg" 2>/dev/null || grep -q "Sandy Shale" "$T/s/one.svg.gp" 2>/dev/null; then ok; else bad "strata_drl_file_layers_are_shaded"; fi
 expect_exit strata_drl_file_and_name_is_0 0 "$DRL" report "$L" --strata "$T/mine.drl:pit" --out "$T/s"
 expect_exit strata_drl_file_wrong_name_is_64 64 "$DRL" plot "$L" --strata "$T/mine.drl:pt" --out "$T/s"
-expect_err strata_drl_file_wrong_name_suggests "no strata 'pt' in $T/mine.drl (did you mean 'pit'?)"
+expect_err strata_drl_file_wrong_name_suggests "no strata 'pt' in $T/mine.drl; did you mean 'pit'?"
 printf 'strata pat = layers(3 ft, [bankston_fork])\n' >>"$T/mine.drl"
 expect_exit strata_drl_file_with_two_is_64 64 "$DRL" plot "$L" --strata "$T/mine.drl" --out "$T/s"
 expect_err strata_drl_file_with_two_asks_which "the file defines 2 strata (pit, pat): say which"
