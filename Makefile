@@ -49,9 +49,9 @@ DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev 
 
 .PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers \
-        asan-suites test-bin
+        asan-suites test-bin embed-lib
 
-all: $(DRL)
+all: $(DRL) embed-lib
 
 $(BUILD)/src/%.o: src/%.c $(CORE_HDR)
 	@mkdir -p $(@D)
@@ -72,6 +72,54 @@ $(LIB): $(CORE_OBJ)
 $(LANG_LIB): $(LANG_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
+
+# ---- the library for embedding (man/drl.3): core and language in one,
+# libdrl.so.0 (position-independent objects of their own) exporting only
+# what the public headers declare, and libdrl.a for static linking
+SO_VERSION = 0.1.0
+SO_NAME = libdrl.so.0
+SO_LIB = $(BUILD)/libdrl.so.$(SO_VERSION)
+STATIC_LIB = $(BUILD)/embed/libdrl.a
+PUB_HDR = src/drl.h $(wildcard src/*/drl_*.h) lang/lang.h
+PIC_OBJ = $(CORE_SRC:%.c=$(BUILD)/pic/%.o) $(LANG_SRC:%.c=$(BUILD)/pic/%.o)
+
+$(BUILD)/pic/src/%.o: src/%.c $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -fPIC $(CORE_INC) -c $< -o $@
+
+$(BUILD)/pic/lang/%.o: lang/%.c $(CORE_HDR) $(LANG_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -fPIC $(LANG_INC) -c $< -o $@
+
+# the export list: every defined global whose name a public header
+# spells; all else (the lexer's, the evaluator's, the arena's) is local
+$(BUILD)/libdrl.map: $(PUB_HDR) $(PIC_OBJ)
+	grep -ho 'drl_[A-Za-z0-9_]*' $(PUB_HDR) | LC_ALL=C sort -u >$@.names
+	{ echo 'DRL_0 {'; echo '  global:'; \
+	  nm -g --defined-only $(PIC_OBJ) | awk 'NF == 3 {print $$3}' | LC_ALL=C sort -u | \
+	  LC_ALL=C comm -12 - $@.names | sed 's/.*/    &;/'; \
+	  echo '  local: *;'; echo '};'; } >$@.tmp
+	mv $@.tmp $@
+
+$(SO_LIB): $(PIC_OBJ) $(BUILD)/libdrl.map
+	$(CC) -shared -Wl,-soname,$(SO_NAME) -Wl,--version-script=$(BUILD)/libdrl.map \
+	  -Wl,-z,defs $(PIC_OBJ) $(LDLIBS) $(LDFLAGS) -o $@
+	ln -sf libdrl.so.$(SO_VERSION) $(BUILD)/$(SO_NAME)
+	ln -sf libdrl.so.$(SO_VERSION) $(BUILD)/libdrl.so
+
+$(STATIC_LIB): $(CORE_OBJ) $(LANG_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+# drl.pc, written at install time: it names the folders installed into
+DRL_PC = 'prefix=$(PREFIX)' 'libdir=$(LIBDIR_SO)' 'includedir=$(INCLUDEDIR)' \
+  'stdlibdir=$(LIBDIR)' '' 'Name: drl' \
+  'Description: closed-loop feed control for rotary blasthole drills: the .drl language and its core' \
+  'Version: $(SO_VERSION)' 'Libs: -L$${libdir} -ldrl' 'Libs.private: $(strip $(LDLIBS))' \
+  'Cflags: -I$${includedir}/drl'
+
+embed-lib: $(SO_LIB) $(STATIC_LIB)
 
 # line editing: libedit (BSD) when pkg-config finds it, unless NO_LIBEDIT=1;
 # plain input otherwise.  GNU readline (GPL) only when asked: READLINE=1.
@@ -244,6 +292,12 @@ recon-search: $(LIB)
 
 MAN5DIR ?= $(PREFIX)/share/man/man5
 LIBDIR ?= $(PREFIX)/share/drl/stdlib
+# LIBDIR is the stdlib's: the library's own folders have names of theirs
+LIBDIR_SO ?= $(PREFIX)/lib
+PKGCONFIGDIR ?= $(LIBDIR_SO)/pkgconfig
+INCLUDEDIR ?= $(PREFIX)/include
+MAN3DIR ?= $(PREFIX)/share/man/man3
+PYTHONDIR ?= $(PREFIX)/share/drl/python
 
 # ---- fuzzing (tests/fuzz): three libFuzzer targets, each with its seeds
 #   lang    a .drl script, checked, then typed into a REPL session
@@ -325,7 +379,8 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md \
             docs/figures/sec74_rn.svg
-install: $(DRL)
+INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))
+install: $(DRL) embed-lib
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)
 	install -d $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR)/lang $(DESTDIR)$(DOCDIR)/docs/figures
 	install -m 755 $(DRL) $(DESTDIR)$(BINDIR)/drl
@@ -335,9 +390,22 @@ install: $(DRL)
 	install -m 644 stdlib/*.drl $(DESTDIR)$(LIBDIR)/
 	install -m 644 examples/*.drl examples/*.txt $(DESTDIR)$(DOCDIR)/examples/
 	for f in $(DOC_FILES); do install -m 644 $$f $(DESTDIR)$(DOCDIR)/$$f || exit 1; done
+	install -d $(DESTDIR)$(LIBDIR_SO) $(DESTDIR)$(PKGCONFIGDIR) $(DESTDIR)$(MAN3DIR) $(DESTDIR)$(PYTHONDIR)
+	install -d $(addprefix $(DESTDIR)$(INCLUDEDIR)/drl/,$(INC_DIRS))
+	install -m 755 $(SO_LIB) $(DESTDIR)$(LIBDIR_SO)/
+	ln -sf libdrl.so.$(SO_VERSION) $(DESTDIR)$(LIBDIR_SO)/$(SO_NAME)
+	ln -sf libdrl.so.$(SO_VERSION) $(DESTDIR)$(LIBDIR_SO)/libdrl.so
+	install -m 644 $(STATIC_LIB) $(DESTDIR)$(LIBDIR_SO)/libdrl.a
+	printf '%s\n' $(DRL_PC) >$(DESTDIR)$(PKGCONFIGDIR)/drl.pc
+	for h in $(PUB_HDR); do install -m 644 $$h $(DESTDIR)$(INCLUDEDIR)/drl/$${h#*/} || exit 1; done
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/drl $(DESTDIR)$(MANDIR)/drl.1 $(DESTDIR)$(MAN5DIR)/drl.5
+	rm -f $(addprefix $(DESTDIR)$(LIBDIR_SO)/,libdrl.so.$(SO_VERSION) $(SO_NAME) libdrl.so libdrl.a)
+	rm -f $(DESTDIR)$(PKGCONFIGDIR)/drl.pc $(DESTDIR)$(MAN3DIR)/drl.3 $(DESTDIR)$(PYTHONDIR)/drl.py
+	for h in $(PUB_HDR); do rm -f $(DESTDIR)$(INCLUDEDIR)/drl/$${h#*/}; done
+	-rmdir $(addprefix $(DESTDIR)$(INCLUDEDIR)/drl/,$(INC_DIRS)) $(DESTDIR)$(INCLUDEDIR)/drl \
+	  $(DESTDIR)$(PYTHONDIR) 2>/dev/null
 	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,$(notdir $(wildcard stdlib/*.drl)))
 	-rmdir $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PREFIX)/share/drl 2>/dev/null
 	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/examples/,$(notdir $(wildcard examples/*.drl examples/*.txt)))

@@ -163,4 +163,39 @@ int drl_lang_help(const char *name, const char **sig, const char **doc);
 /* "file:line:col: error: msg\n  source\n  ^" into buf */
 size_t drl_diag_format(const drl_diag *d, char *buf, size_t n);
 
+/* ---- embedding (drl(3)): running a script from another program.
+ *
+ * Thread safety: a drl_script is one interpreter and shares nothing with
+ * another (the library has no writable globals): use one per thread, or
+ * guard one with a lock.  The strings and arrays these return are the
+ * script's until its next run or drl_script_free. */
+
+/* a script with default options (no output, no logs) that looks for
+ * `use "name"` in stdlib_dir (copied; NULL: the script's folder only) */
+drl_script *drl_script_new_std(const char *stdlib_dir);
+/* a --set override, NAME=VALUE as source text ("n", "90 rpm"), for the
+ * next run (both copied); -1 past DRL_SET_MAX or out of memory */
+int drl_script_set(drl_script *s, const char *name, const char *value);
+/* where print, run summaries and assert results go (NULL: nowhere) */
+void drl_script_set_out(drl_script *s, drl_out_fn out, void *ctx);
+/* the runs the last run_file/run_text simulated, in the order they ran;
+ * drl_script_run_name is NULL past the end */
+int drl_script_nruns(const drl_script *s);
+const char *drl_script_run_name(const drl_script *s, int i);
+/* a run's logged signal (drl_signal_name) in its unit (drl_signal_unit):
+ * copies up to n rows into out (out NULL: none) and returns the run's
+ * row count; -1: no simulated run of that name, -2: no such signal.
+ * A name run twice gives the newer run. */
+long drl_script_run_signal(const drl_script *s, const char *run,
+                           const char *signal, double *out, size_t n);
+/* a signal's least and greatest value over every plant step of the run
+ * (trough() and peak(), as the run's summary line gives them, which the
+ * logged rows may miss between two rows); 0, or -1 / -2 as above */
+int drl_script_run_extremes(const drl_script *s, const char *run,
+                            const char *signal, double *lo, double *hi);
+/* the i-th logged signal ("t", "depth", ..., NULL past the end) and a
+ * signal's unit ("s", "ft", "psi", ...; "" for mode; NULL: unknown) */
+const char *drl_signal_name(int i);
+const char *drl_signal_unit(const char *signal);
+
 #endif

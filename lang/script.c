@@ -10,6 +10,11 @@ struct drl_script {
     interp *check, *exec; /* the checking pass, then the running pass */
     const interp *last;
     int line;             /* REPL: the next input's first line number */
+    /* drl_script_new_std and drl_script_set: the strings the options
+     * point at, owned here */
+    char *own_stdlib;
+    char *own_set[2 * DRL_SET_MAX];
+    int nown;
 };
 
 drl_script *drl_script_new(const drl_script_opts *opts)
@@ -35,6 +40,8 @@ void drl_script_free(drl_script *s)
     if (!s) return;
     drop(s->check);
     drop(s->exec);
+    free(s->own_stdlib);
+    for (int i = 0; i < s->nown; i++) free(s->own_set[i]);
     free(s);
 }
 
@@ -457,4 +464,118 @@ const char *drl_repl_series(drl_script *s, const char *run, const char *signal,
         return ar_strndup(&s->exec->a, r->name, (size_t)r->nlen);
     }
     return NULL;
+}
+
+/* ---------------------------------------------------------- embedding */
+
+drl_script *drl_script_new_std(const char *stdlib_dir)
+{
+    drl_script_opts o = {0};
+    drl_script *s = drl_script_new(&o);
+    if (!s || !stdlib_dir) return s;
+    if (!(s->own_stdlib = strdup(stdlib_dir))) {
+        drl_script_free(s);
+        return NULL;
+    }
+    s->o.stdlib_dir = s->own_stdlib;
+    return s;
+}
+
+int drl_script_set(drl_script *s, const char *name, const char *val)
+{
+    if (s->o.nset >= DRL_SET_MAX || s->nown + 2 > 2 * DRL_SET_MAX) return -1;
+    char *n = strdup(name), *v = strdup(val);
+    if (!n || !v) {
+        free(n);
+        free(v);
+        return -1;
+    }
+    s->own_set[s->nown++] = n;
+    s->own_set[s->nown++] = v;
+    s->o.set_name[s->o.nset] = n;
+    s->o.set_value[s->o.nset++] = v;
+    return 0;
+}
+
+void drl_script_set_out(drl_script *s, drl_out_fn out, void *ctx)
+{
+    s->o.out = out;
+    s->o.out_ctx = ctx;
+}
+
+/* the simulated runs, newest first as the interpreter keeps them */
+static const runres *nth_run(const drl_script *s, int i)
+{
+    int n = drl_script_nruns(s);
+    if (i < 0 || i >= n) return NULL;
+    int k = n - 1 - i; /* the i-th to run is the k-th from the newest */
+    for (const runres *r = s->exec->runs; r; r = r->next) {
+        if (r->replaced || !r->simulated) continue;
+        if (k-- == 0) return r;
+    }
+    return NULL;
+}
+
+int drl_script_nruns(const drl_script *s)
+{
+    int n = 0;
+    if (s->exec)
+        for (const runres *r = s->exec->runs; r; r = r->next)
+            if (!r->replaced && r->simulated) n++;
+    return n;
+}
+
+const char *drl_script_run_name(const drl_script *s, int i)
+{
+    const runres *r = nth_run(s, i);
+    if (!r) return NULL;
+    return ar_strndup(&s->exec->a, r->name, (size_t)r->nlen);
+}
+
+/* the newest simulated run of the name */
+static const runres *find_run(const drl_script *s, const char *run)
+{
+    if (!s->exec || !run) return NULL;
+    for (const runres *r = s->exec->runs; r; r = r->next)
+        if (!r->replaced && r->simulated && (size_t)r->nlen == strlen(run) &&
+            !memcmp(r->name, run, (size_t)r->nlen))
+            return r;
+    return NULL;
+}
+
+long drl_script_run_signal(const drl_script *s, const char *run,
+                           const char *signal, double *out, size_t n)
+{
+    const runres *r = find_run(s, run);
+    if (!r) return -1;
+    int col = drl_col_index(signal);
+    if (col < 0) return -2;
+    size_t off = drl_col_offset[col];
+    for (size_t i = 0; out && i < n && i < r->rec.n; i++)
+        out[i] = drl_row_col(&r->rec.rows[i], off);
+    return (long)r->rec.n;
+}
+
+int drl_script_run_extremes(const drl_script *s, const char *run,
+                            const char *signal, double *lo, double *hi)
+{
+    const runres *r = find_run(s, run);
+    if (!r) return -1;
+    int col = drl_col_index(signal);
+    if (col < 0) return -2;
+    drl_window all = {0, -INFINITY, INFINITY};
+    if (lo) *lo = drl_q_min(&r->rec, col, all);
+    if (hi) *hi = drl_q_max(&r->rec, col, all);
+    return 0;
+}
+
+const char *drl_signal_name(int i)
+{
+    return i >= 0 && i < DRL_NCOLS ? drl_col_names[i] : NULL;
+}
+
+const char *drl_signal_unit(const char *signal)
+{
+    int col = drl_col_index(signal);
+    return col < 0 ? NULL : drl_col_units[col];
 }
