@@ -397,6 +397,7 @@ install: $(DRL) embed-lib
 	ln -sf libdrl.so.$(SO_VERSION) $(DESTDIR)$(LIBDIR_SO)/libdrl.so
 	install -m 644 $(STATIC_LIB) $(DESTDIR)$(LIBDIR_SO)/libdrl.a
 	printf '%s\n' $(DRL_PC) >$(DESTDIR)$(PKGCONFIGDIR)/drl.pc
+	install -m 644 python/drl.py $(DESTDIR)$(PYTHONDIR)/drl.py
 	for h in $(PUB_HDR); do install -m 644 $$h $(DESTDIR)$(INCLUDEDIR)/drl/$${h#*/} || exit 1; done
 
 uninstall:
