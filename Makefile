@@ -219,7 +219,10 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # sanitizer builds) and the second REPL build
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
              $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
-CHECK_SUITES = 'layers=$(SUB_MAKE) layers' tests/suites_selftest.sh $(SAN_SUITES) \
+# the library as installed (a DESTDIR stage), its C example and its Python
+# module: not under ASan, whose objects an embedder's link would not take
+EMBED_SUITES = tests/embed/run.sh
+CHECK_SUITES = 'layers=$(SUB_MAKE) layers' tests/suites_selftest.sh $(SAN_SUITES) $(EMBED_SUITES) \
                'fuzz-replay=$(SUB_MAKE) fuzz-replay' 'repl-noedit=$(SUB_MAKE) repl-noedit'
 # $(call RUN_SUITES,LABEL): the runner, its logs in $(BUILD)/suites/LABEL
 RUN_SUITES = DRL=$(DRL) SUITES_LOGS=$(BUILD)/suites/$(1) sh tests/suites.sh $(1)
@@ -379,6 +382,7 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md \
             docs/figures/sec74_rn.svg
+EMBED_EXAMPLES = examples/embed/embed.c examples/embed/example.py
 INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))
 install: $(DRL) embed-lib
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)
@@ -398,6 +402,11 @@ install: $(DRL) embed-lib
 	install -m 644 $(STATIC_LIB) $(DESTDIR)$(LIBDIR_SO)/libdrl.a
 	printf '%s\n' $(DRL_PC) >$(DESTDIR)$(PKGCONFIGDIR)/drl.pc
 	install -m 644 python/drl.py $(DESTDIR)$(PYTHONDIR)/drl.py
+	sed -e 's|/usr/local/share/doc/drl|$(DOCDIR)|g' -e 's|/usr/local/share/drl/python|$(PYTHONDIR)|g' \
+	  -e 's|/usr/share/drl/stdlib|$(LIBDIR)|g' man/drl.3 >$(DESTDIR)$(MAN3DIR)/drl.3
+	chmod 644 $(DESTDIR)$(MAN3DIR)/drl.3
+	install -d $(DESTDIR)$(DOCDIR)/examples/embed
+	install -m 644 $(EMBED_EXAMPLES) $(DESTDIR)$(DOCDIR)/examples/embed/
 	for h in $(PUB_HDR); do install -m 644 $$h $(DESTDIR)$(INCLUDEDIR)/drl/$${h#*/} || exit 1; done
 
 uninstall:
@@ -406,12 +415,13 @@ uninstall:
 	rm -f $(DESTDIR)$(PKGCONFIGDIR)/drl.pc $(DESTDIR)$(MAN3DIR)/drl.3 $(DESTDIR)$(PYTHONDIR)/drl.py
 	for h in $(PUB_HDR); do rm -f $(DESTDIR)$(INCLUDEDIR)/drl/$${h#*/}; done
 	-rmdir $(addprefix $(DESTDIR)$(INCLUDEDIR)/drl/,$(INC_DIRS)) $(DESTDIR)$(INCLUDEDIR)/drl \
-	  $(DESTDIR)$(PYTHONDIR) 2>/dev/null
+	  $(DESTDIR)$(PYTHONDIR) $(DESTDIR)$(PKGCONFIGDIR) 2>/dev/null
 	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,$(notdir $(wildcard stdlib/*.drl)))
 	-rmdir $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PREFIX)/share/drl 2>/dev/null
 	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/examples/,$(notdir $(wildcard examples/*.drl examples/*.txt)))
 	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(DOC_FILES))
-	-rmdir $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR)/lang $(DESTDIR)$(DOCDIR)/docs/figures \
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/examples/embed/,$(notdir $(EMBED_EXAMPLES)))
+	-rmdir $(DESTDIR)$(DOCDIR)/examples/embed $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR)/lang $(DESTDIR)$(DOCDIR)/docs/figures \
 	  $(DESTDIR)$(DOCDIR)/docs $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:

@@ -153,10 +153,14 @@ def run(path=None, text=None, set=None, stdlib=None, name="<text>"):
         for k, v in (set or {}).items():
             if lib.drl_script_set(s, str(k).encode(), str(v).encode()):
                 raise DrlError("", 0, 0, "too many set values", 64)
+        # the script keeps pointers to the name (its diagnostics' file)
+        # and the text: they live until it is freed
         if path is not None:
-            st = lib.drl_script_run_file(s, os.fspath(path).encode())
+            bname = os.fspath(path).encode()
+            st = lib.drl_script_run_file(s, bname)
         else:
-            st = lib.drl_script_run_text(s, name.encode(), text.encode())
+            bname, btext = name.encode(), text.encode()
+            st = lib.drl_script_run_text(s, bname, btext)
         diags = []
         for i in range(lib.drl_script_ndiags(s)):
             d = lib.drl_script_diag(s, i).contents
