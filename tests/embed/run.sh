@@ -28,6 +28,17 @@ done
     && ok || bad "libdrl.so_and_libdrl.so.0_link_to_the_versioned_file"
 if readelf -d "$L/libdrl.so.0.1.0" | grep -q 'SONAME.*\[libdrl\.so\.0\]'; then ok; else bad "the_soname_is_libdrl.so.0"; fi
 
+# the installed drl(3) names the installed folders, and documents every
+# function of lang.h's embedding section
+M=$S/usr/share/man/man3/drl.3
+if grep -q "/usr/share/doc/drl/examples/embed" "$M" && grep -q "/usr/share/drl/python" "$M" &&
+   ! grep -q "/usr/local" "$M"; then ok; else bad "installed_drl.3_names_the_installed_folders"; fi
+fns=$(sed -n '/^\/\* ---- embedding/,$p' "$SRC/lang/lang.h" | grep -o '\bdrl_[a-z_]*(' | tr -d '(' | sort -u)
+[ -n "$fns" ] && ok || bad "lang.h_has_an_embedding_section"
+for f in $fns; do
+    grep -q "^\.BI* \"*[a-z_ *]*\b$f\b" "$M" && ok || bad "drl.3_documents_$f"
+done
+
 # ---- exported: the documented entry points; not: the layers' internals
 nm -D --defined-only "$L/libdrl.so.0.1.0" | awk '{print $NF}' | sed 's/@.*//' >"$T/dyn"
 for s in drl_script_new drl_script_new_std drl_script_run_file drl_script_run_text \
@@ -123,11 +134,18 @@ if "$PY" -c 'import numpy, pandas' 2>/dev/null; then
     else
         run_py() { "$PY" "$SRC/tests/embed/test_drl.py"; }
     fi
-    if (cd "$T/py" && STAGE=$S DRL=$DRLA TMP=$T/py PYTHONPATH=$S/usr/share/drl/python \
-        LD_LIBRARY_PATH=$L run_py) >"$T/py.out" 2>&1; then ok; else bad "python_module (below)"; fi
-    # its counts, so that the runner sees them
-    tail -n 1 "$T/py.out"
-    grep -E '^(FAILED|FAIL:|E  )' "$T/py.out" | head -30
+    (cd "$T/py" && STAGE=$S DRL=$DRLA TMP=$T/py PYTHONPATH=$S/usr/share/drl/python \
+        LD_LIBRARY_PATH=$L run_py) >"$T/py.out" 2>&1
+    code=$?
+    # its own count, in the runner's form (pytest's "2 failed, 11 passed in")
+    last=$(tail -n 1 "$T/py.out")
+    np=$(echo "$last" | sed -n 's/.*\b\([0-9][0-9]*\) passed.*/\1/p')
+    nf=$(echo "$last" | sed -n 's/.*\b\([0-9][0-9]*\) \(failed\|error\).*/\1/p')
+    echo "embed python: ${np:-0} passed, ${nf:-0} failed"
+    if [ "$code" -ne 0 ] || [ "${np:-0}" -eq 0 ]; then
+        bad "python_module (exit $code)"
+        grep -E '^(FAILED|FAIL:|E  |ERROR)' "$T/py.out" | head -30 || tail -20 "$T/py.out"
+    fi
     # the example too
     (cd "$T/py" && PYTHONPATH=$S/usr/share/drl/python LD_LIBRARY_PATH=$L \
         "$PY" "$SRC/examples/embed/example.py" "$T/a.drl" "n=90 rpm") >"$T/ex.out" 2>&1

@@ -120,6 +120,14 @@ def test_runs_come_in_the_order_they_ran():
     assert list(drl.run(text=two).runs) == ["r", "q"]
 
 
+def test_a_loops_runs_are_named_as_its_logs_are():
+    loop = 'use "thesis"\nfor n in [60 rpm, 90 rpm] {\n  run s { drill: ph120a, strata: bench,' \
+           ' controller: tuned, rpm: n, until: depth >= 0.3 ft }\n}\n'
+    runs = drl.run(text=loop).runs
+    assert list(runs) == ["s_1", "s_2"]
+    assert runs["s_1"].signal("rpm_cmd")[-1] == 60 and runs["s_2"].signal("rpm_cmd")[-1] == 90
+
+
 def test_a_script_error_raises_drlerror_at_its_line_and_column():
     p = script("bad.drl", 'use "thesis"\nlet n = 80 rpm\nlet x = n + 3 ft\n')
     try:
