@@ -382,7 +382,7 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md \
             docs/figures/sec74_rn.svg
-EMBED_EXAMPLES = examples/embed/embed.c examples/embed/example.py
+EMBED_EXAMPLES = examples/embed/embed.c examples/embed/rig.c examples/embed/example.py
 INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))
 install: $(DRL) embed-lib
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(MAN5DIR) $(DESTDIR)$(LIBDIR)

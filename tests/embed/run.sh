@@ -21,7 +21,8 @@ else bad "staged_install"; cat "$T/out"; fi
 for f in lib/libdrl.so.0.1.0 lib/libdrl.a lib/pkgconfig/drl.pc include/drl/drl.h \
          include/drl/lang.h include/drl/tune/drl_tune.h include/drl/thesis/drl_thesis.h \
          include/drl/meas/drl_meas.h include/drl/field/drl_field.h include/drl/plot/drl_plot.h \
-         share/man/man3/drl.3 share/drl/python/drl.py; do
+         share/man/man3/drl.3 share/drl/python/drl.py share/doc/drl/examples/embed/embed.c \
+         share/doc/drl/examples/embed/rig.c share/doc/drl/examples/embed/example.py; do
     [ -f "$S/usr/$f" ] && ok || bad "install_puts_usr/$f"
 done
 [ "$(readlink "$L/libdrl.so.0")" = libdrl.so.0.1.0 ] && [ "$(readlink "$L/libdrl.so")" = libdrl.so.0.1.0 ] \
@@ -125,6 +126,16 @@ LD_LIBRARY_PATH=$L "$T/embed" "$T/bad.drl" >"$T/out" 2>"$T/err"
 code=$?
 if [ "$code" -eq 65 ] && grep -qF "$T/bad.drl:3:11: error: unit mismatch" "$T/err"; then ok
 else bad "embed_reports_a_script_error_at_3:11_with_65 (exit $code)"; cat "$T/err"; fi
+
+# the core stepped by hand (a hardware-in-the-loop rig): its loop of
+# drl_plant_advance and drl_ctl_step gives what drl_scenario_run gives
+if ${CC:-cc} -std=c11 -Wall -Wextra -Werror $(pc --cflags drl) "$SRC/examples/embed/rig.c" \
+     $(pc --libs drl) -lm -o "$T/rig" 2>"$T/err"; then ok; else bad "rig.c_builds_with_pkg-config"; cat "$T/err"; fi
+LD_LIBRARY_PATH=$L "$T/rig" >"$T/rig.out" 2>&1
+mine=$(sed -n 's/^rig: \([0-9.]* ft at [0-9.]* s\), [0-9]* controller periods, \(peak prot [0-9]* psi\)$/\1, \2/p' "$T/rig.out")
+lib=$(sed -n 's/^drl_scenario_run: //p' "$T/rig.out")
+if [ -n "$mine" ] && [ "$mine" = "$lib" ] && case $mine in 5.0*|[6-9].*) true ;; *) false ;; esac
+then ok; else bad "rig_stepped_by_hand_matches_drl_scenario_run"; cat "$T/rig.out"; fi
 
 # ---- the Python module, from the stage, with Debian's python3
 if "$PY" -c 'import numpy, pandas' 2>/dev/null; then
