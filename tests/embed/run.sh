@@ -14,6 +14,8 @@ DRLA=$(cd "$(dirname "$DRL")" && pwd)/$(basename "$DRL")
 S=$T/stage
 L=$S/usr/lib
 export DRL_STDLIB="$S/usr/share/drl/stdlib"
+# the module must find the staged library by itself
+unset DRL_LIB
 
 # ---- the staged install
 if make -s -C "$SRC" -o "$DRL" install DESTDIR="$S" PREFIX=/usr BUILD="$B" >"$T/out" 2>&1; then ok
