@@ -1188,27 +1188,6 @@ const value *ev_field(const value *r, const char *name)
     return NULL;
 }
 
-void ev_check_fields(interp *in, const node *st, const value *rec,
-                     const char *what, const char *const *names, int n,
-                     const char *list)
-{
-    for (int i = 0; i < rec->n; i++) {
-        int ok = 0;
-        for (int k = 0; k < n; k++)
-            if ((int)strlen(names[k]) == rec->klens[i] &&
-                !memcmp(names[k], rec->keys[i], (size_t)rec->klens[i]))
-                ok = 1;
-        if (ok) continue;
-        const node *at = rec->items[i].at ? rec->items[i].at : st;
-        const char *near = ev_nearest(rec->keys[i], rec->klens[i], names, n);
-        if (near)
-            ev_error(in, at, "%s: unknown field '%.*s'; did you mean '%s'?", what,
-                     rec->klens[i], rec->keys[i], near);
-        ev_error(in, at, "%s: unknown field '%.*s' (%s)", what, rec->klens[i],
-                 rec->keys[i], list);
-    }
-}
-
 /* where a record's field is named: the caret under the name, when the
  * value follows on its line */
 static node field_at(const item *it)

@@ -263,11 +263,6 @@ void ev_say_lines(interp *in, const char *text);
  * list ('what' names the statement in the message) */
 void ev_check_fdocs(interp *in, const node *rn, const char *what,
                     const ev_fdoc *fields, int n);
-/* every field of rec is one of names[0..n); else an error with a
- * nearest-match suggestion, or with the parenthetical list */
-void ev_check_fields(interp *in, const node *st, const value *rec,
-                     const char *what, const char *const *names, int n,
-                     const char *list);
 /* the i-th choice word (hold, thesis, depth ...: a name no script may
  * take) and what it is; NULL past the end */
 const char *ev_choice(int i, const char **what);

@@ -206,21 +206,6 @@ static runres *simulate(interp *in, const node *at, const char *name,
     in->nan_arg = 0;
     rr->next = in->runs;
     in->runs = rr;
-    static const char *const known[] = {"drill", "strata", "controller", "feed",
-                                        "rpm", "from", "until", "limit", "dt",
-                                        "log"};
-    for (int i = 0; i < rec->n; i++) {
-        int ok = 0;
-        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (rec->keys[i] && (int)strlen(known[k]) == rec->klens[i] &&
-                !memcmp(known[k], rec->keys[i], (size_t)rec->klens[i]))
-                ok = 1;
-        if (!ok)
-            ev_error(in, rec->items[i].at ? rec->items[i].at : at,
-                     "run: unknown field '%.*s' (a run takes drill, strata, "
-                     "controller or feed, rpm, from, until, limit, dt, log)",
-                     rec->klens[i], rec->keys[i] ? rec->keys[i] : "?");
-    }
     const value *v;
     if (!(v = ev_field(rec, "drill")))
         ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);

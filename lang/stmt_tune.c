@@ -9,12 +9,6 @@
 
 #include "libs.h"
 
-static const char *const known_fields[] = {
-    "controller", "vary", "cost", "limits", "constraints", "penalty",
-    "window", "drill", "strata", "rpm", "from", "limit", "dt", "log",
-    "combine", "held_out", "reference", "algorithm", "global", "global_evals", "local",
-    "evals", "time", "xtol", "ftol", "step", "seed", "scorecard"};
-#define NKNOWN (EV_COUNT(known_fields))
 
 /* ------------------------------------------------ units of parameters */
 
@@ -365,9 +359,6 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                         void *ctx)
 {
     const char *name = tname;
-    ev_check_fields(in, st, rec, "tune", known_fields, NKNOWN,
-                    "the fields are listed under 'tune' in lang/reference.md "
-                    "and drl(5)");
     const value *v;
     /* the start */
     if (!(v = ev_field(rec, "controller")))
@@ -1090,8 +1081,8 @@ static value s_tune(interp *in, const stmt_args *a)
     return tune_stmt(in, a->st, a->name, a->rec, a->until, a->ev, a->ctx);
 }
 
-/* tune's fields (known_fields above is the same list: stmt_tune's own
- * checker; the dispatcher checks this one first) */
+/* tune's fields: the dispatcher checks a tune's names against these
+ * before anything is evaluated, and drl help lists them */
 #define TUNE_FIELDS(X)                                                       \
     X("controller", "an rn_prot controller", "the starting point")          \
     X("vary", "a record of ranges", "{ rn_kp: lo .. hi, prot_ki: "           \
