@@ -4,6 +4,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "lang.h"
 #include "usage.h"
 
 #define EXITS_SCRIPT \
@@ -275,47 +276,19 @@ int cli_bad_option(const cli_cmd *c, const char *opt)
     return 64;
 }
 
-/* optimal string alignment distance: insertions, deletions, changes and
- * swaps of neighbours cost one each; words longer than 63 are far */
-static int distance(const char *a, const char *b)
-{
-    int la = (int)strlen(a), lb = (int)strlen(b);
-    if (la > 63 || lb > 63) return 99;
-    int d[64][64];
-    for (int i = 0; i <= la; i++) d[i][0] = i;
-    for (int j = 0; j <= lb; j++) d[0][j] = j;
-    for (int i = 1; i <= la; i++)
-        for (int j = 1; j <= lb; j++) {
-            int cost = a[i - 1] != b[j - 1];
-            int v = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < v) v = d[i][j - 1] + 1;
-            if (d[i - 1][j - 1] + cost < v) v = d[i - 1][j - 1] + cost;
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
-                d[i - 2][j - 2] + 1 < v)
-                v = d[i - 2][j - 2] + 1;
-            d[i][j] = v;
-        }
-    return d[la][lb];
-}
-
 const char *cli_nearest(const char *w, const char *const *cands, int n)
 {
-    /* a slip: one edit in a short word, two in a longer one, and never
-     * as many edits as the word has letters */
-    size_t lw = strlen(w);
-    int limit = lw <= 4 ? 1 : 2;
-    if (w[0] == '-') limit = lw <= 6 ? 1 : 2;
-    const char *best = NULL;
-    int bd = limit + 1;
-    for (int i = 0; i < n; i++) {
-        if (!cands[i]) continue;
-        int d = distance(w, cands[i]);
-        if (d < bd && (size_t)d < lw) {
-            bd = d;
-            best = cands[i];
-        }
-    }
-    return best;
+    if (w[0] != '-') return drl_lang_nearest(w, cands, n);
+    /* an option's dashes are no part of a slip: '--outt' is 'outt' one
+     * edit from 'out' */
+    const char *bare[64] = {0};
+    if (n > 64) n = 64;
+    for (int i = 0; i < n; i++)
+        bare[i] = cands[i] ? cands[i] + strspn(cands[i], "-") : NULL;
+    const char *near = drl_lang_nearest(w + strspn(w, "-"), bare, n);
+    for (int i = 0; near && i < n; i++)
+        if (bare[i] == near) return cands[i];
+    return NULL;
 }
 
 int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where)

@@ -24,10 +24,9 @@ int cli_wants_help(const cli_cmd *c, int argc, char **argv);
  * option that wants a value and got none, says so; returns 64 */
 int cli_bad_option(const cli_cmd *c, const char *opt);
 
-/* the word of cands[0..n-1] nearest to w by edit distance (a swap of two
- * neighbours counts one), if near enough to be a likely slip; else NULL.
- * The language has its own in lang/eval.c; the CLI keeps its own so as
- * not to call the language's internals. */
+/* the word of cands[0..n-1] nearest to w, if near enough to be a likely
+ * slip; else NULL: the language's drl_lang_nearest, with an option's
+ * leading dashes left out of the count */
 const char *cli_nearest(const char *w, const char *const *cands, int n);
 
 /* creates dir and its parents as mkdir -p does; 0, or -1 with errno set

@@ -509,6 +509,11 @@ const char *ev_nearest(const char *s, int len, const char *const *cands,
     return sx_nearest(s, len, cands, n);
 }
 
+const char *drl_lang_nearest(const char *word, const char *const *cands, int n)
+{
+    return sx_nearest(word, (int)strlen(word), cands, n);
+}
+
 const char *ev_suggest(char *buf, size_t n, const char *s, int len,
                        const char *const *cands, int nc)
 {

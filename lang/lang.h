@@ -160,6 +160,12 @@ const char *drl_lang_topic(int i, const char **group);
 const char *drl_lang_builtin(int i);
 int drl_lang_help(const char *name, const char **sig, const char **doc);
 
+/* the did-you-mean of every message: the candidate nearest to word when
+ * it is one slip away (an edit for up to 4 letters, two beyond, a swap of
+ * neighbours counting one, and fewer edits than letters), else NULL;
+ * NULL candidates are passed over */
+const char *drl_lang_nearest(const char *word, const char *const *cands, int n);
+
 /* "file:line:col: error: msg\n  source\n  ^" into buf */
 size_t drl_diag_format(const drl_diag *d, char *buf, size_t n);
 

@@ -74,6 +74,7 @@ const char *sx_nearest(const char *s, int len, const char *const *cands,
     const char *best = NULL;
     int k = len > 4 ? 2 : 1, bd = k + 1;
     for (int i = 0; i < n; i++) {
+        if (!cands[i]) continue;
         int d = sx_edit_distance(s, len, cands[i], (int)strlen(cands[i]), k);
         /* 'b' is not a slip of 'a': a suggestion keeps a letter */
         if (d < bd && d < len) { bd = d; best = cands[i]; }
