@@ -1382,26 +1382,23 @@ static void signal_summary(interp *in, const value *v)
                      drl_col_names[col]);
     size_t rest = sizeof line - (size_t)k;
     size_t n = 0, imax = 0;
-    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    double sum = 0, top_max = -INFINITY;
     for (size_t i = 0; r->simulated && i < r->rec.n; i++) {
         double x = drl_row_get(&r->rec.rows[i], col);
         if (isnan(x)) continue;
         n++;
         sum += x;
-        if (x < lo) lo = x;
         double top = x;
         if (r->rec.env && col >= DRL_ENV_COL0)
             top = r->rec.env[i].hi[col - DRL_ENV_COL0];
-        if (top > hi) {
-            hi = top;
+        if (top > top_max) {
+            top_max = top;
             imax = i;
         }
     }
-    if (n > 0) {
-        drl_window all = {0, -INFINITY, INFINITY};
-        lo = drl_q_min(&r->rec, col, all);
-        hi = drl_q_max(&r->rec, col, all);
-    }
+    drl_window all = {0, -INFINITY, INFINITY};
+    double lo = n ? drl_q_min(&r->rec, col, all) : NAN;
+    double hi = n ? drl_q_max(&r->rec, col, all) : NAN;
     if (!r->simulated)
         snprintf(line + k, rest, "(not simulated)");
     else if (r->absent & (1u << col))
