@@ -67,6 +67,9 @@ struct runres {
     const drl_strata *strata; /* its rock layers, when known */
     unsigned absent;   /* a log read back: the columns it did not have */
     const char *file;  /* ... and its file */
+    const drl_ctlspec *ctl; /* its controller: its presets are the
+                               figures' reference lines (NULL: open loop
+                               or a log) */
 };
 
 /* A statement's fields (or a record builtin's): the one list that both

@@ -228,6 +228,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
         bi_core(in, cv->at, "run", drl_ctl_init(ctl, &cs->rn, &cs->prot, &cs->p,
                                              cs->logic, cs->bumpless, &e), &e);
         pctl = ctl;
+        rr->ctl = cs;
     } else if (fv) {
         if (fv->k == V_OBJ && fv->ok == O_SCHED) {
             if (!dim_eq(fv->d, DIM_PSI))
