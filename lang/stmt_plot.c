@@ -68,7 +68,7 @@ static char *script_of(interp *in, const node *st, const char *name, const drl_p
 static void render(interp *in, const node *st, const char *name, const drl_plot *p,
                    drl_plot_format fmt, figure *fg, int quiet)
 {
-    const char *ext = fmt == DRL_PLOT_SVG ? "svg" : "png";
+    const char *ext = drl_plot_ext(fmt);
     char img[1024], what[300];
     snprintf(img, sizeof img, "%s/%s.%s", out_dir(in), name, ext);
     snprintf(what, sizeof what, "plot %s", name);
@@ -205,6 +205,87 @@ static int left_out(interp *in, const runres *r, const char *what, const char *n
     return 1;
 }
 
+static int bool_field(interp *in, const node *st, const value *rec, const char *f,
+                      int dflt)
+{
+    const value *v = ev_field(rec, f);
+    if (!v) return dflt;
+    if (v->k != V_BOOL) ev_error(in, ev_at(v, st), "plot: '%s' is true or false", f);
+    return v->b;
+}
+
+/* a run's presets as the panel's reference lines: RNset and RNmax on
+ * the R/N panel, PRset and PRmax on the Prot one; a value another run
+ * drew already is not drawn twice, and runs that differ are named */
+static void ref_lines(drl_plot *p, int k, const runres *r, int col, int nruns)
+{
+    if (!r->ctl || (col != 7 && col != 8)) return;
+    const drl_presets *ps = &r->ctl->p;
+    double v[2] = {col == 8 ? ps->rn_set : ps->pr_set, col == 8 ? ps->rn_max : ps->pr_max};
+    static const char *const nm[2][2] = {{"PRset", "PRmax"}, {"RNset", "RNmax"}};
+    for (int i = 0; i < 2; i++) {
+        drl_plot_panel *q = &p->panel[k];
+        int seen = 0;
+        for (int l = 0; l < q->nhline; l++) seen |= q->hline[l].y == v[i];
+        if (seen || !isfinite(v[i])) continue;
+        char lab[48];
+        int other = 0; /* does an earlier line of the same name differ? */
+        for (int l = 0; l < q->nhline; l++)
+            other |= !strncmp(q->hline[l].label, nm[col == 8][i], 5);
+        snprintf(lab, sizeof lab, "%s %.4g %s%s%.*s", nm[col == 8][i], v[i],
+                 drl_col_units[col], other && nruns > 1 ? ", " : "",
+                 other && nruns > 1 ? r->nlen : 0, r->name);
+        drl_plot_hline_add(p, k, v[i], i ? DRL_REF_LIMIT : DRL_REF_SET, lab);
+    }
+}
+
+/* each run's mode switches in the rows drawn, as dotted lines in the
+ * run's colour on every panel (the first 24 a run: more would hide the
+ * curves) */
+static void switch_marks(drl_plot *p, const value *list, int n, const runres *const *runs,
+                         int nruns, int xc)
+{
+    for (int ri = 0; ri < nruns; ri++) {
+        const runres *r = runs[ri];
+        if (!r->simulated || (r->absent & (1u << 9)) || r->rec.n < 2) continue;
+        /* its rows as drawn: the first series of the run */
+        const drl_plot_series *s = NULL;
+        int colour = 0;
+        for (int k = 0; !s && k < p->npanel; k++)
+            for (int j = 0; !s && j < p->panel[k].nser; j++)
+                for (int i = 0; !s && i < n; i++)
+                    if (list[i].run == r) {
+                        const drl_plot_series *c = &p->panel[k].ser[j];
+                        const drl_row *row0 = (const drl_row *)(const void *)
+                            ((const char *)c->x - drl_col_offset[xc]);
+                        if (row0 >= r->rec.rows && row0 < r->rec.rows + r->rec.n) {
+                            s = c;
+                            colour = c->colour;
+                        }
+                    }
+        if (!s) continue;
+        const drl_row *rows = (const drl_row *)(const void *)
+            ((const char *)s->x - drl_col_offset[xc]);
+        int total = 0;
+        for (size_t i = 1; i < s->n; i++) total += rows[i].mode != rows[i - 1].mode;
+        if (!total) continue;
+        char lab[64];
+        if (total > 24)
+            snprintf(lab, sizeof lab, "%.*s%smode switch (the first 24 of %d)",
+                     nruns > 1 ? r->nlen : 0, r->name, nruns > 1 ? " " : "", total);
+        else
+            snprintf(lab, sizeof lab, "%.*s%smode switch", nruns > 1 ? r->nlen : 0,
+                     r->name, nruns > 1 ? " " : "");
+        int drawn = 0;
+        for (size_t i = 1; i < s->n && drawn < 24; i++)
+            if (rows[i].mode != rows[i - 1].mode) {
+                double x = 0.5 * (drl_row_get(&rows[i], xc) + drl_row_get(&rows[i - 1], xc));
+                if (drl_plot_mark_add(p, -1, x, NAN, colour, 0, lab) < 0) return;
+                drawn++;
+            }
+    }
+}
+
 static int signals_plot(interp *in, const node *st, const char *name,
                         const value *rec, drl_plot *p)
 {
@@ -250,6 +331,17 @@ static int signals_plot(interp *in, const node *st, const char *name,
         for (int k = 0; k < nsig; k++) seen |= cols[k] == s->col;
         if (!seen && nsig < 16) cols[nsig++] = s->col;
     }
+    const value *labv = ev_field(rec, "labels");
+    if (labv) {
+        int okl = labv->k == V_LIST && labv->n == n;
+        for (int i = 0; okl && i < n; i++) okl = labv->items[i].k == V_STR;
+        if (!okl)
+            ev_error(in, ev_at(labv, st), "plot %s: 'labels' is a list of %d "
+                     "string%s, one for each series of 'y' in order", name, n,
+                     n == 1 ? "" : "s");
+    }
+    int limits = bool_field(in, st, rec, "limits", 1);
+    int switches = bool_field(in, st, rec, "switches", 1);
     if (in->dry) return 0;
     for (int i = 0; i < n; i++)
         if (left_out(in, list[i].run, "plot", name)) return 1;
@@ -271,16 +363,16 @@ static int signals_plot(interp *in, const node *st, const char *name,
                          name, DRL_PLOT_MAXPANEL);
             pd[k] = d;
             char yl[64];
-            snprintf(yl, sizeof yl, "%s (%s)", drl_col_names[s->col],
+            snprintf(yl, sizeof yl, "%s (%s)", drl_col_words[s->col],
                      drl_col_units[s->col][0] ? drl_col_units[s->col] : "-");
             drl_plot_panel_add(p, yl);
-        } else if (!strstr(p->panel[k].ylabel, drl_col_names[s->col])) {
+        } else if (!strstr(p->panel[k].ylabel, drl_col_words[s->col])) {
             /* two signals of one unit share a panel: name both */
-            char yl[64];
+            char yl[300];
             const char *u = strrchr(p->panel[k].ylabel, '(');
             snprintf(yl, sizeof yl, "%.*s, %s %s", (int)(u - p->panel[k].ylabel - 1),
-                     p->panel[k].ylabel, drl_col_names[s->col], u);
-            snprintf(p->panel[k].ylabel, sizeof p->panel[k].ylabel, "%s", yl);
+                     p->panel[k].ylabel, drl_col_words[s->col], u);
+            snprintf(p->panel[k].ylabel, sizeof p->panel[k].ylabel, "%.127s", yl);
         }
         size_t i0, i1;
         window_rows(r, wv, &i0, &i1);
@@ -288,7 +380,9 @@ static int signals_plot(interp *in, const node *st, const char *name,
             ev_error(in, ev_at(wv, st), "plot %s: run %.*s has no rows in the window",
                      name, r->nlen, r->name);
         char lab[80];
-        if (nruns > 1 && nsig > 1)
+        if (labv)
+            snprintf(lab, sizeof lab, "%.*s", labv->items[i].slen, labv->items[i].s);
+        else if (nruns > 1 && nsig > 1)
             snprintf(lab, sizeof lab, "%.*s %s", r->nlen, r->name, drl_col_names[s->col]);
         else if (nruns > 1)
             snprintf(lab, sizeof lab, "%.*s", r->nlen, r->name);
@@ -300,8 +394,15 @@ static int signals_plot(interp *in, const node *st, const char *name,
                                 drl_col_offset[s->col]), i1 - i0, DRL_ROW_STRIDE) < 0)
             ev_error(in, ev_at(s, st), "plot %s: at most %d series a panel", name,
                      DRL_PLOT_MAXSER);
+        /* one colour a run on every panel (a signal's when one run) */
+        int ri = 0, ci = 0;
+        while (ri < nruns && runs[ri] != r) ri++;
+        while (ci < nsig && cols[ci] != s->col) ci++;
+        p->panel[k].ser[p->panel[k].nser - 1].colour = 1 + (nruns > 1 ? ri : ci);
+        if (limits) ref_lines(p, k, r, s->col, nruns);
     }
     snprintf(p->xlabel, sizeof p->xlabel, xc ? "depth (ft)" : "time (s)");
+    if (switches) switch_marks(p, list, n, runs, nruns, xc);
     if (wv && (wv->b != 0) == (xc == 1)) {
         p->xlo = wv->x;
         p->xhi = wv->hi;
@@ -390,12 +491,14 @@ static double *fig_array(interp *in, const node *st, size_t n)
     return a;
 }
 
+/* The responses as they are, not normalised, so each model's d.c. gain
+ * shows; its gain, rise and settling time in its key entry, and the
+ * two instants as points on its own curve, never text over the data. */
 static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
 {
     tfitem t[8];
     int n = tfs_of(in, st, v, t, 8);
-    drl_plot_panel_add(p, "response to a unit step (normalised)");
-    p->key = 1;
+    drl_plot_panel_add(p, "response to a unit step");
     double tend = 0;
     drl_stepinfo si[8];
     for (int i = 0; i < n; i++) {
@@ -416,64 +519,77 @@ static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
         if (drl_lti_init(&s, tf, &e)) ev_error(in, ev_at(v, st), "plot: %s", e.msg);
         drl_lti_reset(&s, 0);
         double g = drl_tf_dcgain(tf);
-        if (!(fabs(g) > 0)) g = 1;
         for (size_t k = 0; k < m; k++) {
             x[k] = (double)k * tf->ts;
-            y[k] = drl_lti_step(&s, 1.0) / g;
+            y[k] = drl_lti_step(&s, 1.0);
         }
-        drl_plot_series_add(p, 0, t[i].label, x, y, m, 1);
-        if (p->nmark + 2 <= DRL_PLOT_MAXMARK) {
-            /* the rise ends at 90 %: mark it with the 10-90 % time */
-            double t90 = NAN;
-            for (size_t k = 0; k < m; k++)
-                if (y[k] >= 0.9) { t90 = x[k]; break; }
-            p->mark[p->nmark].x = t90;
-            p->mark[p->nmark].panel = 0;
-            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
-                     "%s: rise %.3g s", t[i].label, si[i].rise);
-            if (isfinite(t90)) p->nmark++;
-            p->mark[p->nmark].x = si[i].settle;
-            p->mark[p->nmark].panel = 0;
-            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
-                     "%s: settled (2 %%) %.3g s", t[i].label, si[i].settle);
-            if (isfinite(si[i].settle)) p->nmark++;
+        char lab[80];
+        snprintf(lab, sizeof lab, "%s: gain %.3g, rise %.3g s, settles %.3g s",
+                 t[i].label, g, si[i].rise, si[i].settle);
+        int j = drl_plot_series_add(p, 0, lab, x, y, m, 1);
+        p->panel[0].ser[j].colour = i + 1;
+        /* the rise ends at 90 % of the gain; settled within 2 % of it */
+        double t90 = NAN, y90 = NAN, ys = NAN;
+        for (size_t k = 0; k < m; k++)
+            if ((g >= 0 ? y[k] >= 0.9 * g : y[k] <= 0.9 * g)) {
+                t90 = x[k];
+                y90 = y[k];
+                break;
+            }
+        if (isfinite(si[i].settle)) {
+            size_t k = (size_t)llround(si[i].settle / tf->ts);
+            ys = k < m ? y[k] : g;
         }
+        if (isfinite(t90))
+            drl_plot_mark_add(p, 0, t90, y90, i + 1, 0, "end of the rise (90 %)");
+        if (isfinite(ys))
+            drl_plot_mark_add(p, 0, si[i].settle, ys, i + 1, 1, "settled within 2 %");
     }
     snprintf(p->xlabel, sizeof p->xlabel, "time (s)");
 }
 
+/* magnitude and phase, each model's -3 dB point on its own curve and as
+ * a line in its colour through both panels */
 static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
 {
     tfitem t[8];
     int n = tfs_of(in, st, v, t, 8);
     drl_plot_panel_add(p, "magnitude (dB)");
+    drl_plot_panel_add(p, "phase (degrees)");
     p->logx = 1;
-    p->key = 2;
     const int m = 400;
     for (int i = 0; i < n; i++) {
         const drl_tf *tf = t[i].tf;
         double fmax = 0.5 / tf->ts, fmin = fmax * 1e-5;
-        double *x = fig_array(in, st, m), *y = fig_array(in, st, m);
+        double *x = fig_array(in, st, m), *y = fig_array(in, st, m),
+               *ph = fig_array(in, st, m);
+        double turn = 0;
         for (int k = 0; k < m; k++) {
             x[k] = fmin * pow(fmax / fmin, (double)k / (m - 1)) * 0.999;
             y[k] = 20 * log10(drl_tf_mag(tf, x[k]));
+            /* unwrapped: the grid is fine enough that a step past half a
+             * turn is the wrap, not the model */
+            double a = drl_tf_phase(tf, x[k]) * 180 / M_PI + turn;
+            if (k && a - ph[k - 1] > 180) turn -= 360, a -= 360;
+            if (k && a - ph[k - 1] < -180) turn += 360, a += 360;
+            ph[k] = a;
         }
-        drl_plot_series_add(p, 0, t[i].label, x, y, (size_t)m, 1);
         drl_stepinfo si;
         drl_err e;
-        if (!drl_tf_stepinfo(tf, &si, &e) && isfinite(si.bw3db) &&
-            p->nmark < DRL_PLOT_MAXMARK) {
-            p->mark[p->nmark].x = si.bw3db;
-            p->mark[p->nmark].panel = 0;
-            snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label,
-                     "%s: -3 dB at %.3g Hz", t[i].label, si.bw3db);
-            p->nmark++;
-        }
-        if (i == 0) {
-            p->panel[0].hline[0].y = 20 * log10(fabs(drl_tf_dcgain(tf))) - 3.0103;
-            snprintf(p->panel[0].hline[0].label, sizeof p->panel[0].hline[0].label,
-                     "-3 dB");
-            p->panel[0].nhline = 1;
+        int has3 = !drl_tf_stepinfo(tf, &si, &e) && isfinite(si.bw3db);
+        char lab[80];
+        if (has3)
+            snprintf(lab, sizeof lab, "%s (-3 dB at %.3g Hz)", t[i].label, si.bw3db);
+        else
+            snprintf(lab, sizeof lab, "%s", t[i].label);
+        int j = drl_plot_series_add(p, 0, lab, x, y, (size_t)m, 1);
+        p->panel[0].ser[j].colour = i + 1;
+        j = drl_plot_series_add(p, 1, "", x, ph, (size_t)m, 1);
+        p->panel[1].ser[j].colour = i + 1;
+        if (has3) {
+            drl_plot_mark_add(p, 0, si.bw3db, 20 * log10(drl_tf_mag(tf, si.bw3db)),
+                              i + 1, 0, "-3 dB point");
+            drl_plot_mark_add(p, -1, si.bw3db, NAN, i + 1, 0, "");
         }
     }
     snprintf(p->xlabel, sizeof p->xlabel, "frequency (Hz)");
@@ -497,12 +613,13 @@ static int channel_of(interp *in, const value *rec, const node *st, const char *
 }
 
 static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *p,
-                         int correlation)
+                         int correlation, const value *xv)
 {
     const char *what = correlation ? "correlation" : "compare";
     if (cv->k != V_REC)
         ev_error(in, ev_at(cv, st), "plot: '%s' is { model, data, channel }", what);
     int col = channel_of(in, cv, st, what);
+    int xc = xv ? col_of_x(in, xv) : -1;
     if (in->dry) return;
     const drl_meas *m;
     float *sim = ms_simulate(in, st, ev_field(cv, "model"), ev_field(cv, "data"),
@@ -522,16 +639,34 @@ static void compare_plot(interp *in, const node *st, const value *cv, drl_plot *
     }
     free(sim);
     const char *u = drl_col_units[col];
-    char yl[64];
-    snprintf(yl, sizeof yl, "%s (%s)", drl_col_names[col], u);
+    char yl[128];
+    snprintf(yl, sizeof yl, "%s (%s)", drl_col_words[col], u);
     if (!correlation) {
+        /* against the log's own index, or the other one when the log has
+         * it as a column (a time log's depth); never silently the wrong */
+        const double *xs = t;
+        if (xc >= 0 && xc != m->by_depth) {
+            const float *dcol = xc == 1 ? drl_meas_series(m, 1) : NULL;
+            if (!dcol)
+                ev_error(in, ev_at(xv, st), "plot: compare: the log %s; it cannot be "
+                         "drawn against %s", m->by_depth ? "is indexed by depth and "
+                         "has no time" : "is indexed by time and has no depth column",
+                         xc ? "depth" : "time");
+            double *d = fig_array(in, st, n);
+            for (size_t i = 0; i < n; i++) d[i] = dcol[i];
+            xs = d;
+        }
+        int xdepth = xc >= 0 ? xc == 1 : m->by_depth;
         drl_plot_panel_add(p, yl);
-        drl_plot_series_add(p, 0, "measured", t, y, n, 1);
-        drl_plot_series_add(p, 0, "simulated", t, ys, n, 1);
+        int j = drl_plot_series_add(p, 0, "measured", xs, y, n, 1);
+        p->panel[0].ser[j].colour = 1;
+        j = drl_plot_series_add(p, 0, "simulated", xs, ys, n, 1);
+        p->panel[0].ser[j].colour = 2;
         snprintf(yl, sizeof yl, "residual (%s)", u);
         drl_plot_panel_add(p, yl);
-        drl_plot_series_add(p, 1, "measured - simulated", t, res, n, 1);
-        snprintf(p->xlabel, sizeof p->xlabel, m->by_depth ? "depth (ft)" : "time (s)");
+        j = drl_plot_series_add(p, 1, "measured - simulated", xs, res, n, 1);
+        p->panel[1].ser[j].colour = 3;
+        snprintf(p->xlabel, sizeof p->xlabel, xdepth ? "depth (ft)" : "time (s)");
         return;
     }
     /* the residual's autocorrelation, and its cross-correlation with the
@@ -628,28 +763,34 @@ static void convergence_plot(interp *in, const node *st, const value *tv, drl_pl
     }
     drl_plot_panel_add(p, "best cost");
     p->panel[0].logy = 1;
-    drl_plot_series_add(p, 0, "tuned (best so far)", x, y, (size_t)n, 1);
+    int j = drl_plot_series_add(p, 0, "tuned (best so far)", x, y, (size_t)n, 1);
+    p->panel[0].ser[j].colour = 1;
     const value *rc = ev_field(tv, "reference_cost");
     if (rc && rc->k == V_NUM && rc->x > 0 && isfinite(rc->x)) {
-        p->panel[0].hline[0].y = rc->x;
-        snprintf(p->panel[0].hline[0].label, 48, "reference");
-        p->panel[0].nhline = 1;
+        drl_plot_hline_add(p, 0, rc->x, DRL_REF_GUIDE, "reference's cost");
     }
     snprintf(p->xlabel, sizeof p->xlabel, "evaluation");
 }
 
 /* ------------------------------------------------------- statements */
 
+/* the formats asked for, as a mask of 1 << drl_plot_format */
 static int formats_of(interp *in, const node *st, const value *v)
 {
-    if (!v) return 1;
+    if (!v) return 1 << DRL_PLOT_SVG;
     int n = v->k == V_LIST ? v->n : 1, mask = 0;
+    if (n < 1) ev_error(in, ev_at(v, st), "plot: 'format' is an empty list");
     for (int i = 0; i < n; i++) {
         const value *x = v->k == V_LIST ? &v->items[i] : v;
-        if (x->k == V_STR && x->slen == 3 && !memcmp(x->s, "svg", 3)) mask |= 1;
-        else if (x->k == V_STR && x->slen == 3 && !memcmp(x->s, "png", 3)) mask |= 2;
-        else ev_error(in, ev_at(x, st), "plot: 'format' is \"svg\", \"png\" or both "
-                      "in a list");
+        int f = -1;
+        for (int k = DRL_PLOT_SVG; x->k == V_STR && k <= DRL_PLOT_EPS; k++)
+            if ((size_t)x->slen == strlen(drl_plot_ext(k)) &&
+                !memcmp(x->s, drl_plot_ext(k), (size_t)x->slen))
+                f = k;
+        if (f < 0)
+            ev_error(in, ev_at(x, st), "plot: 'format' is \"svg\", \"png\", \"pdf\" "
+                     "or \"eps\", or a list of them");
+        mask |= 1 << f;
     }
     return mask;
 }
@@ -717,6 +858,47 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
         p->height = (int)sz->items[1].x;
     }
     int fm = formats_of(in, st, ev_field(rec, "format"));
+    const value *dv = ev_field(rec, "dpi");
+    if (dv) {
+        if (dv->k != V_NUM || !dim_eq(dv->d, DIM_NONE) || !(dv->x >= 30) ||
+            dv->x > 1200 || dv->x != floor(dv->x))
+            ev_error(in, ev_at(dv, st), "plot: 'dpi' is a whole number from 30 to 1200");
+        if (!(fm & (1 << DRL_PLOT_PNG)))
+            ev_error(in, ev_at(dv, st), "plot: 'dpi' sets a PNG's resolution, and "
+                     "no \"png\" is in 'format' (SVG, PDF and EPS are vector)");
+        p->dpi = (int)dv->x;
+    }
+    const value *kyv = ev_field(rec, "key");
+    if (kyv) {
+        static const char *const kn[4] = {"above", "right", "best", "none"};
+        int k = -1;
+        for (int i = 0; kyv->k == V_STR && i < 4; i++)
+            if ((size_t)kyv->slen == strlen(kn[i]) && !memcmp(kyv->s, kn[i], (size_t)kyv->slen))
+                k = i;
+        if (k < 0)
+            ev_error(in, ev_at(kyv, st), "plot: 'key' is \"above\" (the default), "
+                     "\"right\", \"best\" (an inside corner with no data) or \"none\"");
+        p->key = (drl_plot_key)k;
+    }
+    /* what only a plot of signals honours: asked of another, an error,
+     * never a figure that silently ignores it */
+    static const char *const sig_only[] = {"window", "layers", "strata", "labels",
+                                           "limits", "switches"};
+    for (int i = 0; kind != 0 && i < 6; i++) {
+        const value *o = ev_field(rec, sig_only[i]);
+        if (o)
+            ev_error(in, ev_at(o, st), "plot %s: '%s' applies to a plot of signals "
+                     "(y, or runs with signals), not to a %s plot", name, sig_only[i],
+                     kinds[kind]);
+    }
+    const value *xo = ev_field(rec, "x");
+    if (xo && kind != 0 && kind != 3) {
+        static const char *const fixed[] = {"", "time", "frequency", "", "lag",
+                                            "evaluation"};
+        ev_error(in, ev_at(xo, st), "plot %s: a %s plot is drawn against %s; 'x' "
+                 "(time or depth) applies to plots of signals and to compare", name,
+                 kinds[kind], fixed[kind]);
+    }
     const value *kv = ev_field(rec, kinds[kind]);
     switch (kind) {
     case 0:
@@ -724,17 +906,18 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
         break;
     case 1: step_plot(in, st, kv, p); break;
     case 2: bode_plot(in, st, kv, p); break;
-    case 3: compare_plot(in, st, kv, p, 0); break;
-    case 4: compare_plot(in, st, kv, p, 1); break;
+    case 3: compare_plot(in, st, kv, p, 0, ev_field(rec, "x")); break;
+    case 4: compare_plot(in, st, kv, p, 1, NULL); break;
     default: convergence_plot(in, st, kv, p); break;
     }
-    figure fg;
+    figure fg, more;
     memset(&fg, 0, sizeof fg);
-    if (!in->dry) {
-        if (fm & 1) render(in, st, name, p, DRL_PLOT_SVG, &fg, 0);
-        figure f2;
-        if (fm & 2) render(in, st, name, p, DRL_PLOT_PNG, fm & 1 ? &f2 : &fg, 0);
-    }
+    int first = 1;
+    for (int f = DRL_PLOT_SVG; !in->dry && f <= DRL_PLOT_EPS; f++)
+        if (fm & (1 << f)) {
+            render(in, st, name, p, (drl_plot_format)f, first ? &fg : &more, 0);
+            first = 0;
+        }
     return fig_value(in, st, &fg, p->title);
 }
 
@@ -1127,22 +1310,35 @@ static const builtin pl_builtins[] = {
     X("y", "a signal or a list", "signals (run.feed) against x; runs overlaid") \
     X("runs", "a list of runs", "with signals: every signal of every run") \
     X("signals", "a list of strings", "the signals named, as [\"feed\", \"prot\"]") \
-    X("step", "a tf or an actuator", "its unit step response, rise and "   \
-      "settling marked")                                                     \
-    X("bode", "a tf or an actuator", "its magnitude in dB, -3 dB marked")   \
+    X("step", "a tf or an actuator", "its unit step response with its gain; "  \
+      "rise and settling marked")                                            \
+    X("bode", "a tf or an actuator", "its magnitude (dB) and phase, each "    \
+      "model's -3 dB point marked")                                          \
     X("compare", "a record", "{ model, data, channel }: measured against "  \
       "simulated, the residual below")                                       \
     X("correlation", "a record", "{ model, data, channel }: the residual's " \
       "correlations, 99 % band")                                             \
     X("convergence", "a tune", "its best cost against the evaluation")     \
-    X("x", "time or depth", "the x axis; default time")                    \
+    X("x", "time or depth", "the x axis of signals or compare; default time " \
+      "(compare: the log's index)")                                          \
     X("window", "a window", "depth a .. b or time a .. b: the rows drawn")  \
     X("layers", "true or false", "against depth, the rock layers shaded; "  \
       "default true")                                                        \
     X("strata", "a strata", "the layers to shade when the run has none (a log)") \
+    X("labels", "a list of strings", "the key's name for each series of y, " \
+      "in order; default the run or signal names")                           \
+    X("limits", "true or false", "the runs' presets as reference lines "    \
+      "(RNset, RNmax, PRset, PRmax); default true")                          \
+    X("switches", "true or false", "each run's mode switches as dotted lines; " \
+      "default true")                                                        \
+    X("key", "a string", "\"above\" the panels (default), \"right\", \"best\" " \
+      "(an inside corner with no data) or \"none\"")                          \
     X("title", "a string", "the figure's title; default its name")          \
-    X("format", "a string or a list", "\"svg\" (default), \"png\", or both") \
-    X("size", "a list", "[width, height] in pixels")
+    X("format", "a string or a list", "\"svg\" (default), \"png\", \"pdf\", " \
+      "\"eps\", or a list of them")                                           \
+    X("size", "a list", "[width, height] at 100 per inch: SVG pixels, PDF "  \
+      "and EPS inches/100")                                                  \
+    X("dpi", "a number", "a PNG's resolution; default 100 (size in pixels)")
 #define REPORT_FIELDS(X)                                                     \
     X("runs", "a list of runs", "the runs reported (runs(): all so far)")   \
     X("title", "a string", "the report's title")                           \
@@ -1155,7 +1351,8 @@ static const stmt_def pl_stmts[] = {
     {"plot", NULL, 0, s_plot,
      "plot NAME { y or runs and signals or step, bode, compare, correlation, "
      "convergence; x, window, ... }",
-     "draws a figure through gnuplot into --out DIR as NAME.svg or NAME.png"
+     "draws a figure through gnuplot into --out DIR as NAME.svg, .png, .pdf "
+     "or .eps"
      PLOT_FIELDS(EV_FTEXT), plot_fd, EV_COUNT(plot_fd)},
     {"report", NULL, 0, s_report, "report NAME { runs, title, plots, signals }",
      "writes an HTML report of runs and figures into --out DIR"

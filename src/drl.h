@@ -78,6 +78,8 @@ drl_status drl_tf_parallel(drl_tf *out, const drl_tf *f, const drl_tf *g,
                            drl_err *err);
 double drl_tf_dcgain(const drl_tf *tf);
 double drl_tf_mag(const drl_tf *tf, double hz); /* |H(e^{j 2 pi f ts})| */
+/* arg H(e^{j 2 pi f ts}) in radians, its delay included, in (-pi, pi] */
+double drl_tf_phase(const drl_tf *tf, double hz);
 int drl_tf_stable(const drl_tf *tf);            /* all poles inside |z|<1 */
 
 /* Direct-form-I history with its own input ring: exact delay, and the
@@ -416,6 +418,7 @@ typedef struct {
 #define DRL_NCOLS 11
 extern const char *const drl_col_names[DRL_NCOLS];
 extern const char *const drl_col_units[DRL_NCOLS];
+extern const char *const drl_col_words[DRL_NCOLS]; /* "rotation pressure Prot" */
 double drl_row_get(const drl_row *r, int col);
 /* byte offset of each column in drl_row, for loops over many rows */
 extern const size_t drl_col_offset[DRL_NCOLS];

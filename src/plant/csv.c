@@ -11,6 +11,12 @@ const char *const drl_col_names[DRL_NCOLS] = {
     "rop", "prot", "rn", "mode", "mse"};
 const char *const drl_col_units[DRL_NCOLS] = {
     "s", "ft", "psi", "psi", "rpm", "rpm", "ft/hr", "psi", "in/rev", "", "psi"};
+/* as a figure's axis names them: in words, with the thesis' symbol */
+const char *const drl_col_words[DRL_NCOLS] = {
+    "time", "depth", "feed pressure command", "feed pressure",
+    "rotary speed command", "rotary speed", "penetration rate ROP",
+    "rotation pressure Prot", "penetration per revolution R/N",
+    "mode (0 R/N, 1 Prot control)", "mechanical specific energy MSE"};
 
 const size_t drl_col_offset[DRL_NCOLS] = {
     offsetof(drl_row, t), offsetof(drl_row, depth), offsetof(drl_row, feed_cmd),

@@ -208,6 +208,22 @@ double drl_tf_mag(const drl_tf *tf, double hz)
     return cabs(nb / na); /* the delay has unit magnitude */
 }
 
+double drl_tf_phase(const drl_tf *tf, double hz)
+{
+    double complex zi = cexp(-I * 2.0 * M_PI * hz * tf->ts);
+    double complex nb = 0, na = 0, p = 1;
+    for (int i = 0; i < tf->nb; i++, p *= zi) nb += tf->b[i] * p;
+    p = 1;
+    for (int i = 0; i < tf->na; i++, p *= zi) na += tf->a[i] * p;
+    /* the delay's own turn, reduced first so a long delay keeps its
+     * precision */
+    double d = fmod(2.0 * M_PI * hz * tf->ts * tf->delay, 2.0 * M_PI);
+    double ph = carg(nb / na) - d;
+    while (ph <= -M_PI) ph += 2.0 * M_PI;
+    while (ph > M_PI) ph -= 2.0 * M_PI;
+    return ph;
+}
+
 /* Schur-Cohn step-down: every reflection coefficient inside (-1, 1) */
 int drl_tf_stable(const drl_tf *tf)
 {

@@ -1,9 +1,10 @@
 /*
  * drl_plot.h - figures as gnuplot scripts: stacked panels sharing an x
  * axis, series (lines or impulses), shaded and labelled x bands (the rock
- * layers), marks (rise and settling times, the -3 dB point) and
- * horizontal lines (the 99 % bands), written with the data inline so one
- * script is the whole figure.
+ * layers), marks (mode switches, rise and settling times, the -3 dB
+ * point) and reference lines (set-points and limits), written with the
+ * data inline so one script is the whole figure, in SVG, PNG, PDF or
+ * EPS.
  *
  * Rules, as in drl.h: no globals, no printing; the script goes to the
  * caller's FILE, and running gnuplot is the caller's business.
@@ -19,39 +20,67 @@
  * 1 for plain arrays, DRL_ROW_STRIDE for a log's rows). */
 #define DRL_ROW_STRIDE (sizeof(drl_row) / sizeof(double))
 typedef struct {
-    char label[80];
+    char label[80];    /* its key entry ("": none) */
     const double *x, *y;
     size_t n, stride;
     int impulses;      /* bars from zero (correlations), not lines */
-    int dashed;
+    int dashed;        /* a guide (a band, a limit): grey and dashed */
+    int colour;        /* 1 + its palette index, so that one run keeps one
+                          colour on every panel; 0: by its place */
 } drl_plot_series;
 
+/* a horizontal reference line: a set-point, a limit, a reference cost;
+ * drawn as a series, so the y range takes it in and the key names it */
+typedef enum { DRL_REF_SET, DRL_REF_LIMIT, DRL_REF_GUIDE } drl_plot_ref;
+
 #define DRL_PLOT_MAXSER 12
+#define DRL_PLOT_MAXHLINE 8
 typedef struct {
-    char ylabel[64];
+    char ylabel[128];
     int nser;
     drl_plot_series ser[DRL_PLOT_MAXSER];
     int logy;
     int nhline;
-    struct { double y; char label[48]; } hline[4];
+    struct { double y; char label[48]; drl_plot_ref kind; } hline[DRL_PLOT_MAXHLINE];
 } drl_plot_panel;
+
+/* where the key goes: above each panel (the default: never on the
+ * data), in the right margin, in whichever inside corner holds no data
+ * (above when none is empty), or nowhere */
+typedef enum {
+    DRL_KEY_ABOVE, DRL_KEY_RIGHT, DRL_KEY_BEST, DRL_KEY_NONE
+} drl_plot_key;
 
 #define DRL_PLOT_MAXPANEL 6
 #define DRL_PLOT_MAXBAND 64
-#define DRL_PLOT_MAXMARK 8
+#define DRL_PLOT_MAXMARK 96
 typedef struct {
     char title[160], xlabel[64];
     int logx;
     double xlo, xhi;   /* the x range; NaN: the data's */
     int npanel;
     drl_plot_panel panel[DRL_PLOT_MAXPANEL];
-    int nband;         /* x bands on every panel, shaded in turn */
+    /* x bands on every panel (the rock layers, in depth order): each rock
+     * one pale fill within the figure, neighbours never the same, a thin
+     * line at each boundary, the names in a strip above the first panel */
+    int nband;
     struct { double lo, hi; char label[48]; } band[DRL_PLOT_MAXBAND];
-    int nmark;         /* vertical marks: a line and a label */
-    struct { double x; int panel; char label[64]; } mark[DRL_PLOT_MAXMARK];
-    int width, height; /* pixels (0: 900 by 300 a panel) */
-    int key;           /* the legend: 0 top right, 1 bottom right, 2 bottom
-                          left */
+    /* marks: at x on one panel (or -1: every panel); y NaN draws a
+     * vertical dotted line across it, a finite y a point there.  The
+     * label is the mark's key entry, one for all marks sharing it. */
+    int nmark;
+    struct {
+        double x, y;
+        int panel;
+        int colour;    /* as a series' (0: dark grey) */
+        int shape;     /* a point's: 0 circle, 1 square, 2 triangle */
+        char label[64];
+    } mark[DRL_PLOT_MAXMARK];
+    int width, height; /* at 100 per inch: SVG pixels, PDF and EPS a
+                          hundredth of an inch, PNG pixels times dpi/100
+                          (0: 900 wide, a panel 250 high) */
+    int dpi;           /* PNG only; 0: 100 */
+    drl_plot_key key;
     size_t max_points; /* longer series are thinned to this by min/max
                           buckets, keeping the peaks (0: 4000) */
 } drl_plot;
@@ -63,8 +92,16 @@ int drl_plot_panel_add(drl_plot *p, const char *ylabel);
 int drl_plot_series_add(drl_plot *p, int panel, const char *label,
                         const double *x, const double *y, size_t n,
                         size_t stride);
+/* a reference line on a panel (-1 when full or the panel is not there) */
+int drl_plot_hline_add(drl_plot *p, int panel, double y, drl_plot_ref kind,
+                       const char *label);
+/* a mark (-1 when full) */
+int drl_plot_mark_add(drl_plot *p, int panel, double x, double y, int colour,
+                      int shape, const char *label);
 
-typedef enum { DRL_PLOT_SVG, DRL_PLOT_PNG } drl_plot_format;
+typedef enum { DRL_PLOT_SVG, DRL_PLOT_PNG, DRL_PLOT_PDF, DRL_PLOT_EPS } drl_plot_format;
+/* the file name extension of a format ("svg", ...) */
+const char *drl_plot_ext(drl_plot_format fmt);
 /* the gnuplot script of the figure, writing the image to out (a path,
  * quoted for gnuplot here), or to gnuplot's standard output when out is
  * NULL; errors: an empty figure, a series with no finite point, a log

@@ -36,6 +36,39 @@ int drl_plot_series_add(drl_plot *p, int panel, const char *label,
     return q->nser++;
 }
 
+int drl_plot_hline_add(drl_plot *p, int panel, double y, drl_plot_ref kind,
+                       const char *label)
+{
+    if (panel < 0 || panel >= p->npanel) return -1;
+    drl_plot_panel *q = &p->panel[panel];
+    if (q->nhline >= DRL_PLOT_MAXHLINE) return -1;
+    q->hline[q->nhline].y = y;
+    q->hline[q->nhline].kind = kind;
+    snprintf(q->hline[q->nhline].label, sizeof q->hline[0].label, "%s",
+             label ? label : "");
+    return q->nhline++;
+}
+
+int drl_plot_mark_add(drl_plot *p, int panel, double x, double y, int colour,
+                      int shape, const char *label)
+{
+    if (p->nmark >= DRL_PLOT_MAXMARK) return -1;
+    p->mark[p->nmark].x = x;
+    p->mark[p->nmark].y = y;
+    p->mark[p->nmark].panel = panel;
+    p->mark[p->nmark].colour = colour;
+    p->mark[p->nmark].shape = shape;
+    snprintf(p->mark[p->nmark].label, sizeof p->mark[0].label, "%s",
+             label ? label : "");
+    return p->nmark++;
+}
+
+const char *drl_plot_ext(drl_plot_format fmt)
+{
+    static const char *const ext[] = {"svg", "png", "pdf", "eps"};
+    return fmt >= DRL_PLOT_SVG && fmt <= DRL_PLOT_EPS ? ext[fmt] : "svg";
+}
+
 /* the length of the UTF-8 character at s that XML takes (0: none) */
 static int utf8_len(const unsigned char *s)
 {
@@ -119,15 +152,252 @@ static void datablock(FILE *f, const drl_plot_series *s, int id, size_t max)
     fputs("EOD\n", f);
 }
 
-/* pale fills for the bands, the same one for the same label */
-static const char *band_fill(const char *label)
+
+/* the series' colours, and the rock layers' pale fills */
+static const char *const colour[8] = {"#1f5fa8", "#c0392b", "#2e8b3a", "#8e44ad",
+                                      "#d07a00", "#17808a", "#555555", "#b8860b"};
+#define NFILL 8
+static const char *const fill[NFILL] = {"#dbe9f6", "#f6e2c8", "#d6ecd2", "#eadcf0",
+                                        "#f2efc4", "#e0e0e0", "#cfeceb", "#f4d6d6"};
+
+static const char *series_colour(const drl_plot_series *s, int j)
 {
-    static const char *const fill[] = {"#dbe9f6", "#f6e6d0", "#dcefdc",
-                                       "#efdcef", "#f3f1cf", "#e2e2e2"};
-    unsigned h = 5381;
-    for (const char *c = label; *c; c++) h = h * 33u + (unsigned char)*c;
-    return fill[h % 6];
+    if (s->dashed) return "#7f7f7f";
+    return colour[(s->colour > 0 ? s->colour - 1 : j) % 8];
 }
+
+static const char *mark_colour(int c) { return c > 0 ? colour[(c - 1) % 8] : "#303030"; }
+
+/* Each rock one fill within the figure, and no two neighbours alike: the
+ * rocks coloured in the order they first appear, each avoiding the fills
+ * of every rock it touches anywhere in the column (the least used of the
+ * rest, so the palette spreads).  Only a rock with eight or more distinct
+ * neighbours can meet its like; the boundary lines still part them. */
+static void band_fills(const drl_plot *p, int *fi)
+{
+    int rock[DRL_PLOT_MAXBAND], nrock = 0, cof[DRL_PLOT_MAXBAND];
+    for (int b = 0; b < p->nband; b++) {
+        int r = 0;
+        while (r < nrock && strcmp(p->band[rock[r]].label, p->band[b].label)) r++;
+        if (r == nrock) rock[nrock++] = b;
+        cof[b] = r;
+    }
+    int rf[DRL_PLOT_MAXBAND], used[NFILL] = {0};
+    for (int r = 0; r < nrock; r++) {
+        int bad[NFILL] = {0};
+        for (int b = 0; b < p->nband; b++) {
+            if (cof[b] != r) continue;
+            if (b > 0 && cof[b - 1] < r) bad[rf[cof[b - 1]]]++;
+            if (b + 1 < p->nband && cof[b + 1] < r) bad[rf[cof[b + 1]]]++;
+        }
+        int best = 0;
+        for (int c = 1; c < NFILL; c++)
+            if (bad[c] < bad[best] || (bad[c] == bad[best] && used[c] < used[best]))
+                best = c;
+        rf[r] = best;
+        used[best]++;
+    }
+    for (int b = 0; b < p->nband; b++) fi[b] = rf[cof[b]];
+}
+
+/* text widths, estimated (Sans at the figure's sizes, about 7 units a
+ * character on the 100-per-inch grid), for the key's columns and the
+ * layer names' room */
+#define CHAR_W 7.0
+static double text_w(const char *s)
+{
+    double n = 0;
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++)
+        n += (*c & 0xc0) != 0x80; /* a character, not a byte */
+    return n * CHAR_W;
+}
+
+/* a panel's key entries: its titled series, its reference lines, and the
+ * marks' labels, each label once */
+typedef struct {
+    int n;
+    double wmax;
+} keysize;
+
+static int mark_on(const drl_plot *p, int m, int k)
+{
+    return p->mark[m].panel == k || p->mark[m].panel == -1;
+}
+
+/* the first mark on panel k with mark m's label (its one key entry) */
+static int mark_first(const drl_plot *p, int m, int k)
+{
+    for (int i = 0; i < m; i++)
+        if (mark_on(p, i, k) && !strcmp(p->mark[i].label, p->mark[m].label) &&
+            isnan(p->mark[i].y) == isnan(p->mark[m].y) &&
+            (isnan(p->mark[m].y) ? p->mark[i].colour == p->mark[m].colour
+                                 : p->mark[i].shape == p->mark[m].shape))
+            return 0;
+    return 1;
+}
+
+static keysize key_size(const drl_plot *p, int k)
+{
+    keysize z = {0, 0};
+    const drl_plot_panel *q = &p->panel[k];
+    for (int j = 0; j < q->nser; j++)
+        if (q->ser[j].label[0]) {
+            z.n++;
+            if (text_w(q->ser[j].label) > z.wmax) z.wmax = text_w(q->ser[j].label);
+        }
+    for (int l = 0; l < q->nhline; l++)
+        if (q->hline[l].label[0]) {
+            z.n++;
+            if (text_w(q->hline[l].label) > z.wmax) z.wmax = text_w(q->hline[l].label);
+        }
+    for (int m = 0; m < p->nmark; m++)
+        if (mark_on(p, m, k) && p->mark[m].label[0] && mark_first(p, m, k)) {
+            z.n++;
+            if (text_w(p->mark[m].label) > z.wmax) z.wmax = text_w(p->mark[m].label);
+        }
+    /* gnuplot sizes the key's columns more generously than the text
+     * itself: a character and a bit, the sample line and the gaps (found
+     * by drawing keys of 1 to 6 entries at 60 to 300 dpi) */
+    z.wmax = z.wmax * 8 / CHAR_W + 6 * 8;
+    return z;
+}
+
+/* the y extent of a panel's data and reference lines */
+static void y_extent(const drl_plot_panel *q, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (int j = 0; j < q->nser; j++)
+        for (size_t i = 0; i < q->ser[j].n; i++) {
+            double y = q->ser[j].y[i * q->ser[j].stride];
+            if (isfinite(y) && y < *lo) *lo = y;
+            if (isfinite(y) && y > *hi) *hi = y;
+        }
+    for (int l = 0; l < q->nhline; l++) {
+        double y = q->hline[l].y;
+        if (!isfinite(y) || (q->logy && y <= 0)) continue;
+        if (y < *lo) *lo = y;
+        if (y > *hi) *hi = y;
+    }
+}
+
+/* DRL_KEY_BEST: the inside corner (0 top right, 1 top left, 2 bottom
+ * right, 3 bottom left) whose key box, a fifth larger than estimated,
+ * holds no point of the panel; -1 when each holds one */
+static int empty_corner(const drl_plot *p, int k, double xmin, double xmax,
+                        double fw, double fh)
+{
+    const drl_plot_panel *q = &p->panel[k];
+    double ylo, yhi;
+    y_extent(q, &ylo, &yhi);
+    if (q->logy) {
+        ylo = log(ylo);
+        yhi = log(yhi);
+    }
+    double x0 = p->logx ? log(xmin) : xmin, x1 = p->logx ? log(xmax) : xmax;
+    if (!(yhi > ylo) || !(x1 > x0)) return -1;
+    fw *= 1.2;
+    fh *= 1.2;
+    int hit[4] = {0, 0, 0, 0};
+    for (int j = 0; j < q->nser; j++) {
+        const drl_plot_series *s = &q->ser[j];
+        for (size_t i = 0; i < s->n; i++) {
+            double x = s->x[i * s->stride], y = s->y[i * s->stride];
+            if (!isfinite(x) || !isfinite(y)) continue;
+            if (p->logx) x = log(x);
+            if (q->logy) y = log(y);
+            double u = (x - x0) / (x1 - x0), v = (y - ylo) / (yhi - ylo);
+            if (u < 0 || u > 1) continue;
+            int right = u >= 1 - fw, left = u <= fw, top = v >= 1 - fh, bot = v <= fh;
+            /* impulses fill down to zero: a bar covers the bottom too */
+            if (s->impulses) bot = 1;
+            hit[0] |= right && top;
+            hit[1] |= left && top;
+            hit[2] |= right && bot;
+            hit[3] |= left && bot;
+        }
+    }
+    for (int c = 0; c < 4; c++)
+        if (!hit[c]) return c;
+    return -1;
+}
+
+/* where each layer's name goes in the strip above the first panel: row
+ * 0 or 1 (staggered when neighbours would touch), the text cut to fit
+ * with an ellipsis, or -1 (no room even for three characters) */
+typedef struct {
+    int row;
+    double x;          /* data x of its centre */
+    char text[48];
+} bandname;
+
+static double to_px(const drl_plot *p, double x, double xmin, double xmax, double l,
+                    double pw)
+{
+    if (p->logx) return l + (log(x) - log(xmin)) / (log(xmax) - log(xmin)) * pw;
+    return l + (x - xmin) / (xmax - xmin) * pw;
+}
+
+static int band_names(const drl_plot *p, const double *lo, const double *hi, double xmin,
+                      double xmax, double l, double pw, bandname *bn)
+{
+    double end[2] = {-INFINITY, -INFINITY};
+    int rows = 0;
+    for (int b = 0; b < p->nband; b++) {
+        bn[b].row = -1;
+        if (!(hi[b] > lo[b])) continue;
+        double a = to_px(p, lo[b], xmin, xmax, l, pw), z = to_px(p, hi[b], xmin, xmax, l, pw);
+        double c = 0.5 * (a + z);
+        snprintf(bn[b].text, sizeof bn[b].text, "%s", p->band[b].label);
+        bn[b].x = 0.5 * (lo[b] + hi[b]);
+        double w = text_w(bn[b].text);
+        for (int r = 0; r < 2 && bn[b].row < 0; r++)
+            if (c - w / 2 >= end[r] + CHAR_W && c - w / 2 >= l - 2 * CHAR_W &&
+                c + w / 2 <= l + pw + 2 * CHAR_W)
+                bn[b].row = r;
+        if (bn[b].row < 0) {
+            /* cut to the band's own width on row 0 */
+            int fit = (int)((z - a) / CHAR_W) - 1;
+            if (fit < 3 || c - fit * CHAR_W / 2 < end[0] + CHAR_W) continue;
+            int bytes = 0, chars = 0;
+            const char *t = p->band[b].label;
+            while (t[bytes] && chars < fit - 1) {
+                bytes++;
+                while ((t[bytes] & 0xc0) == 0x80) bytes++;
+                chars++;
+            }
+            snprintf(bn[b].text, sizeof bn[b].text, "%.*s\xe2\x80\xa6", bytes, t);
+            w = text_w(bn[b].text);
+            bn[b].row = 0;
+        }
+        end[bn[b].row] = c + w / 2;
+        if (bn[b].row + 1 > rows) rows = bn[b].row + 1;
+    }
+    return rows;
+}
+
+static double key_layout(const drl_plot *p, const keysize *ks, double PH, double PW,
+                         double xmin, double xmax, int *kpos, int *krows, int *kcols)
+{
+    double keys = 0;
+    for (int k = 0; k < p->npanel; k++) {
+        kpos[k] = -1;
+        krows[k] = kcols[k] = 0;
+        if (ks[k].n == 0 || p->key == DRL_KEY_NONE || p->key == DRL_KEY_RIGHT) continue;
+        if (p->key == DRL_KEY_BEST)
+            kpos[k] = empty_corner(p, k, xmin, xmax, ks[k].wmax / PW,
+                                   (ks[k].n * 19 + 10) / PH);
+        if (kpos[k] >= 0) continue;
+        kcols[k] = (int)(PW / ks[k].wmax);
+        if (kcols[k] < 1) kcols[k] = 1;
+        if (kcols[k] > ks[k].n) kcols[k] = ks[k].n;
+        krows[k] = (ks[k].n + kcols[k] - 1) / kcols[k];
+        keys += krows[k] * 19 + 6;
+    }
+    return keys;
+}
+
+static const int pt_of[3] = {7, 5, 9}; /* circle, square, triangle */
 
 drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                            const char *out, FILE *f, drl_err *err)
@@ -164,18 +434,67 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     }
     if (isfinite(p->xlo)) xmin = p->xlo;
     if (isfinite(p->xhi)) xmax = p->xhi;
-    if (!(xmax > xmin)) xmax = xmin + 1;
-    int w = p->width > 0 ? p->width : 900;
-    int h = p->height > 0 ? p->height : 120 + 260 * p->npanel;
+    if (!(xmax > xmin)) xmax = xmin + (p->logx ? xmin : 1);
+
+    /* the layout on a 100-per-inch grid, top down: the title, then per
+     * panel its key (when above), the layer names (first panel), the
+     * plot and its x tics; the bottom panel's tics carry the x label */
+    double W = p->width > 0 ? p->width : 900, L = 88, R = 24;
+    const double TITLE = p->title[0] ? 44 : 14, ROW = 19, XT = 14, XLAST = 58;
+    keysize ks[DRL_PLOT_MAXPANEL];
+    int kpos[DRL_PLOT_MAXPANEL], krows[DRL_PLOT_MAXPANEL], kcols[DRL_PLOT_MAXPANEL];
+    double kright = 0;
+    for (int k = 0; k < p->npanel; k++) {
+        ks[k] = key_size(p, k);
+        if (ks[k].wmax > kright) kright = ks[k].wmax;
+    }
+    if (p->key == DRL_KEY_RIGHT) R = 24 + kright;
+    double PW = W - L - R;
+    double fixed = TITLE + XLAST + (p->npanel - 1) * XT;
+    /* the layer names' strip */
+    double blo[DRL_PLOT_MAXBAND], bhi[DRL_PLOT_MAXBAND];
+    for (int b = 0; b < p->nband; b++) {
+        blo[b] = p->band[b].lo > xmin ? p->band[b].lo : xmin;
+        bhi[b] = p->band[b].hi < xmax ? p->band[b].hi : xmax;
+    }
+    bandname bn[DRL_PLOT_MAXBAND];
+    int srows = band_names(p, blo, bhi, xmin, xmax, L, PW, bn);
+    double STRIP = srows ? 6 + 16 * srows : 0;
+    fixed += STRIP;
+    /* each panel's key: rows above it, or a corner inside it; with a
+     * height given, the plots take what the rest leaves */
+    double PH = 210;
+    double keys = key_layout(p, ks, PH, PW, xmin, xmax, kpos, krows, kcols);
+    if (p->height > 0) {
+        for (int pass = 0; pass < 2; pass++) {
+            PH = (p->height - fixed - keys) / p->npanel;
+            if (PH < 60) PH = 60;
+            keys = key_layout(p, ks, PH, PW, xmin, xmax, kpos, krows, kcols);
+        }
+    }
+    double H = p->height > 0 ? p->height : fixed + keys + PH * p->npanel;
+
     fprintf(f, "# drl figure: ");
     drl_plot_quote(f, p->title);
     fputs("\n# render: gnuplot THIS_FILE (the data is inline)\n", f);
-    if (fmt == DRL_PLOT_SVG)
-        fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font "
-                "\"Sans,12\" background rgb \"white\"\n", w, h);
-    else
-        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font "
-                "\"Sans,10\" background rgb \"white\"\n", w, h);
+    int dpi = p->dpi > 0 ? p->dpi : 100;
+    switch (fmt) {
+    case DRL_PLOT_PNG:
+        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font \"Sans,10\" "
+                "fontscale %.3g linewidth %.3g background rgb \"white\"\n",
+                (int)lround(W * dpi / 100), (int)lround(H * dpi / 100), dpi / 100.0,
+                dpi / 100.0);
+        break;
+    case DRL_PLOT_PDF:
+    case DRL_PLOT_EPS:
+        fprintf(f, "set terminal %s size %.2fin,%.2fin noenhanced font \"Sans,9\" "
+                "background rgb \"white\"\n", fmt == DRL_PLOT_PDF ? "pdfcairo"
+                : "epscairo", W / 100, H / 100);
+        break;
+    default:
+        fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font \"Sans,12\" "
+                "background rgb \"white\"\n", (int)lround(W), (int)lround(H));
+    }
     fputs("set encoding utf8\n", f);
     if (out) {
         fputs("set output ", f);
@@ -188,40 +507,53 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     for (int k = 0; k < p->npanel; k++)
         for (int j = 0; j < p->panel[k].nser; j++)
             datablock(f, &p->panel[k].ser[j], ++id, max);
+    for (int m = 0; m < p->nmark; m++)
+        if (!isnan(p->mark[m].y)) {
+            fprintf(f, "$m%d << EOD\n", m + 1);
+            point(f, p->mark[m].x, p->mark[m].y);
+            fputs("EOD\n", f);
+        }
     fprintf(f, "set xrange [%.9g:%.9g]\n", xmin, xmax);
     if (p->logx) fputs("set logscale x\n", f);
-    static const char *const key[3] = {"top right", "bottom right", "bottom left"};
-    fprintf(f, "set grid xtics ytics mxtics lc rgb \"#c8c8c8\"\n"
-            "set key %s opaque box lc rgb \"#a0a0a0\"\n"
-            "set lmargin 12\nset rmargin 4\n", key[p->key >= 0 && p->key < 3 ? p->key : 0]);
-    if (p->npanel > 1) {
-        fprintf(f, "set multiplot layout %d,1 title ", p->npanel);
-        drl_plot_quote(f, p->title);
-        fputs(" font \",14\"\n", f);
-    } else {
-        fputs("set title ", f);
-        drl_plot_quote(f, p->title);
-        fputs(" font \",14\"\n", f);
-    }
-    static const char *const colour[] = {"#1f5fa8", "#c0392b", "#2e8b3a",
-                                         "#8e44ad", "#d07a00", "#17808a",
-                                         "#555555", "#b8860b"};
+    fputs("set grid xtics ytics mxtics lc rgb \"#c8c8c8\"\n", f);
+    if (p->npanel > 1) fputs("set multiplot\n", f);
+    /* the title over every panel, placed on the page as the margins are */
+    fputs("unset title\nset label 999 ", f);
+    drl_plot_quote(f, p->title);
+    fprintf(f, " at screen 0.5, screen %.5f center font \",14\" front\n", 1 - 26 / H);
+    int fi[DRL_PLOT_MAXBAND];
+    band_fills(p, fi);
+    double y = TITLE; /* from the top */
     id = 0;
     for (int k = 0; k < p->npanel; k++) {
         const drl_plot_panel *q = &p->panel[k];
-        fputs("unset object\nunset label\nunset arrow\n", f);
+        fputs("unset object\nunset arrow\n", f);
+        if (k > 0) fputs("unset label\n", f);
         fputs(q->logy ? "set logscale y\n" : "unset logscale y\n", f);
-        /* a flat signal gets a range around it, not gnuplot's guess */
-        double ylo = INFINITY, yhi = -INFINITY;
-        for (int j = 0; j < q->nser; j++)
-            for (size_t i = 0; i < q->ser[j].n; i++) {
-                double y = q->ser[j].y[i * q->ser[j].stride];
-                if (isfinite(y) && y < ylo) ylo = y;
-                if (isfinite(y) && y > yhi) yhi = y;
+        double keytop = y;
+        if (krows[k]) y += krows[k] * ROW + 6;
+        if (k == 0 && srows) {
+            for (int b = 0; b < p->nband; b++) {
+                if (bn[b].row < 0) continue;
+                fprintf(f, "set label %d ", 100 + b);
+                drl_plot_quote(f, bn[b].text);
+                fprintf(f, " at first %.9g, screen %.5f center font \",10\" tc rgb "
+                        "\"#1a1a1a\" front\n", bn[b].x,
+                        1 - (y + 14 + 16 * (srows - 1 - bn[b].row)) / H);
             }
+            y += STRIP;
+        }
+        double top = y, bot = y + PH;
+        y = bot + (k == p->npanel - 1 ? XLAST : XT);
+        fprintf(f, "set lmargin at screen %.5f\nset rmargin at screen %.5f\n"
+                "set tmargin at screen %.5f\nset bmargin at screen %.5f\n",
+                L / W, 1 - R / W, 1 - top / H, 1 - bot / H);
+        /* a flat signal gets a range around it, not gnuplot's guess */
+        double ylo, yhi;
+        y_extent(q, &ylo, &yhi);
         if (yhi - ylo <= 1e-6 * (fabs(yhi) + 1) && !q->logy) {
-            double m = fabs(yhi) > 1 ? 0.05 * fabs(yhi) : 1;
-            fprintf(f, "set yrange [%.9g:%.9g]\n", ylo - m, yhi + m);
+            double mg = fabs(yhi) > 1 ? 0.05 * fabs(yhi) : 1;
+            fprintf(f, "set yrange [%.9g:%.9g]\n", ylo - mg, yhi + mg);
         } else {
             fputs("set autoscale y\n", f);
         }
@@ -229,57 +561,95 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         drl_plot_quote(f, q->ylabel);
         fputc('\n', f);
         if (k == p->npanel - 1) {
-            fputs("set xlabel ", f);
+            fputs("set format x\nset xlabel ", f);
             drl_plot_quote(f, p->xlabel);
             fputc('\n', f);
         } else {
-            fputs("unset xlabel\n", f);
+            fputs("set format x ''\nunset xlabel\n", f);
         }
+        /* the key */
+        if (ks[k].n == 0 || p->key == DRL_KEY_NONE) {
+            fputs("unset key\n", f);
+        } else if (p->key == DRL_KEY_RIGHT) {
+            fprintf(f, "set key at screen %.5f, screen %.5f left top vertical Left "
+                    "reverse samplen 2.5 nobox noopaque\n", 1 - (R - 12) / W, 1 - top / H);
+        } else if (kpos[k] >= 0) {
+            static const char *const cn[4] = {"top right", "top left", "bottom right",
+                                              "bottom left"};
+            fprintf(f, "set key inside %s vertical Left reverse samplen 2.5 opaque "
+                    "box lc rgb \"#a0a0a0\"\n", cn[kpos[k]]);
+        } else {
+            fprintf(f, "set key at screen %.5f, screen %.5f left top horizontal Left "
+                    "reverse samplen 2.5 maxcols %d maxrows %d width -1 nobox noopaque\n",
+                    L / W, 1 - (keytop + 2) / H, kcols[k], krows[k]);
+        }
+        /* the layers: fills behind, a boundary line at each change */
+        int no = 0, na = 0;
         for (int b = 0; b < p->nband; b++) {
-            double lo = p->band[b].lo > xmin ? p->band[b].lo : xmin;
-            double hi = p->band[b].hi < xmax ? p->band[b].hi : xmax;
-            if (!(hi > lo)) continue;
+            if (!(bhi[b] > blo[b])) continue;
             fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 "
-                    "behind fc rgb \"%s\" fs solid 1.0 noborder\n", b + 1, lo, hi,
-                    band_fill(p->band[b].label));
-            if (k == 0) {
-                fprintf(f, "set label %d ", b + 1);
-                drl_plot_quote(f, p->band[b].label);
-                fprintf(f, " at %.9g, graph 0.04 center font \",9\" tc rgb "
-                        "\"#404040\" front\n", 0.5 * (lo + hi));
-            }
+                    "behind fc rgb \"%s\" fs solid 1.0 noborder\n", ++no, blo[b], bhi[b],
+                    fill[fi[b]]);
+            if (blo[b] > xmin)
+                fprintf(f, "set arrow %d from %.9g, graph 0 to %.9g, graph 1 nohead "
+                        "lw 0.8 lc rgb \"#8c8c8c\" back\n", ++na, blo[b], blo[b]);
         }
-        int na = 0;
-        for (int m = 0; m < p->nmark; m++) {
-            if (p->mark[m].panel != k) continue;
-            fprintf(f, "set arrow %d from %.9g, graph 0 to %.9g, graph 1 nohead "
-                    "dt 2 lw 1.2 lc rgb \"#303030\" front\n", ++na, p->mark[m].x,
-                    p->mark[m].x);
-            fprintf(f, "set label %d ", p->nband + 1 + m);
-            drl_plot_quote(f, p->mark[m].label);
-            fprintf(f, " at %.9g, graph %.2f left offset 0.6,0 font \",10\" front\n",
-                    p->mark[m].x, 0.92 - 0.08 * (m % 4));
-        }
-        for (int l = 0; l < q->nhline; l++) {
-            fprintf(f, "set arrow %d from graph 0, first %.9g to graph 1, first "
-                    "%.9g nohead dt 3 lw 1.2 lc rgb \"#7f7f7f\" front\n", ++na,
-                    q->hline[l].y, q->hline[l].y);
-            if (q->hline[l].label[0]) {
-                fprintf(f, "set label %d ", p->nband + p->nmark + 1 + l);
-                drl_plot_quote(f, q->hline[l].label);
-                fprintf(f, " at graph 0.01, first %.9g left offset 0,0.5 font "
-                        "\",9\" tc rgb \"#606060\" front\n", q->hline[l].y);
-            }
-        }
+        for (int m = 0; m < p->nmark; m++)
+            if (mark_on(p, m, k) && isnan(p->mark[m].y))
+                fprintf(f, "set arrow %d from %.9g, graph 0 to %.9g, graph 1 nohead "
+                        "dt 3 lw 1.5 lc rgb \"%s\" front\n", ++na, p->mark[m].x,
+                        p->mark[m].x, mark_colour(p->mark[m].colour));
         fputs("plot ", f);
+        const char *sep = "";
         for (int j = 0; j < q->nser; j++) {
             const drl_plot_series *s = &q->ser[j];
-            /* dashed series are guides (bands, limits): grey */
-            const char *c = s->dashed ? "#7f7f7f" : colour[j % 8];
-            fprintf(f, "%s$d%d using 1:2 with %s lw %s lc rgb \"%s\"%s title ",
-                    j ? ", \\\n     " : "", ++id, s->impulses ? "impulses" : "lines",
-                    s->impulses ? "2" : "1.6", c, s->dashed ? " dt 2" : "");
-            drl_plot_quote(f, s->label);
+            fprintf(f, "%s$d%d using 1:2 with %s lw %s lc rgb \"%s\"%s ", sep, ++id,
+                    s->impulses ? "impulses" : "lines", s->impulses ? "2" : "1.6",
+                    series_colour(s, j), s->dashed ? " dt 2" : "");
+            if (s->label[0]) {
+                fputs("title ", f);
+                drl_plot_quote(f, s->label);
+            } else {
+                fputs("notitle", f);
+            }
+            sep = ", \\\n     ";
+        }
+        /* reference lines: drawn as series across the x range, so the y
+         * range takes them in and the key names them */
+        for (int l = 0; l < q->nhline; l++) {
+            double hy = q->hline[l].y;
+            if (!isfinite(hy) || (q->logy && hy <= 0)) continue;
+            static const char *const rc[3] = {"#2e7d32", "#b71c1c", "#7f7f7f"};
+            static const int rd[3] = {2, 4, 3};
+            int kd = q->hline[l].kind >= 0 && q->hline[l].kind <= 2 ? q->hline[l].kind : 2;
+            fprintf(f, "%s[%.9g:%.9g] %.9g with lines dt %d lw 1.4 lc rgb \"%s\" ",
+                    sep, xmin, xmax, hy, rd[kd], rc[kd]);
+            if (q->hline[l].label[0]) {
+                fputs("title ", f);
+                drl_plot_quote(f, q->hline[l].label);
+            } else {
+                fputs("notitle", f);
+            }
+            sep = ", \\\n     ";
+        }
+        for (int m = 0; m < p->nmark; m++) {
+            if (!mark_on(p, m, k)) continue;
+            const char *mc = mark_colour(p->mark[m].colour);
+            int sh = p->mark[m].shape >= 0 && p->mark[m].shape < 3 ? p->mark[m].shape : 0;
+            if (!isnan(p->mark[m].y)) {
+                fprintf(f, "%s$m%d using 1:2 with points pt %d ps 1.3 lc rgb \"%s\" "
+                        "notitle", sep, m + 1, pt_of[sh], mc);
+                sep = ", \\\n     ";
+            }
+            if (!p->mark[m].label[0] || !mark_first(p, m, k)) continue;
+            if (isnan(p->mark[m].y))
+                fprintf(f, "%skeyentry with lines dt 3 lw 1.2 lc rgb \"%s\" title ",
+                        sep, mc);
+            else
+                fprintf(f, "%skeyentry with points pt %d ps 1.3 lc rgb \"#303030\" "
+                        "title ", sep, pt_of[sh]);
+            drl_plot_quote(f, p->mark[m].label);
+            sep = ", \\\n     ";
         }
         fputc('\n', f);
     }

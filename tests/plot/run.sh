@@ -28,18 +28,23 @@ rocks = ["Bankston Fork Limestone", "Sandy Shale", "Anvil Rock Sandstone",
          "Lawson Shale", "Brereton Limestone"]
 t = texts("overlay")
 for w in ["tuned74", "untuned73", "R/N, tuned against untuned", "depth (ft)",
-          "rn (in/rev)"] + rocks:
+          "penetration per revolution R/N (in/rev)", "RNset 0.5 in/rev",
+          "RNmax 0.6 in/rev", "tuned74 mode switch"] + rocks:
     assert w in t, (w, t)
 t = texts("panels")
-for w in ["feed, prot (psi)", "rn (in/rev)", "rpm (rpm)", "Sandy Shale", "Anvil Rock Sandstone"]:
+for w in ["feed pressure, rotation pressure Prot (psi)",
+          "penetration per revolution R/N (in/rev)", "rotary speed (rpm)",
+          "Sandy Shale", "Anvil Rock Sandstone"]:
     assert w in t, (w, t)
 assert "Lawson Shale" not in t and "Bankston Fork Limestone" not in t
 t = texts("in_time")
 assert "time (s)" in t and not any(r in t for r in rocks)
 t = " ".join(texts("feed_step"))
-assert "ph120a_feed increase: rise" in t and "ph120a_feed decrease: settled (2 %)" in t, t
+assert "ph120a_feed increase: gain" in t and "settled within 2 %" in t, t
+assert "end of the rise (90 %)" in t, t
 t = " ".join(texts("feed_bode"))
-assert "feed_up_drill: -3 dB at" in t and "frequency (Hz)" in t, t
+assert "feed_up_drill (-3 dB at" in t and "frequency (Hz)" in t, t
+assert "magnitude (dB)" in t and "phase (degrees)" in t and "-3 dB point" in t, t
 t = texts("fit")
 assert "measured" in t and "simulated" in t and "measured - simulated" in t
 t = texts("resid")
@@ -49,7 +54,9 @@ assert "tuned (best so far)" in t and "evaluation" in t
 png = open(d + "/overlay.png", "rb").read(32)
 assert png[:8] == b"\x89PNG\r\n\x1a\n"
 w, h = struct.unpack(">II", png[16:24])
-assert (w, h) == (900, 380), (w, h)
+# the PNG at 100 dpi has the SVG's own size: one layout for both
+sv = ET.parse(d + "/overlay.svg").getroot()
+assert "0 0 %d %d" % (w, h) == sv.get("viewBox") and w == 900, (w, h, sv.get("viewBox"))
 html = open(d + "/page.html").read()
 assert html.count("<svg") == 7, html.count("<svg")
 assert "Section 7.4 &lt;against&gt; 7.3" in html
@@ -70,7 +77,7 @@ count() { grep -c -- "$1" "$2"; }
 [ "$(count '^set object [0-9]* rect' "$T/n/overlay.svg.gp")" -eq 5 ] && ok || bad "overlay: 5 layer bands"
 [ "$(count '^\$d[0-9]* << EOD' "$T/n/panels.svg.gp")" -eq 4 ] && ok || bad "panels: 4 data blocks"
 [ "$(grep '^set object [0-9]* rect' "$T/n/panels.svg.gp" | cut -d' ' -f3 | sort -u | wc -l)" -eq 2 ] && ok || bad "panels: 2 layer bands"
-[ "$(count '^set multiplot layout 3,1' "$T/n/panels.svg.gp")" -eq 1 ] && ok || bad "panels: 3 panels"
+[ "$(count '^set tmargin at screen' "$T/n/panels.svg.gp")" -eq 3 ] && ok || bad "panels: 3 panels"
 [ "$(count '^\$d[0-9]* << EOD' "$T/n/overlay.png.gp")" -eq 2 ] && ok || bad "overlay png script"
 grep -q "gnuplot was not found" "$T/n/page.html" && ok || bad "report says gnuplot is missing"
 # the scripts are whole: gnuplot draws them as they are
@@ -147,7 +154,7 @@ cat >"$H/evil.drl" <<'EOF'
 use "thesis"
 rock evilrock = rock { name: "R `touch F5` <script>x</script>", a1: 0.5, a2: 0.5,
                    a3: 0.6, a6: 14, a7: 0.66, a8: 0.1, a9: 0.5, a10: -0.4 }
-strata hs = table { 0 ft: evilrock, 1 ft: anvil_rock }
+strata hs = table { 0 ft: evilrock, 4 ft: anvil_rock }
 let a = load_log("r`touch F3`$(touch F4)@GPVAL_TERM'q\"b\\s.csv", strata = hs)
 let b = load_log("b.csv")
 plot evil { y: [a.rn, b.rn], x: depth,

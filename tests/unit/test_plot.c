@@ -54,19 +54,21 @@ static void each_series_is_a_data_block_and_bands_and_marks_are_drawn(void **st)
     p.nband = 2;
     p.band[0].lo = 0; p.band[0].hi = 1; strcpy(p.band[0].label, "Sandy Shale");
     p.band[1].lo = 1; p.band[1].hi = 5; strcpy(p.band[1].label, "Lawson Shale");
-    p.nmark = 1;
-    p.mark[0].x = 1.5;
-    strcpy(p.mark[0].label, "rise");
+    assert_int_equal(drl_plot_mark_add(&p, 0, 1.5, NAN, 0, 0, "rise"), 0);
     drl_status r;
     char *s = script(&p, &r);
     assert_int_equal(r, DRL_OK);
     assert_int_equal(count(s, " << EOD\n"), 3);
-    assert_int_equal(count(s, "set multiplot layout 2,1"), 1);
+    assert_int_equal(count(s, "\nset multiplot\n"), 1);
+    assert_int_equal(count(s, "set tmargin at screen"), 2);
     /* bands on both panels, cut to the data (the second ends at 2) */
     assert_int_equal(count(s, "set object 1 rect from 0, graph 0 to 1,"), 2);
     assert_int_equal(count(s, "set object 2 rect from 1, graph 0 to 2,"), 2);
     assert_non_null(strstr(s, "'Lawson Shale'"));
-    assert_int_equal(count(s, "set arrow 1 from 1.5, graph 0"), 1);
+    /* the boundary on both panels, the mark on its own */
+    assert_int_equal(count(s, "from 1, graph 0 to 1, graph 1 nohead lw 0.8"), 2);
+    assert_int_equal(count(s, "from 1.5, graph 0 to 1.5, graph 1 nohead dt 3"), 1);
+    assert_int_equal(count(s, "keyentry with lines dt 3 lw 1.2 lc rgb \"#303030\" title 'rise'"), 1);
     assert_non_null(strstr(s, "'a \"quoted\" title'"));
     free(s);
 }
@@ -100,6 +102,243 @@ static void long_series_are_thinned_and_keep_their_peaks(void **st)
     free(s);
     free(x);
     free(y);
+}
+
+/* a script's terminal line, and its whole text, for a format */
+static char *script_as(const drl_plot *p, drl_plot_format fmt)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    drl_err e;
+    assert_int_equal(drl_plot_script(p, fmt, NULL, f, &e), DRL_OK);
+    fclose(f);
+    char *s = malloc(len + 1);
+    memcpy(s, buf, len + 1);
+    free(buf);
+    return s;
+}
+
+/* the value after key in s ("set tmargin at screen" -> 0.87...) */
+static double after(const char *s, const char *key)
+{
+    const char *p = strstr(s, key);
+    assert_non_null(p);
+    return strtod(p + strlen(key), NULL);
+}
+
+static void the_key_sits_above_its_panel_never_on_the_data(void **st)
+{
+    (void)st;
+    static double x[3] = {0, 1, 2}, y[3] = {1, 3, 2};
+    drl_plot p;
+    drl_plot_init(&p);
+    int k = drl_plot_panel_add(&p, "prot (psi)");
+    drl_plot_series_add(&p, k, "tuned", x, y, 3, 1);
+    drl_plot_series_add(&p, k, "untuned", x, y, 3, 1);
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    double top = after(s, "set tmargin at screen ");
+    const char *kl = strstr(s, "set key at screen ");
+    assert_non_null(kl);
+    double kx = strtod(kl + strlen("set key at screen "), NULL);
+    double ky = after(kl, ", screen ");
+    /* above the plot's top border, from its left edge */
+    assert_true(ky > top);
+    assert_true(fabs(kx - after(s, "set lmargin at screen ")) < 1e-9);
+    assert_non_null(strstr(kl, "horizontal"));
+    free(s);
+    /* in the right margin: the plot ends before the key starts */
+    p.key = DRL_KEY_RIGHT;
+    s = script_as(&p, DRL_PLOT_SVG);
+    double right = after(s, "set rmargin at screen ");
+    kl = strstr(s, "set key at screen ");
+    assert_non_null(kl);
+    assert_true(strtod(kl + strlen("set key at screen "), NULL) > right);
+    free(s);
+    p.key = DRL_KEY_NONE;
+    s = script_as(&p, DRL_PLOT_SVG);
+    assert_non_null(strstr(s, "unset key\n"));
+    free(s);
+}
+
+static void the_best_key_takes_an_empty_corner_or_goes_above(void **st)
+{
+    (void)st;
+    /* a rise from the bottom left to the top right leaves the top left
+     * and bottom right empty: top left comes first of those */
+    double x[200], y[200], flat[200];
+    for (int i = 0; i < 200; i++) {
+        x[i] = i;
+        y[i] = i < 100 ? 0 : 1;
+        flat[i] = (i % 2) ? 0 : 1; /* a band of noise fills every corner */
+    }
+    drl_plot p;
+    drl_plot_init(&p);
+    p.key = DRL_KEY_BEST;
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "step", x, y, 200, 1);
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    assert_non_null(strstr(s, "set key inside top left"));
+    free(s);
+    drl_plot_init(&p);
+    p.key = DRL_KEY_BEST;
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "noise", x, flat, 200, 1);
+    s = script_as(&p, DRL_PLOT_SVG);
+    assert_null(strstr(s, "set key inside"));
+    assert_non_null(strstr(s, "set key at screen"));
+    free(s);
+}
+
+/* the fill of each band, in order, from the first panel's rectangles */
+static int fills(const char *s, char out[][8], int max)
+{
+    int n = 0;
+    const char *p = s;
+    while (n < max && (p = strstr(p, " rect from "))) {
+        const char *c = strstr(p, "fc rgb \"#");
+        assert_non_null(c);
+        memcpy(out[n], c + 8, 7);
+        out[n][7] = 0;
+        n++;
+        p = c;
+    }
+    return n;
+}
+
+static void neighbouring_layers_never_share_a_fill_and_a_rock_keeps_its_own(void **st)
+{
+    (void)st;
+    /* Siltstone over Mudstone shared a fill when it was a hash of the
+     * name; and a column of 14 layers that comes back to its rocks */
+    static const char *const col[14] = {
+        "Siltstone", "Mudstone", "Sandstone", "Siltstone", "Coal", "Mudstone",
+        "Limestone", "Shale", "Siltstone", "Dolomite", "Chert", "Granite", "Basalt",
+        "Mudstone"};
+    static double x[2] = {0, 14}, y[2] = {0, 1};
+    drl_plot p;
+    drl_plot_init(&p);
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "s", x, y, 2, 1);
+    for (int i = 0; i < 14; i++) {
+        p.band[i].lo = i;
+        p.band[i].hi = i + 1;
+        snprintf(p.band[i].label, sizeof p.band[i].label, "%s", col[i]);
+    }
+    p.nband = 14;
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    char f[14][8];
+    assert_int_equal(fills(s, f, 14), 14);
+    for (int i = 0; i + 1 < 14; i++) assert_string_not_equal(f[i], f[i + 1]);
+    for (int i = 0; i < 14; i++)
+        for (int j = 0; j < 14; j++)
+            if (!strcmp(col[i], col[j])) assert_string_equal(f[i], f[j]);
+    /* a line at each of the 13 inner boundaries */
+    assert_int_equal(count(s, "nohead lw 0.8 lc rgb \"#8c8c8c\" back"), 13);
+    free(s);
+}
+
+static void layer_names_are_staggered_or_cut_and_never_overlap(void **st)
+{
+    (void)st;
+    static double x[2] = {0, 10}, y[2] = {0, 1};
+    drl_plot p;
+    drl_plot_init(&p);
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "s", x, y, 2, 1);
+    /* a wide band, two narrow ones, and one too narrow for any name */
+    double tops[5] = {0, 6, 6.5, 7, 7.02};
+    static const char *const nm[4] = {"Bankston Fork Limestone", "Sandy Shale",
+                                      "Anvil Rock Sandstone", "Lawson Shale"};
+    for (int i = 0; i < 4; i++) {
+        p.band[i].lo = tops[i];
+        p.band[i].hi = i < 3 ? tops[i + 1] : 10;
+        snprintf(p.band[i].label, sizeof p.band[i].label, "%s", nm[i]);
+    }
+    p.band[3].lo = 7.02; /* the last band is wide again: 7.02 to 10 */
+    p.band[2].hi = 7.02;
+    p.nband = 4;
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    /* the wide ones whole, on the screen strip above the plot */
+    assert_non_null(strstr(s, "'Bankston Fork Limestone' at first 3, screen "));
+    assert_non_null(strstr(s, "'Lawson Shale' at first 8.51, screen "));
+    /* the two narrow neighbours on two rows, or cut with an ellipsis */
+    const char *a = strstr(s, "'Sandy Shale' at first"), *b = strstr(s, "'Anvil Rock");
+    assert_true(a != NULL || strstr(s, "\xe2\x80\xa6' at first 6.25") != NULL);
+    if (a && b) {
+        double ya = after(a, ", screen "), yb = after(b, ", screen ");
+        assert_true(fabs(ya - yb) > 0.01);
+    }
+    /* every name above the plot's top */
+    double top = after(s, "set tmargin at screen ");
+    for (const char *q = s; (q = strstr(q, "set label 10")); q++)
+        assert_true(after(q, ", screen ") > top);
+    free(s);
+}
+
+static void reference_lines_are_drawn_across_and_named_in_the_key(void **st)
+{
+    (void)st;
+    static double x[2] = {0, 5}, y[2] = {2000, 2800};
+    drl_plot p;
+    drl_plot_init(&p);
+    int k = drl_plot_panel_add(&p, "rotation pressure Prot (psi)");
+    drl_plot_series_add(&p, k, "tuned", x, y, 2, 1);
+    assert_int_equal(drl_plot_hline_add(&p, k, 2800, DRL_REF_SET, "PRset 2800 psi"), 0);
+    assert_int_equal(drl_plot_hline_add(&p, k, 3200, DRL_REF_LIMIT, "PRmax 3200 psi"), 1);
+    assert_int_equal(drl_plot_hline_add(&p, 3, 1, DRL_REF_SET, "x"), -1);
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    /* as plotted series across the x range: the y range takes 3200 in */
+    assert_non_null(strstr(s, "[0:5] 2800 with lines dt 2 lw 1.4 lc rgb \"#2e7d32\" "
+                              "title 'PRset 2800 psi'"));
+    assert_non_null(strstr(s, "[0:5] 3200 with lines dt 4 lw 1.4 lc rgb \"#b71c1c\" "
+                              "title 'PRmax 3200 psi'"));
+    free(s);
+}
+
+static void point_marks_have_their_data_and_one_key_entry_a_label(void **st)
+{
+    (void)st;
+    static double x[3] = {0, 1, 2}, y[3] = {0, 0.9, 1};
+    drl_plot p;
+    drl_plot_init(&p);
+    int k = drl_plot_panel_add(&p, "y");
+    drl_plot_series_add(&p, k, "a", x, y, 3, 1);
+    drl_plot_series_add(&p, k, "b", x, y, 3, 1);
+    drl_plot_mark_add(&p, k, 1, 0.9, 1, 0, "end of the rise (90 %)");
+    drl_plot_mark_add(&p, k, 1.5, 0.95, 2, 0, "end of the rise (90 %)");
+    drl_plot_mark_add(&p, k, 2, 1, 1, 1, "settled within 2 %");
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    assert_int_equal(count(s, "$m1 << EOD\n1 0.9\nEOD\n"), 1);
+    assert_int_equal(count(s, "$m2 << EOD\n1.5 0.95\nEOD\n"), 1);
+    assert_int_equal(count(s, "with points pt 7 ps 1.3 lc rgb \"#1f5fa8\" notitle"), 1);
+    assert_int_equal(count(s, "with points pt 7 ps 1.3 lc rgb \"#c0392b\" notitle"), 1);
+    assert_int_equal(count(s, "title 'end of the rise (90 %)'"), 1);
+    assert_int_equal(count(s, "keyentry with points pt 5"), 1);
+    free(s);
+}
+
+static void each_format_has_its_terminal_and_png_its_resolution(void **st)
+{
+    (void)st;
+    static double x[2] = {0, 1}, y[2] = {0, 1};
+    drl_plot p;
+    drl_plot_init(&p);
+    drl_plot_series_add(&p, drl_plot_panel_add(&p, "y"), "s", x, y, 2, 1);
+    p.width = 800;
+    p.height = 500;
+    char *s = script_as(&p, DRL_PLOT_SVG);
+    assert_non_null(strstr(s, "set terminal svg size 800,500 "));
+    free(s);
+    s = script_as(&p, DRL_PLOT_PDF);
+    assert_non_null(strstr(s, "set terminal pdfcairo size 8.00in,5.00in "));
+    free(s);
+    s = script_as(&p, DRL_PLOT_EPS);
+    assert_non_null(strstr(s, "set terminal epscairo size 8.00in,5.00in "));
+    free(s);
+    p.dpi = 300;
+    s = script_as(&p, DRL_PLOT_PNG);
+    assert_non_null(strstr(s, "set terminal pngcairo size 2400,1500 noenhanced font "
+                              "\"Sans,10\" fontscale 3 linewidth 3 "));
+    free(s);
+    assert_string_equal(drl_plot_ext(DRL_PLOT_PDF), "pdf");
+    assert_string_equal(drl_plot_ext(DRL_PLOT_EPS), "eps");
 }
 
 static void bad_figures_are_refused(void **st)
@@ -315,6 +554,13 @@ int main(void)
         cmocka_unit_test(each_series_is_a_data_block_and_bands_and_marks_are_drawn),
         cmocka_unit_test(long_series_are_thinned_and_keep_their_peaks),
         cmocka_unit_test(bad_figures_are_refused),
+        cmocka_unit_test(the_key_sits_above_its_panel_never_on_the_data),
+        cmocka_unit_test(the_best_key_takes_an_empty_corner_or_goes_above),
+        cmocka_unit_test(neighbouring_layers_never_share_a_fill_and_a_rock_keeps_its_own),
+        cmocka_unit_test(layer_names_are_staggered_or_cut_and_never_overlap),
+        cmocka_unit_test(reference_lines_are_drawn_across_and_named_in_the_key),
+        cmocka_unit_test(point_marks_have_their_data_and_one_key_entry_a_label),
+        cmocka_unit_test(each_format_has_its_terminal_and_png_its_resolution),
         cmocka_unit_test(the_pipe_to_gnuplot_tells_missing_failing_and_working),
         cmocka_unit_test(quoting_makes_hostile_text_inert),
         cmocka_unit_test(hostile_text_runs_nothing_in_a_real_gnuplot),

@@ -7,6 +7,7 @@
 #include <cmocka.h>
 
 #include <float.h>
+#include <complex.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -356,6 +357,35 @@ static void tf_mag_of_lag1_matches_formula(void **state)
     assert_rel(drl_tf_mag(&tf, f), want, 1e-12);
 }
 
+/* the lag's own angle, -atan2(a sin w, 1 - a cos w) of (1-a) z^-1/(1 - a z^-1)
+ * with its extra sample, less the delay's w per sample, wrapped */
+static void tf_phase_of_lag1_with_delay_matches_formula(void **state)
+{
+    (void)state;
+    drl_tf tf;
+    drl_err err;
+    const double tau = 0.5, ts = 0.01;
+    assert_int_equal(drl_tf_lag1(&tf, 2.0, tau, 0.3, ts, &err), DRL_OK);
+    assert_true(fabs(drl_tf_phase(&tf, 0.0)) < 1e-12);
+    for (double f = 0.05; f < 40; f *= 3) {
+        double w = 2 * M_PI * f * ts;
+        double complex zi = cexp(-I * w), num = 0, den = 0, p = 1;
+        for (int i = 0; i < tf.nb; i++, p *= zi) num += tf.b[i] * p;
+        p = 1;
+        for (int i = 0; i < tf.na; i++, p *= zi) den += tf.a[i] * p;
+        double want = carg(num / den * cpow(zi, tf.delay));
+        double got = drl_tf_phase(&tf, f);
+        double d = remainder(got - want, 2 * M_PI);
+        assert_true(fabs(d) < 1e-9);
+        assert_true(got > -M_PI - 1e-12 && got <= M_PI + 1e-12);
+    }
+    /* 0.3 s of delay at 0.5 Hz alone turns 54 degrees */
+    drl_tf d;
+    double one = 1;
+    assert_int_equal(drl_tf_init(&d, &one, 1, &one, 1, 30, ts, &err), DRL_OK);
+    assert_true(fabs(drl_tf_phase(&d, 0.5) * 180 / M_PI + 54) < 1e-9);
+}
+
 static int stable_den(const double *den, int n)
 {
     drl_tf tf;
@@ -586,6 +616,7 @@ int main(void)
         cmocka_unit_test(stepinfo_signal_rejects_bad_input),
         cmocka_unit_test(lti_reset_u0_starts_at_steady_state),
         cmocka_unit_test(lags_reject_delays_beyond_the_ring),
+        cmocka_unit_test(tf_phase_of_lag1_with_delay_matches_formula),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
