@@ -562,6 +562,7 @@ static int cmd_figures(int argc, char **argv, int report)
     const cli_cmd *cc = cli_cmd_find(cmd);
     const char *out = NULL, *name = report ? "drl_report" : "drl_plot", *title = NULL;
     const char *ys = "feed,prot,rn", *x = "depth", *fmt = "svg", *strata = NULL;
+    const char *dpi = NULL, *key = NULL;
     int nfiles = 0;
     char **files = calloc((size_t)argc + 1, sizeof *files);
     if (!files) return EX_SOFTWARE;
@@ -575,6 +576,8 @@ static int cmd_figures(int argc, char **argv, int report)
         else if (!report && !strcmp(a, "--y") && more) ys = argv[++i];
         else if (!report && !strcmp(a, "--x") && more) x = argv[++i];
         else if (!report && !strcmp(a, "--format") && more) fmt = argv[++i];
+        else if (!report && !strcmp(a, "--dpi") && more) dpi = argv[++i];
+        else if (!report && !strcmp(a, "--key") && more) key = argv[++i];
         else if (a[0] == '-' && a[1]) {
             free(files);
             return cli_bad_option(cc, a);
@@ -593,8 +596,41 @@ static int cmd_figures(int argc, char **argv, int report)
         fprintf(stderr, "%s: plot: --x is depth or time, got '%s'\n", prog, x);
         bad = 1;
     }
-    if (!bad && strcmp(fmt, "svg") && strcmp(fmt, "png") && strcmp(fmt, "both")) {
-        fprintf(stderr, "%s: plot: --format is svg, png or both, got '%s'\n", prog, fmt);
+    /* svg, png, pdf, eps, or several with commas; both is svg,png */
+    char fmts[64] = "";
+    if (!bad) {
+        char tmp[64];
+        snprintf(tmp, sizeof tmp, "%s", !strcmp(fmt, "both") ? "svg,png" : fmt);
+        for (char *f = strtok(tmp, ","); f && !bad; f = strtok(NULL, ",")) {
+            if (strcmp(f, "svg") && strcmp(f, "png") && strcmp(f, "pdf") && strcmp(f, "eps")) {
+                fprintf(stderr, "%s: plot: --format is svg, png, pdf, eps, several "
+                        "with commas (svg,pdf) or both (svg,png), got '%s'\n", prog, fmt);
+                bad = 1;
+            }
+            size_t l = strlen(fmts);
+            snprintf(fmts + l, sizeof fmts - l, "%s\"%s\"", l ? ", " : "", f);
+        }
+        if (!bad && !fmts[0]) {
+            fprintf(stderr, "%s: plot: --format is empty\n", prog);
+            bad = 1;
+        }
+    }
+    if (!bad && dpi) {
+        char *end;
+        long d = strtol(dpi, &end, 10);
+        if (*end || d < 30 || d > 1200) {
+            fprintf(stderr, "%s: plot: --dpi is a whole number from 30 to 1200, got "
+                    "'%s'\n", prog, dpi);
+            bad = 1;
+        }
+    }
+    if (!bad && key && strcmp(key, "above") && strcmp(key, "right") &&
+        strcmp(key, "best") && strcmp(key, "none")) {
+        static const char *const keys[] = {"above", "right", "best", "none"};
+        const char *near = cli_nearest(key, keys, 4);
+        fprintf(stderr, "%s: plot: --key is above, right, best or none, got '%s'%s%s%s\n",
+                prog, key, near ? "; did you mean '" : "", near ? near : "",
+                near ? "'?" : "");
         bad = 1;
     }
     if (bad) {
@@ -645,8 +681,9 @@ static int cmd_figures(int argc, char **argv, int report)
             tb_str(&t, p);
             first = 0;
         }
-        tb_add(&t, "], format: %s", !strcmp(fmt, "both") ? "[\"svg\", \"png\"]"
-               : !strcmp(fmt, "png") ? "\"png\"" : "\"svg\"");
+        tb_add(&t, "], format: [%s]", fmts);
+        if (dpi) tb_add(&t, ", dpi: %s", dpi);
+        if (key) tb_add(&t, ", key: \"%s\"", key);
     }
     tb_add(&t, " }\n");
     free(files);
@@ -718,17 +755,18 @@ static int cmd_demo(const char *figures)
         "use \"thesis\"\n"
         "run tuned_7_4 { drill: ph120a, strata: bench, controller: tuned, rpm: 130 rpm,\n"
         "                from: 0.1 ft, until: depth >= 5 ft }\n"
+        "let figfmt = [\"svg\", \"pdf\"]\n"
         "run untuned_7_3 { drill: ph120a, strata: bench, controller: untuned,\n"
         "                  rpm: 130 rpm, from: 0.1 ft, until: depth >= 5 ft }\n"
-        "plot sec74_feed { y: [tuned_7_4.feed, untuned_7_3.feed], x: depth,\n"
+        "plot sec74_feed { y: [tuned_7_4.feed, untuned_7_3.feed], x: depth, format: figfmt,\n"
         "    title: \"Feed pressure, tuned against untuned (cf. thesis Fig. 72)\" }\n"
-        "plot sec74_prot { y: [tuned_7_4.prot, untuned_7_3.prot], x: depth,\n"
+        "plot sec74_prot { y: [tuned_7_4.prot, untuned_7_3.prot], x: depth, format: figfmt,\n"
         "    title: \"Rotation pressure, tuned against untuned (cf. Fig. 73)\" }\n"
-        "plot sec74_rn { y: [tuned_7_4.rn, untuned_7_3.rn], x: depth,\n"
+        "plot sec74_rn { y: [tuned_7_4.rn, untuned_7_3.rn], x: depth, format: figfmt,\n"
         "    title: \"Penetration per revolution, tuned against untuned (cf. Fig. 74)\" }\n"
-        "plot sec74_rpm { y: [tuned_7_4.rpm, untuned_7_3.rpm], x: depth,\n"
+        "plot sec74_rpm { y: [tuned_7_4.rpm, untuned_7_3.rpm], x: depth, format: figfmt,\n"
         "    title: \"Rotary speed, tuned against untuned (cf. Fig. 75)\" }\n"
-        "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth,\n"
+        "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth, format: figfmt,\n"
         "    title: \"Penetration rate, tuned against untuned (cf. Fig. 76)\" }\n";
     return run_text("demo", text, figures);
 }

@@ -20,8 +20,8 @@ static const char *const tune_opts[] = {"--out DIR", "--json FILE",
 static const char *const meas_opts[] = {"--data LOG", "--json FILE",
     "--out DIR", "--only NAME", "--set NAME=VALUE", "--help", "-h", NULL};
 static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
-    "--strata S", "--format F", "--name N", "--title T", "--out DIR",
-    "--help", "-h", NULL};
+    "--strata S", "--format F", "--dpi N", "--key K", "--name N", "--title T",
+    "--out DIR", "--help", "-h", NULL};
 static const char *const report_opts[] = {"--title T", "--name N",
     "--strata S", "--out DIR", "--help", "-h", NULL};
 static const char *const plc_opts_[] = {"--port N", "--bind ADDR",
@@ -99,13 +99,16 @@ static const cli_cmd cmds[] = {
      meas_opts},
     {"plot",
      "usage: drl plot FILE... [--y SIGNALS] [--x depth|time] [--strata S]\n"
-     "       [--format svg|png|both] [--name N] [--title T] [--out DIR]\n"
+     "       [--format F] [--dpi N] [--key K] [--name N] [--title T] [--out DIR]\n"
      "a figure of the runs of .csv logs or .drl scripts, through gnuplot\n"
      "\n"
      "  --y SIGNALS        comma-separated signals (default feed,prot,rn)\n"
      "  --x depth|time     the x axis (default depth)\n"
      "  --strata S         a log's layers: stdlib name, table FILE or FILE.drl[:NAME]\n"
-     "  --format F         svg (default), png or both\n"
+     "  --format F         svg (default), png, pdf, eps, several with commas\n"
+     "                     (svg,pdf), or both (svg,png)\n"
+     "  --dpi N            a PNG's resolution (default 100: 900 pixels wide)\n"
+     "  --key K            the legend: above (default), right, best, none\n"
      "  --name N           the figure's file name (default drl_plot)\n"
      "  --title T          the figure's title\n"
      "  --out DIR          where the figure goes (made if missing)\n"

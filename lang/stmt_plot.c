@@ -286,6 +286,11 @@ static void switch_marks(drl_plot *p, const value *list, int n, const runres *co
     }
 }
 
+/* a signal on an axis it shares: its symbol, as the thesis writes it */
+static const char *const col_short[DRL_NCOLS] = {
+    "time", "depth", "feed command", "feed", "rpm command", "rpm", "ROP", "Prot",
+    "R/N", "mode", "MSE"};
+
 static int signals_plot(interp *in, const node *st, const char *name,
                         const value *rec, drl_plot *p)
 {
@@ -314,6 +319,7 @@ static int signals_plot(interp *in, const node *st, const char *name,
         ev_error(in, ev_at(wv, st), "plot: 'window' is depth a .. b or time a .. b");
     /* one panel per unit; a series per signal */
     dim pd[DRL_PLOT_MAXPANEL];
+    int pcols[DRL_PLOT_MAXPANEL][16], npc[DRL_PLOT_MAXPANEL] = {0};
     int nruns = 0, nsig = 0;
     const runres *runs[16];
     int cols[16];
@@ -366,13 +372,15 @@ static int signals_plot(interp *in, const node *st, const char *name,
             snprintf(yl, sizeof yl, "%s (%s)", drl_col_words[s->col],
                      drl_col_units[s->col][0] ? drl_col_units[s->col] : "-");
             drl_plot_panel_add(p, yl);
-        } else if (!strstr(p->panel[k].ylabel, drl_col_words[s->col])) {
-            /* two signals of one unit share a panel: name both */
-            char yl[300];
-            const char *u = strrchr(p->panel[k].ylabel, '(');
-            snprintf(yl, sizeof yl, "%.*s, %s %s", (int)(u - p->panel[k].ylabel - 1),
-                     p->panel[k].ylabel, drl_col_words[s->col], u);
-            snprintf(p->panel[k].ylabel, sizeof p->panel[k].ylabel, "%.127s", yl);
+        } else if (!strstr(p->panel[k].ylabel, col_short[s->col])) {
+            /* signals of one unit share a panel: named short, or the axis
+             * outgrows it */
+            char yl[300] = "";
+            for (int c = 0; c < npc[k]; c++)
+                snprintf(yl + strlen(yl), sizeof yl - strlen(yl), "%s%s", c ? ", " : "",
+                         col_short[pcols[k][c]]);
+            snprintf(p->panel[k].ylabel, sizeof p->panel[k].ylabel, "%.80s, %s (%s)", yl,
+                     col_short[s->col], drl_col_units[s->col]);
         }
         size_t i0, i1;
         window_rows(r, wv, &i0, &i1);
@@ -398,7 +406,13 @@ static int signals_plot(interp *in, const node *st, const char *name,
         int ri = 0, ci = 0;
         while (ri < nruns && runs[ri] != r) ri++;
         while (ci < nsig && cols[ci] != s->col) ci++;
-        p->panel[k].ser[p->panel[k].nser - 1].colour = 1 + (nruns > 1 ? ri : ci);
+        drl_plot_series *ns = &p->panel[k].ser[p->panel[k].nser - 1];
+        ns->colour = 1 + (nruns > 1 ? ri : ci);
+        /* runs keep their colour; a panel's second signal its own dashes */
+        int place = 0;
+        while (place < npc[k] && pcols[k][place] != s->col) place++;
+        if (place == npc[k] && npc[k] < 16) pcols[k][npc[k]++] = s->col;
+        if (nruns > 1) ns->dash = place;
         if (limits) ref_lines(p, k, r, s->col, nruns);
     }
     snprintf(p->xlabel, sizeof p->xlabel, xc ? "depth (ft)" : "time (s)");

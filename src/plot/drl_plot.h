@@ -27,6 +27,8 @@ typedef struct {
     int dashed;        /* a guide (a band, a limit): grey and dashed */
     int colour;        /* 1 + its palette index, so that one run keeps one
                           colour on every panel; 0: by its place */
+    int dash;          /* 0 solid; 1, 2, ...: dashes of its own, for a
+                          second signal of one run on a panel */
 } drl_plot_series;
 
 /* a horizontal reference line: a set-point, a limit, a reference cost;

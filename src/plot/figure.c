@@ -203,7 +203,7 @@ static void band_fills(const drl_plot *p, int *fi)
 /* text widths, estimated (Sans at the figure's sizes, about 7 units a
  * character on the 100-per-inch grid), for the key's columns and the
  * layer names' room */
-#define CHAR_W 7.0
+#define CHAR_W 7.5
 static double text_w(const char *s)
 {
     double n = 0;
@@ -352,13 +352,13 @@ static int band_names(const drl_plot *p, const double *lo, const double *hi, dou
         bn[b].x = 0.5 * (lo[b] + hi[b]);
         double w = text_w(bn[b].text);
         for (int r = 0; r < 2 && bn[b].row < 0; r++)
-            if (c - w / 2 >= end[r] + CHAR_W && c - w / 2 >= l - 2 * CHAR_W &&
+            if (c - w / 2 >= end[r] + 2 * CHAR_W && c - w / 2 >= l - 2 * CHAR_W &&
                 c + w / 2 <= l + pw + 2 * CHAR_W)
                 bn[b].row = r;
         if (bn[b].row < 0) {
             /* cut to the band's own width on row 0 */
             int fit = (int)((z - a) / CHAR_W) - 1;
-            if (fit < 3 || c - fit * CHAR_W / 2 < end[0] + CHAR_W) continue;
+            if (fit < 3 || c - fit * CHAR_W / 2 < end[0] + 2 * CHAR_W) continue;
             int bytes = 0, chars = 0;
             const char *t = p->band[b].label;
             while (t[bytes] && chars < fit - 1) {
@@ -603,9 +603,12 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         const char *sep = "";
         for (int j = 0; j < q->nser; j++) {
             const drl_plot_series *s = &q->ser[j];
+            char dt[16] = "";
+            if (s->dashed) snprintf(dt, sizeof dt, " dt 2");
+            else if (s->dash > 0) snprintf(dt, sizeof dt, " dt %d", s->dash + 1);
             fprintf(f, "%s$d%d using 1:2 with %s lw %s lc rgb \"%s\"%s ", sep, ++id,
                     s->impulses ? "impulses" : "lines", s->impulses ? "2" : "1.6",
-                    series_colour(s, j), s->dashed ? " dt 2" : "");
+                    series_colour(s, j), dt);
             if (s->label[0]) {
                 fputs("title ", f);
                 drl_plot_quote(f, s->label);

@@ -32,7 +32,7 @@ for w in ["tuned74", "untuned73", "R/N, tuned against untuned", "depth (ft)",
           "RNmax 0.6 in/rev", "tuned74 mode switch"] + rocks:
     assert w in t, (w, t)
 t = texts("panels")
-for w in ["feed pressure, rotation pressure Prot (psi)",
+for w in ["feed, Prot (psi)",
           "penetration per revolution R/N (in/rev)", "rotary speed (rpm)",
           "Sandy Shale", "Anvil Rock Sandstone"]:
     assert w in t, (w, t)
@@ -114,6 +114,8 @@ expect_exit demo_figures 0 "$DRL" demo --figures "$T/d"
 grep -qF "the Section 7.4 figures, tuned against untuned, in $T/d/:" "$T/out" && ok || bad "demo names its folder"
 for s in feed prot rn rpm rop; do
     [ -s "$T/d/sec74_$s.svg" ] && ok || bad "demo figure sec74_$s.svg"
+    "$PY" "$SRC/pdfcheck.py" "$T/d/sec74_$s.pdf" >/dev/null 2>"$T/err" && ok ||
+        { bad "demo figure sec74_$s.pdf is whole"; cat "$T/err"; }
 done
 
 # the README's figure is there, and is what the demo draws
@@ -235,6 +237,165 @@ expect_exit report_device 0 timeout 60 "$DRL" run "$T/dev.drl" --out "$T/dv"
 grep -qF "report dev: $T/dv/dev.html (1 run, 1 figure inline)" "$T/out" && ok || { bad "report_device: 1 figure"; cat "$T/out"; }
 expect_exit out_not_a_folder 74 "$DRL" run "$T/full.drl" --out /dev/null
 expect_err out_not_a_folder "drl: run: --out /dev/null: it is a file, not a folder"
+
+# 8. figures a thesis would print: the key off the data, the presets and
+# the mode switches drawn, neighbouring layers apart, words on the axes,
+# PDF and EPS that are whole, PNG at a resolution; and what a figure
+# cannot honour is an error
+P=$T/thesis
+mkdir -p "$P/g" "$P/n"
+cat >"$P/t.drl" <<'EOF'
+use "thesis"
+rock silt = rock { name: "Siltstone", a1: 0.5, a2: 0.5, a3: 0.6, a6: 14, a7: 0.66,
+                   a8: 0.1, a9: 0.5, a10: -0.4 }
+rock mud = rock { name: "Mudstone", a1: 0.5, a2: 0.5, a3: 0.6, a6: 14, a7: 0.66,
+                  a8: 0.1, a9: 0.5, a10: -0.4 }
+strata sm = table { 0 ft: silt, 1 ft: mud, 2 ft: silt, 3 ft: mud }
+run t74 { drill: ph120a, strata: bench, controller: tuned, rpm: 130 rpm,
+            from: 0.1 ft, until: depth >= 5 ft }
+run u73 { drill: ph120a, strata: bench, controller: untuned, rpm: 130 rpm,
+              from: 0.1 ft, until: depth >= 5 ft }
+run sm_run { drill: ph120a, strata: sm, controller: tuned, rpm: 130 rpm,
+             from: 0.1 ft, until: depth >= 4 ft }
+plot prot { y: [t74.prot, u73.prot], x: depth, labels: ["tuned (Table 11)", "untuned"],
+            format: ["svg", "pdf", "eps", "png"], dpi: 150 }
+plot rn { y: [t74.rn, u73.rn], x: depth, limits: false, switches: false }
+plot silt_mud { y: [sm_run.rn], x: depth }
+plot both { y: [t74.feed, t74.prot, u73.feed, u73.prot], x: depth, key: "right" }
+plot st { step: ph120a_feed, format: ["svg", "pdf"] }
+plot bo { bode: [feed_up_drill, rot_up_drill] }
+EOF
+expect_exit thesis_figures 0 "$DRL" run "$P/t.drl" --out "$P/g"
+cp "$T/out" "$P/summary"
+DRL_GNUPLOT=/nonexistent/gnuplot expect_exit thesis_scripts 0 "$DRL" run "$P/t.drl" --out "$P/n"
+for f in prot.pdf st.pdf; do
+    "$PY" "$SRC/pdfcheck.py" "$P/g/$f" >/dev/null 2>"$T/err" && ok || { bad "pdf_is_whole: $f"; cat "$T/err"; }
+done
+"$PY" "$SRC/pdfcheck.py" "$P/g/prot.eps" >/dev/null 2>"$T/err" && ok || { bad "eps_is_whole"; cat "$T/err"; }
+# a cut PDF is caught by the same check
+head -c 3000 "$P/g/prot.pdf" >"$P/cut.pdf"
+! "$PY" "$SRC/pdfcheck.py" "$P/cut.pdf" 2>/dev/null && ok || bad "pdfcheck takes a cut PDF"
+if command -v gs >/dev/null 2>&1; then
+    # an independent reader draws it: ghostscript, where it is installed
+    gs -q -dNOPAUSE -dBATCH -dSAFER -sDEVICE=png16m -r50 -sOutputFile="$P/gs.png" \
+        "$P/g/prot.pdf" 2>"$T/err" && [ -s "$P/gs.png" ] && ok || { bad "gs renders the PDF"; cat "$T/err"; }
+else
+    echo "skip: ghostscript is not installed; the PDF is checked by its structure alone"
+fi
+if "$PY" - "$P" <<'PYEOF'
+import sys, re, struct, xml.etree.ElementTree as ET
+d = sys.argv[1]
+def texts(name):
+    root = ET.parse("%s/g/%s.svg" % (d, name)).getroot()
+    return [t.text for t in root.iter() if t.tag.endswith("text") and t.text], root
+t, root = texts("prot")
+for w in ["tuned (Table 11)", "untuned", "PRset 2800 psi", "PRmax 3200 psi",
+          "t74 mode switch", "u73 mode switch", "rotation pressure Prot (psi)"]:
+    assert w in t, (w, t)
+# the PNG at 150 dpi: one and a half times the SVG's size
+vb = [int(v) for v in root.get("viewBox").split()]
+w, h = struct.unpack(">II", open(d + "/g/prot.png", "rb").read(32)[16:24])
+assert (w, h) == (round(vb[2] * 1.5), round(vb[3] * 1.5)), (w, h, vb)
+t, _ = texts("rn")
+assert "RNset 0.5 in/rev" not in t and not any("mode switch" in x for x in t), t
+t, _ = texts("both")
+assert "feed, Prot (psi)" in t, t
+t, _ = texts("st")
+assert any(x.startswith("ph120a_feed increase: gain 0.6") for x in t), t
+t, _ = texts("bo")
+assert "phase (degrees)" in t and "-3 dB point" in t, t
+
+gp = open(d + "/n/prot.svg.gp").read()
+# the key sits above the plot's top border, at its left edge
+top = float(re.search(r"set tmargin at screen ([0-9.]+)", gp).group(1))
+kx, ky = map(float, re.search(r"set key at screen ([0-9.]+), screen ([0-9.]+)", gp).groups())
+left = float(re.search(r"set lmargin at screen ([0-9.]+)", gp).group(1))
+assert ky > top and abs(kx - left) < 1e-9, (ky, top, kx, left)
+# one dotted line per mode switch each run made, in its colour
+summary = open(d + "/summary").read()
+for run, colour in [("t74", "#1f5fa8"), ("u73", "#c0392b")]:
+    m = re.search(r"^run %s: .*? (\d+) mode switch" % run, summary, re.M)
+    n = int(m.group(1)) if m else 0
+    got = len(re.findall(r'nohead dt 3 lw 1.5 lc rgb "%s"' % colour, gp))
+    assert got == n, (run, n, got)
+    assert n > 0, run
+# the presets as lines across, drawn as series (the y range takes them)
+assert re.search(r"\] 3200 with lines dt 4 .* title 'PRmax 3200 psi'", gp)
+assert re.search(r"\] 2800 with lines dt 2 .* title 'PRset 2800 psi'", gp)
+# Siltstone over Mudstone: two fills, alternating, each rock its own
+gl = open(d + "/n/silt_mud.svg.gp").read()
+panel = gl.split("\nplot ")[0]
+fills = re.findall(r'rect from ([0-9.e+-]+), graph 0 .*? fc rgb "(#[0-9a-f]{6})"', panel)
+assert len(fills) == 4, fills
+c = [f for _, f in fills]
+assert c[0] == c[2] and c[1] == c[3] and c[0] != c[1], c
+assert "'Siltstone' at first" in gl and "'Mudstone' at first" in gl
+PYEOF
+then ok; else bad "thesis figures: key, presets, switches, layers, sizes"; fi
+
+# what a figure cannot honour is an error, never a figure that ignores it
+cat >"$P/bad.drl" <<'EOF'
+use "thesis"
+run a { drill: ph120a, strata: bench, controller: tuned, rpm: 130 rpm, until: depth >= 0.5 ft }
+plot p1 { y: [a.rn, a.prot], labels: ["only one"] }
+EOF
+expect_exit labels_count 65 "$DRL" run "$P/bad.drl" --out "$P/g"
+expect_err labels_count "bad.drl:3:38: error: plot p1: 'labels' is a list of 2 strings, one for each series of 'y' in order"
+printf 'use "thesis"\nplot s { step: ph120a_feed, x: depth }\n' >"$P/bad2.drl"
+expect_exit step_has_no_x 65 "$DRL" run "$P/bad2.drl" --out "$P/g"
+expect_err step_has_no_x "bad2.drl:2:32: error: plot s: a step plot is drawn against time; 'x' (time or depth) applies to plots of signals and to compare"
+printf 'use "thesis"\nplot b { bode: ph120a_feed, window: depth 0 ft .. 1 ft }\n' >"$P/bad3.drl"
+expect_exit bode_has_no_window 65 "$DRL" run "$P/bad3.drl" --out "$P/g"
+expect_err bode_has_no_window "error: plot b: 'window' applies to a plot of signals (y, or runs with signals), not to a bode plot"
+printf 'use "thesis"\nplot b { bode: ph120a_feed, format: "tiff" }\n' >"$P/bad4.drl"
+expect_exit format_unknown 65 "$DRL" run "$P/bad4.drl" --out "$P/g"
+expect_err format_unknown "error: plot: 'format' is \"svg\", \"png\", \"pdf\" or \"eps\", or a list of them"
+printf 'use "thesis"\nplot b { bode: ph120a_feed, dpi: 300 }\n' >"$P/bad5.drl"
+expect_exit dpi_without_png 65 "$DRL" run "$P/bad5.drl" --out "$P/g"
+expect_err dpi_without_png "error: plot: 'dpi' sets a PNG's resolution, and no \"png\" is in 'format' (SVG, PDF and EPS are vector)"
+printf 'use "thesis"\nplot b { bode: ph120a_feed, key: "middle" }\n' >"$P/bad6.drl"
+expect_exit key_unknown 65 "$DRL" run "$P/bad6.drl" --out "$P/g"
+expect_err key_unknown "error: plot: 'key' is \"above\" (the default), \"right\", \"best\" (an inside corner with no data) or \"none\""
+# compare against depth on a log that has no depth: refused, not drawn
+# against time under a depth label
+"$PY" - "$P/nodepth.csv" <<'PYEOF'
+import sys, math
+with open(sys.argv[1], "w") as f:
+    f.write("t,feed_cmd,feed,rpm_cmd,rpm\n")
+    for i in range(600):
+        t = i * 0.02
+        u = 60 if t < 4 else 90
+        y = 60 if t < 4 else 90 - 30 * math.exp(-(t - 4) / 0.9)
+        f.write("%.2f,1500,1500,%d,%.4f\n" % (t, u, 0.9 * y))
+PYEOF
+cat >"$P/cmp.drl" <<'EOF'
+use "thesis"
+drill rig = drill { feed: single(lag1(gain = 1, tau = 0.8 s)),
+                    rotary: single(lag1(gain = 1, tau = 1 s)) }
+model declared = model { drill: rig, strata: bench, from: 0.1 ft }
+data log { file: "nodepth.csv", time: "t",
+           columns: { feed_cmd: "feed_cmd", feed: "feed", rpm_cmd: "rpm_cmd", rpm: "rpm" } }
+plot in_time { compare: { model: declared, data: log, channel: "rpm" } }
+plot on_depth { compare: { model: declared, data: log, channel: "rpm" }, x: depth }
+EOF
+expect_exit compare_depth_without_depth 65 "$DRL" run "$P/cmp.drl" --out "$P/g"
+expect_err compare_depth_without_depth "cmp.drl:8:77: error: plot: compare: the log is indexed by time and has no depth column; it cannot be drawn against depth"
+[ -s "$P/g/in_time.svg" ] && grep -q "time (s)" "$P/g/in_time.svg" && ok || bad "compare in time is drawn"
+[ ! -e "$P/g/on_depth.svg" ] && ok || bad "compare on depth: no figure"
+
+# drl plot: several formats, a resolution, the key's place
+expect_exit cli_formats 0 "$DRL" plot "$T/g/tuned74.csv" --strata bench --format svg,pdf,eps --out "$P/c"
+for f in svg pdf eps; do [ -s "$P/c/drl_plot.$f" ] && ok || bad "cli_formats: drl_plot.$f"; done
+"$PY" "$SRC/pdfcheck.py" "$P/c/drl_plot.pdf" >/dev/null && ok || bad "cli_formats: the PDF is whole"
+expect_exit cli_dpi 0 "$DRL" plot "$T/g/tuned74.csv" --format png --dpi 200 --key right --name hi --out "$P/c"
+"$PY" -c "import struct,sys; w,h=struct.unpack('>II',open(sys.argv[1],'rb').read(24)[16:24]); sys.exit(w!=1800)" \
+    "$P/c/hi.png" && ok || bad "cli_dpi: 1800 pixels wide at 200 dpi"
+expect_exit cli_bad_format 64 "$DRL" plot "$T/g/tuned74.csv" --format svg,tiff --out "$P/c"
+expect_err cli_bad_format "drl: plot: --format is svg, png, pdf, eps, several with commas (svg,pdf) or both (svg,png), got 'svg,tiff'"
+expect_exit cli_bad_dpi 64 "$DRL" plot "$T/g/tuned74.csv" --format png --dpi 9000 --out "$P/c"
+expect_err cli_bad_dpi "drl: plot: --dpi is a whole number from 30 to 1200, got '9000'"
+expect_exit cli_bad_key 64 "$DRL" plot "$T/g/tuned74.csv" --key bset --out "$P/c"
+expect_err cli_bad_key "drl: plot: --key is above, right, best or none, got 'bset'; did you mean 'best'?"
 
 echo "plot tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
