@@ -20,8 +20,6 @@
 #include "repl.h"
 #include "usage.h"
 
-#define DRL_VERSION "0.1.0"
-
 /* sysexits-style codes, so scripts can tell failures apart */
 enum { EX_OKAY = 0, EX_CLAIM = 1, EX_USAGE = 64, EX_DATAERR = 65,
        EX_NOINPUT = 66, EX_SOFTWARE = 70, EX_IOERR = 74 };
@@ -723,13 +721,13 @@ static int cmd_demo(const char *figures)
         "plot sec74_feed { y: [tuned_7_4.feed, untuned_7_3.feed], x: depth,\n"
         "    title: \"Feed pressure, tuned against untuned (cf. thesis Fig. 72)\" }\n"
         "plot sec74_prot { y: [tuned_7_4.prot, untuned_7_3.prot], x: depth,\n"
-        "    title: \"Rotation pressure, tuned against untuned (cf. Fig. 73)\" }\n"
+        "    title: \"Rotation pressure, tuned against untuned (cf. thesis Fig. 73)\" }\n"
         "plot sec74_rn { y: [tuned_7_4.rn, untuned_7_3.rn], x: depth,\n"
-        "    title: \"Penetration per revolution, tuned against untuned (cf. Fig. 74)\" }\n"
+        "    title: \"Penetration per revolution, tuned against untuned (cf. thesis Fig. 74)\" }\n"
         "plot sec74_rpm { y: [tuned_7_4.rpm, untuned_7_3.rpm], x: depth,\n"
-        "    title: \"Rotary speed, tuned against untuned (cf. Fig. 75)\" }\n"
+        "    title: \"Rotary speed, tuned against untuned (cf. thesis Fig. 75)\" }\n"
         "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth,\n"
-        "    title: \"Penetration rate, tuned against untuned (cf. Fig. 76)\" }\n";
+        "    title: \"Penetration rate, tuned against untuned (cf. thesis Fig. 76)\" }\n";
     return run_text("demo", text, figures);
 }
 

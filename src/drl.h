@@ -19,6 +19,10 @@
 #include <stddef.h>
 #include <stdio.h>
 
+/* drl's version: the library's (the Makefile's SO_VERSION says the same),
+ * the command line's --version and a report's provenance */
+#define DRL_VERSION "0.1.0"
+
 /* ---------------------------------------------------------------- errors */
 
 typedef enum {
