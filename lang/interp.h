@@ -70,6 +70,15 @@ struct runres {
     const drl_ctlspec *ctl; /* its controller: its presets are the
                                figures' reference lines (NULL: open loop
                                or a log) */
+    /* what a report says was run (a log read back has none of it:
+     * drill NULL).  Names are as the script wrote them (len 0: the value
+     * was not a plain name), not terminated. */
+    const struct drillspec *drill;
+    const char *drill_name, *ctl_name, *strata_name, *feed_name, *rpm_name;
+    int drill_nlen, ctl_nlen, strata_nlen, feed_nlen, rpm_nlen;
+    double rpm_set;    /* rpm; NaN: a schedule */
+    double feed_set;   /* open loop: psi; NaN: a schedule or closed loop */
+    double d0, t_max, dt; /* from (ft), time limit (s), plant step (s) */
 };
 
 /* A statement's fields (or a record builtin's): the one list that both
@@ -101,9 +110,13 @@ typedef struct {
     double deadband;
 } actspec;
 
-typedef struct {
+typedef struct drillspec {
     actspec feed, rot;
     drl_plantcfg cfg;
+    /* its actuators' names as the script gave them (len 0: not a plain
+     * name), for a report */
+    const char *feed_name, *rot_name;
+    int feed_nlen, rot_nlen;
 } drillspec;
 
 /* a builtin's arguments, and the helpers every builtin reads them with

@@ -664,6 +664,13 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
     drillspec *d = bi_mkobj(in, call, sizeof *d);
     d->feed = *(actspec *)bi_obj(&a, "feed", 0, O_ACT);
     d->rot = *(actspec *)bi_obj(&a, "rotary", 1, O_ACT);
+    for (int k = 0; k < 2; k++) {
+        int i = bi_find(&a, k ? "rotary" : "feed", k);
+        const node *at = i >= 0 ? argv[i].at : NULL;
+        if (!at || at->k != N_NAME) continue;
+        *(k ? &d->rot_name : &d->feed_name) = at->u.str.s;
+        *(k ? &d->rot_nlen : &d->feed_nlen) = at->u.str.len;
+    }
     drl_plantcfg_default(&d->cfg);
     d->cfg.droop = bi_num_or(&a, "droop", 2, DIM_RPMPSI, 0) * 60.0;
     d->cfg.c0 = num_in_or(&a, "c0", -1, DIM_PSI, d->cfg.c0, &B_C0);

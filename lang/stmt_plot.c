@@ -13,6 +13,7 @@
 
 #include "plot/drl_plot.h"
 #include "libs.h"
+#include "report.h"
 
 /* a figure rendered: where it went */
 typedef struct {
@@ -740,67 +741,7 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
 
 /* ------------------------------------------------------------ report */
 
-static void html_text(FILE *f, const char *s, size_t n)
-{
-    for (size_t i = 0; i < n && s[i]; i++) {
-        switch (s[i]) {
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '&': fputs("&amp;", f); break;
-        case '"': fputs("&quot;", f); break;
-        case '\'': fputs("&#39;", f); break;
-        default: fputc(s[i], f);
-        }
-    }
-}
-
-/* an SVG file inline (its XML prolog dropped), or a PNG as a data URI;
- * only a regular file, and only what it held when opened (a device such
- * as /dev/zero would never end) */
-static int embed(FILE *f, const char *path)
-{
-    FILE *g = fopen(path, "rb");
-    if (!g) return -1;
-    struct stat sb;
-    if (fstat(fileno(g), &sb) || !S_ISREG(sb.st_mode) || sb.st_size <= 0 ||
-        sb.st_size > (64 << 20)) {
-        fclose(g);
-        return -1;
-    }
-    size_t n = (size_t)sb.st_size;
-    unsigned char *buf = malloc(n + 1);
-    if (!buf || fread(buf, 1, n, g) != n) {
-        free(buf);
-        fclose(g);
-        return -1;
-    }
-    fclose(g);
-    buf[n] = 0;
-    size_t pl = strlen(path);
-    int png = pl > 4 && !strcmp(path + pl - 4, ".png"), done = png;
-    if (png) {
-        static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        fputs("<img alt=\"figure\" src=\"data:image/png;base64,", f);
-        for (size_t i = 0; i < n; i += 3) {
-            unsigned v = (unsigned)buf[i] << 16 | (i + 1 < n ? (unsigned)buf[i + 1] << 8 : 0) |
-                         (i + 2 < n ? buf[i + 2] : 0);
-            fputc(b64[v >> 18 & 63], f);
-            fputc(b64[v >> 12 & 63], f);
-            fputc(i + 1 < n ? b64[v >> 6 & 63] : '=', f);
-            fputc(i + 2 < n ? b64[v & 63] : '=', f);
-        }
-        fputs("\">\n", f);
-    } else {
-        for (size_t i = 0; i + 4 <= n; i++)
-            if (!memcmp(buf + i, "<svg", 4)) {
-                fwrite(buf + i, 1, n - i, f);
-                done = 1;
-                break;
-            }
-    }
-    free(buf);
-    return done ? 0 : -1;
-}
+#define REPORT_POINTS 1600
 
 static value report_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
@@ -839,6 +780,10 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         drl_plot *p = ar_alloc(&in->a, sizeof *p);
         if (!p) ev_oom(in, st);
         drl_plot_init(p);
+        /* a min and a max for each pixel column of the plotting area (a
+         * little under the figure's width): as much as the page can
+         * show, at a third of the default's points */
+        p->max_points = REPORT_POINTS;
         value ys = ev_nil();
         ys.k = V_LIST;
         ys.items = ar_alloc(&in->a, (size_t)rv->n * sizeof(value));
@@ -888,21 +833,26 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     const char *title = tv ? tv->s : name;
     int tl = tv ? tv->slen : (int)strlen(name);
     fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>", h);
-    html_text(h, title, (size_t)tl);
+    rp_html_text(h, title, (size_t)tl);
     fputs("</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;"
           "color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid "
           "#bbb;padding:3px 8px;text-align:right}th{background:#eee}td:first-child,"
           "th:first-child{text-align:left}figure{margin:1.5em 0}svg{max-width:100%;"
           "height:auto}</style>\n</head><body>\n<h1>", h);
-    html_text(h, title, (size_t)tl);
-    fputs("</h1>\n<h2>Runs</h2>\n<table><tr><th>run</th><th>depth (ft)</th><th>time (s)"
+    rp_html_text(h, title, (size_t)tl);
+    fputs("</h1>\n", h);
+    const runres **rs = ar_alloc(&in->a, (size_t)rv->n * sizeof *rs);
+    if (!rs) ev_oom(in, st);
+    for (int i = 0; i < rv->n; i++) rs[i] = rv->items[i].run;
+    rp_provenance(h, in, st, rs, rv->n);
+    fputs("<h2>Runs</h2>\n<table><tr><th>run</th><th>depth (ft)</th><th>time (s)"
           "</th><th>mode switches</th><th>peak feed (psi)</th><th>peak prot (psi)</th>"
           "<th>peak rn (in/rev)</th><th>peak rop (ft/hr)</th></tr>\n", h);
     drl_window all = {0, -INFINITY, INFINITY};
     for (int i = 0; i < rv->n; i++) {
         const runres *r = rv->items[i].run;
         fputs("<tr><td>", h);
-        html_text(h, r->name, (size_t)r->nlen);
+        rp_html_text(h, r->name, (size_t)r->nlen);
         fprintf(h, "</td><td>%.3f</td><td>%.2f</td><td>%d</td><td>%.0f</td><td>%.0f</td>"
                 "<td>%.3f</td><td>%.1f</td></tr>\n", r->depth_end, r->t_end, r->switches,
                 drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
@@ -915,7 +865,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         const drl_strata *sa = r->strata;
         if (!sa || !r->rec.n) continue;
         fputs("<h3>", h);
-        html_text(h, r->name, (size_t)r->nlen);
+        rp_html_text(h, r->name, (size_t)r->nlen);
         fputs(": the tail of each layer (its last 40 %)</h3>\n<table><tr><th>layer</th>"
               "<th>from (ft)</th><th>feed (psi)</th><th>rpm</th><th>prot (psi)</th>"
               "<th>rn (in/rev)</th><th>rop (ft/hr)</th></tr>\n", h);
@@ -926,7 +876,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
             if (hi > dend) hi = dend;
             drl_window w = {1, lo + 0.6 * (hi - lo), hi};
             fputs("<tr><td>", h);
-            html_text(h, sa->rock[l].name, sizeof sa->rock[l].name);
+            rp_html_text(h, sa->rock[l].name, sizeof sa->rock[l].name);
             fprintf(h, "</td><td>%.2f</td><td>%.0f</td><td>%.1f</td><td>%.0f</td><td>%.3f"
                     "</td><td>%.1f</td></tr>\n", lo, drl_q_mean(&r->rec, 3, w),
                     drl_q_mean(&r->rec, 5, w), drl_q_mean(&r->rec, 7, w),
@@ -934,18 +884,20 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         }
         fputs("</table>\n", h);
     }
+    fputs("<h2>Settings</h2>\n", h);
+    for (int i = 0; i < rv->n; i++) rp_settings(h, rs[i]);
     fputs("<h2>Figures</h2>\n", h);
     if (!rendered) {
         fputs("<p>gnuplot was not found: the figures' scripts are beside this page "
               "(<code>", h);
-        html_text(h, name, strlen(name));
+        rp_html_text(h, name, strlen(name));
         fputs("_*.svg.gp</code>); <code>gnuplot FILE</code> draws each.</p>\n", h);
     }
     int embedded = 0;
     for (int k = 0; k < nfig; k++) {
         if (!figs[k].rendered) continue;
         fputs("<figure>\n", h);
-        if (embed(h, figs[k].path) == 0) embedded++;
+        if (rp_embed(h, figs[k].path) == 0) embedded++;
         fputs("</figure>\n", h);
     }
     for (int i = 0; pv && i < pv->n; i++) {
@@ -956,11 +908,11 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         size_t fl = strlen(fp);
         if (fl > 3 && !strcmp(fp + fl - 3, ".gp")) continue;
         fputs("<figure>\n", h);
-        if (embed(h, fp) == 0) embedded++;
+        if (rp_embed(h, fp) == 0) embedded++;
         const value *pt = ev_field(&pv->items[i], "title");
         if (pt && pt->k == V_STR) {
             fputs("<figcaption>", h);
-            html_text(h, pt->s, (size_t)pt->slen);
+            rp_html_text(h, pt->s, (size_t)pt->slen);
             fputs("</figcaption>\n", h);
         }
         fputs("</figure>\n", h);

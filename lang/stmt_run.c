@@ -184,6 +184,15 @@ static void below_bottom(interp *in, const runres *rr)
            st->top[last], st->bottom, rr->depth_end, st->bottom);
 }
 
+/* the name a value was given by, when it was written as a plain name */
+static void named_as(const value *v, const char **s, int *len)
+{
+    if (v->at && v->at->k == N_NAME) {
+        *s = v->at->u.str.s;
+        *len = v->at->u.str.len;
+    }
+}
+
 /* builds the core objects of a run record and simulates it (not in check
  * mode); 'until' is analysed, not evaluated: depth >= D, time >= T */
 static runres *simulate(interp *in, const node *at, const char *name,
@@ -210,9 +219,13 @@ static runres *simulate(interp *in, const node *at, const char *name,
     if (!(v = ev_field(rec, "drill")))
         ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
     const void *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    rr->drill = ds;
+    named_as(v, &rr->drill_name, &rr->drill_nlen);
     if (!(v = ev_field(rec, "strata")))
         ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
     drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
+    named_as(v, &rr->strata_name, &rr->strata_nlen);
+    rr->rpm_set = rr->feed_set = NAN;
     drl_simcfg cfg;
     drl_simcfg_default(&cfg);
     cfg.t_max = 3600;
@@ -229,6 +242,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
                                              cs->logic, cs->bumpless, &e), &e);
         pctl = ctl;
         rr->ctl = cs;
+        named_as(cv, &rr->ctl_name, &rr->ctl_nlen);
     } else if (fv) {
         if (fv->k == V_OBJ && fv->ok == O_SCHED) {
             if (!dim_eq(fv->d, DIM_PSI))
@@ -238,6 +252,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
             double x = 0, w = bi_within(in, fv->at, "run: 'feed'",
                                      ev_want_num(in, fv->at, fv, DIM_PSI,
                                                  "run: 'feed'"), &BI_PSI);
+            rr->feed_set = w;
             drl_err e;
             bi_core(in, fv->at, "run", drl_sched_init(feed1, 0, &x, &w, 1, &e), &e);
             fs = feed1;
@@ -246,11 +261,18 @@ static runres *simulate(interp *in, const node *at, const char *name,
         ev_error(in, at, "run %.*s: needs 'controller' (closed loop) or 'feed' "
                  "(open loop)", nlen, name);
     }
-    if ((v = ev_field(rec, "rpm")))
+    if (fv) named_as(fv, &rr->feed_name, &rr->feed_nlen);
+    if ((v = ev_field(rec, "rpm"))) {
         rs = run_rpm_arg(in, v, &cfg, "run");
-    else
+        named_as(v, &rr->rpm_name, &rr->rpm_nlen);
+    } else {
         ev_error(in, at, "run %.*s: needs 'rpm'", nlen, name);
+    }
     run_cfg(in, at, rec, until, ev, ctx, &cfg, "run");
+    if (!rs) rr->rpm_set = cfg.rpm_set;
+    rr->d0 = cfg.d0;
+    rr->t_max = cfg.t_max;
+    rr->dt = cfg.dt;
     rr->dt_log = cfg.decim * cfg.dt;
     rr->depth_stop = cfg.depth_stop;
     rr->strata = st;
