@@ -79,14 +79,19 @@ static void range_cell(FILE *h, const runres *r)
     fprintf(h, "%.6g s (its last row)", r->t_end);
 }
 
-void rp_provenance(FILE *h, interp *in, const node *st, const runres *const *runs,
-                   int n)
+int rp_written(interp *in, const node *st, char when[40])
 {
     int from_env;
     time_t t = written_at(in, st, &from_env);
     struct tm tm;
-    char when[40] = "?";
-    if (gmtime_r(&t, &tm)) strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    snprintf(when, 40, "?");
+    if (gmtime_r(&t, &tm)) strftime(when, 40, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return from_env;
+}
+
+void rp_provenance(FILE *h, interp *in, const char *when, int from_env,
+                   const runres *const *runs, int n)
+{
     fputs("<h2>Provenance</h2>\n<table class=\"provenance\">\n<tr><th>written</th>"
           "<td id=\"written\">", h);
     fputs(when, h);

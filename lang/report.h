@@ -9,11 +9,14 @@
 
 /* s (n bytes at most, or to its NUL) as HTML text */
 void rp_html_text(FILE *f, const char *s, size_t n);
-/* the provenance block: when (UTC; SOURCE_DATE_EPOCH when set), drl's
- * version, the script and its SHA-256, and what each run was.  A bad
- * SOURCE_DATE_EPOCH is a located error at st. */
-void rp_provenance(FILE *h, interp *in, const node *st, const runres *const *runs,
-                   int n);
+/* the time a page says it was written, UTC ISO 8601 ("...Z"):
+ * SOURCE_DATE_EPOCH when set (1 is returned), else now (0); a bad
+ * SOURCE_DATE_EPOCH is a located error at st */
+int rp_written(interp *in, const node *st, char when[40]);
+/* the provenance block: when, drl's version, the script and its
+ * SHA-256, and what each run was */
+void rp_provenance(FILE *h, interp *in, const char *when, int from_env,
+                   const runres *const *runs, int n);
 /* a run's settings: controller, presets, gains, drill, log step, range */
 void rp_settings(FILE *h, const runres *r);
 /* a figure file inline: an SVG made compact (rp_svg_compact), a PNG as a

@@ -771,6 +771,8 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     if (in->dry) return ev_nil();
     for (int i = 0; i < rv->n; i++)
         if (left_out(in, rv->items[i].run, "report", name)) return ev_nil();
+    char when[40]; /* a bad SOURCE_DATE_EPOCH stops it before any figure */
+    int from_env = rp_written(in, st, when);
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.html", out_dir(in), name);
     /* the figures first: each signal against depth, every run overlaid */
@@ -825,6 +827,10 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         rendered += figs[nfig].rendered;
         nfig++;
     }
+    /* what can fail comes before the page is opened: an error unwinds */
+    const runres **rs = ar_alloc(&in->a, (size_t)rv->n * sizeof *rs);
+    if (!rs) ev_oom(in, st);
+    for (int i = 0; i < rv->n; i++) rs[i] = rv->items[i].run;
     /* the page in memory, then written at once with its errors checked */
     char *page = NULL;
     size_t plen = 0;
@@ -841,10 +847,7 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
           "height:auto}</style>\n</head><body>\n<h1>", h);
     rp_html_text(h, title, (size_t)tl);
     fputs("</h1>\n", h);
-    const runres **rs = ar_alloc(&in->a, (size_t)rv->n * sizeof *rs);
-    if (!rs) ev_oom(in, st);
-    for (int i = 0; i < rv->n; i++) rs[i] = rv->items[i].run;
-    rp_provenance(h, in, st, rs, rv->n);
+    rp_provenance(h, in, when, from_env, rs, rv->n);
     fputs("<h2>Runs</h2>\n<table><tr><th>run</th><th>depth (ft)</th><th>time (s)"
           "</th><th>mode switches</th><th>peak feed (psi)</th><th>peak prot (psi)</th>"
           "<th>peak rn (in/rev)</th><th>peak rop (ft/hr)</th></tr>\n", h);
