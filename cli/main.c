@@ -765,7 +765,12 @@ static int cmd_demo(const char *figures)
         "plot sec74_rpm { y: [tuned_7_4.rpm, untuned_7_3.rpm], x: depth, format: figfmt,\n"
         "    title: \"Rotary speed, tuned against untuned (cf. thesis Fig. 75)\" }\n"
         "plot sec74_rop { y: [tuned_7_4.rop, untuned_7_3.rop], x: depth, format: figfmt,\n"
-        "    title: \"Penetration rate, tuned against untuned (cf. thesis Fig. 76)\" }\n";
+        "    title: \"Penetration rate, tuned against untuned (cf. thesis Fig. 76)\" }\n"
+        "plot sec74_switching { y: [tuned_7_4.rn, untuned_7_3.rn, tuned_7_4.prot,\n"
+        "    untuned_7_3.prot], x: depth, format: figfmt,\n"
+        "    labels: [\"tuned\", \"untuned\", \"tuned\", \"untuned\"],\n"
+        "    title: \"R/N and Prot, tuned against untuned: presets and mode switches "
+        "(cf. thesis Figs. 73-74)\" }\n";
     return run_text("demo", text, figures);
 }
 

@@ -219,16 +219,20 @@ typedef struct {
     double wmax;
 } keysize;
 
-static int mark_on(const drl_plot *p, int m, int k)
+/* a mark on panel k, inside the x range (gnuplot does not clip an
+ * arrow, and a key entry for a mark not drawn would mislead) */
+static int mark_on(const drl_plot *p, int m, int k, const double *xr)
 {
-    return p->mark[m].panel == k || p->mark[m].panel == -1;
+    double x = p->mark[m].x;
+    return (p->mark[m].panel == k || p->mark[m].panel == -1) && isfinite(x) &&
+           x >= xr[0] && x <= xr[1];
 }
 
 /* the first mark on panel k with mark m's label (its one key entry) */
-static int mark_first(const drl_plot *p, int m, int k)
+static int mark_first(const drl_plot *p, int m, int k, const double *xr)
 {
     for (int i = 0; i < m; i++)
-        if (mark_on(p, i, k) && !strcmp(p->mark[i].label, p->mark[m].label) &&
+        if (mark_on(p, i, k, xr) && !strcmp(p->mark[i].label, p->mark[m].label) &&
             isnan(p->mark[i].y) == isnan(p->mark[m].y) &&
             (isnan(p->mark[m].y) ? p->mark[i].colour == p->mark[m].colour
                                  : p->mark[i].shape == p->mark[m].shape))
@@ -236,7 +240,7 @@ static int mark_first(const drl_plot *p, int m, int k)
     return 1;
 }
 
-static keysize key_size(const drl_plot *p, int k)
+static keysize key_size(const drl_plot *p, int k, const double *xr)
 {
     keysize z = {0, 0};
     const drl_plot_panel *q = &p->panel[k];
@@ -251,7 +255,7 @@ static keysize key_size(const drl_plot *p, int k)
             if (text_w(q->hline[l].label) > z.wmax) z.wmax = text_w(q->hline[l].label);
         }
     for (int m = 0; m < p->nmark; m++)
-        if (mark_on(p, m, k) && p->mark[m].label[0] && mark_first(p, m, k)) {
+        if (mark_on(p, m, k, xr) && p->mark[m].label[0] && mark_first(p, m, k, xr)) {
             z.n++;
             if (text_w(p->mark[m].label) > z.wmax) z.wmax = text_w(p->mark[m].label);
         }
@@ -435,6 +439,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     if (isfinite(p->xlo)) xmin = p->xlo;
     if (isfinite(p->xhi)) xmax = p->xhi;
     if (!(xmax > xmin)) xmax = xmin + (p->logx ? xmin : 1);
+    const double xr[2] = {xmin, xmax};
 
     /* the layout on a 100-per-inch grid, top down: the title, then per
      * panel its key (when above), the layer names (first panel), the
@@ -445,7 +450,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     int kpos[DRL_PLOT_MAXPANEL], krows[DRL_PLOT_MAXPANEL], kcols[DRL_PLOT_MAXPANEL];
     double kright = 0;
     for (int k = 0; k < p->npanel; k++) {
-        ks[k] = key_size(p, k);
+        ks[k] = key_size(p, k, xr);
         if (ks[k].wmax > kright) kright = ks[k].wmax;
     }
     if (p->key == DRL_KEY_RIGHT) R = 24 + kright;
@@ -477,19 +482,24 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     fprintf(f, "# drl figure: ");
     drl_plot_quote(f, p->title);
     fputs("\n# render: gnuplot THIS_FILE (the data is inline)\n", f);
+    /* One look in every format: the SVG's 12-pixel Sans on its 900
+     * pixels is the measure, so every text (",14" titles, ",10" layer
+     * names) keeps its size against the figure.  The cairo terminals
+     * draw a point as 4/3 of one and PNG's at 100 dpi as 5/6 of the
+     * SVG's pixel; PDF and EPS are 100 units to the inch. */
     int dpi = p->dpi > 0 ? p->dpi : 100;
     switch (fmt) {
     case DRL_PLOT_PNG:
-        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font \"Sans,10\" "
-                "fontscale %.3g linewidth %.3g background rgb \"white\"\n",
-                (int)lround(W * dpi / 100), (int)lround(H * dpi / 100), dpi / 100.0,
-                dpi / 100.0);
+        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font \"Sans,12\" "
+                "fontscale %.4g linewidth %.4g background rgb \"white\"\n",
+                (int)lround(W * dpi / 100), (int)lround(H * dpi / 100),
+                dpi / 120.0, dpi / 100.0);
         break;
     case DRL_PLOT_PDF:
     case DRL_PLOT_EPS:
-        fprintf(f, "set terminal %s size %.2fin,%.2fin noenhanced font \"Sans,9\" "
-                "background rgb \"white\"\n", fmt == DRL_PLOT_PDF ? "pdfcairo"
-                : "epscairo", W / 100, H / 100);
+        fprintf(f, "set terminal %s size %.2fin,%.2fin noenhanced font \"Sans,12\" "
+                "fontscale 0.54 background rgb \"white\"\n", fmt == DRL_PLOT_PDF
+                ? "pdfcairo" : "epscairo", W / 100, H / 100);
         break;
     default:
         fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font \"Sans,12\" "
@@ -537,7 +547,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                 if (bn[b].row < 0) continue;
                 fprintf(f, "set label %d ", 100 + b);
                 drl_plot_quote(f, bn[b].text);
-                fprintf(f, " at first %.9g, screen %.5f center font \",10\" tc rgb "
+                fprintf(f, " at first %.9g, screen %.5f center font \",11\" tc rgb "
                         "\"#1a1a1a\" front\n", bn[b].x,
                         1 - (y + 14 + 16 * (srows - 1 - bn[b].row)) / H);
             }
@@ -595,7 +605,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                         "lw 0.8 lc rgb \"#8c8c8c\" back\n", ++na, blo[b], blo[b]);
         }
         for (int m = 0; m < p->nmark; m++)
-            if (mark_on(p, m, k) && isnan(p->mark[m].y))
+            if (mark_on(p, m, k, xr) && isnan(p->mark[m].y))
                 fprintf(f, "set arrow %d from %.9g, graph 0 to %.9g, graph 1 nohead "
                         "dt 3 lw 1.5 lc rgb \"%s\" front\n", ++na, p->mark[m].x,
                         p->mark[m].x, mark_colour(p->mark[m].colour));
@@ -622,7 +632,8 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         for (int l = 0; l < q->nhline; l++) {
             double hy = q->hline[l].y;
             if (!isfinite(hy) || (q->logy && hy <= 0)) continue;
-            static const char *const rc[3] = {"#2e7d32", "#b71c1c", "#7f7f7f"};
+            /* neutral, so no reference line reads as a series */
+            static const char *const rc[3] = {"#3c3c3c", "#000000", "#7f7f7f"};
             static const int rd[3] = {2, 4, 3};
             int kd = q->hline[l].kind >= 0 && q->hline[l].kind <= 2 ? q->hline[l].kind : 2;
             fprintf(f, "%s[%.9g:%.9g] %.9g with lines dt %d lw 1.4 lc rgb \"%s\" ",
@@ -636,7 +647,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
             sep = ", \\\n     ";
         }
         for (int m = 0; m < p->nmark; m++) {
-            if (!mark_on(p, m, k)) continue;
+            if (!mark_on(p, m, k, xr)) continue;
             const char *mc = mark_colour(p->mark[m].colour);
             int sh = p->mark[m].shape >= 0 && p->mark[m].shape < 3 ? p->mark[m].shape : 0;
             if (!isnan(p->mark[m].y)) {
@@ -644,7 +655,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                         "notitle", sep, m + 1, pt_of[sh], mc);
                 sep = ", \\\n     ";
             }
-            if (!p->mark[m].label[0] || !mark_first(p, m, k)) continue;
+            if (!p->mark[m].label[0] || !mark_first(p, m, k, xr)) continue;
             if (isnan(p->mark[m].y))
                 fprintf(f, "%skeyentry with lines dt 3 lw 1.2 lc rgb \"%s\" title ",
                         sep, mc);

@@ -285,9 +285,9 @@ static void reference_lines_are_drawn_across_and_named_in_the_key(void **st)
     assert_int_equal(drl_plot_hline_add(&p, 3, 1, DRL_REF_SET, "x"), -1);
     char *s = script_as(&p, DRL_PLOT_SVG);
     /* as plotted series across the x range: the y range takes 3200 in */
-    assert_non_null(strstr(s, "[0:5] 2800 with lines dt 2 lw 1.4 lc rgb \"#2e7d32\" "
+    assert_non_null(strstr(s, "[0:5] 2800 with lines dt 2 lw 1.4 lc rgb \"#3c3c3c\" "
                               "title 'PRset 2800 psi'"));
-    assert_non_null(strstr(s, "[0:5] 3200 with lines dt 4 lw 1.4 lc rgb \"#b71c1c\" "
+    assert_non_null(strstr(s, "[0:5] 3200 with lines dt 4 lw 1.4 lc rgb \"#000000\" "
                               "title 'PRmax 3200 psi'"));
     free(s);
 }
@@ -312,6 +312,13 @@ static void point_marks_have_their_data_and_one_key_entry_a_label(void **st)
     assert_int_equal(count(s, "title 'end of the rise (90 %)'"), 1);
     assert_int_equal(count(s, "keyentry with points pt 5"), 1);
     free(s);
+    /* a mark past the x range: neither drawn (gnuplot would not clip
+     * its line) nor named in the key */
+    drl_plot_mark_add(&p, -1, 7, NAN, 1, 0, "mode switch");
+    s = script_as(&p, DRL_PLOT_SVG);
+    assert_null(strstr(s, "from 7, graph 0"));
+    assert_null(strstr(s, "'mode switch'"));
+    free(s);
 }
 
 static void each_format_has_its_terminal_and_png_its_resolution(void **st)
@@ -335,7 +342,7 @@ static void each_format_has_its_terminal_and_png_its_resolution(void **st)
     p.dpi = 300;
     s = script_as(&p, DRL_PLOT_PNG);
     assert_non_null(strstr(s, "set terminal pngcairo size 2400,1500 noenhanced font "
-                              "\"Sans,10\" fontscale 3 linewidth 3 "));
+                              "\"Sans,12\" fontscale 2.5 linewidth 3 "));
     free(s);
     assert_string_equal(drl_plot_ext(DRL_PLOT_PDF), "pdf");
     assert_string_equal(drl_plot_ext(DRL_PLOT_EPS), "eps");
