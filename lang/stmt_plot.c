@@ -563,6 +563,8 @@ static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
     snprintf(p->xlabel, sizeof p->xlabel, "time (s)");
 }
 
+static double fmin_(double a, double b) { return a < b ? a : b; }
+
 /* magnitude and phase, each model's -3 dB point on its own curve and as
  * a line in its colour through both panels */
 static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
@@ -573,9 +575,25 @@ static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
     drl_plot_panel_add(p, "phase (degrees)");
     p->logx = 1;
     const int m = 400;
+    /* three decades below the models' -3 dB points and two above (up to
+     * the Nyquist frequency): past that a delay's phase only winds on */
+    double blo = INFINITY, bhi = 0, nyq = INFINITY;
+    for (int i = 0; i < n; i++) {
+        drl_stepinfo si;
+        drl_err e;
+        if (!drl_tf_stepinfo(t[i].tf, &si, &e) && isfinite(si.bw3db) && si.bw3db > 0) {
+            if (si.bw3db < blo) blo = si.bw3db;
+            if (si.bw3db > bhi) bhi = si.bw3db;
+        }
+        if (0.5 / t[i].tf->ts < nyq) nyq = 0.5 / t[i].tf->ts;
+    }
     for (int i = 0; i < n; i++) {
         const drl_tf *tf = t[i].tf;
         double fmax = 0.5 / tf->ts, fmin = fmax * 1e-5;
+        if (bhi > 0) {
+            fmax = fmin_(100 * bhi, nyq);
+            fmin = blo / 1000;
+        }
         double *x = fig_array(in, st, m), *y = fig_array(in, st, m),
                *ph = fig_array(in, st, m);
         double turn = 0;

@@ -84,7 +84,8 @@ typedef struct {
     int dpi;           /* PNG only; 0: 100 */
     drl_plot_key key;
     size_t max_points; /* longer series are thinned to this by min/max
-                          buckets, keeping the peaks (0: 4000) */
+                          buckets, keeping the peaks (0: 2000, PDF and
+                          EPS 4000) */
 } drl_plot;
 
 void drl_plot_init(drl_plot *p);

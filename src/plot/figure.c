@@ -511,7 +511,10 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         drl_plot_quote(f, out);
         fputc('\n', f);
     }
-    size_t max = p->max_points ? p->max_points : 4000;
+    /* a min/max pair for each of about 1000 columns on a screen, twice
+     * that for print */
+    size_t max = p->max_points ? p->max_points
+               : fmt == DRL_PLOT_PDF || fmt == DRL_PLOT_EPS ? 4000 : 2000;
     if (max < 4) max = 4;
     int id = 0;
     for (int k = 0; k < p->npanel; k++)
@@ -571,7 +574,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         drl_plot_quote(f, q->ylabel);
         fputc('\n', f);
         if (k == p->npanel - 1) {
-            fputs("set format x\nset xlabel ", f);
+            fputs(p->logx ? "set format x '%g'\nset xlabel " : "set format x\nset xlabel ", f);
             drl_plot_quote(f, p->xlabel);
             fputc('\n', f);
         } else {

@@ -118,14 +118,19 @@ for s in feed prot rn rpm rop; do
         { bad "demo figure sec74_$s.pdf is whole"; cat "$T/err"; }
 done
 
-# the README's figure is there, and is what the demo draws
-fig=$(sed -n 's/^!\[.*\](\(docs\/figures\/[^)]*\.svg\))$/\1/p' README.md | head -n 1)
-if [ -n "$fig" ] && [ -s "$fig" ] && [ -s "$T/d/$(basename "$fig")" ] &&
-   "$PY" -c "import xml.etree.ElementTree as E, sys; E.parse(sys.argv[1])" "$fig"; then
-    ok
-else
-    bad "README figure '$fig' (make demo draws it as $T/d/$(basename "$fig"))"
-fi
+# the README's figures are there, and are what the demo draws now: the
+# same texts (title, key, axes, layers), so a stale copy is caught
+for fig in $(sed -n 's/^!\[.*\](\(docs\/figures\/[^)]*\.svg\))$/\1/p' README.md); do
+    if [ -s "$fig" ] && [ -s "$T/d/$(basename "$fig")" ] && "$PY" - "$fig" "$T/d/$(basename "$fig")" <<'PYEOF'
+import sys, xml.etree.ElementTree as E
+def texts(f):
+    return sorted(t.text for t in E.parse(f).getroot().iter() if t.tag.endswith("text") and t.text)
+a, b = texts(sys.argv[1]), texts(sys.argv[2])
+assert a == b, (set(a) ^ set(b))
+PYEOF
+    then ok; else bad "README figure '$fig' is what make demo draws as $T/d/$(basename "$fig")"; fi
+done
+[ "$(grep -c '^!\[.*\](docs/figures/.*\.svg)$' README.md)" -ge 2 ] && ok || bad "README shows its figures"
 
 # 5. bad requests: clear errors, distinct exit codes
 printf 't,depth,feed\n0,0.1,0\n0.01,0.1,10\n0.02,0.1,20\n' >"$T/noprot.csv"
