@@ -211,5 +211,22 @@ assert got == hashlib.sha256(text).hexdigest(), (len(text), got)
 PYEOF
 done
 
+# drl report FILE...: the page names what it read, each by its hash (the
+# FILEs given, the library they use, the logs), as sha256sum would
+printf 't,depth,feed_cmd,feed,rpm_cmd,rpm,rop,prot,rn,mode,mse\n0,0.1,900,900,130,100,50,1500,0.2,0,1\n0.01,0.1,950,950,130,101,60,1600,0.3,0,1\n0.02,0.11,990,990,130,102,70,1700,0.4,1,1\n' >"$T/given.csv"
+(cd "$T" && "$DRL" report "$SRC/../../examples/thesis-7-4.drl" given.csv --out rf >"$T/out" 2>"$T/err") ||
+    { bad "report of a script and a log: exit"; cat "$T/err"; }
+"$PY" - "$T/rf/drl_report.html" "$SRC/../../examples/thesis-7-4.drl" "$T/given.csv" <<'PYEOF' && ok || bad "report names each file it read by its SHA-256"
+import hashlib, os, re, sys
+h = open(sys.argv[1]).read()
+rows = re.findall(r'<tr class="(?:source|log)"><th>(?:uses|reads)</th><td>([^<]*) <code>([0-9a-f]{64})</code>', h)
+got = {os.path.realpath(p.strip()): d for p, d in rows}
+for f in sys.argv[2:]:
+    want = hashlib.sha256(open(f, "rb").read()).hexdigest()
+    assert got.get(os.path.realpath(f)) == want, (f, got)
+# the standard library the runs rest on is there too
+assert any(p.endswith("stdlib/thesis.drl") for p in got), got
+PYEOF
+
 echo "report tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
