@@ -52,9 +52,9 @@ static int usage(FILE *f, int code)
             "                           lacks; --data replaces the data\n"
             "                           statements' file\n"
             "  plot FILE... [--y SIGNALS] [--x depth|time] [--strata S] [--format F]\n"
-            "       [--name N] [--title T] [--out DIR]\n"
+            "       [--dpi N] [--key K] [--name N] [--title T] [--out DIR]\n"
             "                           a figure of the runs of .csv logs or .drl\n"
-            "                           scripts, through gnuplot (SVG or PNG)\n"
+            "                           scripts, through gnuplot (SVG, PNG, PDF, EPS)\n"
             "  report FILE... [--title T] [--name N] [--strata S] [--out DIR]\n"
             "                           one HTML page of those runs, figures inline\n"
             "  plc [--port N] [--bind ADDR] [--speed X] [--duration S] [--fault F]\n"
@@ -590,6 +590,14 @@ static int cmd_figures(int argc, char **argv, int report)
                     "'%s'\n", prog, cmd, name);
             bad = 1;
         }
+    const char *hsig, *hdoc;
+    if (!bad && drl_lang_help(name, &hsig, &hdoc)) {
+        /* the name becomes the statement's: a word of the language would
+         * only fail in the script drl writes */
+        fprintf(stderr, "%s: %s: --name '%s' is a word of the language ('drl help "
+                "%s'); pick another\n", prog, cmd, name, name);
+        bad = 1;
+    }
     if (!bad && strcmp(x, "depth") && strcmp(x, "time")) {
         fprintf(stderr, "%s: plot: --x is depth or time, got '%s'\n", prog, x);
         bad = 1;

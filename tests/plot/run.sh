@@ -399,6 +399,8 @@ expect_exit cli_bad_format 64 "$DRL" plot "$T/g/tuned74.csv" --format svg,tiff -
 expect_err cli_bad_format "drl: plot: --format is svg, png, pdf, eps, several with commas (svg,pdf) or both (svg,png), got 'svg,tiff'"
 expect_exit cli_bad_dpi 64 "$DRL" plot "$T/g/tuned74.csv" --format png --dpi 9000 --out "$P/c"
 expect_err cli_bad_dpi "drl: plot: --dpi is a whole number from 30 to 1200, got '9000'"
+expect_exit cli_name_is_a_word 64 "$DRL" plot "$T/g/tuned74.csv" --name print --out "$P/c"
+expect_err cli_name_is_a_word "drl: plot: --name 'print' is a word of the language ('drl help print'); pick another"
 expect_exit cli_bad_key 64 "$DRL" plot "$T/g/tuned74.csv" --key bset --out "$P/c"
 expect_err cli_bad_key "drl: plot: --key is above, right, best or none, got 'bset'; did you mean 'best'?"
 
