@@ -243,32 +243,21 @@ static void ref_lines(drl_plot *p, int k, const runres *r, int col, int nruns)
 /* each run's mode switches in the rows drawn, as dotted lines in the
  * run's colour on every panel (the first 24 a run: more would hide the
  * curves) */
-static void switch_marks(drl_plot *p, const value *list, int n, const runres *const *runs,
+/* each run's mode switches in the rows drawn ([i0, i1) of the run), as
+ * dotted lines in the run's colour on every panel (the first 24 a run:
+ * more would hide the curves) */
+typedef struct { size_t i0, i1; int colour, seen; } runspan;
+
+static void switch_marks(drl_plot *p, const runres *const *runs, const runspan *sp,
                          int nruns, int xc)
 {
     for (int ri = 0; ri < nruns; ri++) {
         const runres *r = runs[ri];
-        if (!r->simulated || (r->absent & (1u << 9)) || r->rec.n < 2) continue;
-        /* its rows as drawn: the first series of the run */
-        const drl_plot_series *s = NULL;
-        int colour = 0;
-        for (int k = 0; !s && k < p->npanel; k++)
-            for (int j = 0; !s && j < p->panel[k].nser; j++)
-                for (int i = 0; !s && i < n; i++)
-                    if (list[i].run == r) {
-                        const drl_plot_series *c = &p->panel[k].ser[j];
-                        const drl_row *row0 = (const drl_row *)(const void *)
-                            ((const char *)c->x - drl_col_offset[xc]);
-                        if (row0 >= r->rec.rows && row0 < r->rec.rows + r->rec.n) {
-                            s = c;
-                            colour = c->colour;
-                        }
-                    }
-        if (!s) continue;
-        const drl_row *rows = (const drl_row *)(const void *)
-            ((const char *)s->x - drl_col_offset[xc]);
+        if (!sp[ri].seen || !r->simulated || (r->absent & (1u << 9))) continue;
+        const drl_row *rows = r->rec.rows;
         int total = 0;
-        for (size_t i = 1; i < s->n; i++) total += rows[i].mode != rows[i - 1].mode;
+        for (size_t i = sp[ri].i0 + 1; i < sp[ri].i1; i++)
+            total += rows[i].mode != rows[i - 1].mode;
         if (!total) continue;
         char lab[64];
         if (total > 24)
@@ -278,10 +267,10 @@ static void switch_marks(drl_plot *p, const value *list, int n, const runres *co
             snprintf(lab, sizeof lab, "%.*s%smode switch", nruns > 1 ? r->nlen : 0,
                      r->name, nruns > 1 ? " " : "");
         int drawn = 0;
-        for (size_t i = 1; i < s->n && drawn < 24; i++)
+        for (size_t i = sp[ri].i0 + 1; i < sp[ri].i1 && drawn < 24; i++)
             if (rows[i].mode != rows[i - 1].mode) {
                 double x = 0.5 * (drl_row_get(&rows[i], xc) + drl_row_get(&rows[i - 1], xc));
-                if (drl_plot_mark_add(p, -1, x, NAN, colour, 0, lab) < 0) return;
+                if (drl_plot_mark_add(p, -1, x, NAN, sp[ri].colour, 0, lab) < 0) return;
                 drawn++;
             }
     }
@@ -321,6 +310,8 @@ static int signals_plot(interp *in, const node *st, const char *name,
     /* one panel per unit; a series per signal */
     dim pd[DRL_PLOT_MAXPANEL];
     int pcols[DRL_PLOT_MAXPANEL][16], npc[DRL_PLOT_MAXPANEL] = {0};
+    runspan span[16];
+    memset(span, 0, sizeof span);
     int nruns = 0, nsig = 0;
     const runres *runs[16];
     int cols[16];
@@ -414,10 +405,13 @@ static int signals_plot(interp *in, const node *st, const char *name,
         while (place < npc[k] && pcols[k][place] != s->col) place++;
         if (place == npc[k] && npc[k] < 16) pcols[k][npc[k]++] = s->col;
         if (nruns > 1) ns->dash = place;
+        if (ri < nruns && ri < 16 && !span[ri].seen) {
+            span[ri] = (runspan){i0, i1, ns->colour, 1};
+        }
         if (limits) ref_lines(p, k, r, s->col, nruns);
     }
     snprintf(p->xlabel, sizeof p->xlabel, xc ? "depth (ft)" : "time (s)");
-    if (switches) switch_marks(p, list, n, runs, nruns, xc);
+    if (switches) switch_marks(p, runs, span, nruns, xc);
     if (wv && (wv->b != 0) == (xc == 1)) {
         p->xlo = wv->x;
         p->xhi = wv->hi;
