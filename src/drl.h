@@ -501,6 +501,10 @@ typedef struct {
     double d0;          /* start depth, ft */
     int decim;          /* record every decim-th plant step */
     double rpm_set;     /* closed loop: the operator's rpm set-point */
+    /* a frequency sweep's probe: inject_amp sin(2 pi inject_hz (t - t0))
+     * psi added to the feed command at the actuator, from inject_t0 on
+     * (the logged feed_cmd stays the controller's); amp 0: none */
+    double inject_amp, inject_hz, inject_t0;
 } drl_simcfg;
 
 typedef enum { DRL_STOP_DEPTH, DRL_STOP_TIME } drl_stop;

@@ -36,6 +36,8 @@ typedef struct {
     drl_tf act;      /* the actuator model in force at the operating point */
     double slope;    /* d(measured) / d(actuator output) there */
     int hold;        /* actuator samples per controller sample (>= 1) */
+    double meas_delay; /* s: the controller reads the plant one actuator
+                          sample after the actuator moved it */
     int uses_up;     /* act is the actuator's increase model (else decrease) */
 } drl_loop;
 

@@ -14,6 +14,7 @@ void drl_simcfg_default(drl_simcfg *c)
     c->d0 = 0.0;
     c->decim = 1;
     c->rpm_set = 0.0;
+    c->inject_amp = c->inject_hz = c->inject_t0 = 0.0;
 }
 
 drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
@@ -207,7 +208,10 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
             s->feed_cmd = drl_sched_at(sim->feed_sched, x, &fh);
         }
         /* plant */
-        double w = drl_act_step(&sim->drill.feed, s->feed_cmd);
+        double probe = 0;
+        if (c->inject_amp != 0 && sim->t >= c->inject_t0)
+            probe = c->inject_amp * sin(2 * M_PI * c->inject_hz * (sim->t - c->inject_t0));
+        double w = drl_act_step(&sim->drill.feed, s->feed_cmd + probe);
         double n = drl_act_step(&sim->drill.rot, s->rpm_cmd);
         s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
         drl_plant_eval_c(&sim->drill.cfg, &sim->strata->rock[s->layer], w, n,
