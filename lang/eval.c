@@ -1123,6 +1123,82 @@ static void out(interp *in, const char *line)
     if (!in->dry && in->o->out) in->o->out(in->o->out_ctx, line);
 }
 
+/* A list of records of one shape (margins(run), a table of results)
+ * prints as a table: a line of field names, then a line a record, in
+ * columns; a column of numbers of one unit carries the unit in its
+ * heading, and "-" stands for nothing.  0 when v is not such a list. */
+#define TABLE_COLS 32
+#define TABLE_CELL 48
+static int show_table(interp *in, const value *v)
+{
+    if (v->k != V_LIST || v->n < 1) return 0;
+    const value *r0 = &v->items[0];
+    if (r0->k != V_REC || r0->tkeys || r0->n < 1 || r0->n > TABLE_COLS) return 0;
+    int nc = r0->n, nr = v->n;
+    for (int i = 1; i < nr; i++) {
+        const value *r = &v->items[i];
+        if (r->k != V_REC || r->tkeys || r->n != nc) return 0;
+        for (int c = 0; c < nc; c++)
+            if (r->klens[c] != r0->klens[c] ||
+                memcmp(r->keys[c], r0->keys[c], (size_t)r0->klens[c]))
+                return 0;
+    }
+    if (in->dry || !in->o->out) return 1;
+    char *cells = malloc((size_t)(nr + 1) * (size_t)nc * TABLE_CELL);
+    if (!cells) return 0;
+    int w[TABLE_COLS], right[TABLE_COLS];
+    for (int c = 0; c < nc; c++) {
+        /* one unit for the column, or each cell says its own */
+        int nums = 0, same = 1;
+        dim d = DIM_NONE;
+        for (int i = 0; i < nr; i++) {
+            const value *x = &v->items[i].items[c];
+            if (x->k != V_NUM) continue;
+            if (nums++ && !dim_eq(x->d, d)) same = 0;
+            d = x->d;
+        }
+        double f = 1;
+        char ub[64];
+        const char *u = same && nums ? un_show(d, &f, ub, sizeof ub) : "";
+        right[c] = nums > 0;
+        char *h = cells + (size_t)c * TABLE_CELL;
+        snprintf(h, TABLE_CELL, "%.*s%s%s%s", r0->klens[c], r0->keys[c],
+                 *u ? " (" : "", u, *u ? ")" : "");
+        w[c] = (int)strlen(h);
+        for (int i = 0; i < nr; i++) {
+            const value *x = &v->items[i].items[c];
+            char *t = cells + ((size_t)(i + 1) * (size_t)nc + (size_t)c) * TABLE_CELL;
+            if (x->k == V_NUM && same && !isnan(x->x))
+                snprintf(t, TABLE_CELL, "%.4g", x->x * f);
+            else if (x->k == V_NUM && same)
+                snprintf(t, TABLE_CELL, "(not simulated)");
+            else if (x->k == V_NIL)
+                snprintf(t, TABLE_CELL, "-");
+            else if (x->k == V_RUN)
+                snprintf(t, TABLE_CELL, "%.*s", x->run->nlen, x->run->name);
+            else if (x->k == V_LIST || x->k == V_REC)
+                snprintf(t, TABLE_CELL, "%s", x->k == V_LIST ? "[...]" : "{...}");
+            else
+                show(x, t, TABLE_CELL, SHOW_DEPTH);
+            if ((int)strlen(t) > w[c]) w[c] = (int)strlen(t);
+        }
+    }
+    for (int i = 0; i <= nr; i++) {
+        char line[TABLE_COLS * (TABLE_CELL + 2) + 1];
+        size_t k = 0;
+        for (int c = 0; c < nc; c++) {
+            const char *t = cells + ((size_t)i * (size_t)nc + (size_t)c) * TABLE_CELL;
+            int pad = c + 1 < nc || right[c] ? w[c] : 0;
+            k += (size_t)snprintf(line + k, sizeof line - k, "%s%*s", c ? "  " : "",
+                                  right[c] ? pad : -pad, t);
+        }
+        while (k && line[k - 1] == ' ') line[--k] = 0;
+        out(in, line);
+    }
+    free(cells);
+    return 1;
+}
+
 /* The one rule for every file a script writes: a relative name without
  * '..', inside --out DIR, or the script's folder without one.  A script
  * from elsewhere cannot write where it likes. */
@@ -1728,6 +1804,13 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
     case N_PRINT: {
         size_t k = 0;
         buf[0] = 0;
+        if (st->u.block.n == 1) {
+            value v = eval(in, e, st->u.block.s[0]);
+            if (show_table(in, &v)) break;
+            ev_show(&v, buf, sizeof buf);
+            out(in, buf);
+            break;
+        }
         for (int i = 0; i < st->u.block.n; i++) {
             value v = eval(in, e, st->u.block.s[i]);
             char one[256];
@@ -1748,7 +1831,7 @@ static void exec_stmt(interp *in, env *e, const node *st, const char *sfx)
             ev_run_summary(in, v.run);
         } else if (v.k == V_SIGNAL) {
             signal_summary(in, &v);
-        } else {
+        } else if (!show_table(in, &v)) {
             char one[256];
             ev_show(&v, one, sizeof one);
             out(in, one);

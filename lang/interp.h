@@ -79,6 +79,9 @@ struct runres {
     double rpm_set;    /* rpm; NaN: a schedule */
     double feed_set;   /* open loop: psi; NaN: a schedule or closed loop */
     double d0, t_max, dt; /* from (ft), time limit (s), plant step (s) */
+    /* lib_loop.c: the drill's runtime blocks, built at its first
+     * margins() (they are large: the actuators' histories) */
+    drl_drill *loop_drill;
 };
 
 /* A statement's fields (or a record builtin's): the one list that both

@@ -4,4 +4,4 @@
 #include "libs.h"
 
 const ev_lib *const drl_libs[] = {&lp_lib, &lq_lib, &ms_lib, &fl_lib, &pl_lib,
-                                  &tn_lib, &run_lib, NULL};
+                                  &lo_lib, &tn_lib, &run_lib, NULL};

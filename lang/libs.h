@@ -4,6 +4,7 @@
 #define DRL_LIBS_H
 
 #include "interp.h"
+#include "loop/drl_loop.h"
 
 /* every library, in the order its names are registered; NULL-terminated */
 extern const ev_lib *const drl_libs[];
@@ -18,6 +19,7 @@ extern const ev_lib ms_lib; /* stmt_meas.c: data, compare, identify,
 extern const ev_lib fl_lib; /* stmt_field.c: drivers, guard, a run with a
                                driver */
 extern const ev_lib pl_lib; /* stmt_plot.c: plot, report; runs, load_log */
+extern const ev_lib lo_lib; /* lib_loop.c: margins */
 
 /* lib_plant.c: a drill value's runtime blocks */
 void lp_drill_build(interp *in, const node *at, const void *drill,
@@ -36,5 +38,19 @@ const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
  * malloc'ed (the caller frees it); *log is the data's log */
 float *ms_simulate(interp *in, const node *st, const value *model,
                    const value *data, int col, const drl_meas **log);
+
+/* lib_loop.c: the run v as a closed-loop run with a drill model (else a
+ * located error: a log, a field run, an open-loop run); the margins()
+ * rows of run r at where (NULL: each layer's tail), placeholders when
+ * the run was not simulated or placeholder is set */
+runres *lo_loop_run(interp *in, const node *at, const value *v,
+                    const char *what);
+value lo_margins(interp *in, const node *at, runres *r, const value *where,
+                 int placeholder);
+/* the loop a margins() row was taken at, rebuilt from the row's own
+ * fields (source, from, loop, w0, n0, mode), with its margins and a label
+ * ("sec7_4 Sandy Shale R/N"); 0 for a placeholder row of check mode */
+int lo_row_loop(interp *in, const node *at, const value *row,
+                drl_loop *l, drl_margins *m, char *label, size_t n);
 
 #endif
