@@ -325,7 +325,7 @@ int lo_row_loop(interp *in, const node *at, const value *row, drl_loop *l,
     oppoint p = {drl_strata_find(r->strata, fv->x, 0), fv->x, wv->x,
                  nv->x * 60.0, (int)mv->x};
     loop_at(in, ev_at(row, at), r, k, &p, l, m, "plot");
-    snprintf(label, n, "%.*s%s%.20s %s", r->nlen, r->name, r->nlen ? " " : "",
+    snprintf(label, n, "%.*s%s%.40s %s", r->nlen, r->name, r->nlen ? " " : "",
              r->strata->rock[p.layer].name, k ? "Prot" : "R/N");
     return 1;
 }

@@ -2,7 +2,8 @@
  * against time or depth, runs overlaid, rock layers shaded), of models
  * (step responses with rise and settling marked, Bode magnitude with the
  * -3 dB point), of a model against a log (with the residual, and its
- * correlations within their 99 % bands), of a tune's convergence; and an
+ * correlations within their 99 % bands), of a tune's convergence, of a
+ * linearised loop (Bode and Nyquist, plot_loop.c); and an
  * HTML page of runs with their figures inline.  gnuplot draws them
  * through a pipe; without it the scripts are written and the run says so. */
 #include <errno.h>
@@ -13,6 +14,7 @@
 
 #include "plot/drl_plot.h"
 #include "libs.h"
+#include "plot_loop.h"
 #include "report.h"
 
 /* a figure rendered: where it went */
@@ -853,19 +855,20 @@ static value fig_value(interp *in, const node *st, const figure *fg, const char 
 static value plot_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     static const char *const kinds[] = {"y", "step", "bode", "compare",
-                                        "correlation", "convergence", "runs"};
+                                        "correlation", "convergence", "runs",
+                                        "loop", "nyquist"};
     int kind = -1;
-    for (int i = 0; i < 7; i++)
+    for (int i = 0; i < EV_COUNT(kinds); i++)
         if (ev_field(rec, kinds[i])) {
             if (kind >= 0)
                 ev_error(in, ev_at(ev_field(rec, kinds[i]), st), "plot %s: give one "
-                         "of y, runs, step, bode, compare, correlation, convergence",
-                         name);
+                         "of y, runs, step, bode, compare, correlation, convergence, "
+                         "loop, nyquist", name);
             kind = i;
         }
     if (kind < 0)
         ev_error(in, st, "plot %s: what to draw: y (signals), step, bode, compare, "
-                 "correlation or convergence", name);
+                 "correlation, convergence, loop or nyquist", name);
     if (kind == 6) kind = 0;
     drl_plot *p = ar_alloc(&in->a, sizeof *p);
     if (!p) ev_oom(in, st);
@@ -921,7 +924,8 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
     const value *xo = ev_field(rec, "x");
     if (xo && kind != 0 && kind != 3) {
         static const char *const fixed[] = {"", "time", "frequency", "", "lag",
-                                            "evaluation"};
+                                            "evaluation", "", "frequency",
+                                            "Re L"};
         ev_error(in, ev_at(xo, st), "plot %s: a %s plot is drawn against %s; 'x' "
                  "(time or depth) applies to plots of signals and to compare", name,
                  kinds[kind], fixed[kind]);
@@ -935,7 +939,13 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
     case 2: bode_plot(in, st, kv, p); break;
     case 3: compare_plot(in, st, kv, p, 0, ev_field(rec, "x")); break;
     case 4: compare_plot(in, st, kv, p, 1, NULL); break;
-    default: convergence_plot(in, st, kv, p); break;
+    case 5: convergence_plot(in, st, kv, p); break;
+    default:
+        if ((kind == 7 ? plo_bode : plo_nyquist)(in, st, kv, p)) {
+            ev_say(in, "plot %s skipped: it draws a run that --only left out", name);
+            return ev_nil();
+        }
+        break;
     }
     figure fg, more;
     memset(&fg, 0, sizeof fg);
@@ -1300,6 +1310,11 @@ static const builtin pl_builtins[] = {
     X("correlation", "a record", "{ model, data, channel }: the residual's " \
       "correlations, 99 % band")                                             \
     X("convergence", "a tune", "its best cost against the evaluation")     \
+    X("loop", "a margins() row, a list or a run", "Bode magnitude and "     \
+      "phase of the open loop L, the crossovers and margins marked (a run: " \
+      "its loops in control)")                                               \
+    X("nyquist", "a margins() row, a list or a run", "L in the complex "    \
+      "plane, the -1 point, the unit circle and the 1/Ms circle")            \
     X("x", "time or depth", "the x axis of signals or compare; default time " \
       "(compare: the log's index)")                                          \
     X("window", "a window", "depth a .. b or time a .. b: the rows drawn")  \
@@ -1331,7 +1346,7 @@ static const ev_fdoc report_fd[] = {REPORT_FIELDS(EV_FDOC)};
 static const stmt_def pl_stmts[] = {
     {"plot", NULL, 0, s_plot,
      "plot NAME { y or runs and signals or step, bode, compare, correlation, "
-     "convergence; x, window, ... }",
+     "convergence, loop, nyquist; x, window, ... }",
      "draws a figure through gnuplot into --out DIR as NAME.svg, .png, .pdf "
      "or .eps"
      PLOT_FIELDS(EV_FTEXT), plot_fd, EV_COUNT(plot_fd)},
