@@ -814,7 +814,12 @@ static NOINLINE value eval_field(interp *in, env *e, const node *n)
         if (a.k == V_REC && !a.tkeys) {
             for (int i = 0; i < a.n; i++)
                 if (a.klens[i] == l && !memcmp(a.keys[i], s, (size_t)l)) {
-                    return a.items[i];
+                    /* a placeholder read from a record (margins() of a
+                     * run left unsimulated), as from a name */
+                    const value *f = &a.items[i];
+                    if (f->k == V_NUM && isnan(f->x) && !in->dry)
+                        in->touched_unsim = 1;
+                    return *f;
                 }
             const char *keys[64];
             int nk = 0;

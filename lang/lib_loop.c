@@ -180,7 +180,7 @@ static value row_of(interp *in, const node *at, runres *r, int k,
         placeholder ? numv(nan, DIM_HZ, at) : hzv(m.f180, at),
         boolv(m.stable, at),
         numv(p->w0, DIM_PSI, at),
-        numv(p->n0 / 60.0, DIM_RPM, at),
+        numv(p->n0 * (1.0 / 60.0), DIM_RPM, at),
         numv(l.slope, DIM_NONE, at),
         run,
     };
@@ -241,7 +241,11 @@ value lo_margins(interp *in, const node *at, runres *r, const value *where,
     } else {
         double dend = placeholder ? INFINITY : r->rec.rows[r->rec.n - 1].depth;
         for (int l = 0; l < sa->n; l++) {
-            double lo = sa->top[l], hi = l + 1 < sa->n ? sa->top[l + 1] : dend;
+            /* the last layer ends at the stack's declared bottom, when
+             * it has one, so its tail is the tails stdlib's */
+            double lo = sa->top[l],
+                   hi = l + 1 < sa->n ? sa->top[l + 1]
+                        : sa->bottom > lo ? sa->bottom : dend;
             if (placeholder) {
                 pt[np++] = (oppoint){l, lo, NAN, NAN, 0};
                 continue;
@@ -314,7 +318,7 @@ int lo_row_loop(interp *in, const node *at, const value *row, drl_loop *l,
     if (!mv || rv->k != V_RUN || fv->k != V_NUM || !dim_eq(fv->d, DIM_FT) ||
         k < 0 || wv->k != V_NUM || !dim_eq(wv->d, DIM_PSI) || nv->k != V_NUM ||
         !dim_eq(nv->d, DIM_RPM) || mv->k != V_NUM)
-        ev_error(in, ev_at(row, at), "expected a row of margins() (a record with "
+        ev_error(in, ev_at(row, at), "plot: expected a row of margins() (a record with "
                  "source, from, loop, w0, n0 and mode), found %s",
                  ev_kindname(row, b, sizeof b));
     runres *r = rv->run;
