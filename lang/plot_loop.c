@@ -34,7 +34,9 @@ static int loops_of(interp *in, const node *st, const char *what, const value *v
 {
     value rows;
     if (v->k == V_RUN) {
-        runres *r = lo_loop_run(in, st, v, what);
+        char w[32];
+        snprintf(w, sizeof w, "plot: '%s'", what);
+        runres *r = lo_loop_run(in, st, v, w);
         value all = lo_margins(in, ev_at(v, st), r, NULL, 0);
         rows = all;
         rows.n = 0;
