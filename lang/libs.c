@@ -3,5 +3,5 @@
  * comes before the plain one, since the first statement that fits wins */
 #include "libs.h"
 
-const ev_lib *const drl_libs[] = {&lp_lib, &lq_lib, &ms_lib, &fl_lib, &pl_lib,
+const ev_lib *const drl_libs[] = {&lp_lib, &lq_lib, &lm_lib, &ms_lib, &fl_lib, &pl_lib,
                                   &tn_lib, &run_lib, NULL};

@@ -11,6 +11,7 @@ extern const ev_lib *const drl_libs[];
 extern const ev_lib lp_lib; /* lib_plant.c: rocks, actuators, drills,
                                controllers, schedules, strata */
 extern const ev_lib lq_lib; /* lib_query.c: queries of signals, math */
+extern const ev_lib lm_lib; /* lib_metrics.c: closed-loop metrics per layer */
 extern const ev_lib run_lib; /* stmt_run.c: the run statement */
 extern const ev_lib tn_lib; /* stmt_tune.c: tune */
 extern const ev_lib ms_lib; /* stmt_meas.c: data, compare, identify,
