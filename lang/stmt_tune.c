@@ -229,6 +229,77 @@ static void violations(interp *in, sbuf *js, const drl_costcfg *cc,
     if (js) sb_add(js, "]");
 }
 
+/* ------------------------------------------------------- margins */
+
+static const char *const mc_label[DRL_NMC] = {"Ms", "PM deg", "GM dB"};
+
+static double mc_bound(const drl_costcfg *c, int k)
+{
+    return k == DRL_MC_MS ? c->ms_max : k == DRL_MC_PM ? c->pm_min : c->gm_min;
+}
+
+/* the bounded margins, start -> tuned, worst over layers and scenarios */
+static void margins_text(interp *in, const drl_costcfg *cc, const drl_costval *m0,
+                         const drl_costval *m1, int ref)
+{
+    for (int k = 0; k < DRL_NMC; k++) {
+        double b = mc_bound(cc, k);
+        if (!(b > 0)) continue;
+        ev_say(in, "  %-10s %12.4g%s %12.4g   (%s %g in every layer, %s)%s",
+               mc_label[k], m0->mc[k], ref ? "            -" : "", m1->mc[k],
+               k == DRL_MC_MS ? "at most" : "at least", b,
+               cc->nlopt_constraints ? "NLopt constraint" : "penalty",
+               m1->mviol[k] > 0 ? "  VIOLATED" : "");
+    }
+}
+
+/* "margins": the bounds, the worst start and tuned, and every layer of
+ * every training scenario under the tuned controller */
+static void margins_json(sbuf *s, const drl_costcfg *cc, const drl_costval *m0,
+                         const drl_costval *m1, const scset *set,
+                         const drl_costval *per, int nsc, const drl_tuner *t)
+{
+    sb_add(s, "{\"by\": \"%s\"", cc->nlopt_constraints ? "nlopt" : "penalty");
+    for (int k = 0; k < DRL_NMC; k++) {
+        double b = mc_bound(cc, k);
+        sb_add(s, ", \"%s\": {\"bound\": ", drl_mc_name(k));
+        js_num(s, b > 0 ? b : NAN);
+        js_field(s, "start", m0->mc[k]);
+        js_field(s, "tuned", m1->mc[k]);
+        sb_add(s, ", \"met\": %s}", !(b > 0) ? "null"
+                                  : m1->mviol[k] > 0 ? "false" : "true");
+    }
+    sb_add(s, ",\n  \"layers\": [");
+    int first = 1;
+    for (int i = 0; per && i < nsc; i++) {
+        char nm[240];
+        sc_name(set, i, nm, sizeof nm);
+        const drl_strata *st = t->sim[i].strata;
+        for (int j = 0; j < per[i].nlay; j++) {
+            const drl_layer_margins *l = &per[i].lay[j];
+            sb_add(s, "%s{\"scenario\": ", first ? "" : ",\n   ");
+            first = 0;
+            js_str(s, nm);
+            sb_add(s, ", \"index\": %d, \"layer\": %d, \"rock\": ", i + 1,
+                   l->layer + 1);
+            js_str(s, st->rock[l->layer].name);
+            sb_add(s, ", \"mode\": \"%s\", \"linearised\": %s",
+                   l->mode ? "prot" : "rn", l->ok ? "true" : "false");
+            js_field(s, "w0", l->w0);
+            js_field(s, "n0", l->n0);
+            double nan = NAN;
+            js_field(s, "ms", l->ok ? l->m.ms : nan);
+            js_field(s, "pm", l->ok ? l->m.pm_deg : nan);
+            js_field(s, "gm", l->ok ? l->m.gm_db : nan);
+            js_field(s, "dm", l->ok ? l->m.dm : nan);
+            js_field(s, "fc", l->ok ? l->m.fc : nan);
+            sb_add(s, ", \"stable\": %s}", !l->ok ? "null"
+                                          : l->m.stable ? "true" : "false");
+        }
+    }
+    sb_add(s, "]}");
+}
+
 static double pct(double before, double after)
 {
     return before != 0 ? 100.0 * (after - before) / fabs(before) : 0;
@@ -392,8 +463,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             int term = drl_term_find(v->keys[i], (size_t)v->klens[i]);
             if (term < 0)
                 ev_error(in, ev_at(w, st), "tune: no cost term '%.*s' (the "
-                         "terms are iae, ise, itae, rn_peak, prot_over and "
-                         "time)", v->klens[i], v->keys[i]);
+                         "terms are iae, ise, itae, rn_peak, prot_over, "
+                         "time and effort)", v->klens[i], v->keys[i]);
             double x = ev_want_num(in, ev_at(w, st), w, DIM_NONE, "tune: a cost weight");
             if (!(x >= 0) || !isfinite(x))
                 ev_error(in, ev_at(w, st), "tune: a cost weight must be zero "
@@ -436,12 +507,51 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             cc.limit[l] = x;
         }
     }
+    /* constraints: how the limits are kept (a word), or bounds on the
+     * margins of the loop in control at each layer's tail, with 'by' for
+     * how both are kept */
     if ((v = ev_field(rec, "constraints"))) {
-        if (ev_sym_is(v, "nlopt")) cc.nlopt_constraints = 1;
-        else if (!ev_sym_is(v, "penalty"))
-            ev_error(in, ev_at(v, st), "tune: 'constraints' is penalty (a "
-                     "cost added per unit of violation) or nlopt (NLopt's "
-                     "own constraint handling)");
+        const value *by = v;
+        if (v->k == V_REC && !v->tkeys) {
+            by = NULL;
+            for (int i = 0; i < v->n; i++) {
+                const value *w = &v->items[i];
+                const char *k = v->keys[i];
+                int kl = v->klens[i];
+                if (kl == 2 && !memcmp(k, "by", 2)) {
+                    by = w;
+                    continue;
+                }
+                int mc = -1;
+                for (int j = 0; j < DRL_NMC; j++)
+                    if (kl == 2 && !memcmp(k, drl_mc_name(j), 2)) mc = j;
+                if (mc < 0)
+                    ev_error(in, ev_at(w, st), "tune: no constraint '%.*s' (ms: "
+                             "the peak of |S| at most; pm: the phase margin at "
+                             "least, degrees; gm: the gain margin at least, dB; "
+                             "by: penalty or nlopt)", kl, k);
+                static const char *const what[DRL_NMC] = {
+                    "tune: constraint 'ms'", "tune: constraint 'pm' (degrees)",
+                    "tune: constraint 'gm' (dB)"};
+                double x = ev_want_num(in, ev_at(w, st), w, DIM_NONE, what[mc]);
+                if (!(x > 0) || !isfinite(x) || (mc == DRL_MC_MS && !(x > 1)) ||
+                    (mc == DRL_MC_PM && !(x < 90)))
+                    ev_error(in, ev_at(w, st), "%s: expected %s, found %g",
+                             what[mc], mc == DRL_MC_MS ? "a number above 1 (|S| "
+                             "peaks at 1 or more in every loop), as 1.6"
+                             : mc == DRL_MC_PM ? "degrees between 0 and 90, as 45"
+                                               : "a positive number of dB, as 6",
+                             x);
+                *(mc == DRL_MC_MS ? &cc.ms_max : mc == DRL_MC_PM ? &cc.pm_min
+                                                                 : &cc.gm_min) = x;
+            }
+        }
+        if (by && ev_sym_is(by, "nlopt")) cc.nlopt_constraints = 1;
+        else if (by && !ev_sym_is(by, "penalty"))
+            ev_error(in, ev_at(by, st), "tune: 'constraints' is penalty (a "
+                     "cost added per unit of violation), nlopt (NLopt's "
+                     "own constraint handling), or a record of margin bounds "
+                     "such as '{ ms: 1.6, pm: 45, gm: 6, by: penalty }'");
     }
     if ((v = ev_field(rec, "penalty"))) {
         cc.penalty = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "tune: 'penalty'");
@@ -489,6 +599,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         int ncon = 0;
         for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints && k == 0; l++)
             ncon += cc.limit[l] > 0;
+        if (cc.nlopt_constraints && k == 0)
+            ncon += (cc.ms_max > 0) + (cc.pm_min > 0) + (cc.gm_min > 0);
         if (drl_opt_algorithm_check(nm, k == 1, ncon, &e))
             ev_error(in, ev_at(v, st), "tune: %s", e.msg);
         if (k == 2 && strncmp(nm + (strncmp(nm, "NLOPT_", 6) ? 0 : 6), "LN", 2))
@@ -677,6 +789,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         chk.n = o.t->nvar;
         for (int l = 0; l < DRL_NLIMS && cc.nlopt_constraints; l++)
             chk.ncon += cc.limit[l] > 0;
+        if (cc.nlopt_constraints)
+            chk.ncon += (cc.ms_max > 0) + (cc.pm_min > 0) + (cc.gm_min > 0);
         for (int i = 0; i < chk.n; i++) {
             chk.lo[i] = vi[i].lo;
             chk.hi[i] = vi[i].hi;
@@ -700,7 +814,11 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     drl_costval hb, ha, rf, rh;
     memset(&hb, 0, sizeof hb);
     hb.total = NAN;
+    for (int k = 0; k < DRL_NMC; k++) hb.mc[k] = NAN;
     ha = rf = rh = hb;
+    /* the margins of the start and of the result (the worst over layers
+     * and scenarios) */
+    drl_costval m0 = hb, m1 = hb;
     if (!in->dry) {
         oc.interrupt = in->o->interrupt;
         o.pc.in = in;
@@ -721,8 +839,11 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             drl_err_set(&e, DRL_ENOMEM, "out of memory");
             fail(in, &o, st, DRL_ENOMEM, &e);
         }
-        drl_costval again;
-        if ((stt = drl_tuner_eval(o.t, best, &again, o.per_t, &e)))
+        /* ... and their margins at each layer's tail (the search computes
+         * them only when they are bounded; they change no cost here) */
+        o.t->cost.margins = 1;
+        if ((stt = drl_tuner_eval(o.t, start, &m0, NULL, &e)) ||
+            (stt = drl_tuner_eval(o.t, best, &m1, o.per_t, &e)))
             fail(in, &o, st, stt, &e);
         if (o.ho) {
             if ((stt = drl_tuner_eval(o.ho, start, &hb, NULL, &e)) ||
@@ -795,6 +916,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                 res.after.viol[l] > 0 ? "  VIOLATED" : "");
         }
         violations(in, NULL, &cc, sets, per, nper, 2);
+        margins_text(in, &cc, &m0, &m1, ref != NULL);
         for (int i = 0; i < o.t->nvar; i++) {
             if (ref)
                 snprintf(rh_col, sizeof rh_col, " %12.6g",
@@ -950,6 +1072,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         }
         sb_add(s, "},\n \"violations\": ");
         violations(in, s, &cc, sets, per, nper, 2);
+        sb_add(s, ",\n \"margins\": ");
+        margins_json(s, &cc, &m0, &m1, &sets[0], o.per_t, nsc, o.t);
         sb_add(s, ",\n \"held_out\": ");
         if (o.ho) {
             sb_add(s, "{\"scenarios\": %d, \"before\": ", nho);
@@ -1017,7 +1141,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                                      "reference_cost", "held_out_cost",
                                      "held_out_start_cost",
                                      "held_out_reference_cost", "evals",
-                                     "claims", "convergence"};
+                                     "claims", "convergence", "ms", "pm",
+                                     "gm"};
     enum { NF = EV_COUNT(fn) };
     int nf = NF + vary->n;
     value r = ev_nil();
@@ -1056,7 +1181,10 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                     ev_num(res.before.total, DIM_NONE),
                     ev_num(rf.total, DIM_NONE), ev_num(ha.total, DIM_NONE),
                     ev_num(hb.total, DIM_NONE), ev_num(rh.total, DIM_NONE),
-                    ev_num(ne, DIM_NONE), cl, conv};
+                    ev_num(ne, DIM_NONE), cl, conv,
+                    ev_num(m1.mc[DRL_MC_MS], DIM_NONE),
+                    ev_num(m1.mc[DRL_MC_PM], DIM_NONE),
+                    ev_num(m1.mc[DRL_MC_GM], DIM_NONE)};
     for (int i = 0; i < NF; i++) {
         r.items[r.n] = fv[i];
         r.items[r.n].at = st;
@@ -1088,11 +1216,12 @@ static value s_tune(interp *in, const stmt_args *a)
     X("vary", "a record of ranges", "{ rn_kp: lo .. hi, prot_ki: "           \
       "logscale(lo .. hi) }: the parameters searched")                       \
     X("cost", "a record of weights", "cost blocks iae, ise, itae, rn_peak, " \
-      "prot_over, time; default { iae: 1 }")                                 \
+      "prot_over, time, effort (feed command travel); default { iae: 1 }")   \
     X("limits", "a record", "hard limits { prot, rn, feed }, each a "        \
       "quantity or none")                                                    \
-    X("constraints", "penalty or nlopt", "how the limits are kept; "        \
-      "default penalty")                                                     \
+    X("constraints", "penalty, nlopt or a record", "how the limits are "     \
+      "kept (default penalty); or margin bounds at every layer's tail "       \
+      "{ ms: 1.6, pm: 45, gm: 6, by: penalty or nlopt }")                     \
     X("penalty", "a number", "the cost of a limit's relative violation; "    \
       "default 1000")                                                        \
     X("window", "a window", "time a .. b or depth a .. b: where the cost "   \

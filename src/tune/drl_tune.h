@@ -18,6 +18,7 @@
 #include <signal.h>
 
 #include "thesis/drl_thesis.h"
+#include "loop/drl_loop.h"
 
 /* ----------------------------------------------------------- optimiser */
 
@@ -119,6 +120,9 @@ typedef enum {
     DRL_TERM_RN_PEAK,  /* sum over layers of (peak rn - rn_set)+ / rn_set */
     DRL_TERM_PROT_OVER,/* integral (prot - pr_max)+ / pr_max dt, s */
     DRL_TERM_TIME,     /* time to the target depth, s */
+    DRL_TERM_EFFORT,   /* actuator travel: sum |d feed_cmd| over the logged
+                          rows / the start's feed command limit (full
+                          strokes) */
     DRL_NTERMS
 } drl_term;
 const char *drl_term_name(int t);
@@ -138,7 +142,30 @@ typedef struct {
      * leave out a start-up that no gain can change */
     int window, window_depth;
     double win_lo, win_hi;
+    /* the loop in control at each layer's tail, linearised (drl_loop_at):
+     * bounds on its margins, 0 for none (|S| peak; degrees; dB), kept as
+     * the limits are (penalties, or NLopt constraints) */
+    double ms_max, pm_min, gm_min;
+    int margins;              /* compute them (any bound sets it; a report
+                                 may ask without bounds) */
 } drl_costcfg;
+
+/* margin bounds: Ms (max), PM (min), GM (min) */
+enum { DRL_MC_MS, DRL_MC_PM, DRL_MC_GM, DRL_NMC };
+const char *drl_mc_name(int k); /* "ms", "pm", "gm" */
+
+/* The tail of a layer: its last DRL_TAIL of time, where its operating
+ * point (the mean feed w0 and rotary speed n0) and the loop in control
+ * (the mode held longest) are taken */
+#define DRL_TAIL 0.4
+typedef struct {
+    int layer;       /* index in the strata */
+    int mode;        /* 0 R/N, 1 Prot */
+    double w0, n0;   /* psi, rpm */
+    int ok;          /* linearised (else no loop to close there: the bit
+                        not cutting, a zero slope) */
+    drl_margins m;
+} drl_layer_margins;
 
 void drl_costcfg_default(drl_costcfg *c);
 
@@ -149,6 +176,13 @@ typedef struct {
     double viol[DRL_NLIMS];   /* relative violation of each limit, >= 0 */
     double total;             /* weighted terms + penalties (if any) */
     int diverged, incomplete; /* NaN in the run; depth not reached */
+    /* margins (cost.margins): the worst over the layers (and scenarios),
+     * NaN when none was linearised; the relative violation of each bound
+     * (>= 0; an unstable loop counts 10); each layer (one scenario's) */
+    double mc[DRL_NMC];
+    double mviol[DRL_NMC];
+    int nlay;
+    drl_layer_margins lay[DRL_STRATA_MAX];
 } drl_costval;
 
 typedef struct {
@@ -164,6 +198,7 @@ typedef struct {
     drl_tune_var var[DRL_OPT_MAXN];
     drl_costcfg cost;
     double rn_ref, pr_ref; /* the start's set-points: the error's targets */
+    double u_ref;          /* the start's feed command limit: effort's unit */
     int nsc;
     drl_sim *sim;          /* nsc simulators, allocated once */
     drl_ctl ctl;

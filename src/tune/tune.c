@@ -86,7 +86,13 @@ void drl_tune_set(drl_ctlspec *c, int id, double v) { *slot(c, id) = v; }
 /* ------------------------------------------------------- cost */
 
 static const char *const term_names[DRL_NTERMS] = {
-    "iae", "ise", "itae", "rn_peak", "prot_over", "time"};
+    "iae", "ise", "itae", "rn_peak", "prot_over", "time", "effort"};
+static const char *const mc_names[DRL_NMC] = {"ms", "pm", "gm"};
+
+const char *drl_mc_name(int k)
+{
+    return k >= 0 && k < DRL_NMC ? mc_names[k] : NULL;
+}
 static const char *const limit_names[DRL_NLIMS] = {"prot", "rn", "feed"};
 
 const char *drl_term_name(int t)
@@ -134,6 +140,16 @@ drl_status drl_tuner_init(drl_tuner *t, const drl_ctlspec *start,
     if (cost->window && !(cost->win_lo <= cost->win_hi))
         return drl_err_set(err, DRL_EINVAL, "cost: the window %g .. %g is "
                            "empty", cost->win_lo, cost->win_hi);
+    const double mb[DRL_NMC] = {cost->ms_max, cost->pm_min, cost->gm_min};
+    for (int i = 0; i < DRL_NMC; i++)
+        if (!(mb[i] >= 0) || !isfinite(mb[i]))
+            return drl_err_set(err, DRL_EINVAL, "constraints: '%s' must be "
+                               "zero (none) or positive, got %g", mc_names[i],
+                               mb[i]);
+    if (cost->ms_max > 0 && !(cost->ms_max > 1))
+        return drl_err_set(err, DRL_EINVAL, "constraints: 'ms' is the peak of "
+                           "|S|, which no loop keeps below 1; got %g",
+                           cost->ms_max);
     if (!(cost->penalty >= 0) || !isfinite(cost->penalty))
         return drl_err_set(err, DRL_EINVAL,
                            "cost: the penalty weight must be zero or positive");
@@ -142,6 +158,11 @@ drl_status drl_tuner_init(drl_tuner *t, const drl_ctlspec *start,
     if (st) return st;
     t->rn_ref = start->p.rn_set;
     t->pr_ref = start->p.pr_set;
+    t->u_ref = start->rn.umax > start->prot.umax ? start->rn.umax
+                                                  : start->prot.umax;
+    if (!(t->u_ref > 0)) t->u_ref = 1;
+    if (cost->ms_max > 0 || cost->pm_min > 0 || cost->gm_min > 0)
+        t->cost.margins = 1;
     return DRL_OK;
 }
 
@@ -193,17 +214,99 @@ void drl_tuner_free(drl_tuner *t)
     t->nsc = 0;
 }
 
+/* A layer's rows in NB time buckets, merged in pairs (the width doubled)
+ * whenever the layer outlasts them: its tail's means to within 2/NB of
+ * the layer's time, with nothing allocated */
+#define NB 64
+typedef struct {
+    double t0, width;
+    int nb;
+    double w[NB], n[NB], dt[NB], prot_dt[NB];
+} tail_acc;
+
+static void tail_start(tail_acc *ta, double t0)
+{
+    memset(ta, 0, sizeof *ta);
+    ta->t0 = t0;
+    ta->width = 0.05;
+}
+
+/* n_act: the rotary actuator's output, the speed before the droop
+ * (N = n_act - droop Prot), which drl_loop_at takes */
+static void tail_add(tail_acc *ta, double t, double dt, const drl_row *r,
+                     double n_act)
+{
+    long k = (long)((t - ta->t0) / ta->width);
+    while (k >= NB) {
+        for (int i = 0; i < NB / 2; i++) {
+            ta->w[i] = ta->w[2 * i] + ta->w[2 * i + 1];
+            ta->n[i] = ta->n[2 * i] + ta->n[2 * i + 1];
+            ta->dt[i] = ta->dt[2 * i] + ta->dt[2 * i + 1];
+            ta->prot_dt[i] = ta->prot_dt[2 * i] + ta->prot_dt[2 * i + 1];
+        }
+        for (int i = NB / 2; i < NB; i++)
+            ta->w[i] = ta->n[i] = ta->dt[i] = ta->prot_dt[i] = 0;
+        ta->width *= 2;
+        k = (long)((t - ta->t0) / ta->width);
+    }
+    if (k < 0) k = 0;
+    ta->w[k] += r->feed * dt;
+    ta->n[k] += n_act * dt;
+    ta->dt[k] += dt;
+    if (r->mode > 0.5) ta->prot_dt[k] += dt;
+    ta->nb++;
+}
+
 /* the cost's accumulators, fed one logged row at a time */
 typedef struct {
     const drl_tuner *t;
     const drl_strata *strata;
+    const drl_drill *drill;
     double t_prev;
     int first, layer, hint;
     double layer_peak;
     double term[DRL_NTERMS];
     double peak[DRL_NLIMS];
+    double u_prev;
+    /* margins: the layer under way (every row, whatever the window) */
+    int seen, mlayer;
+    double t_last;
+    tail_acc tail;
+    drl_costval *out;
     int aborted;
 } acc;
+
+/* the layer under way is done: its tail's operating point, the loop in
+ * control there, linearised, and its margins */
+static void close_margins(acc *a)
+{
+    tail_acc *ta = &a->tail;
+    drl_costval *v = a->out;
+    if (ta->nb < 2 || v->nlay >= DRL_STRATA_MAX) return;
+    double from = (a->t_last - ta->t0) * (1 - DRL_TAIL);
+    double w = 0, n = 0, dt = 0, pdt = 0;
+    for (int k = 0; k < NB; k++) {
+        if ((k + 1) * ta->width <= from) continue;
+        w += ta->w[k];
+        n += ta->n[k];
+        dt += ta->dt[k];
+        pdt += ta->prot_dt[k];
+    }
+    drl_layer_margins *lm = &v->lay[v->nlay++];
+    memset(lm, 0, sizeof *lm);
+    lm->layer = a->mlayer;
+    lm->mode = pdt > dt / 2;
+    lm->w0 = dt > 0 ? w / dt : NAN;
+    lm->n0 = dt > 0 ? n / dt : NAN;
+    const drl_ctl *c = &a->t->ctl;
+    drl_loop l;
+    drl_err e;
+    lm->ok = dt > 0 &&
+             drl_loop_at(&l, lm->mode ? DRL_LOOP_PROT : DRL_LOOP_RN, a->drill,
+                         &a->strata->rock[a->mlayer], lm->w0, lm->n0,
+                         lm->mode ? &c->prot.c : &c->rn.c, &e) == DRL_OK &&
+             drl_loop_margins(&l, &lm->m, &e) == DRL_OK;
+}
 
 static void close_layer(acc *a)
 {
@@ -220,8 +323,24 @@ static int cost_row(void *ctx, const drl_row *r)
         return 1;
     }
     double dt = a->first ? 0 : r->t - a->t_prev;
+    /* every row, whatever the window: the travel and the layers' tails */
+    double du = a->seen ? fabs(r->feed_cmd - a->u_prev) : 0;
+    double mdt = a->seen ? r->t - a->t_last : 0;
     a->t_prev = r->t;
+    a->u_prev = r->feed_cmd;
     const drl_costcfg *c = &t->cost;
+    if (c->margins) {
+        int ml = drl_strata_find(a->strata, r->depth, a->mlayer);
+        if (!a->seen || ml != a->mlayer) {
+            if (a->seen) close_margins(a);
+            a->mlayer = ml;
+            tail_start(&a->tail, r->t);
+        }
+        tail_add(&a->tail, r->t, mdt, r,
+                 r->rpm + a->drill->cfg.droop * r->prot);
+    }
+    a->t_last = r->t;
+    a->seen = 1;
     /* the limits watch the whole run; the integrals only the window */
     if (r->prot > a->peak[DRL_LIM_PROT]) a->peak[DRL_LIM_PROT] = r->prot;
     if (r->rn > a->peak[DRL_LIM_RN]) a->peak[DRL_LIM_RN] = r->rn;
@@ -251,7 +370,39 @@ static int cost_row(void *ctx, const drl_row *r)
     a->term[DRL_TERM_ITAE] += r->t * ae * dt;
     double po = (r->prot - t->start.p.pr_max) / t->start.p.pr_max;
     if (po > 0) a->term[DRL_TERM_PROT_OVER] += po * dt;
+    a->term[DRL_TERM_EFFORT] += du / t->u_ref;
     return 0;
+}
+
+/* an unstable loop breaks every bound by this much (relative): out of
+ * reach of any trade with the other terms */
+#define UNSTABLE_VIOL 10.0
+
+/* the worst margins over v's layers, and how far they break the bounds */
+static void margin_figures(const drl_costcfg *c, drl_costval *v)
+{
+    for (int k = 0; k < DRL_NMC; k++) {
+        v->mc[k] = NAN;
+        v->mviol[k] = 0;
+    }
+    if (!c->margins) return;
+    const double bound[DRL_NMC] = {c->ms_max, c->pm_min, c->gm_min};
+    for (int i = 0; i < v->nlay; i++) {
+        const drl_layer_margins *l = &v->lay[i];
+        if (!l->ok) continue;
+        const double x[DRL_NMC] = {l->m.ms, l->m.pm_deg, l->m.gm_db};
+        for (int k = 0; k < DRL_NMC; k++) {
+            int worse = isnan(v->mc[k]) || (k == DRL_MC_MS ? x[k] > v->mc[k]
+                                                           : x[k] < v->mc[k]);
+            if (worse) v->mc[k] = x[k];
+            if (!(bound[k] > 0)) continue;
+            double viol = !l->m.stable ? UNSTABLE_VIOL
+                          : k == DRL_MC_MS ? (x[k] - bound[k]) / bound[k]
+                                           : (bound[k] - x[k]) / bound[k];
+            if (!(viol <= UNSTABLE_VIOL)) viol = UNSTABLE_VIOL; /* NaN too */
+            if (viol > v->mviol[k]) v->mviol[k] = viol;
+        }
+    }
 }
 
 /* one scenario, into v; returns 1 when interrupted */
@@ -259,15 +410,19 @@ static int eval_one(drl_tuner *t, drl_sim *sim, drl_costval *v)
 {
     acc a;
     memset(&a, 0, sizeof a);
+    memset(v, 0, sizeof *v);
     a.t = t;
     a.strata = sim->strata;
+    a.drill = &sim->drill;
+    a.out = v;
     a.first = 1;
     drl_sim_reset(sim);
     drl_err e;
     drl_status st = drl_sim_run(sim, NULL, cost_row, &a, &e);
     if (a.aborted) return 1;
     if (!a.first) close_layer(&a);
-    memset(v, 0, sizeof *v);
+    if (t->cost.margins && a.seen) close_margins(&a);
+    margin_figures(&t->cost, v);
     memcpy(v->term, a.term, sizeof v->term);
     memcpy(v->peak, a.peak, sizeof v->peak);
     v->term[DRL_TERM_TIME] = sim->t;
@@ -279,6 +434,8 @@ static int eval_one(drl_tuner *t, drl_sim *sim, drl_costval *v)
         v->viol[i] = lim > 0 && v->peak[i] > lim ? (v->peak[i] - lim) / lim : 0;
         if (!c->nlopt_constraints) total += c->penalty * v->viol[i];
     }
+    for (int k = 0; k < DRL_NMC && !c->nlopt_constraints; k++)
+        total += c->penalty * v->mviol[k];
     const drl_simcfg *sc = &sim->cfg;
     if (st) { /* diverged: graded by how long it lasted, never NaN */
         v->diverged = 1;
@@ -316,6 +473,7 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
         return drl_err_set(err, DRL_EINVAL, "%s", e.msg);
     }
     double worst = -1;
+    for (int k = 0; k < DRL_NMC; k++) comb->mc[k] = NAN;
     for (int s = 0; s < t->nsc; s++) {
         drl_costval v;
         if (eval_one(t, &t->sim[s], &v))
@@ -337,6 +495,12 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
             if (v.peak[i] > comb->peak[i]) comb->peak[i] = v.peak[i];
             if (v.viol[i] > comb->viol[i]) comb->viol[i] = v.viol[i];
         }
+        for (int k = 0; k < DRL_NMC; k++) {
+            double x = v.mc[k], y = comb->mc[k];
+            if (!isnan(x) && (isnan(y) || (k == DRL_MC_MS ? x > y : x < y)))
+                comb->mc[k] = x;
+            if (v.mviol[k] > comb->mviol[k]) comb->mviol[k] = v.mviol[k];
+        }
         comb->diverged |= v.diverged;
         comb->incomplete |= v.incomplete;
     }
@@ -350,12 +514,13 @@ static void nan_costval(drl_costval *v)
     v->total = NAN;
     for (int i = 0; i < DRL_NTERMS; i++) v->term[i] = NAN;
     for (int i = 0; i < DRL_NLIMS; i++) v->peak[i] = v->viol[i] = NAN;
+    for (int k = 0; k < DRL_NMC; k++) v->mc[k] = v->mviol[k] = NAN;
 }
 
 typedef struct {
     drl_tuner *t;
     drl_ctlspec spec;
-    int nlopt_limits[DRL_NLIMS], ncon;
+    int nlopt_limits[DRL_NLIMS + DRL_NMC], ncon; /* past DRL_NLIMS: margins */
 } search;
 
 static double cost_at(void *ctx, const double *x, double *con, int *abort)
@@ -372,6 +537,18 @@ static double cost_at(void *ctx, const double *x, double *con, int *abort)
     }
     for (int j = 0; j < s->ncon; j++) {
         int l = s->nlopt_limits[j];
+        if (l >= DRL_NLIMS) { /* a margin's bound: signed, <= 0 is met */
+            int k = l - DRL_NLIMS;
+            const drl_costcfg *c = &t->cost;
+            double b = k == DRL_MC_MS ? c->ms_max
+                       : k == DRL_MC_PM ? c->pm_min : c->gm_min;
+            double g = isnan(v.mc[k]) ? -1
+                       : k == DRL_MC_MS ? (v.mc[k] - b) / b : (b - v.mc[k]) / b;
+            if (v.mviol[k] > g) g = v.mviol[k]; /* an unstable layer */
+            if (!(g <= UNSTABLE_VIOL)) g = UNSTABLE_VIOL;
+            con[j] = st ? DRL_OPT_BAD : g;
+            continue;
+        }
         double lim = t->cost.limit[l];
         con[j] = st ? DRL_OPT_BAD : (v.peak[l] - lim) / lim;
     }
@@ -402,6 +579,9 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
     if (t->cost.nlopt_constraints)
         for (int l = 0; l < DRL_NLIMS; l++)
             if (t->cost.limit[l] > 0) s.nlopt_limits[s.ncon++] = l;
+    const double mb[DRL_NMC] = {t->cost.ms_max, t->cost.pm_min, t->cost.gm_min};
+    for (int k = 0; k < DRL_NMC && t->cost.nlopt_constraints; k++)
+        if (mb[k] > 0) s.nlopt_limits[s.ncon++] = DRL_NLIMS + k;
     c.ncon = s.ncon;
     t->interrupt = oc->interrupt;
     r->best = t->start;
