@@ -429,6 +429,73 @@ static void a_diverging_run_costs_a_large_finite_penalty(void **st)
     loop_free(L);
 }
 
+/* the margins of the loop at the layer's tail: the operating point the
+ * tail gives, the same margins drl_loop_margins finds there, and a bound
+ * broken costing penalty x its relative violation */
+static void margins_at_a_layer_tail_and_their_penalty(void **st)
+{
+    (void)st;
+    loop *L = loop_new();
+    drl_costcfg cc;
+    drl_costcfg_default(&cc);
+    cc.ms_max = 1.6;
+    drl_tuner t;
+    drl_err e;
+    assert_int_equal(drl_tuner_init(&t, &L->start, &cc, &e), DRL_OK);
+    assert_true(t.cost.margins);
+    drl_simcfg cfg;
+    drl_simcfg_default(&cfg);
+    cfg.t_max = 30;
+    cfg.decim = 4;
+    cfg.rpm_set = 60;
+    assert_int_equal(drl_tuner_scenario(&t, &cfg, &L->drill, &L->strata, NULL, &e),
+                     DRL_OK);
+    static const double kcg[2] = {0.5, 4}, ti[2] = {2, 1};
+    double ms[2];
+    for (int k = 0; k < 2; k++) {
+        drl_ctlspec c = L->start;
+        c.rn.kp = kcg[k] / G;
+        c.rn.ki = kcg[k] / G / ti[k];
+        drl_costval comb, v; /* one scenario: its own figures hold the layers */
+        assert_int_equal(drl_tuner_eval(&t, &c, &comb, &v, &e), DRL_OK);
+        assert_int_equal(comb.nlay, 0);
+        assert_true(comb.mc[DRL_MC_MS] == v.mc[DRL_MC_MS] && comb.total == v.total);
+        assert_false(v.diverged);
+        assert_int_equal(v.nlay, 1);
+        const drl_layer_margins *l = &v.lay[0];
+        assert_true(l->ok);
+        assert_int_equal(l->mode, 0);
+        assert_int_equal(l->layer, 0);
+        /* near the set-point over the tail (18 s to 30 s): 0.5 in/rev
+         * needs 2000 psi, which the gentle loop is still closing in on */
+        if (fabs(l->w0 - 2000) > 20) fail_msg("w0 %g psi", l->w0);
+        assert_true(fabs(l->n0 - 60) < 1e-6);
+        drl_loop lp;
+        drl_margins m;
+        assert_int_equal(drl_loop_at(&lp, DRL_LOOP_RN, &L->drill, &L->strata.rock[0],
+                                     l->w0, l->n0, &c.rn, &e), DRL_OK);
+        assert_int_equal(drl_loop_margins(&lp, &m, &e), DRL_OK);
+        assert_true(m.ms == l->m.ms && m.pm_deg == l->m.pm_deg);
+        assert_true(v.mc[DRL_MC_MS] == m.ms && v.mc[DRL_MC_PM] == m.pm_deg);
+        ms[k] = m.ms;
+        double viol = m.ms > 1.6 ? (m.ms - 1.6) / 1.6 : 0;
+        assert_true(fabs(v.mviol[DRL_MC_MS] - viol) < 1e-12);
+        assert_true(v.mviol[DRL_MC_PM] == 0 && v.mviol[DRL_MC_GM] == 0);
+        double want = v.term[DRL_TERM_IAE] + cc.penalty * viol;
+        if (fabs(v.total - want) > 1e-9 * want)
+            fail_msg("total %g, want %g", v.total, want);
+    }
+    /* the gentle loop meets the bound, the hot one breaks it */
+    if (!(ms[0] < 1.6 && ms[1] > 1.6)) fail_msg("Ms %g and %g", ms[0], ms[1]);
+    /* a bound no loop meets is refused */
+    cc.ms_max = 0.9;
+    drl_tuner t2;
+    assert_int_equal(drl_tuner_init(&t2, &L->start, &cc, &e), DRL_EINVAL);
+    assert_msg_has(&e, "no loop keeps below 1");
+    drl_tuner_free(&t);
+    loop_free(L);
+}
+
 static void the_tuner_refuses_an_empty_set_and_bad_parameters(void **st)
 {
     (void)st;
@@ -532,6 +599,7 @@ int main(void)
         cmocka_unit_test(bad_settings_are_refused_with_the_reason),
         cmocka_unit_test(tunes_a_first_order_loop_into_its_known_itae_optimum),
         cmocka_unit_test(a_diverging_run_costs_a_large_finite_penalty),
+        cmocka_unit_test(margins_at_a_layer_tail_and_their_penalty),
         cmocka_unit_test(the_tuner_refuses_an_empty_set_and_bad_parameters),
         cmocka_unit_test(every_parameter_name_reads_and_writes_its_own_field),
         cmocka_unit_test(generated_strata_repeat_by_seed_and_never_repeat_a_neighbour),
