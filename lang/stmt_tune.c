@@ -150,6 +150,8 @@ typedef struct {
     const value *drills, *strata, *rpms;
     int nd, ns, nr;
     const node *drill_at, *strata_at, *rpm_at;
+    const double *gains;       /* feed_gain: the feed actuator's gain factors */
+    int ng;
 } scset;
 
 /* one value of a list field: its name where it was written by name, else
@@ -171,15 +173,19 @@ static void item_name(const value *items, int n, int i, const node *field_at,
 }
 
 /* "held_out 3 (ph120a, held[2], 130 rpm)": scenario k of the set, counted
- * from 1, with the drill, strata and rpm it runs (add_scenarios' order) */
+ * from 1, with the drill (and its feed gain factor, when there are
+ * several), strata and rpm it runs (add_scenarios' order) */
 static void sc_name(const scset *c, int k, char *buf, size_t len)
 {
-    int d = k / (c->ns * c->nr), s = k / c->nr % c->ns, r = k % c->nr;
-    char dn[64], sn[64], rn[64];
+    int per_d = c->ng * c->ns * c->nr;
+    int d = k / per_d, g = k / (c->ns * c->nr) % c->ng, s = k / c->nr % c->ns,
+        r = k % c->nr;
+    char dn[64], sn[64], rn[64], gn[40] = "";
     item_name(c->drills, c->nd, d, c->drill_at, "drill", dn, sizeof dn);
     item_name(c->strata, c->ns, s, c->strata_at, "strata", sn, sizeof sn);
     item_name(c->rpms, c->nr, r, c->rpm_at, "rpm", rn, sizeof rn);
-    snprintf(buf, len, "%s %d (%s, %s, %s)", c->set, k + 1, dn, sn, rn);
+    if (c->ng > 1) snprintf(gn, sizeof gn, " feed x%g", c->gains[g]);
+    snprintf(buf, len, "%s %d (%s%s, %s, %s)", c->set, k + 1, dn, gn, sn, rn);
 }
 
 static const char *const lim_unit[DRL_NLIMS] = {"psi", "in/rev", "psi"};
@@ -405,15 +411,22 @@ static void check_set(interp *in, const node *at, const value *drills, int nd,
     }
 }
 
-/* the scenarios: every drill x every strata x every rpm */
+/* the scenarios: every drill x every feed gain x every strata x every rpm */
 static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
-                          const value *drills, int nd, const value *strata,
-                          int ns, const value *rpms, int nr,
-                          const drl_simcfg *base)
+                          const value *drills, int nd, const double *gains,
+                          int ng, const value *strata, int ns,
+                          const value *rpms, int nr, const drl_simcfg *base)
 {
     drl_err e;
-    for (int d = 0; d < nd; d++) {
-        lp_drill_build(in, ev_at(&drills[d], at), drills[d].obj, o->dr);
+    for (int dg = 0; dg < nd * ng; dg++) {
+        int d = dg / ng;
+        /* the feed actuator's models with their gain scaled: the
+         * description is copied, so the drill itself stays as written */
+        drillspec ds = *(const drillspec *)drills[d].obj;
+        for (int i = 0; i < ds.feed.up.nb; i++) ds.feed.up.b[i] *= gains[dg % ng];
+        for (int i = 0; i < ds.feed.down.nb; i++)
+            ds.feed.down.b[i] *= gains[dg % ng];
+        lp_drill_build(in, ev_at(&drills[d], at), &ds, o->dr);
         for (int s = 0; s < ns; s++)
             for (int r = 0; r < nr; r++) {
                 drl_simcfg cfg = *base;
@@ -741,9 +754,27 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         ev_error(in, nd == 0 ? drill_at : ns == 0 ? strata_at : rpm_at,
                  "tune %s: the scenario set is empty (every drill x every "
                  "strata x every rpm: give at least one of each)", name);
-    if ((double)nd * ns * nr > DRL_TUNE_MAXSC)
-        ev_error(in, st, "tune %s: %d scenarios; at most %d", name, nd * ns * nr,
-                 DRL_TUNE_MAXSC);
+    /* robustness: the feed actuator's gain off by each factor */
+    double gains[16] = {1};
+    int ng = 1;
+    if ((v = ev_field(rec, "feed_gain"))) {
+        const value *gi;
+        as_list(v, &gi, &ng);
+        if (ng < 1 || ng > 16)
+            ev_error(in, ev_at(v, st), "tune %s: 'feed_gain' is 1 to 16 factors, "
+                     "as in [0.8, 1, 1.2]; found %d", name, ng);
+        for (int i = 0; i < ng; i++) {
+            gains[i] = ev_want_num(in, ev_at(&gi[i], st), &gi[i], DIM_NONE,
+                                   "tune: 'feed_gain'");
+            if (!(gains[i] > 0 && gains[i] <= 10))
+                ev_error(in, ev_at(&gi[i], st), "tune: 'feed_gain': a factor "
+                         "on the feed actuator's gain, above 0 and at most 10; "
+                         "found %g", gains[i]);
+        }
+    }
+    if ((double)nd * ng * ns * nr > DRL_TUNE_MAXSC)
+        ev_error(in, st, "tune %s: %d scenarios; at most %d", name,
+                 nd * ng * ns * nr, DRL_TUNE_MAXSC);
     const node *held_at = NULL;
     if ((v = ev_field(rec, "held_out"))) {
         as_list(v, &held, &nh);
@@ -751,7 +782,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         if (nh == 0)
             ev_error(in, held_at, "tune %s: 'held_out' is an empty list of "
                      "strata", name);
-        if ((double)nd * nh * nr > DRL_TUNE_MAXSC)
+        if ((double)nd * ng * nh * nr > DRL_TUNE_MAXSC)
             ev_error(in, held_at, "tune %s: too many held-out scenarios", name);
     }
 
@@ -773,7 +804,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
         if (stt) fail(in, &o, ev_at(&vary->items[i], st), stt, &e);
     }
-    add_scenarios(in, &o, o.t, drill_at, drills, nd, strata, ns, rpms, nr, &base);
+    add_scenarios(in, &o, o.t, drill_at, drills, nd, gains, ng, strata, ns, rpms,
+                  nr, &base);
     if (held) {
         o.ho = calloc(1, sizeof *o.ho);
         if (!o.ho) {
@@ -781,7 +813,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             fail(in, &o, st, DRL_ENOMEM, &e);
         }
         if ((stt = drl_tuner_init(o.ho, start, &cc, &e))) fail(in, &o, st, stt, &e);
-        add_scenarios(in, &o, o.ho, held_at, drills, nd, held, nh, rpms, nr, &base);
+        add_scenarios(in, &o, o.ho, held_at, drills, nd, gains, ng, held, nh,
+                      rpms, nr, &base);
     }
     /* the settings, checked as the search will see them */
     {
@@ -857,8 +890,10 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     }
     int nsc = o.t->nsc, nho = o.ho ? o.ho->nsc : 0;
     const scset sets[2] = {
-        {"training", drills, strata, rpms, nd, ns, nr, drill_at, strata_at, rpm_at},
-        {"held_out", drills, held, rpms, nd, nh, nr, drill_at, held_at, rpm_at}};
+        {"training", drills, strata, rpms, nd, ns, nr, drill_at, strata_at, rpm_at,
+         gains, ng},
+        {"held_out", drills, held, rpms, nd, nh, nr, drill_at, held_at, rpm_at,
+         gains, ng}};
     const drl_costval *per[2] = {o.per_t, o.per_h};
     const int nper[2] = {nsc, nho};
 
@@ -1229,6 +1264,8 @@ static value s_tune(interp *in, const stmt_args *a)
     X("drill", "a drill or a list", "scenarios: every drill x strata x rpm") \
     X("strata", "a strata or a list", "the scenarios' rock")                \
     X("rpm", "a speed (rpm), a schedule or a list", "the scenarios' speed") \
+    X("feed_gain", "a number or a list", "robustness: the feed actuator's "  \
+      "gain times each factor, as [0.8, 1, 1.2]; default 1")                 \
     X("from", "a depth (ft)", "as in run; default 0 ft")                    \
     X("until", "a condition", "as in run")                                  \
     X("limit", "a time (s)", "as in run; default 3600 s")                   \

@@ -100,6 +100,35 @@ assert c["after"]["effort"] < f["after"]["effort"], (c["after"]["effort"], f["af
 PYEOF
 then ok; else bad "effort is the feed command's travel, and its weight lowers it"; fi
 
+# robustness: feed_gain runs every scenario again with the feed actuator's
+# gain times each factor; a factor of 1 is the drill as written
+tune_script robust "constraints: { ms: 1.6 }, feed_gain: [0.8, 1.25]" "{ iae: 1 }"
+expect_exit tune_with_feed_gains_is_0 0 "$DRL" tune "$T/robust.drl" --json "$T/o/robust.json"
+cp "$T/out" "$T/robust.out"
+tune_script one "constraints: { ms: 1.6 }, feed_gain: 1" "{ iae: 1 }"
+expect_exit tune_with_feed_gain_1_is_0 0 "$DRL" tune "$T/one.drl" --json "$T/o/one.json"
+if "$PY" - "$T/o/robust.json" "$T/o/one.json" "$T/o/bounded.json" <<'PYEOF'
+import json, sys
+r, one, b = (json.load(open(a))["tunes"][0] for a in sys.argv[1:4])
+assert r["scenarios"] == 2 and one["scenarios"] == 1, (r["scenarios"], one["scenarios"])
+assert one["cost"] == b["cost"] and one["params"] == b["params"]
+lay = r["margins"]["layers"]
+names = sorted({l["scenario"] for l in lay})
+assert names == ["training 1 (ph120a feed x0.8, bench, 130 rpm)",
+                 "training 2 (ph120a feed x1.25, bench, 130 rpm)"], names
+assert all(l["ms"] <= 1.6 for l in lay), [l["ms"] for l in lay]
+assert r["margins"]["ms"]["met"] is True
+# the same controller, more loop gain: a larger Ms in each R/N layer
+lo = {l["layer"]: l for l in lay if l["index"] == 1}
+hi = {l["layer"]: l for l in lay if l["index"] == 2}
+rn = [k for k in lo if lo[k]["mode"] == "rn" and hi[k]["mode"] == "rn"]
+assert rn and all(hi[k]["ms"] > lo[k]["ms"] for k in rn), (lo, hi)
+PYEOF
+then ok; else bad "feed_gain scenarios: named, bounded, and the hotter actuator has the larger Ms"; fi
+tune_script bad "feed_gain: [1, 0]" "{ iae: 1 }"
+expect_exit bad_feed_gain 65 "$DRL" tune "$T/bad.drl"
+expect_err bad_feed_gain "tune: 'feed_gain': a factor on the feed actuator's gain, above 0 and at most 10; found 0"
+
 # bad bounds, refused where they are written (exit 65)
 for case in "ms: 0.9|tune: constraint 'ms': expected a number above 1" \
             "pm: 120|tune: constraint 'pm' (degrees): expected degrees between 0 and 90" \
