@@ -141,6 +141,38 @@ void run_cfg(interp *in, const node *at, const value *rec,
         log_at = ev_at(v, at);
         log = ev_want_num(in, log_at, v, DIM_S, w);
     }
+    if ((v = ev_field(rec, "sensor_noise"))) {
+        /* { rn: 0.01 in/rev, prot: 20 psi, seed: 1 }: what the controller
+         * reads is off by white noise of these standard deviations */
+        snprintf(w, sizeof w, "%s: 'sensor_noise'", what);
+        if (v->k != V_REC || v->tkeys)
+            ev_error(in, ev_at(v, at), "%s is a record, as in { rn: 0.01 in/rev, "
+                     "prot: 20 psi, seed: 1 }", w);
+        for (int i = 0; i < v->n; i++) {
+            const value *x = &v->items[i];
+            const char *k = v->keys[i];
+            int kl = v->klens[i];
+            const node *xa = ev_at(x, at);
+            if (kl == 2 && !memcmp(k, "rn", 2)) {
+                cfg->noise_rn = ev_want_num(in, xa, x, DIM_INREV, w);
+                if (!(cfg->noise_rn >= 0 && cfg->noise_rn <= 1))
+                    ev_error(in, xa, "%s: 'rn' is a standard deviation from 0 to "
+                             "1 in/rev", w);
+            } else if (kl == 4 && !memcmp(k, "prot", 4)) {
+                cfg->noise_prot = ev_want_num(in, xa, x, DIM_PSI, w);
+                if (!(cfg->noise_prot >= 0 && cfg->noise_prot <= 5000))
+                    ev_error(in, xa, "%s: 'prot' is a standard deviation from 0 "
+                             "to 5000 psi", w);
+            } else if (kl == 4 && !memcmp(k, "seed", 4)) {
+                double sd = ev_want_num(in, xa, x, DIM_NONE, w);
+                if (!(sd >= 0 && sd <= 4294967295.0 && sd == floor(sd)))
+                    ev_error(in, xa, "%s: 'seed' is a whole number from 0", w);
+                cfg->noise_seed = (unsigned)sd;
+            } else {
+                ev_error(in, xa, "%s takes rn, prot and seed; found '%.*s'", w, kl, k);
+            }
+        }
+    }
     if (until) {
         double dstop = 0, tm = 0;
         stop_of(in, until, &dstop, &tm, ev, ctx);
@@ -403,7 +435,9 @@ static value s_run(interp *in, const stmt_args *a)
     X("until", "a condition", "depth >= D, time >= T, or both joined by or") \
     X("limit", "a time (s)", "time limit; default 3600 s")                  \
     X("dt", "a time (s)", "plant step; default 2.5 ms")                     \
-    X("log", "a time (s)", "logging interval; default 10 ms")
+    X("log", "a time (s)", "logging interval; default 10 ms")                \
+    X("sensor_noise", "a record", "{ rn: in/rev, prot: psi, seed }: white noise " \
+      "on what the controller reads; default none")
 static const ev_fdoc run_fields_doc[] = {RUN_FIELDS(EV_FDOC)};
 
 static const stmt_def run_stmts[] = {

@@ -1271,6 +1271,8 @@ static value s_tune(interp *in, const stmt_args *a)
     X("limit", "a time (s)", "as in run; default 3600 s")                   \
     X("dt", "a time (s)", "as in run; default 2.5 ms")                      \
     X("log", "a time (s)", "as in run; default 10 ms")                      \
+    X("sensor_noise", "a record", "robustness: every scenario with this white " \
+      "noise on what the controller reads, as in run")                       \
     X("combine", "mean or worst", "how scenario costs combine; default mean") \
     X("held_out", "a list of strata", "other strata judged before and after") \
     X("reference", "a controller", "another controller judged on the cost") \

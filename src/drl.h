@@ -17,6 +17,7 @@
 #define DRL_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 /* drl's version: the library's (the Makefile's SO_VERSION says the same),
@@ -505,6 +506,11 @@ typedef struct {
      * psi added to the feed command at the actuator, from inject_t0 on
      * (the logged feed_cmd stays the controller's); amp 0: none */
     double inject_amp, inject_hz, inject_t0;
+    /* sensor noise: white, Gaussian, of these standard deviations (in/rev,
+     * psi) on the R/N and Prot the controller reads; the log keeps the
+     * plant's own.  The same seed gives the same noise. 0: none */
+    double noise_rn, noise_prot;
+    unsigned noise_seed;
 } drl_simcfg;
 
 typedef enum { DRL_STOP_DEPTH, DRL_STOP_TIME } drl_stop;
@@ -527,6 +533,7 @@ typedef struct {
     drl_plantcache pc;
     int mode;
     drl_stop stopped_by;
+    uint64_t rng;                 /* the sensor noise's, from noise_seed */
     /* extremes since the last logged row, at the plant rate (with a
      * record) */
     double env_lo[DRL_NENV], env_hi[DRL_NENV];

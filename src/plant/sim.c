@@ -15,6 +15,21 @@ void drl_simcfg_default(drl_simcfg *c)
     c->decim = 1;
     c->rpm_set = 0.0;
     c->inject_amp = c->inject_hz = c->inject_t0 = 0.0;
+    c->noise_rn = c->noise_prot = 0.0;
+    c->noise_seed = 0;
+}
+
+/* xorshift64* to a uniform in (0, 1), then Box-Muller: a standard normal */
+static double gauss(uint64_t *x)
+{
+    double u[2];
+    for (int i = 0; i < 2; i++) {
+        *x ^= *x >> 12;
+        *x ^= *x << 25;
+        *x ^= *x >> 27;
+        u[i] = ((double)((*x * 0x2545F4914F6CDD1DULL) >> 11) + 0.5) / 9007199254740992.0;
+    }
+    return sqrt(-2 * log(u[0])) * cos(2 * M_PI * u[1]);
 }
 
 drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
@@ -188,6 +203,8 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
     int fh = 0, rh = 0, cphase = 0, decim = 0;
     drl_status st;
     env_clear(sim);
+    /* every run of the same seed sees the same noise */
+    sim->rng = 0x9E3779B97F4A7C15ULL * ((uint64_t)c->noise_seed + 1);
     for (;;) {
         sim->t = (double)sim->k * c->dt;
         /* inputs */
@@ -199,7 +216,10 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         }
         if (sim->ctl) {
             if (cphase == 0) { /* controller samples, then holds (ZOH) */
-                s->feed_cmd = drl_ctl_step(sim->ctl, s->rn, s->prot);
+                double rn = s->rn, prot = s->prot;
+                if (c->noise_rn > 0) rn += c->noise_rn * gauss(&sim->rng);
+                if (c->noise_prot > 0) prot += c->noise_prot * gauss(&sim->rng);
+                s->feed_cmd = drl_ctl_step(sim->ctl, rn, prot);
                 sim->mode = sim->ctl->sup.mode;
             }
             if (++cphase == sim->ctl_div) cphase = 0;
