@@ -150,8 +150,10 @@ typedef struct {
     const value *drills, *strata, *rpms;
     int nd, ns, nr;
     const node *drill_at, *strata_at, *rpm_at;
-    const double *gains;       /* feed_gain: the feed actuator's gain factors */
-    int ng;
+    const double *gains;       /* each actuator variant's feed gain factor */
+    const double *taus;        /* ... and its time constant factor */
+    int ng;                    /* the variants: feed_gain x feed_tau */
+    int show_g, show_t;        /* name the factor that varies */
 } scset;
 
 /* one value of a list field: its name where it was written by name, else
@@ -184,7 +186,12 @@ static void sc_name(const scset *c, int k, char *buf, size_t len)
     item_name(c->drills, c->nd, d, c->drill_at, "drill", dn, sizeof dn);
     item_name(c->strata, c->ns, s, c->strata_at, "strata", sn, sizeof sn);
     item_name(c->rpms, c->nr, r, c->rpm_at, "rpm", rn, sizeof rn);
-    if (c->ng > 1) snprintf(gn, sizeof gn, " feed x%g", c->gains[g]);
+    if (c->show_g && c->show_t)
+        snprintf(gn, sizeof gn, " feed x%g, tau x%g", c->gains[g], c->taus[g]);
+    else if (c->show_g)
+        snprintf(gn, sizeof gn, " feed x%g", c->gains[g]);
+    else if (c->show_t)
+        snprintf(gn, sizeof gn, " feed tau x%g", c->taus[g]);
     snprintf(buf, len, "%s %d (%s%s, %s, %s)", c->set, k + 1, dn, gn, sn, rn);
 }
 
@@ -414,15 +421,21 @@ static void check_set(interp *in, const node *at, const value *drills, int nd,
 /* the scenarios: every drill x every feed gain x every strata x every rpm */
 static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
                           const value *drills, int nd, const double *gains,
-                          int ng, const value *strata, int ns,
+                          const double *taus, int ng, const value *strata, int ns,
                           const value *rpms, int nr, const drl_simcfg *base)
 {
     drl_err e;
     for (int dg = 0; dg < nd * ng; dg++) {
         int d = dg / ng;
-        /* the feed actuator's models with their gain scaled: the
-         * description is copied, so the drill itself stays as written */
+        /* the feed actuator's models with their time constants stretched
+         * and their gain scaled: the description is copied, so the drill
+         * itself stays as written */
         drillspec ds = *(const drillspec *)drills[d].obj;
+        if (taus[dg % ng] != 1) {
+            drl_status ts = drl_tf_timescale(&ds.feed.up, &ds.feed.up, taus[dg % ng], &e);
+            if (!ts) ts = drl_tf_timescale(&ds.feed.down, &ds.feed.down, taus[dg % ng], &e);
+            if (ts) fail(in, o, ev_at(&drills[d], at), ts, &e);
+        }
         for (int i = 0; i < ds.feed.up.nb; i++) ds.feed.up.b[i] *= gains[dg % ng];
         for (int i = 0; i < ds.feed.down.nb; i++)
             ds.feed.down.b[i] *= gains[dg % ng];
@@ -772,6 +785,34 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
                          "found %g", gains[i]);
         }
     }
+    /* robustness: the feed actuator's time constants off by each factor */
+    double taus[16] = {1};
+    int nt = 1;
+    if ((v = ev_field(rec, "feed_tau"))) {
+        const value *ti;
+        as_list(v, &ti, &nt);
+        if (nt < 1 || nt > 16)
+            ev_error(in, ev_at(v, st), "tune %s: 'feed_tau' is 1 to 16 factors, "
+                     "as in [0.8, 1, 1.25]; found %d", name, nt);
+        for (int i = 0; i < nt; i++) {
+            taus[i] = ev_want_num(in, ev_at(&ti[i], st), &ti[i], DIM_NONE,
+                                  "tune: 'feed_tau'");
+            if (!(taus[i] >= 0.1 && taus[i] <= 10))
+                ev_error(in, ev_at(&ti[i], st), "tune: 'feed_tau': a factor on "
+                         "the feed actuator's time constants, from 0.1 to 10; "
+                         "found %g", taus[i]);
+        }
+    }
+    if (ng * nt > 16)
+        ev_error(in, st, "tune %s: %d feed gains x %d time constants is %d "
+                 "actuator variants; at most 16", name, ng, nt, ng * nt);
+    double vg[16], vt[16];
+    int nv = ng * nt, ng_given = ng;
+    for (int i = 0; i < nv; i++) {
+        vg[i] = gains[i / nt];
+        vt[i] = taus[i % nt];
+    }
+    ng = nv;
     if ((double)nd * ng * ns * nr > DRL_TUNE_MAXSC)
         ev_error(in, st, "tune %s: %d scenarios; at most %d", name,
                  nd * ng * ns * nr, DRL_TUNE_MAXSC);
@@ -804,7 +845,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
         if (stt) fail(in, &o, ev_at(&vary->items[i], st), stt, &e);
     }
-    add_scenarios(in, &o, o.t, drill_at, drills, nd, gains, ng, strata, ns, rpms,
+    add_scenarios(in, &o, o.t, drill_at, drills, nd, vg, vt, nv, strata, ns, rpms,
                   nr, &base);
     if (held) {
         o.ho = calloc(1, sizeof *o.ho);
@@ -813,7 +854,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             fail(in, &o, st, DRL_ENOMEM, &e);
         }
         if ((stt = drl_tuner_init(o.ho, start, &cc, &e))) fail(in, &o, st, stt, &e);
-        add_scenarios(in, &o, o.ho, held_at, drills, nd, gains, ng, held, nh,
+        add_scenarios(in, &o, o.ho, held_at, drills, nd, vg, vt, nv, held, nh,
                       rpms, nr, &base);
     }
     /* the settings, checked as the search will see them */
@@ -891,9 +932,9 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     int nsc = o.t->nsc, nho = o.ho ? o.ho->nsc : 0;
     const scset sets[2] = {
         {"training", drills, strata, rpms, nd, ns, nr, drill_at, strata_at, rpm_at,
-         gains, ng},
+         vg, vt, nv, ng_given > 1, nt > 1},
         {"held_out", drills, held, rpms, nd, nh, nr, drill_at, held_at, rpm_at,
-         gains, ng}};
+         vg, vt, nv, ng_given > 1, nt > 1}};
     const drl_costval *per[2] = {o.per_t, o.per_h};
     const int nper[2] = {nsc, nho};
 
@@ -1266,6 +1307,8 @@ static value s_tune(interp *in, const stmt_args *a)
     X("rpm", "a speed (rpm), a schedule or a list", "the scenarios' speed") \
     X("feed_gain", "a number or a list", "robustness: the feed actuator's "  \
       "gain times each factor, as [0.8, 1, 1.2]; default 1")                 \
+    X("feed_tau", "a number or a list", "robustness: the feed actuator's "   \
+      "time constants times each factor, as [0.8, 1, 1.25]; default 1")      \
     X("from", "a depth (ft)", "as in run; default 0 ft")                    \
     X("until", "a condition", "as in run")                                  \
     X("limit", "a time (s)", "as in run; default 3600 s")                   \

@@ -82,6 +82,10 @@ drl_status drl_tf_lag2(drl_tf *tf, double k, double wn, double zeta,
 drl_status drl_tf_parallel(drl_tf *out, const drl_tf *f, const drl_tf *g,
                            drl_err *err);
 double drl_tf_dcgain(const drl_tf *tf);
+/* the model with its time constants f times as long (its roots moved as
+ * z -> z^(1/f)), its d.c. gain and its delay kept: an actuator slower
+ * (f > 1) or faster than the one identified */
+drl_status drl_tf_timescale(drl_tf *out, const drl_tf *in, double f, drl_err *err);
 double drl_tf_mag(const drl_tf *tf, double hz); /* |H(e^{j 2 pi f ts})| */
 /* arg H(e^{j 2 pi f ts}) in radians, its delay included, in (-pi, pi] */
 double drl_tf_phase(const drl_tf *tf, double hz);

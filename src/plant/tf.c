@@ -224,6 +224,91 @@ double drl_tf_phase(const drl_tf *tf, double hz)
     return ph;
 }
 
+/* the roots of c[0] z^n + ... + c[n] (c[0] != 0, n <= DRL_TF_MAXORD) by
+ * Durand-Kerner; 0 when they settle */
+static int poly_roots(const double *c, int n, double complex *r)
+{
+    double complex init = 0.4 + 0.9 * I;
+    for (int k = 0; k < n; k++) r[k] = cpow(init, k);
+    for (int it = 0; it < 2000; it++) {
+        double moved = 0;
+        for (int k = 0; k < n; k++) {
+            double complex pv = c[0];
+            for (int j = 1; j <= n; j++) pv = pv * r[k] + c[j];
+            double complex d = c[0];
+            for (int j = 0; j < n; j++)
+                if (j != k) d *= r[k] - r[j];
+            if (cabs(d) == 0) d = 1e-300;
+            double complex step = pv / d;
+            r[k] -= step;
+            if (cabs(step) > moved) moved = cabs(step);
+        }
+        if (moved < 1e-15) return 0;
+    }
+    return -1;
+}
+
+/* the monic polynomial of the roots, real coefficients c[0..n] */
+static void poly_of(const double complex *r, int n, double *c)
+{
+    double complex p[DRL_TF_MAXORD + 1] = {1};
+    for (int k = 0; k < n; k++) {
+        for (int j = k + 1; j > 0; j--) p[j] -= r[k] * p[j - 1];
+    }
+    for (int j = 0; j <= n; j++) c[j] = creal(p[j]);
+}
+
+/* a root of the discrete model moved as if its time constant were f
+ * times as long: z = e^{s ts} becomes e^{s ts / f}; a root on the
+ * negative axis (a sampling artefact, no time constant) keeps its side */
+static double complex stretch(double complex z, double f)
+{
+    if (fabs(cimag(z)) < 1e-12 && creal(z) < 0) return -pow(-creal(z), 1 / f);
+    if (cabs(z) == 0) return 0;
+    return cexp(clog(z) / f);
+}
+
+static drl_status stretch_poly(const double *in, int n1, double f, double *out,
+                               drl_err *err)
+{
+    /* leading zeros are whole samples of delay: kept as they are */
+    int lead = 0;
+    while (lead < n1 - 1 && in[lead] == 0) lead++;
+    int deg = n1 - 1 - lead;
+    for (int i = 0; i < lead; i++) out[i] = 0;
+    if (deg == 0) {
+        out[lead] = in[lead];
+        return DRL_OK;
+    }
+    double complex r[DRL_TF_MAXORD];
+    if (poly_roots(in + lead, deg, r))
+        return drl_err_set(err, DRL_EINVAL, "tf: its roots do not settle");
+    for (int k = 0; k < deg; k++) r[k] = stretch(r[k], f);
+    poly_of(r, deg, out + lead);
+    for (int i = lead; i < n1; i++) out[i] *= in[lead];
+    return DRL_OK;
+}
+
+drl_status drl_tf_timescale(drl_tf *out, const drl_tf *in, double f, drl_err *err)
+{
+    if (!(f > 0) || !isfinite(f))
+        return drl_err_set(err, DRL_EINVAL, "tf: a time scale factor above zero, "
+                           "got %g", f);
+    drl_tf t = *in;
+    drl_status st = stretch_poly(in->a, in->na, f, t.a, err);
+    if (!st) st = stretch_poly(in->b, in->nb, f, t.b, err);
+    if (st) return st;
+    /* a[0] is 1 again, and the d.c. gain what it was */
+    double a0 = t.a[0];
+    for (int i = 0; i < t.na; i++) t.a[i] /= a0;
+    for (int i = 0; i < t.nb; i++) t.b[i] /= a0;
+    double g0 = drl_tf_dcgain(in), g1 = drl_tf_dcgain(&t);
+    if (isfinite(g0) && isfinite(g1) && g1 != 0)
+        for (int i = 0; i < t.nb; i++) t.b[i] *= g0 / g1;
+    *out = t;
+    return DRL_OK;
+}
+
 /* Schur-Cohn step-down: every reflection coefficient inside (-1, 1) */
 int drl_tf_stable(const drl_tf *tf)
 {

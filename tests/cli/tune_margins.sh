@@ -125,6 +125,33 @@ rn = [k for k in lo if lo[k]["mode"] == "rn" and hi[k]["mode"] == "rn"]
 assert rn and all(hi[k]["ms"] > lo[k]["ms"] for k in rn), (lo, hi)
 PYEOF
 then ok; else bad "feed_gain scenarios: named, bounded, and the hotter actuator has the larger Ms"; fi
+# feed_tau: the feed actuator's time constants stretched; the loop
+# crosses over above the actuator's corner, where a slower actuator has
+# less gain, so the same controller crosses over lower
+tune_script slow "constraints: { ms: 1.6 }, feed_tau: [0.8, 1.25]" "{ iae: 1 }"
+expect_exit tune_with_feed_taus_is_0 0 "$DRL" tune "$T/slow.drl" --json "$T/o/slow.json"
+tune_script both "feed_gain: [0.9, 1.1], feed_tau: [0.8, 1.25]" "{ iae: 1 }"
+expect_exit tune_with_gains_and_taus_is_0 0 "$DRL" tune "$T/both.drl" --json "$T/o/both.json"
+if "$PY" - "$T/o/slow.json" "$T/o/both.json" <<'PYEOF'
+import json, sys
+s, b = (json.load(open(a))["tunes"][0] for a in sys.argv[1:3])
+assert s["scenarios"] == 2 and b["scenarios"] == 4, (s["scenarios"], b["scenarios"])
+lay = s["margins"]["layers"]
+names = sorted({l["scenario"] for l in lay})
+assert names == ["training 1 (ph120a feed tau x0.8, bench, 130 rpm)",
+                 "training 2 (ph120a feed tau x1.25, bench, 130 rpm)"], names
+assert all(l["ms"] <= 1.6 for l in lay), [l["ms"] for l in lay]
+fast = {l["layer"]: l for l in lay if l["index"] == 1}
+slow = {l["layer"]: l for l in lay if l["index"] == 2}
+rn = [k for k in fast if fast[k]["mode"] == "rn" and slow[k]["mode"] == "rn"]
+assert rn and all(slow[k]["fc"] < fast[k]["fc"] for k in rn), (fast, slow)
+bn = sorted({l["scenario"] for l in b["margins"]["layers"]})
+assert bn[0] == "training 1 (ph120a feed x0.9, tau x0.8, bench, 130 rpm)", bn
+PYEOF
+then ok; else bad "feed_tau scenarios: named, bounded, and the slower actuator crosses over lower"; fi
+tune_script bad "feed_tau: [1, 0.05]" "{ iae: 1 }"
+expect_exit bad_feed_tau 65 "$DRL" tune "$T/bad.drl"
+expect_err bad_feed_tau "tune: 'feed_tau': a factor on the feed actuator's time constants, from 0.1 to 10; found 0.05"
 tune_script bad "feed_gain: [1, 0]" "{ iae: 1 }"
 expect_exit bad_feed_gain 65 "$DRL" tune "$T/bad.drl"
 expect_err bad_feed_gain "tune: 'feed_gain': a factor on the feed actuator's gain, above 0 and at most 10; found 0"

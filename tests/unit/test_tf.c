@@ -386,6 +386,46 @@ static void tf_phase_of_lag1_with_delay_matches_formula(void **state)
     assert_true(fabs(drl_tf_phase(&d, 0.5) * 180 / M_PI + 54) < 1e-9);
 }
 
+/* A lag's time constant stretched is the lag of the longer one, exactly;
+ * two modes in parallel stretched follow the two longer modes within
+ * 1 % of the gain (the zero between them moves by the same rule, which
+ * is exact for the poles alone) */
+static void tf_timescale_stretches_time_constants_and_keeps_gain_and_delay(void **state)
+{
+    (void)state;
+    drl_tf a, b, c;
+    drl_err err;
+    assert_int_equal(drl_tf_lag1(&a, 2.0, 0.5, 0.1, 0.01, &err), DRL_OK);
+    assert_int_equal(drl_tf_timescale(&b, &a, 1.6, &err), DRL_OK);
+    assert_int_equal(drl_tf_lag1(&c, 2.0, 0.8, 0.1, 0.01, &err), DRL_OK);
+    assert_int_equal(b.na, c.na);
+    assert_int_equal(b.nb, c.nb);
+    assert_int_equal(b.delay, c.delay);
+    for (int i = 0; i < c.na; i++) assert_true(fabs(b.a[i] - c.a[i]) < 1e-9);
+    for (int i = 0; i < c.nb; i++) assert_true(fabs(b.b[i] - c.b[i]) < 1e-9);
+    drl_tf m1, m2, two, f1, f2, want, got;
+    assert_int_equal(drl_tf_lag1(&m1, 0.6, 0.8, 0, 0.0025, &err), DRL_OK);
+    assert_int_equal(drl_tf_lag1(&m2, 0.4, 4.0, 0, 0.0025, &err), DRL_OK);
+    assert_int_equal(drl_tf_parallel(&two, &m1, &m2, &err), DRL_OK);
+    assert_int_equal(drl_tf_lag1(&f1, 0.6, 1.0, 0, 0.0025, &err), DRL_OK);
+    assert_int_equal(drl_tf_lag1(&f2, 0.4, 5.0, 0, 0.0025, &err), DRL_OK);
+    assert_int_equal(drl_tf_parallel(&want, &f1, &f2, &err), DRL_OK);
+    assert_int_equal(drl_tf_timescale(&got, &two, 1.25, &err), DRL_OK);
+    assert_true(fabs(drl_tf_dcgain(&got) - 1.0) < 1e-9);
+    drl_lti sw, sg;
+    assert_int_equal(drl_lti_init(&sw, &want, &err), DRL_OK);
+    assert_int_equal(drl_lti_init(&sg, &got, &err), DRL_OK);
+    drl_lti_reset(&sw, 0);
+    drl_lti_reset(&sg, 0);
+    double worst = 0;
+    for (int k = 0; k < 8000; k++) {
+        double d = fabs(drl_lti_step(&sw, 1) - drl_lti_step(&sg, 1));
+        if (d > worst) worst = d;
+    }
+    assert_true(worst < 0.01);
+    assert_int_equal(drl_tf_timescale(&got, &two, 0, &err), DRL_EINVAL);
+}
+
 static int stable_den(const double *den, int n)
 {
     drl_tf tf;
@@ -617,6 +657,7 @@ int main(void)
         cmocka_unit_test(lti_reset_u0_starts_at_steady_state),
         cmocka_unit_test(lags_reject_delays_beyond_the_ring),
         cmocka_unit_test(tf_phase_of_lag1_with_delay_matches_formula),
+        cmocka_unit_test(tf_timescale_stretches_time_constants_and_keeps_gain_and_delay),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
