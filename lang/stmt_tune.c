@@ -451,6 +451,30 @@ static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
     }
 }
 
+/* feed_gain, feed_tau: 1 to 16 factors on the feed actuator, each above
+ * lo (or at lo, when lo > 0) and at most 10; 1 when the field is absent */
+static int factors(interp *in, const node *st, const value *v, const char *name,
+                   const char *field, const char *what, double lo, double *out)
+{
+    out[0] = 1;
+    if (!v) return 1;
+    const value *it;
+    int n;
+    as_list(v, &it, &n);
+    if (n < 1 || n > 16)
+        ev_error(in, ev_at(v, st), "tune %s: '%s' is 1 to 16 factors, as in "
+                 "[0.8, 1, 1.25]; found %d", name, field, n);
+    char w[40];
+    snprintf(w, sizeof w, "tune: '%s'", field);
+    for (int i = 0; i < n; i++) {
+        out[i] = ev_want_num(in, ev_at(&it[i], st), &it[i], DIM_NONE, w);
+        if (!((lo > 0 ? out[i] >= lo : out[i] > 0) && out[i] <= 10))
+            ev_error(in, ev_at(&it[i], st), "%s: a factor on the feed actuator's "
+                     "%s; found %g", w, what, out[i]);
+    }
+    return n;
+}
+
 static value tune_stmt(interp *in, const node *st, const char *tname,
                         const value *rec, const node *until, env_eval_fn ev,
                         void *ctx)
@@ -767,42 +791,13 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         ev_error(in, nd == 0 ? drill_at : ns == 0 ? strata_at : rpm_at,
                  "tune %s: the scenario set is empty (every drill x every "
                  "strata x every rpm: give at least one of each)", name);
-    /* robustness: the feed actuator's gain off by each factor */
-    double gains[16] = {1};
-    int ng = 1;
-    if ((v = ev_field(rec, "feed_gain"))) {
-        const value *gi;
-        as_list(v, &gi, &ng);
-        if (ng < 1 || ng > 16)
-            ev_error(in, ev_at(v, st), "tune %s: 'feed_gain' is 1 to 16 factors, "
-                     "as in [0.8, 1, 1.2]; found %d", name, ng);
-        for (int i = 0; i < ng; i++) {
-            gains[i] = ev_want_num(in, ev_at(&gi[i], st), &gi[i], DIM_NONE,
-                                   "tune: 'feed_gain'");
-            if (!(gains[i] > 0 && gains[i] <= 10))
-                ev_error(in, ev_at(&gi[i], st), "tune: 'feed_gain': a factor "
-                         "on the feed actuator's gain, above 0 and at most 10; "
-                         "found %g", gains[i]);
-        }
-    }
-    /* robustness: the feed actuator's time constants off by each factor */
-    double taus[16] = {1};
-    int nt = 1;
-    if ((v = ev_field(rec, "feed_tau"))) {
-        const value *ti;
-        as_list(v, &ti, &nt);
-        if (nt < 1 || nt > 16)
-            ev_error(in, ev_at(v, st), "tune %s: 'feed_tau' is 1 to 16 factors, "
-                     "as in [0.8, 1, 1.25]; found %d", name, nt);
-        for (int i = 0; i < nt; i++) {
-            taus[i] = ev_want_num(in, ev_at(&ti[i], st), &ti[i], DIM_NONE,
-                                  "tune: 'feed_tau'");
-            if (!(taus[i] >= 0.1 && taus[i] <= 10))
-                ev_error(in, ev_at(&ti[i], st), "tune: 'feed_tau': a factor on "
-                         "the feed actuator's time constants, from 0.1 to 10; "
-                         "found %g", taus[i]);
-        }
-    }
+    /* robustness: the feed actuator's gain and its time constants off by
+     * each factor */
+    double gains[16] = {1}, taus[16] = {1};
+    int ng = factors(in, st, ev_field(rec, "feed_gain"), name, "feed_gain",
+                     "gain, above 0 and at most 10", 0, gains);
+    int nt = factors(in, st, ev_field(rec, "feed_tau"), name, "feed_tau",
+                     "time constants, from 0.1 to 10", 0.1, taus);
     if (ng * nt > 16)
         ev_error(in, st, "tune %s: %d feed gains x %d time constants is %d "
                  "actuator variants; at most 16", name, ng, nt, ng * nt);
