@@ -127,9 +127,10 @@ static void loop_at(interp *in, const node *at, runres *r, int k,
     const drl_drill *d = drill_of(in, at, r);
     const drl_pivcfg *piv = k == DRL_LOOP_RN ? &r->ctl->rn : &r->ctl->prot;
     drl_err e;
-    drl_status st = drl_loop_at(l, (drl_loop_kind)k, d,
-                                &r->strata->rock[p->layer], p->w0, p->n0, piv,
-                                &e);
+    /* the row's n0 is the speed logged; the loop takes the actuator's */
+    const drl_rock *rk = &r->strata->rock[p->layer];
+    drl_status st = drl_loop_at(l, (drl_loop_kind)k, d, rk, p->w0,
+                                drl_loop_nact(d, rk, p->w0, p->n0), piv, &e);
     if (!st) st = drl_loop_margins(l, m, &e);
     if (st)
         ev_error(in, at, "%s: run %.*s, %s at %.3f ft (%s loop, %.0f psi, "

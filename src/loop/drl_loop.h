@@ -41,7 +41,8 @@ typedef struct {
     int uses_up;     /* act is the actuator's increase model (else decrease) */
 } drl_loop;
 
-/* The loop of kind k at the operating point (w0, n0) of the drill d in
+/* The loop of kind k at the operating point (w0, n0: the feed pressure
+ * and the rotary actuator's output, drl_loop_nact) of the drill d in
  * rock r, under the controller's loop piv: the actuator model the
  * actuator would pick at steady state (its deadband seen), the slope by a
  * central difference of drl_plant_eval.  Errors: w0 or n0 not positive,
@@ -50,6 +51,11 @@ typedef struct {
 drl_status drl_loop_at(drl_loop *l, drl_loop_kind k, const drl_drill *d,
                        const drl_rock *r, double w0, double n0,
                        const drl_pivcfg *piv, drl_err *err);
+
+/* the rotary actuator's output n_act that turns the bit at n (rpm, as
+ * logged) with feed pressure w0 in rock r: n + droop Prot (the drill's
+ * droop, Eq. 22); n itself on a drill without droop */
+double drl_loop_nact(const drl_drill *d, const drl_rock *r, double w0, double n);
 
 /* L(e^{j 2 pi f Tc}) at hz (0 < hz < the controller's Nyquist frequency) */
 void drl_loop_freq(const drl_loop *l, double hz, double *re, double *im);

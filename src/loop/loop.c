@@ -36,6 +36,18 @@ static double measured(const drl_drill *d, const drl_rock *r, double w, double n
     return k == DRL_LOOP_RN ? s.rn : s.prot;
 }
 
+double drl_loop_nact(const drl_drill *d, const drl_rock *r, double w0, double n)
+{
+    if (d->cfg.droop == 0) return n;
+    /* Prot at the speed the bit turns at: the plant without its droop */
+    drl_plantcfg c = d->cfg;
+    c.droop = 0;
+    drl_plantsig s;
+    memset(&s, 0, sizeof s);
+    drl_plant_eval(&c, r, w0, n, &s);
+    return n + d->cfg.droop * s.prot;
+}
+
 drl_status drl_loop_at(drl_loop *l, drl_loop_kind k, const drl_drill *d,
                        const drl_rock *r, double w0, double n0,
                        const drl_pivcfg *piv, drl_err *err)

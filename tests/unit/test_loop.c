@@ -124,6 +124,30 @@ static void the_operating_points_slopes_are_the_rock_laws_elasticities(void **st
     assert_int_equal(drl_loop_at(&l, DRL_LOOP_RN, &d, r, 0, n0, &rn, &e), DRL_EINVAL);
 }
 
+/* The D75K's droop (Eq. 22) slows the bit under load: the actuator's
+ * output that turns it at a logged n is n + droop Prot, and the plant
+ * run at that output turns the bit at n again */
+static void the_actuator_speed_behind_a_logged_rpm_undoes_the_droop(void **st)
+{
+    (void)st;
+    drl_drill d;
+    drl_err e;
+    drl_recon rc;
+    drl_recon_default(&rc);
+    assert_int_equal(drl_thesis_d75k(&d, &rc, &e), DRL_OK);
+    assert_true(d.cfg.droop > 0);
+    const drl_rock *r = drl_thesis_rock(DRL_ROCK_ANVIL_ROCK);
+    double na = drl_loop_nact(&d, r, 1200, 55);
+    assert_true(na > 55);
+    drl_plantsig s;
+    memset(&s, 0, sizeof s);
+    drl_plant_eval(&d.cfg, r, 1200, na, &s);
+    assert_true(fabs(s.rpm - 55) < 1e-9);
+    /* no droop, no change */
+    assert_int_equal(drl_thesis_ph120a(&d, DRL_ACT_THESIS, 1, &e), DRL_OK);
+    assert_true(drl_loop_nact(&d, r, 1200, 55) == 55);
+}
+
 static void an_actuator_that_settles_above_its_command_runs_its_decrease_model(void **st)
 {
     (void)st;
@@ -261,6 +285,7 @@ int main(void)
         cmocka_unit_test(margins_of_a_pi_loop_around_a_lag_with_delay_match_the_closed_form),
         cmocka_unit_test(a_gain_past_the_margin_is_unstable_and_says_so),
         cmocka_unit_test(the_operating_points_slopes_are_the_rock_laws_elasticities),
+        cmocka_unit_test(the_actuator_speed_behind_a_logged_rpm_undoes_the_droop),
         cmocka_unit_test(an_actuator_that_settles_above_its_command_runs_its_decrease_model),
         cmocka_unit_test(the_linear_loop_matches_a_sweep_of_the_nonlinear_simulation),
     };
