@@ -130,6 +130,44 @@ value ev_num(double x, dim d)
     return v;
 }
 
+value ev_str(const char *s, size_t n)
+{
+    value v = ev_nil();
+    v.k = V_STR;
+    v.s = s;
+    v.slen = (int)n;
+    return v;
+}
+
+value ev_bool(int b)
+{
+    value v = ev_nil();
+    v.k = V_BOOL;
+    v.b = b;
+    return v;
+}
+
+value ev_rec_new(interp *in, const node *at, int n)
+{
+    value r = ev_nil();
+    r.k = V_REC;
+    /* one more than asked: a record of no fields is not a zero-size block */
+    r.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
+    r.keys = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(char *));
+    r.klens = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(int));
+    if (!r.items || !r.keys || !r.klens) ev_oom(in, at);
+    return r;
+}
+
+void ev_rec_put(value *r, const char *key, value v, const node *at)
+{
+    if (!v.at) v.at = at;
+    r->items[r->n] = v;
+    r->keys[r->n] = key;
+    r->klens[r->n] = (int)strlen(key);
+    r->n++;
+}
+
 static const char *const okind_name[] = {
     "rock", "strata", "transfer function", "actuator", "drill", "piv",
     "presets", "controller", "schedule", "data log", "model", "effect",

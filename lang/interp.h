@@ -254,6 +254,12 @@ void ev_diag(interp *in, const srcfile *f, int line, int col, const char *msg);
 void ev_oom(interp *in, const node *at) __attribute__((noreturn));
 value ev_num(double x, dim d);
 value ev_nil(void);
+value ev_str(const char *s, size_t n); /* s is not copied */
+value ev_bool(int b);
+/* a record with room for n fields, filled in order by ev_rec_put (a
+ * value without a place takes at) */
+value ev_rec_new(interp *in, const node *at, int n);
+void ev_rec_put(value *r, const char *key, value v, const node *at);
 const char *ev_kindname(const value *v, char *buf, size_t n);
 /* format a value for print and messages */
 void ev_show(const value *v, char *buf, size_t n);

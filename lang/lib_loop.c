@@ -43,39 +43,10 @@ typedef struct {
     int mode;
 } oppoint;
 
-static value numv(double x, dim d, const node *at)
-{
-    value v = ev_num(x, d);
-    v.at = at;
-    return v;
-}
-
-static value boolv(int b, const node *at)
-{
-    value v = ev_nil();
-    v.k = V_BOOL;
-    v.b = b;
-    v.at = at;
-    return v;
-}
-
-static value strv(const char *s, size_t n, const node *at)
-{
-    value v = ev_nil();
-    v.k = V_STR;
-    v.s = s;
-    v.slen = (int)n;
-    v.at = at;
-    return v;
-}
-
 /* a frequency the core gives as NaN when there is none: nothing */
-static value hzv(double x, const node *at)
+static value hzv(double x)
 {
-    if (!isnan(x)) return numv(x, DIM_HZ, at);
-    value v = ev_nil();
-    v.at = at;
-    return v;
+    return isnan(x) ? ev_nil() : ev_num(x, DIM_HZ);
 }
 
 /* why a run has no loop to linearise, or NULL */
@@ -152,45 +123,35 @@ static value row_of(interp *in, const node *at, runres *r, int k,
     } else {
         loop_at(in, at, r, k, p, &l, &m, "margins");
     }
-    value row = ev_nil();
-    row.k = V_REC;
-    row.items = bi_mkobj(in, at, NROW * sizeof(value));
-    row.keys = bi_mkobj(in, at, NROW * sizeof(char *));
-    row.klens = bi_mkobj(in, at, NROW * sizeof(int));
+    value row = ev_rec_new(in, at, NROW);
     row.at = at;
     const drl_rock *rk = &r->strata->rock[p->layer];
     value run = ev_nil();
     run.k = V_RUN;
     run.run = r;
-    run.at = at;
     const char *kn = k == DRL_LOOP_RN ? "rn" : "prot";
     /* a placeholder's frequencies stay numbers, so that the script's
      * uses of them check */
     value v[NROW] = {
-        strv(rk->name, strnlen(rk->name, sizeof rk->name), at),
-        numv(p->from, DIM_FT, at),
-        strv(kn, strlen(kn), at),
-        boolv(p->mode == k, at),
-        numv(p->mode, DIM_NONE, at),
-        numv(m.gm_db, DIM_NONE, at),
-        numv(m.pm_deg, DIM_NONE, at),
-        numv(m.dm, DIM_S, at),
-        numv(m.ms, DIM_NONE, at),
-        placeholder ? numv(nan, DIM_HZ, at) : hzv(m.fc, at),
-        placeholder ? numv(nan, DIM_HZ, at) : hzv(m.bw, at),
-        placeholder ? numv(nan, DIM_HZ, at) : hzv(m.f180, at),
-        boolv(m.stable, at),
-        numv(p->w0, DIM_PSI, at),
-        numv(p->n0 * (1.0 / 60.0), DIM_RPM, at),
-        numv(l.slope, DIM_NONE, at),
+        ev_str(rk->name, strnlen(rk->name, sizeof rk->name)),
+        ev_num(p->from, DIM_FT),
+        ev_str(kn, strlen(kn)),
+        ev_bool(p->mode == k),
+        ev_num(p->mode, DIM_NONE),
+        ev_num(m.gm_db, DIM_NONE),
+        ev_num(m.pm_deg, DIM_NONE),
+        ev_num(m.dm, DIM_S),
+        ev_num(m.ms, DIM_NONE),
+        placeholder ? ev_num(nan, DIM_HZ) : hzv(m.fc),
+        placeholder ? ev_num(nan, DIM_HZ) : hzv(m.bw),
+        placeholder ? ev_num(nan, DIM_HZ) : hzv(m.f180),
+        ev_bool(m.stable),
+        ev_num(p->w0, DIM_PSI),
+        ev_num(p->n0 * (1.0 / 60.0), DIM_RPM),
+        ev_num(l.slope, DIM_NONE),
         run,
     };
-    for (int i = 0; i < NROW; i++) {
-        row.items[i] = v[i];
-        row.keys[i] = row_fd[i].name;
-        row.klens[i] = (int)strlen(row_fd[i].name);
-    }
-    row.n = NROW;
+    for (int i = 0; i < NROW; i++) ev_rec_put(&row, row_fd[i].name, v[i], at);
     return row;
 }
 

@@ -24,35 +24,6 @@ typedef struct {
     double over, settle, iae;
 } layer_fig;
 
-static value rec_new(interp *in, const node *at, int n)
-{
-    value r = ev_nil();
-    r.k = V_REC;
-    r.items = ar_alloc(&in->a, (size_t)n * sizeof(value));
-    r.keys = ar_alloc(&in->a, (size_t)n * sizeof(char *));
-    r.klens = ar_alloc(&in->a, (size_t)n * sizeof(int));
-    if (!r.items || !r.keys || !r.klens) ev_oom(in, at);
-    return r;
-}
-
-static void rec_put(value *r, const char *key, value v, const node *at)
-{
-    if (!v.at) v.at = at;
-    r->items[r->n] = v;
-    r->keys[r->n] = key;
-    r->klens[r->n] = (int)strlen(key);
-    r->n++;
-}
-
-static value str_v(const char *s)
-{
-    value v = ev_nil();
-    v.k = V_STR;
-    v.s = s;
-    v.slen = (int)strlen(s);
-    return v;
-}
-
 /* the loop in control over the last TAIL of rows [i0, i1)'s time: the
  * one that held it longest */
 static int tail_mode(const drl_rec *r, size_t i0, size_t i1)
@@ -108,9 +79,11 @@ static value fig_record(interp *in, const node *at, const runres *run,
     const drl_strata *s = run->strata;
     double sc = un_col_scale(f->col);
     dim d = un_col_dim(f->col);
-    value rec = rec_new(in, at, 14);
-    rec_put(&rec, "layer", ev_num(f->layer + 1, DIM_NONE), at);
-    rec_put(&rec, "rock", str_v(s->rock[f->layer].name), at);
+    value rec = ev_rec_new(in, at, 14);
+    ev_rec_put(&rec, "layer", ev_num(f->layer + 1, DIM_NONE), at);
+    const char *rock = s->rock[f->layer].name, *mode = f->mode ? "prot" : "rn",
+               *sig = drl_col_names[f->col];
+    ev_rec_put(&rec, "rock", ev_str(rock, strlen(rock)), at);
     double from = NAN, to = NAN, start = NAN;
     if (!placeholder) {
         from = f->layer > 0 ? s->top[f->layer] : r->rows[f->i0].depth;
@@ -118,29 +91,26 @@ static value fig_record(interp *in, const node *at, const runres *run,
         to = f->i1 < r->n ? s->top[f->layer + 1] : r->rows[r->n - 1].depth;
         start = r->rows[f->i0].t;
     }
-    rec_put(&rec, "from", ev_num(from, DIM_FT), at);
-    rec_put(&rec, "to", ev_num(to, DIM_FT), at);
-    rec_put(&rec, "start", ev_num(start, DIM_S), at);
-    rec_put(&rec, "mode", str_v(f->mode ? "prot" : "rn"), at);
-    rec_put(&rec, "signal", str_v(drl_col_names[f->col]), at);
-    rec_put(&rec, "setpoint", ev_num(f->sp * sc, d), at);
-    rec_put(&rec, "overshoot", ev_num(placeholder ? NAN : f->over * sc, d), at);
-    rec_put(&rec, "overshoot_pct",
+    ev_rec_put(&rec, "from", ev_num(from, DIM_FT), at);
+    ev_rec_put(&rec, "to", ev_num(to, DIM_FT), at);
+    ev_rec_put(&rec, "start", ev_num(start, DIM_S), at);
+    ev_rec_put(&rec, "mode", ev_str(mode, strlen(mode)), at);
+    ev_rec_put(&rec, "signal", ev_str(sig, strlen(sig)), at);
+    ev_rec_put(&rec, "setpoint", ev_num(f->sp * sc, d), at);
+    ev_rec_put(&rec, "overshoot", ev_num(placeholder ? NAN : f->over * sc, d), at);
+    ev_rec_put(&rec, "overshoot_pct",
             ev_num(placeholder ? NAN : 100 * f->over / fabs(f->sp), DIM_NONE),
             at);
     /* never settled: an infinite time (MATLAB's stepinfo gives NaN, which
      * here means a run not simulated), so 'settling < 5 s' reads right */
     double st = placeholder ? NAN : isnan(f->settle) ? INFINITY : f->settle;
-    rec_put(&rec, "settling", ev_num(st, DIM_S), at);
-    value ok = ev_nil();
-    ok.k = V_BOOL;
-    ok.b = placeholder || !isnan(f->settle);
-    rec_put(&rec, "settled", ok, at);
-    rec_put(&rec, "iae", ev_num(placeholder ? NAN : f->iae * sc,
+    ev_rec_put(&rec, "settling", ev_num(st, DIM_S), at);
+    ev_rec_put(&rec, "settled", ev_bool(placeholder || !isnan(f->settle)), at);
+    ev_rec_put(&rec, "iae", ev_num(placeholder ? NAN : f->iae * sc,
                                 dim_mul(d, DIM_S)), at);
     /* IAE of the relative error, in s: tune's iae term, and one unit
      * whichever loop a run alone is judged on */
-    rec_put(&rec, "iae_rel", ev_num(placeholder ? NAN : f->iae / fabs(f->sp),
+    ev_rec_put(&rec, "iae_rel", ev_num(placeholder ? NAN : f->iae / fabs(f->sp),
                                     DIM_S), at);
     return rec;
 }

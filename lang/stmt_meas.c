@@ -385,8 +385,6 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
     return md;
 }
 
-static value rec_new(interp *in, const node *st, int n);
-static void rec_put(value *r, const char *key, value v, const node *st);
 static value objv(okind k, void *p, const node *at);
 
 static const drl_meas *data_of(interp *in, const value *v, const node *st,
@@ -439,15 +437,15 @@ static const drl_meas *data_of(interp *in, const value *v, const node *st,
 
 static value data_value(interp *in, const node *st, measres *l, const char *file)
 {
-    value r = rec_new(in, st, 4);
-    rec_put(&r, "log", objv(O_DATA, l, st), st);
+    value r = ev_rec_new(in, st, 4);
+    ev_rec_put(&r, "log", objv(O_DATA, l, st), st);
     value f = ev_nil();
     f.k = V_STR;
     f.s = file ? file : "";
     f.slen = (int)strlen(f.s);
-    rec_put(&r, "file", f, st);
-    rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
-    rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
+    ev_rec_put(&r, "file", f, st);
+    ev_rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
+    ev_rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
     return r;
 }
 
@@ -756,26 +754,6 @@ static void report_add(interp *in, const node *st, const char *kind, sbuf *obj)
     }
 }
 
-static value rec_new(interp *in, const node *st, int n)
-{
-    value r = ev_nil();
-    r.k = V_REC;
-    r.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
-    r.keys = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(char *));
-    r.klens = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(int));
-    if (!r.items || !r.keys || !r.klens) ev_oom(in, st);
-    return r;
-}
-
-static void rec_put(value *r, const char *key, value v, const node *st)
-{
-    if (!v.at) v.at = st;
-    r->items[r->n] = v;
-    r->keys[r->n] = key;
-    r->klens[r->n] = (int)strlen(key);
-    r->n++;
-}
-
 /* a channel's figure with the signal's unit */
 static value sigv(double core, int col)
 {
@@ -787,13 +765,13 @@ static value placeholder_channels(interp *in, const node *st, const char *const 
                                   int nkeys)
 {
     static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
-    value r = rec_new(in, st, 6);
+    value r = ev_rec_new(in, st, 6);
     for (int i = 0; i < 6; i++) {
-        value ch = rec_new(in, st, nkeys);
+        value ch = ev_rec_new(in, st, nkeys);
         for (int k = 0; k < nkeys; k++)
-            rec_put(&ch, keys[k], k && !strcmp(keys[k], "fit")
+            ev_rec_put(&ch, keys[k], k && !strcmp(keys[k], "fit")
                                       ? ev_num(NAN, DIM_NONE) : sigv(NAN, outs[i]), st);
-        rec_put(&r, drl_col_names[outs[i]], ch, st);
+        ev_rec_put(&r, drl_col_names[outs[i]], ch, st);
     }
     return r;
 }
@@ -812,7 +790,7 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
                   ms->mode == DRL_REPLAY_COMMANDS ? C_RPM_CMD : C_RPM};
     static const char *const keys[] = {"rmse", "fit", "bias", "max_error", "noise"};
     if (in->dry) return placeholder_channels(in, st, keys, 5);
-    value r = rec_new(in, st, 6);
+    value r = ev_rec_new(in, st, 6);
     drl_model *md = model_build(in, st, ms);
     workctx wc = {in, "compare", name, 1};
     md->progress = replay_progress;
@@ -888,13 +866,13 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
             sb_add(&js, "]");
         }
         sb_add(&js, "}}");
-        value ch = rec_new(in, st, 5);
-        rec_put(&ch, "rmse", sigv(fs.rmse, c), st);
-        rec_put(&ch, "fit", ev_num(fs.fit, DIM_NONE), st);
-        rec_put(&ch, "bias", sigv(fs.bias, c), st);
-        rec_put(&ch, "max_error", sigv(fs.maxerr, c), st);
-        rec_put(&ch, "noise", sigv(fs.noise, c), st);
-        rec_put(&r, drl_col_names[c], ch, st);
+        value ch = ev_rec_new(in, st, 5);
+        ev_rec_put(&ch, "rmse", sigv(fs.rmse, c), st);
+        ev_rec_put(&ch, "fit", ev_num(fs.fit, DIM_NONE), st);
+        ev_rec_put(&ch, "bias", sigv(fs.bias, c), st);
+        ev_rec_put(&ch, "max_error", sigv(fs.maxerr, c), st);
+        ev_rec_put(&ch, "noise", sigv(fs.noise, c), st);
+        ev_rec_put(&r, drl_col_names[c], ch, st);
     }
     sb_add(&js, "}}");
     for (int c = 0; c < DRL_NCOLS; c++) free(out[c]);
@@ -991,16 +969,16 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
         if (!(o.min_hold >= 0) || !isfinite(o.min_hold))
             ev_error(in, ev_at(v, st), "identify: 'min_hold' must be zero or more");
     }
-    value r = rec_new(in, st, 2);
+    value r = ev_rec_new(in, st, 2);
     if (in->dry) {
         static const char *const dn[2] = {"up", "down"};
         for (int d = 0; d < 2; d++) {
-            value x = rec_new(in, st, 4);
-            rec_put(&x, "tr", ev_num(NAN, DIM_S), st);
-            rec_put(&x, "ts", ev_num(NAN, DIM_S), st);
-            rec_put(&x, "gain", ev_num(NAN, DIM_NONE), st);
-            rec_put(&x, "bw3db", ev_num(NAN, DIM_HZ), st);
-            rec_put(&r, dn[d], x, st);
+            value x = ev_rec_new(in, st, 4);
+            ev_rec_put(&x, "tr", ev_num(NAN, DIM_S), st);
+            ev_rec_put(&x, "ts", ev_num(NAN, DIM_S), st);
+            ev_rec_put(&x, "gain", ev_num(NAN, DIM_NONE), st);
+            ev_rec_put(&x, "bw3db", ev_num(NAN, DIM_HZ), st);
+            ev_rec_put(&r, dn[d], x, st);
         }
         return r;
     }
@@ -1050,12 +1028,12 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
         char tn[128];
         snprintf(tn, sizeof tn, "%s_%s", name, dir[d]);
         tf_drl(&snip, tn, fit, ts);
-        value x = rec_new(in, st, 4);
-        rec_put(&x, "tr", ev_num(fit->si.rise, DIM_S), st);
-        rec_put(&x, "ts", ev_num(fit->si.settle, DIM_S), st);
-        rec_put(&x, "gain", ev_num(fit->si.dcgain, DIM_NONE), st);
-        rec_put(&x, "bw3db", ev_num(fit->si.bw3db, DIM_HZ), st);
-        rec_put(&r, dir[d], x, st);
+        value x = ev_rec_new(in, st, 4);
+        ev_rec_put(&x, "tr", ev_num(fit->si.rise, DIM_S), st);
+        ev_rec_put(&x, "ts", ev_num(fit->si.settle, DIM_S), st);
+        ev_rec_put(&x, "gain", ev_num(fit->si.dcgain, DIM_NONE), st);
+        ev_rec_put(&x, "bw3db", ev_num(fit->si.bw3db, DIM_HZ), st);
+        ev_rec_put(&r, dir[d], x, st);
     }
     if (res.have_up && res.have_down)
         sb_add(&snip, "actuator %s = switched { up: %s_up, down: %s_down }\n", name,
@@ -1130,14 +1108,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     modelspec *after = ar_alloc(&in->a, sizeof *after);
     if (!after) ev_oom(in, st);
     *after = *ms;
-    value r = rec_new(in, st, 4);
+    value r = ev_rec_new(in, st, 4);
     if (in->dry) {
-        rec_put(&r, "model", objv(O_MODEL, after, st), st);
+        ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
         value none = ev_nil();
         none.k = V_LIST;
-        rec_put(&r, "found", none, st);
+        ev_rec_put(&r, "found", none, st);
         static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
-        rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
+        ev_rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);
@@ -1188,7 +1166,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     js_str(&js, name);
     sb_add(&js, ", \"samples\": %zu, \"candidates\": %d, \"channels\": {", m->n,
            res.candidates);
-    value chans = rec_new(in, st, res.nch);
+    value chans = ev_rec_new(in, st, res.nch);
     for (int i = 0; i < res.nch; i++) {
         const drl_explain_chan *c = &res.ch[i];
         char fb[16] = "-", fa[16] = "-"; /* a flat channel has no fit */
@@ -1203,11 +1181,11 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         js_field(&js, "fit_after", c->fit_after);
         js_field(&js, "noise", c->noise);
         sb_add(&js, "}");
-        value ch = rec_new(in, st, 3);
-        rec_put(&ch, "rmse_before", sigv(c->rmse_before, c->channel), st);
-        rec_put(&ch, "rmse_after", sigv(c->rmse_after, c->channel), st);
-        rec_put(&ch, "noise", sigv(c->noise, c->channel), st);
-        rec_put(&chans, drl_col_names[c->channel], ch, st);
+        value ch = ev_rec_new(in, st, 3);
+        ev_rec_put(&ch, "rmse_before", sigv(c->rmse_before, c->channel), st);
+        ev_rec_put(&ch, "rmse_after", sigv(c->rmse_after, c->channel), st);
+        ev_rec_put(&ch, "noise", sigv(c->noise, c->channel), st);
+        ev_rec_put(&chans, drl_col_names[c->channel], ch, st);
     }
     sb_add(&js, "},\n \"free\": {");
     for (int i = 0; i < res.nfree; i++) {
@@ -1293,9 +1271,9 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     sb_free(&fx);
     report_add(in, st, "explain", &js);
     sb_free(&js);
-    rec_put(&r, "model", objv(O_MODEL, after, st), st);
-    rec_put(&r, "found", found, st);
-    rec_put(&r, "channels", chans, st);
+    ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
+    ev_rec_put(&r, "found", found, st);
+    ev_rec_put(&r, "channels", chans, st);
     return r;
 }
 
