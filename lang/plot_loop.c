@@ -106,17 +106,12 @@ int plo_bode(interp *in, const node *st, const value *v, drl_plot *p)
         double ny = 0.5 / q[i].l.piv.ts * 0.999, top = fhi < ny ? fhi : ny;
         double *x = arr(in, st, PLOOP_POINTS), *db = arr(in, st, PLOOP_POINTS),
                *ph = arr(in, st, PLOOP_POINTS);
-        double turn = 0;
         for (int k = 0; k < PLOOP_POINTS; k++) {
-            double re, im, a;
+            double re, im;
             x[k] = flo * pow(top / flo, (double)k / (PLOOP_POINTS - 1));
-            freq_at(&q[i], x[k], &re, &im, &db[k], &a);
-            /* unwrapped: a step past half a turn is the wrap */
-            a += turn;
-            if (k && a - ph[k - 1] > 180) turn -= 360, a -= 360;
-            if (k && a - ph[k - 1] < -180) turn += 360, a += 360;
-            ph[k] = a;
+            freq_at(&q[i], x[k], &re, &im, &db[k], &ph[k]);
         }
+        drl_plot_unwrap_deg(ph, PLOOP_POINTS);
         const drl_margins *m = &q[i].m;
         /* a margin with no crossover to mark is named in the key */
         char lab[160];

@@ -559,8 +559,6 @@ static void step_plot(interp *in, const node *st, const value *v, drl_plot *p)
     snprintf(p->xlabel, sizeof p->xlabel, "time (s)");
 }
 
-static double fmin_(double a, double b) { return a < b ? a : b; }
-
 /* magnitude and phase, each model's -3 dB point on its own curve and as
  * a line in its colour through both panels */
 static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
@@ -585,24 +583,19 @@ static void bode_plot(interp *in, const node *st, const value *v, drl_plot *p)
     }
     for (int i = 0; i < n; i++) {
         const drl_tf *tf = t[i].tf;
-        double fmax = 0.5 / tf->ts, fmin = fmax * 1e-5;
+        double fhi = 0.5 / tf->ts, flo = fhi * 1e-5;
         if (bhi > 0) {
-            fmax = fmin_(100 * bhi, nyq);
-            fmin = blo / 1000;
+            fhi = fmin(100 * bhi, nyq);
+            flo = blo / 1000;
         }
         double *x = fig_array(in, st, m), *y = fig_array(in, st, m),
                *ph = fig_array(in, st, m);
-        double turn = 0;
         for (int k = 0; k < m; k++) {
-            x[k] = fmin * pow(fmax / fmin, (double)k / (m - 1)) * 0.999;
+            x[k] = flo * pow(fhi / flo, (double)k / (m - 1)) * 0.999;
             y[k] = 20 * log10(drl_tf_mag(tf, x[k]));
-            /* unwrapped: the grid is fine enough that a step past half a
-             * turn is the wrap, not the model */
-            double a = drl_tf_phase(tf, x[k]) * 180 / M_PI + turn;
-            if (k && a - ph[k - 1] > 180) turn -= 360, a -= 360;
-            if (k && a - ph[k - 1] < -180) turn += 360, a += 360;
-            ph[k] = a;
+            ph[k] = drl_tf_phase(tf, x[k]) * 180 / M_PI;
         }
+        drl_plot_unwrap_deg(ph, (size_t)m);
         drl_stepinfo si;
         drl_err e;
         int has3 = !drl_tf_stepinfo(tf, &si, &e) && isfinite(si.bw3db);

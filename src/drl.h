@@ -87,6 +87,8 @@ double drl_tf_dcgain(const drl_tf *tf);
  * (f > 1) or faster than the one identified */
 drl_status drl_tf_timescale(drl_tf *out, const drl_tf *in, double f, drl_err *err);
 double drl_tf_mag(const drl_tf *tf, double hz); /* |H(e^{j 2 pi f ts})| */
+/* H(e^{j 2 pi f ts}), its delay included */
+void drl_tf_freq(const drl_tf *tf, double hz, double *re, double *im);
 /* arg H(e^{j 2 pi f ts}) in radians, its delay included, in (-pi, pi] */
 double drl_tf_phase(const drl_tf *tf, double hz);
 int drl_tf_stable(const drl_tf *tf);            /* all poles inside |z|<1 */

@@ -92,13 +92,10 @@ static double complex lfreq(const drl_loop *l, double hz)
     double complex v = c->kv * (1.0 - zc) / c->ts * f;
     /* the actuator at its own rate, the hold's mean over its samples */
     double tp = l->act.ts;
-    double complex zp = cexp(-I * w * tp), num = 0, den = 0, p = 1;
-    for (int i = 0; i < l->act.nb; i++, p *= zp) num += l->act.b[i] * p;
-    p = 1;
-    for (int i = 0; i < l->act.na; i++, p *= zp) den += l->act.a[i] * p;
-    double complex g = num / den * cexp(-I * w * tp * l->act.delay);
-    double complex hold = 0;
-    p = 1;
+    double gr, gi;
+    drl_tf_freq(&l->act, hz, &gr, &gi);
+    double complex g = gr + I * gi;
+    double complex zp = cexp(-I * w * tp), hold = 0, p = 1;
     for (int i = 0; i < l->hold; i++, p *= zp) hold += p;
     hold /= l->hold;
     double complex plant = l->slope * g * hold * cexp(-I * w * l->meas_delay);

@@ -198,27 +198,36 @@ double drl_tf_dcgain(const drl_tf *tf)
     return sb / sa;
 }
 
-double drl_tf_mag(const drl_tf *tf, double hz)
+/* B/A at e^{j 2 pi f ts}, the delay left out */
+static double complex ratio(const drl_tf *tf, double hz)
 {
     double complex zi = cexp(-I * 2.0 * M_PI * hz * tf->ts); /* z^-1 */
     double complex nb = 0, na = 0, p = 1;
     for (int i = 0; i < tf->nb; i++, p *= zi) nb += tf->b[i] * p;
     p = 1;
     for (int i = 0; i < tf->na; i++, p *= zi) na += tf->a[i] * p;
-    return cabs(nb / na); /* the delay has unit magnitude */
+    return nb / na;
+}
+
+void drl_tf_freq(const drl_tf *tf, double hz, double *re, double *im)
+{
+    double turn = fmod(2.0 * M_PI * hz * tf->ts * tf->delay, 2.0 * M_PI);
+    double complex h = ratio(tf, hz) * cexp(-I * turn);
+    *re = creal(h);
+    *im = cimag(h);
+}
+
+double drl_tf_mag(const drl_tf *tf, double hz)
+{
+    return cabs(ratio(tf, hz)); /* the delay has unit magnitude */
 }
 
 double drl_tf_phase(const drl_tf *tf, double hz)
 {
-    double complex zi = cexp(-I * 2.0 * M_PI * hz * tf->ts);
-    double complex nb = 0, na = 0, p = 1;
-    for (int i = 0; i < tf->nb; i++, p *= zi) nb += tf->b[i] * p;
-    p = 1;
-    for (int i = 0; i < tf->na; i++, p *= zi) na += tf->a[i] * p;
     /* the delay's own turn, reduced first so a long delay keeps its
      * precision */
     double d = fmod(2.0 * M_PI * hz * tf->ts * tf->delay, 2.0 * M_PI);
-    double ph = carg(nb / na) - d;
+    double ph = carg(ratio(tf, hz)) - d;
     while (ph <= -M_PI) ph += 2.0 * M_PI;
     while (ph > M_PI) ph -= 2.0 * M_PI;
     return ph;

@@ -102,6 +102,10 @@ int drl_plot_hline_add(drl_plot *p, int panel, double y, drl_plot_ref kind,
 int drl_plot_mark_add(drl_plot *p, int panel, double x, double y, int colour,
                       int shape, const char *label);
 
+/* phases in degrees made continuous in place: on a grid fine enough, a
+ * step past half a turn is the wrap, not the model */
+void drl_plot_unwrap_deg(double *deg, size_t n);
+
 typedef enum { DRL_PLOT_SVG, DRL_PLOT_PNG, DRL_PLOT_PDF, DRL_PLOT_EPS } drl_plot_format;
 /* the file name extension of a format ("svg", ...) */
 const char *drl_plot_ext(drl_plot_format fmt);

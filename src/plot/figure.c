@@ -63,6 +63,17 @@ int drl_plot_mark_add(drl_plot *p, int panel, double x, double y, int colour,
     return p->nmark++;
 }
 
+void drl_plot_unwrap_deg(double *deg, size_t n)
+{
+    double turn = 0;
+    for (size_t k = 1; k < n; k++) {
+        double a = deg[k] + turn;
+        if (a - deg[k - 1] > 180) turn -= 360, a -= 360;
+        if (a - deg[k - 1] < -180) turn += 360, a += 360;
+        deg[k] = a;
+    }
+}
+
 const char *drl_plot_ext(drl_plot_format fmt)
 {
     static const char *const ext[] = {"svg", "png", "pdf", "eps"};
@@ -204,6 +215,9 @@ static void band_fills(const drl_plot *p, int *fi)
  * character on the 100-per-inch grid), for the key's columns and the
  * layer names' room */
 #define CHAR_W 7.5
+/* a key row's height, and the band of rows above a panel */
+#define KEY_ROW 19.0
+static double key_band(int rows) { return rows * KEY_ROW + 6; }
 static double text_w(const char *s)
 {
     double n = 0;
@@ -390,13 +404,13 @@ static double key_layout(const drl_plot *p, const keysize *ks, double PH, double
         if (ks[k].n == 0 || p->key == DRL_KEY_NONE || p->key == DRL_KEY_RIGHT) continue;
         if (p->key == DRL_KEY_BEST)
             kpos[k] = empty_corner(p, k, xmin, xmax, ks[k].wmax / PW,
-                                   (ks[k].n * 19 + 10) / PH);
+                                   (ks[k].n * KEY_ROW + 10) / PH);
         if (kpos[k] >= 0) continue;
         kcols[k] = (int)(PW / ks[k].wmax);
         if (kcols[k] < 1) kcols[k] = 1;
         if (kcols[k] > ks[k].n) kcols[k] = ks[k].n;
         krows[k] = (ks[k].n + kcols[k] - 1) / kcols[k];
-        keys += krows[k] * 19 + 6;
+        keys += key_band(krows[k]);
     }
     return keys;
 }
@@ -445,7 +459,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
      * panel its key (when above), the layer names (first panel), the
      * plot and its x tics; the bottom panel's tics carry the x label */
     double W = p->width > 0 ? p->width : 900, L = 88, R = 24;
-    const double TITLE = p->title[0] ? 44 : 14, ROW = 19, XT = 14, XLAST = 58;
+    const double TITLE = p->title[0] ? 44 : 14, XT = 14, XLAST = 58;
     keysize ks[DRL_PLOT_MAXPANEL];
     int kpos[DRL_PLOT_MAXPANEL], krows[DRL_PLOT_MAXPANEL], kcols[DRL_PLOT_MAXPANEL];
     double kright = 0;
@@ -544,7 +558,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
         if (k > 0) fputs("unset label\n", f);
         fputs(q->logy ? "set logscale y\n" : "unset logscale y\n", f);
         double keytop = y;
-        if (krows[k]) y += krows[k] * ROW + 6;
+        if (krows[k]) y += key_band(krows[k]);
         if (k == 0 && srows) {
             for (int b = 0; b < p->nband; b++) {
                 if (bn[b].row < 0) continue;

@@ -374,7 +374,9 @@ static void tf_phase_of_lag1_with_delay_matches_formula(void **state)
         p = 1;
         for (int i = 0; i < tf.na; i++, p *= zi) den += tf.a[i] * p;
         double want = carg(num / den * cpow(zi, tf.delay));
-        double got = drl_tf_phase(&tf, f);
+        double got = drl_tf_phase(&tf, f), re, im;
+        drl_tf_freq(&tf, f, &re, &im);
+        assert_true(cabs(re + I * im - num / den * cpow(zi, tf.delay)) < 1e-12);
         double d = remainder(got - want, 2 * M_PI);
         assert_true(fabs(d) < 1e-9);
         assert_true(got > -M_PI - 1e-12 && got <= M_PI + 1e-12);
