@@ -12,9 +12,9 @@ WARN = -Wall -Wextra -Wshadow -Wstrict-prototypes
 ifeq ($(WERROR),1)
 WARN += -Werror
 endif
-ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
+ALL_CFLAGS = -std=c11 -D_DEFAULT_SOURCE -pthread $(WARN) $(CFLAGS) $(EXTRA_CFLAGS)
 NLOPT_LIBS = $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
-LDLIBS = $(NLOPT_LIBS) -lm
+LDLIBS = $(NLOPT_LIBS) -lm -pthread
 
 BUILD ?= build
 # Three layers, each in its folder, each seeing only itself and those below

@@ -1,0 +1,183 @@
+/* pool.c - drl_par_map: items over threads, and over ranks through the
+ * program's transport.  Each item's record is its error and its result,
+ * side by side, so one gather carries both and every rank picks the same
+ * first failure. */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
+#include <limits.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "par/drl_par.h"
+
+/* the record's error part, padded so the result after it stays aligned
+ * for any type */
+#define HDR ((sizeof(drl_err) + 15) / 16 * 16)
+
+void drl_par_slice(int n, int rank, int size, int *lo, int *hi)
+{
+    if (size < 1) size = 1;
+    int q = n / size, r = n % size;
+    *lo = rank * q + (rank < r ? rank : r);
+    *hi = *lo + q + (rank < r);
+}
+
+int drl_par_cpus(void)
+{
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0) {
+        int c = CPU_COUNT(&set);
+        if (c >= 1) return c;
+    }
+    long c = sysconf(_SC_NPROCESSORS_ONLN);
+    return c >= 1 && c < INT_MAX ? (int)c : 1;
+}
+
+static void my_slice(const drl_par *p, int n, int *lo, int *hi)
+{
+    if (p && p->net) drl_par_slice(n, p->net->rank, p->net->size, lo, hi);
+    else {
+        *lo = 0;
+        *hi = n;
+    }
+}
+
+int drl_par_workers(const drl_par *p, int n)
+{
+    int lo, hi;
+    my_slice(p, n, &lo, &hi);
+    int w = p && p->jobs > 1 ? p->jobs : 1;
+    if (w > hi - lo) w = hi - lo;
+    return w < 1 ? 1 : w;
+}
+
+typedef struct {
+    const drl_par *p;
+    drl_par_fn fn;
+    void *ctx;
+    char *buf;
+    size_t stride, rec;
+    int next, hi, halt, done, total;
+    drl_par_tick tick;
+    void *tick_ctx;
+    pthread_mutex_t mu;
+} job;
+
+typedef struct {
+    job *j;
+    int worker;
+} seat;
+
+static drl_err *rec_err(const job *j, int i)
+{
+    return (drl_err *)(void *)(j->buf + (size_t)i * j->stride);
+}
+
+static void *work(void *arg)
+{
+    seat *s = arg;
+    job *j = s->j;
+    for (;;) {
+        pthread_mutex_lock(&j->mu);
+        int i = j->next;
+        int stop = j->p && j->p->stop && *j->p->stop;
+        if (i >= j->hi || j->halt || stop) {
+            pthread_mutex_unlock(&j->mu);
+            break;
+        }
+        j->next++;
+        pthread_mutex_unlock(&j->mu);
+        drl_err *e = rec_err(j, i);
+        drl_status st = j->fn(j->ctx, i, s->worker, (char *)e + HDR, e);
+        if (st && e->code == DRL_OK) e->code = st; /* a bare status */
+        if (!st) e->code = DRL_OK;
+        pthread_mutex_lock(&j->mu);
+        if (st) j->halt = 1; /* hand out no more: the failure is known */
+        j->done++;
+        if (j->tick) j->tick(j->tick_ctx, j->done, j->total);
+        pthread_mutex_unlock(&j->mu);
+    }
+    return NULL;
+}
+
+drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
+                       void *ctx, void *out, drl_par_tick tick,
+                       void *tick_ctx, drl_err *err)
+{
+    if (n < 0) return drl_err_set(err, DRL_EINVAL, "par: %d items", n);
+    const drl_par_net *net = p ? p->net : NULL;
+    char msg[200] = "";
+    if (net) { /* rank 0 decides whether this map runs at all */
+        int stop = p->stop && *p->stop;
+        if (net->bcast_int(net->ctx, &stop, msg, sizeof msg))
+            return drl_err_set(err, DRL_EIO, "par: %s", msg);
+        if (stop) return drl_err_set(err, DRL_ESTOP, "interrupted");
+    }
+    if (n == 0) return DRL_OK;
+    job j;
+    memset(&j, 0, sizeof j);
+    j.p = p;
+    j.fn = fn;
+    j.ctx = ctx;
+    j.rec = rec;
+    j.stride = HDR + (rec + 15) / 16 * 16;
+    if ((size_t)n > SIZE_MAX / j.stride)
+        return drl_err_set(err, DRL_ENOMEM, "par: %d items of %zu bytes", n, rec);
+    j.buf = calloc((size_t)n, j.stride);
+    if (!j.buf) return drl_err_set(err, DRL_ENOMEM, "par: out of memory");
+    int lo;
+    my_slice(p, n, &lo, &j.hi);
+    j.next = lo;
+    j.total = j.hi - lo;
+    j.tick = tick;
+    j.tick_ctx = tick_ctx;
+    /* every record starts as "not run": one left so (a stop) says it */
+    for (int i = 0; i < n; i++) {
+        drl_err *e = rec_err(&j, i);
+        e->code = DRL_ESTOP;
+        snprintf(e->msg, sizeof e->msg, "interrupted");
+    }
+    pthread_mutex_init(&j.mu, NULL);
+    int nw = drl_par_workers(p, n);
+    pthread_t th[64];
+    seat seats[64];
+    if (nw > 64) nw = 64;
+    int started = 0;
+    for (int w = 1; w < nw; w++) {
+        seats[w] = (seat){&j, w};
+        /* a thread the system refuses is work the others do */
+        if (pthread_create(&th[started], NULL, work, &seats[w]) == 0) started++;
+    }
+    seats[0] = (seat){&j, 0};
+    work(&seats[0]);
+    for (int t = 0; t < started; t++) pthread_join(th[t], NULL);
+    pthread_mutex_destroy(&j.mu);
+    if (net && net->allgather(net->ctx, j.buf, n, j.stride, msg, sizeof msg)) {
+        free(j.buf);
+        return drl_err_set(err, DRL_EIO, "par: %s", msg);
+    }
+    drl_status st = DRL_OK;
+    for (int i = 0; i < n; i++) {
+        drl_err *e = rec_err(&j, i);
+        if (e->code != DRL_OK) {
+            if (e->code == DRL_ESTOP)
+                st = drl_err_set(err, DRL_ESTOP, "%s", e->msg);
+            else if (net) {
+                int r = 0;
+                for (int k = 0; k < net->size; k++) {
+                    int a, b;
+                    drl_par_slice(n, k, net->size, &a, &b);
+                    if (i >= a && i < b) r = k;
+                }
+                st = drl_err_set(err, e->code, "rank %d: %s", r, e->msg);
+            } else
+                st = drl_err_set(err, e->code, "%s", e->msg);
+            break;
+        }
+        if (out) memcpy((char *)out + (size_t)i * rec, (char *)e + HDR, rec);
+    }
+    free(j.buf);
+    return st;
+}
