@@ -1042,9 +1042,17 @@ static int cmd_script(int argc, char **argv, int mode)
     script_opts(&o, lib, sizeof lib, &sc);
     o.check_only = check_only;
     const char *file = NULL;
+    drl_par par = {0};
+    if (!check_only) {
+        int rc = cli_jobs_default(cmd[mode], &par.jobs);
+        if (rc) return rc;
+    }
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        if ((mode == MODE_TUNE || meas) && !strcmp(a, "--json") && i + 1 < argc) {
+        if (!check_only && !strcmp(a, "--jobs") && i + 1 < argc) {
+            int rc = cli_jobs(cmd[mode], "--jobs", argv[++i], &par.jobs);
+            if (rc) return rc;
+        } else if ((mode == MODE_TUNE || meas) && !strcmp(a, "--json") && i + 1 < argc) {
             o.json_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--data") && i + 1 < argc) {
             o.data_path = argv[++i];
@@ -1108,6 +1116,8 @@ static int cmd_script(int argc, char **argv, int mode)
     saved_signals old;
     catch_signals(&old);
     o.interrupt = &stop_flag;
+    par.stop = &stop_flag;
+    o.par = &par;
     drl_script *s = drl_script_new(&o);
     if (!s) {
         release_signals(&old);

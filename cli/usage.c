@@ -1,6 +1,7 @@
 /* usage.c - the commands' usage texts and options, did-you-mean, mkdir -p */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -14,11 +15,13 @@
     "(Ctrl-C or SIGTERM)\n"
 
 static const char *const run_opts[] = {"--out DIR", "--only NAME",
-    "--set NAME=VALUE", "--data LOG", "--help", "-h", NULL};
+    "--set NAME=VALUE", "--data LOG", "--jobs N", "--help", "-h", NULL};
 static const char *const tune_opts[] = {"--out DIR", "--json FILE",
-    "--only NAME", "--set NAME=VALUE", "--data LOG", "--help", "-h", NULL};
+    "--only NAME", "--set NAME=VALUE", "--data LOG", "--jobs N", "--help",
+    "-h", NULL};
 static const char *const meas_opts[] = {"--data LOG", "--json FILE",
-    "--out DIR", "--only NAME", "--set NAME=VALUE", "--help", "-h", NULL};
+    "--out DIR", "--only NAME", "--set NAME=VALUE", "--jobs N", "--help",
+    "-h", NULL};
 static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
     "--strata S", "--format F", "--dpi N", "--key K", "--name N", "--title T",
     "--out DIR", "--help", "-h", NULL};
@@ -33,7 +36,7 @@ static const char *const help_opts[] = {"--help", "-h", NULL};
 
 #define MEAS_USAGE(CMD, WHAT) \
     "usage: drl " CMD " FILE [--data LOG.csv] [--json FILE] [--out DIR]\n" \
-    "       [--only NAME] [--set NAME=VALUE]...\n" \
+    "       [--only NAME] [--set NAME=VALUE]... [--jobs N]\n" \
     WHAT \
     "\n" \
     "  --data LOG.csv     the data statements read this log instead of theirs\n" \
@@ -42,13 +45,16 @@ static const char *const help_opts[] = {"--help", "-h", NULL};
     "  --only NAME        run only the run of this name\n" \
     "  --set NAME=VALUE   replace a top-level let, or STMT.FIELD=VALUE a\n" \
     "                     statement's field (repeatable)\n" \
+    "  --jobs N           threads for tune's scenarios and explain's fits\n" \
+    "                     (default $DRL_JOBS, else every CPU; the same\n" \
+    "                     results for any N)\n" \
     "  -h, --help         this text\n" \
     "\n" EXITS_SCRIPT
 
 static const cli_cmd cmds[] = {
     {"run",
      "usage: drl run FILE [--out DIR] [--only NAME] [--set NAME=VALUE]...\n"
-     "       [--data LOG]\n"
+     "       [--data LOG] [--jobs N]\n"
      "run a .drl script: its runs, prints and asserts; a run with a driver is\n"
      "a field run (Ctrl-C or SIGTERM: the safe action, then exit 130)\n"
      "\n"
@@ -57,6 +63,9 @@ static const cli_cmd cmds[] = {
      "  --set NAME=VALUE   replace a top-level let, or STMT.FIELD=VALUE a\n"
      "                     statement's field (repeatable)\n"
      "  --data LOG         data statements read this log instead of theirs\n"
+     "  --jobs N           threads for tune's scenarios and explain's fits\n"
+     "                     (default $DRL_JOBS, else every CPU; the same\n"
+     "                     results for any N)\n"
      "  -h, --help         this text\n"
      "\n" EXITS_SCRIPT
      "3 a field run stopped on an interlock, a rule or a lost drill\n",
@@ -72,7 +81,7 @@ static const cli_cmd cmds[] = {
      help_opts},
     {"tune",
      "usage: drl tune FILE [--out DIR] [--json FILE] [--set NAME=VALUE]...\n"
-     "       [--only NAME] [--data LOG]\n"
+     "       [--only NAME] [--data LOG] [--jobs N]\n"
      "run a script's tune statements (and the rest of it); on a terminal a\n"
      "progress bar with an ETA; Ctrl-C stops the search, keeps and reports\n"
      "the best point, then exits 130\n"
@@ -83,6 +92,9 @@ static const cli_cmd cmds[] = {
      "                     or STMT.FIELD=VALUE a statement's field\n"
      "  --only NAME        run only the run of this name\n"
      "  --data LOG         data statements read this log instead of theirs\n"
+     "  --jobs N           threads for tune's scenarios and explain's fits\n"
+     "                     (default $DRL_JOBS, else every CPU; the same\n"
+     "                     results for any N)\n"
      "  -h, --help         this text\n"
      "\n" EXITS_SCRIPT,
      tune_opts},
@@ -226,6 +238,28 @@ const cli_cmd *cli_cmd_find(const char *name)
     for (int i = 0; i < NCMDS; i++)
         if (!strcmp(cmds[i].name, name)) return &cmds[i];
     return NULL;
+}
+
+int cli_jobs(const char *cmd, const char *what, const char *arg, int *jobs)
+{
+    char *end;
+    errno = 0;
+    long n = strtol(arg, &end, 10);
+    if (end == arg || *end || errno || n < 1 || n > 256) {
+        fprintf(stderr, "drl: %s: %s expects a count of threads from 1 to 256, "
+                "got '%s'\n", cmd, what, arg);
+        return 64;
+    }
+    *jobs = (int)n;
+    return 0;
+}
+
+int cli_jobs_default(const char *cmd, int *jobs)
+{
+    const char *e = getenv("DRL_JOBS");
+    if (e && *e) return cli_jobs(cmd, "DRL_JOBS", e, jobs);
+    *jobs = drl_par_cpus();
+    return 0;
 }
 
 /* "--out DIR" is the entry of "--out" */

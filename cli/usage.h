@@ -29,6 +29,13 @@ int cli_bad_option(const cli_cmd *c, const char *opt);
  * leading dashes left out of the count */
 const char *cli_nearest(const char *w, const char *const *cands, int n);
 
+/* --jobs N: the threads a command's work spreads over.  cli_jobs reads
+ * N (1 to 256) into *jobs or says what is wrong and returns 64;
+ * cli_jobs_default is $DRL_JOBS when set (64 when it is not a count), else
+ * the CPUs this process may use */
+int cli_jobs(const char *cmd, const char *what, const char *arg, int *jobs);
+int cli_jobs_default(const char *cmd, int *jobs);
+
 /* creates dir and its parents as mkdir -p does; 0, or -1 with errno set
  * and *where the path that failed (a prefix of dir, in buf) */
 int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where);

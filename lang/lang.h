@@ -15,6 +15,7 @@
 #include <stdio.h>
 
 #include "drl.h"
+#include "par/drl_par.h"
 #include "tune/drl_tune.h"
 
 typedef enum {
@@ -85,6 +86,10 @@ typedef struct {
     void *work_ctx;
     /* the gnuplot to pipe figures into (NULL: "gnuplot" on the PATH) */
     const char *gnuplot;
+    /* the threads (and ranks) a tune's scenarios and an explain's
+     * candidates spread over (NULL: one after another); the results are
+     * the same for any number */
+    const drl_par *par;
     /* --set NAME=VALUE overrides of top-level lets, as source text */
     int nset;
     const char *set_name[DRL_SET_MAX];

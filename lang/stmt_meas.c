@@ -1105,6 +1105,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         o.evals = (int)x;
     }
     o.interrupt = in->o->interrupt;
+    o.par = in->o->par;
     modelspec *after = ar_alloc(&in->a, sizeof *after);
     if (!after) ev_oom(in, st);
     *after = *ms;

@@ -835,6 +835,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     }
     drl_status stt = drl_tuner_init(o.t, start, &cc, &e);
     if (stt) fail(in, &o, st, stt, &e);
+    o.t->par = in->o->par;
     for (int i = 0; i < vary->n; i++) {
         int id = drl_tune_param(vary->keys[i], (size_t)vary->klens[i]);
         stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
@@ -849,6 +850,7 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             fail(in, &o, st, DRL_ENOMEM, &e);
         }
         if ((stt = drl_tuner_init(o.ho, start, &cc, &e))) fail(in, &o, st, stt, &e);
+        o.ho->par = in->o->par;
         add_scenarios(in, &o, o.ho, held_at, drills, nd, vg, vt, nv, held, nh,
                       rpms, nr, &base);
     }

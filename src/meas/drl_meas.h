@@ -20,6 +20,7 @@
 #include <stdio.h>
 
 #include "drl.h"
+#include "par/drl_par.h"
 
 #define DRL_MEAS_MAXCH 16
 #define DRL_MEAS_NAME 64
@@ -250,6 +251,10 @@ typedef struct {
      * pays is the last).  NULL: none */
     void (*progress)(void *ctx, int done, int planned);
     void *progress_ctx;
+    /* the threads (and ranks) a round's candidates are fitted on (NULL:
+     * one after another); the round's best is picked in candidate order,
+     * so the result is the same for any number */
+    const drl_par *par;
 } drl_explain_opts;
 
 #define DRL_EXPLAIN_MAXCH 6

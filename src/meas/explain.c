@@ -579,6 +579,116 @@ static void channel_stats(ctx *c, drl_explain_result *r, int after)
     }
 }
 
+/* ------------------------------------------- a round, spread out */
+
+/* each worker fits on its own copy of the model (its blocks keep state)
+ * and its own output buffers; the log and the noise floors are shared,
+ * read-only */
+typedef struct {
+    /* apart by a cache line: two threads write their neighbours' ends */
+    _Alignas(64) drl_model md;
+    _Alignas(64) ctx c;
+    int ready;
+    char pad[64];
+} worker;
+
+typedef struct {
+    ctx *c;
+    const drl_explain_opts *o;
+    const int *kinds, *chans;
+    const int *perm;   /* item -> candidate */
+    const drl_model *md;
+    worker *w;
+    int nw;
+    int done0, planned;
+} roundctx;
+
+typedef struct {
+    cand cd;
+    long replays;
+} candout;
+
+/* a worker's replays look only for an interrupt: the progress shown is
+ * the round's, and only one thread may draw it */
+static int worker_progress(void *p, size_t done, size_t total)
+{
+    (void)done;
+    (void)total;
+    const drl_explain_opts *o = p;
+    return o->interrupt && *o->interrupt;
+}
+
+static void round_free(roundctx *rc)
+{
+    for (int i = 0; rc->w && i < rc->nw; i++) free_ctx(&rc->w[i].c);
+    free(rc->w);
+    rc->w = NULL;
+}
+
+static drl_status round_workers(roundctx *rc, const drl_model *md)
+{
+    rc->md = md;
+    rc->w = calloc((size_t)rc->nw, sizeof *rc->w);
+    return rc->w ? DRL_OK : DRL_ENOMEM;
+}
+
+/* a worker is set up by the thread that uses it, on its first item: its
+ * pages are touched first there, and its buffers come from that thread's
+ * heap */
+static drl_status worker_ready(roundctx *rc, worker *w)
+{
+    if (w->ready) return DRL_OK;
+    w->md = *rc->md;
+    w->md.progress = worker_progress;
+    w->md.progress_ctx = (void *)rc->o;
+    w->c = *rc->c;
+    w->c.md = &w->md;
+    w->c.replays = 0;
+    for (int k = 0; k < DRL_NCOLS; k++) w->c.outv[k] = NULL;
+    w->ready = 1;
+    for (int k = 0; k < DRL_NCOLS; k++) {
+        if (!rc->c->outv[k]) continue;
+        w->c.outv[k] = malloc(rc->c->m->n * sizeof(float));
+        if (!w->c.outv[k]) return DRL_ENOMEM;
+    }
+    for (int j = 0; j < w->c.nout; j++) w->c.yh[j] = w->c.outv[w->c.out[j]];
+    return DRL_OK;
+}
+
+static drl_status fit_item(void *p, int i, int wk, void *out, drl_err *err)
+{
+    roundctx *rc = p;
+    candout *co = out;
+    if (worker_ready(rc, &rc->w[wk]))
+        return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+    ctx *c = &rc->w[wk].c;
+    const drl_explain_opts *o = rc->o;
+    if (o->interrupt && *o->interrupt)
+        return drl_err_set(err, DRL_ESTOP, "interrupted");
+    co->cd.j = co->cd.jho = INFINITY;
+    i = rc->perm[i];
+    long r0 = c->replays;
+    drl_status st = fit_one(c, o, (drl_fx_kind)rc->kinds[i], rc->chans[i],
+                            &co->cd, err);
+    co->replays = c->replays - r0;
+    c->failed = 0;
+    if (st == DRL_ESTOP) return st;
+    if (st) {
+        char why[sizeof err->msg];
+        snprintf(why, sizeof why, "%s", err->msg);
+        return drl_err_set(err, st, "%s on %s: %s", drl_fx_name(rc->kinds[i]),
+                           drl_col_names[rc->chans[i]], why);
+    }
+    return DRL_OK;
+}
+
+static void round_tick(void *p, int done, int total)
+{
+    (void)total;
+    roundctx *rc = p;
+    rc->o->progress(rc->o->progress_ctx, rc->done0 + done, rc->planned);
+}
+
 drl_status drl_explain(drl_model *md, const drl_meas *m,
                        const drl_explain_opts *o, drl_explain_result *r,
                        drl_err *err)
@@ -667,14 +777,9 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
     while (md->nfx < o->max_effects && md->nfx < DRL_MODEL_MAXFX) {
         /* explained to the noise floor: nothing more to claim */
         if (j0 <= o->floor_ratio * o->floor_ratio * (double)nfit) break;
-        cand best;
-        memset(&best, 0, sizeof best);
-        best.j = best.jho = INFINITY;
-        /* the fits of this round, for progress: the rounds left could
-         * each fit as many */
-        int ncand = 0, rounds = o->max_effects - md->nfx, round0 = r->candidates;
-        if (rounds > DRL_MODEL_MAXFX - md->nfx) rounds = DRL_MODEL_MAXFX - md->nfx;
-        for (int pass = 0; pass < 2; pass++)
+        /* the round's candidates, in a fixed order: the best is the
+         * first of the lowest cost, however many fitted them */
+        int kinds[DRL_NFX * DRL_NCOLS], chans[DRL_NFX * DRL_NCOLS], ncand = 0;
         for (int k = 0; k < DRL_NFX; k++)
             for (int ch = 0; ch < DRL_NCOLS; ch++) {
                 if (!drl_fx_applies(k, ch)) continue;
@@ -696,30 +801,52 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
                     if (md->fx[f].kind == (drl_fx_kind)k && md->fx[f].channel == ch)
                         ok = 0;
                 if (!ok) continue;
-                if (pass == 0) {
-                    ncand++;
-                    continue;
-                }
-                if (o->interrupt && *o->interrupt) {
-                    free_ctx(&c);
-                    r->replays = c.replays;
-                    return drl_err_set(err, DRL_ESTOP, "interrupted");
-                }
-                cand cd;
-                memset(&cd, 0, sizeof cd);
-                cd.j = cd.jho = INFINITY;
-                drl_status st = fit_one(&c, o, (drl_fx_kind)k, ch, &cd, err);
-                r->candidates++;
-                if (o->progress)
-                    o->progress(o->progress_ctx, r->candidates,
-                                round0 + ncand * rounds);
-                if (st) {
-                    free_ctx(&c);
-                    r->replays = c.replays;
-                    return st;
-                }
-                if (cd.j < best.j) best = cd;
+                kinds[ncand] = k;
+                chans[ncand++] = ch;
             }
+        /* for progress: the rounds left could each fit as many */
+        int rounds = o->max_effects - md->nfx, round0 = r->candidates;
+        if (rounds > DRL_MODEL_MAXFX - md->nfx) rounds = DRL_MODEL_MAXFX - md->nfx;
+        cand best;
+        memset(&best, 0, sizeof best);
+        best.j = best.jho = INFINITY;
+        if (ncand == 0) break;
+        /* handed out the costliest first (the most parameters: the most
+         * replays), so that no long fit starts last and leaves the other
+         * threads idle; judged in the fixed order still */
+        int perm[DRL_NFX * DRL_NCOLS], at[DRL_NFX * DRL_NCOLS], np_ = 0;
+        for (int want = DRL_FX_MAXP; want >= 1; want--)
+            for (int i = 0; i < ncand; i++)
+                if (drl_fx_nparams(kinds[i]) == want) perm[np_++] = i;
+        for (int i = 0; i < ncand; i++) at[perm[i]] = i;
+        roundctx rc = {&c, o, kinds, chans, perm, NULL, NULL, 0, r->candidates,
+                       round0 + ncand * rounds};
+        rc.nw = drl_par_workers(o->par, ncand);
+        drl_status st = round_workers(&rc, md);
+        if (st) drl_err_set(err, st, "explain: out of memory");
+        candout *res = st ? NULL : calloc((size_t)ncand, sizeof *res);
+        if (!st && !res) st = drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+        drl_err me;
+        if (!st) {
+            st = drl_par_map(o->par, ncand, sizeof *res, fit_item, &rc, res,
+                             o->progress ? round_tick : NULL, &rc, &me);
+            if (st) drl_err_set(err, st, "%s", me.msg);
+        }
+        round_free(&rc);
+        if (st) {
+            free(res);
+            free_ctx(&c);
+            r->replays = c.replays;
+            if (st == DRL_ESTOP) return drl_err_set(err, DRL_ESTOP, "interrupted");
+            return st;
+        }
+        for (int i = 0; i < ncand; i++) {
+            const candout *ri = &res[at[i]];
+            c.replays += ri->replays;
+            if (ri->cd.j < best.j) best = ri->cd;
+        }
+        r->candidates += ncand;
+        free(res);
         if (!isfinite(best.j)) break;
         int np = drl_fx_nparams(best.fx.kind);
         double dbic = (best.j - j0) + np * log((double)nfit);

@@ -19,6 +19,7 @@
 
 #include "thesis/drl_thesis.h"
 #include "loop/drl_loop.h"
+#include "par/drl_par.h"
 
 /* ----------------------------------------------------------- optimiser */
 
@@ -201,9 +202,17 @@ typedef struct {
     double u_ref;          /* the start's feed command limit: effort's unit */
     int nsc;
     drl_sim *sim;          /* nsc simulators, allocated once */
-    drl_ctl ctl;
+    drl_ctl **sctl;        /* each simulator's own controller (copies of
+                              ctl at every evaluation), so scenarios can
+                              run side by side; each in cache lines of
+                              its own, as two threads write them */
+    drl_ctl ctl;           /* the controller under evaluation */
     volatile sig_atomic_t *interrupt;
     long evals;
+    /* threads (and ranks) the scenarios of an evaluation spread over;
+     * NULL: one after another.  The combined cost is reduced in scenario
+     * order, so it is the same for any number of them. */
+    const drl_par *par;
 } drl_tuner;
 
 drl_status drl_tuner_init(drl_tuner *t, const drl_ctlspec *start,

@@ -200,17 +200,30 @@ drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
     drl_sim *ns = realloc(t->sim, (size_t)(t->nsc + 1) * sizeof *ns);
     if (!ns) return drl_err_set(err, DRL_ENOMEM, "out of memory");
     t->sim = ns;
-    drl_status st = drl_sim_init(&t->sim[t->nsc], cfg, drill, strata, &t->ctl,
-                                 NULL, rpm, err);
-    if (st) return st;
-    t->nsc++;
+    drl_ctl **nc = realloc(t->sctl, (size_t)(t->nsc + 1) * sizeof *nc);
+    if (!nc) return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    t->sctl = nc;
+    size_t line = 64, sz = (sizeof(drl_ctl) + line - 1) / line * line;
+    drl_ctl *c = aligned_alloc(line, sz);
+    if (!c) return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    *c = t->ctl;
+    drl_status st = drl_sim_init(&t->sim[t->nsc], cfg, drill, strata, c, NULL,
+                                 rpm, err);
+    if (st) {
+        free(c);
+        return st;
+    }
+    t->sctl[t->nsc++] = c;
     return DRL_OK;
 }
 
 void drl_tuner_free(drl_tuner *t)
 {
+    for (int i = 0; i < t->nsc; i++) free(t->sctl[i]);
     free(t->sim);
+    free(t->sctl);
     t->sim = NULL;
+    t->sctl = NULL;
     t->nsc = 0;
 }
 
@@ -452,6 +465,17 @@ static int eval_one(drl_tuner *t, drl_sim *sim, drl_costval *v)
     return 0;
 }
 
+/* a scenario as an item of the map: its own simulator and controller */
+static drl_status eval_item(void *ctx, int s, int worker, void *out,
+                            drl_err *err)
+{
+    (void)worker;
+    drl_tuner *t = ctx;
+    if (eval_one(t, &t->sim[s], out))
+        return drl_err_set(err, DRL_ESTOP, "interrupted");
+    return DRL_OK;
+}
+
 drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
                           drl_costval *comb, drl_costval *per, drl_err *err)
 {
@@ -472,14 +496,23 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
         comb->diverged = 1;
         return drl_err_set(err, DRL_EINVAL, "%s", e.msg);
     }
+    for (int s = 0; s < t->nsc; s++) *t->sctl[s] = t->ctl;
+    /* every scenario into its own slot, then combined in scenario order */
+    drl_costval *all = per;
+    if (!all && !(all = malloc((size_t)t->nsc * sizeof *all)))
+        return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    drl_status st = drl_par_map(t->par, t->nsc, sizeof *all, eval_item, t, all,
+                                NULL, NULL, &e);
+    if (st) {
+        if (all != per) free(all);
+        if (st == DRL_ESTOP) return drl_err_set(err, DRL_ESTOP, "interrupted");
+        return drl_err_set(err, st, "%s", e.msg);
+    }
+    t->evals += t->nsc;
     double worst = -1;
     for (int k = 0; k < DRL_NMC; k++) comb->mc[k] = NAN;
     for (int s = 0; s < t->nsc; s++) {
-        drl_costval v;
-        if (eval_one(t, &t->sim[s], &v))
-            return drl_err_set(err, DRL_ESTOP, "interrupted");
-        t->evals++;
-        if (per) per[s] = v;
+        const drl_costval v = all[s];
         if (t->cost.worst) {
             if (v.total > worst) {
                 worst = v.total;
@@ -504,6 +537,7 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
         comb->diverged |= v.diverged;
         comb->incomplete |= v.incomplete;
     }
+    if (all != per) free(all);
     return DRL_OK;
 }
 
