@@ -67,7 +67,10 @@ int drl_par_workers(const drl_par *p, int n);
 /* the threads this machine offers the process (its CPU affinity), >= 1 */
 int drl_par_cpus(void);
 
-/* Runs fn on every item, rec bytes of result each into out[item].  On
+/* Runs fn on every item, rec bytes of result each into out[item] (out
+ * must hold n; an item's slot is zeroed before it runs).  Alone (no net)
+ * a map allocates nothing, so a tuner's evaluation allocates nothing;
+ * with ranks it allocates the records that travel.  On
  * failure the error of the lowest item that failed, whatever the number
  * of threads (fn names the item in its message; with ranks the rank that
  * ran it is prefixed); DRL_ESTOP when stopped.  The items are handed out in

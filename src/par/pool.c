@@ -57,9 +57,13 @@ typedef struct {
     const drl_par *p;
     drl_par_fn fn;
     void *ctx;
-    char *buf;
+    /* with ranks: n records (error, then result); alone: the results go
+     * straight to out and only the lowest failure is kept */
+    char *buf, *out;
     size_t stride, rec;
     int next, hi, halt, done, total;
+    int failed_at;
+    drl_err fail;
     drl_par_tick tick;
     void *tick_ctx;
     pthread_mutex_t mu;
@@ -89,17 +93,53 @@ static void *work(void *arg)
         }
         j->next++;
         pthread_mutex_unlock(&j->mu);
-        drl_err *e = rec_err(j, i);
-        drl_status st = j->fn(j->ctx, i, s->worker, (char *)e + HDR, e);
-        if (st && e->code == DRL_OK) e->code = st; /* a bare status */
-        if (!st) e->code = DRL_OK;
+        drl_err local, *e = j->buf ? rec_err(j, i) : &local;
+        void *o = j->buf ? (char *)e + HDR : j->out + (size_t)i * j->rec;
+        e->code = DRL_OK;
+        e->msg[0] = 0;
+        memset(o, 0, j->rec);
+        drl_status st = j->fn(j->ctx, i, s->worker, o, e);
+        e->code = st; /* a bare status too */
         pthread_mutex_lock(&j->mu);
-        if (st) j->halt = 1; /* hand out no more: the failure is known */
+        if (st) {
+            j->halt = 1; /* hand out no more: the failure is known */
+            if (i < j->failed_at) {
+                j->failed_at = i;
+                j->fail = *e;
+            }
+        }
         j->done++;
         if (j->tick) j->tick(j->tick_ctx, j->done, j->total);
         pthread_mutex_unlock(&j->mu);
     }
     return NULL;
+}
+
+/* the workers of a map: this thread and nw - 1 more */
+static void run_workers(job *j, int nw)
+{
+    pthread_t th[64];
+    seat seats[64];
+    if (nw > 64) nw = 64;
+    int started = 0;
+    for (int w = 1; w < nw; w++) {
+        seats[w] = (seat){j, w};
+        /* a thread the system refuses is work the others do */
+        if (pthread_create(&th[started], NULL, work, &seats[w]) == 0) started++;
+    }
+    seats[0] = (seat){j, 0};
+    work(&seats[0]);
+    for (int t = 0; t < started; t++) pthread_join(th[t], NULL);
+}
+
+static int rank_of(const drl_par_net *net, int n, int i)
+{
+    for (int k = 0; k < net->size; k++) {
+        int a, b;
+        drl_par_slice(n, k, net->size, &a, &b);
+        if (i >= a && i < b) return k;
+    }
+    return 0;
 }
 
 drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
@@ -122,39 +162,39 @@ drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
     j.fn = fn;
     j.ctx = ctx;
     j.rec = rec;
-    j.stride = HDR + (rec + 15) / 16 * 16;
-    if ((size_t)n > SIZE_MAX / j.stride)
-        return drl_err_set(err, DRL_ENOMEM, "par: %d items of %zu bytes", n, rec);
-    j.buf = calloc((size_t)n, j.stride);
-    if (!j.buf) return drl_err_set(err, DRL_ENOMEM, "par: out of memory");
+    j.out = out;
+    j.failed_at = INT_MAX;
     int lo;
     my_slice(p, n, &lo, &j.hi);
     j.next = lo;
     j.total = j.hi - lo;
     j.tick = tick;
     j.tick_ctx = tick_ctx;
-    /* every record starts as "not run": one left so (a stop) says it */
-    for (int i = 0; i < n; i++) {
-        drl_err *e = rec_err(&j, i);
-        e->code = DRL_ESTOP;
-        snprintf(e->msg, sizeof e->msg, "interrupted");
+    if (net) {
+        /* the records travel: one allocation a map (alone, none) */
+        j.stride = HDR + (rec + 15) / 16 * 16;
+        if ((size_t)n > SIZE_MAX / j.stride)
+            return drl_err_set(err, DRL_ENOMEM, "par: %d items of %zu bytes",
+                               n, rec);
+        j.buf = calloc((size_t)n, j.stride);
+        if (!j.buf) return drl_err_set(err, DRL_ENOMEM, "par: out of memory");
+        /* a record no one ran (a stop) says so */
+        for (int i = 0; i < n; i++) {
+            drl_err *e = rec_err(&j, i);
+            e->code = DRL_ESTOP;
+            snprintf(e->msg, sizeof e->msg, "interrupted");
+        }
     }
     pthread_mutex_init(&j.mu, NULL);
-    int nw = drl_par_workers(p, n);
-    pthread_t th[64];
-    seat seats[64];
-    if (nw > 64) nw = 64;
-    int started = 0;
-    for (int w = 1; w < nw; w++) {
-        seats[w] = (seat){&j, w};
-        /* a thread the system refuses is work the others do */
-        if (pthread_create(&th[started], NULL, work, &seats[w]) == 0) started++;
-    }
-    seats[0] = (seat){&j, 0};
-    work(&seats[0]);
-    for (int t = 0; t < started; t++) pthread_join(th[t], NULL);
+    run_workers(&j, drl_par_workers(p, n));
     pthread_mutex_destroy(&j.mu);
-    if (net && net->allgather(net->ctx, j.buf, n, j.stride, msg, sizeof msg)) {
+    if (!net) {
+        if (j.failed_at != INT_MAX)
+            return drl_err_set(err, j.fail.code, "%s", j.fail.msg);
+        if (j.done < j.total) return drl_err_set(err, DRL_ESTOP, "interrupted");
+        return DRL_OK;
+    }
+    if (net->allgather(net->ctx, j.buf, n, j.stride, msg, sizeof msg)) {
         free(j.buf);
         return drl_err_set(err, DRL_EIO, "par: %s", msg);
     }
@@ -164,16 +204,9 @@ drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
         if (e->code != DRL_OK) {
             if (e->code == DRL_ESTOP)
                 st = drl_err_set(err, DRL_ESTOP, "%s", e->msg);
-            else if (net) {
-                int r = 0;
-                for (int k = 0; k < net->size; k++) {
-                    int a, b;
-                    drl_par_slice(n, k, net->size, &a, &b);
-                    if (i >= a && i < b) r = k;
-                }
-                st = drl_err_set(err, e->code, "rank %d: %s", r, e->msg);
-            } else
-                st = drl_err_set(err, e->code, "%s", e->msg);
+            else
+                st = drl_err_set(err, e->code, "rank %d: %s",
+                                 rank_of(net, n, i), e->msg);
             break;
         }
         if (out) memcpy((char *)out + (size_t)i * rec, (char *)e + HDR, rec);

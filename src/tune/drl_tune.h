@@ -206,6 +206,8 @@ typedef struct {
                               ctl at every evaluation), so scenarios can
                               run side by side; each in cache lines of
                               its own, as two threads write them */
+    drl_costval *vals;     /* each scenario's figures, when the caller
+                              asks for none */
     drl_ctl ctl;           /* the controller under evaluation */
     volatile sig_atomic_t *interrupt;
     long evals;

@@ -203,6 +203,9 @@ drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
     drl_ctl **nc = realloc(t->sctl, (size_t)(t->nsc + 1) * sizeof *nc);
     if (!nc) return drl_err_set(err, DRL_ENOMEM, "out of memory");
     t->sctl = nc;
+    drl_costval *nv = realloc(t->vals, (size_t)(t->nsc + 1) * sizeof *nv);
+    if (!nv) return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    t->vals = nv;
     size_t line = 64, sz = (sizeof(drl_ctl) + line - 1) / line * line;
     drl_ctl *c = aligned_alloc(line, sz);
     if (!c) return drl_err_set(err, DRL_ENOMEM, "out of memory");
@@ -222,8 +225,10 @@ void drl_tuner_free(drl_tuner *t)
     for (int i = 0; i < t->nsc; i++) free(t->sctl[i]);
     free(t->sim);
     free(t->sctl);
+    free(t->vals);
     t->sim = NULL;
     t->sctl = NULL;
+    t->vals = NULL;
     t->nsc = 0;
 }
 
@@ -498,13 +503,10 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
     }
     for (int s = 0; s < t->nsc; s++) *t->sctl[s] = t->ctl;
     /* every scenario into its own slot, then combined in scenario order */
-    drl_costval *all = per;
-    if (!all && !(all = malloc((size_t)t->nsc * sizeof *all)))
-        return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    drl_costval *all = per ? per : t->vals;
     drl_status st = drl_par_map(t->par, t->nsc, sizeof *all, eval_item, t, all,
                                 NULL, NULL, &e);
     if (st) {
-        if (all != per) free(all);
         if (st == DRL_ESTOP) return drl_err_set(err, DRL_ESTOP, "interrupted");
         return drl_err_set(err, st, "%s", e.msg);
     }
@@ -537,7 +539,6 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
         comb->diverged |= v.diverged;
         comb->incomplete |= v.incomplete;
     }
-    if (all != per) free(all);
     return DRL_OK;
 }
 

@@ -85,6 +85,17 @@ static void tuner_eval_allocates_nothing(void **state)
     }
     assert_int_equal(allocs - before, 0);
     assert_true(v.term[DRL_TERM_IAE] > 0 && per[1].term[DRL_TERM_TIME] > 70);
+    /* on two threads, and without per-scenario figures asked for: the
+     * same figures, and still nothing allocated */
+    drl_par par = {.jobs = 2};
+    t->par = &par;
+    drl_costval v2, per2[2];
+    before = allocs;
+    assert_int_equal(drl_tuner_eval(t, &start, &v2, per2, &e), DRL_OK);
+    assert_int_equal(drl_tuner_eval(t, &start, &v2, NULL, &e), DRL_OK);
+    assert_int_equal(allocs - before, 0);
+    assert_memory_equal(per, per2, sizeof per);
+    assert_true(v2.total == v.total);
     drl_tuner_free(t);
     free(t);
     free(sc);
