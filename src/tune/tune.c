@@ -504,7 +504,12 @@ drl_status drl_tuner_eval(drl_tuner *t, const drl_ctlspec *c,
     for (int s = 0; s < t->nsc; s++) *t->sctl[s] = t->ctl;
     /* every scenario into its own slot, then combined in scenario order */
     drl_costval *all = per ? per : t->vals;
-    drl_status st = drl_par_map(t->par, t->nsc, sizeof *all, eval_item, t, all,
+    /* the search's interrupt is the map's stop: what follows a stopped
+     * search (its result's figures, a reference) still runs */
+    drl_par par = {1, NULL, NULL};
+    if (t->par) par = *t->par;
+    par.stop = t->interrupt;
+    drl_status st = drl_par_map(&par, t->nsc, sizeof *all, eval_item, t, all,
                                 NULL, NULL, &e);
     if (st) {
         if (st == DRL_ESTOP) return drl_err_set(err, DRL_ESTOP, "interrupted");
