@@ -272,9 +272,10 @@ demo: deps $(DRL)
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
 bench: $(DRL)
-	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas build/lto/bench_field
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas build/lto/bench_field build/lto/bench_par
 	DRL=$(DRL) build/lto/bench
 	build/lto/bench_tune
+	build/lto/bench_par
 	build/lto/bench_meas build/bench_1h.csv
 	build/lto/bench_field $(DRL) 10
 
@@ -283,6 +284,9 @@ $(BUILD)/bench: tests/bench/bench.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
 
 $(BUILD)/bench_field: tests/bench/bench_field.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/bench_par: tests/bench/bench_par.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/bench_tune: tests/bench/bench_tune.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@

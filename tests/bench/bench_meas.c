@@ -156,9 +156,26 @@ int main(int argc, char **argv)
     for (int i = 0; i < r.nch; i++)
         printf("  %-5s rmse %.4g -> %.4g, noise floor %.4g\n", drl_col_names[r.ch[i].channel],
                r.ch[i].rmse_before, r.ch[i].rmse_after, r.ch[i].noise);
+    /* the same on two threads, right after: the speed-up and the same
+     * answer (each thread fits on its own copy of the model) */
+    model_init(md, st);
+    drl_par par = {2, NULL, NULL};
+    xo.par = &par;
+    drl_explain_result r2;
+    double t6 = now();
+    if (drl_explain(md, &m, &xo, &r2, &e)) {
+        fprintf(stderr, "bench: %s\n", e.msg);
+        return 70;
+    }
+    double t7 = now();
+    int same = r2.nfx == r.nfx && r2.replays == r.replays &&
+               !memcmp(r2.fx, r.fx, sizeof r.fx) && !memcmp(r2.ch, r.ch, sizeof r.ch);
+    printf("  explain on 2 threads: %.2f s, %.2fx the 1-thread run (target >= 1.8x); "
+           "peak memory %.0f MB; %s\n", t7 - t6, (t5 - t4) / (t7 - t6), peak_mb(),
+           same ? "the same effects, parameters and figures" : "THE RESULTS DIFFER");
     drl_meas_free(&m);
     free(md);
     free(st);
     remove(path);
-    return 0;
+    return same ? 0 : 1;
 }
