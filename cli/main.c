@@ -275,6 +275,11 @@ static int run_text(const char *cmd, const char *text, const char *out_dir)
     bar_screen sc = {0};
     script_opts(&o, lib, sizeof lib, &sc);
     o.out_dir = out_dir;
+    /* a script drawn or reported may tune or explain: DRL_JOBS threads */
+    drl_par par = {0};
+    int jrc = cli_jobs_default(cmd, &par.jobs);
+    if (jrc) return jrc;
+    o.par = &par;
     snprintf(label, sizeof label, "<drl %s>", cmd);
     saved_signals old;
     catch_signals(&old);
@@ -1252,6 +1257,11 @@ static int cmd_repl(const char *file, int interactive)
     sc.tty = interactive && isatty(2);
     o.out = bar_line;
     o.out_ctx = &sc;
+    /* a tune or an explain at the prompt uses the CPUs as drl tune does */
+    drl_par par = {0};
+    int jrc = cli_jobs_default("repl", &par.jobs);
+    if (jrc) return jrc;
+    o.par = &par;
     if (sc.tty) {
         o.progress = bar_progress;
         o.progress_ctx = &sc;
