@@ -41,6 +41,9 @@ typedef struct {
     void *ctx;
 } drl_par_net;
 
+/* the most threads a map starts (more jobs are as many) */
+#define DRL_PAR_MAX 256
+
 typedef struct {
     int jobs;                /* threads in this process; <= 1: the caller's
                                 thread alone */

@@ -49,6 +49,7 @@ int drl_par_workers(const drl_par *p, int n)
     int lo, hi;
     my_slice(p, n, &lo, &hi);
     int w = p && p->jobs > 1 ? p->jobs : 1;
+    if (w > DRL_PAR_MAX) w = DRL_PAR_MAX;
     if (w > hi - lo) w = hi - lo;
     return w < 1 ? 1 : w;
 }
@@ -118,9 +119,9 @@ static void *work(void *arg)
 /* the workers of a map: this thread and nw - 1 more */
 static void run_workers(job *j, int nw)
 {
-    pthread_t th[64];
-    seat seats[64];
-    if (nw > 64) nw = 64;
+    pthread_t th[DRL_PAR_MAX];
+    seat seats[DRL_PAR_MAX];
+    if (nw > DRL_PAR_MAX) nw = DRL_PAR_MAX;
     int started = 0;
     for (int w = 1; w < nw; w++) {
         seats[w] = (seat){j, w};
