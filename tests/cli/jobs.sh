@@ -50,29 +50,29 @@ if grep -q 'rock_band' "$T/ex4.out"; then ok; else bad "explain_on_4_threads_fin
 if json_same "$T/ex1.json" "$T/ex2.json" "$T/ex4.json"; then ok
 else bad "explain_json_is_the_same_on_1_2_4_threads"; fi
 
-# DRL_JOBS=3: the process has three threads while it searches (sampled
-# from /proc until it ends: the maps are most of its time)
-DRL_JOBS=3 "$DRL" tune --set evals=60 examples/tune-robust.drl >"$T/o3" 2>&1 &
-pid=$!
-most=1
-while kill -0 $pid 2>/dev/null; do
-    n=$(ls /proc/$pid/task 2>/dev/null | wc -l)
-    [ "$n" -gt "$most" ] && most=$n
-    sleep 0.01
-done
-wait $pid
+# most_threads CMD...: the most threads the command had at once, sampled
+# from /proc until it ends (the maps are most of a robust tune's time)
+most_threads() {
+    "$@" >"$T/threads.out" 2>&1 &
+    pid=$!
+    most=1
+    while kill -0 $pid 2>/dev/null; do
+        n=$(ls /proc/$pid/task 2>/dev/null | wc -l)
+        [ "$n" -gt "$most" ] && most=$n
+        sleep 0.01
+    done
+    wait $pid
+    echo $most
+}
+most=$(DRL_JOBS=3 most_threads "$DRL" tune --set evals=60 examples/tune-robust.drl)
 if [ "$most" -eq 3 ]; then ok; else bad "drl_jobs_3_runs_three_threads: saw at most $most"; fi
-# --jobs beats DRL_JOBS
-DRL_JOBS=3 "$DRL" tune --jobs 1 --set evals=40 examples/tune-robust.drl >"$T/o1" 2>&1 &
-pid=$!
-most=1
-while kill -0 $pid 2>/dev/null; do
-    n=$(ls /proc/$pid/task 2>/dev/null | wc -l)
-    [ "$n" -gt "$most" ] && most=$n
-    sleep 0.01
-done
-wait $pid
+most=$(DRL_JOBS=3 most_threads "$DRL" tune --jobs 1 --set evals=40 examples/tune-robust.drl)
 if [ "$most" -eq 1 ]; then ok; else bad "jobs_option_overrides_drl_jobs: saw $most threads"; fi
+# the default is the CPUs the process may use: one under taskset -c 0
+if command -v taskset >/dev/null; then
+    most=$(most_threads taskset -c 0 "$DRL" tune --set evals=40 examples/tune-robust.drl)
+    if [ "$most" -eq 1 ]; then ok; else bad "default_jobs_follow_the_cpu_affinity: saw $most threads"; fi
+fi
 
 # Ctrl-C in a threaded search: the best point so far, exit 130
 "$DRL" tune --jobs 4 --set evals=100000 examples/tune-robust.drl >"$T/int" 2>&1 &
