@@ -18,6 +18,7 @@
 #include "bar.h"
 #include "plc.h"
 #include "repl.h"
+#include "sweep.h"
 #include "usage.h"
 
 /* sysexits-style codes, so scripts can tell failures apart */
@@ -1042,6 +1043,8 @@ static int cmd_script(int argc, char **argv, int mode)
     script_opts(&o, lib, sizeof lib, &sc);
     o.check_only = check_only;
     const char *file = NULL;
+    static const char *datas[4096];
+    int ndata = 0;
     drl_par par = {0};
     if (!check_only) {
         int rc = cli_jobs_default(cmd[mode], &par.jobs);
@@ -1055,6 +1058,8 @@ static int cmd_script(int argc, char **argv, int mode)
         } else if ((mode == MODE_TUNE || meas) && !strcmp(a, "--json") && i + 1 < argc) {
             o.json_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--data") && i + 1 < argc) {
+            /* explain: several logs are a batch (cli/sweep.c) */
+            if (mode == MODE_EXPLAIN && ndata < 4096) datas[ndata++] = argv[i + 1];
             o.data_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
             o.out_dir = argv[++i];
@@ -1092,6 +1097,7 @@ static int cmd_script(int argc, char **argv, int mode)
         fprintf(stderr, "%s: %s: expected a FILE\n", prog, cmd[mode]);
         return EX_USAGE;
     }
+    if (ndata > 1) return cli_explain_batch(file, datas, ndata, &o, &par);
     /* the folders the outputs go to, made as mkdir -p would: --out and
      * the --json file's; not for a script that cannot be read (that
      * error comes from the loader, and leaves no empty folder behind) */
@@ -1384,6 +1390,11 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(c, "identify")) return cmd_script(n, args, MODE_IDENTIFY);
     if (!strcmp(c, "explain")) return cmd_script(n, args, MODE_EXPLAIN);
     if (!strcmp(c, "plc")) return cmd_plc(n, args);
+    if (!strcmp(c, "sweep")) {
+        char lib[PATH_MAX + 64];
+        return cli_sweep(n, args, stdlib_dir(lib, sizeof lib));
+    }
+    if (!strcmp(c, "merge")) return cli_merge(n, args);
     if (!strcmp(c, "demo")) {
         if (n == 2 && !strcmp(args[0], "--figures")) return cmd_demo(args[1]);
         for (int i = 0; i < n; i++)

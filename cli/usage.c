@@ -33,6 +33,11 @@ static const char *const demo_opts[] = {"--figures DIR", "--help", "-h", NULL};
 static const char *const scenario_opts[] = {"--csv FILE", "--every N",
     "--help", "-h", NULL};
 static const char *const help_opts[] = {"--help", "-h", NULL};
+static const char *const sweep_opts[] = {"--vary NAME=DIST", "--cases N",
+    "--seed S", "--outcome NAME=EXPR", "--set NAME=VALUE", "--jobs N",
+    "--shard K/N", "--out DIR", "--name N", "--help", "-h", NULL};
+static const char *const merge_opts[] = {"--out DIR", "--name N", "--help",
+    "-h", NULL};
 
 #define MEAS_USAGE(CMD, WHAT) \
     "usage: drl " CMD " FILE [--data LOG.csv] [--json FILE] [--out DIR]\n" \
@@ -109,6 +114,52 @@ static const cli_cmd cmds[] = {
      "find the effects a model lacks against a log; the model with them to\n"
      "DIR/<explain>.drl\n"),
      meas_opts},
+    {"sweep",
+     "usage: drl sweep FILE [--vary NAME=DIST]... [--cases N] [--seed S]\n"
+     "       [--outcome NAME=EXPR]... [--set NAME=VALUE]... [--jobs N]\n"
+     "       [--shard K/N] [--out DIR] [--name N]\n"
+     "run a script once per case, its top-level lets varied; per case its\n"
+     "outcomes and whether each assert held into DIR/NAME.csv, the spread\n"
+     "on stdout (n, mean, sd, min, p5, median, p95, max)\n"
+     "\n"
+     "  --vary NAME=DIST   a top-level let per case (repeatable); DIST, its\n"
+     "                     values as drl text with units: uniform(LO, HI),\n"
+     "                     normal(MEAN, SD), lognormal(MEDIAN, FACTOR),\n"
+     "                     choice(A, B, ...), or a grid LO..HI:STEPS\n"
+     "  --cases N          draws (per grid point with a grid; default 100,\n"
+     "                     1 when every --vary is a grid)\n"
+     "  --seed S           the draws' seed (default 1); a case's values\n"
+     "                     depend on S and its number only\n"
+     "  --outcome NAME=EXPR  a column: EXPR evaluated after the case ran\n"
+     "                     (cost=robust.cost, peak=peak(sec7_4.prot))\n"
+     "  --set NAME=VALUE   a fixed override, as for drl run\n"
+     "  --jobs N           cases at once, one interpreter each (default\n"
+     "                     $DRL_JOBS, else every CPU; the same CSV for any N)\n"
+     "  --shard K/N        only the K-th of N slices of the cases, into\n"
+     "                     DIR/NAME.shard-K-of-N.csv for drl merge\n"
+     "  --out DIR          where the CSV goes (default .; made if missing)\n"
+     "  --name N           the CSV's name (default sweep)\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 every case ran (a failed assert is a result), 64 usage,\n"
+     "65 the script fails its check, or a case failed (each named on stderr\n"
+     "with its values; every case still ran and is in the CSV), 66 FILE\n"
+     "cannot be read, 74 DIR cannot be written, 130 interrupted (nothing\n"
+     "written)\n",
+     sweep_opts},
+    {"merge",
+     "usage: drl merge SHARD.csv... [--out DIR] [--name N]\n"
+     "the shards of one drl sweep --shard K/N into DIR/NAME.csv and its\n"
+     "summary, exactly as the unsharded sweep writes them\n"
+     "\n"
+     "  --out DIR          where the CSV goes (default .; made if missing)\n"
+     "  --name N           the CSV's name (default: the sweep's --name)\n"
+     "  -h, --help         this text\n"
+     "\n"
+     "exit status: 0 ok, 64 usage, 65 a shard missing, given twice, partial\n"
+     "or of another sweep (nothing written), or a case failed, 66 a file\n"
+     "cannot be read, 74 DIR cannot be written\n",
+     merge_opts},
     {"plot",
      "usage: drl plot FILE... [--y SIGNALS] [--x depth|time] [--strata S]\n"
      "       [--format F] [--dpi N] [--key K] [--name N] [--title T] [--out DIR]\n"

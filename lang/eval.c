@@ -1576,6 +1576,17 @@ static void exec_assert(interp *in, env *e, const node *st)
         return;
     }
     in->asserts_run++;
+    if (in->narec == in->caparec && in->narec < 100000) {
+        int cap = in->caparec ? 2 * in->caparec : 16;
+        struct ev_assert *r = ar_alloc(&in->a, (size_t)cap * sizeof *r);
+        if (r) {
+            if (in->narec) memcpy(r, in->arec, (size_t)in->narec * sizeof *r);
+            in->arec = r;
+            in->caparec = cap;
+        }
+    }
+    if (in->narec < in->caparec)
+        in->arec[in->narec++] = (struct ev_assert){x->f->name, x->line, v.b};
     if (st->u.st.kind) { /* a known failure: it must keep failing */
         char msg[400], src[120];
         src_text(x, src, sizeof src);
@@ -2107,6 +2118,49 @@ drl_script_status ev_run_top(interp *in, const srcfile *f)
             if (!in->set_used[i] && in->status == DRL_SCRIPT_OK) set_unused(in, i);
     }
     return ev_finish(in);
+}
+
+int ev_eval_text(interp *in, const char *name, const char *text, value *v,
+                 char *err, size_t n)
+{
+    static const char pre[] = "let eval_ = ";
+    size_t l = strlen(text);
+    char *t = ar_alloc(&in->a, sizeof pre + l + 1);
+    srcfile *sf = ar_alloc(&in->a, sizeof *sf);
+    if (!t || !sf) {
+        snprintf(err, n, "%s: out of memory", name);
+        return -1;
+    }
+    memcpy(t, pre, sizeof pre - 1);
+    memcpy(t + sizeof pre - 1, text, l + 1);
+    if (n) *err = 0;
+    *sf = (srcfile){name, t, strlen(t), 0};
+    int nd = in->ndiag, ns = in->ndiag_seen, rc = -1;
+    drl_script_status st = in->status;
+    jmp_buf jb, *old = in->jb;
+    in->jb = &jb;
+    if (setjmp(jb) == 0) {
+        int nerr = 0;
+        node *b = ps_parse(&in->a, sf, perr_cb, in, &nerr);
+        if (!nerr && b && b->u.block.n == 1 && b->u.block.s[0]->k == N_LET) {
+            *v = eval(in, in->global, b->u.block.s[0]->u.st.v);
+            rc = 0;
+        } else if (!nerr)
+            snprintf(err, n, "%s: one expression expected", name);
+    }
+    in->jb = old;
+    in->ncall = in->edepth = in->nloop = 0;
+    if (rc && in->ndiag > nd) {
+        const drl_diag *d = &in->diags[in->ndiag - 1];
+        int col = d->col - (int)(sizeof pre - 1);
+        if (d->line > 0 && col > 0) snprintf(err, n, "%s:%d: %s", name, col, d->msg);
+        else snprintf(err, n, "%s: %s", name, d->msg);
+    } else if (rc && !*err)
+        snprintf(err, n, "%s: cannot be evaluated", name);
+    in->ndiag = nd;
+    in->ndiag_seen = ns;
+    in->status = st;
+    return rc;
 }
 
 /* ------------------------------------------------------------ the REPL */

@@ -245,6 +245,9 @@ struct interp {
     int set_used[32];
     const node *set_seen[64];
     int nset_seen;
+    /* the asserts the run checked, in order (drl_script_assert) */
+    struct ev_assert { const char *file; int line, held; } *arec;
+    int narec, caparec;
 };
 
 void ev_error(interp *in, const node *at, const char *fmt, ...)
@@ -371,6 +374,11 @@ const char *ev_global_name(interp *in, int i, int *len);
 const node *ev_global_def(interp *in, const char *s, int len);
 const char *ev_global_field(interp *in, const char *path, int i, int *len);
 drl_script_status ev_run_top(interp *in, const srcfile *f);
+/* evaluates the expression text in the global environment: 0 and *v,
+ * or -1 with the message ("name:col: msg") in err; the interpreter's
+ * status and diagnostics are as they were */
+int ev_eval_text(interp *in, const char *name, const char *text, value *v,
+                 char *err, size_t n);
 /* text held in memory as a source, copied into the arena; NULL when out
  * of memory */
 const srcfile *ev_text_source(interp *in, const char *name, const char *text,

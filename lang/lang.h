@@ -209,4 +209,30 @@ int drl_script_run_extremes(const drl_script *s, const char *run,
 const char *drl_signal_name(int i);
 const char *drl_signal_unit(const char *signal);
 
+/* ---- after a run: its outcomes (drl sweep).
+ *
+ * drl_script_eval evaluates expr, an expression as source text ("cost",
+ * "robust.cost", "peak(sec7_4.prot)"), in the top-level environment of the
+ * last run (what ran before an error stopped it included): a number into
+ * *x in the unit the language shows it in, that unit's name into unit
+ * ("psi", "in/rev"; "" for a plain number), or true/false as 1/0 with
+ * unit "bool"; 0.  -1 with a message beginning with name in err (a syntax
+ * error, an unknown name, another kind of value); the script is as it
+ * was, so several expressions may follow one run.
+ *
+ * drl_script_show: the same for any value, as print shows it, into buf.
+ *
+ * drl_script_assert: the i-th assert the last run checked (in the order
+ * they ran; one in a loop once per pass; an assert --only skipped is not
+ * checked): the file as the loader named it, its line, and *held 1 when
+ * its condition was true (for an 'else known' assert too: 0 is the known
+ * failure); -1 past drl_script_nasserts.  At most 100000 are kept. */
+int drl_script_eval(drl_script *s, const char *name, const char *expr,
+                    double *x, char *unit, size_t ulen, char *err, size_t elen);
+int drl_script_show(drl_script *s, const char *name, const char *expr,
+                    char *buf, size_t n, char *err, size_t elen);
+int drl_script_nasserts(const drl_script *s);
+int drl_script_assert(const drl_script *s, int i, const char **file,
+                      int *line, int *held);
+
 #endif

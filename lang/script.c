@@ -579,3 +579,66 @@ const char *drl_signal_unit(const char *signal)
     int col = drl_col_index(signal);
     return col < 0 ? NULL : drl_col_units[col];
 }
+
+/* ------------------------------------------------ after a run: outcomes */
+
+int drl_script_eval(drl_script *s, const char *name, const char *expr,
+                    double *x, char *unit, size_t ulen, char *err, size_t elen)
+{
+    interp *in = s->exec ? s->exec : (interp *)s->last;
+    if (ulen) *unit = 0;
+    if (!in) {
+        snprintf(err, elen, "%s: nothing ran", name);
+        return -1;
+    }
+    value v;
+    if (ev_eval_text(in, name, expr, &v, err, elen)) return -1;
+    if (v.k == V_BOOL) {
+        *x = v.b;
+        snprintf(unit, ulen, "bool");
+        return 0;
+    }
+    if (v.k != V_NUM) {
+        char b[64];
+        snprintf(err, elen, "%s: a number or true/false expected, found %s",
+                 name, ev_kindname(&v, b, sizeof b));
+        return -1;
+    }
+    double f;
+    char tmp[64];
+    const char *u = un_show(v.d, &f, tmp, sizeof tmp);
+    *x = v.x * f;
+    snprintf(unit, ulen, "%s", u);
+    return 0;
+}
+
+int drl_script_show(drl_script *s, const char *name, const char *expr,
+                    char *buf, size_t n, char *err, size_t elen)
+{
+    interp *in = s->exec ? s->exec : (interp *)s->last;
+    if (n) *buf = 0;
+    if (!in) {
+        snprintf(err, elen, "%s: nothing ran", name);
+        return -1;
+    }
+    value v;
+    if (ev_eval_text(in, name, expr, &v, err, elen)) return -1;
+    ev_show(&v, buf, n);
+    return 0;
+}
+
+int drl_script_nasserts(const drl_script *s)
+{
+    return s->exec ? s->exec->narec : 0;
+}
+
+int drl_script_assert(const drl_script *s, int i, const char **file,
+                      int *line, int *held)
+{
+    if (!s->exec || i < 0 || i >= s->exec->narec) return -1;
+    const struct ev_assert *a = &s->exec->arec[i];
+    *file = a->file;
+    *line = a->line;
+    *held = a->held;
+    return 0;
+}
