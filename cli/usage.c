@@ -112,7 +112,10 @@ static const cli_cmd cmds[] = {
      meas_opts},
     {"explain", MEAS_USAGE("explain",
      "find the effects a model lacks against a log; the model with them to\n"
-     "DIR/<explain>.drl\n"),
+     "DIR/<explain>.drl.  With several --data LOG: the script once per log\n"
+     "over --jobs, each log's outputs into DIR/<log>/ and a row a log (effects\n"
+     "found, each channel's RMSE before and after) into DIR/explain-batch.csv;\n"
+     "a log that fails is named, the others still run\n"),
      meas_opts},
     {"sweep",
      "usage: drl sweep FILE [--vary NAME=DIST]... [--cases N] [--seed S]\n"
