@@ -163,9 +163,14 @@ static int parse_vary(const char *arg, vary *v, char *err, size_t el)
 {
     memset(v, 0, sizeof *v);
     const char *eq = strchr(arg, '=');
-    if (!eq || !is_name(arg, (size_t)(eq - arg)) || eq - arg >= (int)sizeof v->name) {
+    /* NAME, or STATEMENT.FIELD as --set takes it */
+    const char *dot = eq ? memchr(arg, '.', (size_t)(eq - arg)) : NULL;
+    int nm_ok = eq && (dot ? is_name(arg, (size_t)(dot - arg)) &&
+                                 is_name(dot + 1, (size_t)(eq - dot - 1))
+                           : is_name(arg, (size_t)(eq - arg)));
+    if (!nm_ok || eq - arg >= (int)sizeof v->name) {
         snprintf(err, el, "--vary %s: expected NAME=DIST, NAME a top-level "
-                 "let and DIST one of " VARY_GRAMMAR, arg);
+                 "let (or STATEMENT.FIELD) and DIST one of " VARY_GRAMMAR, arg);
         return -1;
     }
     memcpy(v->name, arg, (size_t)(eq - arg));
@@ -326,11 +331,14 @@ static void case_value(const spec *sp, int c, int j, char *src, size_t sl,
                        char *cell, size_t cl)
 {
     const vary *v = &sp->v[j];
-    /* a stream of its own per (seed, case, vary): nothing else moves it */
-    unsigned long long st = sp->seed ^ (0x9E3779B97F4A7C15ULL * (unsigned long long)(c + 1));
-    drl_splitmix64(&st);
-    st ^= 0xBF58476D1CE4E5B9ULL * (unsigned long long)(j + 1);
-    drl_splitmix64(&st);
+    /* a stream of its own per (seed, case, vary), nothing else moves it:
+     * its start a hash of the three (splitmix64's output, not its state,
+     * which only steps by a constant: neighbouring cases' streams would
+     * be one another's, shifted) */
+    unsigned long long st = sp->seed;
+    st = drl_splitmix64(&st) ^ (unsigned long long)c;
+    st = drl_splitmix64(&st) ^ (unsigned long long)j;
+    st = drl_splitmix64(&st);
     double x = 0;
     switch (v->k) {
     case K_UNIFORM: x = v->a + (v->b - v->a) * drl_uniform(&st); break;
@@ -485,6 +493,16 @@ static drl_status run_case(void *ctx, int item, int worker, void *out,
     one_line(r->err);
     drl_script_free(s);
     return DRL_OK;
+}
+
+/* on a terminal: how many cases are done (under the map's lock) */
+static void tick(void *ctx, int done, int total)
+{
+    int step = total / 100 > 1 ? total / 100 : 1; /* a line a percent */
+    if (done % step && done != total) return;
+    fprintf(stderr, "\r%s: %d of %d done", (const char *)ctx, done, total);
+    if (done == total) fputs("\r\033[K", stderr);
+    fflush(stderr);
 }
 
 /* ------------------------------------------------ CSV */
@@ -1082,8 +1100,10 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
     par.stop = &sw_stop;
     run_ctx ctx = {&sp, lo};
     drl_err e = {0};
+    int tty = isatty(2);
     drl_status st = drl_par_map(&par, hi - lo, sizeof *cs, run_case, &ctx, cs,
-                                NULL, NULL, &e);
+                                tty ? tick : NULL, (void *)"sweep: cases", &e);
+    if (tty && st) fputs("\r\033[K", stderr);
     sigaction(SIGINT, &oi, NULL);
     sigaction(SIGTERM, &ot, NULL);
     if (st == DRL_ESTOP || sw_stop) {
@@ -1587,8 +1607,10 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
         par.stop = &sw_stop;
         xb_ctx ctx = {file, logs, dp, base};
         drl_err e = {0};
+        int tty = isatty(2);
         drl_status st = drl_par_map(&par, nlogs, sizeof *ls, xb_run, &ctx, ls,
-                                    NULL, NULL, &e);
+                                    tty ? tick : NULL, (void *)"explain: logs", &e);
+        if (tty && st) fputs("\r\033[K", stderr);
         sigaction(SIGINT, &oi, NULL);
         sigaction(SIGTERM, &ot, NULL);
         if (st == DRL_ESTOP || sw_stop) {

@@ -91,6 +91,11 @@ assert abs(d.g.std() - 2) < 5 * 2 / math.sqrt(2 * n), d.g.std()
 z = (d.l.apply(math.log) - math.log(2)) / math.log(1.5)
 assert abs(z.mean()) < 5 / math.sqrt(n) and abs(z.std() - 1) < 5 / math.sqrt(2 * n)
 assert (d.l == d.l).all() and (d.u == d.u).all()   # the outcomes are the values
+# independent: neighbouring cases, and two varies of one case
+for a, b in ((d.u[:-1].values, d.u[1:].values), (d.u.values, d.g.values),
+             (d.g[:-1].values, d.g[1:].values)):
+    r = pd.Series(a).corr(pd.Series(b))
+    assert abs(r) < 5 / math.sqrt(n), r
 share = d.c.value_counts(normalize=True)
 assert set(share.index) == {1, 2, 3} and (abs(share - 1 / 3) < 0.05).all(), share
 # the grid: 4 points, 500 cases each, the first vary of a grid slowest
