@@ -74,11 +74,15 @@ typedef struct {
     signed char held[SW_MAXAS];
 } sw_case;
 
-static volatile sig_atomic_t sw_stop;
+/* Ctrl-C or SIGTERM: sw_stop stops the run under way in a case (the
+ * language clears it once it has, as a script goes on after an
+ * interrupted tune); sw_stopped stays, and stops the sweep */
+static volatile sig_atomic_t sw_stop, sw_stopped;
 static void on_stop(int sig)
 {
     (void)sig;
     sw_stop = 1;
+    sw_stopped = 1;
 }
 
 /* a bounded copy, cut when it must be */
@@ -452,7 +456,7 @@ static drl_status run_case(void *ctx, int item, int worker, void *out,
     if (!s) return DRL_ENOMEM;
     drl_script_status st = drl_script_run_file(s, sp->file);
     r->status = (int)st;
-    if (st == DRL_SCRIPT_STOPPED || sw_stop) {
+    if (st == DRL_SCRIPT_STOPPED || sw_stopped) {
         drl_script_free(s);
         return DRL_ESTOP;
     }
@@ -1097,7 +1101,7 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
     sa.sa_handler = on_stop;
     sigaction(SIGINT, &sa, &oi);
     sigaction(SIGTERM, &sa, &ot);
-    par.stop = &sw_stop;
+    par.stop = &sw_stopped;
     run_ctx ctx = {&sp, lo};
     drl_err e = {0};
     int tty = isatty(2);
@@ -1106,7 +1110,7 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
     if (tty && st) fputs("\r\033[K", stderr);
     sigaction(SIGINT, &oi, NULL);
     sigaction(SIGTERM, &ot, NULL);
-    if (st == DRL_ESTOP || sw_stop) {
+    if (st == DRL_ESTOP || sw_stopped) {
         fprintf(stderr, "drl: %s: interrupted; nothing written\n", cmd);
         free(cs);
         return SW_STOP;
@@ -1490,7 +1494,7 @@ static drl_status xb_run(void *vctx, int item, int worker, void *out, drl_err *e
     }
     drl_script_status st = drl_script_run_file(s, x->file);
     r->status = (int)st;
-    if (st == DRL_SCRIPT_STOPPED || sw_stop) {
+    if (st == DRL_SCRIPT_STOPPED || sw_stopped) {
         drl_script_free(s);
         if (f) fclose(f);
         return DRL_ESTOP;
@@ -1604,7 +1608,7 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
         sigaction(SIGINT, &sa, &oi);
         sigaction(SIGTERM, &sa, &ot);
         drl_par par = *par0;
-        par.stop = &sw_stop;
+        par.stop = &sw_stopped;
         xb_ctx ctx = {file, logs, dp, base};
         drl_err e = {0};
         int tty = isatty(2);
@@ -1613,8 +1617,8 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
         if (tty && st) fputs("\r\033[K", stderr);
         sigaction(SIGINT, &oi, NULL);
         sigaction(SIGTERM, &ot, NULL);
-        if (st == DRL_ESTOP || sw_stop) {
-            fprintf(stderr, "drl: explain: interrupted\n");
+        if (st == DRL_ESTOP || sw_stopped) {
+            fprintf(stderr, "drl: explain: interrupted; no explain-batch.csv\n");
             rc = SW_STOP;
         } else if (st) {
             fprintf(stderr, "drl: explain: %s\n", e.msg);

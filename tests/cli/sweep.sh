@@ -72,6 +72,17 @@ if [ ! -e "$T/k/sweep.shard-2-of-3.csv" ]; then ok; else bad "a killed shard lef
 expect_exit merge_after_kill_is_65 65 "$DRL" merge "$T"/k/sweep.shard-*.csv --out "$T/k"
 expect_err merge_after_kill_names_it "missing"
 
+# SIGTERM mid-run: the cases stop, exit 130, nothing written
+"$DRL" sweep "$EX" --cases 3000 --vary 'up_share=uniform(0.02, 0.06)' --jobs 2 \
+    --out "$T/term" >/dev/null 2>"$T/term.err" &
+pid=$!
+if wait_cpu "$pid" 30; then ok; else bad "the sweep to stop ended before it was stopped"; fi
+kill -TERM "$pid" 2>/dev/null
+wait "$pid"
+rc=$?
+if [ "$rc" -eq 130 ] && [ ! -e "$T/term/sweep.csv" ] && grep -q "interrupted; nothing written" "$T/term.err"
+then ok; else bad "SIGTERM: exit $rc (expected 130), no CSV"; cat "$T/term.err"; fi
+
 # the draws: uniform within bounds, normal's and lognormal's sample
 # moments within 5 standard errors over 2000 cases, choice's shares
 expect_exit draws_is_0 0 "$DRL" sweep "$D/draws.drl" --seed 3 \
