@@ -1079,6 +1079,17 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
                          "two values", sp.v[j].name, sp.sname[i]);
                 return usage_err(cmd, err);
             }
+    /* one name a column */
+    for (int j = 0; j < sp.nout; j++) {
+        int clash = !strcmp(sp.oname[j], "case") || !strcmp(sp.oname[j], "status") ||
+                    !strcmp(sp.oname[j], "error");
+        for (int k = 0; k < sp.nv; k++) clash |= !strcmp(sp.oname[j], sp.v[k].name);
+        if (clash) {
+            snprintf(err, sizeof err, "--outcome %s: the CSV has a column of that "
+                     "name already (case, status, error and each --vary)", sp.oname[j]);
+            return usage_err(cmd, err);
+        }
+    }
     if (spec_cases(&sp, repeats_given, err, sizeof err)) return usage_err(cmd, err);
     if (shard_n > sp.ncases) {
         snprintf(err, sizeof err, "--shard %d/%d: more shards than the %d cases",
@@ -1119,6 +1130,11 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
         fprintf(stderr, "drl: %s: %s\n", cmd, e.msg);
         free(cs);
         return st == DRL_ENOMEM ? SW_SOFTWARE : SW_IO;
+    }
+    /* with ranks every one holds every case: rank 0 alone writes */
+    if (par.net && par.net->rank != 0) {
+        free(cs);
+        return 0;
     }
     if (shard_n) {
         char path[PATH_MAX];
@@ -1625,7 +1641,7 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
             rc = SW_SOFTWARE;
         }
     }
-    if (!rc) {
+    if (!rc && !(par0->net && par0->net->rank != 0)) { /* rank 0 writes */
         char path[PATH_MAX + 32];
         snprintf(path, sizeof path, "%s/explain-batch.csv", dir);
         xb_fill fc = {logs, ls, nlogs};

@@ -88,7 +88,7 @@ then ok; else bad "SIGTERM: exit $rc (expected 130), no CSV"; cat "$T/term.err";
 expect_exit draws_is_0 0 "$DRL" sweep "$D/draws.drl" --seed 3 \
     --vary 'u=uniform(10 psi, 20 psi)' --vary 'g=normal(5 ft, 2 ft)' \
     --vary 'l=lognormal(2 s, 1.5)' --vary 'c=choice(1, 2, 3)' \
-    --vary 'w=0..1:4' --cases 500 --outcome u=u --outcome l=l --out "$T/dr"
+    --vary 'w=0..1:4' --cases 500 --outcome uo=u --outcome lo=l --out "$T/dr"
 if "$PY" - "$T/dr/sweep.csv" <<'PYEOF'
 import math, sys
 import pandas as pd
@@ -101,7 +101,8 @@ assert abs(d.g.mean() - 5) < 5 * 2 / math.sqrt(n), d.g.mean()
 assert abs(d.g.std() - 2) < 5 * 2 / math.sqrt(2 * n), d.g.std()
 z = (d.l.apply(math.log) - math.log(2)) / math.log(1.5)
 assert abs(z.mean()) < 5 / math.sqrt(n) and abs(z.std() - 1) < 5 / math.sqrt(2 * n)
-assert (d.l == d.l).all() and (d.u == d.u).all()   # the outcomes are the values
+# the script saw the values the CSV gives (the outcomes read the lets)
+assert ((d.uo - d.u).abs() < 1e-9 * d.u).all() and ((d.lo - d.l).abs() < 1e-9 * d.l).all()
 # independent: neighbouring cases, and two varies of one case
 for a, b in ((d.u[:-1].values, d.u[1:].values), (d.u.values, d.g.values),
              (d.g[:-1].values, d.g[1:].values)):
@@ -170,6 +171,7 @@ bad_opt shard_many 64 "more shards than the 5 cases" --cases 5 --vary 'u=uniform
 bad_opt outcome_no_eq 64 "--outcome u: expected NAME=EXPR" --outcome u
 bad_opt outcome_syntax 64 "--outcome x:" --outcome 'x=1 +'
 bad_opt outcome_unknown 65 "--outcome x:1: unknown name 'nosuch'" --outcome x=nosuch
+bad_opt outcome_clash 64 "--outcome u: the CSV has a column of that name" --vary 'u=uniform(1 psi, 2 psi)' --outcome u=u
 bad_opt cases_zero 64 "--cases expects a count" --cases 0
 bad_opt unknown_option 64 "did you mean '--vary'?" --vari x
 expect_exit missing_file_is_66 66 "$DRL" sweep "$T/nope.drl"
