@@ -45,7 +45,8 @@ UNIT_BIN = $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
-DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox
+DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox \
+       libopenmpi-dev openmpi-bin
 
 .PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers \
@@ -140,8 +141,24 @@ endif
 MODBUS_CFLAGS = $(shell pkg-config --cflags libmodbus 2>/dev/null)
 MODBUS_LIBS = $(shell pkg-config --libs libmodbus 2>/dev/null || echo -lmodbus)
 
+# scale-out over machines: MPI (Open MPI, BSD-licensed) when pkg-config
+# finds ompi-c, unless MPI=0; cli/mpi.c alone sees it, and without it is a
+# stub that says "one process"
+ifneq ($(MPI),0)
+MPI_PC := $(shell pkg-config --exists ompi-c 2>/dev/null && echo ompi-c)
+endif
+ifneq ($(MPI_PC),)
+MPI_CFLAGS := -DDRL_MPI $(shell pkg-config --cflags $(MPI_PC))
+MPI_LIBS := $(shell pkg-config --libs $(MPI_PC))
+endif
+
+# (MPI's folders first: <mpi.h> is the library's, "mpi.h" ours)
+$(BUILD)/cli/mpi.o: cli/mpi.c cli/mpi.h $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(MPI_CFLAGS) $(CLI_INC) -c $< -o $@
+
 $(DRL): $(CLI_OBJ) $(REPL_OBJ) $(LANG_LIB) $(LIB)
-	$(CC) $(CLI_OBJ) $(REPL_OBJ) $(LANG_LIB) $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(EDIT_LIBS) $(LDFLAGS) -o $@
+	$(CC) $(CLI_OBJ) $(REPL_OBJ) $(LANG_LIB) $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(EDIT_LIBS) $(MPI_LIBS) $(LDFLAGS) -o $@
 
 # the layout stays true: no upward include, no loop of calls between files
 layers: $(CORE_OBJ) $(LANG_OBJ) $(REPL_OBJ) $(CLI_OBJ)

@@ -16,6 +16,7 @@
 #include "thesis/drl_thesis.h"
 #include "lang.h"
 #include "bar.h"
+#include "mpi.h"
 #include "plc.h"
 #include "repl.h"
 #include "sweep.h"
@@ -1127,6 +1128,20 @@ static int cmd_script(int argc, char **argv, int mode)
             if (rc) return rc;
         }
     }
+    /* under mpirun every rank runs the script; rank 0 alone writes where
+     * it was told, the others into a private folder (the checks above
+     * ran on every rank, so every rank took the same way) */
+    par.net = cli_mpi_net();
+    char priv_out[PATH_MAX], priv_json[PATH_MAX];
+    if (par.net && par.net->rank > 0) {
+        if (o.out_dir &&
+            (o.out_dir = cli_mpi_private("out", priv_out, sizeof priv_out))) {
+            int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
+            if (rc) return rc;
+        }
+        if (o.json_path)
+            o.json_path = cli_mpi_private("report.json", priv_json, sizeof priv_json);
+    }
     o.json_kind = cmd[mode];
     if (mode == MODE_TUNE) {
         o.progress = bar_progress;
@@ -1251,12 +1266,14 @@ static int dispatch(int argc, char **argv);
  * pipe): that is an i/o error, not success */
 int main(int argc, char **argv)
 {
-    int rc = dispatch(argc, argv);
+    int rc = cli_mpi_init(&argc, &argv);
+    if (!rc) rc = dispatch(argc, argv);
     if (fflush(stdout) || ferror(stdout)) {
         fprintf(stderr, "%s: standard output: write error\n", prog);
         if (rc == EX_OKAY || rc == EX_CLAIM) rc = EX_IOERR;
     }
-    return rc;
+    /* under mpirun: the same code on every rank */
+    return cli_mpi_finish(rc);
 }
 
 /* the prompt runs scripts as the script commands do, and a tune at the
@@ -1407,7 +1424,15 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(c, "compare")) return cmd_script(n, args, MODE_COMPARE);
     if (!strcmp(c, "identify")) return cmd_script(n, args, MODE_IDENTIFY);
     if (!strcmp(c, "explain")) return cmd_script(n, args, MODE_EXPLAIN);
-    if (!strcmp(c, "plc")) return cmd_plc(n, args);
+    if (!strcmp(c, "plc")) {
+        /* a drill behind one port: one process */
+        if (cli_mpi_size() > 1) {
+            fprintf(stderr, "%s: plc: one virtual drill, one process: run it "
+                    "without mpirun (here %d ranks)\n", prog, cli_mpi_size());
+            return EX_USAGE;
+        }
+        return cmd_plc(n, args);
+    }
     if (!strcmp(c, "sweep")) {
         char lib[PATH_MAX + 64];
         return cli_sweep(n, args, stdlib_dir(lib, sizeof lib));

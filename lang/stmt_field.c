@@ -794,6 +794,12 @@ static runres *field_run(interp *in, const node *at, const char *name,
     rr->at = at;
     rr->next = in->runs;
     in->runs = rr;
+    /* under mpirun every rank would run it: a drill takes one commander */
+    const drl_par *par = in->o->par;
+    if (par && par->net && par->net->size > 1)
+        ev_error(in, at, "run %s: a field run under %d MPI ranks: a drill "
+                 "takes one commander; run it without mpirun", name,
+                 par->net->size);
     const value *v = ev_field(rec, "driver");
     const drvspec *ds = ev_want_obj(in, v->at, v, O_DRIVER, "run: 'driver'");
     if (!(v = ev_field(rec, "controller")))

@@ -70,6 +70,12 @@ int drl_par_workers(const drl_par *p, int n);
 /* the threads this machine offers the process (its CPU affinity), >= 1 */
 int drl_par_cpus(void);
 
+/* *v becomes rank 0's value on every rank (without ranks it stays): a
+ * decision that rests on this process alone - its clock, its signal
+ * flag - taken once for all, so that no rank leaves a loop the others go
+ * on in.  Collective like a map: the caller's thread, never an item. */
+drl_status drl_par_agree(const drl_par *p, int *v, drl_err *err);
+
 /* Runs fn on every item, rec bytes of result each into out[item] (out
  * must hold n; an item's slot is zeroed before it runs).  Alone (no net)
  * a map allocates nothing, so a tuner's evaluation allocates nothing;

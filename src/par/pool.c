@@ -54,6 +54,15 @@ int drl_par_workers(const drl_par *p, int n)
     return w < 1 ? 1 : w;
 }
 
+drl_status drl_par_agree(const drl_par *p, int *v, drl_err *err)
+{
+    const drl_par_net *net = p ? p->net : NULL;
+    char msg[200] = "";
+    if (net && net->bcast_int(net->ctx, v, msg, sizeof msg))
+        return drl_err_set(err, DRL_EIO, "par: %s", msg);
+    return DRL_OK;
+}
+
 typedef struct {
     const drl_par *p;
     drl_par_fn fn;

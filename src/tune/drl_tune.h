@@ -57,6 +57,11 @@ typedef struct {
     unsigned long seed;
     int ncon;            /* inequality constraints handed to NLopt */
     volatile sig_atomic_t *interrupt; /* non-zero: stop, keep the best */
+    /* the ranks the cost is computed over (NULL: this process alone):
+     * with ranks, whether the interrupt or the time limit ends the search
+     * is rank 0's decision after each evaluation (drl_par_agree), so all
+     * stop at the same one */
+    const drl_par *par;
     void (*progress)(void *ctx, const drl_opt_progress *p);
     void *progress_ctx;
 } drl_opt_cfg;

@@ -196,7 +196,21 @@ static double eval_at(wrap *w, const double *u, const double *x)
     for (int j = 0; j < c->ncon; j++) w->con[j] = 0;
     int abort = 0;
     double f = w->f(w->ctx, w->x, w->con, &abort);
-    if (abort || (c->interrupt && *c->interrupt)) {
+    /* The stop rule: what ends a search on this process alone - its
+     * signal flag (1), its clock past the deadline (2) - is rank 0's word
+     * under ranks, one broadcast an evaluation, so every rank leaves the
+     * search after the same evaluation and no rank waits in a collective
+     * the others have left.  (abort, from the cost's map, is agreed
+     * already: rank 0's stop flag is broadcast at each map.) */
+    double t = now();
+    int halt = 0;
+    if (!abort) {
+        halt = (c->interrupt && *c->interrupt) |
+               (w->deadline > 0 && t >= w->deadline) << 1;
+        drl_err e;
+        if (drl_par_agree(c->par, &halt, &e)) halt = 1; /* a rank lost */
+    }
+    if (abort || (halt & 1)) {
         w->aborted = 1;
         nlopt_force_stop(w->opt);
         return w->have_best ? w->r->f : DRL_OPT_BAD;
@@ -226,14 +240,13 @@ static double eval_at(wrap *w, const double *u, const double *x)
     memcpy(w->last_con, w->con, sizeof w->con);
     w->last_f = f;
     w->have_last = 1;
-    double t = now();
     if (c->progress) {
         drl_opt_progress p = {r->evals,
                               c->max_evals + (c->global[0] ? c->global_evals : 0),
                               r->f, t - w->t0, w->phase};
         c->progress(c->progress_ctx, &p);
     }
-    if (w->deadline > 0 && t >= w->deadline) {
+    if (halt & 2) {
         w->out_of_time = 1;
         nlopt_force_stop(w->opt);
     }
@@ -311,7 +324,9 @@ static drl_status pass(wrap *w, const char *name, long budget, double *u,
         if (c->xtol_rel > 0) nlopt_set_xtol_rel(o, c->xtol_rel);
         if (c->ftol_rel > 0) nlopt_set_ftol_rel(o, c->ftol_rel);
         if (!is_global(strip(name))) nlopt_set_initial_step(o, dx);
-        if (w->deadline > 0) {
+        /* NLopt's own clock only without ranks: with them the limit is
+         * rank 0's, after each evaluation (eval_at) */
+        if (w->deadline > 0 && !(c->par && c->par->net)) {
             double left = w->deadline - now();
             nlopt_set_maxtime(o, left > 1e-3 ? left : 1e-3);
         }

@@ -623,6 +623,7 @@ drl_status drl_tuner_run(drl_tuner *t, const drl_opt_cfg *oc,
     for (int k = 0; k < DRL_NMC && t->cost.nlopt_constraints; k++)
         if (mb[k] > 0) s.nlopt_limits[s.ncon++] = DRL_NLIMS + k;
     c.ncon = s.ncon;
+    c.par = t->par; /* the stop rule: rank 0 ends the search (opt.c) */
     t->interrupt = oc->interrupt;
     r->best = t->start;
     drl_status st = drl_tuner_eval(t, &t->start, &r->before, NULL, err);
