@@ -129,6 +129,7 @@ int cli_mpi_init(int *argc, char ***argv)
         fflush(stderr);
         int nul = open("/dev/null", O_WRONLY);
         int f = open(path, O_RDWR | O_CREAT | O_TRUNC, 0600);
+        unlink(path); /* nothing left behind should the rank be killed */
         err_fd = dup(2);
         if (nul < 0 || f < 0 || err_fd < 0 || dup2(nul, 1) < 0 || dup2(f, 2) < 0) {
             fprintf(stderr, "drl: rank %d: cannot set its output aside: %s\n",
@@ -181,9 +182,10 @@ static void show_aside(int rc, int rc0)
 {
     if (err_fd < 0) return;
     fflush(stderr);
-    char path[PATH_MAX + 16], line[1024];
-    snprintf(path, sizeof path, "%s/stderr", priv);
-    FILE *f = fopen(path, "r");
+    char line[1024];
+    int fd = dup(2); /* the set-aside file, read from its start */
+    FILE *f = fd >= 0 && lseek(fd, 0, SEEK_SET) == 0 ? fdopen(fd, "r") : NULL;
+    if (!f && fd >= 0) close(fd);
     FILE *e = fdopen(dup(err_fd), "w");
     if (e) {
         fprintf(e, "drl: rank %d exits %d, rank 0 %d; its messages:\n", rank_,
