@@ -50,7 +50,7 @@ DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev 
 
 .PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers \
-        asan-suites test-bin embed-lib
+        asan-suites test-bin embed-lib mpitests
 
 all: $(DRL) embed-lib
 
@@ -237,10 +237,13 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # sanitizer builds) and the second REPL build
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
              $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
+# drl under mpirun (skipped without MPI): not under ASan, which would
+# report the MPI library's own allocations
+MPI_SUITES = tests/mpi/run.sh
 # the library as installed (a DESTDIR stage), its C example and its Python
 # module: not under ASan, whose objects an embedder's link would not take
 EMBED_SUITES = tests/embed/run.sh
-CHECK_SUITES = 'layers=$(SUB_MAKE) layers' tests/suites_selftest.sh $(SAN_SUITES) $(EMBED_SUITES) \
+CHECK_SUITES = 'layers=$(SUB_MAKE) layers' tests/suites_selftest.sh $(SAN_SUITES) $(MPI_SUITES) $(EMBED_SUITES) \
                'fuzz-replay=$(SUB_MAKE) fuzz-replay' 'repl-noedit=$(SUB_MAKE) repl-noedit'
 # $(call RUN_SUITES,LABEL): the runner, its logs in $(BUILD)/suites/LABEL
 RUN_SUITES = DRL=$(DRL) SUITES_LOGS=$(BUILD)/suites/$(1) sh tests/suites.sh $(1)
@@ -253,6 +256,9 @@ plctests: $(DRL) $(PLC_BIN)
 
 fieldtests: $(DRL)
 	@$(call RUN_SUITES,$@) $(FIELD_SUITES)
+
+mpitests: $(DRL)
+	@$(call RUN_SUITES,$@) $(MPI_SUITES)
 
 plottests: $(DRL)
 	@$(call RUN_SUITES,$@) $(PLOT_SUITES)
@@ -295,6 +301,9 @@ bench: $(DRL)
 	build/lto/bench_par
 	build/lto/bench_meas build/bench_1h.csv
 	build/lto/bench_field $(DRL) 10
+	@if [ -n "$(MPI_PC)" ]; then $(MAKE) --no-print-directory $(BUILD)/bench_mpi_map && \
+	  DRL=$(DRL) BENCH_MAP=$(BUILD)/bench_mpi_map sh tests/bench/bench_mpi.sh; \
+	else echo "bench: built without MPI: no ranks measured"; fi
 
 $(BUILD)/bench: tests/bench/bench.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@
@@ -307,6 +316,10 @@ $(BUILD)/bench_par: tests/bench/bench_par.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
 
 $(BUILD)/bench_tune: tests/bench/bench_tune.c $(LANG_LIB) $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(LANG_INC) $< $(LANG_LIB) $(LIB) $(LDLIBS) -o $@
+
+# one map's transport between ranks (cli/mpi.c), items empty
+$(BUILD)/bench_mpi_map: tests/bench/bench_mpi_map.c $(BUILD)/cli/mpi.o $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc -Icli $< $(BUILD)/cli/mpi.o $(LIB) $(LDLIBS) $(MPI_LIBS) -o $@
 
 $(BUILD)/bench_meas: tests/bench/bench_meas.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
