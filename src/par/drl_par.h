@@ -13,8 +13,10 @@
  * the worker number it is given.
  *
  * Ranks: every rank runs the same program on the same inputs (SPMD); a map
- * computes this rank's slice of the items (drl_par_slice) and the
- * transport's allgather hands every rank all of them, so every rank goes
+ * computes this rank's share of the items, dealt round robin (rank k of
+ * size: items k, k + size, ...: a map whose costliest items come first,
+ * as explain's, stays balanced), and the transport's allgather hands
+ * every rank all of them, so every rank goes
  * on with the same numbers and the same control flow.  A stop (an
  * interrupt, a time limit) is rank 0's decision, broadcast at the start of
  * each map, so the ranks never disagree about where the work ended.
@@ -32,8 +34,9 @@
  * return 0, or non-zero with a message in msg (a rank lost). */
 typedef struct {
     int rank, size;
-    /* buf holds n records of rec bytes; this rank has filled the records
-     * of its slice (drl_par_slice); on return every rank has all n */
+    /* buf holds n records of rec bytes; this rank has filled those of its
+     * block (drl_par_slice: its share of the items, in order, side by
+     * side); on return every rank has all n */
     int (*allgather)(void *ctx, void *buf, int n, size_t rec, char *msg,
                      size_t msglen);
     /* *v becomes rank 0's value on every rank */
@@ -61,8 +64,9 @@ typedef drl_status (*drl_par_fn)(void *ctx, int item, int worker, void *out,
  * (a progress bar): done of this process' total */
 typedef void (*drl_par_tick)(void *ctx, int done, int total);
 
-/* the items [*lo, *hi) of rank of size: contiguous blocks, the first
- * n % size one longer */
+/* the records [*lo, *hi) of rank of size in the transport's buffer:
+ * contiguous blocks, the first n % size one longer (as many as the items
+ * dealt to that rank) */
 void drl_par_slice(int n, int rank, int size, int *lo, int *hi);
 /* the workers a map of n items uses here: the bound of its worker numbers
  * (1 .. jobs); p NULL: 1 */

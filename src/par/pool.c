@@ -44,6 +44,26 @@ static void my_slice(const drl_par *p, int n, int *lo, int *hi)
     }
 }
 
+/* Items are dealt to the ranks round robin, their records laid out by
+ * rank (drl_par_slice's blocks, which the transport gathers): the record
+ * (slot) of item i, the item of this rank's slot s, the rank of item i.
+ * Without ranks, slot and item are one. */
+static int slot_of(const drl_par_net *net, int n, int i)
+{
+    if (!net || net->size < 2) return i;
+    int lo, hi;
+    drl_par_slice(n, i % net->size, net->size, &lo, &hi);
+    return lo + i / net->size;
+}
+
+static int item_of(const drl_par_net *net, int n, int s)
+{
+    if (!net || net->size < 2) return s;
+    int lo, hi;
+    drl_par_slice(n, net->rank, net->size, &lo, &hi);
+    return net->rank + (s - lo) * net->size;
+}
+
 int drl_par_workers(const drl_par *p, int n)
 {
     int lo, hi;
@@ -71,7 +91,8 @@ typedef struct {
      * straight to out and only the lowest failure is kept */
     char *buf, *out;
     size_t stride, rec;
-    int next, hi, halt, done, total;
+    const drl_par_net *net;
+    int n, next, hi, halt, done, total; /* next, hi: slots */
     int failed_at;
     drl_err fail;
     drl_par_tick tick;
@@ -95,15 +116,16 @@ static void *work(void *arg)
     job *j = s->j;
     for (;;) {
         pthread_mutex_lock(&j->mu);
-        int i = j->next;
+        int slot = j->next;
         int stop = j->p && j->p->stop && *j->p->stop;
-        if (i >= j->hi || j->halt || stop) {
+        if (slot >= j->hi || j->halt || stop) {
             pthread_mutex_unlock(&j->mu);
             break;
         }
         j->next++;
         pthread_mutex_unlock(&j->mu);
-        drl_err local, *e = j->buf ? rec_err(j, i) : &local;
+        int i = item_of(j->net, j->n, slot);
+        drl_err local, *e = j->buf ? rec_err(j, slot) : &local;
         void *o = j->buf ? (char *)e + HDR : j->out + (size_t)i * j->rec;
         e->code = DRL_OK;
         e->msg[0] = 0;
@@ -142,16 +164,6 @@ static void run_workers(job *j, int nw)
     for (int t = 0; t < started; t++) pthread_join(th[t], NULL);
 }
 
-static int rank_of(const drl_par_net *net, int n, int i)
-{
-    for (int k = 0; k < net->size; k++) {
-        int a, b;
-        drl_par_slice(n, k, net->size, &a, &b);
-        if (i >= a && i < b) return k;
-    }
-    return 0;
-}
-
 drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
                        void *ctx, void *out, drl_par_tick tick,
                        void *tick_ctx, drl_err *err)
@@ -173,6 +185,8 @@ drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
     j.ctx = ctx;
     j.rec = rec;
     j.out = out;
+    j.net = net;
+    j.n = n;
     j.failed_at = INT_MAX;
     int lo;
     my_slice(p, n, &lo, &j.hi);
@@ -210,13 +224,13 @@ drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
     }
     drl_status st = DRL_OK;
     for (int i = 0; i < n; i++) {
-        drl_err *e = rec_err(&j, i);
+        drl_err *e = rec_err(&j, slot_of(net, n, i));
         if (e->code != DRL_OK) {
             if (e->code == DRL_ESTOP)
                 st = drl_err_set(err, DRL_ESTOP, "%s", e->msg);
             else
-                st = drl_err_set(err, e->code, "rank %d: %s",
-                                 rank_of(net, n, i), e->msg);
+                st = drl_err_set(err, e->code, "rank %d: %s", i % net->size,
+                                 e->msg);
             break;
         }
         if (out) memcpy((char *)out + (size_t)i * rec, (char *)e + HDR, rec);
