@@ -289,6 +289,13 @@ static int run_text(const char *cmd, const char *text, const char *out_dir)
     drl_par par = {0};
     int jrc = cli_jobs_default(cmd, &par.jobs);
     if (jrc) return jrc;
+    /* under mpirun as cmd_script: rank 0 writes where it was told */
+    par.net = cli_mpi_net();
+    char priv[PATH_MAX];
+    if (par.net && par.net->rank > 0 &&
+        (o.out_dir = cli_mpi_private("out", priv, sizeof priv)) &&
+        (jrc = out_dir_ready(cmd, "--out", o.out_dir)))
+        return jrc;
     o.par = &par;
     snprintf(label, sizeof label, "<drl %s>", cmd);
     saved_signals old;
@@ -968,6 +975,9 @@ static int cmd_scenario(int argc, char **argv)
     if (st) { free(sc); return fail(exit_for(st), "scenario", &e); }
     sc->sim.cfg.decim = 1;
     FILE *f = NULL;
+    char priv[PATH_MAX];
+    if (csv && cli_mpi_rank() > 0 && strcmp(csv, "-")) /* rank 0 writes */
+        csv = cli_mpi_private("run.csv", priv, sizeof priv);
     if (csv) {
         f = strcmp(csv, "-") == 0 ? stdout : fopen(csv, "w");
         if (!f) {
@@ -1288,7 +1298,9 @@ static int cmd_repl(const char *file, int interactive)
     sc.tty = interactive && isatty(2);
     o.out = bar_line;
     o.out_ctx = &sc;
-    /* a tune or an explain at the prompt uses the CPUs as drl tune does */
+    /* a tune or an explain at the prompt uses the CPUs as drl tune does;
+     * not the ranks (under mpirun rank 0 alone reads the input, so each
+     * prompt is a process of its own) */
     drl_par par = {0};
     int jrc = cli_jobs_default("repl", &par.jobs);
     if (jrc) return jrc;

@@ -255,7 +255,7 @@ static void three_ranks_end_with_every_result_and_the_same_failure(void **state)
         memset(rr, 0, sizeof rr);
         for (int r = 0; r < NR; r++) {
             rr[r].e = (end){&w, r};
-            rr[r].fail = pass ? 30 : -1; /* item 30 is rank 1's (17..33) */
+            rr[r].fail = pass ? 31 : -1; /* item 31 is rank 1's (31 % 3: dealt round robin) */
             pthread_create(&th[r], NULL, rank_main, &rr[r]);
         }
         for (int r = 0; r < NR; r++) pthread_join(th[r], NULL);
@@ -271,7 +271,7 @@ static void three_ranks_end_with_every_result_and_the_same_failure(void **state)
                 }
             } else {
                 assert_int_equal(rr[r].st, DRL_EINVAL);
-                assert_string_equal(rr[r].err.msg, "rank 1: item 30 is bad");
+                assert_string_equal(rr[r].err.msg, "rank 1: item 31 is bad");
             }
         }
         /* each item ran on one rank only (all of them, without a failure) */
