@@ -1121,7 +1121,16 @@ static int cmd_script(int argc, char **argv, int mode)
         fprintf(stderr, "%s: %s: expected a FILE\n", prog, cmd[mode]);
         return EX_USAGE;
     }
-    if (ndata > 1) return cli_explain_batch(file, datas, ndata, &o, &par);
+    if (ndata > 1) {
+        /* each log of a batch writes its files from where it ran: under
+         * mpirun every rank runs them all (no ranks' split), rank 0's
+         * into DIR, the others' into their private folders */
+        char priv_b[PATH_MAX];
+        if (cli_mpi_rank() > 0 &&
+            !(o.out_dir = cli_mpi_private("out", priv_b, sizeof priv_b)))
+            return EX_IOERR;
+        return cli_explain_batch(file, datas, ndata, &o, &par);
+    }
     /* the folders the outputs go to, made as mkdir -p would: --out and
      * the --json file's; not for a script that cannot be read (that
      * error comes from the loader, and leaves no empty folder behind) */
