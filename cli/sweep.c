@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "lang.h"
+#include "mpi.h"
 #include "par/drl_par.h"
 #include "sha256.h"
 #include "sweep.h"
@@ -1113,6 +1114,9 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
     sigaction(SIGINT, &sa, &oi);
     sigaction(SIGTERM, &sa, &ot);
     par.stop = &sw_stopped;
+    /* under mpirun the cases are dealt to the ranks (a case writes no
+     * file of its own: its record carries all it made) */
+    par.net = cli_mpi_net();
     run_ctx ctx = {&sp, lo};
     drl_err e = {0};
     int tty = isatty(2);

@@ -77,6 +77,19 @@ for c in 0:1 2:1 3:1 2:2; do
     run "explain-np$np-j$j" "$np" "$j" explain examples/explain-rock-band.drl
     [ "$np$j" = 01 ] || same "explain on $np ranks x $j threads" explain-np0-j1 "explain-np$np-j$j"
 done
+# sweep: the cases dealt to the ranks, rank 0's CSV the same
+for np in 0 2 3; do
+    if [ $np -eq 0 ]; then set -- timeout 120 "$DRL"; else set -- $MPI -np $np "$DRL"; fi
+    "$@" sweep examples/sweep-lost-constants.drl --cases 12 --jobs 1 \
+        --vary 'up_share=uniform(0.02, 0.06)' --outcome 'peak_prot=peak(sec7_4.prot)' \
+        --out "$T/sweep$np" >"$T/sweep$np.out" 2>"$T/sweep$np.err"
+    rc=$?
+    if [ $rc -eq 0 ] && [ -s "$T/sweep$np/sweep.csv" ]; then ok; else bad "sweep on $np ranks: exit $rc"; tail -3 "$T/sweep$np.err"; fi
+    [ $np -eq 0 ] && continue
+    if cmp -s "$T/sweep0/sweep.csv" "$T/sweep$np/sweep.csv"; then ok; else bad "sweep on $np ranks: another CSV"; fi
+    if [ "$(norm_out "$T/sweep0.out" "$T/sweep0")" = "$(norm_out "$T/sweep$np.out" "$T/sweep$np")" ]; then ok; else
+        bad "sweep on $np ranks: another summary"; diff "$T/sweep0.out" "$T/sweep$np.out" | head -4; fi
+done
 # the ranks' private folders are gone
 if [ -z "$(ls -d "$T"/drl-rank* 2>/dev/null)" ]; then ok; else bad "private folders left: $(ls -d "$T"/drl-rank*)"; fi
 
