@@ -1153,8 +1153,9 @@ static int cmd_script(int argc, char **argv, int mode)
     par.net = cli_mpi_net();
     char priv_out[PATH_MAX], priv_json[PATH_MAX];
     if (par.net && par.net->rank > 0) {
-        if (o.out_dir &&
-            (o.out_dir = cli_mpi_private("out", priv_out, sizeof priv_out))) {
+        /* with --out or without: a file the script writes "beside the
+         * script" (a data statement's write:) would be every rank's */
+        if ((o.out_dir = cli_mpi_private("out", priv_out, sizeof priv_out))) {
             int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
             if (rc) return rc;
         }

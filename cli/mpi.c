@@ -6,10 +6,9 @@
  * buffer), a stop by MPI_Bcast from rank 0.  The collectives are made by
  * the thread that called drl_par_map, never by its workers, so
  * MPI_THREAD_FUNNELED is all that is asked of the library. */
-#define _GNU_SOURCE /* mkdtemp, nftw */
+#define _GNU_SOURCE /* mkdtemp */
 #include <errno.h>
 #include <fcntl.h>
-#include <ftw.h>
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +16,7 @@
 #include <unistd.h>
 
 #include "mpi.h"
+#include "usage.h"
 
 static int rank_, size_ = 1;
 
@@ -168,15 +168,6 @@ const char *cli_mpi_private(const char *name, char *buf, size_t n)
     return buf;
 }
 
-static int rm_one(const char *p, const struct stat *sb, int flag, struct FTW *f)
-{
-    (void)sb;
-    (void)flag;
-    (void)f;
-    remove(p);
-    return 0;
-}
-
 /* this rank's set-aside messages, onto the real stderr */
 static void show_aside(int rc, int rc0)
 {
@@ -219,7 +210,7 @@ int cli_mpi_finish(int rc)
         close(err_fd);
         err_fd = -1;
     }
-    if (priv[0]) nftw(priv, rm_one, 8, FTW_DEPTH | FTW_PHYS);
+    if (priv[0]) cli_rm_tree(priv);
     free(counts);
     free(displs);
     MPI_Finalize();

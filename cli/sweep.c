@@ -419,11 +419,16 @@ static const char *base_name(const char *p)
     return s ? s + 1 : p;
 }
 
+/* every case is the same script at once: none may command a drill */
+static const char no_field_sweep[] = "in a sweep: every case would command "
+    "the drill at once, and a drill takes one commander; run it alone";
+
 static void set_case_opts(const spec *sp, int c, drl_script_opts *o,
                           char (*src)[160])
 {
     memset(o, 0, sizeof *o);
     o->stdlib_dir = sp->stdlib;
+    o->no_field = no_field_sweep;
     for (int i = 0; i < sp->nset; i++) {
         o->set_name[o->nset] = sp->sname[i];
         o->set_value[o->nset++] = sp->sval[i];
@@ -434,6 +439,18 @@ static void set_case_opts(const spec *sp, int c, drl_script_opts *o,
         o->set_name[o->nset] = sp->v[j].name;
         o->set_value[o->nset++] = src[j];
     }
+}
+
+/* a case's scratch folder, $TMPDIR/drl-case-XXXXXX; NULL with errno */
+static const char *case_scratch(char *buf, size_t n)
+{
+    const char *tmp = getenv("TMPDIR");
+    if (!tmp || !*tmp) tmp = "/tmp";
+    if (snprintf(buf, n, "%s/drl-case-XXXXXX", tmp) >= (int)n) {
+        errno = ENAMETOOLONG;
+        return NULL;
+    }
+    return mkdtemp(buf);
 }
 
 static drl_status run_case(void *ctx, int item, int worker, void *out,
@@ -453,12 +470,25 @@ static drl_status run_case(void *ctx, int item, int worker, void *out,
      * busy with cases, a pool in each would only oversubscribe the CPUs,
      * and a case's numbers are the same either way */
     o.par = NULL;
+    /* what a case writes itself (a data statement's write:, a figure)
+     * goes to a scratch folder of its own, removed after it: beside the
+     * script every case would write the same file at once */
+    char scratch[PATH_MAX];
+    if (!case_scratch(scratch, sizeof scratch))
+        return drl_err_set(err, DRL_EIO, "case %d: no scratch folder: %s", c + 1,
+                           strerror(errno));
+    o.out_dir = scratch;
+    o.no_logs = 1;
     drl_script *s = drl_script_new(&o);
-    if (!s) return DRL_ENOMEM;
+    if (!s) {
+        cli_rm_tree(scratch);
+        return DRL_ENOMEM;
+    }
     drl_script_status st = drl_script_run_file(s, sp->file);
     r->status = (int)st;
     if (st == DRL_SCRIPT_STOPPED || sw_stopped) {
         drl_script_free(s);
+        cli_rm_tree(scratch);
         return DRL_ESTOP;
     }
     if (!ran(r)) {
@@ -497,6 +527,7 @@ static drl_status run_case(void *ctx, int item, int worker, void *out,
     }
     one_line(r->err);
     drl_script_free(s);
+    cli_rm_tree(scratch);
     return DRL_OK;
 }
 
@@ -1501,6 +1532,8 @@ static drl_status xb_run(void *vctx, int item, int worker, void *out, drl_err *e
     o.progress = NULL;
     o.data_path = x->logs[item];
     o.out_dir = x->dirs[item];
+    o.no_field = "in an explain over several logs: every log's script would "
+                 "command the drill at once; run it alone";
     o.json_path = json;
     o.json_kind = "explain";
     o.interrupt = &sw_stop;

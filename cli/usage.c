@@ -1,5 +1,8 @@
-/* usage.c - the commands' usage texts and options, did-you-mean, mkdir -p */
+/* usage.c - the commands' usage texts and options, did-you-mean, mkdir -p
+ * and rm -r */
+#define _GNU_SOURCE /* nftw */
 #include <errno.h>
+#include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -412,4 +415,18 @@ int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where)
         while (buf[i + 1] == '/') i++;
     }
     return 0;
+}
+
+static int rm_one(const char *p, const struct stat *sb, int flag, struct FTW *f)
+{
+    (void)sb;
+    (void)flag;
+    (void)f;
+    remove(p);
+    return 0;
+}
+
+void cli_rm_tree(const char *dir)
+{
+    nftw(dir, rm_one, 16, FTW_DEPTH | FTW_PHYS);
 }

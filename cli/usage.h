@@ -39,5 +39,8 @@ int cli_jobs_default(const char *cmd, int *jobs);
 /* creates dir and its parents as mkdir -p does; 0, or -1 with errno set
  * and *where the path that failed (a prefix of dir, in buf) */
 int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where);
+/* removes dir and all in it, deepest first, as rm -r does (symbolic links
+ * are removed, not followed); what cannot be removed stays */
+void cli_rm_tree(const char *dir);
 
 #endif

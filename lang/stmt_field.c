@@ -800,6 +800,8 @@ static runres *field_run(interp *in, const node *at, const char *name,
         ev_error(in, at, "run %s: a field run under %d MPI ranks: a drill "
                  "takes one commander; run it without mpirun", name,
                  par->net->size);
+    if (in->o->no_field)
+        ev_error(in, at, "run %s: a field run %s", name, in->o->no_field);
     const value *v = ev_field(rec, "driver");
     const drvspec *ds = ev_want_obj(in, v->at, v, O_DRIVER, "run: 'driver'");
     if (!(v = ev_field(rec, "controller")))

@@ -384,7 +384,7 @@ static runres *simulate(interp *in, const node *at, const char *name,
         rr->t_end = rr->rec.rows[rr->rec.n - 1].t;
         rr->depth_end = rr->rec.rows[rr->rec.n - 1].depth;
     }
-    if (in->o->out_dir && rr->rec.n) {
+    if (in->o->out_dir && !in->o->no_logs && rr->rec.n) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%.*s.csv", in->o->out_dir, nlen, name);
         FILE *f = fopen(path, "w");

@@ -204,5 +204,36 @@ then ok; else bad "explain-batch.csv reads back"; cat "$T/xb/explain-batch.csv";
 if [ -s "$T/xb/first/explain.json" ] && [ -s "$T/xb/second/why.drl" ]; then ok
 else bad "each log's outputs in DIR/<log>/"; ls -R "$T/xb"; fi
 
+# what a case writes beside itself goes to a scratch folder of its own:
+# side by side, each case reads back its own log (lost 0 in every case,
+# the samples its duration made), nothing lands beside the script, and
+# the scratch folders are gone afterwards
+mkdir "$T/tmp"
+TMPDIR="$T/tmp" expect_exit writes_is_0 0 "$DRL" sweep "$D/writes.drl" --cases 16 \
+    --vary 'dur=choice(1 s, 2 s, 3 s, 4 s)' --outcome lost=lost --outcome n=back.samples \
+    --outcome secs='dur / (1 s)' --jobs 4 --out "$T/w"
+if "$PY" - "$T/w/sweep.csv" <<'PYEOF'
+import sys
+import pandas as pd
+d = pd.read_csv(sys.argv[1])
+assert len(d) == 16 and (d.status == "ok").all(), d
+assert (d.lost == 0).all(), d[["dur", "lost"]]
+assert (d.n == 400 * d.secs).all(), d[["secs", "n"]]
+assert d.secs.nunique() > 1, d.secs
+PYEOF
+then ok; else bad "each case reads back the log it wrote"; cat "$T/w/sweep.csv"; fi
+if [ ! -e "$D/w.csv" ]; then ok; else bad "a case wrote beside the script"; rm -f "$D/w.csv"; fi
+if [ -z "$(ls -A "$T/tmp")" ]; then ok; else bad "the cases' scratch folders are left"; ls "$T/tmp"; fi
+
+# a field run in a sweep or an explain batch: refused (every copy would
+# command the drill), located, exit 65, before any case runs
+expect_exit field_sweep_is_65 65 "$DRL" sweep "$D/field.drl" --cases 2 \
+    --vary 'n=choice(120 rpm, 130 rpm)' --out "$T/field"
+expect_err field_sweep_is_refused "field.drl:5:1: error: run dry: a field run in a sweep: every case would command the drill at once"
+if [ ! -e "$T/field/sweep.csv" ]; then ok; else bad "a refused sweep wrote its CSV"; ls -la "$T/field"; fi
+expect_exit field_batch_is_65 65 "$DRL" explain "$D/field.drl" --data "$T/first.csv" \
+    --data "$T/second.csv" --out "$T/fb"
+expect_err field_batch_is_refused "a field run in an explain over several logs"
+
 echo "cli sweep: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
