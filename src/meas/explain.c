@@ -75,8 +75,13 @@ static int score(ctx *c, double *jfit, double *jho, size_t *nfit)
         v.n = kn;
         v.x0 = m->x0 + (double)k0 * m->dx;
         for (int i = 0; i < m->nch; i++) v.v[i] = m->v[i] + k0;
+        /* a fit on one channel asks the replay for that channel alone:
+         * the others would be written only to be passed over (a fifth
+         * of the memory traffic, which two threads share) */
         float *out[DRL_NCOLS];
-        for (int i = 0; i < DRL_NCOLS; i++) out[i] = c->outv[i] ? c->outv[i] + k0 : NULL;
+        for (int i = 0; i < DRL_NCOLS; i++)
+            out[i] = c->outv[i] && (c->only < 0 || i == c->only) ? c->outv[i] + k0
+                                                                 : NULL;
         c->replays++;
         if (drl_replay(c->md, &v, out, &c->err)) {
             c->failed = 1;
@@ -740,6 +745,12 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
     }
     channel_stats(&c, r, 0);
     c.full = 0;
+    /* the whole log's cost of the model as it stands, while known (each
+     * costs a replay of the whole log: on a long one the most of what
+     * does not run side by side), and whether the output buffers still
+     * hold that model's whole-log replay */
+    double jwhole = j0;
+    int whole_fresh = 0;
     /* a long log: the search runs on 4 windows spread along it */
     size_t budget = o->fit_samples > 0 ? o->fit_samples : 100000;
     /* windows need the log's depth: without it each would start from the
@@ -763,6 +774,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
     /* the model's own free parameters first: its calibration, before any
      * effect is sought */
     if (md->nfree > 0) {
+        jwhole = NAN; /* the calibration changes the model */
         drl_status st = fit_free(&c, o, r, err);
         if (st) {
             free_ctx(&c);
@@ -861,16 +873,19 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
             !(hshare >= 0.25 * o->min_share))
             break;
         if (c.nwin) { /* found on windows: it must pay on the whole log */
-            double fb, fa;
+            double fb = jwhole, fa;
             c.full = 1;
-            int e1 = score(&c, &fb, NULL, NULL);
+            int e1 = isnan(fb) ? score(&c, &fb, NULL, NULL) : 0;
             md->fx[md->nfx] = best.fx;
             md->nfx++;
             int e2 = score(&c, &fa, NULL, NULL);
             md->nfx--;
             c.full = 0;
             c.failed = 0;
+            whole_fresh = 0; /* the buffers hold the model with it */
             if (e1 || e2 || !(fa < fb)) break;
+            jwhole = fa; /* the model with it, as it is added below */
+            whole_fresh = 1;
         }
         md->fx[md->nfx] = best.fx;
         r->fx[r->nfx] = best.fx;
@@ -881,7 +896,9 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         h0 = best.jho;
     }
     c.full = 1;
-    if (score(&c, &j0, &h0, &nfit)) {
+    /* the last whole-log replay was of the model as it ended: the buffers
+     * hold the figures after (a replay is deterministic) */
+    if (!whole_fresh && score(&c, &j0, &h0, &nfit)) {
         free_ctx(&c);
         return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
     }
