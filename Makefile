@@ -230,7 +230,7 @@ FIELD_SUITES = tests/field/run.sh
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
 CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/measure.sh tests/cli/hostile.sh \
              tests/cli/metrics.sh tests/cli/tune_margins.sh tests/cli/jobs.sh tests/cli/sweep.sh \
-             tests/cli/inputs.sh tests/cli/firsthour.sh tests/examples/run.sh tests/docs/run.sh \
+             tests/cli/inputs.sh tests/cli/firsthour.sh tests/examples/run.sh tests/docs/run.sh tests/docs/scale_out.sh \
              tests/docs/readme_commands.sh tests/golden/run.sh tests/repl/run.sh
 SUB_MAKE = $(MAKE) --no-print-directory
 # what ASan checks too: all but the layout, the fuzz replay (its own
