@@ -883,24 +883,6 @@ static int name_ok(const char *s)
     return 1;
 }
 
-static int file_sha(const char *path, char hex[65])
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return -1;
-    drl_sha256 c;
-    drl_sha256_init(&c);
-    char buf[8192];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0) drl_sha256_update(&c, buf, n);
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) return -1;
-    unsigned char d[32];
-    drl_sha256_final(&c, d);
-    for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", d[i]);
-    return 0;
-}
-
 static int out_dir(const char *cmd, const char *dir)
 {
     char buf[PATH_MAX];
@@ -1128,7 +1110,7 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
                  shard_k, shard_n, sp.ncases);
         return usage_err(cmd, err);
     }
-    if (file_sha(sp.file, sp.sha)) {
+    if (drl_sha256_file(sp.file, sp.sha)) {
         fprintf(stderr, "drl: %s: cannot read %s: %s\n", cmd, sp.file, strerror(errno));
         return SW_NOINPUT;
     }

@@ -89,25 +89,6 @@ int rp_written(interp *in, const node *st, char when[40])
     return from_env;
 }
 
-/* a file's SHA-256 read in pieces (0), or -1 */
-static int file_sha256(const char *path, char hex[65])
-{
-    FILE *g = fopen(path, "rb");
-    if (!g) return -1;
-    drl_sha256 c;
-    drl_sha256_init(&c);
-    unsigned char buf[16384];
-    size_t k;
-    while ((k = fread(buf, 1, sizeof buf, g)) > 0) drl_sha256_update(&c, buf, k);
-    int bad = ferror(g);
-    fclose(g);
-    if (bad) return -1;
-    unsigned char d[32];
-    drl_sha256_final(&c, d);
-    for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", d[i]);
-    return 0;
-}
-
 void rp_provenance(FILE *h, interp *in, const char *when, int from_env,
                    const runres *const *runs, int n)
 {
@@ -142,7 +123,7 @@ void rp_provenance(FILE *h, interp *in, const char *when, int from_env,
         char hex[65];
         fputs("<tr class=\"log\"><th>reads</th><td>", h);
         rp_html_text(h, runs[i]->file, strlen(runs[i]->file));
-        if (file_sha256(runs[i]->file, hex) == 0) fprintf(h, " <code>%s</code>", hex);
+        if (drl_sha256_file(runs[i]->file, hex) == 0) fprintf(h, " <code>%s</code>", hex);
         else fputs(" (it cannot be read again to hash it)", h);
         fputs("</td></tr>\n", h);
     }

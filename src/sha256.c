@@ -2,6 +2,8 @@
  * 6.2.2 the computation, 4.2.2 the constants, 5.3.3 the initial hash */
 #include <string.h>
 
+#include <stdio.h>
+
 #include "sha256.h"
 
 /* the first 32 bits of the fractional parts of the cube roots of the
@@ -112,17 +114,39 @@ void drl_sha256_final(drl_sha256 *c, unsigned char out[32])
     }
 }
 
-void drl_sha256_hex(const void *data, size_t n, char hex[65])
+/* the digest in c as lower-case hex */
+static void to_hex(drl_sha256 *c, char hex[65])
 {
     static const char dig[] = "0123456789abcdef";
-    drl_sha256 c;
     unsigned char d[32];
-    drl_sha256_init(&c);
-    drl_sha256_update(&c, data, n);
-    drl_sha256_final(&c, d);
+    drl_sha256_final(c, d);
     for (int i = 0; i < 32; i++) {
         hex[2 * i] = dig[d[i] >> 4];
         hex[2 * i + 1] = dig[d[i] & 15];
     }
     hex[64] = 0;
+}
+
+void drl_sha256_hex(const void *data, size_t n, char hex[65])
+{
+    drl_sha256 c;
+    drl_sha256_init(&c);
+    drl_sha256_update(&c, data, n);
+    to_hex(&c, hex);
+}
+
+int drl_sha256_file(const char *path, char hex[65])
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    drl_sha256 c;
+    drl_sha256_init(&c);
+    unsigned char buf[16384];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, f)) > 0) drl_sha256_update(&c, buf, k);
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) return -1;
+    to_hex(&c, hex);
+    return 0;
 }

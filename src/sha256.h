@@ -23,5 +23,8 @@ void drl_sha256_update(drl_sha256 *c, const void *data, size_t n);
 void drl_sha256_final(drl_sha256 *c, unsigned char out[32]);
 /* the digest of data in lower-case hex, NUL-terminated */
 void drl_sha256_hex(const void *data, size_t n, char hex[65]);
+/* the digest of the file at path, as sha256sum prints it; 0, or -1 when
+ * it cannot be opened or read */
+int drl_sha256_file(const char *path, char hex[65]);
 
 #endif

@@ -1,13 +1,14 @@
 /* test_sha256.c - SHA-256 (src/sha256.c) against the FIPS 180-2
  * examples and against Python's hashlib at the padding's boundaries: 55
  * bytes (the length fits the block), 56 (it needs a second block), 63,
- * 64, 65, 119, 120, 128 and 1000 (many blocks); and fed in pieces as in
- * one.  (tests/plot/report.sh compares scripts of these lengths with
- * hashlib as the tests run.) */
+ * 64, 65, 119, 120, 128 and 1000 (many blocks); fed in pieces as in
+ * one; and a file, read in pieces.  (tests/plot/report.sh compares
+ * scripts of these lengths with hashlib as the tests run.) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -86,6 +87,28 @@ static void test_pieces_equal_whole(void **st)
     assert_memory_equal(part, whole, 32);
 }
 
+/* a file read in pieces (over 16 KB: several reads) hashes as its bytes
+ * do; one that cannot be opened is -1 */
+static void test_a_file_hashes_as_its_bytes(void **st)
+{
+    (void)st;
+    static unsigned char data[40000];
+    for (size_t i = 0; i < sizeof data; i++) data[i] = (unsigned char)(i * 7 + i / 251);
+    char path[] = "/tmp/drl_sha256_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(data, 1, sizeof data, f), sizeof data);
+    assert_int_equal(fclose(f), 0);
+    char a[65], b[65];
+    drl_sha256_hex(data, sizeof data, a);
+    assert_int_equal(drl_sha256_file(path, b), 0);
+    assert_string_equal(a, b);
+    remove(path);
+    assert_int_equal(drl_sha256_file(path, b), -1);
+}
+
 int main(void)
 {
     for (size_t i = 0; i < sizeof pattern; i++) pattern[i] = (unsigned char)((i * 7 + 3) & 255);
@@ -93,6 +116,7 @@ int main(void)
         cmocka_unit_test(test_fips_examples),
         cmocka_unit_test(test_padding_boundaries_match_hashlib),
         cmocka_unit_test(test_pieces_equal_whole),
+        cmocka_unit_test(test_a_file_hashes_as_its_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
