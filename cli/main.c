@@ -229,31 +229,6 @@ static void release_signals(const saved_signals *old)
     sigaction(SIGTERM, &old->term, NULL);
 }
 
-/* --out DIR (or --figures DIR): made as mkdir -p would, and writable */
-static int out_dir_ready(const char *cmd, const char *opt, const char *dir)
-{
-    char buf[PATH_MAX];
-    const char *where;
-    if (cli_mkdir_p(dir, buf, sizeof buf, &where) != 0) {
-        if (errno == ENOTDIR && strcmp(where, dir))
-            fprintf(stderr, "%s: %s: %s %s: cannot make it: '%s' is not a "
-                    "folder\n", prog, cmd, opt, dir, where);
-        else if (errno == ENOTDIR)
-            fprintf(stderr, "%s: %s: %s %s: it is a file, not a folder\n",
-                    prog, cmd, opt, dir);
-        else
-            fprintf(stderr, "%s: %s: %s %s: cannot make '%s': %s\n", prog, cmd,
-                    opt, dir, where, strerror(errno));
-        return EX_IOERR;
-    }
-    if (access(dir, W_OK | X_OK) != 0) {
-        fprintf(stderr, "%s: %s: %s %s: cannot write in it: %s\n", prog, cmd,
-                opt, dir, strerror(errno));
-        return EX_IOERR;
-    }
-    return EX_OKAY;
-}
-
 /* a diagnostic with a place keeps the compiler's form (file:line:col,
  * the line, a caret); one with none is the program's: "drl: CMD: msg".
  * So is one placed in a script the program wrote (gen, its label): the
@@ -294,7 +269,7 @@ static int run_text(const char *cmd, const char *text, const char *out_dir)
     char priv[PATH_MAX];
     if (par.net && par.net->rank > 0 &&
         (o.out_dir = cli_mpi_private("out", priv, sizeof priv)) &&
-        (jrc = out_dir_ready(cmd, "--out", o.out_dir)))
+        (jrc = cli_out_dir_ready(cmd, "--out", o.out_dir)))
         return jrc;
     o.par = &par;
     snprintf(label, sizeof label, "<drl %s>", cmd);
@@ -673,7 +648,7 @@ static int cmd_figures(int argc, char **argv, int report)
             rc = EX_NOINPUT;
         }
     if (!rc && strata) rc = strata_expr(cmd, strata, &pre, &sx);
-    if (!rc && out) rc = out_dir_ready(cmd, "--out", out);
+    if (!rc && out) rc = cli_out_dir_ready(cmd, "--out", out);
     tb_add(&t, "use \"thesis\"\n%s", pre.b ? pre.b : "");
     for (int i = 0; i < nfiles && !rc; i++) {
         char abs[PATH_MAX];
@@ -775,7 +750,7 @@ static int cmd_demo(const char *figures)
     if (!figures) return EX_OKAY;
     /* the Section 7.4 figures (thesis Figures 72-76): tuned against
      * untuned, each signal against depth, the bench's layers shaded */
-    int orc = out_dir_ready("demo", "--figures", figures);
+    int orc = cli_out_dir_ready("demo", "--figures", figures);
     if (orc) return orc;
     printf("\nthe Section 7.4 figures, tuned against untuned, in %s/:\n", figures);
     fflush(stdout);
@@ -1135,7 +1110,7 @@ static int cmd_script(int argc, char **argv, int mode)
      * the --json file's; not for a script that cannot be read (that
      * error comes from the loader, and leaves no empty folder behind) */
     if (access(file, R_OK) == 0 && o.out_dir) {
-        int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
+        int rc = cli_out_dir_ready(cmd[mode], "--out", o.out_dir);
         if (rc) return rc;
     }
     if (access(file, R_OK) == 0 && o.json_path && strchr(o.json_path, '/')) {
@@ -1143,7 +1118,7 @@ static int cmd_script(int argc, char **argv, int mode)
         snprintf(dir, sizeof dir, "%s", o.json_path);
         *strrchr(dir, '/') = 0;
         if (*dir) {
-            int rc = out_dir_ready(cmd[mode], "--json", dir);
+            int rc = cli_out_dir_ready(cmd[mode], "--json", dir);
             if (rc) return rc;
         }
     }
@@ -1156,7 +1131,7 @@ static int cmd_script(int argc, char **argv, int mode)
         /* with --out or without: a file the script writes "beside the
          * script" (a data statement's write:) would be every rank's */
         if ((o.out_dir = cli_mpi_private("out", priv_out, sizeof priv_out))) {
-            int rc = out_dir_ready(cmd[mode], "--out", o.out_dir);
+            int rc = cli_out_dir_ready(cmd[mode], "--out", o.out_dir);
             if (rc) return rc;
         }
         if (o.json_path)

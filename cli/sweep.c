@@ -883,18 +883,6 @@ static int name_ok(const char *s)
     return 1;
 }
 
-static int out_dir(const char *cmd, const char *dir)
-{
-    char buf[PATH_MAX];
-    const char *where;
-    if (cli_mkdir_p(dir, buf, sizeof buf, &where)) {
-        fprintf(stderr, "drl: %s: --out %s: cannot make %s: %s\n", cmd, dir,
-                where, strerror(errno));
-        return SW_IO;
-    }
-    return 0;
-}
-
 /* --outcome NAME=EXPR */
 static int parse_outcome(spec *sp, char *arg, char *err, size_t el)
 {
@@ -1115,7 +1103,7 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
         return SW_NOINPUT;
     }
     if ((rc = precheck(&sp))) return rc;
-    if ((rc = out_dir(cmd, dir))) return rc;
+    if ((rc = cli_out_dir_ready(cmd, "--out", dir))) return rc;
 
     int lo = 0, hi = sp.ncases;
     if (shard_n) drl_par_slice(sp.ncases, shard_k - 1, shard_n, &lo, &hi);
@@ -1409,7 +1397,7 @@ int cli_merge(int argc, char **argv)
         }
     }
     if (!rc && name) sp.name = name;
-    if (!rc) rc = out_dir(cmd, dir);
+    if (!rc) rc = cli_out_dir_ready(cmd, "--out", dir);
     if (!rc) rc = finish(cmd, &sp, cs, dir);
     free(cs);
     free(have);
@@ -1611,7 +1599,7 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
                 "supported\n");
         return SW_USAGE;
     }
-    int rc = out_dir(cmd, dir);
+    int rc = cli_out_dir_ready(cmd, "--out", dir);
     if (rc) return rc;
     char (*dirs)[PATH_MAX] = calloc((size_t)nlogs, sizeof *dirs);
     const char **dp = calloc((size_t)nlogs, sizeof *dp);
@@ -1634,7 +1622,7 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
                         "would write %s/\n", logs[j], logs[i], dirs[i]);
                 rc = SW_USAGE;
             }
-        if (!rc) rc = out_dir(cmd, dirs[i]);
+        if (!rc) rc = cli_out_dir_ready(cmd, "--out", dirs[i]);
     }
     if (!rc) {
         struct sigaction sa, oi, ot;

@@ -3,10 +3,12 @@
 #define _GNU_SOURCE /* nftw */
 #include <errno.h>
 #include <ftw.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "lang.h"
 #include "usage.h"
@@ -413,6 +415,30 @@ int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where)
         buf[i] = c;
         if (!c) break;
         while (buf[i + 1] == '/') i++;
+    }
+    return 0;
+}
+
+int cli_out_dir_ready(const char *cmd, const char *opt, const char *dir)
+{
+    char buf[PATH_MAX];
+    const char *where;
+    if (cli_mkdir_p(dir, buf, sizeof buf, &where) != 0) {
+        if (errno == ENOTDIR && strcmp(where, dir))
+            fprintf(stderr, "drl: %s: %s %s: cannot make it: '%s' is not a "
+                    "folder\n", cmd, opt, dir, where);
+        else if (errno == ENOTDIR)
+            fprintf(stderr, "drl: %s: %s %s: it is a file, not a folder\n", cmd,
+                    opt, dir);
+        else
+            fprintf(stderr, "drl: %s: %s %s: cannot make '%s': %s\n", cmd, opt,
+                    dir, where, strerror(errno));
+        return 74;
+    }
+    if (access(dir, W_OK | X_OK) != 0) {
+        fprintf(stderr, "drl: %s: %s %s: cannot write in it: %s\n", cmd, opt,
+                dir, strerror(errno));
+        return 74;
     }
     return 0;
 }

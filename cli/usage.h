@@ -39,6 +39,9 @@ int cli_jobs_default(const char *cmd, int *jobs);
 /* creates dir and its parents as mkdir -p does; 0, or -1 with errno set
  * and *where the path that failed (a prefix of dir, in buf) */
 int cli_mkdir_p(const char *dir, char *buf, size_t n, const char **where);
+/* opt DIR (--out, --figures) made as mkdir -p would, and writable: 0,
+ * or 74 with the reason on stderr ("drl: CMD: --out DIR: ...") */
+int cli_out_dir_ready(const char *cmd, const char *opt, const char *dir);
 /* removes dir and all in it, deepest first, as rm -r does (symbolic links
  * are removed, not followed); what cannot be removed stays */
 void cli_rm_tree(const char *dir);

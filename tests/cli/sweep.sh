@@ -235,5 +235,10 @@ expect_exit field_batch_is_65 65 "$DRL" explain "$D/field.drl" --data "$T/first.
     --data "$T/second.csv" --out "$T/fb"
 expect_err field_batch_is_refused "a field run in an explain over several logs"
 
+# an --out under a file: the folder that cannot be made, named, exit 74
+: >"$T/afile"
+expect_exit out_under_a_file_is_74 74 "$DRL" sweep "$D/draws.drl" --cases 2 --out "$T/afile/o"
+expect_err out_under_a_file_is_named "drl: sweep: --out $T/afile/o: cannot make it: '$T/afile' is not a folder"
+
 echo "cli sweep: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
