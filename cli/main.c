@@ -251,6 +251,27 @@ static void print_diags(const drl_script *s, const char *cmd, const char *gen)
     }
 }
 
+/* Under mpirun every rank runs the script: a field run is refused (each
+ * rank would command the drill), and a rank other than 0 writes into its
+ * private folder, with --out or without (a file written "beside the
+ * script", a data statement's write:, would be every rank's).  why and
+ * priv hold the texts o points at.  0, or an exit code. */
+static int rank_opts(const char *cmd, drl_script_opts *o, char *why, size_t nw,
+                     char *priv, size_t np)
+{
+    if (cli_mpi_size() < 2) return EX_OKAY;
+    snprintf(why, nw, "under %d MPI ranks: a drill takes one commander; run "
+             "it without mpirun", cli_mpi_size());
+    o->no_field = why;
+    if (cli_mpi_rank() == 0) return EX_OKAY;
+    if (!(o->out_dir = cli_mpi_private("out", priv, np))) {
+        fprintf(stderr, "%s: %s: rank %d: no private folder for its outputs\n",
+                prog, cmd, cli_mpi_rank());
+        return EX_IOERR;
+    }
+    return cli_out_dir_ready(cmd, "--out", o->out_dir);
+}
+
 /* a script made here (drl plot, drl report, the demo's figures), run
  * like a file: its output on stdout, its diagnostics on stderr */
 static int run_text(const char *cmd, const char *text, const char *out_dir)
@@ -266,11 +287,8 @@ static int run_text(const char *cmd, const char *text, const char *out_dir)
     if (jrc) return jrc;
     /* under mpirun as cmd_script: rank 0 writes where it was told */
     par.net = cli_mpi_net();
-    char priv[PATH_MAX];
-    if (par.net && par.net->rank > 0 &&
-        (o.out_dir = cli_mpi_private("out", priv, sizeof priv)) &&
-        (jrc = cli_out_dir_ready(cmd, "--out", o.out_dir)))
-        return jrc;
+    char why[128], priv[PATH_MAX];
+    if ((jrc = rank_opts(cmd, &o, why, sizeof why, priv, sizeof priv))) return jrc;
     o.par = &par;
     snprintf(label, sizeof label, "<drl %s>", cmd);
     saved_signals old;
@@ -1100,11 +1118,9 @@ static int cmd_script(int argc, char **argv, int mode)
         /* each log of a batch writes its files from where it ran: under
          * mpirun every rank runs them all (no ranks' split), rank 0's
          * into DIR, the others' into their private folders */
-        char priv_b[PATH_MAX];
-        if (cli_mpi_rank() > 0 &&
-            !(o.out_dir = cli_mpi_private("out", priv_b, sizeof priv_b)))
-            return EX_IOERR;
-        return cli_explain_batch(file, datas, ndata, &o, &par);
+        char why_b[128], priv_b[PATH_MAX];
+        int rc = rank_opts(cmd[mode], &o, why_b, sizeof why_b, priv_b, sizeof priv_b);
+        return rc ? rc : cli_explain_batch(file, datas, ndata, &o, &par);
     }
     /* the folders the outputs go to, made as mkdir -p would: --out and
      * the --json file's; not for a script that cannot be read (that
@@ -1126,17 +1142,11 @@ static int cmd_script(int argc, char **argv, int mode)
      * it was told, the others into a private folder (the checks above
      * ran on every rank, so every rank took the same way) */
     par.net = cli_mpi_net();
-    char priv_out[PATH_MAX], priv_json[PATH_MAX];
-    if (par.net && par.net->rank > 0) {
-        /* with --out or without: a file the script writes "beside the
-         * script" (a data statement's write:) would be every rank's */
-        if ((o.out_dir = cli_mpi_private("out", priv_out, sizeof priv_out))) {
-            int rc = cli_out_dir_ready(cmd[mode], "--out", o.out_dir);
-            if (rc) return rc;
-        }
-        if (o.json_path)
-            o.json_path = cli_mpi_private("report.json", priv_json, sizeof priv_json);
-    }
+    char why[128], priv_out[PATH_MAX], priv_json[PATH_MAX];
+    int rrc = rank_opts(cmd[mode], &o, why, sizeof why, priv_out, sizeof priv_out);
+    if (rrc) return rrc;
+    if (par.net && par.net->rank > 0 && o.json_path)
+        o.json_path = cli_mpi_private("report.json", priv_json, sizeof priv_json);
     o.json_kind = cmd[mode];
     if (mode == MODE_TUNE) {
         o.progress = bar_progress;

@@ -86,9 +86,9 @@ typedef struct {
     void *work_ctx;
     /* the gnuplot to pipe figures into (NULL: "gnuplot" on the PATH) */
     const char *gnuplot;
-    /* field runs are refused, this saying why ("in a sweep: ..."): many
-     * copies of one script run at once, and a drill takes one commander.
-     * NULL: allowed */
+    /* field runs are refused, this saying why ("in a sweep: ...", "under
+     * 2 MPI ranks: ..."): many copies of one script run at once, and a
+     * drill takes one commander.  NULL: allowed */
     const char *no_field;
     /* runs write no CSV log into out_dir, which holds only what the
      * script writes itself (a sweep's cases: a scratch folder each) */

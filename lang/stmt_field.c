@@ -794,12 +794,8 @@ static runres *field_run(interp *in, const node *at, const char *name,
     rr->at = at;
     rr->next = in->runs;
     in->runs = rr;
-    /* under mpirun every rank would run it: a drill takes one commander */
-    const drl_par *par = in->o->par;
-    if (par && par->net && par->net->size > 1)
-        ev_error(in, at, "run %s: a field run under %d MPI ranks: a drill "
-                 "takes one commander; run it without mpirun", name,
-                 par->net->size);
+    /* many copies of the script at once (ranks, a sweep's cases): a
+     * drill takes one commander */
     if (in->o->no_field)
         ev_error(in, at, "run %s: a field run %s", name, in->o->no_field);
     const value *v = ev_field(rec, "driver");
