@@ -1076,7 +1076,14 @@ static int cmd_script(int argc, char **argv, int mode)
             o.json_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--data") && i + 1 < argc) {
             /* explain: several logs are a batch (cli/sweep.c) */
-            if (mode == MODE_EXPLAIN && ndata < 4096) datas[ndata++] = argv[i + 1];
+            if (mode == MODE_EXPLAIN) {
+                if (ndata == 4096) {
+                    fprintf(stderr, "%s: explain: at most 4096 --data logs a "
+                            "batch, got another: '%s'\n", prog, argv[i + 1]);
+                    return EX_USAGE;
+                }
+                datas[ndata++] = argv[i + 1];
+            }
             o.data_path = argv[++i];
         } else if (!check_only && !strcmp(a, "--out") && i + 1 < argc) {
             o.out_dir = argv[++i];

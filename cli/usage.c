@@ -304,9 +304,9 @@ int cli_jobs(const char *cmd, const char *what, const char *arg, int *jobs)
     char *end;
     errno = 0;
     long n = strtol(arg, &end, 10);
-    if (end == arg || *end || errno || n < 1 || n > 256) {
-        fprintf(stderr, "drl: %s: %s expects a count of threads from 1 to 256, "
-                "got '%s'\n", cmd, what, arg);
+    if (end == arg || *end || errno || n < 1 || n > DRL_PAR_MAX) {
+        fprintf(stderr, "drl: %s: %s expects a count of threads from 1 to %d, "
+                "got '%s'\n", cmd, what, DRL_PAR_MAX, arg);
         return 64;
     }
     *jobs = (int)n;

@@ -173,8 +173,8 @@ drl_status drl_par_map(const drl_par *p, int n, size_t rec, drl_par_fn fn,
     char msg[200] = "";
     if (net) { /* rank 0 decides whether this map runs at all */
         int stop = p->stop && *p->stop;
-        if (net->bcast_int(net->ctx, &stop, msg, sizeof msg))
-            return drl_err_set(err, DRL_EIO, "par: %s", msg);
+        drl_status st = drl_par_agree(p, &stop, err);
+        if (st) return st;
         if (stop) return drl_err_set(err, DRL_ESTOP, "interrupted");
     }
     if (n == 0) return DRL_OK;

@@ -235,6 +235,14 @@ expect_exit field_batch_is_65 65 "$DRL" explain "$D/field.drl" --data "$T/first.
     --data "$T/second.csv" --out "$T/fb"
 expect_err field_batch_is_refused "a field run in an explain over several logs"
 
+# more --data logs than a batch takes: refused, not cut short
+set --
+n=0
+while [ $n -lt 4097 ]; do n=$((n + 1)); set -- "$@" --data "x$n.csv"; done
+expect_exit batch_of_4097_logs_is_64 64 "$DRL" explain "$D/explain.drl" "$@"
+expect_err batch_of_4097_logs_says_so "drl: explain: at most 4096 --data logs a batch, got another: 'x4097.csv'"
+set --
+
 # an --out under a file: the folder that cannot be made, named, exit 74
 : >"$T/afile"
 expect_exit out_under_a_file_is_74 74 "$DRL" sweep "$D/draws.drl" --cases 2 --out "$T/afile/o"
