@@ -630,13 +630,6 @@ static void round_free(roundctx *rc)
     rc->w = NULL;
 }
 
-static drl_status round_workers(roundctx *rc, const drl_model *md)
-{
-    rc->md = md;
-    rc->w = calloc((size_t)rc->nw, sizeof *rc->w);
-    return rc->w ? DRL_OK : DRL_ENOMEM;
-}
-
 /* a worker is set up by the thread that uses it, on its first item: its
  * pages are touched first there, and its buffers come from that thread's
  * heap */
@@ -831,26 +824,22 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
             for (int i = 0; i < ncand; i++)
                 if (drl_fx_nparams(kinds[i]) == want) perm[np_++] = i;
         for (int i = 0; i < ncand; i++) at[perm[i]] = i;
-        roundctx rc = {&c, o, kinds, chans, perm, NULL, NULL, 0, r->candidates,
+        int nw = drl_par_workers(o->par, ncand);
+        roundctx rc = {&c, o, kinds, chans, perm, md,
+                       calloc((size_t)nw, sizeof(worker)), nw, r->candidates,
                        round0 + ncand * rounds};
-        rc.nw = drl_par_workers(o->par, ncand);
-        drl_status st = round_workers(&rc, md);
-        if (st) drl_err_set(err, st, "explain: out of memory");
-        candout *res = st ? NULL : calloc((size_t)ncand, sizeof *res);
-        if (!st && !res) st = drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+        candout *res = calloc((size_t)ncand, sizeof *res);
         drl_err me;
-        if (!st) {
-            st = drl_par_map(o->par, ncand, sizeof *res, fit_item, &rc, res,
-                             o->progress ? round_tick : NULL, &rc, &me);
-            if (st) drl_err_set(err, st, "%s", me.msg);
-        }
+        drl_status st = !rc.w || !res
+            ? drl_err_set(&me, DRL_ENOMEM, "explain: out of memory")
+            : drl_par_map(o->par, ncand, sizeof *res, fit_item, &rc, res,
+                          o->progress ? round_tick : NULL, &rc, &me);
         round_free(&rc);
         if (st) {
             free(res);
             free_ctx(&c);
             r->replays = c.replays;
-            if (st == DRL_ESTOP) return drl_err_set(err, DRL_ESTOP, "interrupted");
-            return st;
+            return drl_err_set(err, st, "%s", st == DRL_ESTOP ? "interrupted" : me.msg);
         }
         for (int i = 0; i < ncand; i++) {
             const candout *ri = &res[at[i]];
