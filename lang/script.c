@@ -582,17 +582,25 @@ const char *drl_signal_unit(const char *signal)
 
 /* ------------------------------------------------ after a run: outcomes */
 
-int drl_script_eval(drl_script *s, const char *name, const char *expr,
-                    double *x, char *unit, size_t ulen, char *err, size_t elen)
+/* expr's value in the last run's top-level environment: 0, or -1 with
+ * the message in err */
+static int eval_after(drl_script *s, const char *name, const char *expr,
+                      value *v, char *err, size_t elen)
 {
     interp *in = s->exec ? s->exec : (interp *)s->last;
-    if (ulen) *unit = 0;
     if (!in) {
         snprintf(err, elen, "%s: nothing ran", name);
         return -1;
     }
+    return ev_eval_text(in, name, expr, v, err, elen);
+}
+
+int drl_script_eval(drl_script *s, const char *name, const char *expr,
+                    double *x, char *unit, size_t ulen, char *err, size_t elen)
+{
+    if (ulen) *unit = 0;
     value v;
-    if (ev_eval_text(in, name, expr, &v, err, elen)) return -1;
+    if (eval_after(s, name, expr, &v, err, elen)) return -1;
     if (v.k == V_BOOL) {
         *x = v.b;
         snprintf(unit, ulen, "bool");
@@ -615,14 +623,9 @@ int drl_script_eval(drl_script *s, const char *name, const char *expr,
 int drl_script_show(drl_script *s, const char *name, const char *expr,
                     char *buf, size_t n, char *err, size_t elen)
 {
-    interp *in = s->exec ? s->exec : (interp *)s->last;
     if (n) *buf = 0;
-    if (!in) {
-        snprintf(err, elen, "%s: nothing ran", name);
-        return -1;
-    }
     value v;
-    if (ev_eval_text(in, name, expr, &v, err, elen)) return -1;
+    if (eval_after(s, name, expr, &v, err, elen)) return -1;
     ev_show(&v, buf, n);
     return 0;
 }
