@@ -541,6 +541,29 @@ static void tick(void *ctx, int done, int total)
     fflush(stderr);
 }
 
+/* the items (a sweep's cases, a batch's logs) over par's threads and
+ * ranks, Ctrl-C and SIGTERM stopping them (sw_stopped), a line of
+ * progress on a terminal (what: "sweep: cases") */
+static drl_status map_stoppable(const drl_par *par0, int n, size_t rec,
+                                drl_par_fn fn, void *ctx, void *out,
+                                const char *what, drl_err *e)
+{
+    struct sigaction sa, oi, ot;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigaction(SIGINT, &sa, &oi);
+    sigaction(SIGTERM, &sa, &ot);
+    drl_par par = *par0;
+    par.stop = &sw_stopped;
+    int tty = isatty(2);
+    drl_status st = drl_par_map(&par, n, rec, fn, ctx, out, tty ? tick : NULL,
+                                (void *)what, e);
+    if (tty && st) fputs("\r\033[K", stderr);
+    sigaction(SIGINT, &oi, NULL);
+    sigaction(SIGTERM, &ot, NULL);
+    return st;
+}
+
 /* ------------------------------------------------ CSV */
 
 static void csv_cell(FILE *f, const char *s)
@@ -1109,23 +1132,13 @@ int cli_sweep(int argc, char **argv, const char *stdlib)
     if (shard_n) drl_par_slice(sp.ncases, shard_k - 1, shard_n, &lo, &hi);
     sw_case *cs = calloc((size_t)(hi - lo ? hi - lo : 1), sizeof *cs);
     if (!cs) return SW_SOFTWARE;
-    struct sigaction sa, oi, ot;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_stop;
-    sigaction(SIGINT, &sa, &oi);
-    sigaction(SIGTERM, &sa, &ot);
-    par.stop = &sw_stopped;
     /* under mpirun the cases are dealt to the ranks (a case writes no
      * file of its own: its record carries all it made) */
     par.net = cli_mpi_net();
     run_ctx ctx = {&sp, lo};
     drl_err e = {0};
-    int tty = isatty(2);
-    drl_status st = drl_par_map(&par, hi - lo, sizeof *cs, run_case, &ctx, cs,
-                                tty ? tick : NULL, (void *)"sweep: cases", &e);
-    if (tty && st) fputs("\r\033[K", stderr);
-    sigaction(SIGINT, &oi, NULL);
-    sigaction(SIGTERM, &ot, NULL);
+    drl_status st = map_stoppable(&par, hi - lo, sizeof *cs, run_case, &ctx, cs,
+                                  "sweep: cases", &e);
     if (st == DRL_ESTOP || sw_stopped) {
         fprintf(stderr, "drl: %s: interrupted; nothing written\n", cmd);
         free(cs);
@@ -1625,21 +1638,10 @@ int cli_explain_batch(const char *file, const char *const *logs, int nlogs,
         if (!rc) rc = cli_out_dir_ready(cmd, "--out", dirs[i]);
     }
     if (!rc) {
-        struct sigaction sa, oi, ot;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_stop;
-        sigaction(SIGINT, &sa, &oi);
-        sigaction(SIGTERM, &sa, &ot);
-        drl_par par = *par0;
-        par.stop = &sw_stopped;
         xb_ctx ctx = {file, logs, dp, base};
         drl_err e = {0};
-        int tty = isatty(2);
-        drl_status st = drl_par_map(&par, nlogs, sizeof *ls, xb_run, &ctx, ls,
-                                    tty ? tick : NULL, (void *)"explain: logs", &e);
-        if (tty && st) fputs("\r\033[K", stderr);
-        sigaction(SIGINT, &oi, NULL);
-        sigaction(SIGTERM, &ot, NULL);
+        drl_status st = map_stoppable(par0, nlogs, sizeof *ls, xb_run, &ctx, ls,
+                                      "explain: logs", &e);
         if (st == DRL_ESTOP || sw_stopped) {
             fprintf(stderr, "drl: explain: interrupted; no explain-batch.csv\n");
             rc = SW_STOP;
