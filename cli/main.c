@@ -67,7 +67,8 @@ static int usage(FILE *f, int code)
             "                           scripts, through gnuplot (SVG, PNG, PDF, EPS)\n"
             "  report FILE... [--title T] [--name N] [--strata S] [--out DIR]\n"
             "                           one HTML page of those runs, figures inline\n"
-            "  plc [--port N] [--bind ADDR] [--speed X] [--duration S] [--fault F]\n"
+            "  plc [--proto P] [--port N] [--enip-port N] [--bind ADDR] [--speed X]\n"
+            "      [--duration S] [--fault F]\n"
             "                           a virtual drill (P&H 120A) behind a Modbus\n"
             "                           TCP server on 127.0.0.1:1502; see drl(1)\n"
             "  demo [--figures DIR]     run the Section 7.4 scenario; print each\n"
@@ -1327,14 +1328,24 @@ static int cmd_plc(int argc, char **argv)
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         char *end = NULL;
-        if (!strcmp(a, "--port") && i + 1 < argc) {
+        if ((!strcmp(a, "--port") || !strcmp(a, "--enip-port")) && i + 1 < argc) {
             long p = strtol(argv[++i], &end, 10);
             if (*end || p < 1 || p > 65535) {
-                fprintf(stderr, "%s: plc: --port expects 1 to 65535, got '%s'\n",
-                        prog, argv[i]);
+                fprintf(stderr, "%s: plc: %s expects 1 to 65535, got '%s'\n",
+                        prog, a, argv[i]);
                 return EX_USAGE;
             }
-            po.port = (int)p;
+            if (a[2] == 'p') po.port = (int)p;
+            else po.enip_port = (int)p;
+        } else if (!strcmp(a, "--proto") && i + 1 < argc) {
+            const char *v = argv[++i];
+            po.proto = !strcmp(v, "modbus") ? PLC_MODBUS : !strcmp(v, "enip") ? PLC_ENIP
+                     : !strcmp(v, "both") ? PLC_MODBUS | PLC_ENIP : 0;
+            if (!po.proto) {
+                fprintf(stderr, "%s: plc: --proto expects modbus, enip or both, got '%s'\n",
+                        prog, v);
+                return EX_USAGE;
+            }
         } else if (!strcmp(a, "--bind") && i + 1 < argc) {
             po.bind = argv[++i];
         } else if (!strcmp(a, "--fault") && i + 1 < argc) {

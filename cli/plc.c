@@ -32,6 +32,10 @@
  * full.  A frame that is not Modbus TCP (protocol id not 0, a length past
  * 260 bytes) closes its client, as does a frame or a reply stuck for
  * PLC_STALL s.
+ *
+ * With --proto enip (or both), EtherNet/IP clients are served in the same
+ * loop from the same plant (cli/plc_enip.c, docs/enip.md): their frames
+ * gather and wait the same way, up to PLC_ENIP_FRAME bytes.
  */
 #define _GNU_SOURCE /* ppoll: a time-out finer than a millisecond */
 #include <errno.h>
@@ -63,8 +67,9 @@
 #define PLC_MAXCLIENT 4096
 #define PLC_RESERVE 16  /* descriptors kept for stdio, the listener, a spare */
 #define PLC_ADU 260     /* the longest Modbus TCP frame */
-#define PLC_OUT (4 * PLC_ADU)
+#define PLC_OUT (4 * PLC_ENIP_FRAME)
 #define PLC_STALL 10.0  /* s a frame may take to arrive, a reply to leave */
+#define PLC_NLISTEN 2   /* poll's first entries: the Modbus and EtherNet/IP listeners */
 
 /* float32 in two registers, word order ABCD (the high word first), by
  * the core's Modbus packing (libmodbus 3.1.6's float helpers swap bytes
@@ -310,13 +315,19 @@ static int answer(modbus_mapping_t *mb, const uint8_t *q, int n, uint8_t *r)
 /* a client: its partial request and its replies not yet sent */
 typedef struct {
     int fd, nin, nout;
+    int proto;        /* PLC_MODBUS or PLC_ENIP */
     double tin, tout; /* when the partial frame began; when the client
                          last had every reply (in our queue and in the
                          kernel's) taken: one that lets them back up is
                          dropped, whatever the buffers hold */
-    uint8_t in[PLC_ADU];
+    plc_enip_sess es;
+    uint8_t in[PLC_ENIP_FRAME];
     uint8_t out[PLC_OUT];
 } plc_client;
+
+/* a client's longest frame, and the room its replies may take */
+static int in_cap(const plc_client *c) { return c->proto == PLC_ENIP ? PLC_ENIP_FRAME : PLC_ADU; }
+static int out_cap(const plc_client *c) { return c->proto == PLC_ENIP ? PLC_OUT : 4 * PLC_ADU; }
 
 /* sends what it can of c's replies; -1 when the connection is gone */
 static int flush_out(plc_client *c)
@@ -340,7 +351,7 @@ static int serve_frames(plc_client *c, modbus_mapping_t *mb, double now)
     while (c->nin >= 6) {
         int proto = (c->in[2] << 8) | c->in[3], len = (c->in[4] << 8) | c->in[5];
         if (proto != 0 || len < 2 || 6 + len > PLC_ADU) return -1;
-        if (c->nin < 6 + len || PLC_OUT - c->nout < PLC_ADU) return 0;
+        if (c->nin < 6 + len || out_cap(c) - c->nout < PLC_ADU) return 0;
         c->nout += answer(mb, c->in, 6 + len, c->out + c->nout);
         c->nin -= 6 + len;
         memmove(c->in, c->in + 6 + len, (size_t)c->nin);
@@ -349,23 +360,50 @@ static int serve_frames(plc_client *c, modbus_mapping_t *mb, double now)
     return 0;
 }
 
+/* the whole frames in c's buffer, by its protocol: 0, -1 to close it */
+static int frames(plc_client *c, modbus_mapping_t *mb, plc_enip *en, double now)
+{
+    if (c->proto != PLC_ENIP) return serve_frames(c, mb, now);
+    int had = c->nin, rc = plc_enip_serve(en, &c->es, c->in, &c->nin, c->out, &c->nout,
+                                          out_cap(c));
+    if (c->nin != had) c->tin = now;
+    return rc < 0 ? -1 : 0;
+}
+
 /* a readable or writable client, or one due a check: 0, or -1 to close it */
-static int serve(plc_client *c, short rev, modbus_mapping_t *mb, double now)
+static int serve(plc_client *c, short rev, modbus_mapping_t *mb, plc_enip *en, double now)
 {
     if (rev & (POLLERR | POLLHUP | POLLNVAL)) return -1;
     int eof = 0;
-    if ((rev & POLLIN) && c->nin < PLC_ADU) {
-        ssize_t r = recv(c->fd, c->in + c->nin, (size_t)(PLC_ADU - c->nin), 0);
+    if (c->es.closing && (rev & POLLIN)) { /* what it sends now is dropped */
+        uint8_t sink[256];
+        ssize_t r = recv(c->fd, sink, sizeof sink, 0);
+        if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
+            return -1;
+    } else if ((rev & POLLIN) && c->nin < in_cap(c)) {
+        ssize_t r = recv(c->fd, c->in + c->nin, (size_t)(in_cap(c) - c->nin), 0);
         if (r > 0) {
             if (c->nin == 0) c->tin = now;
             c->nin += (int)r;
         } else if (r == 0) eof = 1;
         else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return -1;
     }
-    if (serve_frames(c, mb, now) || flush_out(c)) return -1;
+    if (frames(c, mb, en, now) || flush_out(c)) return -1;
     /* the room a send made may let a waiting frame through */
-    if (serve_frames(c, mb, now) || flush_out(c)) return -1;
+    if (frames(c, mb, en, now) || flush_out(c)) return -1;
     if (eof) return -1;
+    if (c->es.closing) {
+        /* its last reply out, the write side is shut, and the client's
+         * close awaited a moment (closing with its bytes unread would
+         * reset the connection and could lose that reply) */
+        if (c->nout > 0) return now - c->tin > PLC_STALL ? -1 : 0;
+        if (c->es.closing == 1) {
+            shutdown(c->fd, SHUT_WR);
+            c->es.closing = 2;
+            c->tin = now;
+        }
+        return now - c->tin > 1.0 ? -1 : 0;
+    }
     if (c->nin > 0 && now - c->tin > PLC_STALL) return -1;
     /* replies not yet taken: ours, or the kernel's not yet acknowledged
      * (a kernel buffer can hold megabytes for a client that never reads) */
@@ -381,7 +419,8 @@ static int serve(plc_client *c, short rev, modbus_mapping_t *mb, double now)
 static short wanted(const plc_client *c)
 {
     short ev = 0;
-    if (c->nin < PLC_ADU && PLC_OUT - c->nout >= PLC_ADU) ev |= POLLIN;
+    int room = c->proto == PLC_ENIP ? PLC_ENIP_FRAME : PLC_ADU;
+    if (c->es.closing || (c->nin < in_cap(c) && out_cap(c) - c->nout >= room)) ev |= POLLIN;
     if (c->nout > 0) ev |= POLLOUT;
     return ev;
 }
@@ -411,7 +450,7 @@ static int set_nonblock(int fd)
 /* takes the waiting connections (a bounded batch, so that a flood cannot
  * starve the plant): past the bound, or with no descriptor left, each is
  * accepted and closed at once */
-static void take_clients(int server, plc_client *cl, struct pollfd *pf, int *ncl,
+static void take_clients(int server, int proto, plc_client *cl, struct pollfd *pf, int *ncl,
                          int max, int *spare, double now)
 {
     for (int k = 0; k < 256; k++) {
@@ -439,10 +478,12 @@ static void take_clients(int server, plc_client *cl, struct pollfd *pf, int *ncl
         plc_client *c = &cl[*ncl];
         c->fd = fd;
         c->nin = c->nout = 0;
+        c->proto = proto;
+        memset(&c->es, 0, sizeof c->es);
         c->tin = c->tout = now;
-        pf[*ncl + 1].fd = fd;
-        pf[*ncl + 1].events = POLLIN;
-        pf[*ncl + 1].revents = 0;
+        pf[*ncl + PLC_NLISTEN].fd = fd;
+        pf[*ncl + PLC_NLISTEN].events = POLLIN;
+        pf[*ncl + PLC_NLISTEN].revents = 0;
         (*ncl)++;
     }
 }
@@ -469,8 +510,11 @@ int plc_main(const plc_opts *o)
     drl_act_reset(&dr->feed, 0);
     drl_act_reset(&dr->rot, 0);
     int max = client_bound();
+    int proto = o->proto ? o->proto : PLC_MODBUS;
+    int eport = o->enip_port ? o->enip_port : 44818;
     plc_client *cl = calloc((size_t)max, sizeof *cl);
-    struct pollfd *pf = calloc((size_t)max + 1, sizeof *pf);
+    struct pollfd *pf = calloc((size_t)max + PLC_NLISTEN, sizeof *pf);
+    plc_enip *en = malloc(sizeof *en);
     /* coil 0: a controller in charge (its enable output), mirrored in
      * status bit 1; discrete input 0: ready */
     modbus_mapping_t *mb = modbus_mapping_new(1, 1, NHOLD, NIN);
@@ -479,19 +523,32 @@ int plc_main(const plc_opts *o)
         mb->tab_input_bits[0] = 1;
     }
     modbus_t *ctx = modbus_new_tcp(o->bind, o->port);
-    if (!mb || !ctx || !cl || !pf) {
+    if (!mb || !ctx || !cl || !pf || !en) {
         fprintf(stderr, "drl: plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
         free(dr);
         free(st);
         free(cl);
         free(pf);
+        free(en);
         if (mb) modbus_mapping_free(mb);
         if (ctx) modbus_free(ctx);
         return 70;
     }
-    int server = modbus_tcp_listen(ctx, PLC_MAXCLIENT); /* a burst waits, not retries */
-    if (server < 0 || set_nonblock(server)) {
-        fprintf(stderr, "drl: plc: cannot listen on %s:%d: %s\n", o->bind, o->port,
+    /* the listeners asked for: a burst of connections waits, not retries */
+    int server = -1, eserver = -1, lport = o->port;
+    if (proto & PLC_MODBUS) {
+        server = modbus_tcp_listen(ctx, PLC_MAXCLIENT);
+        if (server >= 0 && set_nonblock(server)) {
+            close(server);
+            server = -1;
+        }
+    }
+    if (server >= 0 || !(proto & PLC_MODBUS)) {
+        lport = eport;
+        if (proto & PLC_ENIP) eserver = plc_enip_listen(o->bind, eport, PLC_MAXCLIENT);
+    }
+    if (((proto & PLC_MODBUS) && server < 0) || ((proto & PLC_ENIP) && eserver < 0)) {
+        fprintf(stderr, "drl: plc: cannot listen on %s:%d: %s\n", o->bind, lport,
                 modbus_strerror(errno));
         if (server >= 0) close(server);
         modbus_mapping_free(mb);
@@ -500,8 +557,11 @@ int plc_main(const plc_opts *o)
         free(st);
         free(cl);
         free(pf);
+        free(en);
         return 74;
     }
+    plc_enip_init(en, mb->tab_input_registers, mb->tab_registers, mb->tab_bits,
+                  mb->tab_input_bits, o->bind, eport);
     int spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -511,8 +571,12 @@ int plc_main(const plc_opts *o)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     plc_stop = 0;
-    printf("drl plc: listening on %s:%d (P&H 120A on the Table 10 bench, %g x "
-           "real time, up to %d clients)\n", o->bind, o->port, o->speed, max);
+    if (proto & PLC_MODBUS)
+        printf("drl plc: listening on %s:%d (P&H 120A on the Table 10 bench, %g x "
+               "real time, up to %d clients)\n", o->bind, o->port, o->speed, max);
+    if (proto & PLC_ENIP)
+        printf("drl plc: listening on %s:%d (EtherNet/IP: Logix tags and PCCC files, "
+               "%g x real time, up to %d clients)\n", o->bind, eport, o->speed, max);
     fflush(stdout);
 
     drl_plantsig s;
@@ -526,8 +590,11 @@ int plc_main(const plc_opts *o)
     double frozen[9] = {0};
     uint64_t rng = 12345;
     publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
-    pf[0].fd = server;
+    plc_enip_publish(en, beat);
+    pf[0].fd = server; /* -1 (not asked for): poll passes it by */
     pf[0].events = POLLIN;
+    pf[1].fd = eserver;
+    pf[1].events = POLLIN;
     int ncl = 0;
     double t0 = drl_mono(), next = t0, sweep = t0;
     int rc = 0;
@@ -549,6 +616,7 @@ int plc_main(const plc_opts *o)
             }
             beat++;
             publish(mb, t, &s, fset, rset, beat, o, frozen, &rng);
+            plc_enip_publish(en, beat);
             next += period / o->speed;
         }
         if (o->duration > 0 && t >= o->duration) break;
@@ -559,7 +627,7 @@ int plc_main(const plc_opts *o)
         if (wait < 0) wait = 0;
         if (wait > 0.5) wait = 0.5;
         struct timespec ts = {(time_t)wait, (long)((wait - floor(wait)) * 1e9)};
-        int n = ppoll(pf, (nfds_t)ncl + 1, &ts, NULL);
+        int n = ppoll(pf, (nfds_t)ncl + PLC_NLISTEN, &ts, NULL);
         if (n < 0) {
             if (errno == EINTR) continue;
             fprintf(stderr, "drl: plc: poll: %s\n", strerror(errno));
@@ -572,23 +640,28 @@ int plc_main(const plc_opts *o)
         /* from the end, so that the last moved into a closed one's place
          * has been seen */
         for (int i = ncl - 1; i >= 0 && (n > 0 || check); i--) {
-            short rev = pf[i + 1].revents;
+            short rev = pf[i + PLC_NLISTEN].revents;
             if (!rev && !check) continue;
             if (rev) n--;
-            if (serve(&cl[i], rev, mb, now)) {
+            if (serve(&cl[i], rev, mb, en, now)) {
                 close(cl[i].fd);
                 ncl--;
                 cl[i] = cl[ncl];
-                pf[i + 1] = pf[ncl + 1];
+                pf[i + PLC_NLISTEN] = pf[ncl + PLC_NLISTEN];
             } else
-                pf[i + 1].events = wanted(&cl[i]);
+                pf[i + PLC_NLISTEN].events = wanted(&cl[i]);
         }
-        if (pf[0].revents & POLLIN) take_clients(server, cl, pf, &ncl, max, &spare, now);
+        if (pf[0].revents & POLLIN)
+            take_clients(server, PLC_MODBUS, cl, pf, &ncl, max, &spare, now);
+        if (pf[1].revents & POLLIN)
+            take_clients(eserver, PLC_ENIP, cl, pf, &ncl, max, &spare, now);
     }
     printf("drl plc: stopped at t = %.2f s, depth %.3f ft\n", t, s.depth);
     for (int i = 0; i < ncl; i++) close(cl[i].fd);
     if (spare >= 0) close(spare);
-    close(server);
+    if (server >= 0) close(server);
+    if (eserver >= 0) close(eserver);
+    free(en);
     modbus_mapping_free(mb);
     modbus_free(ctx);
     free(cl);

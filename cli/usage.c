@@ -32,7 +32,7 @@ static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
     "--out DIR", "--help", "-h", NULL};
 static const char *const report_opts[] = {"--title T", "--name N",
     "--strata S", "--out DIR", "--help", "-h", NULL};
-static const char *const plc_opts_[] = {"--port N", "--bind ADDR",
+static const char *const plc_opts_[] = {"--proto P", "--port N", "--enip-port N", "--bind ADDR",
     "--speed X", "--duration S", "--fault F", "--help", "-h", NULL};
 static const char *const demo_opts[] = {"--figures DIR", "--help", "-h", NULL};
 static const char *const scenario_opts[] = {"--csv FILE", "--every N",
@@ -198,12 +198,15 @@ static const cli_cmd cmds[] = {
      "\n" EXITS_SCRIPT,
      report_opts},
     {"plc",
-     "usage: drl plc [--port N] [--bind ADDR] [--speed X] [--duration S]\n"
-     "       [--fault F]...\n"
-     "a virtual drill (P&H 120A) behind a Modbus TCP server; see drl(1) for\n"
-     "its register map\n"
+     "usage: drl plc [--proto P] [--port N] [--enip-port N] [--bind ADDR]\n"
+     "       [--speed X] [--duration S] [--fault F]...\n"
+     "a virtual drill (P&H 120A) behind a Modbus TCP server, an EtherNet/IP\n"
+     "one or both; see drl(1) for the register map, docs/enip.md for the\n"
+     "tags and files\n"
      "\n"
-     "  --port N           the TCP port (default 1502)\n"
+     "  --proto P          modbus (default), enip or both\n"
+     "  --port N           the Modbus TCP port (default 1502)\n"
+     "  --enip-port N      the EtherNet/IP port (default 44818)\n"
      "  --bind ADDR        the address (default 127.0.0.1)\n"
      "  --speed X          simulated seconds per real second (default 1)\n"
      "  --duration S       stop after S simulated seconds\n"
