@@ -46,9 +46,16 @@ SCORE_BIN = $(BUILD)/tests/test_scorecard
 
 # Debian packages the build and the tests need (bookworm names)
 DEPS = gcc make pkg-config libcmocka-dev libedit-dev libnlopt-dev libmodbus-dev python3-pandas mbpoll gnuplot-nox \
-       libopenmpi-dev openmpi-bin
+       libopenmpi-dev openmpi-bin nodejs
+# npm too, unless one is there already (a nodejs from elsewhere carries its
+# own, which Debian's npm package would fight)
+DEPS += $(if $(shell command -v npm 2>/dev/null),,npm)
+# the independent EtherNet/IP peers (tests/peers): npm packages, pinned by
+# its package-lock.json, installed beside it; without them the peer suite
+# skips, saying why
+PEERS = tests/peers
 
-.PHONY: all check test demo bench asan deps install uninstall clean plctests fieldtests plottests \
+.PHONY: all check test demo bench asan deps install uninstall clean plctests peertests fieldtests plottests \
         unit scorecard clitests recon-search fuzz fuzz-replay repl-noedit layers \
         asan-suites test-bin embed-lib mpitests
 
@@ -195,6 +202,16 @@ deps:
 	  echo "deps: missing Debian packages:$$missing"; \
 	  echo "deps: run: sudo apt-get install -y$$missing"; exit 1; \
 	fi
+	@cd $(PEERS) && if [ node_modules/.package-lock.json -nt package-lock.json ]; then exit 0; fi; \
+	if ! command -v npm >/dev/null 2>&1; then \
+	  echo "deps: no npm: the EtherNet/IP peer tests will be skipped"; exit 0; fi; \
+	echo "deps: installing the EtherNet/IP peers (npm ci in $(PEERS))"; \
+	if timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
+	  >npm-ci.log 2>&1; then rm -f npm-ci.log; \
+	else echo "deps: npm could not install $(PEERS) (the registry unreachable?): the EtherNet/IP" \
+	  "peer tests will be skipped; npm said:"; tail -3 npm-ci.log; rm -f npm-ci.log; \
+	  rm -rf node_modules; mkdir node_modules; \
+	  echo "npm ci failed at $$(date -u +%FT%TZ), the registry unreachable?" >node_modules/.drl-deps; fi
 
 # ---- tests
 unit: $(UNIT_BIN)
@@ -215,15 +232,23 @@ $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(B
 $(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $< -lm $(LDFLAGS) -o $@
 
+# the EtherNet/IP server's edges, on raw sockets (no client code of drl's)
+$(BUILD)/tests/test_enip_server: tests/plc/test_enip_server.c | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) $< $(CMOCKA_LIBS) -lm $(LDFLAGS) -o $@
+
 # ---- the suites, each run by tests/suites.sh whatever the others did,
 # which ends with one line for all: a suite is a script (tests/cli/tune.sh
 # is the suite cli/tune) or 'NAME=COMMAND'.  The targets below run theirs
 # the same way; check and asan run them all, after a build (a build that
 # fails stops them: there is nothing to test).
-PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients
+PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients \
+          $(BUILD)/tests/test_enip_server
 TEST_BIN = $(UNIT_BIN) $(SCORE_BIN) $(PLC_BIN)
 PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
-             'plc/clients=$(BUILD)/tests/test_clients'
+             'plc/clients=$(BUILD)/tests/test_clients' 'plc/enip=$(BUILD)/tests/test_enip_server'
+# drl plc over EtherNet/IP against independent peers (npm's st-ethernet-ip
+# and nodepccc; skipped without them)
+PEER_SUITES = $(PEERS)/enip_peer.sh
 # field runs against a real drl plc process, with faults injected
 FIELD_SUITES = tests/field/run.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
@@ -236,7 +261,7 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # what ASan checks too: all but the layout, the fuzz replay (its own
 # sanitizer builds) and the second REPL build
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
-             $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
+             $(PEER_SUITES) $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
 # drl under mpirun (skipped without MPI): not under ASan, which would
 # report the MPI library's own allocations
 MPI_SUITES = tests/mpi/run.sh
@@ -253,6 +278,9 @@ test-bin: $(DRL) $(TEST_BIN)
 
 plctests: $(DRL) $(PLC_BIN)
 	@$(call RUN_SUITES,$@) $(PLC_SUITES)
+
+peertests: $(DRL)
+	@$(call RUN_SUITES,$@) $(PEER_SUITES)
 
 fieldtests: $(DRL)
 	@$(call RUN_SUITES,$@) $(FIELD_SUITES)
