@@ -10,7 +10,7 @@
 # npm registry answers) the suite is skipped, saying why.
 . "$(dirname "$0")/../cli/lib.sh"
 DIR=$(cd "$(dirname "$0")" && pwd)
-NAME=peers/enip
+NAME=peers/enip_peer
 
 skip() {
     echo "$NAME: SKIP: $*"

@@ -4,8 +4,9 @@
  * the limit, unknown commands, services, tags and files, writes of the
  * wrong type or to a sensor, a burst of requests in one segment, many
  * clients at once, a stalled client beside a working one, connected
- * messaging, PCCC, and one plant behind both protocols.  One server
- * process (--proto both, 5 x real time) on 127.0.0.1 for the group.
+ * messaging, PCCC, one plant behind both protocols, and the faults of
+ * --fault in the EtherNet/IP image.  One server process (--proto both,
+ * 5 x real time) on 127.0.0.1 for each group.
  * Waits are bounded (a reply within 5 s, however loaded the machine);
  * nothing is timed. */
 #include <errno.h>
@@ -69,7 +70,9 @@ static void nap_ms(int ms)
     nanosleep(&ts, NULL);
 }
 
-/* ---- the server: drl plc --proto both on two ports; 0 once it listens */
+/* ---- the server: drl plc --proto both on two ports, and faults; 0 once
+ * it listens */
+static const char *faults[4]; /* the group's --fault arguments */
 static int spawn(void)
 {
     for (int try = 0; try < 5; try++) {
@@ -84,8 +87,15 @@ static int spawn(void)
         if (pid == 0) {
             dup2(fd[1], 1);
             close(fd[0]);
-            execl(drl, drl, "plc", "--proto", "both", "--port", a, "--enip-port", b, "--speed",
-                  "5", "--duration", "900", (char *)NULL);
+            const char *argv[32] = {drl, "plc", "--proto", "both", "--port", a, "--enip-port", b,
+                                    "--speed", "5", "--duration", "900"};
+            int k = 12;
+            for (int i = 0; i < 4 && faults[i]; i++) {
+                argv[k++] = "--fault";
+                argv[k++] = faults[i];
+            }
+            argv[k] = NULL;
+            execv(drl, (char *const *)argv);
             _exit(127);
         }
         close(fd[1]);
@@ -109,6 +119,7 @@ static int spawn(void)
 static int group_setup(void **state)
 {
     (void)state;
+    faults[0] = NULL;
     signal(SIGPIPE, SIG_IGN);
     const char *e = getenv("DRL");
     if (e && *e) drl = e;
@@ -953,6 +964,120 @@ static void test_command_line(void **state)
     }
 }
 
+/* ---- faults: the EtherNet/IP image carries them as the registers do */
+
+/* a REAL tag: 0 and its value, or -1 when it does not read */
+static int read_f(int fd, uint32_t h, const char *name, float *v)
+{
+    uint8_t c[64], r[256];
+    int n = read_req(c, name), m = rr(fd, h, c, n, r);
+    if (m != 10 || r[2] != 0 || g16(r + 4) != 0xCA) return -1;
+    *v = gf(r + 6);
+    return 0;
+}
+
+/* N7:i through PCCC; -99999 when it does not read */
+static int n7(int fd, uint32_t h, int i)
+{
+    uint8_t f[5] = {2, 7, 0x89, (uint8_t)i, 0}, r[64];
+    int m = pccc(fd, h, 0xA2, f, 5, r);
+    return m == 17 && r[12] == 0 ? (int)(int16_t)g16(r + 15) : -99999;
+}
+
+/* waits (bounded) for the heartbeat to pass beats: its last value */
+static uint32_t beat_past(int fd, uint32_t h, uint32_t beats)
+{
+    uint8_t c[64], r[64];
+    int n = read_req(c, "Heartbeat");
+    uint32_t b = 0;
+    for (int i = 0; i < 1000; i++) {
+        if (rr(fd, h, c, n, r) == 10) b = g32(r + 6);
+        if (b > beats) break;
+        nap_ms(20);
+    }
+    return b;
+}
+
+static int fault_setup(void **state)
+{
+    (void)state;
+    signal(SIGPIPE, SIG_IGN);
+    const char *e = getenv("DRL");
+    if (e && *e) drl = e;
+    faults[0] = "nan:prot@0";
+    faults[1] = "range:rop@0";
+    faults[2] = "freeze:feed@2";
+    faults[3] = "garbage@15";
+    return spawn();
+}
+
+static void test_fault_nan_range_freeze(void **state)
+{
+    (void)state;
+    int fd = dial(en_port), mb = dial(mb_port);
+    uint32_t h = reg(fd);
+    uint8_t c[64], r[256], v[4];
+    pf(v, 1500);
+    int n = write_req(c, "FeedSp", 0xCA, v, 4);
+    assert_int_equal(rr(fd, h, c, n, r), 4);
+    assert_true(beat_past(fd, h, 250) > 250); /* t past 2.5 s: the freeze is on */
+    assert_true(beat_past(fd, h, 250) < 1500); /* and garbage not yet */
+    float prot, rop, f1, f2, t1, t2;
+    assert_int_equal(read_f(fd, h, "Prot", &prot), 0);
+    assert_true(isnan(prot));
+    assert_int_equal(n7(fd, h, 4), -1);   /* prot psi: NaN reads -1 */
+    assert_int_equal(read_f(fd, h, "Rop", &rop), 0);
+    assert_true(rop == 1e6f);
+    assert_int_equal(n7(fd, h, 6), -1);   /* rop x 10, past an INT's 16 bits */
+    assert_int_equal(read_f(fd, h, "Feed", &f1), 0);
+    assert_int_equal(read_f(fd, h, "T", &t1), 0);
+    beat_past(fd, h, (uint32_t)lround(t1 * 100) + 30);
+    assert_int_equal(read_f(fd, h, "Feed", &f2), 0);
+    assert_int_equal(read_f(fd, h, "T", &t2), 0);
+    assert_true(t2 > t1);
+    assert_true(f1 > 0 && f1 == f2); /* frozen where it was at 2 s */
+    assert_int_equal(n7(fd, h, 2), (int)lround(f1));
+    /* the Modbus registers say the same */
+    const uint8_t rd[] = {4, 0, 4, 0, 6};
+    assert_int_equal(modbus(mb, rd, sizeof rd, r), 2 + 12);
+    uint32_t u = (uint32_t)r[2] << 24 | (uint32_t)r[3] << 16 | (uint32_t)r[4] << 8 | r[5];
+    float mf, mp;
+    memcpy(&mf, &u, 4);
+    u = (uint32_t)r[10] << 24 | (uint32_t)r[11] << 16 | (uint32_t)r[12] << 8 | r[13];
+    memcpy(&mp, &u, 4);
+    assert_true(mf == f1);
+    assert_true(isnan(mp));
+    close(fd);
+    close(mb);
+}
+
+static void test_fault_garbage(void **state)
+{
+    (void)state;
+    int fd = dial(en_port);
+    uint32_t h = reg(fd);
+    uint32_t b0 = beat_past(fd, h, 1550); /* t past 15.5 s: noise */
+    assert_true(b0 > 1550);
+    /* time read five times: noise, not a clock (a noise float lands in
+     * a plausible time now and then, not five times in order) */
+    float t[5];
+    int clock = 1;
+    for (int i = 0; i < 5; i++) {
+        assert_int_equal(read_f(fd, h, "T", &t[i]), 0);
+        if (!(t[i] > 15 && t[i] < 300) || (i && !(t[i] >= t[i - 1]))) clock = 0;
+        nap_ms(30);
+    }
+    assert_false(clock);
+    /* the heartbeat is kept alive, and Ready */
+    uint32_t b1 = beat_past(fd, h, b0);
+    assert_true(b1 > b0);
+    uint8_t c[64], r[64];
+    int n = read_req(c, "Ready");
+    assert_int_equal(rr(fd, h, c, n, r), 7);
+    assert_int_equal(r[6], 1);
+    close(fd);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -975,5 +1100,12 @@ int main(void)
         cmocka_unit_test(test_both_protocols),
         cmocka_unit_test(test_command_line),
     };
-    return cmocka_run_group_tests_name("plc/enip", tests, group_setup, group_teardown);
+    const struct CMUnitTest fault_tests[] = {
+        cmocka_unit_test(test_fault_nan_range_freeze),
+        cmocka_unit_test(test_fault_garbage),
+    };
+    int rc = cmocka_run_group_tests_name("plc/enip", tests, group_setup, group_teardown);
+    plc_pid = -1;
+    return rc | cmocka_run_group_tests_name("plc/enip faults", fault_tests, fault_setup,
+                                            group_teardown);
 }
