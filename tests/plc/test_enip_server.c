@@ -942,6 +942,48 @@ static void test_both_protocols(void **state)
     close(fd);
 }
 
+/* requests made of plausible pieces and noise, from a fixed seed: each
+ * answered with a well-formed reply to the service it names, the session
+ * still served after them all */
+static uint32_t lcg(uint32_t *x)
+{
+    *x = *x * 1103515245u + 12345u;
+    return *x >> 8;
+}
+
+static void test_random_requests(void **state)
+{
+    (void)state;
+    int fd = dial(en_port);
+    uint32_t h = reg(fd), x = 20;
+    static const uint8_t svc[] = {0x4C, 0x4D, 0x4E, 0x0A, 0x52, 0x54, 0x4E, 0x4B, 0x55, 0x01, 0x0E, 0x33};
+    static const uint8_t paths[][8] = {
+        {3, 0x91, 4, 'F', 'e', 'e', 'd'}, {2, 0x20, 0x02, 0x24, 0x01}, {2, 0x20, 0x06, 0x24, 0x01},
+        {2, 0x20, 0x67, 0x24, 0x01},      {2, 0x20, 0x6B, 0x24, 0x01}, {2, 0x20, 0x01, 0x24, 0x01},
+        {3, 0x91, 6, 'F', 'e', 'e', 'd'}, {0}};
+    for (int it = 0; it < 3000; it++) {
+        uint8_t c[128], r[1100];
+        int k = 0;
+        c[k++] = svc[lcg(&x) % sizeof svc];
+        const uint8_t *p = paths[lcg(&x) % 8];
+        c[k++] = p[0];
+        for (int i = 0; i < 2 * p[0]; i++) c[k++] = i + 1 < 8 ? p[i + 1] : (uint8_t)lcg(&x);
+        int nd = (int)(lcg(&x) % 60);
+        for (int i = 0; i < nd; i++) {
+            uint32_t v = lcg(&x);
+            /* small numbers now and then: counts, sizes, offsets that fit */
+            c[k++] = (uint8_t)(v % 4 == 0 ? v % 16 : v >> 4);
+        }
+        int m = rr(fd, h, c, k, r);
+        assert_true(m >= 4);
+        assert_int_equal(r[0], c[0] | 0x80);
+        assert_int_equal(r[1], 0);
+        assert_true(4 + 2 * r[3] <= m);
+    }
+    assert_false(isnan(read_real(fd, h, "Feed")));
+    close(fd);
+}
+
 static void test_command_line(void **state)
 {
     (void)state;
@@ -1098,6 +1140,7 @@ int main(void)
         cmocka_unit_test(test_many_clients),
         cmocka_unit_test(test_stalled_client),
         cmocka_unit_test(test_both_protocols),
+        cmocka_unit_test(test_random_requests),
         cmocka_unit_test(test_command_line),
     };
     const struct CMUnitTest fault_tests[] = {
