@@ -74,7 +74,7 @@ if [ ! -e "$T/never" ]; then ok; else bad "help_after_options_runs_nothing"; fi
 expect_exit help_as_an_option_value_is_a_value 66 "$DRL" run --only --help "$T/none.drl"
 for c in run tune plot plc scenario; do
     "$DRL" $c --help >"$T/out"
-    for o in $(grep -o -- '--[a-z]*' "$T/out" | sort -u); do
+    for o in $(grep -o -- '--[a-z][a-z-]*' "$T/out" | sort -u); do
         [ "$o" = --help ] && continue
         "$DRL" $c $o >/dev/null 2>"$T/err"
         if ! grep -q "unknown option" "$T/err"; then ok; else bad "help_${c}_lists_${o}_which_it_takes"; fi
