@@ -425,7 +425,7 @@ static const struct { const char *word, *what; } choices[] = {
     {"bumpless", "a switched actuator's mode (switched { mode: bumpless })"},
     {"plain", "an rn_prot controller's logic (rn_prot { logic: plain })"},
     {"section_7_4", "an rn_prot controller's logic (the thesis' Section 7.4)"},
-    {"none", "a piv loop's antiwindup, or no limit (tune's limits)"},
+    {"none", "a piv loop's antiwindup, or no limit (tune's limits; an enip driver's route)"},
     {"clamp", "a piv loop's antiwindup"},
     {"backcalc", "a piv loop's antiwindup (back-calculation, with tt)"},
     {"conditional", "a piv loop's antiwindup (conditional integration)"},
@@ -450,6 +450,11 @@ static const struct { const char *word, *what; } choices[] = {
     {"stop", "a guard's on_trip, or a rule's action (the run ends)"},
     {"on_change", "a modbus driver's write_policy"},
     {"every_period", "a modbus driver's write_policy"},
+    {"real", "an enip tag's type (tag(\"Feed\", real))"},
+    {"dint", "an enip tag's type"},
+    {"int", "an enip tag's type"},
+    {"sint", "an enip tag's type"},
+    {"bool", "an enip tag's type"},
 };
 
 const char *ev_choice(int i, const char **what)

@@ -1,5 +1,5 @@
 /* stmt_field.c - the language side of field runs: the driver backends
- * (sim, replay, stdio, modbus) and their register points, the guard (the
+ * (sim, replay, stdio, modbus, enip) and their points, the guard (the
  * interlocks), the supervisory rules ('when cond for time: action') and
  * a run with a 'driver', which runs in the field instead of simulating */
 #include <errno.h>
@@ -11,7 +11,7 @@
 #include "libs.h"
 
 /* a driver as the script describes it; built into a drl_drv per run */
-typedef enum { FD_SIM, FD_REPLAY, FD_STDIO, FD_MODBUS } fd_kind;
+typedef enum { FD_SIM, FD_REPLAY, FD_STDIO, FD_MODBUS, FD_ENIP } fd_kind;
 typedef struct {
     fd_kind kind;
     const void *drill;           /* sim: a drill value's description */
@@ -21,7 +21,9 @@ typedef struct {
     double t0;
     const char *in, *out;        /* stdio: paths, "-" for stdin/stdout */
     drl_mb_cfg mb;               /* modbus */
-    double backoff_min, backoff_max, give_up; /* modbus: reconnection */
+    drl_eip_cfg eip;             /* enip */
+    double timeout;              /* modbus, enip: a period's answers, s */
+    double backoff_min, backoff_max, give_up; /* modbus, enip: reconnection */
     double speed;                /* sim and replay: 0 as fast as they go */
 } drvspec;
 
@@ -50,7 +52,9 @@ static const struct { const char *name; int sig; } sigs[] = {
 /* a point as written: its scale and offset keep their units until the
  * point is bound to a signal */
 typedef struct {
-    drl_mb_point p;
+    drl_mb_point p;         /* a Modbus point */
+    drl_eip_point e;        /* an EtherNet/IP point, when eip */
+    int eip;
     value scale, offset;    /* V_NIL when not given */
 } ptspec;
 
@@ -122,15 +126,12 @@ static value b_point(interp *in, const node *call, int argc, const value *argv,
     return bi_objv(O_POINT, ps);
 }
 
-/* a point bound to a signal: its scale and offset into the core's unit */
-static void bind_point(interp *in, const value *pv, const value *src,
-                       drl_mb_point *out, int sig, const char *what)
+/* a point's scale and offset for a signal, in the core's unit */
+static void bind_scale(interp *in, const ptspec *ps, int sig, const char *what,
+                       double *scale, double *offset)
 {
-    const ptspec *ps = ev_want_obj(in, ev_at(pv, src->at), pv, O_POINT, what);
-    *out = ps->p;
-    out->signal = sig;
-    out->scale = 1;
-    out->offset = 0;
+    *scale = 1;
+    *offset = 0;
     if (sig < 0 || sig >= DRL_NCOLS) return;
     /* a plain number is in the signal's thesis unit, a quantity must have
      * its dimension: canonical, then the core's unit */
@@ -139,12 +140,56 @@ static void bind_point(interp *in, const value *pv, const value *src,
     char w[80];
     if (ps->scale.k == V_NUM) {
         snprintf(w, sizeof w, "%s: 'scale'", what);
-        out->scale = ev_want_num(in, ps->scale.at, &ps->scale, d, w) / f;
+        *scale = ev_want_num(in, ps->scale.at, &ps->scale, d, w) / f;
     }
     if (ps->offset.k == V_NUM) {
         snprintf(w, sizeof w, "%s: 'offset'", what);
-        out->offset = ev_want_num(in, ps->offset.at, &ps->offset, d, w) / f;
+        *offset = ev_want_num(in, ps->offset.at, &ps->offset, d, w) / f;
     }
+}
+
+/* a point bound to a signal: its scale and offset into the core's unit */
+static void bind_point(interp *in, const value *pv, const value *src,
+                       drl_mb_point *out, int sig, const char *what)
+{
+    const ptspec *ps = ev_want_obj(in, ev_at(pv, src->at), pv, O_POINT, what);
+    if (ps->eip)
+        ev_error(in, ev_at(pv, src->at), "%s: a %s() point is for an enip "
+                 "driver; a Modbus point is input(), holding(), coil() or "
+                 "discrete()", what, ps->e.file ? "file" : "tag");
+    *out = ps->p;
+    out->signal = sig;
+    bind_scale(in, ps, sig, what, &out->scale, &out->offset);
+}
+
+/* the signal the record's key i names */
+static int map_signal(interp *in, const value *rec, int i, int writing,
+                      const char *what)
+{
+    int sig = -1;
+    const char *k = rec->keys[i];
+    int kl = rec->klens[i];
+    if (writing) {
+        if (kl == 4 && !memcmp(k, "feed", 4)) sig = 2;
+        else if (kl == 3 && !memcmp(k, "rpm", 3)) sig = 4;
+        else if (kl == 6 && !memcmp(k, "enable", 6)) sig = DRL_MB_ENABLE;
+    } else {
+        for (size_t j = 0; j < sizeof sigs / sizeof sigs[0]; j++)
+            if ((int)strlen(sigs[j].name) == kl && !memcmp(sigs[j].name, k, (size_t)kl))
+                sig = sigs[j].sig;
+    }
+    static const char *const wr[] = {"feed", "rpm", "enable"};
+    static const char *const rd[] = {"depth", "feed", "rpm", "rop", "prot",
+                                     "rn", "heartbeat", "ready"};
+    char sg[48];
+    if (sig == -1)
+        ev_error(in, ev_at(&rec->items[i], rec->at), "%s: no signal '%.*s' "
+                 "to %s%s (%s)", what, kl, k, writing ? "write" : "read",
+                 writing ? ev_suggest(sg, sizeof sg, k, kl, wr, 3)
+                         : ev_suggest(sg, sizeof sg, k, kl, rd, 8),
+                 writing ? "feed, rpm, enable"
+                         : "depth, feed, rpm, rop, prot, rn, heartbeat, ready");
+    return sig;
 }
 
 static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
@@ -155,29 +200,9 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
                  "input(8, float32) }", what);
     *n = 0;
     for (int i = 0; i < rec->n; i++) {
-        int sig = -1;
+        int sig = map_signal(in, rec, i, writing, what);
         const char *k = rec->keys[i];
         int kl = rec->klens[i];
-        if (writing) {
-            if (kl == 4 && !memcmp(k, "feed", 4)) sig = 2;
-            else if (kl == 3 && !memcmp(k, "rpm", 3)) sig = 4;
-            else if (kl == 6 && !memcmp(k, "enable", 6)) sig = DRL_MB_ENABLE;
-        } else {
-            for (size_t j = 0; j < sizeof sigs / sizeof sigs[0]; j++)
-                if ((int)strlen(sigs[j].name) == kl && !memcmp(sigs[j].name, k, (size_t)kl))
-                    sig = sigs[j].sig;
-        }
-        static const char *const wr[] = {"feed", "rpm", "enable"};
-        static const char *const rd[] = {"depth", "feed", "rpm", "rop", "prot",
-                                         "rn", "heartbeat", "ready"};
-        char sg[48];
-        if (sig == -1)
-            ev_error(in, ev_at(&rec->items[i], rec->at), "%s: no signal '%.*s' "
-                     "to %s%s (%s)", what, kl, k, writing ? "write" : "read",
-                     writing ? ev_suggest(sg, sizeof sg, k, kl, wr, 3)
-                             : ev_suggest(sg, sizeof sg, k, kl, rd, 8),
-                     writing ? "feed, rpm, enable"
-                             : "depth, feed, rpm, rop, prot, rn, heartbeat, ready");
         if (*n >= DRL_MB_MAXPT)
             ev_error(in, rec->at, "%s: at most %d points", what, DRL_MB_MAXPT);
         bind_point(in, &rec->items[i], rec, &pts[*n], sig, what);
@@ -193,6 +218,172 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
     }
 }
 
+/* --------------------------------------------- EtherNet/IP points */
+
+static const char *const eip_types[] = {"real", "dint", "int", "sint", "bool"};
+
+/* scale and offset, kept as given until bound (not for a bit) */
+static void pt_scale_args(bi_args *a, ptspec *ps, int pos, int bit)
+{
+    static const char *const nm[2] = {"scale", "offset"};
+    for (int k = 0; k < 2; k++) {
+        int i = bi_find(a, nm[k], pos + k);
+        if (i < 0) continue;
+        if (bit)
+            ev_error(a->in, bi_where(a, i), "%s: a bit takes no '%s'", a->fname,
+                     nm[k]);
+        if (a->argv[i].k != V_NUM)
+            ev_error(a->in, bi_where(a, i), "%s: '%s' is a number", a->fname, nm[k]);
+        value *v = k ? &ps->offset : &ps->scale;
+        *v = a->argv[i];
+        v->at = bi_where(a, i);
+    }
+}
+
+/* a Logix tag name: members of letters, digits and _ (the first a
+ * program's "Program:Name" may hold a colon), joined by '.' */
+static int tag_name_ok(const char *s)
+{
+    size_t n = strlen(s);
+    if (n < 1 || n >= DRL_EIP_TAGLEN) return 0;
+    int start = 1;
+    for (const char *c = s; *c; c++) {
+        int alpha = (*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') || *c == '_';
+        int digit = *c >= '0' && *c <= '9';
+        if (*c == '.') {
+            if (start) return 0;
+            start = 1;
+        } else if (start) {
+            if (!alpha) return 0;
+            start = 0;
+        } else if (!alpha && !digit && *c != ':') {
+            return 0;
+        }
+    }
+    return !start;
+}
+
+static value b_tag(interp *in, const node *call, int argc, const value *argv,
+                   const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "tag", argc, argv, names, nlens, 0};
+    ptspec *ps = bi_mkobj(in, call, sizeof *ps);
+    ps->scale = ps->offset = ev_nil();
+    ps->eip = 1;
+    drl_eip_point *p = &ps->e;
+    p->bit = -1;
+    p->scale = 1;
+    int i = bi_find(&a, "name", 0);
+    if (i < 0) ev_error(in, call, "tag: missing the tag's name, as in tag(\"Feed\", real)");
+    const char *nm = fl_str(in, bi_where(&a, i), &argv[i], "tag: the name");
+    if (!tag_name_ok(nm))
+        ev_error(in, bi_where(&a, i), "tag: '%s' is not a Logix tag name: 1 to "
+                 "%d letters, digits and _, members joined by '.'", nm,
+                 DRL_EIP_TAGLEN - 1);
+    snprintf(p->tag, sizeof p->tag, "%s", nm);
+    p->type = DRL_EIP_REAL;
+    i = bi_find(&a, "type", 1);
+    if (i >= 0) {
+        int k = -1;
+        for (int j = 0; j < 5; j++)
+            if (ev_sym_is(&argv[i], eip_types[j])) k = j;
+        if (k < 0) {
+            char sg[48] = "";
+            if (argv[i].k == V_SYM)
+                ev_suggest(sg, sizeof sg, argv[i].s, argv[i].slen, eip_types, 5);
+            ev_error(in, bi_where(&a, i), "tag: the type is real, dint, int, sint "
+                     "or bool%s", sg);
+        }
+        p->type = (drl_eip_type)k;
+    }
+    pt_scale_args(&a, ps, 2, p->type == DRL_EIP_BOOL);
+    bi_done(&a, "name, type, scale, offset");
+    return bi_objv(O_POINT, ps);
+}
+
+/* "N7:3", "F8:10", "B3:0/1" into p; NULL, or what is wrong */
+static const char *file_addr(const char *s, drl_eip_point *p)
+{
+    const char *c = s;
+    if (*c != 'N' && *c != 'F' && *c != 'B')
+        return "the file type is N (INT), F (REAL) or B (bits), as in N7:0";
+    p->file = *c++;
+    long v[3] = {0, 0, -1};
+    int slash = 0;
+    for (int k = 0; k < 3; k++) {
+        if (k == 2 && !slash) break;
+        if (*c < '0' || *c > '9')
+            return k == 0 ? "expected the file number after its type, as in N7:0"
+                 : k == 1 ? "expected the element number after ':', as in N7:0"
+                          : "expected the bit number after '/', as in B3:0/1";
+        v[k] = 0;
+        while (*c >= '0' && *c <= '9' && v[k] < 100000) v[k] = 10 * v[k] + (*c++ - '0');
+        if (k == 0 && *c++ != ':') return "expected ':' after the file number, as in N7:0";
+        if (k == 1 && *c) {
+            if (*c++ != '/') return "expected '/' and a bit, or the end, after the element";
+            slash = 1;
+        }
+    }
+    if (*c) return "unexpected characters after the address";
+    if (v[0] > 255) return "the file number is 0 to 255";
+    if (v[1] > 255) return "the element is 0 to 255";
+    if (v[2] > 15) return "the bit is 0 to 15";
+    if (p->file != 'B' && v[2] >= 0)
+        return "only a B file's address names a bit (B3:0/1)";
+    if (p->file == 'B' && v[2] < 0) return "a B file's address names its bit, as in B3:0/1";
+    p->fnum = (int)v[0];
+    p->elem = (int)v[1];
+    p->bit = (int)v[2];
+    return NULL;
+}
+
+static value b_file(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "file", argc, argv, names, nlens, 0};
+    ptspec *ps = bi_mkobj(in, call, sizeof *ps);
+    ps->scale = ps->offset = ev_nil();
+    ps->eip = 1;
+    drl_eip_point *p = &ps->e;
+    p->scale = 1;
+    int i = bi_find(&a, "addr", 0);
+    if (i < 0) ev_error(in, call, "file: missing the address, as in file(\"N7:0\")");
+    const char *ad = fl_str(in, bi_where(&a, i), &argv[i], "file: the address");
+    const char *why = file_addr(ad, p);
+    if (why) ev_error(in, bi_where(&a, i), "file: '%s': %s", ad, why);
+    p->type = p->file == 'F' ? DRL_EIP_REAL : p->file == 'B' ? DRL_EIP_BOOL : DRL_EIP_INT;
+    pt_scale_args(&a, ps, 1, p->file == 'B');
+    bi_done(&a, p->file == 'B' ? "addr" : "addr, scale, offset");
+    return bi_objv(O_POINT, ps);
+}
+
+static void bind_emap(interp *in, const value *rec, drl_eip_point *pts, int *n,
+                      int writing, const char *what)
+{
+    if (rec->k != V_REC || rec->tkeys)
+        ev_error(in, rec->at, "%s: a record of signal: point, as in { prot: "
+                 "tag(\"Prot\", real) }", what);
+    *n = 0;
+    for (int i = 0; i < rec->n; i++) {
+        int sig = map_signal(in, rec, i, writing, what);
+        const node *at = ev_at(&rec->items[i], rec->at);
+        if (*n >= DRL_EIP_MAXPT)
+            ev_error(in, rec->at, "%s: at most %d points", what, DRL_EIP_MAXPT);
+        const ptspec *ps = ev_want_obj(in, at, &rec->items[i], O_POINT, what);
+        if (!ps->eip)
+            ev_error(in, at, "%s: '%.*s' is a Modbus point; an enip driver's "
+                     "points are tag(name, type) or file(\"N7:0\")", what,
+                     rec->klens[i], rec->keys[i]);
+        drl_eip_point *p = &pts[(*n)++];
+        *p = ps->e;
+        p->signal = sig;
+        bind_scale(in, ps, sig, what, &p->scale, &p->offset);
+        if (sig == DRL_MB_ENABLE && p->type == DRL_EIP_REAL)
+            ev_error(in, at, "%s: 'enable' is a bool or integer tag, a B bit or "
+                     "an N word, not a REAL", what);
+    }
+}
+
 /* ------------------------------------------------------------ drivers */
 
 /* the drivers' fields: what each takes (bi_done_fdocs) and drl help's text */
@@ -203,6 +394,27 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
     X("timeout", "a time (s)", "an answer's deadline; default 50 ms")      \
     X("read", "a record", "the sensors' points, as { prot: input(8, "       \
       "float32), rn: ... }: depth, feed, rpm, rop, prot, rn, heartbeat, ready") \
+    X("write", "a record", "the commands' points: feed, rpm, enable")      \
+    X("write_policy", "every_period or on_change", "when commands are "     \
+      "written; default every_period")                                       \
+    X("keepalive", "a time (s)", "on_change: the longest gap between "      \
+      "writes; default 1 s")                                                 \
+    X("reconnect", "a range (s)", "the back-off between reconnections, as " \
+      "100 ms .. 2 s (the default)")                                         \
+    X("give_up", "a time (s)", "no answer this long ends the run; default " \
+      "30 s, at most 3600 s")                                                \
+    X("speed", "a number", "a virtual PLC run faster than real time; default 1")
+#define ENIP_FIELDS(X)                                                       \
+    X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
+    X("port", "a number", "TCP port; default 44818")                       \
+    X("slot", "a number", "the controller's slot: every request goes in an " \
+      "Unconnected Send to port 1, slot N; default 0")                       \
+    X("route", "none", "send direct, with no Unconnected Send (MicroLogix, " \
+      "a CompactLogix's own port)")                                          \
+    X("timeout", "a time (s)", "a period's answers' deadline; default 50 ms") \
+    X("read", "a record", "the sensors' points, as { prot: tag(\"Prot\", "  \
+      "real), rn: ... } or { feed: file(\"F8:2\"), ... }: depth, feed, rpm, " \
+      "rop, prot, rn, heartbeat, ready")                                     \
     X("write", "a record", "the commands' points: feed, rpm, enable")      \
     X("write_policy", "every_period or on_change", "when commands are "     \
       "written; default every_period")                                       \
@@ -229,6 +441,7 @@ static void bind_map(interp *in, const value *rec, drl_mb_point *pts, int *n,
     X("out", "a string", "the commands' CSV (inside --out DIR); default "   \
       "\"-\" (standard output)")
 static const ev_fdoc modbus_fd[] = {MODBUS_FIELDS(EV_FDOC)};
+static const ev_fdoc enip_fd[] = {ENIP_FIELDS(EV_FDOC)};
 static const ev_fdoc sim_fd[] = {SIM_FIELDS(EV_FDOC)};
 static const ev_fdoc replay_fd[] = {REPLAY_FIELDS(EV_FDOC)};
 static const ev_fdoc stdio_fd[] = {STDIO_FIELDS(EV_FDOC)};
@@ -261,6 +474,61 @@ static void backoff_args(bi_args *a, drvspec *d)
                  "is above 0 and at most 3600 s, got %g s", a->fname, d->give_up);
 }
 
+/* what a bus driver's fields share: the server, its time-out, the write
+ * policy, the speed and the reconnection */
+static void bus_args(bi_args *a, drvspec *d, char *host, size_t hn, int dport,
+                     int *port, double *timeout, int *on_change, double *keepalive)
+{
+    interp *in = a->in;
+    snprintf(host, hn, "127.0.0.1");
+    int i = bi_find(a, "host", -1);
+    if (i >= 0) {
+        char w[32];
+        snprintf(w, sizeof w, "%s: 'host'", a->fname);
+        const char *h = fl_str(in, bi_where(a, i), &a->argv[i], w);
+        if (strlen(h) >= hn || !*h)
+            ev_error(in, bi_where(a, i), "%s: 'host' is 1 to %zu characters",
+                     a->fname, hn - 1);
+        snprintf(host, hn, "%s", h);
+    }
+    double pn = bi_num_or(a, "port", -1, DIM_NONE, dport);
+    if (pn != floor(pn) || pn < 1 || pn > 65535)
+        ev_error(in, bi_where(a, bi_find(a, "port", -1)), "%s: 'port' is 1 "
+                 "to 65535", a->fname);
+    *port = (int)pn;
+    *timeout = d->timeout = bi_num_or(a, "timeout", -1, DIM_S, 0.05);
+    if (!(*timeout > 0) || *timeout > 60)
+        ev_error(in, bi_where(a, bi_find(a, "timeout", -1)), "%s: 'timeout' "
+                 "is above 0 and at most 60 s", a->fname);
+    i = bi_find(a, "write_policy", -1);
+    if (i >= 0) {
+        if (ev_sym_is(&a->argv[i], "on_change")) *on_change = 1;
+        else if (!ev_sym_is(&a->argv[i], "every_period"))
+            ev_error(in, bi_where(a, i), "%s: 'write_policy' is every_period "
+                     "or on_change", a->fname);
+    }
+    *keepalive = bi_num_or(a, "keepalive", -1, DIM_S, 1.0);
+    /* a virtual PLC run faster than real time (drl plc --speed) */
+    d->speed = bi_num_or(a, "speed", -1, DIM_NONE, 1);
+    if (!(d->speed > 0)) ev_error(in, a->call, "%s: 'speed' must be positive", a->fname);
+    backoff_args(a, d);
+}
+
+/* the controller's inputs among the read signals, feed among the written */
+static void bus_needs(bi_args *a, const int *rsig, int nr, const int *wsig, int nw)
+{
+    int has_sensor = 0, has_feed = 0;
+    for (int k = 0; k < nr; k++)
+        if (rsig[k] == 7 || rsig[k] == 8 || rsig[k] == 6) has_sensor = 1;
+    if (!has_sensor)
+        ev_error(a->in, bi_where(a, bi_find(a, "read", -1)), "%s: 'read' needs "
+                 "prot and rn (or rop and rpm), the controller's inputs", a->fname);
+    for (int k = 0; k < nw; k++) has_feed |= wsig[k] == 2;
+    if (!has_feed)
+        ev_error(a->in, bi_where(a, bi_find(a, "write", -1)), "%s: 'write' needs "
+                 "feed", a->fname);
+}
+
 static value b_modbus(interp *in, const node *call, int argc, const value *argv,
                       const char *const *names, const int *nlens)
 {
@@ -268,62 +536,85 @@ static value b_modbus(interp *in, const node *call, int argc, const value *argv,
     drvspec *d = bi_mkobj(in, call, sizeof *d);
     d->kind = FD_MODBUS;
     drl_mb_cfg *c = &d->mb;
-    snprintf(c->host, sizeof c->host, "127.0.0.1");
-    int i = bi_find(&a, "host", -1);
-    if (i >= 0) {
-        const char *h = fl_str(in, bi_where(&a, i), &argv[i], "modbus: 'host'");
-        if (strlen(h) >= sizeof c->host || !*h)
-            ev_error(in, bi_where(&a, i), "modbus: 'host' is 1 to %zu characters",
-                     sizeof c->host - 1);
-        snprintf(c->host, sizeof c->host, "%s", h);
-    }
-    double port = bi_num_or(&a, "port", -1, DIM_NONE, 502);
-    if (port != floor(port) || port < 1 || port > 65535)
-        ev_error(in, bi_where(&a, bi_find(&a, "port", -1)), "modbus: 'port' is 1 "
-                 "to 65535");
-    c->port = (int)port;
+    bus_args(&a, d, c->host, sizeof c->host, 502, &c->port, &c->timeout,
+             &c->on_change, &c->keepalive);
     double unit = bi_num_or(&a, "unit", -1, DIM_NONE, 1);
     if (unit != floor(unit) || unit < 0 || unit > 247)
         ev_error(in, bi_where(&a, bi_find(&a, "unit", -1)), "modbus: 'unit' is 0 "
                  "to 247");
     c->unit = (int)unit;
-    c->timeout = bi_num_or(&a, "timeout", -1, DIM_S, 0.05);
-    if (!(c->timeout > 0) || c->timeout > 60)
-        ev_error(in, bi_where(&a, bi_find(&a, "timeout", -1)), "modbus: 'timeout' "
-                 "is above 0 and at most 60 s");
-    i = bi_find(&a, "read", -1);
+    int i = bi_find(&a, "read", -1);
     if (i < 0) ev_error(in, call, "modbus: missing 'read' (the sensors' points)");
     bind_map(in, &argv[i], c->read, &c->nread, 0, "modbus: 'read'");
-    int has_sensor = 0;
-    for (int k = 0; k < c->nread; k++)
-        if (c->read[k].signal == 7 || c->read[k].signal == 8 || c->read[k].signal == 6)
-            has_sensor = 1;
-    if (!has_sensor)
-        ev_error(in, bi_where(&a, i), "modbus: 'read' needs prot and rn (or rop "
-                 "and rpm), the controller's inputs");
     i = bi_find(&a, "write", -1);
     if (i < 0) ev_error(in, call, "modbus: missing 'write' (the commands' points)");
     bind_map(in, &argv[i], c->write, &c->nwrite, 1, "modbus: 'write'");
-    int has_feed = 0;
-    for (int k = 0; k < c->nwrite; k++) has_feed |= c->write[k].signal == 2;
-    if (!has_feed) ev_error(in, bi_where(&a, i), "modbus: 'write' needs feed");
-    i = bi_find(&a, "write_policy", -1);
-    if (i >= 0) {
-        if (ev_sym_is(&argv[i], "on_change")) c->on_change = 1;
-        else if (!ev_sym_is(&argv[i], "every_period"))
-            ev_error(in, bi_where(&a, i), "modbus: 'write_policy' is every_period "
-                     "or on_change");
-    }
-    c->keepalive = bi_num_or(&a, "keepalive", -1, DIM_S, 1.0);
-    /* a virtual PLC run faster than real time (drl plc --speed) */
-    d->speed = bi_num_or(&a, "speed", -1, DIM_NONE, 1);
-    if (!(d->speed > 0)) ev_error(in, call, "modbus: 'speed' must be positive");
-    backoff_args(&a, d);
+    int rs[DRL_MB_MAXPT], ws[DRL_MB_MAXPT];
+    for (int k = 0; k < c->nread; k++) rs[k] = c->read[k].signal;
+    for (int k = 0; k < c->nwrite; k++) ws[k] = c->write[k].signal;
+    bus_needs(&a, rs, c->nread, ws, c->nwrite);
     bi_done_fdocs(&a, modbus_fd, EV_COUNT(modbus_fd));
     drl_drv dd;
     drl_drv_modbus mm;
     drl_err e;
     if (drl_drv_modbus_init(&dd, &mm, c, &e)) ev_error(in, call, "%s", e.msg);
+    return bi_objv(O_DRIVER, d);
+}
+
+static value b_enip(interp *in, const node *call, int argc, const value *argv,
+                    const char *const *names, const int *nlens)
+{
+    bi_args a = {in, call, "enip", argc, argv, names, nlens, 0};
+    drvspec *d = bi_mkobj(in, call, sizeof *d);
+    d->kind = FD_ENIP;
+    drl_eip_cfg *c = &d->eip;
+    bus_args(&a, d, c->host, sizeof c->host, 44818, &c->port, &c->timeout,
+             &c->on_change, &c->keepalive);
+    int is = bi_find(&a, "slot", -1), ir = bi_find(&a, "route", -1);
+    if (is >= 0 && ir >= 0)
+        ev_error(in, bi_where(&a, ir), "enip: 'route: none' sends direct and "
+                 "'slot' routes to a backplane slot: give one of them");
+    double slot = bi_num_or(&a, "slot", -1, DIM_NONE, 0);
+    if (slot != floor(slot) || slot < 0 || slot > 255)
+        ev_error(in, bi_where(&a, is), "enip: 'slot' is 0 to 255 (the "
+                 "controller's slot in its chassis)");
+    c->slot = (int)slot;
+    if (ir >= 0) {
+        if (!ev_sym_is(&argv[ir], "none"))
+            ev_error(in, bi_where(&a, ir), "enip: 'route' is none (no Unconnected "
+                     "Send: a MicroLogix, a CompactLogix's own port); leave it out "
+                     "and give 'slot' to route");
+        c->slot = -1;
+    }
+    int i = bi_find(&a, "read", -1);
+    if (i < 0) ev_error(in, call, "enip: missing 'read' (the sensors' points)");
+    bind_emap(in, &argv[i], c->read, &c->nread, 0, "enip: 'read'");
+    int iw = bi_find(&a, "write", -1);
+    if (iw < 0) ev_error(in, call, "enip: missing 'write' (the commands' points)");
+    bind_emap(in, &argv[iw], c->write, &c->nwrite, 1, "enip: 'write'");
+    /* tags or files: a Logix controller or an SLC, not both at once */
+    c->pccc = c->read[0].file != 0;
+    for (int k = 0; k < c->nread + c->nwrite; k++) {
+        int w = k >= c->nread;
+        const drl_eip_point *p = w ? &c->write[k - c->nread] : &c->read[k];
+        if ((p->file != 0) == c->pccc) continue;
+        const value *rec = &argv[w ? iw : i];
+        int j = w ? k - c->nread : k;
+        ev_error(in, ev_at(&rec->items[j], bi_where(&a, w ? iw : i)), "enip: "
+                 "'%s': '%.*s' is a %s point but '%.*s' in 'read' is a %s: one "
+                 "driver uses tags or files, not both", w ? "write" : "read",
+                 rec->klens[j], rec->keys[j], p->file ? "file" : "tag",
+                 argv[i].klens[0], argv[i].keys[0], c->pccc ? "file" : "tag");
+    }
+    int rs[DRL_EIP_MAXPT], ws[DRL_EIP_MAXPT];
+    for (int k = 0; k < c->nread; k++) rs[k] = c->read[k].signal;
+    for (int k = 0; k < c->nwrite; k++) ws[k] = c->write[k].signal;
+    bus_needs(&a, rs, c->nread, ws, c->nwrite);
+    bi_done_fdocs(&a, enip_fd, EV_COUNT(enip_fd));
+    drl_drv dd;
+    drl_drv_enip *mm = bi_mkobj(in, call, sizeof *mm);
+    drl_err e;
+    if (drl_drv_enip_init(&dd, mm, c, &e)) ev_error(in, call, "%s", e.msg);
     return bi_objv(O_DRIVER, d);
 }
 
@@ -819,7 +1110,9 @@ static runres *field_run(interp *in, const node *at, const char *name,
     run_cfg(in, at, rec, until, ev, ctx, &sc, "run");
     fc->t_max = sc.t_max;
     fc->depth_stop = sc.depth_stop;
-    if (ds->kind == FD_MODBUS) { /* the local drivers keep the defaults */
+    int bus = ds->kind == FD_MODBUS || ds->kind == FD_ENIP;
+    const char *busname = ds->kind == FD_ENIP ? "EtherNet/IP" : "Modbus";
+    if (bus) { /* the local drivers keep the defaults */
         fc->backoff_min = ds->backoff_min;
         fc->backoff_max = ds->backoff_max;
         fc->give_up = ds->give_up;
@@ -830,9 +1123,10 @@ static runres *field_run(interp *in, const node *at, const char *name,
     const guardspec *gs;
     if ((v = ev_field(rec, "guard"))) {
         gs = ev_want_obj(in, v->at, v, O_GUARD, "run: 'guard'");
-    } else if (ds->kind == FD_MODBUS) {
-        ev_error(in, at, "run %s: a field run on a Modbus drill needs 'guard' "
-                 "(its hard and slew limits, watchdog and safe action)", name);
+    } else if (bus) {
+        ev_error(in, at, "run %s: a field run on %s %s drill needs 'guard' "
+                 "(its hard and slew limits, watchdog and safe action)", name,
+                 ds->kind == FD_ENIP ? "an" : "a", busname);
     } else {
         memset(&gdef, 0, sizeof gdef);
         gdef.g.feed.lo = 0;
@@ -851,10 +1145,10 @@ static runres *field_run(interp *in, const node *at, const char *name,
     if (gs->g.watchdog < ctl->ts)
         ev_error(in, v ? v->at : at, "run %s: the watchdog (%g s) is shorter "
                  "than the controller's period (%g s)", name, gs->g.watchdog, ctl->ts);
-    if (ds->kind == FD_MODBUS && ds->mb.timeout * ds->speed >= gs->g.watchdog)
-        ev_error(in, v ? v->at : at, "run %s: the Modbus timeout (%g s) must be "
+    if (bus && ds->timeout * ds->speed >= gs->g.watchdog)
+        ev_error(in, v ? v->at : at, "run %s: the %s timeout (%g s) must be "
                  "shorter than the watchdog (%g s of run time): a stalled PLC "
-                 "would hold the loop past it", name, ds->mb.timeout,
+                 "would hold the loop past it", name, busname, ds->timeout,
                  gs->g.watchdog / ds->speed);
     fc->stop_on_trip = gs->stop_on_trip;
     fc->rearm_after = gs->rearm_after;
@@ -891,6 +1185,7 @@ static runres *field_run(interp *in, const node *at, const char *name,
     drl_drv_replay drep;
     drl_drv_stdio *dstd = NULL;
     drl_drv_modbus *dmb = NULL;
+    drl_drv_enip *dep = NULL;
     FILE *fin = NULL, *fout = NULL;
     drl_status st = DRL_OK;
     const char *where = "";
@@ -929,6 +1224,12 @@ static runres *field_run(interp *in, const node *at, const char *name,
         dmb = bi_mkobj(in, at, sizeof *dmb);
         st = drl_drv_modbus_init(&drv, dmb, &ds->mb, &e);
         snprintf(wbuf, sizeof wbuf, "modbus %s:%d", ds->mb.host, ds->mb.port);
+        where = wbuf;
+        break;
+    case FD_ENIP:
+        dep = bi_mkobj(in, at, sizeof *dep);
+        st = drl_drv_enip_init(&drv, dep, &ds->eip, &e);
+        snprintf(wbuf, sizeof wbuf, "enip %s:%d", ds->eip.host, ds->eip.port);
         where = wbuf;
         break;
     }
@@ -1043,6 +1344,11 @@ static const builtin fl_builtins[] = {
      "keepalive, reconnect, give_up, speed }",
      "a Modbus TCP drill: its sensors' and commands' points, for a field run's "
      "'driver'" MODBUS_FIELDS(EV_FTEXT), b_modbus},
+    {"enip", "enip { host, port, slot, route, timeout, read, write, "
+     "write_policy, keepalive, reconnect, give_up, speed }",
+     "an EtherNet/IP drill (Allen-Bradley Logix tags or SLC/MicroLogix data "
+     "files): its sensors' and commands' points, for a field run's 'driver'"
+     ENIP_FIELDS(EV_FTEXT), b_enip},
     {"sim", "sim { drill, strata, from = 0 ft, dt = 2.5 ms, speed = 0 }",
      "the plant in process as a field run's 'driver' (speed 0: as fast as it "
      "goes)" SIM_FIELDS(EV_FTEXT), b_sim},
@@ -1060,6 +1366,12 @@ static const builtin fl_builtins[] = {
      b_point},
     {"discrete", "discrete(addr)", "a Modbus discrete input point (a bit)",
      b_point},
+    {"tag", "tag(name, type = real, scale = 1, offset = 0)",
+     "an EtherNet/IP Logix tag point (type real, dint, int, sint or bool): "
+     "value = scale x raw + offset", b_tag},
+    {"file", "file(addr, scale = 1, offset = 0)",
+     "an SLC/MicroLogix data file point: \"N7:3\" (INT), \"F8:2\" (REAL) or "
+     "\"B3:0/1\" (a bit)", b_file},
     {"guard", "guard { feed, feed_rate, rpm, rpm_rate, watchdog, safe, ramp, "
      "retract, sensors, on_trip, rearm_after, finish }",
      "a field run's interlocks: hard and slew limits, watchdog, sensor checks "
@@ -1067,10 +1379,12 @@ static const builtin fl_builtins[] = {
 };
 
 #define FIELD_RUN_FIELDS(X)                                                  \
-    X("driver", "a driver", "modbus { }, sim { }, replay { } or stdio { }") \
+    X("driver", "a driver", "modbus { }, enip { }, sim { }, replay { } or " \
+      "stdio { }")                                                           \
     X("controller", "a controller", "closed loop; its ts is the period")   \
     X("rpm", "a speed (rpm) or a schedule", "the rotary speed command")    \
-    X("guard", "a guard", "the interlocks; needed with modbus, else a "     \
+    X("guard", "a guard", "the interlocks; needed with modbus and enip, "   \
+      "else a "                                                              \
       "default guard")                                                       \
     X("until", "a condition", "as in run")                                  \
     X("limit", "a time (s)", "as in run; default 3600 s")                   \

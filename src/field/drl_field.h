@@ -12,6 +12,7 @@
 #define DRL_FIELD_H
 
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "drl.h"
@@ -247,6 +248,96 @@ double drl_mb_decode(const drl_mb_point *p, const unsigned short *r);
  * the type holds (the registers then hold the nearest value that does;
  * a float32 holds NaN and the infinities as they are, an integer 0) */
 int drl_mb_encode(const drl_mb_point *p, double v, unsigned short *r);
+
+/* enip: EtherNet/IP explicit messaging to an Allen-Bradley PLC, one
+ * point per signal: a Logix tag (CIP Read/Write Tag) or an SLC/MicroLogix
+ * data file element (PCCC typed read/write) */
+typedef enum { DRL_EIP_REAL, DRL_EIP_DINT, DRL_EIP_INT, DRL_EIP_SINT,
+               DRL_EIP_BOOL } drl_eip_type;
+#define DRL_EIP_TAGLEN 64   /* a tag's name, its terminating NUL included */
+typedef struct {
+    int signal;             /* a drl_row column, or DRL_MB_HEARTBEAT ... */
+    drl_eip_type type;      /* a tag's declared type; a file's from its letter */
+    char tag[DRL_EIP_TAGLEN]; /* a Logix tag ("Feed", "Program:P.Feed") */
+    char file;              /* a PCCC file point: 'N', 'F' or 'B'; 0 a tag */
+    int fnum, elem, bit;    /* N7:3 is 7, 3, -1; B3:0/1 is 3, 0, 1 */
+    double scale, offset;   /* value = scale * raw + offset */
+} drl_eip_point;
+#define DRL_EIP_MAXPT 16
+typedef struct {
+    char host[64];
+    int port;
+    int slot;               /* Unconnected Send to port 1 slot N; -1: direct */
+    double timeout;         /* s: a period's answers later than this are lost */
+    int pccc;               /* the points are files, not tags */
+    int nread, nwrite;
+    drl_eip_point read[DRL_EIP_MAXPT], write[DRL_EIP_MAXPT];
+    int on_change;          /* as drl_mb_cfg */
+    double keepalive;
+} drl_eip_cfg;
+/* The EtherNet/IP client under the driver (enip.c): one request at a
+ * time on a registered session, each reply checked against its request
+ * (command, length, session handle, sender context, status, CPF items,
+ * reply service, status, type code; PCCC: requestor, TNS, STS) and whole
+ * by one deadline (drl_mono()).  DRL_EIO: the connection is lost, and
+ * closed; DRL_EPARSE: an error reply (a CIP status, a PCCC STS) that
+ * leaves the link usable. */
+typedef struct {
+    int fd;                 /* -1: closed */
+    uint32_t session;       /* 0: none registered */
+    uint64_t ctx;           /* the last sender context sent */
+    uint16_t tns;           /* the last PCCC transaction number */
+    int slot;               /* -1: no Unconnected Send */
+    double timeout;         /* s: the Unconnected Send's time-out */
+    uint16_t vendor;        /* the PCCC requestor id */
+    uint32_t serial;
+} drl_enip;
+/* a frame, any way: the encapsulation header (24 bytes) and its data */
+#define DRL_ENIP_FRAME 600
+void drl_enip_init(drl_enip *c);
+/* connect and register a session */
+drl_status drl_enip_open(drl_enip *c, const char *host, int port, int slot,
+                         double timeout, drl_err *err);
+/* RegisterSession on the connected c->fd */
+drl_status drl_enip_register(drl_enip *c, double deadline, drl_err *err);
+/* UnRegisterSession when a session is registered, then close */
+void drl_enip_close(drl_enip *c);
+/* n tags into raw[], in as few Multiple Service Packets as the 504-byte
+ * limit of an unconnected message allows (a lone tag: a plain Read Tag):
+ * a type code other than the declared one is a lost link, a tag's error
+ * status DRL_EPARSE (its raw NaN, the others read) */
+drl_status drl_enip_read_tags(drl_enip *c, int n, const char *const *names,
+                              const drl_eip_type *types, double *raw,
+                              double deadline, drl_err *err);
+drl_status drl_enip_write_tag(drl_enip *c, const char *name, drl_eip_type type,
+                              double raw, double deadline, drl_err *err);
+/* PCCC typed read of count elements from element elem of file fnum
+ * ('N', 'F' or 'B' for its type), into raw[] (B: the 16-bit words) */
+drl_status drl_enip_pccc_read(drl_enip *c, char file, int fnum, int elem,
+                              int count, double *raw, double deadline,
+                              drl_err *err);
+/* one element ('N' or 'F'); a bit of a B file: masked write */
+drl_status drl_enip_pccc_write(drl_enip *c, char file, int fnum, int elem,
+                               double raw, double deadline, drl_err *err);
+drl_status drl_enip_pccc_bit(drl_enip *c, int fnum, int elem, int bit, int on,
+                             double deadline, drl_err *err);
+
+typedef struct {
+    drl_eip_cfg c;
+    drl_enip ep;
+    int connected;
+    unsigned heartbeat;
+    int have_beat;
+    double last_w[DRL_EIP_MAXPT], t_w;
+    int wrote;
+} drl_drv_enip;
+drl_status drl_drv_enip_init(drl_drv *d, drl_drv_enip *m, const drl_eip_cfg *c,
+                             drl_err *err);
+/* raw <-> value for a point; encode gives the raw value to write, 0, or
+ * -1 when v is not a finite value the type holds (raw then the nearest
+ * that is: NaN 0, an infinity the type's end) */
+double drl_eip_decode(const drl_eip_point *p, double raw);
+int drl_eip_encode(const drl_eip_point *p, double v, double *raw);
 
 /* ---------------------------------------------------------- field runs */
 
