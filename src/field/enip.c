@@ -427,7 +427,7 @@ static drl_status cip_call(drl_enip *c, const uint8_t *req, int n,
     put16(q + 10, 0);
     put16(q + 12, 0x00B2);
     if (c->slot >= 0) {
-        /* ms per tick 2^t: the coarsest tick that still counts the
+        /* ms per tick 2^t: the finest tick that still counts the
          * time-out in at most 255 ticks */
         double ms = ceil(c->timeout * 1e3);
         int t = 0;
