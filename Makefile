@@ -211,6 +211,10 @@ $(BUILD)/tests/test_plc: tests/plc/test_plc.c tests/plc/plc_spawn.h | $(BUILD)/t
 $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(LDFLAGS) -o $@
 
+# drl's EtherNet/IP driver against drl plc --proto enip
+$(BUILD)/tests/test_enip_drv: tests/plc/test_enip_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
+
 # many clients at once, stalled, flooding or sending garbage
 $(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $< -lm $(LDFLAGS) -o $@
@@ -220,10 +224,11 @@ $(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(
 # is the suite cli/tune) or 'NAME=COMMAND'.  The targets below run theirs
 # the same way; check and asan run them all, after a build (a build that
 # fails stops them: there is nothing to test).
-PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients
+PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients \
+          $(BUILD)/tests/test_enip_drv
 TEST_BIN = $(UNIT_BIN) $(SCORE_BIN) $(PLC_BIN)
 PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
-             'plc/clients=$(BUILD)/tests/test_clients'
+             'plc/clients=$(BUILD)/tests/test_clients' 'plc/enip-drv=$(BUILD)/tests/test_enip_drv'
 # field runs against a real drl plc process, with faults injected
 FIELD_SUITES = tests/field/run.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
