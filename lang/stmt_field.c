@@ -409,8 +409,8 @@ static void bind_emap(interp *in, const value *rec, drl_eip_point *pts, int *n,
     X("port", "a number", "TCP port; default 44818")                       \
     X("slot", "a number", "the controller's slot: every request goes in an " \
       "Unconnected Send to port 1, slot N; default 0")                       \
-    X("route", "none", "send direct, with no Unconnected Send (MicroLogix, " \
-      "a CompactLogix's own port)")                                          \
+    X("route", "none", "send direct, with no Unconnected Send (an SLC 5/05, " \
+      "a MicroLogix, a CompactLogix's own port)")                            \
     X("timeout", "a time (s)", "a period's answers' deadline; default 50 ms") \
     X("read", "a record", "the sensors' points, as { prot: tag(\"Prot\", "  \
       "real), rn: ... } or { feed: file(\"F8:2\"), ... }: depth, feed, rpm, " \
@@ -582,8 +582,8 @@ static value b_enip(interp *in, const node *call, int argc, const value *argv,
     if (ir >= 0) {
         if (!ev_sym_is(&argv[ir], "none"))
             ev_error(in, bi_where(&a, ir), "enip: 'route' is none (no Unconnected "
-                     "Send: a MicroLogix, a CompactLogix's own port); leave it out "
-                     "and give 'slot' to route");
+                     "Send: an SLC 5/05, a MicroLogix, a CompactLogix's own "
+                     "port); leave it out and give 'slot' to route");
         c->slot = -1;
     }
     int i = bi_find(&a, "read", -1);

@@ -10,13 +10,19 @@ fail=0
 PORT=$((22000 + $$ % 20000))
 "$DRL" plc --port "$PORT" --speed 5 --duration 900 >"$T/plc.out" 2>&1 &
 PLC=$!
-trap 'kill $PLC 2>/dev/null; rm -rf "$T"' EXIT
+# and a drill of its own behind EtherNet/IP (a run leaves the plant deeper)
+EPORT=$((PORT + 1))
+"$DRL" plc --proto enip --enip-port "$EPORT" --speed 5 --duration 900 >"$T/eplc.out" 2>&1 &
+EPLC=$!
+trap 'kill $PLC $EPLC 2>/dev/null; rm -rf "$T"' EXIT
 i=0
-while ! grep -q listening "$T/plc.out" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+while ! { grep -q listening "$T/plc.out" && grep -q listening "$T/eplc.out"; } 2>/dev/null &&
+      [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
 for f in examples/*.drl; do
     set --
     case $f in
         examples/field-plc*) set -- --set port="$PORT" --set speed=5 ;;
+        examples/field-enip*) set -- --set port="$EPORT" --set speed=5 ;;
     esac
     if "$DRL" run "$f" --out "$T" "$@" >"$T/out" 2>"$T/err"; then
         pass=$((pass + 1))
