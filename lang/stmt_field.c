@@ -612,9 +612,9 @@ static value b_enip(interp *in, const node *call, int argc, const value *argv,
     bus_needs(&a, rs, c->nread, ws, c->nwrite);
     bi_done_fdocs(&a, enip_fd, EV_COUNT(enip_fd));
     drl_drv dd;
-    drl_drv_enip *mm = bi_mkobj(in, call, sizeof *mm);
+    drl_drv_enip mm;
     drl_err e;
-    if (drl_drv_enip_init(&dd, mm, c, &e)) ev_error(in, call, "%s", e.msg);
+    if (drl_drv_enip_init(&dd, &mm, c, &e)) ev_error(in, call, "%s", e.msg);
     return bi_objv(O_DRIVER, d);
 }
 
