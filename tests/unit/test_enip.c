@@ -725,6 +725,35 @@ static void a_type_mismatch_on_write_says_so(void **st)
     rig_down(&r);
 }
 
+static void a_write_reply_carrying_data_is_lost(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    static const uint8_t cip[6] = {0xCD, 0, 0, 0, 0xCA, 0};
+    reply(&r, 0, cip, 6);
+    rig_go(&r);
+    drl_err e;
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 3, soon(), &e),
+                     DRL_EIO);
+    assert_int_equal(r.c.fd, -1);
+    assert_non_null(strstr(e.msg, "2 bytes of data"));
+    rig_down(&r);
+}
+
+static void a_pccc_read_past_236_bytes_is_refused_unsent(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    double raw[64];
+    drl_err e;
+    assert_int_equal(drl_enip_pccc_read(&r.c, 'F', 8, 0, 60, raw, soon(), &e), DRL_EINVAL);
+    assert_true(r.c.fd >= 0); /* nothing sent, nothing lost */
+    close(r.c.fd);
+    close(r.sv[1]);
+}
+
 /* a two-tag packet's reply with its bytes patched by fix */
 static drl_status msp_against(void (*fix)(uint8_t *cip), double *raw, int *open,
                               drl_err *e)
@@ -1096,6 +1125,8 @@ int main(void)
         cmocka_unit_test(a_failed_routing_is_an_error_reply),
         cmocka_unit_test(a_routing_reply_with_status_0_is_lost),
         cmocka_unit_test(a_type_mismatch_on_write_says_so),
+        cmocka_unit_test(a_write_reply_carrying_data_is_lost),
+        cmocka_unit_test(a_pccc_read_past_236_bytes_is_refused_unsent),
         cmocka_unit_test(a_packet_reply_of_another_count_is_lost),
         cmocka_unit_test(a_packet_offset_past_the_reply_is_lost),
         cmocka_unit_test(packet_offsets_out_of_order_are_lost),
