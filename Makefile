@@ -228,6 +228,10 @@ $(BUILD)/tests/test_plc: tests/plc/test_plc.c tests/plc/plc_spawn.h | $(BUILD)/t
 $(BUILD)/tests/test_drv: tests/plc/test_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $(MODBUS_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(MODBUS_LIBS) $(LDFLAGS) -o $@
 
+# drl's EtherNet/IP driver against drl plc --proto enip
+$(BUILD)/tests/test_enip_drv: tests/plc/test_enip_drv.c tests/plc/plc_spawn.h $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) $(LDFLAGS) -o $@
+
 # many clients at once, stalled, flooding or sending garbage
 $(BUILD)/tests/test_clients: tests/plc/test_clients.c tests/plc/plc_spawn.h | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) $< -lm $(LDFLAGS) -o $@
@@ -242,10 +246,11 @@ $(BUILD)/tests/test_enip_server: tests/plc/test_enip_server.c | $(BUILD)/tests
 # the same way; check and asan run them all, after a build (a build that
 # fails stops them: there is nothing to test).
 PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_clients \
-          $(BUILD)/tests/test_enip_server
+          $(BUILD)/tests/test_enip_server $(BUILD)/tests/test_enip_drv
 TEST_BIN = $(UNIT_BIN) $(SCORE_BIN) $(PLC_BIN)
 PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
-             'plc/clients=$(BUILD)/tests/test_clients' 'plc/enip=$(BUILD)/tests/test_enip_server'
+             'plc/clients=$(BUILD)/tests/test_clients' 'plc/enip=$(BUILD)/tests/test_enip_server' \
+             'plc/enip-drv=$(BUILD)/tests/test_enip_drv'
 # drl plc over EtherNet/IP against independent peers (npm's st-ethernet-ip
 # and nodepccc; skipped without them)
 PEER_SUITES = $(PEERS)/enip_peer.sh
@@ -445,6 +450,7 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md docs/loop-analysis.md docs/scale-out.md docs/enip.md \
             docs/figures/sec74_switching.svg docs/figures/sec74_rn.svg
+DOC_FILES += docs/enip-client.md
 EMBED_EXAMPLES = examples/embed/embed.c examples/embed/rig.c examples/embed/example.py
 INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))
 install: $(DRL) embed-lib
