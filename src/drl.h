@@ -312,6 +312,8 @@ void drl_plant_eval_c(const drl_plantcfg *c, const drl_rock *r, double w,
  * its checks and logging between these and keeps its own loop. */
 void drl_plant_advance(drl_drill *d, const drl_strata *st, double feed_cmd,
                        double rpm_cmd, double dt, drl_plantsig *s);
+/* the plant with effects it lacks (below, after the simulator) */
+typedef struct drl_fxstate drl_fxstate;
 /* Teale (1965) specific energy, psi; 0 while R < DRL_MSE_ROP_MIN, where
  * the bit is not cutting and the formula has no meaning. */
 #define DRL_MSE_ROP_MIN 0.01 /* ft/hr */
@@ -560,6 +562,123 @@ size_t drl_sim_rows_needed(const drl_sim *sim);
  * record, every plant step goes into the envelopes and the extremes. */
 drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
                        void *ctx, drl_err *err);
+
+/* ---------------------------------------------------------- effects */
+
+/* Blocks a model may lack, each with its parameters:
+ *   gain       p0: factor on a sensor channel (measured = g model)
+ *   offset     p0: bias on a sensor channel (measured = model + b)
+ *   delay      p0: transport delay of a sensor channel, s
+ *   slew_limit p0, p1: largest rise and fall rates of an actuator
+ *              output (feed psi/s or rpm/s)
+ *   deadband   p0: backlash width on an actuator's command (psi or rpm)
+ *   asymmetric_lag p0, p1: extra lag on an actuator output for rises and
+ *              falls, s
+ *   droop      p0: rotary speed lost per psi of Prot, rpm/psi
+ *   wear       p0: penetration decays as exp(-p0 footage), per ft
+ *   rock_band  p0, p1, p2: from p0 to p1 ft the penetration (rop, rn)
+ *              is p2 times the declared rock's */
+typedef enum {
+    DRL_FX_GAIN, DRL_FX_OFFSET, DRL_FX_DELAY, DRL_FX_SLEW, DRL_FX_DEADBAND,
+    DRL_FX_ASYM_LAG, DRL_FX_DROOP, DRL_FX_WEAR, DRL_FX_ROCK_BAND, DRL_NFX
+} drl_fx_kind;
+#define DRL_FX_MAXP 3
+
+typedef struct {
+    drl_fx_kind kind;
+    int channel;               /* the drl_row column it acts on */
+    double p[DRL_FX_MAXP];
+} drl_fx;
+
+const char *drl_fx_name(int kind);
+int drl_fx_find(const char *name);        /* -1 when unknown */
+int drl_fx_nparams(int kind);
+const char *drl_fx_param(int kind, int i); /* "g", "up", ... */
+/* the channels an effect can act on */
+int drl_fx_applies(int kind, int channel);
+
+/* The effects compiled for stepping, all but the sensors' delay lines:
+ * what a caller needs that shifts whole recorded series itself
+ * (drl_replay).  Of two effects of a kind on one channel the last
+ * counts.  Index 0 is the feed, 1 the rotary. */
+typedef struct {
+    double dt;                       /* plant step, s */
+    double k[2];                     /* d.c. gains on the actuator outputs */
+    double db[2], bl[2];             /* command backlash: width, state */
+    int slew[2], asym[2], primed[2];
+    double up[2], down[2];           /* slew: largest move a step */
+    double a_up[2], a_down[2];       /* asymmetric lag: filter gains a step */
+    double y_slew[2], y_asym[2];
+    int droop_set;
+    double droop;                    /* rpm per psi, as drl_plantcfg's */
+    double wear, band_top, band_bottom, band_f, d_first;
+    double g[DRL_NCOLS], b[DRL_NCOLS]; /* sensors: reading = g v + b */
+    double delay[DRL_NCOLS];         /* sensors' delays, s */
+    int on_actuators;                /* any effect on commands or outputs */
+} drl_fxcore;
+
+/* feed_gain, rot_gain: factors on the actuators' outputs (0 = 1);
+ * DRL_EINVAL for an effect on a channel it does not act on, a parameter
+ * not finite, or a negative delay, rate, width, lag, droop or wear */
+drl_status drl_fxcore_init(drl_fxcore *c, const drl_fx *fx, int nfx,
+                           double feed_gain, double rot_gain, double plant_dt,
+                           drl_err *err);
+/* at rest on these commands and at this depth (where wear starts); the
+ * slew and lag states take the actuators' first outputs */
+void drl_fxcore_reset(drl_fxcore *c, double feed_cmd, double rpm_cmd,
+                      double depth);
+/* the commands through the backlash, in place */
+void drl_fx_command(drl_fxcore *c, double *feed_cmd, double *rpm_cmd);
+/* one plant step of the actuators on (backlashed) commands: their
+ * outputs with gain, slew limit and asymmetric lag, into *w and *n */
+void drl_fx_actuators(drl_fxcore *c, drl_drill *d, double feed_cmd,
+                      double rpm_cmd, double *w, double *n);
+/* the plant's configuration with the droop effect in it */
+void drl_fx_plantcfg(const drl_fxcore *c, drl_plantcfg *pc);
+/* the penetration's factor at this depth: wear and rock band */
+double drl_fx_penetration(const drl_fxcore *c, double depth);
+/* a sensor's reading of v on drl_row column col, its delay aside */
+static inline double drl_fx_reading(const drl_fxcore *c, int col, double v)
+{
+    return c->g[col] * v + c->b[col];
+}
+
+/* The per-step engine: the effects with the sensors' delay lines, fixed
+ * size, nothing allocated.  A delay line holds DRL_FX_DELAY_STEPS plant
+ * steps (10 s at 400 Hz); a longer delay is refused at init.  A delay of
+ * D plant steps reads D steps back, interpolated linearly between two
+ * steps when D is not whole; before the first reading the line holds the
+ * first.  Lines are float, as a recorded log or a PLC's REAL. */
+#define DRL_FX_RING 4096          /* a power of two */
+#define DRL_FX_DELAY_STEPS 4000   /* at most DRL_FX_RING - 2 */
+#define DRL_FX_NLINES 5           /* feed, rpm, rop, prot, rn */
+struct drl_fxstate {
+    drl_fxcore c;
+    drl_plantcache pc;
+    int nlines, primed;
+    int line_col[DRL_FX_NLINES];
+    long line_whole[DRL_FX_NLINES];  /* delay: whole steps and fraction */
+    double line_frac[DRL_FX_NLINES];
+    unsigned head;
+    float line[DRL_FX_NLINES][DRL_FX_RING];
+};
+
+drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,
+                            double feed_gain, double rot_gain, double plant_dt,
+                            drl_err *err);
+/* at rest on these commands and at this depth; the delay lines empty.
+ * The drill's actuators are the caller's to reset. */
+void drl_fxstate_reset(drl_fxstate *s, double feed_cmd, double rpm_cmd,
+                       double depth);
+/* One plant step with the effects: as drl_plant_advance (dt must be the
+ * init's plant_dt); s gets the true signals, the commands as given. */
+void drl_plant_advance_fx(drl_drill *d, const drl_strata *st, drl_fxstate *fx,
+                          double feed_cmd, double rpm_cmd, double dt,
+                          drl_plantsig *s);
+/* What the sensors read at this step: gain, offset and delay on the true
+ * signals, into row[] by drl_row column (t and mode are not touched).
+ * Call it once every plant step: each call moves the delay lines on. */
+void drl_fx_sense(drl_fxstate *fx, const drl_plantsig *s, double *row);
 
 /* A whole regular text file, NUL-terminated, at most max bytes (the
  * caller frees).  DRL_EIO: cannot be read or not a regular file;

@@ -92,37 +92,7 @@ drl_status drl_meas_holes(const drl_meas *m, double surface, double min_footage,
 
 /* ------------------------------------------------------ effects */
 
-/* Blocks a model may lack, each with its parameters:
- *   gain       p0: factor on a sensor channel (measured = g model)
- *   offset     p0: bias on a sensor channel (measured = model + b)
- *   delay      p0: transport delay of a sensor channel, s
- *   slew_limit p0, p1: largest rise and fall rates of an actuator
- *              output (feed psi/s or rpm/s)
- *   deadband   p0: backlash width on an actuator's command (psi or rpm)
- *   asymmetric_lag p0, p1: extra lag on an actuator output for rises and
- *              falls, s
- *   droop      p0: rotary speed lost per psi of Prot, rpm/psi
- *   wear       p0: penetration decays as exp(-p0 footage), per ft
- *   rock_band  p0, p1, p2: from p0 to p1 ft the penetration (rop, rn)
- *              is p2 times the declared rock's */
-typedef enum {
-    DRL_FX_GAIN, DRL_FX_OFFSET, DRL_FX_DELAY, DRL_FX_SLEW, DRL_FX_DEADBAND,
-    DRL_FX_ASYM_LAG, DRL_FX_DROOP, DRL_FX_WEAR, DRL_FX_ROCK_BAND, DRL_NFX
-} drl_fx_kind;
-#define DRL_FX_MAXP 3
-
-typedef struct {
-    drl_fx_kind kind;
-    int channel;               /* the drl_row column it acts on */
-    double p[DRL_FX_MAXP];
-} drl_fx;
-
-const char *drl_fx_name(int kind);
-int drl_fx_find(const char *name);        /* -1 when unknown */
-int drl_fx_nparams(int kind);
-const char *drl_fx_param(int kind, int i); /* "g", "up", ... */
-/* the channels an effect can act on */
-int drl_fx_applies(int kind, int channel);
+/* the effects (drl_fx, DRL_FX_*) are the plant's: drl.h */
 
 typedef enum {
     DRL_REPLAY_COMMANDS,  /* inputs feed_cmd, rpm_cmd: the actuators run */

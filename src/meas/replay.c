@@ -11,14 +11,6 @@ enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
 
 #define PLANT_DT (1.0 / 400.0)
 
-static const char *const fx_names[DRL_NFX] = {
-    "gain", "offset", "delay", "slew_limit", "deadband", "asymmetric_lag",
-    "droop", "wear", "rock_band"};
-static const int fx_np[DRL_NFX] = {1, 1, 1, 2, 1, 2, 1, 1, 3};
-static const char *const fx_pn[DRL_NFX][DRL_FX_MAXP] = {
-    {"g"}, {"b"}, {"tau"}, {"up", "down"}, {"width"}, {"tau_up", "tau_down"},
-    {"k"}, {"rate"}, {"top", "bottom", "factor"}};
-
 static const char *const free_names[DRL_NFREE] = {"feed_gain", "rot_gain",
                                                   "c0", "c1", "droop"};
 
@@ -57,80 +49,11 @@ void drl_model_set(drl_model *md, int id, double v)
     }
 }
 
-const char *drl_fx_name(int k) { return k >= 0 && k < DRL_NFX ? fx_names[k] : NULL; }
-int drl_fx_nparams(int k) { return k >= 0 && k < DRL_NFX ? fx_np[k] : 0; }
-
-const char *drl_fx_param(int k, int i)
-{
-    return k >= 0 && k < DRL_NFX && i >= 0 && i < fx_np[k] ? fx_pn[k][i] : NULL;
-}
-
-int drl_fx_find(const char *name)
-{
-    for (int k = 0; k < DRL_NFX; k++)
-        if (!strcmp(fx_names[k], name)) return k;
-    return -1;
-}
-
-int drl_fx_applies(int kind, int c)
-{
-    switch (kind) {
-    case DRL_FX_GAIN:
-    case DRL_FX_OFFSET:
-    case DRL_FX_DELAY: /* sensors */
-        return c == C_FEED || c == C_RPM || c == C_PROT || c == C_RN ||
-               c == C_ROP;
-    case DRL_FX_SLEW:
-    case DRL_FX_ASYM_LAG: return c == C_FEED || c == C_RPM;
-    case DRL_FX_DEADBAND: return c == C_FEED_CMD || c == C_RPM_CMD;
-    case DRL_FX_DROOP: return c == C_RPM;
-    case DRL_FX_WEAR:
-    case DRL_FX_ROCK_BAND: return c == C_ROP;
-    }
-    return 0;
-}
-
 /* the last finite value up to k (a log's gaps hold the input) */
 static double held(const float *s, size_t k, double *last)
 {
     if (s && isfinite(s[k])) *last = s[k];
     return *last;
-}
-
-static double backlash(double u, double *y, double w)
-{
-    if (u > *y + 0.5 * w) *y = u - 0.5 * w;
-    else if (u < *y - 0.5 * w) *y = u + 0.5 * w;
-    return *y;
-}
-
-/* actuator-output effects on x (feed or rpm), state in st[] */
-typedef struct {
-    int slew, asym;
-    double up, down, tu, td;
-    double y_slew, y_asym;
-    int primed;
-} outfx;
-
-static double outfx_step(outfx *f, double x)
-{
-    if (!f->primed) {
-        f->y_slew = f->y_asym = x;
-        f->primed = 1;
-        return x;
-    }
-    if (f->slew) {
-        double d = x - f->y_slew, up = f->up * PLANT_DT, dn = f->down * PLANT_DT;
-        f->y_slew += d > up ? up : (d < -dn ? -dn : d);
-        x = f->y_slew;
-    }
-    if (f->asym) {
-        double tau = x > f->y_asym ? f->tu : f->td;
-        double a = tau > 0 ? 1.0 - exp(-PLANT_DT / tau) : 1.0;
-        f->y_asym += a * (x - f->y_asym);
-        x = f->y_asym;
-    }
-    return x;
 }
 
 drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCOLS],
@@ -160,52 +83,14 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     if ((st = drl_act_set_rate(&md->drill.feed, PLANT_DT, &e2)) ||
         (st = drl_act_set_rate(&md->drill.rot, PLANT_DT, &e2)))
         return drl_err_set(err, st, "replay: %s", e2.msg);
-    /* the effects */
+    /* the effects: the plant's own (fx.c), stepped here on the log */
+    drl_fxcore fx;
+    if ((st = drl_fxcore_init(&fx, md->fx, md->nfx, md->feed_gain,
+                              md->rot_gain, PLANT_DT, &e2)))
+        return drl_err_set(err, st, "replay: %s", e2.msg);
     drl_plantcfg pcfg = md->drill.cfg;
-    double kf = md->feed_gain > 0 ? md->feed_gain : 1;
-    double kr = md->rot_gain > 0 ? md->rot_gain : 1;
-    outfx ffx = {0}, rfx = {0};
-    double db_feed = 0, db_rpm = 0, wear = 0, btop = 0, bbot = -1, bf = 1;
-    double sens_g[DRL_NCOLS], sens_b[DRL_NCOLS], sens_d[DRL_NCOLS];
-    for (int c = 0; c < DRL_NCOLS; c++) {
-        sens_g[c] = 1;
-        sens_b[c] = sens_d[c] = 0;
-    }
-    for (int i = 0; i < md->nfx; i++) {
-        const drl_fx *x = &md->fx[i];
-        if (!drl_fx_applies(x->kind, x->channel))
-            return drl_err_set(err, DRL_EINVAL, "replay: %s does not act on %s",
-                               fx_names[x->kind], drl_col_names[x->channel]);
-        outfx *of = x->channel == C_FEED ? &ffx : &rfx;
-        switch (x->kind) {
-        case DRL_FX_GAIN: sens_g[x->channel] = x->p[0]; break;
-        case DRL_FX_OFFSET: sens_b[x->channel] = x->p[0]; break;
-        case DRL_FX_DELAY: sens_d[x->channel] = x->p[0]; break;
-        case DRL_FX_SLEW:
-            of->slew = 1;
-            of->up = x->p[0];
-            of->down = x->p[1];
-            break;
-        case DRL_FX_ASYM_LAG:
-            of->asym = 1;
-            of->tu = x->p[0];
-            of->td = x->p[1];
-            break;
-        case DRL_FX_DEADBAND:
-            if (x->channel == C_FEED_CMD) db_feed = x->p[0];
-            else db_rpm = x->p[0];
-            break;
-        case DRL_FX_DROOP: pcfg.droop = x->p[0]; break;
-        case DRL_FX_WEAR: wear = x->p[0]; break;
-        case DRL_FX_ROCK_BAND:
-            btop = x->p[0];
-            bbot = x->p[1];
-            bf = x->p[2];
-            break;
-        default: break;
-        }
-    }
-    if (!cmds && (ffx.slew || ffx.asym || rfx.slew || rfx.asym || db_feed || db_rpm))
+    drl_fx_plantcfg(&fx, &pcfg);
+    if (!cmds && fx.on_actuators)
         return drl_err_set(err, DRL_EINVAL, "replay: actuator effects need "
                            "the commands replayed (mode: commands)");
     /* a log's gaps hold the last value; before the first, the first */
@@ -216,10 +101,12 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     double u0f = cmds ? held(fc, 0, &lf) : 0, u0r = cmds ? held(rc, 0, &lr) : 0;
     drl_act_reset(&md->drill.feed, u0f);
     drl_act_reset(&md->drill.rot, u0r);
-    double bl_f = u0f, bl_r = u0r;
     drl_plantsig s;
     memset(&s, 0, sizeof s);
-    double depth = dm ? held(dm, 0, &ld) : md->d0, dfirst = depth;
+    drl_plantcache pc;
+    drl_plantcache_reset(&pc);
+    double depth = dm ? held(dm, 0, &ld) : md->d0;
+    drl_fxcore_reset(&fx, u0f, u0r, depth);
     int layer = drl_strata_find(md->strata, depth, 0);
     double w = 0, n = 0, dused = depth;
     for (size_t k = 0; k < m->n; k++) {
@@ -230,14 +117,12 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
         if (cmds) {
             ucf = held(fc, k, &lf);
             ucr = held(rc, k, &lr);
-            if (db_feed > 0) ucf = backlash(ucf, &bl_f, db_feed);
-            if (db_rpm > 0) ucr = backlash(ucr, &bl_r, db_rpm);
+            drl_fx_command(&fx, &ucf, &ucr);
         }
         if (dm) depth = held(dm, k, &ld);
         for (long j = 0; j < sub; j++) {
             if (cmds) {
-                w = outfx_step(&ffx, kf * drl_act_step(&md->drill.feed, ucf));
-                n = outfx_step(&rfx, kr * drl_act_step(&md->drill.rot, ucr));
+                drl_fx_actuators(&fx, &md->drill, ucf, ucr, &w, &n);
             } else {
                 double a = fm[k], b = rm[k];
                 if (isfinite(a)) w = a;
@@ -245,10 +130,8 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
             }
             layer = drl_strata_find(md->strata, depth, layer);
             dused = depth; /* the depth at this sample's time */
-            drl_plant_eval(&pcfg, &md->strata->rock[layer], w, n, &s);
-            double f = 1;
-            if (wear > 0) f *= exp(-wear * fabs(depth - dfirst));
-            if (depth >= btop && depth < bbot) f *= bf;
+            drl_plant_eval_c(&pcfg, &md->strata->rock[layer], w, n, &s, &pc);
+            double f = drl_fx_penetration(&fx, depth);
             s.rop *= f;
             s.rn *= f;
             if (!dm) depth += s.rop * PLANT_DT / 3600.0;
@@ -259,12 +142,13 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
         double v[DRL_NCOLS] = {m->x0 + (double)k * m->dx, dused, ucf, w, ucr,
                                s.rpm, s.rop, s.prot, s.rn, 0, 0};
         for (int c = 0; c < DRL_NCOLS; c++)
-            if (out[c]) out[c][k] = (float)(sens_g[c] * v[c] + sens_b[c]);
+            if (out[c]) out[c][k] = (float)drl_fx_reading(&fx, c, v[c]);
     }
-    /* sensor delays: a shift of the recorded series, interpolated */
+    /* sensor delays: a shift of the recorded series, interpolated at the
+     * log's step (drl_fx_sense's delay lines do the same at the plant's) */
     for (int c = 0; c < DRL_NCOLS; c++) {
-        if (!out[c] || !(sens_d[c] > 0)) continue;
-        double sh = sens_d[c] / m->dx;
+        if (!out[c] || !(fx.delay[c] > 0)) continue;
+        double sh = fx.delay[c] / m->dx;
         if (sh > (double)m->n) sh = (double)m->n;
         long whole = (long)floor(sh);
         double fr = sh - (double)whole;

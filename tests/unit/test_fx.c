@@ -1,0 +1,528 @@
+/* test_fx.c - the effect engine: each effect stepped alone against its
+ * closed form, and the per-step engine against drl_replay on the same
+ * commands */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "meas/drl_meas.h"
+#include "thesis/drl_thesis.h"
+
+enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
+       C_RN, C_MODE, C_MSE };
+
+#define DT 0.0025
+
+static void assert_near(double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("got %.17g want %.17g (tol %g)", got, want, tol);
+}
+
+/* the engine is large (its delay lines): one, static */
+static drl_fxstate fxs;
+
+static drl_rock anvil(void)
+{
+    drl_rock r;
+    memset(&r, 0, sizeof r);
+    const double a[11] = {0,      0.029, 0.614,  1.028, 2.3376, 1.1594,
+                          11.756, 0.707, 0.0058, 0.614, 0.028};
+    memcpy(r.a, a, sizeof a);
+    return r;
+}
+
+static void one_layer(drl_strata *st)
+{
+    drl_strata_clear(st);
+    drl_rock r = anvil();
+    assert_int_equal(drl_strata_add(st, 0, &r, NULL), DRL_OK);
+}
+
+/* actuators that pass their command straight through: y = u */
+static void instant_drill(drl_drill *d)
+{
+    drl_tf tf;
+    const double one = 1;
+    assert_int_equal(drl_tf_init(&tf, &one, 1, &one, 1, 0, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_init_single(&d->feed, &tf, NULL), DRL_OK);
+    assert_int_equal(drl_act_init_single(&d->rot, &tf, NULL), DRL_OK);
+    assert_int_equal(drl_act_set_rate(&d->feed, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_set_rate(&d->rot, DT, NULL), DRL_OK);
+    drl_plantcfg_default(&d->cfg);
+}
+
+/* the thesis-like drill the replay is usually run with: lags and delays */
+static void lagged_drill(drl_drill *d)
+{
+    drl_tf f, r;
+    assert_int_equal(drl_tf_lag1(&f, 1, 0.8, 0.1, DT, NULL), DRL_OK);
+    assert_int_equal(drl_tf_lag1(&r, 1, 1.0, 0.05, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_init_single(&d->feed, &f, NULL), DRL_OK);
+    assert_int_equal(drl_act_init_single(&d->rot, &r, NULL), DRL_OK);
+    assert_int_equal(drl_act_set_rate(&d->feed, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_set_rate(&d->rot, DT, NULL), DRL_OK);
+    drl_plantcfg_default(&d->cfg);
+}
+
+static drl_plantsig sig_at(double depth)
+{
+    drl_plantsig s;
+    memset(&s, 0, sizeof s);
+    s.depth = depth;
+    return s;
+}
+
+static void init1(drl_fx x)
+{
+    drl_err e;
+    if (drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e)) fail_msg("%s", e.msg);
+}
+
+/* ------------------------------------------------------ sensors */
+
+static void gain_and_offset_scale_and_shift_one_channel(void **state)
+{
+    (void)state;
+    drl_fx two[2] = {{DRL_FX_GAIN, C_RPM, {0.85}}, {DRL_FX_OFFSET, C_PROT, {-40}}};
+    assert_int_equal(drl_fxstate_init(&fxs, two, 2, 0, 0, DT, NULL), DRL_OK);
+    drl_plantsig s = sig_at(3);
+    s.feed = 1800;
+    s.rpm = 97.5;
+    s.prot = 910;
+    s.rn = 0.21;
+    s.rop = 60;
+    double row[DRL_NCOLS];
+    row[C_T] = 12.5;
+    row[C_MODE] = 1;
+    drl_fx_sense(&fxs, &s, row);
+    assert_true(row[C_RPM] == 0.85 * 97.5);
+    assert_true(row[C_PROT] == 910 - 40);
+    assert_true(row[C_FEED] == 1800 && row[C_RN] == 0.21 && row[C_ROP] == 60);
+    assert_true(row[C_DEPTH] == 3);
+    assert_true(row[C_T] == 12.5 && row[C_MODE] == 1); /* not touched */
+}
+
+/* x_k = k^2 / 7: distinct, not linear, exact in float for small k */
+static double probe(int k) { return (double)(k * k) / 7.0; }
+
+static void delay_by_whole_steps_reads_that_many_steps_back(void **state)
+{
+    (void)state;
+    const int d = 37;
+    init1((drl_fx){DRL_FX_DELAY, C_ROP, {d * DT}});
+    drl_plantsig s = sig_at(0);
+    double row[DRL_NCOLS];
+    for (int k = 0; k < 400; k++) {
+        s.rop = probe(k);
+        s.prot = probe(k);
+        drl_fx_sense(&fxs, &s, row);
+        /* before the line fills, the first reading */
+        double want = (float)probe(k >= d ? k - d : 0);
+        assert_true(row[C_ROP] == want);
+        assert_true(row[C_PROT] == probe(k)); /* no delay on it */
+    }
+}
+
+static void delay_between_steps_interpolates(void **state)
+{
+    (void)state;
+    const double steps = 12.25;
+    init1((drl_fx){DRL_FX_DELAY, C_FEED, {steps * DT}});
+    drl_plantsig s = sig_at(0);
+    double row[DRL_NCOLS];
+    for (int k = 0; k < 100; k++) {
+        s.feed = probe(k);
+        drl_fx_sense(&fxs, &s, row);
+        if (k < 14) continue;
+        double a = (float)probe(k - 12), b = (float)probe(k - 13);
+        assert_near(row[C_FEED], 0.75 * a + 0.25 * b, 1e-12 * fabs(a));
+    }
+}
+
+static void delay_longer_than_a_line_is_refused_at_init(void **state)
+{
+    (void)state;
+    drl_err e;
+    drl_fx x = {DRL_FX_DELAY, C_RN, {(DRL_FX_DELAY_STEPS + 1) * DT}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "delay on rn"));
+    assert_non_null(strstr(e.msg, "4000 plant steps"));
+    /* the longest it holds is taken, and reads that far back */
+    x.p[0] = DRL_FX_DELAY_STEPS * DT;
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e), DRL_OK);
+    drl_plantsig s = sig_at(0);
+    double row[DRL_NCOLS];
+    for (int k = 0; k <= DRL_FX_DELAY_STEPS + 10; k++) {
+        s.rn = k;
+        drl_fx_sense(&fxs, &s, row);
+    }
+    assert_true(row[C_RN] == 10);
+    /* the replay, which shifts a whole series, is not bound by a line */
+    drl_fxcore c;
+    x.p[0] = 60;
+    assert_int_equal(drl_fxcore_init(&c, &x, 1, 0, 0, DT, &e), DRL_OK);
+}
+
+static void bad_effects_are_refused(void **state)
+{
+    (void)state;
+    drl_err e;
+    drl_fx x = {DRL_FX_SLEW, C_PROT, {1, 1}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e), DRL_EINVAL);
+    assert_string_equal(e.msg, "slew_limit does not act on prot");
+    x = (drl_fx){DRL_FX_DEADBAND, C_FEED_CMD, {-1}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e), DRL_EINVAL);
+    x = (drl_fx){DRL_FX_GAIN, C_RPM, {NAN}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "not finite"));
+    x = (drl_fx){DRL_FX_GAIN, C_RPM, {1}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, 0, &e), DRL_EINVAL);
+}
+
+/* ------------------------------------------------------ actuators */
+
+/* n plant steps of the instant drill at these commands; the last w, n */
+static void run_cmds(drl_drill *d, const drl_strata *st, double fc, double rc,
+                     int steps, drl_plantsig *s)
+{
+    for (int k = 0; k < steps; k++)
+        drl_plant_advance_fx(d, st, &fxs, fc, rc, DT, s);
+}
+
+static void slew_limit_ramps_at_its_rise_and_fall_rates(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    init1((drl_fx){DRL_FX_SLEW, C_FEED, {400, 250}});
+    drl_fxstate_reset(&fxs, 1000, 80, 0);
+    drl_act_reset(&d.feed, 1000);
+    drl_act_reset(&d.rot, 80);
+    drl_plantsig s = sig_at(0);
+    run_cmds(&d, &st, 1000, 80, 1, &s); /* the first output primes it */
+    assert_true(s.feed == 1000);
+    /* up by 400 psi/s: 1 psi a step, until 2000 is reached after 2.5 s */
+    for (int k = 1; k <= 1100; k++) {
+        run_cmds(&d, &st, 2000, 80, 1, &s);
+        assert_near(s.feed, k <= 1000 ? 1000 + 400 * DT * k : 2000, 1e-9);
+        assert_true(s.feed_cmd == 2000); /* the command as given */
+    }
+    for (int k = 1; k <= 100; k++) {
+        run_cmds(&d, &st, 1500, 80, 1, &s);
+        assert_near(s.feed, 2000 - 250 * DT * k, 1e-9);
+    }
+    assert_true(s.rpm == 80); /* the rotary has none */
+}
+
+static void deadband_is_backlash_on_the_command(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    init1((drl_fx){DRL_FX_DEADBAND, C_RPM_CMD, {20}});
+    drl_fxstate_reset(&fxs, 1500, 60, 0);
+    drl_act_reset(&d.feed, 1500);
+    drl_act_reset(&d.rot, 60);
+    drl_plantsig s = sig_at(0);
+    /* rising: nothing moves until the play of 10 is taken up, then
+     * the output follows 10 below the command */
+    static const double up[] = {60, 65, 70, 75, 90, 100};
+    static const double out_up[] = {60, 60, 60, 65, 80, 90};
+    for (int i = 0; i < 6; i++) {
+        run_cmds(&d, &st, 1500, up[i], 1, &s);
+        assert_true(s.rpm == out_up[i]);
+    }
+    /* reversing: held through the whole width 20, then 10 above */
+    static const double dn[] = {95, 85, 80, 70};
+    static const double out_dn[] = {90, 90, 90, 80};
+    for (int i = 0; i < 4; i++) {
+        run_cmds(&d, &st, 1500, dn[i], 1, &s);
+        assert_true(s.rpm == out_dn[i]);
+    }
+    assert_true(s.feed == 1500);
+}
+
+static void asymmetric_lag_has_its_rise_and_fall_time_constants(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    const double tu = 0.5, td = 2.0;
+    init1((drl_fx){DRL_FX_ASYM_LAG, C_RPM, {tu, td}});
+    drl_fxstate_reset(&fxs, 1500, 50, 0);
+    drl_act_reset(&d.feed, 1500);
+    drl_act_reset(&d.rot, 50);
+    drl_plantsig s = sig_at(0);
+    run_cmds(&d, &st, 1500, 50, 1, &s);
+    assert_true(s.rpm == 50);
+    /* a step up of 50: 50 + 50 (1 - e^(-t / tu)) */
+    for (int k = 1; k <= 800; k++) {
+        run_cmds(&d, &st, 1500, 100, 1, &s);
+        assert_near(s.rpm, 50 + 50 * (1 - exp(-k * DT / tu)), 1e-9);
+    }
+    double top = s.rpm;
+    for (int k = 1; k <= 800; k++) {
+        run_cmds(&d, &st, 1500, 50, 1, &s);
+        assert_near(s.rpm, 50 + (top - 50) * exp(-k * DT / td), 1e-9);
+    }
+}
+
+static void actuator_gains_scale_the_outputs(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    assert_int_equal(drl_fxstate_init(&fxs, NULL, 0, 0.9, 1.1, DT, NULL), DRL_OK);
+    drl_fxstate_reset(&fxs, 0, 0, 0);
+    drl_plantsig s = sig_at(0);
+    run_cmds(&d, &st, 2000, 100, 3, &s);
+    assert_near(s.feed, 1800, 1e-9);
+    assert_near(s.rpm, 110, 1e-9);
+}
+
+/* ------------------------------------------------------ the plant */
+
+static void droop_solves_the_bit_loading_as_the_plant_does(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    const double k = 0.02;
+    init1((drl_fx){DRL_FX_DROOP, C_RPM, {k}});
+    drl_fxstate_reset(&fxs, 0, 0, 0);
+    drl_plantsig s = sig_at(0);
+    run_cmds(&d, &st, 2500, 100, 2, &s);
+    double pdist = 11.756 * pow(2500, 0.707);
+    double n = (100 - k * (pdist + 325)) / (1 + k * 1.8443);
+    assert_near(s.rpm, n, 1e-9);
+    assert_near(s.prot, pdist + 325 + 1.8443 * n, 1e-9);
+    assert_true(d.cfg.droop == 0); /* the drill's own is left alone */
+}
+
+/* the penetration at depth z of a fresh engine with x, of the instant
+ * drill at 2000 psi and 90 rpm, against the declared rock's */
+static double factor_at(drl_fx x, double d0, double z)
+{
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    init1(x);
+    drl_fxstate_reset(&fxs, 0, 0, d0);
+    drl_plantsig s = sig_at(z);
+    drl_plant_advance_fx(&d, &st, &fxs, 2000, 90, DT, &s);
+    double rop = s.rop, rn = s.rn;
+    drl_plantsig p;
+    memset(&p, 0, sizeof p);
+    drl_plant_eval(&d.cfg, &st.rock[0], 2000, 90, &p);
+    assert_near(rn / p.rn, rop / p.rop, 1e-12);
+    assert_near(s.depth, z + rop * DT / 3600, 1e-12);
+    return rop / p.rop;
+}
+
+static void wear_decays_with_the_footage_drilled(void **state)
+{
+    (void)state;
+    drl_fx x = {DRL_FX_WEAR, C_ROP, {0.05}};
+    assert_near(factor_at(x, 2, 2), 1, 1e-12);
+    assert_near(factor_at(x, 2, 12), exp(-0.05 * 10), 1e-12);
+    assert_near(factor_at(x, 2, 42), exp(-0.05 * 40), 1e-12);
+}
+
+static void rock_band_acts_from_its_top_to_its_bottom(void **state)
+{
+    (void)state;
+    drl_fx x = {DRL_FX_ROCK_BAND, C_ROP, {5, 8, 1.5}};
+    assert_near(factor_at(x, 0, 4.999), 1, 1e-12);
+    assert_near(factor_at(x, 0, 5), 1.5, 1e-12);
+    assert_near(factor_at(x, 0, 7.999), 1.5, 1e-12);
+    assert_near(factor_at(x, 0, 8), 1, 1e-12);
+}
+
+/* ------------------------------------------------------ against replay */
+
+/* commands stepping every 0.8 and 1.3 s: feed and rpm */
+static double feed_at(double t) { static const double v[] = {1200, 2200, 1500, 2600, 1000}; return v[(int)(t / 0.8) % 5]; }
+static double rpm_at(double t) { static const double v[] = {60, 95, 75, 110}; return v[(int)(t / 1.3) % 4]; }
+
+/* the engine stepped on the commands of a log of n samples dx apart, its
+ * readings at each sample's last plant step; compared with the replay */
+static void engine_vs_replay(const drl_fx *fx, int nfx, int sub, size_t n,
+                             float *rep[DRL_NCOLS], float *eng[DRL_NCOLS])
+{
+    drl_strata *st = malloc(sizeof *st);
+    drl_model *md = calloc(1, sizeof *md);
+    assert_non_null(st);
+    assert_non_null(md);
+    drl_thesis_bench(st);
+    lagged_drill(&md->drill);
+    md->strata = st;
+    md->mode = DRL_REPLAY_COMMANDS;
+    md->d0 = 0.1;
+    md->feed_gain = 0.95;
+    md->nfx = nfx;
+    memcpy(md->fx, fx, (size_t)nfx * sizeof *fx);
+    drl_meas m;
+    memset(&m, 0, sizeof m);
+    m.n = n;
+    m.dx = sub * DT;
+    m.signal[0] = C_FEED_CMD;
+    m.signal[1] = C_RPM_CMD;
+    m.nch = 2;
+    for (int c = 0; c < 2; c++) assert_non_null(m.v[c] = malloc(n * sizeof(float)));
+    for (size_t k = 0; k < n; k++) {
+        m.v[0][k] = (float)feed_at((double)k * m.dx);
+        m.v[1][k] = (float)rpm_at((double)k * m.dx);
+    }
+    drl_drill d = md->drill; /* before the replay steps it */
+    drl_err e;
+    if (drl_replay(md, &m, rep, &e)) fail_msg("%s", e.msg);
+    if (drl_fxstate_init(&fxs, fx, nfx, 0.95, 0, DT, &e)) fail_msg("%s", e.msg);
+    double u0f = m.v[0][0], u0r = m.v[1][0];
+    drl_act_reset(&d.feed, u0f);
+    drl_act_reset(&d.rot, u0r);
+    drl_fxstate_reset(&fxs, u0f, u0r, 0.1);
+    drl_plantsig s = sig_at(0.1);
+    s.layer = drl_strata_find(st, 0.1, 0);
+    double row[DRL_NCOLS];
+    for (size_t k = 0; k < n; k++)
+        for (int j = 0; j < sub; j++) {
+            drl_plant_advance_fx(&d, st, &fxs, m.v[0][k], m.v[1][k], DT, &s);
+            drl_fx_sense(&fxs, &s, row);
+            if (j == sub - 1)
+                for (int c = 0; c < DRL_NCOLS; c++)
+                    if (eng[c]) eng[c][k] = (float)row[c];
+        }
+    for (int c = 0; c < 2; c++) free(m.v[c]);
+    free(md);
+    free(st);
+}
+
+static const int cmp_cols[] = {C_FEED, C_RPM, C_ROP, C_PROT, C_RN};
+
+static void alloc_cols(float *a[DRL_NCOLS], size_t n)
+{
+    memset(a, 0, DRL_NCOLS * sizeof *a);
+    for (int i = 0; i < 5; i++) assert_non_null(a[cmp_cols[i]] = malloc(n * sizeof(float)));
+}
+
+static void free_cols(float *a[DRL_NCOLS])
+{
+    for (int c = 0; c < DRL_NCOLS; c++) free(a[c]);
+}
+
+/* every effect at once, at the plant's step: the engine is the replay */
+static void engine_equals_replay_at_the_plant_step(void **state)
+{
+    (void)state;
+    const drl_fx fx[8] = {
+        {DRL_FX_SLEW, C_FEED, {900, 600}},
+        {DRL_FX_DEADBAND, C_FEED_CMD, {40}},
+        {DRL_FX_ASYM_LAG, C_RPM, {0.3, 0.9}},
+        {DRL_FX_GAIN, C_RPM, {0.85}},
+        {DRL_FX_OFFSET, C_PROT, {-25}},
+        {DRL_FX_DELAY, C_PROT, {0.0413}},   /* 16.52 steps */
+        {DRL_FX_DELAY, C_FEED, {0.1}},      /* whole */
+        {DRL_FX_WEAR, C_ROP, {0.2}},
+    };
+    const size_t n = 6000;
+    float *rep[DRL_NCOLS], *eng[DRL_NCOLS];
+    alloc_cols(rep, n);
+    alloc_cols(eng, n);
+    engine_vs_replay(fx, 8, 1, n, rep, eng);
+    for (int i = 0; i < 5; i++) {
+        int c = cmp_cols[i];
+        for (size_t k = 0; k < n; k++)
+            if (rep[c][k] != eng[c][k])
+                fail_msg("%s at sample %zu: replay %.9g, engine %.9g",
+                         drl_col_names[c], k, rep[c][k], eng[c][k]);
+    }
+    /* and the effects did something: a slewed, delayed feed lags its
+     * command, the rpm reads 0.85 of a value near its command */
+    assert_true(eng[C_FEED][2000] != eng[C_FEED][2001] || eng[C_FEED][3000] != eng[C_FEED][3001]);
+    free_cols(rep);
+    free_cols(eng);
+}
+
+/* a log step of 4 plant steps: the plant the same; a whole delay in log
+ * steps the same; a fractional one within what interpolating at the log
+ * step rather than the plant's means: the change over one log step */
+static void engine_agrees_with_replay_at_a_coarser_log_step(void **state)
+{
+    (void)state;
+    const drl_fx fx[4] = {
+        {DRL_FX_SLEW, C_FEED, {900, 600}},
+        {DRL_FX_ROCK_BAND, C_ROP, {0.1005, 0.101, 1.4}},
+        {DRL_FX_DELAY, C_RPM, {0.03}},     /* 3 log steps, 12 plant steps */
+        {DRL_FX_DELAY, C_PROT, {0.0437}},  /* 4.37 log steps, 17.48 plant */
+    };
+    const size_t n = 2000;
+    float *rep[DRL_NCOLS], *eng[DRL_NCOLS];
+    alloc_cols(rep, n);
+    alloc_cols(eng, n);
+    engine_vs_replay(fx, 4, 4, n, rep, eng);
+    for (size_t k = 0; k < n; k++) {
+        assert_true(rep[C_FEED][k] == eng[C_FEED][k]);
+        assert_true(rep[C_ROP][k] == eng[C_ROP][k]);
+        assert_true(rep[C_RN][k] == eng[C_RN][k]);
+        assert_near(eng[C_RPM][k], rep[C_RPM][k], 1e-5 * fabs(rep[C_RPM][k]));
+    }
+    double worst = 0, used = 0;
+    for (size_t k = 8; k + 2 < n; k++) {
+        /* rep is the delayed series: the log step that brackets what k
+         * reads is near k in it */
+        double step = 0;
+        for (size_t i = k - 1; i <= k + 2; i++) {
+            double dd = fabs((double)rep[C_PROT][i] - rep[C_PROT][i - 1]);
+            if (dd > step) step = dd;
+        }
+        double err = fabs((double)eng[C_PROT][k] - rep[C_PROT][k]);
+        if (err > step + 1e-4 * fabs(rep[C_PROT][k]))
+            fail_msg("prot at %zu: replay %.9g, engine %.9g, one log step's "
+                     "change %.6g", k, rep[C_PROT][k], eng[C_PROT][k], step);
+        if (err > worst) worst = err;
+        if (step > used) used = step;
+    }
+    print_message("prot delayed 4.37 log steps: engine - replay at most %.4g psi; one log step moves it up to %.4g\n", worst, used);
+    assert_true(worst > 0 && worst < used); /* they differ, and by little */
+    free_cols(rep);
+    free_cols(eng);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(gain_and_offset_scale_and_shift_one_channel),
+        cmocka_unit_test(delay_by_whole_steps_reads_that_many_steps_back),
+        cmocka_unit_test(delay_between_steps_interpolates),
+        cmocka_unit_test(delay_longer_than_a_line_is_refused_at_init),
+        cmocka_unit_test(bad_effects_are_refused),
+        cmocka_unit_test(slew_limit_ramps_at_its_rise_and_fall_rates),
+        cmocka_unit_test(deadband_is_backlash_on_the_command),
+        cmocka_unit_test(asymmetric_lag_has_its_rise_and_fall_time_constants),
+        cmocka_unit_test(actuator_gains_scale_the_outputs),
+        cmocka_unit_test(droop_solves_the_bit_loading_as_the_plant_does),
+        cmocka_unit_test(wear_decays_with_the_footage_drilled),
+        cmocka_unit_test(rock_band_acts_from_its_top_to_its_bottom),
+        cmocka_unit_test(engine_equals_replay_at_the_plant_step),
+        cmocka_unit_test(engine_agrees_with_replay_at_a_coarser_log_step),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
