@@ -40,6 +40,23 @@ const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
 float *ms_simulate(interp *in, const node *st, const value *model,
                    const value *data, int col, const drl_meas **log);
 
+/* stmt_meas.c: a model value's parts for a simulation (run, tune): its
+ * drill's description, strata, start depth, effects and actuator gains;
+ * ms_model_apply puts the parameters it sets (c0, c1, droop) into a drill
+ * built from that description */
+typedef struct {
+    const void *model;          /* the model's own description */
+    const void *drill;          /* its drill's (lib_plant.c) */
+    const drl_strata *strata;
+    double d0;                  /* ft */
+    int nfx;
+    drl_fx fx[DRL_MODEL_MAXFX];
+    double feed_gain, rot_gain; /* 0: 1 */
+} ms_simmodel;
+void ms_model_parts(interp *in, const node *at, const value *model,
+                    const char *what, ms_simmodel *out);
+void ms_model_apply(const ms_simmodel *m, drl_drill *dr);
+
 /* lib_loop.c: the run v as a closed-loop run with a drill model (else a
  * located error: a log, a field run, an open-loop run); the margins()
  * rows of run r at where (NULL: each layer's tail), placeholders when

@@ -385,6 +385,29 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
     return md;
 }
 
+void ms_model_parts(interp *in, const node *at, const value *model,
+                    const char *what, ms_simmodel *out)
+{
+    const modelspec *ms = ev_want_obj(in, ev_at(model, at), model, O_MODEL, what);
+    memset(out, 0, sizeof *out);
+    out->model = ms;
+    out->drill = ms->drill;
+    out->strata = ms->strata;
+    out->d0 = ms->d0;
+    out->nfx = ms->nfx;
+    memcpy(out->fx, ms->fx, sizeof out->fx);
+    if (ms->setmask & (1 << DRL_FREE_FEED_GAIN)) out->feed_gain = ms->set[DRL_FREE_FEED_GAIN];
+    if (ms->setmask & (1 << DRL_FREE_ROT_GAIN)) out->rot_gain = ms->set[DRL_FREE_ROT_GAIN];
+}
+
+void ms_model_apply(const ms_simmodel *m, drl_drill *dr)
+{
+    const modelspec *ms = m->model;
+    if (ms->setmask & (1 << DRL_FREE_C0)) dr->cfg.c0 = ms->set[DRL_FREE_C0];
+    if (ms->setmask & (1 << DRL_FREE_C1)) dr->cfg.c1 = ms->set[DRL_FREE_C1];
+    if (ms->setmask & (1 << DRL_FREE_DROOP)) dr->cfg.droop = ms->set[DRL_FREE_DROOP];
+}
+
 static value objv(okind k, void *p, const node *at);
 
 static const drl_meas *data_of(interp *in, const value *v, const node *st,

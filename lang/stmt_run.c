@@ -248,19 +248,41 @@ static runres *simulate(interp *in, const node *at, const char *name,
     rr->next = in->runs;
     in->runs = rr;
     const value *v;
-    if (!(v = ev_field(rec, "drill")))
-        ev_error(in, at, "run %.*s: needs 'drill'", nlen, name);
-    const void *ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+    /* a model gives the drill, and the strata and start depth unless
+     * the run gives its own, and the effects its truth has */
+    ms_simmodel *mm = NULL;
+    const void *ds;
+    const drl_strata *st;
+    if ((v = ev_field(rec, "model"))) {
+        const value *dv = ev_field(rec, "drill");
+        if (dv)
+            ev_error(in, ev_at(dv, at), "run %.*s: give 'model' or 'drill', not "
+                     "both (a model has its drill)", nlen, name);
+        mm = ar_alloc(&in->a, sizeof *mm);
+        if (!mm) ev_oom(in, at);
+        ms_model_parts(in, ev_at(v, at), v, "run: 'model'", mm);
+        ds = mm->drill;
+        named_as(v, &rr->drill_name, &rr->drill_nlen);
+    } else {
+        if (!(v = ev_field(rec, "drill")))
+            ev_error(in, at, "run %.*s: needs 'drill' (or a 'model')", nlen, name);
+        ds = ev_want_obj(in, v->at, v, O_DRILL, "run: 'drill'");
+        named_as(v, &rr->drill_name, &rr->drill_nlen);
+    }
     rr->drill = ds;
-    named_as(v, &rr->drill_name, &rr->drill_nlen);
-    if (!(v = ev_field(rec, "strata")))
+    if ((v = ev_field(rec, "strata"))) {
+        st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
+        named_as(v, &rr->strata_name, &rr->strata_nlen);
+    } else if (mm) {
+        st = mm->strata;
+    } else {
         ev_error(in, at, "run %.*s: needs 'strata'", nlen, name);
-    drl_strata *st = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
-    named_as(v, &rr->strata_name, &rr->strata_nlen);
+    }
     rr->rpm_set = rr->feed_set = NAN;
     drl_simcfg cfg;
     drl_simcfg_default(&cfg);
     cfg.t_max = 3600;
+    if (mm) cfg.d0 = mm->d0; /* 'from' may say otherwise */
     const value *cv = ev_field(rec, "controller");
     const value *fv = ev_field(rec, "feed");
     drl_ctl *pctl = NULL;
@@ -311,12 +333,37 @@ static runres *simulate(interp *in, const node *at, const char *name,
     drl_err e;
     /* the runtime drill, built into the simulator's own copy */
     lp_drill_build(in, at, ds, &sim->drill);
+    if (mm) ms_model_apply(mm, &sim->drill);
     bi_core(in, at, "run", drl_sim_init(sim, &cfg, &sim->drill, st, pctl, fs, rs,
                                      &e), &e);
+    /* the model's effects in the loop: a state of their own for this run
+     * (large: the sensors' delay lines), freed once it has run */
+    drl_fxstate *fx = NULL;
+    if (mm && (mm->nfx || mm->feed_gain || mm->rot_gain)) {
+        fx = malloc(sizeof *fx);
+        if (!fx) ev_oom(in, at);
+        drl_status fs2 = drl_fxstate_init(fx, mm->fx, mm->nfx, mm->feed_gain,
+                                          mm->rot_gain, cfg.dt, &e);
+        if (!fs2) fs2 = drl_sim_effects(sim, fx, &e);
+        if (fs2) {
+            free(fx);
+            ev_error(in, ev_at(ev_field(rec, "model"), at), "run %.*s: the "
+                     "model's effects: %s", nlen, name, e.msg);
+        }
+        if (in->dry) { /* checked; the scratch simulator keeps none */
+            drl_sim_effects(sim, NULL, &e);
+            free(fx);
+            fx = NULL;
+        }
+    }
     int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
                                   !memcmp(in->o->only, name, (size_t)nlen));
     if (in->o->only && picked) in->only_matched = 1;
     if (in->nan_arg && !in->dry) { /* its set-up reads a run not simulated */
+        if (fx) {
+            sim->fx = NULL;
+            free(fx);
+        }
         if (in->o->out) {
             char line[200];
             snprintf(line, sizeof line, "run %.*s: not simulated: its set-up "
@@ -327,7 +374,13 @@ static runres *simulate(interp *in, const node *at, const char *name,
     }
     /* check mode builds and validates everything but does not simulate;
      * --only NAME simulates that run alone */
-    if (in->dry || !picked) return rr;
+    if (in->dry || !picked) {
+        if (fx) {
+            sim->fx = NULL;
+            free(fx);
+        }
+        return rr;
+    }
     /* the log is held for the queries: bound it before the run */
     /* the log grows with the rows the run really makes (a run that stops
      * early holds no more than it logged), within one budget for the
@@ -356,6 +409,10 @@ static runres *simulate(interp *in, const node *at, const char *name,
         lc.over = 1;
     drl_status stt = lc.over ? DRL_OK
                              : drl_sim_run(sim, &rr->rec, log_row, &lc, &e);
+    if (fx) {
+        sim->fx = NULL;
+        free(fx);
+    }
     drl_err e2;
     drl_status fst = drl_rec_finish(&rr->rec, &e2);
     if (lc.over)
@@ -426,7 +483,9 @@ static value s_run(interp *in, const stmt_args *a)
 /* a run's fields: the checker's list and drl help's text */
 #define RUN_FIELDS(X)                                                        \
     X("drill", "a drill", "the drill (feed and rotary actuators)")          \
-    X("strata", "a strata", "the rock layers it drills")                    \
+    X("model", "a model", "instead of 'drill': its drill, strata, start "   \
+      "depth and effects (the truth the controller meets)")                  \
+    X("strata", "a strata", "the rock layers it drills (with a model: its own)") \
     X("controller", "a controller", "closed loop (rn_prot or piv)")         \
     X("feed", "a schedule or a pressure (psi)",                              \
       "open loop instead of a controller")                                   \
@@ -442,8 +501,8 @@ static const ev_fdoc run_fields_doc[] = {RUN_FIELDS(EV_FDOC)};
 
 static const stmt_def run_stmts[] = {
     {"run", NULL, 1, s_run,
-     "run NAME { drill, strata, controller or feed, rpm, from, until, limit, "
-     "dt, log }",
+     "run NAME { drill (or model), strata, controller or feed, rpm, from, "
+     "until, limit, dt, log }",
      "simulates a drill through its strata and names the result (its "
      "signals: NAME.feed, NAME.rn, ...); with a 'driver' it is a field run "
      "(drl help field-run)" RUN_FIELDS(EV_FTEXT),

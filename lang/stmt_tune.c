@@ -154,6 +154,7 @@ typedef struct {
     const double *taus;        /* ... and its time constant factor */
     int ng;                    /* the variants: feed_gain x feed_tau */
     int show_g, show_t;        /* name the factor that varies */
+    int models;                /* drills are models; strata NULL: their own */
 } scset;
 
 /* one value of a list field: its name where it was written by name, else
@@ -182,9 +183,11 @@ static void sc_name(const scset *c, int k, char *buf, size_t len)
     int per_d = c->ng * c->ns * c->nr;
     int d = k / per_d, g = k / (c->ns * c->nr) % c->ng, s = k / c->nr % c->ns,
         r = k % c->nr;
-    char dn[64], sn[64], rn[64], gn[40] = "";
-    item_name(c->drills, c->nd, d, c->drill_at, "drill", dn, sizeof dn);
-    item_name(c->strata, c->ns, s, c->strata_at, "strata", sn, sizeof sn);
+    char dn[64], sn[64] = "its strata", rn[64], gn[40] = "";
+    item_name(c->drills, c->nd, d, c->drill_at, c->models ? "model" : "drill",
+              dn, sizeof dn);
+    if (c->strata)
+        item_name(c->strata, c->ns, s, c->strata_at, "strata", sn, sizeof sn);
     item_name(c->rpms, c->nr, r, c->rpm_at, "rpm", rn, sizeof rn);
     if (c->show_g && c->show_t)
         snprintf(gn, sizeof gn, " feed x%g, tau x%g", c->gains[g], c->taus[g]);
@@ -402,12 +405,14 @@ static void fail(interp *in, owned *o, const node *at, drl_status st,
 
 /* every drill, strata and rpm value of the set has the right kind (before
  * anything is allocated: these errors unwind) */
-static void check_set(interp *in, const node *at, const value *drills, int nd,
-                      const value *strata, int ns, const value *rpms, int nr)
+static void check_set(interp *in, const node *at, int models,
+                      const value *drills, int nd, const value *strata, int ns,
+                      const value *rpms, int nr)
 {
     for (int d = 0; d < nd; d++)
-        ev_want_obj(in, ev_at(&drills[d], at), &drills[d], O_DRILL,
-                    "tune: 'drill'");
+        ev_want_obj(in, ev_at(&drills[d], at), &drills[d],
+                    models ? O_MODEL : O_DRILL,
+                    models ? "tune: 'model'" : "tune: 'drill'");
     for (int s = 0; s < ns; s++)
         ev_want_obj(in, ev_at(&strata[s], at), &strata[s], O_STRATA,
                     "tune: 'strata'");
@@ -418,8 +423,12 @@ static void check_set(interp *in, const node *at, const value *drills, int nd,
     }
 }
 
-/* the scenarios: every drill x every feed gain x every strata x every rpm */
+/* the scenarios: every drill x every feed gain x every strata x every rpm.
+ * With models (drills are models): each model's drill, its effects in the
+ * loop, its strata when strata is NULL (ns 1) and its start depth unless
+ * the tune gives 'from' (own_from 0) */
 static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
+                          int models, int own_from,
                           const value *drills, int nd, const double *gains,
                           const double *taus, int ng, const value *strata, int ns,
                           const value *rpms, int nr, const drl_simcfg *base)
@@ -427,10 +436,14 @@ static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
     drl_err e;
     for (int dg = 0; dg < nd * ng; dg++) {
         int d = dg / ng;
+        ms_simmodel mm;
+        if (models)
+            ms_model_parts(in, ev_at(&drills[d], at), &drills[d], "tune: 'model'",
+                           &mm);
         /* the feed actuator's models with their time constants stretched
          * and their gain scaled: the description is copied, so the drill
          * itself stays as written */
-        drillspec ds = *(const drillspec *)drills[d].obj;
+        drillspec ds = *(const drillspec *)(models ? mm.drill : drills[d].obj);
         if (taus[dg % ng] != 1) {
             drl_status ts = drl_tf_timescale(&ds.feed.up, &ds.feed.up, taus[dg % ng], &e);
             if (!ts) ts = drl_tf_timescale(&ds.feed.down, &ds.feed.down, taus[dg % ng], &e);
@@ -440,13 +453,20 @@ static void add_scenarios(interp *in, owned *o, drl_tuner *t, const node *at,
         for (int i = 0; i < ds.feed.down.nb; i++)
             ds.feed.down.b[i] *= gains[dg % ng];
         lp_drill_build(in, ev_at(&drills[d], at), &ds, o->dr);
+        if (models) ms_model_apply(&mm, o->dr);
         for (int s = 0; s < ns; s++)
             for (int r = 0; r < nr; r++) {
                 drl_simcfg cfg = *base;
+                if (models && !own_from) cfg.d0 = mm.d0;
                 const drl_sched *rs = run_rpm_arg(in, &rpms[r], &cfg, "tune");
-                drl_status st = drl_tuner_scenario(t, &cfg, o->dr, strata[s].obj,
-                                                   rs, &e);
-                if (st) fail(in, o, ev_at(&strata[s], at), st, &e);
+                const drl_strata *sst = strata ? strata[s].obj : mm.strata;
+                const node *sat = ev_at(strata ? &strata[s] : &drills[d], at);
+                drl_status st = drl_tuner_scenario(t, &cfg, o->dr, sst, rs, &e);
+                if (st) fail(in, o, sat, st, &e);
+                if (models && (mm.nfx || mm.feed_gain || mm.rot_gain) &&
+                    (st = drl_tuner_effects(t, mm.fx, mm.nfx, mm.feed_gain,
+                                            mm.rot_gain, &e)))
+                    fail(in, o, ev_at(&drills[d], at), st, &e);
             }
     }
 }
@@ -776,14 +796,26 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     drl_simcfg_default(&base);
     base.t_max = 3600;
     run_cfg(in, st, rec, until, ev, ctx, &base, "tune");
-    const value *drills, *strata, *rpms, *held = NULL;
-    int nd, ns, nr, nh = 0;
-    if (!(v = ev_field(rec, "drill"))) ev_error(in, st, "tune %s: needs 'drill'", name);
+    const value *drills, *strata = NULL, *rpms, *held = NULL;
+    int nd, ns = 1, nr, nh = 0;
+    /* a model (or a list) instead of drills: each its drill and effects,
+     * its strata and start depth unless the tune gives them */
+    const value *mv = ev_field(rec, "model");
+    int models = mv != NULL;
+    if (mv && (v = ev_field(rec, "drill")))
+        ev_error(in, ev_at(v, st), "tune %s: give 'model' or 'drill', not both "
+                 "(a model has its drill)", name);
+    if (!(v = mv ? mv : ev_field(rec, "drill")))
+        ev_error(in, st, "tune %s: needs 'drill' (or a 'model')", name);
     as_list(v, &drills, &nd);
     const node *drill_at = ev_at(v, st);
-    if (!(v = ev_field(rec, "strata"))) ev_error(in, st, "tune %s: needs 'strata'", name);
-    as_list(v, &strata, &ns);
-    const node *strata_at = ev_at(v, st);
+    const node *strata_at = st;
+    if ((v = ev_field(rec, "strata"))) {
+        as_list(v, &strata, &ns);
+        strata_at = ev_at(v, st);
+    } else if (!models) {
+        ev_error(in, st, "tune %s: needs 'strata'", name);
+    }
     if (!(v = ev_field(rec, "rpm"))) ev_error(in, st, "tune %s: needs 'rpm'", name);
     as_list(v, &rpms, &nr);
     const node *rpm_at = ev_at(v, st);
@@ -822,8 +854,30 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             ev_error(in, held_at, "tune %s: too many held-out scenarios", name);
     }
 
-    check_set(in, st, drills, nd, strata, ns, rpms, nr);
-    if (held) check_set(in, held_at, drills, 0, held, nh, rpms, 0);
+    check_set(in, st, models, drills, nd, strata, strata ? ns : 0, rpms, nr);
+    if (held) check_set(in, held_at, models, drills, 0, held, nh, rpms, 0);
+    /* the models' names, for the report */
+    char model_names[200] = "";
+    for (int d = 0; models && d < nd; d++) {
+        char nm[64];
+        item_name(drills, nd, d, drill_at, "model", nm, sizeof nm);
+        size_t l = strlen(model_names);
+        snprintf(model_names + l, sizeof model_names - l, "%s'%s'",
+                 d ? ", " : "", nm);
+    }
+    int own_from = ev_field(rec, "from") != NULL;
+    /* ... and what the truth has that a drill would not */
+    char model_fx[300] = "";
+    if (models && nd == 1) {
+        ms_simmodel mm;
+        ms_model_parts(in, ev_at(&drills[0], st), &drills[0], "tune: 'model'", &mm);
+        size_t l = 0;
+        for (int i = 0; i < mm.nfx && l < sizeof model_fx; i++)
+            l += (size_t)snprintf(model_fx + l, sizeof model_fx - l, "%s%s on %s",
+                                  i ? ", " : "", drl_fx_name(mm.fx[i].kind),
+                                  drl_col_names[mm.fx[i].channel]);
+        if (!mm.nfx) snprintf(model_fx, sizeof model_fx, "no effects");
+    }
     owned o;
     memset(&o, 0, sizeof o);
     o.dr = ar_alloc(&in->a, sizeof *o.dr);
@@ -841,8 +895,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         stt = drl_tuner_vary(o.t, id, vi[i].lo, vi[i].hi, vi[i].log, &e);
         if (stt) fail(in, &o, ev_at(&vary->items[i], st), stt, &e);
     }
-    add_scenarios(in, &o, o.t, drill_at, drills, nd, vg, vt, nv, strata, ns, rpms,
-                  nr, &base);
+    add_scenarios(in, &o, o.t, drill_at, models, own_from, drills, nd, vg, vt,
+                  nv, strata, ns, rpms, nr, &base);
     if (held) {
         o.ho = calloc(1, sizeof *o.ho);
         if (!o.ho) {
@@ -851,8 +905,8 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         }
         if ((stt = drl_tuner_init(o.ho, start, &cc, &e))) fail(in, &o, st, stt, &e);
         o.ho->par = in->o->par;
-        add_scenarios(in, &o, o.ho, held_at, drills, nd, vg, vt, nv, held, nh,
-                      rpms, nr, &base);
+        add_scenarios(in, &o, o.ho, held_at, models, own_from, drills, nd, vg,
+                      vt, nv, held, nh, rpms, nr, &base);
     }
     /* the settings, checked as the search will see them */
     {
@@ -929,9 +983,9 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
     int nsc = o.t->nsc, nho = o.ho ? o.ho->nsc : 0;
     const scset sets[2] = {
         {"training", drills, strata, rpms, nd, ns, nr, drill_at, strata_at, rpm_at,
-         vg, vt, nv, ng_given > 1, nt > 1},
+         vg, vt, nv, ng_given > 1, nt > 1, models},
         {"held_out", drills, held, rpms, nd, nh, nr, drill_at, held_at, rpm_at,
-         vg, vt, nv, ng_given > 1, nt > 1}};
+         vg, vt, nv, ng_given > 1, nt > 1, models}};
     const drl_costval *per[2] = {o.per_t, o.per_h};
     const int nper[2] = {nsc, nho};
 
@@ -965,6 +1019,9 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
             alg_desc, res.opt.evals, res.sims, res.opt.seconds,
             res.opt.stop);
         ev_say(in, "  %s", head);
+        if (models)
+            ev_say(in, "  on model%s %s%s%s%s", nd > 1 ? "s" : "", model_names,
+                   *model_fx ? " (" : "", model_fx, *model_fx ? ")" : "");
         if (ref)
             ev_say(in, "  reference %s: cost %.6g; the tuned cost is %.1f %% %s",
                 ref_name, rf.total, fabs(pct(rf.total, res.after.total)),
@@ -1027,7 +1084,11 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         }
     }
     /* the snippet */
-    snippet(&o.snip, name, from_name, best, head);
+    char from_on[400];
+    snprintf(from_on, sizeof from_on, "%s%s%s%s", from_name,
+             models ? " on model" : "", models && nd > 1 ? "s " : models ? " " : "",
+             models ? model_names : "");
+    snippet(&o.snip, name, from_on, best, head);
     ev_say_lines(in, o.snip.b); /* as it is written: ready to paste */
     if (!in->dry && in->o->out_dir) {
         char path[4096];
@@ -1079,6 +1140,19 @@ static value tune_stmt(interp *in, const node *st, const char *tname,
         js_str(s, st->f->name);
         sb_add(s, ", \"line\": %d, \"from\": ", st->line);
         js_str(s, from_raw);
+        sb_add(s, ", \"models\": ");
+        if (models) {
+            sb_add(s, "[");
+            for (int d = 0; d < nd; d++) {
+                char nm[64];
+                item_name(drills, nd, d, drill_at, "model", nm, sizeof nm);
+                sb_add(s, "%s", d ? ", " : "");
+                js_str(s, nm);
+            }
+            sb_add(s, "]");
+        } else {
+            sb_add(s, "null");
+        }
         sb_add(s, ",\n \"algorithm\": ");
         js_str(s, oc.algorithm);
         sb_add(s, ", \"global\": ");
@@ -1300,7 +1374,10 @@ static value s_tune(interp *in, const stmt_args *a)
     X("window", "a window", "time a .. b or depth a .. b: where the cost "   \
       "counts; default the whole run")                                       \
     X("drill", "a drill or a list", "scenarios: every drill x strata x rpm") \
-    X("strata", "a strata or a list", "the scenarios' rock")                \
+    X("model", "a model or a list", "instead of 'drill': each model's drill, " \
+      "strata and start depth (unless given) and its effects in the loop")    \
+    X("strata", "a strata or a list", "the scenarios' rock (with models: "   \
+      "their own)")                                                          \
     X("rpm", "a speed (rpm), a schedule or a list", "the scenarios' speed") \
     X("feed_gain", "a number or a list", "robustness: the feed actuator's "  \
       "gain times each factor, as [0.8, 1, 1.2]; default 1")                 \
@@ -1333,7 +1410,8 @@ static const ev_fdoc tune_fields_doc[] = {TUNE_FIELDS(EV_FDOC)};
 
 static const stmt_def tn_stmts[] = {
     {"tune", NULL, 1, s_tune,
-     "tune NAME { controller, vary, cost, drill, strata, rpm, ..., evals }",
+     "tune NAME { controller, vary, cost, drill (or model), strata, rpm, ..., "
+     "evals }",
      "searches controller parameters that lower a cost (NLopt); NAME is the "
      "result: NAME.controller, NAME.cost, ..." TUNE_FIELDS(EV_FTEXT),
      tune_fields_doc, EV_COUNT(tune_fields_doc)},

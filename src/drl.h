@@ -545,6 +545,10 @@ typedef struct {
     /* extremes since the last logged row, at the plant rate (with a
      * record) */
     double env_lo[DRL_NENV], env_hi[DRL_NENV];
+    /* effects in the loop (drl_sim_effects; borrowed), NULL: none */
+    drl_fxstate *fx;
+    drl_plantcfg fxcfg;           /* the plant's configuration with them */
+    double sensed[DRL_NCOLS];     /* what the sensors read, step by step */
 } drl_sim;
 
 void drl_simcfg_default(drl_simcfg *c);
@@ -554,6 +558,13 @@ drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
                         drl_ctl *ctl, const drl_sched *feed_sched,
                         const drl_sched *rpm_sched, drl_err *err);
 void drl_sim_reset(drl_sim *sim);
+/* Effects in the loop, after drl_sim_init (which leaves none): the
+ * controller reads the sensed rn and prot (gain, offset, delay), the
+ * plant runs the command, actuator and rock effects; the log keeps the
+ * plant's true signals, as with sensor noise.  fx (borrowed, one per
+ * simulator) must be initialised at the simulator's dt; NULL: none
+ * again.  Resets the run. */
+drl_status drl_sim_effects(drl_sim *sim, drl_fxstate *fx, drl_err *err);
 /* rows the recorder needs for the whole run */
 size_t drl_sim_rows_needed(const drl_sim *sim);
 /* Runs to a stop condition.  rec and sink may be NULL.  A full fixed

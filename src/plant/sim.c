@@ -6,6 +6,8 @@
 
 #include "drl.h"
 
+enum { C_PROT = 7, C_RN = 8 }; /* drl_row columns */
+
 void drl_simcfg_default(drl_simcfg *c)
 {
     c->dt = 1.0 / 400.0;
@@ -90,6 +92,7 @@ drl_status drl_sim_init(drl_sim *sim, const drl_simcfg *cfg,
         sim->ctl_div = (int)d;
     }
     sim->strata = strata;
+    sim->fx = NULL;
     sim->ctl = ctl;
     sim->feed_sched = feed_sched;
     sim->rpm_sched = rpm_sched;
@@ -106,13 +109,31 @@ void drl_sim_reset(drl_sim *sim)
     memset(&sim->s, 0, sizeof sim->s);
     sim->s.depth = sim->cfg.d0;
     sim->s.layer = drl_strata_find(sim->strata, sim->cfg.d0, 0);
-    drl_plant_eval(&sim->drill.cfg, &sim->strata->rock[sim->s.layer], 0.0,
-                   0.0, &sim->s);
+    if (sim->fx) {
+        drl_fxstate_reset(sim->fx, 0.0, 0.0, sim->cfg.d0);
+        sim->fxcfg = sim->drill.cfg;
+        drl_fx_plantcfg(&sim->fx->c, &sim->fxcfg);
+    }
+    drl_plant_eval(sim->fx ? &sim->fxcfg : &sim->drill.cfg,
+                   &sim->strata->rock[sim->s.layer], 0.0, 0.0, &sim->s);
+    /* the sensors' first reading fills their delay lines */
+    if (sim->fx) drl_fx_sense(sim->fx, &sim->s, sim->sensed);
     drl_plantcache_reset(&sim->pc);
     sim->t = 0;
     sim->k = 0;
     sim->mode = 0;
     sim->stopped_by = DRL_STOP_TIME;
+}
+
+drl_status drl_sim_effects(drl_sim *sim, drl_fxstate *fx, drl_err *err)
+{
+    if (fx && !(fabs(fx->c.dt - sim->cfg.dt) <= 1e-9 * sim->cfg.dt))
+        return drl_err_set(err, DRL_EINVAL, "run: the effects were set up "
+                           "for a plant step of %g s, the run's is %g s",
+                           fx->c.dt, sim->cfg.dt);
+    sim->fx = fx;
+    drl_sim_reset(sim);
+    return DRL_OK;
 }
 
 size_t drl_sim_rows_needed(const drl_sim *sim)
@@ -199,6 +220,7 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
 {
     const drl_simcfg *c = &sim->cfg;
     drl_plantsig *s = &sim->s;
+    drl_fxstate *fx = sim->fx;
     const long kmax = (long)ceil(c->t_max / c->dt - 1e-9);
     int fh = 0, rh = 0, cphase = 0, decim = 0;
     drl_status st;
@@ -216,7 +238,8 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         }
         if (sim->ctl) {
             if (cphase == 0) { /* controller samples, then holds (ZOH) */
-                double rn = s->rn, prot = s->prot;
+                double rn = fx ? sim->sensed[C_RN] : s->rn;
+                double prot = fx ? sim->sensed[C_PROT] : s->prot;
                 if (c->noise_rn > 0) rn += c->noise_rn * gauss(&sim->rng);
                 if (c->noise_prot > 0) prot += c->noise_prot * gauss(&sim->rng);
                 s->feed_cmd = drl_ctl_step(sim->ctl, rn, prot);
@@ -231,11 +254,25 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         double probe = 0;
         if (c->inject_amp != 0 && sim->t >= c->inject_t0)
             probe = c->inject_amp * sin(2 * M_PI * c->inject_hz * (sim->t - c->inject_t0));
-        double w = drl_act_step(&sim->drill.feed, s->feed_cmd + probe);
-        double n = drl_act_step(&sim->drill.rot, s->rpm_cmd);
-        s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
-        drl_plant_eval_c(&sim->drill.cfg, &sim->strata->rock[s->layer], w, n,
-                         s, &sim->pc);
+        double w, n;
+        if (!fx) {
+            w = drl_act_step(&sim->drill.feed, s->feed_cmd + probe);
+            n = drl_act_step(&sim->drill.rot, s->rpm_cmd);
+            s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
+            drl_plant_eval_c(&sim->drill.cfg, &sim->strata->rock[s->layer], w,
+                             n, s, &sim->pc);
+        } else { /* as drl_plant_advance_fx, with the probe */
+            double uf = s->feed_cmd + probe, ur = s->rpm_cmd;
+            drl_fx_command(&fx->c, &uf, &ur);
+            drl_fx_actuators(&fx->c, &sim->drill, uf, ur, &w, &n);
+            s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
+            drl_plant_eval_c(&sim->fxcfg, &sim->strata->rock[s->layer], w, n,
+                             s, &sim->pc);
+            double f = drl_fx_penetration(&fx->c, s->depth);
+            s->rop *= f;
+            s->rn *= f;
+            drl_fx_sense(fx, s, sim->sensed);
+        }
         /* one by one: a sum could overflow from finite values */
         if (!(isfinite(s->feed_cmd) && isfinite(s->feed) && isfinite(s->rpm) &&
               isfinite(s->prot) && isfinite(s->rop) && isfinite(s->rn) &&

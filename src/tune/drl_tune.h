@@ -213,6 +213,7 @@ typedef struct {
                               its own, as two threads write them */
     drl_costval *vals;     /* each scenario's figures, when the caller
                               asks for none */
+    drl_fxstate **sfx;     /* each scenario's effects (NULL: none), owned */
     drl_ctl ctl;           /* the controller under evaluation */
     volatile sig_atomic_t *interrupt;
     long evals;
@@ -232,6 +233,11 @@ drl_status drl_tuner_vary(drl_tuner *t, int id, double lo, double hi,
 drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
                               const drl_drill *drill, const drl_strata *strata,
                               const drl_sched *rpm, drl_err *err);
+/* the last scenario's truth has these effects (copied) and factors on
+ * its actuators' outputs (0 = 1): its simulator runs them in the loop
+ * (drl_sim_effects), with a state of its own */
+drl_status drl_tuner_effects(drl_tuner *t, const drl_fx *fx, int nfx,
+                             double feed_gain, double rot_gain, drl_err *err);
 void drl_tuner_free(drl_tuner *t);
 /* The combined cost of a controller over every scenario; per (nsc
  * entries, may be NULL) gets each scenario's figures.  Never NaN. */

@@ -206,6 +206,10 @@ drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
     drl_costval *nv = realloc(t->vals, (size_t)(t->nsc + 1) * sizeof *nv);
     if (!nv) return drl_err_set(err, DRL_ENOMEM, "out of memory");
     t->vals = nv;
+    drl_fxstate **nf = realloc(t->sfx, (size_t)(t->nsc + 1) * sizeof *nf);
+    if (!nf) return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    t->sfx = nf;
+    nf[t->nsc] = NULL;
     size_t line = 64, sz = (sizeof(drl_ctl) + line - 1) / line * line;
     drl_ctl *c = aligned_alloc(line, sz);
     if (!c) return drl_err_set(err, DRL_ENOMEM, "out of memory");
@@ -220,15 +224,41 @@ drl_status drl_tuner_scenario(drl_tuner *t, const drl_simcfg *cfg,
     return DRL_OK;
 }
 
+drl_status drl_tuner_effects(drl_tuner *t, const drl_fx *fx, int nfx,
+                             double feed_gain, double rot_gain, drl_err *err)
+{
+    if (t->nsc == 0)
+        return drl_err_set(err, DRL_EINVAL, "effects: no scenario to add "
+                           "them to");
+    drl_sim *sim = &t->sim[t->nsc - 1];
+    drl_fxstate **slot = &t->sfx[t->nsc - 1];
+    if (!*slot && !(*slot = malloc(sizeof **slot)))
+        return drl_err_set(err, DRL_ENOMEM, "out of memory");
+    drl_status st = drl_fxstate_init(*slot, fx, nfx, feed_gain, rot_gain,
+                                     sim->cfg.dt, err);
+    if (!st) st = drl_sim_effects(sim, *slot, err);
+    if (st) {
+        drl_sim_effects(sim, NULL, NULL);
+        free(*slot);
+        *slot = NULL;
+    }
+    return st;
+}
+
 void drl_tuner_free(drl_tuner *t)
 {
-    for (int i = 0; i < t->nsc; i++) free(t->sctl[i]);
+    for (int i = 0; i < t->nsc; i++) {
+        free(t->sctl[i]);
+        if (t->sfx) free(t->sfx[i]);
+    }
     free(t->sim);
     free(t->sctl);
     free(t->vals);
+    free(t->sfx);
     t->sim = NULL;
     t->sctl = NULL;
     t->vals = NULL;
+    t->sfx = NULL;
     t->nsc = 0;
 }
 

@@ -506,6 +506,126 @@ static void engine_agrees_with_replay_at_a_coarser_log_step(void **state)
     free_cols(eng);
 }
 
+
+/* ------------------------------------------------------ in the loop */
+
+/* a thesis closed loop, recorded, with fx in it (NULL: none) */
+static void run_sec(drl_scenario *sc, drl_section sec, drl_fxstate *fx,
+                    drl_rec *rec)
+{
+    drl_recon rc;
+    drl_recon_default(&rc);
+    drl_err e;
+    assert_int_equal(drl_scenario_init(sc, sec, &rc, &e), DRL_OK);
+    if (drl_sim_effects(&sc->sim, fx, &e)) fail_msg("%s", e.msg);
+    assert_int_equal(drl_rec_init(rec, drl_sim_rows_needed(&sc->sim), &e), DRL_OK);
+    if (drl_sim_run(&sc->sim, rec, NULL, NULL, &e)) fail_msg("%s", e.msg);
+}
+
+static void sim_with_no_effects_is_the_sim_without(void **state)
+{
+    (void)state;
+    drl_scenario *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    assert_non_null(a);
+    assert_non_null(b);
+    drl_rec ra, rb;
+    run_sec(a, DRL_SEC74, NULL, &ra);
+    assert_int_equal(drl_fxstate_init(&fxs, NULL, 0, 0, 0, DT, NULL), DRL_OK);
+    run_sec(b, DRL_SEC74, &fxs, &rb);
+    assert_true(ra.n > 1000 && ra.n == rb.n);
+    assert_memory_equal(ra.rows, rb.rows, ra.n * sizeof *ra.rows);
+    assert_true(a->sim.stopped_by == DRL_STOP_DEPTH);
+    drl_rec_free(&ra);
+    drl_rec_free(&rb);
+    free(a);
+    free(b);
+}
+
+/* the mean of col over the rows in mode between depths d0 and d1 */
+static double mean_in(const drl_rec *r, int col, int mode, double d0, double d1)
+{
+    double sum = 0;
+    size_t cnt = 0;
+    for (size_t i = 0; i < r->n; i++) {
+        const drl_row *w = &r->rows[i];
+        if (w->depth < d0 || w->depth > d1 || (w->mode > 0.5) != mode) continue;
+        sum += drl_row_get(w, col);
+        cnt++;
+    }
+    assert_true(cnt > 50);
+    return sum / (double)cnt;
+}
+
+/* Section 7.3's loops settle on their set-points (R/N in the soft layers
+ * at 3.6 to 3.9 ft, Prot in the hard one at 4.6 to 4.95 ft).  A sensor
+ * reading rn g times the truth and prot b above it: the loops hold what
+ * they read at the set-points, so the truth settles at rn_set / g and
+ * pr_set - b */
+static void controller_reads_the_sensed_rn_and_prot(void **state)
+{
+    (void)state;
+    drl_scenario *sc = malloc(sizeof *sc);
+    assert_non_null(sc);
+    const double g = 1.1, b = 100;
+    drl_fx x[2] = {{DRL_FX_GAIN, C_RN, {g}}, {DRL_FX_OFFSET, C_PROT, {b}}};
+    assert_int_equal(drl_fxstate_init(&fxs, x, 2, 0, 0, DT, NULL), DRL_OK);
+    for (int with = 0; with < 2; with++) {
+        drl_rec r;
+        run_sec(sc, DRL_SEC73, with ? &fxs : NULL, &r);
+        double rn_set = sc->ctl.sup.p.rn_set, pr_set = sc->ctl.sup.p.pr_set;
+        double rn = mean_in(&r, C_RN, 0, 3.6, 3.9);
+        double prot = mean_in(&r, C_PROT, 1, 4.6, 4.95);
+        print_message("sensor rn x%g, prot %+g psi: true rn %.4f in/rev (set %.4f), "
+                      "prot %.1f psi (set %g)\n", with ? g : 1.0, with ? b : 0.0,
+                      rn, rn_set, prot, pr_set);
+        /* within 1.5 %: the integrator still settling; g moves it 9 % */
+        assert_near(rn, with ? rn_set / g : rn_set, 0.015 * rn_set);
+        assert_near(prot, with ? pr_set - b : pr_set, 0.002 * pr_set);
+        drl_rec_free(&r);
+    }
+    free(sc);
+}
+
+/* the largest feed rise between logged rows, psi/s */
+static double steepest_rise(const drl_rec *r)
+{
+    double m = 0;
+    for (size_t i = 1; i < r->n; i++) {
+        double d = (r->rows[i].feed - r->rows[i - 1].feed) /
+                   (r->rows[i].t - r->rows[i - 1].t);
+        if (d > m) m = d;
+    }
+    return m;
+}
+
+static void plant_runs_the_feed_slew_limit(void **state)
+{
+    (void)state;
+    drl_scenario *sc = malloc(sizeof *sc);
+    assert_non_null(sc);
+    drl_rec r;
+    run_sec(sc, DRL_SEC74, NULL, &r);
+    double free_rise = steepest_rise(&r);
+    drl_rec_free(&r);
+    const double up = 150;
+    drl_fx x = {DRL_FX_SLEW, C_FEED, {up, 1000}};
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, DT, NULL), DRL_OK);
+    run_sec(sc, DRL_SEC74, &fxs, &r);
+    double rise = steepest_rise(&r);
+    print_message("steepest feed rise: %.1f psi/s free, %.1f psi/s slew-limited "
+                  "to %g\n", free_rise, rise, up);
+    assert_true(free_rise > 2 * up);
+    assert_true(rise <= up * (1 + 1e-9));
+    assert_true(rise > 0.9 * up);
+    drl_rec_free(&r);
+    /* effects set up for another plant step are refused */
+    assert_int_equal(drl_fxstate_init(&fxs, &x, 1, 0, 0, 2 * DT, NULL), DRL_OK);
+    drl_err e;
+    assert_int_equal(drl_sim_effects(&sc->sim, &fxs, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "plant step"));
+    free(sc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -523,6 +643,9 @@ int main(void)
         cmocka_unit_test(rock_band_acts_from_its_top_to_its_bottom),
         cmocka_unit_test(engine_equals_replay_at_the_plant_step),
         cmocka_unit_test(engine_agrees_with_replay_at_a_coarser_log_step),
+        cmocka_unit_test(sim_with_no_effects_is_the_sim_without),
+        cmocka_unit_test(controller_reads_the_sensed_rn_and_prot),
+        cmocka_unit_test(plant_runs_the_feed_slew_limit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
