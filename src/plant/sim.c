@@ -215,12 +215,18 @@ static drl_status diverged(const drl_sim *sim, drl_err *err)
                        what, sim->t);
 }
 
-drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
-                       void *ctx, drl_err *err)
+/* The run, written once and compiled twice: with_fx is a constant in
+ * each call, so the loop without effects carries none of their branches
+ * (the tuner's hot loop) */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline drl_status run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
+                             void *ctx, drl_err *err, const int with_fx)
 {
     const drl_simcfg *c = &sim->cfg;
     drl_plantsig *s = &sim->s;
-    drl_fxstate *fx = sim->fx;
+    drl_fxstate *fx = with_fx ? sim->fx : NULL;
     const long kmax = (long)ceil(c->t_max / c->dt - 1e-9);
     int fh = 0, rh = 0, cphase = 0, decim = 0;
     drl_status st;
@@ -238,8 +244,8 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         }
         if (sim->ctl) {
             if (cphase == 0) { /* controller samples, then holds (ZOH) */
-                double rn = fx ? sim->sensed[C_RN] : s->rn;
-                double prot = fx ? sim->sensed[C_PROT] : s->prot;
+                double rn = with_fx ? sim->sensed[C_RN] : s->rn;
+                double prot = with_fx ? sim->sensed[C_PROT] : s->prot;
                 if (c->noise_rn > 0) rn += c->noise_rn * gauss(&sim->rng);
                 if (c->noise_prot > 0) prot += c->noise_prot * gauss(&sim->rng);
                 s->feed_cmd = drl_ctl_step(sim->ctl, rn, prot);
@@ -255,7 +261,7 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         if (c->inject_amp != 0 && sim->t >= c->inject_t0)
             probe = c->inject_amp * sin(2 * M_PI * c->inject_hz * (sim->t - c->inject_t0));
         double w, n;
-        if (!fx) {
+        if (!with_fx) {
             w = drl_act_step(&sim->drill.feed, s->feed_cmd + probe);
             n = drl_act_step(&sim->drill.rot, s->rpm_cmd);
             s->layer = drl_strata_find(sim->strata, s->depth, s->layer);
@@ -291,4 +297,22 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         s->depth += s->rop * c->dt / 3600.0;
         sim->k++;
     }
+}
+
+/* the copy with effects out of line: the one without keeps the
+ * inlining it had alone */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static drl_status run_fx(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
+                         void *ctx, drl_err *err)
+{
+    return run(sim, rec, sink, ctx, err, 1);
+}
+
+drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
+                       void *ctx, drl_err *err)
+{
+    if (sim->fx) return run_fx(sim, rec, sink, ctx, err);
+    return run(sim, rec, sink, ctx, err, 0);
 }
