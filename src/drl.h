@@ -626,6 +626,7 @@ typedef struct {
     double g[DRL_NCOLS], b[DRL_NCOLS]; /* sensors: reading = g v + b */
     double delay[DRL_NCOLS];         /* sensors' delays, s */
     int on_actuators;                /* any effect on commands or outputs */
+    int on_sensors;                  /* any gain, offset or delay */
 } drl_fxcore;
 
 /* feed_gain, rot_gain: factors on the actuators' outputs (0 = 1);

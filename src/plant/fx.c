@@ -102,9 +102,9 @@ drl_status drl_fxcore_init(drl_fxcore *c, const drl_fx *fx, int nfx,
                                drl_col_names[x->channel]);
         int a = x->channel == C_FEED || x->channel == C_FEED_CMD ? 0 : 1;
         switch (x->kind) {
-        case DRL_FX_GAIN: c->g[x->channel] = x->p[0]; break;
-        case DRL_FX_OFFSET: c->b[x->channel] = x->p[0]; break;
-        case DRL_FX_DELAY: c->delay[x->channel] = x->p[0]; break;
+        case DRL_FX_GAIN: c->g[x->channel] = x->p[0]; c->on_sensors = 1; break;
+        case DRL_FX_OFFSET: c->b[x->channel] = x->p[0]; c->on_sensors = 1; break;
+        case DRL_FX_DELAY: c->delay[x->channel] = x->p[0]; c->on_sensors = 1; break;
         case DRL_FX_SLEW:
             c->slew[a] = 1;
             c->up[a] = x->p[0] * plant_dt;

@@ -244,8 +244,9 @@ static inline drl_status run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
         }
         if (sim->ctl) {
             if (cphase == 0) { /* controller samples, then holds (ZOH) */
-                double rn = with_fx ? sim->sensed[C_RN] : s->rn;
-                double prot = with_fx ? sim->sensed[C_PROT] : s->prot;
+                int sensed = with_fx && fx->c.on_sensors;
+                double rn = sensed ? sim->sensed[C_RN] : s->rn;
+                double prot = sensed ? sim->sensed[C_PROT] : s->prot;
                 if (c->noise_rn > 0) rn += c->noise_rn * gauss(&sim->rng);
                 if (c->noise_prot > 0) prot += c->noise_prot * gauss(&sim->rng);
                 s->feed_cmd = drl_ctl_step(sim->ctl, rn, prot);
@@ -277,7 +278,8 @@ static inline drl_status run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
             double f = drl_fx_penetration(&fx->c, s->depth);
             s->rop *= f;
             s->rn *= f;
-            drl_fx_sense(fx, s, sim->sensed);
+            /* no sensor effect: the controller reads the plant's own */
+            if (fx->c.on_sensors) drl_fx_sense(fx, s, sim->sensed);
         }
         /* one by one: a sum could overflow from finite values */
         if (!(isfinite(s->feed_cmd) && isfinite(s->feed) && isfinite(s->rpm) &&
