@@ -224,8 +224,9 @@ PLC_BIN = $(BUILD)/tests/test_plc $(BUILD)/tests/test_drv $(BUILD)/tests/test_cl
 TEST_BIN = $(UNIT_BIN) $(SCORE_BIN) $(PLC_BIN)
 PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
              'plc/clients=$(BUILD)/tests/test_clients'
-# field runs against a real drl plc process, with faults injected
-FIELD_SUITES = tests/field/run.sh
+# field runs against a real drl plc process, with faults injected (Modbus,
+# EtherNet/IP)
+FIELD_SUITES = tests/field/run.sh tests/field/enip.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
 CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/measure.sh tests/cli/hostile.sh \
