@@ -462,12 +462,12 @@ assert (log[log.t >= trip].safe == 1).all()
 }
 for f in "session|session|field_enip.drl|session" \
          "session_pccc|session|field_enip_pccc.drl|session" \
-         "context|context|field_enip.drl|context" \
-         "truncate|truncate|field_enip_pccc.drl|time-out|whole|short" \
+         "context|context|field_enip.drl|sender context" \
+         "truncate|truncate|field_enip_pccc.drl|did not arrive whole" \
          "garbage|garbage|field_enip.drl|." \
-         "service|service|field_enip_pccc.drl|service" \
+         "service|service|field_enip_pccc.drl|service 0x" \
          "type|type|field_enip.drl|type" \
-         "stall|stall|field_enip.drl|time-out"; do
+         "stall|stall|field_enip.drl|no reply within the time-out"; do
     name=${f%%|*}
     rest=${f#*|}
     mode=${rest%%|*}
@@ -493,7 +493,7 @@ assert (log[log.t >= trip].safe == 1).all()
 }
 for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
          "freeze_pccc|freeze|field_enip_pccc.drl|no fresh data|no fresh data" \
-         "close|close|field_enip_pccc.drl|clos|no connection" \
+         "close|close|field_enip_pccc.drl|closed the connection|no connection" \
          "status|status|field_enip.drl|status|no"; do
     name=${f%%|*}
     rest=${f#*|}
