@@ -255,8 +255,10 @@ s_calm() {
 assert ev[ev.event.isin(["interlock", "fault", "reconnect"])].empty, ev.to_string()
 run = log[log.t < 12]
 assert (run.safe == 0).all() and run.written.all() and (run.fresh == 1).mean() > 0.95
-assert run.depth.iloc[-1] > run.depth.iloc[0] and run.feed_cmd.max() > 1000
-assert 100 < run.rpm[run.t > 5].min() and run.rpm.max() < 140
+d = run.depth.dropna()
+assert d.iloc[-1] > d.iloc[0] + 0.1 and run.feed_cmd.max() > 1000, (d.iloc[0], d.iloc[-1])
+# rpm read back in rpm (from N7 in tenths); the plant runs below its command
+assert 80 < run.rpm[run.t > 5].min() and run.rpm.max() <= 130 + 1e-6, run.rpm.describe()
 '
     grep -q "field run on .*127.0.0.1:$PORT" "$T/calm_$1/out" && ok || { bad "calm_$1: summary"; cat "$T/calm_$1/out"; }
 }
@@ -466,7 +468,7 @@ for f in "session|session|field_enip.drl|session" \
          "truncate|truncate|field_enip_pccc.drl|did not arrive whole" \
          "garbage|garbage|field_enip.drl|." \
          "service|service|field_enip_pccc.drl|service 0x" \
-         "type|type|field_enip.drl|type" \
+         "type|type|field_enip.drl|reads as" \
          "stall|stall|field_enip.drl|no reply within the time-out"; do
     name=${f%%|*}
     rest=${f#*|}
@@ -494,7 +496,7 @@ assert (log[log.t >= trip].safe == 1).all()
 for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
          "freeze_pccc|freeze|field_enip_pccc.drl|no fresh data|no fresh data" \
          "close|close|field_enip_pccc.drl|closed the connection|no connection" \
-         "status|status|field_enip.drl|status|no"; do
+         "status|status|field_enip.drl|CIP status 0x08|no fresh data"; do
     name=${f%%|*}
     rest=${f#*|}
     mode=${rest%%|*}
