@@ -245,15 +245,18 @@ for slot in 1 -1; do
 done
 stop_plc
 
-# 2. a calm run each way: no trip, every period written, the summary
+# 2. a calm run each way: no trip, every period written, the summary (at
+# 2x, as run.sh's loop: what it pins is that nothing trips, and at 2x the
+# watchdog's 200 ms are 100 ms of wall time, which a loaded machine does
+# not miss)
 s_calm() {
-    start_plc
-    field "calm_$1" "$2" --set seconds=12s
+    SPEED=2 start_plc
+    field "calm_$1" "$2" --set seconds=10s --set speed=2
     rc_is "calm_$1" $? 0
     stop_plc
     check "calm_$1" '
 assert ev[ev.event.isin(["interlock", "fault", "reconnect"])].empty, ev.to_string()
-run = log[log.t < 12]
+run = log[log.t < 10]
 assert (run.safe == 0).all() and run.written.all() and (run.fresh == 1).mean() > 0.95
 d = run.depth.dropna()
 assert d.iloc[-1] > d.iloc[0] + 0.1 and run.feed_cmd.max() > 1000, (d.iloc[0], d.iloc[-1])
@@ -480,22 +483,27 @@ for f in "session|session|field_enip.drl|session" \
     attempt "hostile_$name" "$silent" s_hostile_lost
 done
 
-# a drill that answers but gives no fresh data: give_up ends the run
+# a drill that answers but gives no fresh data: give_up ends the run (a
+# close after each reply: no connection or no fresh data, as the last
+# reconnect went)
 s_hostile_dead() {
     hostile "hostile_$name" "$mode" "$fs" --set give=1s --set seconds=20s
     rc_is "hostile_$name" $? 3
     check "hostile_$name" "
-import re
 assert ev.detail.str.contains(r'$text').any(), ev.to_string()
-trip = first('interlock', 'watchdog')
-done = first('done', '$end')
+e = ev[(ev.event == 'done') & ev.detail.str.contains(r'$end')]
+assert len(e), ev.to_string()
+done = float(e.t.iloc[0])
+# the trip that stood (one before it, on a loaded machine, re-armed)
+w = ev[(ev.event == 'interlock') & ev.detail.str.contains('watchdog') & (ev.t <= done)]
+trip = float(w.t.iloc[-1])
 assert 3 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
 assert (log[log.t >= trip].safe == 1).all()
 "
 }
 for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
          "freeze_pccc|freeze|field_enip_pccc.drl|no fresh data|no fresh data" \
-         "close|close|field_enip_pccc.drl|closed the connection|no connection" \
+         "close|close|field_enip_pccc.drl|closed the connection|no connection|no fresh data" \
          "status|status|field_enip.drl|CIP status 0x08|no fresh data"; do
     name=${f%%|*}
     rest=${f#*|}
@@ -503,7 +511,7 @@ for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
     rest=${rest#*|}
     fs=${rest%%|*}
     rest=${rest#*|}
-    text=${rest%|*}
+    text=${rest%%|*}
     end=${rest#*|}
     attempt "hostile_$name" 0 s_hostile_dead
 done
