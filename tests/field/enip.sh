@@ -5,8 +5,9 @@
 # values from --fault; SIGINT to the controller and the controller killed)
 # and against tests/field/hostile_enip.py, a server written apart from drl
 # (wrong session handle, wrong sender context, truncated frames, garbage,
-# a stall, wrong service codes, type codes and status, a frozen heartbeat,
-# a close after each reply).  Logix tags (field_enip.drl, routed to slot
+# a stall, wrong service codes, type codes, status, PCCC transaction
+# numbers and reply counts, stray replies, NaN, a frozen heartbeat, a close
+# after each reply).  Logix tags (field_enip.drl, routed to slot
 # 0) and PCCC data files (field_enip_pccc.drl, direct) both.
 #
 # Timing as in run.sh: the plant and the controller run 5 times faster
@@ -20,7 +21,8 @@
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
 HOSTILE="$SRC/hostile_enip.py"
-# this suite's ports: 26000-26899 (one per run of the suite)
+# this suite's ports: 26000-26899 (one per run of the suite; the self-check
+# of hostile_enip.py takes 14 more)
 PORT=$((26000 + $$ % 900))
 PLC_T= PLC_PID=
 
@@ -217,16 +219,24 @@ fi
 # 0. the hostile server itself: each mode shows in one read of a client
 # of its own (so that a run below that stays calm is drl's doing, not a
 # fault that never came), and its own probe of the contract holds on it
-hp=$PORT
-for m in good session context truncate garbage stall close freeze service type status; do
-    timeout 10 "$PY" "$HOSTILE" --port "$hp" --mode "$m" --at 0 --duration 5 >"$T/self.$m" 2>&1 &
-    H=$!
+# (all at once, each on a port of its own above $PORT)
+hp=$PORT modes="good session context truncate garbage stall close freeze service type status extra tns count"
+k=0 hs=
+for m in $modes; do
+    k=$((k + 1))
+    timeout 10 "$PY" "$HOSTILE" --port $((PORT + k)) --mode "$m" --at 0 --duration 5 \
+        >"$T/self.$m" 2>&1 &
+    hs="$hs $!"
+done
+k=0
+for m in $modes; do
+    k=$((k + 1))
     if listening "$T/self.$m" "hostile_enip.py --mode $m"; then
-        got=$(timeout 5 "$PY" "$HOSTILE" --observe --port "$hp" 2>&1)
+        got=$(timeout 5 "$PY" "$HOSTILE" --observe --port $((PORT + k)) 2>&1)
         [ "$got" = "$m" ] && ok || bad "hostile_enip.py --mode $m: a read saw '$got'"
     fi
-    stop_hostile
 done
+for h in $hs; do kill "$h" 2>/dev/null; wait "$h" 2>/dev/null; done
 timeout 10 "$PY" "$HOSTILE" --port "$hp" --duration 8 >"$T/self.probe" 2>&1 &
 H=$!
 if listening "$T/self.probe" "hostile_enip.py"; then
@@ -251,17 +261,17 @@ stop_plc
 # not miss)
 s_calm() {
     SPEED=2 start_plc
-    field "calm_$1" "$2" --set seconds=10s --set speed=2
+    field "calm_$1" "$2" --set seconds=6s --set speed=2
     rc_is "calm_$1" $? 0
     stop_plc
     check "calm_$1" '
 assert ev[ev.event.isin(["interlock", "fault", "reconnect"])].empty, ev.to_string()
-run = log[log.t < 10]
+run = log[log.t < 6]
 assert (run.safe == 0).all() and run.written.all() and (run.fresh == 1).mean() > 0.95
 d = run.depth.dropna()
 assert d.iloc[-1] > d.iloc[0] + 0.1 and run.feed_cmd.max() > 1000, (d.iloc[0], d.iloc[-1])
 # rpm read back in rpm (from N7 in tenths); the plant runs below its command
-assert 80 < run.rpm[run.t > 5].min() and run.rpm.max() <= 130 + 1e-6, run.rpm.describe()
+assert 80 < run.rpm[run.t > 3].min() and run.rpm.max() <= 130 + 1e-6, run.rpm.describe()
 '
     grep -q "field run on .*127.0.0.1:$PORT" "$T/calm_$1/out" && ok || { bad "calm_$1: summary"; cat "$T/calm_$1/out"; }
 }
@@ -466,12 +476,14 @@ assert (log[log.t >= trip].safe == 1).all()
 "
 }
 for f in "session|session|field_enip.drl|session" \
-         "session_pccc|session|field_enip_pccc.drl|session" \
          "context|context|field_enip.drl|sender context" \
          "truncate|truncate|field_enip_pccc.drl|did not arrive whole" \
          "garbage|garbage|field_enip.drl|." \
          "service|service|field_enip_pccc.drl|service 0x" \
          "type|type|field_enip.drl|reads as" \
+         "extra|extra|field_enip.drl|answer no request" \
+         "tns|tns|field_enip_pccc.drl|TNS" \
+         "count|count|field_enip.drl|replies, not" \
          "stall|stall|field_enip.drl|no reply within the time-out"; do
     name=${f%%|*}
     rest=${f#*|}

@@ -28,6 +28,9 @@ well-behaved PLC; from then on it misbehaves in the way --mode names:
   service   CIP replies carry another service code
   type      REAL tags are answered with the type code of a DINT, others of a REAL
   status    tag reads are answered with general status 0x08 (service not supported)
+  extra     each SendRRData reply is followed by a stray copy of itself
+  tns       PCCC replies carry another transaction number (TNSW)
+  count     Multiple Service Packet replies carry one reply fewer than asked
 
 Every write it receives is appended to --writes as "t_wall,name,value".
 It prints "listening PORT" when ready and stops by itself after --duration s.
@@ -242,6 +245,9 @@ class Server:
             offs = struct.unpack_from("<%dH" % cnt, data, 2)
             ends = list(offs[1:]) + [len(data)]
             rs = [self.cip(data[o:e], depth + 1) for o, e in zip(offs, ends)]
+            if self.faulty() and self.a.mode == "count" and cnt > 1:
+                cnt -= 1
+                rs = rs[:cnt]
             off, head = 2 + 2 * cnt, []
             for r in rs:
                 head.append(off)
@@ -326,6 +332,9 @@ class Server:
         rid, cmd, sts, tnsw, fnc = data[:n], data[n], data[n + 1], data[n + 2:n + 4], data[n + 4]
         body = data[n + 5:]
         head = rid + bytes([cmd | 0x40])
+
+        if self.faulty() and self.a.mode == "tns":
+            tnsw = struct.pack("<H", (struct.unpack("<H", tnsw)[0] + 1) & 0xFFFF)
 
         def out(st, payload=b""):
             return self.reply(svc, 0, head + bytes([st]) + tnsw + payload)
@@ -462,6 +471,10 @@ class Server:
                 if r == "close":
                     return
                 if r is not None:
+                    # (a stray copy in the same write: there before the next request)
+                    if (self.faulty() and self.a.mode == "extra" and hdr[0] == SEND_RR
+                            and not st["close"]):
+                        r += r
                     c.sendall(r)
                 if st["close"] or (self.faulty() and self.a.mode == "close"):
                     return
@@ -680,8 +693,8 @@ def probe(a):
 
 
 def observe(a):
-    """what a server started with --mode M --at 0 does to one read of the
-    heartbeat (printed as one word, for the suite's self-check)"""
+    """what a server started with --mode M --at 0 does to a few requests
+    (printed as one word, the mode it shows, for the suite's self-check)"""
     s = socket.create_connection(("127.0.0.1", a.port), timeout=0.5)
     s.sendall(ENCAP.pack(REGISTER, 4, 0, 0, b"register", 0) + struct.pack("<HH", 1, 0))
     try:
@@ -689,22 +702,20 @@ def observe(a):
     except socket.timeout:
         return "stall"
     recv_n(s, h[1])
-    sess = h[2]
-    got = []
-    for k in range(2):
-        c = Client.__new__(Client)
-        c.s, c.slot, c.ctx, c.sess = s, a.slot, 0, sess
-        msg = bytes([0x4C]) + Client.sym("Heartbeat") + struct.pack("<H", 1)
+    sess, k = h[2], [0]
+
+    def rr(msg):
+        """one SendRRData: the CIP reply, or what went wrong"""
+        k[0] += 1
         cpf = struct.pack("<IHHHHHH", 0, 5, 2, 0, 0, 0xB2, len(msg)) + msg
-        ctx = b"ctx%05d" % k
+        ctx = b"ctx%05d" % k[0]
         s.sendall(ENCAP.pack(SEND_RR, len(cpf), sess, 0, ctx, 0) + cpf)
         try:
-            hb = recv_n(s, ENCAP.size)
+            h = ENCAP.unpack(recv_n(s, ENCAP.size))
         except socket.timeout:
             return "stall"
         except ConnectionError:
             return "close"
-        h = ENCAP.unpack(hb)
         if h[0] != SEND_RR or h[1] > 4096:
             return "garbage"
         if h[2] != sess:
@@ -715,17 +726,39 @@ def observe(a):
             b = recv_n(s, h[1])
         except socket.timeout:
             return "truncate"
+        s.settimeout(0.05)
+        try:
+            more = s.recv(1, socket.MSG_PEEK)
+        except socket.timeout:
+            more = b""
+        s.settimeout(0.5)
+        if more:
+            return "extra"
         r = b[16:]
-        if r[0] != 0xCC:
-            return "service"
+        return r if r[0] == msg[0] | 0x80 else "service"
+
+    def beat():
+        r = rr(bytes([0x4C]) + Client.sym("Heartbeat") + struct.pack("<H", 1))
+        if isinstance(r, str):
+            return r
         if r[2]:
             return "status"
-        typ = struct.unpack_from("<H", r, 4)[0]
-        if typ != DINT:
+        if struct.unpack_from("<H", r, 4)[0] != DINT:
             return "type"
-        got.append(struct.unpack_from("<i", r, 6)[0])
-        time.sleep(0.1)
-    return "freeze" if got[0] == got[1] else "good"
+        return struct.unpack_from("<i", r, 6)[0]
+    b0 = beat()
+    if isinstance(b0, str):
+        return b0
+    q = bytes([0x4C]) + Client.sym("T") + struct.pack("<H", 1)
+    r = rr(bytes([0x0A, 2, 0x20, 0x02, 0x24, 0x01]) + struct.pack("<HHH", 2, 6, 6 + len(q)) + q + q)
+    if isinstance(r, str) or struct.unpack_from("<H", r, 4)[0] != 2:
+        return "count"
+    r = rr(bytes([0x4B, 2, 0x20, 0x67, 0x24, 0x01, 7]) + struct.pack("<HI", 1, 2)
+           + bytes([0x0F, 0]) + struct.pack("<H", 4321) + bytes([0xA2, 2, 7, FT_N, 0, 0]))
+    if isinstance(r, str) or r[13:15] != struct.pack("<H", 4321):
+        return "tns"
+    time.sleep(0.1)
+    return "freeze" if beat() == b0 else "good"
 
 
 def main():
