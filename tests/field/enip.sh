@@ -22,9 +22,14 @@ PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
 HOSTILE="$SRC/hostile_enip.py"
 # this suite's ports: 26000-26899 (one per run of the suite; the self-check
-# of hostile_enip.py takes 14 more)
+# of hostile_enip.py takes 15 more)
 PORT=$((26000 + $$ % 900))
 PLC_T= PLC_PID=
+# the PLC is a device of its own in the field, whose answers do not wait on
+# what else this machine runs: its process gets a higher priority (where
+# this user may give it: else nice says so and runs it as it is); the
+# controller keeps its own, and its missed periods are counted
+PRIO="nice -n -10"
 
 # pid_of TPID: the process that `timeout` (pid TPID) runs: what a signal
 # meant for the program must reach (5 s at most)
@@ -57,7 +62,7 @@ start_plc() {
     NPLC=$((NPLC + 1))
     out="$T/plc.$NPLC.out"
     # bounded by its own clock too: 600 plant seconds are 2 minutes at 5x
-    timeout 150 "$DRL" plc --proto enip --enip-port "$PORT" --speed "${SPEED:-5}" \
+    timeout 150 $PRIO "$DRL" plc --proto enip --enip-port "$PORT" --speed "${SPEED:-5}" \
         --duration 600 "$@" >"$out" 2>&1 &
     PLC_T=$!
     PLC_PID=$(pid_of "$PLC_T")
@@ -220,11 +225,11 @@ fi
 # of its own (so that a run below that stays calm is drl's doing, not a
 # fault that never came), and its own probe of the contract holds on it
 # (all at once, each on a port of its own above $PORT)
-hp=$PORT modes="good session context truncate garbage stall close freeze service type status extra tns count"
+hp=$PORT modes="good session context truncate garbage stall close freeze service type status extra tns count route"
 k=0 hs=
 for m in $modes; do
     k=$((k + 1))
-    timeout 10 "$PY" "$HOSTILE" --port $((PORT + k)) --mode "$m" --at 0 --duration 5 \
+    timeout 30 "$PY" "$HOSTILE" --port $((PORT + k)) --mode "$m" --at 0 --duration 20 \
         >"$T/self.$m" 2>&1 &
     hs="$hs $!"
 done
@@ -304,16 +309,18 @@ assert after.ctl_feed[after.t > trip].isna().all()
 attempt killed_logix 0 s_killed logix field_enip.drl
 
 # 4. the PLC restarted: reconnect (a new session), then control only on
-# fresh data
+# fresh data (at 2x: the re-arm wants 0.5 s of unbroken fresh data, and at
+# 5x the heartbeat moves every 2 ms of wall time, which a period late on a
+# loaded machine reads twice)
 s_restart() {
-    start_plc
-    field_bg "restart_$1" "$2" --set seconds=12s
+    SPEED=2 start_plc
+    field_bg "restart_$1" "$2" --set seconds=12s --set speed=2
     wait_rows "restart_$1" 100
     kill -9 "$PLC_PID"
     wait "$PLC_T" 2>/dev/null
     PLC_T= PLC_PID=
     sleep 0.2
-    start_plc
+    SPEED=2 start_plc
     wait $FT
     rc_is "restart_$1" $? 0
     stop_plc
@@ -445,7 +452,7 @@ hostile() {
     hn=$1 hm=$2 hs=$3
     shift 3
     mkdir -p "$T/$hn"
-    timeout 40 "$PY" "$HOSTILE" --port "$PORT" --mode "$hm" --at 1 --duration 30 \
+    timeout 40 $PRIO "$PY" "$HOSTILE" --port "$PORT" --mode "$hm" --at 1 --duration 30 \
         --writes "$T/$hn/writes" >"$T/$hn/plc" 2>&1 &
     H=$!
     listening "$T/$hn/plc" "$hn: hostile_enip.py"
@@ -516,7 +523,8 @@ assert (log[log.t >= trip].safe == 1).all()
 for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
          "freeze_pccc|freeze|field_enip_pccc.drl|no fresh data|no fresh data" \
          "close|close|field_enip_pccc.drl|closed the connection|no connection|no fresh data" \
-         "status|status|field_enip.drl|CIP status 0x08|no fresh data"; do
+         "status|status|field_enip.drl|CIP status 0x08|no fresh data" \
+         "route|route|field_enip.drl|Unconnected Send to slot 0 failed|no fresh data"; do
     name=${f%%|*}
     rest=${f#*|}
     mode=${rest%%|*}

@@ -31,6 +31,8 @@ well-behaved PLC; from then on it misbehaves in the way --mode names:
   extra     each SendRRData reply is followed by a stray copy of itself
   tns       PCCC replies carry another transaction number (TNSW)
   count     Multiple Service Packet replies carry one reply fewer than asked
+  route     Unconnected Send is refused (status 0x01, extended 0x0312: link
+            address not valid), as by a chassis with no CPU in that slot
 
 Every write it receives is appended to --writes as "t_wall,name,value".
 It prints "listening PORT" when ready and stops by itself after --duration s.
@@ -239,6 +241,8 @@ class Server:
             rest = data[4 + n + (n & 1):]
             if len(inner) != n or len(rest) < 2 or len(rest) < 2 + 2 * rest[0]:
                 return self.reply(svc, 0x13)
+            if self.faulty() and self.a.mode == "route":
+                return self.reply(svc, 0x01, b"\x00", ext=(0x0312,))
             return self.cip(inner, depth + 1)
         if svc == 0x0A and cls.get("class") == 2:
             cnt = struct.unpack_from("<H", data, 0)[0]
@@ -704,8 +708,9 @@ def observe(a):
     recv_n(s, h[1])
     sess, k = h[2], [0]
 
-    def rr(msg):
-        """one SendRRData: the CIP reply, or what went wrong"""
+    def rr(msg, svc=None):
+        """one SendRRData: the CIP reply (to service svc, else msg's), or
+        what went wrong"""
         k[0] += 1
         cpf = struct.pack("<IHHHHHH", 0, 5, 2, 0, 0, 0xB2, len(msg)) + msg
         ctx = b"ctx%05d" % k[0]
@@ -735,7 +740,7 @@ def observe(a):
         if more:
             return "extra"
         r = b[16:]
-        return r if r[0] == msg[0] | 0x80 else "service"
+        return r if r[0] == (msg[0] if svc is None else svc) | 0x80 else "service"
 
     def beat():
         r = rr(bytes([0x4C]) + Client.sym("Heartbeat") + struct.pack("<H", 1))
@@ -750,6 +755,10 @@ def observe(a):
     if isinstance(b0, str):
         return b0
     q = bytes([0x4C]) + Client.sym("T") + struct.pack("<H", 1)
+    r = rr(bytes([0x52, 2, 0x20, 0x06, 0x24, 0x01, 0x0A, 0x0E]) + struct.pack("<H", len(q)) + q
+           + b"\0" * (len(q) & 1) + bytes([1, 0, 1, 0]), 0x4C)
+    if isinstance(r, str) or r[2]:
+        return "route"
     r = rr(bytes([0x0A, 2, 0x20, 0x02, 0x24, 0x01]) + struct.pack("<HHH", 2, 6, 6 + len(q)) + q + q)
     if isinstance(r, str) or struct.unpack_from("<H", r, 4)[0] != 2:
         return "count"
