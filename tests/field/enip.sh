@@ -6,9 +6,10 @@
 # and against tests/field/hostile_enip.py, a server written apart from drl
 # (wrong session handle, wrong sender context, truncated frames, garbage,
 # a stall, wrong service codes, type codes, status, PCCC transaction
-# numbers and reply counts, stray replies, NaN, a frozen heartbeat, a close
-# after each reply).  Logix tags (field_enip.drl, routed to slot
-# 0) and PCCC data files (field_enip_pccc.drl, direct) both.
+# numbers and reply counts, stray replies, a forgotten session, a refused
+# route, NaN, a frozen heartbeat, a close after each reply).  Logix tags
+# (field_enip.drl, routed to slot 0) and PCCC data files
+# (field_enip_pccc.drl, direct) both.
 #
 # Timing as in run.sh: the plant and the controller run 5 times faster
 # than real time with a 200 ms watchdog and a 30 ms answer time-out (40
@@ -22,7 +23,7 @@ PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
 HOSTILE="$SRC/hostile_enip.py"
 # this suite's ports: 26000-26899 (one per run of the suite; the self-check
-# of hostile_enip.py takes 15 more)
+# of hostile_enip.py takes 16 more)
 PORT=$((26000 + $$ % 900))
 PLC_T= PLC_PID=
 # the PLC is a device of its own in the field, whose answers do not wait on
@@ -225,7 +226,7 @@ fi
 # of its own (so that a run below that stays calm is drl's doing, not a
 # fault that never came), and its own probe of the contract holds on it
 # (all at once, each on a port of its own above $PORT)
-hp=$PORT modes="good session context truncate garbage stall close freeze service type status extra tns count route"
+hp=$PORT modes="good session context truncate garbage stall close freeze service type status extra tns count route expire"
 k=0 hs=
 for m in $modes; do
     k=$((k + 1))
@@ -491,6 +492,7 @@ for f in "session|session|field_enip.drl|session" \
          "extra|extra|field_enip.drl|answer no request" \
          "tns|tns|field_enip_pccc.drl|TNS" \
          "count|count|field_enip.drl|replies, not" \
+         "expire|expire|field_enip_pccc.drl|status 0x0064" \
          "stall|stall|field_enip.drl|no reply within the time-out"; do
     name=${f%%|*}
     rest=${f#*|}

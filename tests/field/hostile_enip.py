@@ -31,6 +31,9 @@ well-behaved PLC; from then on it misbehaves in the way --mode names:
   extra     each SendRRData reply is followed by a stray copy of itself
   tns       PCCC replies carry another transaction number (TNSW)
   count     Multiple Service Packet replies carry one reply fewer than asked
+  expire    SendRRData is answered with encapsulation status 0x0064 (invalid
+            session handle), then the connection closed: a PLC that forgot
+            the session
   route     Unconnected Send is refused (status 0x01, extended 0x0312: link
             address not valid), as by a chassis with no CPU in that slot
 
@@ -429,7 +432,7 @@ class Server:
             return "close"
         if cmd != SEND_RR:
             return ENCAP.pack(cmd, 0, sess, 0x01, ctx, 0)
-        if not st["sess"] or sess != st["sess"]:
+        if not st["sess"] or sess != st["sess"] or (self.faulty() and self.a.mode == "expire"):
             st["close"] = True
             return ENCAP.pack(cmd, 0, sess, 0x64, ctx, 0)
         # interface handle, time-out, CPF: item count, items (type, length)
@@ -723,6 +726,8 @@ def observe(a):
             return "close"
         if h[0] != SEND_RR or h[1] > 4096:
             return "garbage"
+        if h[3] == 0x64:
+            return "expire"
         if h[2] != sess:
             return "session"
         if h[4] != ctx:
