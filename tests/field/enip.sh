@@ -7,9 +7,9 @@
 # (wrong session handle, wrong sender context, truncated frames, garbage,
 # a stall, wrong service codes, type codes, status, PCCC transaction
 # numbers and reply counts, stray replies, a forgotten session, a refused
-# route, NaN, a frozen heartbeat, a close after each reply).  Logix tags
-# (field_enip.drl, routed to slot 0) and PCCC data files
-# (field_enip_pccc.drl, direct) both.
+# route, random bytes changed, NaN, a frozen heartbeat, a close after each
+# reply).  Logix tags (field_enip.drl, routed to slot 0) and PCCC data
+# files (field_enip_pccc.drl, direct) both.
 #
 # Timing as in run.sh: the plant and the controller run 5 times faster
 # than real time with a 200 ms watchdog and a 30 ms answer time-out (40
@@ -537,6 +537,29 @@ for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
     end=${rest#*|}
     attempt "hostile_$name" 0 s_hostile_dead
 done
+
+# replies with random bytes changed: whatever the client makes of each
+# (most are refused, a few pass their checks with garbage values), it does
+# not crash, no command goes past the guard's limits, and from the first
+# fault on the guard stays in the safe action
+s_hostile_mutate() {
+    hostile hostile_mutate mutate field_enip.drl --set seconds=12s
+    rc_is hostile_mutate $? 0
+    if grep -q "Sanitizer\|runtime error" "$T/hostile_mutate/err"; then
+        bad "hostile_mutate: the sanitizers spoke"; head -n 20 "$T/hostile_mutate/err"
+    else ok; fi
+    check hostile_mutate '
+f = ev[(ev.event == "fault") | (ev.event == "interlock")]
+assert len(f) >= 3, ev.to_string()
+t0 = float(f.t.iloc[0])
+assert 3 < t0 < 8, t0
+fresh = float(log[(log.fresh == 1) & (log.t <= t0)].t.iloc[-1])
+trip = float(ev[(ev.event == "interlock") & (ev.t >= t0 - 1e-9)].t.iloc[0])
+tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
+assert (log[(log.t >= trip) & (log.t < 12)].safe == 1).all()
+'
+}
+attempt hostile_mutate 0 s_hostile_mutate
 
 # NaN from a peer not drl's: the guard names the signal
 s_hostile_nan() {

@@ -34,6 +34,8 @@ well-behaved PLC; from then on it misbehaves in the way --mode names:
   expire    SendRRData is answered with encapsulation status 0x0064 (invalid
             session handle), then the connection closed: a PLC that forgot
             the session
+  mutate    one to three random bytes of each SendRRData reply are changed
+            (where a reply's checks may pass: values turn to garbage)
   route     Unconnected Send is refused (status 0x01, extended 0x0312: link
             address not valid), as by a chassis with no CPU in that slot
 
@@ -458,6 +460,11 @@ class Server:
         frame = ENCAP.pack(cmd, len(data), sess, 0, ctx, opt) + data
         if bad and self.a.mode == "garbage":
             frame = bytes(self.rng.randrange(256) for _ in frame)
+        if bad and self.a.mode == "mutate":
+            frame = bytearray(frame)
+            for _ in range(self.rng.randint(1, 3)):
+                frame[self.rng.randrange(len(frame))] = self.rng.randrange(256)
+            frame = bytes(frame)
         if bad and self.a.mode == "truncate":
             frame = frame[:len(frame) - 3]
         return frame
