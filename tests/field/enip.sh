@@ -121,10 +121,12 @@ PYEOF
 
 # attempt NAME SILENT FUNC [ARGS...]: the scenario FUNC, whose logs are in
 # $T/NAME; run once more when it failed and the machine did not keep time
+# (ONLY=REGEX runs only the scenarios whose names match, for a developer)
 retries=0
 attempt() {
     an=$1 silent=$2
     shift 2
+    if [ -n "${ONLY:-}" ] && ! echo "$an" | grep -qE "$ONLY"; then return 0; fi
     p0=$pass f0=$fail sv_name=${name:-}
     "$@" >"$T/attempt.out" 2>&1
     if [ "$fail" -gt "$f0" ] && starved "$an" "$silent"; then
