@@ -14,7 +14,7 @@
 # Timing as in run.sh: the plant and the controller run 5 times faster
 # than real time with a 200 ms watchdog and a 30 ms answer time-out (40
 # and 30 ms of wall time); faults come once the run has logged so many
-# periods, or (hostile_enip.py) 1 s of wall time after the controller
+# periods, or (hostile_enip.py) 0.7 s of wall time after the controller
 # connected; trip bounds are judged in the periods the controller ran; a
 # scenario that fails while the machine visibly did not keep time is run
 # once more, saying so.  Every process runs under timeout.
@@ -447,7 +447,7 @@ with open(sys.argv[2], "rb") as f:
 attempt killed9_logix 0 s_killed9 logix field_enip.drl
 attempt killed9_pccc 0 s_killed9 pccc field_enip_pccc.drl
 
-# 9. hostile_enip.py: well-behaved for 1 s of wall time (5 s of run time)
+# 9. hostile_enip.py: well-behaved for 0.7 s of wall time (3.5 s of run time)
 # from the controller's connection, then misbehaving; what it received is
 # in $T/NAME/writes.
 # hostile NAME MODE SCRIPT [--set ...]: the run's logs in $T/NAME/
@@ -455,7 +455,7 @@ hostile() {
     hn=$1 hm=$2 hs=$3
     shift 3
     mkdir -p "$T/$hn"
-    timeout 40 $PRIO "$PY" "$HOSTILE" --port "$PORT" --mode "$hm" --at 1 --duration 30 \
+    timeout 40 $PRIO "$PY" "$HOSTILE" --port "$PORT" --mode "$hm" --at 0.7 --duration 30 \
         --writes "$T/$hn/writes" >"$T/$hn/plc" 2>&1 &
     H=$!
     listening "$T/$hn/plc" "$hn: hostile_enip.py"
@@ -479,7 +479,7 @@ d = ev[(ev.event == 'fault') & (ev.t == lost)].detail.iloc[0]
 assert re.search(r'$text', d), ('the fault is not named', d)
 trip = first('interlock', 'watchdog')
 fresh = float(log[(log.fresh == 1) & (log.t <= lost)].t.iloc[-1])
-assert 3 < lost < 8, lost
+assert 2 < lost < 7, lost
 tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
 assert first('done', 'interlock') >= trip
 assert (log[log.t >= trip].safe == 1).all()
@@ -520,7 +520,7 @@ done = float(e.t.iloc[0])
 # the trip that stood (one before it, on a loaded machine, re-armed)
 w = ev[(ev.event == 'interlock') & ev.detail.str.contains('watchdog') & (ev.t <= done)]
 trip = float(w.t.iloc[-1])
-assert 3 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
+assert 2 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
 assert (log[log.t >= trip].safe == 1).all()
 "
 }
@@ -554,7 +554,7 @@ s_hostile_mutate() {
 f = ev[(ev.event == "fault") | (ev.event == "interlock")]
 assert len(f) >= 3, ev.to_string()
 t0 = float(f.t.iloc[0])
-assert 3 < t0 < 8, t0
+assert 2 < t0 < 7, t0
 fresh = float(log[(log.fresh == 1) & (log.t <= t0)].t.iloc[-1])
 trip = float(ev[(ev.event == "interlock") & (ev.t >= t0 - 1e-9)].t.iloc[0])
 tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
@@ -569,7 +569,7 @@ s_hostile_nan() {
     rc_is "hostile_nan_$1" $? 3
     check "hostile_nan_$1" '
 trip = first("interlock", "NaN or infinite: prot")
-assert 3 < trip < 8, trip
+assert 2 < trip < 7, trip
 assert (log[log.t >= trip].safe == 1).all()
 '
 }
