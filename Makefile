@@ -254,8 +254,9 @@ PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
 # drl plc over EtherNet/IP against independent peers (npm's st-ethernet-ip
 # and nodepccc; skipped without them)
 PEER_SUITES = $(PEERS)/enip_peer.sh
-# field runs against a real drl plc process, with faults injected
-FIELD_SUITES = tests/field/run.sh
+# field runs against a real drl plc process, with faults injected (Modbus,
+# EtherNet/IP)
+FIELD_SUITES = tests/field/run.sh tests/field/enip.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
 CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/hostile.sh \
