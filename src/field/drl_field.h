@@ -140,6 +140,9 @@ struct drl_drv {
      * watchdog would expire, so a slow answer cannot hold the safe action
      * back past it */
     double io_deadline;
+    /* set by a failed read or write: it ended at io_deadline (a reply
+     * still owed, or no time left to ask), the link kept: not a lost link */
+    int io_cut;
     /* the driver has rop and rpm but no rn: the run derives it */
     int derive_rn;
     /* a drill for the logged mse (NULL: NaN) */
@@ -210,11 +213,28 @@ typedef struct {
  * and unit id, function, lengths) and whole by one deadline (a monotonic
  * time, drl_mono()).  DRL_EIO: the connection is lost, and closed (a
  * time-out, a reset, a reply that does not match); DRL_EPARSE: the server
- * answered with an exception. */
+ * answered with an exception, or the caller's cut-off came first.
+ *
+ * The cut-off (cut, set by the caller; 0 none) is an earlier time than
+ * the deadline at which a read stops waiting (a field run's watchdog
+ * expiry): the request's reply is then owed, the link kept, and cut_off
+ * set.  The next transaction first takes in exactly that reply (its
+ * transaction id and function, whole by the owed request's own
+ * deadline) and drops it; anything else, or nothing by then, closes the
+ * link as any stray bytes do.  A write waits for an owed reply only
+ * until the cut-off too, its own reply until its deadline. */
+#define DRL_MBTCP_FRAME 260 /* MBAP (7) and the largest PDU (253) */
 typedef struct {
     int fd;                 /* -1: closed */
     unsigned short tid;     /* the last transaction id sent */
     int unit;
+    double cut;             /* the caller's cut-off (drl_mono()), or 0 */
+    int cut_off;            /* the last call ended at the cut-off */
+    int owed;               /* the reply to tid is owed */
+    unsigned char owed_fc;
+    double owed_until;      /* its own deadline */
+    int nrx;                /* bytes of the reply in rx */
+    unsigned char rx[DRL_MBTCP_FRAME];
 } drl_mbtcp;
 double drl_mono(void);      /* CLOCK_MONOTONIC, s */
 void drl_mbtcp_init(drl_mbtcp *c);
@@ -281,11 +301,20 @@ typedef struct {
  * reply service, status, type code; PCCC: requestor, TNS, STS) and whole
  * by one deadline (drl_mono()).  DRL_EIO: the connection is lost, and
  * closed; DRL_EPARSE: an error reply (a CIP status, a PCCC STS) that
- * leaves the link usable. */
+ * leaves the link usable, or a read cut off as drl_mbtcp's (cut,
+ * cut_off: the owed reply is matched by its sender context, command
+ * and session, and dropped). */
 typedef struct {
     int fd;                 /* -1: closed */
     uint32_t session;       /* 0: none registered */
     uint64_t ctx;           /* the last sender context sent */
+    double cut;             /* the caller's cut-off for reads, or 0 */
+    int cut_off;            /* the last call ended at the cut-off */
+    int owed;               /* the reply to ctx is owed */
+    unsigned owed_cmd;
+    double owed_until;
+    int nrx;                /* bytes of the owed frame taken in */
+    unsigned char rx[24];   /* its encapsulation header */
     uint16_t tns;           /* the last PCCC transaction number */
     int slot;               /* -1: no Unconnected Send */
     double timeout;         /* s: the Unconnected Send's time-out */

@@ -86,6 +86,7 @@ static drl_status ep_fail(drl_drv *d, drl_status st)
 {
     drl_drv_enip *m = d->self;
     if (m->ep.fd < 0) m->connected = 0;
+    d->io_cut = m->ep.cut_off;
     return st;
 }
 
@@ -116,7 +117,9 @@ static drl_status ep_read(drl_drv *d, double t, double *sens, int *fresh,
     if (!m->connected) return drl_err_set(err, DRL_EIO, "enip: not connected");
     /* one time-out for the period's reads, as for Modbus */
     double deadline = drl_mono() + m->c.timeout;
-    if (d->io_deadline > 0 && d->io_deadline < deadline) deadline = d->io_deadline;
+    /* the watchdog's expiry cuts the wait short, not the link */
+    m->ep.cut = d->io_deadline;
+    d->io_cut = 0;
     const drl_eip_cfg *c = &m->c;
     double raw[DRL_EIP_MAXPT];
     drl_status st;
@@ -188,6 +191,8 @@ static drl_status ep_write(drl_drv *d, double t, double feed, double rpm,
     }
     if (c->on_change && same && t - m->t_w < c->keepalive) return DRL_OK;
     double deadline = drl_mono() + c->timeout;
+    m->ep.cut = d->io_deadline;
+    d->io_cut = 0;
     for (int i = 0; i < c->nwrite; i++) {
         const drl_eip_point *p = &c->write[i];
         /* no command is not a command: the PLC keeps the last one */

@@ -125,6 +125,7 @@ static drl_status mb_fail(drl_drv *d, drl_status st, const char *what, int addr,
 {
     drl_drv_modbus *m = d->self;
     if (m->mb.fd < 0) m->connected = 0;
+    d->io_cut = m->mb.cut_off;
     char msg[sizeof err->msg];
     const char *why = err->msg;
     if (!strncmp(why, "modbus: ", 8)) why += 8;
@@ -166,7 +167,9 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
     /* the period's reads share one time-out: data that takes longer to
      * arrive is too old to control on, however it trickles in */
     double deadline = drl_mono() + m->c.timeout;
-    if (d->io_deadline > 0 && d->io_deadline < deadline) deadline = d->io_deadline;
+    /* the watchdog's expiry cuts the wait short, not the link */
+    m->mb.cut = d->io_deadline;
+    d->io_cut = 0;
     /* spans are checked at init: at most 125 registers, 2000 bits */
     uint16_t regs[2][125];
     uint8_t bits[2][2000];
@@ -224,6 +227,8 @@ static drl_status mb_write(drl_drv *d, double t, double feed, double rpm,
     }
     if (m->c.on_change && same && t - m->t_w < m->c.keepalive) return DRL_OK;
     double deadline = drl_mono() + m->c.timeout;
+    m->mb.cut = d->io_deadline;
+    d->io_cut = 0;
     for (int i = 0; i < m->c.nwrite; i++) {
         const drl_mb_point *p = &m->c.write[i];
         uint16_t r[2];

@@ -123,6 +123,8 @@ static void shut(drl_enip *c)
     if (c->fd >= 0) close(c->fd);
     c->fd = -1;
     c->session = 0;
+    c->owed = 0;
+    c->nrx = 0;
 }
 
 static drl_status lost(drl_enip *c, drl_err *err, const char *fmt, ...)
@@ -154,23 +156,28 @@ static int wait_fd(int fd, short ev, double deadline)
     }
 }
 
-static int recv_all(int fd, uint8_t *b, int n, double deadline, const char **why)
+/* bytes into b until *got reaches n: 0; -1 (closed, reset, the
+ * deadline: why in *why); 1 at the cut-off (0: none), when it comes
+ * before the deadline */
+static int take(int fd, uint8_t *b, int *got, int n, double deadline, double cut,
+                const char **why)
 {
-    int got = 0;
-    while (got < n) {
-        ssize_t r = recv(fd, b + got, (size_t)(n - got), MSG_DONTWAIT);
-        if (r > 0) { got += (int)r; continue; }
+    while (*got < n) {
+        ssize_t r = recv(fd, b + *got, (size_t)(n - *got), MSG_DONTWAIT);
+        if (r > 0) { *got += (int)r; continue; }
         if (r == 0) {
-            *why = got ? "the server closed the connection inside a reply (a "
-                         "truncated frame)" : "the server closed the connection";
+            *why = *got ? "the server closed the connection inside a reply (a "
+                          "truncated frame)" : "the server closed the connection";
             return -1;
         }
         if (errno == EINTR) continue;
         if (errno != EAGAIN && errno != EWOULDBLOCK) { *why = strerror(errno); return -1; }
-        int w = wait_fd(fd, POLLIN, deadline);
+        int at_cut = cut > 0 && cut < deadline;
+        int w = wait_fd(fd, POLLIN, at_cut ? cut : deadline);
+        if (w == 0 && at_cut) return 1;
         if (w == 0) {
-            *why = got ? "the reply did not arrive whole within the time-out"
-                       : "no reply within the time-out";
+            *why = *got ? "the reply did not arrive whole within the time-out"
+                        : "no reply within the time-out";
             return -1;
         }
         if (w < 0) { *why = "the connection failed"; return -1; }
@@ -207,12 +214,73 @@ static const char *encap_status(uint32_t s)
     }
 }
 
-/* One encapsulation exchange: command cmd with data[0..n) out; the reply's
- * data into rsp (DRL_ENIP_FRAME - HDR bytes), its length in *nrsp. */
-static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
-                       uint8_t *rsp, int *nrsp, double deadline, drl_err *err)
+/* the caller's cut-off came: the link stands, the reply (if a request
+ * went out) owed */
+static drl_status cut_short(drl_enip *c, drl_err *err, const char *what)
 {
+    c->cut_off = 1;
+    if (c->owed)
+        return drl_err_set(err, DRL_EPARSE, "enip: cut off %s the reply to "
+                           "sender context %llu (owed: the link stands)", what,
+                           (unsigned long long)c->ctx);
+    return drl_err_set(err, DRL_EPARSE, "enip: cut off before a request could "
+                       "be answered (none sent)");
+}
+
+/* the owed reply, taken in and dropped: whole by its own deadline and
+ * before the cut-off; its command, sender context and session must be
+ * the owed request's and its status 0, else it answers nothing and the
+ * link is closed */
+static drl_status settle(drl_enip *c, double cut, drl_err *err)
+{
+    const char *why = "";
+    int r = take(c->fd, c->rx, &c->nrx, HDR, c->owed_until, cut, &why);
+    if (r > 0) return cut_short(c, err, "still waiting for");
+    if (r < 0)
+        return lost(c, err, "the late reply to sender context %llu: %s",
+                    (unsigned long long)c->ctx, why);
+    const uint8_t *h = c->rx;
+    unsigned cmd = get16(h), len = get16(h + 2);
+    uint64_t ctx = get32(h + 12) | (uint64_t)get32(h + 16) << 32;
+    if (cmd != c->owed_cmd || len > DRL_ENIP_FRAME - HDR || ctx != c->ctx ||
+        get32(h + 4) != c->session || get32(h + 8) != 0)
+        return lost(c, err, "bytes arrived that answer no request (command "
+                    "0x%04X, sender context %llu, where the late reply to %llu "
+                    "was owed)", cmd, (unsigned long long)ctx,
+                    (unsigned long long)c->ctx);
+    /* the data: dropped, a piece at a time */
+    while (c->nrx < HDR + (int)len) {
+        uint8_t junk[DRL_ENIP_FRAME];
+        int got = 0, want = HDR + (int)len - c->nrx;
+        r = take(c->fd, junk, &got, want, c->owed_until, cut, &why);
+        c->nrx += got;
+        if (r > 0) return cut_short(c, err, "still waiting for");
+        if (r < 0)
+            return lost(c, err, "the late reply to sender context %llu: %s",
+                        (unsigned long long)c->ctx, why);
+    }
+    c->owed = 0;
+    c->nrx = 0;
+    return DRL_OK;
+}
+
+/* One encapsulation exchange: command cmd with data[0..n) out; the reply's
+ * data into rsp (DRL_ENIP_FRAME - HDR bytes), its length in *nrsp; a read
+ * (cut_reply) waits for its reply only until the caller's cut-off, and any
+ * exchange for an owed reply only until then. */
+static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
+                       uint8_t *rsp, int *nrsp, double deadline, int cut_reply,
+                       drl_err *err)
+{
+    c->cut_off = 0;
     if (c->fd < 0) return drl_err_set(err, DRL_EIO, "enip: not connected");
+    double cut = c->cut > 0 && c->cut < deadline ? c->cut : 0;
+    if (c->owed) {
+        drl_status st = settle(c, cut, err);
+        if (st) return st;
+    }
+    /* no time left for an answer: no request (none owed after it) */
+    if (cut_reply && cut > 0 && drl_mono() >= cut) return cut_short(c, err, "");
     /* bytes waiting before a request answer nothing: a late or doubled
      * reply, or a server writing what it likes */
     uint8_t junk;
@@ -233,9 +301,15 @@ static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
     memcpy(f + HDR, data, (size_t)n);
     if (send_all(c->fd, f, HDR + n, deadline))
         return lost(c, err, "the request could not be sent in time");
-    uint8_t h[HDR];
+    c->nrx = 0;
+    c->owed_cmd = cmd;
+    c->owed_until = deadline;
+    double cr = cut_reply ? cut : 0;
     const char *why = "";
-    if (recv_all(c->fd, h, HDR, deadline, &why)) return lost(c, err, "%s", why);
+    int r = take(c->fd, c->rx, &c->nrx, HDR, deadline, cr, &why);
+    if (r > 0) { c->owed = 1; return cut_short(c, err, "before"); }
+    if (r < 0) return lost(c, err, "%s", why);
+    const uint8_t *h = c->rx;
     unsigned rcmd = get16(h), len = get16(h + 2);
     uint32_t sess = get32(h + 4), status = get32(h + 8);
     uint64_t ctx = get32(h + 12) | (uint64_t)get32(h + 16) << 32;
@@ -244,7 +318,12 @@ static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
     if (len > DRL_ENIP_FRAME - HDR)
         return lost(c, err, "a reply of %u bytes of data (an over-long frame: "
                     "at most %d answer these requests)", len, DRL_ENIP_FRAME - HDR);
-    if (recv_all(c->fd, rsp, (int)len, deadline, &why)) return lost(c, err, "%s", why);
+    int got = 0;
+    r = take(c->fd, rsp, &got, (int)len, deadline, cr, &why);
+    c->nrx += got;
+    if (r > 0) { c->owed = 1; return cut_short(c, err, "before the whole of"); }
+    if (r < 0) return lost(c, err, "%s", why);
+    c->nrx = 0;
     *nrsp = (int)len;
     if (ctx != c->ctx)
         return lost(c, err, "a reply with sender context %llu, not %llu (it "
@@ -270,7 +349,7 @@ drl_status drl_enip_register(drl_enip *c, double deadline, drl_err *err)
     put16(q, 1); /* protocol version */
     put16(q + 2, 0);
     c->session = 0;
-    drl_status st = xfer(c, REGISTER, q, 4, r, &n, deadline, err);
+    drl_status st = xfer(c, REGISTER, q, 4, r, &n, deadline, 0, err);
     if (st) return st;
     if (n != 4 || get16(r) != 1 || get16(r + 2) != 0)
         return lost(c, err, "a RegisterSession reply of %d bytes that is not "
@@ -389,10 +468,12 @@ static drl_status cip_reply(drl_enip *c, int service, int routed,
         if (!*gs)
             return lost(c, err, "an Unconnected Send reply with status 0 "
                         "instead of the target's reply");
+        char x[32] = "";
+        if (*ext >= 0) snprintf(x, sizeof x, ", extended 0x%04X", (unsigned)*ext);
         return drl_err_set(err, DRL_EPARSE, "enip: Unconnected Send to slot %d "
-                           "failed: status 0x%02X (%s)%s", c->slot, *gs,
-                           cip_status(*gs), *ext == 0x0204 ? ", the target did "
-                           "not answer in time" : "");
+                           "failed: status 0x%02X (%s%s)%s", c->slot, *gs,
+                           cip_status(*gs), x, *ext == 0x0204 ? ", the target "
+                           "did not answer in time" : "");
     }
     if (r[0] != (0x80 | service))
         return lost(c, err, "a CIP reply to service 0x%02X, not 0x%02X",
@@ -413,7 +494,7 @@ static drl_status cip_fail(drl_err *err, const char *what, int gs, int ext)
  * routed); the CIP reply, its items checked, into *r, *nr */
 static drl_status cip_call(drl_enip *c, const uint8_t *req, int n,
                            uint8_t *buf, const uint8_t **r, int *nr,
-                           double deadline, drl_err *err)
+                           double deadline, int cut_reply, drl_err *err)
 {
     if (n > CIP_MAX)
         return drl_err_set(err, DRL_EINVAL, "enip: a CIP request of %d bytes "
@@ -455,7 +536,7 @@ static drl_status cip_call(drl_enip *c, const uint8_t *req, int n,
     }
     put16(q + 14, (unsigned)(k - CPF));
     int got;
-    drl_status st = xfer(c, SEND_RR, q, k, buf, &got, deadline, err);
+    drl_status st = xfer(c, SEND_RR, q, k, buf, &got, deadline, cut_reply, err);
     if (st) return st;
     if (got < CPF)
         return lost(c, err, "a SendRRData reply of %d bytes (a truncated frame)", got);
@@ -593,7 +674,7 @@ static drl_status read_batch(drl_enip *c, int i0, int i1, const char *const *nam
         int s = read_tag_req(names[i0], q, CIP_MAX);
         if (s < 0) return drl_err_set(err, DRL_EINVAL, "enip: tag '%s' does not "
                                       "fit a request", names[i0]);
-        if ((st = cip_call(c, q, s, buf, &r, &nr, deadline, err))) return st;
+        if ((st = cip_call(c, q, s, buf, &r, &nr, deadline, 1, err))) return st;
         return tag_value(c, names[i0], types[i0], c->slot >= 0, r, nr, &raw[i0], err);
     }
     q[0] = MSP;
@@ -608,7 +689,7 @@ static drl_status read_batch(drl_enip *c, int i0, int i1, const char *const *nam
                                       "fit a request", names[i0 + i]);
         k += s;
     }
-    if ((st = cip_call(c, q, k, buf, &r, &nr, deadline, err))) return st;
+    if ((st = cip_call(c, q, k, buf, &r, &nr, deadline, 1, err))) return st;
     if ((st = cip_reply(c, MSP, c->slot >= 0, r, nr, &d, &nd, &gs, &ext, err))) return st;
     if (gs && gs != 0x1E) return cip_fail(err, "Multiple Service Packet", gs, ext);
     if (nd < 2 || (int)get16(d) != m)
@@ -707,7 +788,7 @@ drl_status drl_enip_write_tag(drl_enip *c, const char *name, drl_eip_type type,
     k += 4 + type_size(type);
     const uint8_t *r, *d;
     int nr, nd, gs, ext;
-    drl_status st = cip_call(c, q, k, buf, &r, &nr, deadline, err);
+    drl_status st = cip_call(c, q, k, buf, &r, &nr, deadline, 0, err);
     if (st) return st;
     if ((st = cip_reply(c, WRITE_TAG, c->slot >= 0, r, nr, &d, &nd, &gs, &ext, err))) return st;
     if (gs) {
@@ -794,7 +875,7 @@ static drl_status pccc(drl_enip *c, int fnc, int size, char file, int fnum,
     k += ndata;
     const uint8_t *r, *d;
     int nr, nd, gs, ext;
-    drl_status st = cip_call(c, q, k, buf, &r, &nr, deadline, err);
+    drl_status st = cip_call(c, q, k, buf, &r, &nr, deadline, fnc == 0xA2, err);
     if (st) return st;
     if ((st = cip_reply(c, EXEC_PCCC, c->slot >= 0, r, nr, &d, &nd, &gs, &ext, err))) return st;
     char w[48];

@@ -128,6 +128,33 @@ static void event(run_st *s, double t, const char *kind, const char *fmt, ...)
     if (s->c->on_event) s->c->on_event(s->c->event_ctx, t, kind, d);
 }
 
+/* a fault that repeats every period (a refused write, a bad reading):
+ * each new message at once, the same again at most once a second,
+ * saying how many went unlogged in between */
+typedef struct {
+    char msg[256];
+    double t;
+    long n;         /* repeats not logged since */
+} repeat_st;
+
+static void fault_limited(run_st *s, repeat_st *r, double t, const char *what,
+                          const char *msg)
+{
+    int same = !strcmp(msg, r->msg);
+    if (same && t - r->t < 1.0) {
+        r->n++;
+        return;
+    }
+    if (r->n)
+        event(s, t, "fault", "%s%s (%s %ld time%s more, not logged)", what, msg,
+              same ? "it came" : "the one before came", r->n, r->n == 1 ? "" : "s");
+    else
+        event(s, t, "fault", "%s%s", what, msg);
+    snprintf(r->msg, sizeof r->msg, "%s", msg);
+    r->t = t;
+    r->n = 0;
+}
+
 static void sync_logs(run_st *s)
 {
     FILE *f[2] = {s->c->log, s->c->events};
@@ -228,8 +255,8 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
     int fired[DRL_FIELD_MAXRULES], rule_safe = -1;
     for (int i = 0; i < DRL_FIELD_MAXRULES; i++) { since[i] = -1; fired[i] = 0; }
     int rh = 0, was_clamp = 0, was_slew = 0, have_data = 0;
-    char bad_msg[256] = "";
-    double t_bad = 0;
+    /* the last read and write faults, for their limit */
+    repeat_st rbad = {"", 0, 0}, wbad = {"", 0, 0};
     int ending = 0;                /* 1: the safe action to the end */
     double t_end_start = 0, t_good = -1;
     /* when the readings last changed, and the last fresh data: a source
@@ -304,16 +331,20 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
             ending = 1;
             end = DRL_END_FAULT;
             snprintf(why, sizeof why, "no fresh data for %.1f s%s%s", t - t_fresh,
-                     bad_msg[0] ? ": " : "", bad_msg);
+                     rbad.msg[0] ? ": " : "", rbad.msg);
             event(&S, t, "fault", "%s: the safe action, then the end", why);
         }
         int fresh = 0;
         if (L.connected) {
             /* in control, a read may not outlast the watchdog: the trip
              * comes when the data is too old, not a time-out later; once
-             * tripped, it takes its whole time-out to bring the data back */
+             * tripped, it takes its whole time-out to bring the data back.
+             * A read cut short so keeps the link (its reply is owed, taken
+             * in by the next request): a reply late for the watchdog is
+             * not a lost PLC */
             d->io_deadline = d->realtime && have_data && !g->safe
                 ? t0 + (g->t_fresh + g->c.watchdog) / c->speed : 0;
+            d->io_cut = 0;
             st = d->ops->read(d, t, sens, &fresh, &e);
             if (st == DRL_ESTOP) {
                 end = DRL_END_SOURCE;
@@ -325,14 +356,12 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
                 fresh = 0;
             } else if (st) {
                 /* each new complaint, and a repeated one once a second */
-                if (strcmp(e.msg, bad_msg) || t - t_bad >= 1.0) {
-                    event(&S, t, "fault", "bad reading: %s", e.msg);
-                    snprintf(bad_msg, sizeof bad_msg, "%s", e.msg);
-                    t_bad = t;
-                }
+                fault_limited(&S, &rbad, t, d->io_cut ? "the watchdog expired "
+                              "before the reply: " : "bad reading: ", e.msg);
                 fresh = 0;
             } else {
-                bad_msg[0] = 0;
+                rbad.msg[0] = 0;
+                rbad.n = 0;
                 t_ok = t;
                 L.backoff = c->backoff_min;
             }
@@ -458,13 +487,23 @@ drl_status drl_field_run(const drl_field_cfg *c, drl_drv *d, drl_ctl *ctl,
         was_slew = sl;
         int written = 0;
         if (L.connected) {
+            /* a reply still owed to a cut read: waited for until the
+             * watchdog's expiry in control, for its own time-out once the
+             * safe action is in force (its command must go out) */
+            d->io_deadline = d->realtime && have_data && !g->safe
+                ? t0 + (g->t_fresh + g->c.watchdog) / c->speed : 0;
+            d->io_cut = 0;
             st = d->ops->write(d, t, feed, rpm, !g->safe, &e);
             if (st == DRL_EIO) {
                 link_lost(&S, &L, d, t, e.msg);
             } else if (st) {
-                event(&S, t, "fault", "write: %s", e.msg);
+                /* a PLC that refuses every write: once a second */
+                fault_limited(&S, &wbad, t, d->io_cut ? "write: the watchdog "
+                              "expired before the reply: " : "write: ", e.msg);
             } else {
                 written = 1;
+                wbad.msg[0] = 0;
+                wbad.n = 0;
             }
         }
         /* the log */

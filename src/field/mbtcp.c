@@ -12,7 +12,10 @@
  *   (libmodbus restarts a byte time-out at every byte);
  * - a reply that does not match, bytes nobody asked for, a time-out or a
  *   reset all close the connection: the stream can no longer be trusted,
- *   and the next transaction starts on a new one.
+ *   and the next transaction starts on a new one;
+ * - but a read the caller cuts short (a field run's watchdog) leaves its
+ *   reply owed on a link that stands: the next transaction takes in
+ *   exactly that reply, by the request's own deadline, before its own.
  *
  * Frame (Modbus Messaging on TCP/IP, V1.0b), all fields big-endian:
  *   MBAP: transaction id (2), protocol id (2, 0 for Modbus), length (2:
@@ -66,6 +69,8 @@ void drl_mbtcp_close(drl_mbtcp *c)
 {
     if (c->fd >= 0) close(c->fd);
     c->fd = -1;
+    c->owed = 0;
+    c->nrx = 0;
 }
 
 /* poll for ev on the socket until deadline: 1 ready, 0 time-out, -1 error */
@@ -144,20 +149,23 @@ drl_status drl_mbtcp_open(drl_mbtcp *c, const char *host, int port, int unit,
     return DRL_OK;
 }
 
-/* n bytes by deadline: 0, or -1 (closed, reset, time-out: why in *why) */
-static int recv_all(int fd, uint8_t *b, int n, double deadline, const char **why)
+/* bytes of a reply into c->rx until it holds n: 0; -1 (closed, reset,
+ * the deadline: why in *why); 1 at the cut-off (0: none), when it comes
+ * before the deadline */
+static int take(drl_mbtcp *c, int n, double deadline, double cut, const char **why)
 {
-    int got = 0;
-    while (got < n) {
-        ssize_t r = recv(fd, b + got, (size_t)(n - got), 0);
-        if (r > 0) { got += (int)r; continue; }
+    while (c->nrx < n) {
+        ssize_t r = recv(c->fd, c->rx + c->nrx, (size_t)(n - c->nrx), MSG_DONTWAIT);
+        if (r > 0) { c->nrx += (int)r; continue; }
         if (r == 0) { *why = "the server closed the connection"; return -1; }
         if (errno == EINTR) continue;
         if (errno != EAGAIN && errno != EWOULDBLOCK) { *why = strerror(errno); return -1; }
-        int w = wait_fd(fd, POLLIN, deadline);
+        int at_cut = cut > 0 && cut < deadline;
+        int w = wait_fd(c->fd, POLLIN, at_cut ? cut : deadline);
+        if (w == 0 && at_cut) return 1;
         if (w == 0) {
-            *why = got ? "the reply did not arrive whole within the time-out"
-                       : "no reply within the time-out";
+            *why = c->nrx ? "the reply did not arrive whole within the time-out"
+                          : "no reply within the time-out";
             return -1;
         }
         if (w < 0) { *why = "the connection failed"; return -1; }
@@ -181,12 +189,61 @@ static const char *exc_name(int code)
     }
 }
 
-/* One transaction: the request PDU req[0..n) out, the reply's PDU into
- * rsp (MAX_PDU bytes), its length returned in *nrsp. */
-static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
-                       int *nrsp, double deadline, drl_err *err)
+/* the caller's cut-off came: the link stands, the reply (if a request
+ * went out) owed */
+static drl_status cut_short(drl_mbtcp *c, drl_err *err, const char *what)
 {
+    c->cut_off = 1;
+    if (c->owed)
+        return drl_err_set(err, DRL_EPARSE, "modbus: cut off %s the reply to "
+                           "transaction %u (owed: the link stands)", what, c->tid);
+    return drl_err_set(err, DRL_EPARSE, "modbus: cut off before a request "
+                       "could be answered (none sent)");
+}
+
+/* the owed reply, taken in and dropped: whole by its own deadline and
+ * before the cut-off; its transaction id and function must be the owed
+ * request's, else it answers nothing and the link is closed */
+static drl_status settle(drl_mbtcp *c, double cut, drl_err *err)
+{
+    const char *why = "";
+    int r = take(c, MBAP, c->owed_until, cut, &why);
+    if (r > 0) return cut_short(c, err, "still waiting for");
+    if (r < 0) return lost(c, err, "the late reply to transaction %u: %s", c->tid, why);
+    const uint8_t *h = c->rx;
+    unsigned tid = (unsigned)h[0] << 8 | h[1], proto = (unsigned)h[2] << 8 | h[3];
+    unsigned mlen = (unsigned)h[4] << 8 | h[5];
+    if (tid != c->tid || proto != 0 || mlen < 3 || mlen > 1 + MAX_PDU ||
+        h[6] != (uint8_t)c->unit)
+        return lost(c, err, "bytes arrived that answer no request (transaction "
+                    "%u, protocol id %u, length %u, unit %u, where the late reply "
+                    "to transaction %u was owed)", tid, proto, mlen, h[6], c->tid);
+    r = take(c, MBAP - 1 + (int)mlen, c->owed_until, cut, &why);
+    if (r > 0) return cut_short(c, err, "still waiting for");
+    if (r < 0) return lost(c, err, "the late reply to transaction %u: %s", c->tid, why);
+    if ((c->rx[MBAP] & 0x7F) != c->owed_fc)
+        return lost(c, err, "a late reply to function %d, not %d", c->rx[MBAP],
+                    c->owed_fc);
+    c->owed = 0;
+    c->nrx = 0;
+    return DRL_OK;
+}
+
+/* One transaction: the request PDU req[0..n) out, the reply's PDU into
+ * rsp (MAX_PDU bytes), its length returned in *nrsp; a read (cut_reply)
+ * waits for its reply only until the caller's cut-off. */
+static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
+                       int *nrsp, double deadline, int cut_reply, drl_err *err)
+{
+    c->cut_off = 0;
     if (c->fd < 0) return drl_err_set(err, DRL_EIO, "modbus: not connected");
+    double cut = c->cut > 0 && c->cut < deadline ? c->cut : 0;
+    if (c->owed) {
+        drl_status st = settle(c, cut, err);
+        if (st) return st;
+    }
+    /* no time left for an answer: no request (none owed after it) */
+    if (cut_reply && cut > 0 && drl_mono() >= cut) return cut_short(c, err, "");
     /* bytes waiting before a request are an answer to nothing: a late or
      * doubled reply, or a server writing what it likes */
     uint8_t junk;
@@ -214,9 +271,14 @@ static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
         }
         return lost(c, err, "send: %s", strerror(errno));
     }
-    uint8_t h[MBAP];
+    c->nrx = 0;
+    c->owed_fc = req[0];
+    c->owed_until = deadline;
     const char *why = "";
-    if (recv_all(c->fd, h, MBAP, deadline, &why)) return lost(c, err, "%s", why);
+    int r = take(c, MBAP, deadline, cut_reply ? cut : 0, &why);
+    if (r > 0) { c->owed = 1; return cut_short(c, err, "before"); }
+    if (r < 0) return lost(c, err, "%s", why);
+    const uint8_t *h = c->rx;
     unsigned tid = (unsigned)h[0] << 8 | h[1], proto = (unsigned)h[2] << 8 | h[3];
     unsigned mlen = (unsigned)h[4] << 8 | h[5];
     if (tid != c->tid)
@@ -228,9 +290,12 @@ static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
                     mlen, 1 + MAX_PDU);
     if (h[6] != (uint8_t)c->unit)
         return lost(c, err, "a reply from unit %u, not %d", h[6], c->unit);
-    if (recv_all(c->fd, rsp, (int)mlen - 1, deadline, &why))
-        return lost(c, err, "%s", why);
+    r = take(c, MBAP - 1 + (int)mlen, deadline, cut_reply ? cut : 0, &why);
+    if (r > 0) { c->owed = 1; return cut_short(c, err, "before the whole of"); }
+    if (r < 0) return lost(c, err, "%s", why);
     *nrsp = (int)mlen - 1;
+    memcpy(rsp, c->rx + MBAP, (size_t)*nrsp);
+    c->nrx = 0;
     if (rsp[0] == (req[0] | 0x80)) {
         if (*nrsp != 2)
             return lost(c, err, "an exception reply of %d bytes, not 2", *nrsp);
@@ -250,7 +315,7 @@ drl_status drl_mbtcp_read(drl_mbtcp *c, int fc, int addr, int count,
                     (uint8_t)(count >> 8), (uint8_t)count};
     uint8_t r[MAX_PDU];
     int n;
-    drl_status st = call(c, q, 5, r, &n, deadline, err);
+    drl_status st = call(c, q, 5, r, &n, deadline, 1, err);
     if (st) return st;
     int isbit = fc == 1 || fc == 2;
     int want = isbit ? (count + 7) / 8 : 2 * count;
@@ -289,7 +354,7 @@ drl_status drl_mbtcp_write(drl_mbtcp *c, int fc, int addr, int count,
             q[n++] = (uint8_t)regs[i];
         }
     }
-    drl_status st = call(c, q, n, r, &got, deadline, err);
+    drl_status st = call(c, q, n, r, &got, deadline, 0, err);
     if (st) return st;
     /* 5 and 6 echo the request; 16 echoes its address and quantity */
     int echo = fc == 16 ? 5 : n;
