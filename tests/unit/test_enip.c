@@ -31,6 +31,8 @@ typedef struct {
     int nrsp[MAXX];
     int echo_ctx;                /* copy the request's context into the reply */
     int close_after;             /* close once the last reply is out */
+    int delay_ms[MAXX];          /* wait so long before a reply */
+    int bad_ctx[MAXX];           /* a reply with another sender context */
     uint8_t req[MAXX][700];
     int nreq[MAXX];
 } peer;
@@ -55,6 +57,8 @@ static void *peer_main(void *arg)
         if (read_n(p->fd, p->req[k] + 24, len)) break;
         p->nreq[k] = 24 + len;
         if (p->echo_ctx && p->nrsp[k] >= 20) memcpy(p->rsp[k] + 12, p->req[k] + 12, 8);
+        if (p->bad_ctx[k]) p->rsp[k][12] ^= 0x55;
+        if (p->delay_ms[k]) usleep((useconds_t)p->delay_ms[k] * 1000);
         if (p->nrsp[k] > 0 && write(p->fd, p->rsp[k], (size_t)p->nrsp[k]) < 0) break;
     }
     if (p->close_after) shutdown(p->fd, SHUT_RDWR);
@@ -692,6 +696,155 @@ static void a_failed_routing_is_an_error_reply(void **st)
     rig_down(&r);
 }
 
+/* ------------------------------------ a read cut off by the watchdog */
+
+/* a read of Feed cut off 20 ms in, its reply (Feed 7) 80 ms late: the
+ * link stands with the reply owed, and nothing was waited for past the
+ * cut-off */
+static void cut_read(rig *r)
+{
+    const char *nm[1] = {"Feed"};
+    drl_eip_type ty[1] = {DRL_EIP_REAL};
+    double raw[1] = {0}, t0 = drl_mono();
+    drl_err e;
+    r->c.cut = t0 + 0.02;
+    assert_int_equal(drl_enip_read_tags(&r->c, 1, nm, ty, raw, t0 + 0.5, &e), DRL_EPARSE);
+    double took = drl_mono() - t0;
+    assert_true(took >= 0.019 && took < 0.07);
+    assert_true(r->c.fd >= 0 && r->c.owed && r->c.cut_off);
+    assert_non_null(strstr(e.msg, "cut off"));
+    r->c.cut = 0;
+}
+
+static void a_read_cut_off_keeps_the_link_and_drops_its_late_reply(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    uint8_t cip[10] = {0xCC, 0, 0, 0, 0xCA, 0};
+    f32le(cip + 6, 7.0f);
+    reply(&r, 0, cip, 10);
+    r.p.delay_ms[0] = 80;
+    static const uint8_t wr[4] = {0xCD, 0, 0, 0};
+    reply(&r, 1, wr, 4);
+    f32le(cip + 6, 9.5f);
+    reply(&r, 2, cip, 10);
+    rig_go(&r);
+    cut_read(&r);
+    drl_err e;
+    /* the next request (a write: the period's) takes the late reply in
+     * first, then goes out and is answered */
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 5, soon(), &e), DRL_OK);
+    assert_false(r.c.owed);
+    assert_false(r.c.cut_off);
+    /* and the read after it reads its own reply, not the late one */
+    const char *nm[1] = {"Feed"};
+    drl_eip_type ty[1] = {DRL_EIP_REAL};
+    double raw[1];
+    assert_int_equal(drl_enip_read_tags(&r.c, 1, nm, ty, raw, soon(), &e), DRL_OK);
+    assert_true(raw[0] == 9.5);
+    rig_down(&r);
+    assert_int_equal(r.p.req[1][0], 0x6F);
+    assert_int_equal(r.p.req[1][12], r.p.req[0][12] + 1);
+}
+
+static void a_late_reply_of_another_context_answers_nothing_and_is_lost(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    r.p.nrsp[0] = good_read_reply(r.p.rsp[0]);
+    r.p.delay_ms[0] = 60;
+    r.p.bad_ctx[0] = 1;
+    r.p.n = 1;
+    rig_go(&r);
+    cut_read(&r);
+    drl_err e;
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 5, soon(), &e), DRL_EIO);
+    assert_true(r.c.fd < 0);
+    assert_false(r.c.owed);
+    assert_non_null(strstr(e.msg, "answer no request"));
+    rig_down(&r);
+}
+
+static void an_owed_reply_that_never_comes_is_lost_at_its_own_deadline(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    r.p.n = 1; /* the request read, no reply */
+    rig_go(&r);
+    const char *nm[1] = {"Feed"};
+    drl_eip_type ty[1] = {DRL_EIP_REAL};
+    double raw[1], t0 = drl_mono();
+    drl_err e;
+    r.c.cut = t0 + 0.02;
+    assert_int_equal(drl_enip_read_tags(&r.c, 1, nm, ty, raw, t0 + 0.15, &e), DRL_EPARSE);
+    r.c.cut = 0;
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 5, t0 + 5, &e), DRL_EIO);
+    double took = drl_mono() - t0;
+    /* by the read's own deadline (0.15 s), not the write's (5 s) */
+    assert_true(took >= 0.149 && took < 1.0);
+    assert_non_null(strstr(e.msg, "no reply within the time-out"));
+    assert_true(r.c.fd < 0);
+    rig_down(&r);
+}
+
+static void a_write_waits_for_an_owed_reply_only_until_the_cut_off(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    r.p.nrsp[0] = good_read_reply(r.p.rsp[0]);
+    r.p.delay_ms[0] = 150;
+    r.p.n = 1;
+    rig_go(&r);
+    cut_read(&r);
+    drl_err e;
+    double t0 = drl_mono();
+    r.c.cut = t0 + 0.02;
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 5, t0 + 1, &e), DRL_EPARSE);
+    assert_true(drl_mono() - t0 < 0.1);
+    assert_true(r.c.fd >= 0 && r.c.owed && r.c.cut_off);
+    rig_down(&r);
+}
+
+static void a_read_with_no_time_left_sends_nothing(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, -1);
+    r.p.n = 0;
+    rig_go(&r);
+    const char *nm[1] = {"Feed"};
+    drl_eip_type ty[1] = {DRL_EIP_REAL};
+    double raw[1];
+    drl_err e;
+    uint64_t ctx = r.c.ctx;
+    r.c.cut = drl_mono() - 0.001;
+    assert_int_equal(drl_enip_read_tags(&r.c, 1, nm, ty, raw, soon(), &e), DRL_EPARSE);
+    assert_true(r.c.fd >= 0 && !r.c.owed && r.c.cut_off);
+    assert_true(r.c.ctx == ctx);
+    assert_non_null(strstr(e.msg, "none sent"));
+    rig_down(&r);
+}
+
+static void a_refused_route_gives_its_extended_status(void **st)
+{
+    (void)st;
+    rig r;
+    rig_up(&r, 0);
+    static const uint8_t cip[7] = {0xD2, 0, 0x01, 1, 0x12, 0x03, 0};
+    reply(&r, 0, cip, 7);
+    rig_go(&r);
+    drl_err e;
+    assert_int_equal(drl_enip_write_tag(&r.c, "FeedSp", DRL_EIP_REAL, 5, soon(), &e), DRL_EPARSE);
+    assert_true(r.c.fd >= 0);
+    assert_non_null(strstr(e.msg, "slot 0 failed: status 0x01 (connection failure, "
+                           "extended 0x0312)"));
+    rig_down(&r);
+}
+
 static void a_routing_reply_with_status_0_is_lost(void **st)
 {
     (void)st;
@@ -1124,6 +1277,12 @@ int main(void)
         cmocka_unit_test(register_session_of_another_version_is_lost),
         cmocka_unit_test(a_failed_routing_is_an_error_reply),
         cmocka_unit_test(a_routing_reply_with_status_0_is_lost),
+        cmocka_unit_test(a_refused_route_gives_its_extended_status),
+        cmocka_unit_test(a_read_cut_off_keeps_the_link_and_drops_its_late_reply),
+        cmocka_unit_test(a_late_reply_of_another_context_answers_nothing_and_is_lost),
+        cmocka_unit_test(an_owed_reply_that_never_comes_is_lost_at_its_own_deadline),
+        cmocka_unit_test(a_write_waits_for_an_owed_reply_only_until_the_cut_off),
+        cmocka_unit_test(a_read_with_no_time_left_sends_nothing),
         cmocka_unit_test(a_type_mismatch_on_write_says_so),
         cmocka_unit_test(a_write_reply_carrying_data_is_lost),
         cmocka_unit_test(a_pccc_read_past_236_bytes_is_refused_unsent),
