@@ -24,7 +24,8 @@ SRC=$(cd "$(dirname "$0")" && pwd)
 HOSTILE="$SRC/hostile_enip.py"
 # this suite's ports: 26000-26899 (one per run of the suite; the self-check
 # of hostile_enip.py takes 16 more)
-PORT=$((26000 + $$ % 900))
+# (FIELD_PORT: a port of the caller's choosing, for runs side by side)
+PORT=${FIELD_PORT:-$((26000 + $$ % 900))}
 PLC_T= PLC_PID=
 # the PLC is a device of its own in the field, whose answers do not wait on
 # what else this machine runs: its process gets a higher priority (where
@@ -506,10 +507,38 @@ for f in "session|session|field_enip.drl|session" \
     attempt "hostile_$name" "$silent" s_hostile_lost
 done
 
+# a frozen heartbeat on a link that answers: the read the watchdog's
+# expiry cuts short is no lost PLC (its reply is owed, taken in by the
+# next request): the trip within the watchdog, one time-out and a period
+# of the last fresh data, and no reconnect
+NOLOST='
+assert ev[ev.detail.str.contains("connection lost")].empty, ev.to_string()
+assert ev[ev.event == "reconnect"].empty, ev.to_string()
+assert ev.detail.str.contains("the watchdog expired before the reply").any(), ev.to_string()
+fresh = float(log[(log.fresh == 1) & (log.t < trip)].t.iloc[-1])
+tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
+'
+# a refused route refuses the writes too, every period: logged as a read's
+# faults are, a new one at once, the same again at most once a second of
+# run time with how many were not logged, and with its extended status
+WLIMIT='
+wf = ev[(ev.event == "fault") & ev.detail.str.startswith("write: ")]
+assert len(wf), ev.to_string()
+assert wf.detail.str.contains("extended 0x0312", regex=False).all(), wf.to_string()
+t1 = float(wf.t.iloc[0])
+span = float(log.t.iloc[-1]) - t1
+assert len(wf) <= span + 2, (len(wf), span, wf.to_string())
+assert (wf.t.diff().dropna() >= 1 - 1e-6).all(), wf.to_string()
+n = wf.detail.str.extract(r"(\d+) times? more, not logged")[0].dropna().astype(int)
+assert len(n) and n.sum() >= 20, wf.to_string()
+assert (log[log.t > t1].written == 0).all()
+assert ev[ev.detail.str.contains("connection lost")].empty, ev.to_string()
+'
 # a drill that answers but gives no fresh data: give_up ends the run (a
 # close after each reply: no connection or no fresh data, as the last
 # reconnect went)
 s_hostile_dead() {
+    case $name in freeze*) more=$NOLOST ;; route) more=$WLIMIT ;; *) more= ;; esac
     hostile "hostile_$name" "$mode" "$fs" --set give=1s --set seconds=20s
     rc_is "hostile_$name" $? 3
     check "hostile_$name" "
@@ -522,13 +551,14 @@ w = ev[(ev.event == 'interlock') & ev.detail.str.contains('watchdog') & (ev.t <=
 trip = float(w.t.iloc[-1])
 assert 2 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
 assert (log[log.t >= trip].safe == 1).all()
+$more
 "
 }
 for f in "freeze|freeze|field_enip.drl|no fresh data|no fresh data" \
          "freeze_pccc|freeze|field_enip_pccc.drl|no fresh data|no fresh data" \
          "close|close|field_enip_pccc.drl|closed the connection|no connection|no fresh data" \
          "status|status|field_enip.drl|CIP status 0x08|no fresh data" \
-         "route|route|field_enip.drl|Unconnected Send to slot 0 failed|no fresh data"; do
+         "route|route|field_enip.drl|Unconnected Send to slot 0 failed: status 0x01 \(connection failure, extended 0x0312\)|no fresh data"; do
     name=${f%%|*}
     rest=${f#*|}
     mode=${rest%%|*}

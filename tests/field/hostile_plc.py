@@ -25,6 +25,8 @@ it misbehaves in the way --mode names:
   extra      each reply is followed by a stray copy of itself
   blip       prot reads 9000 psi for 0.1 s, then every value stays where it
              was (the heartbeat too)
+  refuse     every write is answered with exception 4 (device failure); the
+             reads stay good
 
 Every write it receives is appended to --writes as "t_wall,addr,value" (the
 value decoded as float32 for holding registers, 0/1 for the coil), so a test
@@ -121,6 +123,8 @@ def log_write(addr, value):
 
 def answer(fc, body):
     """The reply PDU to one request PDU (function code fc, data body)."""
+    if fc in (5, 6, 16) and args.mode == "refuse" and faulty():
+        return bytes([fc | 0x80, 4])
     if fc in (3, 4, 1, 2):
         addr, n = struct.unpack(">HH", body[:4])
         if args.mode == "exception" and faulty():

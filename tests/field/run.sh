@@ -19,7 +19,8 @@
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
-PORT=$((21000 + $$ % 20000))
+# (FIELD_PORT: a port of the caller's choosing, for runs side by side)
+PORT=${FIELD_PORT:-$((21000 + $$ % 20000))}
 PLC_PID=
 
 # listening OUT WHAT: wait (5 s at most) for a server to say it listens
@@ -86,10 +87,12 @@ PYEOF
 
 # attempt NAME SILENT FUNC [ARGS...]: the scenario FUNC, whose logs are in
 # $T/NAME; run once more when it failed and the machine did not keep time
+# (ONLY=REGEX runs only the scenarios whose names match, for a developer)
 retries=0
 attempt() {
     an=$1 silent=$2
     shift 2
+    if [ -n "${ONLY:-}" ] && ! echo "$an" | grep -qE "$ONLY"; then return 0; fi
     p0=$pass f0=$fail sv_name=${name:-}
     "$@" >"$T/attempt.out" 2>&1
     if [ "$fail" -gt "$f0" ] && starved "$an" "$silent"; then
@@ -453,8 +456,20 @@ for f in "unit|from unit" "proto|protocol id 1" "tid|a reply for transaction" \
     attempt "hostile_$name" "$silent" s_hostile_lost
 done
 
+# a frozen heartbeat on a link that answers: the read the watchdog's
+# expiry cuts short is no lost PLC (its reply is owed, taken in by the
+# next request): the trip, within the watchdog, one time-out and a period
+# of the last fresh data, and no reconnect
+NOLOST='
+assert ev[ev.detail.str.contains("connection lost")].empty, ev.to_string()
+assert ev[ev.event == "reconnect"].empty, ev.to_string()
+assert ev.detail.str.contains("the watchdog expired before the reply").any(), ev.to_string()
+fresh = float(log[(log.fresh == 1) & (log.t < trip)].t.iloc[-1])
+tripped_within(fresh, trip, 0.2 + 0.15 + 0.02)
+'
 # a drill that answers but gives no fresh data: give_up ends the run
 s_hostile_dead() {
+    case $name in freeze) more=$NOLOST ;; *) more= ;; esac
     hostile "hostile_$name" "$name" field.drl --set give=1s --set seconds=20s
     rc_is "hostile_$name" $? 3
     check "hostile_$name" "
@@ -464,6 +479,7 @@ trip = first('interlock', 'watchdog')
 done = first('done', '$end')
 assert 3 < trip < done <= trip + 1 + 3 + 0.5, (trip, done)
 assert (log[log.t >= trip].safe == 1).all()
+$more
 "
 }
 for f in "exception|exception 4|no fresh data" "freeze|no fresh data|no fresh data" \
@@ -474,6 +490,36 @@ for f in "exception|exception 4|no fresh data" "freeze|no fresh data|no fresh da
     end=${rest#*|}
     attempt "hostile_$name" 0 s_hostile_dead
 done
+
+# a PLC that refuses every write (exception 4), its reads good: the run
+# stays in control on its readings, the link stands, and the refusals are
+# logged as a read's faults are: a new one at once, the same again at most
+# once a second of run time, with how many were not logged
+WLIMIT='
+wf = ev[(ev.event == "fault") & ev.detail.str.startswith("write: ")]
+assert len(wf), ev.to_string()
+t1 = float(wf.t.iloc[0])
+span = float(log.t.iloc[-1]) - t1
+assert len(wf) <= span + 2, (len(wf), span, wf.to_string())
+assert (wf.t.diff().dropna() >= 1 - 1e-6).all(), wf.to_string()
+n = wf.detail.str.extract(r"(\d+) times? more, not logged")[0].dropna().astype(int)
+assert len(n) and n.sum() >= 20, wf.to_string()
+# refused in every period after the first: none written
+assert (log[log.t > t1].written == 0).all()
+'
+s_hostile_refuse() {
+hostile hostile_refuse refuse field.drl --set seconds=8s
+rc_is hostile_refuse $? 0
+check hostile_refuse "
+ev.detail = ev.detail.fillna('')
+$WLIMIT
+assert wf.detail.str.contains('exception 4', regex=False).all(), wf.to_string()
+assert 3 < t1 < 8, t1
+assert ev[ev.detail.str.contains('connection lost') | (ev.event == 'interlock')].empty, ev.to_string()
+assert (log[log.t < 8].safe == 0).all()
+"
+}
+attempt hostile_refuse 0 s_hostile_refuse
 
 # subnormal floats are not readings: the trip names the signal, and the
 # run stays in the safe action (no re-arm onto them)
