@@ -119,6 +119,7 @@ static drl_status ep_read(drl_drv *d, double t, double *sens, int *fresh,
     double deadline = drl_mono() + m->c.timeout;
     /* the watchdog's expiry cuts the wait short, not the link */
     m->ep.cut = d->io_deadline;
+    m->ep.cut_off = 0;
     d->io_cut = 0;
     const drl_eip_cfg *c = &m->c;
     double raw[DRL_EIP_MAXPT];
@@ -192,6 +193,7 @@ static drl_status ep_write(drl_drv *d, double t, double feed, double rpm,
     if (c->on_change && same && t - m->t_w < c->keepalive) return DRL_OK;
     double deadline = drl_mono() + c->timeout;
     m->ep.cut = d->io_deadline;
+    m->ep.cut_off = 0;
     d->io_cut = 0;
     for (int i = 0; i < c->nwrite; i++) {
         const drl_eip_point *p = &c->write[i];

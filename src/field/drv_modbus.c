@@ -169,6 +169,7 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
     double deadline = drl_mono() + m->c.timeout;
     /* the watchdog's expiry cuts the wait short, not the link */
     m->mb.cut = d->io_deadline;
+    m->mb.cut_off = 0;
     d->io_cut = 0;
     /* spans are checked at init: at most 125 registers, 2000 bits */
     uint16_t regs[2][125];
@@ -228,6 +229,7 @@ static drl_status mb_write(drl_drv *d, double t, double feed, double rpm,
     if (m->c.on_change && same && t - m->t_w < m->c.keepalive) return DRL_OK;
     double deadline = drl_mono() + m->c.timeout;
     m->mb.cut = d->io_deadline;
+    m->mb.cut_off = 0;
     d->io_cut = 0;
     for (int i = 0; i < m->c.nwrite; i++) {
         const drl_mb_point *p = &m->c.write[i];
