@@ -67,9 +67,11 @@ static int usage(FILE *f, int code)
             "                           scripts, through gnuplot (SVG, PNG, PDF, EPS)\n"
             "  report FILE... [--title T] [--name N] [--strata S] [--out DIR]\n"
             "                           one HTML page of those runs, figures inline\n"
-            "  plc [--port N] [--bind ADDR] [--speed X] [--duration S] [--fault F]\n"
-            "                           a virtual drill (P&H 120A) behind a Modbus\n"
-            "                           TCP server on 127.0.0.1:1502; see drl(1)\n"
+            "  plc [FILE --model NAME] [--port N] [--bind ADDR] [--speed X]\n"
+            "      [--duration S] [--fault F]\n"
+            "                           a virtual drill (P&H 120A, or a model FILE\n"
+            "                           declares) behind a Modbus TCP server on\n"
+            "                           127.0.0.1:1502; see drl(1)\n"
             "  demo [--figures DIR]     run the Section 7.4 scenario; print each\n"
             "                           layer's tail beside the thesis; the 7.4\n"
             "                           figures (tuned against untuned) into DIR\n"
@@ -1337,6 +1339,13 @@ static int cmd_plc(int argc, char **argv)
             po.port = (int)p;
         } else if (!strcmp(a, "--bind") && i + 1 < argc) {
             po.bind = argv[++i];
+        } else if (!strcmp(a, "--model") && i + 1 < argc) {
+            po.model = argv[++i];
+        } else if (a[0] != '-' && !po.file) {
+            po.file = a;
+        } else if (a[0] != '-') {
+            fprintf(stderr, "%s: plc: one FILE, got '%s' too\n", prog, a);
+            return EX_USAGE;
         } else if (!strcmp(a, "--fault") && i + 1 < argc) {
             if (plc_parse_fault(&po, argv[++i])) {
                 fprintf(stderr, "%s: plc: --fault expects KIND:SIGNAL@T (KIND "
@@ -1358,6 +1367,14 @@ static int cmd_plc(int argc, char **argv)
             return cli_bad_option(cc, a);
         }
     }
+    if (!po.file != !po.model) {
+        fprintf(stderr, po.file ? "%s: plc: FILE needs --model NAME: which of its "
+                "models to serve\n" : "%s: plc: --model NAME needs the FILE.drl "
+                "that declares it\n", prog);
+        return EX_USAGE;
+    }
+    char lib[PATH_MAX + 64];
+    po.stdlib = stdlib_dir(lib, sizeof lib);
     return plc_main(&po);
 }
 

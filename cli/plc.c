@@ -1,5 +1,6 @@
 /* plc.c - drl plc: a virtual drill behind a Modbus TCP server.  The plant
- * (the P&H 120A of the thesis on the Table 10 bench) runs in real time, or
+ * (the P&H 120A of the thesis on the Table 10 bench, or a model a script
+ * declares: plc_model.c) runs in real time, or
  * faster; its sensors are published in input registers, its feed and rpm
  * set-points are taken from holding registers.  It is the peer a field
  * script is commissioned against before it meets a drill.  The program's
@@ -57,6 +58,7 @@
 #include "field/drl_field.h"
 #include "thesis/drl_thesis.h"
 #include "plc.h"
+#include "plc_model.h"
 
 #define NIN 27
 #define NHOLD 6
@@ -449,25 +451,9 @@ static void take_clients(int server, plc_client *cl, struct pollfd *pf, int *ncl
 
 int plc_main(const plc_opts *o)
 {
-    drl_err e;
-    drl_drill *dr = malloc(sizeof *dr);
-    drl_strata *st = malloc(sizeof *st);
-    if (!dr || !st) {
-        fprintf(stderr, "drl: plc: out of memory\n");
-        free(dr);
-        free(st);
-        return 70;
-    }
-    drl_thesis_bench(st);
-    if (drl_thesis_ph120a(dr, DRL_ACT_THESIS, 1, &e) ||
-        drl_act_set_rate(&dr->feed, 0.0025, &e) || drl_act_set_rate(&dr->rot, 0.0025, &e)) {
-        fprintf(stderr, "drl: plc: %s\n", e.msg);
-        free(dr);
-        free(st);
-        return 70;
-    }
-    drl_act_reset(&dr->feed, 0);
-    drl_act_reset(&dr->rot, 0);
+    int prc;
+    plc_plant *pl = plc_plant_open(o->file, o->model, o->stdlib, &prc);
+    if (!pl) return prc;
     int max = client_bound();
     plc_client *cl = calloc((size_t)max, sizeof *cl);
     struct pollfd *pf = calloc((size_t)max + 1, sizeof *pf);
@@ -481,8 +467,7 @@ int plc_main(const plc_opts *o)
     modbus_t *ctx = modbus_new_tcp(o->bind, o->port);
     if (!mb || !ctx || !cl || !pf) {
         fprintf(stderr, "drl: plc: cannot set up Modbus TCP on %s:%d\n", o->bind, o->port);
-        free(dr);
-        free(st);
+        plc_plant_close(pl);
         free(cl);
         free(pf);
         if (mb) modbus_mapping_free(mb);
@@ -496,8 +481,7 @@ int plc_main(const plc_opts *o)
         if (server >= 0) close(server);
         modbus_mapping_free(mb);
         modbus_free(ctx);
-        free(dr);
-        free(st);
+        plc_plant_close(pl);
         free(cl);
         free(pf);
         return 74;
@@ -511,14 +495,12 @@ int plc_main(const plc_opts *o)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     plc_stop = 0;
-    printf("drl plc: listening on %s:%d (P&H 120A on the Table 10 bench, %g x "
-           "real time, up to %d clients)\n", o->bind, o->port, o->speed, max);
+    printf("drl plc: listening on %s:%d (%s, %g x real time, up to %d clients)\n",
+           o->bind, o->port, plc_plant_what(pl), o->speed, max);
     fflush(stdout);
 
     drl_plantsig s;
-    memset(&s, 0, sizeof s);
-    s.depth = 0.1;
-    s.layer = drl_strata_find(st, s.depth, 0);
+    plc_plant_start(pl, &s);
     double fset = 0, rset = 0, t = 0;
     const double period = 0.01; /* plant time published each period, s */
     const int sub = 4;          /* 2.5 ms plant steps a period */
@@ -544,7 +526,7 @@ int plc_main(const plc_opts *o)
             if (!isfinite(fset) || fset < 0) fset = 0;
             if (!isfinite(rset) || rset < 0) rset = 0;
             for (int j = 0; j < sub; j++) {
-                drl_plant_advance(dr, st, fset, rset, 0.0025, &s);
+                plc_plant_step(pl, fset, rset, 0.0025, &s);
                 t += 0.0025;
             }
             beat++;
@@ -593,7 +575,6 @@ int plc_main(const plc_opts *o)
     modbus_free(ctx);
     free(cl);
     free(pf);
-    free(dr);
-    free(st);
+    plc_plant_close(pl);
     return rc;
 }

@@ -3,6 +3,9 @@
 #define DRL_PLC_H
 
 typedef struct {
+    /* the drill: the model NAME of script file (NULL: the thesis plant),
+     * `use` looking in stdlib */
+    const char *file, *model, *stdlib;
     const char *bind;  /* 127.0.0.1 unless told otherwise */
     int port;
     double speed;      /* times real time */

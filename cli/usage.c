@@ -32,7 +32,7 @@ static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
     "--out DIR", "--help", "-h", NULL};
 static const char *const report_opts[] = {"--title T", "--name N",
     "--strata S", "--out DIR", "--help", "-h", NULL};
-static const char *const plc_opts_[] = {"--port N", "--bind ADDR",
+static const char *const plc_opts_[] = {"--model NAME", "--port N", "--bind ADDR",
     "--speed X", "--duration S", "--fault F", "--help", "-h", NULL};
 static const char *const demo_opts[] = {"--figures DIR", "--help", "-h", NULL};
 static const char *const scenario_opts[] = {"--csv FILE", "--every N",
@@ -198,11 +198,15 @@ static const cli_cmd cmds[] = {
      "\n" EXITS_SCRIPT,
      report_opts},
     {"plc",
-     "usage: drl plc [--port N] [--bind ADDR] [--speed X] [--duration S]\n"
-     "       [--fault F]...\n"
-     "a virtual drill (P&H 120A) behind a Modbus TCP server; see drl(1) for\n"
-     "its register map\n"
+     "usage: drl plc [FILE.drl --model NAME] [--port N] [--bind ADDR] [--speed X]\n"
+     "       [--duration S] [--fault F]...\n"
+     "a virtual drill behind a Modbus TCP server; see drl(1) for its register\n"
+     "map.  Without FILE the P&H 120A on the Table 10 bench; with it the model\n"
+     "NAME the script declares (its drill, strata, from, set and effects: the\n"
+     "sensors read what its sensor effects make of the truth), the script's\n"
+     "declarations evaluated as drl check does (nothing simulated, no field run)\n"
      "\n"
+     "  --model NAME       the model of FILE to serve\n"
      "  --port N           the TCP port (default 1502)\n"
      "  --bind ADDR        the address (default 127.0.0.1)\n"
      "  --speed X          simulated seconds per real second (default 1)\n"
@@ -210,8 +214,9 @@ static const cli_cmd cmds[] = {
      "  --fault F          KIND:SIGNAL@T (nan|range|freeze; see drl(1)) or garbage@T\n"
      "  -h, --help         this text\n"
      "\n"
-     "exit status: 0 stopped (SIGINT, SIGTERM or --duration), 64 usage,\n"
-     "74 the port cannot be bound\n",
+     "exit status: 0 stopped (SIGINT, SIGTERM or --duration), 64 usage (no such\n"
+     "model too), 65 a script error, 66 FILE not found, 74 the port cannot be\n"
+     "bound\n",
      plc_opts_},
     {"demo",
      "usage: drl demo [--figures DIR]\n"

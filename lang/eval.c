@@ -2210,6 +2210,12 @@ const node *ev_global_def(interp *in, const char *s, int len)
     return i >= 0 ? in->global->where[i] : NULL;
 }
 
+const value *ev_global_value(interp *in, const char *s, int len)
+{
+    int i = env_find_here(in->global, s, len);
+    return i >= 0 ? &in->global->vals[i] : NULL;
+}
+
 static void quiet_cb(void *ctx, const srcfile *f, int line, int col,
                      const char *msg)
 {

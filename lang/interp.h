@@ -372,6 +372,7 @@ drl_script_status ev_feed(interp *in, const char *name, const char *text,
 drl_script_status ev_load_into(interp *in, const char *path);
 const char *ev_global_name(interp *in, int i, int *len);
 const node *ev_global_def(interp *in, const char *s, int len);
+const value *ev_global_value(interp *in, const char *s, int len);
 const char *ev_global_field(interp *in, const char *path, int i, int *len);
 drl_script_status ev_run_top(interp *in, const srcfile *f);
 /* evaluates the expression text in the global environment: 0 and *v,

@@ -15,6 +15,7 @@
 #include <stdio.h>
 
 #include "drl.h"
+#include "meas/drl_meas.h"
 #include "par/drl_par.h"
 #include "tune/drl_tune.h"
 
@@ -241,5 +242,15 @@ int drl_script_show(drl_script *s, const char *name, const char *expr,
 int drl_script_nasserts(const drl_script *s);
 int drl_script_assert(const drl_script *s, int i, const char **file,
                       int *line, int *held);
+
+/* drl_script_model: the model a top-level NAME of the last run holds (a
+ * `model NAME = model { ... }`), into *md: its drill's blocks built, its
+ * from, effects and set; its strata borrowed, the script's until its next
+ * run or drl_script_free (drl plc FILE --model NAME serves it).  0; -1
+ * with the reason in err: no model of that name (with the nearest the
+ * script declares, or the list of them), another kind of value, or, after
+ * a check-only run, explain's model, which only a run computes. */
+int drl_script_model(drl_script *s, const char *name, drl_model *md,
+                     char *err, size_t elen);
 
 #endif

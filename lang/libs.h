@@ -35,6 +35,10 @@ void run_cfg(interp *in, const node *at, const value *rec,
 const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
                              const char *what);
 
+/* stmt_meas.c: the model v holds, its drill's blocks built, into *md
+ * (the strata borrowed); -1 when v is no model, -2 when it is explain's
+ * result not computed (check mode) */
+int ms_model_of(interp *in, const node *at, const value *v, drl_model *md);
 /* stmt_meas.c: a model replayed on a data log: the channel col,
  * malloc'ed (the caller frees it); *log is the data's log */
 float *ms_simulate(interp *in, const node *st, const value *model,

@@ -645,3 +645,67 @@ int drl_script_assert(const drl_script *s, int i, const char **file,
     *held = a->held;
     return 0;
 }
+
+/* ------------------------------------------------ a declared model */
+
+int drl_script_model(drl_script *s, const char *name, drl_model *md,
+                     char *err, size_t elen)
+{
+    interp *in = s->exec ? s->exec : (interp *)s->last;
+    if (!in) {
+        snprintf(err, elen, "model %s: nothing ran", name);
+        return -1;
+    }
+    const value *v = ev_global_value(in, name, (int)strlen(name));
+    int rc = -1;
+    if (v) {
+        jmp_buf jb, *old = in->jb;
+        int nd = in->ndiag;
+        in->jb = &jb;
+        if (setjmp(jb) == 0) rc = ms_model_of(in, v->at, v, md);
+        else rc = -3;
+        in->jb = old;
+        if (rc == -3) {
+            snprintf(err, elen, "model %s: %s", name,
+                     in->ndiag > nd ? in->diags[in->ndiag - 1].msg : "cannot be built");
+            in->ndiag = nd;
+            return -1;
+        }
+        if (rc == -2) {
+            snprintf(err, elen, "'%s' is explain's result, which is not "
+                     "computed here: declare the model (model %s = model "
+                     "{ ... })", name, name);
+            return -1;
+        }
+        if (rc == 0) return 0;
+    }
+    /* not a model: the nearest of those the script declares, or them all */
+    enum { MAXM = 64 };
+    const char *cand[MAXM];
+    int nc = 0, len;
+    for (int i = 0; nc < MAXM && ev_global_name(in, i, &len); i++) {
+        const char *nm = ev_global_name(in, i, &len);
+        const value *w = ev_global_value(in, nm, len);
+        if (!w || w->k != V_OBJ || w->ok != O_MODEL) continue;
+        char *c = ar_strndup(&in->a, nm, (size_t)len);
+        int dup = 0;
+        for (int j = 0; c && j < nc; j++) dup |= !strcmp(cand[j], c);
+        if (c && !dup) cand[nc++] = c;
+    }
+    char b[64];
+    size_t k = (size_t)snprintf(err, elen, v ? "'%s' is %s, not a model"
+                                             : "no model '%s'", name,
+                                v ? ev_kindname(v, b, sizeof b) : "");
+    const char *near = drl_lang_nearest(name, cand, nc);
+    if (near || nc == 1) {
+        snprintf(err + (k < elen ? k : elen), k < elen ? elen - k : 0,
+                 "; did you mean '%s'?", near ? near : cand[0]);
+        return -1;
+    }
+    if (k < elen) k += (size_t)snprintf(err + k, elen - k, nc ? " (the script "
+                                        "declares" : " (the script declares none");
+    for (int i = 0; i < nc && k < elen; i++)
+        k += (size_t)snprintf(err + k, elen - k, "%s %s", i ? "," : ":", cand[i]);
+    if (k < elen) snprintf(err + k, elen - k, ")");
+    return -1;
+}

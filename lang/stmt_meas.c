@@ -194,6 +194,8 @@ typedef struct {
     int nfree, free_id[DRL_NFREE];   /* fitted by explain first */
     int setmask;                     /* values given (set:) or fitted */
     double set[DRL_NFREE];
+    int unfitted;                    /* explain's model in check mode: the
+                                        declared one, the effects not found */
 } modelspec;
 
 /* a free parameter's value in the language's units into the core's */
@@ -386,6 +388,17 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
 }
 
 static value objv(okind k, void *p, const node *at);
+
+int ms_model_of(interp *in, const node *at, const value *v, drl_model *md)
+{
+    if (v->k != V_OBJ || v->ok != O_MODEL) return -1;
+    const modelspec *ms = v->obj;
+    if (ms->unfitted) return -2;
+    drl_model *b = model_build(in, at, ms);
+    *md = *b;
+    free(b);
+    return 0;
+}
 
 static const drl_meas *data_of(interp *in, const value *v, const node *st,
                                const char *what);
@@ -1111,6 +1124,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     *after = *ms;
     value r = ev_rec_new(in, st, 4);
     if (in->dry) {
+        after->unfitted = 1;
         ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
         value none = ev_nil();
         none.k = V_LIST;
