@@ -226,6 +226,9 @@ PLC_SUITES = 'plc=$(BUILD)/tests/test_plc' 'plc/drv=$(BUILD)/tests/test_drv' \
              'plc/clients=$(BUILD)/tests/test_clients'
 # field runs against a real drl plc process, with faults injected
 FIELD_SUITES = tests/field/run.sh
+# a virtual drill from a script (drl plc FILE --model NAME), and the
+# commissioning rehearsal on one
+FIELD_SUITES += tests/plc/plc_model.sh tests/plc/rehearsal.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
 CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/measure.sh tests/cli/hostile.sh \

@@ -23,7 +23,10 @@ struct plc_plant {
     drl_script *script;        /* owns the model's strata */
     drl_plantsig s;            /* the true signals */
     int nfx;
+    drl_fx fx[DRL_MODEL_MAXFX];
     double kf, kr;
+    double slew[2][2], y[2]; /* INTERIM until drl_plant_advance_fx */
+    int primed;
     char what[256];
 };
 
@@ -73,6 +76,7 @@ static int open_model(plc_plant *p, const char *file, const char *name,
     p->kf = md->feed_gain > 0 ? md->feed_gain : 1;
     p->kr = md->rot_gain > 0 ? md->rot_gain : 1;
     p->nfx = md->nfx;
+    memcpy(p->fx, md->fx, sizeof p->fx);
     snprintf(p->what, sizeof p->what, "model %s of %s, %d effect%s", name, file,
              md->nfx, md->nfx == 1 ? "" : "s");
     free(md);
@@ -124,8 +128,45 @@ plc_plant *plc_plant_open(const char *file, const char *model,
 void plc_plant_step(plc_plant *p, double feed_set, double rpm_set, double dt,
                     drl_plantsig *seen)
 {
-    drl_plant_advance(&p->dr, p->st, feed_set, rpm_set, dt, &p->s);
+    if (!p->nfx && p->kf == 1 && p->kr == 1) {
+        drl_plant_advance(&p->dr, p->st, feed_set, rpm_set, dt, &p->s);
+        *seen = p->s;
+        return;
+    }
+    /* INTERIM: the replay's effects, until the core's engine */
+    double x[2] = {p->kf * drl_act_step(&p->dr.feed, feed_set),
+                   p->kr * drl_act_step(&p->dr.rot, rpm_set)};
+    for (int a = 0; a < 2; a++) {
+        double up = 0, dn = 0;
+        for (int i = 0; i < p->nfx; i++)
+            if (p->fx[i].kind == DRL_FX_SLEW && p->fx[i].channel == (a ? 5 : 3)) {
+                up = p->fx[i].p[0] * dt;
+                dn = p->fx[i].p[1] * dt;
+            }
+        if (!p->primed || up <= 0) p->y[a] = x[a];
+        else {
+            double d = x[a] - p->y[a];
+            p->y[a] += d > up ? up : d < -dn ? -dn : d;
+        }
+    }
+    p->primed = 1;
+    p->s.layer = drl_strata_find(p->st, p->s.depth, p->s.layer);
+    drl_plant_eval(&p->dr.cfg, &p->st->rock[p->s.layer], p->y[0], p->y[1], &p->s);
+    p->s.depth += p->s.rop * dt / 3600.0;
     *seen = p->s;
+    for (int i = 0; i < p->nfx; i++) {
+        double *v = NULL;
+        switch (p->fx[i].channel) {
+        case 3: v = &seen->feed; break;
+        case 5: v = &seen->rpm; break;
+        case 6: v = &seen->rop; break;
+        case 7: v = &seen->prot; break;
+        case 8: v = &seen->rn; break;
+        }
+        if (!v) continue;
+        if (p->fx[i].kind == DRL_FX_GAIN) *v *= p->fx[i].p[0];
+        if (p->fx[i].kind == DRL_FX_OFFSET) *v += p->fx[i].p[0];
+    }
 }
 
 void plc_plant_start(const plc_plant *p, drl_plantsig *seen) { *seen = p->s; }

@@ -67,7 +67,9 @@ static void figures(const drl_rec *r, layer_fig *f, double band)
     for (size_t i = f->i0 > 0 ? f->i0 : 1; i < f->i1; i++) {
         double e0 = fabs(drl_row_col(&r->rows[i - 1], off) - f->sp);
         double e1 = fabs(drl_row_col(&r->rows[i], off) - f->sp);
-        iae += 0.5 * (e0 + e1) * (r->rows[i].t - r->rows[i - 1].t);
+        /* a field log's row before the first reading holds no error */
+        if (isfinite(e0) && isfinite(e1))
+            iae += 0.5 * (e0 + e1) * (r->rows[i].t - r->rows[i - 1].t);
     }
     f->iae = iae;
 }

@@ -880,6 +880,12 @@ static runres *field_run(interp *in, const node *at, const char *name,
         dr = bi_mkobj(in, at, sizeof *dr);
         lp_drill_build(in, at, ds->drill, dr);
     }
+    /* a drill's layers as the crew knows them, for layer_metrics */
+    const drl_strata *known = NULL;
+    if ((v = ev_field(rec, "strata")))
+        known = ev_want_obj(in, v->at, v, O_STRATA, "run: 'strata'");
+    rr->strata = known;
+    rr->ctl = cs;
     int picked = !in->o->only || (strlen(in->o->only) == (size_t)nlen &&
                                   !memcmp(in->o->only, name, (size_t)nlen));
     if (in->o->only && picked) in->only_matched = 1;
@@ -995,7 +1001,7 @@ static runres *field_run(interp *in, const node *at, const char *name,
     }
     rr->simulated = 1;
     rr->dt_log = ctl->ts;
-    if (ds->kind == FD_SIM) rr->strata = ds->strata;
+    if (ds->kind == FD_SIM && !known) rr->strata = ds->strata;
     rr->switches = res.switches;
     rr->t_end = res.t_end;
     rr->depth_end = res.depth_end;
@@ -1074,13 +1080,15 @@ static const builtin fl_builtins[] = {
       "default guard")                                                       \
     X("until", "a condition", "as in run")                                  \
     X("limit", "a time (s)", "as in run; default 3600 s")                   \
-    X("drill", "a drill", "gives the mse column a bit")
+    X("drill", "a drill", "gives the mse column a bit")                     \
+    X("strata", "a strata", "the layers the bit is believed to cross: "     \
+      "layer_metrics judges the run by them")
 static const ev_fdoc field_run_fd[] = {FIELD_RUN_FIELDS(EV_FDOC)};
 
 static const stmt_def fl_stmts[] = {
     {"run", "driver", 1, s_run,
      "run NAME { driver, controller, rpm, guard, until, limit, drill, "
-     "when cond [for time]: action }",
+     "strata, when cond [for time]: action }",
      "a field run (a run with a 'driver'): reads, checks the rules, "
      "controls, guards and writes each period; 'when' rules: action stop, "
      "trip or a warning string" FIELD_RUN_FIELDS(EV_FTEXT), field_run_fd,
