@@ -22,13 +22,13 @@ struct plc_plant {
     const drl_strata *st;      /* bench, or the script's */
     drl_script *script;        /* owns the model's strata */
     drl_plantsig s;            /* the true signals */
-    int nfx;
-    drl_fx fx[DRL_MODEL_MAXFX];
-    double kf, kr;
-    double slew[2][2], y[2]; /* INTERIM until drl_plant_advance_fx */
-    int primed;
+    int fx_on;                 /* effects or actuator gains to step */
+    drl_fxstate fxs;
     char what[256];
 };
+
+enum { C_DEPTH = 1, C_FEED = 3, C_RPM = 5, C_ROP = 6, C_PROT = 7, C_RN = 8,
+       C_MSE = 10 };
 
 static void say_diags(const drl_script *s)
 {
@@ -73,10 +73,15 @@ static int open_model(plc_plant *p, const char *file, const char *name,
     p->dr = md->drill;
     p->st = md->strata;
     p->s.depth = md->d0;
-    p->kf = md->feed_gain > 0 ? md->feed_gain : 1;
-    p->kr = md->rot_gain > 0 ? md->rot_gain : 1;
-    p->nfx = md->nfx;
-    memcpy(p->fx, md->fx, sizeof p->fx);
+    double kf = md->feed_gain > 0 ? md->feed_gain : 1;
+    double kr = md->rot_gain > 0 ? md->rot_gain : 1;
+    drl_err e;
+    if (drl_fxstate_init(&p->fxs, md->fx, md->nfx, kf, kr, PLANT_DT, &e)) {
+        fprintf(stderr, "drl: plc: %s: model %s: %s\n", file, name, e.msg);
+        free(md);
+        return 65;
+    }
+    p->fx_on = md->nfx > 0 || kf != 1 || kr != 1;
     snprintf(p->what, sizeof p->what, "model %s of %s, %d effect%s", name, file,
              md->nfx, md->nfx == 1 ? "" : "s");
     free(md);
@@ -102,7 +107,6 @@ plc_plant *plc_plant_open(const char *file, const char *model,
         drl_thesis_bench(&p->bench);
         p->st = &p->bench;
         p->s.depth = 0.1;
-        p->kf = p->kr = 1;
         snprintf(p->what, sizeof p->what, "P&H 120A on the Table 10 bench");
         if (drl_thesis_ph120a(&p->dr, DRL_ACT_THESIS, 1, &e)) {
             fprintf(stderr, "drl: plc: %s\n", e.msg);
@@ -120,6 +124,7 @@ plc_plant *plc_plant_open(const char *file, const char *model,
     }
     drl_act_reset(&p->dr.feed, 0);
     drl_act_reset(&p->dr.rot, 0);
+    if (p->fx_on) drl_fxstate_reset(&p->fxs, 0, 0, p->s.depth);
     p->s.layer = drl_strata_find(p->st, p->s.depth, 0);
     *rc = 0;
     return p;
@@ -128,45 +133,22 @@ plc_plant *plc_plant_open(const char *file, const char *model,
 void plc_plant_step(plc_plant *p, double feed_set, double rpm_set, double dt,
                     drl_plantsig *seen)
 {
-    if (!p->nfx && p->kf == 1 && p->kr == 1) {
+    if (!p->fx_on) { /* the thesis plant's own steps */
         drl_plant_advance(&p->dr, p->st, feed_set, rpm_set, dt, &p->s);
         *seen = p->s;
         return;
     }
-    /* INTERIM: the replay's effects, until the core's engine */
-    double x[2] = {p->kf * drl_act_step(&p->dr.feed, feed_set),
-                   p->kr * drl_act_step(&p->dr.rot, rpm_set)};
-    for (int a = 0; a < 2; a++) {
-        double up = 0, dn = 0;
-        for (int i = 0; i < p->nfx; i++)
-            if (p->fx[i].kind == DRL_FX_SLEW && p->fx[i].channel == (a ? 5 : 3)) {
-                up = p->fx[i].p[0] * dt;
-                dn = p->fx[i].p[1] * dt;
-            }
-        if (!p->primed || up <= 0) p->y[a] = x[a];
-        else {
-            double d = x[a] - p->y[a];
-            p->y[a] += d > up ? up : d < -dn ? -dn : d;
-        }
-    }
-    p->primed = 1;
-    p->s.layer = drl_strata_find(p->st, p->s.depth, p->s.layer);
-    drl_plant_eval(&p->dr.cfg, &p->st->rock[p->s.layer], p->y[0], p->y[1], &p->s);
-    p->s.depth += p->s.rop * dt / 3600.0;
+    drl_plant_advance_fx(&p->dr, p->st, &p->fxs, feed_set, rpm_set, dt, &p->s);
+    double row[DRL_NCOLS];
+    drl_fx_sense(&p->fxs, &p->s, row);
     *seen = p->s;
-    for (int i = 0; i < p->nfx; i++) {
-        double *v = NULL;
-        switch (p->fx[i].channel) {
-        case 3: v = &seen->feed; break;
-        case 5: v = &seen->rpm; break;
-        case 6: v = &seen->rop; break;
-        case 7: v = &seen->prot; break;
-        case 8: v = &seen->rn; break;
-        }
-        if (!v) continue;
-        if (p->fx[i].kind == DRL_FX_GAIN) *v *= p->fx[i].p[0];
-        if (p->fx[i].kind == DRL_FX_OFFSET) *v += p->fx[i].p[0];
-    }
+    seen->depth = row[C_DEPTH];
+    seen->feed = row[C_FEED];
+    seen->rpm = row[C_RPM];
+    seen->rop = row[C_ROP];
+    seen->prot = row[C_PROT];
+    seen->rn = row[C_RN];
+    seen->mse = row[C_MSE];
 }
 
 void plc_plant_start(const plc_plant *p, drl_plantsig *seen) { *seen = p->s; }
