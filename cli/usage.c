@@ -32,7 +32,8 @@ static const char *const plot_opts[] = {"--y SIGNALS", "--x AXIS",
     "--out DIR", "--help", "-h", NULL};
 static const char *const report_opts[] = {"--title T", "--name N",
     "--strata S", "--out DIR", "--help", "-h", NULL};
-static const char *const plc_opts_[] = {"--model NAME", "--port N", "--bind ADDR",
+static const char *const plc_opts_[] = {"--model NAME", "--proto P", "--port N",
+    "--enip-port N", "--bind ADDR",
     "--speed X", "--duration S", "--fault F", "--help", "-h", NULL};
 static const char *const demo_opts[] = {"--figures DIR", "--help", "-h", NULL};
 static const char *const scenario_opts[] = {"--csv FILE", "--every N",
@@ -198,16 +199,19 @@ static const cli_cmd cmds[] = {
      "\n" EXITS_SCRIPT,
      report_opts},
     {"plc",
-     "usage: drl plc [FILE.drl --model NAME] [--port N] [--bind ADDR] [--speed X]\n"
-     "       [--duration S] [--fault F]...\n"
-     "a virtual drill behind a Modbus TCP server; see drl(1) for its register\n"
-     "map.  Without FILE the P&H 120A on the Table 10 bench; with it the model\n"
-     "NAME the script declares (its drill, strata, from, set and effects: the\n"
+     "usage: drl plc [FILE.drl --model NAME] [--proto P] [--port N] [--enip-port N]\n"
+     "       [--bind ADDR] [--speed X] [--duration S] [--fault F]...\n"
+     "a virtual drill behind a Modbus TCP server, an EtherNet/IP one or both;\n"
+     "see drl(1) for the register map, docs/enip.md for the tags and files.\n"
+     "Without FILE the P&H 120A on the Table 10 bench; with it the model NAME\n"
+     "the script declares (its drill, strata, from, set and effects: the\n"
      "sensors read what its sensor effects make of the truth), the script's\n"
      "declarations evaluated as drl check does (nothing simulated, no field run)\n"
      "\n"
      "  --model NAME       the model of FILE to serve\n"
-     "  --port N           the TCP port (default 1502)\n"
+     "  --proto P          modbus (default), enip or both\n"
+     "  --port N           the Modbus TCP port (default 1502)\n"
+     "  --enip-port N      the EtherNet/IP port (default 44818)\n"
      "  --bind ADDR        the address (default 127.0.0.1)\n"
      "  --speed X          simulated seconds per real second (default 1)\n"
      "  --duration S       stop after S simulated seconds\n"
