@@ -1092,6 +1092,50 @@ static void fx_text(sbuf *s, const drl_fx *fx)
     sb_add(s, ")");
 }
 
+/* an effect's parameter in the language's units, as fx_text writes it */
+static value fx_num(int kind, int col, int i, double x)
+{
+    switch (kind) {
+    case DRL_FX_OFFSET:
+    case DRL_FX_DEADBAND: return sigv(x, col);
+    case DRL_FX_DELAY:
+    case DRL_FX_ASYM_LAG: return ev_num(x, DIM_S);
+    case DRL_FX_SLEW:
+        return ev_num(x * un_col_scale(col), dim_div(un_col_dim(col), DIM_S));
+    case DRL_FX_DROOP: return ev_num(x / 60.0, DIM_RPMPSI);
+    case DRL_FX_WEAR: return ev_num(x, dim_pow(DIM_FT, -1));
+    case DRL_FX_ROCK_BAND: return ev_num(x, i < 2 ? DIM_FT : DIM_NONE);
+    default: return ev_num(x, DIM_NONE);
+    }
+}
+
+/* explain's effects by kind and channel (why.effects.slew_limit_feed.up):
+ * every pair an effect can take, its parameters NaN when not found (and
+ * in check mode), so that a script may judge a value it expects */
+static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
+{
+    int n = 0;
+    for (int k = 0; k < DRL_NFX; k++)
+        for (int c = 0; c < DRL_NCOLS; c++) n += drl_fx_applies(k, c);
+    value r = ev_rec_new(in, st, n);
+    for (int k = 0; k < DRL_NFX; k++)
+        for (int c = 0; c < DRL_NCOLS; c++) {
+            if (!drl_fx_applies(k, c)) continue;
+            const drl_fx *f = NULL;
+            for (int i = 0; i < nfx; i++)
+                if ((int)fx[i].kind == k && fx[i].channel == c) f = &fx[i];
+            value e = ev_rec_new(in, st, drl_fx_nparams(k));
+            for (int i = 0; i < drl_fx_nparams(k); i++)
+                ev_rec_put(&e, drl_fx_param(k, i), fx_num(k, c, i, f ? f->p[i] : NAN), st);
+            char key[48];
+            snprintf(key, sizeof key, "%s_%s", drl_fx_name(k), drl_col_names[c]);
+            char *kc = ar_strndup(&in->a, key, strlen(key));
+            if (!kc) ev_oom(in, st);
+            ev_rec_put(&r, kc, e, st);
+        }
+    return r;
+}
+
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
@@ -1131,6 +1175,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         ev_rec_put(&r, "found", none, st);
         static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
         ev_rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
+        ev_rec_put(&r, "effects", fx_found(in, st, NULL, 0), st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);
@@ -1289,6 +1334,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
     ev_rec_put(&r, "found", found, st);
     ev_rec_put(&r, "channels", chans, st);
+    ev_rec_put(&r, "effects", fx_found(in, st, res.fx, res.nfx), st);
     return r;
 }
 
