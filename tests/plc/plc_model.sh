@@ -62,6 +62,17 @@ expect_exit no_model_list_64 64 "$DRL" plc "$T/m.drl" --model zzzz --port $PORT
 expect_err no_model_lists "no model 'zzzz' (the script declares: fx, bare, fast)"
 expect_exit not_a_model_64 64 "$DRL" plc "$T/m.drl" --model rig --port $PORT
 expect_err not_a_model_says "'rig' is a drill, not a model"
+# explain's model is computed only when the script runs: refused, not
+# served as the model it started from
+cat >"$T/ex.drl" <<'DRL'
+use "thesis"
+model declared = model { drill: ph120a, strata: bench, from: 0.1 ft }
+data log { file: "no-such-log.csv", time: "t", columns: { feed: "feed", feed_cmd: "feed_cmd" } }
+explain why { model: declared, data: log }
+let fixed = why.model
+DRL
+expect_exit explained_model_64 64 "$DRL" plc "$T/ex.drl" --model fixed --port $PORT
+expect_err explained_model_says "'fixed' is explain's result, which is not computed here"
 expect_exit model_without_file_64 64 "$DRL" plc --model fx
 expect_err model_without_file_says "--model NAME needs the FILE.drl"
 expect_exit file_without_model_64 64 "$DRL" plc "$T/m.drl"
