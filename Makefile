@@ -419,7 +419,7 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 # installed folder
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md docs/loop-analysis.md docs/scale-out.md \
-            docs/figures/sec74_switching.svg docs/figures/sec74_rn.svg
+            docs/figures/sec74_switching.svg docs/figures/sec74_rn.svg docs/commissioning.md
 EMBED_EXAMPLES = examples/embed/embed.c examples/embed/rig.c examples/embed/example.py
 INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))
 install: $(DRL) embed-lib

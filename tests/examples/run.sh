@@ -17,6 +17,8 @@ for f in examples/*.drl; do
     set --
     case $f in
         examples/field-plc*) set -- --set port="$PORT" --set speed=5 ;;
+        # its two drills are its own: tests/plc/rehearsal.sh runs it
+        examples/commissioning-rehearsal*) continue ;;
     esac
     if "$DRL" run "$f" --out "$T" "$@" >"$T/out" 2>"$T/err"; then
         pass=$((pass + 1))
