@@ -1,5 +1,6 @@
 /* script.c - the public face of the language layer (lang.h) */
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -648,36 +649,52 @@ int drl_script_assert(const drl_script *s, int i, const char **file,
 
 /* ------------------------------------------------ a declared model */
 
+/* err gets more text, as far as it holds */
+static void err_add(char *err, size_t elen, size_t *k, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void err_add(char *err, size_t elen, size_t *k, const char *fmt, ...)
+{
+    if (*k >= elen) return;
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(err + *k, elen - *k, fmt, ap);
+    va_end(ap);
+    if (w > 0) *k += (size_t)w;
+}
+
 int drl_script_model(drl_script *s, const char *name, drl_model *md,
                      char *err, size_t elen)
 {
     interp *in = s->exec ? s->exec : (interp *)s->last;
+    size_t k = 0;
+    if (elen) *err = 0;
     if (!in) {
-        snprintf(err, elen, "model %s: nothing ran", name);
+        err_add(err, elen, &k, "model %s: nothing ran", name);
         return -1;
     }
     const value *v = ev_global_value(in, name, (int)strlen(name));
-    int rc = -1;
     if (v) {
+        /* building the drill may fail (a message, then a jump back) */
         jmp_buf jb, *old = in->jb;
         int nd = in->ndiag;
+        drl_script_status st = in->status;
+        volatile int rc = -3;
         in->jb = &jb;
         if (setjmp(jb) == 0) rc = ms_model_of(in, v->at, v, md);
-        else rc = -3;
         in->jb = old;
-        if (rc == -3) {
-            snprintf(err, elen, "model %s: %s", name,
-                     in->ndiag > nd ? in->diags[in->ndiag - 1].msg : "cannot be built");
-            in->ndiag = nd;
-            return -1;
-        }
-        if (rc == -2) {
-            snprintf(err, elen, "'%s' is explain's result, which is not "
-                     "computed here: declare the model (model %s = model "
-                     "{ ... })", name, name);
-            return -1;
-        }
+        if (rc == -3)
+            err_add(err, elen, &k, "model %s: %s", name,
+                    in->ndiag > nd ? in->diags[in->ndiag - 1].msg : "cannot be built");
+        in->ndiag = nd;
+        in->status = st;
         if (rc == 0) return 0;
+        if (rc == -3) return -1;
+        if (rc == -2) {
+            err_add(err, elen, &k, "'%s' is explain's result, which is not "
+                    "computed here: declare the model (model %s = model "
+                    "{ ... })", name, name);
+            return -1;
+        }
     }
     /* not a model: the nearest of those the script declares, or them all */
     enum { MAXM = 64 };
@@ -693,19 +710,15 @@ int drl_script_model(drl_script *s, const char *name, drl_model *md,
         if (c && !dup) cand[nc++] = c;
     }
     char b[64];
-    size_t k = (size_t)snprintf(err, elen, v ? "'%s' is %s, not a model"
-                                             : "no model '%s'", name,
-                                v ? ev_kindname(v, b, sizeof b) : "");
+    if (v) err_add(err, elen, &k, "'%s' is %s, not a model", name, ev_kindname(v, b, sizeof b));
+    else err_add(err, elen, &k, "no model '%s'", name);
     const char *near = drl_lang_nearest(name, cand, nc);
     if (near || nc == 1) {
-        snprintf(err + (k < elen ? k : elen), k < elen ? elen - k : 0,
-                 "; did you mean '%s'?", near ? near : cand[0]);
+        err_add(err, elen, &k, "; did you mean '%s'?", near ? near : cand[0]);
         return -1;
     }
-    if (k < elen) k += (size_t)snprintf(err + k, elen - k, nc ? " (the script "
-                                        "declares" : " (the script declares none");
-    for (int i = 0; i < nc && k < elen; i++)
-        k += (size_t)snprintf(err + k, elen - k, "%s %s", i ? "," : ":", cand[i]);
-    if (k < elen) snprintf(err + k, elen - k, ")");
+    err_add(err, elen, &k, " (the script declares%s", nc ? "" : " none");
+    for (int i = 0; i < nc; i++) err_add(err, elen, &k, "%s %s", i ? "," : ":", cand[i]);
+    err_add(err, elen, &k, ")");
     return -1;
 }
