@@ -1133,8 +1133,9 @@ static value fx_num(int kind, int col, int i, double x)
 }
 
 /* explain's effects by kind and channel (why.effects.slew_limit_feed.up):
- * every pair an effect can take, its parameters NaN when not found (and
- * in check mode), so that a script may judge a value it expects */
+ * every pair an effect can take, found or not, its parameters NaN (no
+ * value, as in check mode) when not, so that a script may judge a value
+ * it expects */
 static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
 {
     int n = 0;
@@ -1147,7 +1148,8 @@ static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
             const drl_fx *f = NULL;
             for (int i = 0; i < nfx; i++)
                 if ((int)fx[i].kind == k && fx[i].channel == c) f = &fx[i];
-            value e = ev_rec_new(in, st, drl_fx_nparams(k));
+            value e = ev_rec_new(in, st, drl_fx_nparams(k) + 1);
+            ev_rec_put(&e, "found", ev_bool(f != NULL), st);
             for (int i = 0; i < drl_fx_nparams(k); i++)
                 ev_rec_put(&e, drl_fx_param(k, i), fx_num(k, c, i, f ? f->p[i] : NAN), st);
             char key[48];
