@@ -1,5 +1,6 @@
 /* script.c - the public face of the language layer (lang.h) */
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -644,4 +645,80 @@ int drl_script_assert(const drl_script *s, int i, const char **file,
     *line = a->line;
     *held = a->held;
     return 0;
+}
+
+/* ------------------------------------------------ a declared model */
+
+/* err gets more text, as far as it holds */
+static void err_add(char *err, size_t elen, size_t *k, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void err_add(char *err, size_t elen, size_t *k, const char *fmt, ...)
+{
+    if (*k >= elen) return;
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(err + *k, elen - *k, fmt, ap);
+    va_end(ap);
+    if (w > 0) *k += (size_t)w;
+}
+
+int drl_script_model(drl_script *s, const char *name, drl_model *md,
+                     char *err, size_t elen)
+{
+    interp *in = s->exec ? s->exec : (interp *)s->last;
+    size_t k = 0;
+    if (elen) *err = 0;
+    if (!in) {
+        err_add(err, elen, &k, "model %s: nothing ran", name);
+        return -1;
+    }
+    const value *v = ev_global_value(in, name, (int)strlen(name));
+    if (v) {
+        /* building the drill may fail (a message, then a jump back) */
+        jmp_buf jb, *old = in->jb;
+        int nd = in->ndiag;
+        drl_script_status st = in->status;
+        volatile int rc = -3;
+        in->jb = &jb;
+        if (setjmp(jb) == 0) rc = ms_model_of(in, v->at, v, md);
+        in->jb = old;
+        if (rc == -3)
+            err_add(err, elen, &k, "model %s: %s", name,
+                    in->ndiag > nd ? in->diags[in->ndiag - 1].msg : "cannot be built");
+        in->ndiag = nd;
+        in->status = st;
+        if (rc == 0) return 0;
+        if (rc == -3) return -1;
+        if (rc == -2) {
+            err_add(err, elen, &k, "'%s' is explain's result, which is not "
+                    "computed here: declare the model (model %s = model "
+                    "{ ... })", name, name);
+            return -1;
+        }
+    }
+    /* not a model: the nearest of those the script declares, or them all */
+    enum { MAXM = 64 };
+    const char *cand[MAXM];
+    int nc = 0, len;
+    for (int i = 0; nc < MAXM && ev_global_name(in, i, &len); i++) {
+        const char *nm = ev_global_name(in, i, &len);
+        const value *w = ev_global_value(in, nm, len);
+        if (!w || w->k != V_OBJ || w->ok != O_MODEL) continue;
+        char *c = ar_strndup(&in->a, nm, (size_t)len);
+        int dup = 0;
+        for (int j = 0; c && j < nc; j++) dup |= !strcmp(cand[j], c);
+        if (c && !dup) cand[nc++] = c;
+    }
+    char b[64];
+    if (v) err_add(err, elen, &k, "'%s' is %s, not a model", name, ev_kindname(v, b, sizeof b));
+    else err_add(err, elen, &k, "no model '%s'", name);
+    const char *near = drl_lang_nearest(name, cand, nc);
+    if (near || nc == 1) {
+        err_add(err, elen, &k, "; did you mean '%s'?", near ? near : cand[0]);
+        return -1;
+    }
+    err_add(err, elen, &k, " (the script declares%s", nc ? "" : " none");
+    for (int i = 0; i < nc; i++) err_add(err, elen, &k, "%s %s", i ? "," : ":", cand[i]);
+    err_add(err, elen, &k, ")");
+    return -1;
 }
