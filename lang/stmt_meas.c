@@ -471,9 +471,13 @@ static const drl_meas *data_of(interp *in, const value *v, const node *st,
     return &((measres *)ev_want_obj(in, ev_at(v, st), lv, O_DATA, what))->m;
 }
 
-static value data_value(interp *in, const node *st, measres *l, const char *file)
+/* commands: when a log's commands act against its readings */
+static const char *const cmd_names[] = {"before_reading", "after_reading", "auto"};
+
+static value data_value(interp *in, const node *st, measres *l, const char *file,
+                        const char *commands)
 {
-    value r = ev_rec_new(in, st, 4);
+    value r = ev_rec_new(in, st, 5);
     ev_rec_put(&r, "log", objv(O_DATA, l, st), st);
     value f = ev_nil();
     f.k = V_STR;
@@ -482,6 +486,11 @@ static value data_value(interp *in, const node *st, measres *l, const char *file
     ev_rec_put(&r, "file", f, st);
     ev_rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
     ev_rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
+    value c = ev_nil();
+    c.k = V_STR;
+    c.s = commands;
+    c.slen = (int)strlen(c.s);
+    ev_rec_put(&r, "commands", c, st);
     return r;
 }
 
@@ -627,6 +636,9 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         if (ev_field(rec, "file") || ev_field(rec, "columns"))
             ev_error(in, st, "data: give 'file' (a log to read) or 'model' (a "
                      "log to generate), not both");
+        if ((v = ev_field(rec, "commands")))
+            ev_error(in, ev_at(v, st), "data: 'commands' is a read log's: a "
+                     "generated one's readings follow its commands");
         /* a written log goes to --out DIR, else beside the script */
         const char *full = NULL;
         if ((v = ev_field(rec, "write"))) {
@@ -634,13 +646,13 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                                "data: 'write'");
         }
         generate(in, st, rec, l); /* in check mode: its fields only */
-        if (in->dry) return data_value(in, st, l, full);
+        if (in->dry) return data_value(in, st, l, full, cmd_names[0]);
         if (full) {
             write_csv(in, st, &l->m, full);
             ev_say(in, "data %s: wrote %s (%zu samples, %d channels)", name, full,
                 l->m.n, l->m.nch);
         }
-        return data_value(in, st, l, full);
+        return data_value(in, st, l, full, cmd_names[0]);
     } else {
         drl_meas_opts o;
         drl_meas_opts_default(&o);
@@ -680,6 +692,22 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             o.step = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'step'");
         if ((v = ev_field(rec, "gap")))
             o.max_gap = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'gap'");
+        /* a drl field log writes a row's command after reading the row:
+         * unless told, such a log (by its header) has its commands moved
+         * a row later, to act where drl_replay assumes they do */
+        o.commands = DRL_MEAS_CMD_AUTO;
+        if ((v = ev_field(rec, "commands"))) {
+            char *s = str_of(in, v, st, "data: 'commands'");
+            int ci = -1;
+            for (int i = 0; i < 3; i++)
+                if (!strcmp(s, cmd_names[i])) ci = i;
+            if (ci < 0)
+                ev_error(in, ev_at(v, st), "data: 'commands' is \"auto\" (the "
+                         "default), \"after_reading\" (written after the row's "
+                         "readings, as a drl field log) or \"before_reading\" "
+                         "(the readings respond to them, as drl's simulator)");
+            o.commands = (drl_meas_cmd)ci;
+        }
         if (!(v = ev_field(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
             ev_error(in, v ? ev_at(v, st) : st, "data %s: 'columns' maps signals "
                      "to the log's columns, as in { feed: \"FeedP\", rpm: "
@@ -718,7 +746,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
             if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
             if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");
-            return data_value(in, st, l, path);
+            return data_value(in, st, l, path, cmd_names[o.commands]);
         }
         drl_status stt = drl_meas_read(&l->m, path, &o, &e);
         if (stt) {
@@ -726,9 +754,15 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                          : stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
             ev_error(in, st, "data %s: %s", name, e.msg);
         }
+        int after = o.commands == DRL_MEAS_CMD_AFTER ||
+                    (o.commands == DRL_MEAS_CMD_AUTO && l->m.field_log);
         ev_say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
-            "%zu cells missing", name, l->m.rows, path, l->m.n, l->m.dx,
-            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing);
+            "%zu cells missing%s%s", name, l->m.rows, path, l->m.n, l->m.dx,
+            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing,
+            l->m.cmd_shift ? "; commands act from the next row" : "",
+            !l->m.cmd_shift ? ""
+            : o.commands == DRL_MEAS_CMD_AUTO ? " (a drl field log: written after its readings)"
+                                              : " (commands: \"after_reading\")");
         if ((v = ev_field(rec, "hole"))) {
             /* one hole's drilling stretch of a long log (Section 4.2):
              * holes run collar to collar, a cleaning pass is left out */
@@ -754,9 +788,9 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                 "%g %s", name, (int)hn, nh, h->d0, h->d1, cnt, l->m.x0,
                 o.by_depth ? "ft" : "s");
         }
-        return data_value(in, st, l, path);
+        return data_value(in, st, l, path, cmd_names[after]);
     }
-    return data_value(in, st, l, NULL);
+    return data_value(in, st, l, NULL, cmd_names[0]);
 }
 
 /* ------------------------------------------------------- reports */
@@ -1419,6 +1453,9 @@ static const builtin ms_builtins[] = {
       "first step (a generated log: its step)")                              \
     X("gap", "a number", "the longest run of missing values bridged; "      \
       "default 10 rows")                                                     \
+    X("commands", "a string", "\"after_reading\": a row's commands act "  \
+      "from the next row; \"before_reading\"; default \"auto\" (after for "  \
+      "a drl field log)")                                                    \
     X("hole", "a number", "keep only this hole's drilling stretch (from 1)") \
     X("surface", "a depth (ft)", "the bit is out of the hole at or above "  \
       "it; default 0.5 ft")                                                  \

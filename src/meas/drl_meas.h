@@ -32,6 +32,27 @@ typedef struct {
     double scale, offset;       /* signal = scale * cell + offset */
 } drl_meas_chan;
 
+/* When a row's commands act, against the row's readings.  drl's
+ * simulator (and a generated log) records a row's readings one plant
+ * sample after its commands went out: they already respond to them, as
+ * drl_replay assumes.  A field loop reads first and writes the command it
+ * computes from those readings after: its readings respond to the
+ * commands up to the row before, and replayed as they are, the model
+ * would lead the log by a period. */
+typedef enum {
+    DRL_MEAS_CMD_BEFORE,  /* commands before the readings: kept as read */
+    DRL_MEAS_CMD_AFTER,   /* written after the readings: the command
+                             channels (feed_cmd, rpm_cmd) are moved one
+                             row later, the first row's held from the
+                             log's start */
+    DRL_MEAS_CMD_AUTO     /* AFTER for a drl field log (DRL_MEAS_FIELD_LOG),
+                             else BEFORE */
+} drl_meas_cmd;
+
+/* the test of a drl field log: a header with all three of the field
+ * loop's own columns, which no simulated or generated log carries */
+#define DRL_MEAS_FIELD_COLS {"ctl_feed", "written", "late_ms"}
+
 typedef struct {
     int skip;                   /* preamble lines before the header */
     char sep;                   /* ',' (default), ';' or '\t' */
@@ -47,6 +68,7 @@ typedef struct {
     double max_gap;             /* longest run of missing values bridged by
                                    interpolation (s or ft); 0: 10 steps */
     size_t max_samples;         /* refuse longer logs (bounded memory) */
+    drl_meas_cmd commands;      /* DRL_MEAS_CMD_BEFORE (default): as read */
 } drl_meas_opts;
 
 typedef struct {
@@ -58,6 +80,9 @@ typedef struct {
     float *v[DRL_MEAS_MAXCH];   /* NaN where missing */
     size_t rows;                /* data rows read */
     size_t missing;             /* cells read as missing */
+    int field_log;              /* the header is a drl field log's */
+    int cmd_shift;              /* rows the command channels were moved
+                                   later (0 or 1): see drl_meas_cmd */
     size_t cap;
 } drl_meas;
 

@@ -207,6 +207,10 @@ typedef struct {
     int have[DRL_MEAS_MAXCH];
     size_t next[DRL_MEAS_MAXCH];
     double gap;
+    /* per channel moved a row later: 1, and the row before's value */
+    int shift[DRL_MEAS_MAXCH];
+    double pv[DRL_MEAS_MAXCH];
+    int pok[DRL_MEAS_MAXCH];
 } rs;
 
 static drl_status grow(rs *r, size_t need, const char *name, drl_err *err)
@@ -374,6 +378,22 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                 if (!strcmp(h, o->index)) idx = i;
             }
             if (st) break;
+            static const char *const fcols[] = DRL_MEAS_FIELD_COLS;
+            size_t nf = 0;
+            for (size_t j = 0; j < sizeof fcols / sizeof *fcols; j++)
+                for (int i = 0; i < n; i++)
+                    if (!strcmp(cells[i].s, fcols[j])) {
+                        nf++;
+                        break;
+                    }
+            m->field_log = nf == sizeof fcols / sizeof *fcols;
+            int after = o->commands == DRL_MEAS_CMD_AFTER ||
+                        (o->commands == DRL_MEAS_CMD_AUTO && m->field_log);
+            for (int c = 0; c < o->nch; c++) {
+                int sg = o->ch[c].signal;
+                r.shift[c] = after && (sg == 2 || sg == 4); /* feed_cmd, rpm_cmd */
+                if (r.shift[c]) m->cmd_shift = 1;
+            }
             if (idx < 0) {
                 st = drl_err_set(err, DRL_EINVAL, "%s:%d: no column '%s' for "
                                  "the %s in the header", name, lineno,
@@ -458,13 +478,27 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                                  o->ch[c].column);
                 break;
             }
+            double val = k == 0 ? o->ch[c].scale * v + o->ch[c].offset : NAN;
+            int valid = k == 0;
+            if (r.shift[c]) {
+                /* the row's command acts from the next row; the first
+                 * row's also from the log's start (what went before is
+                 * not in the log) */
+                double pv = r.pv[c];
+                int pok = r.pok[c];
+                r.pv[c] = val;
+                r.pok[c] = valid;
+                if (m->rows > 0) {
+                    val = pv;
+                    valid = pok;
+                }
+            }
             if (m->rows == 0) { /* the step is not known yet */
-                r.vl[c] = o->ch[c].scale * v + o->ch[c].offset;
-                r.have[c] = k == 0;
+                r.vl[c] = val;
+                r.have[c] = valid;
                 continue;
             }
-            st = fill(&r, c, x, o->ch[c].scale * v + o->ch[c].offset, k == 0,
-                      name, err);
+            st = fill(&r, c, x, val, valid, name, err);
             if (st) break;
         }
         if (st) break;
