@@ -11,7 +11,7 @@
 # their own clock, everything runs under timeout.
 . "$(dirname "$0")/../cli/lib.sh"
 EX=examples/commissioning-rehearsal.drl
-P1=$((25600 + $$ % 300))
+P1=$((28000 + $$ % 300))
 P2=$((P1 + 1))
 SPEED=5
 PIDS=
