@@ -48,10 +48,13 @@ if drill $P1 "$T/d1.out" && drill $P2 "$T/d2.out"; then
         else bad "$r: a field run with no interlock trip"; grep "^run $r" "$T/run.out"; fi
         if [ -s "$T/out/$r.csv" ]; then ok; else bad "$r: its log"; fi
     done
-    if grep -q "^explain why: .* effects found" "$T/run.out"; then ok; else bad "explain ran on run 1's log"; fi
+    # run 1's log is a field log: its commands act from the next row
+    if grep -q "^data log1: .*; commands act from the next row (a drl field log" "$T/run.out"; then ok
+    else bad "run 1's log is read as a field log"; grep "^data log1" "$T/run.out"; fi
+    if grep -q "^explain why: .* effects\{0,1\} found" "$T/run.out"; then ok; else bad "explain ran on run 1's log"; fi
     # the figures, as the rehearsal printed them
     echo "rehearsal: $((t1 - t0)) s"
-    grep -e "^explain why: " -e "^  + effect" -e "^rehearsal:" "$T/run.out"
+    grep -e "^data log1: " -e "^explain why: " -e "^  + effect" -e "^rehearsal:" "$T/run.out"
 fi
 
 echo "plc/rehearsal: $pass passed, $fail failed"
