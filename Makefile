@@ -257,9 +257,12 @@ PEER_SUITES = $(PEERS)/enip_peer.sh
 # field runs against a real drl plc process, with faults injected (Modbus,
 # EtherNet/IP)
 FIELD_SUITES = tests/field/run.sh tests/field/enip.sh
+# a virtual drill from a script (drl plc FILE --model NAME), and the
+# commissioning rehearsal on one
+FIELD_SUITES += tests/plc/plc_model.sh tests/plc/rehearsal.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
-CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/hostile.sh \
+CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/align.sh tests/cli/hostile.sh \
              tests/cli/metrics.sh tests/cli/tune_margins.sh tests/cli/jobs.sh tests/cli/sweep.sh \
              tests/cli/inputs.sh tests/cli/firsthour.sh tests/examples/run.sh tests/docs/run.sh tests/docs/scale_out.sh \
              tests/docs/readme_commands.sh tests/golden/run.sh tests/repl/run.sh
@@ -450,7 +453,7 @@ fuzz-replay: $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay_%) $(FUZZ_LARGE)
 # installed folder
 DOCDIR ?= $(PREFIX)/share/doc/drl
 DOC_FILES = README.md lang/reference.md lang/grammar.ebnf docs/reconstruction.md docs/loop-analysis.md docs/scale-out.md docs/enip.md \
-            docs/figures/sec74_switching.svg docs/figures/sec74_rn.svg
+            docs/figures/sec74_switching.svg docs/figures/sec74_rn.svg docs/commissioning.md
 DOC_FILES += docs/enip-client.md
 EMBED_EXAMPLES = examples/embed/embed.c examples/embed/rig.c examples/embed/example.py
 INC_DIRS = $(sort $(patsubst src/%,%,$(filter-out src/,$(dir $(wildcard src/*/drl_*.h)))))

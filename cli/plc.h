@@ -8,6 +8,9 @@
 enum { PLC_MODBUS = 1, PLC_ENIP = 2 }; /* plc_opts.proto, bits */
 
 typedef struct {
+    /* the drill: the model NAME of script file (NULL: the thesis plant),
+     * `use` looking in stdlib */
+    const char *file, *model, *stdlib;
     const char *bind;  /* 127.0.0.1 unless told otherwise */
     int port;          /* Modbus TCP */
     int proto;         /* PLC_MODBUS, PLC_ENIP or both; 0: Modbus */

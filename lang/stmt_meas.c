@@ -194,6 +194,8 @@ typedef struct {
     int nfree, free_id[DRL_NFREE];   /* fitted by explain first */
     int setmask;                     /* values given (set:) or fitted */
     double set[DRL_NFREE];
+    int unfitted;                    /* explain's model in check mode: the
+                                        declared one, the effects not found */
 } modelspec;
 
 /* a free parameter's value in the language's units into the core's */
@@ -410,6 +412,17 @@ void ms_model_apply(const ms_simmodel *m, drl_drill *dr)
 
 static value objv(okind k, void *p, const node *at);
 
+int ms_model_of(interp *in, const node *at, const value *v, drl_model *md)
+{
+    if (v->k != V_OBJ || v->ok != O_MODEL) return -1;
+    const modelspec *ms = v->obj;
+    if (ms->unfitted) return -2;
+    drl_model *b = model_build(in, at, ms);
+    *md = *b;
+    free(b);
+    return 0;
+}
+
 static const drl_meas *data_of(interp *in, const value *v, const node *st,
                                const char *what);
 
@@ -458,9 +471,13 @@ static const drl_meas *data_of(interp *in, const value *v, const node *st,
     return &((measres *)ev_want_obj(in, ev_at(v, st), lv, O_DATA, what))->m;
 }
 
-static value data_value(interp *in, const node *st, measres *l, const char *file)
+/* commands: when a log's commands act against its readings */
+static const char *const cmd_names[] = {"before_reading", "after_reading", "auto"};
+
+static value data_value(interp *in, const node *st, measres *l, const char *file,
+                        const char *commands)
 {
-    value r = ev_rec_new(in, st, 4);
+    value r = ev_rec_new(in, st, 5);
     ev_rec_put(&r, "log", objv(O_DATA, l, st), st);
     value f = ev_nil();
     f.k = V_STR;
@@ -469,6 +486,11 @@ static value data_value(interp *in, const node *st, measres *l, const char *file
     ev_rec_put(&r, "file", f, st);
     ev_rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
     ev_rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
+    value c = ev_nil();
+    c.k = V_STR;
+    c.s = commands;
+    c.slen = (int)strlen(c.s);
+    ev_rec_put(&r, "commands", c, st);
     return r;
 }
 
@@ -614,6 +636,9 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         if (ev_field(rec, "file") || ev_field(rec, "columns"))
             ev_error(in, st, "data: give 'file' (a log to read) or 'model' (a "
                      "log to generate), not both");
+        if ((v = ev_field(rec, "commands")))
+            ev_error(in, ev_at(v, st), "data: 'commands' is a read log's: a "
+                     "generated one's readings follow its commands");
         /* a written log goes to --out DIR, else beside the script */
         const char *full = NULL;
         if ((v = ev_field(rec, "write"))) {
@@ -621,13 +646,13 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                                "data: 'write'");
         }
         generate(in, st, rec, l); /* in check mode: its fields only */
-        if (in->dry) return data_value(in, st, l, full);
+        if (in->dry) return data_value(in, st, l, full, cmd_names[0]);
         if (full) {
             write_csv(in, st, &l->m, full);
             ev_say(in, "data %s: wrote %s (%zu samples, %d channels)", name, full,
                 l->m.n, l->m.nch);
         }
-        return data_value(in, st, l, full);
+        return data_value(in, st, l, full, cmd_names[0]);
     } else {
         drl_meas_opts o;
         drl_meas_opts_default(&o);
@@ -667,6 +692,22 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             o.step = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'step'");
         if ((v = ev_field(rec, "gap")))
             o.max_gap = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S, "data: 'gap'");
+        /* a drl field log writes a row's command after reading the row:
+         * unless told, such a log (by its header) has its commands moved
+         * a row later, to act where drl_replay assumes they do */
+        o.commands = DRL_MEAS_CMD_AUTO;
+        if ((v = ev_field(rec, "commands"))) {
+            char *s = str_of(in, v, st, "data: 'commands'");
+            int ci = -1;
+            for (int i = 0; i < 3; i++)
+                if (!strcmp(s, cmd_names[i])) ci = i;
+            if (ci < 0)
+                ev_error(in, ev_at(v, st), "data: 'commands' is \"auto\" (the "
+                         "default), \"after_reading\" (written after the row's "
+                         "readings, as a drl field log) or \"before_reading\" "
+                         "(the readings respond to them, as drl's simulator)");
+            o.commands = (drl_meas_cmd)ci;
+        }
         if (!(v = ev_field(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
             ev_error(in, v ? ev_at(v, st) : st, "data %s: 'columns' maps signals "
                      "to the log's columns, as in { feed: \"FeedP\", rpm: "
@@ -705,7 +746,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
             if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
             if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");
-            return data_value(in, st, l, path);
+            return data_value(in, st, l, path, cmd_names[o.commands]);
         }
         drl_status stt = drl_meas_read(&l->m, path, &o, &e);
         if (stt) {
@@ -713,9 +754,15 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                          : stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
             ev_error(in, st, "data %s: %s", name, e.msg);
         }
+        int after = o.commands == DRL_MEAS_CMD_AFTER ||
+                    (o.commands == DRL_MEAS_CMD_AUTO && l->m.field_log);
         ev_say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
-            "%zu cells missing", name, l->m.rows, path, l->m.n, l->m.dx,
-            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing);
+            "%zu cells missing%s%s", name, l->m.rows, path, l->m.n, l->m.dx,
+            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing,
+            l->m.cmd_shift ? "; commands act from the next row" : "",
+            !l->m.cmd_shift ? ""
+            : o.commands == DRL_MEAS_CMD_AUTO ? " (a drl field log: written after its readings)"
+                                              : " (commands: \"after_reading\")");
         if ((v = ev_field(rec, "hole"))) {
             /* one hole's drilling stretch of a long log (Section 4.2):
              * holes run collar to collar, a cleaning pass is left out */
@@ -741,9 +788,9 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                 "%g %s", name, (int)hn, nh, h->d0, h->d1, cnt, l->m.x0,
                 o.by_depth ? "ft" : "s");
         }
-        return data_value(in, st, l, path);
+        return data_value(in, st, l, path, cmd_names[after]);
     }
-    return data_value(in, st, l, NULL);
+    return data_value(in, st, l, NULL, cmd_names[0]);
 }
 
 /* ------------------------------------------------------- reports */
@@ -1102,6 +1149,52 @@ static void fx_text(sbuf *s, const drl_fx *fx)
     sb_add(s, ")");
 }
 
+/* an effect's parameter in the language's units, as fx_text writes it */
+static value fx_num(int kind, int col, int i, double x)
+{
+    switch (kind) {
+    case DRL_FX_OFFSET:
+    case DRL_FX_DEADBAND: return sigv(x, col);
+    case DRL_FX_DELAY:
+    case DRL_FX_ASYM_LAG: return ev_num(x, DIM_S);
+    case DRL_FX_SLEW:
+        return ev_num(x * un_col_scale(col), dim_div(un_col_dim(col), DIM_S));
+    case DRL_FX_DROOP: return ev_num(x / 60.0, DIM_RPMPSI);
+    case DRL_FX_WEAR: return ev_num(x, dim_pow(DIM_FT, -1));
+    case DRL_FX_ROCK_BAND: return ev_num(x, i < 2 ? DIM_FT : DIM_NONE);
+    default: return ev_num(x, DIM_NONE);
+    }
+}
+
+/* explain's effects by kind and channel (why.effects.slew_limit_feed.up):
+ * every pair an effect can take, found or not, its parameters NaN (no
+ * value, as in check mode) when not, so that a script may judge a value
+ * it expects */
+static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
+{
+    int n = 0;
+    for (int k = 0; k < DRL_NFX; k++)
+        for (int c = 0; c < DRL_NCOLS; c++) n += drl_fx_applies(k, c);
+    value r = ev_rec_new(in, st, n);
+    for (int k = 0; k < DRL_NFX; k++)
+        for (int c = 0; c < DRL_NCOLS; c++) {
+            if (!drl_fx_applies(k, c)) continue;
+            const drl_fx *f = NULL;
+            for (int i = 0; i < nfx; i++)
+                if ((int)fx[i].kind == k && fx[i].channel == c) f = &fx[i];
+            value e = ev_rec_new(in, st, drl_fx_nparams(k) + 1);
+            ev_rec_put(&e, "found", ev_bool(f != NULL), st);
+            for (int i = 0; i < drl_fx_nparams(k); i++)
+                ev_rec_put(&e, drl_fx_param(k, i), fx_num(k, c, i, f ? f->p[i] : NAN), st);
+            char key[48];
+            snprintf(key, sizeof key, "%s_%s", drl_fx_name(k), drl_col_names[c]);
+            char *kc = ar_strndup(&in->a, key, strlen(key));
+            if (!kc) ev_oom(in, st);
+            ev_rec_put(&r, kc, e, st);
+        }
+    return r;
+}
+
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
@@ -1134,12 +1227,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     *after = *ms;
     value r = ev_rec_new(in, st, 4);
     if (in->dry) {
+        after->unfitted = 1;
         ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
         value none = ev_nil();
         none.k = V_LIST;
         ev_rec_put(&r, "found", none, st);
         static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
         ev_rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
+        ev_rec_put(&r, "effects", fx_found(in, st, NULL, 0), st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);
@@ -1298,6 +1393,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
     ev_rec_put(&r, "found", found, st);
     ev_rec_put(&r, "channels", chans, st);
+    ev_rec_put(&r, "effects", fx_found(in, st, res.fx, res.nfx), st);
     return r;
 }
 
@@ -1357,6 +1453,9 @@ static const builtin ms_builtins[] = {
       "first step (a generated log: its step)")                              \
     X("gap", "a number", "the longest run of missing values bridged; "      \
       "default 10 rows")                                                     \
+    X("commands", "a string", "\"after_reading\": a row's commands act "  \
+      "from the next row; \"before_reading\"; default \"auto\" (after for "  \
+      "a drl field log)")                                                    \
     X("hole", "a number", "keep only this hole's drilling stretch (from 1)") \
     X("surface", "a depth (ft)", "the bit is out of the hole at or above "  \
       "it; default 0.5 ft")                                                  \
