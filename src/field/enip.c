@@ -77,22 +77,16 @@
  * is, is not an answer to them.
  */
 #include <errno.h>
-#include <fcntl.h>
 #include <float.h>
 #include <math.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <poll.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
-#include "field/drl_field.h"
+#include "field/tcp.h"
 
 #define HDR 24
 #define CIP_MAX 504
@@ -140,67 +134,6 @@ static drl_status lost(drl_enip *c, drl_err *err, const char *fmt, ...)
     return drl_err_set(err, DRL_EIO, "enip: %s", msg);
 }
 
-/* poll for ev until deadline: 1 ready, 0 time-out, -1 error */
-static int wait_fd(int fd, short ev, double deadline)
-{
-    for (;;) {
-        double left = deadline - drl_mono();
-        if (left <= 0) return 0;
-        struct pollfd p = {fd, ev, 0};
-        int ms = (int)ceil(left * 1e3);
-        int n = poll(&p, 1, ms < 1 ? 1 : ms);
-        if (n > 0) return (p.revents & (POLLERR | POLLNVAL)) && !(p.revents & POLLIN)
-                          ? -1 : 1;
-        if (n == 0) continue;
-        if (errno != EINTR) return -1;
-    }
-}
-
-/* bytes into b until *got reaches n: 0; -1 (closed, reset, the
- * deadline: why in *why); 1 at the cut-off (0: none), when it comes
- * before the deadline */
-static int take(int fd, uint8_t *b, int *got, int n, double deadline, double cut,
-                const char **why)
-{
-    while (*got < n) {
-        ssize_t r = recv(fd, b + *got, (size_t)(n - *got), MSG_DONTWAIT);
-        if (r > 0) { *got += (int)r; continue; }
-        if (r == 0) {
-            *why = *got ? "the server closed the connection inside a reply (a "
-                          "truncated frame)" : "the server closed the connection";
-            return -1;
-        }
-        if (errno == EINTR) continue;
-        if (errno != EAGAIN && errno != EWOULDBLOCK) { *why = strerror(errno); return -1; }
-        int at_cut = cut > 0 && cut < deadline;
-        int w = wait_fd(fd, POLLIN, at_cut ? cut : deadline);
-        if (w == 0 && at_cut) return 1;
-        if (w == 0) {
-            *why = *got ? "the reply did not arrive whole within the time-out"
-                        : "no reply within the time-out";
-            return -1;
-        }
-        if (w < 0) { *why = "the connection failed"; return -1; }
-    }
-    return 0;
-}
-
-static int send_all(int fd, const uint8_t *b, int n, double deadline)
-{
-    int sent = 0;
-    while (sent < n) {
-        ssize_t w = send(fd, b + sent, (size_t)(n - sent), MSG_NOSIGNAL | MSG_DONTWAIT);
-        if (w > 0) { sent += (int)w; continue; }
-        if (w < 0 && errno == EINTR) continue;
-        if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-            if (wait_fd(fd, POLLOUT, deadline) != 1) return -1;
-            continue;
-        }
-        return -1;
-    }
-    return 0;
-}
-
 static const char *encap_status(uint32_t s)
 {
     switch (s) {
@@ -234,7 +167,7 @@ static drl_status cut_short(drl_enip *c, drl_err *err, const char *what)
 static drl_status settle(drl_enip *c, double cut, drl_err *err)
 {
     const char *why = "";
-    int r = take(c->fd, c->rx, &c->nrx, HDR, c->owed_until, cut, &why);
+    int r = drl_tcp_take(c->fd, c->rx, &c->nrx, HDR, c->owed_until, cut, 1, &why);
     if (r > 0) return cut_short(c, err, "still waiting for");
     if (r < 0)
         return lost(c, err, "the late reply to sender context %llu: %s",
@@ -252,7 +185,7 @@ static drl_status settle(drl_enip *c, double cut, drl_err *err)
     while (c->nrx < HDR + (int)len) {
         uint8_t junk[DRL_ENIP_FRAME];
         int got = 0, want = HDR + (int)len - c->nrx;
-        r = take(c->fd, junk, &got, want, c->owed_until, cut, &why);
+        r = drl_tcp_take(c->fd, junk, &got, want, c->owed_until, cut, 1, &why);
         c->nrx += got;
         if (r > 0) return cut_short(c, err, "still waiting for");
         if (r < 0)
@@ -299,14 +232,14 @@ static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
     put32(f + 16, (uint32_t)(c->ctx >> 32));
     put32(f + 20, 0);
     memcpy(f + HDR, data, (size_t)n);
-    if (send_all(c->fd, f, HDR + n, deadline))
+    if (drl_tcp_send(c->fd, f, HDR + n, deadline))
         return lost(c, err, "the request could not be sent in time");
     c->nrx = 0;
     c->owed_cmd = cmd;
     c->owed_until = deadline;
     double cr = cut_reply ? cut : 0;
     const char *why = "";
-    int r = take(c->fd, c->rx, &c->nrx, HDR, deadline, cr, &why);
+    int r = drl_tcp_take(c->fd, c->rx, &c->nrx, HDR, deadline, cr, 1, &why);
     if (r > 0) { c->owed = 1; return cut_short(c, err, "before"); }
     if (r < 0) return lost(c, err, "%s", why);
     const uint8_t *h = c->rx;
@@ -319,7 +252,7 @@ static drl_status xfer(drl_enip *c, unsigned cmd, const uint8_t *data, int n,
         return lost(c, err, "a reply of %u bytes of data (an over-long frame: "
                     "at most %d answer these requests)", len, DRL_ENIP_FRAME - HDR);
     int got = 0;
-    r = take(c->fd, rsp, &got, (int)len, deadline, cr, &why);
+    r = drl_tcp_take(c->fd, rsp, &got, (int)len, deadline, cr, 1, &why);
     c->nrx += got;
     if (r > 0) { c->owed = 1; return cut_short(c, err, "before the whole of"); }
     if (r < 0) return lost(c, err, "%s", why);
@@ -363,45 +296,9 @@ drl_status drl_enip_open(drl_enip *c, const char *host, int port, int slot,
     drl_enip_close(c);
     c->slot = slot;
     c->timeout = timeout;
-    char ps[16];
-    snprintf(ps, sizeof ps, "%d", port);
-    struct addrinfo hint, *ai = NULL;
-    memset(&hint, 0, sizeof hint);
-    hint.ai_family = AF_UNSPEC;
-    hint.ai_socktype = SOCK_STREAM;
-    int g = getaddrinfo(host, ps, &hint, &ai);
-    if (g)
-        return drl_err_set(err, DRL_EIO, "enip: cannot find %s: %s", host,
-                           gai_strerror(g));
-    double deadline = drl_mono() + timeout;
-    int e = ETIMEDOUT;
-    for (struct addrinfo *a = ai; a && c->fd < 0; a = a->ai_next) {
-        int fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
-                        a->ai_protocol);
-        if (fd < 0) { e = errno; continue; }
-        int one = 1;
-        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-        if (connect(fd, a->ai_addr, a->ai_addrlen) < 0 && errno != EINPROGRESS) {
-            e = errno;
-            close(fd);
-            continue;
-        }
-        int w = wait_fd(fd, POLLOUT, deadline);
-        int soerr = 0;
-        socklen_t sl = sizeof soerr;
-        if (w != 0 && getsockopt(fd, SOL_SOCKET, SO_ERROR, &soerr, &sl) < 0)
-            soerr = errno;
-        if (w != 0 && soerr == 0) {
-            c->fd = fd;
-        } else {
-            e = w == 0 ? ETIMEDOUT : soerr;
-            close(fd);
-        }
-    }
-    freeaddrinfo(ai);
-    if (c->fd < 0)
-        return drl_err_set(err, DRL_EIO, "enip: cannot connect to %s:%d: %s",
-                           host, port, strerror(e));
+    double deadline;
+    drl_status st = drl_tcp_connect("enip", host, port, timeout, &c->fd, &deadline, err);
+    if (st) return st;
     return drl_enip_register(c, deadline, err);
 }
 
@@ -417,7 +314,7 @@ void drl_enip_close(drl_enip *c)
         c->ctx++;
         put32(f + 12, (uint32_t)c->ctx);
         put32(f + 16, (uint32_t)(c->ctx >> 32));
-        send_all(c->fd, f, HDR, drl_mono() + 0.01);
+        drl_tcp_send(c->fd, f, HDR, drl_mono() + 0.01);
     }
     shut(c);
 }

@@ -33,31 +33,17 @@
  *   exception:   reply fc | 0x80, exception code (1)
  */
 #include <errno.h>
-#include <fcntl.h>
-#include <math.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <poll.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
-#include "field/drl_field.h"
+#include "field/tcp.h"
 
 #define MBAP 7
 #define MAX_PDU 253 /* function code and 252 bytes of data */
-
-double drl_mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void drl_mbtcp_init(drl_mbtcp *c)
 {
@@ -71,22 +57,6 @@ void drl_mbtcp_close(drl_mbtcp *c)
     c->fd = -1;
     c->owed = 0;
     c->nrx = 0;
-}
-
-/* poll for ev on the socket until deadline: 1 ready, 0 time-out, -1 error */
-static int wait_fd(int fd, short ev, double deadline)
-{
-    for (;;) {
-        double left = deadline - drl_mono();
-        if (left <= 0) return 0;
-        struct pollfd p = {fd, ev, 0};
-        int ms = (int)ceil(left * 1e3);
-        int n = poll(&p, 1, ms < 1 ? 1 : ms);
-        if (n > 0) return (p.revents & (POLLERR | POLLNVAL)) && !(p.revents & POLLIN)
-                          ? -1 : 1;
-        if (n == 0) continue; /* the deadline decides, not poll's rounding */
-        if (errno != EINTR) return -1;
-    }
 }
 
 static drl_status lost(drl_mbtcp *c, drl_err *err, const char *fmt, ...)
@@ -107,46 +77,8 @@ drl_status drl_mbtcp_open(drl_mbtcp *c, const char *host, int port, int unit,
 {
     drl_mbtcp_close(c);
     c->unit = unit;
-    char ps[16];
-    snprintf(ps, sizeof ps, "%d", port);
-    struct addrinfo hint, *ai = NULL;
-    memset(&hint, 0, sizeof hint);
-    hint.ai_family = AF_UNSPEC;
-    hint.ai_socktype = SOCK_STREAM;
-    int g = getaddrinfo(host, ps, &hint, &ai);
-    if (g)
-        return drl_err_set(err, DRL_EIO, "modbus: cannot find %s: %s", host,
-                           gai_strerror(g));
-    double deadline = drl_mono() + timeout;
-    int e = ETIMEDOUT;
-    for (struct addrinfo *a = ai; a && c->fd < 0; a = a->ai_next) {
-        int fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
-                        a->ai_protocol);
-        if (fd < 0) { e = errno; continue; }
-        int one = 1;
-        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-        if (connect(fd, a->ai_addr, a->ai_addrlen) < 0 && errno != EINPROGRESS) {
-            e = errno;
-            close(fd);
-            continue;
-        }
-        int w = wait_fd(fd, POLLOUT, deadline);
-        int soerr = 0;
-        socklen_t sl = sizeof soerr;
-        if (w != 0 && getsockopt(fd, SOL_SOCKET, SO_ERROR, &soerr, &sl) < 0)
-            soerr = errno;
-        if (w != 0 && soerr == 0) {
-            c->fd = fd;
-        } else {
-            e = w == 0 ? ETIMEDOUT : soerr;
-            close(fd);
-        }
-    }
-    freeaddrinfo(ai);
-    if (c->fd < 0)
-        return drl_err_set(err, DRL_EIO, "modbus: cannot connect to %s:%d: %s",
-                           host, port, strerror(e));
-    return DRL_OK;
+    double deadline;
+    return drl_tcp_connect("modbus", host, port, timeout, &c->fd, &deadline, err);
 }
 
 /* bytes of a reply into c->rx until it holds n: 0; -1 (closed, reset,
@@ -154,23 +86,7 @@ drl_status drl_mbtcp_open(drl_mbtcp *c, const char *host, int port, int unit,
  * before the deadline */
 static int take(drl_mbtcp *c, int n, double deadline, double cut, const char **why)
 {
-    while (c->nrx < n) {
-        ssize_t r = recv(c->fd, c->rx + c->nrx, (size_t)(n - c->nrx), MSG_DONTWAIT);
-        if (r > 0) { c->nrx += (int)r; continue; }
-        if (r == 0) { *why = "the server closed the connection"; return -1; }
-        if (errno == EINTR) continue;
-        if (errno != EAGAIN && errno != EWOULDBLOCK) { *why = strerror(errno); return -1; }
-        int at_cut = cut > 0 && cut < deadline;
-        int w = wait_fd(c->fd, POLLIN, at_cut ? cut : deadline);
-        if (w == 0 && at_cut) return 1;
-        if (w == 0) {
-            *why = c->nrx ? "the reply did not arrive whole within the time-out"
-                          : "no reply within the time-out";
-            return -1;
-        }
-        if (w < 0) { *why = "the connection failed"; return -1; }
-    }
-    return 0;
+    return drl_tcp_take(c->fd, c->rx, &c->nrx, n, deadline, cut, 0, why);
 }
 
 static const char *exc_name(int code)
@@ -259,18 +175,9 @@ static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
     f[5] = (uint8_t)(n + 1);
     f[6] = (uint8_t)c->unit;
     memcpy(f + MBAP, req, (size_t)n);
-    int len = MBAP + n, sent = 0;
-    while (sent < len) {
-        ssize_t w = send(c->fd, f + sent, (size_t)(len - sent), MSG_NOSIGNAL);
-        if (w > 0) { sent += (int)w; continue; }
-        if (w < 0 && errno == EINTR) continue;
-        if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-            if (wait_fd(c->fd, POLLOUT, deadline) != 1)
-                return lost(c, err, "the request could not be sent in time");
-            continue;
-        }
-        return lost(c, err, "send: %s", strerror(errno));
-    }
+    int w = drl_tcp_send(c->fd, f, MBAP + n, deadline);
+    if (w > 0) return lost(c, err, "the request could not be sent in time");
+    if (w < 0) return lost(c, err, "send: %s", strerror(errno));
     c->nrx = 0;
     c->owed_fc = req[0];
     c->owed_until = deadline;
