@@ -250,14 +250,21 @@ drl_status drl_mbtcp_write(drl_mbtcp *c, int fc, int addr, int count,
                            const unsigned short *regs, double deadline,
                            drl_err *err);
 
+/* what a PLC's driver (Modbus, EtherNet/IP) keeps from period to period:
+ * the heartbeat it last read, the commands it last wrote (drv_plc.c) */
+#define DRL_PLC_MAXPT 16    /* at least DRL_MB_MAXPT, DRL_EIP_MAXPT */
+typedef struct {
+    unsigned heartbeat;
+    int have_beat;
+    double last_w[DRL_PLC_MAXPT], t_w;
+    int wrote;
+} drl_plc_state;
+
 typedef struct {
     drl_mb_cfg c;
     drl_mbtcp mb;
     int connected;
-    unsigned heartbeat;
-    int have_beat;
-    double last_w[DRL_MB_MAXPT], t_w;
-    int wrote;
+    drl_plc_state ps;
 } drl_drv_modbus;
 drl_status drl_drv_modbus_init(drl_drv *d, drl_drv_modbus *m,
                                const drl_mb_cfg *c, drl_err *err);
@@ -355,10 +362,7 @@ typedef struct {
     drl_eip_cfg c;
     drl_enip ep;
     int connected;
-    unsigned heartbeat;
-    int have_beat;
-    double last_w[DRL_EIP_MAXPT], t_w;
-    int wrote;
+    drl_plc_state ps;
 } drl_drv_enip;
 drl_status drl_drv_enip_init(drl_drv *d, drl_drv_enip *m, const drl_eip_cfg *c,
                              drl_err *err);

@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "field/drl_field.h"
+#include "field/drv_plc.h"
 
 /* what a file element holds: F a REAL, N an INT, B a bit */
 static drl_eip_type file_type(char f)
@@ -68,8 +68,7 @@ static drl_status ep_open(drl_drv *d, drl_err *err)
                                   m->c.timeout, err);
     if (st) return st;
     m->connected = 1;
-    m->have_beat = 0;
-    m->wrote = 0;
+    drl_plc_connected(&m->ps);
     return DRL_OK;
 }
 
@@ -150,30 +149,14 @@ static drl_status ep_read(drl_drv *d, double t, double *sens, int *fresh,
             raw[i] = p->bit >= 0 ? (double)(((unsigned)x >> p->bit) & 1) : x;
         }
     }
-    int beat_seen = 0, ready = 1;
-    unsigned beat = 0;
+    drl_plc_read r;
+    drl_plc_read_init(&r);
     for (int i = 0; i < c->nread; i++) {
         const drl_eip_point *p = &c->read[i];
         double v = drl_eip_decode(p, raw[i]);
-        if (p->signal == DRL_MB_HEARTBEAT) {
-            beat_seen = 1;
-            beat = isfinite(v) ? (unsigned)(long long)v : 0;
-        } else if (p->signal == DRL_MB_READY) {
-            ready = v != 0;
-        } else if (p->signal >= 0 && p->signal < DRL_NCOLS) {
-            sens[p->signal] = v;
-        }
+        drl_plc_point(&r, p->signal, v, sens);
     }
-    if (beat_seen) {
-        /* live: the heartbeat moved since the last read (the first read
-         * after a connect only finds where it stands) */
-        *fresh = m->have_beat && beat != m->heartbeat ? DRL_FRESH_LIVE : 0;
-        m->heartbeat = beat;
-        m->have_beat = 1;
-    } else {
-        *fresh = DRL_FRESH_READ;
-    }
-    if (!ready) *fresh = 0;
+    *fresh = drl_plc_fresh(&m->ps, &r);
     return DRL_OK;
 }
 
@@ -184,13 +167,10 @@ static drl_status ep_write(drl_drv *d, double t, double feed, double rpm,
     const drl_eip_cfg *c = &m->c;
     if (!m->connected) return drl_err_set(err, DRL_EIO, "enip: not connected");
     double v[DRL_EIP_MAXPT];
-    int same = m->wrote;
-    for (int i = 0; i < c->nwrite; i++) {
-        int s = c->write[i].signal;
-        v[i] = s == 2 ? feed : s == 4 ? rpm : s == DRL_MB_ENABLE ? in_control : NAN;
-        if (v[i] != m->last_w[i]) same = 0;
-    }
-    if (c->on_change && same && t - m->t_w < c->keepalive) return DRL_OK;
+    for (int i = 0; i < c->nwrite; i++)
+        v[i] = drl_plc_command(c->write[i].signal, feed, rpm, in_control);
+    if (!drl_plc_due(&m->ps, v, c->nwrite, c->on_change, c->keepalive, t))
+        return DRL_OK;
     double deadline = drl_mono() + c->timeout;
     m->ep.cut = d->io_deadline;
     m->ep.cut_off = 0;
@@ -211,10 +191,9 @@ static drl_status ep_write(drl_drv *d, double t, double feed, double rpm,
             st = drl_enip_pccc_write(&m->ep, p->file, p->fnum, p->elem, raw,
                                      deadline, err);
         if (st) return ep_fail(d, st);
-        m->last_w[i] = v[i];
+        m->ps.last_w[i] = v[i];
     }
-    m->t_w = t;
-    m->wrote = 1;
+    drl_plc_wrote(&m->ps, t);
     return DRL_OK;
 }
 
@@ -298,7 +277,7 @@ drl_status drl_drv_enip_init(drl_drv *d, drl_drv_enip *m, const drl_eip_cfg *c,
         }
     }
     m->c = *c;
-    for (int i = 0; i < DRL_EIP_MAXPT; i++) m->last_w[i] = NAN;
+    drl_plc_init(&m->ps);
     int has[DRL_NCOLS] = {0};
     for (int i = 0; i < c->nread; i++)
         if (c->read[i].signal >= 0 && c->read[i].signal < DRL_NCOLS) has[c->read[i].signal] = 1;

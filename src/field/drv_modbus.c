@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "field/drl_field.h"
+#include "field/drv_plc.h"
 
 int drl_mb_nregs(drl_mb_type t)
 {
@@ -114,8 +114,7 @@ static drl_status mb_open(drl_drv *d, drl_err *err)
                                    m->c.timeout, err);
     if (st) return st;
     m->connected = 1;
-    m->have_beat = 0;
-    m->wrote = 0;
+    drl_plc_connected(&m->ps);
     return DRL_OK;
 }
 
@@ -181,8 +180,8 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
         (r = read_table(d, DRL_MB_COIL, NULL, bits[0], &base[2], deadline, err)) ||
         (r = read_table(d, DRL_MB_DISCRETE, NULL, bits[1], &base[3], deadline, err)))
         return r;
-    int beat_seen = 0, ready = 1;
-    unsigned beat = 0;
+    drl_plc_read pr;
+    drl_plc_read_init(&pr);
     for (int i = 0; i < m->c.nread; i++) {
         const drl_mb_point *p = &m->c.read[i];
         double v;
@@ -191,25 +190,9 @@ static drl_status mb_read(drl_drv *d, double t, double *sens, int *fresh,
             v = bits[p->table == DRL_MB_DISCRETE][off];
         else
             v = drl_mb_decode(p, regs[p->table == DRL_MB_HOLDING] + off);
-        if (p->signal == DRL_MB_HEARTBEAT) {
-            beat_seen = 1;
-            beat = (unsigned)v;
-        } else if (p->signal == DRL_MB_READY) {
-            ready = v != 0;
-        } else if (p->signal >= 0 && p->signal < DRL_NCOLS) {
-            sens[p->signal] = v;
-        }
+        drl_plc_point(&pr, p->signal, v, sens);
     }
-    if (beat_seen) {
-        /* live: the PLC's heartbeat moved since the last read (the first
-         * read after a connect only sets where it stands) */
-        *fresh = m->have_beat && beat != m->heartbeat ? DRL_FRESH_LIVE : 0;
-        m->heartbeat = beat;
-        m->have_beat = 1;
-    } else {
-        *fresh = DRL_FRESH_READ;
-    }
-    if (!ready) *fresh = 0;
+    *fresh = drl_plc_fresh(&m->ps, &pr);
     return DRL_OK;
 }
 
@@ -220,13 +203,10 @@ static drl_status mb_write(drl_drv *d, double t, double feed, double rpm,
     if (!m->connected)
         return drl_err_set(err, DRL_EIO, "modbus: not connected");
     double v[DRL_MB_MAXPT];
-    int same = m->wrote;
-    for (int i = 0; i < m->c.nwrite; i++) {
-        int s = m->c.write[i].signal;
-        v[i] = s == 2 ? feed : s == 4 ? rpm : s == DRL_MB_ENABLE ? in_control : NAN;
-        if (v[i] != m->last_w[i]) same = 0;
-    }
-    if (m->c.on_change && same && t - m->t_w < m->c.keepalive) return DRL_OK;
+    for (int i = 0; i < m->c.nwrite; i++)
+        v[i] = drl_plc_command(m->c.write[i].signal, feed, rpm, in_control);
+    if (!drl_plc_due(&m->ps, v, m->c.nwrite, m->c.on_change, m->c.keepalive, t))
+        return DRL_OK;
     double deadline = drl_mono() + m->c.timeout;
     m->mb.cut = d->io_deadline;
     m->mb.cut_off = 0;
@@ -244,10 +224,9 @@ static drl_status mb_write(drl_drv *d, double t, double feed, double rpm,
         }
         drl_status st = drl_mbtcp_write(&m->mb, fc, p->addr, n, r, deadline, err);
         if (st) return mb_fail(d, st, "write", p->addr, err);
-        m->last_w[i] = v[i];
+        m->ps.last_w[i] = v[i];
     }
-    m->t_w = t;
-    m->wrote = 1;
+    drl_plc_wrote(&m->ps, t);
     return DRL_OK;
 }
 
@@ -305,7 +284,7 @@ drl_status drl_drv_modbus_init(drl_drv *d, drl_drv_modbus *m,
         }
     }
     m->c = *c;
-    for (int i = 0; i < DRL_MB_MAXPT; i++) m->last_w[i] = NAN;
+    drl_plc_init(&m->ps);
     int has[DRL_NCOLS] = {0};
     for (int i = 0; i < c->nread; i++)
         if (c->read[i].signal >= 0 && c->read[i].signal < DRL_NCOLS) has[c->read[i].signal] = 1;
