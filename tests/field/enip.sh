@@ -19,6 +19,9 @@
 # scenario that fails while the machine visibly did not keep time is run
 # once more, saying so.  Every process runs under timeout.
 . "$(dirname "$0")/../cli/lib.sh"
+. "$(dirname "$0")/lib.sh"
+# (starved: here any time-out in an event counts as a read unanswered)
+UNANSWERED=time-out
 PY=/usr/bin/python3
 SRC=$(cd "$(dirname "$0")" && pwd)
 HOSTILE="$SRC/hostile_enip.py"
@@ -47,16 +50,6 @@ pid_of() {
     return 1
 }
 
-# listening OUT WHAT: wait (5 s at most) for a server to say it listens
-listening() {
-    i=0
-    while ! grep -q listening "$1" 2>/dev/null; do
-        i=$((i + 1))
-        if [ $i -gt 100 ]; then bad "$2 did not start"; cat "$1"; return 1; fi
-        sleep 0.05
-    done
-}
-
 # start_plc [ARGS...]: drl plc over EtherNet/IP on $PORT, ready when it
 # says so; PLC_PID is drl's own pid (for kill -9, SIGSTOP)
 NPLC=0
@@ -83,67 +76,8 @@ stop_hostile() {
     [ -n "$H" ] && kill "$H" 2>/dev/null && wait "$H" 2>/dev/null
     H=
 }
+attempt_reset() { stop_plc; stop_hostile; }
 trap 'stop_plc; stop_hostile; [ -n "$KEEP" ] || rm -rf "$T"' EXIT
-
-# wait_rows NAME N: wait (20 s at most) for the run NAME to log N periods
-wait_rows() {
-    i=0
-    while ! [ -f "$T/$1/f.csv" ] || [ "$(wc -l <"$T/$1/f.csv")" -le "$2" ]; do
-        i=$((i + 1))
-        if [ $i -gt 400 ]; then bad "$1: the run did not log $2 periods in 20 s"; return 1; fi
-        sleep 0.05
-    done
-}
-
-# starved NAME SILENT: 0 when the run NAME shows that the machine did not
-# keep time (why in $why): the controller missed periods, or (SILENT 0:
-# the PLC was not told to be silent) a read went unanswered
-starved() {
-    why=$("$PY" - "$T/$1/f.events.csv" "$2" <<'PYEOF' 2>/dev/null
-import sys
-import pandas as pd
-ev = pd.read_csv(sys.argv[1])
-ev.detail = ev.detail.fillna("")
-o = ev[ev.event == "overrun"]
-w = []
-if len(o):
-    n = o.detail.str.extract(r"(\d+)")[0].astype(int).sum()
-    w.append("the controller missed %d control periods (overruns at t = %s s)"
-             % (n, ", ".join("%.2f" % t for t in o.t[:5])))
-q = ev[ev.detail.str.contains("time-out")]
-if sys.argv[2] == "0" and len(q):
-    w.append("a PLC not told to be silent did not answer within the time-out at t = %.2f s"
-             % q.t.iloc[0])
-print("; ".join(w))
-PYEOF
-)
-    [ -n "$why" ]
-}
-
-# attempt NAME SILENT FUNC [ARGS...]: the scenario FUNC, whose logs are in
-# $T/NAME; run once more when it failed and the machine did not keep time
-# (ONLY=REGEX runs only the scenarios whose names match, for a developer)
-retries=0
-attempt() {
-    an=$1 silent=$2
-    shift 2
-    if [ -n "${ONLY:-}" ] && ! echo "$an" | grep -qE "$ONLY"; then return 0; fi
-    p0=$pass f0=$fail sv_name=${name:-}
-    "$@" >"$T/attempt.out" 2>&1
-    if [ "$fail" -gt "$f0" ] && starved "$an" "$silent"; then
-        retries=$((retries + 1))
-        echo "retry: $an: $((fail - f0)) check(s) failed while $why; once more (its first output, set aside:)"
-        sed 's/^/retry: | /' "$T/attempt.out" | head -n 40
-        pass=$p0 fail=$f0 name=$sv_name
-        stop_plc
-        stop_hostile
-        rm -rf "$T/$an"
-        "$@"
-        [ "$fail" -gt "$f0" ] && echo "retry: $an: failed again" || echo "retry: $an: passed on its second run"
-    else
-        cat "$T/attempt.out"
-    fi
-}
 
 # field NAME SCRIPT [--set ...]: the field run, its logs in $T/NAME/
 field() {

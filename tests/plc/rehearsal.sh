@@ -10,6 +10,7 @@
 # interlock trip, and prints its figures.  Bounded: the drills stop on
 # their own clock, everything runs under timeout.
 . "$(dirname "$0")/../cli/lib.sh"
+. "$(dirname "$0")/../field/lib.sh"
 EX=examples/commissioning-rehearsal.drl
 P1=$((28000 + $$ % 300))
 P2=$((P1 + 1))
@@ -24,12 +25,7 @@ drill() {
     timeout 320 "$DRL" plc "$EX" --model truth --port "$1" --speed $SPEED \
         --duration 1500 >"$2" 2>&1 &
     PIDS="$PIDS $!"
-    i=0
-    while ! grep -q listening "$2" 2>/dev/null; do
-        i=$((i + 1))
-        if [ $i -gt 200 ]; then bad "the drill on port $1 did not start"; cat "$2"; return 1; fi
-        sleep 0.05
-    done
+    listening "$2" "the drill on port $1" 200
 }
 
 mkdir "$T/out"
