@@ -386,14 +386,9 @@ static void bind_emap(interp *in, const value *rec, drl_eip_point *pts, int *n,
 
 /* ------------------------------------------------------------ drivers */
 
-/* the drivers' fields: what each takes (bi_done_fdocs) and drl help's text */
-#define MODBUS_FIELDS(X)                                                     \
-    X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
-    X("port", "a number", "TCP port; default 502")                         \
-    X("unit", "a number", "the Modbus unit id, 0 to 255; default 1")        \
-    X("timeout", "a time (s)", "an answer's deadline; default 50 ms")      \
-    X("read", "a record", "the sensors' points, as { prot: input(8, "       \
-      "float32), rn: ... }: depth, feed, rpm, rop, prot, rn, heartbeat, ready") \
+/* the drivers' fields: what each takes (bi_done_fdocs) and drl help's text;
+ * PLC_FIELDS, those a PLC's driver has whatever its protocol */
+#define PLC_FIELDS(X)                                                        \
     X("write", "a record", "the commands' points: feed, rpm, enable")      \
     X("write_policy", "every_period or on_change", "when commands are "     \
       "written; default every_period")                                       \
@@ -404,6 +399,14 @@ static void bind_emap(interp *in, const value *rec, drl_eip_point *pts, int *n,
     X("give_up", "a time (s)", "no answer this long ends the run; default " \
       "30 s, at most 3600 s")                                                \
     X("speed", "a number", "a virtual PLC run faster than real time; default 1")
+#define MODBUS_FIELDS(X)                                                     \
+    X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
+    X("port", "a number", "TCP port; default 502")                         \
+    X("unit", "a number", "the Modbus unit id, 0 to 255; default 1")        \
+    X("timeout", "a time (s)", "an answer's deadline; default 50 ms")      \
+    X("read", "a record", "the sensors' points, as { prot: input(8, "       \
+      "float32), rn: ... }: depth, feed, rpm, rop, prot, rn, heartbeat, ready") \
+    PLC_FIELDS(X)
 #define ENIP_FIELDS(X)                                                       \
     X("host", "a string", "the PLC's address; default \"127.0.0.1\"")       \
     X("port", "a number", "TCP port; default 44818")                       \
@@ -415,16 +418,7 @@ static void bind_emap(interp *in, const value *rec, drl_eip_point *pts, int *n,
     X("read", "a record", "the sensors' points, as { prot: tag(\"Prot\", "  \
       "real), rn: ... } or { feed: file(\"F8:2\"), ... }: depth, feed, rpm, " \
       "rop, prot, rn, heartbeat, ready")                                     \
-    X("write", "a record", "the commands' points: feed, rpm, enable")      \
-    X("write_policy", "every_period or on_change", "when commands are "     \
-      "written; default every_period")                                       \
-    X("keepalive", "a time (s)", "on_change: the longest gap between "      \
-      "writes; default 1 s")                                                 \
-    X("reconnect", "a range (s)", "the back-off between reconnections, as " \
-      "100 ms .. 2 s (the default)")                                         \
-    X("give_up", "a time (s)", "no answer this long ends the run; default " \
-      "30 s, at most 3600 s")                                                \
-    X("speed", "a number", "a virtual PLC run faster than real time; default 1")
+    PLC_FIELDS(X)
 #define SIM_FIELDS(X)                                                        \
     X("drill", "a drill", "the simulated drill")                           \
     X("strata", "a strata", "its rock")                                    \
