@@ -60,8 +60,18 @@ const ITEMS = [...F, ...N, 'B3:0/0', 'B3:0/1', 'F8:10', 'F8:11', 'N7:10', 'N7:11
     check('N7:4 is prot psi (a period apart at most)',
         Math.abs(vb['N7:4'] - Math.round(vb['F8:4'])) <= 5 + 0.05 * vb['F8:4'], `${vb['N7:4']} ${vb['F8:4']}`);
 
+    // the feed first brought down (a run before this one may have left it
+    // near the set-point below), so that its rise answers this write
+    await writeItems(['F8:10'], [0]);
+    let z = await readAll();
+    for (let i = 0; i < 40 && !(z.v['F8:2'] < 200); i++) {
+        await sleep(200);
+        z = await readAll();
+    }
+    check('F8:2 feed falls with F8:10 = 0', z.v['F8:2'] < 200, `${z.v['F8:2']}`);
+
     // the set-points and the enable (a masked bit write), in one burst
-    const w0 = vb['N7:8'];
+    const w0 = z.v['N7:8'];
     const w = await writeItems(['F8:10', 'N7:11', 'B3:0/0'], [1400, 750, true]);
     check('writes F8:10, N7:11, B3:0/0', !w.bad, JSON.stringify(w.which));
     const c = await readAll();
@@ -72,8 +82,13 @@ const ITEMS = [...F, ...N, 'B3:0/0', 'B3:0/1', 'F8:10', 'F8:11', 'N7:10', 'N7:11
     check('B3:0/0 reads back', c.v['B3:0/0'] === true, `${c.v['B3:0/0']}`);
     await sleep(300);
     const d = await readAll();
-    await sleep(600);
-    const e = await readAll();
+    // judged over plant time, not wall time: a loaded or sanitised run
+    // steps fewer plant seconds in the same wall time (8 s of wall at most)
+    let e = await readAll();
+    for (let i = 0; i < 40 && !(e.v['F8:0'] >= d.v['F8:0'] + 4); i++) {
+        await sleep(200);
+        e = await readAll();
+    }
     show('after the writes', d.v);
     show('later', e.v);
     check('F8:7 and F8:8 echo the set-points', d.v['F8:7'] === 1400 && d.v['F8:8'] === 75,
@@ -81,8 +96,8 @@ const ITEMS = [...F, ...N, 'B3:0/0', 'B3:0/1', 'F8:10', 'F8:11', 'N7:10', 'N7:11
     check('N7:1 shows the enable', (d.v['N7:1'] & 3) === 3, `${d.v['N7:1']}`);
     check('N7:8 counts the three writes', ((d.v['N7:8'] - w0) & 0xFFFF) === 3, `${w0} -> ${d.v['N7:8']}`);
     check('F8:2 feed rises toward the set-point', e.v['F8:0'] > d.v['F8:0'] &&
-        e.v['F8:2'] > va['F8:2'] + 50 && e.v['F8:2'] < 1400 * 1.2,
-        `${va['F8:2']} -> ${d.v['F8:2']} -> ${e.v['F8:2']} at ${d.v['F8:0']}, ${e.v['F8:0']} s`);
+        e.v['F8:2'] > z.v['F8:2'] + 50 && e.v['F8:2'] < 1400 * 1.2,
+        `${z.v['F8:2']} -> ${d.v['F8:2']} -> ${e.v['F8:2']} at ${d.v['F8:0']}, ${e.v['F8:0']} s`);
 
     // N7:10 replaces F8:10; the enable cleared
     const w2 = await writeItems(['N7:10', 'B3:0/0'], [1300, false]);

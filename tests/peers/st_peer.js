@@ -106,8 +106,18 @@ function show(what, v) {
     check('group read: one period for all (FeedPsi from Feed)',
         Math.abs(gv.FeedPsi - Math.round(gv.Feed)) <= 1 || gv.FeedPsi === 32767, `${gv.FeedPsi} ${gv.Feed}`);
 
+    // the feed first brought down (a run before this one may have left it
+    // near the set-point below), so that its rise answers this write
+    await write(plc, 'FeedSp', REAL, 0);
+    let z = await readAll(plc, ['Feed', 'WriteCount']);
+    for (let i = 0; i < 40 && !(z.Feed < 200); i++) {
+        await sleep(200);
+        z = await readAll(plc, ['Feed', 'WriteCount']);
+    }
+    check('Feed falls with FeedSp = 0', z.Feed < 200, `${z.Feed}`);
+
     // set-points and enable written, read back, and the plant answering
-    const w0 = b.WriteCount;
+    const w0 = z.WriteCount;
     await write(plc, 'FeedSp', REAL, 1500);
     await write(plc, 'RpmSp', REAL, 80);
     await write(plc, 'Enable', BOOL, true);
@@ -118,16 +128,21 @@ function show(what, v) {
     check('Enable reads back', back.Enable === true, `${back.Enable}`);
     await sleep(300);
     const c = await readAll(plc, ['FeedSpEcho', 'RpmSpEcho', 'Status', 'WriteCount', 'Feed', 'T']);
-    await sleep(600);
-    const d = await readAll(plc, ['Feed', 'Rpm', 'T']);
+    // judged over plant time, not wall time: a loaded or sanitised run
+    // steps fewer plant seconds in the same wall time (8 s of wall at most)
+    let d = await readAll(plc, ['Feed', 'Rpm', 'T']);
+    for (let i = 0; i < 40 && !(d.T >= c.T + 4); i++) {
+        await sleep(200);
+        d = await readAll(plc, ['Feed', 'Rpm', 'T']);
+    }
     show('after the writes', c);
     show('later', d);
     check('echo tags follow the set-points', c.FeedSpEcho === 1500 && c.RpmSpEcho === 80,
         `${c.FeedSpEcho} ${c.RpmSpEcho}`);
     check('Status shows the enable', (c.Status & 3) === 3, `${c.Status}`);
     check('WriteCount counts the three writes', c.WriteCount - w0 === 3, `${w0} -> ${c.WriteCount}`);
-    check('Feed rises toward the set-point', d.T > c.T && d.Feed > a.Feed + 50 &&
-        d.Feed < 1500 * 1.2, `${a.Feed} -> ${c.Feed} -> ${d.Feed} at ${c.T}, ${d.T} s`);
+    check('Feed rises toward the set-point', d.T > c.T && d.Feed > z.Feed + 50 &&
+        d.Feed < 1500 * 1.2, `${z.Feed} -> ${c.Feed} -> ${d.Feed} at ${c.T}, ${d.T} s`);
     check('Rpm rises toward the set-point', d.Rpm > 1 && d.Rpm < 80 * 1.2, `${d.Rpm}`);
 
     // the INT set-points replace the REAL ones
