@@ -269,8 +269,12 @@ CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/mea
 SUB_MAKE = $(MAKE) --no-print-directory
 # what ASan checks too: all but the layout, the fuzz replay (its own
 # sanitizer builds) and the second REPL build
+# the suites paced by the wall clock against a PLC process, which cost
+# little CPU, run in a second lane beside the rest (tests/suites.sh)
+WALL_SUITES = $(PEER_SUITES) tests/field/run.sh tests/field/enip.sh tests/plc/plc_model.sh
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
-             $(PEER_SUITES) $(FIELD_SUITES) $(PLOT_SUITES) $(CLI_SUITES)
+             $(addprefix beside:,$(WALL_SUITES)) $(filter-out $(WALL_SUITES),$(FIELD_SUITES)) \
+             $(PLOT_SUITES) $(CLI_SUITES)
 # drl under mpirun (skipped without MPI): not under ASan, which would
 # report the MPI library's own allocations
 MPI_SUITES = tests/mpi/run.sh

@@ -12,6 +12,14 @@
 # counted from what the suites print: "X: P passed, F failed" lines (what
 # follows a comma aside) and
 # cmocka's "[==========] N test(s) run.".
+#
+# A SUITE written beside:SUITE runs in a second lane, beside the others
+# (in order among its own kind): the suites that wait on the wall clock
+# (field runs paced against a PLC process) cost little CPU, so the two
+# lanes take the time of the longer rather than of both.  Such a suite's
+# output goes to its log only, and its closing line comes when it ends;
+# each of them must pass on a machine busy with the other lane, as every
+# timed suite must.
 [ $# -ge 1 ] || { echo "usage: suites.sh LABEL SUITE..." >&2; exit 64; }
 label=$1
 shift
@@ -33,8 +41,10 @@ tests_in() {
         END { print n + 0 }' "$1"
 }
 
-nsuite=0 npass=0 failed= total=0
-for s in "$@"; do
+# run_one SUITE QUIET: one suite, its log, its closing line, its row in
+# the summary file (QUIET: its output to the log only)
+run_one() {
+    s=$1
     case $s in
     *=*)
         name=${s%%=*}
@@ -48,33 +58,64 @@ for s in "$@"; do
         cmd="sh $s"
         ;;
     esac
-    nsuite=$((nsuite + 1))
     log="$logs/$(echo "$name" | tr / -).log"
-    echo "=== $name"
+    [ "$2" = 1 ] || echo "=== $name"
     t0=$(now)
     # the suite's status through a file: a pipe would give tee's
-    { sh -c "$cmd" 2>&1; echo $? >"$log.rc"; } | tee "$log"
+    if [ "$2" = 1 ]; then
+        { sh -c "$cmd" >"$log" 2>&1; echo $? >"$log.rc"; } </dev/null
+    else
+        { sh -c "$cmd" 2>&1; echo $? >"$log.rc"; } | tee "$log"
+    fi
     rc=$(cat "$log.rc" 2>/dev/null || echo 70)
     dt=$(($(now) - t0))
     n=$(tests_in "$log")
-    total=$((total + n))
+    [ "$2" = 1 ] && where=" (beside)" || where=
     if [ "$rc" -eq 0 ]; then
-        npass=$((npass + 1))
-        echo "=== $name: passed ($n tests, $dt s)"
+        echo "=== $name: passed ($n tests, $dt s)$where"
     else
-        failed="$failed $name"
-        echo "=== $name: FAILED, exit $rc ($n tests, $dt s)"
+        echo "=== $name: FAILED, exit $rc ($n tests, $dt s)$where"
     fi
     echo "$name $rc $n $dt" >>"$logs/summary"
+}
+
+beside=
+for s in "$@"; do
+    case $s in beside:*) beside="$beside ${s#beside:}" ;; esac
 done
+lane=
+if [ -n "$beside" ]; then
+    # (word splitting on purpose: suite names hold no blanks)
+    ( for s in $beside; do run_one "$s" 1; done ) &
+    lane=$!
+fi
+for s in "$@"; do
+    case $s in beside:*) continue ;; esac
+    run_one "$s" 0
+done
+[ -n "$lane" ] && wait "$lane"
+
+# the tally, from both lanes' rows (in the order they ended)
+nsuite=0 npass=0 failed= total=0
+while read -r name rc n dt; do
+    nsuite=$((nsuite + 1))
+    total=$((total + n))
+    if [ "$rc" -eq 0 ]; then npass=$((npass + 1)); else failed="$failed $name"; fi
+done <"$logs/summary"
+# a suite that left no row (its lane killed) is a failure, not a pass
+lost=$(($# - nsuite))
+[ "$lost" -gt 0 ] || lost=0
+nsuite=$((nsuite + lost))
 
 nfail=$((nsuite - npass))
 if [ $nfail -gt 0 ]; then
+    [ "$lost" -gt 0 ] && failed="$failed $lost-without-a-result"
     echo
     for name in $failed; do
         log="$logs/$(echo "$name" | tr / -).log"
         if [ -n "${SUITES_LOGS:-}" ]; then echo "--- $name failed (its output: $log):"
         else echo "--- $name failed:"; fi
+        [ -f "$log" ] || { echo "(no log)"; continue; }
         if grep -q '^FAIL' "$log"; then grep '^FAIL' "$log" | head -n 20; else tail -n 10 "$log"; fi
     done
     echo

@@ -54,5 +54,30 @@ rc=$?
 [ "$rc" -eq 1 ] && [ "$(tail -n 1 "$T/out")" = "fake3: 1 suites, 0 passed, 1 failed (area); 0 tests" ] \
     && ok || bad "a_killed_suite_fails_and_is_named_by_its_folder: exit $rc, '$(tail -n 1 "$T/out")'"
 
+# beside:SUITE runs in a second lane, at the same time as the others:
+# the main lane's suite waits (5 s at most) for what the beside one writes
+cat >"$T/writer.sh" <<'SH'
+echo "beside" >"$MARK"
+echo "FAIL: the_beside_assertion"
+echo "writer: 1 passed, 1 failed"
+exit 1
+SH
+cat >"$T/waiter.sh" <<'SH'
+i=0
+while [ ! -f "$MARK" ] && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+[ -f "$MARK" ] && echo "waiter: 1 passed, 0 failed" || { echo "waiter: 0 passed, 1 failed"; exit 1; }
+SH
+MARK="$T/lane.mark" sh "$here/suites.sh" fake4 "beside:$T/writer.sh" "$T/waiter.sh" "three=true" >"$T/out" 2>&1
+rc=$?
+last=$(tail -n 1 "$T/out")
+grep -q "^=== .*waiter: passed" "$T/out" && ok || bad "a_beside_suite_runs_at_the_same_time_as_the_others"
+[ "$rc" -eq 1 ] && ok || bad "a_failed_beside_suite_exits_1 (got $rc)"
+case $last in
+    "fake4: 3 suites, 2 passed, 1 failed ("*"writer); 3 tests") ok ;;
+    *) bad "a_beside_suite_is_counted_and_named_in_the_summary: '$last'" ;;
+esac
+grep -q "^FAIL: the_beside_assertion" "$T/out" && ! grep -q "^beside$" "$T/out" \
+    && ok || bad "a_beside_suite_shows_its_FAIL_lines_above_the_summary_and_no_other_output"
+
 echo "suites runner: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
