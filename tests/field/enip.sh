@@ -110,13 +110,10 @@ check() {
 import os
 import sys
 import pandas as pd
-log = pd.read_csv(sys.argv[1])
-ev = pd.read_csv(sys.argv[2])
+sys.path.insert(0, "$SRC")
+from fieldlog import load, first, missed, tripped_within
+log, ev = load(sys.argv[1], sys.argv[2])
 ev.detail = ev.detail.fillna("")
-assert list(log.columns) == ["t", "depth", "feed_cmd", "feed", "rpm_cmd", "rpm",
-    "rop", "prot", "rn", "mode", "mse", "ctl_feed", "safe", "fresh",
-    "written", "late_ms"], list(log.columns)
-assert log.t.is_monotonic_increasing
 assert len(log) > 50, len(log)
 assert log.feed_cmd.min() >= -1e-6 and log.feed_cmd.max() <= 4600 + 1e-6, log.feed_cmd.describe()
 assert log.rpm_cmd.min() >= -1e-6 and log.rpm_cmd.max() <= 140 + 1e-6, log.rpm_cmd.describe()
@@ -127,31 +124,10 @@ if os.path.exists(sys.argv[3]):
     for n, hi in (("feedsp", 4600), ("rpmsp", 140)):
         w = wr[wr.name == n].value
         assert len(w) and w.min() >= -1e-3 and w.max() <= hi + 1e-3, (n, w.describe())
-def first(kind, text=""):
-    e = ev[(ev.event == kind) & ev.detail.str.contains(text, regex=False)]
-    assert len(e), "no %s event with '%s':\n%s" % (kind, text, ev.to_string())
-    return float(e.t.iloc[0])
-def missed(t0, t1):
-    """run time in (t0, t1] the controller did not run: its overruns"""
-    o = ev[(ev.event == "overrun") & (ev.t > t0) & (ev.t <= t1)]
-    return 0.02 * o.detail.str.extract(r"(\d+)")[0].astype(float).sum()
-def tripped_within(fresh, trip, bound):
-    """the trip within bound of the last fresh data, in the periods the
-    controller ran: none of them after the bound and before the trip"""
-    ran = log[(log.t > fresh + bound + 1e-9) & (log.t < trip - 1e-9)]
-    assert ran.empty, ("periods run past the bound before the trip", fresh, trip, ran.t.tolist()[:5])
-    m = missed(fresh, trip)
-    assert trip - fresh <= bound + m + 1e-9, (fresh, trip, m)
-    if trip - fresh > bound + 1e-9:
-        print("note: trip %.3f s after the last fresh data, %.2f s of it periods the "
-              "controller missed (bound %.3f s in the periods it ran)" % (trip - fresh, m, bound))
 $2
 PYEOF
     then ok; grep '^note: ' "$T/$name/py" | sed "s/^/$name: /"
     else bad "$name: log check"; cat "$T/$name/py"; cat "$T/$name/out" "$T/$name/err"; fi
-}
-rc_is() {
-    if [ "$2" -eq "$3" ]; then ok; else bad "$1: exit $2, expected $3"; cat "$T/$1/out" "$T/$1/err"; fi
 }
 
 if ! "$PY" -c 'import pandas' 2>/dev/null; then

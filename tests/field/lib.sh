@@ -76,3 +76,8 @@ attempt() {
         cat "$T/attempt.out"
     fi
 }
+
+# rc_is NAME RC WANT: the scenario NAME exited as it should
+rc_is() {
+    if [ "$2" -eq "$3" ]; then ok; else bad "$1: exit $2, expected $3"; cat "$T/$1/out" "$T/$1/err"; fi
+}
