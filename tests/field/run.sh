@@ -409,7 +409,10 @@ assert len(wf), ev.to_string()
 t1 = float(wf.t.iloc[0])
 span = float(log.t.iloc[-1]) - t1
 assert len(wf) <= span + 2, (len(wf), span, wf.to_string())
-assert (wf.t.diff().dropna() >= 1 - 1e-6).all(), wf.to_string()
+# each message at most once a second (a new one comes at once: the
+# feed and rpm refusals may both open the stretch)
+msg = wf.detail.str.replace(r" \((it|the one before) came \d+ times? more, not logged\)$", "", regex=True)
+assert (wf.t.groupby(msg).diff().dropna() >= 1 - 1e-6).all(), wf.to_string()
 n = wf.detail.str.extract(r"(\d+) times? more, not logged")[0].dropna().astype(int)
 assert len(n) and n.sum() >= 20, wf.to_string()
 # refused in every period after the first: none written
