@@ -188,6 +188,11 @@ static drl_status call(drl_mbtcp *c, const uint8_t *req, int n, uint8_t *rsp,
     const uint8_t *h = c->rx;
     unsigned tid = (unsigned)h[0] << 8 | h[1], proto = (unsigned)h[2] << 8 | h[3];
     unsigned mlen = (unsigned)h[4] << 8 | h[5];
+    /* the last transaction's id again: a second reply to a request already
+     * answered, which the peek above met only because it came late */
+    if (tid == (uint16_t)(c->tid - 1))
+        return lost(c, err, "bytes arrived that answer no request (a second "
+                    "reply to transaction %u)", tid);
     if (tid != c->tid)
         return lost(c, err, "a reply for transaction %u, not %u", tid, c->tid);
     if (proto != 0)
