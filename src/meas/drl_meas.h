@@ -26,9 +26,23 @@
 #define DRL_MEAS_NAME 64
 #define DRL_MEAS_LINE_MAX 65536 /* bytes in a line, before its LF or CRLF */
 
+/* A log's signals: the model's own (drl_row columns, below DRL_NCOLS) and
+ * two that real logs carry where the model has pressures: weight on bit
+ * (lbf) and rotary torque (ft*lbf).  The drill's declared constants
+ * (drl_plantcfg's lbf_per_psi, ftlbf_per_psi) carry them to feed pressure
+ * and Prot (drl_depth_inputs), so a log in WOB and torque and a model in
+ * psi meet through constants the report names. */
+enum { DRL_MEAS_WOB = DRL_NCOLS, DRL_MEAS_TORQUE, DRL_MEAS_NSIG };
+/* "wob", "torque", else drl_col_names[signal]; NULL out of range */
+const char *drl_meas_signal_name(int signal);
+/* "lbf", "ft*lbf", else drl_col_units[signal] */
+const char *drl_meas_signal_unit(int signal);
+/* the signal of a name (a drl_row column or wob/torque), or -1 */
+int drl_meas_signal_find(const char *name);
+
 typedef struct {
     char column[DRL_MEAS_NAME]; /* the header's name for it */
-    int signal;                 /* the model signal: a drl_row column */
+    int signal;                 /* a drl_row column, or DRL_MEAS_WOB/TORQUE */
     double scale, offset;       /* signal = scale * cell + offset */
 } drl_meas_chan;
 
@@ -114,6 +128,42 @@ typedef struct {
  * min_footage: shorter stretches are not holes (ft) */
 drl_status drl_meas_holes(const drl_meas *m, double surface, double min_footage,
                           drl_hole *out, int max, int *n, drl_err *err);
+
+/* ------------------------------------------------------ by depth */
+
+/* The drilling process sample by sample, as a depth-domain analysis
+ * (compare, explain, fit) sees it: the rock laws R = a1 W^a2 N^a3 and
+ * Prot = a6 W^a7 + c0 + c1 N hold at each depth with no dynamics, so a
+ * log indexed by depth (an MWD log) or by time with a depth channel
+ * serves alike.  W is the log's feed pressure, else its weight on bit
+ * over the drill's lbf_per_psi; Prot the log's, else its torque over
+ * ftlbf_per_psi. */
+typedef struct {
+    size_t n;
+    float *depth;             /* ft */
+    float *w;                 /* W, psi */
+    float *rpm;               /* N, rpm */
+    float *rop;               /* R, ft/hr */
+    float *prot;              /* Prot, psi; NULL when the log has neither
+                                 prot nor torque */
+    int w_from_wob, prot_from_torque;
+    double lbf_per_psi, ftlbf_per_psi; /* the constants used */
+    size_t usable;            /* samples drl_depth_usable takes */
+} drl_depthlog;
+
+/* the arrays are allocated (drl_depth_free); errors name what the log
+ * lacks: a depth, a rop, a feed or wob, a rpm channel, or a constant */
+drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
+                            const drl_plantcfg *cfg, drl_err *err);
+void drl_depth_free(drl_depthlog *dl);
+/* depth, W, N and R finite, W, N, R above zero: a sample the rock laws
+ * (and their logarithms) can be judged on */
+static inline int drl_depth_usable(const drl_depthlog *dl, size_t i)
+{
+    return dl->depth[i] == dl->depth[i] && dl->w[i] > 0 && dl->rpm[i] > 0 &&
+           dl->rop[i] > 0 && dl->w[i] < 1e30f && dl->rpm[i] < 1e30f &&
+           dl->rop[i] < 1e30f;
+}
 
 /* ------------------------------------------------------ effects */
 

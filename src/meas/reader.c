@@ -34,12 +34,12 @@ drl_status drl_meas_map(drl_meas_opts *o, const char *column, int signal,
     if (!column[0] || strlen(column) >= DRL_MEAS_NAME)
         return drl_err_set(err, DRL_EINVAL, "data: a column name of 1 to %d "
                            "characters, got '%s'", DRL_MEAS_NAME - 1, column);
-    if (signal < 0 || signal >= DRL_NCOLS)
+    if (signal < 0 || signal >= DRL_MEAS_NSIG)
         return drl_err_set(err, DRL_EINVAL, "data: no model signal %d", signal);
     for (int i = 0; i < o->nch; i++)
         if (o->ch[i].signal == signal)
             return drl_err_set(err, DRL_EINVAL, "data: signal '%s' is mapped "
-                               "twice", drl_col_names[signal]);
+                               "twice", drl_meas_signal_name(signal));
     if (!isfinite(scale) || scale == 0 || !isfinite(offset))
         return drl_err_set(err, DRL_EINVAL, "data: '%s': the scale must be "
                            "finite and not zero, the offset finite", column);
@@ -408,7 +408,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                     st = drl_err_set(err, DRL_EINVAL, "%s:%d: no column '%s' "
                                      "(mapped to %s) in the header", name,
                                      lineno, o->ch[c].column,
-                                     drl_col_names[o->ch[c].signal]);
+                                     drl_meas_signal_name(o->ch[c].signal));
             }
             if (st) break;
             continue;
