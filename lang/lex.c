@@ -81,7 +81,7 @@ static int is_name0(int c) { return isalpha(c) || c == '_'; }
 static int is_name(int c) { return isalnum(c) || c == '_'; }
 
 /* unit := atom {('*'|'/') atom}, atom := unitname ['^' ['-'] digit],
- * written without spaces: "in/rev", "rpm/psi", "ft*lbf" */
+ * written without spaces: "in/rev", "rpm/psi", "ft*lbf", "kN·m" */
 static int lex_unit(lexer *lx, const char *q, double *scale, dim *d,
                     const char **end)
 {
@@ -122,6 +122,13 @@ static int lex_unit(lexer *lx, const char *q, double *scale, dim *d,
         if ((*q == '/' || *q == '*') && is_name0((unsigned char)q[1])) {
             sign = *q == '/' ? -1 : 1;
             q++;
+            continue;
+        }
+        /* the middle dot (UTF-8 C2 B7) as units are printed: "kN·m" */
+        if ((unsigned char)q[0] == 0xC2 && (unsigned char)q[1] == 0xB7 &&
+            is_name0((unsigned char)q[2])) {
+            sign = 1;
+            q += 2;
             continue;
         }
         break;

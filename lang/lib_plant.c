@@ -41,6 +41,13 @@ static const bi_bound B_C0 = {-20000, 20000, 0, "psi", "four times any drill's "
                               "hydraulics"};
 static const bi_bound B_C1 = {-100, 100, 0, "psi/rpm", "100 psi/rpm is 20000 "
                               "psi of Prot at 200 rpm"};
+/* the drill's declared bit loading and torque per psi (defaults: the
+ * P&H 120A's 150,000 lbf and 25,000 ft*lbf at 4000 psi): 1000 per psi
+ * is 4,000,000 of either at 4000 psi, past any drill */
+static const bi_bound B_BITLOAD = {0, 1000, 1, "lbf/psi", "4,000,000 lbf on "
+                                   "the bit at 4000 psi"};
+static const bi_bound B_TQPSI = {0, 1000, 1, "ft*lbf/psi", "4,000,000 ft*lbf "
+                                 "at 4000 psi"};
 /* the thesis' gains run from 0.05 to 5000, tuned ones to 1e5; a gain of
  * 1e7 turns a 0.01 in/rev error into 1e5 psi */
 static const bi_bound B_GAIN = {-1e7, 1e7, 0, "", "a PIV gain of 1e7 turns a "
@@ -583,7 +590,11 @@ static value b_single(interp *in, const node *call, int argc,
     X("rotary", "an actuator", "the rotary actuator, rpm")                 \
     X("droop", "rpm/psi", "bit loading: rpm lost per psi of Prot; default 0") \
     X("c0", "a pressure (psi)", "Prot = Pdist + c0 + c1 N; default 325 psi") \
-    X("c1", "psi/rpm", "default 1.8443 psi/rpm")
+    X("c1", "psi/rpm", "default 1.8443 psi/rpm")                          \
+    X("bit_load", "lbf/psi", "bit load per psi of feed: a log's wob to W; " \
+      "default 37.5 lbf/psi")                                                \
+    X("torque_per_psi", "ft*lbf/psi", "torque per psi of Prot: a log's "    \
+      "torque to Prot; default 6.25 ft*lbf/psi")
 #define PIV_FIELDS(X)                                                        \
     X("kp", "a number", "proportional gain")                               \
     X("ki", "a number", "integral gain")                                   \
@@ -676,6 +687,13 @@ static value b_drill(interp *in, const node *call, int argc, const value *argv,
     d->cfg.c0 = num_in_or(&a, "c0", -1, DIM_PSI, d->cfg.c0, &B_C0);
     /* psi per rpm: canonical psi s/rev is 60 times the core's psi/rpm */
     d->cfg.c1 = bi_num_or(&a, "c1", -1, dim_div(DIM_PSI, DIM_RPM), d->cfg.c1 * 60.0) / 60.0;
+    /* canonical lbf/psi and ft*lbf/psi are the core's units */
+    dim force = {{0, 0, 0, 0, 1, 0, 0}}, torque = {{1, 0, 0, 0, 1, 0, 0}};
+    d->cfg.lbf_per_psi = num_in_or(&a, "bit_load", -1, dim_div(force, DIM_PSI),
+                                   d->cfg.lbf_per_psi, &B_BITLOAD);
+    d->cfg.ftlbf_per_psi = num_in_or(&a, "torque_per_psi", -1,
+                                     dim_div(torque, DIM_PSI),
+                                     d->cfg.ftlbf_per_psi, &B_TQPSI);
     bi_done_fdocs(&a, drill_fd, EV_COUNT(drill_fd));
     if (!(d->cfg.droop >= 0) || !isfinite(d->cfg.droop))
         ev_error(in, call, "drill: 'droop' must be zero or positive");

@@ -1,7 +1,8 @@
 /* units.c - dimensions and unit names; values live in canonical units
- * (ft, s, psi, rev, lbf, A, V) */
+ * (ft, s, psi, rev, lbf, A, V): the thesis' own, SI converted at the edge */
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 
 #include "syntax.h"
 
@@ -15,24 +16,55 @@ const dim DIM_INREV = {{1, 0, 0, -1, 0, 0, 0}};
 const dim DIM_RPMPSI = {{0, -1, -1, 1, 0, 0, 0}};
 const dim DIM_HZ = {{0, -1, 0, 0, 0, 0, 0}};
 
+/* exact by definition: the international foot (1959), the avoirdupois
+ * pound-force under standard gravity, the psi that follows from them
+ * (to 13 figures), standard gravity for the kilogram-force */
+#define M_PER_FT 0.3048
+#define N_PER_LBF 4.4482216152605
+#define PA_PER_PSI 6894.757293168
+#define N_PER_KGF 9.80665
+
+#define LEN {{1, 0, 0, 0, 0, 0, 0}}
+#define TIME {{0, 1, 0, 0, 0, 0, 0}}
+#define PRES {{0, 0, 1, 0, 0, 0, 0}}
+#define FORCE {{0, 0, 0, 0, 1, 0, 0}}
+
 static const struct {
     const char *name;
     double scale; /* canonical units per one of these */
     dim d;
 } units[] = {
-    {"psi", 1.0, {{0, 0, 1, 0, 0, 0, 0}}},
-    {"ft", 1.0, {{1, 0, 0, 0, 0, 0, 0}}},
-    {"in", 1.0 / 12.0, {{1, 0, 0, 0, 0, 0, 0}}},
-    {"s", 1.0, {{0, 1, 0, 0, 0, 0, 0}}},
-    {"ms", 1e-3, {{0, 1, 0, 0, 0, 0, 0}}},
-    {"min", 60.0, {{0, 1, 0, 0, 0, 0, 0}}},
-    {"hr", 3600.0, {{0, 1, 0, 0, 0, 0, 0}}},
+    {"psi", 1.0, PRES},
+    {"ft", 1.0, LEN},
+    {"in", 1.0 / 12.0, LEN},
+    {"s", 1.0, TIME},
+    {"ms", 1e-3, TIME},
+    {"min", 60.0, TIME},
+    {"hr", 3600.0, TIME},
     {"Hz", 1.0, {{0, -1, 0, 0, 0, 0, 0}}},
     {"rev", 1.0, {{0, 0, 0, 1, 0, 0, 0}}},
     {"rpm", 1.0 / 60.0, {{0, -1, 0, 1, 0, 0, 0}}},
-    {"lbf", 1.0, {{0, 0, 0, 0, 1, 0, 0}}},
+    {"lbf", 1.0, FORCE},
     {"A", 1.0, {{0, 0, 0, 0, 0, 1, 0}}},
     {"V", 1.0, {{0, 0, 0, 0, 0, 0, 1}}},
+    /* SI and the oilfield units loggers write; torque, m/h, rev/min and
+     * mm/rev compose from these ("kN*m", "kN·m") */
+    {"m", 1.0 / M_PER_FT, LEN},
+    {"cm", 1e-2 / M_PER_FT, LEN},
+    {"mm", 1e-3 / M_PER_FT, LEN},
+    {"km", 1e3 / M_PER_FT, LEN},
+    {"h", 3600.0, TIME},
+    {"Pa", 1.0 / PA_PER_PSI, PRES},
+    {"kPa", 1e3 / PA_PER_PSI, PRES},
+    {"MPa", 1e6 / PA_PER_PSI, PRES},
+    {"bar", 1e5 / PA_PER_PSI, PRES},
+    {"N", 1.0 / N_PER_LBF, FORCE},
+    {"daN", 10.0 / N_PER_LBF, FORCE},
+    {"kN", 1e3 / N_PER_LBF, FORCE},
+    {"klbf", 1e3, FORCE},
+    {"kgf", N_PER_KGF / N_PER_LBF, FORCE},
+    {"tf", 1e3 * N_PER_KGF / N_PER_LBF, FORCE},   /* tonne-force */
+    {"kkgf", 1e3 * N_PER_KGF / N_PER_LBF, FORCE}, /* the same, as logged */
 };
 
 /* a REPL session of 20 000 names asks for a suggestion on every unknown
@@ -82,14 +114,33 @@ const char *sx_nearest(const char *s, int len, const char *const *cands,
     return best;
 }
 
+/* loggers run a torque's units together: its composed spelling */
+static const struct { const char *as, *is; } joined[] = {
+    {"Nm", "N*m"}, {"kNm", "kN*m"}, {"ftlbf", "ft*lbf"}, {"ftlb", "ft*lbf"},
+    {"lbfft", "lbf*ft"}, {"klbfft", "klbf*ft"}, {"mh", "m/h"}, {"fth", "ft/h"},
+};
+
 const char *un_nearest(const char *s, int len)
 {
-    const char *names[sizeof units / sizeof units[0]];
-    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
-        names[i] = units[i].name;
+    enum { NU = sizeof units / sizeof units[0] };
     /* one letter ('x') is near every one-letter unit: no suggestion */
     if (len < 2) return NULL;
-    return sx_nearest(s, len, names, (int)(sizeof units / sizeof units[0]));
+    /* 'kpa', 'KN': only the case slipped */
+    for (size_t i = 0; i < NU; i++)
+        if ((int)strlen(units[i].name) == len &&
+            !strncasecmp(units[i].name, s, (size_t)len))
+            return units[i].name;
+    for (size_t i = 0; i < sizeof joined / sizeof joined[0]; i++)
+        if ((int)strlen(joined[i].as) == len &&
+            !memcmp(joined[i].as, s, (size_t)len))
+            return joined[i].is;
+    /* and 'm', 'N', 'h' are one edit from any two-letter slip ('xm'):
+     * a suggestion has at least two letters */
+    const char *names[NU];
+    int n = 0;
+    for (size_t i = 0; i < NU; i++)
+        if (units[i].name[1]) names[n++] = units[i].name;
+    return sx_nearest(s, len, names, n);
 }
 
 int un_lookup(const char *name, size_t len, double *scale, dim *d)
@@ -145,6 +196,8 @@ static const struct {
     {{{0, -1, -1, 1, 0, 0, 0}}, "rpm/psi", 60.0},
     {{{0, 1, 1, -1, 0, 0, 0}}, "psi/rpm", 1.0 / 60.0},
     {{{0, 0, -1, 0, 1, 0, 0}}, "lbf/psi", 1.0},
+    {{{1, 0, 0, 0, 1, 0, 0}}, "ft*lbf", 1.0},
+    {{{1, 0, -1, 0, 1, 0, 0}}, "ft*lbf/psi", 1.0},
 };
 
 static const char *const base[D_N] = {"ft", "s", "psi", "rev", "lbf", "A", "V"};
@@ -192,6 +245,8 @@ const char *un_dimname(dim d, char *buf, size_t n)
         {{{1, -1, 0, 0, 0, 0, 0}}, "penetration rate (ft/hr)"},
         {{{1, 0, 0, -1, 0, 0, 0}}, "penetration per revolution (in/rev)"},
         {{{0, -1, 0, 0, 0, 0, 0}}, "frequency (Hz)"},
+        {{{0, 0, 0, 0, 1, 0, 0}}, "force (lbf)"},
+        {{{1, 0, 0, 0, 1, 0, 0}}, "torque (ft*lbf)"},
     };
     if (dim_none(d)) return "a plain number";
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
