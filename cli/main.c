@@ -576,7 +576,7 @@ static int cmd_figures(int argc, char **argv, int report)
     const char *cmd = report ? "report" : "plot";
     const cli_cmd *cc = cli_cmd_find(cmd);
     const char *out = NULL, *name = report ? "drl_report" : "drl_plot", *title = NULL;
-    const char *ys = "feed,prot,rn", *x = "depth", *fmt = "svg", *strata = NULL;
+    const char *ys = NULL, *x = "depth", *fmt = "svg", *strata = NULL;
     const char *dpi = NULL, *key = NULL;
     int nfiles = 0;
     char **files = calloc((size_t)argc + 1, sizeof *files);
@@ -695,16 +695,21 @@ static int cmd_figures(int argc, char **argv, int report)
         tb_str(&t, title);
     }
     if (!report) {
-        tb_add(&t, ", x: %s, signals: [", x);
-        char sig[256];
-        snprintf(sig, sizeof sig, "%s", ys);
-        int first = 1;
-        for (char *p = strtok(sig, ","); p; p = strtok(NULL, ",")) {
-            tb_add(&t, "%s", first ? "" : ", ");
-            tb_str(&t, p);
-            first = 0;
+        /* without --y: feed, prot and rn; a depth log its MWD tracks */
+        tb_add(&t, ", x: %s", x);
+        if (ys) {
+            tb_add(&t, ", signals: [");
+            char sig[256];
+            snprintf(sig, sizeof sig, "%s", ys);
+            int first = 1;
+            for (char *p = strtok(sig, ","); p; p = strtok(NULL, ",")) {
+                tb_add(&t, "%s", first ? "" : ", ");
+                tb_str(&t, p);
+                first = 0;
+            }
+            tb_add(&t, "]");
         }
-        tb_add(&t, "], format: [%s]", fmts);
+        tb_add(&t, ", format: [%s]", fmts);
         if (dpi) tb_add(&t, ", dpi: %s", dpi);
         if (key) tb_add(&t, ", key: \"%s\"", key);
     }

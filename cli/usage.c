@@ -172,9 +172,11 @@ static const cli_cmd cmds[] = {
     {"plot",
      "usage: drl plot FILE... [--y SIGNALS] [--x depth|time] [--strata S]\n"
      "       [--format F] [--dpi N] [--key K] [--name N] [--title T] [--out DIR]\n"
-     "a figure of the runs of .csv logs or .drl scripts, through gnuplot\n"
+     "a figure of the runs of .csv logs or .drl scripts, through gnuplot; a log\n"
+     "indexed by depth (no t column) is drawn by depth, down the page\n"
      "\n"
-     "  --y SIGNALS        comma-separated signals (default feed,prot,rn)\n"
+     "  --y SIGNALS        comma-separated signals (default feed,prot,rn; a depth\n"
+     "                     log: its rop, feed or wob, rpm, prot or torque)\n"
      "  --x depth|time     the x axis (default depth)\n"
      "  --strata S         a log's layers: stdlib name, table FILE or FILE.drl[:NAME]\n"
      "  --format F         svg (default), png, pdf, eps, several with commas\n"

@@ -82,6 +82,9 @@ struct runres {
     /* lib_loop.c: the drill's runtime blocks, built at its first
      * margins() (they are large: the actuators' histories) */
     drl_drill *loop_drill;
+    /* a depth-indexed log read back (load_log): the log itself, drawn by
+     * depth with its wob and torque (NULL: the rows only) */
+    const drl_meas *log;
 };
 
 /* A statement's fields (or a record builtin's): the one list that both

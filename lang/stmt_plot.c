@@ -3,7 +3,8 @@
  * (step responses with rise and settling marked, Bode magnitude with the
  * -3 dB point), of a model against a log (with the residual, and its
  * correlations within their 99 % bands), of a tune's convergence, of a
- * linearised loop (Bode and Nyquist, plot_loop.c); and an
+ * linearised loop (Bode and Nyquist, plot_loop.c), of a log by depth
+ * (tracks, depth down the page, plot_depth.c); and an
  * HTML page of runs with their figures inline.  gnuplot draws them
  * through a pipe; without it the scripts are written and the run says so. */
 #include <errno.h>
@@ -14,6 +15,7 @@
 
 #include "plot/drl_plot.h"
 #include "libs.h"
+#include "plot_depth.h"
 #include "plot_loop.h"
 #include "report.h"
 
@@ -175,15 +177,37 @@ static value cross(interp *in, const node *st, const value *rv, const value *sv)
 {
     if (rv->k != V_LIST || rv->n < 1)
         ev_error(in, ev_at(rv, st), "plot: 'runs' is a list of runs");
-    if (!sv || sv->k != V_LIST || sv->n < 1)
-        ev_error(in, sv ? ev_at(sv, st) : st, "plot: 'runs' goes with 'signals', a "
+    /* without signals: feed, prot and rn, as drl plot draws (a depth
+     * log: its MWD tracks, depth_logs_plot) */
+    value dflt = ev_nil();
+    if (!sv) {
+        static const char *const d3[3] = {"feed", "prot", "rn"};
+        dflt.k = V_LIST;
+        dflt.items = ar_alloc(&in->a, 3 * sizeof(value));
+        if (!dflt.items) ev_oom(in, st);
+        for (int i = 0; i < 3; i++) {
+            value s = ev_nil();
+            s.k = V_STR;
+            s.s = d3[i];
+            s.slen = (int)strlen(d3[i]);
+            s.at = rv->at;
+            dflt.items[dflt.n++] = s;
+        }
+        sv = &dflt;
+    }
+    if (sv->k != V_LIST || sv->n < 1)
+        ev_error(in, ev_at(sv, st), "plot: 'runs' goes with 'signals', a "
                  "list of signal names such as [\"feed\", \"prot\"]");
     value l = ev_nil();
     l.k = V_LIST;
     l.items = ar_alloc(&in->a, (size_t)(rv->n * sv->n) * sizeof(value));
     if (!l.items) ev_oom(in, st);
     for (int j = 0; j < sv->n; j++) {
-        int c = signal_named(in, &sv->items[j], st, "plot");
+        /* wob and torque: a depth log's (known once it is read) */
+        const value *nv = &sv->items[j];
+        int c = nv->k == V_STR && nv->slen == 3 && !memcmp(nv->s, "wob", 3) ? DRL_MEAS_WOB
+                : nv->k == V_STR && nv->slen == 6 && !memcmp(nv->s, "torque", 6)
+                ? DRL_MEAS_TORQUE : signal_named(in, nv, st, "plot");
         for (int i = 0; i < rv->n; i++) {
             if (rv->items[i].k != V_RUN)
                 ev_error(in, ev_at(&rv->items[i], st), "plot: 'runs' holds runs");
@@ -283,9 +307,70 @@ static const char *const col_short[DRL_NCOLS] = {
     "time", "depth", "feed command", "feed", "rpm command", "rpm", "ROP", "Prot",
     "R/N", "mode", "MSE"};
 
+/* a figure of depth logs read back (load_log of a log with no time):
+ * tracks by depth, never a time axis; 1 when one was drawn (or checked) */
+static int depth_logs_plot(interp *in, const node *st, const char *name,
+                           const value *rec, drl_plot *p)
+{
+    const value *yv = ev_field(rec, "y"), *rv = ev_field(rec, "runs");
+    const runres *runs[16];
+    int nruns = 0, ndepth = 0;
+    const value *l = yv ? yv : rv;
+    if (!l) return 0;
+    int n = l->k == V_LIST ? l->n : 1;
+    for (int i = 0; i < n; i++) {
+        const value *v = l->k == V_LIST ? &l->items[i] : l;
+        if ((v->k != V_RUN && v->k != V_SIGNAL) || !v->run) return 0;
+        int seen = 0;
+        for (int k = 0; k < nruns; k++) seen |= runs[k] == v->run;
+        if (seen) continue;
+        if (nruns == 16) return 0;
+        runs[nruns++] = v->run;
+        ndepth += pd_is_depth_log(v->run);
+    }
+    if (!ndepth) return 0;
+    if (ndepth < nruns)
+        ev_error(in, ev_at(l, st), "plot %s: a depth log (no time) is drawn by depth "
+                 "on tracks of its own: plot it apart from runs in time", name);
+    const value *xv = ev_field(rec, "x");
+    if (xv && !ev_sym_is(xv, "depth"))
+        ev_error(in, ev_at(xv, st), "plot %s: a depth log has no time: it is drawn "
+                 "by depth", name);
+    static const char *const no[] = {"labels", "limits", "switches"};
+    for (int i = 0; i < 3; i++)
+        if (ev_field(rec, no[i]))
+            ev_error(in, ev_at(ev_field(rec, no[i]), st), "plot %s: '%s' applies to "
+                     "runs in time, not to a depth log", name, no[i]);
+    pd_opts o = {ev_field(rec, "window"), NULL, bool_field(in, st, rec, "layers", 1),
+                 ev_field(rec, "signals")};
+    const value *sv = ev_field(rec, "strata");
+    if (sv) o.strata = ev_want_obj(in, ev_at(sv, st), sv, O_STRATA, "plot: 'strata'");
+    /* y: [log.rop, log.rpm]: those signals as the tracks */
+    value names = ev_nil();
+    if (yv) {
+        names.k = V_LIST;
+        names.items = ar_alloc(&in->a, (size_t)n * sizeof(value));
+        if (!names.items) ev_oom(in, st);
+        for (int i = 0; i < n; i++) {
+            const value *v = yv->k == V_LIST ? &yv->items[i] : yv;
+            value s = ev_nil();
+            s.k = V_STR;
+            s.s = drl_col_names[v->col];
+            s.slen = (int)strlen(s.s);
+            s.at = v->at;
+            names.items[names.n++] = s;
+        }
+        o.signals = &names;
+    }
+    if (in->dry) return 1;
+    pd_runs(in, st, name, runs, nruns, &o, p);
+    return 1;
+}
+
 static int signals_plot(interp *in, const node *st, const char *name,
                         const value *rec, drl_plot *p)
 {
+    if (depth_logs_plot(in, st, name, rec, p)) return 0;
     const value *yv = ev_field(rec, "y");
     value yx;
     if (!yv) {
@@ -348,6 +433,10 @@ static int signals_plot(interp *in, const node *st, const char *name,
     for (int i = 0; i < n; i++) {
         const value *s = &list[i];
         const runres *r = s->run;
+        if (s->col >= DRL_NCOLS)
+            ev_error(in, ev_at(s, st), "plot %s: run %.*s has no '%s': it is a signal "
+                     "of a depth log read back", name, r->nlen, r->name,
+                     drl_meas_signal_name(s->col));
         if (r->absent & (1u << s->col))
             ev_error(in, ev_at(s, st), "plot %s: the log %s has no column '%s'",
                      name, r->file, drl_col_names[s->col]);
@@ -849,19 +938,20 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
 {
     static const char *const kinds[] = {"y", "step", "bode", "compare",
                                         "correlation", "convergence", "runs",
-                                        "loop", "nyquist"};
+                                        "loop", "nyquist", "data"};
     int kind = -1;
     for (int i = 0; i < EV_COUNT(kinds); i++)
         if (ev_field(rec, kinds[i])) {
             if (kind >= 0)
                 ev_error(in, ev_at(ev_field(rec, kinds[i]), st), "plot %s: give one "
                          "of y, runs, step, bode, compare, correlation, convergence, "
-                         "loop, nyquist", name);
+                         "loop, nyquist, data", name);
             kind = i;
         }
     if (kind < 0)
         ev_error(in, st, "plot %s: what to draw: y (signals), step, bode, compare, "
-                 "correlation, convergence, loop or nyquist", name);
+                 "correlation, convergence, loop, nyquist or data (a log by depth)",
+                 name);
     if (kind == 6) kind = 0;
     drl_plot *p = ar_alloc(&in->a, sizeof *p);
     if (!p) ev_oom(in, st);
@@ -909,16 +999,30 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
                                            "limits", "switches"};
     for (int i = 0; kind != 0 && i < 6; i++) {
         const value *o = ev_field(rec, sig_only[i]);
+        /* a log by depth has its window, layers and strata */
+        if (o && kind == 9 && i < 3) continue;
         if (o)
             ev_error(in, ev_at(o, st), "plot %s: '%s' applies to a plot of signals "
                      "(y, or runs with signals), not to a %s plot", name, sig_only[i],
                      kinds[kind]);
     }
+    const value *mo = ev_field(rec, "model");
+    if (mo && kind != 9)
+        ev_error(in, ev_at(mo, st), "plot %s: 'model' applies to a plot of a data "
+                 "log (data: LOG), not to a %s plot (compare takes its own)", name,
+                 kinds[kind]);
+    const value *so = ev_field(rec, "signals");
+    if (so && kind != 0 && kind != 9)
+        ev_error(in, ev_at(so, st), "plot %s: 'signals' applies to runs and to a "
+                 "data log, not to a %s plot", name, kinds[kind]);
+    if (kind == 9 && kyv && p->key != DRL_KEY_ABOVE && p->key != DRL_KEY_NONE)
+        ev_error(in, ev_at(kyv, st), "plot %s: a log by depth has its key above "
+                 "each track: 'key' is \"above\" or \"none\"", name);
     const value *xo = ev_field(rec, "x");
     if (xo && kind != 0 && kind != 3) {
         static const char *const fixed[] = {"", "time", "frequency", "", "lag",
                                             "evaluation", "", "frequency",
-                                            "Re L"};
+                                            "Re L", "depth, down the page"};
         ev_error(in, ev_at(xo, st), "plot %s: a %s plot is drawn against %s; 'x' "
                  "(time or depth) applies to plots of signals and to compare", name,
                  kinds[kind], fixed[kind]);
@@ -933,6 +1037,15 @@ static value plot_stmt(interp *in, const node *st, const char *name, const value
     case 3: compare_plot(in, st, kv, p, 0, ev_field(rec, "x")); break;
     case 4: compare_plot(in, st, kv, p, 1, NULL); break;
     case 5: convergence_plot(in, st, kv, p); break;
+    case 9: {
+        pd_opts o = {ev_field(rec, "window"), NULL, bool_field(in, st, rec, "layers", 1),
+                     so};
+        const value *sv = ev_field(rec, "strata");
+        if (sv)
+            o.strata = ev_want_obj(in, ev_at(sv, st), sv, O_STRATA, "plot: 'strata'");
+        pd_data(in, st, name, kv, mo, &o, p);
+        break;
+    }
     default:
         if ((kind == 7 ? plo_bode : plo_nyquist)(in, st, kv, p)) {
             ev_say(in, "plot %s skipped: it draws a run that --only left out", name);
@@ -987,10 +1100,32 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     int from_env = rp_written(in, st, when);
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.html", out_dir(in), name);
-    /* the figures first: each signal against depth, every run overlaid */
-    figure figs[11];
-    int nfig = 0, rendered = 0;
-    for (int k = 0; k < nsig; k++) {
+    /* the figures first: each signal against depth, every run overlaid;
+     * the depth logs among them (no time) on tracks by depth, together */
+    figure figs[12];
+    int nfig = 0, rendered = 0, ntime = 0, ndepth = 0;
+    const runres *dlogs[8];
+    for (int i = 0; i < rv->n; i++) {
+        if (!pd_is_depth_log(rv->items[i].run)) ntime++;
+        else if (ndepth < 8) dlogs[ndepth++] = rv->items[i].run;
+        else ev_error(in, ev_at(&rv->items[i], st), "report %s: at most 8 depth logs",
+                      name);
+    }
+    if (ndepth) {
+        drl_plot *p = ar_alloc(&in->a, sizeof *p);
+        if (!p) ev_oom(in, st);
+        drl_plot_init(p);
+        p->max_points = REPORT_POINTS;
+        snprintf(p->title, sizeof p->title, "%s by depth", ndepth == 1 ? "the log" : "the logs");
+        pd_opts o = {NULL, NULL, 1, NULL};
+        char fname[200];
+        snprintf(fname, sizeof fname, "%s_by_depth", name);
+        pd_runs(in, st, fname, dlogs, ndepth, &o, p);
+        render(in, st, fname, p, DRL_PLOT_SVG, &figs[nfig], 1);
+        rendered += figs[nfig].rendered;
+        nfig++;
+    }
+    for (int k = 0; ntime && k < nsig; k++) {
         drl_plot *p = ar_alloc(&in->a, sizeof *p);
         if (!p) ev_oom(in, st);
         drl_plot_init(p);
@@ -1010,6 +1145,8 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
             s.at = rv->items[i].at;
             ys.items[ys.n++] = s;
         }
+        for (int i = 0; i < ys.n; i++)
+            if (pd_is_depth_log(ys.items[i].run)) ys.items[i--] = ys.items[--ys.n];
         ys.at = st;
         /* against depth unless the runs stay put (a test in the air) */
         int moves = 0;
@@ -1068,10 +1205,20 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
         const runres *r = rv->items[i].run;
         fputs("<tr><td>", h);
         rp_html_text(h, r->name, (size_t)r->nlen);
-        fprintf(h, "</td><td>%.3f</td><td>%.2f</td><td>%d</td><td>%.0f</td><td>%.0f</td>"
-                "<td>%.3f</td><td>%.1f</td></tr>\n", r->depth_end, r->t_end, r->switches,
-                drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
-                drl_q_max(&r->rec, 8, all), drl_q_max(&r->rec, 6, all));
+        /* what a log does not have is a dash, not "nan" */
+        double q[7] = {r->depth_end, pd_is_depth_log(r) ? NAN : r->t_end, r->switches,
+                       drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
+                       drl_q_max(&r->rec, 8, all), drl_q_max(&r->rec, 6, all)};
+        static const char *const qf[7] = {"%.3f", "%.2f", "%.0f", "%.0f", "%.0f",
+                                          "%.3f", "%.1f"};
+        fputs("</td>", h);
+        for (int c = 0; c < 7; c++) {
+            fputs("<td>", h);
+            if (isfinite(q[c])) fprintf(h, qf[c], q[c]);
+            else fputs("&ndash;", h);
+            fputs("</td>", h);
+        }
+        fputs("</tr>\n", h);
     }
     fputs("</table>\n", h);
     /* the layers: each run's mean over the last 40 % of every layer */
@@ -1293,7 +1440,8 @@ static const builtin pl_builtins[] = {
 #define PLOT_FIELDS(X)                                                       \
     X("y", "a signal or a list", "signals (run.feed) against x; runs overlaid") \
     X("runs", "a list of runs", "with signals: every signal of every run") \
-    X("signals", "a list of strings", "the signals named, as [\"feed\", \"prot\"]") \
+    X("signals", "a list of strings", "the signals named, as [\"feed\", " \
+      "\"prot\"]; default feed, prot, rn (a depth log: its MWD tracks)")      \
     X("step", "a tf or an actuator", "its unit step response with its gain; "  \
       "rise and settling marked")                                            \
     X("bode", "a tf or an actuator", "its magnitude (dB) and phase, each "    \
@@ -1308,6 +1456,10 @@ static const builtin pl_builtins[] = {
       "its loops in control)")                                               \
     X("nyquist", "a margins() row, a list or a run", "L in the complex "    \
       "plane, the -1 point, the unit circle and the 1/Ms circle")            \
+    X("data", "a data log", "the log by depth, as MWD logs are drawn: "    \
+      "tracks of ROP (log scale), W or WOB, N, Prot or torque")              \
+    X("model", "a model", "with data: its rock laws' ROP and Prot at each " \
+      "depth, on the log's W and N")                                         \
     X("x", "time or depth", "the x axis of signals or compare; default time " \
       "(compare: the log's index)")                                          \
     X("window", "a window", "depth a .. b or time a .. b: the rows drawn")  \
@@ -1339,7 +1491,7 @@ static const ev_fdoc report_fd[] = {REPORT_FIELDS(EV_FDOC)};
 static const stmt_def pl_stmts[] = {
     {"plot", NULL, 0, s_plot,
      "plot NAME { y or runs and signals or step, bode, compare, correlation, "
-     "convergence, loop, nyquist; x, window, ... }",
+     "convergence, loop, nyquist, data; x, window, ... }",
      "draws a figure through gnuplot into --out DIR as NAME.svg, .png, .pdf "
      "or .eps"
      PLOT_FIELDS(EV_FTEXT), plot_fd, EV_COUNT(plot_fd)},

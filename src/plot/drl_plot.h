@@ -86,6 +86,14 @@ typedef struct {
     size_t max_points; /* longer series are thinned to this by min/max
                           buckets, keeping the peaks (0: 2000, PDF and
                           EPS 4000) */
+    /* A log by depth, as MWD logs are drawn: the panels are tracks side
+     * by side, x (the depth) down the page on one axis they share, each
+     * track's y across it with its scale and name on top (logy: a log
+     * scale); the bands are layers across every track, a line at each
+     * top, their names right of the last track; the key above each
+     * track (DRL_KEY_NONE: none).  No marks or reference lines.
+     * Default size 900 by 1000. */
+    int tracks;
 } drl_plot;
 
 void drl_plot_init(drl_plot *p);

@@ -417,6 +417,234 @@ static double key_layout(const drl_plot *p, const keysize *ks, double PH, double
 
 static const int pt_of[3] = {7, 5, 9}; /* circle, square, triangle */
 
+/* the script's first lines: the comment, the terminal at the figure's
+ * size, the output */
+static void head(FILE *f, const drl_plot *p, drl_plot_format fmt, const char *out,
+                 double W, double H)
+{
+    fprintf(f, "# drl figure: ");
+    drl_plot_quote(f, p->title);
+    fputs("\n# render: gnuplot THIS_FILE (the data is inline)\n", f);
+    /* One look in every format: the SVG's 12-pixel Sans on its 900
+     * pixels is the measure, so every text (",14" titles, ",10" layer
+     * names) keeps its size against the figure.  The cairo terminals
+     * draw a point as 4/3 of one and PNG's at 100 dpi as 5/6 of the
+     * SVG's pixel; PDF and EPS are 100 units to the inch. */
+    int dpi = p->dpi > 0 ? p->dpi : 100;
+    switch (fmt) {
+    case DRL_PLOT_PNG:
+        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font \"Sans,12\" "
+                "fontscale %.4g linewidth %.4g background rgb \"white\"\n",
+                (int)lround(W * dpi / 100), (int)lround(H * dpi / 100),
+                dpi / 120.0, dpi / 100.0);
+        break;
+    case DRL_PLOT_PDF:
+    case DRL_PLOT_EPS:
+        fprintf(f, "set terminal %s size %.2fin,%.2fin noenhanced font \"Sans,12\" "
+                "fontscale 0.54 background rgb \"white\"\n", fmt == DRL_PLOT_PDF
+                ? "pdfcairo" : "epscairo", W / 100, H / 100);
+        break;
+    default:
+        fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font \"Sans,12\" "
+                "background rgb \"white\"\n", (int)lround(W), (int)lround(H));
+    }
+    fputs("set encoding utf8\n", f);
+    if (out) {
+        fputs("set output ", f);
+        drl_plot_quote(f, out);
+        fputc('\n', f);
+    }
+}
+
+/* every series' data block, in panel order ($d1, $d2, ...) */
+static void blocks(FILE *f, const drl_plot *p, drl_plot_format fmt)
+{
+    /* a min/max pair for each of about 1000 columns on a screen, twice
+     * that for print */
+    size_t max = p->max_points ? p->max_points
+               : fmt == DRL_PLOT_PDF || fmt == DRL_PLOT_EPS ? 4000 : 2000;
+    if (max < 4) max = 4;
+    int id = 0;
+    for (int k = 0; k < p->npanel; k++)
+        for (int j = 0; j < p->panel[k].nser; j++)
+            datablock(f, &p->panel[k].ser[j], ++id, max);
+}
+
+/* A log by depth (p->tracks): the panels side by side, depth down the
+ * page.  The layout on the 100-per-inch grid: across, the depth axis's
+ * tics and name, the tracks with a gap between them, the layer names'
+ * column; down, the title, the keys (one entry a row, above each
+ * track), each track's scale and name, the plots. */
+static drl_status tracks_script(const drl_plot *p, drl_plot_format fmt, const char *out,
+                                FILE *f, double dmin, double dmax, drl_err *err)
+{
+    if (p->nmark)
+        return drl_err_set(err, DRL_EINVAL, "plot: a figure by depth tracks takes "
+                           "no marks");
+    for (int k = 0; k < p->npanel; k++)
+        if (p->panel[k].nhline)
+            return drl_err_set(err, DRL_EINVAL, "plot: a figure by depth tracks "
+                               "takes no reference lines");
+    const int n = p->npanel;
+    double W = p->width > 0 ? p->width : 900, L = 88, G = 40, R = 24;
+    /* the layer names' column: as wide as the longest, at most 22
+     * characters (longer ones are cut) */
+    double namew = 0;
+    for (int b = 0; b < p->nband; b++)
+        if (text_w(p->band[b].label) > namew) namew = text_w(p->band[b].label);
+    if (namew > 22 * CHAR_W) namew = 22 * CHAR_W;
+    if (p->nband) R = 20 + namew;
+    double TW = (W - L - R - G * (n - 1)) / n;
+    if (TW < 40) TW = 40;
+    const double TITLE = p->title[0] ? 44 : 14, HEAD = 48, BOT = 20;
+    int krows = 0;
+    for (int k = 0; p->key != DRL_KEY_NONE && k < n; k++) {
+        int e = 0;
+        for (int j = 0; j < p->panel[k].nser; j++) e += p->panel[k].ser[j].label[0] != 0;
+        if (e > krows) krows = e;
+    }
+    double KEYS = krows ? key_band(krows) : 0;
+    double H = p->height > 0 ? p->height : 1000;
+    double PH = H - TITLE - KEYS - HEAD - BOT;
+    if (PH < 100) {
+        PH = 100;
+        H = TITLE + KEYS + HEAD + BOT + PH;
+    }
+    head(f, p, fmt, out, W, H);
+    blocks(f, p, fmt);
+    double top = TITLE + KEYS + HEAD, bot = top + PH;
+    /* depth grows down the page: the range reversed */
+    fprintf(f, "set yrange [%.9g:%.9g]\n", dmax, dmin);
+    fputs("set xrange [0:1]\nunset xtics\nset x2tics nomirror\n"
+          "set grid x2tics ytics lc rgb \"#c8c8c8\"\n", f);
+    if (n > 1) fputs("set multiplot\n", f);
+    fputs("unset title\nset label 999 ", f);
+    drl_plot_quote(f, p->title);
+    fprintf(f, " at screen 0.5, screen %.5f center font \",14\" front\n", 1 - 26 / H);
+    int fi[DRL_PLOT_MAXBAND];
+    band_fills(p, fi);
+    double blo[DRL_PLOT_MAXBAND], bhi[DRL_PLOT_MAXBAND];
+    for (int b = 0; b < p->nband; b++) {
+        blo[b] = p->band[b].lo > dmin ? p->band[b].lo : dmin;
+        bhi[b] = p->band[b].hi < dmax ? p->band[b].hi : dmax;
+    }
+    int id = 0;
+    for (int k = 0; k < n; k++) {
+        const drl_plot_panel *q = &p->panel[k];
+        double l = L + k * (TW + G);
+        fputs("unset object\nunset arrow\n", f);
+        if (k > 0) fputs("unset label\n", f);
+        fprintf(f, "set lmargin at screen %.5f\nset rmargin at screen %.5f\n"
+                "set tmargin at screen %.5f\nset bmargin at screen %.5f\n",
+                l / W, (l + TW) / W, 1 - top / H, 1 - bot / H);
+        fputs(q->logy ? "set logscale x2\nset format x2 '%g'\n"
+                      : "unset logscale x2\nset format x2\n", f);
+        double vlo, vhi;
+        y_extent(q, &vlo, &vhi);
+        if (vhi - vlo <= 1e-6 * (fabs(vhi) + 1) && !q->logy) {
+            double mg = fabs(vhi) > 1 ? 0.05 * fabs(vhi) : 1;
+            fprintf(f, "set x2range [%.9g:%.9g]\n", vlo - mg, vhi + mg);
+        } else if (vhi <= vlo * 1.0000001 && q->logy) {
+            fprintf(f, "set x2range [%.9g:%.9g]\n", vlo / 1.5, vhi * 1.5);
+        } else {
+            fputs("set autoscale x2\n", f);
+        }
+        /* a narrow track holds three or four numbers across */
+        if (q->logy) {
+            fputs("set x2tics autofreq\n", f);
+        } else {
+            double lo = vlo, hi = vhi;
+            if (!(hi - lo > 1e-6 * (fabs(hi) + 1))) {
+                double mg = fabs(hi) > 1 ? 0.05 * fabs(hi) : 1;
+                lo -= mg;
+                hi += mg;
+            }
+            double raw = (hi - lo) / 3, mag = pow(10, floor(log10(raw))), r = raw / mag;
+            double step = (r < 1.5 ? 1 : r < 3 ? 2 : r < 7 ? 5 : 10) * mag;
+            fprintf(f, "set x2tics %.9g\n", step);
+        }
+        fputs("set x2label ", f);
+        drl_plot_quote(f, q->ylabel);
+        fputc('\n', f);
+        if (k == 0) {
+            fputs("set format y\nset ylabel ", f);
+            drl_plot_quote(f, p->xlabel);
+            fputc('\n', f);
+        } else {
+            fputs("set format y ''\nunset ylabel\n", f);
+        }
+        int e = 0;
+        for (int j = 0; j < q->nser; j++) e += q->ser[j].label[0] != 0;
+        if (!krows || !e)
+            fputs("unset key\n", f);
+        else
+            fprintf(f, "set key at screen %.5f, screen %.5f left top vertical Left "
+                    "reverse samplen 2 maxrows %d width -1 nobox noopaque\n",
+                    l / W, 1 - (TITLE + 2) / H, krows);
+        /* the layers across the track, a line at each top */
+        int no = 0, na = 0;
+        for (int b = 0; b < p->nband; b++) {
+            if (!(bhi[b] > blo[b])) continue;
+            fprintf(f, "set object %d rect from graph 0, first %.9g to graph 1, first "
+                    "%.9g behind fc rgb \"%s\" fs solid 1.0 noborder\n", ++no, blo[b],
+                    bhi[b], fill[fi[b]]);
+            if (blo[b] > dmin)
+                fprintf(f, "set arrow %d from graph 0, first %.9g to graph 1, first "
+                        "%.9g nohead lw 1 lc rgb \"#6c6c6c\" back\n", ++na, blo[b],
+                        blo[b]);
+        }
+        /* the names beside the last track, each at its layer's middle;
+         * one too close under the one above (or too thin) is left out */
+        double last = -INFINITY;
+        for (int b = 0; k == n - 1 && b < p->nband; b++) {
+            if (!(bhi[b] > blo[b])) continue;
+            double mid = 0.5 * (blo[b] + bhi[b]);
+            double py = top + (mid - dmin) / (dmax - dmin) * PH;
+            if (py < last + 14) continue;
+            char t[48];
+            int fit = (int)(namew / CHAR_W);
+            if (text_w(p->band[b].label) > namew) {
+                int bytes = 0, chars = 0;
+                const char *s = p->band[b].label;
+                while (s[bytes] && chars < fit - 1) {
+                    bytes++;
+                    while ((s[bytes] & 0xc0) == 0x80) bytes++;
+                    chars++;
+                }
+                snprintf(t, sizeof t, "%.*s\xe2\x80\xa6", bytes, s);
+            } else {
+                snprintf(t, sizeof t, "%s", p->band[b].label);
+            }
+            fprintf(f, "set label %d ", 100 + b);
+            drl_plot_quote(f, t);
+            fprintf(f, " at screen %.5f, first %.9g left font \",11\" tc rgb "
+                    "\"#1a1a1a\" front\n", (l + TW + 8) / W, mid);
+            last = py;
+        }
+        fputs("plot ", f);
+        for (int j = 0; j < q->nser; j++) {
+            const drl_plot_series *s = &q->ser[j];
+            char dt[16] = "";
+            if (s->dashed) snprintf(dt, sizeof dt, " dt 2");
+            else if (s->dash > 0) snprintf(dt, sizeof dt, " dt %d", s->dash + 1);
+            fprintf(f, "%s$d%d using 2:1 axes x2y1 with lines lw 1.4 lc rgb \"%s\"%s ",
+                    j ? ", \\\n     " : "", ++id, series_colour(s, j), dt);
+            if (s->label[0]) {
+                fputs("title ", f);
+                drl_plot_quote(f, s->label);
+            } else {
+                fputs("notitle", f);
+            }
+        }
+        fputc('\n', f);
+    }
+    if (n > 1) fputs("unset multiplot\n", f);
+    fputs("set output\n", f);
+    if (ferror(f))
+        return drl_err_set(err, DRL_EIO, "plot: cannot write the gnuplot script");
+    return DRL_OK;
+}
+
 drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
                            const char *out, FILE *f, drl_err *err)
 {
@@ -454,6 +682,7 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     if (isfinite(p->xhi)) xmax = p->xhi;
     if (!(xmax > xmin)) xmax = xmin + (p->logx ? xmin : 1);
     const double xr[2] = {xmin, xmax};
+    if (p->tracks) return tracks_script(p, fmt, out, f, xmin, xmax, err);
 
     /* the layout on a 100-per-inch grid, top down: the title, then per
      * panel its key (when above), the layer names (first panel), the
@@ -493,47 +722,9 @@ drl_status drl_plot_script(const drl_plot *p, drl_plot_format fmt,
     }
     double H = p->height > 0 ? p->height : fixed + keys + PH * p->npanel;
 
-    fprintf(f, "# drl figure: ");
-    drl_plot_quote(f, p->title);
-    fputs("\n# render: gnuplot THIS_FILE (the data is inline)\n", f);
-    /* One look in every format: the SVG's 12-pixel Sans on its 900
-     * pixels is the measure, so every text (",14" titles, ",10" layer
-     * names) keeps its size against the figure.  The cairo terminals
-     * draw a point as 4/3 of one and PNG's at 100 dpi as 5/6 of the
-     * SVG's pixel; PDF and EPS are 100 units to the inch. */
-    int dpi = p->dpi > 0 ? p->dpi : 100;
-    switch (fmt) {
-    case DRL_PLOT_PNG:
-        fprintf(f, "set terminal pngcairo size %d,%d noenhanced font \"Sans,12\" "
-                "fontscale %.4g linewidth %.4g background rgb \"white\"\n",
-                (int)lround(W * dpi / 100), (int)lround(H * dpi / 100),
-                dpi / 120.0, dpi / 100.0);
-        break;
-    case DRL_PLOT_PDF:
-    case DRL_PLOT_EPS:
-        fprintf(f, "set terminal %s size %.2fin,%.2fin noenhanced font \"Sans,12\" "
-                "fontscale 0.54 background rgb \"white\"\n", fmt == DRL_PLOT_PDF
-                ? "pdfcairo" : "epscairo", W / 100, H / 100);
-        break;
-    default:
-        fprintf(f, "set terminal svg size %d,%d dynamic noenhanced font \"Sans,12\" "
-                "background rgb \"white\"\n", (int)lround(W), (int)lround(H));
-    }
-    fputs("set encoding utf8\n", f);
-    if (out) {
-        fputs("set output ", f);
-        drl_plot_quote(f, out);
-        fputc('\n', f);
-    }
-    /* a min/max pair for each of about 1000 columns on a screen, twice
-     * that for print */
-    size_t max = p->max_points ? p->max_points
-               : fmt == DRL_PLOT_PDF || fmt == DRL_PLOT_EPS ? 4000 : 2000;
-    if (max < 4) max = 4;
+    head(f, p, fmt, out, W, H);
+    blocks(f, p, fmt);
     int id = 0;
-    for (int k = 0; k < p->npanel; k++)
-        for (int j = 0; j < p->panel[k].nser; j++)
-            datablock(f, &p->panel[k].ser[j], ++id, max);
     for (int m = 0; m < p->nmark; m++)
         if (!isnan(p->mark[m].y)) {
             fprintf(f, "$m%d << EOD\n", m + 1);

@@ -139,8 +139,11 @@ expect_err missing_column "drl: plot: plot drl_plot: the log $T/noprot.csv has n
 printf 't,depth,feed\n' >"$T/empty.csv"
 expect_exit empty_log 65 "$DRL" plot "$T/empty.csv" --y feed --out "$T/c"
 expect_err empty_log "drl: plot: $T/empty.csv: 0 data rows"
-expect_exit unknown_signal 65 "$DRL" plot "$T/g/tuned74.csv" --y torque --out "$T/c"
-expect_err unknown_signal "plot: no signal 'torque'"
+expect_exit unknown_signal 65 "$DRL" plot "$T/g/tuned74.csv" --y torc --out "$T/c"
+expect_err unknown_signal "plot: no signal 'torc'"
+# torque is a depth log's signal: a run in time has none
+expect_exit torque_of_a_run 65 "$DRL" plot "$T/g/tuned74.csv" --y torque --out "$T/c"
+expect_err torque_of_a_run "plot drl_plot: run tuned74 has no 'torque': it is a signal of a depth log read back"
 expect_exit no_such_log 66 "$DRL" plot "$T/none.csv"
 expect_exit bad_x 64 "$DRL" plot "$T/g/tuned74.csv" --x angle
 expect_exit bad_option 64 "$DRL" report "$T/g/tuned74.csv" --y feed
