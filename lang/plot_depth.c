@@ -282,6 +282,7 @@ static void draw(interp *in, const node *st, const char *name, const pdlog *L, i
             if (any_finite(y, L[0].n)) {
                 int q = drl_plot_series_add(p, t, pm->label, L[0].depth, y, L[0].n, 1);
                 p->panel[t].ser[q].colour = 1 + nl;
+                p->panel[t].ser[q].dash = 1; /* the log shows through */
             }
         }
     }

@@ -127,6 +127,56 @@ static double after(const char *s, const char *key)
     return strtod(p + strlen(key), NULL);
 }
 
+/* a log by depth: tracks side by side (their left margins apart, one top
+ * and bottom), the depth range reversed so depth grows down the page,
+ * each track's values on its top axis (a log scale where asked), the
+ * layers across every track with a line at each top and their names
+ * once, right of the last track; marks and reference lines refused */
+static void depth_tracks_run_down_the_page_side_by_side(void **st)
+{
+    (void)st;
+    static double d[4] = {10, 20, 30, 40}, r[4] = {50, 80, 20, 40}, w[4] = {1000, 1200, 900, 1100};
+    drl_plot p;
+    drl_plot_init(&p);
+    p.tracks = 1;
+    snprintf(p.xlabel, sizeof p.xlabel, "depth (ft)");
+    int a = drl_plot_panel_add(&p, "ROP (ft/hr)"), b = drl_plot_panel_add(&p, "feed W (psi)");
+    p.panel[a].logy = 1;
+    drl_plot_series_add(&p, a, "log", d, r, 4, 1);
+    drl_plot_series_add(&p, b, "log", d, w, 4, 1);
+    p.nband = 2;
+    p.band[0].lo = 10; p.band[0].hi = 25; strcpy(p.band[0].label, "Sandy Shale");
+    p.band[1].lo = 25; p.band[1].hi = 40; strcpy(p.band[1].label, "Lawson Shale");
+    drl_status rs;
+    char *s = script(&p, &rs);
+    assert_int_equal(rs, DRL_OK);
+    assert_non_null(strstr(s, "set yrange [40:10]\n"));
+    assert_int_equal(count(s, "using 2:1 axes x2y1"), 2);
+    assert_int_equal(count(s, "\nset logscale x2\n"), 1);
+    assert_int_equal(count(s, "\nunset logscale x2\n"), 1);
+    /* two tracks: left margins apart, top and bottom shared */
+    const char *l1 = strstr(s, "set lmargin at screen "), *l2 = strstr(l1 + 1, "set lmargin at screen ");
+    assert_non_null(l2);
+    assert_true(after(l2, "set lmargin at screen ") > after(l1, "set rmargin at screen "));
+    assert_true(after(l1, "set tmargin at screen ") == after(l2, "set tmargin at screen "));
+    /* the layers: a fill each on each track, a line at the inner top */
+    assert_int_equal(count(s, "rect from graph 0, first 10 to graph 1, first 25"), 2);
+    assert_int_equal(count(s, "from graph 0, first 25 to graph 1, first 25 nohead"), 2);
+    assert_int_equal(count(s, "'Sandy Shale' at screen"), 1);
+    assert_int_equal(count(s, "'Lawson Shale' at screen"), 1);
+    assert_int_equal(count(s, "set ylabel 'depth (ft)'"), 1);
+    free(s);
+    assert_int_equal(drl_plot_mark_add(&p, 0, 20, NAN, 0, 0, "m"), 0);
+    s = script(&p, &rs);
+    assert_int_equal(rs, DRL_EINVAL);
+    free(s);
+    p.nmark = 0;
+    drl_plot_hline_add(&p, 1, 1000, DRL_REF_SET, "set");
+    s = script(&p, &rs);
+    assert_int_equal(rs, DRL_EINVAL);
+    free(s);
+}
+
 static void the_key_sits_above_its_panel_never_on_the_data(void **st)
 {
     (void)st;
@@ -562,6 +612,7 @@ int main(void)
         cmocka_unit_test(long_series_are_thinned_and_keep_their_peaks),
         cmocka_unit_test(bad_figures_are_refused),
         cmocka_unit_test(the_key_sits_above_its_panel_never_on_the_data),
+        cmocka_unit_test(depth_tracks_run_down_the_page_side_by_side),
         cmocka_unit_test(the_best_key_takes_an_empty_corner_or_goes_above),
         cmocka_unit_test(neighbouring_layers_never_share_a_fill_and_a_rock_keeps_its_own),
         cmocka_unit_test(layer_names_are_staggered_or_cut_and_never_overlap),
