@@ -1200,15 +1200,17 @@ static value report_stmt(interp *in, const node *st, const char *name, const val
     fputs("<h2>Runs</h2>\n<table><tr><th>run</th><th>depth (ft)</th><th>time (s)"
           "</th><th>mode switches</th><th>peak feed (psi)</th><th>peak prot (psi)</th>"
           "<th>peak rn (in/rev)</th><th>peak rop (ft/hr)</th></tr>\n", h);
-    drl_window all = {0, -INFINITY, INFINITY};
     for (int i = 0; i < rv->n; i++) {
         const runres *r = rv->items[i].run;
         fputs("<tr><td>", h);
         rp_html_text(h, r->name, (size_t)r->nlen);
-        /* what a log does not have is a dash, not "nan" */
-        double q[7] = {r->depth_end, pd_is_depth_log(r) ? NAN : r->t_end, r->switches,
-                       drl_q_max(&r->rec, 3, all), drl_q_max(&r->rec, 7, all),
-                       drl_q_max(&r->rec, 8, all), drl_q_max(&r->rec, 6, all)};
+        /* what a log does not have is a dash, not "nan"; a depth log's
+         * rows are all within its depths, having no time */
+        int bd = pd_is_depth_log(r);
+        drl_window aw = {bd, -INFINITY, INFINITY};
+        double q[7] = {r->depth_end, bd ? NAN : r->t_end, r->switches,
+                       drl_q_max(&r->rec, 3, aw), drl_q_max(&r->rec, 7, aw),
+                       drl_q_max(&r->rec, 8, aw), drl_q_max(&r->rec, 6, aw)};
         static const char *const qf[7] = {"%.3f", "%.2f", "%.0f", "%.0f", "%.0f",
                                           "%.3f", "%.1f"};
         fputs("</td>", h);
