@@ -42,6 +42,35 @@ static double sig_value(interp *in, const value *v, const node *st, int col,
            un_col_scale(col);
 }
 
+/* the signals a log's column maps to: the model's (but t, mode, mse)
+ * and the log's own wob (lbf) and torque (ft*lbf) */
+static const char *const map_names[] = {"depth", "feed_cmd", "feed", "rpm_cmd",
+                                        "rpm", "rop", "prot", "rn", "wob",
+                                        "torque"};
+#define MAP_LIST "depth, feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn, wob, torque"
+
+static int map_signal(const char *s)
+{
+    int c = drl_meas_signal_find(s);
+    return c < 0 || c == C_T || (c >= 9 && c < DRL_NCOLS) ? -1 : c;
+}
+
+/* a mapped signal's dimension, and the factor from canonical to the core's
+ * unit (lbf and ft*lbf are canonical) */
+static dim map_dim(int sig)
+{
+    static const dim force = {{0, 0, 0, 0, 1, 0, 0}}, torque = {{1, 0, 0, 0, 1, 0, 0}};
+    return sig == DRL_MEAS_WOB ? force : sig == DRL_MEAS_TORQUE ? torque
+                                                                : un_col_dim(sig);
+}
+
+static double map_value(interp *in, const value *v, const node *st, int sig,
+                        const char *what)
+{
+    if (sig >= DRL_NCOLS) return ev_want_num(in, ev_at(v, st), v, map_dim(sig), what);
+    return sig_value(in, v, st, sig, what);
+}
+
 /* ------------------------------------------------------- builtins */
 
 static value b_column(interp *in, const node *call, int argc, const value *argv,
@@ -671,9 +700,18 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                      "'depth'", name);
         o.by_depth = dv != NULL;
         snprintf(o.index, sizeof o.index, "%s", str_of(in, tv ? tv : dv, st, "data: the index"));
-        if ((v = ev_field(rec, "time_unit")))
+        /* depth_unit for a depth index; time_unit also, as before */
+        const value *du = ev_field(rec, "depth_unit");
+        if ((v = ev_field(rec, "time_unit")) && du)
+            ev_error(in, ev_at(du, st), "data: give 'time_unit' or 'depth_unit', "
+                     "not both");
+        if (du && !o.by_depth)
+            ev_error(in, ev_at(du, st), "data: 'depth_unit' is a depth index's "
+                     "unit; a depth channel takes column(\"name\", scale = 1 m)");
+        if (du) v = du;
+        if (v)
             o.index_scale = ev_want_num(in, ev_at(v, st), v, o.by_depth ? DIM_FT : DIM_S,
-                                        "data: 'time_unit'");
+                                        du ? "data: 'depth_unit'" : "data: 'time_unit'");
         if ((v = ev_field(rec, "skip"))) {
             double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'skip'");
             if (!(x >= 0 && x < 1e6 && x == floor(x)))
@@ -717,12 +755,13 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             const value *c = &v->items[i];
             char sg[40];
             snprintf(sg, sizeof sg, "%.*s", v->klens[i], v->keys[i]);
-            int col = drl_col_index(sg);
+            int col = map_signal(sg);
             char sug[48];
-            if (col < 0 || col == C_T || col >= 9)
-                ev_error(in, ev_at(c, st), "data: no signal '%s' to map%s (depth, "
-                         "feed_cmd, feed, rpm_cmd, rpm, rop, prot, rn)", sg,
-                         ev_suggest_signal(sug, sizeof sug, sg, (int)strlen(sg)));
+            if (col < 0)
+                ev_error(in, ev_at(c, st), "data: no signal '%s' to map%s ("
+                         MAP_LIST ")", sg,
+                         ev_suggest(sug, sizeof sug, sg, (int)strlen(sg), map_names,
+                                    (int)(sizeof map_names / sizeof *map_names)));
             const char *cn;
             double scale = 1, off = 0;
             if (c->k == V_STR) {
@@ -732,8 +771,8 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                 /* scale carries the signal's unit per cell (a plain number:
                  * the signal's thesis unit); the offset the signal's unit */
                 const value *sv = ev_field(c, "scale"), *ov = ev_field(c, "offset");
-                if (sv) scale = sig_value(in, sv, st, col, "column: 'scale'");
-                if (ov) off = sig_value(in, ov, st, col, "column: 'offset'");
+                if (sv) scale = map_value(in, sv, st, col, "column: 'scale'");
+                if (ov) off = map_value(in, ov, st, col, "column: 'offset'");
             } else {
                 ev_error(in, ev_at(c, st), "data: '%s' maps to a column name in "
                          "quotes or column(\"name\", scale, offset)", sg);
@@ -1444,6 +1483,7 @@ static const builtin ms_builtins[] = {
     X("depth", "a string", "the index column, in ft (or 'time')")          \
     X("time_unit", "a time or a length", "one index unit, as 1 ms; "        \
       "default 1 s or 1 ft")                                                 \
+    X("depth_unit", "a length", "one depth index unit, as 1 m; default 1 ft") \
     X("columns", "a record", "model signals to columns: { feed: \"FeedP\", " \
       "rpm: column(\"RPM_V\", scale = 15 rpm) }")                           \
     X("skip", "a number", "preamble lines before the header; default 0")   \

@@ -65,6 +65,32 @@ static void maps_columns_with_scale_and_offset_through_bom_crlf_and_quotes(void 
     drl_meas_free(&m);
 }
 
+static void maps_wob_and_torque_on_a_depth_index_in_metres(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    drl_meas_opts_default(&o);
+    snprintf(o.index, sizeof o.index, "MD");
+    o.by_depth = 1;
+    o.index_scale = 1 / 0.3048; /* m */
+    drl_err e;
+    assert_int_equal(drl_meas_map(&o, "WOB", DRL_MEAS_WOB, 1000, 0, &e), DRL_OK);
+    assert_int_equal(drl_meas_map(&o, "TQ", DRL_MEAS_TORQUE, 737.56, 0, &e), DRL_OK);
+    assert_int_not_equal(drl_meas_map(&o, "W2", DRL_MEAS_WOB, 1, 0, &e), DRL_OK);
+    assert_int_not_equal(drl_meas_map(&o, "X", DRL_MEAS_NSIG, 1, 0, &e), DRL_OK);
+    drl_meas m;
+    drl_status s = read_text("MD,WOB,TQ\n0.3048,10,1\n0.6096,20,2\n", &o, &m, &e);
+    if (s) fail_msg("%s", e.msg);
+    assert_true(m.by_depth && m.n == 2);
+    assert_true(fabs(m.x0 - 1) < 1e-9 && fabs(m.dx - 1) < 1e-9);
+    const float *w = drl_meas_series(&m, DRL_MEAS_WOB), *q = drl_meas_series(&m, DRL_MEAS_TORQUE);
+    assert_non_null(w);
+    assert_non_null(q);
+    assert_true(w[0] == 10000 && w[1] == 20000);
+    assert_true(fabsf(q[1] - 1475.12f) < 0.01f);
+    drl_meas_free(&m);
+}
+
 static void resamples_onto_the_model_step_by_linear_interpolation(void **st)
 {
     (void)st;
@@ -411,6 +437,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(maps_columns_with_scale_and_offset_through_bom_crlf_and_quotes),
+        cmocka_unit_test(maps_wob_and_torque_on_a_depth_index_in_metres),
         cmocka_unit_test(resamples_onto_the_model_step_by_linear_interpolation),
         cmocka_unit_test(bridges_short_gaps_and_leaves_long_ones_missing),
         cmocka_unit_test(bad_input_gets_an_error_that_names_the_place),
