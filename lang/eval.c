@@ -1391,6 +1391,8 @@ static value run_fields(interp *in, env *e, const node *rn,
                         const node **until, const char *what, const node *st,
                         const stmt_def *d)
 {
+    /* the field analysed by the statement itself, not evaluated */
+    const char *lazy = d && d->until == 2 ? "where" : "until";
     value rec = ev_nil();
     rec.k = V_REC;
     int cap = rn->u.list.n + in->o->nset + 1;
@@ -1420,8 +1422,8 @@ static value run_fields(interp *in, env *e, const node *rn,
             vx = in->set_expr[si];
             in->set_used[si] = 1 | 2;
         }
-        if (it->nlen == 5 && !memcmp(it->name, "until", 5)) {
-            if (*until) ev_error(in, it->v, "field 'until' is given twice");
+        if ((int)strlen(lazy) == it->nlen && !memcmp(it->name, lazy, (size_t)it->nlen)) {
+            if (*until) ev_error(in, it->v, "field '%s' is given twice", lazy);
             *until = vx;
             continue;
         }
@@ -1457,7 +1459,7 @@ static value run_fields(interp *in, env *e, const node *rn,
             longjmp(*in->jb, 1);
         }
         in->set_used[i] = 1;
-        if (fl == 5 && !memcmp(f, "until", 5)) {
+        if (!strcmp(f, lazy)) {
             *until = in->set_expr[i];
             continue;
         }

@@ -325,7 +325,8 @@ typedef struct {
     const char *name;   /* its name; in loops "name_2_1" */
     int nlen;
     const value *rec;   /* its fields, evaluated */
-    const node *until;  /* its 'until', analysed, not evaluated */
+    const node *until;  /* its 'until' (data: its 'where'), analysed, not
+                           evaluated */
     env_eval_fn ev;     /* evaluates in the statement's scope */
     void *ctx;
 } stmt_args;
@@ -334,7 +335,8 @@ typedef struct {
     const char *keyword; /* "tune", "explain", "run" ... */
     const char *needs;   /* taken only when the fields hold this one
                             (NULL: always); the first that fits wins */
-    int until;           /* may carry an 'until' */
+    int until;           /* may carry an 'until' (1), or a 'where' (2:
+                            data's row filter), analysed, not evaluated */
     value (*exec)(interp *in, const stmt_args *a);
     const char *sig;     /* "run NAME { field: value, ... }", one line */
     const char *doc;     /* a line, then one line a field (EV_FTEXT) */

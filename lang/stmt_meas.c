@@ -71,6 +71,198 @@ static double map_value(interp *in, const value *v, const node *st, int sig,
     return sig_value(in, v, st, sig, what);
 }
 
+/* ------------------------------------------------------- where */
+
+/* where: a condition on the row's mapped signals, compiled to the core's
+ * row filter.  Signals enter in canonical units (as numbers in the
+ * script are), so their units are checked like any other */
+typedef struct {
+    interp *in;
+    drl_meas_where *w;
+    const drl_meas_opts *o;
+    env_eval_fn ev;
+    void *ctx;
+    dim st[DRL_MEAS_WHERE_DEPTH];
+    int isb[DRL_MEAS_WHERE_DEPTH];
+    int sp;
+} wcomp;
+
+static void wc_emit(wcomp *c, const node *at, int op, double k)
+{
+    if (c->w->n >= DRL_MEAS_WHERE_MAX)
+        ev_error(c->in, at, "where: more than %d operations", DRL_MEAS_WHERE_MAX);
+    c->w->op[c->w->n] = (unsigned char)op;
+    c->w->k[c->w->n++] = k;
+}
+
+static void wc_push(wcomp *c, const node *at, dim d, int b)
+{
+    if (c->sp >= DRL_MEAS_WHERE_DEPTH - 1) ev_error(c->in, at, "where: the condition is too deep");
+    c->st[c->sp] = d;
+    c->isb[c->sp++] = b;
+}
+
+/* the names of the mapped signals, for messages */
+static const char *mapped_list(const drl_meas_opts *o, char *buf, size_t n)
+{
+    size_t l = 0;
+    buf[0] = 0;
+    for (int i = 0; i < o->nch && l < n; i++)
+        l += (size_t)snprintf(buf + l, n - l, "%s%s", i ? ", " : "",
+                              drl_meas_signal_name(o->ch[i].signal));
+    return buf;
+}
+
+static void wc(wcomp *c, const node *n)
+{
+    interp *in = c->in;
+    char b1[96], b2[96];
+    switch (n->k) {
+    case N_NUM:
+        wc_emit(c, n, DRL_MW_NUM, n->u.num.x);
+        wc_push(c, n, n->u.num.d, 0);
+        return;
+    case N_BOOL:
+        wc_emit(c, n, DRL_MW_NUM, n->u.b);
+        wc_push(c, n, DIM_NONE, 1);
+        return;
+    case N_NAME: {
+        char s[48];
+        snprintf(s, sizeof s, "%.*s", n->u.str.len, n->u.str.s);
+        int sig = n->u.str.len < 40 ? map_signal(s) : -1;
+        if (sig >= 0) {
+            int ok = 0;
+            for (int i = 0; i < c->o->nch && !ok; i++) ok = c->o->ch[i].signal == sig;
+            if (!ok)
+                ev_error(in, n, "where: '%s' is not mapped in 'columns' (mapped: %s)",
+                         s, mapped_list(c->o, b1, sizeof b1));
+            wc_emit(c, n, DRL_MW_SIG, sig);
+            double f = sig < DRL_NCOLS ? un_col_scale(sig) : 1;
+            if (f != 1) {
+                wc_emit(c, n, DRL_MW_NUM, f);
+                wc_emit(c, n, DRL_MW_MUL, 0);
+            }
+            wc_push(c, n, map_dim(sig), 0);
+            return;
+        }
+        /* a name near a signal's is a misspelt signal, not a variable */
+        const char *near = ev_nearest(n->u.str.s, n->u.str.len, map_names,
+                                      (int)(sizeof map_names / sizeof *map_names));
+        if (near)
+            ev_error(in, n, "where: no signal '%s'; did you mean '%s'? (mapped: %s)",
+                     s, near, mapped_list(c->o, b1, sizeof b1));
+        value v = c->ev(c->ctx, n);
+        if (v.k == V_BOOL) {
+            wc_emit(c, n, DRL_MW_NUM, v.b);
+            wc_push(c, n, DIM_NONE, 1);
+            return;
+        }
+        if (v.k != V_NUM)
+            ev_error(in, n, "where: '%s' is %s; a condition reads the mapped "
+                     "signals (%s) and numbers", s, ev_kindname(&v, b1, sizeof b1),
+                     mapped_list(c->o, b2, sizeof b2));
+        wc_emit(c, n, DRL_MW_NUM, v.x);
+        wc_push(c, n, v.d, 0);
+        return;
+    }
+    case N_UNARY:
+        wc(c, n->u.op.a);
+        if (n->u.op.op == T_NOT) {
+            if (!c->isb[c->sp - 1]) ev_error(in, n, "where: 'not' needs a condition");
+            wc_emit(c, n, DRL_MW_NOT, 0);
+        } else {
+            if (c->isb[c->sp - 1]) ev_error(in, n, "where: '-' needs a number");
+            wc_emit(c, n, DRL_MW_NEG, 0);
+        }
+        return;
+    case N_BIN: {
+        toktype op = n->u.op.op;
+        wc(c, n->u.op.a);
+        wc(c, n->u.op.b);
+        dim db = c->st[--c->sp], da = c->st[c->sp - 1];
+        int bb = c->isb[c->sp], ba = c->isb[c->sp - 1];
+        if (op == T_AND || op == T_OR) {
+            if (!ba || !bb)
+                ev_error(in, n, "where: '%s' joins conditions", op == T_AND ? "and" : "or");
+            wc_emit(c, n, op == T_AND ? DRL_MW_AND : DRL_MW_OR, 0);
+            return;
+        }
+        if (ba || bb) ev_error(in, n, "where: arithmetic and comparisons take numbers");
+        int cmp = op == T_LT || op == T_LE || op == T_GT || op == T_GE ||
+                  op == T_EQEQ || op == T_NE;
+        double scale_back = 0;
+        if ((cmp || op == T_PLUS || op == T_MINUS) && !dim_eq(da, db)) {
+            /* a plain number stands for the other side's thesis unit */
+            int na = dim_none(da), nb = dim_none(db);
+            if (na == nb)
+                ev_error(in, n, "where: unit mismatch: %s and %s",
+                         un_dimname(da, b1, sizeof b1), un_dimname(db, b2, sizeof b2));
+            double f;
+            char t[64];
+            un_show(na ? db : da, &f, t, sizeof t);
+            if (f <= 0 || !isfinite(f)) f = 1;
+            if (nb) {
+                wc_emit(c, n, DRL_MW_NUM, 1 / f); /* to canonical */
+                wc_emit(c, n, DRL_MW_MUL, 0);
+            } else {
+                /* the left side is on the stack below: the right one goes
+                 * to the thesis unit instead, and a sum comes back */
+                wc_emit(c, n, DRL_MW_NUM, f);
+                wc_emit(c, n, DRL_MW_MUL, 0);
+                scale_back = (op == T_PLUS || op == T_MINUS) ? 1 / f : 0;
+                da = db;
+            }
+            db = da;
+        }
+        int o;
+        switch (op) {
+        case T_PLUS: o = DRL_MW_ADD; break;
+        case T_MINUS: o = DRL_MW_SUB; break;
+        case T_STAR: o = DRL_MW_MUL; c->st[c->sp - 1] = dim_mul(da, db); break;
+        case T_SLASH: o = DRL_MW_DIV; c->st[c->sp - 1] = dim_div(da, db); break;
+        case T_LT: o = DRL_MW_LT; break;
+        case T_LE: o = DRL_MW_LE; break;
+        case T_GT: o = DRL_MW_GT; break;
+        case T_GE: o = DRL_MW_GE; break;
+        case T_EQEQ: o = DRL_MW_EQ; break;
+        case T_NE: o = DRL_MW_NE; break;
+        default:
+            ev_error(in, n, "where: the operators are + - * / < <= > >= == != "
+                     "and or not");
+        }
+        wc_emit(c, n, o, 0);
+        if (scale_back) {
+            wc_emit(c, n, DRL_MW_NUM, scale_back);
+            wc_emit(c, n, DRL_MW_MUL, 0);
+        }
+        if (op == T_PLUS || op == T_MINUS) c->st[c->sp - 1] = da;
+        if (cmp) {
+            c->st[c->sp - 1] = DIM_NONE;
+            c->isb[c->sp - 1] = 1;
+        }
+        return;
+    }
+    default:
+        break;
+    }
+    ev_error(in, n, "where: a condition compares the mapped signals (%s) with "
+             "numbers, joined by and, or, not", mapped_list(c->o, b1, sizeof b1));
+}
+
+static void compile_where(interp *in, const node *n, drl_meas_opts *o,
+                          env_eval_fn ev, void *ctx)
+{
+    memset(&o->where, 0, sizeof o->where);
+    wcomp c = {in, &o->where, o, ev, ctx, {{{0}}}, {0}, 0};
+    wc(&c, n);
+    if (!c.isb[0])
+        ev_error(in, n, "where: expected a condition (a comparison, or several "
+                 "joined by and, or, not), as in 'where: rpm > 10 rpm and wob > "
+                 "2000 lbf'");
+    drl_err e;
+    if (drl_meas_where_check(&o->where, o, &e)) ev_error(in, n, "internal: %s", e.msg);
+}
+
 /* ------------------------------------------------------- builtins */
 
 static value b_column(interp *in, const node *call, int argc, const value *argv,
@@ -506,7 +698,7 @@ static const char *const cmd_names[] = {"before_reading", "after_reading", "auto
 static value data_value(interp *in, const node *st, measres *l, const char *file,
                         const char *commands)
 {
-    value r = ev_rec_new(in, st, 5);
+    value r = ev_rec_new(in, st, 10);
     ev_rec_put(&r, "log", objv(O_DATA, l, st), st);
     value f = ev_nil();
     f.k = V_STR;
@@ -514,7 +706,14 @@ static value data_value(interp *in, const node *st, measres *l, const char *file
     f.slen = (int)strlen(f.s);
     ev_rec_put(&r, "file", f, st);
     ev_rec_put(&r, "samples", ev_num(in->dry ? NAN : (double)l->m.n, DIM_NONE), st);
-    ev_rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, l->m.by_depth ? DIM_FT : DIM_S), st);
+    dim ix = l->m.by_depth ? DIM_FT : DIM_S;
+    ev_rec_put(&r, "step", ev_num(in->dry ? NAN : l->m.dx, ix), st);
+    /* what the reader kept, dropped and ignored */
+    ev_rec_put(&r, "rows", ev_num(in->dry ? NAN : (double)l->m.rows, DIM_NONE), st);
+    ev_rec_put(&r, "dropped_repeat", ev_num(in->dry ? NAN : (double)l->m.dropped_repeat, DIM_NONE), st);
+    ev_rec_put(&r, "dropped_where", ev_num(in->dry ? NAN : (double)l->m.dropped_where, DIM_NONE), st);
+    ev_rec_put(&r, "ignored_columns", ev_num(in->dry ? NAN : (double)l->m.ignored_columns, DIM_NONE), st);
+    ev_rec_put(&r, "jitter", ev_num(in->dry ? NAN : l->m.jitter, ix), st);
     value c = ev_nil();
     c.k = V_STR;
     c.s = commands;
@@ -656,8 +855,11 @@ static void generate(interp *in, const node *st, const value *rec, measres *l)
     m->rows = m->n;
 }
 
-static value data_stmt(interp *in, const node *st, const char *name, const value *rec)
+static value data_stmt(interp *in, const stmt_args *a)
 {
+    const node *st = a->st;
+    const char *name = a->name;
+    const value *rec = a->rec;
     /* its fields were checked against DATA_FIELDS */
     measres *l = new_log(in, st, name);
     const value *v;
@@ -668,6 +870,8 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         if ((v = ev_field(rec, "commands")))
             ev_error(in, ev_at(v, st), "data: 'commands' is a read log's: a "
                      "generated one's readings follow its commands");
+        if (a->until)
+            ev_error(in, a->until, "data: 'where' filters a read log's rows");
         /* a written log goes to --out DIR, else beside the script */
         const char *full = NULL;
         if ((v = ev_field(rec, "write"))) {
@@ -746,6 +950,18 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
                          "(the readings respond to them, as drl's simulator)");
             o.commands = (drl_meas_cmd)ci;
         }
+        if ((v = ev_field(rec, "repeats"))) {
+            char *s = str_of(in, v, st, "data: 'repeats'");
+            if (!o.by_depth)
+                ev_error(in, ev_at(v, st), "data: 'repeats' is a depth index's "
+                         "policy; time that repeats or goes back is an error");
+            if (!strcmp(s, "deepest")) o.repeats = DRL_MEAS_REPEATS_DEEPEST;
+            else if (!strcmp(s, "error")) o.repeats = DRL_MEAS_REPEATS_ERROR;
+            else
+                ev_error(in, ev_at(v, st), "data: 'repeats' is \"deepest\" (the "
+                         "default: rows that add no footage are dropped) or "
+                         "\"error\"");
+        }
         if (!(v = ev_field(rec, "columns")) || v->k != V_REC || v->tkeys || v->n == 0)
             ev_error(in, v ? ev_at(v, st) : st, "data %s: 'columns' maps signals "
                      "to the log's columns, as in { feed: \"FeedP\", rpm: "
@@ -780,6 +996,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
             if (drl_meas_map(&o, cn, col, scale, off, &e))
                 ev_error(in, ev_at(c, st), "%s", e.msg);
         }
+        if (a->until) compile_where(in, a->until, &o, a->ev, a->ctx);
         /* check mode reads no file: a generated one does not exist yet */
         if (in->dry) {
             if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
@@ -795,11 +1012,27 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         }
         int after = o.commands == DRL_MEAS_CMD_AFTER ||
                     (o.commands == DRL_MEAS_CMD_AUTO && l->m.field_log);
+        const char *iu = o.by_depth ? "ft" : "s";
+        char kept[160] = "", jit[64] = "", ign[48] = "";
+        const drl_meas *lm = &l->m;
+        if (lm->dropped_repeat || lm->dropped_where)
+            snprintf(kept, sizeof kept, "; %zu kept, %zu dropped (%zu repeat or "
+                     "go back up the depth, %zu by where)",
+                     lm->rows - lm->dropped_repeat - lm->dropped_where,
+                     lm->dropped_repeat + lm->dropped_where, lm->dropped_repeat,
+                     lm->dropped_where);
+        /* jitter under 0.05 % of the step is the rounding of the stamps */
+        if (lm->jitter > 5e-4 * lm->row_step)
+            snprintf(jit, sizeof jit, "; the log's median step %.4g %s, jitter "
+                     "%.2g %s", lm->row_step, iu, lm->jitter, iu);
+        if (lm->ignored_columns)
+            snprintf(ign, sizeof ign, "; %d column%s ignored", lm->ignored_columns,
+                     lm->ignored_columns == 1 ? "" : "s");
         ev_say(in, "data %s: %zu rows of %s, %zu samples every %g %s, %d channels, "
-            "%zu cells missing%s%s", name, l->m.rows, path, l->m.n, l->m.dx,
-            o.by_depth ? "ft" : "s", l->m.nch, l->m.missing,
-            l->m.cmd_shift ? "; commands act from the next row" : "",
-            !l->m.cmd_shift ? ""
+            "%zu cells missing%s%s%s%s%s", name, lm->rows, path, lm->n, lm->dx, iu,
+            lm->nch, lm->missing, kept, jit, ign,
+            lm->cmd_shift ? "; commands act from the next row" : "",
+            !lm->cmd_shift ? ""
             : o.commands == DRL_MEAS_CMD_AUTO ? " (a drl field log: written after its readings)"
                                               : " (commands: \"after_reading\")");
         if ((v = ev_field(rec, "hole"))) {
@@ -1445,7 +1678,7 @@ static value counted(interp *in, value r, int which)
 
 static value s_data(interp *in, const stmt_args *a)
 {
-    return data_stmt(in, a->st, a->name, a->rec);
+    return data_stmt(in, a);
 }
 
 static value s_compare(interp *in, const stmt_args *a)
@@ -1489,10 +1722,14 @@ static const builtin ms_builtins[] = {
     X("skip", "a number", "preamble lines before the header; default 0")   \
     X("sep", "a string", "\",\" (default), \";\" or a tab")                  \
     X("missing", "a string", "the text of a missing value, as \"NA\"")     \
-    X("step", "a time (s)", "resample to this step; default the log's "     \
-      "first step (a generated log: its step)")                              \
+    X("step", "a time (s)", "resample to this step; default the median "   \
+      "step of the log's first rows (a generated log: its step)")            \
     X("gap", "a number", "the longest run of missing values bridged; "      \
       "default 10 rows")                                                     \
+    X("repeats", "a string", "a depth log's rows that add no footage: "      \
+      "\"deepest\" (default: dropped) or \"error\"")                          \
+    X("where", "a condition", "rows kept, as rpm > 10 rpm and wob > 2000 lbf; " \
+      "the others' samples are missing")                                     \
     X("commands", "a string", "\"after_reading\": a row's commands act "  \
       "from the next row; \"before_reading\"; default \"auto\" (after for "  \
       "a drl field log)")                                                    \
@@ -1530,7 +1767,7 @@ static const ev_fdoc identify_fd[] = {IDENTIFY_FIELDS(EV_FDOC)};
 static const ev_fdoc explain_fd[] = {EXPLAIN_FIELDS(EV_FDOC)};
 
 static const stmt_def ms_stmts[] = {
-    {"data", NULL, 0, s_data,
+    {"data", NULL, 2, s_data,
      "data NAME { file, time or depth, columns, ... } or { model, feed_cmd, "
      "rpm_cmd, duration, ... }",
      "reads a measured CSV log, or generates one from a model"

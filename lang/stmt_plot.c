@@ -1210,35 +1210,46 @@ static value b_load_log(interp *in, const node *call, int argc,
     v.k = V_RUN;
     v.run = rr;
     if (in->dry) return v;
-    /* which of the Core's columns the header has */
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        in->status = DRL_SCRIPT_NOINPUT;
-        ev_error(in, bi_where(&a, fi), "load_log: cannot read '%s': %s", path,
-                 strerror(errno));
-    }
-    char hdr[4096];
-    int got = fgets(hdr, sizeof hdr, f) != NULL;
-    fclose(f);
+    /* which of the Core's columns the header has, read as data reads it
+     * (BOM, CRLF, quotes); with depth but no t, the log is by depth */
     drl_meas_opts o;
     drl_meas_opts_default(&o);
-    snprintf(o.index, sizeof o.index, "t");
-    unsigned have = 0;
+    drl_meas_header h;
     drl_err e;
-    for (char *p = hdr, *q; got && p && *p; p = q) {
-        q = strchr(p, ',');
-        if (q) *q++ = 0;
-        p[strcspn(p, "\r\n")] = 0;
-        int c = drl_col_index(p);
-        if (c > 0 && !(have & (1u << c))) {
-            have |= 1u << c;
-            if (drl_meas_map(&o, p, c, 1, 0, &e)) ev_error(in, call, "load_log: %s", e.msg);
-        }
-        if (c == 0) have |= 1;
+    if (drl_meas_read_header(&h, path, &o, &e)) {
+        in->status = e.code == DRL_EIO ? DRL_SCRIPT_NOINPUT : DRL_SCRIPT_ERROR;
+        ev_error(in, bi_where(&a, fi), "load_log: %s", e.msg);
     }
-    if (!(have & 1))
-        ev_error(in, bi_where(&a, fi), "load_log: %s:1: no 't' column (a run's "
-                 "log has t, depth, feed, ... in its header)", path);
+    unsigned have = 0;
+    for (int i = 0; i < h.n; i++) {
+        int c = drl_col_index(h.name[i]);
+        if (c >= 0) have |= 1u << c;
+    }
+    int by_depth = !(have & 1) && (have & 2);
+    if (!(have & 3)) {
+        int line = h.line;
+        drl_meas_header_free(&h);
+        ev_error(in, bi_where(&a, fi), "load_log: %s:%d: no 't' or 'depth' "
+                 "column (a run's log has t, depth, feed, ... in its header)",
+                 path, line);
+    }
+    snprintf(o.index, sizeof o.index, "%s", by_depth ? "depth" : "t");
+    o.by_depth = by_depth;
+    have = 0;
+    for (int i = 0; i < h.n; i++) {
+        int c = drl_col_index(h.name[i]);
+        if (c > 0 && !(have & (1u << c)) && !(by_depth && c == 1) &&
+            drl_meas_map(&o, h.name[i], c, 1, 0, &e)) {
+            drl_meas_header_free(&h);
+            ev_error(in, call, "load_log: %s", e.msg);
+        }
+        if (c >= 0) have |= 1u << c;
+    }
+    drl_meas_header_free(&h);
+    if (o.nch == 0)
+        ev_error(in, bi_where(&a, fi), "load_log: %s: no column but the %s "
+                 "(a run's log has t, depth, feed, ... in its header)", path,
+                 by_depth ? "depth" : "time");
     measres *l = ar_alloc(&in->a, sizeof *l);
     if (!l) ev_oom(in, call);
     l->next = in->logs;
@@ -1253,7 +1264,9 @@ static value b_load_log(interp *in, const node *call, int argc,
         drl_row *row = &rr->rec.rows[i];
         double *d = (double *)row;
         for (int c = 0; c < DRL_NCOLS; c++) d[c] = NAN;
-        row->t = m->x0 + (double)i * m->dx;
+        /* a run by depth: depth on the grid, no time (absent's bit 0) */
+        if (by_depth) row->depth = m->x0 + (double)i * m->dx;
+        else row->t = m->x0 + (double)i * m->dx;
         for (int k = 0; k < m->nch; k++)
             *(double *)((char *)row + drl_col_offset[m->signal[k]]) = m->v[k][i];
     }
@@ -1261,7 +1274,7 @@ static value b_load_log(interp *in, const node *call, int argc,
     rr->absent = ~have & ((1u << DRL_NCOLS) - 1);
     rr->simulated = 1;
     rr->dt_log = m->dx;
-    rr->t_end = rr->rec.rows[m->n - 1].t;
+    rr->t_end = rr->rec.rows[m->n - 1].t; /* NaN by depth */
     rr->depth_end = (have & 2) ? rr->rec.rows[m->n - 1].depth : NAN;
     if (have & (1u << 9)) {
         for (size_t i = 1; i < m->n; i++)

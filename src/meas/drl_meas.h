@@ -67,7 +67,44 @@ typedef enum {
  * loop's own columns, which no simulated or generated log carries */
 #define DRL_MEAS_FIELD_COLS {"ctl_feed", "written", "late_ms"}
 
+typedef struct drl_meas_opts drl_meas_opts;
+
+/* What a depth log does with a row whose depth does not pass the deepest
+ * so far: the bit pulled back, reamed or re-entered the hole */
+typedef enum {
+    DRL_MEAS_REPEATS_DEEPEST, /* dropped: only new footage is kept (the
+                                 default); counted in dropped_repeat */
+    DRL_MEAS_REPEATS_ERROR    /* an error at the row (a time index always) */
+} drl_meas_repeats;
+
+/* A row filter: a small stack program over the row's mapped signals,
+ * evaluated on each row's scaled values (in the core's units, NaN for a
+ * missing cell); a row whose result is not true (0 or NaN) is dropped.
+ * The language compiles 'where:' to it. */
+typedef enum {
+    DRL_MW_NUM, DRL_MW_SIG, DRL_MW_NEG, DRL_MW_NOT, DRL_MW_ADD, DRL_MW_SUB,
+    DRL_MW_MUL, DRL_MW_DIV, DRL_MW_LT, DRL_MW_LE, DRL_MW_GT, DRL_MW_GE,
+    DRL_MW_EQ, DRL_MW_NE, DRL_MW_AND, DRL_MW_OR
+} drl_meas_wop;
+#define DRL_MEAS_WHERE_MAX 64
+#define DRL_MEAS_WHERE_DEPTH 16  /* values on its stack at most */
 typedef struct {
+    int n;                      /* 0: every row is kept */
+    unsigned char op[DRL_MEAS_WHERE_MAX];
+    double k[DRL_MEAS_WHERE_MAX]; /* NUM: the number; SIG: the signal */
+} drl_meas_where;
+/* the program is well formed (one value left, stack bounded) and reads
+ * only signals o maps */
+drl_status drl_meas_where_check(const drl_meas_where *w, const drl_meas_opts *o,
+                                drl_err *err);
+/* sig[DRL_MEAS_NSIG]: the row's signals */
+double drl_meas_where_eval(const drl_meas_where *w, const double *sig);
+
+/* rows whose steps give the grid step (their median): the reader holds
+ * this many before it writes its first sample */
+#define DRL_MEAS_STEP_ROWS 64
+
+struct drl_meas_opts {
     int skip;                   /* preamble lines before the header */
     char sep;                   /* ',' (default), ';' or '\t' */
     char index[DRL_MEAS_NAME];  /* the time (or depth) column */
@@ -78,12 +115,14 @@ typedef struct {
     char missing[16];           /* this text in a cell is a missing value
                                    (an empty cell always is); "NA" */
     double step;                /* resample to this step (s or ft); 0: the
-                                   log's first step */
+                                   median step of the log's first rows */
     double max_gap;             /* longest run of missing values bridged by
                                    interpolation (s or ft); 0: 10 steps */
     size_t max_samples;         /* refuse longer logs (bounded memory) */
     drl_meas_cmd commands;      /* DRL_MEAS_CMD_BEFORE (default): as read */
-} drl_meas_opts;
+    drl_meas_repeats repeats;   /* a depth index's repeated or backward rows */
+    drl_meas_where where;       /* rows kept (n 0: all) */
+};
 
 typedef struct {
     size_t n;                   /* samples on the uniform index */
@@ -97,6 +136,14 @@ typedef struct {
     int field_log;              /* the header is a drl field log's */
     int cmd_shift;              /* rows the command channels were moved
                                    later (0 or 1): see drl_meas_cmd */
+    size_t dropped_repeat;      /* depth rows that added no footage */
+    size_t dropped_where;       /* rows the where filter dropped: their
+                                   samples are missing, never bridged */
+    int ignored_columns;        /* header cells neither index nor mapped */
+    double row_step;            /* the log's own step: the median of its
+                                   first rows' (s or ft) */
+    double jitter;              /* mean |step - row_step| of its rows
+                                   (steps past 2 row_steps are gaps) */
     size_t cap;
 } drl_meas;
 
@@ -112,6 +159,22 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
 drl_status drl_meas_read(drl_meas *m, const char *path,
                          const drl_meas_opts *o, drl_err *err);
 void drl_meas_free(drl_meas *m);
+
+/* A log's header, read by the rules of drl_meas_read (BOM, CRLF, o->skip,
+ * o->sep, quotes; blank lines before it): the names trimmed and unquoted,
+ * "" for a blank cell.  What reads a log by its header's names (load_log)
+ * sees what data sees. */
+typedef struct {
+    int n;
+    char **name;
+    int line;                   /* its line number */
+} drl_meas_header;
+drl_status drl_meas_header_file(drl_meas_header *h, FILE *f, const char *name,
+                                const drl_meas_opts *o, drl_err *err);
+/* a regular file only, as drl_meas_read */
+drl_status drl_meas_read_header(drl_meas_header *h, const char *path,
+                                const drl_meas_opts *o, drl_err *err);
+void drl_meas_header_free(drl_meas_header *h);
 /* the series of a signal, or NULL */
 const float *drl_meas_series(const drl_meas *m, int signal);
 
