@@ -999,6 +999,7 @@ static value data_stmt(interp *in, const stmt_args *a)
         if (a->until) compile_where(in, a->until, &o, a->ev, a->ctx);
         /* check mode reads no file: a generated one does not exist yet */
         if (in->dry) {
+            l->m.by_depth = o.by_depth; /* the value's steps are in ft */
             if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
             if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
             if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");

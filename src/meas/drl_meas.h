@@ -79,7 +79,10 @@ typedef enum {
 
 /* A row filter: a small stack program over the row's mapped signals,
  * evaluated on each row's scaled values (in the core's units, NaN for a
- * missing cell); a row whose result is not true (0 or NaN) is dropped.
+ * missing cell); a comparison that reads a missing value is unknown
+ * (NaN), and a row is kept only when the result is surely true (not 0,
+ * not NaN: unknown stays unknown through not, and, or unless the other
+ * side decides).
  * The language compiles 'where:' to it. */
 typedef enum {
     DRL_MW_NUM, DRL_MW_SIG, DRL_MW_NEG, DRL_MW_NOT, DRL_MW_ADD, DRL_MW_SUB,

@@ -255,22 +255,23 @@ double drl_meas_where_eval(const drl_meas_where *w, const double *sig)
         case DRL_MW_NUM: s[sp++] = w->k[i]; continue;
         case DRL_MW_SIG: s[sp++] = sig[(int)w->k[i]]; continue;
         case DRL_MW_NEG: s[sp - 1] = -b; continue;
-        /* a comparison on a missing value is false, and so is its 'not':
-         * NaN is neither kept nor turned into a yes */
+        /* a missing value (NaN) makes a comparison unknown, and unknown
+         * stays unknown through not, and and or unless the other side
+         * decides (Kleene's logic): a row is kept only when surely true */
         case DRL_MW_NOT: s[sp - 1] = b == b ? !(b != 0) : NAN; continue;
         case DRL_MW_ADD: a = a + b; break;
         case DRL_MW_SUB: a = a - b; break;
         case DRL_MW_MUL: a = a * b; break;
         case DRL_MW_DIV: a = a / b; break;
-        case DRL_MW_LT: a = a < b; break;
-        case DRL_MW_LE: a = a <= b; break;
-        case DRL_MW_GT: a = a > b; break;
-        case DRL_MW_GE: a = a >= b; break;
-        case DRL_MW_EQ: a = a == b; break;
-        case DRL_MW_NE: a = a != b && a == a && b == b; break;
-        case DRL_MW_AND: a = a == a && b == b ? (a != 0) && (b != 0) : NAN; break;
+        case DRL_MW_LT: a = a != a || b != b ? NAN : a < b; break;
+        case DRL_MW_LE: a = a != a || b != b ? NAN : a <= b; break;
+        case DRL_MW_GT: a = a != a || b != b ? NAN : a > b; break;
+        case DRL_MW_GE: a = a != a || b != b ? NAN : a >= b; break;
+        case DRL_MW_EQ: a = a != a || b != b ? NAN : a == b; break;
+        case DRL_MW_NE: a = a != a || b != b ? NAN : a != b; break;
+        case DRL_MW_AND: a = a == 0 || b == 0 ? 0 : a != a || b != b ? NAN : 1; break;
         case DRL_MW_OR: a = (a == a && a != 0) || (b == b && b != 0) ? 1
-                            : a == a && b == b ? 0 : NAN; break;
+                            : a != a || b != b ? NAN : 0; break;
         }
         s[sp - 2] = a;
         sp--;

@@ -433,6 +433,287 @@ static void cuts_a_log_into_holes_and_leaves_out_the_cleaning_pass(void **st)
     drl_meas_free(&m);
 }
 
+/* a depth log as an MWD logger writes it, in a few rows */
+static void opts_mwd(drl_meas_opts *o)
+{
+    drl_meas_opts_default(o);
+    snprintf(o->index, sizeof o->index, "Depth");
+    o->by_depth = 1;
+    drl_err e;
+    assert_int_equal(drl_meas_map(o, "WOB", DRL_MEAS_WOB, 1000, 0, &e), DRL_OK);
+    assert_int_equal(drl_meas_map(o, "RPM", S_RPM, 1, 0, &e), DRL_OK);
+}
+
+static void blank_and_unmapped_header_cells_are_ignored(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_mwd(&o);
+    /* an unnamed first column (a pandas index), two blank trailing ones,
+     * an unmapped name twice */
+    const char *text = ",Depth,WOB,x,RPM,x,,\n"
+                       "0,1,2,a,60,b,,\n"
+                       "1,2,3,a,61,b,,\n";
+    drl_meas m;
+    drl_err e;
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    assert_int_equal(m.ignored_columns, 5);
+    assert_int_equal(m.n, 2);
+    assert_true(drl_meas_series(&m, DRL_MEAS_WOB)[1] == 3000);
+    drl_meas_free(&m);
+    /* but a mapped name or the index twice is an error naming both */
+    static const char *const bad[2] = {",Depth,WOB,RPM,WOB\n0,1,2,3,4\n1,2,3,4,5\n",
+                                       "Depth,WOB,RPM,,Depth\n0,1,2,,3\n"};
+    static const char *const msg[2] = {"log.csv:1:16: column 'WOB' appears twice (also at column 8)",
+                                       "log.csv:1:16: column 'Depth' appears twice (also at column 1)"};
+    for (int i = 0; i < 2; i++) {
+        assert_int_not_equal(read_text(bad[i], &o, &m, &e), DRL_OK);
+        if (!strstr(e.msg, msg[i])) fail_msg("'%s' lacks '%s'", e.msg, msg[i]);
+    }
+}
+
+static void a_depth_log_keeps_only_new_footage(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_mwd(&o);
+    /* drilled to 3, pulled back to 1.5, reamed down, repeated 3, on to 5 */
+    const char *text = "Depth,WOB,RPM\n1,1,60\n2,2,60\n3,3,60\n1.5,9,60\n2.5,9,60\n"
+                       "3,9,60\n4,4,60\n5,5,60\n";
+    drl_meas m;
+    drl_err e;
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    assert_int_equal(m.rows, 8);
+    assert_int_equal(m.dropped_repeat, 3);
+    assert_int_equal(m.n, 5);
+    const float *w = drl_meas_series(&m, DRL_MEAS_WOB);
+    for (int i = 0; i < 5; i++) assert_true(w[i] == 1000.0f * (float)(i + 1));
+    drl_meas_free(&m);
+    o.repeats = DRL_MEAS_REPEATS_ERROR;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "log.csv:5:1: the depth goes backwards (1.5 after 3 at line 4)"));
+    /* a time log's repeat is an error whatever the policy */
+    drl_meas_opts t;
+    opts_feed(&t);
+    assert_int_equal(read_text("time,FeedV,rpm\n0,1,2\n1,1,2\n1,1,2\n", &t, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "the time repeats"));
+    /* fewer than 2 rows of footage */
+    o.repeats = DRL_MEAS_REPEATS_DEEPEST;
+    assert_int_equal(read_text("Depth,WOB,RPM\n3,1,60\n2,1,60\n1,1,60\n", &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "1 data row extends the hole (2 repeat or go back up the depth)"));
+}
+
+/* rpm > 10 rpm (canonical rev/s: the core's rpm times 1/60) */
+static void where_rpm_above(drl_meas_opts *o, double rpm)
+{
+    drl_meas_where *w = &o->where;
+    w->n = 0;
+    w->op[w->n] = DRL_MW_SIG, w->k[w->n++] = S_RPM;
+    w->op[w->n] = DRL_MW_NUM, w->k[w->n++] = rpm;
+    w->op[w->n] = DRL_MW_GT, w->k[w->n++] = 0;
+}
+
+static void where_drops_rows_and_interpolation_does_not_bridge_them(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_mwd(&o);
+    where_rpm_above(&o, 10);
+    /* off bottom at 3 and 4 ft (rpm 0), and a missing rpm at 6 ft */
+    const char *text = "Depth,WOB,RPM\n1,1,60\n2,2,60\n3,0,0\n4,0,0\n5,5,60\n6,6,\n"
+                       "7,7,60\n";
+    drl_meas m;
+    drl_err e;
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    assert_int_equal(m.dropped_where, 3);
+    assert_int_equal(m.n, 7);
+    const float *w = drl_meas_series(&m, DRL_MEAS_WOB);
+    assert_true(w[0] == 1000 && w[1] == 2000 && w[4] == 5000 && w[6] == 7000);
+    assert_true(isnan(w[2]) && isnan(w[3]) && isnan(w[5]));
+    drl_meas_free(&m);
+    /* resampled finer: no sample between a kept and a dropped row is
+     * made up */
+    o.step = 0.25;
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    w = drl_meas_series(&m, DRL_MEAS_WOB);
+    assert_int_equal(m.n, 25);
+    assert_true(fabsf(w[1] - 1250) < 1e-3);        /* 1.25 ft: bridged */
+    for (int k = 5; k <= 12; k++) assert_true(isnan(w[k])); /* 2.25 .. 4 */
+    assert_true(w[16] == 5000);
+    for (int k = 17; k <= 23; k++) assert_true(isnan(w[k])); /* 5.25 .. 6.75 */
+    assert_true(w[24] == 7000);
+    drl_meas_free(&m);
+    /* every row dropped, a signal not mapped, a malformed program */
+    o.step = 0;
+    where_rpm_above(&o, 1000);
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "where: drops every row (7)"));
+    o.where.k[0] = S_FEED;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "where: signal 'feed' is not mapped"));
+    o.where.n = 2;
+    o.where.k[0] = S_RPM;
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "does not leave one value"));
+}
+
+static void where_programs_treat_a_missing_value_as_false(void **st)
+{
+    (void)st;
+    double sig[DRL_MEAS_NSIG];
+    for (int i = 0; i < DRL_MEAS_NSIG; i++) sig[i] = NAN;
+    sig[S_RPM] = 60;
+    sig[DRL_MEAS_WOB] = 500;
+    /* (rpm > 10 and wob > 1000) or not (feed < 1): feed is missing */
+    drl_meas_where w = {0};
+    static const struct { int op; double k; } prog[] = {
+        {DRL_MW_SIG, S_RPM}, {DRL_MW_NUM, 10}, {DRL_MW_GT, 0},
+        {DRL_MW_SIG, DRL_MEAS_WOB}, {DRL_MW_NUM, 1000}, {DRL_MW_GT, 0},
+        {DRL_MW_AND, 0}, {DRL_MW_SIG, S_FEED}, {DRL_MW_NUM, 1}, {DRL_MW_LT, 0},
+        {DRL_MW_NOT, 0}, {DRL_MW_OR, 0}};
+    for (size_t i = 0; i < sizeof prog / sizeof *prog; i++) {
+        w.op[w.n] = (unsigned char)prog[i].op;
+        w.k[w.n++] = prog[i].k;
+    }
+    /* false or not (unknown): unknown, so not kept */
+    assert_true(isnan(drl_meas_where_eval(&w, sig)));
+    sig[DRL_MEAS_WOB] = 2000; /* true or unknown: true */
+    assert_true(drl_meas_where_eval(&w, sig) == 1);
+    sig[S_FEED] = 0; /* false or not (feed < 1): false */
+    sig[DRL_MEAS_WOB] = 500;
+    assert_true(drl_meas_where_eval(&w, sig) == 0);
+    sig[S_FEED] = 5;
+    assert_true(drl_meas_where_eval(&w, sig) == 1);
+    /* unknown and false is false; a missing value is unknown in != too */
+    w.n = 0;
+    w.op[w.n] = DRL_MW_SIG, w.k[w.n++] = DRL_MEAS_TORQUE;
+    w.op[w.n] = DRL_MW_NUM, w.k[w.n++] = 0;
+    w.op[w.n] = DRL_MW_NE, w.k[w.n++] = 0;
+    assert_true(isnan(drl_meas_where_eval(&w, sig)));
+    w.op[w.n] = DRL_MW_NUM, w.k[w.n++] = 0;
+    w.op[w.n] = DRL_MW_AND, w.k[w.n++] = 0;
+    assert_true(drl_meas_where_eval(&w, sig) == 0);
+}
+
+static void iso_8601_time_stamps_are_read_as_utc_seconds(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    /* 2021-03-04T12:34:56Z is 1614861296 s; the same instant four ways */
+    const char *text = "time,FeedV,rpm\n"
+                       "2021-03-04T12:34:56Z,1,60\n"
+                       "2021-03-04 12:34:57,1,60\n"
+                       "2021-03-04T13:34:58.000+01:00,1,60\n"
+                       "2021-03-04T07:04:59,5-0530,1,60\n";
+    drl_meas m;
+    drl_err e;
+    /* the last row's offset has a comma in it: a quoted cell is right */
+    assert_int_equal(read_text(text, &o, &m, &e), DRL_EPARSE);
+    text = "time,FeedV,rpm\n"
+           "2021-03-04T12:34:56Z,1,60\n"
+           "2021-03-04 12:34:57,1,60\n"
+           "2021-03-04T13:34:58.000+01:00,1,60\n"
+           "\"2021-03-04T07:04:59,5-0530\",1,60\n"
+           "2021-03-04T12:35:00.5z,1,60\n";
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    assert_true(m.x0 == 1614861296.0);
+    assert_true(m.dx == 1);
+    assert_int_equal(m.n, 5);
+    assert_true(m.jitter > 0.1 && m.jitter < 0.2); /* steps 1 1 1.5 0.5 */
+    drl_meas_free(&m);
+    /* leap day, and the epoch itself */
+    if (read_text("time,FeedV,rpm\n2024-02-29T00:00:00Z,1,1\n2024-02-29T00:00:01Z,1,1\n",
+                  &o, &m, &e))
+        fail_msg("%s", e.msg);
+    assert_true(m.x0 == 1709164800.0);
+    drl_meas_free(&m);
+    if (read_text("time,FeedV,rpm\n1970-01-01T00:00Z,1,1\n1970-01-01T00:01Z,1,1\n", &o, &m, &e))
+        fail_msg("%s", e.msg);
+    assert_true(m.x0 == 0 && m.dx == 60);
+    drl_meas_free(&m);
+    static const badcase bad[] = {
+        {"month", "time,FeedV,rpm\n2021-13-04T00:00:00Z,1,1\n", "log.csv:2:1: '2021-13-04T00:00:00Z' in column 'time' is not an ISO 8601 time: no month 0 or past 12"},
+        {"day", "time,FeedV,rpm\n2023-02-29 00:00:00,1,1\n", "no such day in that month"},
+        {"hour", "time,FeedV,rpm\n2023-02-28 24:00:00,1,1\n", "hours run to 23"},
+        {"zone", "time,FeedV,rpm\n2023-02-28 10:00:00 CET,1,1\n", "text after the time"},
+        {"offset", "time,FeedV,rpm\n2023-02-28 10:00:00+1,1,1\n", "an offset from UTC is"},
+        {"no time", "time,FeedV,rpm\n2023-02-28,1,1\n", "the date is followed by T"},
+        {"fraction", "time,FeedV,rpm\n2023-02-28T10:00:00.Z,1,1\n", "no digits after it"},
+        {"not a date", "time,FeedV,rpm\n12:00:00,1,1\n", "log.csv:2:1: expected the time in column 'time', found '12:00:00'"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        assert_int_not_equal(read_text(bad[i].text, &o, &m, &e), DRL_OK);
+        if (!strstr(e.msg, bad[i].msg)) fail_msg("%s: '%s' lacks '%s'", bad[i].name, e.msg, bad[i].msg);
+    }
+    /* a depth index takes numbers only */
+    drl_meas_opts d;
+    opts_mwd(&d);
+    assert_int_equal(read_text("Depth,WOB,RPM\n2021-03-04T12:34:56Z,1,1\n", &d, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "expected the depth in column 'Depth'"));
+}
+
+static void the_grid_step_is_the_median_of_the_first_rows(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    opts_feed(&o);
+    /* a first step of 0.3 s, then 0.1 s with jitter of +-0.01 s */
+    char text[8192] = "time,FeedV,rpm\n0,1,2\n0.3,1,2\n";
+    double t = 0.3;
+    for (int i = 0; i < 200; i++) {
+        t += 0.1 + (i % 2 ? 0.01 : -0.01);
+        size_t l = strlen(text);
+        snprintf(text + l, sizeof text - l, "%.3f,1,2\n", t);
+    }
+    drl_meas m;
+    drl_err e;
+    if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
+    /* the median of 0.3, 0.09, 0.11, ...: 0.1 to rounding, not 0.3 */
+    assert_true(fabs(m.dx - 0.1) < 0.011);
+    assert_true(fabs(m.row_step - m.dx) < 1e-12);
+    assert_true(fabs(m.jitter - 0.01) < 2e-3);
+    assert_int_equal(m.n, (size_t)floor(t / m.dx + 1e-3) + 1);
+    const float *f = drl_meas_series(&m, S_FEED);
+    for (size_t k = 0; k < m.n; k++)
+        if (!(fabsf(f[k] - 450) < 1e-3)) fail_msg("sample %zu: %g", k, f[k]);
+    drl_meas_free(&m);
+    /* a log shorter than the rows held reads the same */
+    if (read_text("time,FeedV,rpm\n0,1,2\n1,1,2\n1.5,1,2\n2,1,2\n", &o, &m, &e))
+        fail_msg("%s", e.msg);
+    assert_true(m.dx == 0.5 && m.n == 5);
+    drl_meas_free(&m);
+}
+
+static void the_header_reader_follows_the_data_reader_s_rules(void **st)
+{
+    (void)st;
+    drl_meas_opts o;
+    drl_meas_opts_default(&o);
+    o.skip = 1;
+    o.sep = ';';
+    const char *text = "\xEF\xBB\xBFlogger 7\r\n\r\n\"t\" ; depth;;feed\r\n0;1;;2\r\n";
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    drl_meas_header h;
+    drl_err e;
+    if (drl_meas_header_file(&h, f, "log.csv", &o, &e)) fail_msg("%s", e.msg);
+    fclose(f);
+    assert_int_equal(h.n, 4);
+    assert_int_equal(h.line, 3);
+    assert_string_equal(h.name[0], "t");
+    assert_string_equal(h.name[1], "depth");
+    assert_string_equal(h.name[2], "");
+    assert_string_equal(h.name[3], "feed");
+    drl_meas_header_free(&h);
+    f = fmemopen((void *)"1;2;3\n", 6, "r");
+    o.skip = 0;
+    assert_int_equal(drl_meas_header_file(&h, f, "log.csv", &o, &e), DRL_EPARSE);
+    fclose(f);
+    assert_non_null(strstr(e.msg, "log.csv:1: expected a header row"));
+    assert_null(h.name);
+    assert_int_equal(drl_meas_read_header(&h, "/nonexistent/x.csv", &o, &e), DRL_EIO);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -451,6 +732,13 @@ int main(void)
         cmocka_unit_test(a_missing_file_and_bad_mappings_are_refused),
         cmocka_unit_test(a_long_log_is_bounded_by_its_limit),
         cmocka_unit_test(cuts_a_log_into_holes_and_leaves_out_the_cleaning_pass),
+        cmocka_unit_test(blank_and_unmapped_header_cells_are_ignored),
+        cmocka_unit_test(a_depth_log_keeps_only_new_footage),
+        cmocka_unit_test(where_drops_rows_and_interpolation_does_not_bridge_them),
+        cmocka_unit_test(where_programs_treat_a_missing_value_as_false),
+        cmocka_unit_test(iso_8601_time_stamps_are_read_as_utc_seconds),
+        cmocka_unit_test(the_grid_step_is_the_median_of_the_first_rows),
+        cmocka_unit_test(the_header_reader_follows_the_data_reader_s_rules),
     };
     return cmocka_run_group_tests_name("meas", tests, NULL, NULL);
 }
