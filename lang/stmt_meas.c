@@ -258,7 +258,7 @@ static void compile_where(interp *in, const node *n, drl_meas_opts *o,
     if (!c.isb[0])
         ev_error(in, n, "where: expected a condition (a comparison, or several "
                  "joined by and, or, not), as in 'where: rpm > 10 rpm and wob > "
-                 "2000 lbf'");
+                 "2 klbf'");
     drl_err e;
     if (drl_meas_where_check(&o->where, o, &e)) ev_error(in, n, "internal: %s", e.msg);
 }
@@ -1729,7 +1729,7 @@ static const builtin ms_builtins[] = {
       "default 10 rows")                                                     \
     X("repeats", "a string", "a depth log's rows that add no footage: "      \
       "\"deepest\" (default: dropped) or \"error\"")                          \
-    X("where", "a condition", "rows kept, as rpm > 10 rpm and wob > 2000 lbf; " \
+    X("where", "a condition", "rows kept, as rpm > 10 rpm and wob > 2 klbf; " \
       "the others' samples are missing")                                     \
     X("commands", "a string", "\"after_reading\": a row's commands act "  \
       "from the next row; \"before_reading\"; default \"auto\" (after for "  \

@@ -11,8 +11,11 @@
  *   bit  6    bridge gaps up to 2 (else 10 steps)
  *   bit  7    time in ms (index_scale 0.001)
  * The mapping is fixed: feed_cmd, feed, rpm (scale 2, offset -1) and, for
- * a time index, depth ("d").  Samples are capped at 2^18, so the fuzzer
- * explores the reader rather than the allocator.
+ * a time index, depth ("d").  Bit 6 also sets a where: filter
+ * (rpm > 0 or not feed <= 10); for a depth index bit 3 (odd skips) refuses
+ * repeated depths instead of dropping them.  Samples are capped at 2^18,
+ * so the fuzzer explores the reader rather than the allocator.  The
+ * header reader reads the same input too.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +44,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         drl_meas_map(&o, "rpm", drl_col_index("rpm"), 2, -1, &e) ||
         (!o.by_depth && drl_meas_map(&o, "d", drl_col_index("depth"), 1, 0, &e)))
         abort(); /* the fixed mapping is valid */
+    if ((b >> 6) & 1) {
+        static const struct { int op; double k; } prog[] = {
+            {DRL_MW_SIG, 5}, {DRL_MW_NUM, 0}, {DRL_MW_GT, 0}, {DRL_MW_SIG, 3},
+            {DRL_MW_NUM, 10}, {DRL_MW_LE, 0}, {DRL_MW_NOT, 0}, {DRL_MW_OR, 0}};
+        for (size_t i = 0; i < sizeof prog / sizeof *prog; i++) {
+            o.where.op[o.where.n] = (unsigned char)prog[i].op;
+            o.where.k[o.where.n++] = prog[i].k;
+        }
+    }
+    o.repeats = o.by_depth && (b >> 3) & 1 ? DRL_MEAS_REPEATS_ERROR
+                                           : DRL_MEAS_REPEATS_DEEPEST;
 
     /* a copy: fmemopen takes a non-const buffer */
     size_t n = size - 1;
@@ -68,6 +82,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort(); /* an error always says what */
     }
     drl_meas_free(&m);
+    /* the header alone, by the same rules */
+    f = fmemopen(text, n, "r");
+    if (f) {
+        drl_meas_header h;
+        if (drl_meas_header_file(&h, f, "fuzz.csv", &o, &e) == DRL_OK) {
+            for (int i = 0; i < h.n; i++)
+                if (!h.name[i]) abort();
+        } else if (!e.msg[0] || h.name) {
+            abort();
+        }
+        drl_meas_header_free(&h);
+        fclose(f);
+    }
     free(text);
     return 0;
 }
