@@ -16,6 +16,15 @@
 #define LINE_MAX_BYTES DRL_MEAS_LINE_MAX
 #define MAX_CELLS 1024
 
+/* a signal's name for messages, as drl_meas_signal_name (depth.c) gives
+ * it: depth.c reads the series, so the reader does not call back there */
+static const char *sig_name(int signal)
+{
+    if (signal == DRL_MEAS_WOB) return "wob";
+    if (signal == DRL_MEAS_TORQUE) return "torque";
+    return signal >= 0 && signal < DRL_NCOLS ? drl_col_names[signal] : "?";
+}
+
 void drl_meas_opts_default(drl_meas_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -39,7 +48,7 @@ drl_status drl_meas_map(drl_meas_opts *o, const char *column, int signal,
     for (int i = 0; i < o->nch; i++)
         if (o->ch[i].signal == signal)
             return drl_err_set(err, DRL_EINVAL, "data: signal '%s' is mapped "
-                               "twice", drl_meas_signal_name(signal));
+                               "twice", sig_name(signal));
     if (!isfinite(scale) || scale == 0 || !isfinite(offset))
         return drl_err_set(err, DRL_EINVAL, "data: '%s': the scale must be "
                            "finite and not zero, the offset finite", column);
@@ -218,7 +227,7 @@ drl_status drl_meas_where_check(const drl_meas_where *w, const drl_meas_opts *o,
         if (op == DRL_MW_NUM || op == DRL_MW_SIG) {
             if (op == DRL_MW_SIG && !mapped(o, w->k[i])) {
                 const char *sn = w->k[i] >= 0 && w->k[i] < DRL_MEAS_NSIG
-                                     ? drl_meas_signal_name((int)w->k[i]) : NULL;
+                                     ? sig_name((int)w->k[i]) : NULL;
                 return sn ? drl_err_set(err, DRL_EINVAL, "where: signal '%s' is "
                                         "not mapped", sn)
                           : drl_err_set(err, DRL_EINVAL, "where: no signal %g",
@@ -712,7 +721,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         else if (colof[c] < 0)
             st = drl_err_set(err, DRL_EINVAL, "%s:%d: no column '%s' (mapped to "
                              "%s) in the header", name, lineno, o->ch[c].column,
-                             drl_meas_signal_name(o->ch[c].signal));
+                             sig_name(o->ch[c].signal));
     }
     if (!st) {
         m->ignored_columns = ncols;
