@@ -1382,9 +1382,12 @@ static value b_load_log(interp *in, const node *call, int argc,
     }
     snprintf(o.index, sizeof o.index, "%s", by_depth ? "depth" : "t");
     o.by_depth = by_depth;
+    /* a depth log keeps its wob and torque too (beside the rows, in
+     * rr->log) */
     have = 0;
     for (int i = 0; i < h.n; i++) {
-        int c = drl_col_index(h.name[i]);
+        int c = drl_meas_signal_find(h.name[i]);
+        if (c >= DRL_NCOLS && !by_depth) c = -1;
         if (c > 0 && !(have & (1u << c)) && !(by_depth && c == 1) &&
             drl_meas_map(&o, h.name[i], c, 1, 0, &e)) {
             drl_meas_header_free(&h);
@@ -1415,8 +1418,10 @@ static value b_load_log(interp *in, const node *call, int argc,
         if (by_depth) row->depth = m->x0 + (double)i * m->dx;
         else row->t = m->x0 + (double)i * m->dx;
         for (int k = 0; k < m->nch; k++)
-            *(double *)((char *)row + drl_col_offset[m->signal[k]]) = m->v[k][i];
+            if (m->signal[k] < DRL_NCOLS)
+                *(double *)((char *)row + drl_col_offset[m->signal[k]]) = m->v[k][i];
     }
+    if (by_depth) rr->log = m;
     rr->rec.n = m->n;
     rr->absent = ~have & ((1u << DRL_NCOLS) - 1);
     rr->simulated = 1;
