@@ -105,7 +105,7 @@ double drl_meas_where_eval(const drl_meas_where *w, const double *sig);
 
 /* rows whose steps give the grid step (their median): the reader holds
  * this many before it writes its first sample */
-#define DRL_MEAS_STEP_ROWS 64
+#define DRL_MEAS_STEP_ROWS 256
 
 struct drl_meas_opts {
     int skip;                   /* preamble lines before the header */
