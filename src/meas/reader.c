@@ -872,6 +872,8 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
             for (size_t k = r.next[c]; k <= last; k++) m->v[c][k] = NAN;
         if (!st) m->n = last + 1;
         m->jitter = r.jn ? r.jsum / (double)r.jn : 0;
+        /* below that, it is the decimal stamps' binary rounding */
+        if (m->jitter < 1e-9 * m->row_step) m->jitter = 0;
     }
     free(line);
     free(rd.buf);

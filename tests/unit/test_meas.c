@@ -459,6 +459,7 @@ static void blank_and_unmapped_header_cells_are_ignored(void **st)
     if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
     assert_int_equal(m.ignored_columns, 5);
     assert_int_equal(m.n, 2);
+    assert_true(m.jitter == 0 && m.row_step == 1);
     assert_true(drl_meas_series(&m, DRL_MEAS_WOB)[1] == 3000);
     drl_meas_free(&m);
     /* but a mapped name or the index twice is an error naming both */
@@ -485,7 +486,9 @@ static void a_depth_log_keeps_only_new_footage(void **st)
     if (read_text(text, &o, &m, &e)) fail_msg("%s", e.msg);
     assert_int_equal(m.rows, 8);
     assert_int_equal(m.dropped_repeat, 3);
+    assert_int_equal(m.dropped_where, 0);
     assert_int_equal(m.n, 5);
+    assert_true(m.jitter == 0); /* the steps of the rows kept */
     const float *w = drl_meas_series(&m, DRL_MEAS_WOB);
     for (int i = 0; i < 5; i++) assert_true(w[i] == 1000.0f * (float)(i + 1));
     drl_meas_free(&m);
