@@ -750,6 +750,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     const char *what = o->by_depth ? "depth" : "time";
     double xprev = NAN;
     int prev_line = 0;
+    char prevtext[48] = "";
     size_t accepted = 0;
     while (!st) {
         char *text;
@@ -796,10 +797,11 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                 m->dropped_repeat++;
                 continue;
             }
-            st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: the %s %s (%g after "
-                             "%g at line %d)", name, lineno, cells[idx].col, what,
-                             x == xprev ? "repeats" : "goes backwards", x,
-                             xprev, prev_line);
+            /* the cells as written: a log in m or ISO time reads so */
+            st = drl_err_set(err, DRL_EPARSE, "%s:%d:%d: the %s %s (%s after "
+                             "%s at line %d)", name, lineno, cells[idx].col, what,
+                             x == xprev ? "repeats" : "goes backwards",
+                             trim(cells[idx].s), prevtext, prev_line);
             break;
         }
         held h;
@@ -846,6 +848,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         if (st) break;
         xprev = x;
         prev_line = lineno;
+        snprintf(prevtext, sizeof prevtext, "%s", trim(cells[idx].s));
         accepted++;
         m->rows++;
     }
