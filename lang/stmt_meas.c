@@ -55,8 +55,8 @@ static int map_signal(const char *s)
     return c < 0 || c == C_T || (c >= 9 && c < DRL_NCOLS) ? -1 : c;
 }
 
-/* a mapped signal's dimension, and the factor from canonical to the core's
- * unit (lbf and ft*lbf are canonical) */
+/* a mapped signal's dimension (wob and torque: lbf and ft*lbf, canonical
+ * units, as the core keeps them) */
 static dim map_dim(int sig)
 {
     static const dim force = {{0, 0, 0, 0, 1, 0, 0}}, torque = {{1, 0, 0, 0, 1, 0, 0}};
