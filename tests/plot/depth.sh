@@ -6,9 +6,12 @@
 # across every track at their depths, the layer names beside; the model's
 # ROP in the script's data equals a1 W^a2 N^a3 of each layer computed here
 # from the CSV; a metric log in m, m/h and kPa is drawn in ft, ft/hr and
-# psi; a window; off-bottom rows (rop 0) left off the log scale; and what
-# such a figure cannot do is an error.  The logs are written by this
-# script (its own power laws, not drl's).
+# psi; a window; off-bottom rows (rop 0) left off the log scale; what
+# such a figure cannot do is an error; drl plot and drl report on a
+# depth-indexed CSV (depth, no t) draw it so; a log in kkgf and kN*m has
+# WOB and torque tracks, and the model's torque is its Prot times the
+# drill's torque_per_psi on W = wob / bit_load.  The logs are written by
+# this script (its own power laws, not drl's).
 . "$(dirname "$0")/../cli/lib.sh"
 PY=/usr/bin/python3
 if ! command -v gnuplot >/dev/null 2>&1; then
@@ -195,6 +198,121 @@ printf 'use "thesis"\ndata tl { file: "t.csv", time: "t", columns: { rop: "rop" 
     'plot q { data: tl }' >"$T/b7.drl"
 expect_exit time_log_no_depth 65 "$DRL" run "$T/b7.drl" --out "$T/g"
 expect_err time_log_no_depth "error: plot: the log tl is indexed by time and has no depth column: it cannot be drawn by depth"
+
+# 4. drl plot and drl report on a depth-indexed CSV (depth, no t): drawn
+# by depth, the layers of --strata across
+cat >"$T/layers.drl" <<'EOF2'
+rock top_r = rock { name: "Top Shale", a1: 0.03, a2: 0.6, a3: 1.0, a6: 9.5, a7: 0.5,
+                    a8: 0.006, a9: 0.6, a10: 0.0 }
+rock mid_r = rock { name: "Middle Sandstone", a1: 0.08, a2: 0.55, a3: 0.9, a6: 12,
+                    a7: 0.48, a8: 0.016, a9: 0.55, a10: -0.1 }
+strata s = table { 0 ft: top_r, 100 ft: mid_r }
+EOF2
+expect_exit cli_depth_plot 0 "$DRL" plot "$T/well.csv" --strata "$T/layers.drl:s" --out "$T/c"
+expect_exit cli_depth_tracks 0 "$DRL" plot "$T/well.csv" --y rop,rpm --name two --out "$T/c"
+if "$PY" - "$T/c" <<'PYEOF'
+import re, sys
+d = sys.argv[1]
+svg = open(d + "/drl_plot.svg").read()
+words = re.findall(r"<text>([^<]*)</text>", svg)
+for w in ["ROP (ft/hr)", "feed W (psi)", "N (rpm)", "Prot (psi)", "depth (ft)",
+          "Top Shale", "Middle Sandstone"]:
+    assert w in words, (w, words)
+ticks = re.findall(r"d='M88.00,([0-9.]+) L97.00,[^']*'/>\s*<g transform=\"translate\("
+                   r"[0-9.]+,[0-9.]+\)[^>]*>\s*<text> ?([0-9]+)</text>", svg)
+ax = sorted((float(y), float(t)) for y, t in ticks)
+assert [v for _, v in ax] == sorted(v for _, v in ax) and ax[-1][1] == 300, ax
+# one top inside the log (100 ft), across each of the 4 tracks
+assert len(re.findall(r"stroke='rgb\(108, 108, 108\)'", svg)) == 4
+two = re.findall(r"<text>([^<]*)</text>", open(d + "/two.svg").read())
+assert "ROP (ft/hr)" in two and "N (rpm)" in two and "Prot (psi)" not in two, two
+PYEOF
+then ok; else bad "drl plot on a depth log"; fi
+expect_exit cli_depth_no_time 65 "$DRL" plot "$T/well.csv" --x time --out "$T/c"
+expect_err cli_depth_no_time "a depth log has no time: it is drawn by depth"
+printf 't,depth,feed,rpm,rop,prot\n0,0,1500,90,100,900\n1,0.1,1500,90,100,900\n2,0.2,1500,90,100,900\n' >"$T/timed.csv"
+expect_exit cli_depth_and_time 65 "$DRL" plot "$T/well.csv" "$T/timed.csv" --out "$T/c"
+expect_err cli_depth_and_time "a depth log (no time) is drawn by depth on tracks of its own: plot it apart from runs in time"
+expect_exit cli_depth_report 0 "$DRL" report "$T/well.csv" --strata "$T/layers.drl:s" --out "$T/r"
+if "$PY" - "$T/r/drl_report.html" "$T/well.csv" <<'PYEOF'
+import re, sys
+h = open(sys.argv[1]).read()
+rows = [[float(v) for v in l.split(",")] for l in open(sys.argv[2]).read().split()[1:]]
+assert h.count("<svg") == 1 and "ROP (ft/hr)" in h and "Middle Sandstone" in h
+row = re.search(r"<tr><td>well</td>(.*?)</tr>", h).group(1)
+cells = re.findall(r"<td>(.*?)</td>", row)
+# depth, time (none), switches, peak feed, prot, rn (none), rop
+assert cells[0] == "300.000" and cells[1] == "&ndash;" and cells[5] == "&ndash;", cells
+assert float(cells[3]) == round(max(r[1] for r in rows)), cells
+assert abs(float(cells[6]) - max(r[3] for r in rows)) < 0.06, cells
+PYEOF
+then ok; else bad "drl report on a depth log"; fi
+
+# 5. weight on bit and torque, as a metric logger writes them (kkgf, kN*m,
+# m/h, m): their tracks in lbf and ft*lbf, and the model's torque is its
+# Prot times the drill's torque_per_psi, W the log's wob over bit_load
+"$PY" - "$T/mwd.csv" <<'PYEOF'
+import math, random, sys
+random.seed(11)
+with open(sys.argv[1], "w") as f:
+    f.write("Depth m,WOB kkgf,Torque kN.m,RPM,ROP m/h\n")
+    for i in range(241):
+        dm = i * 0.25
+        W = 1500 + 400 * math.sin(dm / 5.0)       # psi
+        N = 100 + 15 * math.cos(dm / 7.0)
+        wob = W * 50.0 * 4.4482216152605 / 9806.65  # 50 lbf/psi, in tonnes-force
+        prot = 9.5 * W ** 0.5 + 325 + 1.8443 * N
+        tq = prot * 8.0 * 1.3558179483314004 / 1000  # 8 ft*lbf/psi, in kN*m
+        rop = 0.03 * W ** 0.6 * N * math.exp(random.gauss(0, 0.1)) * 0.3048
+        f.write("%.2f,%.4f,%.4f,%.2f,%.4f\n" % (dm, wob, tq, N, rop))
+PYEOF
+cat >"$T/mwd.drl" <<'EOF2'
+use "thesis"
+data mwd { file: "mwd.csv", depth: "Depth m", time_unit: 1 m,
+           columns: { wob: column("WOB kkgf", scale = 1 kkgf),
+                      torque: column("Torque kN.m", scale = 1 kN*m),
+                      rpm: "RPM", rop: column("ROP m/h", scale = 1 m/h) } }
+rock one = rock { name: "One", a1: 0.03, a2: 0.6, a3: 1.0, a6: 9.5, a7: 0.5,
+                  a8: 0.006, a9: 0.6, a10: 0.0 }
+drill rig = drill { feed: ph120a_feed, rotary: ph120a_rotary,
+                    bit_load: 50 lbf/psi, torque_per_psi: 8 ft*lbf/psi }
+model m = model { drill: rig, strata: layers(1000 ft, [one]) }
+plot q { data: mwd, model: m }
+EOF2
+expect_exit wob_torque_plot 0 "$DRL" run "$T/mwd.drl" --out "$T/g"
+grep -q "<text>WOB (lbf)</text>" "$T/g/q.svg" && grep -q "<text>torque (ft\*lbf)</text>" "$T/g/q.svg" &&
+    ! grep -q "<text>Prot (psi)</text>" "$T/g/q.svg" && ok || bad "wob and torque tracks"
+DRL_GNUPLOT=/nonexistent/gnuplot "$DRL" run "$T/mwd.drl" --out "$T/n" >"$T/out" 2>"$T/err"
+if "$PY" - "$T/n/q.svg.gp" "$T/mwd.csv" <<'PYEOF'
+import re, sys
+gp = open(sys.argv[1]).read()
+blocks = re.findall(r"\$(d[0-9]+) << EOD\n(.*?)EOD\n", gp, re.S)
+# rop, model rop, wob, rpm, torque, model torque
+assert len(blocks) == 6, [b for b, _ in blocks]
+rows = [[float(v) for v in l.split(",")] for l in open(sys.argv[2]).read().split("\n")[1:] if l]
+def pts(i): return [[float(v) for v in l.split()] for l in blocks[i][1].strip().split("\n")]
+wob, rpm, tq, mtq = pts(2), pts(3), pts(4), pts(5)
+# the log's rows in ft, lbf and ft*lbf, between which the grid samples
+ft = [r[0] / 0.3048 for r in rows]
+def at(d, k, f):
+    i = max(j for j in range(len(ft)) if ft[j] <= d + 1e-9)
+    if i == len(ft) - 1: return rows[i][k] * f
+    u = (d - ft[i]) / (ft[i + 1] - ft[i])
+    return (rows[i][k] + u * (rows[i + 1][k] - rows[i][k])) * f
+assert 235 <= len(wob) <= 245 and len(wob) == len(tq) == len(mtq), len(wob)
+for (d, w), (_, n), (_, q), (_, mq) in zip(wob, rpm, tq, mtq):
+    assert abs(w / at(d, 1, 9806.65 / 4.4482216152605) - 1) < 1e-4, (d, w)
+    assert abs(q / at(d, 2, 1000 / 1.3558179483314004) - 1) < 1e-4, (d, q)
+    # the model's: Prot of the log's W = wob / bit_load and N, times torque_per_psi
+    want = (9.5 * (w / 50.0) ** 0.5 + 325 + 1.8443 * n) * 8.0
+    assert abs(mq / want - 1) < 1e-5, (d, mq, want)
+PYEOF
+then ok; else bad "wob, torque and the model's torque in the figure's data"; fi
+# a drl-named depth log with wob and torque, read back by drl plot
+printf 'depth,wob,torque,rpm,rop\n0,30000,9000,100,80\n1,31000,9100,101,82\n2,32000,9200,102,85\n3,31000,9150,100,81\n' >"$T/wt.csv"
+expect_exit cli_wob_torque 0 "$DRL" plot "$T/wt.csv" --name wt --out "$T/c"
+grep -q "<text>WOB (lbf)</text>" "$T/c/wt.svg" && grep -q "<text>torque (ft\*lbf)</text>" "$T/c/wt.svg" &&
+    ok || bad "drl plot: a depth log's wob and torque tracks"
 
 echo "depth plot tests: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
