@@ -549,6 +549,10 @@ static drl_status set_step(rs *r, drl_err *err)
         double e = pow(10, floor(log10(med)) - 3);
         m->dx = round(med / e) * e;
     }
+    if (!(m->dx > 0) || !isfinite(m->dx) || !(m->dx * 1e-3 > 0))
+        return drl_err_set(err, DRL_EPARSE, "%s: a step of %g %s is too small "
+                           "to resample on", r->name, med,
+                           o->by_depth ? "ft" : "s");
     /* gaps are bridged up to 10 of the log's own rows */
     r->gap = o->max_gap > 0 ? o->max_gap : 10 * (med > m->dx ? med : m->dx);
     r->stepped = 1;
@@ -703,7 +707,6 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     drl_status st = DRL_OK;
     int lineno = 0, idx = -1, colof[DRL_MEAS_MAXCH];
     int ncols = header(&rd, line, cells, name, o, &lineno, err);
-    int header_line = lineno;
     if (ncols < 0) st = err->code;
     if (!st) {
         /* blank and unmapped cells are ignored; the index's and a mapped
@@ -852,7 +855,6 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         accepted++;
         m->rows++;
     }
-    (void)header_line;
     if (!st && accepted < 2)
         st = m->dropped_repeat
              ? drl_err_set(err, DRL_EPARSE, "%s: %zu data row%s extend%s the "

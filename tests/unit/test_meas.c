@@ -163,6 +163,7 @@ static void bad_input_gets_an_error_that_names_the_place(void **st)
         {"duplicate", "time,FeedV,FeedV,rpm\n0,1,1,2\n", "log.csv:1:12: column 'FeedV' appears twice (also at column 6)"},
         {"cr only", "time,FeedV,rpm\r0,1,2\r1,1,2\r", "log.csv:1:15: a carriage return inside a line"},
         {"out of range", "time,FeedV,rpm\n0,1e300,2\n", "log.csv:2:3: 1e+300 in column 'FeedV' is out of range"},
+        {"subnormal step", "time,FeedV,rpm\n0,1,2\n1e-320,1,2\n", "log.csv: a step of 9.99989e-321 s is too small to resample on"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         drl_meas_opts o;
