@@ -706,6 +706,7 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     r.name = name;
     drl_status st = DRL_OK;
     int lineno = 0, idx = -1, colof[DRL_MEAS_MAXCH];
+    int named = 0; /* header cells up to the last with a name */
     int ncols = header(&rd, line, cells, name, o, &lineno, err);
     if (ncols < 0) st = err->code;
     if (!st) {
@@ -727,6 +728,8 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                              sig_name(o->ch[c].signal));
     }
     if (!st) {
+        for (int i = 0; i < ncols; i++)
+            if (cells[i].s[0]) named = i + 1;
         m->ignored_columns = ncols;
         for (int i = 0; i < ncols; i++) {
             int used = i == idx;
@@ -768,7 +771,12 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
             break;
         }
         if (n == 1 && !*trim(cells[0].s)) continue; /* a blank line */
-        if (n != ncols) {
+        /* blank header cells at the end may be missing from a row, and a
+         * row may end in empty cells the header lacks (a spreadsheet's
+         * trailing separators) */
+        int ragged = n < named;
+        for (int i = ncols; i < n && !ragged; i++) ragged = *trim(cells[i].s) != 0;
+        if (ragged) {
             st = drl_err_set(err, DRL_EPARSE, "%s:%d: expected %d cells, as "
                              "in the header, found %d", name, lineno, ncols, n);
             break;

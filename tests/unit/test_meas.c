@@ -463,6 +463,17 @@ static void blank_and_unmapped_header_cells_are_ignored(void **st)
     assert_true(m.jitter == 0 && m.row_step == 1);
     assert_true(drl_meas_series(&m, DRL_MEAS_WOB)[1] == 3000);
     drl_meas_free(&m);
+    /* rows short of the header's blank trailing cells, or with empty
+     * cells past it, as spreadsheets write them; text past it is ragged */
+    if (read_text("Depth,WOB,RPM,,\n1,2,3\n2,3,4,,,,\n3,4,5,,\n", &o, &m, &e))
+        fail_msg("%s", e.msg);
+    assert_int_equal(m.n, 3);
+    assert_true(drl_meas_series(&m, S_RPM)[2] == 5);
+    drl_meas_free(&m);
+    assert_int_equal(read_text("Depth,WOB,RPM,,\n1,2,3\n2,3,4,,,x\n", &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "log.csv:3: expected 5 cells, as in the header, found 6"));
+    assert_int_equal(read_text("Depth,WOB,,RPM\n1,2\n", &o, &m, &e), DRL_EPARSE);
+    assert_non_null(strstr(e.msg, "log.csv:2: expected 4 cells"));
     /* but a mapped name or the index twice is an error naming both */
     static const char *const bad[2] = {",Depth,WOB,RPM,WOB\n0,1,2,3,4\n1,2,3,4,5\n",
                                        "Depth,WOB,RPM,,Depth\n0,1,2,,3\n"};
