@@ -549,6 +549,10 @@ static drl_status set_step(rs *r, drl_err *err)
         double e = pow(10, floor(log10(med)) - 3);
         m->dx = round(med / e) * e;
     }
+    if (!(m->dx > 0) || !isfinite(m->dx) || !(m->dx * 1e-3 > 0))
+        return drl_err_set(err, DRL_EPARSE, "%s: a step of %g %s is too small "
+                           "to resample on", r->name, med,
+                           o->by_depth ? "ft" : "s");
     /* gaps are bridged up to 10 of the log's own rows */
     r->gap = o->max_gap > 0 ? o->max_gap : 10 * (med > m->dx ? med : m->dx);
     r->stepped = 1;
@@ -702,8 +706,8 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
     r.name = name;
     drl_status st = DRL_OK;
     int lineno = 0, idx = -1, colof[DRL_MEAS_MAXCH];
+    int named = 0; /* header cells up to the last with a name */
     int ncols = header(&rd, line, cells, name, o, &lineno, err);
-    int header_line = lineno;
     if (ncols < 0) st = err->code;
     if (!st) {
         /* blank and unmapped cells are ignored; the index's and a mapped
@@ -724,6 +728,8 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
                              sig_name(o->ch[c].signal));
     }
     if (!st) {
+        for (int i = 0; i < ncols; i++)
+            if (cells[i].s[0]) named = i + 1;
         m->ignored_columns = ncols;
         for (int i = 0; i < ncols; i++) {
             int used = i == idx;
@@ -765,7 +771,12 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
             break;
         }
         if (n == 1 && !*trim(cells[0].s)) continue; /* a blank line */
-        if (n != ncols) {
+        /* blank header cells at the end may be missing from a row, and a
+         * row may end in empty cells the header lacks (a spreadsheet's
+         * trailing separators) */
+        int ragged = n < named;
+        for (int i = ncols; i < n && !ragged; i++) ragged = *trim(cells[i].s) != 0;
+        if (ragged) {
             st = drl_err_set(err, DRL_EPARSE, "%s:%d: expected %d cells, as "
                              "in the header, found %d", name, lineno, ncols, n);
             break;
@@ -852,7 +863,6 @@ drl_status drl_meas_read_file(drl_meas *m, FILE *f, const char *name,
         accepted++;
         m->rows++;
     }
-    (void)header_line;
     if (!st && accepted < 2)
         st = m->dropped_repeat
              ? drl_err_set(err, DRL_EPARSE, "%s: %zu data row%s extend%s the "
