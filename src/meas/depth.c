@@ -35,6 +35,7 @@ void drl_depth_free(drl_depthlog *dl)
     free(dl->rpm);
     free(dl->rop);
     free(dl->prot);
+    free(dl->rn);
     memset(dl, 0, sizeof *dl);
 }
 
@@ -46,7 +47,8 @@ drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
                 *wob = drl_meas_series(m, DRL_MEAS_WOB),
                 *rpm = drl_meas_series(m, 5), *rop = drl_meas_series(m, 6),
                 *prot = drl_meas_series(m, 7),
-                *tq = drl_meas_series(m, DRL_MEAS_TORQUE);
+                *tq = drl_meas_series(m, DRL_MEAS_TORQUE),
+                *rn = drl_meas_series(m, 8);
     if (!m->by_depth && !d)
         return drl_err_set(err, DRL_EINVAL, "a depth-domain analysis needs "
                            "the depth: index the log by depth or map a "
@@ -75,8 +77,9 @@ drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
     dl->rpm = malloc(n * sizeof *dl->rpm);
     dl->rop = malloc(n * sizeof *dl->rop);
     if (prot || tq) dl->prot = malloc(n * sizeof *dl->prot);
+    if (rn) dl->rn = malloc(n * sizeof *dl->rn);
     if (!dl->depth || !dl->w || !dl->rpm || !dl->rop ||
-        ((prot || tq) && !dl->prot)) {
+        ((prot || tq) && !dl->prot) || (rn && !dl->rn)) {
         drl_depth_free(dl);
         return drl_err_set(err, DRL_ENOMEM, "out of memory for %zu samples", n);
     }
@@ -91,6 +94,7 @@ drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
         dl->rop[i] = rop[i];
         if (dl->prot)
             dl->prot[i] = prot ? prot[i] : (float)(tq[i] / cfg->ftlbf_per_psi);
+        if (dl->rn) dl->rn[i] = rn[i];
         dl->usable += (size_t)drl_depth_usable(dl, i);
     }
     return DRL_OK;

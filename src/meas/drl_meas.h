@@ -146,6 +146,7 @@ typedef struct {
     float *rop;               /* R, ft/hr */
     float *prot;              /* Prot, psi; NULL when the log has neither
                                  prot nor torque */
+    float *rn;                /* R/N, in/rev; NULL when the log has none */
     int w_from_wob, prot_from_torque;
     double lbf_per_psi, ftlbf_per_psi; /* the constants used */
     size_t usable;            /* samples drl_depth_usable takes */
@@ -306,6 +307,8 @@ typedef struct {
 typedef struct {
     int channel;
     double rmse_before, rmse_after, fit_before, fit_after, noise;
+    int ln;                /* the figures are of ln y (the depth domain's
+                              rop and rn: their errors are multiplicative) */
 } drl_explain_chan;
 
 typedef struct {
@@ -329,6 +332,9 @@ typedef struct {
     double free_before[DRL_NFREE], free_after[DRL_NFREE];
     int candidates;        /* candidates fitted */
     long replays;          /* model runs */
+    /* the depth domain: a 95 %% interval on each effect's last parameter
+     * (a factor, a gain, an offset, a rate); NaN where none */
+    double lo[DRL_MODEL_MAXFX], hi[DRL_MODEL_MAXFX];
 } drl_explain_result;
 
 void drl_explain_default(drl_explain_opts *o);
@@ -336,5 +342,57 @@ void drl_explain_default(drl_explain_opts *o);
 drl_status drl_explain(drl_model *md, const drl_meas *m,
                        const drl_explain_opts *o, drl_explain_result *r,
                        drl_err *err);
+/* explain's test of a candidate, in either domain: its cost j0 -> j1 on
+ * nfit fitting samples (squared errors over the noise variance, so nfit
+ * is the floor) and h0 -> h1 on nho held-out ones, with np parameters.
+ * It pays when it lowers BIC by o->min_dbic, explains share x
+ * o->min_share of the error above the floor, and a quarter of that on the
+ * held-out samples.  *dbic gets its delta BIC. */
+int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
+                     double nfit, double h0, double h1, double nho,
+                     double share, double *dbic);
+
+/* ------------------------------------------------ by depth: the model */
+
+/* The model by depth: at each sample the rock of the layer at its depth
+ * (drl_strata_find) on the log's W and N, R = a1 W^a2 N^a3, Prot = a6
+ * W^a7 + c0 + c1 N (the model's drill cfg) and its R/N law.  Of the
+ * model's effects, those that mean something without time act: a gain or
+ * offset on a sensor (on feed and rpm: the log's W and N read through
+ * it), wear (from the log's first depth) and rock bands (every one: their
+ * factors multiply, where a time replay keeps the last).  The others
+ * (delay, slew_limit, deadband, asymmetric_lag, droop: dynamics, or the
+ * rpm the log already gives) are counted in *ignored (may be NULL).  rop,
+ * prot, rn (dl->n floats each; any may be NULL) get NaN where the sample
+ * is not usable (drl_depth_usable). */
+drl_status drl_depth_eval(const drl_model *md, const drl_depthlog *dl,
+                          float *rop, float *prot, float *rn, int *ignored,
+                          drl_err *err);
+
+/* compare by depth: rop (and rn) in log space, drl_compare's figures of
+ * ln y against ln y-hat with ln W and ln N as the inputs; prot in psi
+ * against W and N */
+typedef struct {
+    int nch;
+    int channel[3];            /* C_ROP, then C_RN, C_PROT as logged */
+    int ln[3];                 /* figures of ln y */
+    drl_fitstat st[3];
+    int ignored;               /* the model's effects left out */
+} drl_depth_cmp;
+drl_status drl_depth_compare(const drl_model *md, const drl_depthlog *dl,
+                             drl_depth_cmp *r, drl_err *err);
+
+/* explain by depth: greedy as drl_explain, on ln R (and ln R/N) and Prot
+ * in units of their noise floors, over a vocabulary that needs no
+ * dynamics: gain and wear on rop, rock bands on rop (several; each from
+ * the change points of the ln residual), offset and gain on prot.  Each
+ * candidate's level is fitted in closed form on the fitting samples; the
+ * held-out ones are 4 samples in every 20, so that a band of 20 samples
+ * or more is judged on samples its fit did not see.  Free c0 and c1 are
+ * fitted first, by least squares on Prot; the other free parameters have
+ * no meaning by depth (an error).  md->fx gets the effects found. */
+drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
+                             const drl_explain_opts *o, drl_explain_result *r,
+                             drl_err *err);
 
 #endif

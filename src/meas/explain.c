@@ -687,6 +687,22 @@ static void round_tick(void *p, int done, int total)
     rc->o->progress(rc->o->progress_ctx, rc->done0 + done, rc->planned);
 }
 
+int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
+                     double nfit, double h0, double h1, double nho,
+                     double share, double *dbic)
+{
+    *dbic = (j1 - j0) + np * log(nfit);
+    double sh = (j0 - j1) / (j0 - nfit);
+    /* it must pay on the fit (BIC), on the held-out stretches, and
+     * explain a real share of what lies above the noise */
+    /* held out: the error above the noise there must fall too, by a
+     * quarter of the share asked of the fit (another effect may weigh
+     * more in those stretches) */
+    double hshare = nho > 0 && h0 > nho ? (h0 - h1) / (h0 - nho) : 0;
+    return *dbic <= -o->min_dbic && sh >= share * o->min_share &&
+           hshare >= 0.25 * share * o->min_share;
+}
+
 drl_status drl_explain(drl_model *md, const drl_meas *m,
                        const drl_explain_opts *o, drl_explain_result *r,
                        drl_err *err)
@@ -849,17 +865,9 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         r->candidates += ncand;
         free(res);
         if (!isfinite(best.j)) break;
-        int np = drl_fx_nparams(best.fx.kind);
-        double dbic = (best.j - j0) + np * log((double)nfit);
-        double share = (j0 - best.j) / (j0 - (double)nfit);
-        /* it must pay on the fit (BIC), on the held-out stretches, and
-         * explain a real share of what lies above the noise */
-        /* held out: the error above the noise there must fall too, by a
-         * quarter of the share asked of the fit (another effect may weigh
-         * more in those stretches) */
-        double hshare = nho > 0 && h0 > nho ? (h0 - best.jho) / (h0 - nho) : 0;
-        if (!(dbic <= -o->min_dbic) || !(share >= o->min_share) ||
-            !(hshare >= 0.25 * o->min_share))
+        double dbic;
+        if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), j0, best.j,
+                              (double)nfit, h0, best.jho, nho, 1, &dbic))
             break;
         if (c.nwin) { /* found on windows: it must pay on the whole log */
             double fb = jwhole, fa;
