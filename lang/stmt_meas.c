@@ -743,6 +743,7 @@ static value data_stmt(interp *in, const node *st, const char *name, const value
         }
         /* check mode reads no file: a generated one does not exist yet */
         if (in->dry) {
+            l->m.by_depth = o.by_depth; /* compare and explain pick their domain by it */
             if ((v = ev_field(rec, "hole"))) ev_want_num(in, ev_at(v, st), v, DIM_NONE, "data: 'hole'");
             if ((v = ev_field(rec, "surface"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'surface'");
             if ((v = ev_field(rec, "min_footage"))) ev_want_num(in, ev_at(v, st), v, DIM_FT, "data: 'min_footage'");
@@ -846,6 +847,249 @@ static value placeholder_channels(interp *in, const node *st, const char *const 
     return r;
 }
 
+/* a compared channel: its line of the table and its JSON object; ins
+ * names the inputs (NULL: their columns' names), sfx the figures' names
+ * in the JSON ("_ln" for a log-space channel) */
+static void fitstat_out(interp *in, sbuf *js, int *first, const char *label,
+                        const char *key, const drl_fitstat *fs,
+                        const char *const *ins, const char *sfx)
+{
+    char lags[200] = "";
+    size_t L = 0;
+    L += (size_t)snprintf(lags + L, sizeof lags - L, "acf %d", fs->nout_acf);
+    for (int i = 0; i < fs->nout_acf && i < 6 && L < sizeof lags; i++)
+        L += (size_t)snprintf(lags + L, sizeof lags - L, "%s%d", i ? "," : " (", fs->acf_out[i]);
+    if (fs->nout_acf && L < sizeof lags)
+        L += (size_t)snprintf(lags + L, sizeof lags - L, "%s)", fs->nout_acf > 6 ? ",..." : "");
+    for (int j = 0; j < fs->ninputs && L < sizeof lags; j++)
+        L += (size_t)snprintf(lags + L, sizeof lags - L, "; x %s %d",
+                              ins ? ins[j] : drl_col_names[fs->input[j]], fs->nout_ccf[j]);
+    char fit[16] = "-";
+    if (isfinite(fs->fit)) snprintf(fit, sizeof fit, "%.2f", fs->fit);
+    ev_say(in, "  %-8s %12.5g %8s %12.5g %12.5g %10.4g  %s", label,
+        fs->rmse, fit, fs->bias, fs->maxerr, fs->noise, lags);
+    char k[32];
+    sb_add(js, "%s\"%s\": {", *first ? "" : ", ", key);
+    if (*sfx) sb_add(js, "\"space\": \"ln\", \"n\": %zu, ", fs->n);
+    snprintf(k, sizeof k, "rmse%s", sfx);
+    sb_add(js, "\"%s\": ", k);
+    *first = 0;
+    js_num(js, fs->rmse);
+    js_field(js, "fit", fs->fit);
+    snprintf(k, sizeof k, "bias%s", sfx);
+    js_field(js, k, fs->bias);
+    snprintf(k, sizeof k, "max_error%s", sfx);
+    js_field(js, k, fs->maxerr);
+    snprintf(k, sizeof k, "noise%s", sfx);
+    js_field(js, k, fs->noise);
+    js_field(js, "band", fs->band);
+    sb_add(js, ", \"acf_outside\": [");
+    for (int i = 0; i < fs->nout_acf; i++) sb_add(js, "%s%d", i ? ", " : "", fs->acf_out[i]);
+    sb_add(js, "], \"ccf_outside\": {");
+    for (int j = 0; j < fs->ninputs; j++) {
+        sb_add(js, "%s\"%s\": [", j ? ", " : "",
+               ins ? ins[j] : drl_col_names[fs->input[j]]);
+        for (int i = 0; i < fs->nout_ccf[j]; i++)
+            sb_add(js, "%s%d", i ? ", " : "", fs->ccf_out[j][i]);
+        sb_add(js, "]");
+    }
+    sb_add(js, "}}");
+}
+
+/* ------------------------------------------------------- by depth */
+
+/* what a depth-domain analysis read the log as, for its summary */
+typedef struct {
+    size_t n, usable;
+    double top, bottom;
+    int w_from_wob, prot_from_torque, have_prot;
+    double lbf_per_psi, ftlbf_per_psi, c0, c1;
+    int ignored;
+} depthinfo;
+
+/* compare's and explain's domain: 1 by depth, 0 by time; a depth-indexed
+ * log is by depth, a time log by time unless told */
+static int domain_of(interp *in, const node *st, const value *rec,
+                     const drl_meas *m, const char *kind, const char *name)
+{
+    const value *v = ev_field(rec, "domain");
+    if (!v) return m->by_depth;
+    char *s = str_of(in, v, st, "'domain'");
+    int d = !strcmp(s, "depth") ? 1 : !strcmp(s, "time") ? 0 : -1;
+    if (d < 0)
+        ev_error(in, ev_at(v, st), "%s: 'domain' is \"depth\" (the rock laws "
+                 "at each depth, on the log's W and N) or \"time\" (the model "
+                 "replayed on the log's commands)", kind);
+    if (d == 0 && m->by_depth)
+        ev_error(in, ev_at(v, st), "%s %s: a depth-indexed log has no time to "
+                 "replay the model on: its domain is \"depth\"", kind, name);
+    return d;
+}
+
+static depthinfo depth_info(const drl_depthlog *dl, const drl_model *md, int ignored)
+{
+    depthinfo di;
+    memset(&di, 0, sizeof di);
+    di.n = dl->n;
+    di.usable = dl->usable;
+    di.top = INFINITY;
+    di.bottom = -INFINITY;
+    for (size_t k = 0; k < dl->n; k++)
+        if (drl_depth_usable(dl, k)) {
+            if (dl->depth[k] < di.top) di.top = dl->depth[k];
+            if (dl->depth[k] > di.bottom) di.bottom = dl->depth[k];
+        }
+    di.w_from_wob = dl->w_from_wob;
+    di.prot_from_torque = dl->prot_from_torque;
+    di.have_prot = dl->prot != NULL;
+    di.lbf_per_psi = dl->lbf_per_psi;
+    di.ftlbf_per_psi = dl->ftlbf_per_psi;
+    di.c0 = md->drill.cfg.c0;
+    di.c1 = md->drill.cfg.c1;
+    di.ignored = ignored;
+    return di;
+}
+
+/* the log as the model sees it by depth: where W and Prot came from and
+ * the constants used */
+static void depth_say(interp *in, const depthinfo *di)
+{
+    sbuf s = {0};
+    if (di->w_from_wob) {
+        sb_add(&s, "W = wob / ");
+        sb_num(&s, di->lbf_per_psi);
+        sb_add(&s, " lbf/psi");
+    } else {
+        sb_add(&s, "W = feed");
+    }
+    if (!di->have_prot) {
+        sb_add(&s, "; no Prot (the log has neither prot nor torque)");
+    } else {
+        if (di->prot_from_torque) {
+            sb_add(&s, "; Prot = torque / ");
+            sb_num(&s, di->ftlbf_per_psi);
+            sb_add(&s, " ft*lbf/psi");
+        } else {
+            sb_add(&s, "; Prot = prot");
+        }
+        sb_add(&s, ", against Pdist + c0 + c1 N, c0 = ");
+        free_text(&s, DRL_FREE_C0, di->c0);
+        sb_add(&s, ", c1 = ");
+        free_text(&s, DRL_FREE_C1, di->c1);
+    }
+    ev_say(in, "  %s", s.b ? s.b : "");
+    sb_free(&s);
+    if (di->ignored)
+        ev_say(in, "  %d of the model's effects mean nothing by depth (a delay, "
+            "slew limit, deadband, lag or droop): left out", di->ignored);
+}
+
+static void depth_json(sbuf *js, const depthinfo *di)
+{
+    sb_add(js, ", \"domain\": \"depth\", \"usable\": %zu", di->usable);
+    js_field(js, "top", di->top);
+    js_field(js, "bottom", di->bottom);
+    sb_add(js, ", \"w_from\": \"%s\"", di->w_from_wob ? "wob" : "feed");
+    js_field(js, "lbf_per_psi", di->w_from_wob ? di->lbf_per_psi : NAN);
+    sb_add(js, ", \"prot_from\": %s", !di->have_prot ? "null"
+           : di->prot_from_torque ? "\"torque\"" : "\"prot\"");
+    js_field(js, "ftlbf_per_psi", di->prot_from_torque ? di->ftlbf_per_psi : NAN);
+    js_field(js, "c0", di->c0);
+    js_field(js, "c1", di->c1);
+    sb_add(js, ", \"ignored_effects\": %d", di->ignored);
+}
+
+/* check mode: the channels a depth-domain analysis may report; rop's and
+ * rn's figures are of ln y, plain numbers */
+static value placeholder_depth(interp *in, const node *st, const char *const *lnkeys,
+                               const char *const *keys, int nkeys)
+{
+    static const int outs[] = {C_ROP, C_RN, C_PROT};
+    value r = ev_rec_new(in, st, 3);
+    for (int i = 0; i < 3; i++) {
+        value ch = ev_rec_new(in, st, nkeys);
+        for (int k = 0; k < nkeys; k++) {
+            const char *key = outs[i] == C_PROT ? keys[k] : lnkeys[k];
+            int plain = outs[i] != C_PROT || !strcmp(key, "fit") || !strcmp(key, "n");
+            ev_rec_put(&ch, key, plain ? ev_num(NAN, DIM_NONE) : sigv(NAN, C_PROT), st);
+        }
+        ev_rec_put(&r, drl_col_names[outs[i]], ch, st);
+    }
+    return r;
+}
+
+/* the log by depth with the model's drill constants; md is freed on an
+ * error */
+static void depth_inputs(interp *in, const node *st, const char *kind,
+                         const char *name, drl_model *md, const drl_meas *m,
+                         drl_depthlog *dl)
+{
+    drl_err e;
+    drl_status stt = drl_depth_inputs(dl, m, &md->drill.cfg, &e);
+    if (!stt) return;
+    free(md);
+    in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
+    ev_error(in, st, "%s %s: %s", kind, name, e.msg);
+}
+
+static value compare_depth(interp *in, const node *st, const char *name,
+                           const modelspec *ms, const drl_meas *m)
+{
+    static const char *const lnkeys[] = {"rmse_ln", "fit", "bias_ln",
+                                         "max_error_ln", "noise_ln", "n"};
+    static const char *const keys[] = {"rmse", "fit", "bias", "max_error",
+                                       "noise", "n"};
+    if (in->dry) return placeholder_depth(in, st, lnkeys, keys, 6);
+    drl_model *md = model_build(in, st, ms);
+    drl_depthlog dl;
+    depth_inputs(in, st, "compare", name, md, m, &dl);
+    drl_depth_cmp cr;
+    drl_err e;
+    drl_status stt = drl_depth_compare(md, &dl, &cr, &e);
+    depthinfo di = depth_info(&dl, md, stt ? 0 : cr.ignored);
+    drl_depth_free(&dl);
+    free(md);
+    if (stt) {
+        in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
+        ev_error(in, st, "compare %s: %s", name, e.msg);
+    }
+    work(in, "compare", name, (double)m->n, (double)m->n, "samples");
+    ev_say(in, "compare %s: %zu samples by depth, %g to %g ft (%zu usable: W, N "
+        "and R above zero), the rock laws at each depth on the log's W and N",
+        name, di.n, di.top, di.bottom, di.usable);
+    depth_say(in, &di);
+    ev_say(in, "  %-8s %12s %8s %12s %12s %10s  %s", "channel", "rmse", "fit %",
+        "bias", "max error", "noise", "resid: lags outside the 99 % band");
+    sbuf js = {0};
+    sb_add(&js, "{\"name\": ");
+    js_str(&js, name);
+    sb_add(&js, ", \"samples\": %zu", m->n);
+    depth_json(&js, &di);
+    sb_add(&js, ", \"channels\": {");
+    value r = ev_rec_new(in, st, cr.nch);
+    static const char *const ins[2] = {"W", "N"};
+    int first = 1;
+    for (int i = 0; i < cr.nch; i++) {
+        const drl_fitstat *fs = &cr.st[i];
+        int c = cr.channel[i], ln = cr.ln[i];
+        char label[16];
+        snprintf(label, sizeof label, "%s%s", ln ? "ln " : "", drl_col_names[c]);
+        fitstat_out(in, &js, &first, label, drl_col_names[c], fs, ins, ln ? "_ln" : "");
+        const char *const *k = ln ? lnkeys : keys;
+        value ch = ev_rec_new(in, st, 6);
+        double fig[6] = {fs->rmse, fs->fit, fs->bias, fs->maxerr, fs->noise,
+                         (double)fs->n};
+        for (int j = 0; j < 6; j++)
+            ev_rec_put(&ch, k[j], ln || j == 1 || j == 5 ? ev_num(fig[j], DIM_NONE)
+                                                         : sigv(fig[j], c), st);
+        ev_rec_put(&r, drl_col_names[c], ch, st);
+    }
+    sb_add(&js, "}}");
+    report_add(in, st, "compare", &js);
+    sb_free(&js);
+    return r;
+}
+
 /* ------------------------------------------------------- compare */
 
 static value compare_stmt(interp *in, const node *st, const char *name, const value *rec)
@@ -858,6 +1102,8 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
     int ins[2] = {ms->mode == DRL_REPLAY_COMMANDS ? C_FEED_CMD : C_FEED,
                   ms->mode == DRL_REPLAY_COMMANDS ? C_RPM_CMD : C_RPM};
+    if (domain_of(in, st, rec, m, "compare", name))
+        return compare_depth(in, st, name, ms, m);
     static const char *const keys[] = {"rmse", "fit", "bias", "max_error", "noise"};
     if (in->dry) return placeholder_channels(in, st, keys, 5);
     value r = ev_rec_new(in, st, 6);
@@ -904,38 +1150,8 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
             sb_free(&js);
             ev_error(in, st, "compare %s: %s", name, e.msg);
         }
-        char lags[200] = "";
-        size_t L = 0;
-        L += (size_t)snprintf(lags + L, sizeof lags - L, "acf %d", fs.nout_acf);
-        for (int i = 0; i < fs.nout_acf && i < 6 && L < sizeof lags; i++)
-            L += (size_t)snprintf(lags + L, sizeof lags - L, "%s%d", i ? "," : " (", fs.acf_out[i]);
-        if (fs.nout_acf && L < sizeof lags)
-            L += (size_t)snprintf(lags + L, sizeof lags - L, "%s)", fs.nout_acf > 6 ? ",..." : "");
-        for (int j = 0; j < fs.ninputs && L < sizeof lags; j++)
-            L += (size_t)snprintf(lags + L, sizeof lags - L, "; x %s %d",
-                                  drl_col_names[fs.input[j]], fs.nout_ccf[j]);
-        char fit[16] = "-";
-        if (isfinite(fs.fit)) snprintf(fit, sizeof fit, "%.2f", fs.fit);
-        ev_say(in, "  %-8s %12.5g %8s %12.5g %12.5g %10.4g  %s", drl_col_names[c],
-            fs.rmse, fit, fs.bias, fs.maxerr, fs.noise, lags);
-        sb_add(&js, "%s\"%s\": {\"rmse\": ", first ? "" : ", ", drl_col_names[c]);
-        first = 0;
-        js_num(&js, fs.rmse);
-        js_field(&js, "fit", fs.fit);
-        js_field(&js, "bias", fs.bias);
-        js_field(&js, "max_error", fs.maxerr);
-        js_field(&js, "noise", fs.noise);
-        js_field(&js, "band", fs.band);
-        sb_add(&js, ", \"acf_outside\": [");
-        for (int i = 0; i < fs.nout_acf; i++) sb_add(&js, "%s%d", i ? ", " : "", fs.acf_out[i]);
-        sb_add(&js, "], \"ccf_outside\": {");
-        for (int j = 0; j < fs.ninputs; j++) {
-            sb_add(&js, "%s\"%s\": [", j ? ", " : "", drl_col_names[fs.input[j]]);
-            for (int i = 0; i < fs.nout_ccf[j]; i++)
-                sb_add(&js, "%s%d", i ? ", " : "", fs.ccf_out[j][i]);
-            sb_add(&js, "]");
-        }
-        sb_add(&js, "}}");
+        fitstat_out(in, &js, &first, drl_col_names[c], drl_col_names[c], &fs,
+                    NULL, "");
         value ch = ev_rec_new(in, st, 5);
         ev_rec_put(&ch, "rmse", sigv(fs.rmse, c), st);
         ev_rec_put(&ch, "fit", ev_num(fs.fit, DIM_NONE), st);
@@ -1470,7 +1686,9 @@ static const builtin ms_builtins[] = {
     X("write", "a string", "write the generated log here (inside --out DIR)")
 #define COMPARE_FIELDS(X)                                                    \
     X("model", "a model", "the model replayed on the log")                 \
-    X("data", "a data log", "the measured log")
+    X("data", "a data log", "the measured log")                            \
+    X("domain", "a string", "\"depth\": the rock laws at each depth; "     \
+      "\"time\": the model replayed; default by the log's index")
 #define IDENTIFY_FIELDS(X)                                                   \
     X("data", "a data log", "the step tests")                              \
     X("input", "a string", "the stepped signal; default \"feed_cmd\"")     \
@@ -1482,6 +1700,7 @@ static const builtin ms_builtins[] = {
 #define EXPLAIN_FIELDS(X)                                                    \
     X("model", "a model", "the model whose residual is explained")         \
     X("data", "a data log", "the measured log")                            \
+    X("domain", "a string", "\"depth\" or \"time\", as compare's")          \
     X("max_effects", "a number", "the most effects it adds; default 3")    \
     X("evals", "a number", "NLopt evaluations of each candidate; default 120")
 static const ev_fdoc data_fd[] = {DATA_FIELDS(EV_FDOC)};
