@@ -103,7 +103,11 @@ def parse_args(argv):
                    help="gradual transition between layers over this length (log's depth unit)")
     g.add_argument("--trend", type=float, default=0.0, help="change of ln a1 from a layer's top to its base")
     g.add_argument("--a3-drift", type=float, default=0.0, help="change of a3 from the top of the log to its bottom")
-    g.add_argument("--drl", metavar="FILE", help="also write the true rocks and strata as drl")
+    g.add_argument("--drl", metavar="FILE",
+                   help="also write drl for the log: the true rocks (mwd_l1..), strata mwd_truth "
+                        "and a data statement mwd_log reading the log by its columns and units")
+    g.add_argument("--drl-extra", metavar="TEXT", default="",
+                   help="fields added to that data statement, as 'where: rpm > 10 rpm'")
     a = p.parse_args(argv)
     if a.names == "drl":
         a.units = "imperial"
@@ -127,6 +131,8 @@ def parse_args(argv):
     a.pandas_index = a.pandas_index or a.names == "messy"
     if a.index == "time" and a.timestamp == "none":
         a.timestamp = "iso"
+    if a.names == "drl" and a.index == "time":
+        a.timestamp = "seconds"  # drl's own logs: t in s
     if a.layers < 1 or a.length <= 0 or a.step <= 0 or a.min_thick <= 0:
         p.error("--layers, --length, --step and --min-thick must be positive")
     if a.layers * a.min_thick > a.length / 1.2:
@@ -337,6 +343,8 @@ def time_rows(a, hole, rng):
 
 def fmt_time(t0, t, how):
     ts = t0 + dt.timedelta(seconds=t)
+    if how == "seconds":
+        return "%.3f" % t
     if how == "epoch":
         return "%.3f" % ts.timestamp()
     if how == "epoch-ms":
@@ -354,7 +362,7 @@ def column_names(a):
          "rop": a.rop_unit, "rpm": "rpm", "feed": "psi", "prot": "psi"}
     if a.names == "drl":
         names = {s: s for s in u}
-        names["time"] = "t_iso"
+        names["time"] = "t"
     elif a.names == "plain":
         names = {"depth": "Depth", "wob": "WOB", "torque": "Torque", "rop": "ROP", "rpm": "RPM",
                  "feed": "Feed", "prot": "Prot", "time": "Time"}
@@ -365,6 +373,34 @@ def column_names(a):
                  "rpm": "Surface RPM (rpm)", "feed": "Pulldown Pressure (psi)",
                  "prot": "Rotary Pressure (psi)", "time": "Time Stamp"}
     return names, u
+
+
+DRL_UNIT = {"kN*m": "kN*m", "ft/h": "ft/h", "ft/hr": "ft/hr"}
+
+
+def data_statement(a, truth):
+    """A drl data statement that reads the log as the truth describes it."""
+    col, cu = truth["columns"], truth["column_units"]
+    q = lambda s: '"%s"' % s.replace("\\", "\\\\").replace('"', '\\"')
+    fields = ['file: %s' % q(a.out.split("/")[-1])]
+    if truth["index"] == "depth":
+        fields.append("depth: %s, depth_unit: 1 %s" % (q(col["depth"]), cu["depth"]))
+    else:
+        fields.append("time: %s" % q(col["time"]))
+    if truth["quirks"]["preamble"]:
+        fields.append("skip: %d" % truth["quirks"]["preamble"])
+    maps = []
+    for s in col:
+        if s == "time" or (s == "depth" and truth["index"] == "depth"):
+            continue
+        if s == "depth":
+            maps.append("depth: column(%s, scale = 1 %s)" % (q(col[s]), cu[s]))
+        else:
+            maps.append("%s: column(%s, scale = 1 %s)" % (s, q(col[s]), DRL_UNIT.get(cu[s], cu[s])))
+    fields.append("columns: { %s }" % ",\n    ".join(maps))
+    if a.drl_extra:
+        fields.append(a.drl_extra)
+    return "data mwd_log { %s }\n" % ",\n  ".join(fields)
 
 
 def main(argv):
@@ -496,7 +532,9 @@ def main(argv):
             "pullbacks": a.pullbacks,
             "offbottom_rows": int(offb.sum()),           # new footage, rpm 0 and wob 0
             "connections": a.offbottom,
-            "kept_rows": int(kept.sum()),                # on bottom, new footage
+            "kept_rows": int(kept.sum()),
+            # the file's line (from 1, preamble and header counted) of the first repeat
+            "first_repeat_line": int(a.preamble + 2 + np.argmax(repeat)) if repeat.any() else None,                # on bottom, new footage
             "drilling_rows": int(n_drill),
             "unnamed_columns": int(a.pandas_index) + a.blank_columns,
             "missing_cells": {s: missing[s] for s in sigs if missing[s]},
@@ -517,6 +555,7 @@ def main(argv):
                            l["a8"], l["a9"], l["a10"]))
             f.write("strata mwd_truth = table { %s }\n"
                     % ", ".join("%r ft: mwd_l%d" % (round(l["top_ft"], 6), i + 1) for i, l in enumerate(layers)))
+            f.write(data_statement(a, truth))
     return 0
 
 
