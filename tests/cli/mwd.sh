@@ -1,0 +1,187 @@
+#!/bin/sh
+# Real field logs end to end, on MWD logs written by tests/tools/mwdgen.py
+# (its own drill in a layered hole, nothing of drl's code): the units a
+# log is written in, the reader's quirks counted against the generator's
+# truth, compare by depth on the true strata, fit finding the layers and
+# the coefficients, explain after fit.
+. "$(dirname "$0")/lib.sh"
+PY=/usr/bin/python3
+GEN=tests/tools/mwdgen.py
+
+# gen NAME ARGS...: $T/NAME.csv, its truth and $T/NAME.drl (the true rocks,
+# strata mwd_truth and data mwd_log)
+gen() {
+    gn=$1
+    shift
+    "$PY" "$GEN" "$T/$gn.csv" --drl "$T/$gn.drl" "$@" || bad "mwdgen $gn $*"
+}
+# script NAME BODY: $T/NAME.x.drl, the log's drl with BODY after it
+script() {
+    { echo 'use "thesis"'; cat "$T/$1.drl"; printf '%s\n' "$2"; } >"$T/$1.x.drl"
+}
+# val KEY: the figure printed on the line 'KEY value' of the last output
+val() { awk -v k="$1" '$1 == k { print $2; exit }' "$T/out"; }
+# truth NAME EXPR: a figure of NAME's truth (t is the truth's JSON)
+truth() { "$PY" -c "import json; t = json.load(open('$T/$1.truth.json')); print($2)"; }
+# near A B TOL: |A - B| <= TOL
+near() { "$PY" -c "import sys; sys.exit(0 if abs(float('$1') - float('$2')) <= float('$3') else 1)" 2>/dev/null; }
+
+# --- the generator itself ------------------------------------------------
+expect_exit mwdgen_help_is_0 0 "$PY" "$GEN" --help
+mkdir -p "$T/self"
+if "$PY" tests/tools/mwdgen_test.py "$T/self" >"$T/self.out" 2>&1; then ok; else
+    bad "mwdgen's truth matches what pandas reads back"; cat "$T/self.out"; fi
+
+# --- units: one hole logged in kN, tf and klbf, kN*m, m/h, and imperial --
+# compare on the true strata gives the truth's noise whatever the units; a
+# unit read wrong would move ln R by a2 ln(scale ratio), several sigma
+M='model m = model { drill: ph120a, strata: mwd_truth }
+compare c { model: m, data: mwd_log }
+print "RMSE_LN", c.rop.rmse_ln
+print "PROT_RMSE", c.prot.rmse / 1 psi'
+prev=
+for u in kN tf klbf; do
+    gen "u_$u" --seed 21 --wob-unit "$u" --quantise
+    script "u_$u" "$M"
+    expect_exit "compare_in_$u" 0 "$DRL" run "$T/u_$u.x.drl"
+    r=$(val RMSE_LN)
+    if near "${r:-9}" 0.1 0.02; then ok; else bad "ln-ROP RMSE with WOB in $u: $r, truth 0.1"; cat "$T/out"; fi
+    [ -n "$prev" ] && { if near "$r" "$prev" 0.002; then ok; else bad "kN, tf, klbf disagree: $prev, $r"; fi; }
+    prev=$r
+    # Prot from torque in kN*m: the truth's 2 % of about 2500 psi
+    p=$(val PROT_RMSE)
+    if near "${p:-999}" 50 25; then ok; else bad "Prot RMSE from kN*m torque with WOB in $u: $p psi"; fi
+done
+gen u_imp --seed 21 --units imperial
+script u_imp "$M"
+expect_exit compare_imperial 0 "$DRL" run "$T/u_imp.x.drl"
+if near "$(val RMSE_LN)" 0.1 0.02; then ok; else bad "ln-ROP RMSE, imperial: $(val RMSE_LN)"; cat "$T/out"; fi
+# the same log with its WOB taken as klbf when it is kN: far off
+sed 's/scale = 1 kN)/scale = 1 klbf)/' "$T/u_kN.x.drl" >"$T/u_wrong.x.drl"
+expect_exit compare_wrong_unit 0 "$DRL" run "$T/u_wrong.x.drl"
+if "$PY" -c "import sys; sys.exit(0 if float('$(val RMSE_LN)') > 0.3 else 1)"; then ok; else
+    bad "WOB read in the wrong unit still fits: $(val RMSE_LN)"; fi
+
+# --- the reader's quirks, counted against the truth ----------------------
+gen q --seed 4 --names messy --bom --crlf --preamble 3 --timestamp iso \
+    --pullbacks 5 --offbottom 6 --quantise --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+script q 'print "ROWS", mwd_log.rows
+print "REPEAT", mwd_log.dropped_repeat
+print "WHERE", mwd_log.dropped_where
+print "IGNORED", mwd_log.ignored_columns'
+expect_exit messy_log_reads 0 "$DRL" run "$T/q.x.drl"
+for k in "ROWS t['counts']['rows']" "REPEAT t['counts']['pullback_rows']" \
+         "WHERE t['counts']['offbottom_rows']" "IGNORED t['counts']['unnamed_columns']"; do
+    key=${k%% *}
+    want=$(truth q "${k#* }")
+    got=$(val "$key")
+    if [ "$got" = "$want" ]; then ok; else bad "messy log: $key $got, truth $want"; cat "$T/out"; fi
+done
+# repeats: "error" stops at the first repeated depth, by its line
+sed 's/where: rpm/repeats: "error", where: rpm/' "$T/q.x.drl" >"$T/q_err.x.drl"
+expect_exit repeats_error_is_65 65 "$DRL" run "$T/q_err.x.drl"
+expect_err repeats_error_names_the_line "q.csv:$(truth q "t['counts']['first_repeat_line']"):"
+
+# a time log with ISO timestamps and jittered steps: the median step
+gen ts --seed 6 --index time --time-step 5 --jitter 0.2 --timestamp iso-offset --length 30 --layers 2 --min-thick 8
+script ts 'print "STEP", mwd_log.step / 1 s'
+expect_exit iso_time_log_reads 0 "$DRL" run "$T/ts.x.drl"
+if near "$(val STEP)" 5 0.25; then ok; else bad "jittered ISO log: step $(val STEP), truth 5 s"; cat "$T/out" "$T/err"; fi
+gen te --seed 6 --index time --time-step 5 --timestamp epoch-ms --length 30 --layers 2 --min-thick 8 \
+    --drl-extra 'time_unit: 1 ms'
+script te 'print "STEP", mwd_log.step / 1 s'
+expect_exit epoch_ms_log_reads 0 "$DRL" run "$T/te.x.drl"
+if near "$(val STEP)" 5 0.25; then ok; else bad "epoch-ms log: step $(val STEP), truth 5 s"; cat "$T/out" "$T/err"; fi
+
+# load_log of a depth-indexed drl-named log, BOM and CRLF: by depth
+gen ll --seed 8 --names drl --bom --crlf --length 100 --layers 3
+printf 'let r = load_log("ll.csv")\nprint "ROP", mean(r.rop) / 1 ft/hr\n' >"$T/ll.x.drl"
+expect_exit load_log_depth_log 0 "$DRL" run "$T/ll.x.drl"
+if near "$(val ROP)" "$(truth ll "t['stats']['rop']['mean']")" 0.01; then ok; else
+    bad "load_log's mean rop $(val ROP), truth $(truth ll "t['stats']['rop']['mean']")"; cat "$T/out" "$T/err"; fi
+
+# --- compare by depth: the true strata against a wrong rock --------------
+gen d --seed 5 --names messy --pullbacks 3 --offbottom 4 --sigma 0.12 \
+    --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+script d "$M"
+expect_exit depth_compare_true_strata 0 "$DRL" run "$T/d.x.drl"
+rt=$(val RMSE_LN)
+if near "${rt:-9}" 0.12 0.02; then ok; else bad "compare on the true strata: rmse_ln $rt, truth 0.12"; cat "$T/out" "$T/err"; fi
+script d "$(echo "$M" | sed 's/strata: mwd_truth/strata: layers(1000 ft, [mwd_l1])/')"
+expect_exit depth_compare_one_rock 0 "$DRL" run "$T/d.x.drl"
+if "$PY" -c "import sys; sys.exit(0 if float('$(val RMSE_LN)') > 3 * float('$rt') else 1)"; then ok; else
+    bad "compare with one rock for all: $(val RMSE_LN), true strata $rt"; fi
+
+# --- fit: tops within min_thickness, coefficients within intervals -------
+# over four seeds; the intervals are 95 %, so most of them hold the truth
+fitcheck() { # NAME: $T/NAME.fit.json against the truth
+    "$PY" - "$T/$1.truth.json" "$T/$1.fit.json" "$2" <<'PYEOF'
+import json, sys
+t = json.load(open(sys.argv[1]))
+f = json.load(open(sys.argv[2]))
+f = f["reports"][0] if "reports" in f else f
+slack = float(sys.argv[3]) if sys.argv[3] else 0.0
+layers = f["layers"]
+tt = [l["top_ft"] for l in t["layers"]]
+ft = [l["top"] for l in layers]
+ok = len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] + slack for a, b in zip(ft, tt))
+cov = tot = 0
+if ok and not slack:
+    for lf, lt in zip(layers, t["layers"]):
+        for k in ("a1", "a2", "a3", "a6", "a7"):
+            lo, hi = lf[k + "_lo"], lf[k + "_hi"]
+            tot += 1
+            cov += lo <= lt[k] <= hi
+print("TOPS", "ok" if ok else "bad", len(ft), len(tt), ["%.1f/%.1f" % p for p in zip(ft, tt)])
+print("COVER", cov, tot)
+print("RMSE", f["rmse_before"], f["rmse_after"], f.get("holdout_before"), f.get("holdout_after"))
+PYEOF
+}
+F='fit f { data: mwd_log, drill: ph120a, min_thickness: MIN }'
+cover=0
+total=0
+for s in 31 32 33 34; do
+    gen "f$s" --seed "$s" --names messy --pullbacks 2 --offbottom 3 --layers 5 \
+        --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+    mt=$(truth "f$s" "t['min_thick_ft']")
+    script "f$s" "$(echo "$F" | sed "s/MIN/$mt ft/")"
+    expect_exit "fit_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/f$s.fit.json" --out "$T/f$s.out"
+    fitcheck "f$s" "" >"$T/fc" 2>&1 || cat "$T/fc"
+    if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "fit seed $s: tops"; cat "$T/fc"; fi
+    set -- $(grep '^COVER' "$T/fc")
+    cover=$((cover + ${2:-0}))
+    total=$((total + ${3:-0}))
+    set -- $(grep '^RMSE' "$T/fc")
+    # after: the noise (0.1); before: one law for five rocks, far more
+    if near "${3:-9}" 0.1 0.02 && "$PY" -c "import sys; sys.exit(0 if $2 > 1.5 * $3 else 1)"; then ok; else
+        bad "fit seed $s: ln-ROP RMSE before $2, after $3"; fi
+    if [ "$5" != None ] && near "${5:-9}" "$3" 0.03; then ok; else bad "fit seed $s: held out after $5, after $3"; fi
+done
+if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 85)) ]; then ok; else
+    bad "fit: the intervals hold $cover of $total true coefficients"; fi
+# the strata written by --out is drl that a model uses
+printf 'use "thesis"\nuse "./f.drl"\nmodel m = model { drill: ph120a, strata: f }\nprint "ok"\n' >"$T/f31.out/use.drl"
+expect_exit fitted_strata_loads 0 "$DRL" check "$T/f31.out/use.drl"
+
+# --- a log off the model: gradual transitions, a trend, a drifting a3 ----
+gen off --seed 41 --layers 4 --transition 2 --trend 0.2 --a3-drift 0.15 --pullbacks 2 --offbottom 2 \
+    --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+mt=$(truth off "t['min_thick_ft']")
+script off "$(echo "$F" | sed "s/MIN/$mt ft/")"
+expect_exit fit_model_off 0 "$DRL" fit "$T/off.x.drl" --json "$T/off.fit.json"
+fitcheck off "$(truth off "t['model_off']['transition_ft']")" >"$T/fc" 2>&1
+if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "fit off the model: tops"; cat "$T/fc"; fi
+set -- $(grep '^RMSE' "$T/fc")
+if "$PY" -c "import sys; sys.exit(0 if $3 < 0.2 and $2 > 1.5 * $3 else 1)"; then ok; else
+    bad "fit off the model: ln-ROP RMSE before $2, after $3"; fi
+
+# --- explain after fit: nothing spurious on a log the layers explain -----
+script f31 "$(echo "$F" | sed "s/MIN/$(truth f31 "t['min_thick_ft']") ft/")
+model mf = model { drill: ph120a, strata: f.strata }
+explain e { model: mf, data: mwd_log }
+print \"FOUND\", len(e.found)"
+expect_exit explain_after_fit 0 "$DRL" run "$T/f31.x.drl"
+if [ "$(val FOUND)" = 0 ]; then ok; else bad "explain after fit found $(val FOUND) effects"; cat "$T/out"; fi
+
+echo "cli mwd: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
