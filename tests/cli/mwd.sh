@@ -32,6 +32,18 @@ mkdir -p "$T/self"
 if "$PY" tests/tools/mwdgen_test.py "$T/self" >"$T/self.out" 2>&1; then ok; else
     bad "mwdgen's truth matches what pandas reads back"; cat "$T/self.out"; fi
 
+# --- units: drl's factors are the generator's (both exact, kept apart) ---
+"$PY" -c "
+import sys; sys.path.insert(0, 'tests/tools'); import mwdgen
+for s, us in mwdgen.SCALES.items():
+    canon = {'depth': 'ft', 'wob': 'lbf', 'torque': 'ft*lbf', 'rop': 'ft/hr', 'rpm': 'rpm', 'feed': 'psi', 'prot': 'psi'}[s]
+    for u, f in us.items():
+        print('print \"%s\", 1 %s / 1 %s, %r' % (u, u, canon, f))
+" >"$T/factors.drl"
+expect_exit unit_factors_run 0 "$DRL" run "$T/factors.drl"
+if awk '{ r = $2 / $3; if (r < 0.999999 || r > 1.000001) { print "FAIL: 1 " $1 " is " $2 " in drl, " $3 " in mwdgen"; bad = 1 } }
+        END { exit bad }' "$T/out" && [ "$(wc -l <"$T/out")" -ge 12 ]; then ok; else bad "unit factors"; cat "$T/out" "$T/err"; fi
+
 # --- units: one hole logged in kN, tf and klbf, kN*m, m/h, and imperial --
 # compare on the true strata gives the truth's noise whatever the units; a
 # unit read wrong would move ln R by a2 ln(scale ratio), several sigma
