@@ -1450,6 +1450,29 @@ static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
     return r;
 }
 
+/* the rock bands found, in depth order of finding: top, bottom, factor
+ * and (by depth) the factor's 95 % interval */
+static value bands_of(interp *in, const node *st, const drl_explain_result *res,
+                      int depth)
+{
+    value l = ev_nil();
+    l.k = V_LIST;
+    l.items = ar_alloc(&in->a, (size_t)(res->nfx + 1) * sizeof(value));
+    if (!l.items) ev_oom(in, st);
+    for (int i = 0; i < res->nfx; i++) {
+        const drl_fx *x = &res->fx[i];
+        if (x->kind != DRL_FX_ROCK_BAND) continue;
+        value b = ev_rec_new(in, st, 5);
+        ev_rec_put(&b, "top", ev_num(x->p[0], DIM_FT), st);
+        ev_rec_put(&b, "bottom", ev_num(x->p[1], DIM_FT), st);
+        ev_rec_put(&b, "factor", ev_num(x->p[2], DIM_NONE), st);
+        ev_rec_put(&b, "factor_lo", ev_num(depth ? res->lo[i] : NAN, DIM_NONE), st);
+        ev_rec_put(&b, "factor_hi", ev_num(depth ? res->hi[i] : NAN, DIM_NONE), st);
+        l.items[l.n++] = b;
+    }
+    return l;
+}
+
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
@@ -1458,6 +1481,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     const modelspec *ms = ev_want_obj(in, mat, ev_field(rec, "model"), O_MODEL,
                                       "explain: 'model'");
     const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "explain: 'data'");
+    int depth = domain_of(in, st, rec, m, "explain", name);
     drl_explain_opts o;
     drl_explain_default(&o);
     const value *v;
@@ -1468,7 +1492,8 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
                      "from 0 to %d", DRL_MODEL_MAXFX - ms->nfx);
         o.max_effects = ms->nfx + (int)x;
     } else {
-        o.max_effects = ms->nfx + 3;
+        /* by depth a hole may lack a band for each of many formations */
+        o.max_effects = depth ? DRL_MODEL_MAXFX : ms->nfx + 3;
     }
     if ((v = ev_field(rec, "evals"))) {
         double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'evals'");
@@ -1480,7 +1505,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     modelspec *after = ar_alloc(&in->a, sizeof *after);
     if (!after) ev_oom(in, st);
     *after = *ms;
-    value r = ev_rec_new(in, st, 4);
+    value r = ev_rec_new(in, st, 5);
     if (in->dry) {
         after->unfitted = 1;
         ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
@@ -1488,8 +1513,10 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         none.k = V_LIST;
         ev_rec_put(&r, "found", none, st);
         static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
-        ev_rec_put(&r, "channels", placeholder_channels(in, st, keys, 3), st);
+        ev_rec_put(&r, "channels", depth ? placeholder_depth(in, st, keys, keys, 3)
+                                          : placeholder_channels(in, st, keys, 3), st);
         ev_rec_put(&r, "effects", fx_found(in, st, NULL, 0), st);
+        ev_rec_put(&r, "bands", none, st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);
@@ -1502,7 +1529,23 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     work(in, "explain", name, 0, 0, "fits");
     drl_explain_result res;
     drl_err e;
-    drl_status stt = drl_explain(md, m, &o, &res, &e);
+    drl_status stt;
+    depthinfo di;
+    if (depth) {
+        drl_depthlog dl;
+        depth_inputs(in, st, "explain", name, md, m, &dl);
+        stt = drl_depth_explain(md, &dl, &o, &res, &e);
+        int ign = 0;
+        for (int i = 0; i < ms->nfx; i++) {
+            int k = ms->fx[i].kind;
+            ign += k == DRL_FX_DELAY || k == DRL_FX_SLEW || k == DRL_FX_DEADBAND ||
+                   k == DRL_FX_ASYM_LAG || k == DRL_FX_DROOP;
+        }
+        di = depth_info(&dl, md, ign);
+        drl_depth_free(&dl);
+    } else {
+        stt = drl_explain(md, m, &o, &res, &e);
+    }
     if (!stt) {
         after->nfx = md->nfx;
         memcpy(after->fx, md->fx, sizeof after->fx);
@@ -1518,9 +1561,17 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
         ev_error(in, st, "explain %s: %s", name, e.msg);
     }
-    ev_say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: %d "
-        "effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
-        res.nfx == 1 ? "" : "s");
+    if (depth) {
+        ev_say(in, "explain %s: %zu samples by depth, %g to %g ft (%zu usable), %d "
+            "candidates fitted, %ld model evaluations: %d effect%s found", name,
+            di.n, di.top, di.bottom, di.usable, res.candidates, res.replays,
+            res.nfx, res.nfx == 1 ? "" : "s");
+        depth_say(in, &di);
+    } else {
+        ev_say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: "
+            "%d effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
+            res.nfx == 1 ? "" : "s");
+    }
     sbuf js = {0}, fx = {0};
     for (int i = 0; i < res.nfree; i++) {
         sb_free(&fx);
@@ -1532,23 +1583,37 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     for (int i = 0; i < res.nfx; i++) {
         sb_free(&fx);
         fx_text(&fx, &res.fx[i]);
-        ev_say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
+        if (depth) { /* its level's 95 % interval, in the parameter's unit */
+            const drl_fx *x = &res.fx[i];
+            int lp = drl_fx_nparams(x->kind) - 1;
+            char lo[32], hi[32];
+            snprintf(lo, sizeof lo, "%.4g", res.lo[i]);
+            snprintf(hi, sizeof hi, "%.4g", res.hi[i]);
+            ev_say(in, "  + %s   (delta BIC %.4g; %s %s to %s)", fx.b, res.dbic[i],
+                drl_fx_param(x->kind, lp), lo, hi);
+        } else {
+            ev_say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
+        }
     }
     ev_say(in, "  %-8s %12s %12s %9s %9s %12s", "channel", "rmse before", "rmse after",
         "fit % b", "fit % a", "noise floor");
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
-    sb_add(&js, ", \"samples\": %zu, \"candidates\": %d, \"channels\": {", m->n,
-           res.candidates);
+    sb_add(&js, ", \"samples\": %zu, \"candidates\": %d", m->n, res.candidates);
+    if (depth) depth_json(&js, &di);
+    sb_add(&js, ", \"channels\": {");
     value chans = ev_rec_new(in, st, res.nch);
     for (int i = 0; i < res.nch; i++) {
         const drl_explain_chan *c = &res.ch[i];
         char fb[16] = "-", fa[16] = "-"; /* a flat channel has no fit */
         if (isfinite(c->fit_before)) snprintf(fb, sizeof fb, "%.2f", c->fit_before);
         if (isfinite(c->fit_after)) snprintf(fa, sizeof fa, "%.2f", c->fit_after);
-        ev_say(in, "  %-8s %12.5g %12.5g %9s %9s %12.5g", drl_col_names[c->channel],
+        char label[16];
+        snprintf(label, sizeof label, "%s%s", c->ln ? "ln " : "", drl_col_names[c->channel]);
+        ev_say(in, "  %-8s %12.5g %12.5g %9s %9s %12.5g", label,
             c->rmse_before, c->rmse_after, fb, fa, c->noise);
-        sb_add(&js, "%s\"%s\": {\"rmse_before\": ", i ? ", " : "", drl_col_names[c->channel]);
+        sb_add(&js, "%s\"%s\": {%s\"rmse_before\": ", i ? ", " : "",
+               drl_col_names[c->channel], c->ln ? "\"space\": \"ln\", " : "");
         js_num(&js, c->rmse_before);
         js_field(&js, "rmse_after", c->rmse_after);
         js_field(&js, "fit_before", c->fit_before);
@@ -1556,9 +1621,13 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         js_field(&js, "noise", c->noise);
         sb_add(&js, "}");
         value ch = ev_rec_new(in, st, 3);
-        ev_rec_put(&ch, "rmse_before", sigv(c->rmse_before, c->channel), st);
-        ev_rec_put(&ch, "rmse_after", sigv(c->rmse_after, c->channel), st);
-        ev_rec_put(&ch, "noise", sigv(c->noise, c->channel), st);
+        /* a figure of ln y is a plain number */
+        ev_rec_put(&ch, "rmse_before", c->ln ? ev_num(c->rmse_before, DIM_NONE)
+                                             : sigv(c->rmse_before, c->channel), st);
+        ev_rec_put(&ch, "rmse_after", c->ln ? ev_num(c->rmse_after, DIM_NONE)
+                                            : sigv(c->rmse_after, c->channel), st);
+        ev_rec_put(&ch, "noise", c->ln ? ev_num(c->noise, DIM_NONE)
+                                       : sigv(c->noise, c->channel), st);
         ev_rec_put(&chans, drl_col_names[c->channel], ch, st);
     }
     sb_add(&js, "},\n \"free\": {");
@@ -1583,6 +1652,13 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         }
         sb_add(&js, "}, \"delta_bic\": ");
         js_num(&js, res.dbic[i]);
+        if (depth) {
+            sb_add(&js, ", \"interval\": [");
+            js_num(&js, res.lo[i]);
+            sb_add(&js, ", ");
+            js_num(&js, res.hi[i]);
+            sb_add(&js, "]");
+        }
         sb_add(&js, "}");
         char t[80];
         snprintf(t, sizeof t, "%s on %s", drl_fx_name(x->kind), drl_col_names[x->channel]);
@@ -1649,6 +1725,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     ev_rec_put(&r, "found", found, st);
     ev_rec_put(&r, "channels", chans, st);
     ev_rec_put(&r, "effects", fx_found(in, st, res.fx, res.nfx), st);
+    ev_rec_put(&r, "bands", bands_of(in, st, &res, depth), st);
     return r;
 }
 

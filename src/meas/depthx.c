@@ -173,11 +173,20 @@ static int model_now(dctx *c)
     return 0;
 }
 
-static void cost(const dctx *c, double *jf, double *jh, double *nf, double *nh)
+/* the cost on the channels of group g (1: the penetration's, rop and rn;
+ * 2: prot; 3: all): the channels are independent by depth, so an effect
+ * is judged on the share it explains of its own channels' error */
+static int group_of(int col)
+{
+    return col == C_PROT ? 2 : 1;
+}
+
+static void cost(const dctx *c, int g, double *jf, double *jh, double *nf,
+                 double *nh)
 {
     double a = 0, b = 0, na = 0, nb = 0;
     for (int i = 0; i < c->nout; i++)
-        for (size_t k = 0; k < c->dl->n; k++) {
+        for (size_t k = 0; k < c->dl->n && (group_of(c->out[i]) & g); k++) {
             double e = (double)c->y[i][k] - c->yh[i][k];
             if (!isfinite(e)) continue;
             if (held(k)) {
@@ -350,7 +359,7 @@ static int fit_level(dctx *c, drl_fx_kind kind, int col, double *ework,
     case DRL_FX_GAIN:
         if (col == C_ROP) {
             double mu = mean_resid(c, i, 0, dl->n - 1, &se, &cnt);
-            cd->fx.p[0] = clamp(exp(mu), 0.2, 5);
+            cd->fx.p[0] = clamp(exp(mu), 1e-3, 1e3);
             cd->lo = exp(mu - 1.96 * se);
             cd->hi = exp(mu + 1.96 * se);
         } else { /* prot: measured = g model */
@@ -440,7 +449,7 @@ static int fit_level(dctx *c, drl_fx_kind kind, int col, double *ework,
         double mu = mean_resid(c, i, k0, k1, &se, &cnt);
         if (cnt < 3) return 0;
         band_edges(dl, k0, k1, &cd->fx.p[0], &cd->fx.p[1]);
-        cd->fx.p[2] = clamp(exp(mu), 0.2, 5);
+        cd->fx.p[2] = clamp(exp(mu), 1e-3, 1e3);
         cd->lo = exp(mu - 1.96 * se);
         cd->hi = exp(mu + 1.96 * se);
         return cd->fx.p[1] > cd->fx.p[0];
@@ -612,8 +621,8 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
             goto done;
         }
     }
-    double j0, h0, nfit, nho;
-    cost(&c, &j0, &h0, &nfit, &nho);
+    double j0, nfit;
+    cost(&c, 3, &j0, NULL, &nfit, NULL);
     int ir = chan_of(&c, C_ROP), ip = chan_of(&c, C_PROT);
     while (md->nfx < o->max_effects && md->nfx < DRL_MODEL_MAXFX) {
         if (o->interrupt && *o->interrupt) {
@@ -621,18 +630,25 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
             goto done;
         }
         if (j0 <= o->floor_ratio * o->floor_ratio * nfit) break;
+        /* each group as it stands; one explained to its floor is left */
+        double gj[3], gh[3], gn[3], gnh[3];
+        for (int g = 1; g <= 2; g++)
+            cost(&c, g, &gj[g], &gh[g], &gn[g], &gnh[g]);
         static const int kinds[5] = {DRL_FX_GAIN, DRL_FX_WEAR, DRL_FX_ROCK_BAND,
                                      DRL_FX_OFFSET, DRL_FX_GAIN};
         static const int chs[5] = {C_ROP, C_ROP, C_ROP, C_PROT, C_PROT};
         dcand best;
         memset(&best, 0, sizeof best);
         best.j = INFINITY;
+        int bq = -1;
         /* every candidate's level from the model as it stands, then each
          * judged with it */
         dcand cds[5];
         int ok[5] = {0}, planned = 0;
         for (int q = 0; q < 5; q++) {
             if ((chs[q] == C_ROP ? ir : ip) < 0) continue;
+            int g = group_of(chs[q]);
+            if (gj[g] <= o->floor_ratio * o->floor_ratio * gn[g]) continue;
             /* one of a kind on a channel, but bands */
             int dup = 0;
             for (int f = 0; f < md->nfx; f++)
@@ -655,20 +671,30 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
                 st = drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
                 goto done;
             }
-            cost(&c, &cd->j, &cd->jho, NULL, NULL);
+            /* the lowest cost on all channels is the best */
+            double jall;
+            cost(&c, 3, &jall, NULL, NULL, NULL);
+            cost(&c, group_of(chs[q]), &cd->j, &cd->jho, NULL, NULL);
             md->nfx--;
-            if (cd->j < best.j) best = *cd;
+            if (jall < best.j) {
+                best = *cd;
+                best.j = jall;
+                bq = q;
+            }
         }
         if (model_now(&c)) {
             st = drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
             goto done;
         }
-        if (!isfinite(best.j)) break;
+        if (!isfinite(best.j) || bq < 0) break;
+        int g = group_of(chs[bq]);
+        /* best.j is the whole cost: its group's from it less the others' */
+        double j1 = best.j - (j0 - gj[g]);
         /* a band is one formation of perhaps many: it need explain only a
          * quarter of the share asked of an effect on the whole log */
         double dbic;
-        if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), j0, best.j, nfit,
-                              h0, best.jho, nho,
+        if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), gj[g], j1, gn[g],
+                              gh[g], best.jho, gnh[g],
                               best.fx.kind == DRL_FX_ROCK_BAND ? 0.25 : 1, &dbic))
             break;
         md->fx[md->nfx++] = best.fx;
@@ -682,7 +708,6 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
             goto done;
         }
         j0 = best.j;
-        h0 = best.jho;
     }
     stats(&c, r, 1);
     /* what remains above the floor: for rop, where its residual departs
