@@ -525,30 +525,11 @@ static drl_status fit_free(dctx *c, drl_explain_result *r, drl_err *err)
 static void stats(const dctx *c, drl_explain_result *r, int after)
 {
     for (int i = 0; i < c->nout; i++) {
-        double se = 0, sy = 0, syy = 0;
-        size_t n = 0;
-        for (size_t k = 0; k < c->dl->n; k++) {
-            double y = c->y[i][k], e = y - c->yh[i][k];
-            if (!isfinite(e)) continue;
-            se += e * e;
-            sy += y;
-            syy += y * y;
-            n++;
-        }
-        double rmse = n ? sqrt(se / (double)n) : NAN;
-        double var = syy - (n ? sy * sy / (double)n : 0);
-        double fit = var > 0 ? 100.0 * (1.0 - sqrt(se / var)) : NAN;
         drl_explain_chan *ch = &r->ch[i];
         ch->channel = c->out[i];
         ch->ln = c->ln[i];
         ch->noise = sqrt(c->s2[i]);
-        if (after) {
-            ch->rmse_after = rmse;
-            ch->fit_after = fit;
-        } else {
-            ch->rmse_before = rmse;
-            ch->fit_before = fit;
-        }
+        drl_explain_chan_stats(ch, c->y[i], c->yh[i], c->dl->n, after);
     }
 }
 

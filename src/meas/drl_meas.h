@@ -352,6 +352,11 @@ int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
                      double nfit, double h0, double h1, double nho,
                      double share, double *dbic);
 
+/* a channel's rmse and fit %% of yh against y (where both are finite),
+ * into its figures before or after */
+void drl_explain_chan_stats(drl_explain_chan *ch, const float *y,
+                            const float *yh, size_t n, int after);
+
 /* ------------------------------------------------ by depth: the model */
 
 /* The model by depth: at each sample the rock of the layer at its depth

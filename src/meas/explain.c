@@ -554,33 +554,38 @@ static void free_ctx(ctx *c)
     }
 }
 
+void drl_explain_chan_stats(drl_explain_chan *ch, const float *y,
+                            const float *yh, size_t n, int after)
+{
+    double se = 0, sy = 0, syy = 0;
+    size_t cnt = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
+        double e = (double)y[k] - yh[k];
+        se += e * e;
+        sy += y[k];
+        syy += (double)y[k] * y[k];
+        cnt++;
+    }
+    double rmse = cnt ? sqrt(se / (double)cnt) : NAN;
+    double var = syy - (cnt ? sy * sy / (double)cnt : 0);
+    double fit = var > 0 ? 100.0 * (1.0 - sqrt(se / var)) : NAN;
+    if (after) {
+        ch->rmse_after = rmse;
+        ch->fit_after = fit;
+    } else {
+        ch->rmse_before = rmse;
+        ch->fit_before = fit;
+    }
+}
+
 static void channel_stats(ctx *c, drl_explain_result *r, int after)
 {
     for (int i = 0; i < c->nout; i++) {
-        const float *y = c->y[i], *yh = c->yh[i];
-        double se = 0, sy = 0, syy = 0;
-        size_t n = 0;
-        for (size_t k = 0; k < c->m->n; k++) {
-            if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
-            double e = (double)y[k] - yh[k];
-            se += e * e;
-            sy += y[k];
-            syy += (double)y[k] * y[k];
-            n++;
-        }
-        double rmse = n ? sqrt(se / (double)n) : NAN;
-        double var = syy - (n ? sy * sy / (double)n : 0);
-        double fit = var > 0 ? 100.0 * (1.0 - sqrt(se / var)) : NAN;
         drl_explain_chan *ch = &r->ch[i];
         ch->channel = c->out[i];
         ch->noise = sqrt(c->s2[i]);
-        if (after) {
-            ch->rmse_after = rmse;
-            ch->fit_after = fit;
-        } else {
-            ch->rmse_before = rmse;
-            ch->fit_before = fit;
-        }
+        drl_explain_chan_stats(ch, c->y[i], c->yh[i], c->m->n, after);
     }
 }
 
