@@ -1516,7 +1516,16 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         ev_rec_put(&r, "channels", depth ? placeholder_depth(in, st, keys, keys, 3)
                                           : placeholder_channels(in, st, keys, 3), st);
         ev_rec_put(&r, "effects", fx_found(in, st, NULL, 0), st);
-        ev_rec_put(&r, "bands", none, st);
+        /* as many bands as a run may find, of no value: what a script
+         * indexes checks */
+        drl_explain_result nb;
+        memset(&nb, 0, sizeof nb);
+        nb.nfx = DRL_MODEL_MAXFX;
+        for (int i = 0; i < nb.nfx; i++) {
+            nb.fx[i].kind = DRL_FX_ROCK_BAND;
+            nb.fx[i].p[0] = nb.fx[i].p[1] = nb.fx[i].p[2] = NAN;
+        }
+        ev_rec_put(&r, "bands", bands_of(in, st, &nb, 0), st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);

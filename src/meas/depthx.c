@@ -124,6 +124,12 @@ drl_status drl_depth_compare(const drl_model *md, const drl_depthlog *dl,
         st = drl_compare(&v, chans[c], ln ? lyh : yh, ins, 2, ln ? lins : lins_p,
                          &r->st[r->nch], err);
         if (st) break;
+        /* the floor of the residual when that is lower: W and N varying
+         * sample to sample show in the series' second differences */
+        const float *yy = ln ? ly : tmp, *hh = ln ? lyh : yh;
+        for (size_t k = 0; k < n; k++) tmp[k] = yy[k] - hh[k];
+        double fl = drl_noise_floor(tmp, n);
+        if (fl < r->st[r->nch].noise) r->st[r->nch].noise = fl;
         r->channel[r->nch] = chans[c];
         r->ln[r->nch] = ln;
         r->nch++;

@@ -376,7 +376,9 @@ drl_status drl_depth_eval(const drl_model *md, const drl_depthlog *dl,
 
 /* compare by depth: rop (and rn) in log space, drl_compare's figures of
  * ln y against ln y-hat with ln W and ln N as the inputs; prot in psi
- * against W and N */
+ * against W and N.  The noise floor is the series' or the residual's,
+ * whichever is lower (W and N varying sample to sample show in the
+ * series' second differences, not in a residual the laws explain). */
 typedef struct {
     int nch;
     int channel[3];            /* C_ROP, then C_RN, C_PROT as logged */
