@@ -39,16 +39,25 @@ void drl_depth_free(drl_depthlog *dl)
     memset(dl, 0, sizeof *dl);
 }
 
+/* drl_meas_series's lookup, here: the reader names its signals by the
+ * functions above, and a call back into it would make a loop of files */
+static const float *series(const drl_meas *m, int signal)
+{
+    for (int c = 0; c < m->nch; c++)
+        if (m->signal[c] == signal) return m->v[c];
+    return NULL;
+}
+
 drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
                             const drl_plantcfg *cfg, drl_err *err)
 {
     memset(dl, 0, sizeof *dl);
-    const float *d = drl_meas_series(m, 1), *feed = drl_meas_series(m, 3),
-                *wob = drl_meas_series(m, DRL_MEAS_WOB),
-                *rpm = drl_meas_series(m, 5), *rop = drl_meas_series(m, 6),
-                *prot = drl_meas_series(m, 7),
-                *tq = drl_meas_series(m, DRL_MEAS_TORQUE),
-                *rn = drl_meas_series(m, 8);
+    const float *d = series(m, 1), *feed = series(m, 3),
+                *wob = series(m, DRL_MEAS_WOB),
+                *rpm = series(m, 5), *rop = series(m, 6),
+                *prot = series(m, 7),
+                *tq = series(m, DRL_MEAS_TORQUE),
+                *rn = series(m, 8);
     if (!m->by_depth && !d)
         return drl_err_set(err, DRL_EINVAL, "a depth-domain analysis needs "
                            "the depth: index the log by depth or map a "
