@@ -716,8 +716,12 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
         }
         size_t k0 = 0, k1 = 0;
         if (c.out[i] == C_ROP) rop_resid(&c, ework, 0);
-        if (c.out[i] == C_ROP && best_stretch(ework, n, 5, &k0, &k1) > 0) {
-            double se, mu = mean_resid(&c, i, k0, k1, &se, NULL);
+        double se = INFINITY, mu = 0;
+        if (c.out[i] == C_ROP && best_stretch(ework, n, 5, &k0, &k1) > 0)
+            mu = mean_resid(&c, i, k0, k1, &se, NULL);
+        /* where it departs most, when that is beyond its noise and by
+         * more than 2 % */
+        if (fabs(mu) > 4 * se && fabs(mu) > 0.02) {
             snprintf(u->signature, sizeof u->signature,
                      "rms %.4g above a noise floor of %.4g (ln); most from "
                      "%.6g to %.6g ft, a factor %.3g", ch->rmse_after,

@@ -175,7 +175,7 @@ typedef enum {
     DRL_REPLAY_ACTUATORS  /* inputs feed, rpm as measured: the rock only */
 } drl_replay_mode;
 
-#define DRL_MODEL_MAXFX 8
+#define DRL_MODEL_MAXFX 16
 /* The model's own parameters a script may mark free for explain to fit:
  * the actuators' d.c. gains (factors on their outputs), the rotation
  * pressure's c0 (psi) and c1 (psi per rpm), and the bit-loading droop
