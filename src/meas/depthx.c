@@ -88,6 +88,51 @@ static drl_meas view_of(const drl_depthlog *dl, int col, float *y)
     return v;
 }
 
+/* the robust spread of a residual about the medians of its blocks of 32
+ * samples: what a log that holds each reading for several rows (a slow
+ * logger resampled onto a finer grid) still shows, where its second
+ * differences are mostly zero; a band's edge moves few blocks */
+static double local_spread(const float *e, size_t n)
+{
+    double *d = malloc((n + 1) * sizeof *d), blk[32];
+    if (!d) return NAN;
+    size_t nd = 0;
+    for (size_t k = 0; k < n;) {
+        int m = 0;
+        size_t at = nd;
+        for (; k < n && m < 32; k++)
+            if (isfinite(e[k])) blk[m++] = d[nd++] = e[k];
+        if (m < 8) {
+            nd = at;
+            continue;
+        }
+        qsort(blk, (size_t)m, sizeof *blk, drl_cmp_double);
+        double med = 0.5 * (blk[(m - 1) / 2] + blk[m / 2]);
+        for (size_t j = at; j < nd; j++) d[j] = fabs(d[j] - med);
+    }
+    double s = NAN;
+    if (nd > 20) {
+        qsort(d, nd, sizeof *d, drl_cmp_double);
+        s = 1.4826 * d[nd / 2];
+    }
+    free(d);
+    return s;
+}
+
+/* a channel's noise floor by depth: of the series or of the residual,
+ * whichever is lower (W and N varying sample to sample show in the
+ * series' second differences, not in a residual the laws explain), and
+ * never below the residual's local spread; resid is overwritten */
+static double depth_noise(const float *y, float *resid, const float *yh, size_t n)
+{
+    for (size_t k = 0; k < n; k++) resid[k] = y[k] - yh[k];
+    double s = drl_noise_floor(y, n), s2 = drl_noise_floor(resid, n);
+    if (isfinite(s2) && (!isfinite(s) || s2 < s)) s = s2;
+    double l = local_spread(resid, n);
+    if (isfinite(l) && (!isfinite(s) || l > s)) s = l;
+    return s > 0 ? s : 1e-6;
+}
+
 drl_status drl_depth_compare(const drl_model *md, const drl_depthlog *dl,
                              drl_depth_cmp *r, drl_err *err)
 {
@@ -124,12 +169,8 @@ drl_status drl_depth_compare(const drl_model *md, const drl_depthlog *dl,
         st = drl_compare(&v, chans[c], ln ? lyh : yh, ins, 2, ln ? lins : lins_p,
                          &r->st[r->nch], err);
         if (st) break;
-        /* the floor of the residual when that is lower: W and N varying
-         * sample to sample show in the series' second differences */
-        const float *yy = ln ? ly : tmp, *hh = ln ? lyh : yh;
-        for (size_t k = 0; k < n; k++) tmp[k] = yy[k] - hh[k];
-        double fl = drl_noise_floor(tmp, n);
-        if (fl < r->st[r->nch].noise) r->st[r->nch].noise = fl;
+        if (!ln) memcpy(ly, tmp, n * sizeof *ly);
+        r->st[r->nch].noise = depth_noise(ly, tmp, ln ? lyh : yh, n);
         r->channel[r->nch] = chans[c];
         r->ln[r->nch] = ln;
         r->nch++;
@@ -228,8 +269,9 @@ static double mean_resid(const dctx *c, int i, size_t k0, size_t k1, double *se,
         *se = INFINITY;
         return m ? s : 0;
     }
-    double mu = s / (double)m, var = (ss - s * mu) / (double)(m - 1);
-    *se = sqrt(fmax(var, 0) / (double)m);
+    /* never tighter than the noise allows: a held reading repeats */
+    double mu = s / (double)m, var = fmax((ss - s * mu) / (double)(m - 1), c->s2[i]);
+    *se = sqrt(var / (double)m);
     return mu;
 }
 
@@ -385,7 +427,7 @@ static int fit_level(dctx *c, drl_fx_kind kind, int col, double *ework,
                 if (isfinite(y) && isfinite(x) && !held(k))
                     see += (y - g * x) * (y - g * x);
             }
-            double sg = sqrt(see / (double)(m - 1) / sxx);
+            double sg = sqrt(fmax(see / (double)(m - 1), c->s2[i]) / sxx);
             cd->fx.p[0] = clamp(g, 0.5, 2);
             cd->lo = g - 1.96 * sg;
             cd->hi = g + 1.96 * sg;
@@ -416,7 +458,7 @@ static int fit_level(dctx *c, drl_fx_kind kind, int col, double *ework,
             double e = (double)c->y[i][k] - c->yh[i][k], x = fabs(dl->depth[k] - d0);
             if (isfinite(e) && !held(k)) see += (e + rate * x) * (e + rate * x);
         }
-        double sr = sqrt(see / (double)(m - 1) / sxx);
+        double sr = sqrt(fmax(see / (double)(m - 1), c->s2[i]) / sxx);
         cd->fx.p[0] = clamp(rate, 0, 2);
         cd->lo = fmax(0, rate - 1.96 * sr);
         cd->hi = rate + 1.96 * sr;
@@ -590,14 +632,8 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
         return c.err.msg[0] ? drl_err_set(err, c.err.code, "explain: %s", c.err.msg)
                             : drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
     }
-    /* the noise floor: of the log's series, or of the residual when that
-     * is smoother (W and N varying sample to sample show in the series'
-     * second differences, not in a residual the laws explain) */
     for (int i = 0; i < c.nout; i++) {
-        for (size_t k = 0; k < n; k++) fw[k] = c.y[i][k] - c.yh[i][k];
-        double s = drl_noise_floor(c.y[i], n), s2 = drl_noise_floor(fw, n);
-        if (isfinite(s2) && (!isfinite(s) || s2 < s)) s = s2;
-        if (!(s > 0)) s = 1e-6;
+        double s = depth_noise(c.y[i], fw, c.yh[i], n);
         c.s2[i] = s * s;
     }
     stats(&c, r, 0);
