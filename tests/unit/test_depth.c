@@ -438,6 +438,55 @@ static void a_log_with_few_usable_samples_is_refused(void **s)
     drl_meas_free(&m);
 }
 
+/* a slow logger resampled onto a finer grid holds each reading for
+ * several rows: the second differences are mostly zero, and a noise floor
+ * read from them alone would take every wiggle for a formation */
+static void held_readings_keep_the_noise_floor_and_nothing_is_found(void **s)
+{
+    (void)s;
+    drl_meas m;
+    truth t = {.sigma = SIGMA};
+    make_log(&m, &t, 21);
+    for (int c = 0; c < m.nch; c++)
+        for (size_t k = 0; k < N; k++) m.v[c][k] = m.v[c][k - k % 5];
+    drl_model md;
+    drl_strata st;
+    drl_err e;
+    model_of(&md, &st, rock_a());
+    drl_depthlog dl = inputs(&m, &md);
+    drl_depth_cmp c;
+    assert_int_equal(drl_depth_compare(&md, &dl, &c, &e), DRL_OK);
+    assert_true(chan(&c, C_ROP)->noise > 0.5 * SIGMA);
+    drl_depth_free(&dl);
+    drl_explain_result r = explain(&m, &md);
+    assert_int_equal(r.nfx, 0);
+    drl_meas_free(&m);
+}
+
+/* R/N, when logged, is compared in log space beside R */
+static void a_logged_rn_is_compared_in_log_space(void **s)
+{
+    (void)s;
+    drl_meas m;
+    truth t = {.sigma = SIGMA};
+    make_log(&m, &t, 23);
+    const float *r = drl_meas_series(&m, C_ROP), *n = drl_meas_series(&m, C_RPM);
+    float *rn = series(&m, C_RN);
+    for (size_t k = 0; k < N; k++) rn[k] = (float)(r[k] / (5.0 * n[k]));
+    drl_model md;
+    drl_strata st;
+    drl_err e;
+    model_of(&md, &st, rock_a());
+    drl_depthlog dl = inputs(&m, &md);
+    drl_depth_cmp c;
+    assert_int_equal(drl_depth_compare(&md, &dl, &c, &e), DRL_OK);
+    assert_int_equal(c.nch, 3);
+    assert_true(c.ln[1] && c.channel[1] == C_RN);
+    assert_true(fabs(chan(&c, C_RN)->rmse - SIGMA) < 0.1 * SIGMA);
+    drl_depth_free(&dl);
+    drl_meas_free(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -450,6 +499,8 @@ int main(void)
         cmocka_unit_test(wear_and_a_gain_on_rop_are_told_apart),
         cmocka_unit_test(free_c0_is_fitted_first_and_then_nothing_is_left),
         cmocka_unit_test(a_log_with_few_usable_samples_is_refused),
+        cmocka_unit_test(held_readings_keep_the_noise_floor_and_nothing_is_found),
+        cmocka_unit_test(a_logged_rn_is_compared_in_log_space),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
