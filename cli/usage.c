@@ -111,7 +111,9 @@ static const cli_cmd cmds[] = {
      tune_opts},
     {"compare", MEAS_USAGE("compare",
      "replay the model on a drill log's inputs: per channel the RMSE, fit %,\n"
-     "bias, largest error, noise floor and the residual's whiteness\n"),
+     "bias, largest error, noise floor and the residual's whiteness; a\n"
+     "depth-indexed log by depth: the rock laws at each depth on its W and N,\n"
+     "ROP as ln ROP\n"),
      meas_opts},
     {"identify", MEAS_USAGE("identify",
      "fit actuator models to a log's step tests, increases and decreases apart\n"),
@@ -121,7 +123,8 @@ static const cli_cmd cmds[] = {
      "DIR/<explain>.drl.  With several --data LOG: the script once per log\n"
      "over --jobs, each log's outputs into DIR/<log>/ and a row a log (effects\n"
      "found, each channel's RMSE before and after) into DIR/explain-batch.csv;\n"
-     "a log that fails is named, the others still run\n"),
+     "a log that fails is named, the others still run.  By depth: gain and\n"
+     "wear on rop, rock bands, offset and gain on prot\n"),
      meas_opts},
     {"sweep",
      "usage: drl sweep FILE [--vary NAME=DIST]... [--cases N] [--seed S]\n"
