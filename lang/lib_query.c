@@ -50,6 +50,9 @@ static value query(interp *in, const node *call, int argc, const value *argv,
     const value *s = signal_arg(&a, 0);
     drl_window w = window_arg(&a, 1);
     bi_done(&a, "signal and window");
+    /* a log by depth read back has no time: the whole of it is by depth */
+    if (w.xcol == 0 && isinf(w.x0) && isinf(w.x1) && (s->run->absent & 1u))
+        w.xcol = 1;
     if (!s->run->simulated || isnan(w.x0) || isnan(w.x1))
         return unsim(in, un_col_dim(s->col));
     double r = which == 0 ? drl_q_max(&s->run->rec, s->col, w)
