@@ -545,9 +545,13 @@ static drl_status set_step(rs *r, drl_err *err)
         m->dx = o->step;
     } else {
         /* to 4 figures: time stamps of absolute (epoch) time carry
-         * rounding in their last digits */
-        double e = pow(10, floor(log10(med)) - 3);
-        m->dx = round(med / e) * e;
+         * rounding in their last digits.  Rounded in the log's own unit:
+         * 0.05 m rounded in ft (0.1640 for 0.164042) drifts off the rows
+         * by half a step in 2000 rows, and then every grid sample is a
+         * blend of two rows, which averages their noise away */
+        double raw = med / o->index_scale;
+        double e = pow(10, floor(log10(raw)) - 3);
+        m->dx = round(raw / e) * e * o->index_scale;
     }
     if (!(m->dx > 0) || !isfinite(m->dx) || !(m->dx * 1e-3 > 0))
         return drl_err_set(err, DRL_EPARSE, "%s: a step of %g %s is too small "
