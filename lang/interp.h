@@ -218,7 +218,7 @@ struct interp {
     int nruns_indexed;
     const char *fcanon[EV_MAXFILES]; /* canonical paths of files[] */
     int asserts_failed, asserts_run, runs_done, tunes_done;
-    int meas_done[3]; /* compare, identify, explain */
+    int meas_done[4]; /* compare, identify, explain, fit */
     /* measured logs read or generated: their series are malloc'ed */
     struct measres *logs;
     /* compare, identify and explain reports for --json */

@@ -4,4 +4,4 @@
 #include "libs.h"
 
 const ev_lib *const drl_libs[] = {&lp_lib, &lq_lib, &lm_lib, &ms_lib, &fl_lib, &pl_lib,
-                                  &lo_lib, &tn_lib, &run_lib, NULL};
+                                  &lo_lib, &tn_lib, &ft_lib, &run_lib, NULL};

@@ -21,6 +21,7 @@ extern const ev_lib fl_lib; /* stmt_field.c: drivers, guard, a run with a
                                driver */
 extern const ev_lib pl_lib; /* stmt_plot.c: plot, report; runs, load_log */
 extern const ev_lib lo_lib; /* lib_loop.c: margins */
+extern const ev_lib ft_lib; /* stmt_fit.c: fit */
 
 /* lib_plant.c: a drill value's runtime blocks */
 void lp_drill_build(interp *in, const node *at, const void *drill,

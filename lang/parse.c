@@ -852,6 +852,13 @@ static node *stmt(parser *p)
         }
         break;
     default:
+        /* 'fit' is a keyword only where a statement starts with it and a
+         * name follows: elsewhere it stays a name (compare's c.rop.fit) */
+        if (t.t == T_NAME && t.len == 3 && !memcmp(t.p, "fit", 3) &&
+            peek(p)->t == T_NAME) {
+            n = named_record(p, N_STMT, &t, "fit", "the fit's fields");
+            break;
+        }
         if (is_kind(&t) && peek(p)->t == T_NAME) {
             n = mknode(p, N_LET, &t);
             n->u.st.kind = t.p;
@@ -878,7 +885,7 @@ static node *stmt(parser *p)
             char got[64];
             describe(&t, got, sizeof got);
             fail(p, &t, "expected a statement (use, let, fn, run, tune, data, "
-                 "compare, identify, explain, for, print, assert or a definition such as 'strata name = ...'), found "
+                 "compare, identify, explain, fit, for, print, assert or a definition such as 'strata name = ...'), found "
                  "%s", got);
         }
     }

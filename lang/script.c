@@ -98,7 +98,8 @@ int drl_script_ntunes(const drl_script *s)
 int drl_script_nmeas(const drl_script *s, const char *kind)
 {
     if (!s->exec) return 0;
-    int k = !strcmp(kind, "compare") ? 0 : !strcmp(kind, "identify") ? 1 : 2;
+    int k = !strcmp(kind, "compare") ? 0 : !strcmp(kind, "identify") ? 1
+            : !strcmp(kind, "fit") ? 3 : 2;
     return s->exec->meas_done[k];
 }
 

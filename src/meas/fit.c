@@ -578,7 +578,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     qsort(tmp, n - 1, sizeof *tmp, drl_cmp_double);
     f.step = tmp[(n - 1) / 2];
     /* held out: every 1/holdout-th stretch of the depth, in its middle */
-    double L = o->stretch > 0 ? o->stretch : o->min_thickness;
+    double L = o->stretch > 0 ? o->stretch : o->min_thickness / 2;
     if (o->holdout > 0) {
         long every = lround(1 / o->holdout);
         if (every < 2) every = 2;
@@ -697,7 +697,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
             Ly->rmse = cnt ? sqrt(e / (double)cnt) : NAN;
             drl_rock rk;
             memset(&rk, 0, sizeof rk);
-            for (int q = 1; q <= 10; q++) rk.a[q] = Ly->a[q];
+            for (int q = 1; q <= 10; q++) rk.a[q] = q == 4 || q == 5 ? 0 : Ly->a[q];
             if (dr) {
                 rk.a[4] = dr->a[4];
                 rk.a[5] = dr->a[5];
