@@ -1047,12 +1047,12 @@ static const char *stdlib_dir(char *buf, size_t n)
 }
 
 enum { MODE_RUN, MODE_CHECK, MODE_TUNE, MODE_COMPARE, MODE_IDENTIFY,
-       MODE_EXPLAIN };
+       MODE_EXPLAIN, MODE_FIT };
 
 static int cmd_script(int argc, char **argv, int mode)
 {
     static const char *const cmd[] = {"run", "check", "tune", "compare",
-                                      "identify", "explain"};
+                                      "identify", "explain", "fit"};
     const cli_cmd *cc = cli_cmd_find(cmd[mode]);
     int meas = mode >= MODE_COMPARE;
     int check_only = mode == MODE_CHECK;
@@ -1465,6 +1465,7 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(c, "compare")) return cmd_script(n, args, MODE_COMPARE);
     if (!strcmp(c, "identify")) return cmd_script(n, args, MODE_IDENTIFY);
     if (!strcmp(c, "explain")) return cmd_script(n, args, MODE_EXPLAIN);
+    if (!strcmp(c, "fit")) return cmd_script(n, args, MODE_FIT);
     if (!strcmp(c, "plc")) {
         /* a drill behind one port: one process */
         if (cli_mpi_size() > 1) {

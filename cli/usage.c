@@ -123,6 +123,13 @@ static const cli_cmd cmds[] = {
      "found, each channel's RMSE before and after) into DIR/explain-batch.csv;\n"
      "a log that fails is named, the others still run\n"),
      meas_opts},
+    {"fit", MEAS_USAGE("fit",
+     "fit rock laws to a log by depth: on a strata's declared layers, or on\n"
+     "layers it finds (change points by BIC or held-out error, a minimum\n"
+     "thickness); each layer's a1..a3, a6, a7 with 95 % intervals, the ln-ROP\n"
+     "RMSE of one law against the layers (and on held-out stretches), and\n"
+     "the strata as DIR/<fit>.drl, ready to 'use'\n"),
+     meas_opts},
     {"sweep",
      "usage: drl sweep FILE [--vary NAME=DIST]... [--cases N] [--seed S]\n"
      "       [--outcome NAME=EXPR]... [--set NAME=VALUE]... [--jobs N]\n"

@@ -303,12 +303,17 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
         }
     const char *crit = crit_names[o.criterion];
     double cut = 100 * (1 - res->rmse_after / res->rmse_before);
-    ev_say(in, "fit %s: %zu usable samples of %zu, %d layer%s %s (min thickness %g "
-        "ft; K by bic %d, by held-out error %d), %zu outlier%s left out, %.3f s",
-        name, res->n + res->trimmed, nall, res->nlayers, res->nlayers == 1 ? "" : "s",
-        o.mode == DRL_FIT_DECLARED ? "declared" : o.criterion == DRL_FIT_BIC
-        ? "found by bic" : "found by held-out error", o.min_thickness, res->k_bic,
-        res->k_holdout, res->trimmed, res->trimmed == 1 ? "" : "s", secs);
+    char how[160];
+    if (o.mode == DRL_FIT_DECLARED)
+        snprintf(how, sizeof how, "declared");
+    else
+        snprintf(how, sizeof how, "found by %s (min thickness %g ft; K by bic %d, "
+                 "by held-out error %d)", o.criterion == DRL_FIT_BIC ? "bic"
+                 : "held-out error", o.min_thickness, res->k_bic, res->k_holdout);
+    ev_say(in, "fit %s: %zu usable samples of %zu, %d layer%s %s, %zu outlier%s "
+        "left out", name, res->n + res->trimmed, nall, res->nlayers,
+        res->nlayers == 1 ? "" : "s", how, res->trimmed, res->trimmed == 1 ? "" : "s");
+    ev_say(in, "  fitted in %.3f s", secs);
     if (w_wob) ev_say(in, "  W = wob / %g lbf/psi", lbf);
     if (p_tq) ev_say(in, "  Prot = torque / %g ft*lbf/psi", ftlbf);
     if (!has_prot) ev_say(in, "  no prot or torque: a6, a7 from the strata");
