@@ -336,12 +336,13 @@ demo: deps $(DRL)
 # the benchmark measures an LTO build of the same sources (cross-file
 # inlining of the block steps is worth about 20 %), in its own folder
 bench: $(DRL)
-	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas build/lto/bench_field build/lto/bench_par
+	$(MAKE) BUILD=build/lto CFLAGS="-O2 -g -flto" AR=gcc-ar CC=gcc build/lto/bench build/lto/bench_tune build/lto/bench_meas build/lto/bench_field build/lto/bench_par build/lto/bench_fit
 	DRL=$(DRL) build/lto/bench
 	build/lto/bench_tune
 	build/lto/bench_par
 	build/lto/bench_meas build/bench_1h.csv
 	build/lto/bench_field $(DRL) 10
+	build/lto/bench_fit
 	@if [ -n "$(MPI_PC)" ]; then $(MAKE) --no-print-directory $(BUILD)/bench_mpi_map && \
 	  DRL=$(DRL) BENCH_MAP=$(BUILD)/bench_mpi_map sh tests/bench/bench_mpi.sh; \
 	else echo "bench: built without MPI: no ranks measured"; fi
@@ -363,6 +364,10 @@ $(BUILD)/bench_mpi_map: tests/bench/bench_mpi_map.c $(BUILD)/cli/mpi.o $(LIB) | 
 	$(CC) $(ALL_CFLAGS) -Isrc -Icli $< $(BUILD)/cli/mpi.o $(LIB) $(LDLIBS) $(MPI_LIBS) -o $@
 
 $(BUILD)/bench_meas: tests/bench/bench_meas.c $(LIB) | $(BUILD)/tests
+	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
+
+# drl_fit on long logs (and on the real Volve log when ../shared has it)
+$(BUILD)/bench_fit: tests/bench/bench_fit.c $(LIB) | $(BUILD)/tests
 	$(CC) $(ALL_CFLAGS) -Isrc $< $(LIB) $(LDLIBS) -o $@
 
 recon-search: $(LIB)

@@ -440,7 +440,7 @@ static value s_fit(interp *in, const stmt_args *a)
     X("strata", "a strata", "declared layers: their tops are fitted")      \
     X("layers", "a string", "\"discover\" (default without strata) or "    \
       "\"declared\" (default with one)")                                    \
-    X("criterion", "a string", "\"bic\" (default) or \"holdout\": how "   \
+    X("criterion", "a string", "\"holdout\" (default) or \"bic\": how "   \
       "many layers")                                                         \
     X("min_thickness", "a depth (ft)", "no layer thinner; default 10 ft")  \
     X("max_layers", "a number", "at most this many; default 60")           \

@@ -77,7 +77,12 @@ typedef struct {
     double rmse_before, rmse_after;
     /* on the held-out stretches, both fitted without them */
     double holdout_before, holdout_after;
+    /* the same on the samples fitted (the outliers left out) */
+    double rmse_kept_before, rmse_kept_after;
+    double holdout_kept_before, holdout_kept_after;
     double noise;           /* the ln R noise estimate (s) */
+    double rho;             /* the residual's lag-1 correlation, which
+                               BIC's sample count is taken down by */
     double bic_before, bic_after;
     int grid;               /* candidate tops searched */
     int k_bic, k_holdout;   /* layers each criterion picks */

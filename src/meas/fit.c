@@ -23,7 +23,7 @@ void drl_fit_default(drl_fit_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->mode = DRL_FIT_DISCOVER;
-    o->criterion = DRL_FIT_BIC;
+    o->criterion = DRL_FIT_HOLDOUT;
     o->min_thickness = 10;
     o->max_layers = 60;
     o->holdout = 0.2;
@@ -392,6 +392,30 @@ static double part_sse(const fd *f, const part *p, double lam, double g2,
     return s;
 }
 
+/* the lag-1 correlation of a partition's residual on the kept samples,
+ * in depth order; 0 to 0.99 */
+static double part_rho(const fd *f, const part *p, double lam, double g2, double g3)
+{
+    double s01 = 0, s00 = 0, prev = NAN;
+    for (int j = 0; j < p->k; j++) {
+        double m[NM], b[3], rss, obj;
+        seg(f, 1, p->cut[j], p->cut[j + 1], m);
+        if (solve(m, lam, g2, g3, b, NULL, &rss, &obj)) {
+            prev = NAN;
+            continue;
+        }
+        for (size_t i = p->cut[j]; i < p->cut[j + 1]; i++) {
+            if (f->out[i]) continue;
+            double e = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
+            if (prev == prev) s01 += e * prev;
+            s00 += e * e;
+            prev = e;
+        }
+    }
+    double r = s00 > 0 ? s01 / s00 : 0;
+    return r < 0 ? 0 : r > 0.99 ? 0.99 : r;
+}
+
 /* the global law of f->which: g2, g3 and its cost */
 static int global_law(const fd *f, double *b)
 {
@@ -483,13 +507,13 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
     double nk = 0, bbest = INFINITY, hbest = INFINITY;
     size_t c;
     for (size_t i = 0; i < n; i++) nk += !f->out[i];
-    int kb = 1, kh = 1;
+    int kb = 1, kh = 1, kb0 = 1;
     double *h = tmp; /* the held-out error of each K */
     size_t nh = 0;
     for (int k = 1; k <= kmax; k++) {
         if (bf[k - 1].obj < INFINITY) {
             double b = nk * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(nk);
-            if (b < bbest) bbest = b, kb = k;
+            if (b < bbest) bbest = b, kb0 = k;
         }
         h[k - 1] = INFINITY;
         if (bt[k - 1].obj < INFINITY && o->holdout > 0) {
@@ -505,6 +529,24 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
     double tol = nh ? 1 + 0.5 * sqrt(2.0 / (double)nh) : 1;
     for (int k = kmax; k >= 1; k--)
         if (h[k - 1] <= hbest * tol) kh = k;
+    if (!(o->holdout > 0)) kh = kb0;
+    /* BIC counts independent samples: a log sampled finer than its noise
+     * decorrelates (an MWD log's residual runs on for feet) has fewer, n
+     * (1 - rho) / (1 + rho) for a lag-1 correlation rho of the residual
+     * (of the layers the held-out error picks) */
+    f->which = 1;
+    int kf = kmax;
+    while (kf > 1 && !(bf[kf - 1].obj < INFINITY)) kf--;
+    double rho = part_rho(f, &bf[kf - 1], lam, gbf[1], gbf[2]);
+    double ne = nk * (1 - rho) / (1 + rho);
+    if (ne < 8) ne = 8;
+    r->rho = rho;
+    bbest = INFINITY;
+    for (int k = 1; k <= kmax; k++)
+        if (bf[k - 1].obj < INFINITY) {
+            double b = ne * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(ne);
+            if (b < bbest) bbest = b, kb = k;
+        }
     r->k_bic = kb;
     r->k_holdout = o->holdout > 0 ? kh : kb;
     *kchosen = o->criterion == DRL_FIT_HOLDOUT ? r->k_holdout : kb;
@@ -613,14 +655,24 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         if (c < 8) break;
         qsort(srt, c, sizeof *srt, drl_cmp_double);
         double sd = srt[c / 2] / 0.6745;
+        for (size_t i = 0; i < n; i++) f.out[i] = tmp[i] > o->trim * sd;
+        /* a spike is short: a run of such samples a quarter of the least
+         * thickness long is a layer the first pass lacked, kept */
+        for (size_t i = 0; i < n;) {
+            size_t j = i;
+            while (j < n && f.out[j]) j++;
+            if (j > i && f.d[j - 1] - f.d[i] + f.step >= o->min_thickness / 4)
+                memset(f.out + i, 0, j - i);
+            i = j > i ? j : i + 1;
+        }
         size_t nt = 0;
-        for (size_t i = 0; i < n; i++) nt += f.out[i] = tmp[i] > o->trim * sd;
+        for (size_t i = 0; i < n; i++) nt += f.out[i];
         r->trimmed = nt;
         if (!nt) break;
     }
     if (st) goto done;
-    /* the figures: the global law and the layers, on the kept samples;
-     * the held-out ones from fits without them */
+    /* the figures: the global law and the layers, on every usable sample
+     * and on the kept ones; the held-out ones from fits without them */
     {
         double gbf[3], gbt[3];
         size_t c;
@@ -629,18 +681,27 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         part one = {1, {0, n}, 0};
         double e0 = part_sse(&f, &one, 0, 0, 0, 1, &c);
         r->n = c;
-        r->rmse_before = sqrt(e0 / (double)c);
+        r->rmse_kept_before = sqrt(e0 / (double)c);
         double e1 = part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 1, &c);
-        r->rmse_after = sqrt(e1 / (double)c);
+        r->rmse_kept_after = sqrt(e1 / (double)c);
         r->bic_before = (double)c * log(e0 / (double)c + 1e-300) + 3 * log((double)c);
         r->bic_after = (double)c * log(e1 / (double)c + 1e-300) +
                        (4.0 * fin.k - 1) * log((double)c);
+        r->rmse_before = sqrt(part_sse(&f, &one, 0, 0, 0, 3, &c) / (double)c);
+        r->rmse_after = sqrt(part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 3, &c) / (double)c);
         r->holdout_before = r->holdout_after = NAN;
+        r->holdout_kept_before = r->holdout_kept_after = NAN;
         if (o->holdout > 0) {
             f.which = 0;
             if (global_law(&f, gbt)) memcpy(gbt, gbf, sizeof gbt);
             double h0 = part_sse(&f, &one, 0, 0, 0, 2, &c);
             double h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 2, &c);
+            if (c) {
+                r->holdout_kept_before = sqrt(h0 / (double)c);
+                r->holdout_kept_after = sqrt(h1 / (double)c);
+            }
+            h0 = part_sse(&f, &one, 0, 0, 0, 4, &c);
+            h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 4, &c);
             if (c) {
                 r->holdout_before = sqrt(h0 / (double)c);
                 r->holdout_after = sqrt(h1 / (double)c);
@@ -653,7 +714,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         G->shrunk = 0;
         G->top = f.d[0] - f.step / 2 > 0 ? f.d[0] - f.step / 2 : 0;
         G->bottom = edge(&f, n);
-        G->rmse = r->rmse_before;
+        G->rmse = r->rmse_kept_before;
         pdist_law(&f, 0, n, NAN, G);
         double ga7 = G->a[7];
         drl_strata_clear(&r->strata);

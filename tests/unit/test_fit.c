@@ -77,7 +77,7 @@ static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
 /* five layers, their laws apart by a factor of 1.5 to 3 in ROP */
 static const truth five[] = {
     {0, 0.02, 0.9, 0.8, 14, 0.66, 0.25, 0.2},
-    {230, 0.05, 0.7, 0.9, 20, 0.60, 0.25, 0.2},
+    {230, 0.09, 0.7, 0.9, 20, 0.60, 0.25, 0.2},
     {510, 0.008, 1.1, 0.9, 9, 0.72, 0.25, 0.2},
     {800, 0.03, 0.8, 0.7, 16, 0.64, 0.25, 0.2},
     {1150, 0.004, 1.2, 1.0, 11, 0.70, 0.25, 0.2},
@@ -98,10 +98,12 @@ static void test_tops_found(void **state)
         for (int j = 1; j < 5; j++)
             assert_true(fabs(r.layer[j].top - five[j].top) <= o.min_thickness);
         /* the layered law cuts the error to the noise; the held-out
-         * stretches agree */
+         * stretches agree, but for the samples of a held-out stretch a
+         * top falls in (up to half of 5 ft, here between laws e^2.4
+         * apart) */
         assert_true(r.rmse_after < 0.17 && r.rmse_after > 0.13);
         assert_true(r.rmse_before > 1.5 * r.rmse_after);
-        assert_true(r.holdout_after < 1.2 * r.rmse_after);
+        assert_true(r.holdout_after < 1.45 * r.rmse_after);
         assert_true(r.holdout_before > 1.5 * r.holdout_after);
         /* a8..a10 from a1..a3, and the strata as found */
         for (int j = 0; j < 5; j++) {
@@ -194,6 +196,8 @@ static void test_criteria(void **state)
     drl_fit_default(&o);
     drl_fit_result rb, rh;
     drl_err e;
+    assert_int_equal(o.criterion, DRL_FIT_HOLDOUT); /* the default */
+    o.criterion = DRL_FIT_BIC;
     assert_int_equal(drl_fit(&dl, &o, &rb, &e), DRL_OK);
     o.criterion = DRL_FIT_HOLDOUT;
     assert_int_equal(drl_fit(&dl, &o, &rh, &e), DRL_OK);
