@@ -262,7 +262,7 @@ FIELD_SUITES = tests/field/run.sh tests/field/enip.sh
 FIELD_SUITES += tests/plc/plc_model.sh tests/plc/rehearsal.sh
 # figures through gnuplot and without it, reports, drl plot and drl report
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh
-CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/align.sh tests/cli/hostile.sh \
+CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/align.sh tests/cli/hostile.sh tests/cli/fit.sh \
              tests/cli/metrics.sh tests/cli/tune_margins.sh tests/cli/jobs.sh tests/cli/sweep.sh \
              tests/cli/inputs.sh tests/cli/firsthour.sh tests/examples/run.sh tests/docs/run.sh tests/docs/scale_out.sh \
              tests/docs/readme_commands.sh tests/golden/run.sh tests/repl/run.sh

@@ -301,6 +301,22 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
             in->status = DRL_SCRIPT_INTERNAL;
             ev_error(in, st, "fit %s: layer %d: %s", name, j + 1, e.msg);
         }
+    /* the bounds 'rock' holds a law to (W 100-5000 psi, N 10-300 rpm):
+     * a law fitted on a narrower range may leave them, and its .drl would
+     * not load */
+    for (int j = 0; j < fs->n; j++) {
+        static const double gw[3] = {100, 1000, 5000}, gn[3] = {10, 100, 300};
+        for (int a = 0; a < 9; a++) {
+            drl_rockout ro;
+            drl_rock_eval(&fs->rock[j], gw[a / 3], gn[a % 3], &ro);
+            if (ro.rop <= 10000 && ro.pdist <= 20000 && ro.rn <= 20) continue;
+            ev_say(in, "fit %s: warning: layer %d's laws at %g psi and %g rpm give rop "
+                "%.0f ft/hr, pdist %.0f psi, rn %.3g in/rev, beyond what a rock may "
+                "(10000 ft/hr, 20000 psi, 20 in/rev): its .drl will not load", name,
+                j + 1, gw[a / 3], gn[a % 3], ro.rop, ro.pdist, ro.rn);
+            break;
+        }
+    }
     const char *crit = crit_names[o.criterion];
     double cut = 100 * (1 - res->rmse_after / res->rmse_before);
     char how[160];
@@ -335,7 +351,12 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
     js_field(&js, "rmse_after", res->rmse_after);
     js_field(&js, "holdout_before", res->holdout_before);
     js_field(&js, "holdout_after", res->holdout_after);
+    js_field(&js, "rmse_kept_before", res->rmse_kept_before);
+    js_field(&js, "rmse_kept_after", res->rmse_kept_after);
+    js_field(&js, "holdout_kept_before", res->holdout_kept_before);
+    js_field(&js, "holdout_kept_after", res->holdout_kept_after);
     js_field(&js, "noise", res->noise);
+    js_field(&js, "rho", res->rho);
     js_field(&js, "seconds", secs);
     sb_add(&js, ", \"w_from_wob\": %s, \"prot_from_torque\": %s", w_wob ? "true" : "false",
            p_tq ? "true" : "false");

@@ -5,7 +5,7 @@
 import numpy as np
 rng = np.random.default_rng(14)
 tops = [0, 200, 420]
-law = [(0.02, 0.9, 0.8, 14, 0.66), (0.15, 0.7, 0.8, 20, 0.60), (0.006, 1.1, 0.9, 9, 0.72)]
+law = [(0.02, 0.9, 0.8, 14, 0.66), (0.15, 0.7, 0.8, 20, 0.60), (0.004, 1.0, 0.9, 9, 0.72)]
 uw = un = 0.0
 with open("fit_layers.csv", "w") as f:
     f.write("depth,feed,rpm,rop,prot\n")
