@@ -381,7 +381,7 @@ DRL_UNIT = {"kN*m": "kN*m", "ft/h": "ft/h", "ft/hr": "ft/hr"}
 def data_statement(a, truth):
     """A drl data statement that reads the log as the truth describes it."""
     col, cu = truth["columns"], truth["column_units"]
-    q = lambda s: '"%s"' % s.replace("\\", "\\\\").replace('"', '\\"')
+    q = lambda s: '"%s"' % s.strip().replace("\\", "\\\\").replace('"', '\\"')
     fields = ['file: %s' % q(a.out.split("/")[-1])]
     if truth["index"] == "depth":
         fields.append("depth: %s, depth_unit: 1 %s" % (q(col["depth"]), cu["depth"]))
@@ -537,6 +537,9 @@ def main(argv):
             "first_repeat_line": int(a.preamble + 2 + np.argmax(repeat)) if repeat.any() else None,                # on bottom, new footage
             "drilling_rows": int(n_drill),
             "unnamed_columns": int(a.pandas_index) + a.blank_columns,
+            # the columns the data statement of --drl leaves unread: the unnamed
+            # ones, and a depth log's timestamps
+            "ignored_columns": int(a.pandas_index) + a.blank_columns + int(a.index == "depth" and "time" in sigs),
             "missing_cells": {s: missing[s] for s in sigs if missing[s]},
         },
         "where": "rpm > 10 rpm and wob > 2 klbf" if "wob" in a.signals else "rpm > 10 rpm and feed > 50 psi",
