@@ -73,6 +73,10 @@ typedef struct {
     size_t n;               /* usable samples (drl_depth_usable) */
     size_t trimmed;
     size_t n_holdout;       /* of them held out */
+    size_t n_ambiguous;     /* held-out samples left out of the held-out
+                               figures: about a top that the fit without
+                               them placed among them, where no fit
+                               without them can tell it */
     /* RMSE of ln R on all usable samples: one global law, the layers */
     double rmse_before, rmse_after;
     /* on the held-out stretches, both fitted without them */

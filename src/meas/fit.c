@@ -369,9 +369,21 @@ static void pdist_law(const fd *f, size_t a, size_t b, double ga7, drl_fit_layer
 /* the ln R residual sum of squares of a partition's laws on samples
  * [0, n) of kind (1: kept; 2: held-out kept; 3: all usable; 4: all
  * held-out usable), the laws from f->which; global: one law */
-static double part_sse(const fd *f, const part *p, double lam, double g2,
-                       double g3, int kind, size_t *cnt)
+static double part_sse_x(const fd *f, const part *p, double lam, double g2,
+                         double g3, int kind, const part *xp, size_t *cnt)
 {
+    /* held out: a top the fit without them put among held-out samples
+     * (its place between the fitted samples either side is a guess no
+     * fit can better) leaves those samples out of the score */
+    size_t xa[DRL_STRATA_MAX], xb[DRL_STRATA_MAX];
+    int nx = 0, q = 0;
+    if ((kind == 2 || kind == 4) && f->which == 0 && xp)
+        for (int j = 1; j < xp->k; j++) {
+            size_t a = xp->cut[j], b = xp->cut[j];
+            while (a > xp->cut[j - 1] && !seen(f, a - 1)) a--;
+            while (b < xp->cut[j + 1] && !seen(f, b)) b++;
+            if (b > a) xa[nx] = a, xb[nx++] = b;
+        }
     double s = 0;
     size_t c = 0;
     for (int j = 0; j < p->k; j++) {
@@ -383,6 +395,8 @@ static double part_sse(const fd *f, const part *p, double lam, double g2,
             if ((kind == 1 && out) || (kind == 2 && (out || !held)) ||
                 (kind == 4 && !held))
                 continue;
+            while (q < nx && i >= xb[q]) q++;
+            if (q < nx && i >= xa[q]) continue;
             double e = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
             s += e * e;
             c++;
@@ -390,6 +404,12 @@ static double part_sse(const fd *f, const part *p, double lam, double g2,
     }
     *cnt = c;
     return s;
+}
+
+static double part_sse(const fd *f, const part *p, double lam, double g2,
+                       double g3, int kind, size_t *cnt)
+{
+    return part_sse_x(f, p, lam, g2, g3, kind, NULL, cnt);
 }
 
 /* the lag-1 correlation of a partition's residual on the kept samples,
@@ -694,18 +714,25 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         if (o->holdout > 0) {
             f.which = 0;
             if (global_law(&f, gbt)) memcpy(gbt, gbf, sizeof gbt);
-            double h0 = part_sse(&f, &one, 0, 0, 0, 2, &c);
-            double h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 2, &c);
-            if (c) {
-                r->holdout_kept_before = sqrt(h0 / (double)c);
-                r->holdout_kept_after = sqrt(h1 / (double)c);
+            /* the criterion chose on every held-out sample; the figures
+             * leave out those about a top of the fit without them, for
+             * one law and the layers alike */
+            size_t c0, c1;
+            double h0 = part_sse_x(&f, &one, 0, 0, 0, 2, &tr, &c0);
+            double h1 = part_sse_x(&f, &tr, f.lam, gbt[1], gbt[2], 2, &tr, &c1);
+            if (c0 && c1) {
+                r->holdout_kept_before = sqrt(h0 / (double)c0);
+                r->holdout_kept_after = sqrt(h1 / (double)c1);
             }
-            h0 = part_sse(&f, &one, 0, 0, 0, 4, &c);
-            h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 4, &c);
-            if (c) {
-                r->holdout_before = sqrt(h0 / (double)c);
-                r->holdout_after = sqrt(h1 / (double)c);
+            h0 = part_sse_x(&f, &one, 0, 0, 0, 4, &tr, &c0);
+            h1 = part_sse_x(&f, &tr, f.lam, gbt[1], gbt[2], 4, &tr, &c1);
+            if (c0 && c1) {
+                r->holdout_before = sqrt(h0 / (double)c0);
+                r->holdout_after = sqrt(h1 / (double)c1);
             }
+            size_t call;
+            part_sse(&f, &one, 0, 0, 0, 4, &call);
+            r->n_ambiguous = call - c1;
         }
         /* the laws on all kept samples */
         f.which = 1;

@@ -106,7 +106,8 @@ static void report(const char *what, const drl_fit_result *r, double secs, int t
     double hcut = 100 * (1 - r->holdout_after / r->holdout_before);
     printf("bench fit %s: %zu samples, %d layers", what, r->n + r->trimmed, r->nlayers);
     if (truth) printf(" (%d formations)", truth);
-    printf(", %zu trimmed, %.3f s\n", r->trimmed, secs);
+    printf(", %zu trimmed, %zu of %zu held out left out about a top, %.3f s\n",
+           r->trimmed, r->n_ambiguous, r->n_holdout, secs);
     printf("  ln ROP rmse: global %.4f, layered %.4f: cut %.1f %%\n", r->rmse_before,
            r->rmse_after, cut);
     printf("  held out:    global %.4f, layered %.4f: cut %.1f %%; held-out / in-sample "
