@@ -289,6 +289,13 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
     for (int j = 0; j < res->nlayers; j++)
         if (!(res->layer[j].a[6] == res->layer[j].a[6])) {
             free(res);
+            if (has_prot)
+                ev_error(in, st, "fit %s: layer %d: the log's Prot%s is nowhere above "
+                         "c0 + c1 N (%g psi + %g psi/rpm x N), so a6, a7 cannot be "
+                         "fitted: give 'strata' (with layers: \"discover\") whose "
+                         "rocks hold them, or a drill whose c0, c1 fit the log", name,
+                         j + 1, p_tq ? " (torque over torque_per_psi)" : "", o.c0,
+                         o.c1);
             ev_error(in, st, "fit %s: the log has no prot or torque to fit a6, a7, "
                      "and no strata holds them: give 'strata' or a model", name);
         }

@@ -60,6 +60,7 @@ typedef struct {
     double lam, g2, g3;             /* the ridge and its target */
     int which;                      /* 0: fitted samples only; 1: all kept */
     int stopped;
+    double s_prev;                  /* the first pass's layered residual sd */
 } fd;
 
 static void moments_add(double *m, double x2, double x3, double y)
@@ -345,7 +346,16 @@ static void pdist_law(const fd *f, size_t a, size_t b, double ga7, drl_fit_layer
     if (n < 1) return;
     double vx = sxx - sx * sx / n;
     double b1, b0;
-    if (n >= 5 && vx > 1e-6 * n) {
+    /* a layer's own a7 where Prot stands above c0 + c1 N on most of it and
+     * W varies; else the global a7 and a6 to the layer's level */
+    size_t all = 0;
+    for (size_t i = a; i < b; i++) all += !f->out[i] && (f->which || !f->held[i]);
+    int own = n >= 20 && n >= 0.5 * (double)all && vx > 1e-3 * n;
+    if (own) {
+        double t1 = (sxy - sx * sy / n) / vx;
+        own = t1 > 0 && t1 < 2;
+    }
+    if (own) {
         b1 = (sxy - sx * sy / n) / vx;
         b0 = (sy - b1 * sx) / n;
         double rss = syy - sy * sy / n - b1 * (sxy - sx * sy / n);
@@ -444,23 +454,18 @@ static int global_law(const fd *f, double *b)
     return solve(m, 0, 0, 0, b, NULL, &rss, &obj);
 }
 
-/* the noise of ln R: successive differences of the global residual,
- * robustly (1.4826 MAD / sqrt 2), which layers' offsets hardly touch */
+/* the robust spread of the global law's residual: 1.4826 MAD */
 static double noise_sd(const fd *f, const double *gb, double *tmp)
 {
     size_t k = 0;
-    double prev = NAN;
     for (size_t i = 0; i < f->n; i++) {
         if (f->out[i]) continue;
-        double e = f->y[i] - gb[0] - gb[1] * f->x2[i] - gb[2] * f->x3[i];
-        if (prev == prev) tmp[k++] = fabs(e - prev);
-        prev = e;
+        tmp[k++] = fabs(f->y[i] - gb[0] - gb[1] * f->x2[i] - gb[2] * f->x3[i]);
     }
     if (k < 2) return NAN;
     qsort(tmp, k, sizeof *tmp, drl_cmp_double);
     double med = k % 2 ? tmp[k / 2] : (tmp[k / 2 - 1] + tmp[k / 2]) / 2;
-    /* |e_i - e_i-1| of N(0, 2 s^2): median 0.6745 sqrt 2 s */
-    return med / (0.6745 * sqrt(2.0));
+    return med / 0.6745;
 }
 
 /* the partition of a declared strata: layer l from its top (an empty
@@ -496,7 +501,11 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
                            "the exponents a2, a3 cannot be fitted");
     f->which = 0;
     if (global_law(f, gbt)) memcpy(gbt, gbf, sizeof gbt);
-    double s = noise_sd(f, gbf, tmp);
+    /* the noise of ln R the ridge weighs against: the first pass's
+     * layered residual (f->s_prev), else the global residual's robust
+     * spread, an upper bound (successive differences would not do: an
+     * MWD log resampled finer than its rows is smooth from row to row) */
+    double s = f->s_prev > 0 ? f->s_prev : noise_sd(f, gbf, tmp);
     r->noise = s;
     double lam = o->tau > 0 && s == s ? s * s / (o->tau * o->tau) : 0;
     if (o->mode == DRL_FIT_DECLARED) {
@@ -656,8 +665,16 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     for (int ps = 0; ps < 2 && !st; ps++) {
         prefix(&f);
         st = pass(&f, r, &fin, &tr, &kc, tmp, 2.0 * ps, err);
-        if (st || ps == 1 || !(o->trim > 0)) break;
+        if (st || ps == 1) break;
+        {
+            size_t c1;
+            f.which = 1;
+            double e1 = part_sse(&f, &fin, f.lam, f.g2, f.g3, 1, &c1);
+            double df = (double)c1 - 3.0 * fin.k;
+            f.s_prev = df > 0 ? sqrt(e1 / df) : 0;
+        }
         /* the first pass's outliers: beyond trim robust sd of its layers */
+        if (o->trim > 0) do {
         double gb[3];
         f.which = 1;
         if (global_law(&f, gb)) break;
@@ -688,7 +705,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         size_t nt = 0;
         for (size_t i = 0; i < n; i++) nt += f.out[i];
         r->trimmed = nt;
-        if (!nt) break;
+        } while (0);
     }
     if (st) goto done;
     /* the figures: the global law and the layers, on every usable sample

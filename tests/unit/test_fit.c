@@ -252,7 +252,8 @@ static void test_ill_conditioned(void **state)
     /* without the ridge the exponents run wild */
     o.tau = 0;
     assert_int_equal(drl_fit(&dl, &o, &r, &e), DRL_OK);
-    assert_int_equal(r.layer[1].shrunk, 0);
+    assert_int_equal(r.layer[1].shrunk & 3, 0);
+    assert_int_equal(r.layer[1].shrunk & 4, 4); /* a7: the global one */
     assert_true(r.layer[1].hi[2] - r.layer[1].lo[2] > 1);
     drl_depth_free(&dl);
 }
