@@ -771,10 +771,13 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
             if (o->mode == DRL_FIT_DECLARED) {
                 Ly->top = o->strata->top[j];
                 if (j + 1 < fin.k) Ly->bottom = o->strata->top[j + 1];
+                else if (Ly->bottom < Ly->top) Ly->bottom = Ly->top; /* past the log */
             }
-            const drl_rock *dr = o->strata ? &o->strata->rock[drl_strata_find(
-                                     o->strata, (Ly->top + Ly->bottom) / 2, 0)]
-                                           : NULL;
+            /* a declared layer's own rock; else the strata's at its middle */
+            const drl_rock *dr = o->mode == DRL_FIT_DECLARED ? &o->strata->rock[j]
+                                 : o->strata ? &o->strata->rock[drl_strata_find(
+                                       o->strata, (Ly->top + Ly->bottom) / 2, 0)]
+                                             : NULL;
             if (layer_law(&f, a, b, f.lam, gbf[1], gbf[2], Ly)) {
                 /* no sample to fit: the declared rock, as it was */
                 Ly->declared_only = 1;

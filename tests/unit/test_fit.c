@@ -325,6 +325,36 @@ static void test_errors(void **state)
     drl_depth_free(&dl);
 }
 
+/* a declared layer the log never reaches keeps its declared rock */
+static void test_declared_beyond_the_log(void **state)
+{
+    (void)state;
+    drl_strata s;
+    drl_strata_clear(&s);
+    for (int j = 0; j < 5; j++) s.top[j] = five[j].top, s.n = j + 1;
+    s.top[5] = 3000;
+    s.n = 6;
+    for (int q = 1; q <= 10; q++) s.rock[5].a[q] = q;
+    drl_depthlog dl;
+    make_log(&dl, 1500, five, 5, 0.15, 0, 21);
+    drl_fit_opts o;
+    drl_fit_default(&o);
+    o.mode = DRL_FIT_DECLARED;
+    o.strata = &s;
+    drl_fit_result r;
+    drl_err e;
+    assert_int_equal(drl_fit(&dl, &o, &r, &e), DRL_OK);
+    assert_int_equal(r.nlayers, 6);
+    assert_true(r.layer[5].declared_only && r.layer[5].n == 0);
+    assert_true(r.strata.top[5] == 3000 && r.strata.rock[5].a[2] == 2);
+    for (int j = 0; j < 5; j++) {
+        assert_false(r.layer[j].declared_only);
+        assert_true(r.strata.top[j] == five[j].top);
+        assert_true(fabs(r.layer[j].a[2] - five[j].a2) < 0.15);
+    }
+    drl_depth_free(&dl);
+}
+
 static void test_t975(void **state)
 {
     (void)state;
@@ -346,6 +376,7 @@ int main(void)
         cmocka_unit_test(test_spikes),
         cmocka_unit_test(test_min_thickness),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_declared_beyond_the_log),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
