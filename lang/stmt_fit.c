@@ -364,6 +364,10 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
     js_field(&js, "holdout_kept_after", res->holdout_kept_after);
     js_field(&js, "noise", res->noise);
     js_field(&js, "rho", res->rho);
+    sb_add(&js, ", \"readings\": %zu", res->n_read);
+    js_field(&js, "neff", res->neff);
+    js_field(&js, "stretch", res->stretch);
+    js_field(&js, "buffer", res->buffer);
     sb_add(&js, ", \"held_out_ambiguous\": %zu", res->n_ambiguous);
     js_field(&js, "seconds", secs);
     sb_add(&js, ", \"w_from_wob\": %s, \"prot_from_torque\": %s", w_wob ? "true" : "false",

@@ -85,8 +85,15 @@ typedef struct {
     double rmse_kept_before, rmse_kept_after;
     double holdout_kept_before, holdout_kept_after;
     double noise;           /* the ln R noise estimate (s) */
-    double rho;             /* the residual's lag-1 correlation, which
-                               BIC's sample count is taken down by */
+    /* the independent samples, from the log alone: n_read readings (rows
+     * that differ from the one before), rho the lag-1 correlation of one
+     * law's residual from reading to reading (its level per block of 32
+     * readings), neff = n / q, q = (n / n_read) (1 + rho) / (1 - rho);
+     * BIC counts neff samples, the intervals and the ridge weigh by it */
+    double rho;
+    size_t n_read;
+    double neff;
+    double stretch, buffer; /* ft: a held-out stretch, the buffer each side */
     double bic_before, bic_after;
     int grid;               /* candidate tops searched */
     int k_bic, k_holdout;   /* layers each criterion picks */

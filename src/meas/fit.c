@@ -61,6 +61,12 @@ typedef struct {
     int which;                      /* 0: fitted samples only; 1: all kept */
     int stopped;
     double s_prev;                  /* the first pass's layered residual sd */
+    double *B;                      /* prefix sums: the buffers about
+                                       held-out stretches (fitted by
+                                       neither, scored by neither) */
+    double q;                       /* rows per independent sample */
+    double hold;                    /* rows per reading */
+    unsigned char *rep;             /* a reading's first row */
 } fd;
 
 static void moments_add(double *m, double x2, double x3, double y)
@@ -81,12 +87,15 @@ static void prefix(fd *f)
 {
     memset(f->P, 0, NM * sizeof *f->P);
     memset(f->Q, 0, NM * sizeof *f->Q);
+    memset(f->B, 0, NM * sizeof *f->B);
     for (size_t i = 0; i < f->n; i++) {
         double *p = f->P + (i + 1) * NM, *q = f->Q + (i + 1) * NM;
+        double *bu = f->B + (i + 1) * NM;
         memcpy(p, p - NM, NM * sizeof *p);
         memcpy(q, q - NM, NM * sizeof *q);
+        memcpy(bu, bu - NM, NM * sizeof *bu);
         if (f->out[i]) continue;
-        moments_add(f->held[i] ? q : p, f->x2[i], f->x3[i], f->y[i]);
+        moments_add(f->held[i] == 1 ? q : f->held[i] ? bu : p, f->x2[i], f->x3[i], f->y[i]);
     }
 }
 
@@ -96,17 +105,19 @@ static void seg(const fd *f, int which, size_t a, size_t b, double *m)
 {
     const double *pa = f->P + a * NM, *pb = f->P + b * NM;
     const double *qa = f->Q + a * NM, *qb = f->Q + b * NM;
+    const double *ba = f->B + a * NM, *bb = f->B + b * NM;
     for (int k = 0; k < NM; k++)
         m[k] = which == 0 ? pb[k] - pa[k]
-               : which == 1 ? pb[k] - pa[k] + qb[k] - qa[k] : qb[k] - qa[k];
+               : which == 1 ? pb[k] - pa[k] + qb[k] - qa[k] + bb[k] - ba[k]
+                            : qb[k] - qa[k];
 }
 
 /* the ridge regression of y on (1, x2, x3), a2 and a3 drawn toward g2, g3
  * by lam: b, its covariance per unit noise variance (cov, may be NULL),
  * the residual sum of squares and the penalised objective; -1 when the
  * system is singular */
-static int solve(const double *m, double lam, double g2, double g3, double *b,
-                 double *cov, double *rss, double *obj)
+static int solve0(const double *m, double lam, double g2, double g3, double *b,
+                  double *cov, double *rss, double *obj)
 {
     double A[3][3] = {{m[M_N], m[M_S2], m[M_S3]},
                       {m[M_S2], m[M_S22] + lam, m[M_S23]},
@@ -147,6 +158,28 @@ static int solve(const double *m, double lam, double g2, double g3, double *b,
     return 0;
 }
 
+/* a layer's exponents outside this range are not a rock's but a layer
+ * whose W or N hardly vary (or vary with something else): the ridge is
+ * raised until both are inside, or it has the global law's */
+#define A_LO (-1.0)
+#define A_HI 3.0
+
+/* solve0 with the ridge raised, 4x a time, while a2 or a3 leaves the
+ * plausible range (lam 0: no ridge asked, none raised); *esc: the times
+ * raised (may be NULL) */
+static int solve(const double *m, double lam, double g2, double g3, double *b,
+                 double *cov, double *rss, double *obj, int *esc)
+{
+    int k = 0, bad = solve0(m, lam, g2, g3, b, cov, rss, obj);
+    while (!bad && lam > 0 && k < 12 &&
+           (b[1] < A_LO || b[1] > A_HI || b[2] < A_LO || b[2] > A_HI)) {
+        lam *= 4, k++;
+        bad = solve0(m, lam, g2, g3, b, cov, rss, obj);
+    }
+    if (esc) *esc = k;
+    return bad;
+}
+
 /* the depth at the edge before sample i (i = n: past the last) */
 static double edge(const fd *f, size_t i)
 {
@@ -163,7 +196,7 @@ static double cost(const fd *f, size_t a, size_t b)
     double m[NM], bb[3], rss, obj;
     seg(f, f->which, a, b, m);
     if (m[M_N] < 4) return INFINITY;
-    if (solve(m, f->lam, f->g2, f->g3, bb, NULL, &rss, &obj)) return INFINITY;
+    if (solve(m, f->lam, f->g2, f->g3, bb, NULL, &rss, &obj, NULL)) return INFINITY;
     return obj;
 }
 
@@ -292,12 +325,14 @@ static int layer_law(const fd *f, size_t a, size_t b, double lam, double g2,
     seg(f, f->which, a, b, m);
     for (int i = 1; i <= 10; i++) L->a[i] = L->lo[i] = L->hi[i] = NAN;
     L->n = (size_t)m[M_N];
-    if (solve(m, lam, g2, g3, bb, cov, &rss, &obj)) return -1;
-    /* the noise variance: the residual's, or the ridge's own where the
-     * layer has fewer samples than laws */
-    double df = m[M_N] - 3;
-    double s2 = df >= 1 ? rss / df : NAN;
-    double t = drl_fit_t975(df >= 1 ? df : 1);
+    int esc;
+    if (solve(m, lam, g2, g3, bb, cov, &rss, &obj, &esc)) return -1;
+    /* the noise variance from the residual; the intervals count the
+     * layer's independent samples, n / q (rows holding one reading, a
+     * residual that runs on), not its rows: the variance times q */
+    double df = m[M_N] - 3, dfe = m[M_N] / f->q - 3;
+    double s2 = df >= 1 ? rss / df * f->q : NAN;
+    double t = drl_fit_t975(dfe >= 1 ? dfe : 1);
     /* ln a1 in the uncentred variables: my + b0 - b1 m2 - b2 m3 */
     double cc[3] = {1, -f->m2, -f->m3};
     double v0 = 0;
@@ -327,7 +362,9 @@ static int layer_law(const fd *f, size_t a, size_t b, double lam, double g2,
     double n = m[M_N];
     double v2 = m[M_S22] / n - (m[M_S2] / n) * (m[M_S2] / n);
     double v3 = m[M_S33] / n - (m[M_S3] / n) * (m[M_S3] / n);
-    L->shrunk = (lam > 0 && lam > n * v2 ? 1 : 0) | (lam > 0 && lam > n * v3 ? 2 : 0);
+    for (int q = 0; q < esc; q++) lam *= 4;
+    L->shrunk = (lam > 0 && lam > n * v2 ? 1 : 0) | (lam > 0 && lam > n * v3 ? 2 : 0) |
+                (esc ? 3 : 0);
     return 0;
 }
 
@@ -360,7 +397,8 @@ static void pdist_law(const fd *f, size_t a, size_t b, double ga7, drl_fit_layer
         b0 = (sy - b1 * sx) / n;
         double rss = syy - sy * sy / n - b1 * (sxy - sx * sy / n);
         if (rss < 0) rss = 0;
-        double s2 = rss / (n - 2), t = drl_fit_t975(n - 2);
+        double dfe = n / f->q - 2;
+        double s2 = rss / (n - 2) * f->q, t = drl_fit_t975(dfe >= 1 ? dfe : 1);
         double mx = sx / n;
         double h7 = t * sqrt(s2 / vx), h6 = t * sqrt(s2 * (1 / n + mx * mx / vx));
         L->a[6] = exp(b0), L->lo[6] = exp(b0 - h6), L->hi[6] = exp(b0 + h6);
@@ -399,11 +437,11 @@ static double part_sse_x(const fd *f, const part *p, double lam, double g2,
     for (int j = 0; j < p->k; j++) {
         double m[NM], b[3], rss, obj;
         seg(f, f->which, p->cut[j], p->cut[j + 1], m);
-        if (solve(m, lam, g2, g3, b, NULL, &rss, &obj)) continue;
+        if (solve(m, lam, g2, g3, b, NULL, &rss, &obj, NULL)) continue;
         for (size_t i = p->cut[j]; i < p->cut[j + 1]; i++) {
             int held = f->held[i], out = f->out[i];
-            if ((kind == 1 && out) || (kind == 2 && (out || !held)) ||
-                (kind == 4 && !held))
+            if ((kind == 1 && out) || (kind == 2 && (out || held != 1)) ||
+                (kind == 4 && held != 1))
                 continue;
             while (q < nx && i >= xb[q]) q++;
             if (q < nx && i >= xa[q]) continue;
@@ -422,20 +460,20 @@ static double part_sse(const fd *f, const part *p, double lam, double g2,
     return part_sse_x(f, p, lam, g2, g3, kind, NULL, cnt);
 }
 
-/* the lag-1 correlation of a partition's residual on the kept samples,
- * in depth order; 0 to 0.99 */
+/* the lag-1 correlation, reading to reading, of a partition's residual
+ * on the kept samples; 0 to 0.95 */
 static double part_rho(const fd *f, const part *p, double lam, double g2, double g3)
 {
     double s01 = 0, s00 = 0, prev = NAN;
     for (int j = 0; j < p->k; j++) {
         double m[NM], b[3], rss, obj;
         seg(f, 1, p->cut[j], p->cut[j + 1], m);
-        if (solve(m, lam, g2, g3, b, NULL, &rss, &obj)) {
+        if (solve(m, lam, g2, g3, b, NULL, &rss, &obj, NULL)) {
             prev = NAN;
             continue;
         }
         for (size_t i = p->cut[j]; i < p->cut[j + 1]; i++) {
-            if (f->out[i]) continue;
+            if (f->out[i] || !f->rep[i]) continue;
             double e = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
             if (prev == prev) s01 += e * prev;
             s00 += e * e;
@@ -443,7 +481,7 @@ static double part_rho(const fd *f, const part *p, double lam, double g2, double
         }
     }
     double r = s00 > 0 ? s01 / s00 : 0;
-    return r < 0 ? 0 : r > 0.99 ? 0.99 : r;
+    return r < 0 ? 0 : r > 0.95 ? 0.95 : r;
 }
 
 /* the global law of f->which: g2, g3 and its cost */
@@ -451,7 +489,112 @@ static int global_law(const fd *f, double *b)
 {
     double m[NM], rss, obj;
     seg(f, f->which, 0, f->n, m);
-    return solve(m, 0, 0, 0, b, NULL, &rss, &obj);
+    return solve(m, 0, 0, 0, b, NULL, &rss, &obj, NULL);
+}
+
+/* rows per independent sample, from the log alone (so the same whatever
+ * the layer search does): the rows a reading is held for (a logger
+ * repeating its last reading, a log resampled finer than its source:
+ * n over the count of rows that differ from the one before) times the
+ * correlation time (1 + rho) / (1 - rho) of one law's residual from
+ * reading to reading.  rho from the residual's variogram at lags 1 and 2
+ * readings, by medians: for AR(1) noise gamma(2) / gamma(1) = 1 + rho,
+ * and a layer's top or a spike, rare among the differences, moves a
+ * median little (a mean square would take a layered log's steps for
+ * noise that runs on) */
+static double indep(fd *f, double *ell, double *rho, size_t *nread, double *tmp)
+{
+    double b[3];
+    size_t n = f->n, nr = 0;
+    *ell = 1, *rho = 0, *nread = n;
+    if (global_law(f, b)) return 1;
+    double *e = tmp, *dd = tmp + n;
+    /* runs of equal rows; the run the middle row is in gives the hold,
+     * and a run under a quarter of it is the resampling's blend of two
+     * readings, not a reading */
+    size_t nrun = 0;
+    for (size_t i = 0; i < n;) {
+        size_t j = i + 1;
+        while (j < n && f->x2[j] == f->x2[i] && f->x3[j] == f->x3[i] && f->y[j] == f->y[i]) j++;
+        dd[nrun++] = (double)(j - i);
+        i = j;
+    }
+    double hold = 1;
+    {
+        size_t acc = 0;
+        for (size_t j = 0; j < nrun; j++) e[j] = dd[j];
+        qsort(e, nrun, sizeof *e, drl_cmp_double);
+        for (size_t j = 0; j < nrun && acc < n / 2; j++) acc += (size_t)e[j], hold = e[j];
+    }
+    for (size_t i = 0, j = 0; i < n; j++) {
+        size_t len = (size_t)dd[j];
+        f->rep[i] = (double)len >= hold / 4;
+        if (f->rep[i]) e[nr++] = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
+        i += len;
+    }
+    *nread = nr;
+    double g[2] = {0, 0};
+    for (int k = 1; k <= 2 && nr > 8; k++) {
+        size_t c = 0;
+        for (size_t j = (size_t)k; j < nr; j++) dd[c++] = fabs(e[j] - e[j - (size_t)k]);
+        qsort(dd, c, sizeof *dd, drl_cmp_double);
+        g[k - 1] = dd[c / 2] * dd[c / 2];
+    }
+    /* capped at 0.8 (9 readings): a residual that runs on longer cannot
+     * be told from layers thinner than a stretch by the log alone, and
+     * a stretch must stay short against the layers */
+    double r = g[0] > 0 ? g[1] / g[0] - 1 : 0;
+    r = r < 0 ? 0 : r > 0.8 ? 0.8 : r;
+    *rho = r;
+    *ell = (1 + r) / (1 - r);
+    return (double)n / (double)(nr ? nr : 1);
+}
+
+/* one law for the whole log from its own residuals: least squares on
+ * the samples of kind (0: those fitted, not held out nor buffered; 1:
+ * all usable), then again without those beyond trim robust sd of the
+ * first (marked in gout); b in the centred variables */
+static int global_own(const fd *f, int kind, double trim, double *b,
+                      unsigned char *gout, double *tmp)
+{
+    double m[NM], rss, obj;
+    memset(gout, 0, f->n);
+    for (int ps = 0; ps < 2; ps++) {
+        memset(m, 0, sizeof m);
+        for (size_t i = 0; i < f->n; i++)
+            if (!gout[i] && (kind || !f->held[i])) moments_add(m, f->x2[i], f->x3[i], f->y[i]);
+        if (solve0(m, 0, 0, 0, b, NULL, &rss, &obj)) return -1;
+        if (ps || !(trim > 0)) break;
+        size_t k = 0;
+        for (size_t i = 0; i < f->n; i++)
+            if (kind || !f->held[i])
+                tmp[k++] = fabs(f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i]);
+        if (k < 8) break;
+        qsort(tmp, k, sizeof *tmp, drl_cmp_double);
+        double sd = tmp[k / 2] / 0.6745;
+        for (size_t i = 0; i < f->n; i++)
+            gout[i] = (kind || !f->held[i]) &&
+                      fabs(f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i]) > trim * sd;
+    }
+    return 0;
+}
+
+/* a law's ln R residual sum of squares on the samples of kind (1: not in
+ * gout; 2: held out, not in gout; 3: all usable; 4: all held out) */
+static double law_sse(const fd *f, const double *b, int kind, const unsigned char *gout,
+                      size_t *cnt)
+{
+    double s = 0;
+    size_t c = 0;
+    for (size_t i = 0; i < f->n; i++) {
+        if (((kind == 1 || kind == 2) && gout[i]) || (kind >= 2 && kind != 3 && f->held[i] != 1))
+            continue;
+        double e = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
+        s += e * e;
+        c++;
+    }
+    *cnt = c;
+    return s;
 }
 
 /* the robust spread of the global law's residual: 1.4826 MAD */
@@ -507,13 +650,19 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
      * MWD log resampled finer than its rows is smooth from row to row) */
     double s = f->s_prev > 0 ? f->s_prev : noise_sd(f, gbf, tmp);
     r->noise = s;
-    double lam = o->tau > 0 && s == s ? s * s / (o->tau * o->tau) : 0;
+    /* the ridge weighs against the layer's independent samples, not its
+     * rows: a reading held for q rows is one reading */
+    double lam = o->tau > 0 && s == s ? f->q * s * s / (o->tau * o->tau) : 0;
     if (o->mode == DRL_FIT_DECLARED) {
         declared_part(f, o->strata, fin);
         *tr = *fin;
         *kchosen = fin->k;
         r->k_bic = r->k_holdout = fin->k;
         f->lam = lam;
+        f->which = 1;
+        r->rho = part_rho(f, fin, lam, gbf[1], gbf[2]);
+        f->q = f->hold * (1 + r->rho) / (1 - r->rho);
+        r->neff = (double)f->n / f->q;
         return DRL_OK;
     }
     size_t n = f->n;
@@ -536,14 +685,10 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
     double nk = 0, bbest = INFINITY, hbest = INFINITY;
     size_t c;
     for (size_t i = 0; i < n; i++) nk += !f->out[i];
-    int kb = 1, kh = 1, kb0 = 1;
+    int kb = 1, kh = 1;
     double *h = tmp; /* the held-out error of each K */
     size_t nh = 0;
     for (int k = 1; k <= kmax; k++) {
-        if (bf[k - 1].obj < INFINITY) {
-            double b = nk * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(nk);
-            if (b < bbest) bbest = b, kb0 = k;
-        }
         h[k - 1] = INFINITY;
         if (bt[k - 1].obj < INFINITY && o->holdout > 0) {
             f->which = 0;
@@ -555,21 +700,21 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
     /* the fewest layers within half a standard error of the best held-out
      * error (a squared Gaussian error's spread is sqrt 2 its mean): a
      * layer must pay beyond the held-out sample's own chance */
-    double tol = nh ? 1 + 0.5 * sqrt(2.0 / (double)nh) : 1;
+    double nhe = (double)nh / f->q;
+    double tol = nh ? 1 + 0.5 * sqrt(2.0 / (nhe > 1 ? nhe : 1)) : 1;
     for (int k = kmax; k >= 1; k--)
         if (h[k - 1] <= hbest * tol) kh = k;
-    if (!(o->holdout > 0)) kh = kb0;
-    /* BIC counts independent samples: a log sampled finer than its noise
-     * decorrelates (an MWD log's residual runs on for feet) has fewer, n
-     * (1 - rho) / (1 + rho) for a lag-1 correlation rho of the residual
-     * (of the layers the held-out error picks) */
+    /* BIC counts independent samples: n / q, q the rows per reading
+     * times the correlation time (1 + rho) / (1 - rho) of the residual,
+     * reading to reading, of the layers the held-out error picks (its
+     * stretches are buffered: the pick does not chase correlated noise) */
     f->which = 1;
-    int kf = kmax;
-    while (kf > 1 && !(bf[kf - 1].obj < INFINITY)) kf--;
-    double rho = part_rho(f, &bf[kf - 1], lam, gbf[1], gbf[2]);
-    double ne = nk * (1 - rho) / (1 + rho);
-    if (ne < 8) ne = 8;
+    double rho = part_rho(f, &bf[(o->holdout > 0 ? kh : 1) - 1], lam, gbf[1], gbf[2]);
+    f->q = f->hold * (1 + rho) / (1 - rho);
     r->rho = rho;
+    r->neff = nk / f->q;
+    double ne = nk / f->q;
+    if (ne < 8) ne = 8;
     bbest = INFINITY;
     for (int k = 1; k <= kmax; k++)
         if (bf[k - 1].obj < INFINITY) {
@@ -610,14 +755,18 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     f.o = o;
     f.n = n;
     double *blk = malloc(n * 9 * sizeof(double));
-    f.held = calloc(n, 2);
+    f.held = calloc(n, 5);
     f.P = malloc((n + 1) * NM * sizeof(double));
     f.Q = malloc((n + 1) * NM * sizeof(double));
-    if (!blk || !f.held || !f.P || !f.Q) {
-        free(blk), free(f.held), free(f.P), free(f.Q);
+    f.B = malloc((n + 1) * NM * sizeof(double));
+    if (!blk || !f.held || !f.P || !f.Q || !f.B) {
+        free(blk), free(f.held), free(f.P), free(f.Q), free(f.B);
         return drl_err_set(err, DRL_ENOMEM, "out of memory for %zu samples", n);
     }
     f.out = f.held + n;
+    unsigned char *gout = f.held + 2 * n; /* the global law's own outliers */
+    unsigned char *tmp2 = f.held + 3 * n;  /* the same, fitted without the held out */
+    f.rep = f.held + 4 * n;
     f.d = blk, f.x2 = blk + n, f.x3 = blk + 2 * n, f.y = blk + 3 * n;
     f.pz = blk + 4 * n, f.lw = blk + 5 * n;
     double *tmp = blk + 6 * n; /* 3n: the sort's pairs, then scratch */
@@ -648,15 +797,36 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     for (k = 1; k < n; k++) tmp[k - 1] = f.d[k] - f.d[k - 1];
     qsort(tmp, n - 1, sizeof *tmp, drl_cmp_double);
     f.step = tmp[(n - 1) / 2];
-    /* held out: every 1/holdout-th stretch of the depth, in its middle */
-    double L = o->stretch > 0 ? o->stretch : o->min_thickness / 2;
-    if (o->holdout > 0) {
-        long every = lround(1 / o->holdout);
-        if (every < 2) every = 2;
-        for (k = 0; k < n; k++) {
-            long b = (long)floor((f.d[k] - f.d[0]) / L);
-            f.held[k] = b % every == every / 2;
-            r->n_holdout += f.held[k];
+    /* the independent samples (q rows each), then the held-out stretches:
+     * from the log alone, so one law's figures are the log's; a stretch
+     * twice the residual's correlation time long (4 readings at least),
+     * every 1/holdout-th, and a buffer of one correlation time either side
+     * that neither the fits nor the scores see (a residual that runs on
+     * would carry a fitted neighbour's error into the held-out one) */
+    f.q = 1;
+    prefix(&f);
+    {
+        double ell, rho;
+        size_t nread;
+        f.hold = indep(&f, &ell, &rho, &nread, tmp);
+        if (!(f.hold >= 1)) f.hold = 1;
+        f.q = f.hold;
+        r->n_read = nread;
+        r->rho = rho;
+        double rl = n > 1 ? (f.d[n - 1] - f.d[0]) / (double)(nread > 1 ? nread - 1 : 1) : f.step;
+        if (!(rl > 0)) rl = f.step;
+        double L = o->stretch > 0 ? o->stretch : fmax(4, ceil(2 * ell)) * rl;
+        double bu = ceil(ell) * rl;
+        r->stretch = L;
+        r->buffer = bu;
+        if (o->holdout > 0) {
+            double per = L / o->holdout, mid = per / 2;
+            for (k = 0; k < n; k++) {
+                double z = fmod(f.d[k] - f.d[0], per);
+                f.held[k] = z >= mid - L / 2 && z < mid + L / 2 ? 1
+                            : z >= mid - L / 2 - bu && z < mid + L / 2 + bu ? 2 : 0;
+                r->n_holdout += f.held[k] == 1;
+            }
         }
     }
     part fin, tr;
@@ -682,7 +852,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         for (int j = 0; j < fin.k; j++) {
             double m[NM], b[3], rss, obj;
             seg(&f, 1, fin.cut[j], fin.cut[j + 1], m);
-            int bad = solve(m, f.lam, gb[1], gb[2], b, NULL, &rss, &obj);
+            int bad = solve(m, f.lam, gb[1], gb[2], b, NULL, &rss, &obj, NULL);
             for (size_t i = fin.cut[j]; i < fin.cut[j + 1]; i++)
                 tmp[i] = bad ? NAN : fabs(f.y[i] - b[0] - b[1] * f.x2[i] - b[2] * f.x3[i]);
         }
@@ -711,55 +881,83 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     /* the figures: the global law and the layers, on every usable sample
      * and on the kept ones; the held-out ones from fits without them */
     {
-        double gbf[3], gbt[3];
+        double gbf[3], gown[3], gtr[3];
         size_t c;
         f.which = 1;
-        global_law(&f, gbf);
-        part one = {1, {0, n}, 0};
-        double e0 = part_sse(&f, &one, 0, 0, 0, 1, &c);
-        r->n = c;
-        r->rmse_kept_before = sqrt(e0 / (double)c);
-        double e1 = part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 1, &c);
-        r->rmse_kept_after = sqrt(e1 / (double)c);
+        global_law(&f, gbf); /* the ridge's target, as the search had it */
+        /* one law: fitted and trimmed on its own residuals, on all usable
+         * samples and (held out) on the fitted ones, whatever the layers */
+        global_own(&f, 1, o->trim, gown, gout, tmp);
+        r->rmse_before = sqrt(law_sse(&f, gown, 3, gout, &c) / (double)c);
+        r->rmse_kept_before = sqrt(law_sse(&f, gown, 1, gout, &c) / (double)c);
+        double e0 = law_sse(&f, gown, 1, gout, &c);
         r->bic_before = (double)c * log(e0 / (double)c + 1e-300) + 3 * log((double)c);
+        r->rmse_after = sqrt(part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 3, &c) / (double)c);
+        double e1 = part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 1, &c);
+        r->n = c;
+        r->rmse_kept_after = sqrt(e1 / (double)c);
         r->bic_after = (double)c * log(e1 / (double)c + 1e-300) +
                        (4.0 * fin.k - 1) * log((double)c);
-        r->rmse_before = sqrt(part_sse(&f, &one, 0, 0, 0, 3, &c) / (double)c);
-        r->rmse_after = sqrt(part_sse(&f, &fin, f.lam, gbf[1], gbf[2], 3, &c) / (double)c);
         r->holdout_before = r->holdout_after = NAN;
         r->holdout_kept_before = r->holdout_kept_after = NAN;
         if (o->holdout > 0) {
+            double gbt[3];
             f.which = 0;
             if (global_law(&f, gbt)) memcpy(gbt, gbf, sizeof gbt);
-            /* the criterion chose on every held-out sample; the figures
-             * leave out those about a top of the fit without them, for
-             * one law and the layers alike */
             size_t c0, c1;
-            double h0 = part_sse_x(&f, &one, 0, 0, 0, 2, &tr, &c0);
-            double h1 = part_sse_x(&f, &tr, f.lam, gbt[1], gbt[2], 2, &tr, &c1);
-            if (c0 && c1) {
-                r->holdout_kept_before = sqrt(h0 / (double)c0);
-                r->holdout_kept_after = sqrt(h1 / (double)c1);
-            }
-            h0 = part_sse_x(&f, &one, 0, 0, 0, 4, &tr, &c0);
-            h1 = part_sse_x(&f, &tr, f.lam, gbt[1], gbt[2], 4, &tr, &c1);
+            unsigned char *tout = tmp2;
+            if (global_own(&f, 0, o->trim, gtr, tout, tmp)) memcpy(gtr, gown, sizeof gtr);
+            /* every held-out sample, both fits without them; then the
+             * figures without outliers (each fit's own) */
+            double h0 = law_sse(&f, gtr, 4, tout, &c0);
+            double h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 4, &c1);
             if (c0 && c1) {
                 r->holdout_before = sqrt(h0 / (double)c0);
                 r->holdout_after = sqrt(h1 / (double)c1);
             }
+            /* tout marks the global's outliers among the fitted samples:
+             * the held-out ones' by the same rule */
+            size_t kk = 0;
+            for (size_t i = 0; i < n; i++)
+                if (!f.held[i])
+                    tmp[kk++] = fabs(f.y[i] - gtr[0] - gtr[1] * f.x2[i] - gtr[2] * f.x3[i]);
+            if (kk >= 8 && o->trim > 0) {
+                qsort(tmp, kk, sizeof *tmp, drl_cmp_double);
+                double sd = tmp[kk / 2] / 0.6745;
+                for (size_t i = 0; i < n; i++)
+                    if (f.held[i])
+                        tout[i] = fabs(f.y[i] - gtr[0] - gtr[1] * f.x2[i] -
+                                       gtr[2] * f.x3[i]) > o->trim * sd;
+            }
+            h0 = law_sse(&f, gtr, 2, tout, &c0);
+            h1 = part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 2, &c1);
+            if (c0 && c1) {
+                r->holdout_kept_before = sqrt(h0 / (double)c0);
+                r->holdout_kept_after = sqrt(h1 / (double)c1);
+            }
+            /* held-out samples about a top the fit without them placed
+             * among them: counted, still scored */
             size_t call;
-            part_sse(&f, &one, 0, 0, 0, 4, &call);
+            part_sse_x(&f, &tr, f.lam, gbt[1], gbt[2], 4, &tr, &c1);
+            part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 4, &call);
             r->n_ambiguous = call - c1;
         }
-        /* the laws on all kept samples */
+        /* the global law as reported: on its own kept samples */
         f.which = 1;
         drl_fit_layer *G = &r->global;
+        unsigned char *lout = f.out;
+        f.out = gout;
+        prefix(&f);
         layer_law(&f, 0, n, 0, 0, 0, G);
+        G->trimmed = 0;
+        for (size_t i = 0; i < n; i++) G->trimmed += gout[i];
         G->shrunk = 0;
         G->top = f.d[0] - f.step / 2 > 0 ? f.d[0] - f.step / 2 : 0;
         G->bottom = edge(&f, n);
         G->rmse = r->rmse_kept_before;
         pdist_law(&f, 0, n, NAN, G);
+        f.out = lout;
+        prefix(&f);
         double ga7 = G->a[7];
         drl_strata_clear(&r->strata);
         r->nlayers = fin.k;
@@ -793,7 +991,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
             double e = 0;
             double m[NM], bb[3], rss, obj;
             seg(&f, 1, a, b, m);
-            int ok = !solve(m, f.lam, gbf[1], gbf[2], bb, NULL, &rss, &obj);
+            int ok = !solve(m, f.lam, gbf[1], gbf[2], bb, NULL, &rss, &obj, NULL);
             for (size_t i = a; i < b && ok; i++) {
                 nt += f.out[i];
                 if (f.out[i]) continue;
@@ -819,7 +1017,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         }
     }
 done:
-    free(blk), free(f.held), free(f.P), free(f.Q);
+    free(blk), free(f.held), free(f.P), free(f.Q), free(f.B);
     if (st == DRL_ESTOP || f.stopped) return drl_err_set(err, DRL_ESTOP, "interrupted");
     return st;
 }

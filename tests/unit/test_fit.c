@@ -17,6 +17,7 @@
 #include "meas/drl_fit.h"
 
 static unsigned long long rng;
+static double ar_rho; /* make_log's ln R noise: AR(1) with this lag-1 correlation */
 static double urand(void)
 {
     unsigned long long z = (rng += 0x9E3779B97F4A7C15ULL);
@@ -54,7 +55,7 @@ static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
     assert_non_null(dl->rop);
     assert_non_null(dl->prot);
     /* W and N wander slowly (an operator's set points) */
-    double uw = 0, un = 0;
+    double uw = 0, un = 0, ar = 0;
     int l = 0;
     for (size_t i = 0; i < n; i++) {
         double d = (double)i;
@@ -62,7 +63,8 @@ static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
         uw = 0.9 * uw + 0.44 * nrand();
         un = 0.9 * un + 0.44 * nrand();
         double w = 2000 * exp(t[l].wspread * uw), N = 100 * exp(t[l].nspread * un);
-        double r = t[l].a1 * pow(w, t[l].a2) * pow(N, t[l].a3) * exp(sd * nrand());
+        ar = ar_rho * ar + sqrt(1 - ar_rho * ar_rho) * nrand();
+        double r = t[l].a1 * pow(w, t[l].a2) * pow(N, t[l].a3) * exp(sd * ar);
         if (spikes > 0 && urand() < spikes) r *= 5 + 15 * urand();
         dl->depth[i] = (float)d;
         dl->w[i] = (float)w;
@@ -120,9 +122,9 @@ static void test_tops_found(void **state)
 
 /* the true coefficients inside their 95 % intervals, counted over seeds on
  * the declared (true) tops, no shrinkage */
-static void test_coverage(void **state)
+static void coverage(double rho, double lo, double hi)
 {
-    (void)state;
+    ar_rho = rho;
     drl_strata s;
     drl_strata_clear(&s);
     for (int j = 0; j < 5; j++) {
@@ -157,8 +159,59 @@ static void test_coverage(void **state)
         drl_depth_free(&dl);
     }
     double share = (double)in / all;
-    print_message("coverage of the 95 %% intervals: %.3f of %d\n", share, all);
-    assert_true(share > 0.90 && share < 0.99);
+    print_message("coverage of the 95 %% intervals, AR(1) %.1f noise: %.3f of %d\n", rho,
+                  share, all);
+    assert_true(share > lo && share < hi);
+    ar_rho = 0;
+}
+
+static void test_coverage(void **state)
+{
+    (void)state;
+    coverage(0, 0.90, 0.99);
+}
+
+/* noise that runs on over the log: the intervals widen by the effective
+ * sample count (without it, about 60 % of them held the truth) */
+static void test_coverage_ar(void **state)
+{
+    (void)state;
+    coverage(0.7, 0.90, 1.0);
+}
+
+/* one law's figures are the log's: the same whatever the layer search;
+ * the held-out cut agrees with the in-sample one */
+static void test_before_fixed(void **state)
+{
+    (void)state;
+    drl_depthlog dl;
+    ar_rho = 0.5;
+    make_log(&dl, 1500, five, 5, 0.15, 0.005, 9);
+    ar_rho = 0;
+    double rb = NAN, hb = NAN;
+    double mins[3] = {10, 30, 60};
+    for (int c = 0; c < 2; c++)
+        for (int k = 0; k < 3; k++) {
+            drl_fit_opts o;
+            drl_fit_default(&o);
+            o.criterion = c ? DRL_FIT_BIC : DRL_FIT_HOLDOUT;
+            o.min_thickness = mins[k];
+            drl_fit_result r;
+            drl_err e;
+            assert_int_equal(drl_fit(&dl, &o, &r, &e), DRL_OK);
+            if (rb != rb) rb = r.rmse_before, hb = r.holdout_before;
+            assert_true(r.rmse_before == rb && r.holdout_before == hb);
+            assert_true(r.nlayers >= 4);
+            double cut = 1 - r.rmse_after / r.rmse_before;
+            double hcut = 1 - r.holdout_after / r.holdout_before;
+            assert_true(r.holdout_after < 1.5 * r.rmse_after);
+            assert_true(hcut >= 2.0 / 3 * cut);
+            for (int j = 0; j < r.nlayers; j++)
+                assert_true((r.layer[j].a[2] >= -1 && r.layer[j].a[2] <= 3 &&
+                             r.layer[j].a[3] >= -1 && r.layer[j].a[3] <= 3) ||
+                            (r.layer[j].shrunk & 3));
+        }
+    drl_depth_free(&dl);
 }
 
 static const truth one[] = {{0, 0.02, 0.9, 0.8, 14, 0.66, 0.25, 0.2}};
@@ -370,6 +423,8 @@ int main(void)
         cmocka_unit_test(test_t975),
         cmocka_unit_test(test_tops_found),
         cmocka_unit_test(test_coverage),
+        cmocka_unit_test(test_coverage_ar),
+        cmocka_unit_test(test_before_fixed),
         cmocka_unit_test(test_one_layer),
         cmocka_unit_test(test_criteria),
         cmocka_unit_test(test_ill_conditioned),
