@@ -478,7 +478,7 @@ static value s_fit(interp *in, const stmt_args *a)
     X("min_thickness", "a depth (ft)", "no layer thinner; default 10 ft")  \
     X("max_layers", "a number", "at most this many; default 60")           \
     X("holdout", "a number", "the share of the depth held out; default 0.2") \
-    X("stretch", "a depth (ft)", "a held-out stretch; default half min_thickness") \
+    X("stretch", "a depth (ft)", "a held-out stretch; default from the log") \
     X("trim", "a number", "outliers beyond this many robust sd left out; "  \
       "default 3.5, 0: none")                                                \
     X("shrink", "a number", "tau: a layer's a2, a3 drawn toward the global " \

@@ -32,7 +32,7 @@ typedef struct {
     double min_thickness;   /* ft: no layer thinner (10) */
     int max_layers;         /* 60, at most DRL_STRATA_MAX */
     double holdout;         /* share of the depth held out (0.2), 0 to 0.5 */
-    double stretch;         /* a held-out stretch, ft; 0: min_thickness / 2 */
+    double stretch;         /* a held-out stretch, ft; 0: from the log */
     /* a layer's a2, a3 are drawn toward the global law's by a ridge of
      * weight s2 / tau^2 (s2 the noise variance of ln R): where W or N
      * hardly vary in a layer, the global exponent stands */
