@@ -364,7 +364,7 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
     js_field(&js, "holdout_kept_after", res->holdout_kept_after);
     js_field(&js, "noise", res->noise);
     js_field(&js, "rho", res->rho);
-    sb_add(&js, ", \"readings\": %zu", res->n_read);
+    sb_add(&js, ", \"readings\": %zu, \"leverage\": %zu", res->n_read, res->n_leverage);
     js_field(&js, "neff", res->neff);
     js_field(&js, "stretch", res->stretch);
     js_field(&js, "buffer", res->buffer);
@@ -473,7 +473,7 @@ static value s_fit(interp *in, const stmt_args *a)
     X("strata", "a strata", "declared layers: their tops are fitted")      \
     X("layers", "a string", "\"discover\" (default without strata) or "    \
       "\"declared\" (default with one)")                                    \
-    X("criterion", "a string", "\"holdout\" (default) or \"bic\": how "   \
+    X("criterion", "a string", "\"bic\" (default) or \"holdout\": how "   \
       "many layers")                                                         \
     X("min_thickness", "a depth (ft)", "no layer thinner; default 10 ft")  \
     X("max_layers", "a number", "at most this many; default 60")           \

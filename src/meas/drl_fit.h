@@ -72,6 +72,10 @@ typedef struct {
     drl_fit_layer global;   /* one law for the whole log */
     size_t n;               /* usable samples (drl_depth_usable) */
     size_t trimmed;
+    size_t n_leverage;      /* usable samples whose ln W or ln N is beyond
+                               2.5 x the log's 10-90 % spread from its
+                               median: off bottom or a
+                               dropout, in no fit and no figure */
     size_t n_holdout;       /* of them held out */
     size_t n_ambiguous;     /* held-out samples left out of the held-out
                                figures: about a top that the fit without

@@ -23,7 +23,7 @@ void drl_fit_default(drl_fit_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->mode = DRL_FIT_DISCOVER;
-    o->criterion = DRL_FIT_HOLDOUT;
+    o->criterion = DRL_FIT_BIC;
     o->min_thickness = 10;
     o->max_layers = 60;
     o->holdout = 0.2;
@@ -67,6 +67,8 @@ typedef struct {
     double q;                       /* rows per independent sample */
     double hold;                    /* rows per reading */
     unsigned char *rep;             /* a reading's first row */
+    unsigned char *lev;             /* ln W or ln N beyond 5 robust sd of
+                                       the log's: off bottom, a dropout */
 } fd;
 
 static void moments_add(double *m, double x2, double x3, double y)
@@ -195,7 +197,9 @@ static double cost(const fd *f, size_t a, size_t b)
     if (edge(f, b) - edge(f, a) < f->o->min_thickness - 1e-9) return INFINITY;
     double m[NM], bb[3], rss, obj;
     seg(f, f->which, a, b, m);
-    if (m[M_N] < 4) return INFINITY;
+    /* a law of three coefficients needs readings, not rows: 8 of them
+     * (a reading held for many rows is one) */
+    if (m[M_N] < 4 || m[M_N] < 8 * f->hold) return INFINITY;
     if (solve(m, f->lam, f->g2, f->g3, bb, NULL, &rss, &obj, NULL)) return INFINITY;
     return obj;
 }
@@ -440,6 +444,7 @@ static double part_sse_x(const fd *f, const part *p, double lam, double g2,
         if (solve(m, lam, g2, g3, b, NULL, &rss, &obj, NULL)) continue;
         for (size_t i = p->cut[j]; i < p->cut[j + 1]; i++) {
             int held = f->held[i], out = f->out[i];
+            if (f->lev[i]) continue;
             if ((kind == 1 && out) || (kind == 2 && (out || held != 1)) ||
                 (kind == 4 && held != 1))
                 continue;
@@ -562,12 +567,13 @@ static int global_own(const fd *f, int kind, double trim, double *b,
     for (int ps = 0; ps < 2; ps++) {
         memset(m, 0, sizeof m);
         for (size_t i = 0; i < f->n; i++)
-            if (!gout[i] && (kind || !f->held[i])) moments_add(m, f->x2[i], f->x3[i], f->y[i]);
+            if (!gout[i] && !f->lev[i] && (kind || !f->held[i]))
+                moments_add(m, f->x2[i], f->x3[i], f->y[i]);
         if (solve0(m, 0, 0, 0, b, NULL, &rss, &obj)) return -1;
         if (ps || !(trim > 0)) break;
         size_t k = 0;
         for (size_t i = 0; i < f->n; i++)
-            if (kind || !f->held[i])
+            if ((kind || !f->held[i]) && !f->lev[i])
                 tmp[k++] = fabs(f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i]);
         if (k < 8) break;
         qsort(tmp, k, sizeof *tmp, drl_cmp_double);
@@ -587,7 +593,8 @@ static double law_sse(const fd *f, const double *b, int kind, const unsigned cha
     double s = 0;
     size_t c = 0;
     for (size_t i = 0; i < f->n; i++) {
-        if (((kind == 1 || kind == 2) && gout[i]) || (kind >= 2 && kind != 3 && f->held[i] != 1))
+        if (((kind == 1 || kind == 2) && gout[i]) || (kind >= 2 && kind != 3 && f->held[i] != 1) ||
+            f->lev[i])
             continue;
         double e = f->y[i] - b[0] - b[1] * f->x2[i] - b[2] * f->x3[i];
         s += e * e;
@@ -706,10 +713,20 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
         if (h[k - 1] <= hbest * tol) kh = k;
     /* BIC counts independent samples: n / q, q the rows per reading
      * times the correlation time (1 + rho) / (1 - rho) of the residual,
-     * reading to reading, of the layers the held-out error picks (its
-     * stretches are buffered: the pick does not chase correlated noise) */
+     * reading to reading, of the layers BIC picks counting readings alone
+     * (the fewer layers, the more of them left in the residual: the pick
+     * of the held-out error, when it picks too few, would trap BIC) */
     f->which = 1;
-    double rho = part_rho(f, &bf[(o->holdout > 0 ? kh : 1) - 1], lam, gbf[1], gbf[2]);
+    int k0 = 1;
+    double ne0 = nk / f->hold;
+    if (ne0 < 8) ne0 = 8;
+    bbest = INFINITY;
+    for (int k = 1; k <= kmax; k++)
+        if (bf[k - 1].obj < INFINITY) {
+            double b = ne0 * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(ne0);
+            if (b < bbest) bbest = b, k0 = k;
+        }
+    double rho = part_rho(f, &bf[k0 - 1], lam, gbf[1], gbf[2]);
     f->q = f->hold * (1 + rho) / (1 - rho);
     r->rho = rho;
     r->neff = nk / f->q;
@@ -755,7 +772,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     f.o = o;
     f.n = n;
     double *blk = malloc(n * 9 * sizeof(double));
-    f.held = calloc(n, 5);
+    f.held = calloc(n, 6);
     f.P = malloc((n + 1) * NM * sizeof(double));
     f.Q = malloc((n + 1) * NM * sizeof(double));
     f.B = malloc((n + 1) * NM * sizeof(double));
@@ -767,6 +784,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     unsigned char *gout = f.held + 2 * n; /* the global law's own outliers */
     unsigned char *tmp2 = f.held + 3 * n;  /* the same, fitted without the held out */
     f.rep = f.held + 4 * n;
+    f.lev = f.held + 5 * n;
     f.d = blk, f.x2 = blk + n, f.x3 = blk + 2 * n, f.y = blk + 3 * n;
     f.pz = blk + 4 * n, f.lw = blk + 5 * n;
     double *tmp = blk + 6 * n; /* 3n: the sort's pairs, then scratch */
@@ -793,6 +811,23 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
     }
     f.m2 = s2 / (double)n, f.m3 = s3 / (double)n, f.my = sy / (double)n;
     for (k = 0; k < n; k++) f.x2[k] -= f.m2, f.x3[k] -= f.m3, f.y[k] -= f.my;
+    /* leverage: a sample whose ln W or ln N is beyond 2.5 times the
+     * log's 10-90 % spread from its median (6.4 sd of a Gaussian; a
+     * spread, not a MAD, as a layer drilled at one set point makes the
+     * MAD small) is off bottom or a dropout, not drilling (a log
+     * unfiltered by where: keeps wob 0.01 t among 5 t); one would swing
+     * every law, so none fits or scores it (counted) */
+    for (int v = 0; v < 2; v++) {
+        const double *x = v ? f.x3 : f.x2;
+        for (k = 0; k < n; k++) tmp[k] = x[k];
+        qsort(tmp, n, sizeof *tmp, drl_cmp_double);
+        double med = tmp[n / 2], sp = tmp[n - 1 - n / 10] - tmp[n / 10];
+        for (k = 0; k < n && sp > 0; k++) f.lev[k] |= fabs(x[k] - med) > 2.5 * sp;
+    }
+    for (k = 0; k < n; k++) {
+        f.out[k] = f.lev[k];
+        r->n_leverage += f.lev[k];
+    }
     /* the step: the median gap between samples */
     for (k = 1; k < n; k++) tmp[k - 1] = f.d[k] - f.d[k - 1];
     qsort(tmp, n - 1, sizeof *tmp, drl_cmp_double);
@@ -815,7 +850,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         r->rho = rho;
         double rl = n > 1 ? (f.d[n - 1] - f.d[0]) / (double)(nread > 1 ? nread - 1 : 1) : f.step;
         if (!(rl > 0)) rl = f.step;
-        double L = o->stretch > 0 ? o->stretch : fmax(4, ceil(2 * ell)) * rl;
+        double L = o->stretch > 0 ? o->stretch : fmax(4, ceil(ell)) * rl;
         double bu = ceil(ell) * rl;
         r->stretch = L;
         r->buffer = bu;
@@ -862,18 +897,20 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         if (c < 8) break;
         qsort(srt, c, sizeof *srt, drl_cmp_double);
         double sd = srt[c / 2] / 0.6745;
-        for (size_t i = 0; i < n; i++) f.out[i] = tmp[i] > o->trim * sd;
+        for (size_t i = 0; i < n; i++) f.out[i] = tmp[i] > o->trim * sd && !f.lev[i];
         /* a spike is short: a run of such samples a quarter of the least
-         * thickness long is a layer the first pass lacked, kept */
+         * thickness long, and of 8 readings (as a layer needs), is a
+         * layer the first pass lacked, kept */
         for (size_t i = 0; i < n;) {
             size_t j = i;
             while (j < n && f.out[j]) j++;
-            if (j > i && f.d[j - 1] - f.d[i] + f.step >= o->min_thickness / 4)
+            if (j > i && f.d[j - 1] - f.d[i] + f.step >= o->min_thickness / 4 &&
+                (double)(j - i) >= 8 * f.hold)
                 memset(f.out + i, 0, j - i);
             i = j > i ? j : i + 1;
         }
         size_t nt = 0;
-        for (size_t i = 0; i < n; i++) nt += f.out[i];
+        for (size_t i = 0; i < n; i++) nt += f.out[i], f.out[i] |= f.lev[i];
         r->trimmed = nt;
         } while (0);
     }
@@ -946,6 +983,7 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
         f.which = 1;
         drl_fit_layer *G = &r->global;
         unsigned char *lout = f.out;
+        for (size_t i = 0; i < n; i++) gout[i] |= f.lev[i];
         f.out = gout;
         prefix(&f);
         layer_law(&f, 0, n, 0, 0, 0, G);

@@ -13,17 +13,20 @@ use "thesis"
 data log { file: "$LOG", depth: "depth",
            columns: { feed: "feed", rpm: "rpm", rop: "rop", prot: "prot" } }
 fit layered { data: log, drill: d75k }
-fit by_bic { data: log, drill: d75k, criterion: "bic", min_thickness: 20 ft }
+fit by_holdout { data: log, drill: d75k, criterion: "holdout", min_thickness: 20 ft }
 DRL
 expect_exit fit_is_0 0 "$DRL" fit "$T/fit.drl" --out "$T/o" --json "$T/o/fit.json"
-if [ -s "$T/o/layered.drl" ] && [ -s "$T/o/by_bic.drl" ]; then ok; else bad "fit writes DIR/<fit>.drl"; fi
+if [ -s "$T/o/layered.drl" ] && [ -s "$T/o/by_holdout.drl" ]; then ok; else bad "fit writes DIR/<fit>.drl"; fi
 if grep -q "^  ln ROP rmse: one law 0.3593, layers 0.0975 (-72.9 %); held out " "$T/out"; then ok; else bad "the summary gives the ln-ROP RMSE before and after"; cat "$T/out"; fi
 if "$PY" - "$T/o/fit.json" "$T/o/layered.drl" <<'PYEOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert [r["name"] for r in d["reports"]] == ["layered", "by_bic"], d.keys()
+assert [r["name"] for r in d["reports"]] == ["layered", "by_holdout"], d.keys()
 f, b = d["reports"]
-assert f["statement"] == "fit" and f["criterion"] == "holdout" and b["criterion"] == "bic"
+assert f["statement"] == "fit" and f["criterion"] == "bic" and b["criterion"] == "holdout"
+# one law's figures are the log's, whatever the criterion and min_thickness
+assert f["rmse_before"] == b["rmse_before"] and f["holdout_before"] == b["holdout_before"]
+assert f["neff"] <= f["usable"] and f["buffer"] > 0 and f["stretch"] > 0
 assert f["mode"] == "discover" and f["samples"] == 600 and f["usable"] == 600
 tops = [l["top"] for l in f["layers"]]
 assert len(tops) == 3 and abs(tops[1] - 200) <= 10 and abs(tops[2] - 420) <= 10, tops

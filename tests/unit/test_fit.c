@@ -18,6 +18,7 @@
 
 static unsigned long long rng;
 static double ar_rho; /* make_log's ln R noise: AR(1) with this lag-1 correlation */
+static size_t hold_rows = 1; /* make_log's rows a reading is held for (a logger's repeats) */
 static double urand(void)
 {
     unsigned long long z = (rng += 0x9E3779B97F4A7C15ULL);
@@ -72,6 +73,12 @@ static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
         dl->rop[i] = (float)r;
         dl->prot[i] = (float)(t[l].a6 * pow(w, t[l].a7) * exp(0.03 * nrand()) +
                               325 + 1.8443 * N);
+        if (i % hold_rows) { /* the last reading, held */
+            dl->w[i] = dl->w[i - 1];
+            dl->rpm[i] = dl->rpm[i - 1];
+            dl->rop[i] = dl->rop[i - 1];
+            dl->prot[i] = dl->prot[i - 1];
+        }
     }
     dl->usable = n;
 }
@@ -165,6 +172,49 @@ static void coverage(double rho, double lo, double hi)
     ar_rho = 0;
 }
 
+/* a logger holding each reading for 10 rows: 150 readings, not 1500
+ * samples; the intervals still hold the truth about 95 % of the time */
+static void test_held_readings(void **state)
+{
+    (void)state;
+    hold_rows = 10;
+    coverage(0, 0.88, 1.0);
+    drl_depthlog dl;
+    make_log(&dl, 1500, five, 5, 0.15, 0, 3);
+    hold_rows = 1;
+    drl_fit_opts o;
+    drl_fit_default(&o);
+    drl_fit_result r;
+    drl_err e;
+    assert_int_equal(drl_fit(&dl, &o, &r, &e), DRL_OK);
+    assert_true(r.n_read >= 140 && r.n_read <= 160);
+    assert_true(r.neff <= 160);
+    assert_int_equal(r.nlayers, 5);
+    drl_depth_free(&dl);
+}
+
+/* rows off bottom (W a two-hundredth of the rest) are in no fit and no
+ * figure, and counted */
+static void test_leverage(void **state)
+{
+    (void)state;
+    drl_depthlog dl;
+    make_log(&dl, 1500, five, 5, 0.15, 0, 4);
+    drl_fit_opts o;
+    drl_fit_default(&o);
+    drl_fit_result r0, r1;
+    drl_err e;
+    assert_int_equal(drl_fit(&dl, &o, &r0, &e), DRL_OK);
+    assert_int_equal(r0.n_leverage, 0);
+    for (size_t i = 100; i < 1500; i += 70) dl.w[i] *= 0.005f;
+    assert_int_equal(drl_fit(&dl, &o, &r1, &e), DRL_OK);
+    assert_int_equal(r1.n_leverage, 20);
+    assert_int_equal(r1.nlayers, 5);
+    assert_true(fabs(r1.rmse_before / r0.rmse_before - 1) < 0.05);
+    assert_true(fabs(r1.global.a[2] - r0.global.a[2]) < 0.05);
+    drl_depth_free(&dl);
+}
+
 static void test_coverage(void **state)
 {
     (void)state;
@@ -249,7 +299,7 @@ static void test_criteria(void **state)
     drl_fit_default(&o);
     drl_fit_result rb, rh;
     drl_err e;
-    assert_int_equal(o.criterion, DRL_FIT_HOLDOUT); /* the default */
+    assert_int_equal(o.criterion, DRL_FIT_BIC); /* the default */
     o.criterion = DRL_FIT_BIC;
     assert_int_equal(drl_fit(&dl, &o, &rb, &e), DRL_OK);
     o.criterion = DRL_FIT_HOLDOUT;
@@ -424,6 +474,8 @@ int main(void)
         cmocka_unit_test(test_tops_found),
         cmocka_unit_test(test_coverage),
         cmocka_unit_test(test_coverage_ar),
+        cmocka_unit_test(test_held_readings),
+        cmocka_unit_test(test_leverage),
         cmocka_unit_test(test_before_fixed),
         cmocka_unit_test(test_one_layer),
         cmocka_unit_test(test_criteria),
