@@ -979,6 +979,14 @@ drl_status drl_fit(const drl_depthlog *dl, const drl_fit_opts *o,
             part_sse(&f, &tr, f.lam, gbt[1], gbt[2], 4, &call);
             r->n_ambiguous = call - c1;
         }
+        /* one layer found is the one law: its figures are the law's
+         * (trimmed as the law is, not as the layer search was) */
+        if (fin.k == 1 && o->mode == DRL_FIT_DISCOVER) {
+            r->rmse_after = r->rmse_before;
+            r->rmse_kept_after = r->rmse_kept_before;
+            r->holdout_after = r->holdout_before;
+            r->holdout_kept_after = r->holdout_kept_before;
+        }
         /* the global law as reported: on its own kept samples */
         f.which = 1;
         drl_fit_layer *G = &r->global;

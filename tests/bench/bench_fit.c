@@ -113,14 +113,22 @@ static void report(const char *what, const drl_fit_result *r, double secs, int t
     printf("  held out:    global %.4f, layered %.4f: cut %.1f %%; held-out / in-sample "
            "layered %.3f\n", r->holdout_before, r->holdout_after, hcut,
            r->holdout_after / r->rmse_after);
+    /* the rule held-out and in-sample figures must meet to agree */
+    int agree = r->holdout_after < 1.5 * r->rmse_after && hcut >= 2.0 / 3 * cut &&
+                r->holdout_after <= r->holdout_before;
+    printf("  %s: held-out within 1.5x of in-sample %s, held-out cut >= 2/3 of the "
+           "in-sample cut %s, held-out not worse than one law %s\n",
+           agree ? "agree" : "DISAGREE", r->holdout_after < 1.5 * r->rmse_after ? "yes" : "no",
+           hcut >= 2.0 / 3 * cut ? "yes" : "no",
+           r->holdout_after <= r->holdout_before ? "yes" : "no");
     if (getenv("BENCH_FIT_LAYERS"))
         for (int j = 0; j < r->nlayers; j++)
             printf("  layer %2d top %8.1f n %5zu a2 %6.3f [%6.3f %6.3f] a3 %6.3f [%6.3f %6.3f]"
                    " shrunk %d rmse %.3f\n", j + 1, r->layer[j].top, r->layer[j].n,
                    r->layer[j].a[2], r->layer[j].lo[2], r->layer[j].hi[2], r->layer[j].a[3],
                    r->layer[j].lo[3], r->layer[j].hi[3], r->layer[j].shrunk, r->layer[j].rmse);
-    printf("  rho %.3f, %zu readings, neff %.0f, stretch %.1f ft, buffer %.1f ft\n", r->rho,
-           r->n_read, r->neff, r->stretch, r->buffer);
+    printf("  rho %.3f, %zu readings, neff %.0f, stretch %.1f ft, buffer %.1f ft, %zu off the "
+           "log's W or N\n", r->rho, r->n_read, r->neff, r->stretch, r->buffer, r->n_leverage);
     printf("  outliers out: global %.4f, layered %.4f: cut %.1f %%; held out %.4f -> %.4f\n",
            r->rmse_kept_before, r->rmse_kept_after,
            100 * (1 - r->rmse_kept_after / r->rmse_kept_before), r->holdout_kept_before,
