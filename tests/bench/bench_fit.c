@@ -19,19 +19,7 @@
 
 #include "meas/drl_fit.h"
 
-static unsigned long long rng = 12345;
-static double urand(void)
-{
-    unsigned long long z = (rng += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double nrand(void)
-{
-    double a = urand(), b = urand();
-    return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
-}
+#include "../unit/rng.h"
 
 static double now(void)
 {
@@ -216,10 +204,11 @@ int main(int argc, char **argv)
     int bad = 0, nf;
     drl_fit_result *r = malloc(sizeof *r);
     drl_depthlog dl;
+    rng_state = 12345;
     if (!r || make_well(&dl, 10000, 1.0, &nf)) return 1;
     bad |= run("10000 rows (target < 5 s)", &dl, DRL_FIT_BIC, nf, r);
     drl_depth_free(&dl);
-    rng = 7500;
+    rng_state = 7500;
     if (make_well(&dl, 7500, 1.0, &nf)) return 1;
     bad |= run("7,500 ft well, bic", &dl, DRL_FIT_BIC, nf, r);
     double cut = 1 - r->rmse_after / r->rmse_before;

@@ -20,19 +20,7 @@
 enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
        C_RN };
 
-static unsigned long long rng;
-static double urand(void)
-{
-    unsigned long long z = (rng += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double nrand(void)
-{
-    double a = urand(), b = urand();
-    return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
-}
+#include "rng.h"
 
 #define N 2000
 #define TOP 1000.0   /* ft, the log's first depth; 1 ft a sample */
@@ -96,7 +84,7 @@ static void make_log(drl_meas *m, const truth *t, unsigned long long seed)
     float *r = series(m, C_ROP);
     float *p = series(m, t->torque ? DRL_MEAS_TORQUE : C_PROT);
     drl_rock a = rock_a();
-    rng = seed;
+    rng_state = seed;
     for (size_t k = 0; k < N; k++) {
         double d = TOP + (double)k;
         /* W and N vary slowly and sample to sample, as a driller's do */

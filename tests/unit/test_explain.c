@@ -24,20 +24,7 @@ enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
 #define DT 0.0025
 #define SECONDS 48.0
 
-/* splitmix64 and Box-Muller: the noise repeats by seed */
-static unsigned long long rng_state;
-static double urand(void)
-{
-    unsigned long long z = (rng_state += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double nrand(void)
-{
-    double a = urand(), b = urand();
-    return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
-}
+#include "rng.h"
 
 typedef struct {
     drl_model *model;  /* the model under test: no effects */

@@ -16,21 +16,9 @@
 
 #include "meas/drl_fit.h"
 
-static unsigned long long rng;
+#include "rng.h"
 static double ar_rho; /* make_log's ln R noise: AR(1) with this lag-1 correlation */
 static size_t hold_rows = 1; /* make_log's rows a reading is held for (a logger's repeats) */
-static double urand(void)
-{
-    unsigned long long z = (rng += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double nrand(void)
-{
-    double a = urand(), b = urand();
-    return sqrt(-2 * log(a + 1e-300)) * cos(2 * M_PI * b);
-}
 
 typedef struct {
     double top, a1, a2, a3, a6, a7;
@@ -42,7 +30,7 @@ typedef struct {
 static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
                      double sd, double spikes, unsigned long long seed)
 {
-    rng = seed;
+    rng_state = seed;
     memset(dl, 0, sizeof *dl);
     dl->n = n;
     dl->depth = malloc(n * sizeof(float));
