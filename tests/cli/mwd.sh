@@ -107,6 +107,13 @@ script te 'print "STEP", mwd_log.step / 1 s'
 expect_exit epoch_ms_log_reads 0 "$DRL" run "$T/te.x.drl"
 if near "$(val STEP)" 5 0.25; then ok; else bad "epoch-ms log: step $(val STEP), truth 5 s"; cat "$T/out" "$T/err"; fi
 
+# missing cells: counted, and bridged
+gen m --seed 3 --missing 0.01
+script m 'print "ok"'
+expect_exit missing_cells_read 0 "$DRL" run "$T/m.x.drl"
+if grep -q " $(truth m "sum(t['counts']['missing_cells'].values())") cells missing" "$T/out"; then ok; else
+    bad "missing cells: truth $(truth m "t['counts']['missing_cells']")"; cat "$T/out"; fi
+
 # load_log of a depth-indexed drl-named log, BOM and CRLF: by depth (rows
 # without jitter: the grid is the rows, so the mean is the rows' mean)
 gen ll --seed 8 --names drl --bom --crlf --length 100 --layers 3 --jitter 0
@@ -180,6 +187,15 @@ for s in 31 32 33 34; do
     # held out, the layers beat one law too
     if "$PY" -c "import sys; sys.exit(0 if $5 < 0.6 * $4 else 1)" 2>/dev/null; then ok; else
         bad "fit seed $s: held out before $4, after $5"; fi
+    # on the declared true strata: the laws alone
+    script "f$s" 'fit g { data: mwd_log, drill: ph120a, strata: mwd_truth }'
+    expect_exit "fit_declared_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/g$s.fit.json"
+    cp "$T/g$s.fit.json" "$T/f$s.fit.json"
+    fitcheck "f$s" "" >"$T/fc" 2>&1 || cat "$T/fc"
+    if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "declared fit seed $s: tops"; cat "$T/fc"; fi
+    set -- $(grep '^COVER' "$T/fc")
+    cover=$((cover + ${2:-0}))
+    total=$((total + ${3:-0}))
 done
 if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 85)) ]; then ok; else
     bad "fit: the intervals hold $cover of $total true coefficients"; fi
@@ -206,6 +222,15 @@ explain e { model: mf, data: mwd_log }
 print \"FOUND\", len(e.found)"
 expect_exit explain_after_fit 0 "$DRL" run "$T/f31.x.drl"
 if [ "$(val FOUND)" = 0 ]; then ok; else bad "explain after fit found $(val FOUND) effects"; cat "$T/out"; fi
+
+# --- the example's log is what the command in its comment writes --------
+cmd=$(sed -n '/written by$/,/^# and its truth/p' examples/mwd-fit.drl | sed '1d;$d; s/^#  *//; s/\\$//' | tr '\n' ' ')
+set -- $cmd
+if [ "$2" = tests/tools/mwdgen.py ] && [ "$3" = examples/data/mwd-fit.csv ]; then
+    shift 3
+    "$PY" "$GEN" "$T/ex.csv" "$@" && cmp -s "$T/ex.csv" examples/data/mwd-fit.csv
+else false; fi
+if [ $? -eq 0 ]; then ok; else bad "examples/data/mwd-fit.csv is not what its command writes: $cmd"; fi
 
 echo "cli mwd: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
