@@ -232,5 +232,16 @@ if [ "$2" = tests/tools/mwdgen.py ] && [ "$3" = examples/data/mwd-fit.csv ]; the
 else false; fi
 if [ $? -eq 0 ]; then ok; else bad "examples/data/mwd-fit.csv is not what its command writes: $cmd"; fi
 
+# --- docs/mwd.md's commands run as written, from the top of the tree -----
+mkdir -p "$T/docs/bin"
+ln -s "$(cd "$(dirname "$DRL")" && pwd)/$(basename "$DRL")" "$T/docs/bin/drl"
+ln -s "$(pwd)/examples" "$T/docs/examples"
+ln -s "$(pwd)/tests" "$T/docs/tests"
+awk '/^```sh$/ { b = 1; next } /^```$/ { b = 0 } b && NF' docs/mwd.md >"$T/docs/cmds"
+if [ "$(wc -l <"$T/docs/cmds")" -ge 3 ] &&
+   (cd "$T/docs" && PATH="$T/docs/bin:$PATH" sh -e cmds >cmds.log 2>&1) &&
+   [ -s "$T/docs/out/found.drl" ] && [ -s "$T/docs/out/fit.json" ] && [ -s "$T/docs/out/log.truth.json" ]; then ok; else
+    bad "docs/mwd.md's commands"; tail -5 "$T/docs/cmds.log"; fi
+
 echo "cli mwd: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
