@@ -6,11 +6,10 @@
 # `data`, fits the layers and prints the layers found, the ln-ROP RMSE of
 # one global law and of the layers, on all samples and held out, and the
 # fit time.
-#   [CRIT=holdout] [MIN="20 m"] sh tests/tools/volve_check.sh [LOG]   (DRL=build/drl)
+#   [MIN="20 m"] sh tests/tools/volve_check.sh [LOG]   (DRL=build/drl)
 DRL=${DRL:-build/drl}
 LOG=${1:-/work/shared/real-logs/usrop_a1_volve_f7.csv}
 MIN=${MIN:-10 m}
-CRIT=${CRIT:-bic}   # or holdout
 if [ ! -f "$LOG" ]; then
     echo "volve_check: no $LOG here; skipped"
     exit 0
@@ -31,12 +30,8 @@ data volve { file: "$LOG", depth: "Measured Depth m", depth_unit: 1 m,
 # an offshore rig, not a blasthole drill: its torque (about 4 kN*m at
 # 200 rpm) is below the P&H 120A's c0 + c1 N, so Prot = Pdist here
 drill rig = drill { feed: ph120a_feed, rotary: ph120a_rotary, c0: 0 psi, c1: 0 psi/rpm }
-fit volve_fit { data: volve, drill: rig, min_thickness: $MIN, criterion: "$CRIT" }
-print "layers found", len(volve_fit.layers)
-print "ln-ROP RMSE global", volve_fit.rmse_before, "layered", volve_fit.rmse_after
-print "held out global", volve_fit.holdout_before, "layered", volve_fit.holdout_after
-print "cut", 100 * (1 - volve_fit.rmse_after / volve_fit.rmse_before), "% (held out",
-      100 * (1 - volve_fit.holdout_after / volve_fit.holdout_before), "%)"
+fit by_holdout { data: volve, drill: rig, min_thickness: $MIN, criterion: "holdout" }
+fit by_bic { data: volve, drill: rig, min_thickness: $MIN, criterion: "bic" }
 EOF
 start=$(date +%s.%N)
 "$DRL" fit "$T/volve.drl" --json "$T/volve.json" --out "$T/out" || exit $?
@@ -45,12 +40,15 @@ echo "drl fit wall time (read, fit, report): $(echo "$end - $start" | bc) s"
 if [ -x /usr/bin/python3 ]; then
     /usr/bin/python3 - "$T/volve.json" <<'PYEOF'
 import json, sys
-d = json.load(open(sys.argv[1]))
-d = d["reports"][0] if "reports" in d else d
-print("%-4s %10s %6s %8s %8s %8s" % ("", "top ft", "n", "a1", "a2", "a3"))
-for i, l in enumerate(d["layers"], 1):
-    a = l["a"]
-    print("%-4d %10.1f %6s %8.4g %8.3f %8.3f" % (i, l["top"], l.get("n", ""), a["a1"], a["a2"], a["a3"]))
-print("fit time (drl's own): %.3f s" % d["seconds"])
+j = json.load(open(sys.argv[1]))
+for d in j["reports"] if "reports" in j else [j]:
+    print("%s: %d layers by %s; ln-ROP RMSE %.4f -> %.4f (%.1f %%), held out %.4f -> %.4f (%.1f %%); fit %.3f s"
+          % (d["name"], len(d["layers"]), d["criterion"], d["rmse_before"], d["rmse_after"],
+             100 * (1 - d["rmse_after"] / d["rmse_before"]), d["holdout_before"], d["holdout_after"],
+             100 * (1 - d["holdout_after"] / d["holdout_before"]), d["seconds"]))
+    print("  %-4s %10s %6s %10s %8s %8s" % ("", "top ft", "n", "a1", "a2", "a3"))
+    for i, l in enumerate(d["layers"], 1):
+        a = l["a"]
+        print("  %-4d %10.1f %6s %10.4g %8.3f %8.3f" % (i, l["top"], l.get("n", ""), a["a1"], a["a2"], a["a3"]))
 PYEOF
 fi
