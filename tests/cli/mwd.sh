@@ -136,6 +136,22 @@ expect_exit depth_compare_one_rock 0 "$DRL" run "$T/d.x.drl"
 if "$PY" -c "import sys; sys.exit(0 if float('$(val RMSE_LN)') > 3 * float('$rt') else 1)"; then ok; else
     bad "compare with one rock for all: $(val RMSE_LN), true strata $rt"; fi
 
+# a time log (ISO stamps, the depth held at connections, pull-backs) by depth
+gen tl --seed 12 --index time --pullbacks 3 --offbottom 4 --timestamp iso --length 40 --layers 3 --min-thick 8 \
+    --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+script tl "$(echo "$M" | sed 's/data: mwd_log }/data: mwd_log, domain: "depth" }/')
+fit f { data: mwd_log, drill: ph120a, min_thickness: 8 m, criterion: \"bic\" }"
+expect_exit time_log_by_depth 0 "$DRL" fit "$T/tl.x.drl" --json "$T/tl.fit.json"
+if near "$(val RMSE_LN)" 0.09 0.016; then ok; else bad "compare by depth on a time log: $(val RMSE_LN)"; cat "$T/out"; fi
+"$PY" - "$T/tl.truth.json" "$T/tl.fit.json" <<'PYEOF' && ok || bad "fit by depth on a time log: tops"
+import json, sys
+t = json.load(open(sys.argv[1]))
+f = json.load(open(sys.argv[2]))
+f = [r for r in f.get("reports", [f]) if r["statement"] == "fit"][0]
+tt, ft = [l["top_ft"] for l in t["layers"]], [l["top"] for l in f["layers"]]
+assert len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] for a, b in zip(ft, tt)), (ft, tt)
+PYEOF
+
 # --- fit: tops within min_thickness, coefficients within intervals -------
 # over four seeds; the intervals are 95 %, so most of them hold the truth
 fitcheck() { # NAME: $T/NAME.fit.json against the truth
