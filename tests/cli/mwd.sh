@@ -153,7 +153,10 @@ assert len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] for a, b in zi
 PYEOF
 
 # --- fit: tops within min_thickness, coefficients within intervals -------
-# over four seeds; the intervals are 95 %, so most of them hold the truth
+# over four seeds.  The intervals are 95 % for independent errors; the
+# interpolation onto the grid makes neighbours' errors alike, so they are
+# a little narrow (88 of 100 here): at least 80 %, and none off by more
+# than 3 half-widths
 fitcheck() { # NAME: $T/NAME.fit.json against the truth
     "$PY" - "$T/$1.truth.json" "$T/$1.fit.json" "$2" <<'PYEOF'
 import json, sys
@@ -169,13 +172,22 @@ if slack:
     ok = len(ft) <= 4 * len(tt) and all(min(abs(a - b) for a in ft) <= t["min_thick_ft"] + slack for b in tt)
 else:
     ok = len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] for a, b in zip(ft, tt))
+import math
 cov = tot = 0
+far = []
 if ok and not slack:
     for lf, lt in zip(layers, t["layers"]):
         for k in ("a1", "a2", "a3", "a6", "a7"):
-            lo, hi = lf["lo"][k], lf["hi"][k]
+            lo, hi, a, v = lf["lo"][k], lf["hi"][k], lf["a"][k], lt[k]
             tot += 1
-            cov += lo <= lt[k] <= hi
+            cov += lo <= v <= hi
+            # how many half-widths off (a1, a6 in logs, where they are fitted)
+            g = math.log if k in ("a1", "a6") else (lambda x: x)
+            off = abs(g(a) - g(v)) / ((g(hi) - g(lo)) / 2)
+            if off > 3:
+                far.append("%s %.4g, true %.4g: %.1f half-widths" % (k, a, v, off))
+if far:
+    print("FAR", far)
 print("TOPS", "ok" if ok else "bad", len(ft), len(tt), ["%.1f/%.1f" % p for p in zip(ft, tt)])
 print("COVER", cov, tot)
 print("RMSE", f["rmse_before"], f["rmse_after"], f.get("holdout_before"), f.get("holdout_after"))
@@ -192,6 +204,7 @@ for s in 31 32 33 34; do
     expect_exit "fit_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/f$s.fit.json" --out "$T/f$s.out"
     fitcheck "f$s" "" >"$T/fc" 2>&1 || cat "$T/fc"
     if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "fit seed $s: tops"; cat "$T/fc"; fi
+    if grep -q "^FAR" "$T/fc"; then bad "fit seed $s: a coefficient far outside its interval"; grep "^FAR" "$T/fc"; else ok; fi
     set -- $(grep '^COVER' "$T/fc")
     cover=$((cover + ${2:-0}))
     total=$((total + ${3:-0}))
@@ -213,7 +226,7 @@ for s in 31 32 33 34; do
     cover=$((cover + ${2:-0}))
     total=$((total + ${3:-0}))
 done
-if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 85)) ]; then ok; else
+if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 80)) ]; then ok; else
     bad "fit: the intervals hold $cover of $total true coefficients"; fi
 # the strata written by --out is drl that a model uses
 printf 'use "thesis"\nuse "./f.drl"\nmodel m = model { drill: ph120a, strata: f }\nprint "ok"\n' >"$T/f31.out/use.drl"
