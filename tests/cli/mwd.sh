@@ -61,6 +61,10 @@ for u in kN tf klbf; do
     r=$(val RMSE_LN)
     if near "${r:-9}" 0.09 0.016; then ok; else bad "ln-ROP RMSE with WOB in $u: $r, truth 0.1"; cat "$T/out"; fi
     [ -n "$prev" ] && { if near "$r" "$prev" 0.002; then ok; else bad "kN, tf, klbf disagree: $prev, $r"; fi; }
+    # the depth in m read as ft: the span compare names is the truth's, within a step
+    span=$(sed -n 's/^compare c: .* by depth, [0-9.]* to \([0-9.]*\) ft.*/\1/p' "$T/out")
+    if near "${span:-0}" "$(truth "u_$u" "t['stats']['depth']['max']")" 0.17; then ok; else
+        bad "compare's depth span ends at $span ft, truth $(truth "u_$u" "t['stats']['depth']['max']") ft"; fi
     prev=$r
     # Prot from torque in kN*m: the truth's 2 % of about 2500 psi
     p=$(val PROT_RMSE)
