@@ -554,33 +554,38 @@ static void free_ctx(ctx *c)
     }
 }
 
+void drl_explain_chan_stats(drl_explain_chan *ch, const float *y,
+                            const float *yh, size_t n, int after)
+{
+    double se = 0, sy = 0, syy = 0;
+    size_t cnt = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
+        double e = (double)y[k] - yh[k];
+        se += e * e;
+        sy += y[k];
+        syy += (double)y[k] * y[k];
+        cnt++;
+    }
+    double rmse = cnt ? sqrt(se / (double)cnt) : NAN;
+    double var = syy - (cnt ? sy * sy / (double)cnt : 0);
+    double fit = var > 0 ? 100.0 * (1.0 - sqrt(se / var)) : NAN;
+    if (after) {
+        ch->rmse_after = rmse;
+        ch->fit_after = fit;
+    } else {
+        ch->rmse_before = rmse;
+        ch->fit_before = fit;
+    }
+}
+
 static void channel_stats(ctx *c, drl_explain_result *r, int after)
 {
     for (int i = 0; i < c->nout; i++) {
-        const float *y = c->y[i], *yh = c->yh[i];
-        double se = 0, sy = 0, syy = 0;
-        size_t n = 0;
-        for (size_t k = 0; k < c->m->n; k++) {
-            if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
-            double e = (double)y[k] - yh[k];
-            se += e * e;
-            sy += y[k];
-            syy += (double)y[k] * y[k];
-            n++;
-        }
-        double rmse = n ? sqrt(se / (double)n) : NAN;
-        double var = syy - (n ? sy * sy / (double)n : 0);
-        double fit = var > 0 ? 100.0 * (1.0 - sqrt(se / var)) : NAN;
         drl_explain_chan *ch = &r->ch[i];
         ch->channel = c->out[i];
         ch->noise = sqrt(c->s2[i]);
-        if (after) {
-            ch->rmse_after = rmse;
-            ch->fit_after = fit;
-        } else {
-            ch->rmse_before = rmse;
-            ch->fit_before = fit;
-        }
+        drl_explain_chan_stats(ch, c->y[i], c->yh[i], c->m->n, after);
     }
 }
 
@@ -685,6 +690,22 @@ static void round_tick(void *p, int done, int total)
     (void)total;
     roundctx *rc = p;
     rc->o->progress(rc->o->progress_ctx, rc->done0 + done, rc->planned);
+}
+
+int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
+                     double nfit, double h0, double h1, double nho,
+                     double share, double *dbic)
+{
+    *dbic = (j1 - j0) + np * log(nfit);
+    double sh = (j0 - j1) / (j0 - nfit);
+    /* it must pay on the fit (BIC), on the held-out stretches, and
+     * explain a real share of what lies above the noise */
+    /* held out: the error above the noise there must fall too, by a
+     * quarter of the share asked of the fit (another effect may weigh
+     * more in those stretches) */
+    double hshare = nho > 0 && h0 > nho ? (h0 - h1) / (h0 - nho) : 0;
+    return *dbic <= -o->min_dbic && sh >= share * o->min_share &&
+           hshare >= 0.25 * share * o->min_share;
 }
 
 drl_status drl_explain(drl_model *md, const drl_meas *m,
@@ -849,17 +870,9 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         r->candidates += ncand;
         free(res);
         if (!isfinite(best.j)) break;
-        int np = drl_fx_nparams(best.fx.kind);
-        double dbic = (best.j - j0) + np * log((double)nfit);
-        double share = (j0 - best.j) / (j0 - (double)nfit);
-        /* it must pay on the fit (BIC), on the held-out stretches, and
-         * explain a real share of what lies above the noise */
-        /* held out: the error above the noise there must fall too, by a
-         * quarter of the share asked of the fit (another effect may weigh
-         * more in those stretches) */
-        double hshare = nho > 0 && h0 > nho ? (h0 - best.jho) / (h0 - nho) : 0;
-        if (!(dbic <= -o->min_dbic) || !(share >= o->min_share) ||
-            !(hshare >= 0.25 * o->min_share))
+        double dbic;
+        if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), j0, best.j,
+                              (double)nfit, h0, best.jho, nho, 1, &dbic))
             break;
         if (c.nwin) { /* found on windows: it must pay on the whole log */
             double fb = jwhole, fa;
