@@ -159,8 +159,9 @@ PYEOF
 # --- fit: tops within min_thickness, coefficients within intervals -------
 # over four seeds.  The intervals are 95 % for independent errors; the
 # interpolation onto the grid makes neighbours' errors alike, so they are
-# a little narrow (88 of 100 here): at least 80 %, and none off by more
-# than 3 half-widths
+# narrower than 95 % would be (193 of 200 hold the truth here at fit's
+# e376b85, 176 of 200 before it widened them): at least 80 %, and none off
+# by more than 3 half-widths
 fitcheck() { # NAME: $T/NAME.fit.json against the truth
     "$PY" - "$T/$1.truth.json" "$T/$1.fit.json" "$2" <<'PYEOF'
 import json, sys
