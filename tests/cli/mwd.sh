@@ -61,6 +61,10 @@ for u in kN tf klbf; do
     r=$(val RMSE_LN)
     if near "${r:-9}" 0.09 0.016; then ok; else bad "ln-ROP RMSE with WOB in $u: $r, truth 0.1"; cat "$T/out"; fi
     [ -n "$prev" ] && { if near "$r" "$prev" 0.002; then ok; else bad "kN, tf, klbf disagree: $prev, $r"; fi; }
+    # the depth in m read as ft: the span compare names is the truth's, within a step
+    span=$(sed -n 's/^compare c: .* by depth, [0-9.]* to \([0-9.]*\) ft.*/\1/p' "$T/out")
+    if near "${span:-0}" "$(truth "u_$u" "t['stats']['depth']['max']")" 0.17; then ok; else
+        bad "compare's depth span ends at $span ft, truth $(truth "u_$u" "t['stats']['depth']['max']") ft"; fi
     prev=$r
     # Prot from torque in kN*m: the truth's 2 % of about 2500 psi
     p=$(val PROT_RMSE)
@@ -107,6 +111,13 @@ script te 'print "STEP", mwd_log.step / 1 s'
 expect_exit epoch_ms_log_reads 0 "$DRL" run "$T/te.x.drl"
 if near "$(val STEP)" 5 0.25; then ok; else bad "epoch-ms log: step $(val STEP), truth 5 s"; cat "$T/out" "$T/err"; fi
 
+# missing cells: counted, and bridged
+gen m --seed 3 --missing 0.01
+script m 'print "ok"'
+expect_exit missing_cells_read 0 "$DRL" run "$T/m.x.drl"
+if grep -q " $(truth m "sum(t['counts']['missing_cells'].values())") cells missing" "$T/out"; then ok; else
+    bad "missing cells: truth $(truth m "t['counts']['missing_cells']")"; cat "$T/out"; fi
+
 # load_log of a depth-indexed drl-named log, BOM and CRLF: by depth (rows
 # without jitter: the grid is the rows, so the mean is the rows' mean)
 gen ll --seed 8 --names drl --bom --crlf --length 100 --layers 3 --jitter 0
@@ -129,8 +140,28 @@ expect_exit depth_compare_one_rock 0 "$DRL" run "$T/d.x.drl"
 if "$PY" -c "import sys; sys.exit(0 if float('$(val RMSE_LN)') > 3 * float('$rt') else 1)"; then ok; else
     bad "compare with one rock for all: $(val RMSE_LN), true strata $rt"; fi
 
+# a time log (ISO stamps, the depth held at connections, pull-backs) by depth
+gen tl --seed 12 --index time --pullbacks 3 --offbottom 4 --timestamp iso --length 40 --layers 3 --min-thick 8 \
+    --drl-extra 'where: rpm > 10 rpm and wob > 2 klbf'
+script tl "$(echo "$M" | sed 's/data: mwd_log }/data: mwd_log, domain: "depth" }/')
+fit f { data: mwd_log, drill: ph120a, min_thickness: 8 m, criterion: \"bic\" }"
+expect_exit time_log_by_depth 0 "$DRL" fit "$T/tl.x.drl" --json "$T/tl.fit.json"
+if near "$(val RMSE_LN)" 0.09 0.016; then ok; else bad "compare by depth on a time log: $(val RMSE_LN)"; cat "$T/out"; fi
+"$PY" - "$T/tl.truth.json" "$T/tl.fit.json" <<'PYEOF' && ok || bad "fit by depth on a time log: tops"
+import json, sys
+t = json.load(open(sys.argv[1]))
+f = json.load(open(sys.argv[2]))
+f = [r for r in f.get("reports", [f]) if r["statement"] == "fit"][0]
+tt, ft = [l["top_ft"] for l in t["layers"]], [l["top"] for l in f["layers"]]
+assert len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] for a, b in zip(ft, tt)), (ft, tt)
+PYEOF
+
 # --- fit: tops within min_thickness, coefficients within intervals -------
-# over four seeds; the intervals are 95 %, so most of them hold the truth
+# over four seeds.  The intervals are 95 % for independent errors; the
+# interpolation onto the grid makes neighbours' errors alike, so they are
+# narrower than 95 % would be (193 of 200 hold the truth here at fit's
+# e376b85, 176 of 200 before it widened them): at least 80 %, and none off
+# by more than 3 half-widths
 fitcheck() { # NAME: $T/NAME.fit.json against the truth
     "$PY" - "$T/$1.truth.json" "$T/$1.fit.json" "$2" <<'PYEOF'
 import json, sys
@@ -146,13 +177,22 @@ if slack:
     ok = len(ft) <= 4 * len(tt) and all(min(abs(a - b) for a in ft) <= t["min_thick_ft"] + slack for b in tt)
 else:
     ok = len(ft) == len(tt) and all(abs(a - b) <= t["min_thick_ft"] for a, b in zip(ft, tt))
+import math
 cov = tot = 0
+far = []
 if ok and not slack:
     for lf, lt in zip(layers, t["layers"]):
         for k in ("a1", "a2", "a3", "a6", "a7"):
-            lo, hi = lf["lo"][k], lf["hi"][k]
+            lo, hi, a, v = lf["lo"][k], lf["hi"][k], lf["a"][k], lt[k]
             tot += 1
-            cov += lo <= lt[k] <= hi
+            cov += lo <= v <= hi
+            # how many half-widths off (a1, a6 in logs, where they are fitted)
+            g = math.log if k in ("a1", "a6") else (lambda x: x)
+            off = abs(g(a) - g(v)) / ((g(hi) - g(lo)) / 2)
+            if off > 3:
+                far.append("%s %.4g, true %.4g: %.1f half-widths" % (k, a, v, off))
+if far:
+    print("FAR", far)
 print("TOPS", "ok" if ok else "bad", len(ft), len(tt), ["%.1f/%.1f" % p for p in zip(ft, tt)])
 print("COVER", cov, tot)
 print("RMSE", f["rmse_before"], f["rmse_after"], f.get("holdout_before"), f.get("holdout_after"))
@@ -169,6 +209,7 @@ for s in 31 32 33 34; do
     expect_exit "fit_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/f$s.fit.json" --out "$T/f$s.out"
     fitcheck "f$s" "" >"$T/fc" 2>&1 || cat "$T/fc"
     if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "fit seed $s: tops"; cat "$T/fc"; fi
+    if grep -q "^FAR" "$T/fc"; then bad "fit seed $s: a coefficient far outside its interval"; grep "^FAR" "$T/fc"; else ok; fi
     set -- $(grep '^COVER' "$T/fc")
     cover=$((cover + ${2:-0}))
     total=$((total + ${3:-0}))
@@ -180,8 +221,17 @@ for s in 31 32 33 34; do
     # held out, the layers beat one law too
     if "$PY" -c "import sys; sys.exit(0 if $5 < 0.6 * $4 else 1)" 2>/dev/null; then ok; else
         bad "fit seed $s: held out before $4, after $5"; fi
+    # on the declared true strata: the laws alone
+    script "f$s" 'fit g { data: mwd_log, drill: ph120a, strata: mwd_truth }'
+    expect_exit "fit_declared_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/g$s.fit.json"
+    cp "$T/g$s.fit.json" "$T/f$s.fit.json"
+    fitcheck "f$s" "" >"$T/fc" 2>&1 || cat "$T/fc"
+    if grep -q "^TOPS ok" "$T/fc"; then ok; else bad "declared fit seed $s: tops"; cat "$T/fc"; fi
+    set -- $(grep '^COVER' "$T/fc")
+    cover=$((cover + ${2:-0}))
+    total=$((total + ${3:-0}))
 done
-if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 85)) ]; then ok; else
+if [ "$total" -gt 0 ] && [ $((cover * 100)) -ge $((total * 80)) ]; then ok; else
     bad "fit: the intervals hold $cover of $total true coefficients"; fi
 # the strata written by --out is drl that a model uses
 printf 'use "thesis"\nuse "./f.drl"\nmodel m = model { drill: ph120a, strata: f }\nprint "ok"\n' >"$T/f31.out/use.drl"
@@ -206,6 +256,26 @@ explain e { model: mf, data: mwd_log }
 print \"FOUND\", len(e.found)"
 expect_exit explain_after_fit 0 "$DRL" run "$T/f31.x.drl"
 if [ "$(val FOUND)" = 0 ]; then ok; else bad "explain after fit found $(val FOUND) effects"; cat "$T/out"; fi
+
+# --- the example's log is what the command in its comment writes --------
+cmd=$(sed -n '/written by$/,/^# and its truth/p' examples/mwd-fit.drl | sed '1d;$d; s/^#  *//; s/\\$//' | tr '\n' ' ')
+set -- $cmd
+if [ "$2" = tests/tools/mwdgen.py ] && [ "$3" = examples/data/mwd-fit.csv ]; then
+    shift 3
+    "$PY" "$GEN" "$T/ex.csv" "$@" && cmp -s "$T/ex.csv" examples/data/mwd-fit.csv
+else false; fi
+if [ $? -eq 0 ]; then ok; else bad "examples/data/mwd-fit.csv is not what its command writes: $cmd"; fi
+
+# --- docs/mwd.md's commands run as written, from the top of the tree -----
+mkdir -p "$T/docs/bin"
+ln -s "$(cd "$(dirname "$DRL")" && pwd)/$(basename "$DRL")" "$T/docs/bin/drl"
+ln -s "$(pwd)/examples" "$T/docs/examples"
+ln -s "$(pwd)/tests" "$T/docs/tests"
+awk '/^```sh$/ { b = 1; next } /^```$/ { b = 0 } b && NF' docs/mwd.md >"$T/docs/cmds"
+if [ "$(wc -l <"$T/docs/cmds")" -ge 3 ] &&
+   (cd "$T/docs" && PATH="$T/docs/bin:$PATH" sh -e cmds >cmds.log 2>&1) &&
+   [ -s "$T/docs/out/found.drl" ] && [ -s "$T/docs/out/fit.json" ] && [ -s "$T/docs/out/log.truth.json" ]; then ok; else
+    bad "docs/mwd.md's commands"; tail -5 "$T/docs/cmds.log"; fi
 
 echo "cli mwd: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
