@@ -47,8 +47,8 @@ if awk '{ r = $2 / $3; if (r < 0.999999 || r > 1.000001) { print "FAIL: 1 " $1 "
 # --- units: one hole logged in kN, tf and klbf, kN*m, m/h, and imperial --
 # compare on the true strata gives the truth's noise whatever the units; a
 # unit read wrong would move ln R by a2 ln(scale ratio), several sigma.
-# Where the grid drifts against the rows (a step rounded to 4 figures in
-# ft), interpolation averages two rows' noise: down to 0.82 sigma
+# The rows fall on the grid (no jitter; the step rounded in the log's own
+# unit, so it does not drift off them): the noise is the truth's
 M='model m = model { drill: ph120a, strata: mwd_truth }
 compare c { model: m, data: mwd_log }
 print "RMSE_LN", c.rop.rmse_ln
@@ -59,7 +59,7 @@ for u in kN tf klbf; do
     script "u_$u" "$M"
     expect_exit "compare_in_$u" 0 "$DRL" run "$T/u_$u.x.drl"
     r=$(val RMSE_LN)
-    if near "${r:-9}" 0.09 0.016; then ok; else bad "ln-ROP RMSE with WOB in $u: $r, truth 0.1"; cat "$T/out"; fi
+    if near "${r:-9}" 0.1 0.008; then ok; else bad "ln-ROP RMSE with WOB in $u: $r, truth 0.1"; cat "$T/out"; fi
     [ -n "$prev" ] && { if near "$r" "$prev" 0.002; then ok; else bad "kN, tf, klbf disagree: $prev, $r"; fi; }
     # the depth in m read as ft: the span compare names is the truth's, within a step
     span=$(sed -n 's/^compare c: .* by depth, [0-9.]* to \([0-9.]*\) ft.*/\1/p' "$T/out")
@@ -73,7 +73,7 @@ done
 gen u_imp --seed 21 --units imperial --jitter 0
 script u_imp "$M"
 expect_exit compare_imperial 0 "$DRL" run "$T/u_imp.x.drl"
-if near "$(val RMSE_LN)" 0.09 0.016; then ok; else bad "ln-ROP RMSE, imperial: $(val RMSE_LN)"; cat "$T/out"; fi
+if near "$(val RMSE_LN)" 0.1 0.008; then ok; else bad "ln-ROP RMSE, imperial: $(val RMSE_LN)"; cat "$T/out"; fi
 # the same log with its WOB taken as klbf when it is kN: far off
 sed 's/scale = 1 kN)/scale = 1 klbf)/' "$T/u_kN.x.drl" >"$T/u_wrong.x.drl"
 expect_exit compare_wrong_unit 0 "$DRL" run "$T/u_wrong.x.drl"
