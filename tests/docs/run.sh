@@ -2,7 +2,8 @@
 # Doc tests: every ```drl block of lang/reference.md and README.md runs,
 # and prints
 # exactly the ```output block that follows it ("FILE" stands for the
-# block's own file).  Also every .EX block of man/drl.5.
+# block's own file, "DOCDIR" for its folder, where the logs a block reads
+# are; "T" for a tune's or a fit's wall time).  Also every .EX block of man/drl.5.
 DRL=${DRL:-build/drl}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -18,6 +19,8 @@ mode == 1     { print > f }
 mode == 2     { print > o }
 '
 
+# the logs the reference's blocks read, beside them
+cp tests/golden/ok/inc/fit_layers.csv "$T/"
 for f in "$T"/*.drl; do
     exp="${f%.drl}.out"
     rm -rf "$T/o" && mkdir "$T/o"
@@ -27,9 +30,9 @@ for f in "$T"/*.drl; do
     rc=$?
     # T stands for a tune's wall time, the one figure that varies; DIR
     # for the --out folder (a field run names its logs)
-    sed "s/simulations) in [0-9.]* s:/simulations) in T s:/; s|$T/o|DIR|g" "$T/raw" >"$T/got"
+    sed "s/simulations) in [0-9.]* s:/simulations) in T s:/; s/^  fitted in [0-9.]* s$/  fitted in T s/; s|$T/o|DIR|g" "$T/raw" >"$T/got"
     if [ -f "$exp" ]; then
-        sed "s|FILE|$f|g" "$exp" >"$T/want"
+        sed "s|FILE|$f|g; s|DOCDIR|$T|g" "$exp" >"$T/want"
         if [ $rc -eq 0 ] && cmp -s "$T/want" "$T/got"; then
             pass=$((pass + 1))
         else
