@@ -218,9 +218,10 @@ for s in 31 32 33 34; do
     # for five rocks, far more
     if near "${3:-9}" 0.0875 0.0175 && "$PY" -c "import sys; sys.exit(0 if $2 > 1.5 * $3 else 1)"; then ok; else
         bad "fit seed $s: ln-ROP RMSE before $2, after $3"; fi
-    # held out, the layers beat one law too
-    if "$PY" -c "import sys; sys.exit(0 if $5 < 0.6 * $4 else 1)" 2>/dev/null; then ok; else
-        bad "fit seed $s: held out before $4, after $5"; fi
+    # held out, the layers beat one law too, and agree with their own
+    # in-sample error: laws that generalise
+    if "$PY" -c "import sys; sys.exit(0 if $5 < 0.6 * $4 and $5 < 1.25 * $3 else 1)" 2>/dev/null; then ok; else
+        bad "fit seed $s: held out before $4, after $5 (in sample $3)"; fi
     # on the declared true strata: the laws alone
     script "f$s" 'fit g { data: mwd_log, drill: ph120a, strata: mwd_truth }'
     expect_exit "fit_declared_seed_$s" 0 "$DRL" fit "$T/f$s.x.drl" --json "$T/g$s.fit.json"
