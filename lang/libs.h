@@ -40,6 +40,10 @@ const drl_sched *run_rpm_arg(interp *in, const value *v, drl_simcfg *cfg,
  * (the strata borrowed); -1 when v is no model, -2 when it is explain's
  * result not computed (check mode) */
 int ms_model_of(interp *in, const node *at, const value *v, drl_model *md);
+/* stmt_meas.c: a measured-data statement's JSON object (kind "compare",
+ * "explain", "fit", ...) added to the --json report, when that is the
+ * kind asked for; obj's text is freed before an error unwinds */
+void ms_report_add(interp *in, const node *st, const char *kind, sbuf *obj);
 /* stmt_meas.c: a model replayed on a data log: the channel col,
  * malloc'ed (the caller frees it); *log is the data's log */
 float *ms_simulate(interp *in, const node *st, const value *model,

@@ -63,32 +63,6 @@ static void fit_progress(void *p, double done, double total)
     fit_work(c->in, c->name, done, total);
 }
 
-/* JSON for --json, as compare and explain do; obj is freed before an
- * error unwinds */
-static void fit_report(interp *in, const node *st, sbuf *obj)
-{
-    if (!in->o->json_path || in->dry || !in->o->json_kind ||
-        strcmp(in->o->json_kind, "fit"))
-        return;
-    if (!in->reports) {
-        in->reports = ar_alloc(&in->a, sizeof *in->reports);
-        if (!in->reports) ev_oom(in, st);
-    }
-    sbuf *r = in->reports;
-    sb_add(r, "%s{\"statement\": \"fit\", ", r->n ? ",\n" : "");
-    sb_add(r, "%s", obj->b ? obj->b + 1 : "}");
-    in->nreports++;
-    sbuf out = {0};
-    if (in->nreports > 1) sb_add(&out, "{\"reports\": [\n%s]}\n", r->b);
-    else sb_add(&out, "%s\n", r->b);
-    int bad = out.bad || r->bad || sb_write(&out, in->o->json_path);
-    sb_free(&out);
-    if (bad) {
-        sb_free(obj);
-        in->status = DRL_SCRIPT_IO;
-        ev_error(in, st, "fit: cannot write the JSON report '%s'", in->o->json_path);
-    }
-}
 
 static const char *const an[11] = {"", "a1", "a2", "a3", "a4", "a5", "a6",
                                    "a7", "a8", "a9", "a10"};
@@ -452,7 +426,7 @@ static value fit_stmt(interp *in, const node *st, const char *name, const value 
         ev_say(in, "fit %s: wrote %s", name, path);
     }
     sb_free(&snip);
-    fit_report(in, st, &js);
+    ms_report_add(in, st, "fit", &js);
     sb_free(&js);
     return r;
 }

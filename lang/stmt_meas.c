@@ -1070,7 +1070,7 @@ static value data_stmt(interp *in, const stmt_args *a)
 
 /* adds a statement's JSON object to the report file; frees obj's text
  * before an error unwinds */
-static void report_add(interp *in, const node *st, const char *kind, sbuf *obj)
+void ms_report_add(interp *in, const node *st, const char *kind, sbuf *obj)
 {
     if (!in->o->json_path || in->dry || !in->o->json_kind ||
         strcmp(in->o->json_kind, kind))
@@ -1357,7 +1357,7 @@ static value compare_depth(interp *in, const node *st, const char *name,
         ev_rec_put(&r, drl_col_names[c], ch, st);
     }
     sb_add(&js, "}}");
-    report_add(in, st, "compare", &js);
+    ms_report_add(in, st, "compare", &js);
     sb_free(&js);
     return r;
 }
@@ -1434,7 +1434,7 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     }
     sb_add(&js, "}}");
     for (int c = 0; c < DRL_NCOLS; c++) free(out[c]);
-    report_add(in, st, "compare", &js);
+    ms_report_add(in, st, "compare", &js);
     sb_free(&js);
     return r;
 }
@@ -1601,7 +1601,7 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
     sb_add(&js, "}");
     put_snippet(in, st, "identify", name, &snip, &js, NULL);
     sb_free(&snip);
-    report_add(in, st, "identify", &js);
+    ms_report_add(in, st, "identify", &js);
     sb_free(&js);
     return r;
 }
@@ -1961,7 +1961,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     put_snippet(in, st, "explain", name, &snip, &js, &fx);
     sb_free(&snip);
     sb_free(&fx);
-    report_add(in, st, "explain", &js);
+    ms_report_add(in, st, "explain", &js);
     sb_free(&js);
     ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
     ev_rec_put(&r, "found", found, st);
