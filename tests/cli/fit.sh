@@ -24,7 +24,9 @@ d = json.load(open(sys.argv[1]))
 assert [r["name"] for r in d["reports"]] == ["layered", "by_holdout"], d.keys()
 f, b = d["reports"]
 assert f["statement"] == "fit" and f["criterion"] == "bic" and b["criterion"] == "holdout"
-# one law's figures are the log's, whatever the criterion and min_thickness
+# one law's in-sample figure is the log's, whatever the criterion; its
+# held-out one is scored on the layers' held-out samples, so it matches
+# where both criteria find the same tops (as here)
 assert f["rmse_before"] == b["rmse_before"] and f["holdout_before"] == b["holdout_before"]
 assert f["neff"] <= f["usable"] and f["buffer"] > 0 and f["stretch"] > 0
 assert f["mode"] == "discover" and f["samples"] == 600 and f["usable"] == 600
