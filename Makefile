@@ -272,9 +272,13 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # the suites paced by the wall clock against a PLC process, which cost
 # little CPU, run in a second lane beside the rest (tests/suites.sh)
 WALL_SUITES = $(PEER_SUITES) tests/field/run.sh tests/field/enip.sh tests/plc/plc_model.sh
+# and after them, on the core they leave idle, two suites that need the
+# CPU but not the clock (the golden tests, the MWD logs end to end): the
+# CI run stays well inside its 20 minutes
+SIDE_SUITES = $(WALL_SUITES) tests/golden/run.sh tests/cli/mwd.sh
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
-             $(addprefix beside:,$(WALL_SUITES)) $(filter-out $(WALL_SUITES),$(FIELD_SUITES)) \
-             $(PLOT_SUITES) $(CLI_SUITES)
+             $(addprefix beside:,$(SIDE_SUITES)) $(filter-out $(WALL_SUITES),$(FIELD_SUITES)) \
+             $(PLOT_SUITES) $(filter-out $(SIDE_SUITES),$(CLI_SUITES))
 # drl under mpirun (skipped without MPI): not under ASan, which would
 # report the MPI library's own allocations
 MPI_SUITES = tests/mpi/run.sh
