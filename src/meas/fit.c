@@ -29,8 +29,10 @@ void drl_fit_default(drl_fit_opts *o)
     o->holdout = 0.2;
     o->tau = 0.25;
     o->trim = 3.5;
-    o->c0 = 325;
-    o->c1 = 1.8443;
+    drl_plantcfg pc; /* the drill's own Prot constants */
+    drl_plantcfg_default(&pc);
+    o->c0 = pc.c0;
+    o->c1 = pc.c1;
 }
 
 double drl_fit_t975(double df)
@@ -642,6 +644,22 @@ static int by_depth(const void *a, const void *b)
 }
 
 /* one pass: the layers and every figure, on f's kept samples */
+/* the K of the least BIC, n' ln(RSS/n) + (4K - 1) ln n', over the best
+ * partitions bf[K - 1] of nk samples with ne of them independent (8 at
+ * least) */
+static int bic_pick(const part *bf, int kmax, double nk, double ne)
+{
+    if (ne < 8) ne = 8;
+    double best = INFINITY;
+    int kb = 1;
+    for (int k = 1; k <= kmax; k++)
+        if (bf[k - 1].obj < INFINITY) {
+            double b = ne * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(ne);
+            if (b < best) best = b, kb = k;
+        }
+    return kb;
+}
+
 static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchosen,
                        double *tmp, double done0, drl_err *err)
 {
@@ -692,7 +710,7 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
         free(bt);
         return st;
     }
-    double nk = 0, bbest = INFINITY, hbest = INFINITY;
+    double nk = 0, hbest = INFINITY;
     size_t c;
     for (size_t i = 0; i < n; i++) nk += !f->out[i];
     int kb = 1, kh = 1;
@@ -720,27 +738,12 @@ static drl_status pass(fd *f, drl_fit_result *r, part *fin, part *tr, int *kchos
      * (the fewer layers, the more of them left in the residual: the pick
      * of the held-out error, when it picks too few, would trap BIC) */
     f->which = 1;
-    int k0 = 1;
-    double ne0 = nk / f->hold;
-    if (ne0 < 8) ne0 = 8;
-    bbest = INFINITY;
-    for (int k = 1; k <= kmax; k++)
-        if (bf[k - 1].obj < INFINITY) {
-            double b = ne0 * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(ne0);
-            if (b < bbest) bbest = b, k0 = k;
-        }
+    int k0 = bic_pick(bf, kmax, nk, nk / f->hold);
     double rho = part_rho(f, &bf[k0 - 1], lam, gbf[1], gbf[2]);
     f->q = f->hold * (1 + rho) / (1 - rho);
     r->rho = rho;
     r->neff = nk / f->q;
-    double ne = nk / f->q;
-    if (ne < 8) ne = 8;
-    bbest = INFINITY;
-    for (int k = 1; k <= kmax; k++)
-        if (bf[k - 1].obj < INFINITY) {
-            double b = ne * log(bf[k - 1].obj / nk + 1e-300) + (4.0 * k - 1) * log(ne);
-            if (b < bbest) bbest = b, kb = k;
-        }
+    kb = bic_pick(bf, kmax, nk, nk / f->q);
     r->k_bic = kb;
     r->k_holdout = o->holdout > 0 ? kh : kb;
     *kchosen = o->criterion == DRL_FIT_HOLDOUT ? r->k_holdout : kb;
