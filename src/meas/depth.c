@@ -48,6 +48,25 @@ static const float *series(const drl_meas *m, int signal)
     return NULL;
 }
 
+drl_status drl_depth_alloc(drl_depthlog *dl, size_t n, int with_prot,
+                           int with_rn, drl_err *err)
+{
+    memset(dl, 0, sizeof *dl);
+    dl->n = n;
+    dl->depth = malloc(n * sizeof *dl->depth);
+    dl->w = malloc(n * sizeof *dl->w);
+    dl->rpm = malloc(n * sizeof *dl->rpm);
+    dl->rop = malloc(n * sizeof *dl->rop);
+    if (with_prot) dl->prot = malloc(n * sizeof *dl->prot);
+    if (with_rn) dl->rn = malloc(n * sizeof *dl->rn);
+    if (!dl->depth || !dl->w || !dl->rpm || !dl->rop ||
+        (with_prot && !dl->prot) || (with_rn && !dl->rn)) {
+        drl_depth_free(dl);
+        return drl_err_set(err, DRL_ENOMEM, "out of memory for %zu samples", n);
+    }
+    return DRL_OK;
+}
+
 drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
                             const drl_plantcfg *cfg, drl_err *err)
 {
@@ -80,18 +99,8 @@ drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
                            "needs 'torque_per_psi' (ft*lbf per psi of Prot) "
                            "above zero");
     size_t n = m->n;
-    dl->n = n;
-    dl->depth = malloc(n * sizeof *dl->depth);
-    dl->w = malloc(n * sizeof *dl->w);
-    dl->rpm = malloc(n * sizeof *dl->rpm);
-    dl->rop = malloc(n * sizeof *dl->rop);
-    if (prot || tq) dl->prot = malloc(n * sizeof *dl->prot);
-    if (rn) dl->rn = malloc(n * sizeof *dl->rn);
-    if (!dl->depth || !dl->w || !dl->rpm || !dl->rop ||
-        ((prot || tq) && !dl->prot) || (rn && !dl->rn)) {
-        drl_depth_free(dl);
-        return drl_err_set(err, DRL_ENOMEM, "out of memory for %zu samples", n);
-    }
+    drl_status st = drl_depth_alloc(dl, n, prot || tq, rn != NULL, err);
+    if (st) return st;
     dl->w_from_wob = !feed;
     dl->prot_from_torque = !prot && tq;
     dl->lbf_per_psi = cfg->lbf_per_psi;

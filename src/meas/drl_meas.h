@@ -223,6 +223,10 @@ typedef struct {
 drl_status drl_depth_inputs(drl_depthlog *dl, const drl_meas *m,
                             const drl_plantcfg *cfg, drl_err *err);
 void drl_depth_free(drl_depthlog *dl);
+/* an empty log of n samples to fill (a generator's, a test's): depth, w,
+ * rpm and rop, prot when asked, rn when asked; DRL_ENOMEM frees them */
+drl_status drl_depth_alloc(drl_depthlog *dl, size_t n, int with_prot,
+                           int with_rn, drl_err *err);
 /* depth, W, N and R finite, W, N, R above zero: a sample the rock laws
  * (and their logarithms) can be judged on */
 static inline int drl_depth_usable(const drl_depthlog *dl, size_t i)

@@ -30,14 +30,8 @@ static double now(void)
 
 static int alloc_log(drl_depthlog *dl, size_t n)
 {
-    memset(dl, 0, sizeof *dl);
-    dl->n = n;
-    dl->depth = malloc(n * sizeof(float));
-    dl->w = malloc(n * sizeof(float));
-    dl->rpm = malloc(n * sizeof(float));
-    dl->rop = malloc(n * sizeof(float));
-    dl->prot = malloc(n * sizeof(float));
-    return dl->depth && dl->w && dl->rpm && dl->rop && dl->prot ? 0 : -1;
+    drl_err e;
+    return drl_depth_alloc(dl, n, 1, 0, &e) ? -1 : 0;
 }
 
 /* a well of n rows step ft apart */

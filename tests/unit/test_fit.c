@@ -31,18 +31,8 @@ static void make_log(drl_depthlog *dl, size_t n, const truth *t, int nt,
                      double sd, double spikes, unsigned long long seed)
 {
     rng_state = seed;
-    memset(dl, 0, sizeof *dl);
-    dl->n = n;
-    dl->depth = malloc(n * sizeof(float));
-    dl->w = malloc(n * sizeof(float));
-    dl->rpm = malloc(n * sizeof(float));
-    dl->rop = malloc(n * sizeof(float));
-    dl->prot = malloc(n * sizeof(float));
-    assert_non_null(dl->depth);
-    assert_non_null(dl->w);
-    assert_non_null(dl->rpm);
-    assert_non_null(dl->rop);
-    assert_non_null(dl->prot);
+    drl_err e;
+    assert_int_equal(drl_depth_alloc(dl, n, 1, 0, &e), DRL_OK);
     /* W and N wander slowly (an operator's set points) */
     double uw = 0, un = 0, ar = 0;
     int l = 0;
