@@ -498,7 +498,8 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
                 int id = drl_free_find(fn);
                 if (id < 0)
                     ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is not a "
-                             "free parameter (feed_gain, rot_gain, c0, c1, droop)", fn);
+                             "free parameter (feed_gain, rot_gain, c0, c1, droop, feed_tau, "
+                             "rot_tau)", fn);
                 for (int q = 0; q < m->nfree; q++)
                     if (m->free_id[q] == id)
                         ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is "
@@ -1623,6 +1624,7 @@ static void fx_text(sbuf *s, const drl_fx *fx)
                                : c == C_RPM || c == C_RPM_CMD ? " rpm"
                                : c == C_ROP ? " ft/hr" : " in/rev"; break;
         case DRL_FX_DELAY:
+        case DRL_FX_CMD_DELAY:
         case DRL_FX_ASYM_LAG: u = " s"; break;
         case DRL_FX_SLEW: u = c == C_FEED ? " psi/s" : " rpm/s"; break;
         case DRL_FX_DROOP: u = " rpm/psi"; break;
@@ -1644,6 +1646,7 @@ static value fx_num(int kind, int col, int i, double x)
     case DRL_FX_OFFSET:
     case DRL_FX_DEADBAND: return sigv(x, col);
     case DRL_FX_DELAY:
+    case DRL_FX_CMD_DELAY:
     case DRL_FX_ASYM_LAG: return ev_num(x, DIM_S);
     case DRL_FX_SLEW:
         return ev_num(x * un_col_scale(col), dim_div(un_col_dim(col), DIM_S));
@@ -1699,8 +1702,8 @@ static value bands_of(interp *in, const node *st, const drl_explain_result *res,
         ev_rec_put(&b, "top", ev_num(x->p[0], DIM_FT), st);
         ev_rec_put(&b, "bottom", ev_num(x->p[1], DIM_FT), st);
         ev_rec_put(&b, "factor", ev_num(x->p[2], DIM_NONE), st);
-        ev_rec_put(&b, "factor_lo", ev_num(depth ? res->lo[i] : NAN, DIM_NONE), st);
-        ev_rec_put(&b, "factor_hi", ev_num(depth ? res->hi[i] : NAN, DIM_NONE), st);
+        ev_rec_put(&b, "factor_lo", ev_num(depth ? res->lo[i][2] : NAN, DIM_NONE), st);
+        ev_rec_put(&b, "factor_hi", ev_num(depth ? res->hi[i][2] : NAN, DIM_NONE), st);
         l.items[l.n++] = b;
     }
     return l;
@@ -1829,8 +1832,8 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
             const drl_fx *x = &res.fx[i];
             int lp = drl_fx_nparams(x->kind) - 1;
             char lo[32], hi[32];
-            snprintf(lo, sizeof lo, "%.4g", res.lo[i]);
-            snprintf(hi, sizeof hi, "%.4g", res.hi[i]);
+            snprintf(lo, sizeof lo, "%.4g", res.lo[i][lp]);
+            snprintf(hi, sizeof hi, "%.4g", res.hi[i][lp]);
             ev_say(in, "  + %s   (delta BIC %.4g; %s %s to %s)", fx.b, res.dbic[i],
                 drl_fx_param(x->kind, lp), lo, hi);
         } else {
@@ -1896,9 +1899,10 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         js_num(&js, res.dbic[i]);
         if (depth) {
             sb_add(&js, ", \"interval\": [");
-            js_num(&js, res.lo[i]);
+            int lp = drl_fx_nparams(res.fx[i].kind) - 1;
+            js_num(&js, res.lo[i][lp]);
             sb_add(&js, ", ");
-            js_num(&js, res.hi[i]);
+            js_num(&js, res.hi[i][lp]);
             sb_add(&js, "]");
         }
         sb_add(&js, "}");

@@ -191,6 +191,10 @@ drl_status drl_act_init_switched(drl_act *a, drl_act_kind kind,
 /* Set the plant step; the models' sample time must be a whole multiple. */
 drl_status drl_act_set_rate(drl_act *a, double plant_dt, drl_err *err);
 void drl_act_reset(drl_act *a, double u0);
+/* as if the input u0 had always been applied and the output had always
+ * read y0: a log that starts with the actuator away from its steady
+ * state (after a rise, or from rest) starts the model where the log is */
+void drl_act_reset_to(drl_act *a, double u0, double y0);
 double drl_act_step(drl_act *a, double u);
 
 /* ------------------------------------------------------------- rock */
@@ -588,10 +592,15 @@ drl_status drl_sim_run(drl_sim *sim, drl_rec *rec, drl_sink_fn sink,
  *   droop      p0: rotary speed lost per psi of Prot, rpm/psi
  *   wear       p0: penetration decays as exp(-p0 footage), per ft
  *   rock_band  p0, p1, p2: from p0 to p1 ft the penetration (rop, rn)
- *              is p2 times the declared rock's */
+ *              is p2 times the declared rock's
+ *   command_delay p0: transport delay of an actuator's command (on
+ *              feed_cmd or rpm_cmd), s: the drive acts late, so every
+ *              channel downstream of it is late, where a sensor delay
+ *              shifts one reading */
 typedef enum {
     DRL_FX_GAIN, DRL_FX_OFFSET, DRL_FX_DELAY, DRL_FX_SLEW, DRL_FX_DEADBAND,
-    DRL_FX_ASYM_LAG, DRL_FX_DROOP, DRL_FX_WEAR, DRL_FX_ROCK_BAND, DRL_NFX
+    DRL_FX_ASYM_LAG, DRL_FX_DROOP, DRL_FX_WEAR, DRL_FX_ROCK_BAND,
+    DRL_FX_CMD_DELAY, DRL_NFX
 } drl_fx_kind;
 #define DRL_FX_MAXP 3
 
@@ -625,6 +634,7 @@ typedef struct {
     double wear, band_top, band_bottom, band_f, d_first;
     double g[DRL_NCOLS], b[DRL_NCOLS]; /* sensors: reading = g v + b */
     double delay[DRL_NCOLS];         /* sensors' delays, s */
+    double cdelay[2];                /* commands' delays, s */
     int on_actuators;                /* any effect on commands or outputs */
     int on_sensors;                  /* any gain, offset or delay */
 } drl_fxcore;
@@ -673,6 +683,13 @@ struct drl_fxstate {
     double line_frac[DRL_FX_NLINES];
     unsigned head;
     float line[DRL_FX_NLINES][DRL_FX_RING];
+    /* the commands' delay lines (command_delay), stepped every plant
+     * step before the backlash */
+    int cprimed;
+    long cline_whole[2];
+    double cline_frac[2];
+    unsigned chead;
+    float cline[2][DRL_FX_RING];
 };
 
 drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,

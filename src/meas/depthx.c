@@ -595,7 +595,8 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
                              drl_err *err)
 {
     memset(r, 0, sizeof *r);
-    for (int i = 0; i < DRL_MODEL_MAXFX; i++) r->lo[i] = r->hi[i] = NAN;
+    for (int i = 0; i < DRL_MODEL_MAXFX; i++)
+        for (int j = 0; j < DRL_FX_MAXP; j++) r->lo[i][j] = r->hi[i][j] = NAN;
     size_t n = dl->n;
     if (dl->usable < 200)
         return drl_err_set(err, DRL_EINVAL, "explain: %zu usable samples (W, "
@@ -718,13 +719,15 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
         double dbic;
         if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), gj[g], j1, gn[g],
                               gh[g], best.jho, gnh[g],
-                              best.fx.kind == DRL_FX_ROCK_BAND ? 0.25 : 1, &dbic))
+                              best.fx.kind == DRL_FX_ROCK_BAND ? 0.25 : 1, 1,
+                              &dbic))
             break;
         md->fx[md->nfx++] = best.fx;
         r->fx[r->nfx] = best.fx;
         r->dbic[r->nfx] = dbic;
-        r->lo[r->nfx] = best.lo;
-        r->hi[r->nfx] = best.hi;
+        int lp = drl_fx_nparams(best.fx.kind) - 1;
+        r->lo[r->nfx][lp] = best.lo;
+        r->hi[r->nfx][lp] = best.hi;
         r->nfx++;
         if (model_now(&c)) {
             st = drl_err_set(err, c.err.code, "explain: %s", c.err.msg);

@@ -246,14 +246,36 @@ typedef enum {
 } drl_replay_mode;
 
 #define DRL_MODEL_MAXFX 16
-/* The model's own parameters a script may mark free for explain to fit:
- * the actuators' d.c. gains (factors on their outputs), the rotation
- * pressure's c0 (psi) and c1 (psi per rpm), and the bit-loading droop
- * (rpm per psi). */
+/* The model's own parameters: the actuators' d.c. gains (factors on
+ * their outputs), the rotation pressure's c0 (psi) and c1 (psi per rpm),
+ * the bit-loading droop (rpm per psi), and the actuators' time scales
+ * (factors on every time constant of both their models, up and down:
+ * drl_tf_timescale; their delays kept).  A script may mark c0, c1 and
+ * droop free: explain fits them first, as calibration.  The actuators'
+ * gains and time scales are explain's refits: candidates beside the
+ * effects ("the model is off"), which an effect must beat. */
 enum { DRL_FREE_FEED_GAIN, DRL_FREE_ROT_GAIN, DRL_FREE_C0, DRL_FREE_C1,
-       DRL_FREE_DROOP, DRL_NFREE };
-const char *drl_free_name(int id);
+       DRL_FREE_DROOP, DRL_FREE_FEED_TAU, DRL_FREE_ROT_TAU, DRL_NFREE };
+const char *drl_free_name(int id);   /* "feed_gain", ..., "feed_tau", "rot_tau" */
 int drl_free_find(const char *name); /* -1 when unknown */
+/* the refits explain tries: the actuators' gains and time scales */
+static inline int drl_free_is_refit(int id)
+{
+    return id == DRL_FREE_FEED_GAIN || id == DRL_FREE_ROT_GAIN ||
+           id == DRL_FREE_FEED_TAU || id == DRL_FREE_ROT_TAU;
+}
+
+/* Where a replay starts the actuators (and the backlash, slew and lag
+ * states after them) */
+typedef enum {
+    DRL_INIT_AUTO,    /* LOGGED for an actuator whose output the log has,
+                         else STEADY: the default */
+    DRL_INIT_STEADY,  /* at the steady state of the first command */
+    DRL_INIT_LOGGED   /* at the log's first outputs (the mean of its first
+                         3 finite samples, read back through the sensor
+                         effects): a log that starts after a rise, or from
+                         rest under a command, starts where it is */
+} drl_meas_init;
 
 /* a model to replay: the drill (copied: its blocks keep state), the
  * stratigraphy (borrowed) and the effects added to it */
@@ -263,6 +285,10 @@ typedef struct {
     drl_replay_mode mode;
     double d0;                 /* start depth when the log has none, ft */
     double feed_gain, rot_gain;/* factors on the actuators' outputs; 0 = 1 */
+    double feed_tau, rot_tau;  /* factors on the actuators' time constants
+                                  (drl_tf_timescale of the drill's models,
+                                  which stay as declared); 0 = 1 */
+    drl_meas_init initial;     /* DRL_INIT_AUTO (0) */
     int nfree;                 /* parameters explain fits first */
     int free_id[DRL_NFREE];
     int nfx;
@@ -275,6 +301,21 @@ typedef struct {
 } drl_model;
 double drl_model_get(const drl_model *md, int id);
 void drl_model_set(drl_model *md, int id, double v);
+/* the slowest time constant (s) of an actuator's declared model (a = 0
+ * feed, 1 rotary; down = 0 its increase model, 1 its decrease model),
+ * from its slowest real pole; NaN when it has none.  With the model's
+ * time factor: what "feed tau 0.9 s -> 1.0 s" reports */
+double drl_model_tau(const drl_model *md, int a, int down);
+
+/* A stretch of a log: samples whose time (by_depth 0) or depth (1) lies
+ * in [a, b].  A depth window on a time log takes the samples from the
+ * first at or past a to the last before the depth passes b.  The view
+ * borrows m's series (never freed itself); its x0, n and series start at
+ * the window.  Errors: a window that is empty, reversed, outside the log
+ * ("window: time 50 s .. 60 s lies outside the log's 0 s .. 48 s"), or
+ * by depth on a log with no depth channel. */
+drl_status drl_meas_window(const drl_meas *m, int by_depth, double a, double b,
+                           drl_meas *view, drl_err *err);
 
 /* Runs the model on the log's inputs (a time-indexed log whose step is a
  * whole number of 2.5 ms plant steps).  out[col], when not NULL, receives
@@ -311,8 +352,46 @@ drl_status drl_compare(const drl_meas *m, int col, const float *y_model,
                        drl_err *err);
 /* the noise floor of a series: the trimmed spread of its second
  * differences (white noise of std s gives second differences of std
- * s sqrt 6), and never below a quantised log's LSB / sqrt 12 */
+ * s sqrt 6) over its readings (a held sample, repeated until the logger
+ * reads again, is one reading: drl_sampling), and never below a
+ * quantised log's LSB / sqrt 12 */
 double drl_noise_floor(const float *y, size_t n);
+
+/* How a channel was sampled, from the series alone: a slow logger's held
+ * samples (runs of equal values), a coarse converter's quantisation step,
+ * and the noise's own correlation from sample to sample.  n samples of
+ * it carry about n * neff_ratio independent errors: what BIC counts. */
+typedef struct {
+    double rows_per_reading; /* mean length of a run of equal samples;
+                                1 when every sample is a new reading */
+    int held;                /* 1: the runs are the logger's holds (at
+                                least 1.5 samples a reading) */
+    double lsb;              /* the step the values lie on; 0 when they
+                                lie on none (not quantised) */
+    double rho;              /* lag-1 correlation of the noise between
+                                readings, 0 .. 0.95 */
+    double noise;            /* drl_noise_floor's */
+    double neff_ratio;       /* (1 - rho) / (1 + rho) / rows_per_reading */
+} drl_sampling;
+void drl_sampling_of(const float *y, size_t n, drl_sampling *s);
+
+/* A periodic line in a residual (y - yh, where both are finite), by
+ * Fisher's g on its periodogram whitened by a running median of the
+ * spectrum around each frequency (a red residual's smooth rise toward
+ * low frequencies is not a line).  Only frequencies with at least 5
+ * cycles in the log and below half the readings' rate are tested; found
+ * when g's p-value is below alpha (the false-alarm rate, 0.01). */
+typedef struct {
+    int found;
+    double freq;             /* Hz (per ft by depth), of the largest */
+    double g;                /* its share of the whitened power */
+    double p;                /* Fisher's p-value of g */
+    double ratio;            /* its power over the local median */
+    double cycles;           /* of it in the log */
+    int tested;              /* frequencies tested */
+} drl_line;
+void drl_line_test(const float *y, const float *yh, size_t n, double dx,
+                   double alpha, drl_line *out);
 /* qsort's comparison of doubles */
 int drl_cmp_double(const void *a, const void *b);
 
@@ -371,6 +450,11 @@ typedef struct {
      * one after another); the round's best is picked in candidate order,
      * so the result is the same for any number */
     const drl_par *par;
+    int refits;            /* 1 (default): the actuators' gains and time
+                              scales compete as candidates (drl_free_is_refit) */
+    double alpha;          /* a periodic line's false-alarm rate: 0.01 */
+    double ambiguity;      /* two candidates within this delta BIC (on the
+                              effective count) fit equally: 10 */
 } drl_explain_opts;
 
 #define DRL_EXPLAIN_MAXCH 6
@@ -379,15 +463,37 @@ typedef struct {
     double rmse_before, rmse_after, fit_before, fit_after, noise;
     int ln;                /* the figures are of ln y (the depth domain's
                               rop and rn: their errors are multiplicative) */
+    drl_sampling sampling; /* how the log sampled it (time domain) */
 } drl_explain_chan;
 
+#define DRL_EXPLAIN_OUTLIERS 5
 typedef struct {
     int channel;
-    int periodic;          /* 1: a spectral peak; 0: other structure */
+    int periodic;          /* 1: a spectral line (drl_line_test); 0: other */
     double freq;           /* Hz, for periodic */
+    double p;              /* its false-alarm p-value */
     double excess;         /* rmse above the noise floor */
-    char signature[120];
+    int outliers;          /* residuals past 5 robust sigmas (spikes) */
+    double outlier_x[DRL_EXPLAIN_OUTLIERS]; /* the first ones' times (s) */
+    char signature[160];
 } drl_unexplained;
+
+/* What explain found: an effect the model lacks, or one of the declared
+ * model's own parameters refitted (the model is off) */
+typedef struct {
+    int refit;             /* 0: fx; 1: param refitted */
+    drl_fx fx;             /* the effect (refit 0) */
+    int param;             /* refit: DRL_FREE_* (drl_free_is_refit) */
+    double declared, fitted; /* refit: the factor as declared (1) and fitted */
+} drl_finding;
+
+/* a fitted parameter: finding f's parameter j (its p[j], or its factor
+ * for a refit, j 0), or free parameter j (f -1) */
+#define DRL_EXPLAIN_MAXPAR 24
+typedef struct {
+    int f, j;
+    double value, lo, hi;  /* 95 %% interval (NaN when none) */
+} drl_explain_par;
 
 typedef struct {
     int nch;
@@ -402,9 +508,29 @@ typedef struct {
     double free_before[DRL_NFREE], free_after[DRL_NFREE];
     int candidates;        /* candidates fitted */
     long replays;          /* model runs */
-    /* the depth domain: a 95 %% interval on each effect's last parameter
-     * (a factor, a gain, an offset, a rate); NaN where none */
-    double lo[DRL_MODEL_MAXFX], hi[DRL_MODEL_MAXFX];
+    /* 95 %% intervals on each effect's parameters (r->fx[i].p[j]); NaN
+     * where none.  By depth only the last (a factor, a gain, an offset, a
+     * rate) has one. */
+    double lo[DRL_MODEL_MAXFX][DRL_FX_MAXP], hi[DRL_MODEL_MAXFX][DRL_FX_MAXP];
+    /* every finding in the order found: the effects (also in fx[], in the
+     * same order) and the refits; find_fx[i]: its index in fx[], -1 for a
+     * refit */
+    int nfind;
+    drl_finding find[DRL_MODEL_MAXFX];
+    int find_fx[DRL_MODEL_MAXFX];
+    double find_dbic[DRL_MODEL_MAXFX];
+    /* not identifiable from this log: alt[i] (when has_alt[i]) fit as
+     * well as find[i], within opts->ambiguity; find[i] is the one kept
+     * (a refit before an effect, then fewer parameters) */
+    int has_alt[DRL_MODEL_MAXFX];
+    drl_finding alt[DRL_MODEL_MAXFX];
+    double alt_dbic[DRL_MODEL_MAXFX]; /* alt's delta BIC against find's */
+    /* the fitted parameters (findings' and free ones), their 95 %%
+     * intervals from the cost's curvature on the effective count, and
+     * their correlations */
+    int npar;
+    drl_explain_par par[DRL_EXPLAIN_MAXPAR];
+    double corr[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR];
 } drl_explain_result;
 
 void drl_explain_default(drl_explain_opts *o);
@@ -417,10 +543,12 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
  * is the floor) and h0 -> h1 on nho held-out ones, with np parameters.
  * It pays when it lowers BIC by o->min_dbic, explains share x
  * o->min_share of the error above the floor, and a quarter of that on the
- * held-out samples.  *dbic gets its delta BIC. */
+ * held-out samples.  *dbic gets its delta BIC on the effective count:
+ * the costs and nfit times neff_ratio (drl_sampling's), so that a log
+ * sampled ten times finer does not weigh ten times more. */
 int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
                      double nfit, double h0, double h1, double nho,
-                     double share, double *dbic);
+                     double share, double neff_ratio, double *dbic);
 
 /* a channel's rmse and fit %% of yh against y (where both are finite),
  * into its figures before or after */

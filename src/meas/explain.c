@@ -694,9 +694,10 @@ static void round_tick(void *p, int done, int total)
 
 int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
                      double nfit, double h0, double h1, double nho,
-                     double share, double *dbic)
+                     double share, double neff_ratio, double *dbic)
 {
-    *dbic = (j1 - j0) + np * log(nfit);
+    if (!(neff_ratio > 0) || neff_ratio > 1) neff_ratio = 1;
+    *dbic = (j1 - j0) * neff_ratio + np * log(nfit * neff_ratio);
     double sh = (j0 - j1) / (j0 - nfit);
     /* it must pay on the fit (BIC), on the held-out stretches, and
      * explain a real share of what lies above the noise */
@@ -872,7 +873,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         if (!isfinite(best.j)) break;
         double dbic;
         if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), j0, best.j,
-                              (double)nfit, h0, best.jho, nho, 1, &dbic))
+                              (double)nfit, h0, best.jho, nho, 1, 1, &dbic))
             break;
         if (c.nwin) { /* found on windows: it must pay on the whole log */
             double fb = jwhole, fa;

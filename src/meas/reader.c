@@ -1037,3 +1037,64 @@ drl_status drl_meas_holes(const drl_meas *m, double surface, double min_footage,
     }
     return DRL_OK;
 }
+
+/* ------------------------------------------------------- windows */
+
+drl_status drl_meas_window(const drl_meas *m, int by_depth, double a, double b,
+                           drl_meas *view, drl_err *err)
+{
+    const char *what = by_depth ? "depth" : "time";
+    const char *u = by_depth ? "ft" : "s";
+    if (!isfinite(a) || !isfinite(b) || !(b > a))
+        return drl_err_set(err, DRL_EINVAL, "window: %s %g %s .. %g %s is "
+                           "empty or reversed: the end must lie past the start",
+                           what, a, u, b, u);
+    if (m->n == 0)
+        return drl_err_set(err, DRL_EINVAL, "window: the log is empty");
+    size_t i0 = 0, i1 = 0; /* [i0, i1) */
+    if (by_depth == m->by_depth) {
+        /* the log's own index */
+        double lo = m->x0, hi = m->x0 + (double)(m->n - 1) * m->dx;
+        if (b < lo || a > hi)
+            return drl_err_set(err, DRL_EINVAL, "window: %s %g %s .. %g %s "
+                               "lies outside the log's %g %s .. %g %s", what, a,
+                               u, b, u, lo, u, hi, u);
+        double ka = ceil((a - m->x0) / m->dx - 1e-9);
+        double kb = floor((b - m->x0) / m->dx + 1e-9);
+        i0 = ka < 0 ? 0 : (size_t)ka;
+        i1 = kb >= (double)(m->n - 1) ? m->n : (size_t)kb + 1;
+    } else if (by_depth) {
+        const float *d = drl_meas_series(m, 1 /* depth */);
+        if (!d)
+            return drl_err_set(err, DRL_EINVAL, "window: depth %g ft .. %g ft "
+                               "on a log with no depth channel", a, b);
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t k = 0; k < m->n; k++)
+            if (isfinite(d[k])) {
+                if (d[k] < lo) lo = d[k];
+                if (d[k] > hi) hi = d[k];
+            }
+        size_t k = 0;
+        while (k < m->n && !(isfinite(d[k]) && d[k] >= a)) k++;
+        i0 = k;
+        /* to the last sample before the depth first passes b */
+        while (k < m->n && !(isfinite(d[k]) && d[k] > b)) k++;
+        i1 = k;
+        if (i0 >= m->n || !(lo <= b))
+            return drl_err_set(err, DRL_EINVAL, "window: depth %g ft .. %g ft "
+                               "lies outside the log's %g ft .. %g ft", a, b,
+                               lo, hi);
+    } else {
+        return drl_err_set(err, DRL_EINVAL, "window: a depth-indexed log has "
+                           "no time; give its window by depth");
+    }
+    if (i1 <= i0)
+        return drl_err_set(err, DRL_EINVAL, "window: %s %g %s .. %g %s holds "
+                           "no sample of the log", what, a, u, b, u);
+    *view = *m;
+    view->n = i1 - i0;
+    view->x0 = m->x0 + (double)i0 * m->dx;
+    for (int c = 0; c < m->nch; c++) view->v[c] = m->v[c] + i0;
+    view->cap = 0;
+    return DRL_OK;
+}

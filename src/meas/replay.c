@@ -11,8 +11,8 @@ enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
 
 #define PLANT_DT (1.0 / 400.0)
 
-static const char *const free_names[DRL_NFREE] = {"feed_gain", "rot_gain",
-                                                  "c0", "c1", "droop"};
+static const char *const free_names[DRL_NFREE] = {
+    "feed_gain", "rot_gain", "c0", "c1", "droop", "feed_tau", "rot_tau"};
 
 const char *drl_free_name(int id)
 {
@@ -34,6 +34,8 @@ double drl_model_get(const drl_model *md, int id)
     case DRL_FREE_C0: return md->drill.cfg.c0;
     case DRL_FREE_C1: return md->drill.cfg.c1;
     case DRL_FREE_DROOP: return md->drill.cfg.droop;
+    case DRL_FREE_FEED_TAU: return md->feed_tau > 0 ? md->feed_tau : 1;
+    case DRL_FREE_ROT_TAU: return md->rot_tau > 0 ? md->rot_tau : 1;
     }
     return NAN;
 }
@@ -46,7 +48,50 @@ void drl_model_set(drl_model *md, int id, double v)
     case DRL_FREE_C0: md->drill.cfg.c0 = v; break;
     case DRL_FREE_C1: md->drill.cfg.c1 = v; break;
     case DRL_FREE_DROOP: md->drill.cfg.droop = v; break;
+    case DRL_FREE_FEED_TAU: md->feed_tau = v; break;
+    case DRL_FREE_ROT_TAU: md->rot_tau = v; break;
     }
+}
+
+/* the slowest real pole's time constant of a model sampled at ts */
+static double tf_tau(const drl_tf *tf)
+{
+    /* the roots of 1 + a1 z^-1 + ...: a first order has one; a higher
+     * order's slowest real pole is found by bisection below 1 */
+    if (tf->na < 2 || !(tf->ts > 0)) return NAN;
+    int n = tf->na - 1;
+    double best = NAN;
+    /* scan (0, 1) for sign changes of z^n + a1 z^(n-1) + ... + an */
+    double prev = 0, zprev = 0;
+    for (int i = 0; i <= 4000; i++) {
+        double z = i / 4000.0 * (1 - 1e-12), p = 0;
+        for (int j = 0; j <= n; j++) p = p * z + tf->a[j];
+        if (i > 0 && ((p <= 0) != (prev <= 0))) {
+            double lo = zprev, hi = z, plo = prev;
+            for (int it = 0; it < 60; it++) {
+                double mid = 0.5 * (lo + hi), pm = 0;
+                for (int j = 0; j <= n; j++) pm = pm * mid + tf->a[j];
+                if ((pm <= 0) == (plo <= 0)) {
+                    lo = mid;
+                    plo = pm;
+                } else {
+                    hi = mid;
+                }
+            }
+            double r = 0.5 * (lo + hi);
+            if (r > 0) best = -tf->ts / log(r); /* the largest root last */
+        }
+        prev = p;
+        zprev = z;
+    }
+    return best;
+}
+
+double drl_model_tau(const drl_model *md, int a, int down)
+{
+    const drl_act *act = a ? &md->drill.rot : &md->drill.feed;
+    double f = drl_model_get(md, a ? DRL_FREE_ROT_TAU : DRL_FREE_FEED_TAU);
+    return f * tf_tau(down ? &act->down : &act->up);
 }
 
 /* the last finite value up to k (a log's gaps hold the input) */
@@ -56,8 +101,84 @@ static double held(const float *s, size_t k, double *last)
     return *last;
 }
 
+/* the last finite value at or before sample k of s, for indices that
+ * only grow (a delayed reading of a command) */
+typedef struct { const float *s; size_t k; double last; } follow;
+
+static double follow_at(follow *f, long k)
+{
+    if (k < 0) k = 0;
+    while (f->k <= (size_t)k) {
+        if (isfinite(f->s[f->k])) f->last = f->s[f->k];
+        f->k++;
+    }
+    return f->last;
+}
+
+/* the mean of a series' first 3 finite samples (NaN when none) */
+static double first_mean(const float *s, size_t n)
+{
+    double sum = 0;
+    int c = 0;
+    for (size_t k = 0; s && k < n && c < 3; k++)
+        if (isfinite(s[k])) {
+            sum += s[k];
+            c++;
+        }
+    return c ? sum / c : NAN;
+}
+
+static drl_status replay_run(drl_model *md, const drl_meas *m,
+                             float *const out[DRL_NCOLS], drl_err *err);
+
+/* an actuator with its time constants f times as declared, for a replay;
+ * saved[] keeps the declared models to put back */
+static drl_status act_rescale(drl_act *a, double f, drl_tf saved[2], int *did,
+                              drl_err *err)
+{
+    *did = 0;
+    if (!(f > 0) || f == 1) return DRL_OK;
+    saved[0] = a->up;
+    saved[1] = a->down;
+    drl_tf up, dn;
+    drl_status st = drl_tf_timescale(&up, &a->up, f, err);
+    if (!st) st = drl_tf_timescale(&dn, &a->down, f, err);
+    if (st) return st;
+    int zp = a->zero_picks_up;
+    double db = a->deadband;
+    st = a->kind == DRL_ACT_SINGLE ? drl_act_init_single(a, &up, err)
+                                   : drl_act_init_switched(a, a->kind, &up, &dn, db, err);
+    a->zero_picks_up = zp;
+    *did = !st;
+    return st;
+}
+
+static void act_restore(drl_act *a, const drl_tf saved[2])
+{
+    int zp = a->zero_picks_up;
+    if (a->kind == DRL_ACT_SINGLE) drl_act_init_single(a, &saved[0], NULL);
+    else drl_act_init_switched(a, a->kind, &saved[0], &saved[1], a->deadband, NULL);
+    a->zero_picks_up = zp;
+}
+
 drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCOLS],
                       drl_err *err)
+{
+    drl_tf sf[2], sr[2];
+    int df = 0, dr = 0;
+    drl_err e2;
+    drl_status st = act_rescale(&md->drill.feed, md->feed_tau, sf, &df, &e2);
+    if (!st) st = act_rescale(&md->drill.rot, md->rot_tau, sr, &dr, &e2);
+    if (st) st = drl_err_set(err, st, "replay: the actuators' time scale: %s",
+                             e2.msg);
+    else st = replay_run(md, m, out, err);
+    if (df) act_restore(&md->drill.feed, sf);
+    if (dr) act_restore(&md->drill.rot, sr);
+    return st;
+}
+
+static drl_status replay_run(drl_model *md, const drl_meas *m,
+                             float *const out[DRL_NCOLS], drl_err *err)
 {
     if (m->by_depth)
         return drl_err_set(err, DRL_EINVAL, "replay: a depth-indexed log has "
@@ -107,20 +228,81 @@ drl_status drl_replay(drl_model *md, const drl_meas *m, float *const out[DRL_NCO
     drl_plantcache_reset(&pc);
     double depth = dm ? held(dm, 0, &ld) : md->d0;
     drl_fxcore_reset(&fx, u0f, u0r, depth);
+    /* the actuators start where the log's outputs are: read back through
+     * the sensors' gain and offset, the droop and the drive's gain, and
+     * the backlash taken up toward them */
+    for (int a = 0; cmds && a < 2 && md->initial != DRL_INIT_STEADY; a++) {
+        const float *ym = a ? rm : fm;
+        double y0 = first_mean(ym, m->n);
+        if (!isfinite(y0)) continue;
+        int col = a ? C_RPM : C_FEED;
+        double g = fx.g[col] != 0 ? fx.g[col] : 1;
+        y0 = (y0 - fx.b[col]) / g;
+        if (a && pcfg.droop != 0) {
+            double p0 = first_mean(drl_meas_series(m, C_PROT), m->n);
+            if (isfinite(p0)) y0 += pcfg.droop * p0;
+        }
+        y0 /= fx.k[a];
+        drl_act *act = a ? &md->drill.rot : &md->drill.feed;
+        double u0 = a ? u0r : u0f, uin = u0;
+        if (fx.db[a] > 0) {
+            double dc = drl_tf_dcgain(&act->up), w = 0.5 * fx.db[a];
+            uin = dc != 0 && isfinite(dc) ? y0 / dc : u0;
+            if (uin < u0 - w) uin = u0 - w;
+            if (uin > u0 + w) uin = u0 + w;
+            fx.bl[a] = uin;
+        }
+        drl_act_reset_to(act, uin, y0);
+    }
+    /* a command's delay: the command D plant steps back, interpolated
+     * between steps as the per-step engine's lines are (fx.c) */
+    long cw[2] = {0, 0};
+    double cf[2] = {0, 0};
+    follow fa[2][2];
+    for (int a = 0; a < 2; a++) {
+        double steps = fx.cdelay[a] / PLANT_DT, w = floor(steps);
+        if (steps - w > 1 - 1e-9) w += 1;
+        cw[a] = (long)w;
+        cf[a] = steps - w < 1e-9 ? 0 : steps - w;
+        for (int b = 0; b < 2; b++)
+            fa[a][b] = (follow){a ? rc : fc, 0, a ? lr : lf};
+    }
     int layer = drl_strata_find(md->strata, depth, 0);
     double w = 0, n = 0, dused = depth;
     for (size_t k = 0; k < m->n; k++) {
         if (md->progress && !(k & 4095) &&
             md->progress(md->progress_ctx, k, m->n))
             return drl_err_set(err, DRL_ESTOP, "interrupted");
-        double ucf = 0, ucr = 0;
+        double ucf = 0, ucr = 0, logf = 0, logr = 0;
         if (cmds) {
-            ucf = held(fc, k, &lf);
-            ucr = held(rc, k, &lr);
-            drl_fx_command(&fx, &ucf, &ucr);
+            ucf = logf = held(fc, k, &lf);
+            ucr = logr = held(rc, k, &lr);
+            if (!fx.cdelay[0] && !fx.cdelay[1]) drl_fx_command(&fx, &ucf, &ucr);
         }
         if (dm) depth = held(dm, k, &ld);
         for (long j = 0; j < sub; j++) {
+            if (cmds && (fx.cdelay[0] > 0 || fx.cdelay[1] > 0)) {
+                /* plant step q reads the command of step q - D */
+                long q = (long)k * sub + j;
+                double u[2];
+                for (int a = 0; a < 2; a++) {
+                    if (!(fx.cdelay[a] > 0)) {
+                        u[a] = a ? logr : logf;
+                        continue;
+                    }
+                    long qa = q - cw[a];
+                    double ya = follow_at(&fa[a][0], qa < 0 ? 0 : qa / sub);
+                    if (cf[a] > 0) {
+                        long qb = qa - 1;
+                        double yb = follow_at(&fa[a][1], qb < 0 ? 0 : qb / sub);
+                        ya = (1 - cf[a]) * ya + cf[a] * yb;
+                    }
+                    u[a] = ya;
+                }
+                ucf = u[0];
+                ucr = u[1];
+                drl_fx_command(&fx, &ucf, &ucr);
+            }
             if (cmds) {
                 drl_fx_actuators(&fx, &md->drill, ucf, ucr, &w, &n);
             } else {

@@ -89,6 +89,18 @@ void drl_act_reset(drl_act *a, double u0)
     }
 }
 
+void drl_act_reset_to(drl_act *a, double u0, double y0)
+{
+    drl_hist_fill(&a->m_up.h, u0, y0);
+    a->m_up.out = a->y = y0;
+    a->using_up = 1;
+    a->phase = 0;
+    if (a->kind == DRL_ACT_SINGLE) return;
+    drl_hist_fill(&a->m_down.h, u0, y0);
+    a->m_down.out = y0;
+    a->using_up = pick_up(a, u0, y0);
+}
+
 double drl_act_step(drl_act *a, double u)
 {
     if (a->phase) {                   /* zero-order hold between samples */

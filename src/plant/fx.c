@@ -13,11 +13,11 @@ enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
 
 static const char *const fx_names[DRL_NFX] = {
     "gain", "offset", "delay", "slew_limit", "deadband", "asymmetric_lag",
-    "droop", "wear", "rock_band"};
-static const int fx_np[DRL_NFX] = {1, 1, 1, 2, 1, 2, 1, 1, 3};
+    "droop", "wear", "rock_band", "command_delay"};
+static const int fx_np[DRL_NFX] = {1, 1, 1, 2, 1, 2, 1, 1, 3, 1};
 static const char *const fx_pn[DRL_NFX][DRL_FX_MAXP] = {
     {"g"}, {"b"}, {"tau"}, {"up", "down"}, {"width"}, {"tau_up", "tau_down"},
-    {"k"}, {"rate"}, {"top", "bottom", "factor"}};
+    {"k"}, {"rate"}, {"top", "bottom", "factor"}, {"tau"}};
 
 const char *drl_fx_name(int k) { return k >= 0 && k < DRL_NFX ? fx_names[k] : NULL; }
 int drl_fx_nparams(int k) { return k >= 0 && k < DRL_NFX ? fx_np[k] : 0; }
@@ -44,7 +44,8 @@ int drl_fx_applies(int kind, int c)
                c == C_ROP;
     case DRL_FX_SLEW:
     case DRL_FX_ASYM_LAG: return c == C_FEED || c == C_RPM;
-    case DRL_FX_DEADBAND: return c == C_FEED_CMD || c == C_RPM_CMD;
+    case DRL_FX_DEADBAND:
+    case DRL_FX_CMD_DELAY: return c == C_FEED_CMD || c == C_RPM_CMD;
     case DRL_FX_DROOP: return c == C_RPM;
     case DRL_FX_WEAR:
     case DRL_FX_ROCK_BAND: return c == C_ROP;
@@ -57,6 +58,7 @@ static int negative_param(const drl_fx *x)
 {
     switch (x->kind) {
     case DRL_FX_DELAY: case DRL_FX_DEADBAND: case DRL_FX_DROOP: case DRL_FX_WEAR:
+    case DRL_FX_CMD_DELAY:
         return x->p[0] < 0;
     case DRL_FX_SLEW: case DRL_FX_ASYM_LAG:
         return x->p[0] < 0 || x->p[1] < 0;
@@ -116,6 +118,7 @@ drl_status drl_fxcore_init(drl_fxcore *c, const drl_fx *fx, int nfx,
             c->a_down[a] = x->p[1] > 0 ? 1.0 - exp(-plant_dt / x->p[1]) : 1.0;
             break;
         case DRL_FX_DEADBAND: c->db[a] = x->p[0]; break;
+        case DRL_FX_CMD_DELAY: c->cdelay[a] = x->p[0]; break;
         case DRL_FX_DROOP:
             c->droop_set = 1;
             c->droop = x->p[0];
@@ -130,7 +133,8 @@ drl_status drl_fxcore_init(drl_fxcore *c, const drl_fx *fx, int nfx,
         }
     }
     for (int a = 0; a < 2; a++)
-        c->on_actuators |= c->slew[a] || c->asym[a] || c->db[a] != 0;
+        c->on_actuators |= c->slew[a] || c->asym[a] || c->db[a] != 0 ||
+                           c->cdelay[a] > 0;
     return DRL_OK;
 }
 
@@ -200,6 +204,17 @@ double drl_fx_penetration(const drl_fxcore *c, double depth)
 
 /* ------------------------------------------------ the per-step engine */
 
+/* a delay of tau as whole plant steps and a fraction; a delay meant as
+ * whole steps stays whole despite rounding */
+static void delay_split(double tau, double plant_dt, long *whole, double *frac)
+{
+    double steps = tau / plant_dt, w = floor(steps);
+    if (steps - w > 1 - 1e-9) w += 1;
+    double f = steps - w;
+    *whole = (long)w;
+    *frac = f < 1e-9 ? 0 : f;
+}
+
 drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,
                             double feed_gain, double rot_gain, double plant_dt,
                             drl_err *err)
@@ -218,15 +233,23 @@ drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,
                                "(%g s at this plant step of %g s)",
                                drl_col_names[col], tau, DRL_FX_DELAY_STEPS,
                                DRL_FX_DELAY_STEPS * plant_dt, plant_dt);
-        /* a delay meant as whole steps stays whole despite rounding */
-        double whole = floor(steps);
-        if (steps - whole > 1 - 1e-9) whole += 1;
-        double frac = steps - whole;
-        if (frac < 1e-9) frac = 0;
         int i = s->nlines++;
         s->line_col[i] = col;
-        s->line_whole[i] = (long)whole;
-        s->line_frac[i] = frac;
+        delay_split(tau, plant_dt, &s->line_whole[i], &s->line_frac[i]);
+    }
+    for (int a = 0; a < 2; a++) {
+        double tau = s->c.cdelay[a];
+        s->cline_whole[a] = 0;
+        s->cline_frac[a] = 0;
+        if (!(tau > 0)) continue;
+        if (tau / plant_dt > DRL_FX_DELAY_STEPS)
+            return drl_err_set(err, DRL_EINVAL, "command_delay on %s: %g s is "
+                               "more than a delay line holds, %d plant steps "
+                               "(%g s at this plant step of %g s)",
+                               a ? "rpm_cmd" : "feed_cmd", tau,
+                               DRL_FX_DELAY_STEPS, DRL_FX_DELAY_STEPS * plant_dt,
+                               plant_dt);
+        delay_split(tau, plant_dt, &s->cline_whole[a], &s->cline_frac[a]);
     }
     drl_fxstate_reset(s, 0, 0, 0);
     return DRL_OK;
@@ -239,6 +262,28 @@ void drl_fxstate_reset(drl_fxstate *s, double feed_cmd, double rpm_cmd,
     drl_plantcache_reset(&s->pc);
     s->primed = 0;
     s->head = 0;
+    s->cprimed = 0;
+    s->chead = 0;
+}
+
+/* the commands through their delay lines, in place: before the first
+ * command the line holds it */
+static void delay_commands(drl_fxstate *fx, double *u)
+{
+    if (!(fx->c.cdelay[0] > 0) && !(fx->c.cdelay[1] > 0)) return;
+    const unsigned mask = DRL_FX_RING - 1;
+    fx->chead = (fx->chead + 1) & mask;
+    for (int a = 0; a < 2; a++) {
+        float *ln = fx->cline[a];
+        if (!fx->cprimed)
+            for (unsigned j = 0; j < DRL_FX_RING; j++) ln[j] = (float)u[a];
+        ln[fx->chead] = (float)u[a];
+        if (!(fx->c.cdelay[a] > 0)) continue;
+        unsigned w = (unsigned)fx->cline_whole[a];
+        double ya = ln[(fx->chead - w) & mask], fr = fx->cline_frac[a];
+        u[a] = fr > 0 ? (1 - fr) * ya + fr * ln[(fx->chead - w - 1u) & mask] : ya;
+    }
+    fx->cprimed = 1;
 }
 
 void drl_plant_advance_fx(drl_drill *d, const drl_strata *st, drl_fxstate *fx,
@@ -247,7 +292,10 @@ void drl_plant_advance_fx(drl_drill *d, const drl_strata *st, drl_fxstate *fx,
 {
     s->feed_cmd = feed_cmd;
     s->rpm_cmd = rpm_cmd;
-    double w, n;
+    double w, n, u[2] = {feed_cmd, rpm_cmd};
+    delay_commands(fx, u);
+    feed_cmd = u[0];
+    rpm_cmd = u[1];
     drl_fx_command(&fx->c, &feed_cmd, &rpm_cmd);
     drl_fx_actuators(&fx->c, d, feed_cmd, rpm_cmd, &w, &n);
     s->layer = drl_strata_find(st, s->depth, s->layer);

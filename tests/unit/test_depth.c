@@ -298,9 +298,9 @@ static void a_band_is_found_where_it_is_with_its_factor_in_its_interval(void **s
         assert_int_equal(r.nfx, 1);
         assert_true(fabs(b->p[0] - 1500) <= 3);
         assert_true(fabs(b->p[1] - 1620) <= 3);
-        covered += r.lo[i] < 0.6 && 0.6 < r.hi[i];
-        double wd = r.hi[i] - r.lo[i];
-        assert_true(r.lo[i] - wd < 0.6 && 0.6 < r.hi[i] + wd);
+        covered += r.lo[i][2] < 0.6 && 0.6 < r.hi[i][2];
+        double wd = r.hi[i][2] - r.lo[i][2];
+        assert_true(r.lo[i][2] - wd < 0.6 && 0.6 < r.hi[i][2] + wd);
         assert_true(wd < 0.03);
         assert_true(r.ch[0].rmse_after < 1.1 * r.ch[0].noise);
         assert_true(r.ch[0].rmse_before > 2 * r.ch[0].noise);
@@ -332,8 +332,8 @@ static void several_bands_and_a_prot_offset_are_all_found(void **s)
         assert_non_null(b);
         assert_true(fabs(b->p[0] - t.b[j].top) <= 3);
         assert_true(fabs(b->p[1] - t.b[j].bottom) <= 3);
-        double wd = r.hi[i] - r.lo[i];
-        assert_true(r.lo[i] - wd < t.b[j].factor && t.b[j].factor < r.hi[i] + wd);
+        double wd = r.hi[i][2] - r.lo[i][2];
+        assert_true(r.lo[i][2] - wd < t.b[j].factor && t.b[j].factor < r.hi[i][2] + wd);
     }
     int i = -1;
     const drl_fx *off = found(&r, DRL_FX_OFFSET, C_PROT, 0, &i);
@@ -356,7 +356,7 @@ static void wear_and_a_gain_on_rop_are_told_apart(void **s)
     const drl_fx *w = found(&r, DRL_FX_WEAR, C_ROP, 0, &i);
     assert_non_null(w);
     assert_int_equal(r.nfx, 1);
-    assert_true(fabs(w->p[0] - 2e-4) < 3 * (r.hi[i] - r.lo[i]));
+    assert_true(fabs(w->p[0] - 2e-4) < 3 * (r.hi[i][0] - r.lo[i][0]));
     drl_meas_free(&m);
     t.wear = 0;
     t.rop_gain = 0.8;
@@ -366,7 +366,7 @@ static void wear_and_a_gain_on_rop_are_told_apart(void **s)
     const drl_fx *g = found(&r, DRL_FX_GAIN, C_ROP, 0, &i);
     assert_non_null(g);
     assert_int_equal(r.nfx, 1);
-    assert_true(fabs(g->p[0] - 0.8) < 3 * (r.hi[i] - r.lo[i]));
+    assert_true(fabs(g->p[0] - 0.8) < 3 * (r.hi[i][0] - r.lo[i][0]));
     drl_meas_free(&m);
 }
 
