@@ -499,7 +499,7 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
                 if (id < 0)
                     ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is not a "
                              "free parameter (feed_gain, rot_gain, c0, c1, droop, feed_tau, "
-                             "rot_tau)", fn);
+                             "rot_tau, rock_factor)", fn);
                 for (int q = 0; q < m->nfree; q++)
                     if (m->free_id[q] == id)
                         ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is "

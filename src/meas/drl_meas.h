@@ -248,21 +248,26 @@ typedef enum {
 #define DRL_MODEL_MAXFX 16
 /* The model's own parameters: the actuators' d.c. gains (factors on
  * their outputs), the rotation pressure's c0 (psi) and c1 (psi per rpm),
- * the bit-loading droop (rpm per psi), and the actuators' time scales
+ * the bit-loading droop (rpm per psi), the actuators' time scales
  * (factors on every time constant of both their models, up and down:
- * drl_tf_timescale; their delays kept).  A script may mark c0, c1 and
- * droop free: explain fits them first, as calibration.  The actuators'
- * gains and time scales are explain's refits: candidates beside the
- * effects ("the model is off"), which an effect must beat. */
+ * drl_tf_timescale; their delays kept) and a factor on every layer's
+ * penetration (R and R/N: the rock a little harder or softer than
+ * declared).  These are explain's refits: candidates beside the effects
+ * ("the model is off: feed tau 0.9 s -> 1.0 s"), which an effect must
+ * beat.  A model's free list, when given, names the refits explain may
+ * try; by default it tries those drl_free_is_refit names. */
 enum { DRL_FREE_FEED_GAIN, DRL_FREE_ROT_GAIN, DRL_FREE_C0, DRL_FREE_C1,
-       DRL_FREE_DROOP, DRL_FREE_FEED_TAU, DRL_FREE_ROT_TAU, DRL_NFREE };
-const char *drl_free_name(int id);   /* "feed_gain", ..., "feed_tau", "rot_tau" */
+       DRL_FREE_DROOP, DRL_FREE_FEED_TAU, DRL_FREE_ROT_TAU, DRL_FREE_ROCK,
+       DRL_NFREE };
+/* "feed_gain", "rot_gain", "c0", "c1", "droop", "feed_tau", "rot_tau",
+ * "rock_factor" */
+const char *drl_free_name(int id);
 int drl_free_find(const char *name); /* -1 when unknown */
-/* the refits explain tries: the actuators' gains and time scales */
+/* the refits explain tries when the model names none: all but droop
+ * (the droop effect is the same parameter) */
 static inline int drl_free_is_refit(int id)
 {
-    return id == DRL_FREE_FEED_GAIN || id == DRL_FREE_ROT_GAIN ||
-           id == DRL_FREE_FEED_TAU || id == DRL_FREE_ROT_TAU;
+    return id >= 0 && id < DRL_NFREE && id != DRL_FREE_DROOP;
 }
 
 /* Where a replay starts the actuators (and the backlash, slew and lag
@@ -288,6 +293,7 @@ typedef struct {
     double feed_tau, rot_tau;  /* factors on the actuators' time constants
                                   (drl_tf_timescale of the drill's models,
                                   which stay as declared); 0 = 1 */
+    double rock_factor;        /* factor on every layer's R and R/N; 0 = 1 */
     drl_meas_init initial;     /* DRL_INIT_AUTO (0) */
     int nfree;                 /* parameters explain fits first */
     int free_id[DRL_NFREE];

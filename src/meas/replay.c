@@ -12,7 +12,8 @@ enum { C_T, C_DEPTH, C_FEED_CMD, C_FEED, C_RPM_CMD, C_RPM, C_ROP, C_PROT,
 #define PLANT_DT (1.0 / 400.0)
 
 static const char *const free_names[DRL_NFREE] = {
-    "feed_gain", "rot_gain", "c0", "c1", "droop", "feed_tau", "rot_tau"};
+    "feed_gain", "rot_gain", "c0", "c1", "droop", "feed_tau", "rot_tau",
+    "rock_factor"};
 
 const char *drl_free_name(int id)
 {
@@ -36,6 +37,7 @@ double drl_model_get(const drl_model *md, int id)
     case DRL_FREE_DROOP: return md->drill.cfg.droop;
     case DRL_FREE_FEED_TAU: return md->feed_tau > 0 ? md->feed_tau : 1;
     case DRL_FREE_ROT_TAU: return md->rot_tau > 0 ? md->rot_tau : 1;
+    case DRL_FREE_ROCK: return md->rock_factor > 0 ? md->rock_factor : 1;
     }
     return NAN;
 }
@@ -50,6 +52,7 @@ void drl_model_set(drl_model *md, int id, double v)
     case DRL_FREE_DROOP: md->drill.cfg.droop = v; break;
     case DRL_FREE_FEED_TAU: md->feed_tau = v; break;
     case DRL_FREE_ROT_TAU: md->rot_tau = v; break;
+    case DRL_FREE_ROCK: md->rock_factor = v; break;
     }
 }
 
@@ -269,6 +272,7 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
     }
     int layer = drl_strata_find(md->strata, depth, 0);
     double w = 0, n = 0, dused = depth;
+    double rock = md->rock_factor > 0 ? md->rock_factor : 1;
     for (size_t k = 0; k < m->n; k++) {
         if (md->progress && !(k & 4095) &&
             md->progress(md->progress_ctx, k, m->n))
@@ -313,7 +317,7 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
             layer = drl_strata_find(md->strata, depth, layer);
             dused = depth; /* the depth at this sample's time */
             drl_plant_eval_c(&pcfg, &md->strata->rock[layer], w, n, &s, &pc);
-            double f = drl_fx_penetration(&fx, depth);
+            double f = drl_fx_penetration(&fx, depth) * rock;
             s.rop *= f;
             s.rn *= f;
             if (!dm) depth += s.rop * PLANT_DT / 3600.0;
