@@ -321,6 +321,7 @@ static double fx_param(interp *in, const node *at, const value *v, int kind,
     case DRL_FX_OFFSET:
     case DRL_FX_DEADBAND: return sig_value(in, v, at, col, what);
     case DRL_FX_DELAY:
+    case DRL_FX_CMD_DELAY:
     case DRL_FX_ASYM_LAG: return ev_want_num(in, at, v, DIM_S, what);
     case DRL_FX_SLEW: {
         /* a plain number is psi/s or rpm/s, as the report writes them */
@@ -349,8 +350,8 @@ static value b_effect(interp *in, const node *call, int argc, const value *argv,
     int k = drl_fx_find(kind);
     if (k < 0)
         ev_error(in, argv[0].at ? argv[0].at : call, "effect: no effect '%s' "
-                 "(gain, offset, delay, slew_limit, deadband, asymmetric_lag, "
-                 "droop, wear, rock_band)", kind);
+                 "(gain, offset, delay, command_delay, slew_limit, deadband, "
+                 "asymmetric_lag, droop, wear, rock_band)", kind);
     snprintf(sig, sizeof sig, "%.*s", argv[1].slen, argv[1].s);
     int col = drl_col_index(sig);
     if (col < 0 || !drl_fx_applies(k, col))
@@ -383,7 +384,8 @@ static value b_effect(interp *in, const node *call, int argc, const value *argv,
     for (int j = 0; j < np; j++) okp &= isfinite(fx->p[j]);
     switch (k) {
     case DRL_FX_GAIN: okp &= fx->p[0] > 0; break;
-    case DRL_FX_DELAY: okp &= fx->p[0] >= 0 && fx->p[0] <= 60; break;
+    case DRL_FX_DELAY:
+    case DRL_FX_CMD_DELAY: okp &= fx->p[0] >= 0 && fx->p[0] <= 60; break;
     case DRL_FX_SLEW: okp &= fx->p[0] > 0 && fx->p[1] > 0; break;
     case DRL_FX_DEADBAND: okp &= fx->p[0] >= 0; break;
     case DRL_FX_ASYM_LAG: okp &= fx->p[0] >= 0 && fx->p[1] >= 0; break;
@@ -412,8 +414,9 @@ typedef struct {
     int nfx;
     drl_fx fx[DRL_MODEL_MAXFX];
     const char *drill_name, *strata_name;
-    int nfree, free_id[DRL_NFREE];   /* fitted by explain first */
+    int nfree, free_id[DRL_NFREE];   /* the refits explain may try */
     int setmask;                     /* values given (set:) or fitted */
+    drl_meas_init initial;           /* where a replay starts the actuators */
     double set[DRL_NFREE];
     int unfitted;                    /* explain's model in check mode: the
                                         declared one, the effects not found */
@@ -430,11 +433,32 @@ static double free_value(interp *in, const node *at, const value *v, int id)
         return ev_want_num(in, at, v, dim_div(DIM_PSI, DIM_RPM), what) / 60.0;
     case DRL_FREE_DROOP: return ev_want_num(in, at, v, DIM_RPMPSI, what) * 60.0;
     default: {
+        /* the gains, the time scales and the rock's factor */
         double x = ev_want_num(in, at, v, DIM_NONE, what);
-        if (!(x > 0)) ev_error(in, at, "%s: a gain is positive", what);
+        if (!(x > 0) || !isfinite(x))
+            ev_error(in, at, "%s: a factor is positive", what);
         return x;
     }
     }
+}
+
+#define FREE_LIST "feed_gain, rot_gain, c0, c1, droop, feed_tau, rot_tau, rock_factor"
+
+/* initial: where a replay starts the actuators */
+static const char *const init_names[] = {"auto", "steady", "logged"};
+
+static drl_meas_init initial_of(interp *in, const value *v, const node *st,
+                                const char *what)
+{
+    if (v->k == V_STR)
+        for (int i = 0; i < 3; i++)
+            if ((int)strlen(init_names[i]) == v->slen &&
+                !memcmp(init_names[i], v->s, (size_t)v->slen))
+                return (drl_meas_init)i;
+    ev_error(in, ev_at(v, st), "%s: 'initial' is \"auto\" (the default: the "
+             "log's first outputs where it has them, else the steady state of "
+             "the first command), \"logged\" or \"steady\"", what);
+    return DRL_INIT_AUTO;
 }
 
 static void free_text(sbuf *s, int id, double v)
@@ -498,8 +522,7 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
                 int id = drl_free_find(fn);
                 if (id < 0)
                     ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is not a "
-                             "free parameter (feed_gain, rot_gain, c0, c1, droop, feed_tau, "
-                             "rot_tau, rock_factor)", fn);
+                             "free parameter (" FREE_LIST ")", fn);
                 for (int q = 0; q < m->nfree; q++)
                     if (m->free_id[q] == id)
                         ev_error(in, it[j].at ? it[j].at : at, "model: '%s' is "
@@ -516,15 +539,16 @@ static value b_model(interp *in, const node *call, int argc, const value *argv,
                 int id = drl_free_find(fn);
                 if (id < 0)
                     ev_error(in, v->items[j].at ? v->items[j].at : at, "model: "
-                             "'%s' is not a model parameter (feed_gain, rot_gain, "
-                             "c0, c1, droop)", fn);
+                             "'%s' is not a model parameter (" FREE_LIST ")", fn);
                 m->set[id] = free_value(in, v->items[j].at ? v->items[j].at : at,
                                         &v->items[j], id);
                 m->setmask |= 1 << id;
             }
+        } else if (IS("initial")) {
+            m->initial = initial_of(in, v, at, "model");
         } else {
             ev_error(in, at, "model: no field '%.*s' (drill, strata, mode, from, "
-                     "effects, free, set)", nm ? l : 1, nm ? nm : "?");
+                     "initial, effects, free, set)", nm ? l : 1, nm ? nm : "?");
         }
 #undef IS
     }
@@ -606,7 +630,27 @@ static drl_model *model_build(interp *in, const node *at, const modelspec *ms)
         if (ms->setmask & (1 << id)) drl_model_set(md, id, ms->set[id]);
     md->nfree = ms->nfree;
     memcpy(md->free_id, ms->free_id, sizeof md->free_id);
+    md->initial = ms->initial;
     return md;
+}
+
+/* a law times f: the program and a multiply by f, in the arena */
+static const drl_expr *law_times(interp *in, const node *at, const drl_expr *e,
+                                 double f, const char *what)
+{
+    drl_expr *x = ar_alloc(&in->a, sizeof *x);
+    if (!x) ev_oom(in, at);
+    *x = *e;
+    drl_err err;
+    if (x->n + 2 <= DRL_EXPR_MAX) {
+        x->op[x->n] = DRL_OP_CONST;
+        x->k[x->n++] = f;
+        x->op[x->n++] = DRL_OP_MUL;
+    }
+    if (x->n != e->n + 2 || drl_expr_check(x, &err))
+        ev_error(in, at, "%s: rock_factor: a rock's law is too long to scale",
+                 what);
+    return x;
 }
 
 void ms_model_parts(interp *in, const node *at, const value *model,
@@ -617,6 +661,39 @@ void ms_model_parts(interp *in, const node *at, const value *model,
     out->model = ms;
     out->drill = ms->drill;
     out->strata = ms->strata;
+    /* the refits explain writes back (set: feed_tau, rot_tau,
+     * rock_factor) act in a simulation as in a replay: the actuators'
+     * time constants stretched, their delays kept (drl_tf_timescale),
+     * every layer's R and R/N scaled; copies, the drill and strata stay
+     * as declared */
+    double ft = ms->setmask & (1 << DRL_FREE_FEED_TAU) ? ms->set[DRL_FREE_FEED_TAU] : 1;
+    double rt = ms->setmask & (1 << DRL_FREE_ROT_TAU) ? ms->set[DRL_FREE_ROT_TAU] : 1;
+    double rf = ms->setmask & (1 << DRL_FREE_ROCK) ? ms->set[DRL_FREE_ROCK] : 1;
+    if (ft != 1 || rt != 1) {
+        drillspec *ds = ar_alloc(&in->a, sizeof *ds);
+        if (!ds) ev_oom(in, at);
+        *ds = *(const drillspec *)ms->drill;
+        drl_err e;
+        drl_status st = drl_tf_timescale(&ds->feed.up, &ds->feed.up, ft, &e);
+        if (!st) st = drl_tf_timescale(&ds->feed.down, &ds->feed.down, ft, &e);
+        if (!st) st = drl_tf_timescale(&ds->rot.up, &ds->rot.up, rt, &e);
+        if (!st) st = drl_tf_timescale(&ds->rot.down, &ds->rot.down, rt, &e);
+        if (st) ev_error(in, ev_at(model, at), "%s: %s", what, e.msg);
+        out->drill = ds;
+    }
+    if (rf != 1 && ms->strata) {
+        drl_strata *sc = ar_alloc(&in->a, sizeof *sc);
+        if (!sc) ev_oom(in, at);
+        *sc = *ms->strata;
+        for (int i = 0; i < sc->n; i++) {
+            drl_rock *r = &sc->rock[i];
+            r->a[1] *= rf; /* R = a1 W^a2 N^a3 */
+            r->a[8] *= rf; /* R/N = a8 W^a9 N^a10 */
+            if (r->rop_law) r->rop_law = law_times(in, ev_at(model, at), r->rop_law, rf, what);
+            if (r->rn_law) r->rn_law = law_times(in, ev_at(model, at), r->rn_law, rf, what);
+        }
+        out->strata = sc;
+    }
     out->d0 = ms->d0;
     out->nfx = ms->nfx;
     memcpy(out->fx, ms->fx, sizeof out->fx);
@@ -1169,6 +1246,74 @@ static void fitstat_out(interp *in, sbuf *js, int *first, const char *label,
     sb_add(js, "}}");
 }
 
+/* ------------------------------------------------------- window */
+
+/* a compare's or explain's stretch of the log: 'window: time a .. b' or
+ * 'depth a .. b', a view borrowing the log's series (drl_meas_window);
+ * the log itself without one.  Check mode reads no log: the value's kind
+ * only. */
+typedef struct {
+    int on, by_depth;
+    double a, b;
+} winspec;
+
+static const drl_meas *window_of(interp *in, const node *st, const value *rec,
+                                 const drl_meas *m, const char *kind,
+                                 const char *name, drl_meas *view, winspec *w)
+{
+    memset(w, 0, sizeof *w);
+    const value *v = ev_field(rec, "window");
+    if (!v) return m;
+    if (v->k == V_RANGE)
+        ev_error(in, ev_at(v, st), "%s: a window needs 'depth' or 'time' in "
+                 "front of its range, as in 'time 10 s .. 20 s'", kind);
+    if (v->k != V_WINDOW)
+        ev_error(in, ev_at(v, st), "%s: 'window' is a window such as 'time 10 s "
+                 ".. 20 s' or 'depth 1 ft .. 2 ft'", kind);
+    *w = (winspec){1, v->b, v->x, v->hi};
+    if (in->dry) return m;
+    drl_err e;
+    if (drl_meas_window(m, v->b, v->x, v->hi, view, &e))
+        ev_error(in, ev_at(v, st), "%s %s: %s", kind, name, e.msg);
+    return view;
+}
+
+static void window_say(sbuf *s, const winspec *w)
+{
+    if (!w->on) return;
+    const char *u = w->by_depth ? "ft" : "s";
+    sb_add(s, " (window: %s ", w->by_depth ? "depth" : "time");
+    sb_num(s, w->a);
+    sb_add(s, " %s .. ", u);
+    sb_num(s, w->b);
+    sb_add(s, " %s)", u);
+}
+
+static void window_json(sbuf *js, const winspec *w)
+{
+    if (!w->on) return;
+    sb_add(js, ", \"window\": {\"by\": \"%s\"", w->by_depth ? "depth" : "time");
+    js_field(js, "from", w->a);
+    js_field(js, "to", w->b);
+    sb_add(js, "}");
+}
+
+/* 'initial' on compare and explain: the model's own unless given; by
+ * depth there are no actuators to start */
+static void initial_field(interp *in, const node *st, const value *rec,
+                          int depth, const char *kind, modelspec *ms)
+{
+    const value *v = ev_field(rec, "initial");
+    if (!v) return;
+    char what[32];
+    snprintf(what, sizeof what, "%s", kind);
+    drl_meas_init i = initial_of(in, v, st, what);
+    if (depth)
+        ev_error(in, ev_at(v, st), "%s: 'initial' starts a replay's actuators; "
+                 "by depth there are none (the log gives W and N)", kind);
+    ms->initial = i;
+}
+
 /* ------------------------------------------------------- by depth */
 
 /* what a depth-domain analysis read the log as, for its summary */
@@ -1306,7 +1451,8 @@ static void depth_inputs(interp *in, const node *st, const char *kind,
 }
 
 static value compare_depth(interp *in, const node *st, const char *name,
-                           const modelspec *ms, const drl_meas *m)
+                           const modelspec *ms, const drl_meas *m,
+                           const winspec *win)
 {
     static const char *const lnkeys[] = {"rmse_ln", "fit", "bias_ln",
                                          "max_error_ln", "noise_ln", "n"};
@@ -1337,6 +1483,7 @@ static value compare_depth(interp *in, const node *st, const char *name,
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
     sb_add(&js, ", \"samples\": %zu", m->n);
+    window_json(&js, win);
     depth_json(&js, &di);
     sb_add(&js, ", \"channels\": {");
     value r = ev_rec_new(in, st, cr.nch);
@@ -1375,8 +1522,16 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     static const int outs[] = {C_FEED, C_RPM, C_PROT, C_RN, C_ROP, C_DEPTH};
     int ins[2] = {ms->mode == DRL_REPLAY_COMMANDS ? C_FEED_CMD : C_FEED,
                   ms->mode == DRL_REPLAY_COMMANDS ? C_RPM_CMD : C_RPM};
-    if (domain_of(in, st, rec, m, "compare", name))
-        return compare_depth(in, st, name, ms, m);
+    int depth = domain_of(in, st, rec, m, "compare", name);
+    modelspec *msw = ar_alloc(&in->a, sizeof *msw);
+    if (!msw) ev_oom(in, st);
+    *msw = *ms;
+    initial_field(in, st, rec, depth, "compare", msw);
+    ms = msw;
+    drl_meas view;
+    winspec win;
+    m = window_of(in, st, rec, m, "compare", name, &view, &win);
+    if (depth) return compare_depth(in, st, name, ms, m, &win);
     static const char *const keys[] = {"rmse", "fit", "bias", "max_error", "noise"};
     if (in->dry) return placeholder_channels(in, st, keys, 5);
     value r = ev_rec_new(in, st, 6);
@@ -1405,13 +1560,17 @@ static value compare_stmt(interp *in, const node *st, const char *name, const va
     }
     work(in, "compare", name, (double)m->n, (double)m->n, "samples");
     const float *us[2] = {drl_meas_series(m, ins[0]), drl_meas_series(m, ins[1])};
-    sbuf js = {0};
+    sbuf js = {0}, ws = {0};
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
-    sb_add(&js, ", \"samples\": %zu, \"channels\": {", m->n);
-    ev_say(in, "compare %s: %zu samples every %g s, the model replayed on the "
-        "measured %s", name, m->n, m->dx, ms->mode == DRL_REPLAY_COMMANDS
-        ? "commands" : "feed and rpm");
+    sb_add(&js, ", \"samples\": %zu", m->n);
+    window_json(&js, &win);
+    sb_add(&js, ", \"initial\": \"%s\", \"channels\": {", init_names[ms->initial]);
+    window_say(&ws, &win);
+    ev_say(in, "compare %s: %zu samples every %g s%s, the model replayed on the "
+        "measured %s", name, m->n, m->dx, ws.b ? ws.b : "",
+        ms->mode == DRL_REPLAY_COMMANDS ? "commands" : "feed and rpm");
+    sb_free(&ws);
     ev_say(in, "  %-8s %12s %8s %12s %12s %10s  %s", "channel", "rmse", "fit %",
         "bias", "max error", "noise", "resid: lags outside the 99 % band");
     int first = 1;
@@ -1609,32 +1768,46 @@ static value identify_stmt(interp *in, const node *st, const char *name, const v
 
 /* ------------------------------------------------------- explain */
 
+/* a signal's unit as the report writes its values (the core's units) */
+static const char *col_unit(int c)
+{
+    switch (c) {
+    case C_FEED:
+    case C_FEED_CMD:
+    case C_PROT: return " psi";
+    case C_RPM:
+    case C_RPM_CMD: return " rpm";
+    case C_ROP: return " ft/hr";
+    case C_RN: return " in/rev";
+    case C_DEPTH: return " ft";
+    default: return "";
+    }
+}
+
+/* an effect's parameter i's unit, as fx_text writes it */
+static const char *fx_unit(int kind, int c, int i)
+{
+    switch (kind) {
+    case DRL_FX_OFFSET:
+    case DRL_FX_DEADBAND: return col_unit(c);
+    case DRL_FX_DELAY:
+    case DRL_FX_CMD_DELAY:
+    case DRL_FX_ASYM_LAG: return " s";
+    case DRL_FX_SLEW: return c == C_FEED ? " psi/s" : " rpm/s";
+    case DRL_FX_DROOP: return " rpm/psi";
+    case DRL_FX_WEAR: return " ft^-1";
+    case DRL_FX_ROCK_BAND: return i < 2 ? " ft" : "";
+    default: return "";
+    }
+}
+
 static void fx_text(sbuf *s, const drl_fx *fx)
 {
     sb_add(s, "effect(\"%s\", \"%s\"", drl_fx_name(fx->kind), drl_col_names[fx->channel]);
-    static const char *const u_slew[] = {"", "", "", "psi/s", "", "rpm/s"};
     for (int i = 0; i < drl_fx_nparams(fx->kind); i++) {
         sb_add(s, ", %s = ", drl_fx_param(fx->kind, i));
-        double x = fx->p[i];
-        const char *u = "";
-        int c = fx->channel;
-        switch (fx->kind) {
-        case DRL_FX_OFFSET:
-        case DRL_FX_DEADBAND: u = c == C_FEED || c == C_FEED_CMD || c == C_PROT ? " psi"
-                               : c == C_RPM || c == C_RPM_CMD ? " rpm"
-                               : c == C_ROP ? " ft/hr" : " in/rev"; break;
-        case DRL_FX_DELAY:
-        case DRL_FX_CMD_DELAY:
-        case DRL_FX_ASYM_LAG: u = " s"; break;
-        case DRL_FX_SLEW: u = c == C_FEED ? " psi/s" : " rpm/s"; break;
-        case DRL_FX_DROOP: u = " rpm/psi"; break;
-        case DRL_FX_WEAR: u = " ft^-1"; break;
-        case DRL_FX_ROCK_BAND: u = i < 2 ? " ft" : ""; break;
-        default: break;
-        }
-        (void)u_slew;
-        sb_num(s, x);
-        sb_add(s, "%s", u);
+        sb_num(s, fx->p[i]);
+        sb_add(s, "%s", fx_unit(fx->kind, fx->channel, i));
     }
     sb_add(s, ")");
 }
@@ -1657,12 +1830,239 @@ static value fx_num(int kind, int col, int i, double x)
     }
 }
 
+/* a model parameter in the language's units (free_value's inverse) */
+static value free_num(int id, double x)
+{
+    switch (id) {
+    case DRL_FREE_C0: return ev_num(x, DIM_PSI);
+    case DRL_FREE_C1: return ev_num(x * 60.0, dim_div(DIM_PSI, DIM_RPM));
+    case DRL_FREE_DROOP: return ev_num(x / 60.0, DIM_RPMPSI);
+    default: return ev_num(x, DIM_NONE);
+    }
+}
+
+/* a string value, copied into the arena */
+static value strv(interp *in, const node *st, const char *t)
+{
+    char *c = ar_strndup(&in->a, t, strlen(t));
+    if (!c) ev_oom(in, st);
+    return ev_str(c, strlen(c));
+}
+
+/* an interval worth reporting: finite and not empty; else NaN, NaN */
+static void iv_clean(double *lo, double *hi)
+{
+    if (!(isfinite(*lo) && isfinite(*hi) && *hi > *lo)) *lo = *hi = NAN;
+}
+
+/* the 95 % interval of finding i's parameter j: an effect's from lo/hi
+ * (by its index in fx[]), a refit's (and any the core gives only there)
+ * from par[] */
+static void find_iv(const drl_explain_result *r, int i, int j, double *lo,
+                    double *hi)
+{
+    *lo = *hi = NAN;
+    int k = r->find_fx[i];
+    if (!r->find[i].refit && k >= 0 && k < r->nfx && j < DRL_FX_MAXP) {
+        *lo = r->lo[k][j];
+        *hi = r->hi[k][j];
+        iv_clean(lo, hi);
+    }
+    for (int q = 0; q < r->npar && q < DRL_EXPLAIN_MAXPAR && isnan(*lo); q++)
+        if (r->par[q].f == i && r->par[q].j == j) {
+            *lo = r->par[q].lo;
+            *hi = r->par[q].hi;
+            iv_clean(lo, hi);
+        }
+}
+
+/* a refit in a sentence: "feed tau", "rotary gain", "c0" */
+static const char *refit_label(int id)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: return "feed gain";
+    case DRL_FREE_ROT_GAIN: return "rotary gain";
+    case DRL_FREE_FEED_TAU: return "feed tau";
+    case DRL_FREE_ROT_TAU: return "rotary tau";
+    case DRL_FREE_ROCK: return "rock factor";
+    default: return drl_free_name(id) ? drl_free_name(id) : "?";
+    }
+}
+
+static int refit_is_tau(int id)
+{
+    return id == DRL_FREE_FEED_TAU || id == DRL_FREE_ROT_TAU;
+}
+
+/* a factor on the declared model rather than a value of its own */
+static int refit_is_factor(int id)
+{
+    return id == DRL_FREE_FEED_GAIN || id == DRL_FREE_ROT_GAIN ||
+           refit_is_tau(id) || id == DRL_FREE_ROCK;
+}
+
+/* a model parameter as a report reads it: 4 digits and its unit */
+static void free_short(sbuf *s, int id, double v)
+{
+    sb_add(s, "%.4g%s", v, id == DRL_FREE_C0 ? " psi" : id == DRL_FREE_C1 ? " psi/rpm"
+                             : id == DRL_FREE_DROOP ? " rpm/psi" : "");
+}
+
+/* an actuator's time constants at a time factor f: "0.9 s", or "0.9 s
+ * up, 1.2 s down" when its two models differ; tau0 per unit factor */
+static void tau_short(sbuf *s, const double tau0[2], double f)
+{
+    double u = tau0[0] * f, d = tau0[1] * f;
+    if (isfinite(d) && fabs(d - u) > 0.01 * fabs(u))
+        sb_add(s, "%.3g s up, %.3g s down", u, d);
+    else
+        sb_add(s, "%.3g s", u);
+}
+
+/* "feed tau 0.9 s -> 1 s (x1.11, 95 %: 1.1 .. 1.12)", "c0 325 psi ->
+ * 410 psi (95 %: 400 psi .. 420 psi)"; a factor's interval as a factor
+ * on the declared value */
+static void refit_text(sbuf *s, const drl_finding *f, double lo, double hi,
+                       const double tau0[2][2])
+{
+    int id = f->param, a = id == DRL_FREE_ROT_TAU;
+    sb_add(s, "%s ", refit_label(id));
+    if (refit_is_tau(id) && isfinite(tau0[a][0])) {
+        tau_short(s, tau0[a], f->declared);
+        sb_add(s, " -> ");
+        tau_short(s, tau0[a], f->fitted);
+    } else {
+        free_short(s, id, f->declared);
+        sb_add(s, " -> ");
+        free_short(s, id, f->fitted);
+    }
+    int iv = !isnan(lo);
+    if (refit_is_factor(id) && f->declared > 0) {
+        sb_add(s, " (x%.3g", f->fitted / f->declared);
+        if (iv) sb_add(s, ", 95 %%: %.3g .. %.3g", lo / f->declared, hi / f->declared);
+        sb_add(s, ")");
+    } else if (iv) {
+        sb_add(s, " (95 %%: ");
+        free_short(s, id, lo);
+        sb_add(s, " .. ");
+        free_short(s, id, hi);
+        sb_add(s, ")");
+    }
+}
+
+/* a finding's short name: "gain on rpm" or "model off: feed_tau" (why.found) */
+static void finding_name(char *b, size_t n, const drl_finding *f)
+{
+    if (f->refit)
+        snprintf(b, n, "model off: %s", drl_free_name(f->param) ? drl_free_name(f->param) : "?");
+    else
+        snprintf(b, n, "%s on %s", drl_fx_name(f->fx.kind), drl_col_names[f->fx.channel]);
+}
+
+/* a finding with its values, for "not identifiable": "offset on prot
+ * (b = 85 psi)", "the model's c0 (410 psi)" */
+static void finding_say(sbuf *s, const drl_finding *f, const double tau0[2][2])
+{
+    if (f->refit) {
+        sb_add(s, "the model's %s (", refit_label(f->param));
+        if (refit_is_tau(f->param) && isfinite(tau0[f->param == DRL_FREE_ROT_TAU][0]))
+            tau_short(s, tau0[f->param == DRL_FREE_ROT_TAU], f->fitted);
+        else if (refit_is_factor(f->param) && f->declared > 0)
+            sb_add(s, "x%.3g", f->fitted / f->declared);
+        else
+            free_short(s, f->param, f->fitted);
+        sb_add(s, ")");
+        return;
+    }
+    const drl_fx *x = &f->fx;
+    sb_add(s, "%s on %s (", drl_fx_name(x->kind), drl_col_names[x->channel]);
+    for (int i = 0; i < drl_fx_nparams(x->kind); i++)
+        sb_add(s, "%s%s = %.4g%s", i ? ", " : "", drl_fx_param(x->kind, i), x->p[i],
+               fx_unit(x->kind, x->channel, i));
+    sb_add(s, ")");
+}
+
+/* a fitted parameter's name: "gain_rpm.g" (as why.effects names it),
+ * "feed_tau" */
+static void par_name(char *b, size_t n, const drl_explain_result *r,
+                     const drl_explain_par *p)
+{
+    if (p->f >= 0 && p->f < r->nfind) {
+        const drl_finding *f = &r->find[p->f];
+        if (f->refit)
+            snprintf(b, n, "%s", drl_free_name(f->param) ? drl_free_name(f->param) : "?");
+        else
+            snprintf(b, n, "%s_%s.%s", drl_fx_name(f->fx.kind),
+                     drl_col_names[f->fx.channel],
+                     drl_fx_param(f->fx.kind, p->j) ? drl_fx_param(f->fx.kind, p->j) : "?");
+    } else if (p->f < 0 && p->j >= 0 && p->j < r->nfree) {
+        snprintf(b, n, "%s", drl_free_name(r->free_id[p->j]));
+    } else {
+        snprintf(b, n, "?");
+    }
+}
+
+/* one finding as JSON: an effect (name, channel, params, lo, hi) or a
+ * refit (parameter, declared, fitted, lo, hi, and a time scale's time
+ * constants in s); i its index in find[], -1 for an alternative */
+static void finding_json(sbuf *js, const drl_explain_result *r, const drl_finding *f,
+                         int i, const double tau0[2][2])
+{
+    if (f->refit) {
+        int id = f->param;
+        sb_add(js, "{\"kind\": \"refit\", \"parameter\": ");
+        js_str(js, drl_free_name(id) ? drl_free_name(id) : "?");
+        js_field(js, "declared", f->declared);
+        js_field(js, "fitted", f->fitted);
+        double lo = NAN, hi = NAN;
+        if (i >= 0) find_iv(r, i, 0, &lo, &hi);
+        js_field(js, "lo", lo);
+        js_field(js, "hi", hi);
+        if (refit_is_tau(id)) {
+            const double *t = tau0[id == DRL_FREE_ROT_TAU];
+            js_field(js, "tau_declared", t[0] * f->declared);
+            js_field(js, "tau_fitted", t[0] * f->fitted);
+            js_field(js, "tau_down_declared", t[1] * f->declared);
+            js_field(js, "tau_down_fitted", t[1] * f->fitted);
+        }
+    } else {
+        const drl_fx *x = &f->fx;
+        int np = drl_fx_nparams(x->kind);
+        sb_add(js, "{\"kind\": \"effect\", \"name\": \"%s\", \"channel\": \"%s\"",
+               drl_fx_name(x->kind), drl_col_names[x->channel]);
+        double lo[DRL_FX_MAXP], hi[DRL_FX_MAXP];
+        for (int p = 0; p < np; p++) {
+            lo[p] = hi[p] = NAN;
+            if (i >= 0) find_iv(r, i, p, &lo[p], &hi[p]);
+        }
+        static const char *const part[3] = {"params", "lo", "hi"};
+        for (int q = 0; q < 3; q++) {
+            sb_add(js, ", \"%s\": {", part[q]);
+            for (int p = 0; p < np; p++) {
+                sb_add(js, "%s\"%s\": ", p ? ", " : "", drl_fx_param(x->kind, p));
+                js_num(js, q == 0 ? x->p[p] : q == 1 ? lo[p] : hi[p]);
+            }
+            sb_add(js, "}");
+        }
+    }
+    if (i >= 0) {
+        js_field(js, "delta_bic", r->find_dbic[i]);
+        if (r->has_alt[i]) {
+            sb_add(js, ", \"not_identifiable_with\": ");
+            finding_json(js, r, &r->alt[i], -1, tau0);
+            js_field(js, "delta_bic_between", r->alt_dbic[i]);
+        }
+    }
+    sb_add(js, "}");
+}
+
 /* explain's effects by kind and channel (why.effects.slew_limit_feed.up):
  * every pair an effect can take, found or not, its parameters NaN (no
  * value, as in check mode) when not, so that a script may judge a value
- * it expects */
-static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
+ * it expects; each parameter's 95 % interval beside it (g_lo, g_hi) */
+static value fx_found(interp *in, const node *st, const drl_explain_result *res)
 {
+    int nfx = res ? res->nfx : 0;
     int n = 0;
     for (int k = 0; k < DRL_NFX; k++)
         for (int c = 0; c < DRL_NCOLS; c++) n += drl_fx_applies(k, c);
@@ -1670,19 +2070,58 @@ static value fx_found(interp *in, const node *st, const drl_fx *fx, int nfx)
     for (int k = 0; k < DRL_NFX; k++)
         for (int c = 0; c < DRL_NCOLS; c++) {
             if (!drl_fx_applies(k, c)) continue;
-            const drl_fx *f = NULL;
+            int fi = -1;
             for (int i = 0; i < nfx; i++)
-                if ((int)fx[i].kind == k && fx[i].channel == c) f = &fx[i];
-            value e = ev_rec_new(in, st, drl_fx_nparams(k) + 1);
+                if ((int)res->fx[i].kind == k && res->fx[i].channel == c) fi = i;
+            const drl_fx *f = fi >= 0 ? &res->fx[fi] : NULL;
+            value e = ev_rec_new(in, st, 3 * drl_fx_nparams(k) + 1);
             ev_rec_put(&e, "found", ev_bool(f != NULL), st);
-            for (int i = 0; i < drl_fx_nparams(k); i++)
+            for (int i = 0; i < drl_fx_nparams(k); i++) {
+                double lo = f ? res->lo[fi][i] : NAN, hi = f ? res->hi[fi][i] : NAN;
+                iv_clean(&lo, &hi);
                 ev_rec_put(&e, drl_fx_param(k, i), fx_num(k, c, i, f ? f->p[i] : NAN), st);
+                char kl[40], kh[40];
+                snprintf(kl, sizeof kl, "%s_lo", drl_fx_param(k, i));
+                snprintf(kh, sizeof kh, "%s_hi", drl_fx_param(k, i));
+                char *cl = ar_strndup(&in->a, kl, strlen(kl));
+                char *ch = ar_strndup(&in->a, kh, strlen(kh));
+                if (!cl || !ch) ev_oom(in, st);
+                ev_rec_put(&e, cl, fx_num(k, c, i, lo), st);
+                ev_rec_put(&e, ch, fx_num(k, c, i, hi), st);
+            }
             char key[48];
             snprintf(key, sizeof key, "%s_%s", drl_fx_name(k), drl_col_names[c]);
             char *kc = ar_strndup(&in->a, key, strlen(key));
             if (!kc) ev_oom(in, st);
             ev_rec_put(&r, kc, e, st);
         }
+    return r;
+}
+
+/* the refits by parameter (why.refits.feed_tau): found, declared and
+ * fitted values in their units, the fitted one's 95 % interval; every
+ * parameter, NaN where not refitted */
+static value refits_found(interp *in, const node *st, const drl_explain_result *res)
+{
+    value r = ev_rec_new(in, st, DRL_NFREE);
+    for (int id = 0; id < DRL_NFREE; id++) {
+        int fi = -1;
+        for (int i = 0; res && i < res->nfind; i++)
+            if (res->find[i].refit && res->find[i].param == id) fi = i;
+        double d = NAN, f = NAN, lo = NAN, hi = NAN;
+        if (fi >= 0) {
+            d = res->find[fi].declared;
+            f = res->find[fi].fitted;
+            find_iv(res, fi, 0, &lo, &hi);
+        }
+        value e = ev_rec_new(in, st, 5);
+        ev_rec_put(&e, "found", ev_bool(fi >= 0), st);
+        ev_rec_put(&e, "declared", free_num(id, d), st);
+        ev_rec_put(&e, "fitted", free_num(id, f), st);
+        ev_rec_put(&e, "lo", free_num(id, lo), st);
+        ev_rec_put(&e, "hi", free_num(id, hi), st);
+        ev_rec_put(&r, drl_free_name(id), e, st);
+    }
     return r;
 }
 
@@ -1709,62 +2148,134 @@ static value bands_of(interp *in, const node *st, const drl_explain_result *res,
     return l;
 }
 
+static value empty_list(void)
+{
+    value l = ev_nil();
+    l.k = V_LIST;
+    return l;
+}
+
+/* what remained above the noise floor (why.unexplained): channel,
+ * periodic, freq, p, outliers, excess, signature */
+static value unexplained_of(interp *in, const node *st, const drl_explain_result *res)
+{
+    value l = empty_list();
+    l.items = ar_alloc(&in->a, (size_t)(res->nun + 1) * sizeof(value));
+    if (!l.items) ev_oom(in, st);
+    for (int i = 0; i < res->nun; i++) {
+        const drl_unexplained *u = &res->un[i];
+        value e = ev_rec_new(in, st, 7);
+        ev_rec_put(&e, "channel", strv(in, st, drl_col_names[u->channel]), st);
+        ev_rec_put(&e, "periodic", ev_bool(u->periodic), st);
+        ev_rec_put(&e, "freq", ev_num(u->periodic ? u->freq : NAN, DIM_HZ), st);
+        ev_rec_put(&e, "p", ev_num(u->periodic ? u->p : NAN, DIM_NONE), st);
+        ev_rec_put(&e, "outliers", ev_num(u->outliers, DIM_NONE), st);
+        ev_rec_put(&e, "excess", ev_num(u->excess, DIM_NONE), st);
+        ev_rec_put(&e, "signature", strv(in, st, u->signature), st);
+        l.items[l.n++] = e;
+    }
+    return l;
+}
+
+/* a core that fills fx[] alone (the depth domain) lists its effects as
+ * the findings, in the same order */
+static void findings_of_effects(drl_explain_result *r)
+{
+    if (r->nfind > 0 || r->nfx == 0) return;
+    for (int i = 0; i < r->nfx && i < DRL_MODEL_MAXFX; i++) {
+        memset(&r->find[i], 0, sizeof r->find[i]);
+        r->find[i].fx = r->fx[i];
+        r->find_fx[i] = i;
+        r->find_dbic[i] = r->dbic[i];
+        r->has_alt[i] = 0;
+    }
+    r->nfind = r->nfx;
+}
+
 static value explain_stmt(interp *in, const node *st, const char *name, const value *rec)
 {
     if (!ev_field(rec, "model") || !ev_field(rec, "data"))
         ev_error(in, st, "explain %s: needs 'model' and 'data'", name);
     const node *mat = ev_at(ev_field(rec, "model"), st);
-    const modelspec *ms = ev_want_obj(in, mat, ev_field(rec, "model"), O_MODEL,
-                                      "explain: 'model'");
+    const modelspec *ms0 = ev_want_obj(in, mat, ev_field(rec, "model"), O_MODEL,
+                                       "explain: 'model'");
     const drl_meas *m = data_of(in, ev_field(rec, "data"), st, "explain: 'data'");
     int depth = domain_of(in, st, rec, m, "explain", name);
+    drl_meas view;
+    winspec win;
+    m = window_of(in, st, rec, m, "explain", name, &view, &win);
     drl_explain_opts o;
     drl_explain_default(&o);
     const value *v;
     if ((v = ev_field(rec, "max_effects"))) {
         double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'max_effects'");
-        if (!(x >= 0 && x <= DRL_MODEL_MAXFX - ms->nfx && x == floor(x)))
+        if (!(x >= 0 && x <= DRL_MODEL_MAXFX - ms0->nfx && x == floor(x)))
             ev_error(in, ev_at(v, st), "explain: 'max_effects' is a whole number "
-                     "from 0 to %d", DRL_MODEL_MAXFX - ms->nfx);
-        o.max_effects = ms->nfx + (int)x;
+                     "from 0 to %d", DRL_MODEL_MAXFX - ms0->nfx);
+        o.max_effects = ms0->nfx + (int)x;
     } else {
         /* by depth a hole may lack a band for each of many formations */
-        o.max_effects = depth ? DRL_MODEL_MAXFX : ms->nfx + 3;
+        o.max_effects = depth ? DRL_MODEL_MAXFX : ms0->nfx + 3;
     }
     if ((v = ev_field(rec, "evals"))) {
         double x = ev_want_num(in, ev_at(v, st), v, DIM_NONE, "explain: 'evals'");
         if (!(x >= 1 && x <= 1e6)) ev_error(in, ev_at(v, st), "explain: 'evals' from 1");
         o.evals = (int)x;
     }
+    if ((v = ev_field(rec, "refits"))) {
+        if (v->k != V_BOOL)
+            ev_error(in, ev_at(v, st), "explain: 'refits' is true (the default: "
+                     "the model's own parameters compete with the effects) or "
+                     "false");
+        if (depth)
+            ev_error(in, ev_at(v, st), "explain: 'refits' are a time replay's; by "
+                     "depth a free c0 or c1 is fitted first, in closed form");
+        o.refits = v->b;
+    }
     o.interrupt = in->o->interrupt;
     o.par = in->o->par;
+    /* the model as explained (with this statement's 'initial'), and its
+     * copy that takes what explain finds */
+    modelspec *decl = ar_alloc(&in->a, sizeof *decl);
     modelspec *after = ar_alloc(&in->a, sizeof *after);
-    if (!after) ev_oom(in, st);
-    *after = *ms;
-    value r = ev_rec_new(in, st, 5);
+    if (!decl || !after) ev_oom(in, st);
+    *decl = *ms0;
+    initial_field(in, st, rec, depth, "explain", decl);
+    *after = *decl;
+    const modelspec *ms = decl;
+    value r = ev_rec_new(in, st, 8);
     if (in->dry) {
         after->unfitted = 1;
         ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
-        value none = ev_nil();
-        none.k = V_LIST;
-        ev_rec_put(&r, "found", none, st);
+        ev_rec_put(&r, "found", empty_list(), st);
         static const char *const keys[] = {"rmse_before", "rmse_after", "noise"};
         ev_rec_put(&r, "channels", depth ? placeholder_depth(in, st, keys, keys, 3)
                                           : placeholder_channels(in, st, keys, 3), st);
-        ev_rec_put(&r, "effects", fx_found(in, st, NULL, 0), st);
+        ev_rec_put(&r, "effects", fx_found(in, st, NULL), st);
+        ev_rec_put(&r, "refits", refits_found(in, st, NULL), st);
+        ev_rec_put(&r, "not_identifiable", empty_list(), st);
+        ev_rec_put(&r, "unexplained", empty_list(), st);
         /* as many bands as a run may find, of no value: what a script
          * indexes checks */
-        drl_explain_result nb;
-        memset(&nb, 0, sizeof nb);
-        nb.nfx = DRL_MODEL_MAXFX;
-        for (int i = 0; i < nb.nfx; i++) {
-            nb.fx[i].kind = DRL_FX_ROCK_BAND;
-            nb.fx[i].p[0] = nb.fx[i].p[1] = nb.fx[i].p[2] = NAN;
+        drl_explain_result *nb = ar_alloc(&in->a, sizeof *nb);
+        if (!nb) ev_oom(in, st);
+        memset(nb, 0, sizeof *nb);
+        nb->nfx = DRL_MODEL_MAXFX;
+        for (int i = 0; i < nb->nfx; i++) {
+            nb->fx[i].kind = DRL_FX_ROCK_BAND;
+            nb->fx[i].p[0] = nb->fx[i].p[1] = nb->fx[i].p[2] = NAN;
         }
-        ev_rec_put(&r, "bands", bands_of(in, st, &nb, 0), st);
+        ev_rec_put(&r, "bands", bands_of(in, st, nb, 0), st);
         return r;
     }
     drl_model *md = model_build(in, st, ms);
+    /* each actuator's time constants per unit time factor (up, down):
+     * what a refitted time scale reads as in s */
+    double tau0[2][2];
+    for (int a = 0; a < 2; a++)
+        for (int d = 0; d < 2; d++)
+            tau0[a][d] = drl_model_tau(md, a, d) /
+                         drl_model_get(md, a ? DRL_FREE_ROT_TAU : DRL_FREE_FEED_TAU);
     /* replays only listen for Ctrl-C: the fits are explain's measure */
     workctx wr = {in, "explain", name, 0}, wf = {in, "explain", name, 1};
     md->progress = replay_progress;
@@ -1772,33 +2283,49 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     o.progress = explain_progress;
     o.progress_ctx = &wf;
     work(in, "explain", name, 0, 0, "fits");
-    drl_explain_result res;
+    /* large (the findings' correlations): in the arena, not on the stack */
+    drl_explain_result *rp = ar_alloc(&in->a, sizeof *rp);
+    if (!rp) {
+        free(md);
+        ev_oom(in, st);
+    }
+    drl_explain_result *res = rp;
     drl_err e;
     drl_status stt;
     depthinfo di;
     if (depth) {
         drl_depthlog dl;
         depth_inputs(in, st, "explain", name, md, m, &dl);
-        stt = drl_depth_explain(md, &dl, &o, &res, &e);
+        stt = drl_depth_explain(md, &dl, &o, res, &e);
         int ign = 0;
         for (int i = 0; i < ms->nfx; i++) {
             int k = ms->fx[i].kind;
             ign += k == DRL_FX_DELAY || k == DRL_FX_SLEW || k == DRL_FX_DEADBAND ||
-                   k == DRL_FX_ASYM_LAG || k == DRL_FX_DROOP;
+                   k == DRL_FX_ASYM_LAG || k == DRL_FX_DROOP || k == DRL_FX_CMD_DELAY;
         }
         di = depth_info(&dl, md, ign);
         drl_depth_free(&dl);
     } else {
-        stt = drl_explain(md, m, &o, &res, &e);
+        stt = drl_explain(md, m, &o, res, &e);
     }
     if (!stt) {
+        findings_of_effects(res);
         after->nfx = md->nfx;
         memcpy(after->fx, md->fx, sizeof after->fx);
-        for (int i = 0; i < res.nfree; i++) {
-            after->set[res.free_id[i]] = res.free_after[i];
-            after->setmask |= 1 << res.free_id[i];
+        for (int i = 0; i < res->nfree; i++) {
+            after->set[res->free_id[i]] = res->free_after[i];
+            after->setmask |= 1 << res->free_id[i];
         }
-        after->nfree = 0; /* calibrated now */
+        /* the refits found, written back as the model's own values */
+        for (int i = 0; i < res->nfind; i++)
+            if (res->find[i].refit && res->find[i].param >= 0 &&
+                res->find[i].param < DRL_NFREE) {
+                after->set[res->find[i].param] = res->find[i].fitted;
+                after->setmask |= 1 << res->find[i].param;
+            }
+        /* by depth the free c0, c1 are calibrated now; in time the free
+         * list names the refits explain may try, as before */
+        if (depth) after->nfree = 0;
     }
     free(md);
     stop_if_interrupted(in, st, "explain", name, stt);
@@ -1806,50 +2333,95 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         in->status = stt == DRL_ENOMEM ? DRL_SCRIPT_INTERNAL : DRL_SCRIPT_ERROR;
         ev_error(in, st, "explain %s: %s", name, e.msg);
     }
+    int nrefit = 0;
+    for (int i = 0; i < res->nfind; i++) nrefit += res->find[i].refit;
+    char offs[64] = "";
+    if (nrefit)
+        snprintf(offs, sizeof offs, "; the model off in %d parameter%s", nrefit,
+                 nrefit == 1 ? "" : "s");
+    sbuf ws = {0};
+    window_say(&ws, &win);
     if (depth) {
-        ev_say(in, "explain %s: %zu samples by depth, %g to %g ft (%zu usable), %d "
-            "candidates fitted, %ld model evaluations: %d effect%s found", name,
-            di.n, di.top, di.bottom, di.usable, res.candidates, res.replays,
-            res.nfx, res.nfx == 1 ? "" : "s");
+        ev_say(in, "explain %s: %zu samples by depth, %g to %g ft (%zu usable)%s, %d "
+            "candidates fitted, %ld model evaluations: %d effect%s found%s", name,
+            di.n, di.top, di.bottom, di.usable, ws.b ? ws.b : "", res->candidates,
+            res->replays, res->nfx, res->nfx == 1 ? "" : "s", offs);
         depth_say(in, &di);
     } else {
-        ev_say(in, "explain %s: %zu samples, %d candidates fitted, %ld model runs: "
-            "%d effect%s found", name, m->n, res.candidates, res.replays, res.nfx,
-            res.nfx == 1 ? "" : "s");
+        ev_say(in, "explain %s: %zu samples%s, %d candidates fitted, %ld model runs: "
+            "%d effect%s found%s", name, m->n, ws.b ? ws.b : "", res->candidates,
+            res->replays, res->nfx, res->nfx == 1 ? "" : "s", offs);
     }
+    sb_free(&ws);
     sbuf js = {0}, fx = {0};
-    for (int i = 0; i < res.nfree; i++) {
+    for (int i = 0; i < res->nfree; i++) {
         sb_free(&fx);
-        free_text(&fx, res.free_id[i], res.free_before[i]);
+        free_text(&fx, res->free_id[i], res->free_before[i]);
         sb_add(&fx, " -> ");
-        free_text(&fx, res.free_id[i], res.free_after[i]);
-        ev_say(in, "  free %s: %s", drl_free_name(res.free_id[i]), fx.b);
+        free_text(&fx, res->free_id[i], res->free_after[i]);
+        ev_say(in, "  free %s: %s", drl_free_name(res->free_id[i]), fx.b);
     }
-    for (int i = 0; i < res.nfx; i++) {
+    /* the findings in the order found: each effect with its parameters'
+     * 95 % intervals, each refit as the model off, and what this log
+     * cannot tell apart from it */
+    for (int i = 0; i < res->nfind; i++) {
+        const drl_finding *f = &res->find[i];
         sb_free(&fx);
-        fx_text(&fx, &res.fx[i]);
-        if (depth) { /* its level's 95 % interval, in the parameter's unit */
-            const drl_fx *x = &res.fx[i];
-            int lp = drl_fx_nparams(x->kind) - 1;
-            char lo[32], hi[32];
-            snprintf(lo, sizeof lo, "%.4g", res.lo[i][lp]);
-            snprintf(hi, sizeof hi, "%.4g", res.hi[i][lp]);
-            ev_say(in, "  + %s   (delta BIC %.4g; %s %s to %s)", fx.b, res.dbic[i],
-                drl_fx_param(x->kind, lp), lo, hi);
+        if (f->refit) {
+            double lo, hi;
+            find_iv(res, i, 0, &lo, &hi);
+            sb_add(&fx, "the model is off: ");
+            refit_text(&fx, f, lo, hi, tau0);
         } else {
-            ev_say(in, "  + %s   (delta BIC %.4g)", fx.b, res.dbic[i]);
+            fx_text(&fx, &f->fx);
+        }
+        sb_add(&fx, "   (delta BIC %.4g", res->find_dbic[i]);
+        for (int j = 0; !f->refit && j < drl_fx_nparams(f->fx.kind); j++) {
+            double lo, hi;
+            find_iv(res, i, j, &lo, &hi);
+            if (isnan(lo)) continue;
+            sb_add(&fx, "; %s %.4g to %.4g%s", drl_fx_param(f->fx.kind, j), lo, hi,
+                   fx_unit(f->fx.kind, f->fx.channel, j));
+        }
+        sb_add(&fx, ")");
+        ev_say(in, "  + %s", fx.b);
+        if (res->has_alt[i]) {
+            sb_free(&fx);
+            finding_say(&fx, f, tau0);
+            sb_add(&fx, " or ");
+            finding_say(&fx, &res->alt[i], tau0);
+            sb_add(&fx, " (delta BIC between: %.3g); kept ", res->alt_dbic[i]);
+            char nm[64];
+            finding_name(nm, sizeof nm, f);
+            sb_add(&fx, "%s", nm);
+            ev_say(in, "    not identifiable from this log: %s", fx.b);
         }
     }
+    int np = res->npar < DRL_EXPLAIN_MAXPAR ? res->npar : DRL_EXPLAIN_MAXPAR;
+    for (int a = 0; a < np; a++)
+        for (int b = a + 1; b < np; b++) {
+            double c = res->corr[a][b];
+            if (!(fabs(c) > 0.8)) continue;
+            char na[64], nb[64];
+            par_name(na, sizeof na, res, &res->par[a]);
+            par_name(nb, sizeof nb, res, &res->par[b]);
+            ev_say(in, "    correlated: %s and %s (r = %.2f): this log does not "
+                "tell them apart well", na, nb, c);
+        }
     ev_say(in, "  %-8s %12s %12s %9s %9s %12s", "channel", "rmse before", "rmse after",
         "fit % b", "fit % a", "noise floor");
     sb_add(&js, "{\"name\": ");
     js_str(&js, name);
-    sb_add(&js, ", \"samples\": %zu, \"candidates\": %d", m->n, res.candidates);
+    sb_add(&js, ", \"samples\": %zu, \"candidates\": %d", m->n, res->candidates);
+    window_json(&js, &win);
     if (depth) depth_json(&js, &di);
+    else
+        sb_add(&js, ", \"initial\": \"%s\", \"refits\": %s", init_names[ms->initial],
+               o.refits ? "true" : "false");
     sb_add(&js, ", \"channels\": {");
-    value chans = ev_rec_new(in, st, res.nch);
-    for (int i = 0; i < res.nch; i++) {
-        const drl_explain_chan *c = &res.ch[i];
+    value chans = ev_rec_new(in, st, res->nch);
+    for (int i = 0; i < res->nch; i++) {
+        const drl_explain_chan *c = &res->ch[i];
         char fb[16] = "-", fa[16] = "-"; /* a flat channel has no fit */
         if (isfinite(c->fit_before)) snprintf(fb, sizeof fb, "%.2f", c->fit_before);
         if (isfinite(c->fit_after)) snprintf(fa, sizeof fa, "%.2f", c->fit_after);
@@ -1864,6 +2436,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         js_field(&js, "fit_before", c->fit_before);
         js_field(&js, "fit_after", c->fit_after);
         js_field(&js, "noise", c->noise);
+        if (!depth) { /* how the log sampled it */
+            const drl_sampling *sp = &c->sampling;
+            js_field(&js, "rows_per_reading", sp->rows_per_reading);
+            sb_add(&js, ", \"held\": %s", sp->held ? "true" : "false");
+            js_field(&js, "lsb", sp->lsb);
+            js_field(&js, "rho", sp->rho);
+            js_field(&js, "neff_ratio", sp->neff_ratio);
+        }
         sb_add(&js, "}");
         value ch = ev_rec_new(in, st, 3);
         /* a figure of ln y is a plain number */
@@ -1875,65 +2455,120 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
                                        : sigv(c->noise, c->channel), st);
         ev_rec_put(&chans, drl_col_names[c->channel], ch, st);
     }
+    /* a slow logger's held samples and a coarse converter's steps, which
+     * the noise floor and the effective count allow for */
+    for (int i = 0; !depth && i < res->nch; i++) {
+        const drl_sampling *sp = &res->ch[i].sampling;
+        if (!sp->held && !(sp->lsb > 0)) continue;
+        sb_free(&fx);
+        if (sp->held) sb_add(&fx, "held, %.3g samples a reading", sp->rows_per_reading);
+        if (sp->lsb > 0)
+            sb_add(&fx, "%squantised to %.3g%s", sp->held ? "; " : "", sp->lsb,
+                   col_unit(res->ch[i].channel));
+        ev_say(in, "  %s: %s", drl_col_names[res->ch[i].channel], fx.b);
+    }
     sb_add(&js, "},\n \"free\": {");
-    for (int i = 0; i < res.nfree; i++) {
-        sb_add(&js, "%s\"%s\": {\"before\": ", i ? ", " : "", drl_free_name(res.free_id[i]));
-        js_num(&js, res.free_before[i]);
-        js_field(&js, "after", res.free_after[i]);
+    for (int i = 0; i < res->nfree; i++) {
+        sb_add(&js, "%s\"%s\": {\"before\": ", i ? ", " : "", drl_free_name(res->free_id[i]));
+        js_num(&js, res->free_before[i]);
+        js_field(&js, "after", res->free_after[i]);
         sb_add(&js, "}");
     }
-    sb_add(&js, "},\n \"effects\": [");
-    value found = ev_nil();
-    found.k = V_LIST;
-    found.items = ar_alloc(&in->a, (size_t)(res.nfx + 1) * sizeof(value));
-    if (!found.items) ev_oom(in, st);
-    for (int i = 0; i < res.nfx; i++) {
-        const drl_fx *x = &res.fx[i];
-        sb_add(&js, "%s{\"name\": \"%s\", \"channel\": \"%s\", \"params\": {",
-               i ? ", " : "", drl_fx_name(x->kind), drl_col_names[x->channel]);
-        for (int p = 0; p < drl_fx_nparams(x->kind); p++) {
-            sb_add(&js, "%s\"%s\": ", p ? ", " : "", drl_fx_param(x->kind, p));
-            js_num(&js, x->p[p]);
+    sb_add(&js, "},\n \"findings\": [");
+    value found = empty_list(), amb = empty_list();
+    found.items = ar_alloc(&in->a, (size_t)(res->nfind + 1) * sizeof(value));
+    amb.items = ar_alloc(&in->a, (size_t)(res->nfind + 1) * sizeof(value));
+    if (!found.items || !amb.items) {
+        sb_free(&js);
+        sb_free(&fx);
+        ev_oom(in, st);
+    }
+    for (int i = 0; i < res->nfind; i++) {
+        sb_add(&js, "%s", i ? ",\n  " : "");
+        finding_json(&js, res, &res->find[i], i, tau0);
+        char t[80], t2[80], t3[168];
+        finding_name(t, sizeof t, &res->find[i]);
+        found.items[found.n++] = strv(in, st, t);
+        if (res->has_alt[i]) {
+            finding_name(t2, sizeof t2, &res->alt[i]);
+            snprintf(t3, sizeof t3, "%s or %s", t, t2);
+            amb.items[amb.n++] = strv(in, st, t3);
         }
-        sb_add(&js, "}, \"delta_bic\": ");
-        js_num(&js, res.dbic[i]);
+    }
+    sb_add(&js, "],\n \"effects\": [");
+    for (int i = 0; i < res->nfx; i++) {
+        const drl_fx *x = &res->fx[i];
+        sb_add(&js, "%s{\"name\": \"%s\", \"channel\": \"%s\"", i ? ", " : "",
+               drl_fx_name(x->kind), drl_col_names[x->channel]);
+        static const char *const part[3] = {"params", "lo", "hi"};
+        for (int q = 0; q < 3; q++) {
+            sb_add(&js, ", \"%s\": {", part[q]);
+            for (int p = 0; p < drl_fx_nparams(x->kind); p++) {
+                double lo = res->lo[i][p], hi = res->hi[i][p];
+                iv_clean(&lo, &hi);
+                sb_add(&js, "%s\"%s\": ", p ? ", " : "", drl_fx_param(x->kind, p));
+                js_num(&js, q == 0 ? x->p[p] : q == 1 ? lo : hi);
+            }
+            sb_add(&js, "}");
+        }
+        sb_add(&js, ", \"delta_bic\": ");
+        js_num(&js, res->dbic[i]);
         if (depth) {
             sb_add(&js, ", \"interval\": [");
-            int lp = drl_fx_nparams(res.fx[i].kind) - 1;
-            js_num(&js, res.lo[i][lp]);
+            int lp = drl_fx_nparams(res->fx[i].kind) - 1;
+            js_num(&js, res->lo[i][lp]);
             sb_add(&js, ", ");
-            js_num(&js, res.hi[i][lp]);
+            js_num(&js, res->hi[i][lp]);
             sb_add(&js, "]");
         }
         sb_add(&js, "}");
-        char t[80];
-        snprintf(t, sizeof t, "%s on %s", drl_fx_name(x->kind), drl_col_names[x->channel]);
-        char *ts = ar_strndup(&in->a, t, strlen(t));
-        if (!ts) ev_oom(in, st);
-        value sv = ev_nil();
-        sv.k = V_STR;
-        sv.s = ts;
-        sv.slen = (int)strlen(ts);
-        found.items[found.n++] = sv;
+    }
+    sb_add(&js, "],\n \"parameters\": [");
+    for (int a = 0; a < np; a++) {
+        char na[64];
+        par_name(na, sizeof na, res, &res->par[a]);
+        sb_add(&js, "%s{\"name\": ", a ? ", " : "");
+        js_str(&js, na);
+        js_field(&js, "value", res->par[a].value);
+        js_field(&js, "lo", res->par[a].lo);
+        js_field(&js, "hi", res->par[a].hi);
+        sb_add(&js, "}");
+    }
+    sb_add(&js, "],\n \"correlations\": [");
+    for (int a = 0; a < np; a++) {
+        sb_add(&js, "%s[", a ? ", " : "");
+        for (int b = 0; b < np; b++) {
+            if (b) sb_add(&js, ", ");
+            js_num(&js, res->corr[a][b]);
+        }
+        sb_add(&js, "]");
     }
     sb_add(&js, "],\n \"unexplained\": [");
-    for (int i = 0; i < res.nun; i++) {
-        const drl_unexplained *u = &res.un[i];
+    for (int i = 0; i < res->nun; i++) {
+        const drl_unexplained *u = &res->un[i];
         ev_say(in, "  %s on %s: %s", u->periodic ? "periodic" : "unexplained",
             drl_col_names[u->channel], u->signature);
-        sb_add(&js, "%s{\"kind\": \"%s\", \"channel\": \"%s\", \"frequency\": ",
-               i ? ", " : "", u->periodic ? "periodic" : "unexplained",
-               drl_col_names[u->channel]);
+        sb_add(&js, "%s{\"kind\": \"%s\", \"channel\": \"%s\", \"periodic\": %s, "
+               "\"frequency\": ", i ? ", " : "", u->periodic ? "periodic" : "unexplained",
+               drl_col_names[u->channel], u->periodic ? "true" : "false");
         js_num(&js, u->periodic ? u->freq : NAN);
+        js_field(&js, "freq", u->periodic ? u->freq : NAN);
+        js_field(&js, "p", u->periodic ? u->p : NAN);
+        sb_add(&js, ", \"outliers\": %d, \"outlier_times\": [", u->outliers);
+        for (int k = 0; k < u->outliers && k < DRL_EXPLAIN_OUTLIERS; k++) {
+            if (k) sb_add(&js, ", ");
+            js_num(&js, u->outlier_x[k]);
+        }
+        sb_add(&js, "]");
         js_field(&js, "excess", u->excess);
         sb_add(&js, ", \"signature\": ");
         js_str(&js, u->signature);
         sb_add(&js, "}");
     }
-    if (!res.nun) ev_say(in, "  nothing left above the noise floor");
-    /* the model with its effects, as .drl */
+    if (!res->nun) ev_say(in, "  nothing left above the noise floor");
+    /* the model with its effects and refits, as .drl */
     sbuf snip = {0};
-    sb_add(&snip, "# %s: the model of %s with the effects drl explain found\n",
+    sb_add(&snip, "# %s: the model of %s with what drl explain found\n",
            name, st->f->name);
     sb_add(&snip, "model %s = model { drill: %s, strata: %s, mode: \"%s\",\n",
            name, ms->drill_name ? ms->drill_name : "DRILL",
@@ -1942,6 +2577,14 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     sb_add(&snip, "  from: ");
     sb_num(&snip, ms->d0);
     sb_add(&snip, " ft, ");
+    if (after->initial != DRL_INIT_AUTO)
+        sb_add(&snip, "initial: \"%s\", ", init_names[after->initial]);
+    if (after->nfree) {
+        sb_add(&snip, "free: [");
+        for (int i = 0; i < after->nfree; i++)
+            sb_add(&snip, "%s\"%s\"", i ? ", " : "", drl_free_name(after->free_id[i]));
+        sb_add(&snip, "], ");
+    }
     if (after->setmask) {
         sb_add(&snip, "set: {");
         int first = 1;
@@ -1970,8 +2613,11 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
     ev_rec_put(&r, "model", objv(O_MODEL, after, st), st);
     ev_rec_put(&r, "found", found, st);
     ev_rec_put(&r, "channels", chans, st);
-    ev_rec_put(&r, "effects", fx_found(in, st, res.fx, res.nfx), st);
-    ev_rec_put(&r, "bands", bands_of(in, st, &res, depth), st);
+    ev_rec_put(&r, "effects", fx_found(in, st, res), st);
+    ev_rec_put(&r, "refits", refits_found(in, st, res), st);
+    ev_rec_put(&r, "not_identifiable", amb, st);
+    ev_rec_put(&r, "unexplained", unexplained_of(in, st, res), st);
+    ev_rec_put(&r, "bands", bands_of(in, st, res, depth), st);
     return r;
 }
 
@@ -2007,9 +2653,10 @@ static const builtin ms_builtins[] = {
      "a log column mapped to a signal: signal = scale x cell + offset, with "
      "the signal's unit on scale and offset", b_column},
     {"effect", "effect(\"kind\", \"signal\", params...)",
-     "a block a model may lack: gain, offset, delay, slew_limit, deadband, "
-     "asymmetric_lag, droop, wear, rock_band", b_effect},
-    {"model", "model { drill, strata, mode = commands, from = 0 ft, effects }",
+     "a block a model may lack: gain, offset, delay, command_delay, "
+     "slew_limit, deadband, asymmetric_lag, droop, wear, rock_band", b_effect},
+    {"model", "model { drill, strata, mode = commands, from = 0 ft, initial = "
+     "auto, effects, free, set }",
      "a model to replay on a measured log: mode commands or actuators",
      b_model},
 };
@@ -2055,7 +2702,12 @@ static const builtin ms_builtins[] = {
     X("model", "a model", "the model replayed on the log")                 \
     X("data", "a data log", "the measured log")                            \
     X("domain", "a string", "\"depth\": the rock laws at each depth; "     \
-      "\"time\": the model replayed; default by the log's index")
+      "\"time\": the model replayed; default by the log's index")            \
+    X("window", "a window", "a stretch of the log: time 10 s .. 20 s or "   \
+      "depth 1 ft .. 2 ft; default the whole log")                           \
+    X("initial", "a string", "where the actuators start: \"auto\" "        \
+      "(default: the log's first outputs where it has them, else steady), " \
+      "\"logged\" or \"steady\" (of the first command); default the model's")
 #define IDENTIFY_FIELDS(X)                                                   \
     X("data", "a data log", "the step tests")                              \
     X("input", "a string", "the stepped signal; default \"feed_cmd\"")     \
@@ -2068,6 +2720,10 @@ static const builtin ms_builtins[] = {
     X("model", "a model", "the model whose residual is explained")         \
     X("data", "a data log", "the measured log")                            \
     X("domain", "a string", "\"depth\" or \"time\", as compare's")          \
+    X("window", "a window", "a stretch of the log, as compare's")          \
+    X("initial", "a string", "where the actuators start, as compare's")    \
+    X("refits", "true or false", "the model's own parameters (its free "    \
+      "list, else all but droop) compete with the effects; default true")    \
     X("max_effects", "a number", "the most effects it adds; default 3")    \
     X("evals", "a number", "NLopt evaluations of each candidate; default 120")
 static const ev_fdoc data_fd[] = {DATA_FIELDS(EV_FDOC)};
@@ -2081,7 +2737,7 @@ static const stmt_def ms_stmts[] = {
      "rpm_cmd, duration, ... }",
      "reads a measured CSV log, or generates one from a model"
      DATA_FIELDS(EV_FTEXT), data_fd, EV_COUNT(data_fd)},
-    {"compare", NULL, 0, s_compare, "compare NAME { model, data }",
+    {"compare", NULL, 0, s_compare, "compare NAME { model, data, window, initial }",
      "replays a model on a log: RMSE, fit %, bias, noise floor, residual "
      "whiteness per channel" COMPARE_FIELDS(EV_FTEXT), compare_fd,
      EV_COUNT(compare_fd)},
@@ -2090,9 +2746,9 @@ static const stmt_def ms_stmts[] = {
      "fits an actuator model (increase and decrease apart) to step tests"
      IDENTIFY_FIELDS(EV_FTEXT), identify_fd, EV_COUNT(identify_fd)},
     {"explain", NULL, 0, s_explain,
-     "explain NAME { model, data, max_effects, evals }",
-     "looks for the effects a model lacks, fitting each candidate to the "
-     "residual" EXPLAIN_FIELDS(EV_FTEXT), explain_fd, EV_COUNT(explain_fd)},
+     "explain NAME { model, data, window, initial, refits, max_effects, evals }",
+     "looks for the effects a model lacks and the parameters it has wrong, "
+     "fitting each candidate to the residual" EXPLAIN_FIELDS(EV_FTEXT), explain_fd, EV_COUNT(explain_fd)},
 };
 
 const ev_lib ms_lib = {ms_builtins, EV_COUNT(ms_builtins),
