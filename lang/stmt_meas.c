@@ -1937,7 +1937,10 @@ static void refit_text(sbuf *s, const drl_finding *f, double lo, double hi,
         free_short(s, id, f->fitted);
     }
     int iv = !isnan(lo);
-    if (refit_is_factor(id) && f->declared > 0) {
+    /* a time scale reads in s, so its factor is shown; a gain's value is
+     * its factor unless the model declared another */
+    if (refit_is_factor(id) && f->declared > 0 &&
+        (refit_is_tau(id) || f->declared != 1)) {
         sb_add(s, " (x%.3g", f->fitted / f->declared);
         if (iv) sb_add(s, ", 95 %%: %.3g .. %.3g", lo / f->declared, hi / f->declared);
         sb_add(s, ")");
@@ -1948,6 +1951,13 @@ static void refit_text(sbuf *s, const drl_finding *f, double lo, double hi,
         free_short(s, id, hi);
         sb_add(s, ")");
     }
+}
+
+/* a finding in a sentence: "offset on prot", "the model's feed tau" */
+static void finding_short(sbuf *s, const drl_finding *f)
+{
+    if (f->refit) sb_add(s, "the model's %s", refit_label(f->param));
+    else sb_add(s, "%s on %s", drl_fx_name(f->fx.kind), drl_col_names[f->fx.channel]);
 }
 
 /* a finding's short name: "gain on rpm" or "model off: feed_tau" (why.found) */
@@ -2391,9 +2401,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
             sb_add(&fx, " or ");
             finding_say(&fx, &res->alt[i], tau0);
             sb_add(&fx, " (delta BIC between: %.3g); kept ", res->alt_dbic[i]);
-            char nm[64];
-            finding_name(nm, sizeof nm, f);
-            sb_add(&fx, "%s", nm);
+            finding_short(&fx, f);
             ev_say(in, "    not identifiable from this log: %s", fx.b);
         }
     }
