@@ -50,9 +50,11 @@ float *ms_simulate(interp *in, const node *st, const value *model,
                    const value *data, int col, const drl_meas **log);
 
 /* stmt_meas.c: a model value's parts for a simulation (run, tune): its
- * drill's description, strata, start depth, effects and actuator gains;
- * ms_model_apply puts the parameters it sets (c0, c1, droop) into a drill
- * built from that description */
+ * drill's description (its time constants stretched by the model's
+ * feed_tau and rot_tau), strata (every layer's penetration scaled by its
+ * rock_factor), start depth, effects and actuator gains, the scaled ones
+ * copies in the arena; ms_model_apply puts the parameters it sets (c0,
+ * c1, droop) into a drill built from that description */
 typedef struct {
     const void *model;          /* the model's own description */
     const void *drill;          /* its drill's (lib_plant.c) */

@@ -2166,22 +2166,25 @@ static value empty_list(void)
 }
 
 /* what remained above the noise floor (why.unexplained): channel,
- * periodic, freq, p, outliers, excess, signature */
+ * periodic, freq, p, outliers, excess, signature; res NULL (check mode)
+ * gives as many as a run may report, of no value, as bands does */
 static value unexplained_of(interp *in, const node *st, const drl_explain_result *res)
 {
+    int n = res ? res->nun : DRL_EXPLAIN_MAXCH;
     value l = empty_list();
-    l.items = ar_alloc(&in->a, (size_t)(res->nun + 1) * sizeof(value));
+    l.items = ar_alloc(&in->a, (size_t)(n + 1) * sizeof(value));
     if (!l.items) ev_oom(in, st);
-    for (int i = 0; i < res->nun; i++) {
-        const drl_unexplained *u = &res->un[i];
+    for (int i = 0; i < n; i++) {
+        const drl_unexplained *u = res ? &res->un[i] : NULL;
+        int per = u && u->periodic;
         value e = ev_rec_new(in, st, 7);
-        ev_rec_put(&e, "channel", strv(in, st, drl_col_names[u->channel]), st);
-        ev_rec_put(&e, "periodic", ev_bool(u->periodic), st);
-        ev_rec_put(&e, "freq", ev_num(u->periodic ? u->freq : NAN, DIM_HZ), st);
-        ev_rec_put(&e, "p", ev_num(u->periodic ? u->p : NAN, DIM_NONE), st);
-        ev_rec_put(&e, "outliers", ev_num(u->outliers, DIM_NONE), st);
-        ev_rec_put(&e, "excess", ev_num(u->excess, DIM_NONE), st);
-        ev_rec_put(&e, "signature", strv(in, st, u->signature), st);
+        ev_rec_put(&e, "channel", strv(in, st, u ? drl_col_names[u->channel] : ""), st);
+        ev_rec_put(&e, "periodic", ev_bool(per), st);
+        ev_rec_put(&e, "freq", ev_num(per ? u->freq : NAN, DIM_HZ), st);
+        ev_rec_put(&e, "p", ev_num(per ? u->p : NAN, DIM_NONE), st);
+        ev_rec_put(&e, "outliers", ev_num(u ? u->outliers : NAN, DIM_NONE), st);
+        ev_rec_put(&e, "excess", ev_num(u ? u->excess : NAN, DIM_NONE), st);
+        ev_rec_put(&e, "signature", strv(in, st, u ? u->signature : ""), st);
         l.items[l.n++] = e;
     }
     return l;
@@ -2264,7 +2267,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         ev_rec_put(&r, "effects", fx_found(in, st, NULL), st);
         ev_rec_put(&r, "refits", refits_found(in, st, NULL), st);
         ev_rec_put(&r, "not_identifiable", empty_list(), st);
-        ev_rec_put(&r, "unexplained", empty_list(), st);
+        ev_rec_put(&r, "unexplained", unexplained_of(in, st, NULL), st);
         /* as many bands as a run may find, of no value: what a script
          * indexes checks */
         drl_explain_result *nb = ar_alloc(&in->a, sizeof *nb);

@@ -1,5 +1,6 @@
 #!/bin/sh
-# Doc tests: every ```drl block of lang/reference.md and README.md runs,
+# Doc tests: every ```drl block of lang/reference.md, README.md and
+# docs/explain.md runs,
 # and prints
 # exactly the ```output block that follows it ("FILE" stands for the
 # block's own file, "DOCDIR" for its folder, where the logs a block reads
@@ -10,8 +11,9 @@ trap 'rm -rf "$T"' EXIT
 pass=0
 fail=0
 
-# split the reference and the README into $T/NNN.drl and $T/NNN.out
-cat lang/reference.md README.md | awk -v dir="$T" '
+# split the reference, the README and the explain page into $T/NNN.drl
+# and $T/NNN.out
+cat lang/reference.md README.md docs/explain.md | awk -v dir="$T" '
 /^```drl$/    { n++; f = sprintf("%s/%03d.drl", dir, n); mode = 1; next }
 /^```output$/ { o = sprintf("%s/%03d.out", dir, n); mode = 2; printf "" > o; next }
 /^```$/       { mode = 0; next }
