@@ -2594,7 +2594,7 @@ static value explain_stmt(interp *in, const node *st, const char *name, const va
         sb_add(&snip, "free: [");
         for (int i = 0; i < after->nfree; i++)
             sb_add(&snip, "%s\"%s\"", i ? ", " : "", drl_free_name(after->free_id[i]));
-        sb_add(&snip, "], ");
+        sb_add(&snip, "],\n  ");
     }
     if (after->setmask) {
         sb_add(&snip, "set: {");
