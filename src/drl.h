@@ -191,9 +191,12 @@ drl_status drl_act_init_switched(drl_act *a, drl_act_kind kind,
 /* Set the plant step; the models' sample time must be a whole multiple. */
 drl_status drl_act_set_rate(drl_act *a, double plant_dt, drl_err *err);
 void drl_act_reset(drl_act *a, double u0);
-/* as if the input u0 had always been applied and the output had always
- * read y0: a log that starts with the actuator away from its steady
- * state (after a rise, or from rest) starts the model where the log is */
+/* at rest at the output y0 (its input held at what gives y0), the
+ * command just stepped to u0 (which picks a switched actuator's model):
+ * a log that starts with the actuator away from the first command's
+ * steady state (from rest, or short of a rise) starts the model where
+ * the log is; what the command was before the log is not known, and a
+ * delayed actuator moves only after its delay, as from rest */
 void drl_act_reset_to(drl_act *a, double u0, double y0);
 double drl_act_step(drl_act *a, double u);
 

@@ -507,6 +507,230 @@ static void engine_agrees_with_replay_at_a_coarser_log_step(void **state)
 }
 
 
+/* ------------------------------------------- command delay, refits */
+
+/* the drive acts late: an instant actuator's output is its command tau
+ * back, interpolated between plant steps; the sensors read it undelayed */
+static void command_delay_makes_the_drive_act_late(void **state)
+{
+    (void)state;
+    drl_drill d;
+    drl_strata st;
+    instant_drill(&d);
+    one_layer(&st);
+    init1((drl_fx){DRL_FX_CMD_DELAY, C_FEED_CMD, {30.4 * DT}});
+    drl_fxstate_reset(&fxs, 1000, 80, 0);
+    drl_act_reset(&d.feed, 1000);
+    drl_act_reset(&d.rot, 80);
+    drl_plantsig s = sig_at(0);
+    for (int k = 0; k < 200; k++) {
+        run_cmds(&d, &st, 1000 + probe(k), 80 + k, 1, &s);
+        /* before the line fills, the first command */
+        double a = k >= 30 ? probe(k - 30) : 0, b = k >= 31 ? probe(k - 31) : 0;
+        double want = 1000 + (float)(0.6 * (1000 + a) + 0.4 * (1000 + b)) - 1000;
+        assert_near(s.feed, want, 1e-3);
+        assert_true(s.feed_cmd == 1000 + probe(k)); /* logged as given */
+        assert_true(s.rpm == 80 + k);               /* the rotary has none */
+    }
+}
+
+/* a command delay with the backlash after it, at the plant's step and at
+ * a log step of 4 plant steps: the engine is the replay */
+static void engine_equals_replay_with_command_delays(void **state)
+{
+    (void)state;
+    const drl_fx fx[4] = {
+        {DRL_FX_CMD_DELAY, C_FEED_CMD, {0.3}},      /* 120 steps, whole */
+        {DRL_FX_CMD_DELAY, C_RPM_CMD, {0.04137}},   /* 16.548 steps */
+        {DRL_FX_DEADBAND, C_FEED_CMD, {40}},
+        {DRL_FX_GAIN, C_RPM, {0.9}},
+    };
+    for (int sub = 1; sub <= 4; sub += 3) {
+        const size_t n = sub == 1 ? 6000 : 2000;
+        float *rep[DRL_NCOLS], *eng[DRL_NCOLS];
+        alloc_cols(rep, n);
+        alloc_cols(eng, n);
+        engine_vs_replay(fx, 4, sub, n, rep, eng);
+        for (int i = 0; i < 5; i++) {
+            int c = cmp_cols[i];
+            for (size_t k = 0; k < n; k++)
+                if (!(fabs((double)rep[c][k] - eng[c][k]) <=
+                      1e-5 * (fabs((double)rep[c][k]) + 1)))
+                    fail_msg("%s at sample %zu (log step %d plant steps): "
+                             "replay %.9g, engine %.9g", drl_col_names[c], k,
+                             sub, rep[c][k], eng[c][k]);
+        }
+        /* and the delay did something: the feed has not moved 0.29 s after
+         * the command's first step (at 0.8 s) and the actuator's own 0.1 s,
+         * and has 0.35 s after */
+        size_t k29 = (size_t)lround(1.19 / (sub * DT)), k31 = (size_t)lround(1.25 / (sub * DT));
+        assert_true(fabs(eng[C_FEED][k29] - eng[C_FEED][0]) < 1e-3 * eng[C_FEED][0]);
+        assert_true(fabs(eng[C_FEED][k31] - eng[C_FEED][0]) > 1e-3 * eng[C_FEED][0]);
+        free_cols(rep);
+        free_cols(eng);
+    }
+}
+
+/* a log of commands alone, n samples at the plant's step */
+static void cmd_log(drl_meas *m, size_t n, int with_outputs)
+{
+    memset(m, 0, sizeof *m);
+    m->n = n;
+    m->dx = DT;
+    m->nch = with_outputs ? 4 : 2;
+    m->signal[0] = C_FEED_CMD;
+    m->signal[1] = C_RPM_CMD;
+    m->signal[2] = C_FEED;
+    m->signal[3] = C_RPM;
+    for (int c = 0; c < m->nch; c++) assert_non_null(m->v[c] = malloc(n * sizeof(float)));
+    for (size_t k = 0; k < n; k++) {
+        m->v[0][k] = (float)feed_at((double)k * DT);
+        m->v[1][k] = (float)rpm_at((double)k * DT);
+    }
+}
+
+static void meas_free_cols(drl_meas *m)
+{
+    for (int c = 0; c < m->nch; c++) free(m->v[c]);
+}
+
+static drl_model *lagged_model(drl_strata *st)
+{
+    drl_model *md = calloc(1, sizeof *md);
+    assert_non_null(md);
+    drl_thesis_bench(st);
+    lagged_drill(&md->drill);
+    md->strata = st;
+    md->mode = DRL_REPLAY_COMMANDS;
+    md->d0 = 0.1;
+    return md;
+}
+
+/* feed_tau 1.25 on a lag of 0.8 s is the lag of 1.0 s, its delay kept;
+ * the drill's own models stay as declared; rock_factor scales R and R/N
+ * alone */
+static void time_scale_and_rock_factor_are_the_model_refitted(void **state)
+{
+    (void)state;
+    drl_strata *st = malloc(sizeof *st);
+    assert_non_null(st);
+    drl_model *a = lagged_model(st), *b = lagged_model(st);
+    const size_t n = 4000;
+    drl_meas m;
+    cmd_log(&m, n, 0);
+    a->feed_tau = 1.25;
+    a->rock_factor = 0.8;
+    drl_tf f;
+    assert_int_equal(drl_tf_lag1(&f, 1, 1.0, 0.1, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_init_single(&b->drill.feed, &f, NULL), DRL_OK);
+    assert_near(drl_model_tau(a, 0, 0), 1.0, 1e-9);
+    assert_near(drl_model_tau(b, 0, 0), 1.0, 1e-9);
+    assert_near(drl_model_tau(a, 1, 1), 1.0, 1e-9); /* the rotary's lag */
+    drl_tf declared = a->drill.feed.up;
+    float *ra[DRL_NCOLS], *rb[DRL_NCOLS];
+    alloc_cols(ra, n);
+    alloc_cols(rb, n);
+    drl_err e;
+    if (drl_replay(a, &m, ra, &e) || drl_replay(b, &m, rb, &e)) fail_msg("%s", e.msg);
+    for (size_t k = 0; k < n; k++) {
+        assert_near(ra[C_FEED][k], rb[C_FEED][k], 1e-3);
+        assert_near(ra[C_PROT][k], rb[C_PROT][k], 1e-3);
+        assert_near(ra[C_ROP][k], 0.8 * rb[C_ROP][k], 1e-4 * rb[C_ROP][k]);
+        assert_near(ra[C_RN][k], 0.8 * rb[C_RN][k], 1e-4 * rb[C_RN][k]);
+    }
+    assert_memory_equal(&declared, &a->drill.feed.up, sizeof declared);
+    assert_near(drl_model_get(a, DRL_FREE_FEED_TAU), 1.25, 0);
+    assert_near(drl_model_get(b, DRL_FREE_ROCK), 1, 0);
+    assert_int_equal(drl_free_find("rock_factor"), DRL_FREE_ROCK);
+    assert_false(drl_free_is_refit(DRL_FREE_DROOP));
+    assert_true(drl_free_is_refit(DRL_FREE_ROT_TAU));
+    free_cols(ra);
+    free_cols(rb);
+    meas_free_cols(&m);
+    free(a);
+    free(b);
+    free(st);
+}
+
+/* a log that starts from rest under a command: started at the steady
+ * state of the first command the replay is 1000 psi off at first; from
+ * the logged outputs it follows the log from its first sample */
+static void a_replay_starts_where_the_log_is(void **state)
+{
+    (void)state;
+    drl_strata *st = malloc(sizeof *st);
+    assert_non_null(st);
+    drl_model *md = lagged_model(st);
+    const size_t n = 2000;
+    drl_meas m;
+    cmd_log(&m, n, 1);
+    /* the truth: the actuators at rest at 0 when the log starts */
+    drl_drill d = md->drill;
+    drl_act_reset(&d.feed, 0);
+    drl_act_reset(&d.rot, 0);
+    assert_int_equal(drl_act_set_rate(&d.feed, DT, NULL), DRL_OK);
+    assert_int_equal(drl_act_set_rate(&d.rot, DT, NULL), DRL_OK);
+    for (size_t k = 0; k < n; k++) {
+        m.v[2][k] = (float)drl_act_step(&d.feed, m.v[0][k]);
+        m.v[3][k] = (float)drl_act_step(&d.rot, m.v[1][k]);
+    }
+    float *out[DRL_NCOLS];
+    alloc_cols(out, n);
+    drl_err e;
+    double worst[2] = {0, 0};
+    for (int mode = 0; mode < 2; mode++) {
+        md->initial = mode ? DRL_INIT_STEADY : DRL_INIT_AUTO;
+        if (drl_replay(md, &m, out, &e)) fail_msg("%s", e.msg);
+        for (size_t k = 0; k < n; k++) {
+            double ef = fabs((double)out[C_FEED][k] - m.v[2][k]);
+            if (ef > worst[mode]) worst[mode] = ef;
+        }
+    }
+    print_message("from rest: logged start worst %.4g psi, steady start %.4g psi\n",
+                  worst[0], worst[1]);
+    assert_true(worst[1] > 1000);
+    /* the first outputs are 0, 0 and the first sample's rise */
+    assert_true(worst[0] < 0.02 * 1200);
+    free_cols(out);
+    meas_free_cols(&m);
+    free(md);
+    free(st);
+}
+
+/* a log that starts after a rise: the backlash has taken up its play
+ * below the command; from the logged output the replay takes it up
+ * there, where the steady start centres it and stays half a width off */
+static void the_backlash_starts_taken_up_toward_the_logged_output(void **state)
+{
+    (void)state;
+    drl_strata *st = malloc(sizeof *st);
+    assert_non_null(st);
+    drl_model *md = lagged_model(st);
+    instant_drill(&md->drill);
+    md->nfx = 1;
+    md->fx[0] = (drl_fx){DRL_FX_DEADBAND, C_FEED_CMD, {60}};
+    const size_t n = 800;
+    drl_meas m;
+    cmd_log(&m, n, 1);
+    for (size_t k = 0; k < n; k++) {
+        m.v[0][k] = 1500; /* held: the play is never taken up again */
+        m.v[2][k] = 1470; /* risen to 1500: the output 30 below */
+        m.v[3][k] = m.v[1][k];
+    }
+    float *out[DRL_NCOLS];
+    alloc_cols(out, n);
+    drl_err e;
+    if (drl_replay(md, &m, out, &e)) fail_msg("%s", e.msg);
+    for (size_t k = 0; k < n; k++) assert_near(out[C_FEED][k], 1470, 1e-3);
+    md->initial = DRL_INIT_STEADY;
+    if (drl_replay(md, &m, out, &e)) fail_msg("%s", e.msg);
+    assert_near(out[C_FEED][n - 1], 1500, 1e-3);
+    free_cols(out);
+    meas_free_cols(&m);
+    free(md);
+    free(st);
+}
+
 /* ------------------------------------------------------ in the loop */
 
 /* a thesis closed loop, recorded, with fx in it (NULL: none) */
@@ -643,6 +867,11 @@ int main(void)
         cmocka_unit_test(rock_band_acts_from_its_top_to_its_bottom),
         cmocka_unit_test(engine_equals_replay_at_the_plant_step),
         cmocka_unit_test(engine_agrees_with_replay_at_a_coarser_log_step),
+        cmocka_unit_test(command_delay_makes_the_drive_act_late),
+        cmocka_unit_test(engine_equals_replay_with_command_delays),
+        cmocka_unit_test(time_scale_and_rock_factor_are_the_model_refitted),
+        cmocka_unit_test(a_replay_starts_where_the_log_is),
+        cmocka_unit_test(the_backlash_starts_taken_up_toward_the_logged_output),
         cmocka_unit_test(sim_with_no_effects_is_the_sim_without),
         cmocka_unit_test(controller_reads_the_sensed_rn_and_prot),
         cmocka_unit_test(plant_runs_the_feed_slew_limit),

@@ -729,6 +729,58 @@ static void the_header_reader_follows_the_data_reader_s_rules(void **st)
     assert_int_equal(drl_meas_read_header(&h, "/nonexistent/x.csv", &o, &e), DRL_EIO);
 }
 
+/* a window is a view of the samples in its span, by the log's time or by
+ * its depth channel; an empty, reversed or outside span is refused with
+ * the log's own span in the message */
+static void a_window_views_the_samples_in_its_span(void **st)
+{
+    (void)st;
+    drl_meas m;
+    memset(&m, 0, sizeof m);
+    float t[101], d[101];
+    m.n = 101;
+    m.x0 = 10;
+    m.dx = 0.5;   /* 10 s .. 60 s */
+    m.nch = 2;
+    m.signal[0] = S_FEED;
+    m.signal[1] = S_DEPTH;
+    m.v[0] = t;
+    m.v[1] = d;
+    for (int k = 0; k < 101; k++) {
+        t[k] = (float)k;
+        /* the bit goes down, pulls back at sample 60 and returns */
+        d[k] = (float)(k < 60 ? 0.1 * k : (k < 70 ? 6 - 0.1 * (k - 60) : 5 + 0.1 * (k - 70)));
+    }
+    drl_meas v;
+    drl_err e;
+    assert_int_equal(drl_meas_window(&m, 0, 20, 30, &v, &e), DRL_OK);
+    assert_int_equal(v.n, 21);
+    assert_true(v.x0 == 20 && v.v[0][0] == 20 && v.v[0][20] == 40);
+    assert_int_equal(drl_meas_window(&m, 0, 20.2, 30.2, &v, &e), DRL_OK);
+    assert_true(v.x0 == 20.5 && v.n == 20);
+    assert_int_equal(drl_meas_window(&m, 0, 0, 1000, &v, &e), DRL_OK);
+    assert_int_equal(v.n, 101);
+    /* by depth: from the first sample at 2 ft to the last before 5.5 ft is
+     * first passed (the pull-back's samples inside) */
+    assert_int_equal(drl_meas_window(&m, 1, 2, 5.5, &v, &e), DRL_OK);
+    assert_true(v.v[1][0] >= 2 - 1e-6 && v.v[0][0] == 20);
+    assert_int_equal(v.n, 56 - 20);
+    assert_int_equal(drl_meas_window(&m, 0, 30, 20, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "empty or reversed"));
+    assert_int_equal(drl_meas_window(&m, 0, 70, 80, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "lies outside the log's 10 s .. 60 s"));
+    assert_int_equal(drl_meas_window(&m, 1, 20, 30, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "outside the log's 0 ft .. 8 ft"));
+    assert_int_equal(drl_meas_window(&m, 0, 20.1, 20.3, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "holds no sample"));
+    m.nch = 1;
+    assert_int_equal(drl_meas_window(&m, 1, 2, 3, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "no depth channel"));
+    m.by_depth = 1;
+    assert_int_equal(drl_meas_window(&m, 0, 2, 3, &v, &e), DRL_EINVAL);
+    assert_non_null(strstr(e.msg, "give its window by depth"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -754,6 +806,7 @@ int main(void)
         cmocka_unit_test(iso_8601_time_stamps_are_read_as_utc_seconds),
         cmocka_unit_test(the_grid_step_is_the_median_of_the_first_rows),
         cmocka_unit_test(the_header_reader_follows_the_data_reader_s_rules),
+        cmocka_unit_test(a_window_views_the_samples_in_its_span),
     };
     return cmocka_run_group_tests_name("meas", tests, NULL, NULL);
 }
