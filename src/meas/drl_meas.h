@@ -368,30 +368,41 @@ double drl_noise_floor(const float *y, size_t n);
  * and the noise's own correlation from sample to sample.  n samples of
  * it carry about n * neff_ratio independent errors: what BIC counts. */
 typedef struct {
-    double rows_per_reading; /* mean length of a run of equal samples;
-                                1 when every sample is a new reading */
+    double rows_per_reading; /* samples a reading: the logger's hold (a run
+                                k holds long, k readings that happened to
+                                be equal, counts k); 1 when every sample
+                                is a new reading */
     int held;                /* 1: the runs are the logger's holds (at
                                 least 1.5 samples a reading) */
     double lsb;              /* the step the values lie on; 0 when they
                                 lie on none (not quantised) */
     double rho;              /* lag-1 correlation of the noise between
-                                readings, 0 .. 0.95 */
+                                readings (from the variances of
+                                differences over one and two readings: 1 +
+                                rho their ratio), 0 .. 0.95 */
     double noise;            /* drl_noise_floor's */
     double neff_ratio;       /* (1 - rho) / (1 + rho) / rows_per_reading */
 } drl_sampling;
 void drl_sampling_of(const float *y, size_t n, drl_sampling *s);
 
-/* A periodic line in a residual (y - yh, where both are finite), by
- * Fisher's g on its periodogram whitened by a running median of the
- * spectrum around each frequency (a red residual's smooth rise toward
- * low frequencies is not a line).  Only frequencies with at least 5
- * cycles in the log and below half the readings' rate are tested; found
- * when g's p-value is below alpha (the false-alarm rate, 0.01). */
+/* A periodic line in a residual (y - yh, where both are finite), on its
+ * periodogram (no taper, a linear trend removed), each ordinate against
+ * the mean of its W neighbours on both sides alike (up to 32 a side, the
+ * 2 nearest left out; a one-sided neighbourhood at the lowest
+ * frequencies of a red residual made every low bin a line).  Against
+ * that mean an ordinate of a smooth spectrum is F(2, 2W), whose tail
+ * (1 + x/W)^-W is exact whatever the local level; Fisher's g on a
+ * periodogram divided by a noisy running median is not (the division's
+ * noise alone multiplies the false alarms).  p is the smallest of these
+ * over the m frequencies tested, family-wise by Sidak, 1 - (1 - p)^m.
+ * Only frequencies with at least 5 cycles in the log and below half the
+ * readings' rate (a held log's) are tested; found when p is below alpha
+ * (0.01). */
 typedef struct {
     int found;
     double freq;             /* Hz (per ft by depth), of the largest */
-    double g;                /* its share of the whitened power */
-    double p;                /* Fisher's p-value of g */
+    double g;                /* its share of the whitened power (Fisher's g) */
+    double p;                /* its family-wise false-alarm p-value */
     double ratio;            /* its power over the local median */
     double cycles;           /* of it in the log */
     int tested;              /* frequencies tested */
