@@ -356,41 +356,6 @@ int drl_cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-double drl_noise_floor(const float *y, size_t n)
-{
-    /* a subsample keeps it cheap on long logs */
-    size_t step = n > 400000 ? n / 200000 : 1, cnt = 0;
-    double *d = malloc((n / step + 1) * sizeof *d);
-    if (!d) return NAN;
-    for (size_t k = step; k + step < n; k += step) {
-        double a = y[k - 1], b = y[k], c = y[k + 1];
-        if (isfinite(a) && isfinite(b) && isfinite(c)) d[cnt++] = fabs(a - 2 * b + c);
-    }
-    double s = NAN;
-    if (cnt > 10) {
-        qsort(d, cnt, sizeof *d, drl_cmp_double);
-        /* the rms of the smallest 95 % (steps in the signal fall in the
-         * rest): for Gaussian noise it is 0.871 of the whole rms, and a
-         * second difference has sqrt 6 times the noise's spread.  A mean
-         * of squares, not a median: a quantised log's median is coarse */
-        size_t keep = cnt * 95 / 100;
-        double ss = 0;
-        for (size_t k = 0; k < keep; k++) ss += d[k] * d[k];
-        s = sqrt(ss / (double)keep) / 0.8710 / sqrt(6.0);
-        /* a quantised log's second differences are mostly zero: its
-         * resolution sets a floor (LSB / sqrt 12) */
-        double q = INFINITY;
-        for (size_t k = 1; k < n; k += step)
-            if (isfinite(y[k]) && isfinite(y[k - 1])) {
-                double dd = fabs((double)y[k] - y[k - 1]);
-                if (dd > 0 && dd < q) q = dd;
-            }
-        if (isfinite(q) && q / sqrt(12.0) > s) s = q / sqrt(12.0);
-    }
-    free(d);
-    return s;
-}
-
 drl_status drl_compare(const drl_meas *m, int col, const float *ym,
                        const int *inputs, int ninputs,
                        const float *const *us, drl_fitstat *st, drl_err *err)
