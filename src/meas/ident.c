@@ -73,36 +73,71 @@ static double sse_of(void *ctx, const double *x, double *con, int *abort)
 
 /* A response that climbs at one rate for long is a slew limit, not the
  * actuator's dynamics: a lag is at its top rate only at the start, a
- * drive that slews stays there for most of the move.  The top rate is
- * the 98th percentile of the smoothed slope (noise makes the largest
- * one an outlier). */
+ * drive that slews stays there for most of the move.  The move is judged
+ * between its 10 % and 90 % points (a lag's rate falls 9 to 1 there, a
+ * slew's stays), its slope taken over a tenth of that rise: the scale
+ * of the move itself, not of the hold, so that a step held 120 s is
+ * judged as one held 5 s (over a twentieth of the hold, 60 s holds made
+ * a 0.3 s lag's slope a secant of 3 s, at its top for most of the move).
+ * The top rate is the 95th percentile of the slopes (noise makes the
+ * largest one an outlier). */
 static int slew_limited(const float *y, const seg *g, double dx, double share)
 {
     size_t n = g->i1 - g->i0;
     if (n < 40) return 0;
-    size_t w = n / 20 < 2 ? 2 : n / 20, m = n - w;
+    /* where the move ends: the mean of the step's last tenth */
+    size_t tail = n / 10, c = 0;
+    double yf = 0;
+    for (size_t k = g->i1 - tail; k < g->i1; k++)
+        if (isfinite(y[k])) {
+            yf += y[k];
+            c++;
+        }
+    if (!c) return 0;
+    yf /= (double)c;
+    double mv = yf - g->y0;
+    if (!(fabs(mv) > 0)) return 0;
+    /* its 90 % point, the first; its 10 % point, the last before it (a
+     * noisy sample before the move does not start it) */
+    size_t i90 = 0, i10 = 0;
+    for (size_t k = g->i0; k < g->i1 && !i90; k++)
+        if (isfinite(y[k]) && (y[k] - g->y0) / mv >= 0.9) i90 = k;
+    if (!i90) return 0;
+    i10 = g->i0;
+    for (size_t k = i90; k-- > g->i0;)
+        if (isfinite(y[k]) && (y[k] - g->y0) / mv < 0.1) {
+            i10 = k + 1;
+            break;
+        }
+    size_t rise = i90 - i10;
+    if (rise < 8) return 0; /* a few samples tell no slew from a lag */
+    size_t w = rise / 10 < 2 ? 2 : rise / 10, m = rise - w + 1;
     double *sl = malloc(m * sizeof *sl), *so = malloc(m * sizeof *so);
     if (!sl || !so) {
         free(sl);
         free(so);
         return 0;
     }
+    size_t ns = 0;
     for (size_t k = 0; k < m; k++) {
-        double a = y[g->i0 + k], b = y[g->i0 + k + w];
-        sl[k] = isfinite(a) && isfinite(b)
-                    ? (b - a) / ((double)w * dx) * (g->du > 0 ? 1 : -1) : 0;
-        so[k] = sl[k];
+        double a = y[i10 + k], b = y[i10 + k + w];
+        if (!isfinite(a) || !isfinite(b)) continue;
+        sl[ns] = (b - a) / ((double)w * dx) * (mv > 0 ? 1 : -1);
+        so[ns] = sl[ns];
+        ns++;
     }
-    qsort(so, m, sizeof *so, drl_cmp_double);
-    double top = so[m * 98 / 100];
-    size_t near = 0, move = 0;
-    for (size_t k = 0; k < m; k++) {
-        if (sl[k] >= 0.85 * top) near++;
-        if (sl[k] > 0.1 * top) move++;
+    int lim = 0;
+    if (ns >= 4) {
+        qsort(so, ns, sizeof *so, drl_cmp_double);
+        double top = so[ns * 95 / 100];
+        size_t near = 0;
+        for (size_t k = 0; k < ns; k++)
+            if (sl[k] >= 0.85 * top) near++;
+        lim = top > 0 && (double)near / (double)ns > share;
     }
     free(sl);
     free(so);
-    return top > 0 && move > 0 && (double)near / (double)move > share;
+    return lim;
 }
 
 static drl_status fit_dir(const float *y, const seg *s, int ns, double dx,

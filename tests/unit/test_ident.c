@@ -175,11 +175,121 @@ static void a_log_without_steps_is_refused(void **st)
     assert_true(strstr(e.msg, "10 samples") != NULL);
 }
 
+/* a first-order lag with a delay, K e^-theta s / (tau s + 1), as a
+ * 100 Hz log sees it: steps of the command held hold s each, noise of
+ * 0.2 % of the range; slew > 0: the drive's output moves no faster
+ * (units a second) on every step */
+#define LAG_K 1.3
+#define LAG_TAU 0.4
+#define LAG_DELAY 0.15
+#define LAG_DX 0.01
+static size_t lag_test(double hold, double slew, float **pu, float **py)
+{
+    static const double levels[] = {0.2, 0.7, 0.3, 0.9, 0.4};
+    int nl = (int)(sizeof levels / sizeof levels[0]);
+    size_t per = (size_t)(hold / LAG_DX + 0.5), n = per * (size_t)nl;
+    size_t nd = (size_t)(LAG_DELAY / LAG_DX + 0.5);
+    float *u = malloc(n * sizeof *u), *y = malloc(n * sizeof *y);
+    assert_non_null(u);
+    assert_non_null(y);
+    double amp = 1000, a = exp(-LAG_DX / LAG_TAU), x = LAG_K * amp * levels[0];
+    double v = x;
+    for (size_t k = 0; k < n; k++) {
+        u[k] = (float)(amp * levels[k / per]);
+        /* the command nd + 1 samples back: the lag's exact sampling of
+         * K (1 - e^-(t - delay)/tau), 0 at t = delay */
+        double ud = amp * levels[(k > nd ? k - nd - 1 : 0) / per];
+        x = a * x + (1 - a) * LAG_K * ud;
+        double lim = slew * LAG_DX;
+        v = slew > 0 ? (x > v + lim ? v + lim : x < v - lim ? v - lim : x) : x;
+        y[k] = (float)(v + 0.002 * LAG_K * amp * nrand());
+    }
+    *pu = u;
+    *py = y;
+    return n;
+}
+
+/* The slew test judges a move on its own time scale: a lag with no
+ * slew limit keeps every step whether it is held 5 s or 120 s, and K,
+ * tau and the delay come back; the same holds with the drive's output
+ * slewing (a move of 400 takes 2.7 s, the lag's rise 0.9 s) drop every
+ * step as slew-limited */
+static void the_slew_test_does_not_depend_on_the_hold(void **st)
+{
+    (void)st;
+    static const double holds[] = {5, 10, 20, 30, 60, 120};
+    print_message("  hold s | kept up/down | slew-limited | K up, down | tau up, "
+                  "down s | delay up, down s | slewing: dropped\n");
+    for (int i = 0; i < 6; i++) {
+        float *u, *y;
+        size_t n = lag_test(holds[i], 0, &u, &y);
+        drl_ident_opts o;
+        drl_ident_default(&o);
+        o.order = 1;
+        drl_ident_result r;
+        drl_err e;
+        drl_status s = drl_identify(u, y, n, LAG_DX, &o, &r, &e);
+        if (s) fail_msg("hold %g s: %s", holds[i], e.msg);
+        free(u);
+        free(y);
+        n = lag_test(holds[i], 150, &u, &y);
+        drl_ident_result rsl;
+        s = drl_identify(u, y, n, LAG_DX, &o, &rsl, &e);
+        free(u);
+        free(y);
+        print_message("  %6.0f | %d/%d | %d | %.4f, %.4f | %.4f, %.4f | %.4f, %.4f "
+                      "| %d of 4 (%s)\n", holds[i], r.up.steps, r.down.steps,
+                      r.dropped_slew, r.up.p[0], r.down.p[0], r.up.p[2], r.down.p[2],
+                      r.up.p[1], r.down.p[1], rsl.dropped_slew, s ? e.msg : "fitted");
+        assert_int_equal(r.dropped_slew, 0);
+        assert_int_equal(r.dropped_short, 0);
+        assert_true(r.have_up && r.have_down);
+        assert_int_equal(r.up.steps, 2);
+        assert_int_equal(r.down.steps, 2);
+        const drl_ident_fit *f[2] = {&r.up, &r.down};
+        for (int d = 0; d < 2; d++) {
+            assert_true(fabs(f[d]->p[0] / LAG_K - 1) < 0.005);
+            assert_true(fabs(f[d]->p[2] / LAG_TAU - 1) < 0.03);
+            assert_true(fabs(f[d]->p[1] - LAG_DELAY) < LAG_DX);
+        }
+        /* every step slews: none is fitted */
+        assert_int_equal(s, DRL_EINVAL);
+        assert_int_equal(rsl.dropped_slew, 4);
+        assert_true(strstr(e.msg, "4 slew-limited") != NULL);
+    }
+}
+
+/* the issue's case: Table 4's rotation row (no slew limit) stepped with
+ * 60 s holds kept every step, where a slope smoothed over a twentieth
+ * of the step took them all for slew-limited */
+static void long_holds_of_a_table_row_are_not_slew_limited(void **st)
+{
+    (void)st;
+    float *u, *y;
+    double dx;
+    size_t n = step_test(DRL_ACT_ROT_UP_AIR, DRL_ACT_ROT_DOWN_AIR, 60, 1000, 0.002, 0,
+                         &u, &y, &dx);
+    drl_ident_opts o;
+    drl_ident_default(&o);
+    o.order = 1; /* the row's own (BIC picks it on 15 s holds): a cheaper fit */
+    drl_ident_result r;
+    drl_err e;
+    drl_status s = drl_identify(u, y, n, dx, &o, &r, &e);
+    if (s) fail_msg("%s", e.msg);
+    assert_int_equal(r.dropped_slew, 0);
+    check_row("up, 60 s holds", &r.up, DRL_ACT_ROT_UP_AIR);
+    check_row("down, 60 s holds", &r.down, DRL_ACT_ROT_DOWN_AIR);
+    free(u);
+    free(y);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(identify_recovers_the_eight_rows_of_tables_4_and_5),
         cmocka_unit_test(a_slew_limited_step_is_left_out),
+        cmocka_unit_test(the_slew_test_does_not_depend_on_the_hold),
+        cmocka_unit_test(long_holds_of_a_table_row_are_not_slew_limited),
         cmocka_unit_test(a_ramp_command_is_no_train_of_steps),
         cmocka_unit_test(a_log_without_steps_is_refused),
     };
