@@ -8,6 +8,42 @@
 
 #include "meas/drl_meas.h"
 
+/* the k-th smallest of a[0..n) to a[k], the smaller before it (Hoare's
+ * selection): a trimmed mean needs no sort, and a noise floor is taken on
+ * every channel of every log */
+static void select_k(double *a, size_t n, size_t k)
+{
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        /* the median of three as the pivot */
+        if (a[mid] < a[lo]) { double t = a[mid]; a[mid] = a[lo]; a[lo] = t; }
+        if (a[hi] < a[lo]) { double t = a[hi]; a[hi] = a[lo]; a[lo] = t; }
+        if (a[hi] < a[mid]) { double t = a[hi]; a[hi] = a[mid]; a[mid] = t; }
+        double pv = a[mid];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pv) i++;
+            while (a[j] > pv) j--;
+            if (i <= j) {
+                double t = a[i]; a[i] = a[j]; a[j] = t;
+                i++;
+                if (j == 0) break;
+                j--;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else return;
+    }
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
 /* ------------------------------------------------------ held samples */
 
 /* longest run a hold length is looked for in (a logger 1000 times slower
@@ -55,17 +91,12 @@ static void hold_of(const float *y, size_t n, double *len)
     free(h);
 }
 
-/* The readings: one value per held reading (a run of k holds' length,
- * two readings that happened to be equal, is k of them), NaN once for a
- * stretch of missing samples; every sample when not held.  r has room
- * for n. */
-static size_t readings(const float *y, size_t n, double hold, double *r)
+/* A held log's readings: one value per reading (a run of k holds'
+ * length, two readings that happened to be equal, is k of them), NaN
+ * once for a stretch of missing samples.  r has room for n. */
+static size_t readings(const float *y, size_t n, double hold, float *r)
 {
     size_t nr = 0;
-    if (!(hold > 0)) {
-        for (size_t k = 0; k < n; k++) r[nr++] = y[k];
-        return nr;
-    }
     for (size_t k = 0; k < n;) {
         size_t j = k + 1;
         if (!isfinite(y[k])) {
@@ -81,14 +112,14 @@ static size_t readings(const float *y, size_t n, double hold, double *r)
     return nr;
 }
 
-/* the rms of the smallest 95 % of d[0..cnt) (sorts it): steps of the
+/* the rms of the smallest 95 % of d[0..cnt) (reorders it): steps of the
  * signal fall in the rest.  For Gaussian values it is 0.871 of the rms
  * of all.  A mean of squares, not a median: a quantised log's median is
  * coarse */
 static double trimmed_rms(double *d, size_t cnt)
 {
-    qsort(d, cnt, sizeof *d, drl_cmp_double);
     size_t keep = cnt * 95 / 100;
+    if (keep > 0 && keep < cnt) select_k(d, cnt, keep);
     double ss = 0;
     for (size_t k = 0; k < keep; k++) ss += d[k] * d[k];
     return keep ? sqrt(ss / (double)keep) / 0.8710 : NAN;
@@ -96,12 +127,12 @@ static double trimmed_rms(double *d, size_t cnt)
 
 /* the step the readings lie on: the smallest change between two, when
  * (nearly) every change is a whole number of it; 0 when none */
-static double lsb_of(const double *r, size_t nr, size_t step)
+static double lsb_of(const float *r, size_t nr, size_t step)
 {
     double q = INFINITY;
     size_t nz = 0;
     for (size_t k = step; k < nr; k += step) {
-        double d = fabs(r[k] - r[k - 1]);
+        double d = fabs((double)r[k] - r[k - 1]);
         if (d > 0 && isfinite(d)) {
             nz++;
             if (d < q) q = d;
@@ -110,10 +141,10 @@ static double lsb_of(const double *r, size_t nr, size_t step)
     if (nz < 20) return 0;
     size_t on = 0;
     for (size_t k = step; k < nr; k += step) {
-        double d = fabs(r[k] - r[k - 1]);
+        double d = fabs((double)r[k] - r[k - 1]);
         if (!(d > 0) || !isfinite(d)) continue;
         /* a float's own rounding of the values is no grid */
-        double ulp = 4 * FLT_EPSILON * fmax(fabs(r[k]), fabs(r[k - 1]));
+        double ulp = 4 * FLT_EPSILON * fmax(fabs((double)r[k]), fabs((double)r[k - 1]));
         if (q <= 8 * ulp) return 0;
         if (fabs(d - q * round(d / q)) <= fmax(0.02 * q, ulp)) on++;
     }
@@ -130,10 +161,13 @@ static void analyse(const float *y, size_t n, samp *s)
     s->noise = NAN;
     s->rpr = 1;
     hold_of(y, n, &s->hold);
-    double *r = malloc((n + 1) * sizeof *r);
-    if (!r) return;
-    size_t nr = readings(y, n, s->hold, r), fin = 0, nread = 0;
+    float *buf = NULL;
+    const float *r = y;
+    size_t nr = n, fin = 0, nread = 0;
     if (s->hold > 0) {
+        if (!(buf = malloc((n + 1) * sizeof *buf))) return;
+        nr = readings(y, n, s->hold, buf);
+        r = buf;
         for (size_t k = 0; k < n; k++) fin += isfinite(y[k]) != 0;
         for (size_t k = 0; k < nr; k++) nread += isfinite(r[k]) != 0;
         s->rpr = nread ? (double)fin / (double)nread : 1;
@@ -142,7 +176,7 @@ static void analyse(const float *y, size_t n, samp *s)
     size_t step = nr > 400000 ? nr / 200000 : 1, cnt = 0;
     double *d = malloc((nr / step + 2) * sizeof *d);
     if (!d) {
-        free(r);
+        free(buf);
         return;
     }
     /* second differences: white noise of std s gives s sqrt 6 */
@@ -163,7 +197,7 @@ static void analyse(const float *y, size_t n, samp *s)
             size_t c = 0;
             for (size_t k = step > (size_t)lag ? step : (size_t)lag; k + 1 < nr; k += step)
                 if (isfinite(r[k]) && isfinite(r[k - (size_t)lag]))
-                    d[c++] = fabs(r[k] - r[k - (size_t)lag]);
+                    d[c++] = fabs((double)r[k] - r[k - (size_t)lag]);
             v[lag - 1] = c > 10 ? trimmed_rms(d, c) : NAN;
         }
         if (v[0] > 0 && isfinite(v[1])) {
@@ -172,7 +206,7 @@ static void analyse(const float *y, size_t n, samp *s)
         }
     }
     free(d);
-    free(r);
+    free(buf);
 }
 
 double drl_noise_floor(const float *y, size_t n)
@@ -337,7 +371,7 @@ void drl_line_test(const float *y, const float *yh, size_t n, double dx,
         for (size_t j = kbest > h ? kbest - h : 1; j <= kbest + h && j < nb; j++)
             if (j + LINE_GAP < kbest || j > kbest + LINE_GAP) loc[nl++] = pw[j];
         if (nl > 0) {
-            qsort(loc, (size_t)nl, sizeof *loc, drl_cmp_double);
+            qsort(loc, (size_t)nl, sizeof *loc, cmp_double);
             out->ratio = loc[nl / 2] > 0 ? pw[kbest] / loc[nl / 2] : 0;
         }
     }
