@@ -272,8 +272,9 @@ static void fft(double *re, double *im, size_t n)
  * Against the mean of W neighbours an ordinate of a smooth spectrum is
  * F(2, 2W): its tail (1 + x/W)^-W is exact whatever the local level,
  * where Fisher's g on a periodogram divided by a noisy local level is
- * not (the division's noise alone gave 15 times the false alarms).  The
- * smallest of these p-values over the m tested frequencies, Sidak's
+ * not (the division's noise alone: 5.5 % false alarms at 1 % on white
+ * noise of 8192 samples, a median of 60 bins).  The smallest of these
+ * p-values over the m tested frequencies, by Sidak's
  * 1 - (1 - p)^m, is the family-wise false-alarm p. */
 void drl_line_test(const float *y, const float *yh, size_t n, double dx,
                    double alpha, drl_line *out)

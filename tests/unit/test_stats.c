@@ -216,6 +216,9 @@ static void null_residual(int kind, float *y)
             y[k] = (float)(tr + nrand());
             break;
         default:
+            /* a drifting misfit: the old check (the highest bin against a
+             * median of mostly higher bins) took 87 % of these for a line
+             * below 10 cycles, the issue's 0.05-0.2 Hz lines */
             e += 0.05 * nrand();
             y[k] = (float)(e + nrand());
         }
