@@ -60,7 +60,6 @@ static void hold_of(const float *y, size_t n, double *len)
     *len = 0;
     size_t *h = calloc(HOLD_MAX + 1, sizeof *h);
     if (!h) return;
-    size_t tot = 0;
     for (size_t k = 0; k < n;) {
         if (!isfinite(y[k])) {
             k++;
@@ -70,12 +69,14 @@ static void hold_of(const float *y, size_t n, double *len)
         while (j < n && y[j] == y[k]) j++;
         size_t l = j - k;
         h[l < HOLD_MAX ? l : HOLD_MAX] += l;
-        tot += l;
         k = j;
     }
-    size_t mode = 1;
+    size_t mode = 1, tot = 0;
     for (size_t l = 1; l < HOLD_MAX; l++)
         if (h[l] > h[mode]) mode = l;
+    /* runs of 3 holds or more (the drill at rest, a frozen logger) tell
+     * neither way */
+    for (size_t l = 1; l < HOLD_MAX && l < 3 * mode; l++) tot += h[l];
     if (mode >= 2 && tot > 0) {
         /* around the mode: +-1 row of jitter (the reader's interpolation
          * between two readings), none for a hold of 2 */

@@ -167,7 +167,7 @@ static void ar1_noise_gives_its_correlation_and_fewer_effective_samples(void **s
     }
 }
 
-static void missing_samples_break_no_reading(void **s)
+static void missing_samples_and_a_rest_break_no_reading(void **s)
 {
     (void)s;
     rng_state = 13;
@@ -180,6 +180,11 @@ static void missing_samples_break_no_reading(void **s)
     assert_int_equal(sp.held, 1);
     assert_true(fabs(sp.rows_per_reading / 40 - 1) < 0.05);
     assert_true(fabs(sp.noise / 7.5 - 1) < 0.1);
+    /* and a drill at rest, its reading constant for 40 s, is no less held */
+    for (size_t k = 20000; k < 36000; k++) y[k] = 0;
+    drl_sampling_of(y, n, &sp);
+    assert_int_equal(sp.held, 1);
+    assert_true(fabs(sp.noise / 7.5 - 1) < 0.15);
     float none[5] = {NAN, NAN, NAN, NAN, NAN};
     assert_true(isnan(drl_noise_floor(none, 5)));
     free(y);
@@ -342,7 +347,7 @@ int main(void)
         cmocka_unit_test(quantised_values_give_their_step_and_a_floor_at_lsb_over_sqrt12),
         cmocka_unit_test(a_scaled_grid_is_found_through_float_rounding),
         cmocka_unit_test(ar1_noise_gives_its_correlation_and_fewer_effective_samples),
-        cmocka_unit_test(missing_samples_break_no_reading),
+        cmocka_unit_test(missing_samples_and_a_rest_break_no_reading),
         cmocka_unit_test(the_line_test_false_alarms_at_most_alpha_on_lineless_residuals),
         cmocka_unit_test(a_modest_line_is_found_at_its_frequency),
         cmocka_unit_test(a_line_needs_five_cycles_and_the_readings_rate),
