@@ -339,6 +339,34 @@ static void a_line_needs_five_cycles_and_the_readings_rate(void **s)
     free(z);
 }
 
+/* a long log is taken in block means (here 6 samples a point) and
+ * missing stretches are no obstacle: a 1.7 Hz line in 500 s is found
+ * there, and the same noise without it is not */
+static void a_long_gappy_log_is_tested_on_block_means(void **s)
+{
+    (void)s;
+    size_t n = 200000;
+    float *y = malloc(n * sizeof *y), *z = calloc(n, sizeof *z);
+    assert_non_null(y);
+    assert_non_null(z);
+    for (int with = 0; with < 2; with++) {
+        rng_state = 400;
+        for (size_t k = 0; k < n; k++)
+            y[k] = (float)(nrand() + with * 0.05 * sin(2 * M_PI * 1.7 * (double)k * DX));
+        for (size_t k = 50000; k < 60000; k++) y[k] = NAN;
+        for (size_t k = 0; k < n; k += 101) z[k] = NAN;
+        drl_line ln;
+        drl_line_test(y, z, n, DX, 0.01, &ln);
+        print_message("  %s: found %d at %.4f Hz, p %.3g, %d tested\n",
+                      with ? "line" : "none", ln.found, ln.freq, ln.p, ln.tested);
+        assert_int_equal(ln.found, with);
+        if (with) assert_true(fabs(ln.freq - 1.7) < 1.0 / (n * DX));
+        assert_true(ln.tested > 10000);
+    }
+    free(y);
+    free(z);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -351,6 +379,7 @@ int main(void)
         cmocka_unit_test(the_line_test_false_alarms_at_most_alpha_on_lineless_residuals),
         cmocka_unit_test(a_modest_line_is_found_at_its_frequency),
         cmocka_unit_test(a_line_needs_five_cycles_and_the_readings_rate),
+        cmocka_unit_test(a_long_gappy_log_is_tested_on_block_means),
     };
     return cmocka_run_group_tests_name("stats", tests, NULL, NULL);
 }
