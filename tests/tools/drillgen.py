@@ -517,5 +517,179 @@ def main(argv):
     return 0
 
 
+# ------------------------------------------------------------- judging
+# what the issue demands of explain on a log, against its truth; read from
+# drl's JSON report as issue 15's contract writes it.  A field the report
+# lacks fails the assertion, marked "(no field ...)".
+DOWNSTREAM = {"feed": ("feed", "prot", "rop"), "rpm": ("rpm", "prot", "rop"),
+              "prot": ("prot",), "rop": ("rop",)}
+
+
+def _close(name, want, got):
+    if name in ("top", "bottom"):
+        return abs(got - want) <= 0.03
+    if name == "b":
+        return abs(got - want) <= 0.05 * abs(want) + 2.0
+    if name == "rate":
+        return abs(got - want) <= 0.1 * abs(want)
+    return abs(got - want) <= 0.05 * abs(want) + 1e-9
+
+
+def _same(f, e):
+    if f.get("kind", "effect") != e["kind"]:
+        return False
+    if e["kind"] == "effect":
+        return f.get("name") == e["name"] and f.get("channel") == e["channel"]
+    return f.get("parameter") == e["parameter"]
+
+
+def _desc(e):
+    if e.get("kind", "effect") == "effect":
+        return "%s on %s" % (e["name"], e["channel"])
+    return "model off: %s" % e["parameter"]
+
+
+def _refit_ok(e, f):
+    """a refit's fitted value: a factor, or c0 in psi"""
+    if "fitted" not in f:
+        return False, "no field fitted"
+    if e["parameter"] == "c0":
+        return abs(f["fitted"] - e["fitted"]) <= 10.0, "c0 %g, truth %g psi" % (f["fitted"], e["fitted"])
+    fac = f["fitted"] / f.get("declared", 1.0) if f.get("declared") else f["fitted"]
+    return abs(fac / e["fitted"] - 1) <= 0.03, "factor %g, truth %g" % (fac, e["fitted"])
+
+
+def judge(truth, rep, sigma_tol=1.2):
+    """[(assertion, passed, detail)] for one explain report"""
+    out = []
+    exp = truth["expect"]
+    has_find = "findings" in rep
+    found = rep["findings"] if has_find else [dict(kind="effect", **x) for x in rep.get("effects", [])]
+    allowed = []
+    for e in exp["findings"]:
+        alt = e.get("not_identifiable_with")
+        cands = [e] + ([alt] if alt else [])
+        allowed += cands
+        name = "names " + _desc(e) + (" or " + _desc(alt) if alt else "")
+        if not has_find and e["kind"] == "refit":
+            out.append((name, False, "(no field findings)"))
+            continue
+        hit = [f for f in found if any(_same(f, c) for c in cands)]
+        if not hit:
+            out.append((name, False, "found %s" % [_desc(f) for f in found]))
+            continue
+        f = hit[0]
+        which = [c for c in cands if _same(f, c)][0]
+        if which["kind"] == "refit":
+            ok, det = _refit_ok(which, f)
+        else:
+            bad = [(k, v, f.get("params", {}).get(k)) for k, v in which["params"].items()
+                   if f.get("params", {}).get(k) is None or not _close(k, v, f["params"][k])]
+            ok, det = not bad, "params %s" % f.get("params") if bad else ""
+        out.append((name, ok, det))
+        if alt:
+            other = [c for c in cands if c is not which][0]
+            na = f.get("not_identifiable_with")
+            out.append(("says not identifiable: %s and %s" % (_desc(e), _desc(alt)),
+                        bool(na) and _same(na, other),
+                        "(no field not_identifiable_with)" if "not_identifiable_with" not in f else str(na)))
+    extra = [f for f in found if not any(_same(f, c) for c in allowed)]
+    what = {"clean": "nothing claimed on a clean log", "misspecified": "no effect claimed on a mis-specified log"}
+    out.append((what.get(truth["class"], "claims nothing it should not"), not extra,
+                "claimed %s" % [_desc(f) for f in extra] if extra else ""))
+    # every channel's error after: at the noise, but where structure out of
+    # the vocabulary stays (an oscillation downstream of its drive)
+    spared = set()
+    for u in exp["unexplained"]:
+        if u["periodic"]:
+            spared |= set(DOWNSTREAM[u["channel"]])
+    for c, ch in sorted(rep.get("channels", {}).items()):
+        if c in spared or c not in truth["noise"]:
+            continue
+        s = truth["noise"][c]
+        r = ch.get("rmse_after")
+        out.append(("%s rmse after <= %.1f sigma" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
+                    "%.4g vs sigma %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse_after)"))
+    un = rep.get("unexplained", [])
+    periodic = lambda u: u.get("periodic", u.get("kind") == "periodic")
+    want_p = [u for u in exp["unexplained"] if u["periodic"]]
+    if not want_p:
+        lines = [u for u in un if periodic(u)]
+        out.append(("no false periodic line", not lines, str(lines) if lines else ""))
+    for u in want_p:
+        hit = [x for x in un if periodic(x) and x.get("channel") in DOWNSTREAM[u["channel"]]
+               and abs((x.get("freq", x.get("frequency")) or 0) / u["freq"] - 1) <= 0.05]
+        out.append(("periodic line at %g Hz on %s" % (u["freq"], u["channel"]), bool(hit), str(un)))
+        if hit:
+            out.append(("its p-value below 1 %", "p" in hit[0] and hit[0]["p"] < 0.01,
+                        "(no field p)" if "p" not in hit[0] else "p %g" % hit[0]["p"]))
+    for u in exp["unexplained"]:
+        if u["periodic"]:
+            continue
+        hit = [x for x in un if x.get("channel") == u["channel"]]
+        ok = bool(hit) and "outliers" in hit[0] and abs(hit[0]["outliers"] - u["outliers"]) <= 1
+        out.append(("%d spikes on %s counted" % (u["outliers"], u["channel"]), ok,
+                    "(no field outliers)" if hit and "outliers" not in hit[0] else str(un)))
+    lg = truth["logger"]
+    if lg["hold"] > 1 or lg["quantise"]:
+        for c, ch in sorted(rep.get("channels", {}).items()):
+            if c not in truth["noise"]:
+                continue
+            s = truth["noise"][c]
+            nz = ch.get("noise")
+            out.append(("%s noise floor within 20 %% of sigma" % c, nz is not None and abs(nz / s - 1) <= 0.2,
+                        "%.4g vs %.4g" % (nz, s) if nz is not None else "(no field noise)"))
+            if lg["hold"] > 1:
+                rpr = ch.get("rows_per_reading")
+                out.append(("%s held, %d rows a reading" % (c, lg["hold"]),
+                            ch.get("held") is True and rpr is not None and abs(rpr / lg["hold"] - 1) <= 0.1,
+                            "(no field held)" if "held" not in ch else "held %s, %s" % (ch.get("held"), rpr)))
+            if c in lg["quantise"]:
+                lsb = ch.get("lsb")
+                out.append(("%s quantised to %g" % (c, lg["quantise"][c]),
+                            lsb is not None and abs(lsb / lg["quantise"][c] - 1) <= 0.01,
+                            "(no field lsb)" if lsb is None else "lsb %g" % lsb))
+    return out
+
+
+def judge_compare(truth, rep, sigma_tol=1.2, samples=None):
+    out = []
+    for c, ch in sorted(rep.get("channels", {}).items()):
+        if c not in truth["noise"]:
+            continue
+        s = truth["noise"][c]
+        r = ch.get("rmse")
+        out.append(("compare: %s rmse <= %.1f sigma" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
+                    "%.4g vs sigma %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse)"))
+    if samples is not None:
+        out.append(("compare: %d samples in the window" % samples, abs(rep.get("samples", -1) - samples) <= 1,
+                    "samples %s" % rep.get("samples")))
+    return out
+
+
+def report_of(path, statement, name=None):
+    j = json.load(open(path))
+    reps = j.get("reports", [j])
+    reps = [r for r in reps if r.get("statement") == statement and (name is None or r.get("name") == name)]
+    if not reps:
+        raise SystemExit("drillgen: %s: no %s report" % (path, statement))
+    return reps[0]
+
+
+def judge_main(argv):
+    """drillgen.py judge TRUTH.json REPORT.json [explain|compare [SAMPLES]]:
+    one line per assertion, FAIL first; exit 1 when any fails"""
+    truth = json.load(open(argv[0]))
+    kind = argv[2] if len(argv) > 2 else "explain"
+    rep = report_of(argv[1], kind)
+    res = judge(truth, rep) if kind == "explain" else \
+        judge_compare(truth, rep, samples=int(argv[3]) if len(argv) > 3 else None)
+    for name, ok, det in res:
+        print("%s %s%s" % ("ok:  " if ok else "FAIL:", name, (": " + det) if det and not ok else ""))
+    return 0 if all(ok for _, ok, _ in res) else 1
+
+
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["judge"]:
+        sys.exit(judge_main(sys.argv[2:]))
     sys.exit(main(sys.argv[1:]))
