@@ -264,7 +264,7 @@ FIELD_SUITES += tests/plc/plc_model.sh tests/plc/rehearsal.sh
 PLOT_SUITES = tests/plot/run.sh tests/plot/report.sh tests/plot/loop.sh tests/plot/depth.sh
 CLI_SUITES = tests/cli/run.sh tests/cli/tune.sh tests/cli/model.sh tests/cli/measure.sh tests/cli/mwd.sh tests/cli/depth.sh tests/cli/align.sh tests/cli/hostile.sh tests/cli/fit.sh \
              tests/cli/metrics.sh tests/cli/tune_margins.sh tests/cli/jobs.sh tests/cli/sweep.sh \
-             tests/cli/inputs.sh tests/cli/firsthour.sh tests/examples/run.sh tests/docs/run.sh tests/docs/scale_out.sh \
+             tests/cli/inputs.sh tests/cli/firsthour.sh tests/cli/explain_gen.sh tests/examples/run.sh tests/docs/run.sh tests/docs/scale_out.sh \
              tests/docs/readme_commands.sh tests/golden/run.sh tests/repl/run.sh
 SUB_MAKE = $(MAKE) --no-print-directory
 # what ASan checks too: all but the layout, the fuzz replay (its own
@@ -347,6 +347,7 @@ bench: $(DRL)
 	build/lto/bench_meas build/bench_1h.csv
 	build/lto/bench_field $(DRL) 10
 	build/lto/bench_fit
+	/usr/bin/python3 tests/bench/bench_explain.py --drl $(DRL)
 	@if [ -n "$(MPI_PC)" ]; then $(MAKE) --no-print-directory $(BUILD)/bench_mpi_map && \
 	  DRL=$(DRL) BENCH_MAP=$(BUILD)/bench_mpi_map sh tests/bench/bench_mpi.sh; \
 	else echo "bench: built without MPI: no ranks measured"; fi

@@ -28,7 +28,7 @@ verdicts() {
 explain_case() {
     cn=$1 fields=$2
     shift 2
-    if ! "$PY" "$GEN" "$T/$cn.csv" --drl "$T/$cn.drl" "$@" 2>"$T/$cn.generr"; then
+    if ! "$PY" "$GEN" "$T/$cn.csv" --drl "$T/$cn.drl" --duration 30 "$@" 2>"$T/$cn.generr"; then
         bad "$cn: drillgen $*"; cat "$T/$cn.generr"; return
     fi
     { cat "$T/$cn.drl"; echo "$EXTRA"; echo "explain why { model: ${MODEL:-declared}, data: log$fields }"; } >"$T/$cn.x.drl"
@@ -44,7 +44,7 @@ explain_case() {
 compare_case() {
     cn=$1 fields=$2 ns=$3
     shift 3
-    if ! "$PY" "$GEN" "$T/$cn.csv" --drl "$T/$cn.drl" "$@" 2>"$T/$cn.generr"; then
+    if ! "$PY" "$GEN" "$T/$cn.csv" --drl "$T/$cn.drl" --duration 30 "$@" 2>"$T/$cn.generr"; then
         bad "$cn: drillgen $*"; cat "$T/$cn.generr"; return
     fi
     { cat "$T/$cn.drl"; echo "compare c { model: declared, data: log$fields }"; } >"$T/$cn.c.drl"
@@ -103,8 +103,8 @@ compare_case from_rest "" "" --seed 116 --from-rest
 explain_case from_rest_explain "" --seed 116 --from-rest
 
 # --- windows ----------------------------------------------------------------
-compare_case window_time ", window: time 10 s .. 30 s" 8001 --seed 117
-explain_case window_gain ", window: time 5 s .. 35 s" --seed 118 --fx gain:rpm:g=0.88
+compare_case window_time ", window: time 10 s .. 25 s" 6001 --seed 117
+explain_case window_gain ", window: time 5 s .. 25 s" --seed 118 --fx gain:rpm:g=0.88
 
 echo "explain_gen: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -280,6 +280,13 @@ def simulate(a, rng):
         # the first half of the prelude at prelude_feed, then the first
         # step: the log starts after that rise (or fall), settled
         feed_cmd[:pre // 2] = a.prelude_feed
+    return plant(a, t, feed_cmd, rpm_cmd, pre), pre, (ft, fl, rt, rl)
+
+
+def plant(a, t, feed_cmd, rpm_cmd, pre, layer_depth=None):
+    """the drill driven by the commands: its true signals; the layers (and
+    a band) by layer_depth when given, else by its own depth"""
+    n = len(t)
     fx = {(e["name"], e["channel"]): e["params"] for e in a.fx}
     # commands: transport delay, then backlash
     u = {"feed": feed_cmd.copy(), "rpm": rpm_cmd.copy()}
@@ -319,7 +326,8 @@ def simulate(a, rng):
     tops = [tt for tt, _ in BENCH]
     d_first = None
     for i in range(n):
-        li = max(j for j, tt in enumerate(tops) if d >= tt) if d >= 0 else 0
+        dl = d if layer_depth is None else layer_depth[i]
+        li = max(j for j, tt in enumerate(tops) if dl >= tt) if dl >= 0 else 0
         a1, a2, a3, a6, a7 = ROCKS[BENCH[li][1]]
         a1 *= a.rock_factor
         wi = w[i]
@@ -332,14 +340,30 @@ def simulate(a, rng):
             d_first = d
         if wear and d_first is not None:
             r *= math.exp(-wear * abs(d - d_first))
-        if band and band["top"] <= d < band["bottom"]:
+        if band and band["top"] <= dl < band["bottom"]:
             r *= band["factor"]
         depth[i], rop[i], pdist[i], nn[i] = d, r, pd, ni
         d += r * DT / 3600.0
     prot = pdist + a.c0 + C1 * nn
     true = {"t": t, "feed_cmd": feed_cmd, "rpm_cmd": rpm_cmd, "depth": depth,
             "feed": w, "rpm": nn, "prot": prot, "rop": rop}
-    return true, pre, (ft, fl, rt, rl)
+    return true
+
+
+def sensed(a, true):
+    """the sensors' readings before noise: gain, offset, delay"""
+    fx = {(e["name"], e["channel"]): e["params"] for e in a.fx}
+    out = {}
+    for c in SENSORS:
+        g = fx.get(("gain", c), {}).get("g", 1.0)
+        b = fx.get(("offset", c), {}).get("b", 0.0)
+        out[c] = delayed(g * true[c] + b, fx.get(("delay", c), {}).get("tau", 0.0))
+    return out
+
+
+def hold(a, v):
+    """the logger reads every a.hold rows and repeats the reading"""
+    return np.repeat(v[::a.hold], a.hold)[:len(v)] if a.hold > 1 else v
 
 
 def sense(a, rng, true, pre):
@@ -347,15 +371,11 @@ def sense(a, rng, true, pre):
     n = len(true["t"])
     fx = {(e["name"], e["channel"]): e["params"] for e in a.fx}
     rows = {}
+    ideal = sensed(a, true)
     for c in ("feed_cmd", "rpm_cmd", "depth") + SENSORS:
         v = true[c].copy()
         if c in SENSORS:
-            g = fx.get(("gain", c), {}).get("g", 1.0)
-            b = fx.get(("offset", c), {}).get("b", 0.0)
-            v = g * v + b
-            tau = fx.get(("delay", c), {}).get("tau", 0.0)
-            v = delayed(v, tau)
-            v = v + rng.normal(0.0, a.noise[c], n)
+            v = ideal[c] + rng.normal(0.0, a.noise[c], n)
         rows[c] = v
     spikes = {}
     for (kind, c), p in fx.items():
@@ -365,15 +385,24 @@ def sense(a, rng, true, pre):
             rows[c][at] += sign * p["size"] * a.noise[c]
             spikes[c] = ((at - pre) * DT + a.t0).tolist()
     for c in rows:
-        v = rows[c][pre:]
-        if a.hold > 1:  # the logger reads every hold rows and repeats it
-            v = np.repeat(v[::a.hold], a.hold)[:len(v)]
+        v = hold(a, rows[c][pre:])
         lsb = a.depth_lsb if c == "depth" else a.quantise.get(c, 0.0)
         if lsb > 0:
             v = np.round(v / lsb) * lsb
         rows[c] = v
     rows["t"] = true["t"][pre:] - pre * DT + a.t0
-    return rows, spikes
+    # the error a perfect model leaves, replayed on the logged commands:
+    # the noise, and what the logger's hold and quantisation and the spikes
+    # add to it.  Held, the commands are late as the readings are: the
+    # drill driven by the held commands is the model's best
+    # (and the layers by the logged depth, as a replay takes them)
+    if a.hold > 1 or a.depth_lsb > 0:
+        fc, rc, dep = true["feed_cmd"].copy(), true["rpm_cmd"].copy(), true["depth"].copy()
+        fc[pre:], rc[pre:] = hold(a, fc[pre:]), hold(a, rc[pre:])
+        dep[pre:] = rows["depth"]
+        ideal = sensed(a, plant(a, true["t"], fc, rc, pre, dep))
+    floor = {c: float(np.sqrt(np.mean((rows[c] - ideal[c][pre:]) ** 2))) for c in SENSORS}
+    return rows, spikes, floor
 
 
 def expectations(a):
@@ -478,7 +507,7 @@ def main(argv):
     a = parse_args(argv)
     rng = np.random.default_rng(a.seed)
     true, pre, sched = simulate(a, rng)
-    rows, spikes = sense(a, rng, true, pre)
+    rows, spikes, floor = sense(a, rng, true, pre)
     names, scale = write_csv(a, rows)
     dec = declared(a)
     find, unexpl = expectations(a)
@@ -498,6 +527,7 @@ def main(argv):
         "effects": a.fx,
         "expect": {"findings": find, "unexplained": unexpl},
         "noise": {c: a.noise[c] for c in SENSORS},
+        "floor": floor,
         "spikes_at": spikes,
         "schedule": {"feed_times": sched[0].tolist(), "feed_levels": sched[1].tolist(),
                      "rpm_times": sched[2].tolist(), "rpm_levels": sched[3].tolist()},
@@ -606,10 +636,10 @@ def judge(truth, rep, sigma_tol=1.2):
     for c, ch in sorted(rep.get("channels", {}).items()):
         if c in spared or c not in truth["noise"]:
             continue
-        s = truth["noise"][c]
+        s = truth["floor"][c]
         r = ch.get("rmse_after")
-        out.append(("%s rmse after <= %.1f sigma" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
-                    "%.4g vs sigma %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse_after)"))
+        out.append(("%s rmse after <= %.1f x the noise" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
+                    "%.4g vs noise %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse_after)"))
     un = rep.get("unexplained", [])
     periodic = lambda u: u.get("periodic", u.get("kind") == "periodic")
     want_p = [u for u in exp["unexplained"] if u["periodic"]]
@@ -657,10 +687,10 @@ def judge_compare(truth, rep, sigma_tol=1.2, samples=None):
     for c, ch in sorted(rep.get("channels", {}).items()):
         if c not in truth["noise"]:
             continue
-        s = truth["noise"][c]
+        s = truth["floor"][c]
         r = ch.get("rmse")
-        out.append(("compare: %s rmse <= %.1f sigma" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
-                    "%.4g vs sigma %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse)"))
+        out.append(("compare: %s rmse <= %.1f x the noise" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
+                    "%.4g vs noise %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse)"))
     if samples is not None:
         out.append(("compare: %d samples in the window" % samples, abs(rep.get("samples", -1) - samples) <= 1,
                     "samples %s" % rep.get("samples")))
