@@ -589,6 +589,36 @@ def _refit_ok(e, f):
     return abs(fac / e["fitted"] - 1) <= 0.03, "factor %g, truth %g" % (fac, e["fitted"])
 
 
+def _intervals(e, f):
+    """a finding's 95 % intervals: there, around its value, and the truth
+    within three half-widths of it (the intervals come from the cost's
+    curvature: a model slightly off may make them narrow, not wild)"""
+    out = []
+    if e["kind"] == "refit":
+        want = {"factor": e["fitted"]} if e["parameter"] != "c0" else {"c0": e["fitted"]}
+        got = {k: f.get("fitted") for k in want}
+        lo = {k: f.get("lo") for k in want}
+        hi = {k: f.get("hi") for k in want}
+        if e["parameter"] != "c0" and f.get("declared"):
+            d = f["declared"]
+            got = {k: v / d if v is not None else None for k, v in got.items()}
+            lo = {k: v / d if isinstance(v, (int, float)) else None for k, v in lo.items()}
+            hi = {k: v / d if isinstance(v, (int, float)) else None for k, v in hi.items()}
+    else:
+        want, got = e["params"], f.get("params", {})
+        lo, hi = f.get("lo") or {}, f.get("hi") or {}
+    for k, v in want.items():
+        name = "95 %% interval of %s's %s" % (_desc(e), k)
+        a, b, x = lo.get(k), hi.get(k), got.get(k)
+        if not isinstance(a, (int, float)) or not isinstance(b, (int, float)) or x is None:
+            out.append((name, False, "(no field lo/hi)"))
+            continue
+        half = (b - a) / 2
+        ok = a <= x <= b and abs(v - (a + b) / 2) <= 3 * half
+        out.append((name, ok, "%g .. %g around %g, truth %g" % (a, b, x, v)))
+    return out
+
+
 def judge(truth, rep, sigma_tol=1.2):
     """[(assertion, passed, detail)] for one explain report"""
     out = []
@@ -617,12 +647,20 @@ def judge(truth, rep, sigma_tol=1.2):
                    if f.get("params", {}).get(k) is None or not _close(k, v, f["params"][k])]
             ok, det = not bad, "params %s" % f.get("params") if bad else ""
         out.append((name, ok, det))
+        out += _intervals(which, f)
         if alt:
             other = [c for c in cands if c is not which][0]
             na = f.get("not_identifiable_with")
             out.append(("says not identifiable: %s and %s" % (_desc(e), _desc(alt)),
                         bool(na) and _same(na, other),
                         "(no field not_identifiable_with)" if "not_identifiable_with" not in f else str(na)))
+    if found:
+        pars, cor = rep.get("parameters"), rep.get("correlations")
+        out.append(("fitted parameters with intervals and their correlations",
+                    isinstance(pars, list) and len(pars) >= len(found) and isinstance(cor, list)
+                    and len(cor) == len(pars) and all(len(r) == len(pars) for r in cor),
+                    "(no field parameters/correlations)" if pars is None or cor is None else
+                    "%d parameters, %d correlation rows" % (len(pars), len(cor))))
     extra = [f for f in found if not any(_same(f, c) for c in allowed)]
     what = {"clean": "nothing claimed on a clean log", "misspecified": "no effect claimed on a mis-specified log"}
     out.append((what.get(truth["class"], "claims nothing it should not"), not extra,
@@ -661,6 +699,11 @@ def judge(truth, rep, sigma_tol=1.2):
         out.append(("%d spikes on %s counted" % (u["outliers"], u["channel"]), ok,
                     "(no field outliers)" if hit and "outliers" not in hit[0] else str(un)))
     lg = truth["logger"]
+    if lg["hold"] == 1:
+        for c, ch in sorted(rep.get("channels", {}).items()):
+            if c in truth["noise"]:
+                out.append(("%s not taken as held" % c, ch.get("held") is False,
+                            "(no field held)" if "held" not in ch else "held %s" % ch.get("held")))
     if lg["hold"] > 1 or lg["quantise"]:
         for c, ch in sorted(rep.get("channels", {}).items()):
             if c not in truth["noise"]:
@@ -674,6 +717,10 @@ def judge(truth, rep, sigma_tol=1.2):
                 out.append(("%s held, %d rows a reading" % (c, lg["hold"]),
                             ch.get("held") is True and rpr is not None and abs(rpr / lg["hold"] - 1) <= 0.1,
                             "(no field held)" if "held" not in ch else "held %s, %s" % (ch.get("held"), rpr)))
+                nr = ch.get("neff_ratio")
+                out.append(("%s effective count about 1/%d a row" % (c, lg["hold"]),
+                            nr is not None and 0.5 / lg["hold"] <= nr <= 1.5 / lg["hold"],
+                            "(no field neff_ratio)" if nr is None else "neff_ratio %g" % nr))
             if c in lg["quantise"]:
                 lsb = ch.get("lsb")
                 out.append(("%s quantised to %g" % (c, lg["quantise"][c]),

@@ -180,6 +180,33 @@ check("truth: the declared tau", abs(t["declared"]["feed"]["tau"] - 0.72) < 1e-1
 _, t = gen("cl", "--seed", "2")
 check("truth: a clean log expects nothing", t["class"] == "clean" and not t["expect"]["findings"])
 
+# --- the judge: a report as issue 15's JSON contract writes it passes, the
+# failures the issue names fail
+sys.path.insert(0, HERE)
+import drillgen  # noqa: E402
+_, t = gen("jt", "--seed", "2", "--off", "feed_tau=0.9")
+fl = t["floor"]
+chans = {c: {"rmse_after": fl[c] * 1.01, "noise": t["noise"][c], "held": False, "rows_per_reading": 1,
+             "lsb": 0, "neff_ratio": 1} for c in fl}
+good = {"findings": [{"kind": "refit", "parameter": "feed_tau", "declared": 1, "fitted": 1.112,
+                      "lo": 1.105, "hi": 1.118, "delta_bic": -900, "tau_declared": 0.72, "tau_fitted": 0.8}],
+        "effects": [], "channels": chans, "unexplained": [],
+        "parameters": [{"name": "feed_tau", "value": 1.112, "lo": 1.105, "hi": 1.118}], "correlations": [[1.0]]}
+res = drillgen.judge(t, good)
+check("judge passes a report that meets the contract", all(ok for _, ok, _ in res), str([r for r in res if not r[1]]))
+bad = json.loads(json.dumps(good))
+bad["findings"] = [{"kind": "effect", "name": "asymmetric_lag", "channel": "feed",
+                    "params": {"tau_up": 0.04, "tau_down": 0.04}, "lo": {}, "hi": {}, "delta_bic": -9e4}]
+bad["channels"]["feed"]["rmse_after"] = 1.86 * fl["feed"]
+bad["unexplained"] = [{"channel": "rop", "periodic": True, "freq": 0.0977, "p": 0.2}]
+res = {n: ok for n, ok, _ in drillgen.judge(t, bad)}
+check("judge fails the issue's tau-short report",
+      not res["names model off: feed_tau"] and not res["no effect claimed on a mis-specified log"]
+      and not res["feed rmse after <= 1.2 x the noise"] and not res["no false periodic line"], str(res))
+old = {"effects": [], "channels": chans, "unexplained": []}
+res = drillgen.judge(t, old)
+check("judge fails a report without the contract's fields", any("(no field" in d for _, ok, d in res if not ok))
+
 # deterministic by seed
 a1 = open(os.path.join(D, "noisy.csv"), "rb").read()
 gen("noisy2", "--seed", "2", "--duration", "30")
