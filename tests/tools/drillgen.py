@@ -256,16 +256,6 @@ def asym_lag(x, tau_up, tau_down):
     return out
 
 
-def rock_at(depth, factor):
-    """a1 a2 a3 a6 a7 per sample, by the bench strata; a1 times factor"""
-    tops = np.array([t for t, _ in BENCH])
-    idx = np.clip(np.searchsorted(tops, depth, side="right") - 1, 0, len(BENCH) - 1)
-    tab = np.array([ROCKS[r] for _, r in BENCH])
-    c = tab[idx]
-    c[:, 0] *= factor
-    return c, idx
-
-
 def simulate(a, rng):
     pre = int(round(a.prelude / DT))
     n = int(round(a.duration / DT)) + pre

@@ -49,14 +49,13 @@ tt = df["t"].to_numpy()
 check("lag starts at steady state", abs(f[0] - 0.9 * u0) < 1e-6 * u0, "%g vs %g" % (f[0], 0.9 * u0))
 moved = tt[np.argmax(np.abs(f - f[0]) > 1e-6)]
 check("lag's delay", abs(moved - (ts + 0.1)) <= DT + 1e-9, "moves at %g, step at %g + 0.1" % (moved, ts))
-y63 = 0.9 * (u0 + (1 - math.exp(-1)) * (u1 - u0))
-cross = np.interp(y63, f[tt > ts] if u1 > u0 else -f[tt > ts], tt[tt > ts]) if u1 > u0 else \
-    np.interp(-y63, -f[tt > ts], tt[tt > ts])
+# the move's share done, from 0 to 1 whichever way it goes
+m = tt > ts
+x = (f[m] - 0.9 * u0) / (0.9 * (u1 - u0))
+cross = np.interp(1 - math.exp(-1), x, tt[m])
 check("lag's 63 % point is tau after the delay", abs(cross - (ts + 0.1 + 0.8)) < 2e-4,
       "%g vs %g" % (cross, ts + 0.9))
-check("lag's gain", abs(f[-1] - 0.9 * u1) < 0.01 * abs(u1 - u0) * 0.9 + 1e-3 * u1 or
-      abs(f[-1] - 0.9 * u1) < abs(0.9 * (u1 - u0)) * math.exp(-(tt[-1] - ts - 0.1) / 0.8) + 1e-6,
-      "%g vs %g" % (f[-1], 0.9 * u1))
+check("lag's gain", abs(f[-1] - 0.9 * u1) < 1e-3 * abs(0.9 * (u1 - u0)), "%g vs %g" % (f[-1], 0.9 * u1))
 # the lag solved exactly: y(t) = K u0 + K (u1 - u0)(1 - exp(-(t - ts - delay)/tau))
 m = tt > ts + 0.1
 want = 0.9 * (u0 + (u1 - u0) * (1 - np.exp(-(tt[m] - ts - 0.1) / 0.8)))
@@ -119,12 +118,10 @@ rate = np.diff(e["feed"].to_numpy()) / DT
 check("slew limit's rates", rate.max() <= 300 * 1.0001 and rate.min() >= -200 * 1.0001 and rate.max() > 290,
       "%g %g" % (rate.max(), rate.min()))
 e, _ = against("droop", "droop:rpm:k=0.003")
-nd, pd_ = e["rpm"].to_numpy(), e["prot"].to_numpy()
-check("droop: N = n_act - k Prot", np.allclose(nd, df["rpm"].to_numpy() - 0.003 * pd_, rtol=1e-5))
+check("droop: N = n_act - k Prot", np.allclose(e["rpm"], df["rpm"] - 0.003 * e["prot"], rtol=1e-5))
 e, _ = against("band", "rock_band:rop:top=0.3,bottom=0.5,factor=1.5")
 dd = e["depth"].to_numpy()
 inb = (dd >= 0.3) & (dd < 0.5)
-ratio = e["rop"].to_numpy() / np.maximum(df["rop"].to_numpy(), 1e-9)
 check("rock band's factor", inb.any() and abs(np.median(e["rop"].to_numpy()[inb] /
       (0.001178 * e["feed"].to_numpy()[inb] ** 0.9 * e["rpm"].to_numpy()[inb] ** 1.085)) - 1.5) < 1e-4)
 e, _ = against("wear", "wear:rop:rate=0.5")
