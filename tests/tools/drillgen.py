@@ -669,6 +669,9 @@ def judge(truth, rep, sigma_tol=1.2):
         out.append(("%s rmse after <= %.1f x the noise" % (c, sigma_tol), r is not None and r <= sigma_tol * s,
                     "%.4g vs noise %.4g (%.2f)" % (r, s, r / s) if r is not None else "(no field rmse_after)"))
     un = rep.get("unexplained", [])
+    lg = truth["logger"]
+    if truth["class"] == "clean" and lg["hold"] == 1 and not lg["depth_lsb"]:
+        out.append(("nothing left unexplained on a clean log", not un, str(un)))
     periodic = lambda u: u.get("periodic", u.get("kind") == "periodic")
     want_p = [u for u in exp["unexplained"] if u["periodic"]]
     if not want_p:
@@ -688,7 +691,6 @@ def judge(truth, rep, sigma_tol=1.2):
         ok = bool(hit) and "outliers" in hit[0] and abs(hit[0]["outliers"] - u["outliers"]) <= 1
         out.append(("%d spikes on %s counted" % (u["outliers"], u["channel"]), ok,
                     "(no field outliers)" if hit and "outliers" not in hit[0] else str(un)))
-    lg = truth["logger"]
     if lg["hold"] == 1:
         for c, ch in sorted(rep.get("channels", {}).items()):
             if c in truth["noise"]:
