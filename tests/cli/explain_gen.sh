@@ -101,6 +101,16 @@ explain_case messy_droop "" --seed 115 --names messy --bom --crlf --extra --t0 1
 # from rest: compare starts from the logged outputs by default
 compare_case from_rest "" "" --seed 116 --from-rest
 explain_case from_rest_explain "" --seed 116 --from-rest
+# initial: "steady" starts the drives at the first command's steady state:
+# on this log the first seconds are off by far more than the noise
+{ cat "$T/from_rest.drl"; echo 'compare c { model: declared, data: log, initial: "steady" }'; } >"$T/steady.c.drl"
+if "$DRL" compare "$T/steady.c.drl" --json "$T/steady.json" >"$T/steady.out" 2>"$T/steady.err"; then
+    if "$PY" -c "import json, sys; r = json.load(open('$T/steady.json')); t = json.load(open('$T/from_rest.truth.json'))
+sys.exit(0 if r['channels']['feed']['rmse'] > 2 * t['floor']['feed'] else 1)"; then ok; else
+        bad "from_rest: initial \"steady\" fits a log from rest as well as the default"; fi
+else
+    bad "from_rest: compare with initial: \"steady\" exits $?"; head -3 "$T/steady.err"
+fi
 
 # --- windows ----------------------------------------------------------------
 compare_case window_time ", window: time 10 s .. 25 s" 6001 --seed 117
