@@ -191,13 +191,13 @@ drl_status drl_act_init_switched(drl_act *a, drl_act_kind kind,
 /* Set the plant step; the models' sample time must be a whole multiple. */
 drl_status drl_act_set_rate(drl_act *a, double plant_dt, drl_err *err);
 void drl_act_reset(drl_act *a, double u0);
-/* at rest at the output y0 (its input held at what gives y0), the
- * command just stepped to u0 (which picks a switched actuator's model):
- * a log that starts with the actuator away from the first command's
- * steady state (from rest, or short of a rise) starts the model where
- * the log is; what the command was before the log is not known, and a
- * delayed actuator moves only after its delay, as from rest */
-void drl_act_reset_to(drl_act *a, double u0, double y0);
+/* the output's history at y0 and the input's at u_in (which picks a
+ * switched actuator's model): at rest when y0 is u_in's steady state,
+ * else on its way toward it.  A log that starts away from the first
+ * command's steady state (from rest, or part way up a rise) starts the
+ * model where the log is; u_in, what the drive was given before the log,
+ * the caller estimates */
+void drl_act_reset_to(drl_act *a, double u_in, double y0);
 double drl_act_step(drl_act *a, double u);
 
 /* ------------------------------------------------------------- rock */

@@ -273,13 +273,16 @@ static inline int drl_free_is_refit(int id)
 /* Where a replay starts the actuators (and the backlash, slew and lag
  * states after them) */
 typedef enum {
-    DRL_INIT_AUTO,    /* LOGGED for an actuator whose output the log has,
-                         else STEADY: the default */
+    DRL_INIT_AUTO,    /* for an actuator whose output the log has: at the
+                         log's first output (as LOGGED), with the input
+                         it had before the log estimated from the first
+                         stretch (between at rest there and the first
+                         command held long); else STEADY.  The default */
     DRL_INIT_STEADY,  /* at the steady state of the first command */
-    DRL_INIT_LOGGED   /* at the log's first outputs (the mean of its first
-                         3 finite samples, read back through the sensor
-                         effects): a log that starts after a rise, or from
-                         rest under a command, starts where it is */
+    DRL_INIT_LOGGED   /* at rest at the log's first outputs (the mean of
+                         its first 3 finite samples, read back through the
+                         sensor effects): a log from rest under a command
+                         starts where it is */
 } drl_meas_init;
 
 /* a model to replay: the drill (copied: its blocks keep state), the

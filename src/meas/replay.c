@@ -134,6 +134,70 @@ static double first_mean(const float *s, size_t n)
 static drl_status replay_run(drl_model *md, const drl_meas *m,
                              float *const out[DRL_NCOLS], drl_err *err);
 
+/* the drive's output alone, started at y0 with its input held at u_in
+ * before the log, against the logged output over the first stretch (its
+ * delay and three time constants): the squared error */
+static double start_cost(drl_act *act, const float *u, const float *y, size_t n,
+                         long sub, double k, double b, double y0, double u_in)
+{
+    drl_act_reset_to(act, u_in, y0);
+    double e = 0, last = u_in;
+    for (size_t i = 0; i < n; i++) {
+        if (isfinite(u[i])) last = u[i];
+        double out = 0;
+        for (long j = 0; j < sub; j++) out = drl_act_step(act, last);
+        if (isfinite(y[i])) {
+            double d = k * out + b - y[i];
+            e += d * d;
+        }
+    }
+    return e;
+}
+
+/* what the drive was given before the log: between at rest at its first
+ * output (rest) and the first command held long (u0), the value whose
+ * start fits the first stretch best (golden section) */
+static double estimate_input(drl_act *act, const float *u, const float *y,
+                             size_t n, long sub, double k, double b, double y0,
+                             double rest, double u0)
+{
+    /* the first stretch: the drive's delay and three of its slowest time
+     * constants, at least 40 samples */
+    double ts = act->up.ts, tau = tf_tau(&act->up);
+    double win = (double)act->up.delay * ts + 3 * (isfinite(tau) ? tau : 1);
+    double dx = (double)sub * (ts / (double)act->div);
+    size_t nw = (size_t)(win / dx) + 1;
+    if (nw < 40) nw = 40;
+    if (nw > n) nw = n;
+    double lo = rest < u0 ? rest : u0, hi = rest < u0 ? u0 : rest;
+    const double r = 0.6180339887498949;
+    double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo);
+    double f1 = start_cost(act, u, y, nw, sub, k, b, y0, x1);
+    double f2 = start_cost(act, u, y, nw, sub, k, b, y0, x2);
+    for (int it = 0; it < 24; it++) {
+        if (f1 < f2) {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - r * (hi - lo);
+            f1 = start_cost(act, u, y, nw, sub, k, b, y0, x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + r * (hi - lo);
+            f2 = start_cost(act, u, y, nw, sub, k, b, y0, x2);
+        }
+    }
+    /* the ends too: at rest and held long are the likely ones */
+    double best = f1 < f2 ? x1 : x2, fb = f1 < f2 ? f1 : f2;
+    double fr = start_cost(act, u, y, nw, sub, k, b, y0, rest);
+    double fu = start_cost(act, u, y, nw, sub, k, b, y0, u0);
+    if (fr <= fb) { best = rest; fb = fr; }
+    if (fu < fb) best = u0;
+    return best;
+}
+
 /* an actuator with its time constants f times as declared, for a replay;
  * saved[] keeps the declared models to put back */
 static drl_status act_rescale(drl_act *a, double f, drl_tf saved[2], int *did,
@@ -247,13 +311,16 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
         }
         y0 /= fx.k[a];
         drl_act *act = a ? &md->drill.rot : &md->drill.feed;
-        double u0 = a ? u0r : u0f, uin = u0;
-        if (fx.db[a] > 0) {
-            double dc = drl_tf_dcgain(&act->up), w = 0.5 * fx.db[a];
-            uin = dc != 0 && isfinite(dc) ? y0 / dc : u0;
+        double u0 = a ? u0r : u0f, dc = drl_tf_dcgain(&act->up);
+        double rest = dc != 0 && isfinite(dc) ? y0 / dc : u0, uin = rest;
+        if (fx.db[a] > 0) { /* the play taken up toward the output */
+            double w = 0.5 * fx.db[a];
             if (uin < u0 - w) uin = u0 - w;
             if (uin > u0 + w) uin = u0 + w;
             fx.bl[a] = uin;
+        } else if (md->initial == DRL_INIT_AUTO && rest != u0) {
+            uin = estimate_input(act, a ? rc : fc, ym, m->n, sub,
+                                 fx.k[a] * g, fx.b[col], y0, rest, u0);
         }
         drl_act_reset_to(act, uin, y0);
     }

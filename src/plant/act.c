@@ -89,23 +89,16 @@ void drl_act_reset(drl_act *a, double u0)
     }
 }
 
-/* the input that holds a model's output at y (u0 when none does) */
-static double input_for(const drl_tf *tf, double y, double u0)
+void drl_act_reset_to(drl_act *a, double u_in, double y0)
 {
-    double g = drl_tf_dcgain(tf);
-    return g != 0 && isfinite(g) ? y / g : u0;
-}
-
-void drl_act_reset_to(drl_act *a, double u0, double y0)
-{
-    drl_hist_fill(&a->m_up.h, input_for(&a->up, y0, u0), y0);
+    drl_hist_fill(&a->m_up.h, u_in, y0);
     a->m_up.out = a->y = y0;
     a->using_up = 1;
     a->phase = 0;
     if (a->kind == DRL_ACT_SINGLE) return;
-    drl_hist_fill(&a->m_down.h, input_for(&a->down, y0, u0), y0);
+    drl_hist_fill(&a->m_down.h, u_in, y0);
     a->m_down.out = y0;
-    a->using_up = pick_up(a, u0, y0);
+    a->using_up = pick_up(a, u_in, y0);
 }
 
 double drl_act_step(drl_act *a, double u)

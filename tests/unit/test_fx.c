@@ -652,9 +652,11 @@ static void time_scale_and_rock_factor_are_the_model_refitted(void **state)
     free(st);
 }
 
-/* a log that starts from rest under a command: started at the steady
- * state of the first command the replay is 1000 psi off at first; from
- * the logged outputs it follows the log from its first sample */
+/* a log that starts from rest under a command, and one that starts part
+ * way up a rise: started at the steady state of the first command the
+ * replay is far off at first; at rest at the logged output it is right
+ * from rest but a delay behind on the rise; with the input before the log
+ * estimated (the default) it follows both from their first sample */
 static void a_replay_starts_where_the_log_is(void **state)
 {
     (void)state;
@@ -664,33 +666,44 @@ static void a_replay_starts_where_the_log_is(void **state)
     const size_t n = 2000;
     drl_meas m;
     cmd_log(&m, n, 1);
-    /* the truth: the actuators at rest at 0 when the log starts */
-    drl_drill d = md->drill;
-    drl_act_reset(&d.feed, 0);
-    drl_act_reset(&d.rot, 0);
-    assert_int_equal(drl_act_set_rate(&d.feed, DT, NULL), DRL_OK);
-    assert_int_equal(drl_act_set_rate(&d.rot, DT, NULL), DRL_OK);
-    for (size_t k = 0; k < n; k++) {
-        m.v[2][k] = (float)drl_act_step(&d.feed, m.v[0][k]);
-        m.v[3][k] = (float)drl_act_step(&d.rot, m.v[1][k]);
-    }
     float *out[DRL_NCOLS];
     alloc_cols(out, n);
     drl_err e;
-    double worst[2] = {0, 0};
-    for (int mode = 0; mode < 2; mode++) {
-        md->initial = mode ? DRL_INIT_STEADY : DRL_INIT_AUTO;
-        if (drl_replay(md, &m, out, &e)) fail_msg("%s", e.msg);
-        for (size_t k = 0; k < n; k++) {
-            double ef = fabs((double)out[C_FEED][k] - m.v[2][k]);
-            if (ef > worst[mode]) worst[mode] = ef;
+    static const char *const names[3] = {"auto", "steady", "logged"};
+    for (int c = 0; c < 2; c++) {
+        /* the truth: the drives at rest at 0, or at rest at 600 psi and
+         * 40 rpm and given the first commands 0.3 s before the log */
+        drl_drill d = md->drill;
+        drl_act_reset(&d.feed, c ? 600 : 0);
+        drl_act_reset(&d.rot, c ? 40 : 0);
+        assert_int_equal(drl_act_set_rate(&d.feed, DT, NULL), DRL_OK);
+        assert_int_equal(drl_act_set_rate(&d.rot, DT, NULL), DRL_OK);
+        for (int k = 0; c && k < 120; k++) {
+            drl_act_step(&d.feed, m.v[0][0]);
+            drl_act_step(&d.rot, m.v[1][0]);
         }
+        for (size_t k = 0; k < n; k++) {
+            m.v[2][k] = (float)drl_act_step(&d.feed, m.v[0][k]);
+            m.v[3][k] = (float)drl_act_step(&d.rot, m.v[1][k]);
+        }
+        double worst[3] = {0, 0, 0};
+        for (int mode = 0; mode < 3; mode++) {
+            md->initial = mode == 0 ? DRL_INIT_AUTO : mode == 1 ? DRL_INIT_STEADY
+                                                               : DRL_INIT_LOGGED;
+            if (drl_replay(md, &m, out, &e)) fail_msg("%s", e.msg);
+            for (size_t k = 0; k < n; k++) {
+                double ef = fabs((double)out[C_FEED][k] - m.v[2][k]);
+                if (ef > worst[mode]) worst[mode] = ef;
+            }
+        }
+        print_message("%s: worst feed error %s %.4g psi, %s %.4g, %s %.4g\n",
+                      c ? "part way up a rise" : "from rest", names[0], worst[0],
+                      names[1], worst[1], names[2], worst[2]);
+        assert_true(worst[1] > 300);               /* steady: far off */
+        assert_true(worst[0] < 0.02 * 1200);       /* estimated: right */
+        if (c) assert_true(worst[2] > 3 * worst[0] + 20); /* at rest: late */
+        else assert_true(worst[2] < 0.02 * 1200);
     }
-    print_message("from rest: logged start worst %.4g psi, steady start %.4g psi\n",
-                  worst[0], worst[1]);
-    assert_true(worst[1] > 1000);
-    /* the first outputs are 0, 0 and the first sample's rise */
-    assert_true(worst[0] < 0.02 * 1200);
     free_cols(out);
     meas_free_cols(&m);
     free(md);
