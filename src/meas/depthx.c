@@ -52,7 +52,8 @@ drl_status drl_depth_eval(const drl_model *md, const drl_depthlog *dl,
         layer = drl_strata_find(md->strata, d, layer);
         drl_rockout o;
         drl_rock_eval(&md->strata->rock[layer], w, n, &o);
-        double f = fx.wear > 0 ? exp(-fx.wear * fabs(d - d0)) : 1;
+        double f = drl_model_get(md, DRL_FREE_ROCK); /* the rock's refit */
+        if (fx.wear > 0) f *= exp(-fx.wear * fabs(d - d0));
         for (int i = 0; i < md->nfx; i++) {
             const drl_fx *x = &md->fx[i];
             if (x->kind == DRL_FX_ROCK_BAND && d >= x->p[0] && d < x->p[1])
@@ -728,6 +729,21 @@ drl_status drl_depth_explain(drl_model *md, const drl_depthlog *dl,
         int lp = drl_fx_nparams(best.fx.kind) - 1;
         r->lo[r->nfx][lp] = best.lo;
         r->hi[r->nfx][lp] = best.hi;
+        /* a finding as the time domain's: the effect, its delta BIC and
+         * its one interval (the level fitted in closed form) */
+        if (r->nfind < DRL_MODEL_MAXFX) {
+            int f = r->nfind++;
+            memset(&r->find[f], 0, sizeof r->find[f]);
+            r->find[f].fx = best.fx;
+            r->find_fx[f] = r->nfx;
+            r->find_dbic[f] = dbic;
+            if (r->npar < DRL_EXPLAIN_MAXPAR) {
+                int a = r->npar++;
+                r->par[a] = (drl_explain_par){f, lp, best.fx.p[lp], best.lo, best.hi};
+                for (int b = 0; b < DRL_EXPLAIN_MAXPAR; b++)
+                    r->corr[a][b] = r->corr[b][a] = a == b ? 1 : NAN;
+            }
+        }
         r->nfx++;
         if (model_now(&c)) {
             st = drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
