@@ -1,7 +1,12 @@
-/* explain.c - from a residual to the effect a model lacks: every candidate
- * effect is fitted (a coarse grid, then NLopt), judged on held-out
- * stretches of the log and by BIC, and the best added while effects pay;
- * what remains is named (a spectral peak: periodic) or described. */
+/* explain.c - from a residual to the effect a model lacks, or to the
+ * declared model's own parameter that is off: every candidate effect and
+ * every refit is fitted (a coarse grid, then NLopt) on the channel it
+ * shows in first, judged on every channel, on held-out stretches and by
+ * BIC on the effective count, and the best added while they pay (a refit
+ * before an effect that fits no better; two that fit alike are both
+ * named).  The findings get intervals from the cost's curvature; what
+ * remains is a significant spectral line, spikes, or its rms, never the
+ * nearest wrong effect. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +27,9 @@ void drl_explain_default(drl_explain_opts *o)
     o->min_share = 0.2;
     o->floor_ratio = 1.1;
     o->evals = 120;
+    o->refits = 1;
+    o->alpha = 0.01;
+    o->ambiguity = 10;
 }
 
 typedef struct {
@@ -31,6 +39,14 @@ typedef struct {
     int out[DRL_EXPLAIN_MAXCH];
     const float *y[DRL_EXPLAIN_MAXCH];
     double s2[DRL_EXPLAIN_MAXCH];   /* noise variance of each channel */
+    /* a squared error's weight: the channel's effective share of a
+     * sample (drl_sampling's neff_ratio) over its noise variance, so that
+     * a held or finely sampled channel counts its readings, not its rows */
+    double neff[DRL_EXPLAIN_MAXCH], wt[DRL_EXPLAIN_MAXCH];
+    /* a slow logger's channel: each reading held for rows; the model is
+     * read as the logger reads it (held from each reading's first row),
+     * else the hold's lag (half a reading) reads as a delay */
+    int held[DRL_EXPLAIN_MAXCH];
     float *yh[DRL_EXPLAIN_MAXCH];
     float *outv[DRL_NCOLS];
     long replays;
@@ -61,12 +77,11 @@ static int in_window(const ctx *c, size_t k)
     return 0;
 }
 
-static int score(ctx *c, double *jfit, double *jho, size_t *nfit)
+static int score(ctx *c, double *jfit, double *jho, double *nfit)
 {
     const drl_meas *m = c->m;
     int nw = c->full || c->nwin == 0 ? 1 : c->nwin;
-    double a = 0, b = 0;
-    size_t na = 0;
+    double a = 0, b = 0, na = 0;
     for (int w = 0; w < nw; w++) {
         size_t k0 = nw == 1 && (c->full || c->nwin == 0) ? 0 : c->w0[w];
         size_t kn = nw == 1 && (c->full || c->nwin == 0) ? m->n : c->wn[w];
@@ -89,15 +104,19 @@ static int score(ctx *c, double *jfit, double *jho, size_t *nfit)
         }
         for (int i = 0; i < c->nout; i++) {
             if (c->only >= 0 && c->out[i] != c->only) continue;
-            const float *y = c->y[i], *yh = c->yh[i];
-            double wt = 1.0 / c->s2[i];
+            const float *y = c->y[i];
+            float *yh = c->yh[i];
+            if (c->held[i])
+                for (size_t k = k0 + 1; k < k0 + kn; k++)
+                    if (y[k] == y[k - 1]) yh[k] = yh[k - 1];
+            double wt = c->wt[i], ne = c->neff[i];
             for (size_t k = k0; k < k0 + kn; k++) {
                 if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
                 double e = (double)y[k] - yh[k];
                 if (!c->all && held_out(k, m->n)) b += wt * e * e;
                 else {
                     a += wt * e * e;
-                    na++;
+                    na += ne;
                 }
             }
         }
@@ -112,13 +131,16 @@ typedef struct {
     ctx *c;
     drl_fx *slot;
     int np;
+    int id;     /* a refit's parameter (DRL_FREE_*), else -1 */
 } fitctx;
 
 static double fit_cost(void *p, const double *x, double *con, int *abort)
 {
     (void)con;
     fitctx *f = p;
-    for (int i = 0; i < f->np; i++) f->slot->p[i] = x[i];
+    if (f->id >= 0) drl_model_set(f->c->md, f->id, x[0]);
+    else
+        for (int i = 0; i < f->np; i++) f->slot->p[i] = x[i];
     double j;
     if (f->c->md && f->c->failed) {
         *abort = 1;
@@ -154,10 +176,115 @@ static double span(const float *y, size_t n)
     return r > 0 ? r : 1;
 }
 
+/* a candidate: an effect, or one of the model's own parameters
+ * refitted (refit 1: param, its value as declared and as fitted) */
 typedef struct {
     drl_fx fx;
+    int refit, param;
+    double declared, value;
     double j, jho;
+    double dbic;
+    int pays;
+    int own;    /* the channel it was fitted on */
 } cand;
+
+/* a round's candidate kinds: the effects (drl_fx_kind), then a refit of
+ * parameter id as DRL_NFX + id */
+static int cand_np(int kind)
+{
+    return kind >= DRL_NFX ? 1 : drl_fx_nparams(kind);
+}
+
+static const char *cand_name(int kind)
+{
+    return kind >= DRL_NFX ? drl_free_name(kind - DRL_NFX) : drl_fx_name(kind);
+}
+
+/* the channel a refit shows in first, where it is fitted (-1: all) */
+static int refit_channel(const drl_meas *m, int id)
+{
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: case DRL_FREE_FEED_TAU: return C_FEED;
+    case DRL_FREE_ROT_GAIN: case DRL_FREE_ROT_TAU: case DRL_FREE_DROOP: return C_RPM;
+    case DRL_FREE_C0: case DRL_FREE_C1: return C_PROT;
+    case DRL_FREE_ROCK: return drl_meas_series(m, C_ROP) ? C_ROP : C_RN;
+    }
+    return -1;
+}
+
+/* a refit means something on this log: the actuators' only when they
+ * run (commands mode), c0 and c1 only with a Prot, the rock with a rop
+ * or rn, droop with a rpm */
+static int refit_ok(const drl_model *md, const drl_meas *m, int id)
+{
+    int cmds = md->mode == DRL_REPLAY_COMMANDS;
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: case DRL_FREE_FEED_TAU:
+    case DRL_FREE_ROT_GAIN: case DRL_FREE_ROT_TAU: return cmds;
+    case DRL_FREE_C0: case DRL_FREE_C1: return drl_meas_series(m, C_PROT) != NULL;
+    case DRL_FREE_ROCK:
+        return drl_meas_series(m, C_ROP) || drl_meas_series(m, C_RN);
+    case DRL_FREE_DROOP: return drl_meas_series(m, C_RPM) != NULL;
+    }
+    return 0;
+}
+
+/* a refit's search range about its declared value v */
+static void refit_bounds(int id, double v, double *lo, double *hi, double *x0,
+                         int *lg)
+{
+    *x0 = v;
+    *lg = 0;
+    switch (id) {
+    case DRL_FREE_FEED_GAIN: case DRL_FREE_ROT_GAIN:
+        *lo = 0.5 * v; *hi = 2 * v; break;
+    case DRL_FREE_FEED_TAU: case DRL_FREE_ROT_TAU: case DRL_FREE_ROCK:
+        *lo = 0.3 * v; *hi = 3 * v; *lg = 1; break;
+    case DRL_FREE_C0: *lo = v - 1000; *hi = v + 1000; break;
+    case DRL_FREE_C1: *lo = 0; *hi = 4 * v + 1; break;
+    default: *lo = 0; *hi = 0.05; break;
+    }
+}
+
+/* the candidate in the model (applied) or out of it again */
+static void cand_apply(drl_model *md, const cand *cd)
+{
+    if (cd->refit) drl_model_set(md, cd->param, cd->value);
+    else md->fx[md->nfx++] = cd->fx;
+}
+
+static void cand_unapply(drl_model *md, const cand *cd)
+{
+    if (cd->refit) drl_model_set(md, cd->param, cd->declared);
+    else md->nfx--;
+}
+
+/* of two candidates that fit as well, the one kept: a refit before an
+ * effect (the declared model a little off is the likelier story), then
+ * fewer parameters, then the lower cost */
+static int kept_before(const cand *a, const cand *b)
+{
+    if (a->refit != b->refit) return a->refit;
+    int na = a->refit ? 1 : drl_fx_nparams(a->fx.kind);
+    int nb = b->refit ? 1 : drl_fx_nparams(b->fx.kind);
+    if (na != nb) return na < nb;
+    return a->j < b->j;
+}
+
+static drl_finding finding_of(const cand *cd)
+{
+    drl_finding f;
+    memset(&f, 0, sizeof f);
+    f.refit = cd->refit;
+    if (cd->refit) {
+        f.param = cd->param;
+        f.declared = cd->declared;
+        f.fitted = cd->value;
+    } else {
+        f.fx = cd->fx;
+    }
+    return f;
+}
 
 /* the rock band's start: the depth stretch whose rop residual (as a ratio)
  * departs most from zero, by a maximum-subarray scan */
@@ -237,26 +364,33 @@ static void snap_edges(ctx *c, fitctx *fc, drl_fx *slot, const float *d)
 
 /* fits one candidate into md->fx[md->nfx] (md->nfx is raised for the
  * fit and restored); the best parameters into cd */
-static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
+static drl_status fit_one(ctx *c, const drl_explain_opts *o, int kind,
                           int chan, cand *cd, drl_err *err)
 {
     drl_model *md = c->md;
     int base = md->nfx;
+    int id = kind >= DRL_NFX ? kind - DRL_NFX : -1;
+    double v0 = id >= 0 ? drl_model_get(md, id) : 0;
     drl_fx *slot = &md->fx[base];
     memset(slot, 0, sizeof *slot);
-    slot->kind = kind;
-    slot->channel = chan;
-    md->nfx = base + 1;
-    int np = drl_fx_nparams(kind);
+    memset(cd, 0, sizeof *cd);
+    if (id < 0) {
+        slot->kind = (drl_fx_kind)kind;
+        slot->channel = chan;
+        md->nfx = base + 1;
+    }
+    int np = cand_np(kind);
     double lo[3] = {0}, hi[3] = {0}, x0[3] = {0};
     int lg[3] = {0};
-    const float *ym = drl_meas_series(c->m, chan);
+    const float *ym = id < 0 ? drl_meas_series(c->m, chan) : NULL;
     double r = ym ? span(ym, c->m->n) : 1;
     const float *dd = drl_meas_series(c->m, C_DEPTH);
-    switch (kind) {
+    if (id >= 0) refit_bounds(id, v0, &lo[0], &hi[0], &x0[0], &lg[0]);
+    else switch (kind) {
     case DRL_FX_GAIN: lo[0] = 0.5; hi[0] = 2; x0[0] = 1; break;
     case DRL_FX_OFFSET: lo[0] = -0.5 * r; hi[0] = 0.5 * r; x0[0] = 0; break;
-    case DRL_FX_DELAY: lo[0] = 0; hi[0] = 2; x0[0] = 0.05; break;
+    case DRL_FX_DELAY:
+    case DRL_FX_CMD_DELAY: lo[0] = 0; hi[0] = 2; x0[0] = 0.05; break;
     case DRL_FX_SLEW:
         for (int i = 0; i < 2; i++) {
             lo[i] = 0.01 * r;
@@ -311,16 +445,20 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
     }
     default: break;
     }
-    fitctx fc = {c, slot, np};
+    fitctx fc = {c, slot, np, id};
     /* fit on the channel the effect shows in first: another effect's
      * error elsewhere (a gain on prot, say) cannot pull it off; judged
-     * below on every channel */
-    int own = kind == DRL_FX_DEADBAND ? (chan == C_FEED_CMD ? C_FEED : C_RPM)
+     * below on every channel.  So is a refit: fitted on its own channel,
+     * a drive's gain cannot soak up a sensor's */
+    int own = id >= 0 ? refit_channel(c->m, id)
+              : kind == DRL_FX_DEADBAND || kind == DRL_FX_CMD_DELAY
+                  ? (chan == C_FEED_CMD ? C_FEED : C_RPM)
               : kind == DRL_FX_DROOP ? C_RPM
               : kind == DRL_FX_WEAR || kind == DRL_FX_ROCK_BAND
                   ? (drl_meas_series(c->m, C_ROP) ? C_ROP : C_RN)
                   : chan;
     c->only = -1;
+    cd->own = own;
     for (int i = 0; i < c->nout; i++)
         if (c->out[i] == own) c->only = own;
     /* a coarse scan first, so the local search starts in the right
@@ -369,9 +507,12 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
     if (st) {
         c->only = -1;
         md->nfx = base;
+        if (id >= 0) drl_model_set(md, id, v0);
         return st;
     }
-    for (int i = 0; i < np; i++) slot->p[i] = res.x[i];
+    if (id >= 0) drl_model_set(md, id, res.x[0]);
+    else
+        for (int i = 0; i < np; i++) slot->p[i] = res.x[i];
     /* a band's edges only matter between two depth samples: the cost is
      * flat in between and steps at each sample, which a local search
      * cannot see; try the gaps around each edge */
@@ -384,6 +525,12 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
     }
     c->only = -1;
     cd->fx = *slot;
+    if (id >= 0) {
+        cd->refit = 1;
+        cd->param = id;
+        cd->declared = v0;
+        cd->value = res.x[0];
+    }
     double jf, jh;
     if (score(c, &jf, &jh, NULL)) {
         c->failed = 0;
@@ -392,157 +539,7 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, drl_fx_kind kind,
     cd->j = jf;
     cd->jho = jh;
     md->nfx = base;
-    return DRL_OK;
-}
-
-/* ------------------------------------------------------- spectrum */
-
-
-static void fft(double *re, double *im, size_t n)
-{
-    for (size_t i = 1, j = 0; i < n; i++) {
-        size_t bit = n >> 1;
-        for (; j & bit; bit >>= 1) j ^= bit;
-        j ^= bit;
-        if (i < j) {
-            double t = re[i]; re[i] = re[j]; re[j] = t;
-            t = im[i]; im[i] = im[j]; im[j] = t;
-        }
-    }
-    for (size_t len = 2; len <= n; len <<= 1) {
-        double a = -2 * M_PI / (double)len;
-        for (size_t i = 0; i < n; i += len)
-            for (size_t k = 0; k < len / 2; k++) {
-                double wr = cos(a * (double)k), wi = sin(a * (double)k);
-                double xr = re[i + k + len / 2] * wr - im[i + k + len / 2] * wi;
-                double xi = re[i + k + len / 2] * wi + im[i + k + len / 2] * wr;
-                re[i + k + len / 2] = re[i + k] - xr;
-                im[i + k + len / 2] = im[i + k] - xi;
-                re[i + k] += xr;
-                im[i + k] += xi;
-            }
-    }
-}
-
-/* the residual's strongest spectral line: its frequency and how far it
- * stands above the median power (0 when there is none) */
-static double peak_line(const float *y, const float *yh, size_t n, double dx,
-                        double *freq)
-{
-    /* block means bring it to at most 2^15 points (and filter what would
-     * alias) */
-    size_t blk = 1;
-    while (n / blk > 32768) blk *= 2;
-    size_t np = 1;
-    while (np * 2 <= n / blk) np *= 2;
-    double *re = calloc(np, sizeof *re), *im = calloc(np, sizeof *im);
-    double *pw = malloc(np / 2 * sizeof *pw);
-    if (!re || !im || !pw) {
-        free(re); free(im); free(pw);
-        return 0;
-    }
-    double mean = 0;
-    size_t cnt = 0;
-    for (size_t i = 0; i < np; i++) {
-        double s = 0;
-        size_t c = 0;
-        for (size_t k = i * blk; k < (i + 1) * blk && k < n; k++)
-            if (isfinite(y[k]) && isfinite(yh[k])) {
-                s += (double)y[k] - yh[k];
-                c++;
-            }
-        re[i] = c ? s / (double)c : 0;
-        mean += re[i];
-        cnt++;
-    }
-    mean /= (double)cnt;
-    for (size_t i = 0; i < np; i++) {
-        double w = 0.5 - 0.5 * cos(2 * M_PI * (double)i / (double)(np - 1));
-        re[i] = (re[i] - mean) * w; /* Hann */
-    }
-    fft(re, im, np);
-    size_t best = 2, nb = np / 2;
-    for (size_t i = 0; i < nb; i++) {
-        pw[i] = re[i] * re[i] + im[i] * im[i];
-        if (i >= 2 && pw[i] > pw[best]) best = i;
-    }
-    double pk = pw[best];
-    /* against its neighbourhood, not the whole spectrum: red noise rises
-     * smoothly toward low frequencies, a line stands alone */
-    double loc[64];
-    int nl = 0;
-    for (long i = (long)best - 32; i <= (long)best + 32 && nl < 64; i++)
-        if (i >= 1 && (size_t)i < nb && labs(i - (long)best) > 2) loc[nl++] = pw[i];
-    double med = 0;
-    if (nl > 4) {
-        qsort(loc, (size_t)nl, sizeof *loc, drl_cmp_double);
-        med = loc[nl / 2];
-    }
-    free(re);
-    free(im);
-    free(pw);
-    *freq = (double)best / ((double)np * (double)blk * dx);
-    return med > 0 ? pk / med : 0;
-}
-
-/* ------------------------------------------------------- explain */
-
-typedef struct {
-    ctx *c;
-} freectx;
-
-static double free_cost(void *p, const double *x, double *con, int *abort)
-{
-    (void)con;
-    ctx *c = ((freectx *)p)->c;
-    if (c->failed) {
-        *abort = 1;
-        return 0;
-    }
-    for (int i = 0; i < c->md->nfree; i++) drl_model_set(c->md, c->md->free_id[i], x[i]);
-    double j;
-    if (score(c, &j, NULL, NULL)) {
-        c->failed = 0;
-        return DRL_OPT_BAD;
-    }
-    return j;
-}
-
-static drl_status fit_free(ctx *c, const drl_explain_opts *o, drl_explain_result *r,
-                           drl_err *err)
-{
-    drl_model *md = c->md;
-    drl_opt_cfg oc;
-    drl_opt_default(&oc);
-    snprintf(oc.algorithm, sizeof oc.algorithm, "LN_BOBYQA");
-    oc.n = md->nfree;
-    for (int i = 0; i < md->nfree; i++) {
-        int id = md->free_id[i];
-        double v = drl_model_get(md, id);
-        r->free_id[i] = id;
-        r->free_before[i] = v;
-        switch (id) {
-        case DRL_FREE_FEED_GAIN:
-        case DRL_FREE_ROT_GAIN: oc.lo[i] = 0.5 * v; oc.hi[i] = 2 * v; break;
-        case DRL_FREE_C0: oc.lo[i] = v - 1000; oc.hi[i] = v + 1000; break;
-        case DRL_FREE_C1: oc.lo[i] = 0; oc.hi[i] = 4 * v + 1; break;
-        default: oc.lo[i] = 0; oc.hi[i] = 0.05; break;
-        }
-        oc.x0[i] = v;
-    }
-    oc.max_evals = 60 * md->nfree + 60;
-    oc.xtol_rel = 1e-7;
-    oc.step = 0.05;
-    oc.interrupt = o->interrupt;
-    freectx fc = {c};
-    drl_opt_result res;
-    drl_status st = drl_opt_run(&oc, free_cost, &fc, &res, err);
-    if (st) return st;
-    for (int i = 0; i < md->nfree; i++) {
-        drl_model_set(md, md->free_id[i], res.x[i]);
-        r->free_after[i] = res.x[i];
-    }
-    r->nfree = md->nfree;
+    if (id >= 0) drl_model_set(md, id, v0);
     return DRL_OK;
 }
 
@@ -671,15 +668,17 @@ static drl_status fit_item(void *p, int i, int wk, void *out, drl_err *err)
     co->cd.j = co->cd.jho = INFINITY;
     i = rc->perm[i];
     long r0 = c->replays;
-    drl_status st = fit_one(c, o, (drl_fx_kind)rc->kinds[i], rc->chans[i],
-                            &co->cd, err);
+    drl_status st = fit_one(c, o, rc->kinds[i], rc->chans[i], &co->cd, err);
     co->replays = c->replays - r0;
     c->failed = 0;
     if (st == DRL_ESTOP) return st;
     if (st) {
         char why[sizeof err->msg];
         snprintf(why, sizeof why, "%s", err->msg);
-        return drl_err_set(err, st, "%s on %s: %s", drl_fx_name(rc->kinds[i]),
+        if (rc->kinds[i] >= DRL_NFX)
+            return drl_err_set(err, st, "%s refitted: %s", cand_name(rc->kinds[i]),
+                               why);
+        return drl_err_set(err, st, "%s on %s: %s", cand_name(rc->kinds[i]),
                            drl_col_names[rc->chans[i]], why);
     }
     return DRL_OK;
@@ -709,11 +708,333 @@ int drl_explain_pays(const drl_explain_opts *o, int np, double j0, double j1,
            hshare >= 0.25 * share * o->min_share;
 }
 
+
+/* ------------------------------------------------------- intervals */
+
+/* a fitted parameter's place: finding f's p[j], its effect at md->fx[at],
+ * or a refit's parameter id */
+typedef struct {
+    int f, j, at, id;
+} parref;
+
+static double par_get(const drl_model *md, const parref *q)
+{
+    return q->id >= 0 ? drl_model_get(md, q->id) : md->fx[q->at].p[q->j];
+}
+
+static void par_set(drl_model *md, const parref *q, double v)
+{
+    if (q->id >= 0) drl_model_set(md, q->id, v);
+    else md->fx[q->at].p[q->j] = v;
+}
+
+/* on the fitting samples, each times the square root of its channel's
+ * weight: the model's outputs (resid 0) or the residuals y - yh (1), into
+ * dst (NaN where the log or the model has none; dst NULL: only counted);
+ * their number */
+static size_t fit_outputs(const ctx *c, float *dst, int resid)
+{
+    size_t at = 0;
+    for (int i = 0; i < c->nout; i++) {
+        double w = sqrt(c->wt[i]);
+        for (size_t k = 0; k < c->m->n; k++) {
+            if (!in_window(c, k) || held_out(k, c->m->n)) continue;
+            int ok = isfinite(c->y[i][k]) && isfinite(c->yh[i][k]);
+            double v = resid ? (double)c->y[i][k] - c->yh[i][k] : c->yh[i][k];
+            if (dst) dst[at] = ok ? (float)(w * v) : NAN;
+            at++;
+        }
+    }
+    return at;
+}
+
+/* a symmetric matrix's inverse, scaled to a unit diagonal first (the
+ * parameters' units differ by decades); 0 when singular */
+static int sym_inverse(int n, double a[][DRL_EXPLAIN_MAXPAR],
+                       double inv[][DRL_EXPLAIN_MAXPAR])
+{
+    double d[DRL_EXPLAIN_MAXPAR], w[DRL_EXPLAIN_MAXPAR][2 * DRL_EXPLAIN_MAXPAR];
+    for (int i = 0; i < n; i++) {
+        if (!(a[i][i] > 0)) return 0;
+        d[i] = sqrt(a[i][i]);
+    }
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < 2 * n; j++)
+            w[i][j] = j < n ? a[i][j] / (d[i] * d[j]) : (j - n == i);
+    for (int col = 0; col < n; col++) {
+        int piv = col;
+        for (int i = col + 1; i < n; i++)
+            if (fabs(w[i][col]) > fabs(w[piv][col])) piv = i;
+        if (!(fabs(w[piv][col]) > 1e-12)) return 0;
+        for (int j = 0; j < 2 * n; j++) {
+            double t = w[col][j];
+            w[col][j] = w[piv][j];
+            w[piv][j] = t;
+        }
+        double p = w[col][col];
+        for (int j = 0; j < 2 * n; j++) w[col][j] /= p;
+        for (int i = 0; i < n; i++) {
+            if (i == col || w[i][col] == 0) continue;
+            double f = w[i][col];
+            for (int j = 0; j < 2 * n; j++) w[i][j] -= f * w[col][j];
+        }
+    }
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) inv[i][j] = w[i][n + j] / (d[i] * d[j]);
+    return 1;
+}
+
+/* a parameter that may take either sign: an offset, c0 */
+static int signed_par(const drl_explain_result *r, const parref *q)
+{
+    return q->id >= 0 ? q->id == DRL_FREE_C0 : r->find[q->f].fx.kind == DRL_FX_OFFSET;
+}
+
+/* the findings' parameters as the model now holds them, into r */
+static void par_record(drl_explain_result *r, const drl_model *md, const parref *q,
+                       int np)
+{
+    for (int a = 0; a < np; a++) {
+        double v = par_get(md, &q[a]);
+        r->par[a].value = v;
+        drl_finding *f = &r->find[q[a].f];
+        if (f->refit) {
+            f->fitted = v;
+        } else {
+            f->fx.p[q[a].j] = v;
+            r->fx[r->find_fx[q[a].f]].p[q[a].j] = v;
+        }
+    }
+}
+
+/* 95 % intervals and correlations of every finding's parameters, from
+ * the Gauss-Newton curvature J'J of the weighted residuals on the
+ * fitting samples (central differences of the model's outputs), on the
+ * effective count; the scale is the fit's own when it ends above the
+ * noise.  Each finding was fitted in its round on its own channel: one
+ * Gauss-Newton step first brings them together on every channel, where
+ * the curvature speaks for them (kept when it lowers the cost).  A
+ * replay that fails leaves the intervals NaN. */
+static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *err)
+{
+    drl_model *md = c->md;
+    parref q[DRL_EXPLAIN_MAXPAR];
+    int np = 0;
+    for (int f = 0; f < r->nfind; f++) {
+        if (r->find[f].refit) {
+            if (np < DRL_EXPLAIN_MAXPAR) q[np++] = (parref){f, 0, -1, r->find[f].param};
+            continue;
+        }
+        for (int j = 0; j < drl_fx_nparams(r->find[f].fx.kind); j++)
+            if (np < DRL_EXPLAIN_MAXPAR)
+                q[np++] = (parref){f, j, nfx0 + r->find_fx[f], -1};
+    }
+    r->npar = np;
+    for (int a = 0; a < np; a++) {
+        r->par[a] = (drl_explain_par){q[a].f, q[a].j, par_get(md, &q[a]), NAN, NAN};
+        for (int b = 0; b < np; b++) r->corr[a][b] = a == b ? 1 : NAN;
+    }
+    if (np == 0) return DRL_OK;
+    c->full = 0;
+    c->only = -1;
+    double j, nf;
+    if (score(c, &j, NULL, &nf)) {
+        c->failed = 0;
+        return DRL_OK;
+    }
+    size_t nr = fit_outputs(c, NULL, 0);
+    float *jac = malloc(nr * (size_t)np * sizeof *jac), *plus = malloc(nr * sizeof *plus);
+    float *res = malloc(nr * sizeof *res);
+    if (!jac || !plus || !res) {
+        free(jac);
+        free(plus);
+        free(res);
+        return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+    }
+    fit_outputs(c, res, 1);
+    int ok = 1;
+    double jj;
+    for (int a = 0; a < np && ok; a++) {
+        double v = par_get(md, &q[a]);
+        double h = 3e-3 * (fabs(v) > 0 ? fabs(v) : 1);
+        double vp = v + h, vm = v - h;
+        if (vm < 0 && !signed_par(r, &q[a])) vm = v; /* a delay, a width: >= 0 */
+        float *col = jac + (size_t)a * nr;
+        par_set(md, &q[a], vp);
+        ok = !score(c, &jj, NULL, NULL);
+        if (ok) fit_outputs(c, plus, 0);
+        par_set(md, &q[a], vm);
+        ok = ok && !score(c, &jj, NULL, NULL);
+        if (ok) fit_outputs(c, col, 0);
+        par_set(md, &q[a], v);
+        for (size_t t = 0; ok && t < nr; t++)
+            col[t] = isfinite(plus[t]) && isfinite(col[t])
+                         ? (float)(((double)plus[t] - col[t]) / (vp - vm))
+                         : 0.0f;
+    }
+    c->failed = 0;
+    double g[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR], cov[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR];
+    double grad[DRL_EXPLAIN_MAXPAR] = {0};
+    for (int a = 0; ok && a < np; a++) {
+        const float *x = jac + (size_t)a * nr;
+        for (int b = 0; b <= a; b++) {
+            const float *y = jac + (size_t)b * nr;
+            double sum = 0;
+            for (size_t t = 0; t < nr; t++) sum += (double)x[t] * y[t];
+            g[a][b] = g[b][a] = sum;
+        }
+        for (size_t t = 0; t < nr; t++)
+            if (isfinite(res[t])) grad[a] += (double)x[t] * res[t];
+    }
+    free(jac);
+    free(plus);
+    free(res);
+    if (!ok || !sym_inverse(np, g, cov)) return DRL_OK;
+    /* the step, on all but a band's edges (places between depth samples,
+     * where the cost steps): no more than a tenth of a value or three of
+     * its standard errors, and no sign lost */
+    int sub[DRL_EXPLAIN_MAXPAR], ns = 0;
+    for (int a = 0; a < np; a++)
+        if (q[a].id >= 0 || r->find[q[a].f].fx.kind != DRL_FX_ROCK_BAND || q[a].j == 2)
+            sub[ns++] = a;
+    double gs[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR], gi[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR];
+    for (int a = 0; a < ns; a++)
+        for (int b = 0; b < ns; b++) gs[a][b] = g[sub[a]][sub[b]];
+    double s2 = nf > np && j / (nf - np) > 1 ? j / (nf - np) : 1;
+    if (ns > 0 && sym_inverse(ns, gs, gi)) {
+        double v0[DRL_EXPLAIN_MAXPAR], v1[DRL_EXPLAIN_MAXPAR];
+        int step_ok = 1;
+        for (int a = 0; a < np; a++) v0[a] = v1[a] = par_get(md, &q[a]);
+        for (int a = 0; a < ns; a++) {
+            double d = 0;
+            for (int b = 0; b < ns; b++) d += gi[a][b] * grad[sub[b]];
+            int i = sub[a];
+            double lim = fmax(0.1 * fabs(v0[i]), 3 * sqrt(s2 * gi[a][a]));
+            v1[i] = v0[i] + d;
+            if (!(fabs(d) <= lim) || (!signed_par(r, &q[i]) && v0[i] >= 0 && v1[i] < 0))
+                step_ok = 0;
+        }
+        if (step_ok) {
+            for (int a = 0; a < np; a++) par_set(md, &q[a], v1[a]);
+            double j1, nf1;
+            if (score(c, &j1, NULL, &nf1) || !(j1 < j)) {
+                c->failed = 0;
+                for (int a = 0; a < np; a++) par_set(md, &q[a], v0[a]);
+            } else {
+                j = j1;
+                s2 = nf > np && j / (nf - np) > 1 ? j / (nf - np) : 1;
+            }
+        }
+    }
+    par_record(r, md, q, np);
+    for (int a = 0; a < np; a++) {
+        double sd = sqrt(s2 * cov[a][a]);
+        if (!isfinite(sd)) continue;
+        r->par[a].lo = r->par[a].value - 1.96 * sd;
+        r->par[a].hi = r->par[a].value + 1.96 * sd;
+        for (int b = 0; b < np; b++)
+            r->corr[a][b] = cov[a][b] / sqrt(cov[a][a] * cov[b][b]);
+        int f = q[a].f;
+        if (!r->find[f].refit) {
+            r->lo[r->find_fx[f]][q[a].j] = r->par[a].lo;
+            r->hi[r->find_fx[f]][q[a].j] = r->par[a].hi;
+        }
+    }
+    return DRL_OK;
+}
+
+/* ------------------------------------------------- what remains */
+
+/* a channel's residual past the noise: a spectral line (Fisher's g at
+ * o->alpha), spikes (past 5 robust sigmas; a held spike counts once) or
+ * its rms and bias; never a guess at an effect */
+static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
+{
+    const drl_meas *m = c->m;
+    for (int j = 0; j < c->nout; j++) {
+        const drl_explain_chan *ch = &r->ch[j];
+        const float *y = c->y[j], *yh = c->yh[j];
+        int over = ch->rmse_after > o->floor_ratio * ch->noise;
+        /* the residual's median and robust spread, on a stride of it */
+        size_t step = m->n > 40000 ? m->n / 20000 : 1, cnt = 0;
+        double *e = malloc((m->n / step + 1) * sizeof *e);
+        double med = 0, sig = NAN, bias = 0;
+        size_t nb = 0;
+        for (size_t k = 0; k < m->n; k++)
+            if (isfinite(y[k]) && isfinite(yh[k])) {
+                double d = (double)y[k] - yh[k];
+                bias += d;
+                nb++;
+                if (e && k % step == 0) e[cnt++] = d;
+            }
+        bias = nb ? bias / (double)nb : 0;
+        if (e && cnt > 20) {
+            qsort(e, cnt, sizeof *e, drl_cmp_double);
+            med = e[cnt / 2];
+            for (size_t i = 0; i < cnt; i++) e[i] = fabs(e[i] - med);
+            qsort(e, cnt, sizeof *e, drl_cmp_double);
+            sig = 1.4826 * e[cnt / 2];
+        }
+        free(e);
+        /* never below the floor: a quantised residual's spread may read 0 */
+        if (!(sig >= ch->noise)) sig = ch->noise;
+        int nout = 0, in_run = 0;
+        double first[DRL_EXPLAIN_OUTLIERS];
+        for (size_t k = 0; k < m->n; k++) {
+            int out = 0;
+            if (isfinite(y[k]) && isfinite(yh[k]) && sig > 0)
+                out = fabs((double)y[k] - yh[k] - med) > 5 * sig;
+            if (out && !in_run) {
+                if (nout < DRL_EXPLAIN_OUTLIERS)
+                    first[nout] = m->x0 + (double)k * m->dx;
+                nout++;
+            }
+            in_run = out;
+        }
+        if (!over && nout < 3) continue;
+        drl_unexplained *u = &r->un[r->nun++];
+        u->channel = c->out[j];
+        u->excess = sqrt(fmax(0, ch->rmse_after * ch->rmse_after -
+                                     ch->noise * ch->noise));
+        u->outliers = nout;
+        for (int i = 0; i < nout && i < DRL_EXPLAIN_OUTLIERS; i++)
+            u->outlier_x[i] = first[i];
+        u->p = 1;
+        drl_line line;
+        memset(&line, 0, sizeof line);
+        if (over)
+            drl_line_test(y, yh, m->n, m->dx, o->alpha > 0 ? o->alpha : 0.01, &line);
+        const char *unit = m->by_depth ? "ft" : "s";
+        if (line.found) {
+            u->periodic = 1;
+            u->freq = line.freq;
+            u->p = line.p;
+            snprintf(u->signature, sizeof u->signature,
+                     "a periodic line at %.4g %s (%.0f cycles in the log, "
+                     "false-alarm p %.2g), %.3g rms above the noise",
+                     line.freq, m->by_depth ? "per ft" : "Hz", line.cycles,
+                     line.p, u->excess);
+        } else if (nout >= 3) {
+            snprintf(u->signature, sizeof u->signature,
+                     "%d spikes past 5 robust sigmas (%.3g), the first at "
+                     "%.4g %s", nout, sig, u->outlier_x[0], unit);
+        } else {
+            snprintf(u->signature, sizeof u->signature,
+                     "rms %.4g above a noise floor of %.4g; bias %.4g; no "
+                     "periodic line, no spikes", ch->rmse_after, ch->noise, bias);
+        }
+    }
+}
+
+/* ------------------------------------------------------- explain */
+
 drl_status drl_explain(drl_model *md, const drl_meas *m,
                        const drl_explain_opts *o, drl_explain_result *r,
                        drl_err *err)
 {
     memset(r, 0, sizeof *r);
+    for (int i = 0; i < DRL_MODEL_MAXFX; i++)
+        for (int j = 0; j < DRL_FX_MAXP; j++) r->lo[i][j] = r->hi[i][j] = NAN;
     ctx c;
     memset(&c, 0, sizeof c);
     c.only = -1;
@@ -727,11 +1048,17 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
     for (int i = 0; i < nouts; i++) {
         const float *y = drl_meas_series(m, outs[i]);
         if (!y) continue;
+        drl_sampling *sp = &r->ch[c.nout].sampling;
+        drl_sampling_of(y, m->n, sp);
         double s = drl_noise_floor(y, m->n);
         if (!(s > 0)) s = 1e-6 * span(y, m->n);
+        double ne = sp->neff_ratio > 0 && sp->neff_ratio <= 1 ? sp->neff_ratio : 1;
         c.out[c.nout] = outs[i];
         c.y[c.nout] = y;
         c.s2[c.nout] = s * s;
+        c.neff[c.nout] = ne;
+        c.held[c.nout] = sp->held;
+        c.wt[c.nout] = ne / (s * s);
         c.nout++;
     }
     if (c.nout == 0)
@@ -751,8 +1078,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         }
     }
     for (int j = 0; j < c.nout; j++) c.yh[j] = c.outv[c.out[j]];
-    double j0, h0;
-    size_t nfit;
+    double j0, h0, nfit;
     c.full = 1;
     if (score(&c, &j0, &h0, &nfit)) {
         free_ctx(&c);
@@ -781,38 +1107,39 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
             return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
         }
     }
-    size_t nall = 0;
+    double nall = 0;
     for (int j = 0; j < c.nout; j++)
         for (size_t k = 0; k < m->n; k++)
-            nall += in_window(&c, k) && isfinite(c.y[j][k]) && isfinite(c.yh[j][k]);
-    double nho = (double)nall - (double)nfit;
-    /* the model's own free parameters first: its calibration, before any
-     * effect is sought */
-    if (md->nfree > 0) {
-        jwhole = NAN; /* the calibration changes the model */
-        drl_status st = fit_free(&c, o, r, err);
-        if (st) {
-            free_ctx(&c);
-            return st;
-        }
-        if (score(&c, &j0, &h0, &nfit)) {
-            free_ctx(&c);
-            return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
-        }
+            if (in_window(&c, k) && isfinite(c.y[j][k]) && isfinite(c.yh[j][k]))
+                nall += c.neff[j];
+    double nho = nall - nfit;
+    /* the refits that compete with the effects: the model's free list,
+     * else every one drl_free_is_refit names; none when refits are off.
+     * There is no calibration first: fitted before any effect is sought,
+     * a drive's gain soaks up a sensor's */
+    int ids[DRL_NFREE], nids = 0, done[DRL_NFREE] = {0}, nrefit = 0;
+    for (int i = 0; o->refits && i < (md->nfree > 0 ? md->nfree : DRL_NFREE); i++) {
+        int id = md->nfree > 0 ? md->free_id[i] : i;
+        if (id < 0 || id >= DRL_NFREE || (md->nfree == 0 && !drl_free_is_refit(id)))
+            continue;
+        if (refit_ok(md, m, id)) ids[nids++] = id;
     }
+    int nfx0 = md->nfx;
+    enum { MAXC = DRL_NFX * DRL_NCOLS + DRL_NFREE };
     /* candidates while they pay */
-    while (md->nfx < o->max_effects && md->nfx < DRL_MODEL_MAXFX) {
+    while (md->nfx + nrefit < o->max_effects && md->nfx < DRL_MODEL_MAXFX &&
+           r->nfind < DRL_MODEL_MAXFX) {
         /* explained to the noise floor: nothing more to claim */
-        if (j0 <= o->floor_ratio * o->floor_ratio * (double)nfit) break;
+        if (j0 <= o->floor_ratio * o->floor_ratio * nfit) break;
         /* the round's candidates, in a fixed order: the best is the
          * first of the lowest cost, however many fitted them */
-        int kinds[DRL_NFX * DRL_NCOLS], chans[DRL_NFX * DRL_NCOLS], ncand = 0;
+        int kinds[MAXC], chans[MAXC], ncand = 0;
         for (int k = 0; k < DRL_NFX; k++)
             for (int ch = 0; ch < DRL_NCOLS; ch++) {
                 if (!drl_fx_applies(k, ch)) continue;
                 /* the effect's channel must be in play */
                 int ok = 0;
-                if (k == DRL_FX_DEADBAND)
+                if (k == DRL_FX_DEADBAND || k == DRL_FX_CMD_DELAY)
                     ok = md->mode == DRL_REPLAY_COMMANDS;
                 else if (k == DRL_FX_SLEW || k == DRL_FX_ASYM_LAG)
                     ok = md->mode == DRL_REPLAY_COMMANDS &&
@@ -831,20 +1158,22 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
                 kinds[ncand] = k;
                 chans[ncand++] = ch;
             }
+        for (int i = 0; i < nids; i++) {
+            if (done[ids[i]]) continue;
+            kinds[ncand] = DRL_NFX + ids[i];
+            chans[ncand++] = refit_channel(m, ids[i]);
+        }
         /* for progress: the rounds left could each fit as many */
-        int rounds = o->max_effects - md->nfx, round0 = r->candidates;
+        int rounds = o->max_effects - md->nfx - nrefit, round0 = r->candidates;
         if (rounds > DRL_MODEL_MAXFX - md->nfx) rounds = DRL_MODEL_MAXFX - md->nfx;
-        cand best;
-        memset(&best, 0, sizeof best);
-        best.j = best.jho = INFINITY;
         if (ncand == 0) break;
         /* handed out the costliest first (the most parameters: the most
          * replays), so that no long fit starts last and leaves the other
          * threads idle; judged in the fixed order still */
-        int perm[DRL_NFX * DRL_NCOLS], at[DRL_NFX * DRL_NCOLS], np_ = 0;
+        int perm[MAXC], at[MAXC], np_ = 0;
         for (int want = DRL_FX_MAXP; want >= 1; want--)
             for (int i = 0; i < ncand; i++)
-                if (drl_fx_nparams(kinds[i]) == want) perm[np_++] = i;
+                if (cand_np(kinds[i]) == want) perm[np_++] = i;
         for (int i = 0; i < ncand; i++) at[perm[i]] = i;
         int nw = drl_par_workers(o->par, ncand);
         roundctx rc = {&c, o, kinds, chans, perm, md,
@@ -863,26 +1192,59 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
             r->replays = c.replays;
             return drl_err_set(err, st, "%s", st == DRL_ESTOP ? "interrupted" : me.msg);
         }
+        /* each candidate's delta BIC; the best that pays, in the fixed
+         * order */
+        cand cds[MAXC];
+        int bi = -1, fi = -1;
         for (int i = 0; i < ncand; i++) {
-            const candout *ri = &res[at[i]];
-            c.replays += ri->replays;
-            if (ri->cd.j < best.j) best = ri->cd;
+            cds[i] = res[at[i]].cd;
+            c.replays += res[at[i]].replays;
+            cand *cd = &cds[i];
+            cd->pays = 0;
+            cd->dbic = INFINITY;
+            if (!isfinite(cd->j)) continue;
+            cd->pays = drl_explain_pays(o, cand_np(kinds[i]), j0, cd->j, nfit, h0,
+                                        cd->jho, nho, 1, 1, &cd->dbic);
+            if (cd->pays && (bi < 0 || cd->dbic < cds[bi].dbic)) bi = i;
         }
         r->candidates += ncand;
         free(res);
-        if (!isfinite(best.j)) break;
-        double dbic;
-        if (!drl_explain_pays(o, drl_fx_nparams(best.fx.kind), j0, best.j,
-                              (double)nfit, h0, best.jho, nho, 1, 1, &dbic))
-            break;
+        if (bi < 0) break;
+        /* of those that fit as well as the best (within the ambiguity),
+         * the one kept: a refit before an effect, ... (kept_before) */
+        int ki = bi;
+        for (int i = 0; i < ncand; i++)
+            if (cds[i].pays && cds[i].dbic <= cds[bi].dbic + o->ambiguity &&
+                kept_before(&cds[i], &cds[ki]))
+                ki = i;
+        /* an effect must beat the round's best refit of what it explains
+         * (fitted on its channel) on the held-out stretches too; else the
+         * refit is taken, if it pays.  A refit on another channel mends
+         * another error, which the held-out cost cannot weigh against
+         * this one */
+        for (int i = 0; i < ncand; i++)
+            if (cds[i].refit && cds[i].own == cds[ki].own && isfinite(cds[i].dbic) &&
+                (fi < 0 || cds[i].dbic < cds[fi].dbic))
+                fi = i;
+        if (!cds[ki].refit && fi >= 0 && cds[fi].jho <= cds[ki].jho) {
+            if (!cds[fi].pays) break;
+            ki = fi;
+        }
+        /* the runner-up, when it fits as well: not identifiable */
+        int ai = -1;
+        for (int i = 0; i < ncand; i++)
+            if (i != ki && isfinite(cds[i].dbic) &&
+                fabs(cds[i].dbic - cds[ki].dbic) <= o->ambiguity &&
+                (ai < 0 || cds[i].dbic < cds[ai].dbic))
+                ai = i;
+        cand best = cds[ki];
         if (c.nwin) { /* found on windows: it must pay on the whole log */
             double fb = jwhole, fa;
             c.full = 1;
             int e1 = isnan(fb) ? score(&c, &fb, NULL, NULL) : 0;
-            md->fx[md->nfx] = best.fx;
-            md->nfx++;
+            cand_apply(md, &best);
             int e2 = score(&c, &fa, NULL, NULL);
-            md->nfx--;
+            cand_unapply(md, &best);
             c.full = 0;
             c.failed = 0;
             whole_fresh = 0; /* the buffers hold the model with it */
@@ -890,14 +1252,34 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
             jwhole = fa; /* the model with it, as it is added below */
             whole_fresh = 1;
         }
-        md->fx[md->nfx] = best.fx;
-        r->fx[r->nfx] = best.fx;
-        r->dbic[r->nfx] = dbic;
-        r->nfx++;
-        md->nfx++;
+        cand_apply(md, &best);
+        int f = r->nfind++;
+        r->find[f] = finding_of(&best);
+        r->find_dbic[f] = best.dbic;
+        if (best.refit) {
+            r->find_fx[f] = -1;
+            done[best.param] = 1;
+            nrefit++;
+        } else {
+            r->find_fx[f] = r->nfx;
+            r->fx[r->nfx] = best.fx;
+            r->dbic[r->nfx] = best.dbic;
+            r->nfx++;
+        }
+        if (ai >= 0) {
+            r->has_alt[f] = 1;
+            r->alt[f] = finding_of(&cds[ai]);
+            r->alt_dbic[f] = cds[ai].dbic - best.dbic;
+        }
         j0 = best.j;
         h0 = best.jho;
     }
+    drl_status st = intervals(&c, r, nfx0, err);
+    if (st) {
+        free_ctx(&c);
+        return st;
+    }
+    if (r->npar) whole_fresh = 0; /* the buffers hold a nudged model */
     c.full = 1;
     /* the last whole-log replay was of the model as it ended: the buffers
      * hold the figures after (a replay is deterministic) */
@@ -906,34 +1288,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
     }
     channel_stats(&c, r, 1);
-    /* what remains */
-    for (int j = 0; j < c.nout; j++) {
-        drl_explain_chan *ch = &r->ch[j];
-        if (!(ch->rmse_after > o->floor_ratio * ch->noise)) continue;
-        drl_unexplained *u = &r->un[r->nun++];
-        u->channel = c.out[j];
-        u->excess = sqrt(fmax(0, ch->rmse_after * ch->rmse_after -
-                                     ch->noise * ch->noise));
-        double f = 0;
-        double ratio = peak_line(c.y[j], c.yh[j], m->n, m->dx, &f);
-        if (ratio > 50) {
-            u->periodic = 1;
-            u->freq = f;
-            snprintf(u->signature, sizeof u->signature,
-                     "a line at %.4g Hz, %.0f times the median power", f, ratio);
-        } else {
-            double bias = 0;
-            size_t n = 0;
-            for (size_t k = 0; k < m->n; k++)
-                if (isfinite(c.y[j][k]) && isfinite(c.yh[j][k])) {
-                    bias += (double)c.y[j][k] - c.yh[j][k];
-                    n++;
-                }
-            snprintf(u->signature, sizeof u->signature,
-                     "rms %.4g above a noise floor of %.4g; bias %.4g",
-                     ch->rmse_after, ch->noise, n ? bias / (double)n : 0);
-        }
-    }
+    remains(&c, o, r);
     r->nch = c.nout;
     r->replays = c.replays;
     free_ctx(&c);
