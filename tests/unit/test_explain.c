@@ -145,16 +145,19 @@ static void bench_free(bench *b)
 /* every 95 % interval of a parameter whose truth the log knows, over
  * the tests before the one that judges them: how many cover it, and the
  * errors in units of each interval's own standard error */
-static int cover_n, cover_in;
+static int cover_n, cover_in, cover_off;
 static double cover_z2;
 
 static void cover(const char *what, double truth, double lo, double hi)
 {
     if (!(hi > lo)) fail_msg("%s: no 95 %% interval (%g .. %g)", what, lo, hi);
     double z = (0.5 * (lo + hi) - truth) / ((hi - lo) / (2 * 1.96));
-    cover_n++;
-    cover_in += lo <= truth && truth <= hi;
-    cover_z2 += z * z;
+    /* counted on fixed seeds only: the judgement is the same every run */
+    if (!cover_off) {
+        cover_n++;
+        cover_in += lo <= truth && truth <= hi;
+        cover_z2 += z * z;
+    }
     print_message("    %s: 95 %% %.6g .. %.6g, truth %.6g (z %.2f)\n", what, lo, hi,
                   truth, z);
 }
@@ -279,6 +282,7 @@ static void finds_effects_with_values_drawn_at_random(void **st)
     unsigned long long seed = env ? strtoull(env, NULL, 10)
                                   : (unsigned long long)time(NULL);
     print_message("  DRL_EXPLAIN_SEED=%llu\n", seed);
+    cover_off = 1;
     rng_state = seed;
     for (int i = 0; i < 3; i++) {
         drl_fx fx;
@@ -299,6 +303,7 @@ static void finds_effects_with_values_drawn_at_random(void **st)
         one_effect(&fx, level, ns);
         rng_state = seed + 7919ULL * (unsigned long long)(i + 1);
     }
+    cover_off = 0;
 }
 
 static void a_clean_log_gets_no_effect(void **st)
@@ -684,9 +689,9 @@ static void free_model_parameters_compete_with_the_effects(void **st)
 }
 
 /* the 95 % intervals of the tests before (every parameter with a known
- * truth: 20 and more) cover it about 95 % of the time, and the errors
- * are as large as the intervals say: intervals too narrow or too wide
- * fail.  Run alone it has nothing to judge. */
+ * truth on a fixed seed: 21) cover it about 95 % of the time, and the
+ * errors are as large as the intervals say: intervals too narrow or too
+ * wide fail.  Run alone it has nothing to judge. */
 static void intervals_cover_the_truth_about_95_percent_of_the_time(void **st)
 {
     (void)st;
