@@ -45,7 +45,8 @@ typedef struct {
     double neff[DRL_EXPLAIN_MAXCH], wt[DRL_EXPLAIN_MAXCH];
     /* a slow logger's channel: each reading held for rows; the model is
      * read as the logger reads it (held from each reading's first row),
-     * else the hold's lag (half a reading) reads as a delay */
+     * else the hold's lag (half a reading) reads as a delay; unless the
+     * same logger wrote the commands (cmds_on_readings) */
     int held[DRL_EXPLAIN_MAXCH];
     float *yh[DRL_EXPLAIN_MAXCH];
     float *outv[DRL_NCOLS];
@@ -1028,6 +1029,29 @@ static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
 
 /* ------------------------------------------------------- explain */
 
+/* a held channel's logger also wrote the commands: the changes of the
+ * logged commands fall on its readings (4 in 5 at least: a quantised
+ * reading may repeat by chance; a command of its own rate lands on one
+ * in rows_per_reading).  Each command step is
+ * then logged late by up to a reading, which the model, replayed on
+ * them, repeats; read unheld (the model leading within each reading)
+ * the two lags cancel on average, where holding the model keeps the
+ * commands' */
+static int cmds_on_readings(const drl_meas *m, const float *y)
+{
+    static const int cc[2] = {C_FEED_CMD, C_RPM_CMD};
+    int steps = 0, on = 0;
+    for (int i = 0; i < 2; i++) {
+        const float *u = drl_meas_series(m, cc[i]);
+        for (size_t k = 1; u && k < m->n; k++) {
+            if (!(u[k] != u[k - 1]) || !isfinite(u[k]) || !isfinite(u[k - 1])) continue;
+            on += !(isfinite(y[k]) && y[k] == y[k - 1]);
+            steps++;
+        }
+    }
+    return steps > 0 && 5 * on >= 4 * steps;
+}
+
 drl_status drl_explain(drl_model *md, const drl_meas *m,
                        const drl_explain_opts *o, drl_explain_result *r,
                        drl_err *err)
@@ -1057,7 +1081,7 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         c.y[c.nout] = y;
         c.s2[c.nout] = s * s;
         c.neff[c.nout] = ne;
-        c.held[c.nout] = sp->held;
+        c.held[c.nout] = sp->held && !cmds_on_readings(m, y);
         c.wt[c.nout] = ne / (s * s);
         c.nout++;
     }

@@ -557,14 +557,16 @@ static void a_command_delay_seen_only_on_feed_is_named_beside_a_sensor_delay(voi
     bench_free(b);
 }
 
-/* a 10 Hz logger written at 400 Hz: each reading held 40 rows */
+/* a 10 Hz logger written at 400 Hz: each reading held 40 rows, read 13
+ * rows off the commands' steps (which the controller logged itself, at
+ * 400 Hz) */
 static void hold(bench *b, int rows)
 {
     for (int c = 0; c < b->log.nch; c++) {
         int sg = b->log.signal[c];
         if (sg == C_FEED_CMD || sg == C_RPM_CMD || sg == C_DEPTH) continue;
-        for (size_t k = 0; k < b->log.n; k++)
-            b->log.v[c][k] = b->log.v[c][k - k % (size_t)rows];
+        for (size_t k = 13; k < b->log.n; k++)
+            b->log.v[c][k] = b->log.v[c][k - (k - 13) % (size_t)rows];
     }
 }
 
