@@ -956,42 +956,66 @@ static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
         const drl_explain_chan *ch = &r->ch[j];
         const float *y = c->y[j], *yh = c->yh[j];
         int over = ch->rmse_after > o->floor_ratio * ch->noise;
-        /* the residual's median and robust spread, on a stride of it */
-        size_t step = m->n > 40000 ? m->n / 20000 : 1, cnt = 0;
-        double *e = malloc((m->n / step + 1) * sizeof *e);
-        double med = 0, sig = NAN, bias = 0;
+        /* the residual by readings (a held channel's run of equal rows is
+         * one), each against the median of the 5 around it: a spike is a
+         * reading apart from its neighbours, where a transient's error
+         * (a slow logger's late commands, a drive a little off) moves
+         * with them */
+        size_t nr = 0;
+        double bias = 0;
         size_t nb = 0;
-        for (size_t k = 0; k < m->n; k++)
-            if (isfinite(y[k]) && isfinite(yh[k])) {
+        double *rv = malloc(m->n * sizeof *rv), *dv = malloc(m->n * sizeof *dv);
+        size_t *rk = malloc(m->n * sizeof *rk);
+        int nout = 0;
+        double first[DRL_EXPLAIN_OUTLIERS], sig = ch->noise;
+        if (rv && dv && rk) {
+            int hd = r->ch[j].sampling.held;
+            for (size_t k = 0; k < m->n; k++) {
+                if (!isfinite(y[k]) || !isfinite(yh[k])) continue;
                 double d = (double)y[k] - yh[k];
                 bias += d;
                 nb++;
-                if (e && k % step == 0) e[cnt++] = d;
+                if (hd && k > 0 && nr > 0 && y[k] == y[k - 1]) continue;
+                rv[nr] = d;
+                rk[nr++] = k;
             }
+            for (size_t i = 0; i < nr; i++) {
+                double w[5];
+                int nw = 0;
+                for (size_t t = i >= 2 ? i - 2 : 0; t <= i + 2 && t < nr; t++) w[nw++] = rv[t];
+                qsort(w, (size_t)nw, sizeof *w, drl_cmp_double);
+                dv[i] = rv[i] - w[nw / 2];
+            }
+            /* their robust spread, on a stride; never below the floor (a
+             * quantised residual's may read 0) */
+            size_t step = nr > 40000 ? nr / 20000 : 1, cnt = 0;
+            double *e = malloc((nr / step + 1) * sizeof *e);
+            if (e) {
+                for (size_t i = 0; i < nr; i += step) e[cnt++] = fabs(dv[i]);
+                if (cnt > 20) {
+                    qsort(e, cnt, sizeof *e, drl_cmp_double);
+                    /* |d| of a median-of-5 residual: 0.6745 x its sd at the
+                     * median, which is about the noise's */
+                    double sd = e[cnt / 2] / 0.6745;
+                    if (sd > sig) sig = sd;
+                }
+                free(e);
+            }
+            int in_run = 0;
+            for (size_t i = 0; i < nr; i++) {
+                int out = sig > 0 && fabs(dv[i]) > 5 * sig;
+                if (out && !in_run) {
+                    if (nout < DRL_EXPLAIN_OUTLIERS)
+                        first[nout] = m->x0 + (double)rk[i] * m->dx;
+                    nout++;
+                }
+                in_run = out;
+            }
+        }
+        free(rv);
+        free(dv);
+        free(rk);
         bias = nb ? bias / (double)nb : 0;
-        if (e && cnt > 20) {
-            qsort(e, cnt, sizeof *e, drl_cmp_double);
-            med = e[cnt / 2];
-            for (size_t i = 0; i < cnt; i++) e[i] = fabs(e[i] - med);
-            qsort(e, cnt, sizeof *e, drl_cmp_double);
-            sig = 1.4826 * e[cnt / 2];
-        }
-        free(e);
-        /* never below the floor: a quantised residual's spread may read 0 */
-        if (!(sig >= ch->noise)) sig = ch->noise;
-        int nout = 0, in_run = 0;
-        double first[DRL_EXPLAIN_OUTLIERS];
-        for (size_t k = 0; k < m->n; k++) {
-            int out = 0;
-            if (isfinite(y[k]) && isfinite(yh[k]) && sig > 0)
-                out = fabs((double)y[k] - yh[k] - med) > 5 * sig;
-            if (out && !in_run) {
-                if (nout < DRL_EXPLAIN_OUTLIERS)
-                    first[nout] = m->x0 + (double)k * m->dx;
-                nout++;
-            }
-            in_run = out;
-        }
         if (!over && nout < 3) continue;
         drl_unexplained *u = &r->un[r->nun++];
         u->channel = c->out[j];

@@ -609,6 +609,29 @@ static void a_held_log_weighs_its_effective_samples_and_invents_nothing(void **s
     assert_true(ratio > 0.8 * want && ratio < 1.25 * want);
 }
 
+/* spikes on prot, out of the vocabulary: named as spikes with their
+ * count and times, never as an effect */
+static void spikes_are_counted_and_timed_not_explained(void **st)
+{
+    (void)st;
+    bench *b = generate(NULL, 0, 0.005, 0, 0, 158);
+    static const double at[4] = {5, 15.5, 26, 37.25};
+    for (int c = 0; c < b->log.nch; c++)
+        if (b->log.signal[c] == C_PROT)
+            for (int i = 0; i < 4; i++)
+                b->log.v[c][(size_t)(at[i] / DT)] += 250.0f; /* ~30 noise sigmas */
+    drl_explain_result r;
+    run(b, &r, "4 spikes on prot");
+    assert_int_equal(r.nfind, 0);
+    assert_int_equal(r.nun, 1);
+    assert_int_equal(r.un[0].channel, C_PROT);
+    assert_false(r.un[0].periodic);
+    assert_int_equal(r.un[0].outliers, 4);
+    for (int i = 0; i < 4; i++) assert_true(fabs(r.un[0].outlier_x[i] - at[i]) < 1e-6);
+    assert_non_null(strstr(r.un[0].signature, "4 spikes"));
+    bench_free(b);
+}
+
 /* free: [feed_gain, rot_gain] and a rpm sensor gain: rot_gain fitted on
  * rpm matches rpm, but leaves prot and rop wrong: the sensor is named */
 static void a_rpm_sensor_gain_is_not_absorbed_by_rot_gain(void **st)
@@ -739,6 +762,7 @@ int main(void)
         cmocka_unit_test(a_command_delay_seen_only_on_feed_is_named_beside_a_sensor_delay),
         cmocka_unit_test(a_rpm_sensor_gain_is_not_absorbed_by_rot_gain),
         cmocka_unit_test(a_held_log_weighs_its_effective_samples_and_invents_nothing),
+        cmocka_unit_test(spikes_are_counted_and_timed_not_explained),
         cmocka_unit_test(c0_off_and_a_prot_offset_are_named_not_identifiable),
         cmocka_unit_test(free_model_parameters_compete_with_the_effects),
         cmocka_unit_test(intervals_cover_the_truth_about_95_percent_of_the_time),
