@@ -48,6 +48,9 @@ typedef struct {
      * else the hold's lag (half a reading) reads as a delay; unless the
      * same logger wrote the commands (cmds_on_readings) */
     int held[DRL_EXPLAIN_MAXCH];
+    /* the last score's cost on each channel's fitting samples, and their
+     * effective count (only = -1) */
+    double jch[DRL_EXPLAIN_MAXCH], nch[DRL_EXPLAIN_MAXCH];
     float *yh[DRL_EXPLAIN_MAXCH];
     float *outv[DRL_NCOLS];
     long replays;
@@ -83,6 +86,7 @@ static int score(ctx *c, double *jfit, double *jho, double *nfit)
     const drl_meas *m = c->m;
     int nw = c->full || c->nwin == 0 ? 1 : c->nwin;
     double a = 0, b = 0, na = 0;
+    for (int i = 0; i < c->nout; i++) c->jch[i] = c->nch[i] = 0;
     for (int w = 0; w < nw; w++) {
         size_t k0 = nw == 1 && (c->full || c->nwin == 0) ? 0 : c->w0[w];
         size_t kn = nw == 1 && (c->full || c->nwin == 0) ? m->n : c->wn[w];
@@ -118,6 +122,8 @@ static int score(ctx *c, double *jfit, double *jho, double *nfit)
                 else {
                     a += wt * e * e;
                     na += ne;
+                    c->jch[i] += wt * e * e;
+                    c->nch[i] += ne;
                 }
             }
         }
@@ -363,6 +369,18 @@ static void snap_edges(ctx *c, fitctx *fc, drl_fx *slot, const float *d)
     }
 }
 
+/* the channel a candidate shows in first, where it is fitted */
+static int own_channel(const drl_meas *m, int kind, int chan)
+{
+    return kind >= DRL_NFX ? refit_channel(m, kind - DRL_NFX)
+           : kind == DRL_FX_DEADBAND || kind == DRL_FX_CMD_DELAY
+               ? (chan == C_FEED_CMD ? C_FEED : C_RPM)
+           : kind == DRL_FX_DROOP ? C_RPM
+           : kind == DRL_FX_WEAR || kind == DRL_FX_ROCK_BAND
+               ? (drl_meas_series(m, C_ROP) ? C_ROP : C_RN)
+               : chan;
+}
+
 /* fits one candidate into md->fx[md->nfx] (md->nfx is raised for the
  * fit and restored); the best parameters into cd */
 static drl_status fit_one(ctx *c, const drl_explain_opts *o, int kind,
@@ -451,13 +469,7 @@ static drl_status fit_one(ctx *c, const drl_explain_opts *o, int kind,
      * error elsewhere (a gain on prot, say) cannot pull it off; judged
      * below on every channel.  So is a refit: fitted on its own channel,
      * a drive's gain cannot soak up a sensor's */
-    int own = id >= 0 ? refit_channel(c->m, id)
-              : kind == DRL_FX_DEADBAND || kind == DRL_FX_CMD_DELAY
-                  ? (chan == C_FEED_CMD ? C_FEED : C_RPM)
-              : kind == DRL_FX_DROOP ? C_RPM
-              : kind == DRL_FX_WEAR || kind == DRL_FX_ROCK_BAND
-                  ? (drl_meas_series(c->m, C_ROP) ? C_ROP : C_RN)
-                  : chan;
+    int own = own_channel(c->m, kind, chan);
     c->only = -1;
     cd->own = own;
     for (int i = 0; i < c->nout; i++)
@@ -1179,6 +1191,19 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
            r->nfind < DRL_MODEL_MAXFX) {
         /* explained to the noise floor: nothing more to claim */
         if (j0 <= o->floor_ratio * o->floor_ratio * nfit) break;
+        /* each channel's cost as the model stands: a candidate fitted on
+         * a channel already at its floor cannot mend it (one replay) */
+        int at_floor[DRL_NCOLS] = {0};
+        {
+            double ja, na_;
+            if (score(&c, &ja, NULL, &na_)) {
+                free_ctx(&c);
+                return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
+            }
+            for (int i = 0; i < c.nout; i++)
+                at_floor[c.out[i]] = c.jch[i] <= o->floor_ratio * o->floor_ratio * c.nch[i];
+            whole_fresh = whole_fresh && !c.nwin;
+        }
         /* the round's candidates, in a fixed order: the best is the
          * first of the lowest cost, however many fitted them */
         int kinds[MAXC], chans[MAXC], ncand = 0;
@@ -1202,12 +1227,12 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
                 for (int f = 0; f < md->nfx; f++)
                     if (md->fx[f].kind == (drl_fx_kind)k && md->fx[f].channel == ch)
                         ok = 0;
-                if (!ok) continue;
+                if (!ok || at_floor[own_channel(m, k, ch)]) continue;
                 kinds[ncand] = k;
                 chans[ncand++] = ch;
             }
         for (int i = 0; i < nids; i++) {
-            if (done[ids[i]]) continue;
+            if (done[ids[i]] || at_floor[refit_channel(m, ids[i])]) continue;
             kinds[ncand] = DRL_NFX + ids[i];
             chans[ncand++] = refit_channel(m, ids[i]);
         }
