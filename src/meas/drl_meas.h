@@ -382,7 +382,9 @@ typedef struct {
     double rho;              /* lag-1 correlation of the noise between
                                 readings (from the variances of
                                 differences over one and two readings: 1 +
-                                rho their ratio), 0 .. 0.95 */
+                                rho their ratio), 0 .. 0.95; 0 on a held
+                                channel, whose reads are taken as
+                                independent */
     double noise;            /* drl_noise_floor's */
     double neff_ratio;       /* (1 - rho) / (1 + rho) / rows_per_reading */
 } drl_sampling;

@@ -820,6 +820,36 @@ static void par_record(drl_explain_result *r, const drl_model *md, const parref 
     }
 }
 
+/* what the residual's correlation from one reading to the next adds to
+ * the variance of what was fitted on it, (1 + rho) / (1 - rho): the
+ * noise's own correlation is in the effective count already, and a
+ * residual left white changes nothing; one with structure the findings
+ * do not describe (commands logged up to a reading late, which no
+ * parameter can take up) is fewer independent errors than it looks */
+static double resid_inflation(const ctx *c, const drl_explain_result *r,
+                              const float *res)
+{
+    double sxy = 0, sxx = 0;
+    size_t at = 0;
+    for (int i = 0; i < c->nout; i++) {
+        size_t lag = (size_t)lround(r->ch[i].sampling.rows_per_reading);
+        if (lag < 1) lag = 1;
+        size_t n0 = at;
+        for (size_t k = 0; k < c->m->n; k++)
+            if (in_window(c, k) && !held_out(k, c->m->n)) at++;
+        for (size_t t = n0; t + lag < at; t++) {
+            double x = res[t], y = res[t + lag];
+            if (!isfinite(x) || !isfinite(y)) continue;
+            sxy += x * y;
+            sxx += x * x;
+        }
+    }
+    double rho = sxx > 0 ? sxy / sxx : 0;
+    if (!(rho > 0)) return 1;
+    if (rho > 0.95) rho = 0.95;
+    return (1 + rho) / (1 - rho);
+}
+
 /* 95 % intervals and correlations of every finding's parameters, from
  * the Gauss-Newton curvature J'J of the weighted residuals on the
  * fitting samples (central differences of the model's outputs), on the
@@ -865,6 +895,7 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
         return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
     }
     fit_outputs(c, res, 1);
+    double infl = resid_inflation(c, r, res);
     int ok = 1;
     double jj;
     for (int a = 0; a < np && ok; a++) {
@@ -941,7 +972,7 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
     }
     par_record(r, md, q, np);
     for (int a = 0; a < np; a++) {
-        double sd = sqrt(s2 * cov[a][a]);
+        double sd = sqrt(s2 * infl * cov[a][a]);
         if (!isfinite(sd)) continue;
         r->par[a].lo = r->par[a].value - 1.96 * sd;
         r->par[a].hi = r->par[a].value + 1.96 * sd;

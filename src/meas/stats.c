@@ -225,9 +225,14 @@ void drl_sampling_of(const float *y, size_t n, drl_sampling *s)
     s->rows_per_reading = a.rpr;
     s->held = a.hold > 0 && a.rpr >= 1.5;
     s->lsb = a.lsb;
-    s->rho = a.rho;
+    /* a held channel's readings are the logger's reads, a reading apart
+     * (0.1 s at 10 Hz), and taken as independent: between so few readings
+     * a drive's rise reads as correlation (rho at its cap of 0.95 on a
+     * generated 10 Hz log whose noise is white), which the series alone
+     * cannot tell from the noise's */
+    s->rho = s->held ? 0 : a.rho;
     s->noise = a.noise;
-    s->neff_ratio = (1 - a.rho) / (1 + a.rho) / a.rpr;
+    s->neff_ratio = (1 - s->rho) / (1 + s->rho) / a.rpr;
 }
 
 /* ------------------------------------------------------ spectral line */
