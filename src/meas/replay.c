@@ -159,7 +159,7 @@ static double start_cost(drl_act *act, const float *u, const float *y, size_t n,
  * start fits the first stretch best (golden section) */
 static double estimate_input(drl_act *act, const float *u, const float *y,
                              size_t n, long sub, double k, double b, double y0,
-                             double rest, double u0)
+                             double rest, double u0, int *steady)
 {
     /* the first stretch: the drive's delay and three of its slowest time
      * constants, at least 40 samples */
@@ -194,7 +194,13 @@ static double estimate_input(drl_act *act, const float *u, const float *y,
     double fr = start_cost(act, u, y, nw, sub, k, b, y0, rest);
     double fu = start_cost(act, u, y, nw, sub, k, b, y0, u0);
     if (fr <= fb) { best = rest; fb = fr; }
-    if (fu < fb) best = u0;
+    if (fu < fb) { best = u0; fb = fu; }
+    /* and the steady state of the first command: a log that starts at
+     * rest there is started there, not at the mean of 3 noisy samples,
+     * unless the estimate fits the stretch much better */
+    double dc = drl_tf_dcgain(&act->up);
+    double fs = start_cost(act, u, y, nw, sub, k, b, dc * u0, u0);
+    *steady = fs <= 2 * fb;
     return best;
 }
 
@@ -319,8 +325,13 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
             if (uin > u0 + w) uin = u0 + w;
             fx.bl[a] = uin;
         } else if (md->initial == DRL_INIT_AUTO && rest != u0) {
+            int steady = 0;
             uin = estimate_input(act, a ? rc : fc, ym, m->n, sub,
-                                 fx.k[a] * g, fx.b[col], y0, rest, u0);
+                                 fx.k[a] * g, fx.b[col], y0, rest, u0, &steady);
+            if (steady) {
+                drl_act_reset(act, u0);
+                continue;
+            }
         }
         drl_act_reset_to(act, uin, y0);
     }

@@ -45,11 +45,11 @@ static void model_init(drl_model *md, const drl_strata *st)
     md->strata = st;
     md->mode = DRL_REPLAY_COMMANDS;
     md->d0 = 0.1;
-    /* as the generator starts: at rest on the first commands.  The
-     * default (the log's first outputs, a mean of 3 noisy samples) starts
-     * a noise's third off, a small error of its own that biases a 48 s
-     * log's fit by a few of its standard errors */
-    md->initial = DRL_INIT_STEADY;
+    /* the default start: the generator starts at rest on the first
+     * commands, which the default must find (started at the mean of 3
+     * noisy samples instead, a 48 s log's prot gain came out 4 of its
+     * standard errors off) */
+    md->initial = DRL_INIT_AUTO;
 }
 
 static float *series(drl_meas *m, int sig)
