@@ -998,7 +998,26 @@ static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
     for (int j = 0; j < c->nout; j++) {
         const drl_explain_chan *ch = &r->ch[j];
         const float *y = c->y[j], *yh = c->yh[j];
-        int over = ch->rmse_after > o->floor_ratio * ch->noise;
+        /* a held channel read beside its commands (the same slow logger,
+         * c->held 0: the model is not held) cannot be met closer than the
+         * model's own move within a reading: that much of the residual is
+         * the holding's, not structure to explain */
+        double floor2 = ch->noise * ch->noise;
+        if (r->ch[j].sampling.held && !c->held[j]) {
+            double he = 0, start = NAN;
+            size_t nh = 0;
+            for (size_t k = 0; k < m->n; k++) {
+                if (!isfinite(y[k]) || !isfinite(yh[k])) {
+                    start = NAN;
+                    continue;
+                }
+                if (k == 0 || y[k] != y[k - 1] || !isfinite(start)) start = yh[k];
+                he += ((double)yh[k] - start) * ((double)yh[k] - start);
+                nh++;
+            }
+            if (nh) floor2 += he / (double)nh;
+        }
+        int over = ch->rmse_after > o->floor_ratio * sqrt(floor2);
         /* the residual by readings (a held channel's run of equal rows is
          * one), each against the median of the 5 around it: a spike is a
          * reading apart from its neighbours, where a transient's error
