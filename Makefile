@@ -273,9 +273,10 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # little CPU, run in a second lane beside the rest (tests/suites.sh)
 WALL_SUITES = $(PEER_SUITES) tests/field/run.sh tests/field/enip.sh tests/plc/plc_model.sh
 # and after them, on the core they leave idle, two suites that need the
-# CPU but not the clock (the golden tests, the MWD logs end to end): the
+# CPU but not the clock (the golden tests, the MWD and generated drill
+# logs end to end): the
 # CI run stays well inside its 20 minutes
-SIDE_SUITES = $(WALL_SUITES) tests/golden/run.sh tests/cli/mwd.sh
+SIDE_SUITES = $(WALL_SUITES) tests/golden/run.sh tests/cli/mwd.sh tests/cli/explain_gen.sh
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
              $(addprefix beside:,$(SIDE_SUITES)) $(filter-out $(WALL_SUITES),$(FIELD_SUITES)) \
              $(PLOT_SUITES) $(filter-out $(SIDE_SUITES),$(CLI_SUITES))

@@ -298,7 +298,9 @@ typedef struct {
                                   which stay as declared); 0 = 1 */
     double rock_factor;        /* factor on every layer's R and R/N; 0 = 1 */
     drl_meas_init initial;     /* DRL_INIT_AUTO (0) */
-    int nfree;                 /* parameters explain fits first */
+    int nfree;                 /* the refits explain may try (none: those
+                                  drl_free_is_refit names); by depth, c0
+                                  and c1 fitted first */
     int free_id[DRL_NFREE];
     int nfx;
     drl_fx fx[DRL_MODEL_MAXFX];
@@ -525,7 +527,8 @@ typedef struct {
     double dbic[DRL_MODEL_MAXFX];
     int nun;
     drl_unexplained un[DRL_EXPLAIN_MAXCH];
-    int nfree;             /* the model's free parameters, fitted first */
+    int nfree;             /* by depth, the free c0 and c1 fitted first;
+                              0 in time, where refits are findings */
     int free_id[DRL_NFREE];
     double free_before[DRL_NFREE], free_after[DRL_NFREE];
     int candidates;        /* candidates fitted */
