@@ -272,10 +272,9 @@ SUB_MAKE = $(MAKE) --no-print-directory
 # the suites paced by the wall clock against a PLC process, which cost
 # little CPU, run in a second lane beside the rest (tests/suites.sh)
 WALL_SUITES = $(PEER_SUITES) tests/field/run.sh tests/field/enip.sh tests/plc/plc_model.sh
-# and after them, on the core they leave idle, two suites that need the
-# CPU but not the clock (the golden tests, the MWD and generated drill
-# logs end to end): the
-# CI run stays well inside its 20 minutes
+# and after them, on the core they leave idle, suites that need the CPU
+# but not the clock (the golden tests, the MWD and the generated drill
+# logs end to end): the CI run stays well inside its 20 minutes
 SIDE_SUITES = $(WALL_SUITES) tests/golden/run.sh tests/cli/mwd.sh tests/cli/explain_gen.sh
 SAN_SUITES = 'unit=$(SUB_MAKE) unit' 'scorecard=$(SUB_MAKE) scorecard' $(PLC_SUITES) \
              $(addprefix beside:,$(SIDE_SUITES)) $(filter-out $(WALL_SUITES),$(FIELD_SUITES)) \
