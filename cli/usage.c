@@ -119,8 +119,10 @@ static const cli_cmd cmds[] = {
      "fit actuator models to a log's step tests, increases and decreases apart\n"),
      meas_opts},
     {"explain", MEAS_USAGE("explain",
-     "find the effects a model lacks against a log; the model with them to\n"
-     "DIR/<explain>.drl.  With several --data LOG: the script once per log\n"
+     "find what a model lacks against a log: the effects it lacks, or its own\n"
+     "parameters off (refits: drive gains and time scales, c0, c1, the rock);\n"
+     "two that fit alike are named as not identifiable; the model with what\n"
+     "was found to DIR/<explain>.drl.  With several --data LOG: the script once per log\n"
      "over --jobs, each log's outputs into DIR/<log>/ and a row a log (effects\n"
      "found, each channel's RMSE before and after) into DIR/explain-batch.csv;\n"
      "a log that fails is named, the others still run.  By depth: gain and\n"
