@@ -820,34 +820,42 @@ static void par_record(drl_explain_result *r, const drl_model *md, const parref 
     }
 }
 
-/* what the residual's correlation from one reading to the next adds to
- * the variance of what was fitted on it, (1 + rho) / (1 - rho): the
- * noise's own correlation is in the effective count already, and a
- * residual left white changes nothing; one with structure the findings
- * do not describe (commands logged up to a reading late, which no
- * parameter can take up) is fewer independent errors than it looks */
-static double resid_inflation(const ctx *c, const drl_explain_result *r,
-                              const float *res)
+/* what each channel's residual correlation from one reading to the next
+ * adds to the variance of what was fitted on it, beyond the noise's own
+ * (already in the effective count): (1 + rho_r) / (1 - rho_r) over the
+ * same of the noise's rho, at least 1.  A residual left white changes
+ * nothing; one with structure the findings do not describe (commands
+ * logged up to a reading late, which no parameter can take up) is fewer
+ * independent errors than it looks.  Pairs are of samples both fitted,
+ * a reading apart.  infl[i] per channel; end[i] the end of channel i's
+ * block in fit_outputs' order */
+static void resid_inflation(const ctx *c, const drl_explain_result *r,
+                            double *infl, size_t *end)
 {
-    double sxy = 0, sxx = 0;
+    const drl_meas *m = c->m;
     size_t at = 0;
     for (int i = 0; i < c->nout; i++) {
         size_t lag = (size_t)lround(r->ch[i].sampling.rows_per_reading);
         if (lag < 1) lag = 1;
-        size_t n0 = at;
-        for (size_t k = 0; k < c->m->n; k++)
-            if (in_window(c, k) && !held_out(k, c->m->n)) at++;
-        for (size_t t = n0; t + lag < at; t++) {
-            double x = res[t], y = res[t + lag];
+        double sxy = 0, sxx = 0;
+        for (size_t k = 0; k < m->n; k++) {
+            if (!in_window(c, k) || held_out(k, m->n)) continue;
+            at++;
+            size_t k2 = k + lag;
+            if (k2 >= m->n || !in_window(c, k2) || held_out(k2, m->n)) continue;
+            double x = (double)c->y[i][k] - c->yh[i][k];
+            double y = (double)c->y[i][k2] - c->yh[i][k2];
             if (!isfinite(x) || !isfinite(y)) continue;
             sxy += x * y;
             sxx += x * x;
         }
+        end[i] = at;
+        double rr = sxx > 0 ? sxy / sxx : 0, rn = r->ch[i].sampling.rho;
+        if (rr > 0.95) rr = 0.95;
+        if (!(rn >= 0) || rn > 0.95) rn = 0;
+        double f = rr > 0 ? (1 + rr) / (1 - rr) / ((1 + rn) / (1 - rn)) : 1;
+        infl[i] = f > 1 ? f : 1;
     }
-    double rho = sxx > 0 ? sxy / sxx : 0;
-    if (!(rho > 0)) return 1;
-    if (rho > 0.95) rho = 0.95;
-    return (1 + rho) / (1 - rho);
 }
 
 /* 95 % intervals and correlations of every finding's parameters, from
@@ -895,7 +903,19 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
         return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
     }
     fit_outputs(c, res, 1);
-    double infl = resid_inflation(c, r, res);
+    double infl[DRL_EXPLAIN_MAXCH];
+    size_t end[DRL_EXPLAIN_MAXCH];
+    resid_inflation(c, r, infl, end);
+    /* a sample's weight in the curvature: its channel's 1 / inflation */
+    float *wgt = malloc(nr * sizeof *wgt);
+    if (!wgt) {
+        free(jac);
+        free(plus);
+        free(res);
+        return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+    }
+    for (int i = 0, t = 0; i < c->nout; i++)
+        for (; (size_t)t < end[i] && (size_t)t < nr; t++) wgt[t] = (float)(1 / infl[i]);
     int ok = 1;
     double jj;
     for (int a = 0; a < np && ok; a++) {
@@ -917,15 +937,23 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
                          : 0.0f;
     }
     c->failed = 0;
+    /* g, the curvature, steps; gw, each channel's weighed down by its
+     * residual's correlation, gives the covariance */
     double g[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR], cov[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR];
+    double gw[DRL_EXPLAIN_MAXPAR][DRL_EXPLAIN_MAXPAR];
     double grad[DRL_EXPLAIN_MAXPAR] = {0};
     for (int a = 0; ok && a < np; a++) {
         const float *x = jac + (size_t)a * nr;
         for (int b = 0; b <= a; b++) {
             const float *y = jac + (size_t)b * nr;
-            double sum = 0;
-            for (size_t t = 0; t < nr; t++) sum += (double)x[t] * y[t];
+            double sum = 0, sw = 0;
+            for (size_t t = 0; t < nr; t++) {
+                double p = (double)x[t] * y[t];
+                sum += p;
+                sw += p * wgt[t];
+            }
             g[a][b] = g[b][a] = sum;
+            gw[a][b] = gw[b][a] = sw;
         }
         for (size_t t = 0; t < nr; t++)
             if (isfinite(res[t])) grad[a] += (double)x[t] * res[t];
@@ -933,7 +961,8 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
     free(jac);
     free(plus);
     free(res);
-    if (!ok || !sym_inverse(np, g, cov)) return DRL_OK;
+    free(wgt);
+    if (!ok || !sym_inverse(np, gw, cov)) return DRL_OK;
     /* the step, on all but a band's edges (places between depth samples,
      * where the cost steps): no more than a tenth of a value or three of
      * its standard errors, and no sign lost */
@@ -972,7 +1001,7 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
     }
     par_record(r, md, q, np);
     for (int a = 0; a < np; a++) {
-        double sd = sqrt(s2 * infl * cov[a][a]);
+        double sd = sqrt(s2 * cov[a][a]);
         if (!isfinite(sd)) continue;
         r->par[a].lo = r->par[a].value - 1.96 * sd;
         r->par[a].hi = r->par[a].value + 1.96 * sd;
@@ -989,11 +1018,12 @@ static drl_status intervals(ctx *c, drl_explain_result *r, int nfx0, drl_err *er
 
 /* ------------------------------------------------- what remains */
 
-/* a channel's residual past the noise: a spectral line (Fisher's g at
+/* a channel's residual past the noise: a spectral line (drl_line_test at
  * o->alpha), spikes (past 5 robust sigmas; a held spike counts once) or
  * its rms and bias; never a guess at an effect */
-static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
+static int remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
 {
+    int oom = 0;
     const drl_meas *m = c->m;
     for (int j = 0; j < c->nout; j++) {
         const drl_explain_chan *ch = &r->ch[j];
@@ -1030,6 +1060,7 @@ static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
         size_t *rk = malloc(m->n * sizeof *rk);
         int nout = 0;
         double first[DRL_EXPLAIN_OUTLIERS], sig = ch->noise;
+        oom |= !rv || !dv || !rk;
         if (rv && dv && rk) {
             int hd = r->ch[j].sampling.held;
             for (size_t k = 0; k < m->n; k++) {
@@ -1111,6 +1142,7 @@ static void remains(ctx *c, const drl_explain_opts *o, drl_explain_result *r)
                      "periodic line, no spikes", ch->rmse_after, ch->noise, bias);
         }
     }
+    return oom;
 }
 
 /* ------------------------------------------------------- explain */
@@ -1332,31 +1364,48 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         }
         r->candidates += ncand;
         free(res);
-        if (bi < 0) break;
-        /* of those that fit as well as the best (within the ambiguity),
-         * the one kept: a refit before an effect, ... (kept_before) */
-        int ki = bi;
-        for (int i = 0; i < ncand; i++)
-            if (cds[i].pays && cds[i].dbic <= cds[bi].dbic + o->ambiguity &&
-                kept_before(&cds[i], &cds[ki]))
-                ki = i;
-        /* an effect must beat the round's best refit of what it explains
-         * (fitted on its channel) on the held-out stretches too; else the
-         * refit is taken, if it pays.  A refit on another channel mends
-         * another error, which the held-out cost cannot weigh against
-         * this one */
-        for (int i = 0; i < ncand; i++)
-            if (cds[i].refit && cds[i].own == cds[ki].own && isfinite(cds[i].dbic) &&
-                (fi < 0 || cds[i].dbic < cds[fi].dbic))
-                fi = i;
-        if (!cds[ki].refit && fi >= 0 && cds[fi].jho <= cds[ki].jho) {
-            if (!cds[fi].pays) break;
-            ki = fi;
+        /* the pick: an effect beaten by a refit that does not pay is
+         * dropped and the pick made again among the rest (an effect that
+         * pays on another channel is still there to find) */
+        int ki = -1;
+        for (;;) {
+            bi = -1;
+            for (int i = 0; i < ncand; i++)
+                if (cds[i].pays && (bi < 0 || cds[i].dbic < cds[bi].dbic)) bi = i;
+            if (bi < 0) break;
+            /* of those that fit as well as the best (within the
+             * ambiguity), the one kept: a refit before an effect, ...
+             * (kept_before) */
+            ki = bi;
+            for (int i = 0; i < ncand; i++)
+                if (cds[i].pays && cds[i].dbic <= cds[bi].dbic + o->ambiguity &&
+                    kept_before(&cds[i], &cds[ki]))
+                    ki = i;
+            /* an effect must beat the round's best refit of what it
+             * explains (fitted on its channel) on the held-out stretches
+             * too; else the refit is taken, if it pays.  A refit on
+             * another channel mends another error, which the held-out
+             * cost cannot weigh against this one */
+            fi = -1;
+            for (int i = 0; i < ncand; i++)
+                if (cds[i].refit && cds[i].own == cds[ki].own && isfinite(cds[i].dbic) &&
+                    (fi < 0 || cds[i].dbic < cds[fi].dbic))
+                    fi = i;
+            if (!cds[ki].refit && fi >= 0 && cds[fi].jho <= cds[ki].jho) {
+                if (!cds[fi].pays) {
+                    cds[ki].pays = 0;
+                    ki = -1;
+                    continue;
+                }
+                ki = fi;
+            }
+            break;
         }
-        /* the runner-up, when it fits as well: not identifiable */
+        if (ki < 0) break;
+        /* the runner-up, when it fits as well and pays: not identifiable */
         int ai = -1;
         for (int i = 0; i < ncand; i++)
-            if (i != ki && isfinite(cds[i].dbic) &&
+            if (i != ki && cds[i].pays && isfinite(cds[i].dbic) &&
                 fabs(cds[i].dbic - cds[ki].dbic) <= o->ambiguity &&
                 (ai < 0 || cds[i].dbic < cds[ai].dbic))
                 ai = i;
@@ -1411,7 +1460,10 @@ drl_status drl_explain(drl_model *md, const drl_meas *m,
         return drl_err_set(err, c.err.code, "explain: %s", c.err.msg);
     }
     channel_stats(&c, r, 1);
-    remains(&c, o, r);
+    if (remains(&c, o, r)) {
+        free_ctx(&c);
+        return drl_err_set(err, DRL_ENOMEM, "explain: out of memory");
+    }
     r->nch = c.nout;
     r->replays = c.replays;
     free_ctx(&c);

@@ -156,6 +156,14 @@ typedef struct {
     double hold, noise, lsb, rho, rpr;
 } samp;
 
+/* the variance of AR(1) noise's second differences over two readings
+ * against over one */
+static double ratio2(double rho)
+{
+    double r2 = rho * rho;
+    return (6 - 8 * r2 + 2 * r2 * r2) / (6 - 8 * rho + 2 * r2);
+}
+
 static void analyse(const float *y, size_t n, samp *s)
 {
     memset(s, 0, sizeof *s);
@@ -191,19 +199,36 @@ static void analyse(const float *y, size_t n, samp *s)
         /* a quantised log's differences are mostly zero: its resolution
          * sets a floor */
         if (s->lsb > 0 && s->lsb / sqrt(12.0) > s->noise) s->noise = s->lsb / sqrt(12.0);
-        /* AR(1) noise: a difference over two readings has 1 + rho times
-         * the variance of one over one reading */
-        double v[2];
-        for (int lag = 1; lag <= 2; lag++) {
+        /* AR(1) noise: second differences over two readings against
+         * over one, (6 - 8 rho^2 + 2 rho^4) / (6 - 8 rho + 2 rho^2) in
+         * variance, 1 for white noise.  Second differences leave out a
+         * signal's slope, which first differences read as correlation
+         * (a drive's rise at 0.2 psi of noise: rho 0.95 where the noise
+         * is white); a curvature over two readings is left, small at a
+         * fast logger's rate */
+        double v2 = NAN;
+        {
             size_t c = 0;
-            for (size_t k = step > (size_t)lag ? step : (size_t)lag; k + 1 < nr; k += step)
-                if (isfinite(r[k]) && isfinite(r[k - (size_t)lag]))
-                    d[c++] = fabs((double)r[k] - r[k - (size_t)lag]);
-            v[lag - 1] = c > 10 ? trimmed_rms(d, c) : NAN;
+            for (size_t k = step > 2 ? step : 2; k + 2 < nr; k += step) {
+                double a = r[k - 2], b = r[k], cc = r[k + 2];
+                if (isfinite(a) && isfinite(b) && isfinite(cc)) d[c++] = fabs(a - 2 * b + cc);
+            }
+            v2 = c > 10 ? trimmed_rms(d, c) / sqrt(6.0) : NAN;
         }
-        if (v[0] > 0 && isfinite(v[1])) {
-            double rho = v[1] * v[1] / (v[0] * v[0]) - 1;
-            s->rho = rho < 0 ? 0 : rho > 0.95 ? 0.95 : rho;
+        double v1 = s->noise;
+        if (s->lsb > 0 && s->lsb / sqrt(12.0) >= s->noise) v1 = NAN; /* on the grid */
+        if (v1 > 0 && isfinite(v2)) {
+            double q = v2 * v2 / (v1 * v1), lo = 0, hi = 0.95;
+            if (q <= 1) s->rho = 0;
+            else if (q >= ratio2(0.95)) s->rho = 0.95;
+            else {
+                for (int it = 0; it < 50; it++) {
+                    double mid = 0.5 * (lo + hi);
+                    if (ratio2(mid) < q) lo = mid;
+                    else hi = mid;
+                }
+                s->rho = 0.5 * (lo + hi);
+            }
         }
     }
     free(d);

@@ -14,14 +14,20 @@ PY=/usr/bin/python3
 GEN=tests/tools/drillgen.py
 MODEL= EXTRA=
 
-# verdicts FILE CASE: each line of the judge's a pass or a failure
+# verdicts FILE CASE STATUS: each line of the judge's a pass or a
+# failure; a judge that failed, or judged nothing, fails the case
 verdicts() {
+    n=0
     while IFS= read -r line; do
         case $line in
-        "ok:  "*) ok ;;
-        FAIL:*) bad "$2: ${line#FAIL: }" ;;
+        "ok:  "*) ok; n=$((n + 1)) ;;
+        FAIL:*) bad "$2: ${line#FAIL: }"; n=$((n + 1)) ;;
         esac
     done <"$1"
+    if [ "$n" -eq 0 ]; then bad "$2: the judge judged nothing"; tail -3 "$1"; fi
+    if [ "$3" -ne 0 ] && ! grep -q '^FAIL:' "$1"; then
+        bad "$2: the judge exits $3"; tail -3 "$1"
+    fi
 }
 # explain_case NAME FIELDS GENARGS...: the log, explain on it with the
 # declared model (FIELDS added to the statement), judged against its truth
@@ -33,8 +39,9 @@ explain_case() {
     fi
     { cat "$T/$cn.drl"; echo "$EXTRA"; echo "explain why { model: ${MODEL:-declared}, data: log$fields }"; } >"$T/$cn.x.drl"
     if "$DRL" explain "$T/$cn.x.drl" --json "$T/$cn.json" >"$T/$cn.out" 2>"$T/$cn.err"; then
-        "$PY" "$GEN" judge "$T/$cn.truth.json" "$T/$cn.json" explain >"$T/$cn.judge"
-        verdicts "$T/$cn.judge" "$cn"
+        js=0
+        "$PY" "$GEN" judge "$T/$cn.truth.json" "$T/$cn.json" explain >"$T/$cn.judge" 2>&1 || js=$?
+        verdicts "$T/$cn.judge" "$cn" "$js"
     else
         bad "$cn: drl explain exits $?"; head -5 "$T/$cn.err"
     fi
@@ -49,8 +56,9 @@ compare_case() {
     fi
     { cat "$T/$cn.drl"; echo "compare c { model: declared, data: log$fields }"; } >"$T/$cn.c.drl"
     if "$DRL" compare "$T/$cn.c.drl" --json "$T/$cn.c.json" >"$T/$cn.c.out" 2>"$T/$cn.c.err"; then
-        "$PY" "$GEN" judge "$T/$cn.truth.json" "$T/$cn.c.json" compare $ns >"$T/$cn.c.judge"
-        verdicts "$T/$cn.c.judge" "$cn"
+        js=0
+        "$PY" "$GEN" judge "$T/$cn.truth.json" "$T/$cn.c.json" compare $ns >"$T/$cn.c.judge" 2>&1 || js=$?
+        verdicts "$T/$cn.c.judge" "$cn" "$js"
     else
         bad "$cn: drl compare exits $?"; head -5 "$T/$cn.c.err"
     fi

@@ -723,7 +723,9 @@ def judge(truth, rep, sigma_tol=1.2):
 
 def judge_compare(truth, rep, sigma_tol=1.2, samples=None):
     out = []
-    for c, ch in sorted(rep.get("channels", {}).items()):
+    chans = rep.get("channels", {})
+    out.append(("compare: the report has channels", bool(chans), "channels %s" % sorted(chans)))
+    for c, ch in sorted(chans.items()):
         if c not in truth["noise"]:
             continue
         s = truth["floor"][c]

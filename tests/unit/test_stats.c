@@ -167,6 +167,36 @@ static void ar1_noise_gives_its_correlation_and_fewer_effective_samples(void **s
     }
 }
 
+/* a drive's rises under the noise: its slope is the signal's, not the
+ * noise's correlation (first differences read 0.95 at 0.2 psi of white
+ * noise); white noise on it reads about 0, AR(1) 0.6 about 0.6 */
+static void a_moving_signal_is_not_correlated_noise(void **s)
+{
+    (void)s;
+    static const double rhos[] = {0, 0.6};
+    static const double sds[] = {0.2, 7.5};
+    for (int i = 0; i < 2; i++)
+        for (int q = 0; q < 2; q++) {
+            rng_state = 21 + (unsigned long long)(2 * i + q);
+            float *y = malloc(N * sizeof *y);
+            assert_non_null(y);
+            double e = 0, r = rhos[i], x = 1000;
+            for (size_t k = 0; k < N; k++) {
+                /* a 0.8 s lag at 400 Hz toward a command stepping every 5 s */
+                double u = (k / 2000) % 2 ? 2000 : 1000;
+                x += (u - x) * (1 - exp(-0.0025 / 0.8));
+                e = r * e + sqrt(1 - r * r) * nrand();
+                y[k] = (float)(x + sds[q] * e);
+            }
+            drl_sampling sp;
+            drl_sampling_of(y, N, &sp);
+            print_message("  rho %.1f under a rising drive, noise %.1f: rho %.3f\n",
+                          r, sds[q], sp.rho);
+            assert_true(fabs(sp.rho - r) < 0.08);
+            free(y);
+        }
+}
+
 static void missing_samples_and_a_rest_break_no_reading(void **s)
 {
     (void)s;
@@ -375,6 +405,7 @@ int main(void)
         cmocka_unit_test(quantised_values_give_their_step_and_a_floor_at_lsb_over_sqrt12),
         cmocka_unit_test(a_scaled_grid_is_found_through_float_rounding),
         cmocka_unit_test(ar1_noise_gives_its_correlation_and_fewer_effective_samples),
+        cmocka_unit_test(a_moving_signal_is_not_correlated_noise),
         cmocka_unit_test(missing_samples_and_a_rest_break_no_reading),
         cmocka_unit_test(the_line_test_false_alarms_at_most_alpha_on_lineless_residuals),
         cmocka_unit_test(a_modest_line_is_found_at_its_frequency),
