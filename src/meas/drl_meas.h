@@ -285,6 +285,18 @@ typedef enum {
                          starts where it is */
 } drl_meas_init;
 
+/* a drive's start as replay estimated it, with what it was estimated
+ * from (drl_model.start_memo) */
+typedef struct {
+    drl_tf up, down;
+    int kind, div;
+    const float *u, *y;
+    size_t n;
+    long sub;
+    double k, b, y0, u0, u_in;
+    int steady;
+} drl_start_memo;
+
 /* a model to replay: the drill (copied: its blocks keep state), the
  * stratigraphy (borrowed) and the effects added to it */
 typedef struct {
@@ -298,6 +310,11 @@ typedef struct {
                                   which stay as declared); 0 = 1 */
     double rock_factor;        /* factor on every layer's R and R/N; 0 = 1 */
     drl_meas_init initial;     /* DRL_INIT_AUTO (0) */
+    /* replay's memo of each drive's estimated start (DRL_INIT_AUTO): the
+     * estimate is a function of the drive's models and the log alone, and
+     * explain replays one log hundreds of times with the drives as they
+     * were.  Its whole key is checked, so it needs no initialising */
+    drl_start_memo start_memo[2];
     int nfree;                 /* the refits explain may try (none: those
                                   drl_free_is_refit names); by depth, c0
                                   and c1 fitted first */

@@ -325,9 +325,35 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
             if (uin > u0 + w) uin = u0 + w;
             fx.bl[a] = uin;
         } else if (md->initial == DRL_INIT_AUTO && rest != u0) {
-            int steady = 0;
-            uin = estimate_input(act, a ? rc : fc, ym, m->n, sub,
-                                 fx.k[a] * g, fx.b[col], y0, rest, u0, &steady);
+            const float *ua = a ? rc : fc;
+            double k = fx.k[a] * g, b = fx.b[col];
+            drl_start_memo *me = &md->start_memo[a];
+            int steady;
+            if (me->u == ua && me->y == ym && me->n == m->n && me->sub == sub &&
+                me->k == k && me->b == b && me->y0 == y0 && me->u0 == u0 &&
+                me->kind == (int)act->kind && me->div == act->div &&
+                !memcmp(&me->up, &act->up, sizeof me->up) &&
+                !memcmp(&me->down, &act->down, sizeof me->down)) {
+                uin = me->u_in;
+                steady = me->steady;
+            } else {
+                uin = estimate_input(act, ua, ym, m->n, sub, k, b, y0, rest, u0,
+                                     &steady);
+                me->up = act->up;
+                me->down = act->down;
+                me->kind = (int)act->kind;
+                me->div = act->div;
+                me->u = ua;
+                me->y = ym;
+                me->n = m->n;
+                me->sub = sub;
+                me->k = k;
+                me->b = b;
+                me->y0 = y0;
+                me->u0 = u0;
+                me->u_in = uin;
+                me->steady = steady;
+            }
             if (steady) {
                 drl_act_reset(act, u0);
                 continue;
