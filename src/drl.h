@@ -662,6 +662,9 @@ void drl_fx_actuators(drl_fxcore *c, drl_drill *d, double feed_cmd,
 void drl_fx_plantcfg(const drl_fxcore *c, drl_plantcfg *pc);
 /* the penetration's factor at this depth: wear and rock band */
 double drl_fx_penetration(const drl_fxcore *c, double depth);
+/* a delay of tau as whole plant steps and a fraction, as both engines
+ * step it; a delay meant as whole steps stays whole despite rounding */
+void drl_fx_delay_split(double tau, double plant_dt, long *whole, double *frac);
 /* a sensor's reading of v on drl_row column col, its delay aside */
 static inline double drl_fx_reading(const drl_fxcore *c, int col, double v)
 {

@@ -367,10 +367,7 @@ static drl_status replay_run(drl_model *md, const drl_meas *m,
     double cf[2] = {0, 0};
     follow fa[2][2];
     for (int a = 0; a < 2; a++) {
-        double steps = fx.cdelay[a] / PLANT_DT, w = floor(steps);
-        if (steps - w > 1 - 1e-9) w += 1;
-        cw[a] = (long)w;
-        cf[a] = steps - w < 1e-9 ? 0 : steps - w;
+        drl_fx_delay_split(fx.cdelay[a], PLANT_DT, &cw[a], &cf[a]);
         for (int b = 0; b < 2; b++)
             fa[a][b] = (follow){a ? rc : fc, 0, a ? lr : lf};
     }

@@ -204,9 +204,7 @@ double drl_fx_penetration(const drl_fxcore *c, double depth)
 
 /* ------------------------------------------------ the per-step engine */
 
-/* a delay of tau as whole plant steps and a fraction; a delay meant as
- * whole steps stays whole despite rounding */
-static void delay_split(double tau, double plant_dt, long *whole, double *frac)
+void drl_fx_delay_split(double tau, double plant_dt, long *whole, double *frac)
 {
     double steps = tau / plant_dt, w = floor(steps);
     if (steps - w > 1 - 1e-9) w += 1;
@@ -235,7 +233,7 @@ drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,
                                DRL_FX_DELAY_STEPS * plant_dt, plant_dt);
         int i = s->nlines++;
         s->line_col[i] = col;
-        delay_split(tau, plant_dt, &s->line_whole[i], &s->line_frac[i]);
+        drl_fx_delay_split(tau, plant_dt, &s->line_whole[i], &s->line_frac[i]);
     }
     for (int a = 0; a < 2; a++) {
         double tau = s->c.cdelay[a];
@@ -249,7 +247,7 @@ drl_status drl_fxstate_init(drl_fxstate *s, const drl_fx *fx, int nfx,
                                a ? "rpm_cmd" : "feed_cmd", tau,
                                DRL_FX_DELAY_STEPS, DRL_FX_DELAY_STEPS * plant_dt,
                                plant_dt);
-        delay_split(tau, plant_dt, &s->cline_whole[a], &s->cline_frac[a]);
+        drl_fx_delay_split(tau, plant_dt, &s->cline_whole[a], &s->cline_frac[a]);
     }
     drl_fxstate_reset(s, 0, 0, 0);
     return DRL_OK;
